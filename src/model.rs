@@ -1,0 +1,301 @@
+//! The turbine model: constants (MODEL.md §1), the design vector and its box (§2), and the mass
+//! model (§3).
+
+use serde::{Deserialize, Serialize};
+
+/// Every physical constant of the model, with the paper's values as defaults.
+///
+/// Field names carry their units. Each default cites its source; a scenario file can override
+/// any of them (see [`crate::scenario`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Constants {
+    /// Base rotor diameter d_b, m (Table I).
+    pub base_rotor_diameter_m: f64,
+    /// Base generator rated power Pg_b, kW (Table I).
+    pub base_generator_rating_kw: f64,
+    /// Base volume of each buoyancy tank nu_b, m³ (Table I).
+    pub base_tank_volume_m3: f64,
+    /// Shallowest operating depth z_min, m (Table I).
+    pub min_depth_m: f64,
+    /// Deepest operating depth z_max, m (Table I).
+    pub max_depth_m: f64,
+    /// Lower fill-fraction bound B_min (Table I).
+    pub min_fill_fraction: f64,
+    /// Upper fill-fraction bound B_max, against the base tank volume (Table I).
+    pub max_fill_fraction: f64,
+    /// Maximum fill-fraction slew rate Bdot_max, 1/s (Table I).
+    pub max_fill_rate_per_s: f64,
+    /// Base total mass m_t_b, kg (Table I).
+    pub base_total_mass_kg: f64,
+    /// Base rotor mass m_r_b, kg (Table I).
+    pub base_rotor_mass_kg: f64,
+    /// Base generator mass m_g_b, kg (Table I).
+    pub base_generator_mass_kg: f64,
+    /// Base tank mass m_B_b, kg (Table I).
+    pub base_tank_mass_kg: f64,
+    /// Pumping energy for a full fill-fraction change zeta, kWh (Table I).
+    pub pump_energy_full_change_kwh: f64,
+    /// Fill fraction per speed change kappa1, s/m (Table I).
+    pub fill_per_speed_s_per_m: f64,
+    /// Fill fraction per depth change kappa2, 1/m (Table I; negative: deeper needs less air).
+    pub fill_per_depth_per_m: f64,
+    /// Rotor mass law coefficient alpha1 (Table I): m_r = alpha1 (d/2)^alpha2.
+    pub rotor_mass_coeff: f64,
+    /// Rotor mass law exponent alpha2 (Table I).
+    pub rotor_mass_exponent: f64,
+    /// Generator mass law coefficient beta1 (Table I): m_g = beta1 Pg^beta2.
+    pub generator_mass_coeff: f64,
+    /// Generator mass law exponent beta2 (Table I).
+    pub generator_mass_exponent: f64,
+    /// Tank mass per volume gamma1, kg/m³ (Table I).
+    pub tank_mass_per_volume_kg_m3: f64,
+    /// Water density rho, kg/m³ (TCST paper eq. 11).
+    pub water_density_kg_m3: f64,
+    /// Average power coefficient cp (TCST paper eq. 11).
+    pub power_coefficient: f64,
+    /// Nominal fill fraction B_eq (paper §II-B, u_eq).
+    pub nominal_fill_fraction: f64,
+    /// Nominal current speed v_eq, m/s (paper §II-B).
+    pub nominal_speed_m_s: f64,
+    /// Nominal depth z_eq, m (paper §II-B, x_eq).
+    pub nominal_depth_m: f64,
+}
+
+impl Default for Constants {
+    fn default() -> Self {
+        Constants {
+            base_rotor_diameter_m: 20.0,
+            base_generator_rating_kw: 700.0,
+            base_tank_volume_m3: 31.215,
+            min_depth_m: 50.0,
+            max_depth_m: 150.0,
+            min_fill_fraction: 0.0,
+            max_fill_fraction: 1.0,
+            max_fill_rate_per_s: 7.45e-4,
+            base_total_mass_kg: 497_800.0,
+            base_rotor_mass_kg: 61_573.0,
+            base_generator_mass_kg: 2_246.9,
+            base_tank_mass_kg: 20_427.0,
+            pump_energy_full_change_kwh: 14.02,
+            fill_per_speed_s_per_m: 0.65,
+            fill_per_depth_per_m: -0.0026,
+            rotor_mass_coeff: 74.2832,
+            rotor_mass_exponent: 2.9158,
+            generator_mass_coeff: 5.34,
+            generator_mass_exponent: 0.9223,
+            tank_mass_per_volume_kg_m3: 650.0721,
+            water_density_kg_m3: 1030.0,
+            power_coefficient: 0.415,
+            nominal_fill_fraction: 0.4677,
+            nominal_speed_m_s: 1.6,
+            nominal_depth_m: 50.0,
+        }
+    }
+}
+
+/// A constant that failed validation: its field name and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field} = {value}: {reason}")]
+pub struct InvalidConstant {
+    /// Field name as written in the scenario file.
+    pub field: &'static str,
+    /// The offending value.
+    pub value: f64,
+    /// What is wrong with it.
+    pub reason: &'static str,
+}
+
+impl Constants {
+    /// Checks that every constant is finite and that the ones that must be positive are.
+    pub fn validate(&self) -> Result<(), InvalidConstant> {
+        let bad = |field, value, reason| Err(InvalidConstant { field, value, reason });
+        let positive = [
+            ("base_rotor_diameter_m", self.base_rotor_diameter_m),
+            ("base_generator_rating_kw", self.base_generator_rating_kw),
+            ("base_tank_volume_m3", self.base_tank_volume_m3),
+            ("max_fill_rate_per_s", self.max_fill_rate_per_s),
+            ("base_total_mass_kg", self.base_total_mass_kg),
+            ("pump_energy_full_change_kwh", self.pump_energy_full_change_kwh),
+            ("rotor_mass_coeff", self.rotor_mass_coeff),
+            ("rotor_mass_exponent", self.rotor_mass_exponent),
+            ("generator_mass_coeff", self.generator_mass_coeff),
+            ("generator_mass_exponent", self.generator_mass_exponent),
+            ("water_density_kg_m3", self.water_density_kg_m3),
+            ("power_coefficient", self.power_coefficient),
+        ];
+        let finite = [
+            ("min_depth_m", self.min_depth_m),
+            ("max_depth_m", self.max_depth_m),
+            ("min_fill_fraction", self.min_fill_fraction),
+            ("max_fill_fraction", self.max_fill_fraction),
+            ("base_rotor_mass_kg", self.base_rotor_mass_kg),
+            ("base_generator_mass_kg", self.base_generator_mass_kg),
+            ("base_tank_mass_kg", self.base_tank_mass_kg),
+            ("fill_per_speed_s_per_m", self.fill_per_speed_s_per_m),
+            ("fill_per_depth_per_m", self.fill_per_depth_per_m),
+            ("tank_mass_per_volume_kg_m3", self.tank_mass_per_volume_kg_m3),
+            ("nominal_fill_fraction", self.nominal_fill_fraction),
+            ("nominal_speed_m_s", self.nominal_speed_m_s),
+            ("nominal_depth_m", self.nominal_depth_m),
+        ];
+        for (field, value) in positive.into_iter().chain(finite) {
+            if !value.is_finite() {
+                return bad(field, value, "must be a finite number");
+            }
+        }
+        for (field, value) in positive {
+            if value <= 0.0 {
+                return bad(field, value, "must be positive");
+            }
+        }
+        if self.min_depth_m < 0.0 {
+            return bad("min_depth_m", self.min_depth_m, "must be >= 0 (depth is positive down)");
+        }
+        if self.max_depth_m <= self.min_depth_m {
+            return bad("max_depth_m", self.max_depth_m, "must exceed min_depth_m");
+        }
+        if self.max_fill_fraction <= self.min_fill_fraction {
+            return bad(
+                "max_fill_fraction",
+                self.max_fill_fraction,
+                "must exceed min_fill_fraction",
+            );
+        }
+        Ok(())
+    }
+
+    /// The base design (d_b, Pg_b, nu_b).
+    pub fn base_design(&self) -> Design {
+        Design {
+            rotor_diameter_m: self.base_rotor_diameter_m,
+            generator_rating_kw: self.base_generator_rating_kw,
+            tank_volume_m3: self.base_tank_volume_m3,
+        }
+    }
+
+    /// The design box of MODEL §2: `lower_factor * base <= design <= upper_factor * base`,
+    /// with the paper's factors 0.1 and 1.1.
+    pub fn design_bounds(&self) -> (Design, Design) {
+        let base = self.base_design();
+        (base.scaled(0.1), base.scaled(1.1))
+    }
+
+    /// Mass breakdown of a design (MODEL §3).
+    ///
+    /// The total is built from differences against the base masses of Table I, so at the base
+    /// design it is 497 418 kg, not m_t_b = 497 800 kg: the paper's own arithmetic, kept.
+    pub fn mass(&self, design: &Design) -> MassBreakdown {
+        let rotor_kg =
+            self.rotor_mass_coeff * (design.rotor_diameter_m / 2.0).powf(self.rotor_mass_exponent);
+        let generator_kg = self.generator_mass_coeff
+            * design.generator_rating_kw.powf(self.generator_mass_exponent);
+        let tanks_kg = self.base_tank_mass_kg
+            + self.tank_mass_per_volume_kg_m3 * (design.tank_volume_m3 - self.base_tank_volume_m3);
+        let total_kg = self.base_total_mass_kg
+            + (rotor_kg - self.base_rotor_mass_kg)
+            + (generator_kg - self.base_generator_mass_kg)
+            + (tanks_kg - self.base_tank_mass_kg);
+        MassBreakdown { rotor_kg, generator_kg, tanks_kg, total_kg }
+    }
+
+    /// Slew limit on the fill fraction per time step: Bdot_max * dt * 3600 (MODEL §6).
+    pub fn fill_slew_limit(&self, dt_h: f64) -> f64 {
+        self.max_fill_rate_per_s * dt_h * 3600.0
+    }
+}
+
+/// The design vector upsilon = (d, Pg, nu) of MODEL §2.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Design {
+    /// Rotor diameter d, m.
+    pub rotor_diameter_m: f64,
+    /// Generator rated power Pg, kW.
+    pub generator_rating_kw: f64,
+    /// Volume of each of the two buoyancy tanks nu, m³.
+    pub tank_volume_m3: f64,
+}
+
+impl Design {
+    /// The three components in the order (d, Pg, nu).
+    pub fn to_array(&self) -> [f64; 3] {
+        [self.rotor_diameter_m, self.generator_rating_kw, self.tank_volume_m3]
+    }
+
+    /// A design from (d, Pg, nu).
+    pub fn from_array([d, pg, nu]: [f64; 3]) -> Design {
+        Design { rotor_diameter_m: d, generator_rating_kw: pg, tank_volume_m3: nu }
+    }
+
+    /// Every component multiplied by `factor`.
+    pub fn scaled(&self, factor: f64) -> Design {
+        Design::from_array(self.to_array().map(|x| x * factor))
+    }
+}
+
+/// Masses of the turbine's parts, kg (MODEL §3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MassBreakdown {
+    /// Rotor mass m_r, kg.
+    #[serde(rename = "rotor")]
+    pub rotor_kg: f64,
+    /// Generator mass m_g, kg.
+    #[serde(rename = "generator")]
+    pub generator_kg: f64,
+    /// Mass of the buoyancy tanks m_B, kg.
+    #[serde(rename = "tanks")]
+    pub tanks_kg: f64,
+    /// Total mass m_t, kg.
+    #[serde(rename = "total")]
+    pub total_kg: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Paper Table II, rounded to the kilogram as printed there.
+    ///
+    /// Case III prints Pg = 495 kW, m_g = 1633 kg and m_t = 508353 kg, but beta1 495^beta2 =
+    /// 1632.2 kg and the total 508352.1 kg: the paper's optimum lay between 495.10 and 495.42 kW
+    /// and was printed rounded. So m_g and m_t of case III are checked to within 1 kg, as is
+    /// the total of case II (517021.75 against the printed 517021).
+    #[test]
+    fn masses_reproduce_table_ii() {
+        let c = Constants::default();
+        let cases = [
+            ((20.0, 700.0, 31.215), (61191.0, 2247.0, 20427.0, 497418.0)),
+            ((22.0, 700.0, 31.215), (80795.0, 2247.0, 20427.0, 517021.0)),
+            ((22.0, 495.0, 18.824), (80795.0, 1633.0, 12372.0, 508353.0)),
+        ];
+        for ((d, pg, nu), (mr, mg, mb, mt)) in cases {
+            let m = c.mass(&Design::from_array([d, pg, nu]));
+            assert_eq!(m.rotor_kg.round(), mr, "rotor mass at d = {d}");
+            assert!(
+                (m.generator_kg - mg).abs() <= 1.0,
+                "generator mass {} at Pg = {pg}",
+                m.generator_kg
+            );
+            assert_eq!(m.tanks_kg.round(), mb, "tank mass at nu = {nu}");
+            assert!((m.total_kg - mt).abs() <= 1.0, "total {} vs {mt}", m.total_kg);
+        }
+        // Where the inputs are printed exactly, the roundings match exactly.
+        let base = c.mass(&c.base_design());
+        assert_eq!((base.generator_kg.round(), base.total_kg.round()), (2247.0, 497418.0));
+        // The generator rating that reproduces the printed 1633 kg.
+        let m = c.mass(&Design::from_array([22.0, 495.3, 18.824]));
+        assert_eq!((m.generator_kg.round(), m.total_kg.round()), (1633.0, 508353.0));
+    }
+
+    #[test]
+    fn validation_names_the_field() {
+        let c = Constants { water_density_kg_m3: -1.0, ..Constants::default() };
+        assert_eq!(c.validate().unwrap_err().field, "water_density_kg_m3");
+        let c = Constants { max_depth_m: 40.0, ..Constants::default() };
+        assert_eq!(c.validate().unwrap_err().field, "max_depth_m");
+        let c = Constants { fill_per_depth_per_m: f64::NAN, ..Constants::default() };
+        assert_eq!(c.validate().unwrap_err().field, "fill_per_depth_per_m");
+        assert!(Constants::default().validate().is_ok());
+    }
+}
