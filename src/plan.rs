@@ -1,0 +1,314 @@
+//! The exact inner-loop planners of MODEL.md §7: full-horizon dynamic programming and
+//! receding-horizon MPC, and the exact evaluation of any depth path.
+//!
+//! Both planners run the same forward recursion over the depth-time grid. A cell's value is the
+//! best sum of P_net over the steps so far among the paths that end in it; unreachable and
+//! forbidden cells hold `-inf`, so the recursion needs no other bookkeeping.
+//!
+//! Rules that the paper left open and MODEL.md fixes, implemented here:
+//! - **Envelope rule** (§5): built into [`Cells`] (`allowed`, and `p_oct_kw` = 0 out of it).
+//! - **Slew rule** (§6): a move whose fill-fraction change exceeds Bdot_max dt is forbidden,
+//!   unless no permitted move enters step k at all from the cells the recursion has reached;
+//!   then the limit is ignored for that step. Under MPC "reached" means reached from the
+//!   committed depth, so an MPC path can, in rare 15-minute cases, use an override that the
+//!   full-horizon DP did not need; [`PathSummary::slew_overrides`] counts them.
+//! - **Ties** (§7): the shallowest of the best final depths, and tracing back the shallowest of
+//!   the best predecessors (depth index 0 is the shallowest).
+
+use crate::cells::Cells;
+
+/// Which exact planner to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlannerKind {
+    /// Full-horizon dynamic programming: the global optimum on the grid.
+    Dp,
+    /// Receding-horizon MPC with a window of `horizon_steps` steps (paper: 2).
+    Mpc {
+        /// Window length T >= 1, in steps.
+        horizon_steps: usize,
+    },
+}
+
+impl PlannerKind {
+    /// The planner itself, with its workspace.
+    pub fn planner(self) -> Box<dyn Planner> {
+        match self {
+            PlannerKind::Dp => Box::new(DpPlanner::default()),
+            PlannerKind::Mpc { horizon_steps } => Box::new(MpcPlanner::new(horizon_steps)),
+        }
+    }
+
+    /// Short name: `dp` or `mpc`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlannerKind::Dp => "dp",
+            PlannerKind::Mpc { .. } => "mpc",
+        }
+    }
+}
+
+/// The inner loop's one question: given a design's cells, which depth at each step?
+///
+/// Every planner answers with a path of depth indices (into `cells.depths_m`), one per step,
+/// that keeps to the envelope rule; [`evaluate`] then gives its exact value. Implement this
+/// trait to add a planner.
+pub trait Planner {
+    /// Chooses one depth index for each of the `cells.steps` steps.
+    fn plan(&mut self, cells: &Cells<'_>) -> Vec<usize>;
+}
+
+/// Exact full-horizon DP, O(K n_z²). Keeps its back-pointer table between calls.
+#[derive(Debug, Default, Clone)]
+pub struct DpPlanner {
+    back: Vec<u32>,
+    values: Vec<f64>,
+}
+
+impl Planner for DpPlanner {
+    fn plan(&mut self, cells: &Cells<'_>) -> Vec<usize> {
+        let (steps, n) = (cells.steps, cells.depth_count());
+        if steps == 0 {
+            return Vec::new();
+        }
+        self.back.resize(steps * n, 0);
+        self.values.resize(2 * n, 0.0);
+        let (mut prev, mut cur) = self.values.split_at_mut(n);
+        start_free(cells, prev);
+        for k in 1..steps {
+            advance(cells, k, prev, cur, &mut self.back[k * n..(k + 1) * n]);
+            std::mem::swap(&mut prev, &mut cur);
+        }
+        let mut path = vec![0; steps];
+        path[steps - 1] = shallowest_best(prev);
+        for k in (1..steps).rev() {
+            path[k - 1] = self.back[k * n + path[k]] as usize;
+        }
+        path
+    }
+}
+
+/// Receding-horizon MPC (MODEL §7): at each step, the exact DP over the next `horizon_steps`
+/// steps from the committed depth, with the measured speeds as the forecast; only the first
+/// depth is committed. A horizon of K or more steps gives the full-horizon DP's value.
+#[derive(Debug, Clone)]
+pub struct MpcPlanner {
+    horizon_steps: usize,
+    back: Vec<u32>,
+    values: Vec<f64>,
+}
+
+impl MpcPlanner {
+    /// An MPC planner with window length `horizon_steps` (clamped to at least 1).
+    pub fn new(horizon_steps: usize) -> MpcPlanner {
+        MpcPlanner { horizon_steps: horizon_steps.max(1), back: Vec::new(), values: Vec::new() }
+    }
+}
+
+impl Planner for MpcPlanner {
+    fn plan(&mut self, cells: &Cells<'_>) -> Vec<usize> {
+        let (steps, n) = (cells.steps, cells.depth_count());
+        let window = self.horizon_steps.min(steps);
+        self.back.resize(window * n, 0);
+        self.values.resize(2 * n, 0.0);
+        let mut path = Vec::with_capacity(steps);
+        for k in 0..steps {
+            let last = (k + window - 1).min(steps - 1);
+            let (mut prev, mut cur) = self.values.split_at_mut(n);
+            match path.last() {
+                None => start_free(cells, prev),
+                Some(&from) => advance_from(cells, k, from, prev),
+            }
+            for m in k + 1..=last {
+                let row = (m - k) * n;
+                advance(cells, m, prev, cur, &mut self.back[row..row + n]);
+                std::mem::swap(&mut prev, &mut cur);
+            }
+            let mut depth = shallowest_best(prev);
+            for m in (k + 1..=last).rev() {
+                depth = self.back[(m - k) * n + depth] as usize;
+            }
+            path.push(depth);
+        }
+        path
+    }
+}
+
+/// Values at step 0 with a free choice of depth: g_0j where allowed.
+fn start_free(cells: &Cells<'_>, values: &mut [f64]) {
+    for (j, value) in values.iter_mut().enumerate() {
+        let cell = cells.at(0, j);
+        *value = if cells.allowed[cell] { cells.p_oct_kw[cell] } else { f64::NEG_INFINITY };
+    }
+}
+
+/// Values at step k of the paths that start from depth `from` at step k-1 (value 0 there).
+fn advance_from(cells: &Cells<'_>, k: usize, from: usize, values: &mut [f64]) {
+    let enforce = cells.slew_may_bind[k];
+    let mut reached = false;
+    for pass_enforces in [enforce, false] {
+        for (to, value) in values.iter_mut().enumerate() {
+            let cell = cells.at(k, to);
+            let permitted =
+                cells.allowed[cell] && (!pass_enforces || cells.within_slew(k, from, to));
+            *value = if permitted {
+                reached = true;
+                (0.0 - cells.hold_pump_kw(k, from, to) - cells.change_pump_kw(from, to))
+                    + cells.p_oct_kw[cell]
+            } else {
+                f64::NEG_INFINITY
+            };
+        }
+        if reached || !enforce {
+            return;
+        }
+    }
+}
+
+/// One step of the forward recursion into step k: `cur[j]` is the best value of a permitted move
+/// from a reached cell of step k-1 into cell (k, j), plus g_kj; `back[j]` is the shallowest
+/// predecessor achieving it. Applies the slew rule, including its override.
+fn advance(cells: &Cells<'_>, k: usize, prev: &[f64], cur: &mut [f64], back: &mut [u32]) {
+    // Where no permitted move enters step k at all, the slew limit is ignored (MODEL §6).
+    if cells.slew_may_bind[k] && advance_pass::<true>(cells, k, prev, cur, back) {
+        return;
+    }
+    advance_pass::<false>(cells, k, prev, cur, back);
+}
+
+/// The recursion for one step, with or without the slew check; returns whether any cell of
+/// step k was reached.
+#[inline]
+fn advance_pass<const CHECK_SLEW: bool>(
+    cells: &Cells<'_>,
+    k: usize,
+    prev: &[f64],
+    cur: &mut [f64],
+    back: &mut [u32],
+) -> bool {
+    let n = cells.depth_count();
+    let (row_prev, row) = ((k - 1) * n, k * n);
+    let speed = &cells.grid.speed_m_s;
+    let v_prev = &speed[row_prev..row_prev + n];
+    let b_prev = &cells.fill_fraction[row_prev..row_prev + n];
+    let hd = cells.hold_pump_kw_per_m_s;
+    let limit = cells.fill_slew_limit;
+    let prev = &prev[..n];
+    let mut reached = false;
+    for j in 0..n {
+        if !cells.allowed[row + j] {
+            cur[j] = f64::NEG_INFINITY;
+            back[j] = 0;
+            continue;
+        }
+        let v = speed[row + j];
+        let b = cells.fill_fraction[row + j];
+        let cd = &cells.change_pump_kw[j * n..(j + 1) * n];
+        let mut best = f64::NEG_INFINITY;
+        let mut arg = 0u32;
+        for i in 0..n {
+            if CHECK_SLEW && (b - b_prev[i]).abs() > limit {
+                continue;
+            }
+            let candidate = prev[i] - hd * (v - v_prev[i]).max(0.0) - cd[i];
+            // Strictly greater: the first (shallowest) of equal predecessors wins.
+            if candidate > best {
+                best = candidate;
+                arg = i as u32;
+            }
+        }
+        reached |= best > f64::NEG_INFINITY;
+        cur[j] = best + cells.p_oct_kw[row + j];
+        back[j] = arg;
+    }
+    reached
+}
+
+/// Index of the first (shallowest) maximum.
+fn shallowest_best(values: &[f64]) -> usize {
+    let mut arg = 0;
+    for (j, &v) in values.iter().enumerate() {
+        if v > values[arg] {
+            arg = j;
+        }
+    }
+    arg
+}
+
+/// What one step of a path does, in kW (MODEL §6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepPower {
+    /// Generated power P_OCT, kW.
+    pub p_oct_kw: f64,
+    /// Pumping to hold depth as the speed rises, P_HD, kW.
+    pub p_hd_kw: f64,
+    /// Pumping to rise, P_CD, kW.
+    pub p_cd_kw: f64,
+}
+
+impl StepPower {
+    /// P_net = P_OCT - P_HD - P_CD, kW.
+    pub fn net_kw(&self) -> f64 {
+        self.p_oct_kw - self.p_hd_kw - self.p_cd_kw
+    }
+}
+
+/// Power of each step of `path` (P_HD(0) = P_CD(0) = 0).
+pub fn step_powers<'a>(
+    cells: &'a Cells<'_>,
+    path: &'a [usize],
+) -> impl Iterator<Item = StepPower> + 'a {
+    path.iter().enumerate().map(move |(k, &j)| {
+        let p_oct_kw = cells.p_oct_kw[cells.at(k, j)];
+        if k == 0 {
+            return StepPower { p_oct_kw, p_hd_kw: 0.0, p_cd_kw: 0.0 };
+        }
+        let from = path[k - 1];
+        StepPower {
+            p_oct_kw,
+            p_hd_kw: cells.hold_pump_kw(k, from, j),
+            p_cd_kw: cells.change_pump_kw(from, j),
+        }
+    })
+}
+
+/// Means over the K steps of what a path harvests and spends (MODEL §7, P(upsilon)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathSummary {
+    /// P(upsilon): mean P_net, kW.
+    pub mean_net_power_kw: f64,
+    /// Mean P_OCT, kW.
+    pub mean_generated_kw: f64,
+    /// Mean P_HD, kW.
+    pub mean_hold_pump_kw: f64,
+    /// Mean P_CD, kW.
+    pub mean_change_pump_kw: f64,
+    /// Moves that exceed the slew limit (possible only where no move within it was).
+    pub slew_overrides: usize,
+}
+
+/// The exact value of `path` on `cells`.
+///
+/// # Panics
+/// If `path` has the wrong length or names a depth the envelope rule forbids: planners never
+/// produce such paths.
+pub fn evaluate(cells: &Cells<'_>, path: &[usize]) -> PathSummary {
+    assert_eq!(path.len(), cells.steps, "a path has one depth per step");
+    let mut sums = [0.0; 3];
+    for (k, p) in step_powers(cells, path).enumerate() {
+        assert!(cells.allowed[cells.at(k, path[k])], "path leaves the envelope at step {k}");
+        sums[0] += p.p_oct_kw;
+        sums[1] += p.p_hd_kw;
+        sums[2] += p.p_cd_kw;
+    }
+    let slew_overrides =
+        (1..path.len()).filter(|&k| !cells.within_slew(k, path[k - 1], path[k])).count();
+    let steps = cells.steps.max(1) as f64;
+    let [generated, hold, change] = sums.map(|s| s / steps);
+    PathSummary {
+        mean_net_power_kw: generated - hold - change,
+        mean_generated_kw: generated,
+        mean_hold_pump_kw: hold,
+        mean_change_pump_kw: change,
+        slew_overrides,
+    }
+}

@@ -1,0 +1,253 @@
+//! The exact planners against an independent brute force (MODEL.md §5–§7).
+
+use octcd::cells::{Cells, SpeedGrid};
+use octcd::model::{Constants, Design};
+use octcd::plan::{DpPlanner, MpcPlanner, Planner, evaluate};
+use proptest::prelude::*;
+
+/// A speed grid with `speeds[k][j]` at evenly spaced depths over the operating band.
+fn grid(constants: &Constants, speeds: &[Vec<f64>], dt_h: f64) -> SpeedGrid {
+    let n = speeds[0].len();
+    let (lo, hi) = (constants.min_depth_m, constants.max_depth_m);
+    SpeedGrid {
+        depths_m: (0..n).map(|j| lo + (hi - lo) * j as f64 / (n - 1) as f64).collect(),
+        dt_h,
+        speed_m_s: speeds.concat(),
+    }
+}
+
+/// The best mean P_net over all n^K paths, from the formulas of MODEL §5–§6 written out again
+/// here, with the slew rule's override decided on the set of cells reachable so far.
+fn brute_force(c: &Constants, design: &Design, grid: &SpeedGrid) -> f64 {
+    let n = grid.depths_m.len();
+    let steps = grid.speed_m_s.len() / n;
+    let v = |k: usize, j: usize| grid.speed_m_s[k * n + j];
+    let z = |j: usize| grid.depths_m[j];
+    let fill = |k: usize, j: usize| {
+        c.nominal_fill_fraction
+            + c.fill_per_speed_s_per_m * (v(k, j) - c.nominal_speed_m_s)
+            + c.fill_per_depth_per_m * (z(j) - c.nominal_depth_m)
+    };
+    let ratio = design.tank_volume_m3 / c.base_tank_volume_m3;
+    let feasible = |k: usize, j: usize| {
+        let b = fill(k, j);
+        c.min_fill_fraction * ratio <= b && b <= c.max_fill_fraction * ratio
+    };
+    let in_envelope: Vec<bool> = (0..steps).map(|k| (0..n).any(|j| feasible(k, j))).collect();
+    let allowed = |k: usize, j: usize| !in_envelope[k] || feasible(k, j);
+    let p_oct = |k: usize, j: usize| {
+        if !in_envelope[k] {
+            return 0.0;
+        }
+        let area = std::f64::consts::PI * (design.rotor_diameter_m / 2.0).powi(2);
+        (0.5 * c.water_density_kg_m3 * area * c.power_coefficient * v(k, j).powi(3) / 1000.0)
+            .min(design.generator_rating_kw)
+    };
+    let limit = c.max_fill_rate_per_s * grid.dt_h * 3600.0;
+    let slew_ok = |k: usize, i: usize, j: usize| (fill(k, j) - fill(k - 1, i)).abs() <= limit;
+    // permitted[k][i][j]: the move (k-1, i) -> (k, j) is permitted.
+    let mut reachable: Vec<bool> = (0..n).map(|j| allowed(0, j)).collect();
+    let mut permitted = vec![vec![vec![false; n]; n]; steps];
+    for (k, moves) in permitted.iter_mut().enumerate().skip(1) {
+        let within = |i: usize, j: usize| reachable[i] && allowed(k, j) && slew_ok(k, i, j);
+        let any = (0..n).any(|i| (0..n).any(|j| within(i, j)));
+        *moves = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| reachable[i] && allowed(k, j) && (!any || slew_ok(k, i, j)))
+                    .collect()
+            })
+            .collect();
+        reachable = (0..n).map(|j| (0..n).any(|i| moves[i][j])).collect();
+    }
+    let mut best = f64::NEG_INFINITY;
+    let mut path = vec![0usize; steps];
+    for code in 0..n.pow(steps as u32) {
+        let mut x = code;
+        for slot in path.iter_mut() {
+            *slot = x % n;
+            x /= n;
+        }
+        if !allowed(0, path[0]) || (1..steps).any(|k| !permitted[k][path[k - 1]][path[k]]) {
+            continue;
+        }
+        let mut total = p_oct(0, path[0]);
+        for k in 1..steps {
+            let (i, j) = (path[k - 1], path[k]);
+            let dv = v(k, j) - v(k - 1, i);
+            let dz = z(j) - z(i);
+            let hd = if dv > 0.0 {
+                c.pump_energy_full_change_kwh * c.fill_per_speed_s_per_m * dv / grid.dt_h
+            } else {
+                0.0
+            };
+            let cd = if dz < 0.0 {
+                c.pump_energy_full_change_kwh * c.fill_per_depth_per_m * dz / grid.dt_h
+            } else {
+                0.0
+            };
+            total += p_oct(k, j) - hd - cd;
+        }
+        best = best.max(total);
+    }
+    best / steps as f64
+}
+
+/// A random small instance: design in the box, speeds over the Florida Current's range (low
+/// ones push steps out of the envelope), hourly or 15-minute steps.
+fn instance(max_steps: usize, max_depths: usize) -> impl Strategy<Value = (Design, SpeedGrid)> {
+    (
+        2..=max_depths,
+        1..=max_steps,
+        prop_oneof![Just(1.0), Just(0.25)],
+        [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
+    )
+        .prop_flat_map(|(n, steps, dt_h, factors)| {
+            (
+                proptest::collection::vec(proptest::collection::vec(0.2..2.4f64, n), steps),
+                Just(dt_h),
+                Just(factors),
+            )
+        })
+        .prop_map(|(speeds, dt_h, [fd, fp, fv])| {
+            let c = Constants::default();
+            let base = c.base_design();
+            let design = Design {
+                rotor_diameter_m: base.rotor_diameter_m * fd,
+                generator_rating_kw: base.generator_rating_kw * fp,
+                tank_volume_m3: base.tank_volume_m3 * fv,
+            };
+            (design, grid(&c, &speeds, dt_h))
+        })
+}
+
+fn dp_value(cells: &Cells<'_>) -> f64 {
+    evaluate(cells, &DpPlanner::default().plan(cells)).mean_net_power_kw
+}
+
+const TOLERANCE_KW: f64 = 1e-9;
+
+#[test]
+fn hand_computed_three_steps() {
+    // Two depths (50 m, 150 m), hourly; the path 50 -> 150 -> 50 m at Pg = 300 kW.
+    let c = Constants::default();
+    let g = grid(&c, &[vec![1.6, 1.5], vec![2.0, 1.8], vec![1.2, 1.4]], 1.0);
+    let design = Design { generator_rating_kw: 300.0, ..c.base_design() };
+    let cells = Cells::new(&g, &c, &design);
+    let s = evaluate(&cells, &[0, 1, 0]);
+    // P_OCT = ½ 1030 π 10² 0.415 v³ / 1000 = 67.14369 v³ kW, capped at 300 kW:
+    //   k=0: v=1.6 -> 275.02055;  k=1: v=1.8 -> 391.58 -> 300;  k=2: v=1.2 -> 116.02429.
+    // P_HD(1) = 14.02 * 0.65 * (1.8 - 1.6) / 1 = 1.8226 kW   (speed rises by 0.2 m/s)
+    // P_CD(2) = 14.02 * -0.0026 * (50 - 150) / 1 = 3.6452 kW (rising 100 m)
+    assert!((s.mean_generated_kw - (275.0205501 + 300.0 + 116.0242946) / 3.0).abs() < 1e-6);
+    assert!((s.mean_hold_pump_kw - 1.8226 / 3.0).abs() < 1e-12);
+    assert!((s.mean_change_pump_kw - 3.6452 / 3.0).abs() < 1e-12);
+    assert!((s.mean_net_power_kw - 228.5256816).abs() < 1e-6);
+    assert_eq!(s.slew_overrides, 0);
+}
+
+#[test]
+fn out_of_envelope_step_generates_nothing_and_allows_every_depth() {
+    let c = Constants::default();
+    // At 0.5 m/s no depth of the band can be held (B < 0): step 1 is out of the envelope.
+    let g = grid(&c, &[vec![1.6, 1.5, 1.4], vec![0.5, 0.5, 0.5], vec![1.6, 1.5, 1.4]], 1.0);
+    let cells = Cells::new(&g, &c, &c.base_design());
+    assert_eq!(cells.in_envelope, vec![true, false, true]);
+    assert_eq!(cells.out_of_envelope_steps(), 1);
+    assert!((0..3).all(|j| cells.allowed[cells.at(1, j)] && cells.p_oct_kw[cells.at(1, j)] == 0.0));
+    assert!((dp_value(&cells) - brute_force(&c, &c.base_design(), &g)).abs() < TOLERANCE_KW);
+}
+
+#[test]
+fn binding_slew_limit_at_15_minutes() {
+    let c = Constants::default();
+    // Limit per 15 min: 7.45e-4 * 900 = 0.6705. From 0.5 m/s at 150 m (B = -0.18 + ...) the jump
+    // to 2.4 m/s at 50 m needs dB = 0.65 * 1.9 + 0.26 = 1.495: forbidden while another move exists.
+    let speeds =
+        vec![vec![1.3, 1.1, 0.9], vec![2.4, 1.9, 1.3], vec![1.0, 2.2, 1.2], vec![2.3, 1.2, 1.0]];
+    let g = grid(&c, &speeds, 0.25);
+    let cells = Cells::new(&g, &c, &c.base_design());
+    assert!(cells.slew_may_bind.iter().any(|&b| b), "this instance must exercise the slew limit");
+    let path = DpPlanner::default().plan(&cells);
+    let s = evaluate(&cells, &path);
+    assert_eq!(s.slew_overrides, 0);
+    assert!((s.mean_net_power_kw - brute_force(&c, &c.base_design(), &g)).abs() < TOLERANCE_KW);
+}
+
+#[test]
+fn slew_override_when_no_move_is_within_the_limit() {
+    let c = Constants::default();
+    // Step 0 allows only 1.0 m/s at 50 m (B = 0.0777); step 1 only cells with B near 1: every
+    // move changes B by more than 0.6705, so the limit is ignored for step 1 (MODEL §6).
+    let g = grid(&c, &[vec![1.0, 0.3], vec![2.4, 2.6]], 0.25);
+    let cells = Cells::new(&g, &c, &c.base_design());
+    let path = DpPlanner::default().plan(&cells);
+    let s = evaluate(&cells, &path);
+    assert_eq!(s.slew_overrides, 1);
+    assert!((s.mean_net_power_kw - brute_force(&c, &c.base_design(), &g)).abs() < TOLERANCE_KW);
+    let mpc = MpcPlanner::new(2).plan(&cells);
+    assert_eq!(evaluate(&cells, &mpc).slew_overrides, 1);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    #[test]
+    fn dp_equals_brute_force((design, g) in instance(6, 4)) {
+        let c = Constants::default();
+        let cells = Cells::new(&g, &c, &design);
+        let dp = dp_value(&cells);
+        let brute = brute_force(&c, &design, &g);
+        prop_assert!((dp - brute).abs() < TOLERANCE_KW, "dp {dp} brute {brute}");
+    }
+
+    /// MPC is a feasible path of the DP's problem whenever it made no slew override, so it
+    /// cannot beat the DP; with T = K its first window is the DP itself and it matches it.
+    #[test]
+    fn mpc_versus_dp((design, g) in instance(7, 4), horizon in 1usize..4) {
+        let c = Constants::default();
+        let cells = Cells::new(&g, &c, &design);
+        let dp = dp_value(&cells);
+        let mpc = evaluate(&cells, &MpcPlanner::new(horizon).plan(&cells));
+        if mpc.slew_overrides == 0 {
+            prop_assert!(mpc.mean_net_power_kw <= dp + TOLERANCE_KW, "mpc {} dp {dp}", mpc.mean_net_power_kw);
+        }
+        let full = evaluate(&cells, &MpcPlanner::new(cells.steps).plan(&cells));
+        prop_assert!(full.mean_net_power_kw >= dp - TOLERANCE_KW);
+        if full.slew_overrides == 0 {
+            prop_assert!((full.mean_net_power_kw - dp).abs() < TOLERANCE_KW, "T=K {} dp {dp}", full.mean_net_power_kw);
+        }
+    }
+
+    #[test]
+    fn dp_beats_holding_any_feasible_depth((design, g) in instance(8, 5)) {
+        let c = Constants::default();
+        let cells = Cells::new(&g, &c, &design);
+        let dp = dp_value(&cells);
+        for j in 0..cells.depth_count() {
+            let hold = vec![j; cells.steps];
+            let allowed = (0..cells.steps).all(|k| cells.allowed[cells.at(k, j)]);
+            if allowed && (1..cells.steps).all(|k| cells.within_slew(k, j, j)) {
+                let value = evaluate(&cells, &hold).mean_net_power_kw;
+                prop_assert!(value <= dp + TOLERANCE_KW, "holding depth {j}: {value} > dp {dp}");
+            }
+        }
+    }
+}
+
+#[test]
+fn mpc_with_horizon_beyond_the_data_equals_dp_on_hourly_data() {
+    let c = Constants::default();
+    let speeds: Vec<Vec<f64>> = (0..40)
+        .map(|k| (0..9).map(|j| 1.0 + 0.8 * ((k * 7 + j * 3) % 11) as f64 / 11.0).collect())
+        .collect();
+    let g = grid(&c, &speeds, 1.0);
+    let cells = Cells::new(&g, &c, &c.base_design());
+    let dp = dp_value(&cells);
+    for horizon in [40, 100] {
+        let mpc = evaluate(&cells, &MpcPlanner::new(horizon).plan(&cells)).mean_net_power_kw;
+        assert!((mpc - dp).abs() < 1e-9, "T = {horizon}: {mpc} vs {dp}");
+    }
+    let short = evaluate(&cells, &MpcPlanner::new(2).plan(&cells)).mean_net_power_kw;
+    assert!(short <= dp + 1e-9);
+}
