@@ -1,0 +1,232 @@
+//! The TOML scenario file: overrides of the model constants and the planner settings.
+//!
+//! ```toml
+//! [constants]            # any field of `model::Constants`; defaults are the paper's
+//! water_density_kg_m3 = 1025.0
+//!
+//! [design]               # any of the three; the rest stay at the base design
+//! rotor_diameter_m = 22.0
+//!
+//! [planner]
+//! kind = "dp"            # "dp" or "mpc" (default "mpc")
+//! horizon_steps = 4      # MPC window T >= 1 (default 2)
+//! depth_count = 17       # planning depths n_z >= 2 (default 17)
+//! ```
+//!
+//! Unknown keys are rejected; a bad value is named with its line. Command-line flags override
+//! what the file says.
+
+use serde::Deserialize;
+use std::path::Path;
+
+use crate::model::{Constants, Design};
+use crate::plan::PlannerKind;
+
+/// A whole scenario: what a TOML file may set.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scenario {
+    /// Model constants (MODEL §1).
+    pub constants: Constants,
+    /// The design to evaluate, component by component.
+    pub design: DesignOverrides,
+    /// Planner settings.
+    pub planner: PlannerSettings,
+}
+
+/// Design components a scenario may set; unset ones stay at the base design.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DesignOverrides {
+    /// Rotor diameter, m.
+    pub rotor_diameter_m: Option<f64>,
+    /// Generator rated power, kW.
+    pub generator_rating_kw: Option<f64>,
+    /// Volume of each buoyancy tank, m³.
+    pub tank_volume_m3: Option<f64>,
+}
+
+/// The exact planner's settings.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerSettings {
+    /// Which planner (paper: MPC).
+    pub kind: PlannerName,
+    /// MPC window T in steps (paper: 2).
+    pub horizon_steps: usize,
+    /// Number of planning depths n_z (paper: 17).
+    pub depth_count: usize,
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        PlannerSettings { kind: PlannerName::Mpc, horizon_steps: 2, depth_count: 17 }
+    }
+}
+
+impl PlannerSettings {
+    /// The planner these settings name.
+    pub fn kind(&self) -> PlannerKind {
+        match self.kind {
+            PlannerName::Dp => PlannerKind::Dp,
+            PlannerName::Mpc => PlannerKind::Mpc { horizon_steps: self.horizon_steps },
+        }
+    }
+}
+
+/// Planner names as written in a scenario file or on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum PlannerName {
+    /// Full-horizon DP.
+    Dp,
+    /// Receding-horizon MPC.
+    Mpc,
+}
+
+/// A scenario file that cannot be used, with file, line and column where known.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}{}: {message}", position.map(|(l, c)| format!(", line {l}, column {c}")).unwrap_or_default())]
+pub struct ScenarioError {
+    /// The file as the user named it.
+    pub file: String,
+    /// 1-based line and column.
+    pub position: Option<(usize, usize)>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl Scenario {
+    /// Reads, parses and validates a scenario file.
+    pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            file: file.clone(),
+            position: None,
+            message: format!("cannot read the file: {e}"),
+        })?;
+        Scenario::from_toml(&file, &text)
+    }
+
+    /// Parses and validates scenario text; `file` names it in errors.
+    pub fn from_toml(file: &str, text: &str) -> Result<Scenario, ScenarioError> {
+        let error =
+            |position, message: String| ScenarioError { file: file.to_string(), position, message };
+        let scenario: Scenario = toml::from_str(text).map_err(|e| {
+            let position = e.span().map(|span| line_column(text, span.start));
+            error(position, e.message().trim().replace('\n', " "))
+        })?;
+        if let Err(bad) = scenario.validate() {
+            let (table, key, message) = bad;
+            return Err(error(find_key(text, table, key), format!("{table}.{key}: {message}")));
+        }
+        Ok(scenario)
+    }
+
+    /// Checks every value; on failure returns (table, key, what is wrong).
+    fn validate(&self) -> Result<(), (&'static str, &'static str, String)> {
+        self.constants
+            .validate()
+            .map_err(|e| ("constants", e.field, format!("{} {}", e.value, e.reason)))?;
+        let d = &self.design;
+        for (key, value) in [
+            ("rotor_diameter_m", d.rotor_diameter_m),
+            ("generator_rating_kw", d.generator_rating_kw),
+            ("tank_volume_m3", d.tank_volume_m3),
+        ] {
+            if let Some(x) = value.filter(|x| !(x.is_finite() && *x > 0.0)) {
+                return Err(("design", key, format!("{x} must be a positive finite number")));
+            }
+        }
+        if self.planner.horizon_steps < 1 {
+            return Err(("planner", "horizon_steps", "must be at least 1".into()));
+        }
+        if self.planner.depth_count < 2 {
+            return Err(("planner", "depth_count", "must be at least 2".into()));
+        }
+        Ok(())
+    }
+
+    /// The design: the scenario's components over the base design of its constants.
+    pub fn design(&self) -> Design {
+        let base = self.constants.base_design();
+        Design {
+            rotor_diameter_m: self.design.rotor_diameter_m.unwrap_or(base.rotor_diameter_m),
+            generator_rating_kw: self
+                .design
+                .generator_rating_kw
+                .unwrap_or(base.generator_rating_kw),
+            tank_volume_m3: self.design.tank_volume_m3.unwrap_or(base.tank_volume_m3),
+        }
+    }
+}
+
+/// 1-based line and column of a byte offset.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// Where `key` is set inside `[table]`, for naming the line of a value that failed validation.
+fn find_key(text: &str, table: &str, key: &str) -> Option<(usize, usize)> {
+    let mut current = "";
+    for (i, line) in text.lines().enumerate() {
+        let trimmed = line.trim_start();
+        if let Some(rest) = trimmed.strip_prefix('[') {
+            current = rest.split(']').next().unwrap_or("").trim();
+            continue;
+        }
+        let bare = trimmed.split('=').next().unwrap_or("").trim().trim_matches('"');
+        if current == table && bare == key {
+            return Some((i + 1, line.len() - trimmed.len() + 1));
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_file_is_the_paper() {
+        let s = Scenario::from_toml("s.toml", "").unwrap();
+        assert_eq!(s, Scenario::default());
+        assert_eq!(s.design(), Constants::default().base_design());
+    }
+
+    #[test]
+    fn overrides_apply() {
+        let s = Scenario::from_toml(
+            "s.toml",
+            "[constants]\nwater_density_kg_m3 = 1025\n[design]\nrotor_diameter_m = 22\n[planner]\nkind = \"dp\"\n",
+        )
+        .unwrap();
+        assert_eq!(s.constants.water_density_kg_m3, 1025.0);
+        assert_eq!(s.design().rotor_diameter_m, 22.0);
+        assert_eq!(s.design().generator_rating_kw, 700.0);
+        assert_eq!(s.planner.kind(), PlannerKind::Dp);
+    }
+
+    #[test]
+    fn unknown_key_is_named_with_its_line() {
+        let e = Scenario::from_toml("s.toml", "[constants]\n\nrho = 1025\n").unwrap_err();
+        assert_eq!(e.position.map(|p| p.0), Some(3));
+        assert!(e.message.contains("rho"), "{e}");
+    }
+
+    #[test]
+    fn bad_value_is_named_with_its_line() {
+        let e = Scenario::from_toml(
+            "s.toml",
+            "[constants]\npower_coefficient = 0.4\nwater_density_kg_m3 = -3\n",
+        )
+        .unwrap_err();
+        assert_eq!(e.position, Some((3, 1)));
+        assert!(e.message.contains("constants.water_density_kg_m3"), "{e}");
+        let e = Scenario::from_toml("s.toml", "[planner]\ndepth_count = 1\n").unwrap_err();
+        assert_eq!(e.position, Some((2, 1)));
+    }
+}

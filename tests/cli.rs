@@ -1,0 +1,319 @@
+//! End-to-end runs of the `octcd` binary: good runs, and every bad input of the foundation issue
+//! rejected with exit status 2, nothing on stdout and one stderr line naming the file or flag.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn octcd(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_octcd")).args(args).output().expect("the binary runs")
+}
+
+fn write(dir: &Path, name: &str, contents: &[u8]) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, contents).unwrap();
+    path
+}
+
+/// A valid small dataset: `steps` hourly stamps, bins at 40, 100 and 160 m.
+fn good_csv(steps: usize) -> String {
+    let mut s = String::from("time,depth_m,speed_m_s\n");
+    for k in 0..steps {
+        for (z, v) in [(40, 1.6), (100, 1.3), (160, 1.0)] {
+            s += &format!("{k},{z},{:.3}\n", v + 0.1 * ((k % 3) as f64));
+        }
+    }
+    s
+}
+
+/// Asserts the CONTRACT's bad-input behaviour and that stderr says `needles`.
+fn assert_rejected(out: &Output, needles: &[&str]) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "exit status; stderr: {stderr}");
+    assert!(
+        out.stdout.is_empty(),
+        "stdout must be empty, got {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one line on stderr, got: {stderr}");
+    for needle in needles {
+        assert!(stderr.contains(needle), "stderr should mention `{needle}`: {stderr}");
+    }
+}
+
+fn plan_on(dir: &Path, name: &str, contents: &str) -> Output {
+    let path = write(dir, name, contents.as_bytes());
+    octcd(&["plan", "--currents", path.to_str().unwrap()])
+}
+
+#[test]
+fn bad_current_files_are_rejected_with_file_line_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let header = "time,depth_m,speed_m_s\n";
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "missing_column.csv",
+            "time,depth_m\n0,40\n".into(),
+            vec!["missing_column.csv", "line 1", "speed_m_s"],
+        ),
+        ("missing_v.csv", "time,depth_m,u_m_s\n0,40,1\n".into(), vec!["missing_v.csv", "v_m_s"]),
+        (
+            "bad_number.csv",
+            good_csv(3).replacen("1,100,1.400", "1,100,fast", 1),
+            vec!["bad_number.csv", "line 6", "column 3 (speed_m_s)", "fast"],
+        ),
+        (
+            "nan.csv",
+            good_csv(3).replacen("1,100,1.400", "1,100,NaN", 1),
+            vec!["nan.csv", "line 6", "column 3", "NaN"],
+        ),
+        (
+            "inf_depth.csv",
+            good_csv(3).replacen("1,100,", "1,inf,", 1),
+            vec!["inf_depth.csv", "line 6", "column 2"],
+        ),
+        (
+            "negative.csv",
+            good_csv(3).replacen("2,160,1.200", "2,160,-0.2", 1),
+            vec!["negative.csv", "line 10", "column 3", "negative"],
+        ),
+        (
+            "short_row.csv",
+            good_csv(3).replacen("1,100,1.400", "1,100", 1),
+            vec!["short_row.csv", "line 6", "short row"],
+        ),
+        (
+            "duplicate.csv",
+            format!("{}0,100,1.0\n", good_csv(3)),
+            vec!["duplicate.csv", "line 11", "duplicate", "first at line 3"],
+        ),
+        (
+            "lacks_bin.csv",
+            good_csv(3).replacen("1,160,1.100\n", "", 1),
+            vec!["lacks_bin.csv", "line 5", "160"],
+        ),
+        (
+            "non_uniform.csv",
+            good_csv(4).replace("3,", "3.5,"),
+            vec!["non_uniform.csv", "line 11", "column 1 (time)", "time step"],
+        ),
+        (
+            "bad_time.csv",
+            good_csv(3).replace("2,", "yesterday,"),
+            vec!["bad_time.csv", "line 8", "yesterday"],
+        ),
+        (
+            "mixed_time.csv",
+            good_csv(2).replace("1,", "2017-09-01T01:00:00Z,"),
+            vec!["mixed_time.csv", "line 5", "mix"],
+        ),
+        (
+            "band.csv",
+            good_csv(3).replace(",160,", ",120,"),
+            vec!["band.csv", "depth", "do not cover"],
+        ),
+        ("one_step.csv", good_csv(1), vec!["one_step.csv", "at least 2 time steps"]),
+        ("empty.csv", String::new(), vec!["empty.csv", "empty"]),
+        ("header_only.csv", header.into(), vec!["header_only.csv", "empty"]),
+    ];
+    for (name, contents, needles) in cases {
+        let out = plan_on(d, name, &contents);
+        assert_rejected(&out, &needles);
+    }
+    let binary = write(d, "binary.csv", b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR");
+    assert_rejected(
+        &octcd(&["plan", "--currents", binary.to_str().unwrap()]),
+        &["binary.csv", "binary"],
+    );
+    let missing = d.join("no_such_file.csv");
+    assert_rejected(
+        &octcd(&["plan", "--currents", missing.to_str().unwrap()]),
+        &["no_such_file.csv", "cannot read"],
+    );
+}
+
+#[test]
+fn bad_flags_are_rejected_naming_the_flag() {
+    for (args, needle) in [
+        (vec!["plan", "--design", "20,700"], "--design"),
+        (vec!["plan", "--design", "20,-700,31"], "--design"),
+        (vec!["plan", "--design", "20,700,inf"], "--design"),
+        (vec!["plan", "--design", "0,700,31"], "--design"),
+        (vec!["mass", "--design", "20,NaN,31"], "--design"),
+        (vec!["plan", "--horizon", "0"], "--horizon"),
+        (vec!["plan", "--depths", "1"], "--depths"),
+        (vec!["plan", "--planner", "greedy"], "--planner"),
+        (vec!["plan", "--frobnicate"], "--frobnicate"),
+        (vec!["synth", "--days", "0", "--out", "x.csv"], "--days"),
+    ] {
+        assert_rejected(&octcd(&args), &[needle]);
+    }
+}
+
+#[test]
+fn bad_scenario_files_are_rejected_with_line_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let unknown = write(dir.path(), "unknown.toml", b"[constants]\n\nrho = 1025\n");
+    assert_rejected(
+        &octcd(&["plan", "--scenario", unknown.to_str().unwrap()]),
+        &["unknown.toml", "line 3", "rho"],
+    );
+    let bad = write(dir.path(), "bad.toml", b"[constants]\npower_coefficient = -0.4\n");
+    assert_rejected(
+        &octcd(&["mass", "--scenario", bad.to_str().unwrap()]),
+        &["bad.toml", "line 2", "power_coefficient"],
+    );
+    let syntax = write(dir.path(), "syntax.toml", b"[planner\n");
+    assert_rejected(
+        &octcd(&["plan", "--scenario", syntax.to_str().unwrap()]),
+        &["syntax.toml", "line 1"],
+    );
+}
+
+fn json(out: &Output) -> serde_json::Value {
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("one JSON object on stdout")
+}
+
+#[test]
+fn plan_json_has_the_contract_fields() {
+    let r = json(&octcd(&["plan", "--json"]));
+    for key in [
+        "design",
+        "mass_kg",
+        "planner",
+        "horizon",
+        "depths",
+        "steps",
+        "dt_h",
+        "mean_net_power_kw",
+        "mean_generated_kw",
+        "mean_hold_pump_kw",
+        "mean_change_pump_kw",
+        "power_to_weight_kw_per_kg",
+        "out_of_envelope_steps",
+        "timing_s",
+        "path",
+    ] {
+        assert!(r.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(r["planner"], "mpc");
+    assert_eq!(r["horizon"], 2);
+    assert_eq!(r["depths"], 17);
+    assert_eq!(r["steps"], 720);
+    assert_eq!(r["design"]["rotor_diameter_m"], 20.0);
+    assert_eq!(r["mass_kg"]["total"].as_f64().unwrap().round(), 497418.0);
+    let path = r["path"].as_array().unwrap();
+    assert_eq!(path.len(), 720);
+    for key in ["time_h", "depth_m", "speed_m_s", "fill_fraction", "p_oct_kw", "p_hd_kw", "p_cd_kw"]
+    {
+        assert!(path[0].get(key).is_some(), "path point lacks {key}");
+    }
+    let net = r["mean_net_power_kw"].as_f64().unwrap();
+    let parts = r["mean_generated_kw"].as_f64().unwrap()
+        - r["mean_hold_pump_kw"].as_f64().unwrap()
+        - r["mean_change_pump_kw"].as_f64().unwrap();
+    assert!((net - parts).abs() < 1e-9);
+    let dp = json(&octcd(&["plan", "--json", "--planner", "dp"]));
+    assert!(dp["mean_net_power_kw"].as_f64().unwrap() >= net - 1e-9, "DP is the optimum");
+}
+
+#[test]
+fn row_order_time_format_and_components_do_not_change_the_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sorted = good_csv(6);
+    let mut lines: Vec<&str> = sorted.lines().skip(1).collect();
+    lines.reverse();
+    let shuffled = format!("time,depth_m,speed_m_s\n{}\n", lines.join("\n"));
+    let rfc = sorted.lines().enumerate().map(|(i, l)| {
+        if i == 0 {
+            return l.to_string();
+        }
+        let (k, rest) = l.split_once(',').unwrap();
+        format!("2017-09-01T{:02}:00:00Z,{rest}", k.parse::<u32>().unwrap())
+    });
+    let rfc = rfc.collect::<Vec<_>>().join("\n");
+    // u, v components whose hypot is the speed: 3-4-5 scaled.
+    let uv = sorted.lines().enumerate().map(|(i, l)| {
+        if i == 0 {
+            return "time,depth_m,u_m_s,v_m_s".to_string();
+        }
+        let mut f = l.split(',');
+        let (t, z, v) =
+            (f.next().unwrap(), f.next().unwrap(), f.next().unwrap().parse::<f64>().unwrap());
+        format!("{t},{z},{},{}", 0.6 * v, -0.8 * v)
+    });
+    let uv = uv.collect::<Vec<_>>().join("\n");
+    let mut values = Vec::new();
+    for (name, contents) in
+        [("a.csv", sorted.clone()), ("b.csv", shuffled), ("c.csv", rfc), ("d.csv", uv)]
+    {
+        let path = write(d, name, contents.as_bytes());
+        let r = json(&octcd(&[
+            "plan",
+            "--json",
+            "--planner",
+            "dp",
+            "--currents",
+            path.to_str().unwrap(),
+        ]));
+        values.push(r["mean_net_power_kw"].as_f64().unwrap());
+    }
+    for v in &values[1..] {
+        assert!((v - values[0]).abs() < 1e-9, "{values:?}");
+    }
+}
+
+#[test]
+fn out_writes_the_path_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("run");
+    let out = octcd(&["plan", "--planner", "dp", "--out", out_dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0));
+    let human = String::from_utf8(out.stdout).unwrap();
+    assert!(human.contains("P/m_t") && human.contains("kW/kg"), "{human}");
+    let csv = std::fs::read_to_string(out_dir.join("path.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 721);
+    assert!(csv.starts_with("time_h,time,depth_m,speed_m_s,fill_fraction"));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(report["planner"], "dp");
+    let leftovers: Vec<_> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left behind");
+}
+
+#[test]
+fn mass_json_reproduces_table_ii_case_iii() {
+    // Table II prints Pg = 495 kW rounded; 495.3 kW gives its printed masses (see model.rs).
+    let r = json(&octcd(&["mass", "--json", "--design", "22,495.3,18.824"]));
+    assert_eq!(r["rotor"].as_f64().unwrap().round(), 80795.0);
+    assert_eq!(r["generator"].as_f64().unwrap().round(), 1633.0);
+    assert_eq!(r["tanks"].as_f64().unwrap().round(), 12372.0);
+    assert_eq!(r["total"].as_f64().unwrap().round(), 508353.0);
+}
+
+#[test]
+fn scenario_sets_the_planner_and_flags_override_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = write(dir.path(), "s.toml", b"[planner]\nkind = \"dp\"\ndepth_count = 9\n");
+    let r = json(&octcd(&["plan", "--json", "--scenario", s.to_str().unwrap()]));
+    assert_eq!(r["planner"], "dp");
+    assert_eq!(r["depths"], 9);
+    let r = json(&octcd(&[
+        "plan",
+        "--json",
+        "--scenario",
+        s.to_str().unwrap(),
+        "--planner",
+        "mpc",
+        "--depths",
+        "5",
+    ]));
+    assert_eq!(r["planner"], "mpc");
+    assert_eq!(r["depths"], 5);
+}
