@@ -111,11 +111,18 @@ fn main() -> ExitCode {
             let _ = e.print();
             return ExitCode::SUCCESS;
         }
+        Err(e) if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            let _ = e.print();
+            return ExitCode::from(2);
+        }
         Err(e) => {
+            // Clap's message spans several lines; the contract wants one.
             let rendered = e.render().to_string();
-            let first = rendered.lines().next().unwrap_or("invalid usage").trim();
+            let mut lines = rendered.lines().map(str::trim);
+            let first = lines.next().unwrap_or("invalid usage");
             let first = first.strip_prefix("error: ").unwrap_or(first);
-            eprintln!("octcd: {first} (see octcd --help)");
+            let values = lines.find(|l| l.starts_with("[possible values")).map(|l| format!(" {l}"));
+            eprintln!("octcd: {first}{} (see octcd --help)", values.unwrap_or_default());
             return ExitCode::from(2);
         }
     };
