@@ -15,7 +15,10 @@ fn regeneration_is_byte_identical() {
         .unwrap();
     assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
     let regenerated = std::fs::read_to_string(&out).unwrap();
-    assert!(regenerated == EMBEDDED_DEFAULT_CSV, "data/florida_current_synthetic.csv is stale: rerun `octcd synth`");
+    assert!(
+        regenerated == EMBEDDED_DEFAULT_CSV,
+        "data/florida_current_synthetic.csv is stale: rerun `octcd synth`"
+    );
 }
 
 #[test]
@@ -28,5 +31,8 @@ fn embedded_default_is_30_days_hourly_with_a_few_steps_out_of_the_envelope() {
     let c = Constants::default();
     let grid = SpeedGrid::new(&field, &c, 17).unwrap();
     let out = Cells::new(&grid, &c, &c.base_design()).out_of_envelope_steps();
-    assert!((14..=43).contains(&out), "{out} of 720 steps out of the baseline envelope (want 2-6%)");
+    assert!(
+        (14..=43).contains(&out),
+        "{out} of 720 steps out of the baseline envelope (want 2-6%)"
+    );
 }
