@@ -33,6 +33,7 @@
 #![warn(missing_docs)]
 
 pub mod cells;
+pub mod codesign;
 pub mod currents;
 pub mod model;
 pub mod output;

@@ -1,0 +1,357 @@
+//! The outer loop (MODEL.md §8): maximize P(upsilon) / m_t(upsilon) over the design box, for any
+//! subset of (d, Pg, nu), with argmin's executor driving every optimizer.
+//!
+//! Optimizers work in *normalized coordinates*: each free variable x in [lo, hi] (0.1–1.1 x base,
+//! MODEL §2) is u = (x - lo) / (hi - lo) in [0, 1]. How each method keeps to the box:
+//! - the GA and PSO draw and clamp their populations in [0, 1];
+//! - Nelder-Mead evaluates the objective at the projection clamp(u, 0, 1), so a simplex that
+//!   leaves the box sees the value on its face and an optimum can sit exactly on a bound; the
+//!   reported design is the projected point;
+//! - L-BFGS (unconstrained) works in y with u = (1 + sin y) / 2, so every y is inside the box
+//!   and u = 1 (or 0) is a regular stationary point of the transformed problem.
+//!
+//! Costs are minimized, so every objective returns -P/m_t in W/kg (kW/kg x 1000, which keeps
+//! argmin's absolute tolerances meaningful).
+
+pub mod ga;
+pub mod methods;
+
+use std::str::FromStr;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+use argmin::core::observers::Observe;
+use argmin::core::{CostFunction, Error, State};
+use serde::Serialize;
+
+use crate::cells::{Cells, SpeedGrid};
+use crate::model::{Constants, Design};
+use crate::plan::{PlannerKind, evaluate};
+
+/// One component of the design vector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum DesignVar {
+    /// Rotor diameter d, m.
+    #[serde(rename = "d")]
+    RotorDiameter,
+    /// Generator rating Pg, kW.
+    #[serde(rename = "pg")]
+    GeneratorRating,
+    /// Tank volume nu, m³.
+    #[serde(rename = "nu")]
+    TankVolume,
+}
+
+impl DesignVar {
+    /// All three, in the order (d, Pg, nu).
+    pub const ALL: [DesignVar; 3] =
+        [DesignVar::RotorDiameter, DesignVar::GeneratorRating, DesignVar::TankVolume];
+
+    /// Index into (d, Pg, nu).
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Short name as on the command line: `d`, `pg`, `nu`.
+    pub fn name(self) -> &'static str {
+        ["d", "pg", "nu"][self.index()]
+    }
+}
+
+/// A non-empty set of free design variables, in the order (d, Pg, nu).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(transparent)]
+pub struct VarSet(Vec<DesignVar>);
+
+impl VarSet {
+    /// All three variables.
+    pub fn all() -> VarSet {
+        VarSet(DesignVar::ALL.to_vec())
+    }
+
+    /// The free variables.
+    pub fn vars(&self) -> &[DesignVar] {
+        &self.0
+    }
+
+    /// As written on the command line, e.g. `d,pg,nu`.
+    pub fn label(&self) -> String {
+        self.0.iter().map(|v| v.name()).collect::<Vec<_>>().join(",")
+    }
+}
+
+impl FromStr for VarSet {
+    type Err = String;
+
+    /// Parses `d,pg,nu` or any non-empty subset, in any order, without repeats.
+    fn from_str(text: &str) -> Result<VarSet, String> {
+        let mut vars = Vec::new();
+        for name in text.split(',').map(str::trim) {
+            let var = match name.to_ascii_lowercase().as_str() {
+                "d" => DesignVar::RotorDiameter,
+                "pg" => DesignVar::GeneratorRating,
+                "nu" => DesignVar::TankVolume,
+                other => return Err(format!("unknown design variable `{other}` (use d, pg, nu)")),
+            };
+            if vars.contains(&var) {
+                return Err(format!("design variable `{name}` given twice"));
+            }
+            vars.push(var);
+        }
+        vars.sort_by_key(|v| v.index());
+        Ok(VarSet(vars))
+    }
+}
+
+/// The design box of MODEL §2 restricted to the free variables, in normalized coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignSpace {
+    /// Values of the held variables (and the base of the free ones).
+    pub base: Design,
+    /// Lower bounds of (d, Pg, nu).
+    pub lower: [f64; 3],
+    /// Upper bounds of (d, Pg, nu).
+    pub upper: [f64; 3],
+    /// The free variables.
+    pub vars: VarSet,
+}
+
+impl DesignSpace {
+    /// The paper's box, 0.1–1.1 x base, around the base design of `constants`.
+    pub fn new(constants: &Constants, vars: VarSet) -> DesignSpace {
+        let (lower, upper) = constants.design_bounds();
+        DesignSpace {
+            base: constants.base_design(),
+            lower: lower.to_array(),
+            upper: upper.to_array(),
+            vars,
+        }
+    }
+
+    /// Number of free variables.
+    pub fn dim(&self) -> usize {
+        self.vars.vars().len()
+    }
+
+    /// The design at normalized coordinates `u`, each clamped to [0, 1] (the projection).
+    pub fn design(&self, u: &[f64]) -> Design {
+        let mut x = self.base.to_array();
+        for (var, &ui) in self.vars.vars().iter().zip(u) {
+            let i = var.index();
+            x[i] = self.lower[i] + ui.clamp(0.0, 1.0) * (self.upper[i] - self.lower[i]);
+        }
+        Design::from_array(x)
+    }
+
+    /// Normalized coordinates of `design`'s free variables.
+    pub fn coords(&self, design: &Design) -> Vec<f64> {
+        let x = design.to_array();
+        self.vars
+            .vars()
+            .iter()
+            .map(|v| {
+                let i = v.index();
+                (x[i] - self.lower[i]) / (self.upper[i] - self.lower[i])
+            })
+            .collect()
+    }
+
+    /// Width hi - lo of each free variable, for the chain rule to normalized coordinates.
+    pub fn widths(&self) -> Vec<f64> {
+        self.vars.vars().iter().map(|v| self.upper[v.index()] - self.lower[v.index()]).collect()
+    }
+}
+
+/// A design evaluated exactly: the numbers the tables compare (MODEL §8).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ExactPoint {
+    /// The design.
+    pub design: Design,
+    /// P(upsilon) by the exact planner, kW.
+    pub power_kw: f64,
+    /// m_t(upsilon), kg.
+    pub total_mass_kg: f64,
+    /// P / m_t, kW/kg.
+    pub power_to_weight_kw_per_kg: f64,
+}
+
+/// Counts inner solves (planner runs and QP solves) across threads.
+#[derive(Debug, Clone, Default)]
+pub struct Counter(Arc<AtomicUsize>);
+
+impl Counter {
+    /// Adds one.
+    pub fn tick(&self) {
+        self.0.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// The count so far.
+    pub fn get(&self) -> usize {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+/// The exact objective: the configured planner (DP or MPC) on every design, counted. Cheap to
+/// clone: clones share the counter.
+#[derive(Clone)]
+pub struct ExactObjective<'a> {
+    /// Speeds on the planning depth grid.
+    pub grid: &'a SpeedGrid,
+    /// Model constants.
+    pub constants: &'a Constants,
+    /// The box and free variables.
+    pub space: &'a DesignSpace,
+    /// The exact planner.
+    pub planner: PlannerKind,
+    /// Inner solves so far.
+    pub counter: Counter,
+}
+
+impl ExactObjective<'_> {
+    /// Plans `design` exactly and evaluates its path (one inner solve).
+    pub fn point(&self, design: &Design) -> ExactPoint {
+        self.counter.tick();
+        let cells = Cells::new(self.grid, self.constants, design);
+        let path = self.planner.planner().plan(&cells);
+        let power_kw = evaluate(&cells, &path).mean_net_power_kw;
+        let total_mass_kg = self.constants.mass(design).total_kg;
+        ExactPoint {
+            design: *design,
+            power_kw,
+            total_mass_kg,
+            power_to_weight_kw_per_kg: power_kw / total_mass_kg,
+        }
+    }
+}
+
+/// Converts P/m_t in kW/kg to the minimized cost (-W/kg) and back.
+pub fn cost_of(power_to_weight_kw_per_kg: f64) -> f64 {
+    -1000.0 * power_to_weight_kw_per_kg
+}
+
+/// The inverse of [`cost_of`].
+pub fn power_to_weight_of(cost: f64) -> f64 {
+    -cost / 1000.0
+}
+
+impl CostFunction for ExactObjective<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, u: &Vec<f64>) -> Result<f64, Error> {
+        Ok(cost_of(self.point(&self.space.design(u)).power_to_weight_kw_per_kg))
+    }
+}
+
+/// What an optimizer had reached after some iteration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    /// Inner solves spent so far.
+    pub evaluations: usize,
+    /// Best cost so far (exact or smoothed, as the method's objective).
+    pub best_cost: f64,
+    /// Normalized coordinates of the best point so far.
+    pub best_coords: Vec<f64>,
+}
+
+/// An argmin observer that records a [`Snapshot`] after initialization and every iteration:
+/// the history behind the convergence figure.
+pub struct Recorder<I> {
+    counter: Counter,
+    snapshots: Arc<Mutex<Vec<Snapshot>>>,
+    coords_of: fn(&I) -> Option<Vec<f64>>,
+}
+
+impl<I> Recorder<I> {
+    /// Records against `counter`, reading the best point of a state with `coords_of`; the
+    /// snapshots land in the returned shared vector.
+    pub fn new(
+        counter: Counter,
+        coords_of: fn(&I) -> Option<Vec<f64>>,
+    ) -> (Self, Arc<Mutex<Vec<Snapshot>>>) {
+        let snapshots = Arc::new(Mutex::new(Vec::new()));
+        (Recorder { counter, snapshots: snapshots.clone(), coords_of }, snapshots)
+    }
+
+    fn record(&self, state: &I)
+    where
+        I: State<Float = f64>,
+    {
+        let Some(best_coords) = (self.coords_of)(state) else { return };
+        let snapshot = Snapshot {
+            evaluations: self.counter.get(),
+            best_cost: state.get_best_cost(),
+            best_coords,
+        };
+        if let Ok(mut s) = self.snapshots.lock() {
+            s.push(snapshot);
+        }
+    }
+}
+
+impl<I: State<Float = f64>> Observe<I> for Recorder<I> {
+    fn observe_init(
+        &mut self,
+        _name: &str,
+        state: &I,
+        _kv: &argmin::core::KV,
+    ) -> Result<(), Error> {
+        self.record(state);
+        Ok(())
+    }
+
+    fn observe_iter(&mut self, state: &I, _kv: &argmin::core::KV) -> Result<(), Error> {
+        self.record(state);
+        Ok(())
+    }
+}
+
+/// One point of a convergence history (CONTRACT `history`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct HistoryPoint {
+    /// Inner solves spent.
+    pub evaluations: usize,
+    /// Best exact P/m_t found with that many, kW/kg.
+    pub best_power_to_weight_kw_per_kg: f64,
+}
+
+/// One point of the sensitivity sweep (paper Fig. 5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SensitivityPoint {
+    /// The variable changed (the others at base).
+    pub var: DesignVar,
+    /// Its change from base, percent.
+    pub change_percent: f64,
+    /// The design, evaluated exactly.
+    #[serde(flatten)]
+    pub point: ExactPoint,
+}
+
+/// Sweeps each design variable over ±`span` (a fraction, 0.1 = ±10%) of its base in `points`
+/// evenly spaced values, the others held at base, each evaluated exactly (in parallel).
+pub fn sensitivity(
+    objective: &ExactObjective<'_>,
+    span: f64,
+    points: usize,
+) -> Vec<SensitivityPoint> {
+    use rayon::prelude::*;
+    let base = objective.space.base.to_array();
+    let steps = points.max(2) - 1;
+    let jobs: Vec<(DesignVar, f64)> = DesignVar::ALL
+        .iter()
+        .flat_map(|&var| {
+            (0..=steps).map(move |i| (var, -span + 2.0 * span * i as f64 / steps as f64))
+        })
+        .collect();
+    jobs.par_iter()
+        .map(|&(var, change)| {
+            let mut x = base;
+            x[var.index()] *= 1.0 + change;
+            SensitivityPoint {
+                var,
+                change_percent: 100.0 * change,
+                point: objective.point(&Design::from_array(x)),
+            }
+        })
+        .collect()
+}
