@@ -99,12 +99,13 @@ impl GeneticAlgorithm {
                     }
                 }
             }
+            let mutation_probability = 1.0 / self.dim as f64;
             for child in [&mut c1, &mut c2] {
-                for g in 0..self.dim {
-                    if self.rng.random::<f64>() < 1.0 / self.dim as f64 {
-                        child[g] = self.mutate(child[g]);
+                for gene in child.iter_mut() {
+                    if self.rng.random::<f64>() < mutation_probability {
+                        *gene = self.mutate(*gene);
                     }
-                    child[g] = child[g].clamp(0.0, 1.0);
+                    *gene = gene.clamp(0.0, 1.0);
                 }
             }
             children.push(c1);
