@@ -1,0 +1,368 @@
+//! The convex relaxation (MODEL.md §7 "Convex relaxation") against the exact DP, its closed form
+//! on a tiny instance, its smoothing limit, and its envelope-theorem gradient against central
+//! differences.
+
+use octcd::cells::{Cells, SpeedGrid};
+use octcd::currents::CurrentField;
+use octcd::model::{Constants, Design};
+use octcd::plan::{DpPlanner, Planner, evaluate};
+use octcd::relax::{
+    RelaxError, RelaxMode, RelaxSettings, RelaxStatus, Relaxation, RelaxedPlanner, SolverFailure,
+    power_to_weight_gradient,
+};
+use proptest::prelude::*;
+
+/// A speed grid with `speeds[k][j]` at evenly spaced depths over the operating band.
+fn grid(constants: &Constants, speeds: &[Vec<f64>], dt_h: f64) -> SpeedGrid {
+    let n = speeds[0].len();
+    let (lo, hi) = (constants.min_depth_m, constants.max_depth_m);
+    SpeedGrid {
+        depths_m: (0..n).map(|j| lo + (hi - lo) * j as f64 / (n - 1) as f64).collect(),
+        dt_h,
+        speed_m_s: speeds.concat(),
+    }
+}
+
+/// A random small instance: design in the box, speeds over the Florida Current's range (low
+/// ones push steps out of the envelope), hourly or 15-minute steps.
+fn instance(max_steps: usize, max_depths: usize) -> impl Strategy<Value = (Design, SpeedGrid)> {
+    (
+        2..=max_depths,
+        1..=max_steps,
+        prop_oneof![Just(1.0), Just(0.25)],
+        [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
+    )
+        .prop_flat_map(|(n, steps, dt_h, factors)| {
+            (
+                proptest::collection::vec(proptest::collection::vec(0.2..2.4f64, n), steps),
+                Just(dt_h),
+                Just(factors),
+            )
+        })
+        .prop_map(|(speeds, dt_h, factors)| {
+            let c = Constants::default();
+            let base = c.base_design().to_array();
+            let design = Design::from_array(std::array::from_fn(|i| base[i] * factors[i]));
+            (design, grid(&c, &speeds, dt_h))
+        })
+}
+
+fn dp_value(cells: &Cells<'_>) -> f64 {
+    evaluate(cells, &DpPlanner::default().plan(cells)).mean_net_power_kw
+}
+
+/// Clarabel stops when the duality gap is below tol_gap_abs + tol_gap_rel |objective| (both
+/// 1e-8 by default) and the residuals below tol_feas = 1e-8 relative to the data's norms. The
+/// reported bound is the larger of the primal and dual values, so what remains is the
+/// feasibility error of the dual point times the data scale: with g up to ~850 kW, 1e-8 relative
+/// is ~1e-5 kW; 1e-4 kW leaves a factor 10.
+const BOUND_TOLERANCE_KW: f64 = 1e-4;
+
+/// The first `steps` steps of the embedded default data on `depths` depths: a realistic
+/// instance small enough for debug-mode Clarabel.
+fn default_window(steps: usize, depths: usize) -> SpeedGrid {
+    let c = Constants::default();
+    let mut g = SpeedGrid::new(&CurrentField::embedded_default(), &c, depths).unwrap();
+    g.speed_m_s.truncate(steps * depths);
+    g
+}
+
+fn tight() -> RelaxSettings {
+    RelaxSettings { gap_tolerance: 1e-10, feasibility_tolerance: 1e-10, ..RelaxSettings::default() }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// MODEL §7: every DP path is a feasible 0/1 point of the LP with the same value.
+    #[test]
+    fn bound_is_at_least_the_exact_dp((design, g) in instance(7, 5)) {
+        let c = Constants::default();
+        let cells = Cells::new(&g, &c, &design);
+        let dp = dp_value(&cells);
+        let mut relaxation = Relaxation::new(&g, &c, &RelaxSettings::default()).unwrap();
+        let bound = relaxation.bound(&design).unwrap();
+        prop_assert!(bound.value_kw >= dp - BOUND_TOLERANCE_KW, "bound {} < dp {dp}", bound.value_kw);
+        // The rounded path is a path: it keeps to the envelope and cannot beat the DP unless it
+        // used a slew override the DP could not.
+        let path = bound.rounded_path(&cells);
+        prop_assert!(path.iter().enumerate().all(|(k, &j)| cells.allowed[cells.at(k, j)]));
+        let rounded = evaluate(&cells, &path);
+        if rounded.slew_overrides == 0 {
+            prop_assert!(rounded.mean_net_power_kw <= dp + 1e-9);
+        }
+        // The smoothed program's rounding keeps to the envelope too, although its soft masks
+        // give weight to cells the envelope rule forbids.
+        let smoothed = relaxation.smoothed(&design).unwrap();
+        let path = smoothed.rounded_path(&cells);
+        prop_assert!(path.iter().enumerate().all(|(k, &j)| cells.allowed[cells.at(k, j)]));
+        prop_assert!(smoothed.gradient_kw.unwrap().iter().all(|g| g.is_finite()));
+    }
+}
+
+/// Two hourly steps, two depths (50 m and 150 m), base rotor and tank, Pg = 70 kW (the bottom
+/// of the box) so that every cell used generates exactly the cap, 70 kW, and only pumping
+/// matters. Speeds, m/s (fill fraction B = 0.4677 + 0.65 (v - 1.6) - 0.0026 (z - 50)):
+///
+/// | | 50 m | 150 m |
+/// |---|---|---|
+/// | k = 0 | 0.5 (B = -0.2473: forbidden) | 1.5 (B = 0.1427) |
+/// | k = 1 | 1.1 (B = 0.1427) | 1.7 (B = 0.2727) |
+///
+/// P_OCT = 67.14369 v³ kW is 226.6, 89.4 and 329.9 kW at 1.5, 1.1 and 1.7 m/s: all capped at 70.
+///
+/// Exact paths (both start at 150 m, the only allowed cell of step 0):
+/// - stay at 150 m: dv = 0.2, P_HD = 14.02 0.65 0.2 = 1.8226 kW, so (140 - 1.8226)/2 = 69.0887;
+/// - rise to 50 m: dv = -0.4 (free), P_CD = 14.02 0.0026 100 = 3.6452 kW: 68.1774.
+///
+/// LP: w_0 = (0, 1) by the mask; let b = w_(1, 50 m). Then vbar_1 = 1.7 - 0.6 b, zbar_1 =
+/// 150 - 100 b, so h = 9.113 max(0, 0.2 - 0.6 b) and c = 0.036452 100 b = 3.6452 b. The pump
+/// cost 1.8226 - 5.4678 b + 3.6452 b falls until b = 1/3, where the mean speed is back at 1.5
+/// m/s, and rises as 3.6452 b after. So b = 1/3, h = 0, c = 3.6452/3, and
+/// bound_kw = (140 - 1.215067)/2 = 69.3924667 kW, strictly above the DP: mixing depths lets the
+/// mean speed stay constant, which no single path can.
+#[test]
+fn hand_solved_two_steps_two_depths() {
+    let c = Constants::default();
+    let g = grid(&c, &[vec![0.5, 1.5], vec![1.1, 1.7]], 1.0);
+    let design = Design { generator_rating_kw: 70.0, ..c.base_design() };
+    let cells = Cells::new(&g, &c, &design);
+    assert_eq!(cells.allowed, vec![false, true, true, true]);
+    assert!(cells.p_oct_kw[1..].iter().all(|&p| p == 70.0));
+    assert!((dp_value(&cells) - (140.0 - 14.02 * 0.65 * 0.2) / 2.0).abs() < 1e-9);
+
+    let mut relaxation = Relaxation::new(&g, &c, &tight()).unwrap();
+    let bound = relaxation.bound(&design).unwrap();
+    let expected_kw: f64 = (140.0 - 14.02 * 0.0026 * 100.0 / 3.0) / 2.0;
+    assert!((expected_kw - 69.3924667).abs() < 1e-7);
+    assert!(
+        (bound.value_kw - expected_kw).abs() < 1e-6,
+        "bound {} vs {expected_kw}",
+        bound.value_kw
+    );
+    for (w, expected) in bound.weights.iter().zip([0.0, 1.0, 1.0 / 3.0, 2.0 / 3.0]) {
+        assert!((w - expected).abs() < 1e-6, "weights {:?}", bound.weights);
+    }
+    assert_eq!(bound.status, RelaxStatus::Solved);
+    assert!(bound.gradient_kw.is_none());
+    // Rounded: the larger weight of step 1 is at 150 m, the DP's path.
+    assert_eq!(bound.rounded_path(&cells), vec![1, 1]);
+}
+
+/// Gaps smoothed - bound as (mu, tau, lambda) shrink together by 10, 100, 1000. Two facts bracket
+/// the gap, so the test does not depend on how the opposing effects cancel:
+/// - below: the LP's optimal weights are feasible in the smoothed program (its ramp is 1 on
+///   every feasible cell) and lose at most mu/4 per unit weight to the smooth minimum and lambda
+///   to the penalty, so gap >= -(mu/4 + lambda);
+/// - above: the smoothed value is at most that of the LP with the ramp's looser caps, which
+///   shrink monotonically to the hard mask as tau falls, so max(gap, 0) cannot grow.
+#[test]
+fn smoothed_value_converges_to_the_bound() {
+    let c = Constants::default();
+    let g = default_window(96, 9);
+    // A small tank and a generator below the peak: all three smoothings act.
+    let design = Design::from_array([22.0, 495.0, 18.824]);
+    let defaults = RelaxSettings::default();
+    let bound = Relaxation::new(&g, &c, &tight()).unwrap().bound(&design).unwrap().value_kw;
+    let mut gaps = Vec::new();
+    for scale in [1.0, 0.1, 0.01, 0.001] {
+        let settings = RelaxSettings {
+            generator_smoothing_kw: defaults.generator_smoothing_kw * scale,
+            fill_smoothing: defaults.fill_smoothing * scale,
+            weight_penalty_kw: defaults.weight_penalty_kw * scale,
+            ..tight()
+        };
+        let smoothed = Relaxation::new(&g, &c, &settings).unwrap().smoothed(&design).unwrap();
+        let gap = smoothed.value_kw - bound;
+        let floor = settings.generator_smoothing_kw / 4.0 + settings.weight_penalty_kw;
+        assert!(gap >= -floor - 1e-6, "scale {scale}: gap {gap} below -{floor}");
+        gaps.push(gap);
+    }
+    eprintln!("smoothed - bound at scales 1, 0.1, 0.01, 0.001: {gaps:?} kW (bound {bound} kW)");
+    for pair in gaps.windows(2) {
+        assert!(pair[1].max(0.0) <= pair[0].max(0.0) + 1e-6, "the positive part grew: {gaps:?}");
+    }
+    assert!(gaps[0].abs() > 0.05, "the defaults must smooth visibly here: {gaps:?}");
+    assert!(gaps[3].abs() < 1e-3 && gaps[3].abs() < gaps[0].abs() / 100.0, "{gaps:?}");
+}
+
+/// The envelope-theorem gradient against central differences of smoothed_kw, per component, at
+/// designs where each component acts (the cap binds on some cells, the small tanks make the
+/// upper fill bound bind).
+///
+/// Tolerance: with Clarabel at 1e-10 (gap and feasibility), smoothed_kw (~250 kW) is accurate to
+/// about eps = 1e-10 x 250 = 2.5e-8 kW, so a central difference with step h = 1e-5 x the
+/// component carries a noise of about eps/h: 1.1e-4 kW/m for d (h = 2.2e-4 m), 5e-6 for Pg,
+/// 1.3e-4 kW/m³ for nu (h = 1.9e-4 m³); the truncation error is O(h²) and smaller. Hence
+/// |analytic - fd| <= 5e-4 + 1e-4 |analytic|: five times the noise, and far below what a missing
+/// term of the gradient changes (checked by removing the fill-row duals and the cap-row duals
+/// from the nu component, and the smooth-min factor from d: each breaks this test).
+#[test]
+fn gradient_matches_central_differences() {
+    let c = Constants::default();
+    let g = default_window(96, 9);
+    let mut relaxation = Relaxation::new(&g, &c, &tight()).unwrap();
+    let designs =
+        [[22.0, 495.0, 18.824], [21.0, 400.0, 16.0], [18.0, 300.0, 14.0], [22.0, 600.0, 12.0]];
+    let mut acted = [false; 3];
+    for d in designs {
+        let design = Design::from_array(d);
+        let solution = relaxation.smoothed(&design).unwrap();
+        let analytic = solution.gradient_kw.unwrap();
+        let ratio_analytic = solution.power_to_weight_gradient(&c, &design).unwrap();
+        for i in 0..3 {
+            let h = 1e-5 * d[i];
+            let (mut up, mut down) = (d, d);
+            up[i] += h;
+            down[i] -= h;
+            let (up, down) = (Design::from_array(up), Design::from_array(down));
+            let v_up = relaxation.smoothed(&up).unwrap().value_kw;
+            let v_down = relaxation.smoothed(&down).unwrap().value_kw;
+            let fd = (v_up - v_down) / (2.0 * h);
+            let tolerance = 5e-4 + 1e-4 * analytic[i].abs();
+            assert!(
+                (analytic[i] - fd).abs() <= tolerance,
+                "design {d:?}, component {i}: analytic {} vs central difference {fd}",
+                analytic[i]
+            );
+            acted[i] |= analytic[i].abs() > 100.0 * tolerance;
+            let ratio = |v: f64, x: &Design| v / c.mass(x).total_kg;
+            let fd_ratio = (ratio(v_up, &up) - ratio(v_down, &down)) / (2.0 * h);
+            let scale = solution.value_kw / c.mass(&design).total_kg / d[i];
+            assert!(
+                (ratio_analytic[i] - fd_ratio).abs() <= 1e-5 * scale + tolerance / 4e5,
+                "design {d:?}, component {i}: P/m_t gradient {} vs {fd_ratio}",
+                ratio_analytic[i]
+            );
+        }
+    }
+    assert_eq!(acted, [true; 3], "every component must be exercised by some design");
+}
+
+#[test]
+fn power_to_weight_gradient_is_the_quotient_rule() {
+    let c = Constants::default();
+    let design = c.base_design();
+    // With zero power gradient, the ratio falls as -P m_t' / m_t².
+    let g = power_to_weight_gradient(200.0, [0.0; 3], &c, &design);
+    let m = c.mass(&design).total_kg;
+    let dm = octcd::relax::mass_gradient(&c, &design);
+    for i in 0..3 {
+        assert!((g[i] + 200.0 * dm[i] / (m * m)).abs() < 1e-18);
+    }
+    assert!((dm[2] - c.tank_mass_per_volume_kg_m3).abs() < 1e-12);
+}
+
+/// Clarabel's MaxIterations after one iteration is an error naming the status, never a number.
+#[test]
+fn an_unfinished_solve_is_an_error_naming_the_status() {
+    let c = Constants::default();
+    let g = default_window(48, 9);
+    let settings = RelaxSettings { max_iterations: 1, ..RelaxSettings::default() };
+    let mut relaxation = Relaxation::new(&g, &c, &settings).unwrap();
+    for mode in [RelaxMode::Bound, RelaxMode::Smoothed] {
+        let error = relaxation.solve(&c.base_design(), mode).unwrap_err();
+        assert_eq!(
+            error,
+            RelaxError::NotSolved { status: SolverFailure::MaxIterations, iterations: 1 }
+        );
+        assert!(error.to_string().contains("MaxIterations"), "{error}");
+    }
+    let bad = RelaxSettings { weight_penalty_kw: -1.0, ..RelaxSettings::default() };
+    let error = Relaxation::new(&g, &c, &bad).unwrap_err();
+    assert!(error.to_string().contains("weight_penalty_kw"), "{error}");
+}
+
+/// Updating the kept solver's data gives what a fresh solver gives, design after design.
+#[test]
+fn reused_solver_matches_a_fresh_one() {
+    let c = Constants::default();
+    let g = default_window(72, 9);
+    let mut reused = Relaxation::new(&g, &c, &RelaxSettings::default()).unwrap();
+    let fresh_settings = RelaxSettings { reuse_solver: false, ..RelaxSettings::default() };
+    for d in
+        [[20.0, 700.0, 31.215], [22.0, 495.0, 18.824], [12.0, 300.0, 8.0], [20.0, 700.0, 31.215]]
+    {
+        let design = Design::from_array(d);
+        for mode in [RelaxMode::Bound, RelaxMode::Smoothed] {
+            let a = reused.solve(&design, mode).unwrap();
+            let b = Relaxation::new(&g, &c, &fresh_settings).unwrap().solve(&design, mode).unwrap();
+            assert!(
+                (a.value_kw - b.value_kw).abs() < 1e-5 * b.value_kw.abs().max(1.0),
+                "{d:?} {mode:?}"
+            );
+            if let (Some(ga), Some(gb)) = (a.gradient_kw, b.gradient_kw) {
+                for i in 0..3 {
+                    assert!(
+                        (ga[i] - gb[i]).abs() < 1e-4 * gb[i].abs().max(1.0),
+                        "{d:?}: {ga:?} vs {gb:?}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The relaxed planner through the crate's one inner-loop interface.
+#[test]
+fn relaxed_planner_fits_the_planner_trait() {
+    let c = Constants::default();
+    let g = default_window(48, 9);
+    let design = Design::from_array([22.0, 495.0, 18.824]);
+    let cells = Cells::new(&g, &c, &design);
+    let dp = dp_value(&cells);
+    for mode in [RelaxMode::Bound, RelaxMode::Smoothed] {
+        let mut planner: Box<dyn Planner> =
+            Box::new(RelaxedPlanner::new(c.clone(), design, RelaxSettings::default(), mode));
+        let path = planner.plan(&cells);
+        let value = evaluate(&cells, &path).mean_net_power_kw;
+        assert!(value <= dp + 1e-9 && value > 0.95 * dp, "{mode:?}: rounded {value} vs dp {dp}");
+    }
+    // Cells of another design are refused, and the trait's plan falls back to the DP path with
+    // the error kept.
+    let mut planner =
+        RelaxedPlanner::new(c.clone(), c.base_design(), RelaxSettings::default(), RelaxMode::Bound);
+    assert_eq!(planner.try_plan(&cells).unwrap_err(), RelaxError::CellsMismatch);
+    assert_eq!(planner.plan(&cells), DpPlanner::default().plan(&cells));
+    assert_eq!(planner.last(), Some(&Err(RelaxError::CellsMismatch)));
+    planner.set_design(design);
+    let (path, solution) = planner.try_plan(&cells).unwrap();
+    assert_eq!(path, solution.rounded_path(&cells));
+    assert!(solution.value_kw >= dp - BOUND_TOLERANCE_KW);
+}
+
+/// The gaps between the LP bound and the exact DP on the embedded default data (720 hourly steps,
+/// 17 depths) at the baseline and two other designs of the paper; run with `--nocapture` to see
+/// them.
+#[test]
+fn bound_is_at_least_the_dp_on_the_default_data() {
+    let c = Constants::default();
+    let g = SpeedGrid::new(&CurrentField::embedded_default(), &c, 17).unwrap();
+    let mut relaxation = Relaxation::new(&g, &c, &RelaxSettings::default()).unwrap();
+    for d in [[20.0, 700.0, 31.215], [22.0, 700.0, 31.215], [22.0, 495.0, 18.824]] {
+        let design = Design::from_array(d);
+        let cells = Cells::new(&g, &c, &design);
+        let dp = dp_value(&cells);
+        let bound = relaxation.bound(&design).unwrap();
+        let rounded = evaluate(&cells, &bound.rounded_path(&cells)).mean_net_power_kw;
+        eprintln!(
+            "design {d:?}: exact DP {dp:.4} kW, bound {:.4} kW (gap {:.4} kW, {:.5} %), rounded LP \
+             path {rounded:.4} kW, {} iterations",
+            bound.value_kw,
+            bound.value_kw - dp,
+            100.0 * (bound.value_kw - dp) / dp,
+            bound.iterations,
+        );
+        assert!(bound.value_kw >= dp - BOUND_TOLERANCE_KW);
+        assert!(rounded <= dp + 1e-9);
+    }
+}
+
+/// The outer loop may keep one relaxation per thread or behind a mutex.
+#[test]
+fn relaxation_can_move_between_threads() {
+    fn assert_send<T: Send>() {}
+    assert_send::<Relaxation>();
+    assert_send::<RelaxedPlanner>();
+    assert_send::<RelaxError>();
+}
