@@ -94,12 +94,14 @@ pub struct MethodRun {
     pub objective: &'static str,
     /// The best design, with the exact planner's values.
     pub best: ExactPoint,
-    /// For the smoothed methods: their optimum before the exact polish, evaluated exactly.
+    /// For the smoothed methods: the best of their iterates by exact value, before the polish.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub before_polish: Option<ExactPoint>,
     /// Inner solves: every planner run and QP solve the method made, polish and verification
     /// included.
     pub inner_evaluations: usize,
+    /// Of those, QP solves of the smoothed relaxation (0 for the exact-objective methods).
+    pub qp_solves: usize,
     /// Wall-clock time, s.
     pub wall_s: f64,
     /// Best exact P/m_t against inner solves.
@@ -248,7 +250,125 @@ pub(crate) fn finish(
         best: point,
         before_polish,
         inner_evaluations: evaluations,
+        qp_solves: 0,
         wall_s: started.elapsed().as_secs_f64(),
         history,
     }
+}
+
+/// Everything a smoothed-objective method needs besides the exact objective.
+pub struct SmoothedContext<'a> {
+    /// The relaxation of the grid (structure built once, shared by the methods in turn).
+    pub relaxation: &'a Mutex<crate::relax::Relaxation>,
+}
+
+/// L-BFGS (More-Thuente) or Nelder-Mead on the smoothed objective from the base design, then
+/// the exact polish; both points are evaluated exactly and the better one is reported.
+pub fn run_smoothed(
+    method: Method,
+    exact: &ExactObjective<'_>,
+    context: &SmoothedContext<'_>,
+    settings: &OptimizeSettings,
+) -> Result<MethodRun, argmin::core::Error> {
+    use super::smoothed::{BoxMap, SmoothedObjective};
+    use argmin::solver::linesearch::MoreThuenteLineSearch;
+    use argmin::solver::quasinewton::LBFGS;
+    type Iter = argmin::core::IterState<Vec<f64>, Vec<f64>, (), (), (), f64>;
+    type Simplex = argmin::core::IterState<Vec<f64>, (), (), (), (), f64>;
+
+    let started = Instant::now();
+    let space = exact.space;
+    let start = space.coords(&space.base);
+    let qp = super::Counter::default();
+    let (map, snapshots) = match method {
+        Method::Lbfgs => {
+            let map = BoxMap::Sine;
+            let objective = SmoothedObjective::new(
+                context.relaxation,
+                exact.constants,
+                space,
+                map,
+                exact.counter.clone(),
+                qp.clone(),
+            );
+            let solver = LBFGS::new(MoreThuenteLineSearch::new(), 7)
+                .with_tolerance_grad(1e-7)?
+                .with_tolerance_cost(1e-12)?;
+            let (recorder, snapshots) =
+                Recorder::new(exact.counter.clone(), |s: &Iter| s.get_best_param().cloned());
+            Executor::new(objective, solver)
+                .configure(|s| s.param(map.params(&start)).max_iters(settings.lbfgs_iterations))
+                .add_observer(recorder, argmin::core::observers::ObserverMode::Always)
+                .run()?;
+            (map, snapshots)
+        }
+        Method::NelderMead => {
+            let map = BoxMap::Project;
+            let objective = SmoothedObjective::new(
+                context.relaxation,
+                exact.constants,
+                space,
+                map,
+                exact.counter.clone(),
+                qp.clone(),
+            );
+            // A simplex of 10% of the box, pointing into it.
+            let mut simplex = vec![start.clone()];
+            for i in 0..start.len() {
+                let mut vertex = start.clone();
+                vertex[i] += if start[i] + 0.1 <= 1.0 { 0.1 } else { -0.1 };
+                simplex.push(vertex);
+            }
+            let solver = NelderMead::new(simplex).with_sd_tolerance(1e-10)?;
+            let (recorder, snapshots) =
+                Recorder::new(exact.counter.clone(), |s: &Simplex| s.get_best_param().cloned());
+            Executor::new(objective, solver)
+                .configure(|s| s.max_iters(settings.nelder_mead_iterations))
+                .add_observer(recorder, argmin::core::observers::ObserverMode::Always)
+                .run()?;
+            (map, snapshots)
+        }
+        Method::Ga | Method::Pso => {
+            return Err(argmin::core::Error::msg("not a smoothed-objective method"));
+        }
+    };
+    let snapshots = taken(&snapshots);
+
+    // The history: each new best point of the smoothed run, evaluated exactly (and counted).
+    let mut history = Vec::new();
+    let mut last_coords: Option<Vec<f64>> = None;
+    let mut best_exact: Option<(ExactPoint, Vec<f64>)> = None;
+    for snapshot in &snapshots {
+        let u = map.coords(&snapshot.best_coords);
+        if last_coords.as_ref() == Some(&u) {
+            continue;
+        }
+        let point = exact.point(&space.design(&u));
+        // Solves spent when the optimizer reached this point, plus the exact checks so far.
+        history.push(HistoryPoint {
+            evaluations: snapshot.evaluations + history.len() + 1,
+            best_power_to_weight_kw_per_kg: point.power_to_weight_kw_per_kg,
+        });
+        last_coords = Some(u.clone());
+        if best_exact
+            .as_ref()
+            .is_none_or(|(b, _)| point.power_to_weight_kw_per_kg > b.power_to_weight_kw_per_kg)
+        {
+            best_exact = Some((point, u));
+        }
+    }
+    let (before_polish, smoothed_optimum) = match best_exact {
+        Some(found) => found,
+        None => (exact.point(&space.design(&start)), start.clone()),
+    };
+
+    // Optima sit on kinks of the exact objective (generator cap, fill bound), where the smoothed
+    // optimum is slightly off: a short exact Nelder-Mead from the best iterate (by its exact
+    // value, usually the smoothed optimum itself) finishes the job.
+    let (polished, polish_snapshots) = polish(exact, &exact.counter, &smoothed_optimum, settings)?;
+    history.extend(exact_history(&polish_snapshots));
+    let mut run =
+        finish(exact, method, "smoothed", &polished, Some(before_polish), started, history);
+    run.qp_solves = qp.get();
+    Ok(run)
 }

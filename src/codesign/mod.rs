@@ -15,6 +15,7 @@
 
 pub mod ga;
 pub mod methods;
+pub mod smoothed;
 
 use std::str::FromStr;
 use std::sync::atomic::{AtomicUsize, Ordering};

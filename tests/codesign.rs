@@ -1,0 +1,164 @@
+//! The outer loop (MODEL.md §8): every method verified exactly, bounds respected, deterministic
+//! for a seed on any number of threads, and L-BFGS + polish as good as a brute-force search.
+
+use std::sync::Mutex;
+
+use octcd::cells::SpeedGrid;
+use octcd::codesign::methods::{
+    Method, MethodRun, OptimizeSettings, SmoothedContext, run_ga, run_pso, run_smoothed,
+};
+use octcd::codesign::{Counter, DesignSpace, ExactObjective, VarSet};
+use octcd::model::Constants;
+use octcd::plan::PlannerKind;
+use octcd::relax::{RelaxSettings, Relaxation};
+use octcd::synth::{SynthSettings, generate};
+
+/// Three days of hourly synthetic Florida Current on 9 depths: small enough for brute force.
+fn small_grid(constants: &Constants) -> SpeedGrid {
+    let field = generate(&SynthSettings { days: 3.0, ..Default::default() }).unwrap();
+    SpeedGrid::new(&field, constants, 9).unwrap()
+}
+
+fn run(
+    method: Method,
+    grid: &SpeedGrid,
+    constants: &Constants,
+    space: &DesignSpace,
+    settings: &OptimizeSettings,
+) -> MethodRun {
+    let objective = ExactObjective {
+        grid,
+        constants,
+        space,
+        planner: PlannerKind::Mpc { horizon_steps: 2 },
+        counter: Counter::default(),
+    };
+    match method {
+        Method::Ga => run_ga(&objective, settings),
+        Method::Pso => run_pso(&objective, settings),
+        _ => {
+            let relaxation =
+                Mutex::new(Relaxation::new(grid, constants, &RelaxSettings::default()).unwrap());
+            run_smoothed(method, &objective, &SmoothedContext { relaxation: &relaxation }, settings)
+        }
+    }
+    .unwrap()
+}
+
+fn quick() -> OptimizeSettings {
+    OptimizeSettings {
+        ga_population: 16,
+        ga_generations: 15,
+        pso_particles: 16,
+        pso_iterations: 15,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn every_method_reports_a_fresh_exact_evaluation_inside_the_box() {
+    let c = Constants::default();
+    let grid = small_grid(&c);
+    let space = DesignSpace::new(&c, VarSet::all());
+    let (lower, upper) = c.design_bounds();
+    for method in Method::ALL {
+        let r = run(method, &grid, &c, &space, &quick());
+        let fresh = ExactObjective {
+            grid: &grid,
+            constants: &c,
+            space: &space,
+            planner: PlannerKind::Mpc { horizon_steps: 2 },
+            counter: Counter::default(),
+        }
+        .point(&r.best.design);
+        assert_eq!(
+            r.best,
+            fresh,
+            "{}: the reported best is the exact value of its design",
+            method.name()
+        );
+        let (x, lo, hi) = (r.best.design.to_array(), lower.to_array(), upper.to_array());
+        assert!(
+            (0..3).all(|i| lo[i] <= x[i] && x[i] <= hi[i]),
+            "{}: {x:?} outside the box",
+            method.name()
+        );
+        assert!(r.inner_evaluations >= r.history.last().unwrap().evaluations);
+        assert!(r.history.windows(2).all(|w| w[0].best_power_to_weight_kw_per_kg <= w[1].best_power_to_weight_kw_per_kg));
+        assert_eq!(
+            r.history.last().unwrap().best_power_to_weight_kw_per_kg,
+            r.best.power_to_weight_kw_per_kg
+        );
+    }
+}
+
+#[test]
+fn rotor_optimum_sits_exactly_on_its_upper_bound() {
+    // P grows about as d² and m_t far slower, so P/m_t rises with d over the whole box.
+    let c = Constants::default();
+    let grid = small_grid(&c);
+    let space = DesignSpace::new(&c, "d".parse().unwrap());
+    for method in Method::ALL {
+        let r = run(method, &grid, &c, &space, &quick());
+        assert_eq!(r.best.design.rotor_diameter_m, 22.0, "{}", method.name());
+        assert_eq!(r.best.design.generator_rating_kw, 700.0, "held at base");
+    }
+}
+
+/// The best exact P/m_t over a grid of normalized coordinates.
+fn brute_force(grid: &SpeedGrid, c: &Constants, space: &DesignSpace, per_axis: usize) -> f64 {
+    let objective = ExactObjective {
+        grid,
+        constants: c,
+        space,
+        planner: PlannerKind::Mpc { horizon_steps: 2 },
+        counter: Counter::default(),
+    };
+    let axis: Vec<f64> = (0..per_axis).map(|i| i as f64 / (per_axis - 1) as f64).collect();
+    let mut points: Vec<Vec<f64>> = vec![vec![]];
+    for _ in 0..space.dim() {
+        points = points
+            .into_iter()
+            .flat_map(|p| axis.iter().map(move |&a| [p.clone(), vec![a]].concat()))
+            .collect();
+    }
+    points
+        .iter()
+        .map(|u| objective.point(&space.design(u)).power_to_weight_kw_per_kg)
+        .fold(f64::MIN, f64::max)
+}
+
+#[test]
+fn lbfgs_with_polish_matches_brute_force_in_one_and_two_variables() {
+    let c = Constants::default();
+    let grid = small_grid(&c);
+    for (vars, per_axis) in [("d", 401), ("pg", 401), ("d,pg", 61)] {
+        let space = DesignSpace::new(&c, vars.parse().unwrap());
+        let best = brute_force(&grid, &c, &space, per_axis);
+        let r = run(Method::Lbfgs, &grid, &c, &space, &OptimizeSettings::default());
+        let found = r.best.power_to_weight_kw_per_kg;
+        assert!(
+            found >= best * (1.0 - 5e-4),
+            "{vars}: L-BFGS + polish {found:e} vs brute force {best:e}"
+        );
+    }
+}
+
+#[test]
+fn same_seed_same_result_on_one_and_two_threads() {
+    let c = Constants::default();
+    let grid = small_grid(&c);
+    let space = DesignSpace::new(&c, VarSet::all());
+    for method in [Method::Ga, Method::Pso] {
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| run(method, &grid, &c, &space, &quick()))
+        };
+        let (one, two) = (on(1), on(2));
+        assert_eq!(one.best, two.best, "{}", method.name());
+        assert_eq!(one.inner_evaluations, two.inner_evaluations);
+        assert_eq!(one.history, two.history);
+        let other_seed = run(method, &grid, &c, &space, &OptimizeSettings { seed: 99, ..quick() });
+        assert_ne!(other_seed.history, one.history, "{}: the seed matters", method.name());
+    }
+}
