@@ -35,9 +35,12 @@
 pub mod cells;
 pub mod codesign;
 pub mod currents;
+pub mod figures;
 pub mod model;
 pub mod output;
 pub mod plan;
+pub mod relax;
 pub mod report;
 pub mod scenario;
+pub mod study;
 pub mod synth;

@@ -9,13 +9,26 @@ use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand};
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+
+use indicatif::{ProgressBar, ProgressStyle};
 use octcd::cells::{Cells, SpeedGrid};
+use octcd::codesign::methods::{
+    Method, OptimizeSettings, SmoothedContext, run_ga, run_pso, run_smoothed,
+};
+use octcd::codesign::{Counter, DesignSpace, ExactObjective, VarSet, sensitivity};
 use octcd::currents::{CurrentField, EMBEDDED_DEFAULT_NAME};
 use octcd::model::Design;
 use octcd::output::write_atomically;
-use octcd::plan;
-use octcd::report::{PlanContext, PlanReport, Timing};
+use octcd::plan::{self, Planner, PlannerKind};
+use octcd::relax::{RelaxError, RelaxSolution, RelaxStatus, Relaxation};
+use octcd::report::{
+    GradientReport, OptimizeReport, PlanContext, PlanReport, RelaxedReport, SensitivityReport,
+    SolverReport, Timing,
+};
 use octcd::scenario::{PlannerName, Scenario};
+use octcd::study::{StudyConfig, StudyError, run_study, write_outputs};
 use octcd::synth::{self, SynthSettings};
 
 #[derive(Parser)]
@@ -27,8 +40,14 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Evaluate one design on one current dataset with one exact planner.
+    /// Evaluate one design on one current dataset with one planner.
     Plan(PlanArgs),
+    /// Co-design: search the design box for the best power-to-weight ratio.
+    Optimize(OptimizeArgs),
+    /// Sweep each design variable over ±span of its base, the others at base (exact planner).
+    Sensitivity(SensitivityArgs),
+    /// The whole study on the embedded default data (or --currents): tables and figures.
+    Reproduce(ReproduceArgs),
     /// Print the mass breakdown of a design (MODEL §3).
     Mass(MassArgs),
     /// Write a synthetic Florida Current dataset as long CSV.
@@ -41,7 +60,7 @@ struct ModelArgs {
     /// Design as rotor diameter m, generator rating kW, tank volume m3 [default: 20,700,31.215]
     #[arg(long, value_name = "D,PG,NU", value_parser = parse_design)]
     design: Option<Design>,
-    /// TOML scenario file overriding constants, design and planner settings.
+    /// TOML scenario file overriding constants, design, planner and relaxation settings.
     #[arg(long, value_name = "FILE.toml")]
     scenario: Option<PathBuf>,
     /// Print one JSON object instead of the human summary.
@@ -49,14 +68,13 @@ struct ModelArgs {
     json: bool,
 }
 
+/// Flags that pick the data and the planner.
 #[derive(Args)]
-struct PlanArgs {
-    #[command(flatten)]
-    model: ModelArgs,
+struct DataArgs {
     /// Current data, long CSV [default: the embedded synthetic Florida Current, 30 days hourly]
     #[arg(long, value_name = "FILE")]
     currents: Option<PathBuf>,
-    /// Planner [default: mpc]
+    /// Planner (for optimize and sensitivity: the exact planner, dp or mpc) [default: mpc]
     #[arg(long, value_enum)]
     planner: Option<PlannerName>,
     /// MPC window in steps, at least 1 [default: 2]
@@ -65,9 +83,106 @@ struct PlanArgs {
     /// Number of planning depths from z_min to z_max, at least 2 [default: 17]
     #[arg(long, value_name = "N")]
     depths: Option<usize>,
+}
+
+/// Smoothing of the relaxation (MODEL §7); defaults in `relax::RelaxSettings`.
+#[derive(Args)]
+struct RelaxArgs {
+    /// Width of the smooth generator cap, kW [default: 5]
+    #[arg(long, value_name = "KW")]
+    generator_smoothing_kw: Option<f64>,
+    /// Width of the smooth upper fill bound, fill fraction [default: 0.02]
+    #[arg(long, value_name = "B")]
+    fill_smoothing: Option<f64>,
+    /// Weight lambda of the quadratic term that makes the optimum unique, kW [default: 0.5]
+    #[arg(long, value_name = "KW")]
+    weight_penalty_kw: Option<f64>,
+}
+
+#[derive(Args)]
+struct PlanArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    data: DataArgs,
+    #[command(flatten)]
+    relax: RelaxArgs,
     /// Also write the path (path.csv) and the JSON report (plan.json) into this folder.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct OptimizeArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    data: DataArgs,
+    #[command(flatten)]
+    relax: RelaxArgs,
+    /// Outer optimizer, or all of them
+    #[arg(long, value_enum, default_value = "all")]
+    method: MethodChoice,
+    /// Free design variables, any subset of d,pg,nu; the others stay at base
+    #[arg(long, value_name = "VARS", default_value = "d,pg,nu", value_parser = parse_vars)]
+    vars: VarSet,
+    /// Seed of every random choice
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads for population evaluations [default: all cores]
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// GA population size
+    #[arg(long, default_value_t = OptimizeSettings::default().ga_population)]
+    population: usize,
+    /// GA generations
+    #[arg(long, default_value_t = OptimizeSettings::default().ga_generations)]
+    generations: u64,
+    /// Also write runs.csv, history.csv and optimize.json into this folder.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum MethodChoice {
+    Ga,
+    NelderMead,
+    Lbfgs,
+    Pso,
+    All,
+}
+
+#[derive(Args)]
+struct SensitivityArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    data: DataArgs,
+    /// Half-width of each sweep as a fraction of the base value (0.1 = ±10%)
+    #[arg(long, default_value_t = 0.1)]
+    span: f64,
+    /// Points per sweep, at least 2
+    #[arg(long, default_value_t = 21)]
+    points: usize,
+    /// Also write sensitivity.csv and sensitivity.json into this folder.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct ReproduceArgs {
+    /// Folder for the tables and figures
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    out: PathBuf,
+    /// Current data, long CSV [default: the embedded synthetic Florida Current, 30 days hourly]
+    #[arg(long, value_name = "FILE")]
+    currents: Option<PathBuf>,
+    /// Seed of every random choice
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// TOML scenario file overriding constants, planner and relaxation settings.
+    #[arg(long, value_name = "FILE.toml")]
+    scenario: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -128,6 +243,9 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Plan(args) => run_plan(args),
+        Command::Optimize(args) => run_optimize(args),
+        Command::Sensitivity(args) => run_sensitivity(args),
+        Command::Reproduce(args) => run_reproduce(args),
         Command::Mass(args) => run_mass(args),
         Command::Synth(args) => run_synth(args),
     };
@@ -161,66 +279,121 @@ fn parse_design(text: &str) -> Result<Design, String> {
     })
 }
 
-/// The scenario file (or the paper's defaults) with the design flag applied.
-fn load_scenario(args: &ModelArgs) -> Result<(Scenario, Design), Failure> {
-    let scenario = match &args.scenario {
+/// `--vars d,pg,nu`.
+fn parse_vars(text: &str) -> Result<VarSet, String> {
+    text.parse()
+}
+
+/// Everything a command needs: the validated scenario with the flags applied, and the data.
+struct Study {
+    scenario: Scenario,
+    design: Design,
+    field: CurrentField,
+    source: String,
+    grid: SpeedGrid,
+    load_s: f64,
+}
+
+impl Study {
+    /// The exact planner, or an error naming `--planner` when the relaxation was asked for.
+    fn exact_planner(&self) -> Result<PlannerKind, Failure> {
+        self.scenario
+            .planner
+            .exact_kind()
+            .ok_or_else(|| input("--planner relaxed: not an exact planner here; use dp or mpc"))
+    }
+}
+
+/// Reads the scenario (or the paper's defaults), applies the flags, loads the data.
+fn load_study(
+    model: &ModelArgs,
+    data: &DataArgs,
+    relax: Option<&RelaxArgs>,
+) -> Result<Study, Failure> {
+    let mut scenario = match &model.scenario {
         Some(path) => Scenario::from_path(path).map_err(input)?,
         None => Scenario::default(),
     };
-    let design = args.design.unwrap_or_else(|| scenario.design());
-    Ok((scenario, design))
-}
-
-fn run_plan(args: PlanArgs) -> Result<(), Failure> {
-    let (scenario, design) = load_scenario(&args.model)?;
-    let mut settings = scenario.planner;
-    if let Some(kind) = args.planner {
+    let design = model.design.unwrap_or_else(|| scenario.design());
+    let settings = &mut scenario.planner;
+    if let Some(kind) = data.planner {
         settings.kind = kind;
     }
-    if let Some(horizon) = args.horizon {
+    if let Some(horizon) = data.horizon {
         if horizon < 1 {
             return Err(input("--horizon: must be at least 1 step"));
         }
         settings.horizon_steps = horizon;
     }
-    if let Some(depths) = args.depths {
+    if let Some(depths) = data.depths {
         if depths < 2 {
             return Err(input("--depths: must be at least 2"));
         }
         settings.depth_count = depths;
     }
-    let constants = &scenario.constants;
-
+    if let Some(relax) = relax {
+        let r = &mut scenario.relaxation;
+        for (flag, value, field) in [
+            (
+                "--generator-smoothing-kw",
+                relax.generator_smoothing_kw,
+                &mut r.generator_smoothing_kw,
+            ),
+            ("--fill-smoothing", relax.fill_smoothing, &mut r.fill_smoothing),
+            ("--weight-penalty-kw", relax.weight_penalty_kw, &mut r.weight_penalty_kw),
+        ] {
+            if let Some(value) = value {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(input(format!("{flag}: {value} must be a positive finite number")));
+                }
+                *field = value;
+            }
+        }
+    }
     let started = Instant::now();
-    let (field, source) = match &args.currents {
+    let (field, source) = match &data.currents {
         Some(path) => (CurrentField::from_path(path).map_err(input)?, path.display().to_string()),
         None => (CurrentField::embedded_default(), EMBEDDED_DEFAULT_NAME.to_string()),
     };
-    let grid = SpeedGrid::new(&field, constants, settings.depth_count)
+    let grid = SpeedGrid::new(&field, &scenario.constants, scenario.planner.depth_count)
         .map_err(|e| Failure::Input(format!("{source}, column depth_m: {e}")))?;
     let load_s = started.elapsed().as_secs_f64();
+    Ok(Study { scenario, design, field, source, grid, load_s })
+}
 
-    let kind = settings.kind();
+fn run_plan(args: PlanArgs) -> Result<(), Failure> {
+    let study = load_study(&args.model, &args.data, Some(&args.relax))?;
+    let (constants, design) = (&study.scenario.constants, study.design);
+    let settings = &study.scenario.planner;
+
     let started = Instant::now();
-    let cells = Cells::new(&grid, constants, &design);
-    let path = kind.planner().plan(&cells);
+    let cells = Cells::new(&study.grid, constants, &design);
+    let (kind, path, relaxed) = match settings.exact_kind() {
+        Some(kind) => (kind, kind.planner().plan(&cells), None),
+        None => {
+            let (path, relaxed) = plan_relaxed(&study, &cells)?;
+            (PlannerKind::Dp, path, Some(relaxed))
+        }
+    };
     let summary = plan::evaluate(&cells, &path);
     let plan_s = started.elapsed().as_secs_f64();
 
     let context = PlanContext {
-        currents: &source,
-        field: &field,
+        currents: &study.source,
+        field: &study.field,
         design,
         mass: constants.mass(&design),
         planner: kind,
-        timing: Timing { load: load_s, plan: plan_s },
+        timing: Timing { load: study.load_s, plan: plan_s },
     };
-    let report = PlanReport::new(context, &cells, &path, &summary);
+    let mut report = PlanReport::new(context, &cells, &path, &summary);
+    if relaxed.is_some() {
+        report.planner = "relaxed";
+        report.relaxed = relaxed;
+    }
     let json = serde_json::to_string_pretty(&report).map_err(|e| Failure::Other(e.to_string()))?;
     if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            Failure::Other(format!("--out {}: cannot create the folder: {e}", dir.display()))
-        })?;
+        create_dir(dir)?;
         write_file(&dir.join("path.csv"), report.path_csv().as_bytes())?;
         write_file(&dir.join("plan.json"), format!("{json}\n").as_bytes())?;
     }
@@ -232,8 +405,287 @@ fn run_plan(args: PlanArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The LP bound, the smoothed relaxation with its gradient, the exact DP value, and the
+/// smoothed optimum rounded to the grid.
+fn plan_relaxed(study: &Study, cells: &Cells<'_>) -> Result<(Vec<usize>, RelaxedReport), Failure> {
+    let (constants, design) = (&study.scenario.constants, &study.design);
+    let mut relaxation = Relaxation::new(&study.grid, constants, &study.scenario.relaxation)
+        .map_err(|e| Failure::Other(e.to_string()))?;
+    let solver_failed = |e: RelaxError| Failure::Other(e.to_string());
+    let bound = relaxation.bound(design).map_err(solver_failed)?;
+    let smoothed = relaxation.smoothed(design).map_err(solver_failed)?;
+    let dp_path = plan::DpPlanner::default().plan(cells);
+    let exact_dp_kw = plan::evaluate(cells, &dp_path).mean_net_power_kw;
+    let [d, pg, nu] = smoothed
+        .gradient_kw
+        .ok_or_else(|| Failure::Other("the smoothed relaxation gave no gradient".into()))?;
+    let solve = |s: &RelaxSolution| SolverReport {
+        status: s.status.to_string(),
+        iterations: s.iterations,
+        solve_s: s.solve_s,
+        bound: None,
+        smoothed: None,
+    };
+    let status = if bound.status == RelaxStatus::Solved && smoothed.status == RelaxStatus::Solved {
+        RelaxStatus::Solved
+    } else {
+        RelaxStatus::AlmostSolved
+    };
+    let report = RelaxedReport {
+        bound_kw: bound.value_kw,
+        smoothed_kw: smoothed.value_kw,
+        gradient: GradientReport { d_kw_per_m: d, pg_kw_per_kw: pg, nu_kw_per_m3: nu },
+        exact_dp_kw,
+        solver: SolverReport {
+            status: status.to_string(),
+            iterations: bound.iterations + smoothed.iterations,
+            solve_s: bound.solve_s + smoothed.solve_s,
+            bound: Some(Box::new(solve(&bound))),
+            smoothed: Some(Box::new(solve(&smoothed))),
+        },
+    };
+    if status == RelaxStatus::AlmostSolved {
+        eprintln!(
+            "octcd: note: Clarabel reported AlmostSolved (reduced tolerances) for the relaxation"
+        );
+    }
+    Ok((smoothed.rounded_path(cells), report))
+}
+
+fn run_optimize(args: OptimizeArgs) -> Result<(), Failure> {
+    let study = load_study(&args.model, &args.data, Some(&args.relax))?;
+    let planner = study.exact_planner()?;
+    if args.population < 4 {
+        return Err(input("--population: must be at least 4"));
+    }
+    let threads = match args.threads {
+        Some(0) => return Err(input("--threads: must be at least 1")),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Failure::Other(format!("cannot start {threads} threads: {e}")))?;
+    let methods: Vec<Method> = match args.method {
+        MethodChoice::All => Method::ALL.to_vec(),
+        MethodChoice::Ga => vec![Method::Ga],
+        MethodChoice::NelderMead => vec![Method::NelderMead],
+        MethodChoice::Lbfgs => vec![Method::Lbfgs],
+        MethodChoice::Pso => vec![Method::Pso],
+    };
+    let settings = OptimizeSettings {
+        seed: args.seed,
+        ga_population: args.population,
+        ga_generations: args.generations,
+        ..OptimizeSettings::default()
+    };
+    let constants = &study.scenario.constants;
+    let space =
+        DesignSpace { base: study.design, ..DesignSpace::new(constants, args.vars.clone()) };
+    let relaxation = if methods.iter().any(|m| matches!(m, Method::Lbfgs | Method::NelderMead)) {
+        let r = Relaxation::new(&study.grid, constants, &study.scenario.relaxation)
+            .map_err(|e| Failure::Other(e.to_string()))?;
+        Some(Mutex::new(r))
+    } else {
+        None
+    };
+    let progress = Progress::start(methods.len());
+    let mut runs = Vec::new();
+    for method in methods {
+        let objective = ExactObjective {
+            grid: &study.grid,
+            constants,
+            space: &space,
+            planner,
+            counter: Counter::default(),
+        };
+        progress.begin(method.name(), objective.counter.clone());
+        let run = pool.install(|| match (method, &relaxation) {
+            (Method::Ga, _) => run_ga(&objective, &settings),
+            (Method::Pso, _) => run_pso(&objective, &settings),
+            (_, Some(relaxation)) => {
+                run_smoothed(method, &objective, &SmoothedContext { relaxation }, &settings)
+            }
+            (_, None) => unreachable!("the relaxation is built whenever a smoothed method runs"),
+        });
+        runs.push(run.map_err(|e| Failure::Other(format!("{}: {e}", method.name())))?);
+    }
+    progress.finish();
+    let report = OptimizeReport {
+        currents: study.source.clone(),
+        planner: planner.name(),
+        horizon: horizon_of(planner, study.grid.steps()),
+        depths: study.grid.depth_count(),
+        seed: args.seed,
+        threads,
+        runs,
+    };
+    let json = serde_json::to_string_pretty(&report).map_err(|e| Failure::Other(e.to_string()))?;
+    if let Some(dir) = &args.out {
+        create_dir(dir)?;
+        write_file(&dir.join("runs.csv"), report.runs_csv().as_bytes())?;
+        write_file(&dir.join("history.csv"), report.history_csv().as_bytes())?;
+        write_file(&dir.join("optimize.json"), format!("{json}\n").as_bytes())?;
+    }
+    if args.model.json {
+        println!("{json}");
+    } else {
+        print!("{}", report.human());
+    }
+    Ok(())
+}
+
+fn run_sensitivity(args: SensitivityArgs) -> Result<(), Failure> {
+    let study = load_study(&args.model, &args.data, None)?;
+    let planner = study.exact_planner()?;
+    if !(args.span.is_finite() && args.span > 0.0 && args.span < 1.0) {
+        return Err(input(format!(
+            "--span: {} must be between 0 and 1 (a fraction of base)",
+            args.span
+        )));
+    }
+    if args.points < 2 {
+        return Err(input("--points: must be at least 2"));
+    }
+    let constants = &study.scenario.constants;
+    let space = DesignSpace { base: study.design, ..DesignSpace::new(constants, VarSet::all()) };
+    let objective = ExactObjective {
+        grid: &study.grid,
+        constants,
+        space: &space,
+        planner,
+        counter: Counter::default(),
+    };
+    let report = SensitivityReport {
+        currents: study.source.clone(),
+        planner: planner.name(),
+        horizon: horizon_of(planner, study.grid.steps()),
+        depths: study.grid.depth_count(),
+        span: args.span,
+        points: sensitivity(&objective, args.span, args.points),
+    };
+    let json = serde_json::to_string_pretty(&report).map_err(|e| Failure::Other(e.to_string()))?;
+    if let Some(dir) = &args.out {
+        create_dir(dir)?;
+        write_file(&dir.join("sensitivity.csv"), report.csv().as_bytes())?;
+        write_file(&dir.join("sensitivity.json"), format!("{json}\n").as_bytes())?;
+    }
+    if args.model.json {
+        println!("{json}");
+    } else {
+        print!("{}", report.human());
+    }
+    Ok(())
+}
+
+fn run_reproduce(args: ReproduceArgs) -> Result<(), Failure> {
+    let model = ModelArgs { design: None, scenario: args.scenario.clone(), json: false };
+    let data =
+        DataArgs { currents: args.currents.clone(), planner: None, horizon: None, depths: None };
+    let study = load_study(&model, &data, None)?;
+    let planner = study.exact_planner()?;
+    create_dir(&args.out)?;
+    let config = StudyConfig {
+        planner,
+        relaxation: study.scenario.relaxation.clone(),
+        optimize: OptimizeSettings { seed: args.seed, ..OptimizeSettings::default() },
+        sensitivity_span: 0.1,
+        sensitivity_points: 21,
+    };
+    let constants = &study.scenario.constants;
+    eprintln!(
+        "octcd reproduce: {} ({} steps), exact planner {}",
+        study.source,
+        study.grid.steps(),
+        planner.name()
+    );
+    let results =
+        run_study(&study.source, &study.grid, constants, &config, |line| eprintln!("  {line}"))
+            .map_err(|e| Failure::Other(e.to_string()))?;
+    write_outputs(&args.out, &study.field, &study.grid, constants, planner, &results).map_err(
+        |e| match e {
+            StudyError::Io { .. } => input(format!("--out {}: {e}", args.out.display())),
+            other => Failure::Other(other.to_string()),
+        },
+    )?;
+    print!("{}", results.summary_markdown());
+    eprintln!(
+        "octcd reproduce: wrote tables and figures to {} in {:.1} s",
+        args.out.display(),
+        results.wall_s
+    );
+    Ok(())
+}
+
+fn horizon_of(planner: PlannerKind, steps: usize) -> usize {
+    match planner {
+        PlannerKind::Dp => steps,
+        PlannerKind::Mpc { horizon_steps } => horizon_steps,
+    }
+}
+
+/// A progress line on stderr while the methods run (hidden when stderr is not a terminal).
+struct Progress {
+    bar: ProgressBar,
+    ticker: Mutex<Option<(Arc<AtomicBool>, std::thread::JoinHandle<()>)>>,
+}
+
+impl Progress {
+    fn start(methods: usize) -> Progress {
+        let bar = ProgressBar::new(methods as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} method {pos}/{len} {msg} [{elapsed}]")
+                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+        );
+        Progress { bar, ticker: Mutex::new(None) }
+    }
+
+    /// Shows `name` and its inner-solve count until the next method begins.
+    fn begin(&self, name: &'static str, counter: Counter) {
+        self.stop_ticker();
+        if self.bar.is_hidden() {
+            return;
+        }
+        let (bar, done) = (self.bar.clone(), Arc::new(AtomicBool::new(false)));
+        let stop = done.clone();
+        let handle = std::thread::spawn(move || {
+            while !stop.load(Ordering::Relaxed) {
+                bar.set_message(format!("{name}: {} inner solves", counter.get()));
+                bar.tick();
+                std::thread::sleep(std::time::Duration::from_millis(100));
+            }
+        });
+        if let Ok(mut t) = self.ticker.lock() {
+            *t = Some((done, handle));
+        }
+    }
+
+    fn stop_ticker(&self) {
+        if let Some((done, handle)) = self.ticker.lock().ok().and_then(|mut t| t.take()) {
+            done.store(true, Ordering::Relaxed);
+            let _ = handle.join();
+            self.bar.inc(1);
+        }
+    }
+
+    fn finish(&self) {
+        self.stop_ticker();
+        self.bar.finish_and_clear();
+    }
+}
+
+fn create_dir(dir: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| input(format!("--out {}: cannot create the folder: {e}", dir.display())))
+}
+
 fn run_mass(args: MassArgs) -> Result<(), Failure> {
-    let (scenario, design) = load_scenario(&args.model)?;
+    let scenario = match &args.model.scenario {
+        Some(path) => Scenario::from_path(path).map_err(input)?,
+        None => Scenario::default(),
+    };
+    let design = args.model.design.unwrap_or_else(|| scenario.design());
     let mass = scenario.constants.mass(&design);
     if args.model.json {
         println!(

@@ -78,8 +78,55 @@ pub struct PlanReport {
     pub slew_overrides: usize,
     /// Seconds.
     pub timing_s: Timing,
+    /// With `--planner relaxed`: the relaxation's values (CONTRACT fields at the top level).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub relaxed: Option<RelaxedReport>,
     /// The path, one point per step.
     pub path: Vec<PathPoint>,
+}
+
+/// What `plan --planner relaxed` adds (CONTRACT): the LP bound, the smoothed value and its
+/// gradient, and the exact DP value at the same design.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RelaxedReport {
+    /// LP optimum (lambda = 0, no smoothing), kW: >= the exact DP value.
+    pub bound_kw: f64,
+    /// Value of the smoothed relaxation, kW.
+    pub smoothed_kw: f64,
+    /// Gradient of `smoothed_kw` by the envelope theorem.
+    pub gradient: GradientReport,
+    /// The exact full-horizon DP value at the same design, kW.
+    pub exact_dp_kw: f64,
+    /// The two Clarabel solves: overall status (the worse), iterations and time summed.
+    pub solver: SolverReport,
+}
+
+/// d smoothed_kw / d(d, Pg, nu).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GradientReport {
+    /// kW per m of rotor diameter.
+    pub d_kw_per_m: f64,
+    /// kW per kW of generator rating.
+    pub pg_kw_per_kw: f64,
+    /// kW per m³ of tank volume.
+    pub nu_kw_per_m3: f64,
+}
+
+/// One or more Clarabel solves.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolverReport {
+    /// `Solved`, or `AlmostSolved` if any solve was only almost solved.
+    pub status: String,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Clarabel's own solve time, s.
+    pub solve_s: f64,
+    /// The LP bound's solve alone.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bound: Option<Box<SolverReport>>,
+    /// The smoothed solve alone.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub smoothed: Option<Box<SolverReport>>,
 }
 
 /// What [`PlanReport::new`] needs besides the cells and the path.
@@ -145,6 +192,7 @@ impl PlanReport {
             out_of_envelope_steps: cells.out_of_envelope_steps(),
             slew_overrides: summary.slew_overrides,
             timing_s: context.timing,
+            relaxed: None,
             path: points,
         }
     }
@@ -153,6 +201,7 @@ impl PlanReport {
     pub fn human(&self) -> String {
         let planner = match self.planner {
             "dp" => "exact DP (full horizon)".to_string(),
+            "relaxed" => "convex relaxation (Clarabel), rounded to the grid".to_string(),
             _ => format!("MPC, horizon {} steps", self.horizon),
         };
         let (d, m) = (&self.design, &self.mass_kg);
@@ -179,6 +228,27 @@ impl PlanReport {
             self.mean_net_power_kw
         );
         let _ = writeln!(s, "P/m_t      {:.4e} kW/kg", self.power_to_weight_kw_per_kg);
+        if let Some(r) = &self.relaxed {
+            let gap = 100.0 * (r.bound_kw - r.exact_dp_kw) / r.exact_dp_kw.abs().max(1e-12);
+            let _ = writeln!(
+                s,
+                "relaxed    LP bound {:.3} kW >= exact DP {:.3} kW (gap {gap:.3}%); smoothed {:.3} kW; rounded path above",
+                r.bound_kw, r.exact_dp_kw, r.smoothed_kw
+            );
+            let g = &r.gradient;
+            let _ = writeln!(
+                s,
+                "gradient   d smoothed/d(d, Pg, nu) = {:.4} kW/m, {:.5} kW/kW, {:.4} kW/m3",
+                g.d_kw_per_m, g.pg_kw_per_kw, g.nu_kw_per_m3
+            );
+            let _ = writeln!(
+                s,
+                "solver     {} in {} iterations, {:.1} ms",
+                r.solver.status,
+                r.solver.iterations,
+                r.solver.solve_s * 1e3
+            );
+        }
         let _ = write!(
             s,
             "envelope   {} of {} steps out of envelope",
@@ -220,6 +290,192 @@ impl PlanReport {
                 p.p_hd_kw,
                 p.p_cd_kw,
                 p.p_net_kw
+            );
+        }
+        s
+    }
+}
+
+/// The result of `octcd optimize` (CONTRACT `optimize --json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OptimizeReport {
+    /// Where the current data came from.
+    pub currents: String,
+    /// The exact planner that verified every design (`dp` or `mpc`).
+    pub planner: &'static str,
+    /// Its horizon in steps (for the DP, K).
+    pub horizon: usize,
+    /// Planning depths.
+    pub depths: usize,
+    /// Seed of every method.
+    pub seed: u64,
+    /// Worker threads for population evaluations.
+    pub threads: usize,
+    /// One entry per method.
+    pub runs: Vec<crate::codesign::methods::MethodRun>,
+}
+
+impl OptimizeReport {
+    /// The comparison table: every number exact-planner verified; gap to the best in percent.
+    pub fn human(&self) -> String {
+        let best = self
+            .runs
+            .iter()
+            .map(|r| r.best.power_to_weight_kw_per_kg)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "co-design of P/m_t on {} ({} planner, horizon {}, {} depths; seed {}, {} threads)",
+            self.currents, self.planner, self.horizon, self.depths, self.seed, self.threads
+        );
+        let _ = writeln!(
+            s,
+            "{:<12} {:<8} {:<9} {:>12} {:>8} {:>8} {:>8} {:>7} {:>9} {:>8} {:>13} {:>8}",
+            "method",
+            "vars",
+            "objective",
+            "inner solves",
+            "wall s",
+            "d m",
+            "Pg kW",
+            "nu m3",
+            "P kW",
+            "m_t kg",
+            "P/m_t kW/kg",
+            "gap %"
+        );
+        for r in &self.runs {
+            let d = &r.best.design;
+            let gap = 100.0 * (best - r.best.power_to_weight_kw_per_kg) / best;
+            let _ = writeln!(
+                s,
+                "{:<12} {:<8} {:<9} {:>12} {:>8.3} {:>8.3} {:>8.2} {:>7.3} {:>9.3} {:>8.0} {:>13.6e} {:>8.4}",
+                r.method.name(),
+                r.vars,
+                r.objective,
+                r.inner_evaluations,
+                r.wall_s,
+                d.rotor_diameter_m,
+                d.generator_rating_kw,
+                d.tank_volume_m3,
+                r.best.power_kw,
+                r.best.total_mass_kg,
+                r.best.power_to_weight_kw_per_kg,
+                gap
+            );
+        }
+        s
+    }
+
+    /// Convergence histories, long format: method, inner solves, best exact P/m_t.
+    pub fn history_csv(&self) -> String {
+        let mut s = String::from("method,vars,evaluations,best_power_to_weight_kw_per_kg\n");
+        for r in &self.runs {
+            for h in &r.history {
+                let _ = writeln!(
+                    s,
+                    "{},{},{},{:.9e}",
+                    r.method.name(),
+                    r.vars,
+                    h.evaluations,
+                    h.best_power_to_weight_kw_per_kg
+                );
+            }
+        }
+        s
+    }
+
+    /// One row per method with the verified best design.
+    pub fn runs_csv(&self) -> String {
+        let mut s = String::from(
+            "method,vars,objective,inner_evaluations,wall_s,rotor_diameter_m,generator_rating_kw,tank_volume_m3,power_kw,total_mass_kg,power_to_weight_kw_per_kg\n",
+        );
+        for r in &self.runs {
+            let d = &r.best.design;
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{:.4},{},{},{},{},{},{:.9e}",
+                r.method.name(),
+                r.vars,
+                r.objective,
+                r.inner_evaluations,
+                r.wall_s,
+                d.rotor_diameter_m,
+                d.generator_rating_kw,
+                d.tank_volume_m3,
+                r.best.power_kw,
+                r.best.total_mass_kg,
+                r.best.power_to_weight_kw_per_kg
+            );
+        }
+        s
+    }
+}
+
+/// The result of `octcd sensitivity` (the paper's Fig. 5 data).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SensitivityReport {
+    /// Where the current data came from.
+    pub currents: String,
+    /// The exact planner.
+    pub planner: &'static str,
+    /// Its horizon in steps.
+    pub horizon: usize,
+    /// Planning depths.
+    pub depths: usize,
+    /// Half-width of the sweep, as a fraction of base.
+    pub span: f64,
+    /// Every point of the three sweeps.
+    pub points: Vec<crate::codesign::SensitivityPoint>,
+}
+
+impl SensitivityReport {
+    /// A table: change in percent against P/m_t of each variable.
+    pub fn human(&self) -> String {
+        use crate::codesign::DesignVar;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "sensitivity of P/m_t (kW/kg) to each design variable, others at base ({} planner, {})",
+            self.planner, self.currents
+        );
+        let _ = writeln!(s, "{:>10} {:>13} {:>13} {:>13}", "change %", "d", "Pg", "nu");
+        let column = |var: DesignVar| self.points.iter().filter(move |p| p.var == var);
+        let rows = column(DesignVar::RotorDiameter)
+            .zip(column(DesignVar::GeneratorRating))
+            .zip(column(DesignVar::TankVolume));
+        for ((d, pg), nu) in rows {
+            let _ = writeln!(
+                s,
+                "{:>10.2} {:>13.6e} {:>13.6e} {:>13.6e}",
+                d.change_percent,
+                d.point.power_to_weight_kw_per_kg,
+                pg.point.power_to_weight_kw_per_kg,
+                nu.point.power_to_weight_kw_per_kg
+            );
+        }
+        s
+    }
+
+    /// Long CSV: one row per point.
+    pub fn csv(&self) -> String {
+        let mut s = String::from(
+            "var,change_percent,rotor_diameter_m,generator_rating_kw,tank_volume_m3,power_kw,total_mass_kg,power_to_weight_kw_per_kg\n",
+        );
+        for p in &self.points {
+            let d = &p.point.design;
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{},{},{:.9e}",
+                p.var.name(),
+                p.change_percent,
+                d.rotor_diameter_m,
+                d.generator_rating_kw,
+                d.tank_volume_m3,
+                p.point.power_kw,
+                p.point.total_mass_kg,
+                p.point.power_to_weight_kw_per_kg
             );
         }
         s

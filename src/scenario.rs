@@ -8,9 +8,12 @@
 //! rotor_diameter_m = 22.0
 //!
 //! [planner]
-//! kind = "dp"            # "dp" or "mpc" (default "mpc")
+//! kind = "dp"            # "dp", "mpc" or "relaxed" (default "mpc")
 //! horizon_steps = 4      # MPC window T >= 1 (default 2)
 //! depth_count = 17       # planning depths n_z >= 2 (default 17)
+//!
+//! [relaxation]           # any field of `relax::RelaxSettings`
+//! generator_smoothing_kw = 5.0
 //! ```
 //!
 //! Unknown keys are rejected; a bad value is named with its line. Command-line flags override
@@ -21,6 +24,7 @@ use std::path::Path;
 
 use crate::model::{Constants, Design};
 use crate::plan::PlannerKind;
+use crate::relax::RelaxSettings;
 
 /// A whole scenario: what a TOML file may set.
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
@@ -32,6 +36,8 @@ pub struct Scenario {
     pub design: DesignOverrides,
     /// Planner settings.
     pub planner: PlannerSettings,
+    /// Smoothing and solver settings of the convex relaxation (MODEL §7).
+    pub relaxation: RelaxSettings,
 }
 
 /// Design components a scenario may set; unset ones stay at the base design.
@@ -65,11 +71,12 @@ impl Default for PlannerSettings {
 }
 
 impl PlannerSettings {
-    /// The planner these settings name.
-    pub fn kind(&self) -> PlannerKind {
+    /// The exact planner these settings name; `None` for the relaxation, which is not one.
+    pub fn exact_kind(&self) -> Option<PlannerKind> {
         match self.kind {
-            PlannerName::Dp => PlannerKind::Dp,
-            PlannerName::Mpc => PlannerKind::Mpc { horizon_steps: self.horizon_steps },
+            PlannerName::Dp => Some(PlannerKind::Dp),
+            PlannerName::Mpc => Some(PlannerKind::Mpc { horizon_steps: self.horizon_steps }),
+            PlannerName::Relaxed => None,
         }
     }
 }
@@ -82,6 +89,8 @@ pub enum PlannerName {
     Dp,
     /// Receding-horizon MPC.
     Mpc,
+    /// The convex relaxation (Clarabel), rounded to the grid; `plan` only.
+    Relaxed,
 }
 
 /// A scenario file that cannot be used, with file, line and column where known.
@@ -138,6 +147,9 @@ impl Scenario {
                 return Err(("design", key, format!("{x} must be a positive finite number")));
             }
         }
+        self.relaxation
+            .validate()
+            .map_err(|e| ("relaxation", e.field, format!("{} {}", e.value, e.reason)))?;
         if self.planner.horizon_steps < 1 {
             return Err(("planner", "horizon_steps", "must be at least 1".into()));
         }
@@ -207,7 +219,7 @@ mod tests {
         assert_eq!(s.constants.water_density_kg_m3, 1025.0);
         assert_eq!(s.design().rotor_diameter_m, 22.0);
         assert_eq!(s.design().generator_rating_kw, 700.0);
-        assert_eq!(s.planner.kind(), PlannerKind::Dp);
+        assert_eq!(s.planner.exact_kind(), Some(PlannerKind::Dp));
     }
 
     #[test]
