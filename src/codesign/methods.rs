@@ -291,9 +291,12 @@ pub fn run_smoothed(
                 exact.counter.clone(),
                 qp.clone(),
             );
-            let solver = LBFGS::new(MoreThuenteLineSearch::new(), 7)
-                .with_tolerance_grad(1e-7)?
-                .with_tolerance_cost(1e-12)?;
+            // Tolerances sit just above the noise of the QP's value (its gap tolerance, about
+            // 1e-9 W/kg here): tighter ones only made the line search chase noise, about half
+            // the solves of a run for no measurable gain (see the README).
+            let linesearch = MoreThuenteLineSearch::new().with_width_tolerance(1e-2)?;
+            let solver =
+                LBFGS::new(linesearch, 7).with_tolerance_grad(1e-7)?.with_tolerance_cost(1e-9)?;
             let (recorder, snapshots) =
                 Recorder::new(exact.counter.clone(), |s: &Iter| s.get_best_param().cloned());
             Executor::new(objective, solver)
@@ -319,7 +322,7 @@ pub fn run_smoothed(
                 vertex[i] += if start[i] + 0.1 <= 1.0 { 0.1 } else { -0.1 };
                 simplex.push(vertex);
             }
-            let solver = NelderMead::new(simplex).with_sd_tolerance(1e-10)?;
+            let solver = NelderMead::new(simplex).with_sd_tolerance(1e-8)?;
             let (recorder, snapshots) =
                 Recorder::new(exact.counter.clone(), |s: &Simplex| s.get_best_param().cloned());
             Executor::new(objective, solver)
