@@ -89,13 +89,13 @@ struct DataArgs {
 #[derive(Args)]
 struct RelaxArgs {
     /// Width of the smooth generator cap, kW [default: 5]
-    #[arg(long, value_name = "KW")]
+    #[arg(long, value_name = "KW", allow_negative_numbers = true)]
     generator_smoothing_kw: Option<f64>,
     /// Width of the smooth upper fill bound, fill fraction [default: 0.02]
-    #[arg(long, value_name = "B")]
+    #[arg(long, value_name = "B", allow_negative_numbers = true)]
     fill_smoothing: Option<f64>,
     /// Weight lambda of the quadratic term that makes the optimum unique, kW [default: 0.5]
-    #[arg(long, value_name = "KW")]
+    #[arg(long, value_name = "KW", allow_negative_numbers = true)]
     weight_penalty_kw: Option<f64>,
 }
 
@@ -159,7 +159,7 @@ struct SensitivityArgs {
     #[command(flatten)]
     data: DataArgs,
     /// Half-width of each sweep as a fraction of the base value (0.1 = ±10%)
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     span: f64,
     /// Points per sweep, at least 2
     #[arg(long, default_value_t = 21)]
@@ -194,10 +194,10 @@ struct MassArgs {
 #[derive(Args)]
 struct SynthArgs {
     /// Length of the record in days.
-    #[arg(long, default_value_t = SynthSettings::default().days)]
+    #[arg(long, default_value_t = SynthSettings::default().days, allow_negative_numbers = true)]
     days: f64,
     /// Time step in minutes.
-    #[arg(long, default_value_t = SynthSettings::default().step_minutes)]
+    #[arg(long, default_value_t = SynthSettings::default().step_minutes, allow_negative_numbers = true)]
     step_minutes: f64,
     /// Random seed; the same seed gives the same file.
     #[arg(long, default_value_t = SynthSettings::default().seed)]

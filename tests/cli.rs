@@ -317,3 +317,99 @@ fn scenario_sets_the_planner_and_flags_override_it() {
     assert_eq!(r["planner"], "mpc");
     assert_eq!(r["depths"], 5);
 }
+
+#[test]
+fn plan_relaxed_reports_bound_smoothed_gradient_and_exact_dp() {
+    let r = json(&octcd(&["plan", "--planner", "relaxed", "--json", "--depths", "9"]));
+    assert_eq!(r["planner"], "relaxed");
+    let bound = r["bound_kw"].as_f64().unwrap();
+    let dp = r["exact_dp_kw"].as_f64().unwrap();
+    assert!(bound >= dp - 1e-6, "bound {bound} below the exact DP {dp}");
+    assert!(r["smoothed_kw"].as_f64().unwrap().is_finite());
+    for key in ["d_kw_per_m", "pg_kw_per_kw", "nu_kw_per_m3"] {
+        assert!(r["gradient"][key].as_f64().is_some(), "gradient.{key}");
+    }
+    assert!(r["gradient"]["d_kw_per_m"].as_f64().unwrap() > 0.0, "a larger rotor harvests more");
+    assert!(["Solved", "AlmostSolved"].contains(&r["solver"]["status"].as_str().unwrap()));
+    assert!(r["solver"]["iterations"].as_u64().unwrap() > 0);
+    assert!(r["solver"]["solve_s"].as_f64().unwrap() > 0.0);
+    // The rounded path is a real path, evaluated exactly: it cannot beat the DP.
+    assert!(r["mean_net_power_kw"].as_f64().unwrap() <= dp + 1e-9);
+    assert_eq!(r["path"].as_array().unwrap().len(), 720);
+}
+
+#[test]
+fn optimize_and_sensitivity_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("small.csv");
+    assert!(octcd(&["synth", "--days", "2", "--out", data.to_str().unwrap()]).status.success());
+    let data = data.to_str().unwrap();
+    let out_dir = dir.path().join("opt");
+    let r = json(&octcd(&[
+        "optimize",
+        "--currents",
+        data,
+        "--method",
+        "ga",
+        "--vars",
+        "d,nu",
+        "--population",
+        "8",
+        "--generations",
+        "3",
+        "--json",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]));
+    let run = &r["runs"][0];
+    assert_eq!(run["method"], "ga");
+    assert_eq!(run["vars"], "d,nu");
+    assert_eq!(run["objective"], "exact");
+    for key in ["design", "power_kw", "total_mass_kg", "power_to_weight_kw_per_kg"] {
+        assert!(run["best"].get(key).is_some(), "best.{key}");
+    }
+    assert_eq!(run["best"]["design"]["generator_rating_kw"], 700.0, "Pg held at base");
+    assert_eq!(
+        run["inner_evaluations"],
+        8 + 3 * 6 + 1,
+        "population, 3 generations of 6 children, verification"
+    );
+    assert!(run["wall_s"].as_f64().unwrap() >= 0.0);
+    let history = run["history"].as_array().unwrap();
+    assert!(history.len() >= 4 && history[0].get("evaluations").is_some());
+    for file in ["runs.csv", "history.csv", "optimize.json"] {
+        assert!(out_dir.join(file).exists(), "{file}");
+    }
+    let s = json(&octcd(&["sensitivity", "--currents", data, "--points", "5", "--json"]));
+    let points = s["points"].as_array().unwrap();
+    assert_eq!(points.len(), 15, "5 points for each of 3 variables");
+    assert_eq!(points[0]["change_percent"], -10.0);
+}
+
+#[test]
+fn bad_optimize_and_sensitivity_flags_are_rejected() {
+    for (args, needle) in [
+        (vec!["optimize", "--vars", "d,x"], "--vars"),
+        (vec!["optimize", "--vars", "d,d"], "--vars"),
+        (vec!["optimize", "--method", "simplex"], "--method"),
+        (vec!["optimize", "--population", "2"], "--population"),
+        (vec!["optimize", "--threads", "0"], "--threads"),
+        (vec!["optimize", "--planner", "relaxed"], "--planner"),
+        (vec!["plan", "--planner", "relaxed", "--fill-smoothing", "-1"], "--fill-smoothing"),
+        (vec!["sensitivity", "--span", "0"], "--span"),
+        (vec!["sensitivity", "--points", "1"], "--points"),
+    ] {
+        assert_rejected(&octcd(&args), &[needle]);
+    }
+}
+
+#[test]
+fn negative_numbers_reach_the_validation_that_names_the_flag() {
+    for (args, needle) in [
+        (vec!["sensitivity", "--span", "-0.1"], "--span"),
+        (vec!["synth", "--days", "-3", "--out", "x.csv"], "--days"),
+        (vec!["plan", "--weight-penalty-kw", "-2"], "--weight-penalty-kw"),
+    ] {
+        assert_rejected(&octcd(&args), &[needle]);
+    }
+}

@@ -1,0 +1,90 @@
+//! `octcd reproduce` end to end on a small synthetic dataset: every table and figure written.
+
+use std::process::Command;
+
+fn octcd(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_octcd")).args(args).output().expect("the binary runs")
+}
+
+#[test]
+fn reproduce_writes_every_table_and_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("small.csv");
+    let out = octcd(&["synth", "--days", "3", "--seed", "5", "--out", data.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let results = dir.path().join("results");
+    let out = octcd(&[
+        "reproduce",
+        "--currents",
+        data.to_str().unwrap(),
+        "--out",
+        results.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("lbfgs") && stderr.contains("sensitivity"),
+        "progress on stderr: {stderr}"
+    );
+
+    let summary = std::fs::read_to_string(results.join("summary.md")).unwrap();
+    for needle in [
+        "Case I",
+        "Case II",
+        "Case III",
+        "total mass m_t (kg)",
+        "P/m_t (kW/kg)",
+        "nelder-mead",
+        "gap to best (%)",
+    ] {
+        assert!(summary.contains(needle), "summary.md lacks {needle}");
+    }
+    assert_eq!(String::from_utf8(out.stdout).unwrap(), summary, "stdout is the summary");
+    let cases = std::fs::read_to_string(results.join("cases.csv")).unwrap();
+    assert_eq!(cases.lines().count(), 4, "header and three cases");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(results.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["cases"].as_array().unwrap().len(), 3);
+    assert_eq!(json["all_variables"].as_array().unwrap().len(), 4);
+    assert_eq!(json["single_variable"].as_array().unwrap().len(), 6);
+    // Case II and III are co-designs: never worse than the baseline.
+    let ratio = |i: usize| json["cases"][i]["point"]["power_to_weight_kw_per_kg"].as_f64().unwrap();
+    assert!(
+        ratio(1) >= ratio(0) && ratio(2) >= ratio(1) * (1.0 - 1e-3),
+        "{} {} {}",
+        ratio(0),
+        ratio(1),
+        ratio(2)
+    );
+    for table in ["runs.csv", "sensitivity.csv", "history.csv"] {
+        assert!(
+            std::fs::read_to_string(results.join(table)).unwrap().lines().count() > 3,
+            "{table}"
+        );
+    }
+
+    let figures = [
+        ("sensitivity", "change of the design variable"),
+        ("power_to_weight_hourly", "current speed"),
+        ("depth_path", "depth (m)"),
+        ("convergence", "inner solves"),
+        ("power_breakdown", "generated"),
+    ];
+    for (stem, axis_title) in figures {
+        let png = std::fs::read(results.join(format!("{stem}.png"))).unwrap();
+        assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "{stem}.png is a PNG");
+        assert!(png.len() > 10_000, "{stem}.png is only {} bytes", png.len());
+        let svg = std::fs::read_to_string(results.join(format!("{stem}.svg"))).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.contains(axis_title),
+            "{stem}.svg lacks `{axis_title}`"
+        );
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(&results)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left behind");
+}
