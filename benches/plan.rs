@@ -4,7 +4,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::model::Constants;
-use octcd::plan::{DpPlanner, MpcPlanner, Planner};
+use octcd::plan::{DpPlanner, MpcPlanner};
 use octcd::synth::{SynthSettings, generate};
 use std::hint::black_box;
 
@@ -21,16 +21,16 @@ fn planners(c: &mut Criterion) {
     let mut dp = DpPlanner::default();
     for (name, g) in [("dp/8760x17", &year), ("dp/720x17", &month)] {
         let cells = Cells::new(g, &constants, &design);
-        c.bench_function(name, |b| b.iter(|| black_box(dp.plan(black_box(&cells)))));
+        c.bench_function(name, |b| b.iter(|| black_box(dp.solve(black_box(&cells)))));
     }
     let cells = Cells::new(&month, &constants, &design);
     let mut mpc = MpcPlanner::new(2);
-    c.bench_function("mpc_t2/720x17", |b| b.iter(|| black_box(mpc.plan(black_box(&cells)))));
+    c.bench_function("mpc_t2/720x17", |b| b.iter(|| black_box(mpc.solve(black_box(&cells)))));
     // What `timing_s.plan` covers: cells, recursion and the exact evaluation of the path.
     c.bench_function("cells+dp+evaluate/720x17", |b| {
         b.iter(|| {
             let cells = Cells::new(&month, &constants, &design);
-            let path = dp.plan(&cells);
+            let path = dp.solve(&cells);
             black_box(octcd::plan::evaluate(&cells, &path))
         })
     });

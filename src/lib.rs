@@ -25,7 +25,7 @@
 //! let grid = SpeedGrid::new(&field, &constants, 17).unwrap();
 //! let design = constants.base_design();
 //! let cells = Cells::new(&grid, &constants, &design);
-//! let path = plan::PlannerKind::Mpc { horizon_steps: 2 }.planner().plan(&cells);
+//! let path = plan::PlannerKind::Mpc { horizon_steps: 2 }.plan(&cells);
 //! let summary = plan::evaluate(&cells, &path);
 //! let power_to_weight = summary.mean_net_power_kw / constants.mass(&design).total_kg;
 //! assert!(power_to_weight > 0.0);

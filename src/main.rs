@@ -21,7 +21,7 @@ use octcd::codesign::{Counter, DesignSpace, ExactObjective, VarSet, sensitivity}
 use octcd::currents::{CurrentField, EMBEDDED_DEFAULT_NAME};
 use octcd::model::Design;
 use octcd::output::write_atomically;
-use octcd::plan::{self, Planner, PlannerKind};
+use octcd::plan::{self, PlannerKind};
 use octcd::relax::{RelaxError, RelaxSolution, RelaxStatus, Relaxation};
 use octcd::report::{
     GradientReport, OptimizeReport, PlanContext, PlanReport, RelaxedReport, SensitivityReport,
@@ -369,7 +369,7 @@ fn run_plan(args: PlanArgs) -> Result<(), Failure> {
     let started = Instant::now();
     let cells = Cells::new(&study.grid, constants, &design);
     let (kind, path, relaxed) = match settings.exact_kind() {
-        Some(kind) => (kind, kind.planner().plan(&cells), None),
+        Some(kind) => (kind, kind.plan(&cells), None),
         None => {
             let (path, relaxed) = plan_relaxed(&study, &cells)?;
             (PlannerKind::Dp, path, Some(relaxed))
@@ -414,7 +414,7 @@ fn plan_relaxed(study: &Study, cells: &Cells<'_>) -> Result<(Vec<usize>, Relaxed
     let solver_failed = |e: RelaxError| Failure::Other(e.to_string());
     let bound = relaxation.bound(design).map_err(solver_failed)?;
     let smoothed = relaxation.smoothed(design).map_err(solver_failed)?;
-    let dp_path = plan::DpPlanner::default().plan(cells);
+    let dp_path = plan::DpPlanner::default().solve(cells);
     let exact_dp_kw = plan::evaluate(cells, &dp_path).mean_net_power_kw;
     let [d, pg, nu] = smoothed
         .gradient_kw

@@ -30,7 +30,15 @@ pub enum PlannerKind {
 }
 
 impl PlannerKind {
-    /// The planner itself, with its workspace.
+    /// Plans `cells` with this exact planner (which always finds a path).
+    pub fn plan(self, cells: &Cells<'_>) -> Vec<usize> {
+        match self {
+            PlannerKind::Dp => DpPlanner::default().solve(cells),
+            PlannerKind::Mpc { horizon_steps } => MpcPlanner::new(horizon_steps).solve(cells),
+        }
+    }
+
+    /// The planner itself, with its workspace, behind the common trait.
     pub fn planner(self) -> Box<dyn Planner> {
         match self {
             PlannerKind::Dp => Box::new(DpPlanner::default()),
@@ -49,12 +57,30 @@ impl PlannerKind {
 
 /// The inner loop's one question: given a design's cells, which depth at each step?
 ///
-/// Every planner answers with a path of depth indices (into `cells.depths_m`), one per step,
+/// Every planner answers with a path of depth indices (into the grid's depths), one per step,
 /// that keeps to the envelope rule; [`evaluate`] then gives its exact value. Implement this
-/// trait to add a planner.
+/// trait to add a planner. The exact planners never fail (their inherent `solve` says so in its
+/// type); the relaxation's can, when its solver stops without a solution.
 pub trait Planner {
     /// Chooses one depth index for each of the `cells.steps` steps.
-    fn plan(&mut self, cells: &Cells<'_>) -> Vec<usize>;
+    fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError>;
+}
+
+/// Why a planner gave no path.
+#[derive(Debug, thiserror::Error)]
+#[error(transparent)]
+pub struct PlanError(pub Box<dyn std::error::Error + Send + Sync>);
+
+impl Planner for DpPlanner {
+    fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
+        Ok(self.solve(cells))
+    }
+}
+
+impl Planner for MpcPlanner {
+    fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
+        Ok(self.solve(cells))
+    }
 }
 
 /// Exact full-horizon DP, O(K n_z²). Keeps its back-pointer table between calls.
@@ -64,8 +90,9 @@ pub struct DpPlanner {
     values: Vec<f64>,
 }
 
-impl Planner for DpPlanner {
-    fn plan(&mut self, cells: &Cells<'_>) -> Vec<usize> {
+impl DpPlanner {
+    /// The optimal path on the grid (ties to the shallower depth).
+    pub fn solve(&mut self, cells: &Cells<'_>) -> Vec<usize> {
         let (steps, n) = (cells.steps, cells.depth_count());
         if steps == 0 {
             return Vec::new();
@@ -104,8 +131,9 @@ impl MpcPlanner {
     }
 }
 
-impl Planner for MpcPlanner {
-    fn plan(&mut self, cells: &Cells<'_>) -> Vec<usize> {
+impl MpcPlanner {
+    /// The path the receding horizon commits to, step by step.
+    pub fn solve(&mut self, cells: &Cells<'_>) -> Vec<usize> {
         let (steps, n) = (cells.steps, cells.depth_count());
         let window = self.horizon_steps.min(steps);
         self.back.resize(window * n, 0);

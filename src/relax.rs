@@ -136,7 +136,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cells::{Cells, SpeedGrid};
 use crate::model::{Constants, Design};
-use crate::plan::{DpPlanner, Planner};
+use crate::plan::{PlanError, Planner};
 
 /// Settings of the relaxation: the three smoothing parameters and the solver's limits.
 ///
@@ -580,7 +580,7 @@ pub enum RelaxMode {
 /// assert!(d_kw_per_m > 0.0, "a larger rotor harvests more");
 ///
 /// let cells = Cells::new(&grid, &constants, &design);
-/// let exact = plan::evaluate(&cells, &plan::DpPlanner::default().plan(&cells));
+/// let exact = plan::evaluate(&cells, &plan::DpPlanner::default().solve(&cells));
 /// assert!(bound.value_kw >= exact.mean_net_power_kw - 1e-6);
 /// let rounded = plan::evaluate(&cells, &bound.rounded_path(&cells));
 /// assert!(rounded.mean_net_power_kw <= exact.mean_net_power_kw + 1e-9);
@@ -981,9 +981,9 @@ fn constraint_matrix(l: &Layout, grid: &SpeedGrid, c: &Constants) -> CscMatrix<f
 /// The relaxation as a [`Planner`]: solves the LP or the smoothed program at its design and
 /// returns the rounded path ([`RelaxSolution::rounded_path`]).
 ///
-/// The trait's `plan` cannot fail, so when the solver fails (or the cells were not built from
-/// this planner's design) it returns the exact DP path instead and keeps the error in
-/// [`RelaxedPlanner::last`]; callers who must not miss it use [`RelaxedPlanner::try_plan`].
+/// When the solver stops without a solution (or the cells were not built from this planner's
+/// design) `plan` returns the error; [`RelaxedPlanner::last`] keeps the last outcome and
+/// [`RelaxedPlanner::try_plan`] also returns the solution (bound, gradient, status).
 #[derive(Debug)]
 pub struct RelaxedPlanner {
     constants: Constants,
@@ -1036,17 +1036,14 @@ impl RelaxedPlanner {
 }
 
 impl Planner for RelaxedPlanner {
-    fn plan(&mut self, cells: &Cells<'_>) -> Vec<usize> {
-        match self.try_plan(cells) {
-            Ok((path, solution)) => {
-                self.last = Some(Ok(solution));
-                path
-            }
-            Err(error) => {
-                self.last = Some(Err(error));
-                DpPlanner::default().plan(cells)
-            }
-        }
+    fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
+        let outcome = self.try_plan(cells);
+        let path = outcome
+            .as_ref()
+            .map(|(path, _)| path.clone())
+            .map_err(|e| PlanError(Box::new(e.clone())));
+        self.last = Some(outcome.map(|(_, solution)| solution));
+        path
     }
 }
 

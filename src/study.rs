@@ -489,7 +489,7 @@ impl CaseTrace {
         design: &Design,
     ) -> CaseTrace {
         let cells = Cells::new(grid, constants, design);
-        let path = planner.planner().plan(&cells);
+        let path = planner.plan(&cells);
         let powers: Vec<_> = step_powers(&cells, &path).collect();
         CaseTrace {
             depth_m: path.iter().map(|&j| grid.depths_m[j]).collect(),

@@ -2,7 +2,7 @@
 
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::model::{Constants, Design};
-use octcd::plan::{DpPlanner, MpcPlanner, Planner, evaluate};
+use octcd::plan::{DpPlanner, MpcPlanner, Planner, PlannerKind, evaluate};
 use proptest::prelude::*;
 
 /// A speed grid with `speeds[k][j]` at evenly spaced depths over the operating band.
@@ -122,7 +122,7 @@ fn instance(max_steps: usize, max_depths: usize) -> impl Strategy<Value = (Desig
 }
 
 fn dp_value(cells: &Cells<'_>) -> f64 {
-    evaluate(cells, &DpPlanner::default().plan(cells)).mean_net_power_kw
+    evaluate(cells, &DpPlanner::default().solve(cells)).mean_net_power_kw
 }
 
 const TOLERANCE_KW: f64 = 1e-9;
@@ -168,7 +168,7 @@ fn binding_slew_limit_at_15_minutes() {
     let g = grid(&c, &speeds, 0.25);
     let cells = Cells::new(&g, &c, &c.base_design());
     assert!(cells.slew_may_bind.iter().any(|&b| b), "this instance must exercise the slew limit");
-    let path = DpPlanner::default().plan(&cells);
+    let path = DpPlanner::default().solve(&cells);
     let s = evaluate(&cells, &path);
     assert_eq!(s.slew_overrides, 0);
     assert!((s.mean_net_power_kw - brute_force(&c, &c.base_design(), &g)).abs() < TOLERANCE_KW);
@@ -181,11 +181,11 @@ fn slew_override_when_no_move_is_within_the_limit() {
     // move changes B by more than 0.6705, so the limit is ignored for step 1 (MODEL §6).
     let g = grid(&c, &[vec![1.0, 0.3], vec![2.4, 2.6]], 0.25);
     let cells = Cells::new(&g, &c, &c.base_design());
-    let path = DpPlanner::default().plan(&cells);
+    let path = DpPlanner::default().solve(&cells);
     let s = evaluate(&cells, &path);
     assert_eq!(s.slew_overrides, 1);
     assert!((s.mean_net_power_kw - brute_force(&c, &c.base_design(), &g)).abs() < TOLERANCE_KW);
-    let mpc = MpcPlanner::new(2).plan(&cells);
+    let mpc = MpcPlanner::new(2).solve(&cells);
     assert_eq!(evaluate(&cells, &mpc).slew_overrides, 1);
 }
 
@@ -208,11 +208,11 @@ proptest! {
         let c = Constants::default();
         let cells = Cells::new(&g, &c, &design);
         let dp = dp_value(&cells);
-        let mpc = evaluate(&cells, &MpcPlanner::new(horizon).plan(&cells));
+        let mpc = evaluate(&cells, &MpcPlanner::new(horizon).solve(&cells));
         if mpc.slew_overrides == 0 {
             prop_assert!(mpc.mean_net_power_kw <= dp + TOLERANCE_KW, "mpc {} dp {dp}", mpc.mean_net_power_kw);
         }
-        let full = evaluate(&cells, &MpcPlanner::new(cells.steps).plan(&cells));
+        let full = evaluate(&cells, &MpcPlanner::new(cells.steps).solve(&cells));
         prop_assert!(full.mean_net_power_kw >= dp - TOLERANCE_KW);
         if full.slew_overrides == 0 {
             prop_assert!((full.mean_net_power_kw - dp).abs() < TOLERANCE_KW, "T=K {} dp {dp}", full.mean_net_power_kw);
@@ -245,9 +245,22 @@ fn mpc_with_horizon_beyond_the_data_equals_dp_on_hourly_data() {
     let cells = Cells::new(&g, &c, &c.base_design());
     let dp = dp_value(&cells);
     for horizon in [40, 100] {
-        let mpc = evaluate(&cells, &MpcPlanner::new(horizon).plan(&cells)).mean_net_power_kw;
+        let mpc = evaluate(&cells, &MpcPlanner::new(horizon).solve(&cells)).mean_net_power_kw;
         assert!((mpc - dp).abs() < 1e-9, "T = {horizon}: {mpc} vs {dp}");
     }
-    let short = evaluate(&cells, &MpcPlanner::new(2).plan(&cells)).mean_net_power_kw;
+    let short = evaluate(&cells, &MpcPlanner::new(2).solve(&cells)).mean_net_power_kw;
     assert!(short <= dp + 1e-9);
+}
+
+#[test]
+fn the_common_trait_gives_the_exact_planners_paths() {
+    let c = Constants::default();
+    let speeds: Vec<Vec<f64>> =
+        (0..12).map(|k| (0..5).map(|j| 0.9 + 0.1 * ((k + 2 * j) % 7) as f64).collect()).collect();
+    let g = grid(&c, &speeds, 1.0);
+    let cells = Cells::new(&g, &c, &c.base_design());
+    for kind in [PlannerKind::Dp, PlannerKind::Mpc { horizon_steps: 3 }] {
+        let mut planner: Box<dyn Planner> = kind.planner();
+        assert_eq!(planner.plan(&cells).unwrap(), kind.plan(&cells), "{}", kind.name());
+    }
 }

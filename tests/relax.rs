@@ -48,7 +48,7 @@ fn instance(max_steps: usize, max_depths: usize) -> impl Strategy<Value = (Desig
 }
 
 fn dp_value(cells: &Cells<'_>) -> f64 {
-    evaluate(cells, &DpPlanner::default().plan(cells)).mean_net_power_kw
+    evaluate(cells, &DpPlanner::default().solve(cells)).mean_net_power_kw
 }
 
 /// Clarabel stops when the duality gap is below tol_gap_abs + tol_gap_rel |objective| (both
@@ -314,7 +314,7 @@ fn relaxed_planner_fits_the_planner_trait() {
     for mode in [RelaxMode::Bound, RelaxMode::Smoothed] {
         let mut planner: Box<dyn Planner> =
             Box::new(RelaxedPlanner::new(c.clone(), design, RelaxSettings::default(), mode));
-        let path = planner.plan(&cells);
+        let path = planner.plan(&cells).unwrap();
         let value = evaluate(&cells, &path).mean_net_power_kw;
         assert!(value <= dp + 1e-9 && value > 0.95 * dp, "{mode:?}: rounded {value} vs dp {dp}");
     }
@@ -323,7 +323,7 @@ fn relaxed_planner_fits_the_planner_trait() {
     let mut planner =
         RelaxedPlanner::new(c.clone(), c.base_design(), RelaxSettings::default(), RelaxMode::Bound);
     assert_eq!(planner.try_plan(&cells).unwrap_err(), RelaxError::CellsMismatch);
-    assert_eq!(planner.plan(&cells), DpPlanner::default().plan(&cells));
+    assert!(planner.plan(&cells).is_err(), "a failed relaxation is an error, not a silent DP path");
     assert_eq!(planner.last(), Some(&Err(RelaxError::CellsMismatch)));
     planner.set_design(design);
     let (path, solution) = planner.try_plan(&cells).unwrap();

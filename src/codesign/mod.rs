@@ -213,7 +213,7 @@ impl ExactObjective<'_> {
     pub fn point(&self, design: &Design) -> ExactPoint {
         self.counter.tick();
         let cells = Cells::new(self.grid, self.constants, design);
-        let path = self.planner.planner().plan(&cells);
+        let path = self.planner.plan(&cells);
         let power_kw = evaluate(&cells, &path).mean_net_power_kw;
         let total_mass_kg = self.constants.mass(design).total_kg;
         ExactPoint {
