@@ -676,6 +676,25 @@ enum Marker {
 
 const MARKERS: [Marker; 4] = [Marker::Circle, Marker::Triangle, Marker::Square, Marker::Diamond];
 
+/// Legend entries of lines drawn 3 px wide with the palette's colours and markers, in order,
+/// skipping lines with nothing to draw.
+fn marked_entries(lines: &[Line]) -> Vec<LegendEntry> {
+    lines
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| !l.segments.is_empty())
+        .map(|(i, l)| LegendEntry {
+            label: l.label.clone(),
+            swatch: Swatch::Line {
+                colour: colour(i),
+                width: 3,
+                dashed: false,
+                marker: Some(MARKERS[i % 4]),
+            },
+        })
+        .collect()
+}
+
 /// A marker's outline in pixel offsets from its centre (a circle is a 16-gon), so every
 /// marker is the same element type.
 fn marker_outline(marker: Marker) -> Vec<(i32, i32)> {
@@ -881,21 +900,7 @@ impl Figure for Sensitivity {
     ) -> DrawResult<Option<Raster>, DB> {
         let body =
             titled(root, "Sensitivity of the power-to-weight ratio to each design variable")?;
-        let entries: Vec<LegendEntry> = self
-            .lines
-            .iter()
-            .enumerate()
-            .filter(|(_, l)| !l.segments.is_empty())
-            .map(|(i, l)| LegendEntry {
-                label: l.label.clone(),
-                swatch: Swatch::Line {
-                    colour: colour(i),
-                    width: 3,
-                    dashed: false,
-                    marker: Some(MARKERS[i % 4]),
-                },
-            })
-            .collect();
+        let entries = marked_entries(&self.lines);
         let area = legend_strip(&body, &entries)?;
         let mut chart = ChartBuilder::on(&area)
             .margin_left(10)
@@ -1377,21 +1382,7 @@ impl Figure for Convergence {
         _: Canvas,
     ) -> DrawResult<Option<Raster>, DB> {
         let body = titled(root, "Convergence of the outer optimizers")?;
-        let entries: Vec<LegendEntry> = self
-            .lines
-            .iter()
-            .enumerate()
-            .filter(|(_, l)| !l.segments.is_empty())
-            .map(|(i, l)| LegendEntry {
-                label: l.label.clone(),
-                swatch: Swatch::Line {
-                    colour: colour(i),
-                    width: 3,
-                    dashed: false,
-                    marker: Some(MARKERS[i % 4]),
-                },
-            })
-            .collect();
+        let entries = marked_entries(&self.lines);
         let area = legend_strip(&body, &entries)?;
         let mut chart = ChartBuilder::on(&area)
             .margin_left(10)

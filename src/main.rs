@@ -391,18 +391,8 @@ fn run_plan(args: PlanArgs) -> Result<(), Failure> {
         report.planner = "relaxed";
         report.relaxed = relaxed;
     }
-    let json = serde_json::to_string_pretty(&report).map_err(|e| Failure::Other(e.to_string()))?;
-    if let Some(dir) = &args.out {
-        create_dir(dir)?;
-        write_file(&dir.join("path.csv"), report.path_csv().as_bytes())?;
-        write_file(&dir.join("plan.json"), format!("{json}\n").as_bytes())?;
-    }
-    if args.model.json {
-        println!("{json}");
-    } else {
-        print!("{}", report.human());
-    }
-    Ok(())
+    let files = || vec![("path.csv", report.path_csv())];
+    emit(&report, || report.human(), args.model.json, args.out.as_deref(), "plan.json", files)
 }
 
 /// The LP bound, the smoothed relaxation with its gradient, the exact DP value, and the
@@ -515,25 +505,14 @@ fn run_optimize(args: OptimizeArgs) -> Result<(), Failure> {
     let report = OptimizeReport {
         currents: study.source.clone(),
         planner: planner.name(),
-        horizon: horizon_of(planner, study.grid.steps()),
+        horizon: planner.horizon(study.grid.steps()),
         depths: study.grid.depth_count(),
         seed: args.seed,
         threads,
         runs,
     };
-    let json = serde_json::to_string_pretty(&report).map_err(|e| Failure::Other(e.to_string()))?;
-    if let Some(dir) = &args.out {
-        create_dir(dir)?;
-        write_file(&dir.join("runs.csv"), report.runs_csv().as_bytes())?;
-        write_file(&dir.join("history.csv"), report.history_csv().as_bytes())?;
-        write_file(&dir.join("optimize.json"), format!("{json}\n").as_bytes())?;
-    }
-    if args.model.json {
-        println!("{json}");
-    } else {
-        print!("{}", report.human());
-    }
-    Ok(())
+    let files = || vec![("runs.csv", report.runs_csv()), ("history.csv", report.history_csv())];
+    emit(&report, || report.human(), args.model.json, args.out.as_deref(), "optimize.json", files)
 }
 
 fn run_sensitivity(args: SensitivityArgs) -> Result<(), Failure> {
@@ -560,23 +539,20 @@ fn run_sensitivity(args: SensitivityArgs) -> Result<(), Failure> {
     let report = SensitivityReport {
         currents: study.source.clone(),
         planner: planner.name(),
-        horizon: horizon_of(planner, study.grid.steps()),
+        horizon: planner.horizon(study.grid.steps()),
         depths: study.grid.depth_count(),
         span: args.span,
         points: sensitivity(&objective, args.span, args.points),
     };
-    let json = serde_json::to_string_pretty(&report).map_err(|e| Failure::Other(e.to_string()))?;
-    if let Some(dir) = &args.out {
-        create_dir(dir)?;
-        write_file(&dir.join("sensitivity.csv"), report.csv().as_bytes())?;
-        write_file(&dir.join("sensitivity.json"), format!("{json}\n").as_bytes())?;
-    }
-    if args.model.json {
-        println!("{json}");
-    } else {
-        print!("{}", report.human());
-    }
-    Ok(())
+    let files = || vec![("sensitivity.csv", report.csv())];
+    emit(
+        &report,
+        || report.human(),
+        args.model.json,
+        args.out.as_deref(),
+        "sensitivity.json",
+        files,
+    )
 }
 
 fn run_reproduce(args: ReproduceArgs) -> Result<(), Failure> {
@@ -616,13 +592,6 @@ fn run_reproduce(args: ReproduceArgs) -> Result<(), Failure> {
         results.wall_s
     );
     Ok(())
-}
-
-fn horizon_of(planner: PlannerKind, steps: usize) -> usize {
-    match planner {
-        PlannerKind::Dp => steps,
-        PlannerKind::Mpc { horizon_steps } => horizon_steps,
-    }
 }
 
 /// A progress line on stderr while the methods run (hidden when stderr is not a terminal).
@@ -673,6 +642,32 @@ impl Progress {
         self.stop_ticker();
         self.bar.finish_and_clear();
     }
+}
+
+/// Writes the report's `files` and its JSON into `--out DIR` (when given), then prints the JSON
+/// or the human text on stdout.
+fn emit<R: serde::Serialize>(
+    report: &R,
+    human: impl FnOnce() -> String,
+    json: bool,
+    out: Option<&Path>,
+    json_name: &str,
+    files: impl FnOnce() -> Vec<(&'static str, String)>,
+) -> Result<(), Failure> {
+    let text = serde_json::to_string_pretty(report).map_err(|e| Failure::Other(e.to_string()))?;
+    if let Some(dir) = out {
+        create_dir(dir)?;
+        for (name, contents) in files() {
+            write_file(&dir.join(name), contents.as_bytes())?;
+        }
+        write_file(&dir.join(json_name), format!("{text}\n").as_bytes())?;
+    }
+    if json {
+        println!("{text}");
+    } else {
+        print!("{}", human());
+    }
+    Ok(())
 }
 
 fn create_dir(dir: &Path) -> Result<(), Failure> {

@@ -46,6 +46,14 @@ impl PlannerKind {
         }
     }
 
+    /// The window in steps on a record of `steps` steps: the whole record for the DP.
+    pub fn horizon(self, steps: usize) -> usize {
+        match self {
+            PlannerKind::Dp => steps,
+            PlannerKind::Mpc { horizon_steps } => horizon_steps,
+        }
+    }
+
     /// Short name: `dp` or `mpc`.
     pub fn name(self) -> &'static str {
         match self {

@@ -553,6 +553,17 @@ impl Layout {
     }
 }
 
+/// Largest weight a forbidden cell may hold: the upper bound of its weight is this instead of 0.
+///
+/// With w <= 0 and w >= 0 a forbidden cell's weight is pinned, the program has no strict
+/// interior, and Clarabel's interior-point iterations crawl: a 2-step, 5-depth instance with one
+/// allowed cell in a step took 270 iterations (found by the `bound_is_at_least_the_exact_dp`
+/// property test); with this margin it takes 14-35. Letting a forbidden cell hold 1e-6 of a
+/// step only enlarges the feasible set, so the LP stays an upper bound on the exact DP; it moves
+/// the values by at most about 1e-6 times the largest per-step power or pump term (below
+/// 1e-3 kW).
+pub const INTERIOR_MARGIN: f64 = 1e-6;
+
 /// Which of the two programs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -830,12 +841,16 @@ impl Program {
             let (f, df) = fill_ramp(b - c.min_fill_fraction * ratio, s.fill_smoothing);
             (f, -df * c.min_fill_fraction / c.base_tank_volume_m3)
         };
+        let (u, du_dnu) = match upper * lower {
+            u if u < INTERIOR_MARGIN => (INTERIOR_MARGIN, 0.0),
+            u => (u, dupper_dnu * lower + upper * dlower_dnu),
+        };
         SmoothCell {
             g_kw,
             dg_dd: dg_dx * 2.0 * self.power_per_d2_kw[cell] * d,
             dg_dpg: 1.0 - dg_dx,
-            u: upper * lower,
-            du_dnu: dupper_dnu * lower + upper * dlower_dnu,
+            u,
+            du_dnu,
         }
     }
 
@@ -857,9 +872,12 @@ impl Program {
             for j in 0..l.depths {
                 let cell = k * l.depths + j;
                 let (g_kw, u) = match mode {
-                    RelaxMode::Bound => {
-                        (cells.p_oct_kw[cell], if cells.allowed[cell] { 1.0 } else { 0.0 })
-                    }
+                    // A forbidden cell may hold INTERIOR_MARGIN of the step and earns nothing
+                    // there: a superset of the masked LP, so still an upper bound.
+                    RelaxMode::Bound => match cells.allowed[cell] {
+                        true => (cells.p_oct_kw[cell], 1.0),
+                        false => (0.0, INTERIOR_MARGIN),
+                    },
                     RelaxMode::Smoothed => {
                         let s = self.smooth_cell(design, inside, cell);
                         (s.g_kw, s.u)

@@ -5,6 +5,7 @@ use serde::Serialize;
 use std::fmt::Write as _;
 
 use crate::cells::Cells;
+use crate::codesign::methods::MethodRun;
 use crate::currents::CurrentField;
 use crate::model::{Design, MassBreakdown};
 use crate::plan::{PathSummary, PlannerKind, step_powers};
@@ -153,10 +154,7 @@ impl PlanReport {
         path: &[usize],
         summary: &PathSummary,
     ) -> Self {
-        let horizon = match context.planner {
-            PlannerKind::Dp => cells.steps,
-            PlannerKind::Mpc { horizon_steps } => horizon_steps,
-        };
+        let horizon = context.planner.horizon(cells.steps);
         let points = step_powers(cells, path)
             .enumerate()
             .map(|(k, p)| {
@@ -312,7 +310,7 @@ pub struct OptimizeReport {
     /// Worker threads for population evaluations.
     pub threads: usize,
     /// One entry per method.
-    pub runs: Vec<crate::codesign::methods::MethodRun>,
+    pub runs: Vec<MethodRun>,
 }
 
 impl OptimizeReport {
@@ -370,47 +368,58 @@ impl OptimizeReport {
 
     /// Convergence histories, long format: method, inner solves, best exact P/m_t.
     pub fn history_csv(&self) -> String {
-        let mut s = String::from("method,vars,evaluations,best_power_to_weight_kw_per_kg\n");
-        for r in &self.runs {
-            for h in &r.history {
-                let _ = writeln!(
-                    s,
-                    "{},{},{},{:.9e}",
-                    r.method.name(),
-                    r.vars,
-                    h.evaluations,
-                    h.best_power_to_weight_kw_per_kg
-                );
-            }
-        }
-        s
+        history_csv(&self.runs)
     }
 
     /// One row per method with the verified best design.
     pub fn runs_csv(&self) -> String {
-        let mut s = String::from(
-            "method,vars,objective,inner_evaluations,wall_s,rotor_diameter_m,generator_rating_kw,tank_volume_m3,power_kw,total_mass_kg,power_to_weight_kw_per_kg\n",
-        );
-        for r in &self.runs {
-            let d = &r.best.design;
+        runs_csv(&self.runs)
+    }
+}
+
+/// Convergence histories of `runs`, long format: vars, method, inner solves, best exact P/m_t.
+pub fn history_csv<'a>(runs: impl IntoIterator<Item = &'a MethodRun>) -> String {
+    let mut s = String::from("vars,method,evaluations,best_power_to_weight_kw_per_kg\n");
+    for r in runs {
+        for h in &r.history {
             let _ = writeln!(
                 s,
-                "{},{},{},{},{:.4},{},{},{},{},{},{:.9e}",
-                r.method.name(),
+                "{},{},{},{:.9e}",
                 r.vars,
-                r.objective,
-                r.inner_evaluations,
-                r.wall_s,
-                d.rotor_diameter_m,
-                d.generator_rating_kw,
-                d.tank_volume_m3,
-                r.best.power_kw,
-                r.best.total_mass_kg,
-                r.best.power_to_weight_kw_per_kg
+                r.method.name(),
+                h.evaluations,
+                h.best_power_to_weight_kw_per_kg
             );
         }
-        s
     }
+    s
+}
+
+/// One row per run with its verified best design and what it spent.
+pub fn runs_csv<'a>(runs: impl IntoIterator<Item = &'a MethodRun>) -> String {
+    let mut s = String::from(
+        "vars,method,objective,rotor_diameter_m,generator_rating_kw,tank_volume_m3,power_kw,total_mass_kg,power_to_weight_kw_per_kg,inner_evaluations,qp_solves,wall_s\n",
+    );
+    for r in runs {
+        let d = &r.best.design;
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{:.9e},{},{},{:.4}",
+            r.vars,
+            r.method.name(),
+            r.objective,
+            d.rotor_diameter_m,
+            d.generator_rating_kw,
+            d.tank_volume_m3,
+            r.best.power_kw,
+            r.best.total_mass_kg,
+            r.best.power_to_weight_kw_per_kg,
+            r.inner_evaluations,
+            r.qp_solves,
+            r.wall_s
+        );
+    }
+    s
 }
 
 /// The result of `octcd sensitivity` (the paper's Fig. 5 data).

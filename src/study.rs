@@ -309,33 +309,6 @@ impl StudyResults {
         }
         s
     }
-
-    /// Every optimizer run as CSV (single-variable and Case III).
-    pub fn runs_csv(&self) -> String {
-        let mut s = String::from(
-            "vars,method,objective,rotor_diameter_m,generator_rating_kw,tank_volume_m3,power_kw,total_mass_kg,power_to_weight_kw_per_kg,inner_evaluations,qp_solves,wall_s\n",
-        );
-        for r in self.single_variable.iter().chain(&self.all_variables) {
-            let d = &r.best.design;
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{},{:.9e},{},{},{:.4}",
-                r.vars,
-                r.method.name(),
-                r.objective,
-                d.rotor_diameter_m,
-                d.generator_rating_kw,
-                d.tank_volume_m3,
-                r.best.power_kw,
-                r.best.total_mass_kg,
-                r.best.power_to_weight_kw_per_kg,
-                r.inner_evaluations,
-                r.qp_solves,
-                r.wall_s
-            );
-        }
-        s
-    }
 }
 
 /// A row of the Table II analogue: its name and how to format one case's value.
@@ -374,36 +347,21 @@ pub fn write_outputs(
     };
     write("summary.md", &results.summary_markdown())?;
     write("cases.csv", &results.cases_csv())?;
-    write("runs.csv", &results.runs_csv())?;
+    let runs = || results.single_variable.iter().chain(&results.all_variables);
+    write("runs.csv", &crate::report::runs_csv(runs()))?;
     let json = serde_json::to_string_pretty(results)
         .map_err(|e| StudyError::Io { path: "summary.json".into(), message: e.to_string() })?;
     write("summary.json", &format!("{json}\n"))?;
     let sweep = crate::report::SensitivityReport {
         currents: results.currents.clone(),
         planner: planner.name(),
-        horizon: match planner {
-            PlannerKind::Dp => grid.steps(),
-            PlannerKind::Mpc { horizon_steps } => horizon_steps,
-        },
+        horizon: planner.horizon(grid.steps()),
         depths: grid.depth_count(),
         span: results.sensitivity.first().map_or(0.0, |p| p.change_percent.abs() / 100.0),
         points: results.sensitivity.clone(),
     };
     write("sensitivity.csv", &sweep.csv())?;
-    let mut history = String::from("vars,method,evaluations,best_power_to_weight_kw_per_kg\n");
-    for r in results.single_variable.iter().chain(&results.all_variables) {
-        for h in &r.history {
-            let _ = writeln!(
-                history,
-                "{},{},{},{:.9e}",
-                r.vars,
-                r.method.name(),
-                h.evaluations,
-                h.best_power_to_weight_kw_per_kg
-            );
-        }
-    }
-    write("history.csv", &history)?;
+    write("history.csv", &crate::report::history_csv(runs()))?;
 
     // Figures.
     let sensitivity_series: Vec<Series> = DesignVar::ALL

@@ -239,10 +239,14 @@ pub(crate) fn finish(
         best_so_far = best_so_far.max(h.best_power_to_weight_kw_per_kg);
         h.best_power_to_weight_kw_per_kg = best_so_far;
     }
-    history.push(HistoryPoint {
-        evaluations,
-        best_power_to_weight_kw_per_kg: best_so_far.max(point.power_to_weight_kw_per_kg),
-    });
+    // Values recovered from costs (W/kg and back) can sit an ulp above the verified value of
+    // the same design; the verified value wins unless something really was better.
+    let verified = point.power_to_weight_kw_per_kg;
+    let last = if best_so_far > verified * (1.0 + 1e-12) { best_so_far } else { verified };
+    for h in history.iter_mut() {
+        h.best_power_to_weight_kw_per_kg = h.best_power_to_weight_kw_per_kg.min(last);
+    }
+    history.push(HistoryPoint { evaluations, best_power_to_weight_kw_per_kg: last });
     MethodRun {
         method,
         vars: objective.space.vars.label(),
