@@ -466,9 +466,9 @@ struct Raster {
     rgb: Vec<u8>,
 }
 
-/// A fill colour no figure uses: the SVG placeholder for a raster, replaced after drawing.
-const PLACEHOLDER: RGBColor = RGBColor(1, 2, 3);
-const PLACEHOLDER_SVG: &str = "fill=\"#010203\"";
+/// A fill colour no figure uses: the SVG stand-in for a raster, replaced after drawing.
+const RASTER_STAND_IN: RGBColor = RGBColor(1, 2, 3);
+const STAND_IN_SVG: &str = "fill=\"#010203\"";
 
 trait Figure {
     const STEM: &'static str;
@@ -556,7 +556,7 @@ fn encode_png(
     result
 }
 
-/// Replaces the placeholder rectangle drawn for `raster` by an `<image>` holding its PNG.
+/// Replaces the stand-in rectangle drawn for `raster` by an `<image>` holding its PNG.
 fn embed_raster(
     stem: &'static str,
     svg: &str,
@@ -565,9 +565,9 @@ fn embed_raster(
 ) -> Result<String, FigureError> {
     let missing = || FigureError::Draw {
         figure: stem,
-        message: "raster placeholder not found in the SVG".into(),
+        message: "raster stand-in not found in the SVG".into(),
     };
-    let at = svg.find(PLACEHOLDER_SVG).ok_or_else(missing)?;
+    let at = svg.find(STAND_IN_SVG).ok_or_else(missing)?;
     let start = svg[..at].rfind("<rect").ok_or_else(missing)?;
     let end = at + svg[at..].find("/>").ok_or_else(missing)? + 2;
     let data = base64(png);
@@ -1267,7 +1267,7 @@ impl Figure for DepthPath {
             Canvas::Svg => {
                 plot.draw(&Rectangle::new(
                     [(0, 0), (size.0 as i32, size.1 as i32)],
-                    PLACEHOLDER.filled(),
+                    RASTER_STAND_IN.filled(),
                 ))?;
                 Some(Raster { pos, size, rgb })
             }

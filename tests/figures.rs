@@ -136,7 +136,7 @@ fn depth_path_embeds_the_heatmap_and_draws_paths() {
         svg.contains("<image ") && svg.contains("data:image/png;base64,iVBORw0KGgo"),
         "raster embedded"
     );
-    assert!(!svg.contains("#010203"), "the raster placeholder was replaced");
+    assert!(!svg.contains("#010203"), "the raster stand-in was replaced");
     assert!(svg.len() < 1_000_000, "the SVG stays small ({} bytes)", svg.len());
 }
 
