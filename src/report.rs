@@ -241,7 +241,7 @@ impl PlanReport {
             );
             let _ = writeln!(
                 s,
-                "solver     {} in {} iterations, {:.1} ms",
+                "solver     {} in {} iterations, {:.1} ms (LP and smoothed solves)",
                 r.solver.status,
                 r.solver.iterations,
                 r.solver.solve_s * 1e3
