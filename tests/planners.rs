@@ -5,16 +5,8 @@ use octcd::model::{Constants, Design};
 use octcd::plan::{DpPlanner, MpcPlanner, Planner, PlannerKind, evaluate};
 use proptest::prelude::*;
 
-/// A speed grid with `speeds[k][j]` at evenly spaced depths over the operating band.
-fn grid(constants: &Constants, speeds: &[Vec<f64>], dt_h: f64) -> SpeedGrid {
-    let n = speeds[0].len();
-    let (lo, hi) = (constants.min_depth_m, constants.max_depth_m);
-    SpeedGrid {
-        depths_m: (0..n).map(|j| lo + (hi - lo) * j as f64 / (n - 1) as f64).collect(),
-        dt_h,
-        speed_m_s: speeds.concat(),
-    }
-}
+mod common;
+use common::{dp_value, grid, instance};
 
 /// The best mean P_net over all n^K paths, from the formulas of MODEL §5–§6 written out again
 /// here, with the slew rule's override decided on the set of cells reachable so far.
@@ -91,38 +83,6 @@ fn brute_force(c: &Constants, design: &Design, grid: &SpeedGrid) -> f64 {
         best = best.max(total);
     }
     best / steps as f64
-}
-
-/// A random small instance: design in the box, speeds over the Florida Current's range (low
-/// ones push steps out of the envelope), hourly or 15-minute steps.
-fn instance(max_steps: usize, max_depths: usize) -> impl Strategy<Value = (Design, SpeedGrid)> {
-    (
-        2..=max_depths,
-        1..=max_steps,
-        prop_oneof![Just(1.0), Just(0.25)],
-        [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
-    )
-        .prop_flat_map(|(n, steps, dt_h, factors)| {
-            (
-                proptest::collection::vec(proptest::collection::vec(0.2..2.4f64, n), steps),
-                Just(dt_h),
-                Just(factors),
-            )
-        })
-        .prop_map(|(speeds, dt_h, [fd, fp, fv])| {
-            let c = Constants::default();
-            let base = c.base_design();
-            let design = Design {
-                rotor_diameter_m: base.rotor_diameter_m * fd,
-                generator_rating_kw: base.generator_rating_kw * fp,
-                tank_volume_m3: base.tank_volume_m3 * fv,
-            };
-            (design, grid(&c, &speeds, dt_h))
-        })
-}
-
-fn dp_value(cells: &Cells<'_>) -> f64 {
-    evaluate(cells, &DpPlanner::default().solve(cells)).mean_net_power_kw
 }
 
 const TOLERANCE_KW: f64 = 1e-9;

@@ -5,51 +5,15 @@
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::currents::CurrentField;
 use octcd::model::{Constants, Design};
-use octcd::plan::{DpPlanner, Planner, evaluate};
+use octcd::plan::{Planner, evaluate};
 use octcd::relax::{
     RelaxError, RelaxMode, RelaxSettings, RelaxStatus, Relaxation, RelaxedPlanner, SolverFailure,
     power_to_weight_gradient,
 };
 use proptest::prelude::*;
 
-/// A speed grid with `speeds[k][j]` at evenly spaced depths over the operating band.
-fn grid(constants: &Constants, speeds: &[Vec<f64>], dt_h: f64) -> SpeedGrid {
-    let n = speeds[0].len();
-    let (lo, hi) = (constants.min_depth_m, constants.max_depth_m);
-    SpeedGrid {
-        depths_m: (0..n).map(|j| lo + (hi - lo) * j as f64 / (n - 1) as f64).collect(),
-        dt_h,
-        speed_m_s: speeds.concat(),
-    }
-}
-
-/// A random small instance: design in the box, speeds over the Florida Current's range (low
-/// ones push steps out of the envelope), hourly or 15-minute steps.
-fn instance(max_steps: usize, max_depths: usize) -> impl Strategy<Value = (Design, SpeedGrid)> {
-    (
-        2..=max_depths,
-        1..=max_steps,
-        prop_oneof![Just(1.0), Just(0.25)],
-        [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
-    )
-        .prop_flat_map(|(n, steps, dt_h, factors)| {
-            (
-                proptest::collection::vec(proptest::collection::vec(0.2..2.4f64, n), steps),
-                Just(dt_h),
-                Just(factors),
-            )
-        })
-        .prop_map(|(speeds, dt_h, factors)| {
-            let c = Constants::default();
-            let base = c.base_design().to_array();
-            let design = Design::from_array(std::array::from_fn(|i| base[i] * factors[i]));
-            (design, grid(&c, &speeds, dt_h))
-        })
-}
-
-fn dp_value(cells: &Cells<'_>) -> f64 {
-    evaluate(cells, &DpPlanner::default().solve(cells)).mean_net_power_kw
-}
+mod common;
+use common::{dp_value, grid, instance};
 
 /// Clarabel stops when the duality gap is below tol_gap_abs + tol_gap_rel |objective| (both
 /// 1e-8 by default) and the residuals below tol_feas = 1e-8 relative to the data's norms. The

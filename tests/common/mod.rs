@@ -1,0 +1,46 @@
+//! Helpers shared by the planner and relaxation tests: small speed grids and random instances.
+#![allow(dead_code)] // each test crate uses its own subset
+
+use octcd::cells::{Cells, SpeedGrid};
+use octcd::model::{Constants, Design};
+use octcd::plan::{DpPlanner, evaluate};
+use proptest::prelude::*;
+
+/// A speed grid with `speeds[k][j]` at evenly spaced depths over the operating band.
+pub fn grid(constants: &Constants, speeds: &[Vec<f64>], dt_h: f64) -> SpeedGrid {
+    let n = speeds[0].len();
+    let (lo, hi) = (constants.min_depth_m, constants.max_depth_m);
+    SpeedGrid {
+        depths_m: (0..n).map(|j| lo + (hi - lo) * j as f64 / (n - 1) as f64).collect(),
+        dt_h,
+        speed_m_s: speeds.concat(),
+    }
+}
+
+/// A random small instance: design in the box, speeds over the Florida Current's range (low
+/// ones push steps out of the envelope), hourly or 15-minute steps.
+pub fn instance(max_steps: usize, max_depths: usize) -> impl Strategy<Value = (Design, SpeedGrid)> {
+    (
+        2..=max_depths,
+        1..=max_steps,
+        prop_oneof![Just(1.0), Just(0.25)],
+        [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
+    )
+        .prop_flat_map(|(n, steps, dt_h, factors)| {
+            (
+                proptest::collection::vec(proptest::collection::vec(0.2..2.4f64, n), steps),
+                Just(dt_h),
+                Just(factors),
+            )
+        })
+        .prop_map(|(speeds, dt_h, factors)| {
+            let c = Constants::default();
+            let base = c.base_design().to_array();
+            let design = Design::from_array(std::array::from_fn(|i| base[i] * factors[i]));
+            (design, grid(&c, &speeds, dt_h))
+        })
+}
+
+pub fn dp_value(cells: &Cells<'_>) -> f64 {
+    evaluate(cells, &DpPlanner::default().solve(cells)).mean_net_power_kw
+}
