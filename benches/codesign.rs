@@ -5,9 +5,7 @@ use std::sync::Mutex;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use octcd::cells::SpeedGrid;
-use octcd::codesign::methods::{
-    Method, OptimizeSettings, SmoothedContext, run_ga, run_pso, run_smoothed,
-};
+use octcd::codesign::methods::{Method, OptimizeSettings, run_ga, run_pso, run_smoothed};
 use octcd::codesign::{Counter, DesignSpace, ExactObjective, VarSet};
 use octcd::currents::CurrentField;
 use octcd::model::Constants;
@@ -42,15 +40,7 @@ fn outer(c: &mut Criterion) {
         Mutex::new(Relaxation::new(&grid, &constants, &RelaxSettings::default()).unwrap());
     for method in [Method::Lbfgs, Method::NelderMead] {
         group.bench_function(format!("{}+polish", method.name()), |b| {
-            b.iter(|| {
-                run_smoothed(
-                    method,
-                    &objective(),
-                    &SmoothedContext { relaxation: &relaxation },
-                    &settings,
-                )
-                .unwrap()
-            })
+            b.iter(|| run_smoothed(method, &objective(), &relaxation, &settings).unwrap())
         });
     }
     group.finish();

@@ -14,10 +14,8 @@ use std::sync::{Arc, Mutex};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use octcd::cells::{Cells, SpeedGrid};
-use octcd::codesign::methods::{
-    Method, OptimizeSettings, SmoothedContext, run_ga, run_pso, run_smoothed,
-};
-use octcd::codesign::{Counter, DesignSpace, ExactObjective, VarSet, sensitivity};
+use octcd::codesign::methods::{Method, OptimizeSettings};
+use octcd::codesign::{self, Counter, DesignSpace, ExactObjective, VarSet, sensitivity};
 use octcd::currents::{CurrentField, EMBEDDED_DEFAULT_NAME};
 use octcd::model::Design;
 use octcd::output::write_atomically;
@@ -473,7 +471,7 @@ fn run_optimize(args: OptimizeArgs) -> Result<(), Failure> {
     let constants = &study.scenario.constants;
     let space =
         DesignSpace { base: study.design, ..DesignSpace::new(constants, args.vars.clone()) };
-    let relaxation = if methods.iter().any(|m| matches!(m, Method::Lbfgs | Method::NelderMead)) {
+    let relaxation = if methods.iter().any(|m| m.is_smoothed()) {
         let r = Relaxation::new(&study.grid, constants, &study.scenario.relaxation)
             .map_err(|e| Failure::Other(e.to_string()))?;
         Some(Mutex::new(r))
@@ -491,14 +489,8 @@ fn run_optimize(args: OptimizeArgs) -> Result<(), Failure> {
             counter: Counter::default(),
         };
         progress.begin(method.name(), objective.counter.clone());
-        let run = pool.install(|| match (method, &relaxation) {
-            (Method::Ga, _) => run_ga(&objective, &settings),
-            (Method::Pso, _) => run_pso(&objective, &settings),
-            (_, Some(relaxation)) => {
-                run_smoothed(method, &objective, &SmoothedContext { relaxation }, &settings)
-            }
-            (_, None) => unreachable!("the relaxation is built whenever a smoothed method runs"),
-        });
+        let run = pool
+            .install(|| codesign::methods::run(method, &objective, relaxation.as_ref(), &settings));
         runs.push(run.map_err(|e| Failure::Other(format!("{}: {e}", method.name())))?);
     }
     progress.finish();

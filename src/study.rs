@@ -11,9 +11,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::cells::{Cells, SpeedGrid};
-use crate::codesign::methods::{
-    Method, MethodRun, OptimizeSettings, SmoothedContext, run_ga, run_pso, run_smoothed,
-};
+use crate::codesign::methods::{self, Method, MethodRun, OptimizeSettings};
 use crate::codesign::{
     Counter, DesignSpace, DesignVar, ExactObjective, ExactPoint, SensitivityPoint, VarSet,
     sensitivity,
@@ -113,42 +111,33 @@ pub fn run_study(
 ) -> Result<StudyResults, StudyError> {
     let started = Instant::now();
     let relaxation = Mutex::new(Relaxation::new(grid, constants, &config.relaxation)?);
-    let mut optimize = |vars: &VarSet, method: Method| -> Result<MethodRun, StudyError> {
-        let t = Instant::now();
-        let space = DesignSpace::new(constants, vars.clone());
-        let objective = ExactObjective {
-            grid,
-            constants,
-            space: &space,
-            planner: config.planner,
-            counter: Counter::default(),
+    let mut optimize =
+        |vars: &VarSet, method: Method| -> Result<MethodRun, StudyError> {
+            let t = Instant::now();
+            let space = DesignSpace::new(constants, vars.clone());
+            let objective = ExactObjective {
+                grid,
+                constants,
+                space: &space,
+                planner: config.planner,
+                counter: Counter::default(),
+            };
+            let run = methods::run(method, &objective, Some(&relaxation), &config.optimize)
+                .map_err(|e| StudyError::Optimizer {
+                    method: method.name(),
+                    vars: vars.label(),
+                    message: e.to_string(),
+                })?;
+            progress(&format!(
+                "{:<12} on {:<8} P/m_t {:.6e} kW/kg, {:>5} inner solves, {:.2} s",
+                method.name(),
+                vars.label(),
+                run.best.power_to_weight_kw_per_kg,
+                run.inner_evaluations,
+                t.elapsed().as_secs_f64()
+            ));
+            Ok(run)
         };
-        let settings = &config.optimize;
-        let run = match method {
-            Method::Ga => run_ga(&objective, settings),
-            Method::Pso => run_pso(&objective, settings),
-            _ => run_smoothed(
-                method,
-                &objective,
-                &SmoothedContext { relaxation: &relaxation },
-                settings,
-            ),
-        }
-        .map_err(|e| StudyError::Optimizer {
-            method: method.name(),
-            vars: vars.label(),
-            message: e.to_string(),
-        })?;
-        progress(&format!(
-            "{:<12} on {:<8} P/m_t {:.6e} kW/kg, {:>5} inner solves, {:.2} s",
-            method.name(),
-            vars.label(),
-            run.best.power_to_weight_kw_per_kg,
-            run.inner_evaluations,
-            t.elapsed().as_secs_f64()
-        ));
-        Ok(run)
-    };
 
     let mut single_variable = Vec::new();
     for var in DesignVar::ALL {

@@ -4,9 +4,7 @@
 use std::sync::Mutex;
 
 use octcd::cells::SpeedGrid;
-use octcd::codesign::methods::{
-    Method, MethodRun, OptimizeSettings, SmoothedContext, run_ga, run_pso, run_smoothed,
-};
+use octcd::codesign::methods::{self, Method, MethodRun, OptimizeSettings};
 use octcd::codesign::{Counter, DesignSpace, ExactObjective, VarSet};
 use octcd::model::Constants;
 use octcd::plan::PlannerKind;
@@ -33,16 +31,9 @@ fn run(
         planner: PlannerKind::Mpc { horizon_steps: 2 },
         counter: Counter::default(),
     };
-    match method {
-        Method::Ga => run_ga(&objective, settings),
-        Method::Pso => run_pso(&objective, settings),
-        _ => {
-            let relaxation =
-                Mutex::new(Relaxation::new(grid, constants, &RelaxSettings::default()).unwrap());
-            run_smoothed(method, &objective, &SmoothedContext { relaxation: &relaxation }, settings)
-        }
-    }
-    .unwrap()
+    let relaxation =
+        Mutex::new(Relaxation::new(grid, constants, &RelaxSettings::default()).unwrap());
+    methods::run(method, &objective, Some(&relaxation), settings).unwrap()
 }
 
 fn quick() -> OptimizeSettings {

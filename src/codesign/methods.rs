@@ -13,6 +13,7 @@ use serde::Serialize;
 
 use super::ga::GeneticAlgorithm;
 use super::{ExactObjective, ExactPoint, HistoryPoint, Recorder, Snapshot, power_to_weight_of};
+use crate::relax::Relaxation;
 
 /// An outer optimizer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
@@ -32,6 +33,11 @@ pub enum Method {
 impl Method {
     /// Every method, in the order of the comparison table.
     pub const ALL: [Method; 4] = [Method::Ga, Method::Pso, Method::NelderMead, Method::Lbfgs];
+
+    /// Whether the method optimizes the smoothed relaxation (and so needs one).
+    pub fn is_smoothed(self) -> bool {
+        matches!(self, Method::NelderMead | Method::Lbfgs)
+    }
 
     /// Name as on the command line.
     pub fn name(self) -> &'static str {
@@ -199,14 +205,8 @@ pub fn polish<O>(
 where
     O: CostFunction<Param = Vec<f64>, Output = f64> + Clone,
 {
-    let h = settings.polish_step;
-    let mut simplex = vec![start.to_vec()];
-    for i in 0..start.len() {
-        let mut vertex = start.to_vec();
-        vertex[i] += if start[i] + h <= 1.0 { h } else { -h };
-        simplex.push(vertex);
-    }
-    let solver = NelderMead::new(simplex).with_sd_tolerance(1e-9)?;
+    let solver =
+        NelderMead::new(inward_simplex(start, settings.polish_step)).with_sd_tolerance(1e-9)?;
     let (recorder, snapshots) = Recorder::new(
         counter.clone(),
         |s: &argmin::core::IterState<Vec<f64>, (), (), (), (), f64>| s.get_best_param().cloned(),
@@ -219,6 +219,18 @@ where
     // Nelder-Mead may step outside the box; the objective saw the projection, so report it.
     let best = best.iter().map(|u| u.clamp(0.0, 1.0)).collect();
     Ok((best, taken(&snapshots)))
+}
+
+/// A Nelder-Mead simplex at `start` (normalized) with edges of length `edge` along each axis,
+/// each pointing into the unit box.
+fn inward_simplex(start: &[f64], edge: f64) -> Vec<Vec<f64>> {
+    let mut simplex = vec![start.to_vec()];
+    for i in 0..start.len() {
+        let mut vertex = start.to_vec();
+        vertex[i] += if start[i] + edge <= 1.0 { edge } else { -edge };
+        simplex.push(vertex);
+    }
+    simplex
 }
 
 /// Verifies `best` (normalized) with one more exact solve and packs the run.
@@ -260,10 +272,21 @@ pub(crate) fn finish(
     }
 }
 
-/// Everything a smoothed-objective method needs besides the exact objective.
-pub struct SmoothedContext<'a> {
-    /// The relaxation of the grid (structure built once, shared by the methods in turn).
-    pub relaxation: &'a Mutex<crate::relax::Relaxation>,
+/// Runs `method` on `exact` (the smoothed methods also on `relaxation`, which they require).
+pub fn run(
+    method: Method,
+    exact: &ExactObjective<'_>,
+    relaxation: Option<&Mutex<Relaxation>>,
+    settings: &OptimizeSettings,
+) -> Result<MethodRun, argmin::core::Error> {
+    match (method, relaxation) {
+        (Method::Ga, _) => run_ga(exact, settings),
+        (Method::Pso, _) => run_pso(exact, settings),
+        (_, Some(relaxation)) => run_smoothed(method, exact, relaxation, settings),
+        (_, None) => {
+            Err(argmin::core::Error::msg(format!("{} needs the relaxation", method.name())))
+        }
+    }
 }
 
 /// L-BFGS (More-Thuente) or Nelder-Mead on the smoothed objective from the base design, then
@@ -271,7 +294,7 @@ pub struct SmoothedContext<'a> {
 pub fn run_smoothed(
     method: Method,
     exact: &ExactObjective<'_>,
-    context: &SmoothedContext<'_>,
+    relaxation: &Mutex<Relaxation>,
     settings: &OptimizeSettings,
 ) -> Result<MethodRun, argmin::core::Error> {
     use super::smoothed::{BoxMap, SmoothedObjective};
@@ -288,7 +311,7 @@ pub fn run_smoothed(
         Method::Lbfgs => {
             let map = BoxMap::Sine;
             let objective = SmoothedObjective::new(
-                context.relaxation,
+                relaxation,
                 exact.constants,
                 space,
                 map,
@@ -312,21 +335,15 @@ pub fn run_smoothed(
         Method::NelderMead => {
             let map = BoxMap::Project;
             let objective = SmoothedObjective::new(
-                context.relaxation,
+                relaxation,
                 exact.constants,
                 space,
                 map,
                 exact.counter.clone(),
                 qp.clone(),
             );
-            // A simplex of 10% of the box, pointing into it.
-            let mut simplex = vec![start.clone()];
-            for i in 0..start.len() {
-                let mut vertex = start.clone();
-                vertex[i] += if start[i] + 0.1 <= 1.0 { 0.1 } else { -0.1 };
-                simplex.push(vertex);
-            }
-            let solver = NelderMead::new(simplex).with_sd_tolerance(1e-8)?;
+            // A simplex of 10% of the box.
+            let solver = NelderMead::new(inward_simplex(&start, 0.1)).with_sd_tolerance(1e-8)?;
             let (recorder, snapshots) =
                 Recorder::new(exact.counter.clone(), |s: &Simplex| s.get_best_param().cloned());
             Executor::new(objective, solver)
