@@ -103,6 +103,8 @@ impl SpeedGrid {
 pub struct Cells<'g> {
     /// The speeds and depths these cells were built on.
     pub grid: &'g SpeedGrid,
+    /// The design these cells belong to.
+    pub design: Design,
     /// Number of time steps K.
     pub steps: usize,
     /// Generated power g_kj, kW: min(½ rho pi (d/2)² cp v³, Pg), and 0 out of the envelope.
@@ -130,17 +132,8 @@ impl<'g> Cells<'g> {
         let n = grid.depth_count();
         let steps = grid.steps();
         let c = constants;
-        let radius_m = design.rotor_diameter_m / 2.0;
-        let power_kw_per_v3 = 0.5
-            * c.water_density_kg_m3
-            * std::f64::consts::PI
-            * radius_m
-            * radius_m
-            * c.power_coefficient
-            / 1000.0;
-        let tank_ratio = design.tank_volume_m3 / c.base_tank_volume_m3;
-        let (fill_lo, fill_hi) =
-            (c.min_fill_fraction * tank_ratio, c.max_fill_fraction * tank_ratio);
+        let power_kw_per_v3 = c.rotor_power_per_speed_cubed_kw(design.rotor_diameter_m);
+        let (fill_lo, fill_hi) = c.fill_bounds(design.tank_volume_m3);
 
         let mut p_oct_kw = Vec::with_capacity(steps * n);
         let mut fill_fraction = Vec::with_capacity(steps * n);
@@ -150,9 +143,7 @@ impl<'g> Cells<'g> {
             let v_row = &grid.speed_m_s[k * n..(k + 1) * n];
             let first = fill_fraction.len();
             for (&v, &z) in v_row.iter().zip(&grid.depths_m) {
-                let b = c.nominal_fill_fraction
-                    + c.fill_per_speed_s_per_m * (v - c.nominal_speed_m_s)
-                    + c.fill_per_depth_per_m * (z - c.nominal_depth_m);
+                let b = c.fill_fraction(v, z);
                 fill_fraction.push(b);
                 allowed.push(fill_lo <= b && b <= fill_hi);
                 p_oct_kw.push((power_kw_per_v3 * v * v * v).min(design.generator_rating_kw));
@@ -199,6 +190,7 @@ impl<'g> Cells<'g> {
 
         Cells {
             grid,
+            design: *design,
             steps,
             p_oct_kw,
             fill_fraction,

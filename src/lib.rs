@@ -25,7 +25,7 @@
 //! let grid = SpeedGrid::new(&field, &constants, 17).unwrap();
 //! let design = constants.base_design();
 //! let cells = Cells::new(&grid, &constants, &design);
-//! let path = plan::PlannerKind::Mpc { horizon_steps: 2 }.plan(&cells);
+//! let path = plan::PlannerKind::Mpc { horizon_steps: 2 }.planner().plan(&cells).unwrap();
 //! let summary = plan::evaluate(&cells, &path);
 //! let power_to_weight = summary.mean_net_power_kw / constants.mass(&design).total_kg;
 //! assert!(power_to_weight > 0.0);
@@ -42,5 +42,7 @@ pub mod plan;
 pub mod relax;
 pub mod report;
 pub mod scenario;
+pub mod smoothing;
+pub mod soft;
 pub mod study;
 pub mod synth;

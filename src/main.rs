@@ -15,17 +15,20 @@ use std::sync::{Arc, Mutex};
 use indicatif::{ProgressBar, ProgressStyle};
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::codesign::methods::{Method, OptimizeSettings};
+use octcd::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
 use octcd::codesign::{self, Counter, DesignSpace, ExactObjective, VarSet, sensitivity};
 use octcd::currents::{CurrentField, EMBEDDED_DEFAULT_NAME};
 use octcd::model::Design;
 use octcd::output::write_atomically;
+use octcd::plan::Planner;
 use octcd::plan::{self, PlannerKind};
 use octcd::relax::{RelaxError, RelaxSolution, RelaxStatus, Relaxation};
 use octcd::report::{
     GradientReport, OptimizeReport, PlanContext, PlanReport, RelaxedReport, SensitivityReport,
-    SolverReport, Timing,
+    SoftReport, SolverReport, Timing,
 };
 use octcd::scenario::{PlannerName, Scenario};
+use octcd::soft::SoftPlanner;
 use octcd::study::{StudyConfig, StudyError, run_study, write_outputs};
 use octcd::synth::{self, SynthSettings};
 
@@ -83,18 +86,24 @@ struct DataArgs {
     depths: Option<usize>,
 }
 
-/// Smoothing of the relaxation (MODEL §7); defaults in `relax::RelaxSettings`.
+/// Smoothing of the relaxation and the soft DP (MODEL §7); defaults in `relax::RelaxSettings`
+/// and `soft::SoftSettings`.
 #[derive(Args)]
 struct RelaxArgs {
-    /// Width of the smooth generator cap, kW [default: 5]
+    /// Width mu of the smooth generator cap, kW, for the relaxation and the soft DP [default: 5]
     #[arg(long, value_name = "KW", allow_negative_numbers = true)]
     generator_smoothing_kw: Option<f64>,
-    /// Width of the smooth upper fill bound, fill fraction [default: 0.02]
+    /// Width tau of the smooth upper fill bound, fill fraction, for the relaxation and the soft
+    /// DP [default: 0.05]
     #[arg(long, value_name = "B", allow_negative_numbers = true)]
     fill_smoothing: Option<f64>,
-    /// Weight lambda of the quadratic term that makes the optimum unique, kW [default: 0.5]
+    /// Weight lambda of the relaxation's quadratic term that makes its optimum unique, kW
+    /// [default: 0.5]
     #[arg(long, value_name = "KW", allow_negative_numbers = true)]
     weight_penalty_kw: Option<f64>,
+    /// Temperature gamma of the soft DP, kW, between 1e-3 and 1e3 [default: 1]
+    #[arg(long, value_name = "KW", allow_negative_numbers = true)]
+    temperature_kw: Option<f64>,
 }
 
 #[derive(Args)]
@@ -121,6 +130,9 @@ struct OptimizeArgs {
     /// Outer optimizer, or all of them
     #[arg(long, value_enum, default_value = "all")]
     method: MethodChoice,
+    /// Smoothed surrogate of lbfgs and nelder-mead: the soft DP or the QP relaxation
+    #[arg(long, value_enum, default_value = "soft")]
+    surrogate: SurrogateKind,
     /// Free design variables, any subset of d,pg,nu; the others stay at base
     #[arg(long, value_name = "VARS", default_value = "d,pg,nu", value_parser = parse_vars)]
     vars: VarSet,
@@ -295,10 +307,12 @@ struct Study {
 impl Study {
     /// The exact planner, or an error naming `--planner` when the relaxation was asked for.
     fn exact_planner(&self) -> Result<PlannerKind, Failure> {
-        self.scenario
-            .planner
-            .exact_kind()
-            .ok_or_else(|| input("--planner relaxed: not an exact planner here; use dp or mpc"))
+        self.scenario.planner.exact_kind().ok_or_else(|| {
+            input(format!(
+                "--planner {}: not an exact planner here; use dp or mpc",
+                self.scenario.planner.kind
+            ))
+        })
     }
 }
 
@@ -330,21 +344,41 @@ fn load_study(
         settings.depth_count = depths;
     }
     if let Some(relax) = relax {
-        let r = &mut scenario.relaxation;
-        for (flag, value, field) in [
-            (
-                "--generator-smoothing-kw",
-                relax.generator_smoothing_kw,
-                &mut r.generator_smoothing_kw,
-            ),
-            ("--fill-smoothing", relax.fill_smoothing, &mut r.fill_smoothing),
-            ("--weight-penalty-kw", relax.weight_penalty_kw, &mut r.weight_penalty_kw),
-        ] {
+        let (r, soft) = (&mut scenario.relaxation, &mut scenario.soft);
+        let flags = [
+            ("--generator-smoothing-kw", relax.generator_smoothing_kw),
+            ("--fill-smoothing", relax.fill_smoothing),
+            ("--weight-penalty-kw", relax.weight_penalty_kw),
+            ("--temperature-kw", relax.temperature_kw),
+        ];
+        for (flag, value) in flags {
             if let Some(value) = value {
                 if !(value.is_finite() && value > 0.0) {
                     return Err(input(format!("{flag}: {value} must be a positive finite number")));
                 }
-                *field = value;
+            }
+        }
+        if let Some(mu) = relax.generator_smoothing_kw {
+            (r.generator_smoothing_kw, soft.generator_smoothing_kw) = (mu, mu);
+        }
+        if let Some(tau) = relax.fill_smoothing {
+            (r.fill_smoothing, soft.fill_smoothing) = (tau, tau);
+        }
+        if let Some(lambda) = relax.weight_penalty_kw {
+            r.weight_penalty_kw = lambda;
+        }
+        if let Some(gamma) = relax.temperature_kw {
+            soft.temperature_kw = gamma;
+        }
+        let flag_of = |field: &str| match field {
+            "generator_smoothing_kw" => "--generator-smoothing-kw",
+            "fill_smoothing" => "--fill-smoothing",
+            "weight_penalty_kw" => "--weight-penalty-kw",
+            _ => "--temperature-kw",
+        };
+        for check in [r.validate(), soft.validate()] {
+            if let Err(e) = check {
+                return Err(input(format!("{}: {} {}", flag_of(e.field), e.value, e.reason)));
             }
         }
     }
@@ -366,11 +400,19 @@ fn run_plan(args: PlanArgs) -> Result<(), Failure> {
 
     let started = Instant::now();
     let cells = Cells::new(&study.grid, constants, &design);
-    let (kind, path, relaxed) = match settings.exact_kind() {
-        Some(kind) => (kind, kind.plan(&cells), None),
-        None => {
+    let steps = study.grid.steps();
+    let (path, horizon, relaxed, soft) = match (settings.kind, settings.exact_kind()) {
+        (_, Some(kind)) => {
+            let path = kind.planner().plan(&cells).map_err(|e| Failure::Other(e.to_string()))?;
+            (path, kind.horizon(steps), None, None)
+        }
+        (PlannerName::Soft, None) => {
+            let (path, report) = plan_soft(&study, &cells)?;
+            (path, steps, None, Some(report))
+        }
+        (_, None) => {
             let (path, relaxed) = plan_relaxed(&study, &cells)?;
-            (PlannerKind::Dp, path, Some(relaxed))
+            (path, steps, Some(relaxed), None)
         }
     };
     let summary = plan::evaluate(&cells, &path);
@@ -381,16 +423,33 @@ fn run_plan(args: PlanArgs) -> Result<(), Failure> {
         field: &study.field,
         design,
         mass: constants.mass(&design),
-        planner: kind,
+        planner: settings.kind,
+        horizon,
         timing: Timing { load: study.load_s, plan: plan_s },
     };
     let mut report = PlanReport::new(context, &cells, &path, &summary);
-    if relaxed.is_some() {
-        report.planner = "relaxed";
-        report.relaxed = relaxed;
-    }
+    report.relaxed = relaxed;
+    report.soft = soft;
     let files = || vec![("path.csv", report.path_csv())];
     emit(&report, || report.human(), args.model.json, args.out.as_deref(), "plan.json", files)
+}
+
+/// The soft DP's value and gradient, with the exact DP's path and value.
+fn plan_soft(study: &Study, cells: &Cells<'_>) -> Result<(Vec<usize>, SoftReport), Failure> {
+    let settings = &study.scenario.soft;
+    let mut planner = SoftPlanner::new(study.scenario.constants.clone(), settings.clone())
+        .map_err(|e| input(format!("--scenario [soft]: {e}")))?;
+    let path = planner.plan(cells).map_err(|e| Failure::Other(e.to_string()))?;
+    let solution = planner.last().ok_or_else(|| Failure::Other("no soft solution".into()))?;
+    let [d, pg, nu] = solution.gradient_kw;
+    let report = SoftReport {
+        soft_kw: solution.value_kw,
+        gradient: GradientReport { d_kw_per_m: d, pg_kw_per_kw: pg, nu_kw_per_m3: nu },
+        exact_dp_kw: plan::evaluate(cells, &path).mean_net_power_kw,
+        smoothing: settings.into(),
+        log_kernel_steps: solution.log_kernel_steps,
+    };
+    Ok((path, report))
 }
 
 /// The LP bound, the smoothed relaxation with its gradient, the exact DP value, and the
@@ -471,26 +530,29 @@ fn run_optimize(args: OptimizeArgs) -> Result<(), Failure> {
     let constants = &study.scenario.constants;
     let space =
         DesignSpace { base: study.design, ..DesignSpace::new(constants, args.vars.clone()) };
-    let relaxation = if methods.iter().any(|m| m.is_smoothed()) {
-        let r = Relaxation::new(&study.grid, constants, &study.scenario.relaxation)
-            .map_err(|e| Failure::Other(e.to_string()))?;
-        Some(Mutex::new(r))
-    } else {
-        None
-    };
+    let surrogate: Option<Mutex<Box<dyn Surrogate + '_>>> =
+        if methods.iter().any(|m| m.is_smoothed()) {
+            let boxed: Box<dyn Surrogate + '_> = match args.surrogate {
+                SurrogateKind::Soft => Box::new(
+                    SoftSurrogate::new(&study.grid, constants, study.scenario.soft.clone())
+                        .map_err(input)?,
+                ),
+                SurrogateKind::Qp => Box::new(
+                    Relaxation::new(&study.grid, constants, &study.scenario.relaxation)
+                        .map_err(|e| Failure::Other(e.to_string()))?,
+                ),
+            };
+            Some(Mutex::new(boxed))
+        } else {
+            None
+        };
     let progress = Progress::start(methods.len());
     let mut runs = Vec::new();
     for method in methods {
-        let objective = ExactObjective {
-            grid: &study.grid,
-            constants,
-            space: &space,
-            planner,
-            counter: Counter::default(),
-        };
+        let objective = ExactObjective::new(&study.grid, constants, &space, planner);
         progress.begin(method.name(), objective.counter.clone());
-        let run = pool
-            .install(|| codesign::methods::run(method, &objective, relaxation.as_ref(), &settings));
+        let surrogate = surrogate.as_ref().map(|s| s as &Mutex<dyn Surrogate + '_>);
+        let run = pool.install(|| codesign::methods::run(method, &objective, surrogate, &settings));
         runs.push(run.map_err(|e| Failure::Other(format!("{}: {e}", method.name())))?);
     }
     progress.finish();
@@ -534,7 +596,8 @@ fn run_sensitivity(args: SensitivityArgs) -> Result<(), Failure> {
         horizon: planner.horizon(study.grid.steps()),
         depths: study.grid.depth_count(),
         span: args.span,
-        points: sensitivity(&objective, args.span, args.points),
+        points: sensitivity(&objective, args.span, args.points)
+            .map_err(|e| Failure::Other(e.to_string()))?,
     };
     let files = || vec![("sensitivity.csv", report.csv())];
     emit(
@@ -557,6 +620,7 @@ fn run_reproduce(args: ReproduceArgs) -> Result<(), Failure> {
     let config = StudyConfig {
         planner,
         relaxation: study.scenario.relaxation.clone(),
+        soft: study.scenario.soft.clone(),
         optimize: OptimizeSettings { seed: args.seed, ..OptimizeSettings::default() },
         sensitivity_span: 0.1,
         sensitivity_points: 21,

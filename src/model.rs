@@ -94,10 +94,14 @@ impl Default for Constants {
     }
 }
 
-/// A constant that failed validation: its field name and why.
+/// A setting that failed validation: the scenario table and field it is written under, its value
+/// and why. One type for every settings struct (constants, relaxation, soft DP), so the scenario
+/// reader names any of them the same way.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field} = {value}: {reason}")]
-pub struct InvalidConstant {
+#[error("{table}.{field} = {value}: {reason}")]
+pub struct InvalidSetting {
+    /// The scenario table, e.g. `constants`.
+    pub table: &'static str,
     /// Field name as written in the scenario file.
     pub field: &'static str,
     /// The offending value.
@@ -108,8 +112,9 @@ pub struct InvalidConstant {
 
 impl Constants {
     /// Checks that every constant is finite and that the ones that must be positive are.
-    pub fn validate(&self) -> Result<(), InvalidConstant> {
-        let bad = |field, value, reason| Err(InvalidConstant { field, value, reason });
+    pub fn validate(&self) -> Result<(), InvalidSetting> {
+        let bad =
+            |field, value, reason| Err(InvalidSetting { table: "constants", field, value, reason });
         let positive = [
             ("base_rotor_diameter_m", self.base_rotor_diameter_m),
             ("base_generator_rating_kw", self.base_generator_rating_kw),
@@ -203,6 +208,65 @@ impl Constants {
     pub fn fill_slew_limit(&self, dt_h: f64) -> f64 {
         self.max_fill_rate_per_s * dt_h * 3600.0
     }
+
+    /// Rotor power per cubed speed, ½ rho pi (d/2)² cp / 1000, in kW/(m/s)³ (MODEL §5).
+    pub fn rotor_power_per_speed_cubed_kw(&self, rotor_diameter_m: f64) -> f64 {
+        let radius_m = rotor_diameter_m / 2.0;
+        0.5 * self.water_density_kg_m3
+            * std::f64::consts::PI
+            * radius_m
+            * radius_m
+            * self.power_coefficient
+            / 1000.0
+    }
+
+    /// P_rotor = ½ rho pi (d/2)² cp v³ / 1000, kW: what the rotor would make before the
+    /// generator cap (MODEL §5).
+    pub fn rotor_power_kw(&self, rotor_diameter_m: f64, speed_m_s: f64) -> f64 {
+        self.rotor_power_per_speed_cubed_kw(rotor_diameter_m) * speed_m_s.powi(3)
+    }
+
+    /// Fill fraction B = B_eq + kappa1 (v - v_eq) + kappa2 (z - z_eq) needed to hold depth
+    /// `depth_m` in a current of `speed_m_s` (MODEL §5).
+    pub fn fill_fraction(&self, speed_m_s: f64, depth_m: f64) -> f64 {
+        self.nominal_fill_fraction
+            + self.fill_per_speed_s_per_m * (speed_m_s - self.nominal_speed_m_s)
+            + self.fill_per_depth_per_m * (depth_m - self.nominal_depth_m)
+    }
+
+    /// The fill-fraction bounds (B_min nu/nu_b, B_max nu/nu_b) of tanks of `tank_volume_m3`
+    /// (MODEL §5): a larger tank widens the upper bound.
+    pub fn fill_bounds(&self, tank_volume_m3: f64) -> (f64, f64) {
+        let ratio = tank_volume_m3 / self.base_tank_volume_m3;
+        (self.min_fill_fraction * ratio, self.max_fill_fraction * ratio)
+    }
+
+    /// dm_t/d(d, Pg, nu) in kg/m, kg/kW, kg/m³ (MODEL §3): alpha1 alpha2/2 (d/2)^(alpha2-1),
+    /// beta1 beta2 Pg^(beta2-1), gamma1.
+    pub fn mass_gradient(&self, design: &Design) -> [f64; 3] {
+        let (a1, a2) = (self.rotor_mass_coeff, self.rotor_mass_exponent);
+        let (b1, b2) = (self.generator_mass_coeff, self.generator_mass_exponent);
+        [
+            a1 * a2 / 2.0 * (design.rotor_diameter_m / 2.0).powf(a2 - 1.0),
+            b1 * b2 * design.generator_rating_kw.powf(b2 - 1.0),
+            self.tank_mass_per_volume_kg_m3,
+        ]
+    }
+
+    /// Gradient of P / m_t(design) from P (kW) and its gradient `power_gradient_kw` (kW per m,
+    /// kW, m³): (P' m_t - P m_t') / m_t², in kW/kg per (m, kW, m³).
+    pub fn power_to_weight_gradient(
+        &self,
+        power_kw: f64,
+        power_gradient_kw: [f64; 3],
+        design: &Design,
+    ) -> [f64; 3] {
+        let mass_kg = self.mass(design).total_kg;
+        let dm = self.mass_gradient(design);
+        std::array::from_fn(|i| {
+            (power_gradient_kw[i] * mass_kg - power_kw * dm[i]) / (mass_kg * mass_kg)
+        })
+    }
 }
 
 /// The design vector upsilon = (d, Pg, nu) of MODEL §2.
@@ -286,6 +350,24 @@ mod tests {
         // The generator rating that reproduces the printed 1633 kg.
         let m = c.mass(&Design::from_array([22.0, 495.3, 18.824]));
         assert_eq!((m.generator_kg.round(), m.total_kg.round()), (1633.0, 508353.0));
+    }
+
+    #[test]
+    fn mass_gradient_matches_the_mass_model() {
+        let c = Constants::default();
+        let design = Design::from_array([22.0, 495.0, 18.824]);
+        let grad = c.mass_gradient(&design);
+        for (i, &g) in grad.iter().enumerate() {
+            let h = 1e-4 * design.to_array()[i];
+            let mut up = design.to_array();
+            let mut down = up;
+            up[i] += h;
+            down[i] -= h;
+            let fd = (c.mass(&Design::from_array(up)).total_kg
+                - c.mass(&Design::from_array(down)).total_kg)
+                / (2.0 * h);
+            assert!((g - fd).abs() < 1e-6 * g.abs().max(1.0), "component {i}: {g} vs {fd}");
+        }
     }
 
     #[test]

@@ -30,16 +30,9 @@ pub enum PlannerKind {
 }
 
 impl PlannerKind {
-    /// Plans `cells` with this exact planner (which always finds a path).
-    pub fn plan(self, cells: &Cells<'_>) -> Vec<usize> {
-        match self {
-            PlannerKind::Dp => DpPlanner::default().solve(cells),
-            PlannerKind::Mpc { horizon_steps } => MpcPlanner::new(horizon_steps).solve(cells),
-        }
-    }
-
-    /// The planner itself, with its workspace, behind the common trait.
-    pub fn planner(self) -> Box<dyn Planner> {
+    /// The planner itself, with its workspace, behind the common trait: what production code
+    /// plans with.
+    pub fn planner(self) -> Box<dyn Planner + Send> {
         match self {
             PlannerKind::Dp => Box::new(DpPlanner::default()),
             PlannerKind::Mpc { horizon_steps } => Box::new(MpcPlanner::new(horizon_steps)),
@@ -59,6 +52,16 @@ impl PlannerKind {
         match self {
             PlannerKind::Dp => "dp",
             PlannerKind::Mpc { .. } => "mpc",
+        }
+    }
+}
+
+impl std::fmt::Display for PlannerKind {
+    /// `dp (full horizon)` or `mpc (T = 2)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlannerKind::Dp => f.write_str("dp (full horizon)"),
+            PlannerKind::Mpc { horizon_steps } => write!(f, "mpc (T = {horizon_steps})"),
         }
     }
 }

@@ -135,8 +135,9 @@ use clarabel::solver::{
 use serde::{Deserialize, Serialize};
 
 use crate::cells::{Cells, SpeedGrid};
-use crate::model::{Constants, Design};
+use crate::model::{Constants, Design, InvalidSetting};
 use crate::plan::{PlanError, Planner};
+use crate::smoothing::{fill_ramp, smooth_min};
 
 /// Settings of the relaxation: the three smoothing parameters and the solver's limits.
 ///
@@ -203,22 +204,12 @@ impl Default for RelaxSettings {
     }
 }
 
-/// A relaxation setting that failed validation: its field name and why.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("relaxation.{field} = {value}: {reason}")]
-pub struct InvalidRelaxSetting {
-    /// Field name as written in the scenario file's `[relaxation]` table.
-    pub field: &'static str,
-    /// The offending value.
-    pub value: f64,
-    /// What is wrong with it.
-    pub reason: &'static str,
-}
-
 impl RelaxSettings {
     /// Checks every field; the error names the first bad one.
-    pub fn validate(&self) -> Result<(), InvalidRelaxSetting> {
-        let bad = |field, value, reason| Err(InvalidRelaxSetting { field, value, reason });
+    pub fn validate(&self) -> Result<(), InvalidSetting> {
+        let bad = |field, value, reason| {
+            Err(InvalidSetting { table: "relaxation", field, value, reason })
+        };
         let positive = [
             ("generator_smoothing_kw", self.generator_smoothing_kw),
             ("fill_smoothing", self.fill_smoothing),
@@ -335,7 +326,7 @@ pub fn classify_status(status: SolverStatus) -> Result<RelaxStatus, SolverFailur
 pub enum RelaxError {
     /// A setting is out of range.
     #[error(transparent)]
-    Setting(#[from] InvalidRelaxSetting),
+    Setting(#[from] InvalidSetting),
     /// The speed grid has no steps, or fewer than two depths.
     #[error("the relaxation needs at least 1 step and 2 depths, got {steps} x {depths}")]
     EmptyGrid {
@@ -422,69 +413,8 @@ impl RelaxSolution {
         constants: &Constants,
         design: &Design,
     ) -> Option<[f64; 3]> {
-        self.gradient_kw.map(|g| power_to_weight_gradient(self.value_kw, g, constants, design))
+        self.gradient_kw.map(|g| constants.power_to_weight_gradient(self.value_kw, g, design))
     }
-}
-
-/// dm_t/d(d, Pg, nu) in kg/m, kg/kW, kg/m³ (MODEL §3): alpha1 alpha2/2 (d/2)^(alpha2-1),
-/// beta1 beta2 Pg^(beta2-1), gamma1.
-pub fn mass_gradient(constants: &Constants, design: &Design) -> [f64; 3] {
-    let c = constants;
-    let (a1, a2) = (c.rotor_mass_coeff, c.rotor_mass_exponent);
-    let (b1, b2) = (c.generator_mass_coeff, c.generator_mass_exponent);
-    [
-        a1 * a2 / 2.0 * (design.rotor_diameter_m / 2.0).powf(a2 - 1.0),
-        b1 * b2 * design.generator_rating_kw.powf(b2 - 1.0),
-        c.tank_mass_per_volume_kg_m3,
-    ]
-}
-
-/// Gradient of P / m_t(design) from P (kW) and its gradient `power_gradient_kw` (kW per m, kW,
-/// m³): (P' m_t - P m_t') / m_t², in kW/kg per (m, kW, m³).
-pub fn power_to_weight_gradient(
-    power_kw: f64,
-    power_gradient_kw: [f64; 3],
-    constants: &Constants,
-    design: &Design,
-) -> [f64; 3] {
-    let mass_kg = constants.mass(design).total_kg;
-    let dm = mass_gradient(constants, design);
-    std::array::from_fn(|i| {
-        (power_gradient_kw[i] * mass_kg - power_kw * dm[i]) / (mass_kg * mass_kg)
-    })
-}
-
-/// Quadratic-blend smooth minimum of `x` and `cap` with width `mu` > 0, and its partial
-/// derivative with respect to `x` (the one with respect to `cap` is 1 minus it).
-///
-/// Equal to min(x, cap) when |x - cap| >= mu; otherwise min - mu h²/4 with h = 1 - |x - cap|/mu,
-/// at most mu/4 below the minimum. C¹: the weight on the smaller argument is 1 - h/2, on the
-/// larger h/2, both 1/2 at x = cap.
-pub fn smooth_min(x: f64, cap: f64, mu: f64) -> (f64, f64) {
-    let gap = (x - cap).abs();
-    if gap >= mu {
-        return if x < cap { (x, 1.0) } else { (cap, 0.0) };
-    }
-    let h = 1.0 - gap / mu;
-    let value = x.min(cap) - mu * h * h / 4.0;
-    (value, if x < cap { 1.0 - h / 2.0 } else { h / 2.0 })
-}
-
-/// The smooth cell factor of a fill margin `margin` (>= 0 where the cell is feasible) with width
-/// `tau` > 0, and its derivative with respect to the margin.
-///
-/// 1 for margin >= 0, 0 for margin <= -tau, and the cubic smoothstep 1 - 3t² + 2t³,
-/// t = -margin/tau, in between: C¹, nondecreasing, and equal to the hard mask outside the band
-/// (-tau, 0), so it converges to it pointwise (including at margin = 0) as tau goes to 0.
-pub fn fill_ramp(margin: f64, tau: f64) -> (f64, f64) {
-    if margin >= 0.0 {
-        return (1.0, 0.0);
-    }
-    if margin <= -tau {
-        return (0.0, 0.0);
-    }
-    let t = -margin / tau;
-    (1.0 - t * t * (3.0 - 2.0 * t), 6.0 * t * (1.0 - t) / tau)
 }
 
 /// Index arithmetic of the sparse program (module docs, "Sparse form").
@@ -655,11 +585,7 @@ impl Relaxation {
             .speed_m_s
             .iter()
             .enumerate()
-            .map(|(cell, &v)| {
-                c.nominal_fill_fraction
-                    + c.fill_per_speed_s_per_m * (v - c.nominal_speed_m_s)
-                    + c.fill_per_depth_per_m * (grid.depths_m[cell % depths] - c.nominal_depth_m)
-            })
+            .map(|(cell, &v)| c.fill_fraction(v, grid.depths_m[cell % depths]))
             .collect();
         let slack_fill_bounds = fill_fraction
             .chunks(depths)
@@ -671,12 +597,11 @@ impl Relaxation {
                 (lo - 1.0, hi + 1.0)
             })
             .collect();
-        let per_d2 =
-            0.5 * c.water_density_kg_m3 * std::f64::consts::PI * c.power_coefficient / 4.0 / 1000.0;
+        // P_rotor / d² per cell: the rotor law at d = 1 m.
+        let per_d2 = c.rotor_power_per_speed_cubed_kw(1.0);
         let power_per_d2_kw = grid.speed_m_s.iter().map(|&v| per_d2 * v * v * v).collect();
-        let fill_offset = c.nominal_fill_fraction
-            - c.fill_per_speed_s_per_m * c.nominal_speed_m_s
-            - c.fill_per_depth_per_m * c.nominal_depth_m;
+        // B0 = B(v = 0, z = 0), so that Bbar = B0 + kappa1 vbar + kappa2 zbar.
+        let fill_offset = c.fill_fraction(0.0, 0.0);
 
         let nvar = layout.variables();
         // P: the diagonal of the w block; its values are set per program (0 for the LP).
@@ -1068,54 +993,6 @@ impl Planner for RelaxedPlanner {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Central differences of the two smoothing kernels against their analytic derivatives,
-    /// across the blend bands and at their edges.
-    #[test]
-    fn kernels_are_c1_with_the_stated_derivatives() {
-        let h = 1e-6;
-        for x in [-3.0, -1.0, -0.5, -0.1, 0.0, 0.3, 0.99, 1.0, 2.0].map(|t: f64| 100.0 + 4.0 * t) {
-            let (_, d) = smooth_min(x, 100.0, 4.0);
-            let fd =
-                (smooth_min(x + h, 100.0, 4.0).0 - smooth_min(x - h, 100.0, 4.0).0) / (2.0 * h);
-            assert!((d - fd).abs() < 1e-6, "smooth_min'({x}) = {d}, fd {fd}");
-            let fd_cap =
-                (smooth_min(x, 100.0 + h, 4.0).0 - smooth_min(x, 100.0 - h, 4.0).0) / (2.0 * h);
-            assert!((1.0 - d - fd_cap).abs() < 1e-6);
-            let (v, _) = smooth_min(x, 100.0, 4.0);
-            assert!(v <= x.min(100.0) && v >= x.min(100.0) - 1.0, "at most mu/4 below");
-        }
-        assert_eq!(smooth_min(90.0, 100.0, 4.0), (90.0, 1.0));
-        assert_eq!(smooth_min(110.0, 100.0, 4.0), (100.0, 0.0));
-        assert_eq!(smooth_min(100.0, 100.0, 4.0), (99.0, 0.5));
-        for m in [-0.03, -0.02, -0.015, -0.01, -0.001, 0.0, 0.01] {
-            let (_, d) = fill_ramp(m, 0.02);
-            let fd =
-                (fill_ramp(m + h * 1e-2, 0.02).0 - fill_ramp(m - h * 1e-2, 0.02).0) / (2e-2 * h);
-            assert!((d - fd).abs() < 1e-4, "ramp'({m}) = {d}, fd {fd}");
-        }
-        assert_eq!(fill_ramp(0.0, 0.02), (1.0, 0.0));
-        assert_eq!(fill_ramp(-0.02, 0.02), (0.0, 0.0));
-        assert!((fill_ramp(-0.01, 0.02).0 - 0.5).abs() < 1e-12);
-    }
-
-    #[test]
-    fn mass_gradient_matches_the_mass_model() {
-        let c = Constants::default();
-        let design = Design::from_array([22.0, 495.0, 18.824]);
-        let grad = mass_gradient(&c, &design);
-        for (i, &g) in grad.iter().enumerate() {
-            let h = 1e-4 * design.to_array()[i];
-            let mut up = design.to_array();
-            let mut down = up;
-            up[i] += h;
-            down[i] -= h;
-            let fd = (c.mass(&Design::from_array(up)).total_kg
-                - c.mass(&Design::from_array(down)).total_kg)
-                / (2.0 * h);
-            assert!((g - fd).abs() < 1e-6 * g.abs().max(1.0), "component {i}: {g} vs {fd}");
-        }
-    }
 
     #[test]
     fn every_clarabel_status_is_classified() {

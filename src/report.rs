@@ -8,7 +8,9 @@ use crate::cells::Cells;
 use crate::codesign::methods::MethodRun;
 use crate::currents::CurrentField;
 use crate::model::{Design, MassBreakdown};
-use crate::plan::{PathSummary, PlannerKind, step_powers};
+use crate::plan::{PathSummary, step_powers};
+use crate::scenario::PlannerName;
+use crate::soft::SoftSettings;
 
 /// Seconds spent reading the data and in the planner itself (cells + recursion + path).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -53,9 +55,9 @@ pub struct PlanReport {
     pub design: Design,
     /// Its masses, kg.
     pub mass_kg: MassBreakdown,
-    /// `dp` or `mpc`.
-    pub planner: &'static str,
-    /// MPC window in steps; for the DP, the whole horizon K.
+    /// `dp`, `mpc`, `relaxed` or `soft`.
+    pub planner: PlannerName,
+    /// MPC window in steps; for the DP (and the relaxed and soft planners), the whole horizon K.
     pub horizon: usize,
     /// Number of planning depths.
     pub depths: usize,
@@ -82,6 +84,9 @@ pub struct PlanReport {
     /// With `--planner relaxed`: the relaxation's values (CONTRACT fields at the top level).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub relaxed: Option<RelaxedReport>,
+    /// With `--planner soft`: the soft DP's values (CONTRACT fields at the top level).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub soft: Option<SoftReport>,
     /// The path, one point per step.
     pub path: Vec<PathPoint>,
 }
@@ -102,7 +107,44 @@ pub struct RelaxedReport {
     pub solver: SolverReport,
 }
 
-/// d smoothed_kw / d(d, Pg, nu).
+/// What `plan --planner soft` adds (CONTRACT): the soft value and its gradient, the exact DP
+/// value (the path's), and the smoothing used.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SoftReport {
+    /// The soft DP value S, kW (MODEL §7 "Soft DP").
+    pub soft_kw: f64,
+    /// Gradient of `soft_kw`, from the cell marginals.
+    pub gradient: GradientReport,
+    /// The exact full-horizon DP value at the same design, kW.
+    pub exact_dp_kw: f64,
+    /// The smoothing of the soft DP.
+    pub smoothing: SmoothingReport,
+    /// Step transitions the log-space kernel computed (the rest: the factored kernel).
+    pub log_kernel_steps: usize,
+}
+
+/// The soft DP's smoothing parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SmoothingReport {
+    /// gamma, kW.
+    pub temperature_kw: f64,
+    /// mu, kW.
+    pub generator_smoothing_kw: f64,
+    /// tau, fill fraction.
+    pub fill_smoothing: f64,
+}
+
+impl From<&SoftSettings> for SmoothingReport {
+    fn from(s: &SoftSettings) -> Self {
+        SmoothingReport {
+            temperature_kw: s.temperature_kw,
+            generator_smoothing_kw: s.generator_smoothing_kw,
+            fill_smoothing: s.fill_smoothing,
+        }
+    }
+}
+
+/// d value / d(d, Pg, nu).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct GradientReport {
     /// kW per m of rotor diameter.
@@ -141,7 +183,9 @@ pub struct PlanContext<'a> {
     /// Its masses.
     pub mass: MassBreakdown,
     /// The planner that made the path.
-    pub planner: PlannerKind,
+    pub planner: PlannerName,
+    /// Its window in steps (K for every planner but MPC).
+    pub horizon: usize,
     /// Timings.
     pub timing: Timing,
 }
@@ -154,7 +198,6 @@ impl PlanReport {
         path: &[usize],
         summary: &PathSummary,
     ) -> Self {
-        let horizon = context.planner.horizon(cells.steps);
         let points = step_powers(cells, path)
             .enumerate()
             .map(|(k, p)| {
@@ -177,8 +220,8 @@ impl PlanReport {
             currents: context.currents.to_string(),
             design: context.design,
             mass_kg: context.mass,
-            planner: context.planner.name(),
-            horizon,
+            planner: context.planner,
+            horizon: context.horizon,
             depths: cells.depth_count(),
             steps: cells.steps,
             dt_h: cells.grid.dt_h,
@@ -191,6 +234,7 @@ impl PlanReport {
             slew_overrides: summary.slew_overrides,
             timing_s: context.timing,
             relaxed: None,
+            soft: None,
             path: points,
         }
     }
@@ -198,9 +242,10 @@ impl PlanReport {
     /// A short readable summary.
     pub fn human(&self) -> String {
         let planner = match self.planner {
-            "dp" => "exact DP (full horizon)".to_string(),
-            "relaxed" => "convex relaxation (Clarabel), rounded to the grid".to_string(),
-            _ => format!("MPC, horizon {} steps", self.horizon),
+            PlannerName::Dp => "exact DP (full horizon)".to_string(),
+            PlannerName::Relaxed => "convex relaxation (Clarabel), rounded to the grid".to_string(),
+            PlannerName::Soft => "soft DP (its value and gradient), exact DP path".to_string(),
+            PlannerName::Mpc => format!("MPC, horizon {} steps", self.horizon),
         };
         let (d, m) = (&self.design, &self.mass_kg);
         let mut s = String::new();
@@ -245,6 +290,24 @@ impl PlanReport {
                 r.solver.status,
                 r.solver.iterations,
                 r.solver.solve_s * 1e3
+            );
+        }
+        if let Some(r) = &self.soft {
+            let m = &r.smoothing;
+            let _ = writeln!(
+                s,
+                "soft       soft DP {:.3} kW, exact DP {:.3} kW (gamma {} kW, mu {} kW, tau {})",
+                r.soft_kw,
+                r.exact_dp_kw,
+                m.temperature_kw,
+                m.generator_smoothing_kw,
+                m.fill_smoothing
+            );
+            let g = &r.gradient;
+            let _ = writeln!(
+                s,
+                "gradient   d soft/d(d, Pg, nu) = {:.4} kW/m, {:.5} kW/kW, {:.4} kW/m3",
+                g.d_kw_per_m, g.pg_kw_per_kw, g.nu_kw_per_m3
             );
         }
         let _ = write!(

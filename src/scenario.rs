@@ -8,23 +8,27 @@
 //! rotor_diameter_m = 22.0
 //!
 //! [planner]
-//! kind = "dp"            # "dp", "mpc" or "relaxed" (default "mpc")
+//! kind = "dp"            # "dp", "mpc", "relaxed" or "soft" (default "mpc")
 //! horizon_steps = 4      # MPC window T >= 1 (default 2)
 //! depth_count = 17       # planning depths n_z >= 2 (default 17)
 //!
 //! [relaxation]           # any field of `relax::RelaxSettings`
 //! generator_smoothing_kw = 5.0
+//!
+//! [soft]                 # any field of `soft::SoftSettings`
+//! temperature_kw = 1.0
 //! ```
 //!
 //! Unknown keys are rejected; a bad value is named with its line. Command-line flags override
 //! what the file says.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-use crate::model::{Constants, Design};
+use crate::model::{Constants, Design, InvalidSetting};
 use crate::plan::PlannerKind;
 use crate::relax::RelaxSettings;
+use crate::soft::SoftSettings;
 
 /// A whole scenario: what a TOML file may set.
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
@@ -38,6 +42,8 @@ pub struct Scenario {
     pub planner: PlannerSettings,
     /// Smoothing and solver settings of the convex relaxation (MODEL §7).
     pub relaxation: RelaxSettings,
+    /// Smoothing of the soft DP (MODEL §7 "Soft DP").
+    pub soft: SoftSettings,
 }
 
 /// Design components a scenario may set; unset ones stay at the base design.
@@ -71,18 +77,19 @@ impl Default for PlannerSettings {
 }
 
 impl PlannerSettings {
-    /// The exact planner these settings name; `None` for the relaxation, which is not one.
+    /// The exact planner these settings name; `None` for the relaxation and the soft DP,
+    /// which are not exact planners.
     pub fn exact_kind(&self) -> Option<PlannerKind> {
         match self.kind {
             PlannerName::Dp => Some(PlannerKind::Dp),
             PlannerName::Mpc => Some(PlannerKind::Mpc { horizon_steps: self.horizon_steps }),
-            PlannerName::Relaxed => None,
+            PlannerName::Relaxed | PlannerName::Soft => None,
         }
     }
 }
 
 /// Planner names as written in a scenario file or on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum PlannerName {
     /// Full-horizon DP.
@@ -91,6 +98,19 @@ pub enum PlannerName {
     Mpc,
     /// The convex relaxation (Clarabel), rounded to the grid; `plan` only.
     Relaxed,
+    /// The soft DP: the exact DP's path with the soft value and its gradient; `plan` only.
+    Soft,
+}
+
+impl std::fmt::Display for PlannerName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            PlannerName::Dp => "dp",
+            PlannerName::Mpc => "mpc",
+            PlannerName::Relaxed => "relaxed",
+            PlannerName::Soft => "soft",
+        })
+    }
 }
 
 /// A scenario file that cannot be used, with file, line and column where known.
@@ -134,9 +154,8 @@ impl Scenario {
 
     /// Checks every value; on failure returns (table, key, what is wrong).
     fn validate(&self) -> Result<(), (&'static str, &'static str, String)> {
-        self.constants
-            .validate()
-            .map_err(|e| ("constants", e.field, format!("{} {}", e.value, e.reason)))?;
+        let named = |e: InvalidSetting| (e.table, e.field, format!("{} {}", e.value, e.reason));
+        self.constants.validate().map_err(named)?;
         let d = &self.design;
         for (key, value) in [
             ("rotor_diameter_m", d.rotor_diameter_m),
@@ -147,9 +166,8 @@ impl Scenario {
                 return Err(("design", key, format!("{x} must be a positive finite number")));
             }
         }
-        self.relaxation
-            .validate()
-            .map_err(|e| ("relaxation", e.field, format!("{} {}", e.value, e.reason)))?;
+        self.relaxation.validate().map_err(named)?;
+        self.soft.validate().map_err(named)?;
         if self.planner.horizon_steps < 1 {
             return Err(("planner", "horizon_steps", "must be at least 1".into()));
         }

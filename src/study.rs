@@ -1,7 +1,8 @@
 //! The paper's whole study, end to end (`octcd reproduce`): Case I (the baseline), the three
 //! single-variable co-designs (Case II is the rotor one), Case III (all three variables), each
-//! by the GA and by L-BFGS + polish, the method comparison on Case III (adding PSO and
-//! Nelder-Mead), and the ±10% sensitivity sweep; then the tables and figures.
+//! by the GA and by L-BFGS + polish on the soft DP, the method comparison on Case III (GA, PSO,
+//! Nelder-Mead and L-BFGS on the soft DP, L-BFGS on the QP relaxation), and the ±10%
+//! sensitivity sweep; then the tables and figures.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -12,24 +13,28 @@ use serde::Serialize;
 
 use crate::cells::{Cells, SpeedGrid};
 use crate::codesign::methods::{self, Method, MethodRun, OptimizeSettings};
+use crate::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
 use crate::codesign::{
-    Counter, DesignSpace, DesignVar, ExactObjective, ExactPoint, SensitivityPoint, VarSet,
-    sensitivity,
+    DesignSpace, DesignVar, ExactObjective, ExactPoint, SensitivityPoint, VarSet, sensitivity,
 };
 use crate::currents::CurrentField;
 use crate::figures::{self, FigureError, Series};
 use crate::model::{Constants, Design, MassBreakdown};
 use crate::output::write_atomically;
+use crate::plan::PlanError;
 use crate::plan::{PlannerKind, step_powers};
 use crate::relax::{RelaxError, RelaxSettings, Relaxation};
+use crate::soft::{SoftError, SoftSettings};
 
 /// What the study runs with.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StudyConfig {
     /// The exact planner (paper: MPC, T = 2).
     pub planner: PlannerKind,
-    /// The relaxation's smoothing and solver settings.
+    /// The relaxation's smoothing and solver settings (the QP surrogate).
     pub relaxation: RelaxSettings,
+    /// The soft DP's smoothing (the default surrogate).
+    pub soft: SoftSettings,
     /// Budgets and seed of the optimizers.
     pub optimize: OptimizeSettings,
     /// Half-width of the sensitivity sweep (paper: 0.1).
@@ -62,9 +67,10 @@ pub struct StudyResults {
     pub seed: u64,
     /// Cases I–III (paper Table II).
     pub cases: Vec<Case>,
-    /// GA and L-BFGS + polish for each single variable (d, Pg, nu).
+    /// GA and L-BFGS + polish (soft) for each single variable (d, Pg, nu).
     pub single_variable: Vec<MethodRun>,
-    /// GA, PSO, Nelder-Mead and L-BFGS on all three variables (Case III).
+    /// GA, PSO, Nelder-Mead (soft), L-BFGS (soft) and L-BFGS (qp) on all three variables
+    /// (Case III).
     pub all_variables: Vec<MethodRun>,
     /// The ±span sweep of each variable.
     pub sensitivity: Vec<SensitivityPoint>,
@@ -78,6 +84,12 @@ pub enum StudyError {
     /// The relaxation could not be built or solved.
     #[error(transparent)]
     Relax(#[from] RelaxError),
+    /// The soft DP could not be set up.
+    #[error(transparent)]
+    Soft(#[from] SoftError),
+    /// An exact evaluation failed.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
     /// An optimizer failed.
     #[error("{method} on {vars}: {message}")]
     Optimizer {
@@ -101,6 +113,15 @@ pub enum StudyError {
     },
 }
 
+/// The methods compared on Case III, each with the surrogate its smoothed runs use.
+pub const COMPARED: [(Method, SurrogateKind); 5] = [
+    (Method::Ga, SurrogateKind::Soft),
+    (Method::Pso, SurrogateKind::Soft),
+    (Method::NelderMead, SurrogateKind::Soft),
+    (Method::Lbfgs, SurrogateKind::Soft),
+    (Method::Lbfgs, SurrogateKind::Qp),
+];
+
 /// Runs the study on `grid`; `progress` hears one line per stage.
 pub fn run_study(
     currents: &str,
@@ -110,62 +131,64 @@ pub fn run_study(
     mut progress: impl FnMut(&str),
 ) -> Result<StudyResults, StudyError> {
     let started = Instant::now();
-    let relaxation = Mutex::new(Relaxation::new(grid, constants, &config.relaxation)?);
-    let mut optimize =
-        |vars: &VarSet, method: Method| -> Result<MethodRun, StudyError> {
-            let t = Instant::now();
-            let space = DesignSpace::new(constants, vars.clone());
-            let objective = ExactObjective {
-                grid,
-                constants,
-                space: &space,
-                planner: config.planner,
-                counter: Counter::default(),
-            };
-            let run = methods::run(method, &objective, Some(&relaxation), &config.optimize)
-                .map_err(|e| StudyError::Optimizer {
+    let qp: Mutex<Relaxation> = Mutex::new(Relaxation::new(grid, constants, &config.relaxation)?);
+    let soft: Mutex<SoftSurrogate<'_>> =
+        Mutex::new(SoftSurrogate::new(grid, constants, config.soft.clone())?);
+    let mut optimize = |vars: &VarSet,
+                        method: Method,
+                        surrogate: SurrogateKind|
+     -> Result<MethodRun, StudyError> {
+        let t = Instant::now();
+        let space = DesignSpace::new(constants, vars.clone());
+        let objective = ExactObjective::new(grid, constants, &space, config.planner);
+        let surrogate: &Mutex<dyn Surrogate + '_> = match surrogate {
+            SurrogateKind::Soft => &soft,
+            SurrogateKind::Qp => &qp,
+        };
+        let run =
+            methods::run(method, &objective, Some(surrogate), &config.optimize).map_err(|e| {
+                StudyError::Optimizer {
                     method: method.name(),
                     vars: vars.label(),
                     message: e.to_string(),
-                })?;
-            progress(&format!(
-                "{:<12} on {:<8} P/m_t {:.6e} kW/kg, {:>5} inner solves, {:.2} s",
-                method.name(),
-                vars.label(),
-                run.best.power_to_weight_kw_per_kg,
-                run.inner_evaluations,
-                t.elapsed().as_secs_f64()
-            ));
-            Ok(run)
+                }
+            })?;
+        let name = match run.surrogate {
+            Some(kind) => format!("{method} ({kind})"),
+            None => method.to_string(),
         };
+        progress(&format!(
+            "{name:<18} on {:<8} P/m_t {:.6e} kW/kg, {:>5} inner solves, {:.2} s",
+            vars.label(),
+            run.best.power_to_weight_kw_per_kg,
+            run.inner_evaluations,
+            t.elapsed().as_secs_f64()
+        ));
+        Ok(run)
+    };
 
     let mut single_variable = Vec::new();
     for var in DesignVar::ALL {
-        let vars: VarSet = var.name().parse().expect("a single variable name parses");
+        let vars = VarSet::single(var);
         for method in [Method::Ga, Method::Lbfgs] {
-            single_variable.push(optimize(&vars, method)?);
+            single_variable.push(optimize(&vars, method, SurrogateKind::Soft)?);
         }
     }
     let mut all_variables = Vec::new();
-    for method in Method::ALL {
-        all_variables.push(optimize(&VarSet::all(), method)?);
+    for (method, surrogate) in COMPARED {
+        all_variables.push(optimize(&VarSet::all(), method, surrogate)?);
     }
 
     let space = DesignSpace::new(constants, VarSet::all());
-    let objective = ExactObjective {
-        grid,
-        constants,
-        space: &space,
-        planner: config.planner,
-        counter: Counter::default(),
-    };
+    let objective = ExactObjective::new(grid, constants, &space, config.planner);
     let best_of = |runs: &[&MethodRun]| {
         runs.iter().map(|r| r.best).fold(None::<ExactPoint>, |best, p| match best {
             Some(b) if b.power_to_weight_kw_per_kg >= p.power_to_weight_kw_per_kg => Some(b),
             _ => Some(p),
         })
     };
-    let rotor: Vec<&MethodRun> = single_variable.iter().filter(|r| r.vars == "d").collect();
+    let rotor_only = VarSet::single(DesignVar::RotorDiameter);
+    let rotor: Vec<&MethodRun> = single_variable.iter().filter(|r| r.vars == rotor_only).collect();
     let all: Vec<&MethodRun> = all_variables.iter().collect();
     let case = |name, description, point: ExactPoint| Case {
         name,
@@ -174,7 +197,7 @@ pub fn run_study(
         point,
     };
     let cases = vec![
-        case("Case I", "baseline design", objective.point(&constants.base_design())),
+        case("Case I", "baseline design", objective.point(&constants.base_design())?),
         case(
             "Case II",
             "co-design of the rotor diameter",
@@ -183,20 +206,16 @@ pub fn run_study(
         case("Case III", "co-design of all three variables", best_of(&all).expect("four runs")),
     ];
     let t = Instant::now();
-    let sweep = sensitivity(&objective, config.sensitivity_span, config.sensitivity_points);
+    let sweep = sensitivity(&objective, config.sensitivity_span, config.sensitivity_points)?;
     progress(&format!(
         "sensitivity  ±{:.0}%, {} exact solves, {:.2} s",
         100.0 * config.sensitivity_span,
         sweep.len(),
         t.elapsed().as_secs_f64()
     ));
-    let planner = match config.planner {
-        PlannerKind::Dp => "dp (full horizon)".to_string(),
-        PlannerKind::Mpc { horizon_steps } => format!("mpc (T = {horizon_steps})"),
-    };
     Ok(StudyResults {
         currents: currents.to_string(),
-        planner,
+        planner: config.planner.to_string(),
         seed: config.optimize.seed,
         cases,
         single_variable,
@@ -248,7 +267,7 @@ impl StudyResults {
         );
         let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
         for r in &self.single_variable {
-            let _ = writeln!(s, "| {} | {} | {} |", r.vars, r.method.name(), run_cells(r));
+            let _ = writeln!(s, "| {} | {} | {} |", r.vars, r.label(), run_cells(r));
         }
         let _ = writeln!(s, "\n## Methods compared on Case III (d, Pg, nu together)\n");
         let best = self
@@ -263,13 +282,8 @@ impl StudyResults {
         let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
         for r in &self.all_variables {
             let gap = 100.0 * (best - r.best.power_to_weight_kw_per_kg) / best;
-            let _ = writeln!(
-                s,
-                "| {} | {} | {} | {gap:.4} |",
-                r.method.name(),
-                r.objective,
-                run_cells(r)
-            );
+            let _ =
+                writeln!(s, "| {} | {} | {} | {gap:.4} |", r.label(), r.objective, run_cells(r));
         }
         s
     }
@@ -377,7 +391,7 @@ pub fn write_outputs(
     let mut depths = Vec::new();
     let mut breakdown = None;
     for case in &results.cases {
-        let trace = CaseTrace::new(grid, constants, planner, &case.point.design);
+        let trace = CaseTrace::new(grid, constants, planner, &case.point.design)?;
         let time = field.times_h.clone();
         hourly.push(Series::new(
             case.name,
@@ -399,7 +413,7 @@ pub fn write_outputs(
         .iter()
         .map(|r| {
             Series::new(
-                r.method.name(),
+                r.label(),
                 r.history.iter().map(|h| h.evaluations as f64).collect(),
                 r.history.iter().map(|h| h.best_power_to_weight_kw_per_kg).collect(),
             )
@@ -434,11 +448,11 @@ impl CaseTrace {
         constants: &Constants,
         planner: PlannerKind,
         design: &Design,
-    ) -> CaseTrace {
+    ) -> Result<CaseTrace, PlanError> {
         let cells = Cells::new(grid, constants, design);
-        let path = planner.plan(&cells);
+        let path = planner.planner().plan(&cells)?;
         let powers: Vec<_> = step_powers(&cells, &path).collect();
-        CaseTrace {
+        Ok(CaseTrace {
             depth_m: path.iter().map(|&j| grid.depths_m[j]).collect(),
             speed_m_s: path
                 .iter()
@@ -449,6 +463,6 @@ impl CaseTrace {
             hold_pump_kw: powers.iter().map(|p| p.p_hd_kw).collect(),
             change_pump_kw: powers.iter().map(|p| p.p_cd_kw).collect(),
             net_kw: powers.iter().map(|p| p.net_kw()).collect(),
-        }
+        })
     }
 }

@@ -5,10 +5,12 @@ use std::sync::Mutex;
 
 use octcd::cells::SpeedGrid;
 use octcd::codesign::methods::{self, Method, MethodRun, OptimizeSettings};
-use octcd::codesign::{Counter, DesignSpace, ExactObjective, VarSet};
+use octcd::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
+use octcd::codesign::{DesignSpace, ExactObjective, VarSet};
 use octcd::model::Constants;
 use octcd::plan::PlannerKind;
 use octcd::relax::{RelaxSettings, Relaxation};
+use octcd::soft::SoftSettings;
 use octcd::synth::{SynthSettings, generate};
 
 /// Three days of hourly synthetic Florida Current on 9 depths: small enough for brute force.
@@ -24,16 +26,29 @@ fn run(
     space: &DesignSpace,
     settings: &OptimizeSettings,
 ) -> MethodRun {
-    let objective = ExactObjective {
-        grid,
-        constants,
-        space,
-        planner: PlannerKind::Mpc { horizon_steps: 2 },
-        counter: Counter::default(),
+    run_on(SurrogateKind::Soft, method, grid, constants, space, settings)
+}
+
+fn run_on(
+    surrogate: SurrogateKind,
+    method: Method,
+    grid: &SpeedGrid,
+    constants: &Constants,
+    space: &DesignSpace,
+    settings: &OptimizeSettings,
+) -> MethodRun {
+    let objective =
+        ExactObjective::new(grid, constants, space, PlannerKind::Mpc { horizon_steps: 2 });
+    let surrogate: Box<dyn Surrogate + '_> = match surrogate {
+        SurrogateKind::Qp => {
+            Box::new(Relaxation::new(grid, constants, &RelaxSettings::default()).unwrap())
+        }
+        SurrogateKind::Soft => {
+            Box::new(SoftSurrogate::new(grid, constants, SoftSettings::default()).unwrap())
+        }
     };
-    let relaxation =
-        Mutex::new(Relaxation::new(grid, constants, &RelaxSettings::default()).unwrap());
-    methods::run(method, &objective, Some(&relaxation), settings).unwrap()
+    let surrogate = Mutex::new(surrogate);
+    methods::run(method, &objective, Some(&surrogate), settings).unwrap()
 }
 
 fn quick() -> OptimizeSettings {
@@ -54,14 +69,9 @@ fn every_method_reports_a_fresh_exact_evaluation_inside_the_box() {
     let (lower, upper) = c.design_bounds();
     for method in Method::ALL {
         let r = run(method, &grid, &c, &space, &quick());
-        let fresh = ExactObjective {
-            grid: &grid,
-            constants: &c,
-            space: &space,
-            planner: PlannerKind::Mpc { horizon_steps: 2 },
-            counter: Counter::default(),
-        }
-        .point(&r.best.design);
+        let fresh = ExactObjective::new(&grid, &c, &space, PlannerKind::Mpc { horizon_steps: 2 })
+            .point(&r.best.design)
+            .unwrap();
         assert_eq!(
             r.best,
             fresh,
@@ -98,13 +108,7 @@ fn rotor_optimum_sits_exactly_on_its_upper_bound() {
 
 /// The best exact P/m_t over a grid of normalized coordinates.
 fn brute_force(grid: &SpeedGrid, c: &Constants, space: &DesignSpace, per_axis: usize) -> f64 {
-    let objective = ExactObjective {
-        grid,
-        constants: c,
-        space,
-        planner: PlannerKind::Mpc { horizon_steps: 2 },
-        counter: Counter::default(),
-    };
+    let objective = ExactObjective::new(grid, c, space, PlannerKind::Mpc { horizon_steps: 2 });
     let axis: Vec<f64> = (0..per_axis).map(|i| i as f64 / (per_axis - 1) as f64).collect();
     let mut points: Vec<Vec<f64>> = vec![vec![]];
     for _ in 0..space.dim() {
@@ -115,7 +119,7 @@ fn brute_force(grid: &SpeedGrid, c: &Constants, space: &DesignSpace, per_axis: u
     }
     points
         .iter()
-        .map(|u| objective.point(&space.design(u)).power_to_weight_kw_per_kg)
+        .map(|u| objective.point(&space.design(u)).unwrap().power_to_weight_kw_per_kg)
         .fold(f64::MIN, f64::max)
 }
 
@@ -126,12 +130,15 @@ fn lbfgs_with_polish_matches_brute_force_in_one_and_two_variables() {
     for (vars, per_axis) in [("d", 401), ("pg", 401), ("d,pg", 61)] {
         let space = DesignSpace::new(&c, vars.parse().unwrap());
         let best = brute_force(&grid, &c, &space, per_axis);
-        let r = run(Method::Lbfgs, &grid, &c, &space, &OptimizeSettings::default());
-        let found = r.best.power_to_weight_kw_per_kg;
-        assert!(
-            found >= best * (1.0 - 5e-4),
-            "{vars}: L-BFGS + polish {found:e} vs brute force {best:e}"
-        );
+        for surrogate in [SurrogateKind::Soft, SurrogateKind::Qp] {
+            let settings = OptimizeSettings::default();
+            let r = run_on(surrogate, Method::Lbfgs, &grid, &c, &space, &settings);
+            let found = r.best.power_to_weight_kw_per_kg;
+            assert!(
+                found >= best * (1.0 - 5e-4),
+                "{vars}: L-BFGS + polish ({surrogate}) {found:e} vs brute force {best:e}"
+            );
+        }
     }
 }
 
@@ -148,8 +155,12 @@ fn same_seed_same_result_on_one_and_two_threads() {
         let (one, two) = (on(1), on(2));
         assert_eq!(one.best, two.best, "{}", method.name());
         assert_eq!(one.inner_evaluations, two.inner_evaluations);
-        assert_eq!(one.history, two.history);
+        // The same history, wall-clock times aside.
+        let steps = |r: &MethodRun| -> Vec<(usize, f64)> {
+            r.history.iter().map(|h| (h.evaluations, h.best_power_to_weight_kw_per_kg)).collect()
+        };
+        assert_eq!(steps(&one), steps(&two));
         let other_seed = run(method, &grid, &c, &space, &OptimizeSettings { seed: 99, ..quick() });
-        assert_ne!(other_seed.history, one.history, "{}: the seed matters", method.name());
+        assert_ne!(steps(&other_seed), steps(&one), "{}: the seed matters", method.name());
     }
 }

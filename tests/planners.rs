@@ -219,8 +219,11 @@ fn the_common_trait_gives_the_exact_planners_paths() {
         (0..12).map(|k| (0..5).map(|j| 0.9 + 0.1 * ((k + 2 * j) % 7) as f64).collect()).collect();
     let g = grid(&c, &speeds, 1.0);
     let cells = Cells::new(&g, &c, &c.base_design());
-    for kind in [PlannerKind::Dp, PlannerKind::Mpc { horizon_steps: 3 }] {
-        let mut planner: Box<dyn Planner> = kind.planner();
-        assert_eq!(planner.plan(&cells).unwrap(), kind.plan(&cells), "{}", kind.name());
+    let inherent = [DpPlanner::default().solve(&cells), MpcPlanner::new(3).solve(&cells)];
+    for (kind, path) in
+        [PlannerKind::Dp, PlannerKind::Mpc { horizon_steps: 3 }].into_iter().zip(inherent)
+    {
+        let mut planner: Box<dyn Planner + Send> = kind.planner();
+        assert_eq!(planner.plan(&cells).unwrap(), path, "{}", kind.name());
     }
 }

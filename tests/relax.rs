@@ -8,7 +8,6 @@ use octcd::model::{Constants, Design};
 use octcd::plan::{Planner, evaluate};
 use octcd::relax::{
     RelaxError, RelaxMode, RelaxSettings, RelaxStatus, Relaxation, RelaxedPlanner, SolverFailure,
-    power_to_weight_gradient,
 };
 use proptest::prelude::*;
 
@@ -208,9 +207,9 @@ fn power_to_weight_gradient_is_the_quotient_rule() {
     let c = Constants::default();
     let design = c.base_design();
     // With zero power gradient, the ratio falls as -P m_t' / m_t².
-    let g = power_to_weight_gradient(200.0, [0.0; 3], &c, &design);
+    let g = c.power_to_weight_gradient(200.0, [0.0; 3], &design);
     let m = c.mass(&design).total_kg;
-    let dm = octcd::relax::mass_gradient(&c, &design);
+    let dm = c.mass_gradient(&design);
     for i in 0..3 {
         assert!((g[i] + 200.0 * dm[i] / (m * m)).abs() < 1e-18);
     }

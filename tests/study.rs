@@ -34,7 +34,8 @@ fn reproduce_writes_every_table_and_figure() {
         "Case III",
         "total mass m_t (kg)",
         "P/m_t (kW/kg)",
-        "nelder-mead",
+        "Nelder-Mead + polish (soft)",
+        "L-BFGS + polish (qp)",
         "gap to best (%)",
     ] {
         assert!(summary.contains(needle), "summary.md lacks {needle}");
@@ -46,7 +47,7 @@ fn reproduce_writes_every_table_and_figure() {
         serde_json::from_str(&std::fs::read_to_string(results.join("summary.json")).unwrap())
             .unwrap();
     assert_eq!(json["cases"].as_array().unwrap().len(), 3);
-    assert_eq!(json["all_variables"].as_array().unwrap().len(), 4);
+    assert_eq!(json["all_variables"].as_array().unwrap().len(), 5);
     assert_eq!(json["single_variable"].as_array().unwrap().len(), 6);
     // Case II and III are co-designs: never worse than the baseline.
     let ratio = |i: usize| json["cases"][i]["point"]["power_to_weight_kw_per_kg"].as_f64().unwrap();

@@ -1,19 +1,25 @@
 //! The optimizers compared on equal terms (MODEL §8): each run is an argmin executor over one
 //! objective, recorded by a [`Recorder`], and its best design is verified by the exact planner.
 
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 use std::time::Instant;
 
-use argmin::core::{CostFunction, Executor, PopulationState, State};
+use argmin::core::observers::ObserverMode;
+use argmin::core::{CostFunction, Error, Executor, IterState, PopulationState, Solver, State};
+use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::neldermead::NelderMead;
 use argmin::solver::particleswarm::{Particle, ParticleSwarm};
+use argmin::solver::quasinewton::LBFGS;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use super::ga::GeneticAlgorithm;
-use super::{ExactObjective, ExactPoint, HistoryPoint, Recorder, Snapshot, power_to_weight_of};
-use crate::relax::Relaxation;
+use super::smoothed::{BoxMap, Guarded, SmoothedObjective, Surrogate, SurrogateKind};
+use super::{
+    Counter, ExactObjective, ExactPoint, HistoryPoint, Recorder, Snapshot, VarSet,
+    power_to_weight_of,
+};
 
 /// An outer optimizer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
@@ -34,7 +40,7 @@ impl Method {
     /// Every method, in the order of the comparison table.
     pub const ALL: [Method; 4] = [Method::Ga, Method::Pso, Method::NelderMead, Method::Lbfgs];
 
-    /// Whether the method optimizes the smoothed relaxation (and so needs one).
+    /// Whether the method optimizes a smoothed surrogate (and so needs one).
     pub fn is_smoothed(self) -> bool {
         matches!(self, Method::NelderMead | Method::Lbfgs)
     }
@@ -47,6 +53,31 @@ impl Method {
             Method::Lbfgs => "lbfgs",
             Method::Pso => "pso",
         }
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What a method optimized: the exact planner's value, or a smoothed surrogate of it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Objective {
+    /// The exact planner (DP or MPC).
+    Exact,
+    /// A smoothed surrogate, then an exact polish.
+    Smoothed,
+}
+
+impl std::fmt::Display for Objective {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Objective::Exact => "exact",
+            Objective::Smoothed => "smoothed",
+        })
     }
 }
 
@@ -71,6 +102,10 @@ pub struct OptimizeSettings {
     pub polish_iterations: u64,
     /// Edge of the polish simplex in normalized coordinates (default 0.01, i.e. 1% of the box).
     pub polish_step: f64,
+    /// Continuation of the smoothed methods: after the run at the configured smoothing, one
+    /// more run from its result per entry, with every smoothing width scaled by it (surrogates
+    /// without continuation, the QP, skip them).
+    pub continuation: &'static [f64],
 }
 
 impl Default for OptimizeSettings {
@@ -85,6 +120,7 @@ impl Default for OptimizeSettings {
             lbfgs_iterations: 100,
             polish_iterations: 40,
             polish_step: 0.01,
+            continuation: &[0.2],
         }
     }
 }
@@ -95,23 +131,49 @@ pub struct MethodRun {
     /// The method.
     pub method: Method,
     /// The free variables, e.g. `d,pg,nu`.
-    pub vars: String,
-    /// `exact` or `smoothed`: what the method optimized.
-    pub objective: &'static str,
+    pub vars: VarSet,
+    /// What the method optimized.
+    pub objective: Objective,
+    /// For the smoothed methods: which surrogate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub surrogate: Option<SurrogateKind>,
     /// The best design, with the exact planner's values.
     pub best: ExactPoint,
     /// For the smoothed methods: the best of their iterates by exact value, before the polish.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub before_polish: Option<ExactPoint>,
-    /// Inner solves: every planner run and QP solve the method made, polish and verification
-    /// included.
+    /// Inner solves: every planner run and surrogate solve the method made, polish and
+    /// verification included.
     pub inner_evaluations: usize,
-    /// Of those, QP solves of the smoothed relaxation (0 for the exact-objective methods).
+    /// Of those, QP solves of the smoothed relaxation.
     pub qp_solves: usize,
+    /// Of those, soft DP solves.
+    pub soft_solves: usize,
     /// Wall-clock time, s.
     pub wall_s: f64,
-    /// Best exact P/m_t against inner solves.
+    /// Best exact P/m_t against inner solves and time.
     pub history: Vec<HistoryPoint>,
+}
+
+impl MethodRun {
+    /// A name for tables and legends, e.g. `L-BFGS + polish (soft)`.
+    pub fn label(&self) -> String {
+        label(self.method, self.surrogate)
+    }
+}
+
+/// A name for tables and legends: `GA`, `PSO`, `Nelder-Mead + polish (soft)`, ...
+pub fn label(method: Method, surrogate: Option<SurrogateKind>) -> String {
+    let base = match method {
+        Method::Ga => "GA",
+        Method::Pso => "PSO",
+        Method::NelderMead => "Nelder-Mead + polish",
+        Method::Lbfgs => "L-BFGS + polish",
+    };
+    match surrogate {
+        Some(kind) if method.is_smoothed() => format!("{base} ({kind})"),
+        _ => base.to_string(),
+    }
 }
 
 /// History of an exact-objective run: the best cost of each snapshot is exact.
@@ -120,105 +182,141 @@ fn exact_history(snapshots: &[Snapshot]) -> Vec<HistoryPoint> {
         .iter()
         .map(|s| HistoryPoint {
             evaluations: s.evaluations,
+            wall_s: s.wall_s,
             best_power_to_weight_kw_per_kg: power_to_weight_of(s.best_cost),
         })
         .collect()
 }
 
-fn taken(snapshots: &Arc<Mutex<Vec<Snapshot>>>) -> Vec<Snapshot> {
-    snapshots.lock().map(|mut s| std::mem::take(&mut *s)).unwrap_or_default()
+/// Runs `solver` on `problem` in argmin's executor with a [`Recorder`] on `counter` and the
+/// clock `started`; `configure` sets the initial state, `best_of` reads a state's best point.
+/// Returns the final state and the snapshots.
+fn recorded<O, S, I>(
+    problem: O,
+    solver: S,
+    counter: &Counter,
+    started: Instant,
+    configure: impl FnOnce(I) -> I,
+    best_of: fn(&I) -> Option<Vec<f64>>,
+) -> Result<(I, Vec<Snapshot>), Error>
+where
+    S: Solver<O, I>,
+    I: State<Float = f64> + 'static,
+{
+    let (recorder, snapshots) = Recorder::new(counter.clone(), started, best_of);
+    let result = Executor::new(problem, solver)
+        .configure(configure)
+        .add_observer(recorder, ObserverMode::Always)
+        .run()?;
+    let snapshots = snapshots.lock().map(|mut s| std::mem::take(&mut *s)).unwrap_or_default();
+    Ok((result.state, snapshots))
 }
 
 /// The paper's GA on the exact objective.
 pub fn run_ga(
     objective: &ExactObjective<'_>,
     settings: &OptimizeSettings,
-) -> Result<MethodRun, argmin::core::Error> {
+) -> Result<MethodRun, Error> {
+    type GaState = PopulationState<Vec<f64>, f64>;
     let started = Instant::now();
     let solver =
         GeneticAlgorithm::new(objective.space.dim(), settings.ga_population, settings.seed);
-    let (recorder, snapshots) =
-        Recorder::new(objective.counter.clone(), |s: &PopulationState<Vec<f64>, f64>| {
-            s.get_best_param().cloned()
-        });
-    let result = Executor::new(objective.clone(), solver)
-        .configure(|s| s.max_iters(settings.ga_generations))
-        .add_observer(recorder, argmin::core::observers::ObserverMode::Always)
-        .run()?;
-    let best = result
-        .state
-        .get_best_param()
-        .cloned()
-        .ok_or_else(|| argmin::core::Error::msg("GA found nothing"))?;
-    Ok(finish(
-        objective,
-        Method::Ga,
-        "exact",
-        &best,
-        None,
+    let (state, snapshots) = recorded(
+        objective.clone(),
+        solver,
+        &objective.counter,
         started,
-        exact_history(&taken(&snapshots)),
-    ))
+        |s: GaState| s.max_iters(settings.ga_generations),
+        |s| s.get_best_param().cloned(),
+    )?;
+    let best = state.get_best_param().cloned().ok_or_else(|| Error::msg("GA found nothing"))?;
+    let history = exact_history(&snapshots);
+    finish(objective, Method::Ga, None, &best, None, started, history)
 }
 
 /// argmin's particle swarm on the exact objective, in the unit box.
 pub fn run_pso(
     objective: &ExactObjective<'_>,
     settings: &OptimizeSettings,
-) -> Result<MethodRun, argmin::core::Error> {
+) -> Result<MethodRun, Error> {
+    type PsoState = PopulationState<Particle<Vec<f64>, f64>, f64>;
     let started = Instant::now();
     let dim = objective.space.dim();
     let solver = ParticleSwarm::new((vec![0.0; dim], vec![1.0; dim]), settings.pso_particles)
         .with_rng_generator(ChaCha8Rng::seed_from_u64(settings.seed));
-    type PsoState = PopulationState<Particle<Vec<f64>, f64>, f64>;
-    let (recorder, snapshots) = Recorder::new(objective.counter.clone(), |s: &PsoState| {
-        s.get_best_param().map(|p| p.position.clone())
-    });
-    let result = Executor::new(objective.clone(), solver)
-        .configure(|s| s.max_iters(settings.pso_iterations))
-        .add_observer(recorder, argmin::core::observers::ObserverMode::Always)
-        .run()?;
-    let best = result
-        .state
+    let (state, snapshots) = recorded(
+        objective.clone(),
+        solver,
+        &objective.counter,
+        started,
+        |s: PsoState| s.max_iters(settings.pso_iterations),
+        |s| s.get_best_param().map(|p| p.position.clone()),
+    )?;
+    let best = state
         .get_best_param()
         .map(|p| p.position.clone())
-        .ok_or_else(|| argmin::core::Error::msg("PSO found nothing"))?;
-    Ok(finish(
-        objective,
-        Method::Pso,
-        "exact",
-        &best,
-        None,
+        .ok_or_else(|| Error::msg("PSO found nothing"))?;
+    let history = exact_history(&snapshots);
+    finish(objective, Method::Pso, None, &best, None, started, history)
+}
+
+type Simplex = IterState<Vec<f64>, (), (), (), (), f64>;
+
+/// Nelder-Mead from `start` (normalized) with a simplex of edge `edge` pointing into the box, at
+/// most `iterations` iterations, on a guarded `objective` (a failed cost ends the run with that
+/// error instead of argmin's panic). Returns the best point and the snapshots.
+fn nelder_mead<O>(
+    objective: O,
+    counter: &Counter,
+    started: Instant,
+    start: &[f64],
+    edge: f64,
+    iterations: u64,
+    sd_tolerance: f64,
+) -> Result<(Vec<f64>, Vec<Snapshot>), Error>
+where
+    O: CostFunction<Param = Vec<f64>, Output = f64>,
+{
+    let (guarded, failure) = Guarded::new(objective);
+    let solver = NelderMead::new(inward_simplex(start, edge)).with_sd_tolerance(sd_tolerance)?;
+    let (state, snapshots) = recorded(
+        guarded,
+        solver,
+        counter,
         started,
-        exact_history(&taken(&snapshots)),
-    ))
+        |s: Simplex| s.max_iters(iterations),
+        |s| s.get_best_param().cloned(),
+    )?;
+    if let Some(message) = failure.lock().ok().and_then(|f| f.clone()) {
+        return Err(Error::msg(message));
+    }
+    let best = state.get_best_param().cloned().unwrap_or_else(|| start.to_vec());
+    Ok((best, snapshots))
 }
 
 /// A short Nelder-Mead on the exact objective from `start` (normalized), with a simplex of edge
-/// `settings.polish_step` pointing into the box. Returns the best point and its snapshots.
+/// `settings.polish_step` pointing into the box. Returns the best point (projected into the
+/// box, which is what the objective saw) and its snapshots.
 pub fn polish<O>(
     objective: &O,
-    counter: &super::Counter,
+    counter: &Counter,
+    started: Instant,
     start: &[f64],
     settings: &OptimizeSettings,
-) -> Result<(Vec<f64>, Vec<Snapshot>), argmin::core::Error>
+) -> Result<(Vec<f64>, Vec<Snapshot>), Error>
 where
     O: CostFunction<Param = Vec<f64>, Output = f64> + Clone,
 {
-    let solver =
-        NelderMead::new(inward_simplex(start, settings.polish_step)).with_sd_tolerance(1e-9)?;
-    let (recorder, snapshots) = Recorder::new(
-        counter.clone(),
-        |s: &argmin::core::IterState<Vec<f64>, (), (), (), (), f64>| s.get_best_param().cloned(),
-    );
-    let result = Executor::new(objective.clone(), solver)
-        .configure(|s| s.max_iters(settings.polish_iterations))
-        .add_observer(recorder, argmin::core::observers::ObserverMode::Always)
-        .run()?;
-    let best = result.state.get_best_param().cloned().unwrap_or_else(|| start.to_vec());
-    // Nelder-Mead may step outside the box; the objective saw the projection, so report it.
-    let best = best.iter().map(|u| u.clamp(0.0, 1.0)).collect();
-    Ok((best, taken(&snapshots)))
+    let (best, snapshots) = nelder_mead(
+        objective.clone(),
+        counter,
+        started,
+        start,
+        settings.polish_step,
+        settings.polish_iterations,
+        1e-9,
+    )?;
+    Ok((best.iter().map(|u| u.clamp(0.0, 1.0)).collect(), snapshots))
 }
 
 /// A Nelder-Mead simplex at `start` (normalized) with edges of length `edge` along each axis,
@@ -234,16 +332,16 @@ fn inward_simplex(start: &[f64], edge: f64) -> Vec<Vec<f64>> {
 }
 
 /// Verifies `best` (normalized) with one more exact solve and packs the run.
-pub(crate) fn finish(
+fn finish(
     objective: &ExactObjective<'_>,
     method: Method,
-    kind: &'static str,
+    surrogate: Option<SurrogateKind>,
     best: &[f64],
     before_polish: Option<ExactPoint>,
     started: Instant,
     mut history: Vec<HistoryPoint>,
-) -> MethodRun {
-    let point = objective.point(&objective.space.design(best));
+) -> Result<MethodRun, Error> {
+    let point = objective.point(&objective.space.design(best))?;
     let evaluations = objective.counter.get();
     // The history is of the best so far: keep it monotone and end it at the verified value.
     let mut best_so_far = f64::NEG_INFINITY;
@@ -258,34 +356,35 @@ pub(crate) fn finish(
     for h in history.iter_mut() {
         h.best_power_to_weight_kw_per_kg = h.best_power_to_weight_kw_per_kg.min(last);
     }
-    history.push(HistoryPoint { evaluations, best_power_to_weight_kw_per_kg: last });
-    MethodRun {
+    let wall_s = started.elapsed().as_secs_f64();
+    history.push(HistoryPoint { evaluations, wall_s, best_power_to_weight_kw_per_kg: last });
+    Ok(MethodRun {
         method,
-        vars: objective.space.vars.label(),
-        objective: kind,
+        vars: objective.space.vars.clone(),
+        objective: if surrogate.is_some() { Objective::Smoothed } else { Objective::Exact },
+        surrogate,
         best: point,
         before_polish,
         inner_evaluations: evaluations,
         qp_solves: 0,
-        wall_s: started.elapsed().as_secs_f64(),
+        soft_solves: 0,
+        wall_s,
         history,
-    }
+    })
 }
 
-/// Runs `method` on `exact` (the smoothed methods also on `relaxation`, which they require).
+/// Runs `method` on `exact`; the smoothed methods also need a `surrogate`.
 pub fn run(
     method: Method,
     exact: &ExactObjective<'_>,
-    relaxation: Option<&Mutex<Relaxation>>,
+    surrogate: Option<&Mutex<dyn Surrogate + '_>>,
     settings: &OptimizeSettings,
-) -> Result<MethodRun, argmin::core::Error> {
-    match (method, relaxation) {
+) -> Result<MethodRun, Error> {
+    match (method, surrogate) {
         (Method::Ga, _) => run_ga(exact, settings),
         (Method::Pso, _) => run_pso(exact, settings),
-        (_, Some(relaxation)) => run_smoothed(method, exact, relaxation, settings),
-        (_, None) => {
-            Err(argmin::core::Error::msg(format!("{} needs the relaxation", method.name())))
-        }
+        (_, Some(surrogate)) => run_smoothed(method, exact, surrogate, settings),
+        (_, None) => Err(Error::msg(format!("{method} needs a smoothed surrogate"))),
     }
 }
 
@@ -294,72 +393,92 @@ pub fn run(
 pub fn run_smoothed(
     method: Method,
     exact: &ExactObjective<'_>,
-    relaxation: &Mutex<Relaxation>,
+    surrogate: &Mutex<dyn Surrogate + '_>,
     settings: &OptimizeSettings,
-) -> Result<MethodRun, argmin::core::Error> {
-    use super::smoothed::{BoxMap, SmoothedObjective};
-    use argmin::solver::linesearch::MoreThuenteLineSearch;
-    use argmin::solver::quasinewton::LBFGS;
-    type Iter = argmin::core::IterState<Vec<f64>, Vec<f64>, (), (), (), f64>;
-    type Simplex = argmin::core::IterState<Vec<f64>, (), (), (), (), f64>;
+) -> Result<MethodRun, Error> {
+    type Iter = IterState<Vec<f64>, Vec<f64>, (), (), (), f64>;
 
     let started = Instant::now();
+    let kind = surrogate.lock().map_err(|_| Error::msg("surrogate lock poisoned"))?.kind();
     let space = exact.space;
     let start = space.coords(&space.base);
-    let qp = super::Counter::default();
-    let (map, snapshots) = match method {
-        Method::Lbfgs => {
-            let map = BoxMap::Sine;
-            let objective = SmoothedObjective::new(
-                relaxation,
-                exact.constants,
-                space,
-                map,
-                exact.counter.clone(),
-                qp.clone(),
-            );
-            // Tolerances sit just above the noise of the QP's value (its gap tolerance, about
-            // 1e-9 W/kg here): tighter ones only made the line search chase noise, about half
-            // the solves of a run for no measurable gain (see the README).
-            let linesearch = MoreThuenteLineSearch::new().with_width_tolerance(1e-2)?;
-            let solver =
-                LBFGS::new(linesearch, 7).with_tolerance_grad(1e-7)?.with_tolerance_cost(1e-9)?;
-            let (recorder, snapshots) =
-                Recorder::new(exact.counter.clone(), |s: &Iter| s.get_best_param().cloned());
-            Executor::new(objective, solver)
-                .configure(|s| s.param(map.params(&start)).max_iters(settings.lbfgs_iterations))
-                .add_observer(recorder, argmin::core::observers::ObserverMode::Always)
-                .run()?;
-            (map, snapshots)
-        }
-        Method::NelderMead => {
-            let map = BoxMap::Project;
-            let objective = SmoothedObjective::new(
-                relaxation,
-                exact.constants,
-                space,
-                map,
-                exact.counter.clone(),
-                qp.clone(),
-            );
-            // A simplex of 10% of the box.
-            let solver = NelderMead::new(inward_simplex(&start, 0.1)).with_sd_tolerance(1e-8)?;
-            let (recorder, snapshots) =
-                Recorder::new(exact.counter.clone(), |s: &Simplex| s.get_best_param().cloned());
-            Executor::new(objective, solver)
-                .configure(|s| s.max_iters(settings.nelder_mead_iterations))
-                .add_observer(recorder, argmin::core::observers::ObserverMode::Always)
-                .run()?;
-            (map, snapshots)
-        }
+    let solves = Counter::default();
+    let objective = |map| {
+        SmoothedObjective::new(
+            surrogate,
+            exact.constants,
+            space,
+            map,
+            exact.counter.clone(),
+            solves.clone(),
+        )
+    };
+    let stages = std::iter::once(1.0).chain(settings.continuation.iter().copied());
+    let map = match method {
+        Method::Lbfgs => BoxMap::Sine,
+        Method::NelderMead => BoxMap::Project,
         Method::Ga | Method::Pso => {
-            return Err(argmin::core::Error::msg("not a smoothed-objective method"));
+            return Err(Error::msg(format!("{method} is not a smoothed-objective method")));
         }
     };
-    let snapshots = taken(&snapshots);
+    let mut snapshots = Vec::new();
+    let mut from = start.clone();
+    let lock = || surrogate.lock().map_err(|_| Error::msg("surrogate lock poisoned"));
+    for (stage, scale) in stages.enumerate() {
+        if stage > 0 && !lock()?.sharpen(scale) {
+            break;
+        }
+        let found = match method {
+            Method::Lbfgs => {
+                // Tolerances sit just above the noise of the QP's value (its gap tolerance,
+                // about 1e-9 W/kg here): tighter ones only made the line search chase noise
+                // (the project's docs, model "Outer loop").
+                let linesearch = MoreThuenteLineSearch::new().with_width_tolerance(1e-2)?;
+                let solver = LBFGS::new(linesearch, 7)
+                    .with_tolerance_grad(1e-7)?
+                    .with_tolerance_cost(1e-9)?;
+                recorded(
+                    objective(map),
+                    solver,
+                    &exact.counter,
+                    started,
+                    |s: Iter| s.param(map.params(&from)).max_iters(settings.lbfgs_iterations),
+                    |s| s.get_best_param().cloned(),
+                )
+                .map(|(_, snapshots)| snapshots)
+            }
+            _ => {
+                // A simplex of 10% of the box, shrunk with the smoothing.
+                nelder_mead(
+                    objective(map),
+                    &exact.counter,
+                    started,
+                    &from,
+                    0.1 * scale,
+                    settings.nelder_mead_iterations,
+                    1e-8,
+                )
+                .map(|(_, snapshots)| snapshots)
+            }
+        };
+        let found = match found {
+            Ok(found) => found,
+            Err(e) => {
+                lock()?.sharpen(1.0);
+                return Err(e);
+            }
+        };
+        if let Some(last) = found.last() {
+            from = map.coords(&last.best_coords);
+        }
+        snapshots.extend(found);
+    }
+    lock()?.sharpen(1.0);
 
-    // The history: each new best point of the smoothed run, evaluated exactly (and counted).
+    // The history: each new best point of the smoothed run, evaluated exactly (and counted,
+    // with the time those checks take added to the later points).
     let mut history = Vec::new();
+    let mut checks_s = 0.0;
     let mut last_coords: Option<Vec<f64>> = None;
     let mut best_exact: Option<(ExactPoint, Vec<f64>)> = None;
     for snapshot in &snapshots {
@@ -367,10 +486,13 @@ pub fn run_smoothed(
         if last_coords.as_ref() == Some(&u) {
             continue;
         }
-        let point = exact.point(&space.design(&u));
+        let check = Instant::now();
+        let point = exact.point(&space.design(&u))?;
+        checks_s += check.elapsed().as_secs_f64();
         // Solves spent when the optimizer reached this point, plus the exact checks so far.
         history.push(HistoryPoint {
             evaluations: snapshot.evaluations + history.len() + 1,
+            wall_s: snapshot.wall_s + checks_s,
             best_power_to_weight_kw_per_kg: point.power_to_weight_kw_per_kg,
         });
         last_coords = Some(u.clone());
@@ -383,16 +505,20 @@ pub fn run_smoothed(
     }
     let (before_polish, smoothed_optimum) = match best_exact {
         Some(found) => found,
-        None => (exact.point(&space.design(&start)), start.clone()),
+        None => (exact.point(&space.design(&start))?, start.clone()),
     };
 
     // Optima sit on kinks of the exact objective (generator cap, fill bound), where the smoothed
     // optimum is slightly off: a short exact Nelder-Mead from the best iterate (by its exact
     // value, usually the smoothed optimum itself) finishes the job.
-    let (polished, polish_snapshots) = polish(exact, &exact.counter, &smoothed_optimum, settings)?;
+    let (polished, polish_snapshots) =
+        polish(exact, &exact.counter, started, &smoothed_optimum, settings)?;
     history.extend(exact_history(&polish_snapshots));
     let mut run =
-        finish(exact, method, "smoothed", &polished, Some(before_polish), started, history);
-    run.qp_solves = qp.get();
+        finish(exact, method, Some(kind), &polished, Some(before_polish), started, history)?;
+    match kind {
+        SurrogateKind::Qp => run.qp_solves = solves.get(),
+        SurrogateKind::Soft => run.soft_solves = solves.get(),
+    }
     Ok(run)
 }

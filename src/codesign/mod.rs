@@ -20,6 +20,7 @@ pub mod smoothed;
 use std::str::FromStr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
 use argmin::core::observers::Observe;
 use argmin::core::{CostFunction, Error, State};
@@ -27,7 +28,7 @@ use serde::Serialize;
 
 use crate::cells::{Cells, SpeedGrid};
 use crate::model::{Constants, Design};
-use crate::plan::{PlannerKind, evaluate};
+use crate::plan::{PlanError, PlannerKind, evaluate};
 
 /// One component of the design vector.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -59,15 +60,32 @@ impl DesignVar {
     }
 }
 
-/// A non-empty set of free design variables, in the order (d, Pg, nu).
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-#[serde(transparent)]
+/// A non-empty set of free design variables, in the order (d, Pg, nu). Serialized as on the
+/// command line, e.g. `"d,pg,nu"`.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct VarSet(Vec<DesignVar>);
+
+impl Serialize for VarSet {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(&self.label())
+    }
+}
+
+impl std::fmt::Display for VarSet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.label())
+    }
+}
 
 impl VarSet {
     /// All three variables.
     pub fn all() -> VarSet {
         VarSet(DesignVar::ALL.to_vec())
+    }
+
+    /// One variable alone.
+    pub fn single(var: DesignVar) -> VarSet {
+        VarSet(vec![var])
     }
 
     /// The free variables.
@@ -208,20 +226,30 @@ pub struct ExactObjective<'a> {
     pub counter: Counter,
 }
 
-impl ExactObjective<'_> {
+impl<'a> ExactObjective<'a> {
+    /// The objective of `planner` on `grid` over `space`, with a fresh counter.
+    pub fn new(
+        grid: &'a SpeedGrid,
+        constants: &'a Constants,
+        space: &'a DesignSpace,
+        planner: PlannerKind,
+    ) -> ExactObjective<'a> {
+        ExactObjective { grid, constants, space, planner, counter: Counter::default() }
+    }
+
     /// Plans `design` exactly and evaluates its path (one inner solve).
-    pub fn point(&self, design: &Design) -> ExactPoint {
+    pub fn point(&self, design: &Design) -> Result<ExactPoint, PlanError> {
         self.counter.tick();
         let cells = Cells::new(self.grid, self.constants, design);
-        let path = self.planner.plan(&cells);
+        let path = self.planner.planner().plan(&cells)?;
         let power_kw = evaluate(&cells, &path).mean_net_power_kw;
         let total_mass_kg = self.constants.mass(design).total_kg;
-        ExactPoint {
+        Ok(ExactPoint {
             design: *design,
             power_kw,
             total_mass_kg,
             power_to_weight_kw_per_kg: power_kw / total_mass_kg,
-        }
+        })
     }
 }
 
@@ -240,7 +268,7 @@ impl CostFunction for ExactObjective<'_> {
     type Output = f64;
 
     fn cost(&self, u: &Vec<f64>) -> Result<f64, Error> {
-        Ok(cost_of(self.point(&self.space.design(u)).power_to_weight_kw_per_kg))
+        Ok(cost_of(self.point(&self.space.design(u))?.power_to_weight_kw_per_kg))
     }
 }
 
@@ -249,6 +277,8 @@ impl CostFunction for ExactObjective<'_> {
 pub struct Snapshot {
     /// Inner solves spent so far.
     pub evaluations: usize,
+    /// Wall-clock time since the run started, s.
+    pub wall_s: f64,
     /// Best cost so far (exact or smoothed, as the method's objective).
     pub best_cost: f64,
     /// Normalized coordinates of the best point so far.
@@ -259,19 +289,21 @@ pub struct Snapshot {
 /// the history behind the convergence figure.
 pub struct Recorder<I> {
     counter: Counter,
+    started: Instant,
     snapshots: Arc<Mutex<Vec<Snapshot>>>,
     coords_of: fn(&I) -> Option<Vec<f64>>,
 }
 
 impl<I> Recorder<I> {
-    /// Records against `counter`, reading the best point of a state with `coords_of`; the
-    /// snapshots land in the returned shared vector.
+    /// Records against `counter` and the clock of a run `started` then, reading the best point
+    /// of a state with `coords_of`; the snapshots land in the returned shared vector.
     pub fn new(
         counter: Counter,
+        started: Instant,
         coords_of: fn(&I) -> Option<Vec<f64>>,
     ) -> (Self, Arc<Mutex<Vec<Snapshot>>>) {
         let snapshots = Arc::new(Mutex::new(Vec::new()));
-        (Recorder { counter, snapshots: snapshots.clone(), coords_of }, snapshots)
+        (Recorder { counter, started, snapshots: snapshots.clone(), coords_of }, snapshots)
     }
 
     fn record(&self, state: &I)
@@ -281,6 +313,7 @@ impl<I> Recorder<I> {
         let Some(best_coords) = (self.coords_of)(state) else { return };
         let snapshot = Snapshot {
             evaluations: self.counter.get(),
+            wall_s: self.started.elapsed().as_secs_f64(),
             best_cost: state.get_best_cost(),
             best_coords,
         };
@@ -312,6 +345,8 @@ impl<I: State<Float = f64>> Observe<I> for Recorder<I> {
 pub struct HistoryPoint {
     /// Inner solves spent.
     pub evaluations: usize,
+    /// Wall-clock time since the run started, s.
+    pub wall_s: f64,
     /// Best exact P/m_t found with that many, kW/kg.
     pub best_power_to_weight_kw_per_kg: f64,
 }
@@ -334,7 +369,7 @@ pub fn sensitivity(
     objective: &ExactObjective<'_>,
     span: f64,
     points: usize,
-) -> Vec<SensitivityPoint> {
+) -> Result<Vec<SensitivityPoint>, PlanError> {
     use rayon::prelude::*;
     let base = objective.space.base.to_array();
     let steps = points.max(2) - 1;
@@ -348,11 +383,11 @@ pub fn sensitivity(
         .map(|&(var, change)| {
             let mut x = base;
             x[var.index()] *= 1.0 + change;
-            SensitivityPoint {
+            Ok(SensitivityPoint {
                 var,
                 change_percent: 100.0 * change,
-                point: objective.point(&Design::from_array(x)),
-            }
+                point: objective.point(&Design::from_array(x))?,
+            })
         })
         .collect()
 }

@@ -1,13 +1,146 @@
-//! The smoothed objective: the relaxation of MODEL §7 at each design, with the exact gradient of
-//! its power-to-weight ratio (envelope theorem, see [`crate::relax`]), as an argmin problem.
+//! The smoothed objective (MODEL §8): a *surrogate* of the inner loop whose value is
+//! differentiable in the design, with the exact gradient of its power-to-weight ratio, as an
+//! argmin problem. Two surrogates implement [`Surrogate`]: the soft DP ([`SoftSurrogate`], the
+//! default, a few exact DPs per solve) and the smoothed Clarabel relaxation ([`Relaxation`], the
+//! QP).
 
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use argmin::core::{CostFunction, Error, Gradient};
+use serde::{Deserialize, Serialize};
 
 use super::{Counter, DesignSpace, cost_of};
-use crate::model::Constants;
-use crate::relax::{Relaxation, power_to_weight_gradient};
+use crate::cells::{Cells, SpeedGrid};
+use crate::model::{Constants, Design};
+use crate::relax::Relaxation;
+use crate::soft::{SoftDp, SoftSettings};
+
+/// Which smoothed inner solve the gradient methods optimize.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum SurrogateKind {
+    /// The soft DP (MODEL §7 "Soft DP").
+    #[default]
+    Soft,
+    /// The smoothed convex relaxation solved by Clarabel (a QP).
+    Qp,
+}
+
+impl std::fmt::Display for SurrogateKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SurrogateKind::Soft => "soft",
+            SurrogateKind::Qp => "qp",
+        })
+    }
+}
+
+/// A smoothed value of the inner loop and its design gradient.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SmoothedValue {
+    /// The smoothed mean net power, kW.
+    pub power_kw: f64,
+    /// Its gradient in (d, Pg, nu), kW per m, kW, m³.
+    pub gradient_kw: [f64; 3],
+}
+
+/// A differentiable stand-in for the exact planner: one solve per design.
+pub trait Surrogate: Send {
+    /// Which surrogate this is.
+    fn kind(&self) -> SurrogateKind;
+
+    /// The smoothed value and its gradient at `design`.
+    fn evaluate(&mut self, design: &Design) -> Result<SmoothedValue, Error>;
+
+    /// Scales every smoothing width by `scale` relative to the configured ones (1 restores
+    /// them), for a continuation stage; returns whether this surrogate supports it.
+    fn sharpen(&mut self, scale: f64) -> bool {
+        let _ = scale;
+        false
+    }
+}
+
+impl<S: Surrogate + ?Sized> Surrogate for Box<S> {
+    fn kind(&self) -> SurrogateKind {
+        (**self).kind()
+    }
+
+    fn evaluate(&mut self, design: &Design) -> Result<SmoothedValue, Error> {
+        (**self).evaluate(design)
+    }
+
+    fn sharpen(&mut self, scale: f64) -> bool {
+        (**self).sharpen(scale)
+    }
+}
+
+impl Surrogate for Relaxation {
+    fn kind(&self) -> SurrogateKind {
+        SurrogateKind::Qp
+    }
+
+    fn evaluate(&mut self, design: &Design) -> Result<SmoothedValue, Error> {
+        let solution = self.smoothed(design)?;
+        let gradient_kw = solution
+            .gradient_kw
+            .ok_or_else(|| Error::msg("the smoothed relaxation returned no gradient"))?;
+        Ok(SmoothedValue { power_kw: solution.value_kw, gradient_kw })
+    }
+}
+
+/// The soft DP on one grid as a surrogate.
+#[derive(Debug, Clone)]
+pub struct SoftSurrogate<'g> {
+    grid: &'g SpeedGrid,
+    constants: Constants,
+    configured: SoftSettings,
+    soft: SoftDp,
+}
+
+impl<'g> SoftSurrogate<'g> {
+    /// The soft DP with `settings` on `grid`.
+    pub fn new(
+        grid: &'g SpeedGrid,
+        constants: &Constants,
+        settings: SoftSettings,
+    ) -> Result<SoftSurrogate<'g>, crate::soft::SoftError> {
+        Ok(SoftSurrogate {
+            grid,
+            constants: constants.clone(),
+            configured: settings.clone(),
+            soft: SoftDp::new(settings)?,
+        })
+    }
+}
+
+impl Surrogate for SoftSurrogate<'_> {
+    fn kind(&self) -> SurrogateKind {
+        SurrogateKind::Soft
+    }
+
+    fn evaluate(&mut self, design: &Design) -> Result<SmoothedValue, Error> {
+        let cells = Cells::new(self.grid, &self.constants, design);
+        let solution = self.soft.solve(&cells, &self.constants)?;
+        Ok(SmoothedValue { power_kw: solution.value_kw, gradient_kw: solution.gradient_kw })
+    }
+
+    fn sharpen(&mut self, scale: f64) -> bool {
+        let c = &self.configured;
+        let (lo, hi) = crate::soft::TEMPERATURE_RANGE_KW;
+        let sharper = SoftSettings {
+            temperature_kw: (c.temperature_kw * scale).clamp(lo, hi),
+            generator_smoothing_kw: c.generator_smoothing_kw * scale,
+            fill_smoothing: c.fill_smoothing * scale,
+        };
+        match SoftDp::new(sharper) {
+            Ok(soft) => {
+                self.soft = soft;
+                true
+            }
+            Err(_) => false,
+        }
+    }
+}
 
 /// How the optimizer's parameters map to normalized coordinates u in [0, 1].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,7 +180,7 @@ impl BoxMap {
 }
 
 /// What one smoothed solve gave, kept so that argmin's separate `cost` and `gradient` calls at
-/// the same point cost one QP solve.
+/// the same point cost one solve.
 #[derive(Debug, Clone)]
 struct Solved {
     params: Vec<f64>,
@@ -55,35 +188,35 @@ struct Solved {
     gradient: Vec<f64>,
 }
 
-/// -smoothed_kw / m_t in W/kg over the optimizer's parameters, with its gradient.
+/// -smoothed P / m_t in W/kg over the optimizer's parameters, with its gradient.
 pub struct SmoothedObjective<'a> {
-    relaxation: &'a Mutex<Relaxation>,
+    surrogate: &'a Mutex<dyn Surrogate + 'a>,
     constants: &'a Constants,
     space: &'a DesignSpace,
     map: BoxMap,
     counter: Counter,
-    qp_solves: Counter,
+    surrogate_solves: Counter,
     last: Mutex<Option<Solved>>,
 }
 
 impl<'a> SmoothedObjective<'a> {
-    /// The objective on `relaxation` (built once for the grid) over `space`; each QP solve
-    /// ticks both `counter` (all inner solves of the run) and `qp_solves`.
+    /// The objective on `surrogate` over `space`; each solve ticks both `counter` (all inner
+    /// solves of the run) and `surrogate_solves`.
     pub fn new(
-        relaxation: &'a Mutex<Relaxation>,
+        surrogate: &'a Mutex<dyn Surrogate + 'a>,
         constants: &'a Constants,
         space: &'a DesignSpace,
         map: BoxMap,
         counter: Counter,
-        qp_solves: Counter,
+        surrogate_solves: Counter,
     ) -> Self {
         SmoothedObjective {
-            relaxation,
+            surrogate,
             constants,
             space,
             map,
             counter,
-            qp_solves,
+            surrogate_solves,
             last: Mutex::new(None),
         }
     }
@@ -96,19 +229,16 @@ impl<'a> SmoothedObjective<'a> {
         }
         let u = self.map.coords(params);
         let design = self.space.design(&u);
-        let solution = {
-            let mut relaxation =
-                self.relaxation.lock().map_err(|_| Error::msg("relaxation lock poisoned"))?;
+        let value = {
+            let mut surrogate =
+                self.surrogate.lock().map_err(|_| Error::msg("surrogate lock poisoned"))?;
             self.counter.tick();
-            self.qp_solves.tick();
-            relaxation.smoothed(&design)?
+            self.surrogate_solves.tick();
+            surrogate.evaluate(&design)?
         };
-        let power_kw = solution.value_kw;
         let mass_kg = self.constants.mass(&design).total_kg;
-        let design_gradient = solution
-            .gradient_kw
-            .map(|g| power_to_weight_gradient(power_kw, g, self.constants, &design))
-            .ok_or_else(|| Error::msg("the smoothed relaxation returned no gradient"))?;
+        let design_gradient =
+            self.constants.power_to_weight_gradient(value.power_kw, value.gradient_kw, &design);
         let widths = self.space.widths();
         let du_dp = self.map.derivative(params);
         let gradient = self
@@ -120,7 +250,7 @@ impl<'a> SmoothedObjective<'a> {
             .map(|(i, var)| cost_of(design_gradient[var.index()]) * widths[i] * du_dp[i])
             .collect();
         let solved =
-            Solved { params: params.to_vec(), cost: cost_of(power_kw / mass_kg), gradient };
+            Solved { params: params.to_vec(), cost: cost_of(value.power_kw / mass_kg), gradient };
         if let Ok(mut last) = self.last.lock() {
             *last = Some(solved.clone());
         }
@@ -143,5 +273,39 @@ impl Gradient for SmoothedObjective<'_> {
 
     fn gradient(&self, params: &Vec<f64>) -> Result<Vec<f64>, Error> {
         Ok(self.solve(params)?.gradient)
+    }
+}
+
+/// A cost function whose failures are kept instead of returned: argmin's Nelder-Mead unwraps
+/// cost errors (a panic), so it sees +inf at a failed point (and at every point after it,
+/// without solving again) and the run reports the first failure afterwards.
+pub struct Guarded<O> {
+    inner: O,
+    failure: Arc<Mutex<Option<String>>>,
+}
+
+impl<O> Guarded<O> {
+    /// Wraps `inner`; the returned handle holds the first failure once one happened.
+    pub fn new(inner: O) -> (Guarded<O>, Arc<Mutex<Option<String>>>) {
+        let failure = Arc::new(Mutex::new(None));
+        (Guarded { inner, failure: failure.clone() }, failure)
+    }
+}
+
+impl<O: CostFunction<Param = Vec<f64>, Output = f64>> CostFunction for Guarded<O> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, p: &Vec<f64>) -> Result<f64, Error> {
+        let failed = || self.failure.lock().map_or(true, |f| f.is_some());
+        if failed() {
+            return Ok(f64::INFINITY);
+        }
+        self.inner.cost(p).or_else(|e| {
+            if let Ok(mut f) = self.failure.lock() {
+                f.get_or_insert_with(|| e.to_string());
+            }
+            Ok(f64::INFINITY)
+        })
     }
 }

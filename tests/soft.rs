@@ -1,0 +1,494 @@
+//! The soft DP (MODEL.md §7 "Soft DP") against a brute-force log-sum-exp over every path, the
+//! exponential-cone program it solves (Clarabel), central differences of its gradient, its
+//! bounds around the exact DP and its limit as the smoothing vanishes.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use octcd::cells::{Cells, SpeedGrid};
+use octcd::currents::CurrentField;
+use octcd::model::{Constants, Design};
+use octcd::plan::Planner;
+use octcd::smoothing::{fill_ramp, smooth_min};
+use octcd::soft::{SoftDp, SoftPlanner, SoftSettings, SoftSolution};
+use proptest::prelude::*;
+
+mod common;
+use common::{dp_value, grid, instance};
+
+/// The soft model of one instance written out again from MODEL §5–§7: per-cell g and u, and
+/// the permitted moves with the slew override decided on the cells reached so far.
+struct SoftModel {
+    steps: usize,
+    n: usize,
+    /// g_kj, kW.
+    g: Vec<f64>,
+    /// u_kj.
+    u: Vec<f64>,
+    /// c_kij, kW, `[k][i][j]` (k >= 1).
+    cost: Vec<Vec<Vec<f64>>>,
+    /// Whether (k-1, i) -> (k, j) is permitted.
+    permitted: Vec<Vec<Vec<bool>>>,
+    /// Steps whose moves used the slew override.
+    overrides: usize,
+}
+
+impl SoftModel {
+    fn new(c: &Constants, design: &Design, grid: &SpeedGrid, s: &SoftSettings) -> SoftModel {
+        let n = grid.depths_m.len();
+        let steps = grid.speed_m_s.len() / n;
+        let v = |k: usize, j: usize| grid.speed_m_s[k * n + j];
+        let z = |j: usize| grid.depths_m[j];
+        let fill = |k: usize, j: usize| {
+            c.nominal_fill_fraction
+                + c.fill_per_speed_s_per_m * (v(k, j) - c.nominal_speed_m_s)
+                + c.fill_per_depth_per_m * (z(j) - c.nominal_depth_m)
+        };
+        let ratio = design.tank_volume_m3 / c.base_tank_volume_m3;
+        let (lo, hi) = (c.min_fill_fraction * ratio, c.max_fill_fraction * ratio);
+        let feasible = |k: usize, j: usize| lo <= fill(k, j) && fill(k, j) <= hi;
+        let in_envelope: Vec<bool> = (0..steps).map(|k| (0..n).any(|j| feasible(k, j))).collect();
+        let mut g = vec![0.0; steps * n];
+        let mut u = vec![1.0; steps * n];
+        for k in (0..steps).filter(|&k| in_envelope[k]) {
+            for j in 0..n {
+                let area = std::f64::consts::PI * (design.rotor_diameter_m / 2.0).powi(2);
+                let rotor =
+                    0.5 * c.water_density_kg_m3 * area * c.power_coefficient * v(k, j).powi(3)
+                        / 1000.0;
+                g[k * n + j] =
+                    smooth_min(rotor, design.generator_rating_kw, s.generator_smoothing_kw).0;
+                let lower = if fill(k, j) >= lo { 1.0 } else { 0.0 };
+                u[k * n + j] = fill_ramp(hi - fill(k, j), s.fill_smoothing).0 * lower;
+            }
+        }
+        let occupiable = |k: usize, j: usize| u[k * n + j] > 0.0;
+        let limit = c.max_fill_rate_per_s * grid.dt_h * 3600.0;
+        let slew_ok = |k: usize, i: usize, j: usize| (fill(k, j) - fill(k - 1, i)).abs() <= limit;
+        let mut cost = vec![vec![vec![0.0; n]; n]; steps];
+        let mut permitted = vec![vec![vec![false; n]; n]; steps];
+        let mut reached: Vec<bool> = (0..n).map(|j| occupiable(0, j)).collect();
+        let mut overrides = 0;
+        for k in 1..steps {
+            let within = |i: usize, j: usize| reached[i] && occupiable(k, j) && slew_ok(k, i, j);
+            let any = (0..n).any(|i| (0..n).any(|j| within(i, j)));
+            overrides += usize::from(!any);
+            for i in 0..n {
+                for j in 0..n {
+                    permitted[k][i][j] =
+                        reached[i] && occupiable(k, j) && (!any || slew_ok(k, i, j));
+                    let dv = v(k, j) - v(k - 1, i);
+                    let dz = z(j) - z(i);
+                    let hd = c.pump_energy_full_change_kwh * c.fill_per_speed_s_per_m * dv.max(0.0)
+                        / grid.dt_h;
+                    let cd = if dz < 0.0 {
+                        c.pump_energy_full_change_kwh * c.fill_per_depth_per_m * dz / grid.dt_h
+                    } else {
+                        0.0
+                    };
+                    cost[k][i][j] = hd + cd;
+                }
+            }
+            reached = (0..n).map(|j| (0..n).any(|i| permitted[k][i][j])).collect();
+        }
+        SoftModel { steps, n, g, u, cost, permitted, overrides }
+    }
+
+    /// S by enumerating all n^K paths (MODEL §7's definition of soft_kw).
+    fn brute_force(&self, gamma: f64) -> f64 {
+        let (n, steps) = (self.n, self.steps);
+        let mut exponents = Vec::new();
+        let mut path = vec![0usize; steps];
+        for code in 0..n.pow(steps as u32) {
+            let mut x = code;
+            for slot in path.iter_mut() {
+                *slot = x % n;
+                x /= n;
+            }
+            if self.u[path[0]] <= 0.0
+                || (1..steps).any(|k| !self.permitted[k][path[k - 1]][path[k]])
+            {
+                continue;
+            }
+            let mut e = 0.0;
+            for (k, &j) in path.iter().enumerate() {
+                e += self.g[k * n + j] / gamma + self.u[k * n + j].ln();
+                if k > 0 {
+                    e -= self.cost[k][path[k - 1]][j] / gamma;
+                }
+            }
+            exponents.push(e);
+        }
+        let top = exponents.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        gamma * (top + exponents.iter().map(|e| (e - top).exp()).sum::<f64>().ln()) / steps as f64
+    }
+
+    /// S as the optimum of the entropy-regularized program over move flows, one exponential
+    /// cone per move (MODEL §7), solved by Clarabel.
+    fn exponential_cone_program(&self, gamma: f64) -> f64 {
+        let (n, steps) = (self.n, self.steps);
+        // Variables: cell marginals m, move flows x, entropy terms t0 (step 0) and t (moves).
+        let cell_var: Vec<Option<usize>> = (0..steps * n)
+            .scan(0, |next, cell| {
+                Some((self.u[cell] > 0.0).then(|| {
+                    *next += 1;
+                    *next - 1
+                }))
+            })
+            .collect();
+        let cells = cell_var.iter().flatten().count();
+        let mut moves = Vec::new(); // (k, i, j)
+        for k in 1..steps {
+            for i in 0..n {
+                for j in 0..n {
+                    if self.permitted[k][i][j] {
+                        moves.push((k, i, j));
+                    }
+                }
+            }
+        }
+        let x0 = cells;
+        let t0 = x0 + moves.len();
+        let t1 = t0 + n;
+        let nvar = t1 + moves.len();
+        let mut q = vec![0.0; nvar];
+        for (cell, var) in cell_var.iter().enumerate() {
+            if let Some(m) = *var {
+                q[m] = -(self.g[cell] + gamma * self.u[cell].ln());
+            }
+        }
+        for (e, &(k, i, j)) in moves.iter().enumerate() {
+            q[x0 + e] = self.cost[k][i][j];
+            q[t1 + e] = -gamma;
+        }
+        for j in 0..n {
+            q[t0 + j] = -gamma;
+        }
+        let (mut rows, mut cols, mut vals, mut b) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut row = 0;
+        let mut push = |r: usize, c: usize, v: f64| {
+            rows.push(r);
+            cols.push(c);
+            vals.push(v);
+        };
+        // Zero cone: sum of m_0 = 1; inflow and outflow of every cell match its marginal.
+        for m in cell_var[..n].iter().flatten() {
+            push(row, *m, 1.0);
+        }
+        b.push(1.0);
+        row += 1;
+        for k in 1..steps {
+            for j in 0..n {
+                let Some(m) = cell_var[k * n + j] else { continue };
+                push(row, m, -1.0);
+                for (e, _) in moves.iter().enumerate().filter(|(_, mv)| mv.0 == k && mv.2 == j) {
+                    push(row, x0 + e, 1.0);
+                }
+                b.push(0.0);
+                row += 1;
+            }
+            for i in 0..n {
+                let Some(m) = cell_var[(k - 1) * n + i] else { continue };
+                push(row, m, -1.0);
+                for (e, _) in moves.iter().enumerate().filter(|(_, mv)| mv.0 == k && mv.1 == i) {
+                    push(row, x0 + e, 1.0);
+                }
+                b.push(0.0);
+                row += 1;
+            }
+        }
+        let equalities = row;
+        // Exponential cones: (t0_j, m_0j, 1) and (t_e, x_e, m_(k-1)i); s = b - A v.
+        let mut cones = vec![SupportedConeT::ZeroConeT(equalities)];
+        for (j, var) in cell_var[..n].iter().enumerate() {
+            match *var {
+                Some(m) => {
+                    push(row, t0 + j, -1.0);
+                    push(row + 1, m, -1.0);
+                    b.extend([0.0, 0.0, 1.0]);
+                    row += 3;
+                    cones.push(SupportedConeT::ExponentialConeT());
+                }
+                None => {
+                    // No mass there: t0_j <= 0 keeps the unused variable bounded.
+                    push(row, t0 + j, 1.0);
+                    b.push(0.0);
+                    row += 1;
+                    cones.push(SupportedConeT::NonnegativeConeT(1));
+                }
+            }
+        }
+        for (e, &(k, i, _)) in moves.iter().enumerate() {
+            push(row, t1 + e, -1.0);
+            push(row + 1, x0 + e, -1.0);
+            push(
+                row + 2,
+                cell_var[(k - 1) * n + i].expect("a permitted move leaves an occupiable cell"),
+                -1.0,
+            );
+            b.extend([0.0, 0.0, 0.0]);
+            row += 3;
+            cones.push(SupportedConeT::ExponentialConeT());
+        }
+        let a = CscMatrix::new_from_triplets(row, nvar, rows, cols, vals);
+        let p = CscMatrix::zeros((nvar, nvar));
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .tol_gap_abs(1e-10)
+            .tol_gap_rel(1e-10)
+            .tol_feas(1e-10)
+            .max_iter(500)
+            .build()
+            .unwrap();
+        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).unwrap();
+        solver.solve();
+        assert!(
+            matches!(solver.solution.status, SolverStatus::Solved | SolverStatus::AlmostSolved),
+            "Clarabel: {:?}",
+            solver.solution.status
+        );
+        -solver.solution.obj_val / steps as f64
+    }
+}
+
+fn soft(cells: &Cells<'_>, c: &Constants, settings: &SoftSettings) -> SoftSolution {
+    SoftDp::new(settings.clone()).unwrap().solve(cells, c).unwrap()
+}
+
+fn settings(gamma: f64, mu: f64, tau: f64) -> SoftSettings {
+    SoftSettings { temperature_kw: gamma, generator_smoothing_kw: mu, fill_smoothing: tau }
+}
+
+/// Random smoothing: temperatures over six decades, widths including 0 (the hard limit).
+fn smoothing() -> impl Strategy<Value = SoftSettings> {
+    (
+        prop_oneof![Just(0.01), Just(0.3), 0.05..50.0f64, Just(500.0)],
+        prop_oneof![Just(0.0), 0.0..40.0f64],
+        prop_oneof![Just(0.0), 0.0..0.3f64],
+    )
+        .prop_map(|(g, m, t)| settings(g, m, t))
+}
+
+fn relative_gap(a: f64, b: f64) -> f64 {
+    (a - b).abs() / a.abs().max(b.abs()).max(1e-12)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(160))]
+
+    /// The recursion equals the brute-force log-sum-exp over every path, with masked cells,
+    /// out-of-envelope steps and, at 15-minute steps, a slew limit that binds.
+    #[test]
+    fn recursion_equals_brute_force((design, g) in instance(5, 4), s in smoothing()) {
+        let c = Constants::default();
+        let cells = Cells::new(&g, &c, &design);
+        let solution = soft(&cells, &c, &s);
+        let expected = SoftModel::new(&c, &design, &g, &s).brute_force(s.temperature_kw);
+        prop_assert!(
+            relative_gap(solution.value_kw, expected) < 1e-9,
+            "soft {} vs brute force {expected}", solution.value_kw
+        );
+    }
+
+    /// With mu = tau = 0: DP <= S <= DP + gamma ln n_z.
+    #[test]
+    fn soft_value_brackets_the_dp((design, g) in instance(8, 6), gamma in 0.001..100.0f64) {
+        let c = Constants::default();
+        let cells = Cells::new(&g, &c, &design);
+        let s = soft(&cells, &c, &settings(gamma, 0.0, 0.0)).value_kw;
+        let dp = dp_value(&cells);
+        let n = g.depths_m.len() as f64;
+        let slack = 1e-9 * dp.abs().max(1.0);
+        prop_assert!(s >= dp - slack, "soft {s} below DP {dp}");
+        prop_assert!(s <= dp + gamma * n.ln() + slack, "soft {s} above DP {dp} + gamma ln n");
+    }
+}
+
+/// The instances of the brute-force test exercise every rule: masked cells (u = 0 in an
+/// envelope step), partial masks (0 < u < 1), out-of-envelope steps, and a binding slew limit.
+#[test]
+fn the_random_instances_exercise_every_rule() {
+    use proptest::strategy::ValueTree;
+    let c = Constants::default();
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let strategy = (instance(5, 4), smoothing());
+    let mut seen = [false; 6];
+    for _ in 0..400 {
+        let ((design, g), s) = strategy.new_tree(&mut runner).unwrap().current();
+        let cells = Cells::new(&g, &c, &design);
+        let model = SoftModel::new(&c, &design, &g, &s);
+        let n = model.n;
+        seen[0] |= (0..model.steps)
+            .any(|k| cells.in_envelope[k] && (0..n).any(|j| model.u[k * n + j] == 0.0));
+        seen[1] |= model.u.iter().any(|&u| u > 0.0 && u < 1.0);
+        seen[2] |= cells.out_of_envelope_steps() > 0;
+        seen[3] |= (1..model.steps).any(|k| {
+            (0..n).any(|i| {
+                (0..n).any(|j| {
+                    !model.permitted[k][i][j]
+                        && model.u[k * n + j] > 0.0
+                        && model.u[(k - 1) * n + i] > 0.0
+                })
+            })
+        });
+        seen[4] |= model.overrides > 0;
+        // Both kernels in one record, so values pass between the scaled and the log form.
+        let log_steps = soft(&cells, &c, &s).log_kernel_steps;
+        seen[5] |= log_steps > 0 && log_steps + 1 < model.steps;
+    }
+    assert_eq!(
+        seen, [true; 6],
+        "masked, partial, out-of-envelope, slew mask, slew override, mixed kernels"
+    );
+}
+
+/// A binding slew limit at 15-minute steps, built by hand: the fast water at 150 m is out of
+/// reach from 50 m within one step, so the soft DP must mask those moves like the brute force.
+#[test]
+fn binding_slew_limit_matches_brute_force() {
+    let c = Constants::default();
+    // Fill fraction at (v, z) = 0.4677 + 0.65 (v - 1.6) - 0.0026 (z - 50); limit 0.67 per 15 min.
+    // From 50 m at 1.0 m/s (B = 0.078) to 150 m at 2.6 m/s (B = 0.858) is 0.78 > 0.67.
+    let g = grid(&c, &[vec![1.0, 1.0, 1.0], vec![1.0, 1.5, 2.6], vec![1.2, 1.0, 0.9]], 0.25);
+    let design = c.base_design();
+    let cells = Cells::new(&g, &c, &design);
+    let s = settings(2.0, 5.0, 0.05);
+    let model = SoftModel::new(&c, &design, &g, &s);
+    let occupiable = |k: usize, j: usize| model.u[k * 3 + j] > 0.0;
+    assert!(occupiable(0, 0) && occupiable(1, 2) && !model.permitted[1][0][2], "the limit binds");
+    let solution = soft(&cells, &c, &s);
+    assert!(solution.log_kernel_steps >= 1);
+    let expected = model.brute_force(2.0);
+    assert!(
+        relative_gap(solution.value_kw, expected) < 1e-10,
+        "{} vs {expected}",
+        solution.value_kw
+    );
+}
+
+/// The soft value is the optimum of the exponential-cone program of MODEL §7, solved by
+/// Clarabel, to 1e-6 relative.
+#[test]
+fn equals_the_exponential_cone_program() {
+    let c = Constants::default();
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let strategy = (instance(3, 3), smoothing());
+    use proptest::strategy::ValueTree;
+    let mut checked = 0;
+    for _ in 0..30 {
+        let ((design, g), s) = strategy.new_tree(&mut runner).unwrap().current();
+        if s.temperature_kw < 0.1 {
+            continue; // tiny temperatures make the cone program badly scaled, not the DP wrong
+        }
+        let cells = Cells::new(&g, &c, &design);
+        let value = soft(&cells, &c, &s).value_kw;
+        let program =
+            SoftModel::new(&c, &design, &g, &s).exponential_cone_program(s.temperature_kw);
+        assert!(
+            relative_gap(value, program) < 1e-6,
+            "soft {value} vs exponential-cone program {program} ({s:?}, {design:?})"
+        );
+        checked += 1;
+    }
+    assert!(checked >= 15, "only {checked} instances checked");
+}
+
+/// The first `steps` steps of the embedded default data on `depths` depths.
+fn default_window(steps: usize, depths: usize) -> SpeedGrid {
+    let c = Constants::default();
+    let mut g = SpeedGrid::new(&CurrentField::embedded_default(), &c, depths).unwrap();
+    g.speed_m_s.truncate(steps * depths);
+    g
+}
+
+/// The gradient from the marginals equals central differences of the value, for each design
+/// variable, on a realistic window and designs where the cap, the fill ramp and the rotor act.
+#[test]
+fn gradient_equals_central_differences() {
+    let c = Constants::default();
+    let g = default_window(96, 9);
+    let s = SoftSettings::default();
+    let mut acted = [false; 3];
+    for design in [
+        Design::from_array([20.0, 700.0, 31.215]),
+        Design::from_array([22.0, 495.0, 18.824]),
+        Design::from_array([21.0, 600.0, 17.0]),
+        Design::from_array([15.0, 300.0, 25.0]),
+    ] {
+        let value = |x: Design| soft(&Cells::new(&g, &c, &x), &c, &s).value_kw;
+        let analytic = soft(&Cells::new(&g, &c, &design), &c, &s).gradient_kw;
+        for i in 0..3 {
+            let h = 1e-5 * design.to_array()[i];
+            let shifted = |delta: f64| {
+                let mut x = design.to_array();
+                x[i] += delta;
+                value(Design::from_array(x))
+            };
+            let fd = (shifted(h) - shifted(-h)) / (2.0 * h);
+            assert!(
+                (analytic[i] - fd).abs() <= 1e-5 + 1e-4 * fd.abs(),
+                "component {i} at {design:?}: analytic {} vs central difference {fd}",
+                analytic[i]
+            );
+            acted[i] |= analytic[i].abs() > 1e-3;
+        }
+    }
+    assert_eq!(acted, [true; 3], "every component must be exercised by some design");
+}
+
+/// As gamma, mu and tau go to 0 together, S converges to the exact DP value.
+#[test]
+fn converges_to_the_dp_as_the_smoothing_vanishes() {
+    let c = Constants::default();
+    let g = default_window(120, 17);
+    let design = Design::from_array([22.0, 495.0, 18.824]);
+    let cells = Cells::new(&g, &c, &design);
+    let dp = dp_value(&cells);
+    let gaps: Vec<f64> = [1.0, 0.1, 0.01, 0.001]
+        .iter()
+        .map(|&scale| {
+            (soft(&cells, &c, &settings(5.0 * scale, 5.0 * scale, 0.05 * scale)).value_kw - dp)
+                .abs()
+        })
+        .collect();
+    for pair in gaps.windows(2) {
+        assert!(pair[1] < pair[0], "gaps {gaps:?} must shrink");
+    }
+    assert!(gaps[3] < 0.01, "gaps {gaps:?}: the last must be within 0.01 kW of the DP {dp}");
+}
+
+/// The planner returns the exact DP's path and keeps the soft solution of the same design.
+#[test]
+fn planner_returns_the_dp_path() {
+    let c = Constants::default();
+    let g = default_window(48, 17);
+    let cells = Cells::new(&g, &c, &c.base_design());
+    let mut planner = SoftPlanner::new(c.clone(), SoftSettings::default()).unwrap();
+    let path = planner.plan(&cells).unwrap();
+    assert_eq!(path, octcd::plan::DpPlanner::default().solve(&cells));
+    let last = planner.last().unwrap();
+    assert_eq!(*last, soft(&cells, &c, &SoftSettings::default()));
+}
+
+/// Extreme temperatures on a long record stay finite (log space, shifted per step) and keep
+/// DP <= S <= DP + gamma ln n_z.
+#[test]
+fn extreme_temperatures_stay_finite() {
+    let c = Constants::default();
+    let field =
+        octcd::synth::generate(&octcd::synth::SynthSettings { days: 365.0, ..Default::default() })
+            .unwrap();
+    let g = SpeedGrid::new(&field, &c, 17).unwrap();
+    let cells = Cells::new(&g, &c, &c.base_design());
+    let dp = dp_value(&cells);
+    for gamma in [1e-3, 1e3] {
+        let s = soft(&cells, &c, &settings(gamma, 0.0, 0.0));
+        assert!(s.value_kw.is_finite() && s.gradient_kw.iter().all(|x| x.is_finite()), "{s:?}");
+        assert!(
+            s.value_kw >= dp - 1e-6 && s.value_kw <= dp + gamma * 17f64.ln() + 1e-6,
+            "{s:?} vs {dp}"
+        );
+    }
+}
