@@ -126,7 +126,7 @@ mod subsurface_core {
     pub const CORE_SPEED_SWING_M_S: f64 = 0.04;
     /// Standard deviation of the axis's lateral offset over the jet's e-folding half-width:
     /// calibrated to 0.38, so the speed at the site falls below 0.9 m/s (low events like
-    /// 25 Sep 2017) in 3–6% of hours, which then lie out of the baseline envelope, and stays
+    /// 25 Sep 2017) in 2–6% of hours, which then lie out of the baseline envelope, and stays
     /// above 90% of the core speed 60% of the time.
     pub const LATERAL_SWING: f64 = 0.38;
     /// Median depth of the core (m): calibrated to 52 m so the fastest planning depth lies below
@@ -145,8 +145,8 @@ mod subsurface_core {
     /// E-folding depth of the jet below the core (m), with the deep part below: calibrated to
     /// the means of about 0.9 m/s at 150 m and 0.35 m/s at 300 m.
     pub const DECAY_BELOW_M: f64 = 110.0;
-    /// Share of the profile below the core that decays on the deep scale: the slow deep flow
-    /// of the Straits (0.3–0.5 m/s at 300 m) outlasts the jet's fast decay.
+    /// Share of the profile below the core that decays on the deep scale: a slow deep flow
+    /// outlasts the jet's fast decay, so 300 m keeps its 0.3–0.5 m/s.
     pub const DEEP_FRACTION: f64 = 0.3;
     /// E-folding depth of the deep part (m).
     pub const DEEP_DECAY_M: f64 = 300.0;
@@ -175,7 +175,8 @@ mod subsurface_core {
     /// ADCP variability.
     pub const NOISE_STD_M_S: f64 = 0.05;
     /// Correlation time of the red noise (h): longer than a step, shorter than a tide. The
-    /// noise is smooth (AR(1) filtered twice), so it has no kink at every step.
+    /// noise is smooth (an AR(1) passed through a second AR(1) filter), so it has no kink at
+    /// every step.
     pub const NOISE_CORRELATION_H: f64 = 4.0;
 }
 
@@ -221,6 +222,8 @@ pub enum SiteProfile {
 impl SiteProfile {
     /// The parameters of this profile.
     pub fn parameters(self) -> SiteParameters {
+        // What both profiles share; each overrides the jet's zeros below, and a component left
+        // at zero amplitude here is switched off (its scales are then placeholders).
         let common = SiteParameters {
             core_speed_m_s: 0.0,
             core_speed_swing_m_s: 0.0,
@@ -435,7 +438,8 @@ pub struct SynthSettings {
     pub seed: u64,
     /// Unix time of the first step in seconds (default 2017-09-01T00:00:00Z).
     pub start_unix_s: i64,
-    /// The site (default [`SiteProfile::SubsurfaceCore`]).
+    /// The site (default [`SiteProfile::SubsurfaceCore`]; `octcd synth` has no flag for it
+    /// yet).
     pub profile: SiteProfile,
 }
 
