@@ -70,8 +70,8 @@
 //! time); building A and the rest of the structure costs 0.2 ms. So the update is kept: it
 //! saves 10–17 %, the interior-point iterations themselves being the rest.
 //!
-//! On the embedded default data the bound is within 0.0011 kW (0.0005 %) of the exact DP at
-//! the paper's three designs: the relaxation is nearly tight there.
+//! On the embedded default data the bound is within 5e-7 kW (2e-7 %) of the exact DP at the
+//! paper's three designs: the relaxation is nearly tight there.
 //!
 //! # Smoothing (choices, MODEL §7 leaves them open)
 //!
@@ -97,7 +97,7 @@
 //!   The smoothed program decides it at the current design with the exact rule ([`Cells`]) and
 //!   treats it as locally constant. smoothed_kw therefore *jumps* at the finitely many tank
 //!   volumes where a step enters or leaves the envelope (its g switches between P_OCT and 0), and
-//!   the gradient is the derivative with the status held fixed. On the embedded default data 30
+//!   the gradient is the derivative with the status held fixed. On the embedded default data 33
 //!   of the 720 steps are out of the envelope at each of the paper's three designs (slow water
 //!   that no depth of the band can hold); shrinking the tank far enough adds steps to them, and
 //!   those are the jumps.
