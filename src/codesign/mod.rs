@@ -13,6 +13,7 @@
 //! Costs are minimized, so every objective returns -P/m_t in W/kg (kW/kg x 1000, which keeps
 //! argmin's absolute tolerances meaningful).
 
+pub mod certify;
 pub mod ga;
 pub mod methods;
 pub mod smoothed;

@@ -1,0 +1,836 @@
+//! A certified global optimum of the co-design problem by branch and bound (MODEL §8, "Certified
+//! global optimum"): the best design found, and an upper bound that no design of the box beats.
+//!
+//! # The box bound
+//!
+//! For a box X = [lo, hi] of designs (held variables at base, lo = hi there), the *bounding DP*
+//! runs over the same cells and moves as the exact DP with three relaxations:
+//!
+//! - a cell is *possibly feasible* in X when some nu in [nu_lo, nu_hi] makes it feasible
+//!   (MODEL §5: B_min nu/nu_b <= B_kj <= B_max nu/nu_b). With B_min >= 0 the cell's feasible
+//!   ratios r = nu/nu_b form the interval [B_kj/B_max, B_kj/B_min] (unbounded above when
+//!   B_min = 0, empty when B_kj < 0), and it meets the box exactly when
+//!   B_min r_lo <= B_kj <= B_max r_hi: the lower bound is widest at nu_lo, the upper at nu_hi;
+//! - a step is *possibly out of envelope* when some nu in the box leaves it with no feasible
+//!   cell: when the union of its cells' intervals does not cover [r_lo, r_hi]. The union is
+//!   merged once per grid, so the test is exact (each interval is shrunk by a relative 1e-12
+//!   so that rounding can only make a step look out of envelope, never hide it);
+//! - at step k every cell may be occupied if the step is possibly out of envelope, else only
+//!   the possibly feasible cells; a cell earns min(P_rotor(d_hi, v_kj), Pg_hi) if possibly
+//!   feasible, else 0; every move is allowed (no slew limit) and costs P_HD + P_CD (MODEL §6).
+//!
+//! Its optimal mean P_net, U_P(X), is at least P_DP(x) for every x in X: a path the exact DP
+//! may take at x is allowed in the bounding DP (a cell feasible at x is possibly feasible; a
+//! step out of envelope at x is possibly out of envelope, where every cell is open; the slew
+//! rule only removes moves) and earns at least as much there (P_rotor grows with d and the cap
+//! with Pg; out of envelope the exact DP earns 0; move costs do not depend on the design). Then
+//! U(X) = U_P(X) / min_X m_t bounds P_DP/m_t over X (divided by max_X m_t when U_P < 0). The
+//! mass is separable and monotone in each variable, so its extremes sit at corners of X (m_t
+//! grows in every variable, so they are m_t(lo) and m_t(hi) for the paper's constants).
+//!
+//! Shrinking X shrinks every set above and every earning, so a child's bound never exceeds its
+//! parent's. For the MPC objective the same U bounds P_MPC/m_t wherever the MPC path used no
+//! slew override (then DP >= MPC, MODEL §7); [`Certificate::best_slew_overrides`] and
+//! [`Certificate::slew_limit_may_bind`] say where that holds.
+//!
+//! # The search
+//!
+//! Best first, in batches: the incumbent is the best exact P/m_t seen (box centres, by the
+//! configured exact planner, and any seed designs); the open box of largest bound is split in
+//! two along its widest side in normalized coordinates (u = (x - lower) / (upper - lower) of the
+//! [`DesignSpace`]); a box with U(X) <= incumbent (1 + eps) is dropped. The search stops when
+//! every open box is at or below that threshold, or at a limit on boxes or wall time. Each batch
+//! pops up to [`CertifySettings::batch_boxes`] boxes, bounds their children and evaluates
+//! their centres in parallel (rayon), then merges in a fixed order: the result does not depend
+//! on the number of threads. The reported upper bound is the largest U over all leaves (pruned
+//! or open) and at least the incumbent, so a search stopped by a limit still reports a valid
+//! bound and the gap it reached.
+//!
+//! The bound holds up to the rounding of the sums over K steps (relative 1e-13 or so), far
+//! below any tolerance the search accepts.
+//!
+//! ```
+//! use octcd::cells::SpeedGrid;
+//! use octcd::codesign::DesignSpace;
+//! use octcd::codesign::certify::{CertifySettings, certify};
+//! use octcd::model::Constants;
+//! use octcd::plan::PlannerKind;
+//! use octcd::synth::{SynthSettings, generate};
+//!
+//! let constants = Constants::default();
+//! let field = generate(&SynthSettings { days: 2.0, ..Default::default() }).unwrap();
+//! let grid = SpeedGrid::new(&field, &constants, 5).unwrap();
+//! let space = DesignSpace::new(&constants, "d".parse().unwrap());
+//! let settings = CertifySettings { tolerance: 1e-2, ..Default::default() };
+//! let result =
+//!     certify(&grid, &constants, &space, PlannerKind::Dp, &[], &settings, &mut |_| {}).unwrap();
+//! assert!(result.converged && result.gap <= 1e-2);
+//! assert!(result.upper_bound_kw_per_kg >= result.best.power_to_weight_kw_per_kg);
+//! ```
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+use std::collections::binary_heap::PeekMut;
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::{Counter, DesignSpace, ExactObjective, ExactPoint};
+use crate::cells::{Cells, SpeedGrid};
+use crate::model::{Constants, Design, InvalidConstant};
+use crate::plan::{PlannerKind, evaluate};
+
+/// How much each cell's interval of tank ratios is shrunk (relative) before the coverage test,
+/// so that rounding cannot hide a step that some nu leaves out of the envelope.
+const INTERVAL_SHRINK: f64 = 1e-12;
+
+/// Settings of the branch and bound: a plain struct, validated once by [`certify`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CertifySettings {
+    /// Relative tolerance eps: a box is dropped when its bound is at most incumbent (1 + eps)
+    /// (default 1e-3, "no design does more than 0.1% better").
+    pub tolerance: f64,
+    /// Largest number of boxes bounded, the root included (default 1 000 000).
+    pub max_boxes: usize,
+    /// Wall-time limit, s (default 600; `f64::INFINITY` for none). A search stopped by time is
+    /// not reproducible to the box; one stopped by the box limit is.
+    pub time_limit_s: f64,
+    /// Open boxes split per batch (default 8); their 2 x 8 children are bounded in parallel.
+    /// The result depends on this, not on the number of threads.
+    pub batch_boxes: usize,
+}
+
+impl Default for CertifySettings {
+    fn default() -> Self {
+        CertifySettings {
+            tolerance: 1e-3,
+            max_boxes: 1_000_000,
+            time_limit_s: 600.0,
+            batch_boxes: 8,
+        }
+    }
+}
+
+/// A setting (or planner parameter) that failed validation: its name and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{setting} = {value}: {reason}")]
+pub struct InvalidCertifySetting {
+    /// The setting, as the field of [`CertifySettings`] (or `horizon_steps` of the planner).
+    pub setting: &'static str,
+    /// The offending value.
+    pub value: f64,
+    /// What is wrong with it.
+    pub reason: &'static str,
+}
+
+impl CertifySettings {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), InvalidCertifySetting> {
+        let bad = |setting, value, reason| Err(InvalidCertifySetting { setting, value, reason });
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return bad("tolerance", self.tolerance, "must be a positive finite number");
+        }
+        if self.max_boxes == 0 {
+            return bad("max_boxes", 0.0, "must be at least 1");
+        }
+        if self.time_limit_s.is_nan() || self.time_limit_s <= 0.0 {
+            return bad("time_limit_s", self.time_limit_s, "must be a positive number of seconds");
+        }
+        if self.batch_boxes == 0 {
+            return bad("batch_boxes", 0.0, "must be at least 1");
+        }
+        Ok(())
+    }
+}
+
+/// Why [`certify`] (or [`BoxBound::new`]) refused its input.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CertifyError {
+    /// A search setting is out of range.
+    #[error(transparent)]
+    Setting(#[from] InvalidCertifySetting),
+    /// A model constant is invalid, or outside what the bound covers (B_min >= 0).
+    #[error(transparent)]
+    Constant(#[from] InvalidConstant),
+    /// The speed grid is empty or its arrays do not match.
+    #[error(
+        "the speed grid has {speeds} speeds on {depths} depths: need a whole number >= 1 of steps"
+    )]
+    GridShape {
+        /// Number of planning depths.
+        depths: usize,
+        /// Number of speed values.
+        speeds: usize,
+    },
+    /// A speed of the grid is negative or not finite (the bound needs P_rotor to grow with d).
+    #[error("speed {speed_m_s} m/s at step {step}, depth index {depth}: must be finite and >= 0")]
+    GridSpeed {
+        /// Step k.
+        step: usize,
+        /// Depth index j.
+        depth: usize,
+        /// The value.
+        speed_m_s: f64,
+    },
+    /// A bound of the design space is not a positive finite number, or lower >= upper.
+    #[error("design variable {var}: lower {lower}, upper {upper}, base {base}: {reason}")]
+    Space {
+        /// The variable: `d`, `pg` or `nu`.
+        var: &'static str,
+        /// Its lower bound.
+        lower: f64,
+        /// Its upper bound.
+        upper: f64,
+        /// Its base (held) value.
+        base: f64,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// The total mass is not positive somewhere in the box, so P/m_t has no bound.
+    #[error("the total mass reaches {mass_kg} kg in the design box: it must stay positive")]
+    Mass {
+        /// The smallest total mass over the box, kg.
+        mass_kg: f64,
+    },
+    /// A seed design lies outside the box (held variables must equal their base).
+    #[error("seed {index}: {var} = {value} lies outside the box [{lower}, {upper}]")]
+    SeedOutsideBox {
+        /// Position of the seed in the list given.
+        index: usize,
+        /// The variable: `d`, `pg` or `nu`.
+        var: &'static str,
+        /// The seed's value.
+        value: f64,
+        /// The box's lower bound for it.
+        lower: f64,
+        /// The box's upper bound for it.
+        upper: f64,
+    },
+}
+
+/// Reusable scratch space of the bounding DP: three rows of n_z values.
+#[derive(Debug, Clone, Default)]
+pub struct BoundWork {
+    earn: Vec<f64>,
+    prev: Vec<f64>,
+    cur: Vec<f64>,
+}
+
+/// The box bound of MODEL §8 on one speed grid, with everything that does not depend on the box
+/// precomputed: per-cell power per d², fill fractions, and per step the union of the cells'
+/// intervals of feasible tank ratio nu/nu_b.
+#[derive(Debug, Clone)]
+pub struct BoxBound<'g> {
+    grid: &'g SpeedGrid,
+    steps: usize,
+    constants: Constants,
+    /// ½ rho pi cp v³ / 4000 per cell: P_rotor = this x d², kW/m².
+    power_kw_per_m2: Vec<f64>,
+    fill_fraction: Vec<f64>,
+    hold_pump_kw_per_m_s: f64,
+    change_pump_kw: Vec<f64>,
+    /// Per step k, `cover[cover_start[k]..cover_start[k + 1]]`: disjoint closed intervals of
+    /// tank ratio, sorted, whose union is where step k has a feasible cell.
+    cover_start: Vec<usize>,
+    cover: Vec<(f64, f64)>,
+    slew_limit_may_bind: bool,
+}
+
+impl<'g> BoxBound<'g> {
+    /// Precomputes the bound on `grid` under `constants` (which must validate and have
+    /// B_min >= 0).
+    pub fn new(grid: &'g SpeedGrid, constants: &Constants) -> Result<BoxBound<'g>, CertifyError> {
+        constants.validate()?;
+        if constants.min_fill_fraction < 0.0 {
+            return Err(InvalidConstant {
+                field: "min_fill_fraction",
+                value: constants.min_fill_fraction,
+                reason: "must be >= 0 for the branch-and-bound box bound",
+            }
+            .into());
+        }
+        let n = grid.depth_count();
+        let speeds = grid.speed_m_s.len();
+        if n == 0 || speeds == 0 || speeds % n != 0 {
+            return Err(CertifyError::GridShape { depths: n, speeds });
+        }
+        if let Some(at) = grid.speed_m_s.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(CertifyError::GridSpeed {
+                step: at / n,
+                depth: at % n,
+                speed_m_s: grid.speed_m_s[at],
+            });
+        }
+        // Fill fractions and move costs do not depend on the design: take them from the cells
+        // of the base design, so they are the planners' own numbers.
+        let Cells { steps, fill_fraction, hold_pump_kw_per_m_s, change_pump_kw, .. } =
+            Cells::new(grid, constants, &constants.base_design());
+        let c = constants;
+        let per_v3 =
+            0.5 * c.water_density_kg_m3 * std::f64::consts::PI * c.power_coefficient / 4000.0;
+        let power_kw_per_m2 = grid.speed_m_s.iter().map(|&v| per_v3 * v * v * v).collect();
+
+        let (b_min, b_max) = (c.min_fill_fraction, c.max_fill_fraction);
+        let mut cover_start = Vec::with_capacity(steps + 1);
+        let mut cover = Vec::new();
+        let mut intervals = Vec::with_capacity(n);
+        for row in fill_fraction.chunks_exact(n) {
+            cover_start.push(cover.len());
+            intervals.clear();
+            for &b in row {
+                if b < 0.0 {
+                    continue; // B_min r <= B fails for every r > 0
+                }
+                let lo = b / b_max * (1.0 + INTERVAL_SHRINK);
+                let hi =
+                    if b_min > 0.0 { b / b_min * (1.0 - INTERVAL_SHRINK) } else { f64::INFINITY };
+                if lo <= hi {
+                    intervals.push((lo, hi));
+                }
+            }
+            intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let first = cover.len();
+            for &(lo, hi) in &intervals {
+                match cover[first..].last_mut() {
+                    Some((_, end)) if lo <= *end => *end = end.max(hi),
+                    _ => cover.push((lo, hi)),
+                }
+            }
+        }
+        cover_start.push(cover.len());
+
+        let limit = c.fill_slew_limit(grid.dt_h);
+        let ranges: Vec<(f64, f64)> = fill_fraction
+            .chunks_exact(n)
+            .map(|row| {
+                row.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &b| (l.min(b), h.max(b)))
+            })
+            .collect();
+        let slew_limit_may_bind =
+            ranges.windows(2).any(|w| (w[1].1 - w[0].0).max(w[0].1 - w[1].0) > limit);
+
+        Ok(BoxBound {
+            grid,
+            steps,
+            constants: constants.clone(),
+            power_kw_per_m2,
+            fill_fraction,
+            hold_pump_kw_per_m_s,
+            change_pump_kw,
+            cover_start,
+            cover,
+            slew_limit_may_bind,
+        })
+    }
+
+    /// Whether some move between two cells anywhere on the grid breaks the slew limit, for any
+    /// design. When not, no path ever uses a slew override and the bound covers MPC everywhere.
+    pub fn slew_limit_may_bind(&self) -> bool {
+        self.slew_limit_may_bind
+    }
+
+    /// Whether some tank ratio in [r_lo, r_hi] leaves step k with no feasible cell.
+    #[inline]
+    fn possibly_out(&self, k: usize, ratio_lo: f64, ratio_hi: f64) -> bool {
+        let parts = &self.cover[self.cover_start[k]..self.cover_start[k + 1]];
+        !parts.iter().any(|&(lo, hi)| lo <= ratio_lo && ratio_hi <= hi)
+    }
+
+    /// U_P(X): the optimal mean P_net of the bounding DP over the box [`lower`, `upper`]
+    /// (componentwise lower <= upper), kW. At least P_DP(x) for every design x in the box.
+    pub fn power_bound_kw(&self, lower: &Design, upper: &Design, work: &mut BoundWork) -> f64 {
+        let n = self.grid.depth_count();
+        let c = &self.constants;
+        let d2 = upper.rotor_diameter_m * upper.rotor_diameter_m;
+        let cap_kw = upper.generator_rating_kw;
+        // The ratios as `Cells` computes them: each fill bound is monotone in nu even after
+        // rounding, so the box's extremes are exactly these.
+        let ratio_lo = lower.tank_volume_m3 / c.base_tank_volume_m3;
+        let ratio_hi = upper.tank_volume_m3 / c.base_tank_volume_m3;
+        let (fill_lo, fill_hi) = (c.min_fill_fraction * ratio_lo, c.max_fill_fraction * ratio_hi);
+        let hd = self.hold_pump_kw_per_m_s;
+        work.earn.resize(n, 0.0);
+        work.prev.resize(n, 0.0);
+        work.cur.resize(n, 0.0);
+        let BoundWork { earn, prev, cur } = work;
+        for k in 0..self.steps {
+            let row = k * n..(k + 1) * n;
+            let out = self.possibly_out(k, ratio_lo, ratio_hi);
+            for ((e, &b), &p) in earn
+                .iter_mut()
+                .zip(&self.fill_fraction[row.clone()])
+                .zip(&self.power_kw_per_m2[row.clone()])
+            {
+                *e = if fill_lo <= b && b <= fill_hi {
+                    (p * d2).min(cap_kw)
+                } else if out {
+                    0.0
+                } else {
+                    f64::NEG_INFINITY
+                };
+            }
+            if k == 0 {
+                prev.copy_from_slice(earn);
+                continue;
+            }
+            let v = &self.grid.speed_m_s[row];
+            let v_prev = &self.grid.speed_m_s[(k - 1) * n..k * n];
+            for j in 0..n {
+                if earn[j] == f64::NEG_INFINITY {
+                    cur[j] = f64::NEG_INFINITY;
+                    continue;
+                }
+                let cd = &self.change_pump_kw[j * n..(j + 1) * n];
+                let v_j = v[j];
+                let mut best = f64::NEG_INFINITY;
+                for ((&p, &v_i), &c_ij) in prev.iter().zip(v_prev).zip(cd) {
+                    best = best.max(p - hd * (v_j - v_i).max(0.0) - c_ij);
+                }
+                cur[j] = earn[j] + best;
+            }
+            std::mem::swap(prev, cur);
+        }
+        let total = prev.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+        if self.steps == 0 { 0.0 } else { total / self.steps as f64 }
+    }
+
+    /// The smallest and largest total mass over the box, kg: at corners, m_t being a sum of
+    /// monotone functions of one variable each (MODEL §3).
+    pub fn mass_range_kg(&self, lower: &Design, upper: &Design) -> (f64, f64) {
+        let (lo, hi) = (lower.to_array(), upper.to_array());
+        (0..8)
+            .map(|corner: usize| {
+                let x = std::array::from_fn(|i| if corner >> i & 1 == 0 { lo[i] } else { hi[i] });
+                self.constants.mass(&Design::from_array(x)).total_kg
+            })
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), m| (l.min(m), h.max(m)))
+    }
+
+    /// U(X): an upper bound on P_DP/m_t over the box, kW/kg (infinite if the mass is not
+    /// positive over the whole box).
+    pub fn power_to_weight_bound(
+        &self,
+        lower: &Design,
+        upper: &Design,
+        work: &mut BoundWork,
+    ) -> f64 {
+        let (light_kg, heavy_kg) = self.mass_range_kg(lower, upper);
+        if light_kg.is_nan() || light_kg <= 0.0 {
+            return f64::INFINITY;
+        }
+        let power_kw = self.power_bound_kw(lower, upper, work);
+        power_kw / if power_kw >= 0.0 { light_kg } else { heavy_kg }
+    }
+}
+
+/// What [`certify`] tells its progress hook after the root and after each batch.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Progress {
+    /// Boxes bounded so far.
+    pub boxes: usize,
+    /// Boxes in the queue (after an incumbent improves, some may sit below the threshold).
+    pub open_boxes: usize,
+    /// Best exact P/m_t so far, kW/kg.
+    pub best_power_to_weight_kw_per_kg: f64,
+    /// Certified upper bound so far, kW/kg.
+    pub upper_bound_kw_per_kg: f64,
+    /// Wall time so far, s.
+    pub wall_s: f64,
+}
+
+/// One point of the search's history: after the root and after each batch.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CertifyHistoryPoint {
+    /// Boxes bounded so far.
+    pub boxes: usize,
+    /// Certified upper bound, kW/kg.
+    pub upper_bound_kw_per_kg: f64,
+    /// Best exact P/m_t, kW/kg.
+    pub best_power_to_weight_kw_per_kg: f64,
+}
+
+/// A leaf of the final partition of the box: dropped, or still open when the search stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LeafBox {
+    /// Lower corner (held variables at base).
+    pub lower: Design,
+    /// Upper corner.
+    pub upper: Design,
+    /// Its bound U, kW/kg.
+    pub upper_bound_kw_per_kg: f64,
+    /// Whether its bound is still above incumbent (1 + eps): it would have to be split.
+    pub open: bool,
+}
+
+/// Why the search stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopReason {
+    /// Every open box is at or below incumbent (1 + eps).
+    Converged,
+    /// The next batch would have bounded more than `max_boxes` boxes.
+    BoxLimit,
+    /// The wall-time limit passed.
+    TimeLimit,
+}
+
+/// The result of [`certify`] (CONTRACT `certify --json`, plus the history and the leaves).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Certificate {
+    /// The exact planner of the reported value: `dp` or `mpc`.
+    pub objective: &'static str,
+    /// Its window in steps (K for the DP).
+    pub horizon: usize,
+    /// The free variables, e.g. `d,pg,nu`.
+    pub vars: String,
+    /// Relative tolerance eps.
+    pub tolerance: f64,
+    /// Whether the gap closed to eps (every open box at or below incumbent (1 + eps)).
+    pub converged: bool,
+    /// Why the search stopped.
+    pub stopped_by: StopReason,
+    /// No design in the box beats this P/m_t, kW/kg (for MPC: see `best_slew_overrides`).
+    pub upper_bound_kw_per_kg: f64,
+    /// The best design, by the exact planner.
+    pub best: ExactPoint,
+    /// Slew overrides on the best design's path (MODEL §6). The bound covers P_MPC where the
+    /// MPC path uses none.
+    pub best_slew_overrides: usize,
+    /// Whether the slew limit can bind anywhere on this grid; when not, no path uses an
+    /// override and the bound covers the MPC objective over the whole box.
+    pub slew_limit_may_bind: bool,
+    /// (upper_bound - best) / |best| (0 when both are 0, infinite when only best is).
+    pub gap: f64,
+    /// Boxes bounded, the root included.
+    pub boxes: usize,
+    /// Exact planner runs: box centres, seeds and the final check of the best.
+    pub inner_evaluations: usize,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Bound and incumbent after the root and after each batch.
+    pub history: Vec<CertifyHistoryPoint>,
+    /// The final partition's leaves, in the order they became leaves (open ones last, best
+    /// first).
+    pub leaves: Vec<LeafBox>,
+}
+
+/// An open box in the best-first queue: ordered by bound, then oldest first.
+struct OpenBox {
+    lower: [f64; 3],
+    upper: [f64; 3],
+    bound: f64,
+    id: usize,
+}
+
+impl PartialEq for OpenBox {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for OpenBox {}
+impl PartialOrd for OpenBox {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for OpenBox {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.bound.total_cmp(&other.bound).then_with(|| other.id.cmp(&self.id))
+    }
+}
+
+/// Checks the free variables' bounds and the held values.
+fn validate_space(space: &DesignSpace) -> Result<(), CertifyError> {
+    let base = space.base.to_array();
+    for var in super::DesignVar::ALL {
+        let i = var.index();
+        let (lower, upper, base) = (space.lower[i], space.upper[i], base[i]);
+        let bad = |reason| Err(CertifyError::Space { var: var.name(), lower, upper, base, reason });
+        if !(base.is_finite() && base > 0.0) {
+            return bad("the base must be a positive finite number");
+        }
+        if space.vars.vars().contains(&var) {
+            if !(lower.is_finite() && upper.is_finite() && lower > 0.0) {
+                return bad("the bounds must be positive finite numbers");
+            }
+            if lower >= upper {
+                return bad("the lower bound must be below the upper");
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The box of the whole design space: free variables over their bounds, held ones at base.
+fn full_box(space: &DesignSpace) -> ([f64; 3], [f64; 3]) {
+    let (mut lower, mut upper) = (space.base.to_array(), space.base.to_array());
+    for var in space.vars.vars() {
+        let i = var.index();
+        (lower[i], upper[i]) = (space.lower[i], space.upper[i]);
+    }
+    (lower, upper)
+}
+
+/// Branch and bound over the design box of `space` (MODEL §8): the best design by the exact
+/// `planner` and a certified upper bound on P/m_t over the box, to relative tolerance
+/// `settings.tolerance` unless a limit stops it first.
+///
+/// `seeds` (e.g. the best designs of other optimizers) join the incumbent; they must lie in the
+/// box. `progress` is called after the root and after each batch. Runs on rayon's current
+/// thread pool; the result is the same on any number of threads (wall times aside, and unless
+/// the time limit stops it).
+pub fn certify(
+    grid: &SpeedGrid,
+    constants: &Constants,
+    space: &DesignSpace,
+    planner: PlannerKind,
+    seeds: &[Design],
+    settings: &CertifySettings,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Certificate, CertifyError> {
+    let started = Instant::now();
+    settings.validate()?;
+    if let PlannerKind::Mpc { horizon_steps: 0 } = planner {
+        return Err(InvalidCertifySetting {
+            setting: "horizon_steps",
+            value: 0.0,
+            reason: "must be at least 1",
+        }
+        .into());
+    }
+    let bounder = BoxBound::new(grid, constants)?;
+    validate_space(space)?;
+    let (full_lower, full_upper) = full_box(space);
+    let (light_kg, _) =
+        bounder.mass_range_kg(&Design::from_array(full_lower), &Design::from_array(full_upper));
+    if light_kg.is_nan() || light_kg <= 0.0 {
+        return Err(CertifyError::Mass { mass_kg: light_kg });
+    }
+    for (index, seed) in seeds.iter().enumerate() {
+        let x = seed.to_array();
+        for var in super::DesignVar::ALL {
+            let i = var.index();
+            let (lower, upper) = (full_lower[i], full_upper[i]);
+            if !(lower <= x[i] && x[i] <= upper) {
+                return Err(CertifyError::SeedOutsideBox {
+                    index,
+                    var: var.name(),
+                    value: x[i],
+                    lower,
+                    upper,
+                });
+            }
+        }
+    }
+
+    let objective = ExactObjective { grid, constants, space, planner, counter: Counter::default() };
+    let eps = settings.tolerance;
+    let threshold = |best: &ExactPoint| {
+        let p = best.power_to_weight_kw_per_kg;
+        p + eps * p.abs()
+    };
+    let centre = |lower: &[f64; 3], upper: &[f64; 3]| {
+        Design::from_array(std::array::from_fn(|i| 0.5 * (lower[i] + upper[i])))
+    };
+    let widths: [f64; 3] = std::array::from_fn(|i| space.upper[i] - space.lower[i]);
+    let free: Vec<usize> = space.vars.vars().iter().map(|v| v.index()).collect();
+
+    // The root: its bound, its centre and the seeds, in this order for ties.
+    let mut work = BoundWork::default();
+    let root_bound = bounder.power_to_weight_bound(
+        &Design::from_array(full_lower),
+        &Design::from_array(full_upper),
+        &mut work,
+    );
+    let mut candidates = vec![centre(&full_lower, &full_upper)];
+    candidates.extend_from_slice(seeds);
+    let evaluated: Vec<ExactPoint> = candidates.par_iter().map(|x| objective.point(x)).collect();
+    let mut best = evaluated[0];
+    for point in &evaluated[1..] {
+        if point.power_to_weight_kw_per_kg > best.power_to_weight_kw_per_kg {
+            best = *point;
+        }
+    }
+
+    let mut boxes = 1;
+    let mut next_id = 1;
+    let mut open = BinaryHeap::new();
+    let mut leaves = Vec::new();
+    let mut pruned_bound = f64::NEG_INFINITY;
+    open.push(OpenBox { lower: full_lower, upper: full_upper, bound: root_bound, id: 0 });
+    let mut history = Vec::new();
+    let upper_bound = |open: &BinaryHeap<OpenBox>, pruned: f64, best: &ExactPoint| {
+        let top = open.peek().map_or(f64::NEG_INFINITY, |b| b.bound);
+        top.max(pruned).max(best.power_to_weight_kw_per_kg)
+    };
+    let mut report = |boxes, open: &BinaryHeap<OpenBox>, pruned, best: &ExactPoint| {
+        let point = CertifyHistoryPoint {
+            boxes,
+            upper_bound_kw_per_kg: upper_bound(open, pruned, best),
+            best_power_to_weight_kw_per_kg: best.power_to_weight_kw_per_kg,
+        };
+        history.push(point);
+        progress(&Progress {
+            boxes,
+            open_boxes: open.len(),
+            best_power_to_weight_kw_per_kg: point.best_power_to_weight_kw_per_kg,
+            upper_bound_kw_per_kg: point.upper_bound_kw_per_kg,
+            wall_s: started.elapsed().as_secs_f64(),
+        });
+    };
+    report(boxes, &open, pruned_bound, &best);
+
+    let stopped_by = loop {
+        let cut = threshold(&best);
+        if open.peek().is_none_or(|b| b.bound <= cut) {
+            break StopReason::Converged;
+        }
+        let room = (settings.max_boxes - boxes) / 2;
+        if room == 0 {
+            break StopReason::BoxLimit;
+        }
+        if started.elapsed().as_secs_f64() >= settings.time_limit_s {
+            break StopReason::TimeLimit;
+        }
+        // Split the best boxes above the threshold at the midpoint of their widest side.
+        let mut children = Vec::new();
+        while children.len() < 2 * settings.batch_boxes.min(room) {
+            let parent = match open.peek_mut() {
+                Some(top) if top.bound > cut => PeekMut::pop(top),
+                _ => break,
+            };
+            let axis = free
+                .iter()
+                .copied()
+                .fold((free[0], f64::NEG_INFINITY), |(arg, w), i| {
+                    let wi = (parent.upper[i] - parent.lower[i]) / widths[i];
+                    if wi > w { (i, wi) } else { (arg, w) }
+                })
+                .0;
+            let mid = 0.5 * (parent.lower[axis] + parent.upper[axis]);
+            let (mut left_upper, mut right_lower) = (parent.upper, parent.lower);
+            left_upper[axis] = mid;
+            right_lower[axis] = mid;
+            children.push((parent.lower, left_upper));
+            children.push((right_lower, parent.upper));
+        }
+        let results: Vec<(f64, ExactPoint)> = children
+            .par_iter()
+            .map_init(BoundWork::default, |work, (lower, upper)| {
+                let (lo, hi) = (Design::from_array(*lower), Design::from_array(*upper));
+                let bound = bounder.power_to_weight_bound(&lo, &hi, work);
+                (bound, objective.point(&centre(lower, upper)))
+            })
+            .collect();
+        boxes += children.len();
+        for (_, point) in &results {
+            if point.power_to_weight_kw_per_kg > best.power_to_weight_kw_per_kg {
+                best = *point;
+            }
+        }
+        let cut = threshold(&best);
+        for ((lower, upper), (bound, _)) in children.into_iter().zip(results) {
+            if bound <= cut {
+                pruned_bound = pruned_bound.max(bound);
+                leaves.push(LeafBox {
+                    lower: Design::from_array(lower),
+                    upper: Design::from_array(upper),
+                    upper_bound_kw_per_kg: bound,
+                    open: false,
+                });
+            } else {
+                open.push(OpenBox { lower, upper, bound, id: next_id });
+            }
+            next_id += 1;
+        }
+        report(boxes, &open, pruned_bound, &best);
+    };
+
+    let upper_bound_kw_per_kg = upper_bound(&open, pruned_bound, &best);
+    let cut = threshold(&best);
+    leaves.extend(open.into_sorted_vec().into_iter().rev().map(|b| LeafBox {
+        lower: Design::from_array(b.lower),
+        upper: Design::from_array(b.upper),
+        upper_bound_kw_per_kg: b.bound,
+        open: b.bound > cut,
+    }));
+    objective.counter.tick();
+    let cells = Cells::new(grid, constants, &best.design);
+    let best_slew_overrides = evaluate(&cells, &planner.plan(&cells)).slew_overrides;
+    let p = best.power_to_weight_kw_per_kg;
+    let excess = upper_bound_kw_per_kg - p;
+    let gap = if excess == 0.0 { 0.0 } else { excess / p.abs() };
+    Ok(Certificate {
+        objective: planner.name(),
+        horizon: planner.horizon(bounder.steps),
+        vars: space.vars.label(),
+        tolerance: eps,
+        converged: stopped_by == StopReason::Converged,
+        stopped_by,
+        upper_bound_kw_per_kg,
+        best,
+        best_slew_overrides,
+        slew_limit_may_bind: bounder.slew_limit_may_bind,
+        gap,
+        boxes,
+        inner_evaluations: objective.counter.get(),
+        wall_s: started.elapsed().as_secs_f64(),
+        history,
+        leaves,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(500))]
+
+        /// The envelope test is exact: a step is possibly out of envelope if and only if the
+        /// rule of `Cells` finds it out of envelope at some nu of the box, searched at the box
+        /// ends and just beside every cell's thresholds (where feasibility changes).
+        #[test]
+        fn possibly_out_is_exact(
+            fills in prop_oneof![Just((0.0, 1.0)), Just((0.1, 1.0)), Just((0.3, 0.9))],
+            speeds in proptest::collection::vec(0.2..2.4f64, 3 * 4),
+            a in 0.1..1.1f64,
+            b in 0.1..1.1f64,
+        ) {
+            let c = Constants {
+                min_fill_fraction: fills.0,
+                max_fill_fraction: fills.1,
+                ..Constants::default()
+            };
+            let grid = SpeedGrid {
+                depths_m: vec![50.0, 83.0, 117.0, 150.0],
+                dt_h: 1.0,
+                speed_m_s: speeds,
+            };
+            let bound = BoxBound::new(&grid, &c).unwrap();
+            let nu_b = c.base_tank_volume_m3;
+            let (nu_lo, nu_hi) = (a.min(b) * nu_b, a.max(b) * nu_b);
+            let mut candidates = vec![nu_lo, nu_hi];
+            for &fill in &bound.fill_fraction {
+                for t in [fill / c.max_fill_fraction, fill / c.min_fill_fraction] {
+                    candidates.extend([t * (1.0 - 1e-9) * nu_b, t * (1.0 + 1e-9) * nu_b]);
+                }
+            }
+            candidates.retain(|nu| (nu_lo..=nu_hi).contains(nu));
+            for k in 0..3 {
+                let out_somewhere = candidates.iter().any(|&nu| {
+                    let x = Design { tank_volume_m3: nu, ..c.base_design() };
+                    !Cells::new(&grid, &c, &x).in_envelope[k]
+                });
+                prop_assert_eq!(
+                    bound.possibly_out(k, nu_lo / nu_b, nu_hi / nu_b),
+                    out_somewhere,
+                    "step {} box [{}, {}]", k, nu_lo, nu_hi
+                );
+            }
+        }
+    }
+}
