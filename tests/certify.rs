@@ -1,0 +1,427 @@
+//! Branch and bound (MODEL.md §8 "Certified global optimum"): the box bound against the exact DP
+//! on random instances and boxes, monotone under splitting, never beaten by a dense grid
+//! search; the search converges, stops honestly at a limit and is the same on 1 and 2 threads.
+
+use octcd::cells::{Cells, SpeedGrid};
+use octcd::codesign::certify::{
+    BoundWork, BoxBound, Certificate, CertifyError, CertifySettings, StopReason, certify,
+};
+use octcd::codesign::{Counter, DesignSpace, ExactObjective, VarSet};
+use octcd::model::{Constants, Design};
+use octcd::plan::{PlannerKind, evaluate};
+use octcd::synth::{SynthSettings, generate};
+use proptest::prelude::*;
+
+mod common;
+use common::{dp_value, grid, instance};
+
+/// Rounding of the two DPs' sums over a few steps: far below any gap the search reports.
+const RELATIVE_SLACK: f64 = 1e-9;
+
+/// The fill-fraction bounds (B_min, B_max) of a random case: the paper's, and B_min > 0 ones.
+fn fill_bounds() -> impl Strategy<Value = (f64, f64)> {
+    prop_oneof![Just((0.0, 1.0)), Just((0.1, 1.0)), Just((0.3, 0.9)), Just((0.05, 0.6))]
+}
+
+fn constants_with((min_fill_fraction, max_fill_fraction): (f64, f64)) -> Constants {
+    Constants { min_fill_fraction, max_fill_fraction, ..Constants::default() }
+}
+
+/// A box from two factors of base per variable (0.1–1.1, as MODEL §2), in either order.
+fn design_box(c: &Constants, a: [f64; 3], b: [f64; 3]) -> (Design, Design) {
+    let base = c.base_design().to_array();
+    let lower = std::array::from_fn(|i| base[i] * a[i].min(b[i]));
+    let upper = std::array::from_fn(|i| base[i] * a[i].max(b[i]));
+    (Design::from_array(lower), Design::from_array(upper))
+}
+
+/// The eight corners of the box and points at `fractions` of the way from lower to upper.
+fn samples(lower: &Design, upper: &Design, fractions: &[[f64; 3]]) -> Vec<Design> {
+    let (lo, hi) = (lower.to_array(), upper.to_array());
+    let corners = (0..8usize)
+        .map(|corner| std::array::from_fn(|i| if corner >> i & 1 == 0 { lo[i] } else { hi[i] }));
+    let inside = fractions.iter().map(|t| std::array::from_fn(|i| lo[i] + t[i] * (hi[i] - lo[i])));
+    corners.chain(inside).map(Design::from_array).collect()
+}
+
+/// Exact DP P (kW) and P/m_t (kW/kg) of a design.
+fn exact_dp(g: &SpeedGrid, c: &Constants, x: &Design) -> (f64, f64) {
+    let p = dp_value(&Cells::new(g, c, x));
+    (p, p / c.mass(x).total_kg)
+}
+
+fn assert_covers(g: &SpeedGrid, c: &Constants, lower: &Design, upper: &Design, xs: &[Design]) {
+    let bound = BoxBound::new(g, c).unwrap();
+    let mut work = BoundWork::default();
+    let bound_kw = bound.power_bound_kw(lower, upper, &mut work);
+    let bound_ratio = bound.power_to_weight_bound(lower, upper, &mut work);
+    for x in xs {
+        let (p, ratio) = exact_dp(g, c, x);
+        assert!(
+            bound_kw >= p - RELATIVE_SLACK * (1.0 + p.abs()),
+            "U_P {bound_kw} < P_DP {p} at {x:?} in [{lower:?}, {upper:?}]"
+        );
+        assert!(
+            bound_ratio >= ratio - RELATIVE_SLACK * ratio.abs(),
+            "U {bound_ratio:e} < P/m_t {ratio:e} at {x:?}"
+        );
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// U_P(X) >= P_DP(x) and U(X) >= P_DP(x)/m_t(x) at the corners and inside random boxes, on
+    /// random grids with low speeds (steps out of the envelope for some or all nu), 15-minute
+    /// steps (slew limit binding) and B_min > 0.
+    #[test]
+    fn the_bound_covers_every_design_in_the_box(
+        (_, g) in instance(6, 5),
+        fills in fill_bounds(),
+        a in [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
+        b in [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
+        fractions in proptest::collection::vec([0.0..1.0f64, 0.0..1.0f64, 0.0..1.0f64], 6),
+    ) {
+        let c = constants_with(fills);
+        let (lower, upper) = design_box(&c, a, b);
+        assert_covers(&g, &c, &lower, &upper, &samples(&lower, &upper, &fractions));
+    }
+
+    /// Both halves of a box, split anywhere along any axis, bound no higher than the box.
+    #[test]
+    fn splitting_never_raises_the_bound(
+        (_, g) in instance(6, 5),
+        fills in fill_bounds(),
+        a in [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
+        b in [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
+        axis in 0usize..3,
+        at in 0.0..1.0f64,
+    ) {
+        let c = constants_with(fills);
+        let (lower, upper) = design_box(&c, a, b);
+        let bound = BoxBound::new(&g, &c).unwrap();
+        let mut work = BoundWork::default();
+        let (lo, hi) = (lower.to_array(), upper.to_array());
+        let mut mid_hi = hi;
+        let mut mid_lo = lo;
+        mid_hi[axis] = lo[axis] + at * (hi[axis] - lo[axis]);
+        mid_lo[axis] = mid_hi[axis];
+        let parent_kw = bound.power_bound_kw(&lower, &upper, &mut work);
+        let parent = bound.power_to_weight_bound(&lower, &upper, &mut work);
+        for (l, h) in [(lo, mid_hi), (mid_lo, hi)] {
+            let (l, h) = (Design::from_array(l), Design::from_array(h));
+            let child_kw = bound.power_bound_kw(&l, &h, &mut work);
+            let child = bound.power_to_weight_bound(&l, &h, &mut work);
+            prop_assert!(child_kw <= parent_kw, "child {child_kw} > parent {parent_kw}");
+            prop_assert!(child <= parent, "child {child:e} > parent {parent:e}");
+        }
+    }
+}
+
+/// A 15-minute instance built so that the bound's special cases all occur: a step out of the
+/// envelope at every nu (speed 0.3 m/s), one out of it only for small tanks (2.4 m/s at every
+/// depth needs nu/nu_b >= 0.73), and jumps that the slew limit forbids.
+#[test]
+fn the_bound_covers_partly_out_of_envelope_steps_and_binding_slew() {
+    let speeds: Vec<Vec<f64>> = [
+        vec![0.9, 1.0, 1.1, 1.2, 1.3],
+        vec![2.4, 2.4, 2.4, 2.4, 2.4],
+        vec![0.3, 0.3, 0.3, 0.3, 0.3],
+        vec![1.9, 1.2, 0.9, 2.1, 1.0],
+        vec![2.3, 0.8, 1.7, 1.0, 1.5],
+        vec![1.0, 2.2, 1.4, 0.9, 2.0],
+    ]
+    .to_vec();
+    for fills in [(0.0, 1.0), (0.1, 1.0), (0.3, 0.9)] {
+        let c = constants_with(fills);
+        let g = grid(&c, &speeds, 0.25);
+        let (lower, upper) = design_box(&c, [0.5, 0.3, 0.4], [1.1, 1.1, 1.1]);
+        // The cases are really there.
+        let small = Cells::new(&g, &c, &lower);
+        let large = Cells::new(&g, &c, &upper);
+        assert!(small.out_of_envelope_steps() > large.out_of_envelope_steps(), "{fills:?}");
+        assert!(large.out_of_envelope_steps() >= 1);
+        assert!(large.slew_may_bind.iter().any(|&b| b), "the slew limit can bind");
+        let fractions: Vec<[f64; 3]> = (0..=40)
+            .flat_map(|i| {
+                let t = i as f64 / 40.0;
+                [[1.0, 1.0, t], [t, 1.0, t], [1.0, 0.5, t], [0.0, 0.0, t]]
+            })
+            .collect();
+        assert_covers(&g, &c, &lower, &upper, &samples(&lower, &upper, &fractions));
+    }
+}
+
+/// Three days of hourly synthetic Florida Current on 9 depths.
+fn small_grid(c: &Constants) -> SpeedGrid {
+    let field = generate(&SynthSettings { days: 3.0, ..Default::default() }).unwrap();
+    SpeedGrid::new(&field, c, 9).unwrap()
+}
+
+fn run(
+    g: &SpeedGrid,
+    c: &Constants,
+    vars: &str,
+    planner: PlannerKind,
+    settings: &CertifySettings,
+) -> Certificate {
+    let space = DesignSpace::new(c, vars.parse().unwrap());
+    certify(g, c, &space, planner, &[], settings, &mut |_| {}).unwrap()
+}
+
+fn exact(g: &SpeedGrid, c: &Constants, vars: &str, planner: PlannerKind, x: &Design) -> f64 {
+    let space = DesignSpace::new(c, vars.parse().unwrap());
+    let objective = ExactObjective {
+        grid: g,
+        constants: c,
+        space: &space,
+        planner,
+        counter: Counter::default(),
+    };
+    objective.point(x).power_to_weight_kw_per_kg
+}
+
+/// The best exact P/m_t on a grid of `per_axis` points per free variable, corners included.
+fn grid_search(
+    g: &SpeedGrid,
+    c: &Constants,
+    vars: &str,
+    planner: PlannerKind,
+    per_axis: usize,
+) -> f64 {
+    let space = DesignSpace::new(c, vars.parse().unwrap());
+    let mut points: Vec<Vec<f64>> = vec![vec![]];
+    for _ in 0..space.dim() {
+        points = points
+            .into_iter()
+            .flat_map(|p| {
+                (0..per_axis)
+                    .map(move |i| [p.clone(), vec![i as f64 / (per_axis - 1) as f64]].concat())
+            })
+            .collect();
+    }
+    points
+        .iter()
+        .map(|u| exact(g, c, vars, planner, &space.design(u)))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The leaves partition the box: their normalized volumes add up to 1.
+fn leaf_volume(c: &Constants, vars: &str, result: &Certificate) -> f64 {
+    let space = DesignSpace::new(c, vars.parse().unwrap());
+    result
+        .leaves
+        .iter()
+        .map(|leaf| {
+            let (lo, hi) = (space.coords(&leaf.lower), space.coords(&leaf.upper));
+            lo.iter().zip(&hi).map(|(l, h)| h - l).product::<f64>()
+        })
+        .sum()
+}
+
+fn check_consistent(c: &Constants, vars: &str, r: &Certificate) {
+    let best = r.best.power_to_weight_kw_per_kg;
+    assert!(r.upper_bound_kw_per_kg >= best);
+    assert_eq!(r.gap, (r.upper_bound_kw_per_kg - best) / best);
+    assert!((leaf_volume(c, vars, r) - 1.0).abs() < 1e-12, "the leaves cover the box");
+    let leaf_max =
+        r.leaves.iter().map(|l| l.upper_bound_kw_per_kg).fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(r.upper_bound_kw_per_kg, leaf_max.max(best), "the bound is the largest leaf's");
+    let last = r.history.last().unwrap();
+    assert_eq!(
+        (last.boxes, last.upper_bound_kw_per_kg, last.best_power_to_weight_kw_per_kg),
+        (r.boxes, r.upper_bound_kw_per_kg, best)
+    );
+    for w in r.history.windows(2) {
+        assert!(w[1].upper_bound_kw_per_kg <= w[0].upper_bound_kw_per_kg, "bound never rises");
+        assert!(w[1].best_power_to_weight_kw_per_kg >= w[0].best_power_to_weight_kw_per_kg);
+    }
+}
+
+#[test]
+fn a_dense_grid_search_never_beats_the_certified_bound() {
+    let c = Constants::default();
+    let g = small_grid(&c);
+    for (vars, per_axis) in [("d,pg,nu", 9), ("d,nu", 41), ("pg", 201)] {
+        let r = run(&g, &c, vars, PlannerKind::Dp, &CertifySettings::default());
+        assert!(r.converged, "{vars}: {r:?}");
+        assert!(r.gap <= 1e-3, "{vars}: gap {}", r.gap);
+        check_consistent(&c, vars, &r);
+        let fresh = exact(&g, &c, vars, PlannerKind::Dp, &r.best.design);
+        assert_eq!(r.best.power_to_weight_kw_per_kg, fresh, "{vars}: best is an exact value");
+        let searched = grid_search(&g, &c, vars, PlannerKind::Dp, per_axis);
+        assert!(searched <= r.upper_bound_kw_per_kg, "{vars}: grid {searched:e} > bound");
+        assert!(searched <= r.best.power_to_weight_kw_per_kg * (1.0 + 1e-3), "{vars}");
+    }
+}
+
+#[test]
+fn a_tiny_box_limit_stops_early_with_a_valid_bound() {
+    let c = Constants::default();
+    let g = small_grid(&c);
+    let vars = "d,pg,nu";
+    let full = run(&g, &c, vars, PlannerKind::Dp, &CertifySettings::default());
+    for max_boxes in [1, 2, 9, 40] {
+        let settings = CertifySettings { max_boxes, ..Default::default() };
+        let r = run(&g, &c, vars, PlannerKind::Dp, &settings);
+        assert!(!r.converged && r.stopped_by == StopReason::BoxLimit, "{max_boxes}");
+        assert!(r.boxes <= max_boxes && r.boxes + 2 > max_boxes, "{} boxes", r.boxes);
+        assert!(r.gap > 1e-3, "stopped before the gap closed: {}", r.gap);
+        check_consistent(&c, vars, &r);
+        assert!(r.upper_bound_kw_per_kg >= full.best.power_to_weight_kw_per_kg, "still a bound");
+        assert!(r.upper_bound_kw_per_kg >= full.upper_bound_kw_per_kg);
+    }
+}
+
+#[test]
+fn same_result_on_one_and_two_threads() {
+    let c = Constants::default();
+    let g = small_grid(&c);
+    for settings in [
+        CertifySettings::default(),
+        CertifySettings { max_boxes: 101, batch_boxes: 3, ..Default::default() },
+    ] {
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let mut r = pool.install(|| run(&g, &c, "d,pg,nu", PlannerKind::Dp, &settings));
+            r.wall_s = 0.0;
+            r
+        };
+        assert_eq!(on(1), on(2));
+    }
+}
+
+#[test]
+fn mpc_objective_reports_exact_mpc_values_and_where_the_bound_holds() {
+    let c = Constants::default();
+    let g = small_grid(&c);
+    let mpc = PlannerKind::Mpc { horizon_steps: 2 };
+    let r = run(&g, &c, "d,pg,nu", mpc, &CertifySettings::default());
+    assert_eq!((r.objective, r.horizon), ("mpc", 2));
+    assert!(r.converged && r.gap <= 1e-3);
+    check_consistent(&c, "d,pg,nu", &r);
+    assert_eq!(r.best.power_to_weight_kw_per_kg, exact(&g, &c, "d,pg,nu", mpc, &r.best.design));
+    // Hourly steps: the slew limit (2.68 per hour) never binds, so the bound covers MPC.
+    assert!(!r.slew_limit_may_bind);
+    assert_eq!(r.best_slew_overrides, 0);
+
+    // At 15-minute steps with fast changes it can bind, and the certificate says so.
+    let speeds: Vec<Vec<f64>> = (0..16)
+        .map(|k| (0..5).map(|j| 0.9 + 1.4 * ((3 * k + 2 * j) % 5) as f64 / 4.0).collect())
+        .collect();
+    let quarter = grid(&c, &speeds, 0.25);
+    let cells = Cells::new(&quarter, &c, &c.base_design());
+    assert!(cells.slew_may_bind.iter().any(|&b| b), "the data make the slew limit bind");
+    let r = run(&quarter, &c, "d", mpc, &CertifySettings::default());
+    assert!(r.slew_limit_may_bind);
+    let best_cells = Cells::new(&quarter, &c, &r.best.design);
+    assert_eq!(r.best_slew_overrides, evaluate(&best_cells, &mpc.plan(&best_cells)).slew_overrides);
+}
+
+#[test]
+fn seeds_join_the_incumbent() {
+    // P/m_t rises with d over the whole box, so the optimum is d = 22 m, never a box centre.
+    let c = Constants::default();
+    let g = small_grid(&c);
+    let space = DesignSpace::new(&c, "d".parse().unwrap());
+    let seed = Design { rotor_diameter_m: 22.0, ..c.base_design() };
+    let r =
+        certify(&g, &c, &space, PlannerKind::Dp, &[seed], &CertifySettings::default(), &mut |_| {})
+            .unwrap();
+    assert_eq!(r.best.design, seed);
+    assert!(r.converged);
+    let unseeded = run(&g, &c, "d", PlannerKind::Dp, &CertifySettings::default());
+    assert!(unseeded.best.design.rotor_diameter_m < 22.0);
+    assert!(r.boxes <= unseeded.boxes, "a better incumbent prunes sooner");
+}
+
+#[test]
+fn progress_hook_sees_the_history() {
+    let c = Constants::default();
+    let g = small_grid(&c);
+    let space = DesignSpace::new(&c, VarSet::all());
+    let mut seen = Vec::new();
+    let r = certify(&g, &c, &space, PlannerKind::Dp, &[], &CertifySettings::default(), &mut |p| {
+        seen.push((p.boxes, p.upper_bound_kw_per_kg, p.best_power_to_weight_kw_per_kg))
+    })
+    .unwrap();
+    let history: Vec<_> = r
+        .history
+        .iter()
+        .map(|h| (h.boxes, h.upper_bound_kw_per_kg, h.best_power_to_weight_kw_per_kg))
+        .collect();
+    assert_eq!(seen, history);
+    assert!(seen.len() > 2);
+}
+
+#[test]
+fn bad_settings_and_inputs_are_errors_naming_them() {
+    let c = Constants::default();
+    let g = small_grid(&c);
+    let space = DesignSpace::new(&c, VarSet::all());
+    let go =
+        |c: &Constants, space: &DesignSpace, planner, seeds: &[Design], s: &CertifySettings| {
+            certify(&g, c, space, planner, seeds, s, &mut |_| {}).unwrap_err()
+        };
+    let dp = PlannerKind::Dp;
+    let setting = |e: CertifyError| match e {
+        CertifyError::Setting(s) => s.setting,
+        other => panic!("not a setting error: {other}"),
+    };
+    let d = CertifySettings::default();
+    for (s, name) in [
+        (CertifySettings { tolerance: 0.0, ..d }, "tolerance"),
+        (CertifySettings { tolerance: f64::NAN, ..d }, "tolerance"),
+        (CertifySettings { tolerance: -1e-3, ..d }, "tolerance"),
+        (CertifySettings { tolerance: f64::INFINITY, ..d }, "tolerance"),
+        (CertifySettings { max_boxes: 0, ..d }, "max_boxes"),
+        (CertifySettings { time_limit_s: f64::NAN, ..d }, "time_limit_s"),
+        (CertifySettings { time_limit_s: 0.0, ..d }, "time_limit_s"),
+        (CertifySettings { batch_boxes: 0, ..d }, "batch_boxes"),
+    ] {
+        let e = go(&c, &space, dp, &[], &s);
+        assert!(e.to_string().starts_with(name), "{e}");
+        assert_eq!(setting(e), name);
+    }
+    let e = go(&c, &space, PlannerKind::Mpc { horizon_steps: 0 }, &[], &d);
+    assert_eq!(setting(e), "horizon_steps");
+
+    let negative = Constants { min_fill_fraction: -0.1, ..c.clone() };
+    match go(&negative, &space, dp, &[], &d) {
+        CertifyError::Constant(e) => assert_eq!(e.field, "min_fill_fraction"),
+        other => panic!("{other}"),
+    }
+    let broken = Constants { power_coefficient: f64::NAN, ..c.clone() };
+    assert!(matches!(go(&broken, &space, dp, &[], &d), CertifyError::Constant(_)));
+
+    let outside = Design { rotor_diameter_m: 30.0, ..c.base_design() };
+    let nan = Design { tank_volume_m3: f64::NAN, ..c.base_design() };
+    for (seeds, bad_var) in [(vec![c.base_design(), outside], "d"), (vec![nan], "nu")] {
+        match go(&c, &space, dp, &seeds, &d) {
+            CertifyError::SeedOutsideBox { var, .. } => assert_eq!(var, bad_var),
+            other => panic!("{other}"),
+        }
+    }
+    // A held variable must stay at base.
+    let d_only = DesignSpace::new(&c, "d".parse().unwrap());
+    let moved = Design { generator_rating_kw: 600.0, ..c.base_design() };
+    assert!(matches!(
+        go(&c, &d_only, dp, &[moved], &d),
+        CertifyError::SeedOutsideBox { var: "pg", .. }
+    ));
+
+    let flat =
+        DesignSpace { lower: [20.0, 70.0, 3.0], upper: [20.0, 770.0, 34.0], ..space.clone() };
+    assert!(matches!(go(&c, &flat, dp, &[], &d), CertifyError::Space { var: "d", .. }));
+    let zero = DesignSpace { lower: [0.0, 70.0, 3.0], ..space.clone() };
+    assert!(matches!(go(&c, &zero, dp, &[], &d), CertifyError::Space { var: "d", .. }));
+
+    let mut holes = g.clone();
+    holes.speed_m_s[5] = f64::NAN;
+    let e = certify(&holes, &c, &space, dp, &[], &d, &mut |_| {}).unwrap_err();
+    assert!(matches!(e, CertifyError::GridSpeed { step: 0, depth: 5, .. }), "{e}");
+    let mut ragged = g.clone();
+    ragged.speed_m_s.pop();
+    let e = certify(&ragged, &c, &space, dp, &[], &d, &mut |_| {}).unwrap_err();
+    assert!(matches!(e, CertifyError::GridShape { .. }), "{e}");
+}
