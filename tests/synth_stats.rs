@@ -5,7 +5,7 @@
 use chrono::DateTime;
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::codesign::methods::{OptimizeSettings, run_ga};
-use octcd::codesign::{Counter, DesignSpace, ExactObjective, ExactPoint, VarSet};
+use octcd::codesign::{DesignSpace, ExactObjective, ExactPoint, VarSet};
 use octcd::currents::CurrentField;
 use octcd::model::{Constants, Design};
 use octcd::plan::{PlannerKind, evaluate};
@@ -150,7 +150,7 @@ fn planning_gain(field: &CurrentField) -> (f64, f64) {
     let c = Constants::default();
     let grid = SpeedGrid::new(field, &c, 17).unwrap();
     let cells = Cells::new(&grid, &c, &c.base_design());
-    let path = PlannerKind::Mpc { horizon_steps: 2 }.plan(&cells);
+    let path = PlannerKind::Mpc { horizon_steps: 2 }.planner().plan(&cells).unwrap();
     (evaluate(&cells, &path).mean_net_power_kw, hold_50_m_kw(&cells))
 }
 
@@ -166,7 +166,7 @@ fn scan(
     let at = |x: f64| {
         let mut values = start.design.to_array();
         values[var] = x.clamp(lo, hi);
-        objective.point(&Design::from_array(values))
+        objective.point(&Design::from_array(values)).unwrap()
     };
     let better = |a: ExactPoint, b: ExactPoint| {
         if b.power_to_weight_kw_per_kg > a.power_to_weight_kw_per_kg { b } else { a }
@@ -197,17 +197,11 @@ fn default_record_reproduces_the_published_outcomes() {
         ..DesignSpace::new(&c, "d".parse().unwrap())
     };
     let all_space = DesignSpace::new(&c, VarSet::all());
-    let exact = |space| ExactObjective {
-        grid: &grid,
-        constants: &c,
-        space,
-        planner: mpc,
-        counter: Counter::default(),
-    };
+    let exact = |space| ExactObjective::new(&grid, &c, space, mpc);
     let (rotor, all) = (exact(&rotor_space), exact(&all_space));
 
     // Case I: the baseline design (paper: 212.34 kW).
-    let case_1 = rotor.point(&base);
+    let case_1 = rotor.point(&base).unwrap();
     assert_eq!(case_1.power_kw, planned);
     assert_in("Case I mean net power (kW)", case_1.power_kw, 195.0, 230.0);
 
