@@ -641,7 +641,7 @@ fn run_reproduce(args: ReproduceArgs) -> Result<(), Failure> {
             other => Failure::Other(other.to_string()),
         },
     )?;
-    print!("{}", results.summary_markdown());
+    print!("{}", results.summary_markdown(constants));
     eprintln!(
         "octcd reproduce: wrote tables and figures to {} in {:.1} s",
         args.out.display(),
@@ -708,12 +708,13 @@ fn emit<R: serde::Serialize>(
     json: bool,
     out: Option<&Path>,
     json_name: &str,
-    files: impl FnOnce() -> Vec<(&'static str, String)>,
+    files: impl FnOnce() -> Vec<(&'static str, Result<String, csv::Error>)>,
 ) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(report).map_err(|e| Failure::Other(e.to_string()))?;
     if let Some(dir) = out {
         create_dir(dir)?;
         for (name, contents) in files() {
+            let contents = contents.map_err(|e| Failure::Other(format!("{name}: {e}")))?;
             write_file(&dir.join(name), contents.as_bytes())?;
         }
         write_file(&dir.join(json_name), format!("{text}\n").as_bytes())?;

@@ -351,3 +351,32 @@ pub fn evaluate(cells: &Cells<'_>, path: &[usize]) -> PathSummary {
         slew_overrides,
     }
 }
+
+/// The turbine without depth control: it holds depth `depth` (an index into the grid's depths;
+/// 0 is z_min, the paper's 50 m) all along (choice: the project's docs, model "Holding a depth").
+///
+/// Where the envelope rule forbids that cell (MODEL §5: in an envelope step only feasible cells
+/// may be occupied) the turbine cannot hold the depth and generates nothing there, while its
+/// pumping P_HD still follows the speed changes at that depth; P_CD is 0 (it never rises). This
+/// is the baseline of the planning gain, (P_planned - P_hold) / P_hold (TCST paper: +17%).
+pub fn hold_depth(cells: &Cells<'_>, depth: usize) -> PathSummary {
+    let mut sums = [0.0; 2];
+    for k in 0..cells.steps {
+        let cell = cells.at(k, depth);
+        if cells.allowed[cell] {
+            sums[0] += cells.p_oct_kw[cell];
+        }
+        if k > 0 {
+            sums[1] += cells.hold_pump_kw(k, depth, depth);
+        }
+    }
+    let steps = cells.steps.max(1) as f64;
+    let [generated, hold] = sums.map(|s| s / steps);
+    PathSummary {
+        mean_net_power_kw: generated - hold,
+        mean_generated_kw: generated,
+        mean_hold_pump_kw: hold,
+        mean_change_pump_kw: 0.0,
+        slew_overrides: 0,
+    }
+}

@@ -5,7 +5,9 @@ use serde::Serialize;
 use std::fmt::Write as _;
 
 use crate::cells::Cells;
-use crate::codesign::methods::MethodRun;
+use crate::codesign::methods::{Method, MethodRun, Objective};
+use crate::codesign::smoothed::SurrogateKind;
+use crate::codesign::{DesignVar, VarSet};
 use crate::currents::CurrentField;
 use crate::model::{Design, MassBreakdown};
 use crate::plan::{PathSummary, step_powers};
@@ -333,27 +335,8 @@ impl PlanReport {
     }
 
     /// The path as CSV, one row per step.
-    pub fn path_csv(&self) -> String {
-        let mut s = String::from(
-            "time_h,time,depth_m,speed_m_s,fill_fraction,in_envelope,p_oct_kw,p_hd_kw,p_cd_kw,p_net_kw\n",
-        );
-        for p in &self.path {
-            let _ = writeln!(
-                s,
-                "{},{},{},{:.6},{:.6},{},{:.6},{:.6},{:.6},{:.6}",
-                p.time_h,
-                p.time,
-                p.depth_m,
-                p.speed_m_s,
-                p.fill_fraction,
-                p.in_envelope,
-                p.p_oct_kw,
-                p.p_hd_kw,
-                p.p_cd_kw,
-                p.p_net_kw
-            );
-        }
-        s
+    pub fn path_csv(&self) -> Result<String, csv::Error> {
+        csv_table(&self.path)
     }
 }
 
@@ -430,59 +413,94 @@ impl OptimizeReport {
     }
 
     /// Convergence histories, long format: method, inner solves, best exact P/m_t.
-    pub fn history_csv(&self) -> String {
+    pub fn history_csv(&self) -> Result<String, csv::Error> {
         history_csv(&self.runs)
     }
 
     /// One row per method with the verified best design.
-    pub fn runs_csv(&self) -> String {
+    pub fn runs_csv(&self) -> Result<String, csv::Error> {
         runs_csv(&self.runs)
     }
 }
 
-/// Convergence histories of `runs`, long format: vars, method, inner solves, best exact P/m_t.
-pub fn history_csv<'a>(runs: impl IntoIterator<Item = &'a MethodRun>) -> String {
-    let mut s = String::from("vars,method,evaluations,best_power_to_weight_kw_per_kg\n");
-    for r in runs {
-        for h in &r.history {
-            let _ = writeln!(
-                s,
-                "{},{},{},{:.9e}",
-                r.vars,
-                r.method.name(),
-                h.evaluations,
-                h.best_power_to_weight_kw_per_kg
-            );
-        }
+/// `rows` as CSV text through `csv::Writer`, with a header from the row type's field names, so
+/// every field that needs quoting (a `d,pg,nu` variable set) is quoted.
+pub fn csv_table<T: Serialize>(rows: impl IntoIterator<Item = T>) -> Result<String, csv::Error> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    for row in rows {
+        writer.serialize(row)?;
     }
-    s
+    let bytes = writer.into_inner().map_err(|e| csv::Error::from(e.into_error()))?;
+    Ok(String::from_utf8(bytes).expect("serde_csv writes the UTF-8 it is given"))
+}
+
+/// One row of `runs.csv`.
+#[derive(Debug, Serialize)]
+struct RunRow<'a> {
+    vars: &'a VarSet,
+    method: Method,
+    surrogate: Option<SurrogateKind>,
+    objective: Objective,
+    rotor_diameter_m: f64,
+    generator_rating_kw: f64,
+    tank_volume_m3: f64,
+    power_kw: f64,
+    total_mass_kg: f64,
+    power_to_weight_kw_per_kg: f64,
+    inner_evaluations: usize,
+    qp_solves: usize,
+    soft_solves: usize,
+    wall_s: f64,
+}
+
+/// One row of `history.csv`.
+#[derive(Debug, Serialize)]
+struct HistoryRow<'a> {
+    vars: &'a VarSet,
+    method: Method,
+    surrogate: Option<SurrogateKind>,
+    evaluations: usize,
+    wall_s: f64,
+    best_power_to_weight_kw_per_kg: f64,
+}
+
+/// Convergence histories of `runs`, long format: one row per history point.
+pub fn history_csv<'a>(
+    runs: impl IntoIterator<Item = &'a MethodRun>,
+) -> Result<String, csv::Error> {
+    csv_table(runs.into_iter().flat_map(|r| {
+        r.history.iter().map(move |h| HistoryRow {
+            vars: &r.vars,
+            method: r.method,
+            surrogate: r.surrogate,
+            evaluations: h.evaluations,
+            wall_s: h.wall_s,
+            best_power_to_weight_kw_per_kg: h.best_power_to_weight_kw_per_kg,
+        })
+    }))
 }
 
 /// One row per run with its verified best design and what it spent.
-pub fn runs_csv<'a>(runs: impl IntoIterator<Item = &'a MethodRun>) -> String {
-    let mut s = String::from(
-        "vars,method,objective,rotor_diameter_m,generator_rating_kw,tank_volume_m3,power_kw,total_mass_kg,power_to_weight_kw_per_kg,inner_evaluations,qp_solves,wall_s\n",
-    );
-    for r in runs {
+pub fn runs_csv<'a>(runs: impl IntoIterator<Item = &'a MethodRun>) -> Result<String, csv::Error> {
+    csv_table(runs.into_iter().map(|r| {
         let d = &r.best.design;
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{:.9e},{},{},{:.4}",
-            r.vars,
-            r.method.name(),
-            r.objective,
-            d.rotor_diameter_m,
-            d.generator_rating_kw,
-            d.tank_volume_m3,
-            r.best.power_kw,
-            r.best.total_mass_kg,
-            r.best.power_to_weight_kw_per_kg,
-            r.inner_evaluations,
-            r.qp_solves,
-            r.wall_s
-        );
-    }
-    s
+        RunRow {
+            vars: &r.vars,
+            method: r.method,
+            surrogate: r.surrogate,
+            objective: r.objective,
+            rotor_diameter_m: d.rotor_diameter_m,
+            generator_rating_kw: d.generator_rating_kw,
+            tank_volume_m3: d.tank_volume_m3,
+            power_kw: r.best.power_kw,
+            total_mass_kg: r.best.total_mass_kg,
+            power_to_weight_kw_per_kg: r.best.power_to_weight_kw_per_kg,
+            inner_evaluations: r.inner_evaluations,
+            qp_solves: r.qp_solves,
+            soft_solves: r.soft_solves,
+            wall_s: r.wall_s,
+        }
+    }))
 }
 
 /// The result of `octcd sensitivity` (the paper's Fig. 5 data).
@@ -505,7 +523,6 @@ pub struct SensitivityReport {
 impl SensitivityReport {
     /// A table: change in percent against P/m_t of each variable.
     pub fn human(&self) -> String {
-        use crate::codesign::DesignVar;
         let mut s = String::new();
         let _ = writeln!(
             s,
@@ -530,26 +547,42 @@ impl SensitivityReport {
         s
     }
 
-    /// Long CSV: one row per point.
-    pub fn csv(&self) -> String {
-        let mut s = String::from(
-            "var,change_percent,rotor_diameter_m,generator_rating_kw,tank_volume_m3,power_kw,total_mass_kg,power_to_weight_kw_per_kg\n",
-        );
-        for p in &self.points {
+    /// Long CSV: one row per point, with the change of P/m_t against the base design.
+    pub fn csv(&self) -> Result<String, csv::Error> {
+        let base = self
+            .points
+            .iter()
+            .find(|p| p.change_percent == 0.0)
+            .map(|p| p.point.power_to_weight_kw_per_kg);
+        csv_table(self.points.iter().map(|p| {
             let d = &p.point.design;
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{:.9e}",
-                p.var.name(),
-                p.change_percent,
-                d.rotor_diameter_m,
-                d.generator_rating_kw,
-                d.tank_volume_m3,
-                p.point.power_kw,
-                p.point.total_mass_kg,
-                p.point.power_to_weight_kw_per_kg
-            );
-        }
-        s
+            SensitivityRow {
+                var: p.var,
+                change_percent: p.change_percent,
+                rotor_diameter_m: d.rotor_diameter_m,
+                generator_rating_kw: d.generator_rating_kw,
+                tank_volume_m3: d.tank_volume_m3,
+                power_kw: p.point.power_kw,
+                total_mass_kg: p.point.total_mass_kg,
+                power_to_weight_kw_per_kg: p.point.power_to_weight_kw_per_kg,
+                power_to_weight_change_percent: base
+                    .map(|b| 100.0 * (p.point.power_to_weight_kw_per_kg / b - 1.0)),
+            }
+        }))
     }
+}
+
+/// One row of `sensitivity.csv`.
+#[derive(Debug, Serialize)]
+struct SensitivityRow {
+    var: DesignVar,
+    change_percent: f64,
+    rotor_diameter_m: f64,
+    generator_rating_kw: f64,
+    tank_volume_m3: f64,
+    power_kw: f64,
+    total_mass_kg: f64,
+    power_to_weight_kw_per_kg: f64,
+    /// Against the base design (the sweep's 0% point), when the sweep has one.
+    power_to_weight_change_percent: Option<f64>,
 }

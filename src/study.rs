@@ -50,10 +50,22 @@ pub struct Case {
     pub name: &'static str,
     /// What the case is.
     pub description: &'static str,
+    /// The method whose design the case reports (none for the baseline).
+    pub found_by: Option<String>,
     /// The design and its exact values.
     pub point: ExactPoint,
     /// Its masses, kg.
     pub mass_kg: MassBreakdown,
+    /// Mean net power of the same design holding 50 m (z_min) all along, kW
+    /// ([`crate::plan::hold_depth`]): the baseline of the planning gain.
+    pub hold_depth_power_kw: f64,
+}
+
+impl Case {
+    /// What depth planning gains over holding 50 m, percent.
+    pub fn planning_gain_percent(&self) -> f64 {
+        100.0 * (self.point.power_kw / self.hold_depth_power_kw - 1.0)
+    }
 }
 
 /// Everything the study found.
@@ -181,29 +193,45 @@ pub fn run_study(
 
     let space = DesignSpace::new(constants, VarSet::all());
     let objective = ExactObjective::new(grid, constants, &space, config.planner);
-    let best_of = |runs: &[&MethodRun]| {
-        runs.iter().map(|r| r.best).fold(None::<ExactPoint>, |best, p| match best {
-            Some(b) if b.power_to_weight_kw_per_kg >= p.power_to_weight_kw_per_kg => Some(b),
-            _ => Some(p),
+    fn best_of(runs: &[MethodRun]) -> Option<&MethodRun> {
+        runs.iter().fold(None::<&MethodRun>, |best, r| match best {
+            Some(b) if b.best.power_to_weight_kw_per_kg >= r.best.power_to_weight_kw_per_kg => {
+                Some(b)
+            }
+            _ => Some(r),
         })
-    };
+    }
     let rotor_only = VarSet::single(DesignVar::RotorDiameter);
-    let rotor: Vec<&MethodRun> = single_variable.iter().filter(|r| r.vars == rotor_only).collect();
-    let all: Vec<&MethodRun> = all_variables.iter().collect();
-    let case = |name, description, point: ExactPoint| Case {
+    let rotor: Vec<MethodRun> =
+        single_variable.iter().filter(|r| r.vars == rotor_only).cloned().collect();
+    let case = |name, description, found_by: Option<&MethodRun>, point: ExactPoint| Case {
         name,
         description,
+        found_by: found_by.map(MethodRun::label),
         mass_kg: constants.mass(&point.design),
+        hold_depth_power_kw: crate::plan::hold_depth(
+            &Cells::new(grid, constants, &point.design),
+            0,
+        )
+        .mean_net_power_kw,
         point,
     };
+    let base = objective.point(&constants.base_design())?;
+    let (case_2, case_3) = (best_of(&rotor), best_of(&all_variables));
     let cases = vec![
-        case("Case I", "baseline design", objective.point(&constants.base_design())?),
+        case("Case I", "the baseline design", None, base),
         case(
             "Case II",
-            "co-design of the rotor diameter",
-            best_of(&rotor).expect("two rotor runs"),
+            "co-design of the rotor diameter, Pg and nu at base",
+            case_2,
+            case_2.map_or(base, |r| r.best),
         ),
-        case("Case III", "co-design of all three variables", best_of(&all).expect("four runs")),
+        case(
+            "Case III",
+            "co-design of all three variables",
+            case_3,
+            case_3.map_or(base, |r| r.best),
+        ),
     ];
     let t = Instant::now();
     let sweep = sensitivity(&objective, config.sensitivity_span, config.sensitivity_points)?;
@@ -226,14 +254,49 @@ pub fn run_study(
 }
 
 impl StudyResults {
-    /// The tables as Markdown: Table II analogue, single-variable results, method comparison.
-    pub fn summary_markdown(&self) -> String {
+    /// The tables as Markdown, readable alone: what the cases are, the Table II analogue with
+    /// the gains, the sensitivity, the single-variable co-designs and the method comparison.
+    /// Values on a bound of the design box are marked †.
+    pub fn summary_markdown(&self, constants: &Constants) -> String {
+        let (lower, upper) = constants.design_bounds();
+        let (lower, upper) = (lower.to_array(), upper.to_array());
+        // A design value, marked when it sits on a bound of the box (MODEL §2).
+        let value = |d: &Design, i: usize, decimals: usize| {
+            let x = d.to_array()[i];
+            let tol = 1e-9 * (upper[i] - lower[i]);
+            let mark = if (x - lower[i]).abs() <= tol || (x - upper[i]).abs() <= tol {
+                " †"
+            } else {
+                ""
+            };
+            format!("{x:.decimals$}{mark}")
+        };
+        let baseline = self.cases.first().map(|c| c.point.power_to_weight_kw_per_kg);
+        let gain = |p: &ExactPoint| {
+            baseline.map_or(String::new(), |b| {
+                format!("{:+.2}", 100.0 * (p.power_to_weight_kw_per_kg / b - 1.0))
+            })
+        };
+
         let mut s = String::new();
         let _ = writeln!(s, "# octcd reproduce: summary\n");
         let _ = writeln!(
             s,
-            "Data: `{}`; exact planner: {}; seed {}; every P below is the exact planner's value. Run time {:.1} s.\n",
+            "Data: `{}`; exact planner: {}; seed {}. Every P and P/m_t below is the exact \
+             planner's value (MODEL §8); P/m_t is in kW/kg. Run time {:.1} s.\n",
             self.currents, self.planner, self.seed, self.wall_s
+        );
+        let _ = writeln!(s, "## The cases\n");
+        for c in &self.cases {
+            let by =
+                c.found_by.as_deref().map_or(String::new(), |m| format!(" Design found by {m}."));
+            let _ = writeln!(s, "- **{}**: {}.{by}", c.name, c.description);
+        }
+        let _ = writeln!(
+            s,
+            "\nCase II reports the better of its two runs (GA, L-BFGS + polish (soft)) and Case \
+             III the best of the five methods compared below. The design box is 0.1–1.1 × base; \
+             † marks a value on its bound.\n"
         );
         let _ = writeln!(s, "## Designs and masses (the paper's Table II layout)\n");
         let _ = writeln!(
@@ -242,95 +305,155 @@ impl StudyResults {
             self.cases.iter().map(|c| c.name).collect::<Vec<_>>().join(" | ")
         );
         let _ = writeln!(s, "|---|{}", "---:|".repeat(self.cases.len()));
-        let rows: [TableRow; 9] = [
-            ("rotor diameter d (m)", |c| format!("{:.3}", c.point.design.rotor_diameter_m)),
-            ("generator rating Pg (kW)", |c| format!("{:.1}", c.point.design.generator_rating_kw)),
-            ("tank volume nu (m³)", |c| format!("{:.3}", c.point.design.tank_volume_m3)),
-            ("rotor mass m_r (kg)", |c| format!("{:.0}", c.mass_kg.rotor_kg)),
-            ("generator mass m_g (kg)", |c| format!("{:.0}", c.mass_kg.generator_kg)),
-            ("tank mass m_B (kg)", |c| format!("{:.0}", c.mass_kg.tanks_kg)),
-            ("total mass m_t (kg)", |c| format!("{:.0}", c.mass_kg.total_kg)),
-            ("mean net power P (kW)", |c| format!("{:.2}", c.point.power_kw)),
-            ("P/m_t (kW/kg)", |c| format!("{:.4e}", c.point.power_to_weight_kw_per_kg)),
+        let rows: [TableRow<'_>; 13] = [
+            ("rotor diameter d (m)", &|c| value(&c.point.design, 0, 3)),
+            ("generator rating Pg (kW)", &|c| value(&c.point.design, 1, 1)),
+            ("tank volume nu (m³)", &|c| value(&c.point.design, 2, 3)),
+            ("rotor mass m_r (kg)", &|c| format!("{:.0}", c.mass_kg.rotor_kg)),
+            ("generator mass m_g (kg)", &|c| format!("{:.0}", c.mass_kg.generator_kg)),
+            ("tank mass m_B (kg)", &|c| format!("{:.0}", c.mass_kg.tanks_kg)),
+            ("total mass m_t (kg)", &|c| format!("{:.0}", c.mass_kg.total_kg)),
+            ("mean net power P (kW)", &|c| format!("{:.2}", c.point.power_kw)),
+            ("P/m_t (kW/kg)", &|c| format!("{:.4e}", c.point.power_to_weight_kw_per_kg)),
+            ("P/m_t over Case I (%)", &|c| gain(&c.point)),
+            ("P holding 50 m (kW)", &|c| format!("{:.2}", c.hold_depth_power_kw)),
+            ("planning gain over holding 50 m (%)", &|c| {
+                format!("{:+.1}", c.planning_gain_percent())
+            }),
+            ("found by", &|c| c.found_by.clone().unwrap_or_else(|| "–".into())),
         ];
-        for (name, value) in rows {
+        for (name, cell) in rows {
             let _ = writeln!(
                 s,
                 "| {name} | {} |",
-                self.cases.iter().map(value).collect::<Vec<_>>().join(" | ")
+                self.cases.iter().map(cell).collect::<Vec<_>>().join(" | ")
             );
         }
+
+        let _ = writeln!(s, "\n## Sensitivity (each variable alone, the others at base)\n");
+        let base = self
+            .sensitivity
+            .iter()
+            .find(|p| p.change_percent == 0.0)
+            .map(|p| p.point.power_to_weight_kw_per_kg);
+        let ends: Vec<f64> = {
+            let mut c: Vec<f64> = self.sensitivity.iter().map(|p| p.change_percent).collect();
+            c.sort_by(f64::total_cmp);
+            c.dedup();
+            match (c.first(), c.last()) {
+                (Some(&lo), Some(&hi)) if lo < hi => vec![lo, hi],
+                _ => Vec::new(),
+            }
+        };
+        if let (Some(base), [lo, hi]) = (base, ends.as_slice()) {
+            let _ = writeln!(
+                s,
+                "Change of P/m_t, percent, for the variable at {lo:+.0}% and {hi:+.0}% of its base:\n"
+            );
+            let _ = writeln!(s, "| variable | {lo:+.0}% | {hi:+.0}% |");
+            let _ = writeln!(s, "|---|---:|---:|");
+            for var in DesignVar::ALL {
+                let at = |change: f64| {
+                    self.sensitivity
+                        .iter()
+                        .find(|p| p.var == var && p.change_percent == change)
+                        .map_or(String::from("–"), |p| {
+                            format!(
+                                "{:+.2}",
+                                100.0 * (p.point.power_to_weight_kw_per_kg / base - 1.0)
+                            )
+                        })
+                };
+                let _ = writeln!(s, "| {} | {} | {} |", var.label(), at(*lo), at(*hi));
+            }
+        }
+
+        let header = "| d (m) | Pg (kW) | nu (m³) | P (kW) | m_t (kg) | P/m_t (kW/kg) | over Case I (%) | inner solves | QP solves | soft solves | wall (s) |";
+        let rule = "---:|".repeat(11);
+        let run = |r: &MethodRun| {
+            let (d, b) = (&r.best.design, &r.best);
+            format!(
+                "{} | {} | {} | {:.2} | {:.0} | {:.6e} | {} | {} | {} | {} | {:.2}",
+                value(d, 0, 3),
+                value(d, 1, 1),
+                value(d, 2, 3),
+                b.power_kw,
+                b.total_mass_kg,
+                b.power_to_weight_kw_per_kg,
+                gain(b),
+                r.inner_evaluations,
+                r.qp_solves,
+                r.soft_solves,
+                r.wall_s
+            )
+        };
         let _ = writeln!(s, "\n## Single-variable co-design (the others at base)\n");
-        let _ = writeln!(
-            s,
-            "| variable | method | d (m) | Pg (kW) | nu (m³) | P (kW) | m_t (kg) | P/m_t (kW/kg) | inner solves | wall (s) |"
-        );
-        let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+        let _ = writeln!(s, "| variable | method {header}");
+        let _ = writeln!(s, "|---|---|{rule}");
         for r in &self.single_variable {
-            let _ = writeln!(s, "| {} | {} | {} |", r.vars, r.label(), run_cells(r));
+            let _ = writeln!(s, "| {} | {} | {} |", r.vars, r.label(), run(r));
         }
         let _ = writeln!(s, "\n## Methods compared on Case III (d, Pg, nu together)\n");
+        let _ = writeln!(
+            s,
+            "Inner solves count every planner run and surrogate solve, polish and verification \
+             included; QP and soft solves are the surrogate's part.\n"
+        );
         let best = self
             .all_variables
             .iter()
             .map(|r| r.best.power_to_weight_kw_per_kg)
             .fold(f64::MIN, f64::max);
-        let _ = writeln!(
-            s,
-            "| method | objective | d (m) | Pg (kW) | nu (m³) | P (kW) | m_t (kg) | P/m_t (kW/kg) | inner solves | wall (s) | gap to best (%) |"
-        );
-        let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+        let _ = writeln!(s, "| method | objective {header} gap to best (%) |");
+        let _ = writeln!(s, "|---|---|{rule}---:|");
         for r in &self.all_variables {
             let gap = 100.0 * (best - r.best.power_to_weight_kw_per_kg) / best;
-            let _ =
-                writeln!(s, "| {} | {} | {} | {gap:.4} |", r.label(), r.objective, run_cells(r));
+            let _ = writeln!(s, "| {} | {} | {} | {gap:.4} |", r.label(), r.objective, run(r));
         }
         s
     }
 
     /// Table II analogue as CSV, one row per case.
-    pub fn cases_csv(&self) -> String {
-        let mut s = String::from(
-            "case,rotor_diameter_m,generator_rating_kw,tank_volume_m3,rotor_mass_kg,generator_mass_kg,tank_mass_kg,total_mass_kg,power_kw,power_to_weight_kw_per_kg\n",
-        );
-        for c in &self.cases {
-            let (d, m) = (&c.point.design, &c.mass_kg);
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{},{},{:.9e}",
-                c.name,
-                d.rotor_diameter_m,
-                d.generator_rating_kw,
-                d.tank_volume_m3,
-                m.rotor_kg,
-                m.generator_kg,
-                m.tanks_kg,
-                m.total_kg,
-                c.point.power_kw,
-                c.point.power_to_weight_kw_per_kg
-            );
+    pub fn cases_csv(&self) -> Result<String, csv::Error> {
+        #[derive(Serialize)]
+        struct Row<'a> {
+            case: &'a str,
+            found_by: Option<&'a str>,
+            rotor_diameter_m: f64,
+            generator_rating_kw: f64,
+            tank_volume_m3: f64,
+            rotor_mass_kg: f64,
+            generator_mass_kg: f64,
+            tank_mass_kg: f64,
+            total_mass_kg: f64,
+            power_kw: f64,
+            power_to_weight_kw_per_kg: f64,
+            hold_depth_power_kw: f64,
+            planning_gain_percent: f64,
         }
-        s
+        crate::report::csv_table(self.cases.iter().map(|c| {
+            let (d, m) = (&c.point.design, &c.mass_kg);
+            Row {
+                case: c.name,
+                found_by: c.found_by.as_deref(),
+                rotor_diameter_m: d.rotor_diameter_m,
+                generator_rating_kw: d.generator_rating_kw,
+                tank_volume_m3: d.tank_volume_m3,
+                rotor_mass_kg: m.rotor_kg,
+                generator_mass_kg: m.generator_kg,
+                tank_mass_kg: m.tanks_kg,
+                total_mass_kg: m.total_kg,
+                power_kw: c.point.power_kw,
+                power_to_weight_kw_per_kg: c.point.power_to_weight_kw_per_kg,
+                hold_depth_power_kw: c.hold_depth_power_kw,
+                planning_gain_percent: c.planning_gain_percent(),
+            }
+        }))
     }
 }
 
 /// A row of the Table II analogue: its name and how to format one case's value.
-type TableRow = (&'static str, fn(&Case) -> String);
-
-fn run_cells(r: &MethodRun) -> String {
-    let d = &r.best.design;
-    format!(
-        "{:.3} | {:.1} | {:.3} | {:.2} | {:.0} | {:.6e} | {} | {:.2}",
-        d.rotor_diameter_m,
-        d.generator_rating_kw,
-        d.tank_volume_m3,
-        r.best.power_kw,
-        r.best.total_mass_kg,
-        r.best.power_to_weight_kw_per_kg,
-        r.inner_evaluations,
-        r.wall_s
-    )
-}
+type TableRow<'a> = (&'static str, &'a dyn Fn(&Case) -> String);
 
 /// Writes the tables (Markdown, CSV, JSON) and the five figures (PNG + SVG) into `dir`.
 pub fn write_outputs(
@@ -348,10 +471,17 @@ pub fn write_outputs(
             message: e.to_string(),
         })
     };
-    write("summary.md", &results.summary_markdown())?;
-    write("cases.csv", &results.cases_csv())?;
+    let table = |name: &str, contents: Result<String, csv::Error>| {
+        let contents = contents.map_err(|e| StudyError::Io {
+            path: dir.join(name).display().to_string(),
+            message: e.to_string(),
+        })?;
+        write(name, &contents)
+    };
+    write("summary.md", &results.summary_markdown(constants))?;
+    table("cases.csv", results.cases_csv())?;
     let runs = || results.single_variable.iter().chain(&results.all_variables);
-    write("runs.csv", &crate::report::runs_csv(runs()))?;
+    table("runs.csv", crate::report::runs_csv(runs()))?;
     let json = serde_json::to_string_pretty(results)
         .map_err(|e| StudyError::Io { path: "summary.json".into(), message: e.to_string() })?;
     write("summary.json", &format!("{json}\n"))?;
@@ -363,8 +493,8 @@ pub fn write_outputs(
         span: results.sensitivity.first().map_or(0.0, |p| p.change_percent.abs() / 100.0),
         points: results.sensitivity.clone(),
     };
-    write("sensitivity.csv", &sweep.csv())?;
-    write("history.csv", &crate::report::history_csv(runs()))?;
+    table("sensitivity.csv", sweep.csv())?;
+    table("history.csv", crate::report::history_csv(runs()))?;
 
     // Figures.
     let sensitivity_series: Vec<Series> = DesignVar::ALL

@@ -64,6 +64,33 @@ fn reproduce_writes_every_table_and_figure() {
             "{table}"
         );
     }
+    // Every table parses as CSV with as many fields in each row as in its header (a `d,pg,nu`
+    // value is quoted), and the Case III rows of runs.csv name their variables whole.
+    for table in ["cases.csv", "runs.csv", "sensitivity.csv", "history.csv"] {
+        let mut reader = csv::ReaderBuilder::new()
+            .flexible(false)
+            .from_path(results.join(table))
+            .unwrap_or_else(|e| panic!("{table}: {e}"));
+        let width = reader.headers().unwrap().len();
+        let rows: Vec<csv::StringRecord> =
+            reader.records().map(|r| r.unwrap_or_else(|e| panic!("{table}: {e}"))).collect();
+        assert!(!rows.is_empty(), "{table} has no rows");
+        assert!(rows.iter().all(|r| r.len() == width), "{table}: ragged rows");
+    }
+    let runs = csv::Reader::from_path(results.join("runs.csv")).unwrap().into_records();
+    let vars: Vec<String> = runs.map(|r| r.unwrap()[0].to_string()).collect();
+    assert_eq!(vars.iter().filter(|v| *v == "d,pg,nu").count(), 5, "{vars:?}");
+    for needle in [
+        "## The cases",
+        "Design found by",
+        "planning gain over holding 50 m (%)",
+        "P/m_t over Case I (%)",
+        "## Sensitivity",
+        "QP solves",
+        "soft solves",
+    ] {
+        assert!(summary.contains(needle), "summary.md lacks {needle}");
+    }
 
     let figures = [
         ("sensitivity", "change of the design variable"),

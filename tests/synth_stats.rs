@@ -128,10 +128,9 @@ fn default_record_matches_the_site_statistics() {
     assert!(p99 < 0.15, "99th percentile of hourly changes in 50-150 m: {p99:.3} m/s");
 }
 
-/// Mean net power of holding 50 m (depth index 0) all along, kW. Where the envelope rule
-/// forbids that cell (MODEL §5: in an in-envelope step only feasible cells may be occupied) the
-/// turbine cannot hold 50 m and generates nothing; its pumping P_HD still follows the speed
-/// changes at 50 m. (`plan::evaluate` rejects such a path, so it is summed here.)
+/// Mean net power of holding 50 m (depth index 0) all along, kW: `plan::hold_depth`, checked
+/// here against the definition written out again (where the envelope rule forbids 50 m the
+/// turbine generates nothing; its pumping P_HD still follows the speed changes at 50 m).
 fn hold_50_m_kw(cells: &Cells<'_>) -> f64 {
     let total: f64 = (0..cells.steps)
         .map(|k| {
@@ -141,7 +140,10 @@ fn hold_50_m_kw(cells: &Cells<'_>) -> f64 {
             generated - pumping
         })
         .sum();
-    total / cells.steps as f64
+    let held = total / cells.steps as f64;
+    let library = octcd::plan::hold_depth(cells, 0).mean_net_power_kw;
+    assert!((held - library).abs() <= 1e-9 * held.abs(), "{held} vs plan::hold_depth {library}");
+    held
 }
 
 /// MPC T = 2 over holding 50 m on `field` with the baseline design and 17 depths: (P_MPC,

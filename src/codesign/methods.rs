@@ -102,6 +102,9 @@ pub struct OptimizeSettings {
     pub polish_iterations: u64,
     /// Edge of the polish simplex in normalized coordinates (default 0.01, i.e. 1% of the box).
     pub polish_step: f64,
+    /// The polish stops when the standard deviation of its simplex's costs falls below this,
+    /// W/kg (default 1e-9).
+    pub polish_tolerance: f64,
     /// Continuation of the smoothed methods: after the run at the configured smoothing, one
     /// more run from its result per entry, with every smoothing width scaled by it (surrogates
     /// without continuation, the QP, skip them).
@@ -120,6 +123,7 @@ impl Default for OptimizeSettings {
             lbfgs_iterations: 100,
             polish_iterations: 40,
             polish_step: 0.01,
+            polish_tolerance: 1e-9,
             continuation: &[0.2],
         }
     }
@@ -314,7 +318,7 @@ where
         start,
         settings.polish_step,
         settings.polish_iterations,
-        1e-9,
+        settings.polish_tolerance,
     )?;
     Ok((best.iter().map(|u| u.clamp(0.0, 1.0)).collect(), snapshots))
 }
@@ -475,32 +479,34 @@ pub fn run_smoothed(
     }
     lock()?.sharpen(1.0);
 
-    // The history: each new best point of the smoothed run, evaluated exactly (and counted,
-    // with the time those checks take added to the later points).
-    let mut history = Vec::new();
-    let mut checks_s = 0.0;
-    let mut last_coords: Option<Vec<f64>> = None;
-    let mut best_exact: Option<(ExactPoint, Vec<f64>)> = None;
+    // The history: each new best point of the smoothed run, evaluated exactly (and counted).
+    // The checks are independent, so they run in parallel after the run; a point's wall time
+    // is when the optimizer reached it, and the checks' time counts from the polish on.
+    let mut distinct: Vec<(&Snapshot, Vec<f64>)> = Vec::new();
     for snapshot in &snapshots {
         let u = map.coords(&snapshot.best_coords);
-        if last_coords.as_ref() == Some(&u) {
-            continue;
+        if distinct.last().is_none_or(|(_, last)| *last != u) {
+            distinct.push((snapshot, u));
         }
-        let check = Instant::now();
-        let point = exact.point(&space.design(&u))?;
-        checks_s += check.elapsed().as_secs_f64();
+    }
+    let checked: Vec<ExactPoint> = {
+        use rayon::prelude::*;
+        distinct.par_iter().map(|(_, u)| exact.point(&space.design(u))).collect::<Result<_, _>>()?
+    };
+    let mut history = Vec::new();
+    let mut best_exact: Option<(ExactPoint, Vec<f64>)> = None;
+    for ((snapshot, u), point) in distinct.iter().zip(checked) {
         // Solves spent when the optimizer reached this point, plus the exact checks so far.
         history.push(HistoryPoint {
             evaluations: snapshot.evaluations + history.len() + 1,
-            wall_s: snapshot.wall_s + checks_s,
+            wall_s: snapshot.wall_s,
             best_power_to_weight_kw_per_kg: point.power_to_weight_kw_per_kg,
         });
-        last_coords = Some(u.clone());
         if best_exact
             .as_ref()
             .is_none_or(|(b, _)| point.power_to_weight_kw_per_kg > b.power_to_weight_kw_per_kg)
         {
-            best_exact = Some((point, u));
+            best_exact = Some((point, u.clone()));
         }
     }
     let (before_polish, smoothed_optimum) = match best_exact {

@@ -59,6 +59,16 @@ impl DesignVar {
     pub fn name(self) -> &'static str {
         ["d", "pg", "nu"][self.index()]
     }
+
+    /// Name for tables and legends, e.g. `rotor diameter d`.
+    pub fn label(self) -> &'static str {
+        ["rotor diameter d", "generator rating Pg", "tank volume nu"][self.index()]
+    }
+
+    /// Unit of the variable: `m`, `kW`, `m³`.
+    pub fn unit(self) -> &'static str {
+        ["m", "kW", "m³"][self.index()]
+    }
 }
 
 /// A non-empty set of free design variables, in the order (d, Pg, nu). Serialized as on the
