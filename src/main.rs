@@ -101,7 +101,7 @@ struct RelaxArgs {
     /// [default: 0.5]
     #[arg(long, value_name = "KW", allow_negative_numbers = true)]
     weight_penalty_kw: Option<f64>,
-    /// Temperature gamma of the soft DP, kW, between 1e-3 and 1e3 [default: 1]
+    /// Temperature gamma of the soft DP, kW, between 1e-3 and 1e3 [default: 10]
     #[arg(long, value_name = "KW", allow_negative_numbers = true)]
     temperature_kw: Option<f64>,
 }

@@ -59,7 +59,7 @@ impl Default for SoftSettings {
     /// Chosen by measurement on the embedded default data (the project's docs, model "Soft DP",
     /// give the sweep).
     fn default() -> Self {
-        SoftSettings { temperature_kw: 1.0, generator_smoothing_kw: 5.0, fill_smoothing: 0.05 }
+        SoftSettings { temperature_kw: 10.0, generator_smoothing_kw: 5.0, fill_smoothing: 0.05 }
     }
 }
 

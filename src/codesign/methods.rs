@@ -98,17 +98,13 @@ pub struct OptimizeSettings {
     pub nelder_mead_iterations: u64,
     /// Iteration limit of L-BFGS (default 100).
     pub lbfgs_iterations: u64,
-    /// Iteration limit of the exact Nelder-Mead polish (default 40).
+    /// Iteration limit of the exact Nelder-Mead polish (default 30).
     pub polish_iterations: u64,
     /// Edge of the polish simplex in normalized coordinates (default 0.01, i.e. 1% of the box).
     pub polish_step: f64,
     /// The polish stops when the standard deviation of its simplex's costs falls below this,
     /// W/kg (default 1e-9).
     pub polish_tolerance: f64,
-    /// Continuation of the smoothed methods: after the run at the configured smoothing, one
-    /// more run from its result per entry, with every smoothing width scaled by it (surrogates
-    /// without continuation, the QP, skip them).
-    pub continuation: &'static [f64],
 }
 
 impl Default for OptimizeSettings {
@@ -121,10 +117,9 @@ impl Default for OptimizeSettings {
             pso_iterations: 60,
             nelder_mead_iterations: 200,
             lbfgs_iterations: 100,
-            polish_iterations: 40,
+            polish_iterations: 30,
             polish_step: 0.01,
             polish_tolerance: 1e-9,
-            continuation: &[0.2],
         }
     }
 }
@@ -417,67 +412,42 @@ pub fn run_smoothed(
             solves.clone(),
         )
     };
-    let stages = std::iter::once(1.0).chain(settings.continuation.iter().copied());
-    let map = match method {
-        Method::Lbfgs => BoxMap::Sine,
-        Method::NelderMead => BoxMap::Project,
+    let (map, snapshots) = match method {
+        Method::Lbfgs => {
+            let map = BoxMap::Sine;
+            // Tolerances sit just above the noise of the QP's value (its gap tolerance, about
+            // 1e-9 W/kg here): tighter ones only made the line search chase noise (the
+            // project's docs, model "Outer loop").
+            let linesearch = MoreThuenteLineSearch::new().with_width_tolerance(1e-2)?;
+            let solver =
+                LBFGS::new(linesearch, 7).with_tolerance_grad(1e-7)?.with_tolerance_cost(1e-9)?;
+            let (_, snapshots) = recorded(
+                objective(map),
+                solver,
+                &exact.counter,
+                started,
+                |s: Iter| s.param(map.params(&start)).max_iters(settings.lbfgs_iterations),
+                |s| s.get_best_param().cloned(),
+            )?;
+            (map, snapshots)
+        }
+        Method::NelderMead => {
+            // A simplex of 10% of the box.
+            let (_, snapshots) = nelder_mead(
+                objective(BoxMap::Project),
+                &exact.counter,
+                started,
+                &start,
+                0.1,
+                settings.nelder_mead_iterations,
+                1e-8,
+            )?;
+            (BoxMap::Project, snapshots)
+        }
         Method::Ga | Method::Pso => {
             return Err(Error::msg(format!("{method} is not a smoothed-objective method")));
         }
     };
-    let mut snapshots = Vec::new();
-    let mut from = start.clone();
-    let lock = || surrogate.lock().map_err(|_| Error::msg("surrogate lock poisoned"));
-    for (stage, scale) in stages.enumerate() {
-        if stage > 0 && !lock()?.sharpen(scale) {
-            break;
-        }
-        let found = match method {
-            Method::Lbfgs => {
-                // Tolerances sit just above the noise of the QP's value (its gap tolerance,
-                // about 1e-9 W/kg here): tighter ones only made the line search chase noise
-                // (the project's docs, model "Outer loop").
-                let linesearch = MoreThuenteLineSearch::new().with_width_tolerance(1e-2)?;
-                let solver = LBFGS::new(linesearch, 7)
-                    .with_tolerance_grad(1e-7)?
-                    .with_tolerance_cost(1e-9)?;
-                recorded(
-                    objective(map),
-                    solver,
-                    &exact.counter,
-                    started,
-                    |s: Iter| s.param(map.params(&from)).max_iters(settings.lbfgs_iterations),
-                    |s| s.get_best_param().cloned(),
-                )
-                .map(|(_, snapshots)| snapshots)
-            }
-            _ => {
-                // A simplex of 10% of the box, shrunk with the smoothing.
-                nelder_mead(
-                    objective(map),
-                    &exact.counter,
-                    started,
-                    &from,
-                    0.1 * scale,
-                    settings.nelder_mead_iterations,
-                    1e-8,
-                )
-                .map(|(_, snapshots)| snapshots)
-            }
-        };
-        let found = match found {
-            Ok(found) => found,
-            Err(e) => {
-                lock()?.sharpen(1.0);
-                return Err(e);
-            }
-        };
-        if let Some(last) = found.last() {
-            from = map.coords(&last.best_coords);
-        }
-        snapshots.extend(found);
-    }
-    lock()?.sharpen(1.0);
 
     // The history: each new best point of the smoothed run, evaluated exactly (and counted).
     // The checks are independent, so they run in parallel after the run; a point's wall time

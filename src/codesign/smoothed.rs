@@ -51,13 +51,6 @@ pub trait Surrogate: Send {
 
     /// The smoothed value and its gradient at `design`.
     fn evaluate(&mut self, design: &Design) -> Result<SmoothedValue, Error>;
-
-    /// Scales every smoothing width by `scale` relative to the configured ones (1 restores
-    /// them), for a continuation stage; returns whether this surrogate supports it.
-    fn sharpen(&mut self, scale: f64) -> bool {
-        let _ = scale;
-        false
-    }
 }
 
 impl<S: Surrogate + ?Sized> Surrogate for Box<S> {
@@ -67,10 +60,6 @@ impl<S: Surrogate + ?Sized> Surrogate for Box<S> {
 
     fn evaluate(&mut self, design: &Design) -> Result<SmoothedValue, Error> {
         (**self).evaluate(design)
-    }
-
-    fn sharpen(&mut self, scale: f64) -> bool {
-        (**self).sharpen(scale)
     }
 }
 
@@ -93,7 +82,6 @@ impl Surrogate for Relaxation {
 pub struct SoftSurrogate<'g> {
     grid: &'g SpeedGrid,
     constants: Constants,
-    configured: SoftSettings,
     soft: SoftDp,
 }
 
@@ -104,12 +92,7 @@ impl<'g> SoftSurrogate<'g> {
         constants: &Constants,
         settings: SoftSettings,
     ) -> Result<SoftSurrogate<'g>, crate::soft::SoftError> {
-        Ok(SoftSurrogate {
-            grid,
-            constants: constants.clone(),
-            configured: settings.clone(),
-            soft: SoftDp::new(settings)?,
-        })
+        Ok(SoftSurrogate { grid, constants: constants.clone(), soft: SoftDp::new(settings)? })
     }
 }
 
@@ -122,23 +105,6 @@ impl Surrogate for SoftSurrogate<'_> {
         let cells = Cells::new(self.grid, &self.constants, design);
         let solution = self.soft.solve(&cells, &self.constants)?;
         Ok(SmoothedValue { power_kw: solution.value_kw, gradient_kw: solution.gradient_kw })
-    }
-
-    fn sharpen(&mut self, scale: f64) -> bool {
-        let c = &self.configured;
-        let (lo, hi) = crate::soft::TEMPERATURE_RANGE_KW;
-        let sharper = SoftSettings {
-            temperature_kw: (c.temperature_kw * scale).clamp(lo, hi),
-            generator_smoothing_kw: c.generator_smoothing_kw * scale,
-            fill_smoothing: c.fill_smoothing * scale,
-        };
-        match SoftDp::new(sharper) {
-            Ok(soft) => {
-                self.soft = soft;
-                true
-            }
-            Err(_) => false,
-        }
     }
 }
 
