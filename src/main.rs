@@ -624,6 +624,7 @@ fn run_reproduce(args: ReproduceArgs) -> Result<(), Failure> {
         optimize: OptimizeSettings { seed: args.seed, ..OptimizeSettings::default() },
         sensitivity_span: 0.1,
         sensitivity_points: 21,
+        certify: Some(octcd::codesign::certify::CertifySettings::default()),
     };
     let constants = &study.scenario.constants;
     eprintln!(

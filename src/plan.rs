@@ -56,6 +56,13 @@ impl PlannerKind {
     }
 }
 
+impl serde::Serialize for PlannerKind {
+    /// As its short name, `dp` or `mpc`.
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
 impl std::fmt::Display for PlannerKind {
     /// `dp (full horizon)` or `mpc (T = 2)`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -12,6 +12,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::cells::{Cells, SpeedGrid};
+use crate::codesign::certify::{Certificate, CertifyError, CertifySettings, certify};
 use crate::codesign::methods::{self, Method, MethodRun, OptimizeSettings};
 use crate::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
 use crate::codesign::{
@@ -41,6 +42,9 @@ pub struct StudyConfig {
     pub sensitivity_span: f64,
     /// Points per sweep.
     pub sensitivity_points: usize,
+    /// Branch and bound on Case III after the methods (MODEL §8), seeded with their designs;
+    /// `None` skips it.
+    pub certify: Option<CertifySettings>,
 }
 
 /// One column of the Table II analogue.
@@ -86,6 +90,8 @@ pub struct StudyResults {
     pub all_variables: Vec<MethodRun>,
     /// The ±span sweep of each variable.
     pub sensitivity: Vec<SensitivityPoint>,
+    /// The certified upper bound on Case III's P/m_t over the whole box, when run.
+    pub certificate: Option<Certificate>,
     /// Wall-clock time of the runs, s.
     pub wall_s: f64,
 }
@@ -102,6 +108,9 @@ pub enum StudyError {
     /// An exact evaluation failed.
     #[error(transparent)]
     Plan(#[from] PlanError),
+    /// The branch and bound refused its input or failed.
+    #[error(transparent)]
+    Certify(#[from] CertifyError),
     /// An optimizer failed.
     #[error("{method} on {vars}: {message}")]
     Optimizer {
@@ -233,6 +242,25 @@ pub fn run_study(
             case_3.map_or(base, |r| r.best),
         ),
     ];
+    let certificate = match &config.certify {
+        Some(settings) => {
+            let t = Instant::now();
+            let seeds: Vec<Design> = all_variables.iter().map(|r| r.best.design).collect();
+            let certificate =
+                certify(grid, constants, &space, config.planner, &seeds, settings, &mut |_| {})?;
+            progress(&format!(
+                "certify      Case III: no design in the box beats {:.6e} kW/kg (gap {:.4}%, {}), \
+                 {} boxes, {:.2} s",
+                certificate.upper_bound_kw_per_kg,
+                100.0 * certificate.gap,
+                if certificate.converged { "converged" } else { "stopped by a limit" },
+                certificate.boxes,
+                t.elapsed().as_secs_f64()
+            ));
+            Some(certificate)
+        }
+        None => None,
+    };
     let t = Instant::now();
     let sweep = sensitivity(&objective, config.sensitivity_span, config.sensitivity_points)?;
     progress(&format!(
@@ -249,6 +277,7 @@ pub fn run_study(
         single_variable,
         all_variables,
         sensitivity: sweep,
+        certificate,
         wall_s: started.elapsed().as_secs_f64(),
     })
 }
@@ -404,11 +433,55 @@ impl StudyResults {
             .iter()
             .map(|r| r.best.power_to_weight_kw_per_kg)
             .fold(f64::MIN, f64::max);
-        let _ = writeln!(s, "| method | objective {header} gap to best (%) |");
-        let _ = writeln!(s, "|---|---|{rule}---:|");
+        let bound = self.certificate.as_ref().map(|c| c.upper_bound_kw_per_kg);
+        let _ = writeln!(s, "| method | objective {header} gap to best (%) | certified gap (%) |");
+        let _ = writeln!(s, "|---|---|{rule}---:|---:|");
         for r in &self.all_variables {
-            let gap = 100.0 * (best - r.best.power_to_weight_kw_per_kg) / best;
-            let _ = writeln!(s, "| {} | {} | {} | {gap:.4} |", r.label(), r.objective, run(r));
+            let p = r.best.power_to_weight_kw_per_kg;
+            let gap = 100.0 * (best - p) / best;
+            let certified = bound.map_or("–".into(), |u| format!("{:.4}", 100.0 * (u - p) / p));
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {gap:.4} | {certified} |",
+                r.label(),
+                r.objective,
+                run(r)
+            );
+        }
+        if let Some(c) = &self.certificate {
+            let _ = writeln!(s, "\n## Certified global optimum (branch and bound, MODEL §8)\n");
+            let _ = writeln!(
+                s,
+                "Over the whole box (0.1–1.1 × base in d, Pg and nu), with the {} objective: no \
+                 design has P/m_t above **{:.6e} kW/kg**. The best design evaluated, ({:.3} m, \
+                 {:.1} kW, {:.3} m³), has {:.6e} kW/kg, so it is within **{:.4}%** of the global \
+                 optimum{}. {} boxes bounded, {} exact evaluations, {:.2} s, tolerance {}. The \
+                 certified gap above is (bound − method) / method.",
+                c.objective,
+                c.upper_bound_kw_per_kg,
+                c.best.design.rotor_diameter_m,
+                c.best.design.generator_rating_kw,
+                c.best.design.tank_volume_m3,
+                c.best.power_to_weight_kw_per_kg,
+                100.0 * c.gap,
+                if c.converged {
+                    ""
+                } else {
+                    " (the search stopped at a limit before the tolerance)"
+                },
+                c.boxes,
+                c.inner_evaluations,
+                c.wall_s,
+                c.tolerance
+            );
+            if c.objective != PlannerKind::Dp && c.slew_limit_may_bind {
+                let _ = writeln!(
+                    s,
+                    "\nThe bound covers the MPC objective wherever the MPC path uses no slew \
+                     override; the best design's path uses {}.",
+                    c.best_slew_overrides
+                );
+            }
         }
         s
     }

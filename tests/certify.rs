@@ -291,7 +291,7 @@ fn mpc_objective_reports_exact_mpc_values_and_where_the_bound_holds() {
     let g = small_grid(&c);
     let mpc = PlannerKind::Mpc { horizon_steps: 2 };
     let r = run(&g, &c, "d,pg,nu", mpc, &CertifySettings::default());
-    assert_eq!((r.objective, r.horizon), ("mpc", 2));
+    assert_eq!((r.objective.name(), r.horizon), ("mpc", 2));
     assert!(r.converged && r.gap <= 1e-3);
     check_consistent(&c, "d,pg,nu", &r);
     assert_eq!(r.best.power_to_weight_kw_per_kg, exact(&g, &c, "d,pg,nu", mpc, &r.best.design));

@@ -76,7 +76,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::{DesignSpace, ExactObjective, ExactPoint};
+use super::{DesignSpace, ExactObjective, ExactPoint, VarSet};
 use crate::cells::{Cells, SpeedGrid};
 use crate::model::{Constants, Design, InvalidSetting};
 use crate::plan::{PlanError, PlannerKind, evaluate};
@@ -470,12 +470,12 @@ pub enum StopReason {
 /// The result of [`certify`] (CONTRACT `certify --json`, plus the history and the leaves).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Certificate {
-    /// The exact planner of the reported value: `dp` or `mpc`.
-    pub objective: &'static str,
+    /// The exact planner of the reported value (serialized `dp` or `mpc`).
+    pub objective: PlannerKind,
     /// Its window in steps (K for the DP).
     pub horizon: usize,
-    /// The free variables, e.g. `d,pg,nu`.
-    pub vars: String,
+    /// The free variables (serialized `d,pg,nu`).
+    pub vars: VarSet,
     /// Relative tolerance eps.
     pub tolerance: f64,
     /// Whether the gap closed to eps (every open box at or below incumbent (1 + eps)).
@@ -503,7 +503,8 @@ pub struct Certificate {
     /// Bound and incumbent after the root and after each batch.
     pub history: Vec<CertifyHistoryPoint>,
     /// The final partition's leaves, in the order they became leaves (open ones last, best
-    /// first).
+    /// first). Not in the JSON (thousands of boxes): `reproduce` draws them.
+    #[serde(skip_serializing)]
     pub leaves: Vec<LeafBox>,
 }
 
@@ -756,9 +757,9 @@ pub fn certify(
     let excess = upper_bound_kw_per_kg - p;
     let gap = if excess == 0.0 { 0.0 } else { excess / p.abs() };
     Ok(Certificate {
-        objective: planner.name(),
+        objective: planner,
         horizon: planner.horizon(bounder.steps),
-        vars: space.vars.label(),
+        vars: space.vars.clone(),
         tolerance: eps,
         converged: stopped_by == StopReason::Converged,
         stopped_by,
