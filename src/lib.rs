@@ -36,6 +36,7 @@ pub mod cells;
 pub mod codesign;
 pub mod currents;
 pub mod figures;
+pub mod input;
 pub mod model;
 pub mod output;
 pub mod plan;
