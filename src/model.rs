@@ -6,61 +6,123 @@ use serde::{Deserialize, Serialize};
 /// Every physical constant of the model, with the paper's values as defaults.
 ///
 /// Field names carry their units. Each default cites its source; a scenario file can override
-/// any of them (see [`crate::scenario`]).
+/// any of them (see [`crate::scenario`]). Each field says the range [`Constants::validate`]
+/// accepts; `docs/validation.md` lists them all.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Constants {
-    /// Base rotor diameter d_b, m (Table I).
+    /// Base rotor diameter d_b, m (Table I). Valid: 0 < d_b <= [`MAX_BASE_ROTOR_DIAMETER_M`].
     pub base_rotor_diameter_m: f64,
-    /// Base generator rated power Pg_b, kW (Table I).
+    /// Base generator rated power Pg_b, kW (Table I). Valid: 0 < Pg_b <=
+    /// [`MAX_BASE_GENERATOR_RATING_KW`].
     pub base_generator_rating_kw: f64,
-    /// Base volume of each buoyancy tank nu_b, m³ (Table I).
+    /// Base volume of each buoyancy tank nu_b, m³ (Table I). Valid: 0 < nu_b <=
+    /// [`MAX_BASE_TANK_VOLUME_M3`].
     pub base_tank_volume_m3: f64,
-    /// Shallowest operating depth z_min, m (Table I).
+    /// Shallowest operating depth z_min, m (Table I). Valid: 0 <= z_min < z_max.
     pub min_depth_m: f64,
-    /// Deepest operating depth z_max, m (Table I).
+    /// Deepest operating depth z_max, m (Table I). Valid: z_min < z_max <= [`MAX_OCEAN_DEPTH_M`].
     pub max_depth_m: f64,
-    /// Lower fill-fraction bound B_min (Table I).
+    /// Lower fill-fraction bound B_min (Table I). Valid: 0 <= B_min < B_max (a fraction of the
+    /// tank).
     pub min_fill_fraction: f64,
-    /// Upper fill-fraction bound B_max, against the base tank volume (Table I).
+    /// Upper fill-fraction bound B_max, against the base tank volume (Table I). Valid:
+    /// B_min < B_max <= 1.
     pub max_fill_fraction: f64,
-    /// Maximum fill-fraction slew rate Bdot_max, 1/s (Table I).
+    /// Maximum fill-fraction slew rate Bdot_max, 1/s (Table I). Valid: positive, finite.
     pub max_fill_rate_per_s: f64,
-    /// Base total mass m_t_b, kg (Table I).
+    /// Base total mass m_t_b, kg (Table I). Valid: at least m_r_b + m_g_b + m_B_b (the total
+    /// holds its parts) and at most [`MAX_TOTAL_MASS_KG`].
     pub base_total_mass_kg: f64,
-    /// Base rotor mass m_r_b, kg (Table I).
+    /// Base rotor mass m_r_b, kg (Table I). Valid: positive, finite.
     pub base_rotor_mass_kg: f64,
-    /// Base generator mass m_g_b, kg (Table I).
+    /// Base generator mass m_g_b, kg (Table I). Valid: positive, finite.
     pub base_generator_mass_kg: f64,
-    /// Base tank mass m_B_b, kg (Table I).
+    /// Base tank mass m_B_b, kg (Table I). Valid: positive, and large enough that the tank mass
+    /// m_B_b + gamma1 (nu - nu_b) stays positive down to the smallest tank of the design box.
     pub base_tank_mass_kg: f64,
-    /// Pumping energy for a full fill-fraction change zeta, kWh (Table I).
+    /// Pumping energy for a full fill-fraction change zeta, kWh (Table I). Valid: positive,
+    /// finite (pumping costs energy).
     pub pump_energy_full_change_kwh: f64,
-    /// Fill fraction per speed change kappa1, s/m (Table I).
+    /// Fill fraction per speed change kappa1, s/m (Table I). Valid: 0 <= kappa1 <=
+    /// [`MAX_FILL_PER_SPEED_S_PER_M`]: a faster current needs more air, so that the pumping
+    /// power P_HD of MODEL §6 is never negative.
     pub fill_per_speed_s_per_m: f64,
     /// Fill fraction per depth change kappa2, 1/m (Table I; negative: deeper needs less air).
+    /// Valid: -[`MAX_FILL_PER_DEPTH_PER_M`] <= kappa2 <= 0, so that the pumping power P_CD of
+    /// MODEL §6 is never negative.
     pub fill_per_depth_per_m: f64,
-    /// Rotor mass law coefficient alpha1 (Table I): m_r = alpha1 (d/2)^alpha2.
+    /// Rotor mass law coefficient alpha1 (Table I): m_r = alpha1 (d/2)^alpha2. Valid: positive,
+    /// with every mass finite up to [`DESIGN_FACTOR_RANGE`]'s largest design.
     pub rotor_mass_coeff: f64,
-    /// Rotor mass law exponent alpha2 (Table I).
+    /// Rotor mass law exponent alpha2 (Table I). Valid: 0 < alpha2 <= [`MAX_MASS_EXPONENT`]
+    /// (mass grows with size).
     pub rotor_mass_exponent: f64,
-    /// Generator mass law coefficient beta1 (Table I): m_g = beta1 Pg^beta2.
+    /// Generator mass law coefficient beta1 (Table I): m_g = beta1 Pg^beta2. Valid: positive,
+    /// with every mass finite up to [`DESIGN_FACTOR_RANGE`]'s largest design.
     pub generator_mass_coeff: f64,
-    /// Generator mass law exponent beta2 (Table I).
+    /// Generator mass law exponent beta2 (Table I). Valid: 0 < beta2 <= [`MAX_MASS_EXPONENT`].
     pub generator_mass_exponent: f64,
-    /// Tank mass per volume gamma1, kg/m³ (Table I).
+    /// Tank mass per volume gamma1, kg/m³ (Table I). Valid: positive, finite (a larger tank
+    /// weighs more; the certified bound of MODEL §8 relies on mass growing in every variable).
     pub tank_mass_per_volume_kg_m3: f64,
-    /// Water density rho, kg/m³ (TCST paper eq. 11).
+    /// Water density rho, kg/m³ (TCST paper eq. 11). Valid: within [`WATER_DENSITY_RANGE_KG_M3`].
     pub water_density_kg_m3: f64,
-    /// Average power coefficient cp (TCST paper eq. 11).
+    /// Average power coefficient cp (TCST paper eq. 11). Valid: 0 < cp <= [`BETZ_LIMIT`].
     pub power_coefficient: f64,
-    /// Nominal fill fraction B_eq (paper §II-B, u_eq).
+    /// Nominal fill fraction B_eq (paper §II-B, u_eq). Valid: 0 <= B_eq <= 1 (a fraction).
     pub nominal_fill_fraction: f64,
-    /// Nominal current speed v_eq, m/s (paper §II-B).
+    /// Nominal current speed v_eq, m/s (paper §II-B). Valid: 0 <= v_eq <=
+    /// [`MAX_CURRENT_SPEED_M_S`].
     pub nominal_speed_m_s: f64,
-    /// Nominal depth z_eq, m (paper §II-B, x_eq).
+    /// Nominal depth z_eq, m (paper §II-B, x_eq). Valid: 0 <= z_eq <= [`MAX_OCEAN_DEPTH_M`].
     pub nominal_depth_m: f64,
 }
+
+/// The Betz limit 16/27: no turbine in an open flow extracts more of the kinetic energy flux
+/// (Betz 1920), so it bounds the power coefficient cp.
+pub const BETZ_LIMIT: f64 = 16.0 / 27.0;
+
+/// Deepest water there is, m: the Challenger Deep is about 10 935 m. Bounds every depth (depth
+/// bins of current data, z_min, z_max, z_eq).
+pub const MAX_OCEAN_DEPTH_M: f64 = 11_000.0;
+
+/// Fastest plausible current speed, m/s: five times the Florida Current's core speed (MODEL
+/// §10); a speed above it is a unit or parsing error, not an ocean current. Bounds current data
+/// and v_eq.
+pub const MAX_CURRENT_SPEED_M_S: f64 = 10.0;
+
+/// Water densities accepted, kg/m³: fresh water is 1000, the open ocean 1020–1030, the Dead
+/// Sea about 1240; a value outside is a unit error (g/cm³ for instance).
+pub const WATER_DENSITY_RANGE_KG_M3: (f64, f64) = (950.0, 1300.0);
+
+/// Largest base rotor diameter, m: twice the largest wind rotors (about 250 m).
+pub const MAX_BASE_ROTOR_DIAMETER_M: f64 = 500.0;
+
+/// Largest base generator rating, kW: 1 GW, a power station.
+pub const MAX_BASE_GENERATOR_RATING_KW: f64 = 1e6;
+
+/// Largest base tank volume, m³: a cube 46 m on a side.
+pub const MAX_BASE_TANK_VOLUME_M3: f64 = 1e5;
+
+/// Largest base total mass, kg: above the displacement of the largest ship ever built (about
+/// 6.6e8 kg).
+pub const MAX_TOTAL_MASS_KG: f64 = 1e9;
+
+/// Largest exponent of the rotor and generator mass laws: masses of scaled designs grow like
+/// size to a power between 1 and 3 (Table I: 2.9158 and 0.9223).
+pub const MAX_MASS_EXPONENT: f64 = 5.0;
+
+/// Largest fill fraction per speed change |kappa1|, s/m: a whole tank per 1 cm/s of current.
+pub const MAX_FILL_PER_SPEED_S_PER_M: f64 = 100.0;
+
+/// Largest fill fraction per depth change |kappa2|, 1/m: a whole tank per metre of depth.
+pub const MAX_FILL_PER_DEPTH_PER_M: f64 = 1.0;
+
+/// Designs one evaluation accepts, as factors of the base design per component. The
+/// optimization box is 0.1–1.1 (MODEL §2); `plan` may look outside it, but a rotor of 1e-300 m
+/// or 1e300 m is nonsense, not a design.
+pub const DESIGN_FACTOR_RANGE: (f64, f64) = (0.01, 10.0);
 
 impl Default for Constants {
     fn default() -> Self {
@@ -98,7 +160,7 @@ impl Default for Constants {
 /// and why. One type for every settings struct (constants, relaxation, soft DP), so the scenario
 /// reader names any of them the same way.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{table}.{field} = {value}: {reason}")]
+#[error("{table}.{field} = {}: {reason}", crate::input::number(*.value))]
 pub struct InvalidSetting {
     /// The scenario table, e.g. `constants`.
     pub table: &'static str,
@@ -111,51 +173,225 @@ pub struct InvalidSetting {
 }
 
 impl Constants {
-    /// Checks that every constant is finite and that the ones that must be positive are.
+    /// Checks that every constant is finite and in its physical range (each field's doc says
+    /// which), and the rules that tie constants together: z_min < z_max, B_min < B_max, a base
+    /// total mass that holds its parts, a tank mass positive over the whole design box of
+    /// MODEL §2, and masses finite up to the largest design [`Constants::validate_design`]
+    /// accepts. The error names the first bad field.
     pub fn validate(&self) -> Result<(), InvalidSetting> {
         let bad =
             |field, value, reason| Err(InvalidSetting { table: "constants", field, value, reason });
-        let positive = [
-            ("base_rotor_diameter_m", self.base_rotor_diameter_m),
-            ("base_generator_rating_kw", self.base_generator_rating_kw),
-            ("base_tank_volume_m3", self.base_tank_volume_m3),
-            ("max_fill_rate_per_s", self.max_fill_rate_per_s),
-            ("base_total_mass_kg", self.base_total_mass_kg),
-            ("pump_energy_full_change_kwh", self.pump_energy_full_change_kwh),
-            ("rotor_mass_coeff", self.rotor_mass_coeff),
-            ("rotor_mass_exponent", self.rotor_mass_exponent),
-            ("generator_mass_coeff", self.generator_mass_coeff),
-            ("generator_mass_exponent", self.generator_mass_exponent),
-            ("water_density_kg_m3", self.water_density_kg_m3),
-            ("power_coefficient", self.power_coefficient),
+        // (field, value, lowest, lowest allowed?, highest, what the range is)
+        let ranges: [(&'static str, f64, f64, bool, f64, &'static str); 25] = [
+            (
+                "base_rotor_diameter_m",
+                self.base_rotor_diameter_m,
+                0.0,
+                false,
+                MAX_BASE_ROTOR_DIAMETER_M,
+                "must be in (0, 500] m",
+            ),
+            (
+                "base_generator_rating_kw",
+                self.base_generator_rating_kw,
+                0.0,
+                false,
+                MAX_BASE_GENERATOR_RATING_KW,
+                "must be in (0, 1e6] kW",
+            ),
+            (
+                "base_tank_volume_m3",
+                self.base_tank_volume_m3,
+                0.0,
+                false,
+                MAX_BASE_TANK_VOLUME_M3,
+                "must be in (0, 1e5] m³",
+            ),
+            (
+                "min_depth_m",
+                self.min_depth_m,
+                0.0,
+                true,
+                MAX_OCEAN_DEPTH_M,
+                "must be in [0, 11000] m (depth is positive down)",
+            ),
+            (
+                "max_depth_m",
+                self.max_depth_m,
+                0.0,
+                true,
+                MAX_OCEAN_DEPTH_M,
+                "must be in [0, 11000] m (depth is positive down; the deepest ocean is 11000 m)",
+            ),
+            (
+                "min_fill_fraction",
+                self.min_fill_fraction,
+                0.0,
+                true,
+                1.0,
+                "must be in [0, 1] (a fraction of the tank)",
+            ),
+            (
+                "max_fill_fraction",
+                self.max_fill_fraction,
+                0.0,
+                true,
+                1.0,
+                "must be in [0, 1] (a fraction of the tank)",
+            ),
+            (
+                "max_fill_rate_per_s",
+                self.max_fill_rate_per_s,
+                0.0,
+                false,
+                f64::MAX,
+                "must be a positive finite rate",
+            ),
+            (
+                "base_total_mass_kg",
+                self.base_total_mass_kg,
+                0.0,
+                false,
+                MAX_TOTAL_MASS_KG,
+                "must be in (0, 1e9] kg",
+            ),
+            (
+                "base_rotor_mass_kg",
+                self.base_rotor_mass_kg,
+                0.0,
+                false,
+                f64::MAX,
+                "must be a positive finite mass",
+            ),
+            (
+                "base_generator_mass_kg",
+                self.base_generator_mass_kg,
+                0.0,
+                false,
+                f64::MAX,
+                "must be a positive finite mass",
+            ),
+            (
+                "base_tank_mass_kg",
+                self.base_tank_mass_kg,
+                0.0,
+                false,
+                f64::MAX,
+                "must be a positive finite mass",
+            ),
+            (
+                "pump_energy_full_change_kwh",
+                self.pump_energy_full_change_kwh,
+                0.0,
+                false,
+                f64::MAX,
+                "must be a positive finite energy (pumping costs energy)",
+            ),
+            (
+                "fill_per_speed_s_per_m",
+                self.fill_per_speed_s_per_m,
+                0.0,
+                true,
+                MAX_FILL_PER_SPEED_S_PER_M,
+                "must be in [0, 100] s/m (>= 0 keeps the pumping power P_HD >= 0)",
+            ),
+            (
+                "fill_per_depth_per_m",
+                self.fill_per_depth_per_m,
+                -MAX_FILL_PER_DEPTH_PER_M,
+                true,
+                0.0,
+                "must be in [-1, 0] 1/m (<= 0 keeps the pumping power P_CD >= 0)",
+            ),
+            (
+                "rotor_mass_coeff",
+                self.rotor_mass_coeff,
+                0.0,
+                false,
+                f64::MAX,
+                "must be a positive finite number",
+            ),
+            (
+                "rotor_mass_exponent",
+                self.rotor_mass_exponent,
+                0.0,
+                false,
+                MAX_MASS_EXPONENT,
+                "must be in (0, 5] (mass grows with size)",
+            ),
+            (
+                "generator_mass_coeff",
+                self.generator_mass_coeff,
+                0.0,
+                false,
+                f64::MAX,
+                "must be a positive finite number",
+            ),
+            (
+                "generator_mass_exponent",
+                self.generator_mass_exponent,
+                0.0,
+                false,
+                MAX_MASS_EXPONENT,
+                "must be in (0, 5] (mass grows with size)",
+            ),
+            (
+                "tank_mass_per_volume_kg_m3",
+                self.tank_mass_per_volume_kg_m3,
+                0.0,
+                false,
+                f64::MAX,
+                "must be a positive finite number (a larger tank weighs more)",
+            ),
+            (
+                "water_density_kg_m3",
+                self.water_density_kg_m3,
+                WATER_DENSITY_RANGE_KG_M3.0,
+                true,
+                WATER_DENSITY_RANGE_KG_M3.1,
+                "must be in [950, 1300] kg/m³ (fresh water 1000, sea water about 1025)",
+            ),
+            (
+                "power_coefficient",
+                self.power_coefficient,
+                0.0,
+                false,
+                BETZ_LIMIT,
+                "must be in (0, 16/27]: no turbine beats the Betz limit 16/27 = 0.593",
+            ),
+            (
+                "nominal_fill_fraction",
+                self.nominal_fill_fraction,
+                0.0,
+                true,
+                1.0,
+                "must be in [0, 1] (a fraction of the tank)",
+            ),
+            (
+                "nominal_speed_m_s",
+                self.nominal_speed_m_s,
+                0.0,
+                true,
+                MAX_CURRENT_SPEED_M_S,
+                "must be in [0, 10] m/s",
+            ),
+            (
+                "nominal_depth_m",
+                self.nominal_depth_m,
+                0.0,
+                true,
+                MAX_OCEAN_DEPTH_M,
+                "must be in [0, 11000] m (depth is positive down)",
+            ),
         ];
-        let finite = [
-            ("min_depth_m", self.min_depth_m),
-            ("max_depth_m", self.max_depth_m),
-            ("min_fill_fraction", self.min_fill_fraction),
-            ("max_fill_fraction", self.max_fill_fraction),
-            ("base_rotor_mass_kg", self.base_rotor_mass_kg),
-            ("base_generator_mass_kg", self.base_generator_mass_kg),
-            ("base_tank_mass_kg", self.base_tank_mass_kg),
-            ("fill_per_speed_s_per_m", self.fill_per_speed_s_per_m),
-            ("fill_per_depth_per_m", self.fill_per_depth_per_m),
-            ("tank_mass_per_volume_kg_m3", self.tank_mass_per_volume_kg_m3),
-            ("nominal_fill_fraction", self.nominal_fill_fraction),
-            ("nominal_speed_m_s", self.nominal_speed_m_s),
-            ("nominal_depth_m", self.nominal_depth_m),
-        ];
-        for (field, value) in positive.into_iter().chain(finite) {
+        for (field, value, lowest, lowest_allowed, highest, reason) in ranges {
             if !value.is_finite() {
                 return bad(field, value, "must be a finite number");
             }
-        }
-        for (field, value) in positive {
-            if value <= 0.0 {
-                return bad(field, value, "must be positive");
+            let above_lowest = if lowest_allowed { value >= lowest } else { value > lowest };
+            if !above_lowest || value > highest {
+                return bad(field, value, reason);
             }
-        }
-        if self.min_depth_m < 0.0 {
-            return bad("min_depth_m", self.min_depth_m, "must be >= 0 (depth is positive down)");
         }
         if self.max_depth_m <= self.min_depth_m {
             return bad("max_depth_m", self.max_depth_m, "must exceed min_depth_m");
@@ -167,7 +403,88 @@ impl Constants {
                 "must exceed min_fill_fraction",
             );
         }
+        let parts_kg =
+            self.base_rotor_mass_kg + self.base_generator_mass_kg + self.base_tank_mass_kg;
+        if self.base_total_mass_kg < parts_kg {
+            return bad(
+                "base_total_mass_kg",
+                self.base_total_mass_kg,
+                "must be at least base_rotor_mass_kg + base_generator_mass_kg + \
+                 base_tank_mass_kg (the total holds its parts), or some designs weigh nothing",
+            );
+        }
+        // The tank mass falls with the volume: positive at the smallest tank of the box, it is
+        // positive over the box, and so is every total (the rest of the base total plus
+        // positive parts).
+        let (lower, _) = self.design_bounds();
+        if self.tank_mass_kg(lower.tank_volume_m3) <= 0.0 {
+            return bad(
+                "base_tank_mass_kg",
+                self.base_tank_mass_kg,
+                "must exceed tank_mass_per_volume_kg_m3 * 0.9 * base_tank_volume_m3, or the \
+                 smallest tank of the design box (0.1 nu_b) weighs nothing or less",
+            );
+        }
+        let largest = self.base_design().scaled(DESIGN_FACTOR_RANGE.1);
+        let mass = self.mass(&largest);
+        if !mass.rotor_kg.is_finite() {
+            return bad(
+                "rotor_mass_coeff",
+                self.rotor_mass_coeff,
+                "gives an infinite rotor mass at 10 times the base rotor diameter",
+            );
+        }
+        if !mass.generator_kg.is_finite() {
+            return bad(
+                "generator_mass_coeff",
+                self.generator_mass_coeff,
+                "gives an infinite generator mass at 10 times the base generator rating",
+            );
+        }
         Ok(())
+    }
+
+    /// Checks one design to evaluate (the scenario's `[design]`, the `--design` flag) under
+    /// constants that [`Constants::validate`] accepted: every component finite and within
+    /// [`DESIGN_FACTOR_RANGE`] of its base value, and a positive tank mass (the design box of
+    /// MODEL §2 guarantees it; designs below 0.1 nu_b may lose it). The error's table is
+    /// `design` and its field the component's name.
+    pub fn validate_design(&self, design: &Design) -> Result<(), InvalidSetting> {
+        let bad =
+            |field, value, reason| Err(InvalidSetting { table: "design", field, value, reason });
+        let (low, high) = DESIGN_FACTOR_RANGE;
+        let base = self.base_design();
+        for (field, value, base_value) in [
+            ("rotor_diameter_m", design.rotor_diameter_m, base.rotor_diameter_m),
+            ("generator_rating_kw", design.generator_rating_kw, base.generator_rating_kw),
+            ("tank_volume_m3", design.tank_volume_m3, base.tank_volume_m3),
+        ] {
+            if !value.is_finite() {
+                return bad(field, value, "must be a finite number");
+            }
+            if !(low * base_value..=high * base_value).contains(&value) {
+                return bad(
+                    field,
+                    value,
+                    "must be between 0.01 and 10 times its base value (the optimization box is \
+                     0.1 to 1.1 times)",
+                );
+            }
+        }
+        if self.tank_mass_kg(design.tank_volume_m3) <= 0.0 {
+            return bad(
+                "tank_volume_m3",
+                design.tank_volume_m3,
+                "is so small that the tank mass m_B_b + gamma1 (nu - nu_b) is not positive",
+            );
+        }
+        Ok(())
+    }
+
+    /// Tank mass m_B(nu) = m_B_b + gamma1 (nu - nu_b), kg (MODEL §3).
+    fn tank_mass_kg(&self, tank_volume_m3: f64) -> f64 {
+        self.base_tank_mass_kg
+            + self.tank_mass_per_volume_kg_m3 * (tank_volume_m3 - self.base_tank_volume_m3)
     }
 
     /// The base design (d_b, Pg_b, nu_b).
@@ -195,8 +512,7 @@ impl Constants {
             self.rotor_mass_coeff * (design.rotor_diameter_m / 2.0).powf(self.rotor_mass_exponent);
         let generator_kg = self.generator_mass_coeff
             * design.generator_rating_kw.powf(self.generator_mass_exponent);
-        let tanks_kg = self.base_tank_mass_kg
-            + self.tank_mass_per_volume_kg_m3 * (design.tank_volume_m3 - self.base_tank_volume_m3);
+        let tanks_kg = self.tank_mass_kg(design.tank_volume_m3);
         let total_kg = self.base_total_mass_kg
             + (rotor_kg - self.base_rotor_mass_kg)
             + (generator_kg - self.base_generator_mass_kg)
