@@ -492,6 +492,10 @@ pub enum SynthError {
         /// The value given.
         value: f64,
     },
+    /// The generated field breaks a rule of MODEL §4 (a site whose cap exceeds the plausible
+    /// current speed, for instance).
+    #[error("the synthetic field is invalid: {0}")]
+    Field(#[from] crate::currents::FieldError),
     /// A time label would fall outside the representable calendar.
     #[error("start time {start_unix_s} s (Unix) is out of the representable range")]
     StartOutOfRange {
@@ -732,5 +736,8 @@ pub fn generate_with(
         time_labels.push(label.to_rfc3339_opts(SecondsFormat::Secs, true));
         times_h.push(t_h);
     }
-    Ok(CurrentField { time_labels, times_h, dt_h, bin_depths_m, speed_m_s })
+    // dt_h is the first step of times_h exactly; the constructor checks the field like any
+    // reader's (MODEL §4).
+    debug_assert_eq!(times_h.get(1).copied(), Some(dt_h));
+    Ok(CurrentField::new(time_labels, times_h, bin_depths_m, speed_m_s)?)
 }
