@@ -19,12 +19,15 @@
 //! temperature_kw = 1.0
 //! ```
 //!
-//! Unknown keys are rejected; a bad value is named with its line. Command-line flags override
-//! what the file says.
+//! Unknown keys are rejected; a bad value is named with its line. Every value is checked against
+//! its physical range ([`Constants::validate`], [`Constants::validate_design`], the settings'
+//! own `validate`); a file is at most [`MAX_SCENARIO_BYTES`]. Command-line flags override what
+//! the file says.
 
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+use crate::input::{self, ReadError};
 use crate::model::{Constants, Design, InvalidSetting};
 use crate::plan::PlannerKind;
 use crate::relax::RelaxSettings;
@@ -58,6 +61,14 @@ pub struct DesignOverrides {
     pub tank_volume_m3: Option<f64>,
 }
 
+/// Largest scenario file, bytes (1 MiB): a scenario sets a few dozen values.
+pub const MAX_SCENARIO_BYTES: u64 = 1024 * 1024;
+
+/// Most planning depths a scenario may ask for: 1000 depths put 0.1 m between depths of the
+/// paper's 100 m band, far finer than 5 m ADCP bins, and keep the grid (steps × depths) and the
+/// DP (steps × depths²) within memory and minutes for a year of data.
+pub const MAX_DEPTH_COUNT: usize = 1000;
+
 /// The exact planner's settings.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -66,7 +77,7 @@ pub struct PlannerSettings {
     pub kind: PlannerName,
     /// MPC window T in steps (paper: 2).
     pub horizon_steps: usize,
-    /// Number of planning depths n_z (paper: 17).
+    /// Number of planning depths n_z (paper: 17), 2 to [`MAX_DEPTH_COUNT`].
     pub depth_count: usize,
 }
 
@@ -126,24 +137,41 @@ pub struct ScenarioError {
 }
 
 impl Scenario {
-    /// Reads, parses and validates a scenario file.
+    /// Reads, parses and validates a scenario file of at most [`MAX_SCENARIO_BYTES`].
     pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
-            file: file.clone(),
-            position: None,
-            message: format!("cannot read the file: {e}"),
+        let error = |position, message: String| ScenarioError {
+            file: input::escape(&file),
+            position,
+            message,
+        };
+        let bytes = input::read_file_at_most(path, MAX_SCENARIO_BYTES).map_err(|e| match e {
+            ReadError::Io(e) => error(None, format!("cannot read the file: {e}")),
+            ReadError::TooLarge { limit_bytes } => error(None, too_large(limit_bytes)),
         })?;
-        Scenario::from_toml(&file, &text)
+        let text = std::str::from_utf8(&bytes).map_err(|e| {
+            let valid = std::str::from_utf8(&bytes[..e.valid_up_to()]).unwrap_or("");
+            let position = line_column(valid, valid.len());
+            error(Some(position), "not UTF-8 text: a scenario is a TOML file".into())
+        })?;
+        Scenario::from_toml(&file, text)
     }
 
-    /// Parses and validates scenario text; `file` names it in errors.
+    /// Parses and validates scenario text of at most [`MAX_SCENARIO_BYTES`]; `file` names it in
+    /// errors.
     pub fn from_toml(file: &str, text: &str) -> Result<Scenario, ScenarioError> {
-        let error =
-            |position, message: String| ScenarioError { file: file.to_string(), position, message };
+        let error = |position, message: String| ScenarioError {
+            file: input::escape(file),
+            position,
+            message,
+        };
+        if text.len() as u64 > MAX_SCENARIO_BYTES {
+            return Err(error(None, too_large(MAX_SCENARIO_BYTES)));
+        }
         let scenario: Scenario = toml::from_str(text).map_err(|e| {
             let position = e.span().map(|span| line_column(text, span.start));
-            error(position, e.message().trim().replace('\n', " "))
+            // The parser quotes keys and values as written: cut and escaped like any echo.
+            error(position, input::clean_message(&e.message().trim().replace('\n', " ")))
         })?;
         if let Err(bad) = scenario.validate() {
             let (table, key, message) = bad;
@@ -154,18 +182,12 @@ impl Scenario {
 
     /// Checks every value; on failure returns (table, key, what is wrong).
     fn validate(&self) -> Result<(), (&'static str, &'static str, String)> {
-        let named = |e: InvalidSetting| (e.table, e.field, format!("{} {}", e.value, e.reason));
+        let named = |e: InvalidSetting| {
+            (e.table, e.field, format!("{} {}", input::number(e.value), e.reason))
+        };
         self.constants.validate().map_err(named)?;
-        let d = &self.design;
-        for (key, value) in [
-            ("rotor_diameter_m", d.rotor_diameter_m),
-            ("generator_rating_kw", d.generator_rating_kw),
-            ("tank_volume_m3", d.tank_volume_m3),
-        ] {
-            if let Some(x) = value.filter(|x| !(x.is_finite() && *x > 0.0)) {
-                return Err(("design", key, format!("{x} must be a positive finite number")));
-            }
-        }
+        // Unset components are the base design, which the constants' ranges keep valid.
+        self.constants.validate_design(&self.design()).map_err(named)?;
         self.relaxation.validate().map_err(named)?;
         self.soft.validate().map_err(named)?;
         if self.planner.horizon_steps < 1 {
@@ -173,6 +195,10 @@ impl Scenario {
         }
         if self.planner.depth_count < 2 {
             return Err(("planner", "depth_count", "must be at least 2".into()));
+        }
+        if self.planner.depth_count > MAX_DEPTH_COUNT {
+            let message = format!("{} must be at most {MAX_DEPTH_COUNT}", self.planner.depth_count);
+            return Err(("planner", "depth_count", message));
         }
         Ok(())
     }
@@ -191,9 +217,18 @@ impl Scenario {
     }
 }
 
+/// The message for a scenario longer than `limit_bytes`.
+fn too_large(limit_bytes: u64) -> String {
+    format!("the file is larger than the limit of {limit_bytes} bytes for a scenario")
+}
+
 /// 1-based line and column of a byte offset.
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, column)
@@ -258,5 +293,76 @@ mod tests {
         assert!(e.message.contains("constants.water_density_kg_m3"), "{e}");
         let e = Scenario::from_toml("s.toml", "[planner]\ndepth_count = 1\n").unwrap_err();
         assert_eq!(e.position, Some((2, 1)));
+    }
+
+    #[test]
+    fn designs_far_outside_the_base_are_named_with_their_line() {
+        for (value, needle) in [("1e300", "1e300"), ("1e-300", "1e-300"), ("0.1", "0.1")] {
+            let text = format!("[design]\ngenerator_rating_kw = 500\nrotor_diameter_m = {value}\n");
+            let e = Scenario::from_toml("s.toml", &text).unwrap_err();
+            assert_eq!(e.position, Some((3, 1)), "{e}");
+            assert!(e.message.starts_with("design.rotor_diameter_m: "), "{e}");
+            assert!(e.message.contains(needle) && e.message.len() < 200, "{e}");
+        }
+        // Outside the optimization box but a design: plan may evaluate it.
+        assert!(Scenario::from_toml("s.toml", "[design]\nrotor_diameter_m = 30\n").is_ok());
+    }
+
+    #[test]
+    fn the_design_is_checked_against_the_scenario_base() {
+        let text = "[constants]\nbase_rotor_diameter_m = 200\n[design]\nrotor_diameter_m = 1500\n";
+        assert!(Scenario::from_toml("s.toml", text).is_ok(), "7.5 times a 200 m base");
+        let text = "[design]\nrotor_diameter_m = 1500\n";
+        assert!(Scenario::from_toml("s.toml", text).is_err(), "75 times the paper's 20 m");
+    }
+
+    #[test]
+    fn depth_count_is_bounded() {
+        let text = format!("[planner]\ndepth_count = {}\n", MAX_DEPTH_COUNT + 1);
+        let e = Scenario::from_toml("s.toml", &text).unwrap_err();
+        assert_eq!(e.position, Some((2, 1)));
+        assert!(e.message.contains("at most 1000"), "{e}");
+        let text = format!("[planner]\ndepth_count = {MAX_DEPTH_COUNT}\n");
+        assert!(Scenario::from_toml("s.toml", &text).is_ok());
+    }
+
+    #[test]
+    fn scenarios_over_a_megabyte_are_refused() {
+        let text = format!("# {}\n", "x".repeat(MAX_SCENARIO_BYTES as usize));
+        let e = Scenario::from_toml("big.toml", &text).unwrap_err();
+        assert!(e.to_string().contains("limit of 1048576 bytes"), "{e}");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.toml");
+        std::fs::write(&path, &text).unwrap();
+        let e = Scenario::from_path(&path).unwrap_err();
+        assert!(e.to_string().contains("big.toml") && e.to_string().contains("1048576"), "{e}");
+    }
+
+    #[test]
+    fn a_long_unknown_key_is_echoed_short() {
+        let text = format!("[constants]\n{} = 1\n", "k".repeat(1_000_000));
+        let e = Scenario::from_toml("s.toml", &text).unwrap_err();
+        assert_eq!(e.position.map(|p| p.0), Some(2));
+        assert!(e.message.contains("kkkk") && e.message.contains("1000000 characters"), "{e}");
+        assert!(e.to_string().chars().count() <= input::MESSAGE_MAX_CHARS + 40, "{e}");
+    }
+
+    #[test]
+    fn control_characters_in_a_scenario_are_escaped() {
+        let e = Scenario::from_toml("s\x1b[2J.toml", "[planner]\nkind = \"\\u001b[31mdp\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains('\x1b'), "{e:?}");
+        assert!(e.contains("s\\u{1b}[2J.toml") && e.contains("\\u{1b}[31mdp"), "{e}");
+    }
+
+    #[test]
+    fn invalid_utf8_is_named_with_its_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("latin1.toml");
+        std::fs::write(&path, b"[design]\n# caf\xe9\n").unwrap();
+        let e = Scenario::from_path(&path).unwrap_err();
+        assert_eq!(e.position, Some((2, 6)), "{e}");
+        assert!(e.message.contains("UTF-8"), "{e}");
     }
 }
