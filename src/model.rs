@@ -53,13 +53,13 @@ pub struct Constants {
     /// MODEL §6 is never negative.
     pub fill_per_depth_per_m: f64,
     /// Rotor mass law coefficient alpha1 (Table I): m_r = alpha1 (d/2)^alpha2. Valid: positive,
-    /// with every mass finite up to [`DESIGN_FACTOR_RANGE`]'s largest design.
+    /// and m_r(d_b) within [`MASS_LAW_BASE_FACTOR`] of m_r_b either way.
     pub rotor_mass_coeff: f64,
     /// Rotor mass law exponent alpha2 (Table I). Valid: 0 < alpha2 <= [`MAX_MASS_EXPONENT`]
     /// (mass grows with size).
     pub rotor_mass_exponent: f64,
     /// Generator mass law coefficient beta1 (Table I): m_g = beta1 Pg^beta2. Valid: positive,
-    /// with every mass finite up to [`DESIGN_FACTOR_RANGE`]'s largest design.
+    /// and m_g(Pg_b) within [`MASS_LAW_BASE_FACTOR`] of m_g_b either way.
     pub generator_mass_coeff: f64,
     /// Generator mass law exponent beta2 (Table I). Valid: 0 < beta2 <= [`MAX_MASS_EXPONENT`].
     pub generator_mass_exponent: f64,
@@ -112,6 +112,10 @@ pub const MAX_TOTAL_MASS_KG: f64 = 1e9;
 /// Largest exponent of the rotor and generator mass laws: masses of scaled designs grow like
 /// size to a power between 1 and 3 (Table I: 2.9158 and 0.9223).
 pub const MAX_MASS_EXPONENT: f64 = 5.0;
+
+/// How far the rotor and generator mass laws may put the base design's part masses from the
+/// base part masses m_r_b, m_g_b, as a factor either way.
+pub const MASS_LAW_BASE_FACTOR: f64 = 10.0;
 
 /// Largest fill fraction per speed change |kappa1|, s/m: a whole tank per 1 cm/s of current.
 pub const MAX_FILL_PER_SPEED_S_PER_M: f64 = 100.0;
@@ -176,8 +180,8 @@ impl Constants {
     /// Checks that every constant is finite and in its physical range (each field's doc says
     /// which), and the rules that tie constants together: z_min < z_max, B_min < B_max, a base
     /// total mass that holds its parts, a tank mass positive over the whole design box of
-    /// MODEL §2, and masses finite up to the largest design [`Constants::validate_design`]
-    /// accepts. The error names the first bad field.
+    /// MODEL §2, and mass laws that give the base design its base part masses within
+    /// [`MASS_LAW_BASE_FACTOR`]. The error names the first bad field.
     pub fn validate(&self) -> Result<(), InvalidSetting> {
         let bad =
             |field, value, reason| Err(InvalidSetting { table: "constants", field, value, reason });
@@ -425,20 +429,24 @@ impl Constants {
                  smallest tank of the design box (0.1 nu_b) weighs nothing or less",
             );
         }
-        let largest = self.base_design().scaled(DESIGN_FACTOR_RANGE.1);
-        let mass = self.mass(&largest);
-        if !mass.rotor_kg.is_finite() {
+        // The mass laws scale from the base parts (MODEL §3), so they must describe them: at
+        // the paper's values 61191 against 61573 kg and 2247 against 2246.9 kg.
+        let base = self.mass(&self.base_design());
+        let (low, high) = (1.0 / MASS_LAW_BASE_FACTOR, MASS_LAW_BASE_FACTOR);
+        if !(low..=high).contains(&(base.rotor_kg / self.base_rotor_mass_kg)) {
             return bad(
                 "rotor_mass_coeff",
                 self.rotor_mass_coeff,
-                "gives an infinite rotor mass at 10 times the base rotor diameter",
+                "with rotor_mass_exponent gives the base rotor a mass alpha1 (d_b/2)^alpha2 more \
+                 than 10 times off base_rotor_mass_kg",
             );
         }
-        if !mass.generator_kg.is_finite() {
+        if !(low..=high).contains(&(base.generator_kg / self.base_generator_mass_kg)) {
             return bad(
                 "generator_mass_coeff",
                 self.generator_mass_coeff,
-                "gives an infinite generator mass at 10 times the base generator rating",
+                "with generator_mass_exponent gives the base generator a mass beta1 Pg_b^beta2 \
+                 more than 10 times off base_generator_mass_kg",
             );
         }
         Ok(())
@@ -695,5 +703,184 @@ mod tests {
         let c = Constants { fill_per_depth_per_m: f64::NAN, ..Constants::default() };
         assert_eq!(c.validate().unwrap_err().field, "fill_per_depth_per_m");
         assert!(Constants::default().validate().is_ok());
+    }
+
+    /// The field `validate` names for `c`, or `None` if it passes.
+    fn rejected(c: Constants) -> Option<&'static str> {
+        c.validate().err().map(|e| e.field)
+    }
+
+    #[test]
+    fn each_range_holds_at_its_ends_and_fails_past_them() {
+        let d = Constants::default;
+        // (constants at an end of a range, the same just past it, the field named)
+        let cases: Vec<(Constants, Constants, &str)> = vec![
+            (
+                Constants { power_coefficient: BETZ_LIMIT, ..d() },
+                Constants { power_coefficient: BETZ_LIMIT * (1.0 + 1e-12), ..d() },
+                "power_coefficient",
+            ),
+            (
+                Constants { min_depth_m: 0.0, ..d() },
+                Constants { min_depth_m: -1e-9, ..d() },
+                "min_depth_m",
+            ),
+            (
+                Constants { max_depth_m: MAX_OCEAN_DEPTH_M, ..d() },
+                Constants { max_depth_m: MAX_OCEAN_DEPTH_M + 1.0, ..d() },
+                "max_depth_m",
+            ),
+            (
+                Constants { min_fill_fraction: 0.0, max_fill_fraction: 1.0, ..d() },
+                Constants { max_fill_fraction: 1.0 + 1e-12, ..d() },
+                "max_fill_fraction",
+            ),
+            (
+                Constants { water_density_kg_m3: WATER_DENSITY_RANGE_KG_M3.1, ..d() },
+                Constants { water_density_kg_m3: 1.03, ..d() },
+                "water_density_kg_m3",
+            ),
+            (
+                Constants { fill_per_speed_s_per_m: 0.0, ..d() },
+                Constants { fill_per_speed_s_per_m: -0.65, ..d() },
+                "fill_per_speed_s_per_m",
+            ),
+            (
+                Constants { fill_per_depth_per_m: 0.0, ..d() },
+                Constants { fill_per_depth_per_m: 0.0026, ..d() },
+                "fill_per_depth_per_m",
+            ),
+            (
+                Constants { fill_per_depth_per_m: -MAX_FILL_PER_DEPTH_PER_M, ..d() },
+                Constants { fill_per_depth_per_m: -2.0, ..d() },
+                "fill_per_depth_per_m",
+            ),
+            (
+                Constants { nominal_speed_m_s: MAX_CURRENT_SPEED_M_S, ..d() },
+                Constants { nominal_speed_m_s: 11.0, ..d() },
+                "nominal_speed_m_s",
+            ),
+            (
+                Constants { nominal_fill_fraction: 1.0, ..d() },
+                Constants { nominal_fill_fraction: 1.5, ..d() },
+                "nominal_fill_fraction",
+            ),
+            (
+                Constants {
+                    base_rotor_diameter_m: MAX_BASE_ROTOR_DIAMETER_M,
+                    rotor_mass_coeff: 61_573.0 / 250f64.powf(2.9158),
+                    ..d()
+                },
+                Constants { base_rotor_diameter_m: 1e300, ..d() },
+                "base_rotor_diameter_m",
+            ),
+            (
+                // 61573 kg at (20 m / 2)^5, so the law still describes the base rotor.
+                Constants {
+                    rotor_mass_exponent: MAX_MASS_EXPONENT,
+                    rotor_mass_coeff: 0.61573,
+                    ..d()
+                },
+                Constants { rotor_mass_exponent: 6.0, rotor_mass_coeff: 0.061573, ..d() },
+                "rotor_mass_exponent",
+            ),
+            (
+                Constants { max_fill_rate_per_s: 1e-12, ..d() },
+                Constants { max_fill_rate_per_s: 0.0, ..d() },
+                "max_fill_rate_per_s",
+            ),
+        ];
+        for (at_end, past, field) in cases {
+            assert_eq!(rejected(at_end), None, "{field} at the end of its range");
+            assert_eq!(rejected(past), Some(field));
+        }
+    }
+
+    #[test]
+    fn the_total_mass_must_hold_its_parts() {
+        let c = Constants { base_total_mass_kg: 1.0, ..Constants::default() };
+        assert_eq!(rejected(c), Some("base_total_mass_kg"));
+        let parts = 61_573.0 + 2_246.9 + 20_427.0;
+        assert_eq!(rejected(Constants { base_total_mass_kg: parts, ..Constants::default() }), None);
+        let c = Constants { base_total_mass_kg: parts - 1.0, ..Constants::default() };
+        assert_eq!(rejected(c), Some("base_total_mass_kg"));
+    }
+
+    #[test]
+    fn the_smallest_tank_of_the_box_must_weigh_something() {
+        let c = Constants::default();
+        // m_B(0.1 nu_b) = m_B_b - 0.9 gamma1 nu_b: zero at this base tank mass.
+        let zero_at_the_corner = 0.9 * c.tank_mass_per_volume_kg_m3 * c.base_tank_volume_m3;
+        let light = Constants { base_tank_mass_kg: zero_at_the_corner * 0.999, ..c.clone() };
+        assert_eq!(rejected(light), Some("base_tank_mass_kg"));
+        let heavy = Constants { base_tank_mass_kg: zero_at_the_corner * 1.001, ..c.clone() };
+        assert_eq!(rejected(heavy.clone()), None);
+        let (lower, _) = heavy.design_bounds();
+        assert!(heavy.mass(&lower).tanks_kg > 0.0 && heavy.mass(&lower).total_kg > 0.0);
+    }
+
+    #[test]
+    fn mass_laws_must_describe_the_base_parts() {
+        let d = Constants::default;
+        assert_eq!(
+            rejected(Constants { rotor_mass_coeff: 1e300, ..d() }),
+            Some("rotor_mass_coeff")
+        );
+        assert_eq!(rejected(Constants { rotor_mass_coeff: 7.0, ..d() }), Some("rotor_mass_coeff"));
+        assert_eq!(rejected(Constants { rotor_mass_coeff: 8.0, ..d() }), None, "0.8 m_r_b");
+        let c = Constants { rotor_mass_exponent: 4.0, ..d() };
+        assert_eq!(rejected(c), Some("rotor_mass_coeff"), "74.3 * 10^4 is 12 times m_r_b");
+        let c = Constants { generator_mass_coeff: 1e306, ..d() };
+        assert_eq!(rejected(c), Some("generator_mass_coeff"));
+        // Masses stay finite over every design validate_design accepts.
+        let c = Constants { rotor_mass_exponent: 5.0, rotor_mass_coeff: 6.1573, ..d() };
+        assert_eq!(rejected(c.clone()), None);
+        let largest = Constants {
+            base_rotor_diameter_m: MAX_BASE_ROTOR_DIAMETER_M,
+            rotor_mass_coeff: 61_573.0 / 250f64.powi(5),
+            ..c
+        };
+        assert_eq!(rejected(largest.clone()), None);
+        let m = largest.mass(&largest.base_design().scaled(DESIGN_FACTOR_RANGE.1));
+        assert!(m.total_kg.is_finite() && m.total_kg > 0.0);
+    }
+
+    #[test]
+    fn designs_are_checked_against_the_base() {
+        let c = Constants::default();
+        let field = |design: Design| c.validate_design(&design).err().map(|e| (e.table, e.field));
+        let base = c.base_design();
+        assert_eq!(field(base), None);
+        assert_eq!(field(base.scaled(DESIGN_FACTOR_RANGE.0)), None);
+        assert_eq!(field(base.scaled(DESIGN_FACTOR_RANGE.1)), None);
+        let with = |i: usize, x: f64| {
+            let mut a = base.to_array();
+            a[i] = x;
+            Design::from_array(a)
+        };
+        let names = ["rotor_diameter_m", "generator_rating_kw", "tank_volume_m3"];
+        for (i, name) in names.into_iter().enumerate() {
+            for x in [1e300, 1e-300, 0.0, -1.0, f64::NAN, f64::INFINITY] {
+                assert_eq!(field(with(i, x)), Some(("design", name)), "{name} = {x}");
+            }
+        }
+        // Within the factors but below the tank volume that still weighs something.
+        let c = Constants { base_tank_mass_kg: 19_000.0, ..Constants::default() };
+        assert!(c.validate().is_ok());
+        let tiny_tank = Design { tank_volume_m3: 0.02 * c.base_tank_volume_m3, ..base };
+        let e = c.validate_design(&tiny_tank).unwrap_err();
+        assert_eq!(e.field, "tank_volume_m3");
+        assert!(e.reason.contains("tank mass"), "{e}");
+    }
+
+    #[test]
+    fn invalid_settings_print_values_short() {
+        let e = Constants { water_density_kg_m3: 1e300, ..Constants::default() }
+            .validate()
+            .unwrap_err();
+        assert!(
+            e.to_string().starts_with("constants.water_density_kg_m3 = 1e300: must be in"),
+            "{e}"
+        );
     }
 }

@@ -310,10 +310,11 @@ mod tests {
 
     #[test]
     fn the_design_is_checked_against_the_scenario_base() {
-        let text = "[constants]\nbase_rotor_diameter_m = 200\n[design]\nrotor_diameter_m = 1500\n";
-        assert!(Scenario::from_toml("s.toml", text).is_ok(), "7.5 times a 200 m base");
-        let text = "[design]\nrotor_diameter_m = 1500\n";
-        assert!(Scenario::from_toml("s.toml", text).is_err(), "75 times the paper's 20 m");
+        let text =
+            "[constants]\nbase_generator_rating_kw = 7000\n[design]\ngenerator_rating_kw = 50000\n";
+        assert!(Scenario::from_toml("s.toml", text).is_ok(), "7.1 times a 7 MW base");
+        let text = "[design]\ngenerator_rating_kw = 50000\n";
+        assert!(Scenario::from_toml("s.toml", text).is_err(), "71 times the paper's 700 kW");
     }
 
     #[test]
