@@ -114,10 +114,13 @@ pub fn clean_message(message: &str) -> String {
     text
 }
 
-/// `x` in its shorter form, plain (`0.415`, `160`) or scientific (`1e300`): Rust's plain form
-/// of 1e300 has 301 digits.
+/// `x` in plain form (`0.415`, `160`, `1000000`) up to 16 characters, else in the shorter of
+/// plain and scientific (`1e300`): Rust's plain form of 1e300 has 301 digits.
 pub fn number(x: f64) -> String {
     let plain = format!("{x}");
+    if plain.len() <= 16 {
+        return plain;
+    }
     let scientific = format!("{x:e}");
     if plain.len() <= scientific.len() { plain } else { scientific }
 }
@@ -243,6 +246,9 @@ mod tests {
     fn numbers_take_the_shorter_form() {
         assert_eq!(number(160.0), "160");
         assert_eq!(number(0.415), "0.415");
+        assert_eq!(number(1e6), "1000000");
+        assert_eq!(number(0.1 + 0.2), "0.30000000000000004");
+        assert_eq!(number(1e20), "1e20");
         assert_eq!(number(1e300), "1e300");
         assert_eq!(number(-1e-300), "-1e-300");
         assert_eq!(number(f64::INFINITY), "inf");

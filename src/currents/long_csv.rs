@@ -4,12 +4,13 @@
 //! [`CurrentField::new`] for the rules of MODEL §4).
 
 use std::collections::HashMap;
+use std::io::Read;
 
 use ::csv::{ByteRecord, Reader, ReaderBuilder, Trim};
 
 use super::{
-    CurrentField, CurrentsError, DEPTH_LIMIT_RULE, FieldError, Location, MAX_CELLS,
-    MAX_INPUT_BYTES, SPEED_LIMIT_RULE,
+    CurrentField, CurrentsError, DEPTH_LIMIT_RULE, FieldError, Location, MAX_CELLS, MAX_COLUMNS,
+    MAX_INPUT_BYTES, MAX_RECORD_BYTES, SPEED_LIMIT_RULE,
 };
 use crate::input::{clean_message, echo};
 use crate::model::{MAX_CURRENT_SPEED_M_S, MAX_OCEAN_DEPTH_M};
@@ -17,10 +18,54 @@ use crate::model::{MAX_CURRENT_SPEED_M_S, MAX_OCEAN_DEPTH_M};
 /// Reads long CSV `bytes` named `name` into a validated field.
 pub(super) fn read(name: &str, bytes: &[u8]) -> Result<CurrentField, CurrentsError> {
     let text = check_text(name, bytes)?;
-    let mut reader = ReaderBuilder::new().flexible(true).trim(Trim::All).from_reader(text);
-    let header = Header::read(name, &mut reader)?;
+    let mut reader = csv_reader(text, MAX_RECORD_BYTES);
+    let header = Header::read(name, text, &mut reader)?;
     let rows = read_rows(name, &header, &mut reader, text, MAX_CELLS)?;
     assemble(name, &header, rows)
+}
+
+/// The text as the CSV parser reads it: it refuses to hand over more than `limit` bytes (and
+/// up to two of the parser's 8 kB buffers) since the last record ended, so that one endless row cannot make the
+/// parser hold 16 bytes for each of its millions of fields.
+struct RecordLimited<'a> {
+    text: &'a [u8],
+    since_record: usize,
+    limit: usize,
+}
+
+impl RecordLimited<'_> {
+    /// A record ended: the next one starts counting from here.
+    fn record_ended(&mut self) {
+        self.since_record = 0;
+    }
+}
+
+impl Read for RecordLimited<'_> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if self.since_record > self.limit {
+            return Err(std::io::Error::other("a row longer than the limit"));
+        }
+        let n = self.text.len().min(buf.len());
+        buf[..n].copy_from_slice(&self.text[..n]);
+        self.text = &self.text[n..];
+        self.since_record += n;
+        Ok(n)
+    }
+}
+
+/// The CSV parser of the long format over `text`, rows of at most `record_limit` bytes.
+fn csv_reader(text: &[u8], record_limit: usize) -> Reader<RecordLimited<'_>> {
+    let input = RecordLimited { text, since_record: 0, limit: record_limit };
+    ReaderBuilder::new().flexible(true).trim(Trim::All).from_reader(input)
+}
+
+/// The error of a failed parse at line `line`: a row over the limit (the only read error of
+/// [`RecordLimited`]), or what the parser says.
+fn csv_error(name: &str, e: &::csv::Error, line: Option<u64>, limit: usize) -> CurrentsError {
+    match e.kind() {
+        ::csv::ErrorKind::Io(_) => CurrentsError::LongRow(at(name, line), limit),
+        _ => CurrentsError::Csv(at(name, line), clean_message(&e.to_string())),
+    }
 }
 
 /// A location with no column.
@@ -71,12 +116,23 @@ struct Header {
 }
 
 impl Header {
-    /// Reads the first record of `reader` as the header.
-    fn read(name: &str, reader: &mut Reader<&[u8]>) -> Result<Header, CurrentsError> {
-        let record = reader
-            .byte_headers()
-            .map_err(|e| CurrentsError::Csv(at(name, Some(1)), clean_message(&e.to_string())))?;
-        Header::parse(name, record)
+    /// Reads the first record of `reader`, which reads `text`, as the header.
+    fn read(
+        name: &str,
+        text: &[u8],
+        reader: &mut Reader<RecordLimited<'_>>,
+    ) -> Result<Header, CurrentsError> {
+        // Count the first line's fields before the parser holds them: a header of millions of
+        // fields would cost the parser 16 bytes each, twice.
+        let first_line = text.split(|&b| b == b'\n').next().unwrap_or(&[]);
+        if first_line.iter().filter(|&&b| b == b',').count() >= MAX_COLUMNS {
+            return Err(CurrentsError::TooManyColumns(at(name, Some(1)), MAX_COLUMNS));
+        }
+        let limit = reader.get_ref().limit;
+        let record =
+            reader.byte_headers().map_err(|e| csv_error(name, &e, Some(1), limit))?.clone();
+        reader.get_mut().record_ended();
+        Header::parse(name, &record)
     }
 
     /// Finds `time`, `depth_m` and `speed_m_s` (or `u_m_s` and `v_m_s`) in a header record.
@@ -242,7 +298,7 @@ fn record_line(text: &[u8], position: &::csv::Position) -> u64 {
 fn read_rows(
     name: &str,
     header: &Header,
-    reader: &mut Reader<&[u8]>,
+    reader: &mut Reader<RecordLimited<'_>>,
     text: &[u8],
     max_rows: usize,
 ) -> Result<Rows, CurrentsError> {
@@ -256,18 +312,23 @@ fn read_rows(
     let mut last: Option<(f64, u32)> = None;
     let mut format: Option<TimeFormat> = None;
     let mut record = ByteRecord::new();
+    let limit = reader.get_ref().limit;
     loop {
+        let next = reader.position().clone();
         match reader.read_byte_record(&mut record) {
-            Ok(true) => {}
+            Ok(true) => reader.get_mut().record_ended(),
             Ok(false) => break,
             Err(e) => {
-                let line = e.position().map(|p| p.line());
-                return Err(CurrentsError::Csv(at(name, line), clean_message(&e.to_string())));
+                let line = e.position().map_or_else(|| record_line(text, &next), |p| p.line());
+                return Err(csv_error(name, &e, Some(line), limit));
             }
         }
         let line = record.position().map_or(0, |p| record_line(text, p));
         if record.len() == 1 && record[0].is_empty() {
             continue; // a blank line
+        }
+        if record.len() > MAX_COLUMNS {
+            return Err(CurrentsError::TooManyColumns(at(name, Some(line)), MAX_COLUMNS));
         }
         if record.len() < header.fields {
             return Err(CurrentsError::ShortRow {
@@ -304,6 +365,11 @@ fn read_rows(
             }
         };
         let line = u32::try_from(line).unwrap_or(u32::MAX);
+        if out.rows.len() == out.rows.capacity() {
+            // Grow by doubling, but never past the limit: at most max_rows rows are ever held.
+            let extra = out.rows.capacity().max(1024).min(max_rows - out.rows.len());
+            out.rows.reserve_exact(extra);
+        }
         out.rows.push(Row { time_h, depth_m, speed_m_s, line, label });
     }
     Ok(out)
@@ -393,19 +459,19 @@ fn assemble(name: &str, header: &Header, rows: Rows) -> Result<CurrentField, Cur
 mod tests {
     use super::*;
 
-    fn reader(text: &str) -> Reader<&[u8]> {
-        ReaderBuilder::new().flexible(true).trim(Trim::All).from_reader(text.as_bytes())
+    fn reader(text: &str) -> Reader<RecordLimited<'_>> {
+        csv_reader(text.as_bytes(), MAX_RECORD_BYTES)
     }
 
     fn header_of(text: &str) -> Result<Header, CurrentsError> {
-        Header::read("h.csv", &mut reader(text))
+        Header::read("h.csv", text.as_bytes(), &mut reader(text))
     }
 
     /// Rows of `body` under the header `time,depth_m,speed_m_s`.
     fn rows_of(body: &str) -> Result<Rows, CurrentsError> {
         let text = format!("time,depth_m,speed_m_s\n{body}");
         let mut r = reader(&text);
-        let header = Header::read("r.csv", &mut r).unwrap();
+        let header = Header::read("r.csv", text.as_bytes(), &mut r).unwrap();
         read_rows("r.csv", &header, &mut r, text.as_bytes(), MAX_CELLS)
     }
 
@@ -435,6 +501,54 @@ mod tests {
             ("u_m_s", "v_m_s", "time")
         );
         assert_eq!(h.locate("h.csv", 7, 2).to_string(), "h.csv, line 7, column 3 (depth_m)");
+    }
+
+    #[test]
+    fn headers_and_rows_of_too_many_fields_are_refused() {
+        let wide = format!("time,depth_m,speed_m_s{}\n", ",x".repeat(MAX_COLUMNS - 3));
+        assert_eq!(header_of(&wide).unwrap().fields, MAX_COLUMNS);
+        let wider = format!("time,depth_m,speed_m_s{}\n", ",x".repeat(MAX_COLUMNS - 2));
+        match header_of(&wider) {
+            Err(CurrentsError::TooManyColumns(at, MAX_COLUMNS)) => assert_eq!(at.line, Some(1)),
+            other => panic!("{other:?}"),
+        }
+        let row = format!("0,40,1{}\n", ",9".repeat(MAX_COLUMNS - 2));
+        match rows_of(&format!("0,40,1\n{row}")) {
+            Err(CurrentsError::TooManyColumns(at, MAX_COLUMNS)) => assert_eq!(at.line, Some(3)),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn rows_longer_than_the_limit_are_refused_while_read() {
+        // A 40 kB row against a 10 kB limit (plus up to two of the parser's 8 kB buffers).
+        let long = "9,".repeat(20_000);
+        let text = format!("time,depth_m,speed_m_s\n0,40,1\n{long}\n0,100,1\n");
+        let mut r = csv_reader(text.as_bytes(), 10_000);
+        let header = Header::read("l.csv", text.as_bytes(), &mut r).unwrap();
+        match read_rows("l.csv", &header, &mut r, text.as_bytes(), MAX_CELLS) {
+            Err(e @ CurrentsError::LongRow(..)) => {
+                assert!(e.to_string().starts_with("l.csv, line 3: a row longer than 10000 bytes"))
+            }
+            other => panic!("{other:?}"),
+        }
+        // A quoted newline does not end a row: the limit counts rows, not lines.
+        let quoted = format!("0,40,\"{}\"\n", "1\n".repeat(20_000));
+        let text = format!("time,depth_m,speed_m_s\n{quoted}");
+        let mut r = csv_reader(text.as_bytes(), 10_000);
+        let header = Header::read("q.csv", text.as_bytes(), &mut r).unwrap();
+        assert!(matches!(
+            read_rows("q.csv", &header, &mut r, text.as_bytes(), MAX_CELLS),
+            Err(CurrentsError::LongRow(..))
+        ));
+        // Under the limit, the same rows read.
+        let text = format!("time,depth_m,speed_m_s\n0,40,1\n{long}\n0,100,1\n");
+        let mut r = csv_reader(text.as_bytes(), 1_000_000);
+        let header = Header::read("l.csv", text.as_bytes(), &mut r).unwrap();
+        assert!(matches!(
+            read_rows("l.csv", &header, &mut r, text.as_bytes(), MAX_CELLS),
+            Err(CurrentsError::TooManyColumns(..))
+        ));
     }
 
     #[test]
@@ -501,7 +615,7 @@ mod tests {
     fn velocity_components_must_have_a_plausible_hypot() {
         let text = "time,depth_m,u_m_s,v_m_s\n0,40,3,-4\n0,100,1.5e308,1.5e308\n";
         let mut r = reader(text);
-        let header = Header::read("uv.csv", &mut r).unwrap();
+        let header = Header::read("uv.csv", text.as_bytes(), &mut r).unwrap();
         let e = read_rows("uv.csv", &header, &mut r, text.as_bytes(), MAX_CELLS)
             .unwrap_err()
             .to_string();
@@ -509,7 +623,7 @@ mod tests {
         assert!(e.contains("inf m/s"), "an overflowing hypot is named as inf: {e}");
         let text = "time,depth_m,u_m_s,v_m_s\n0,40,3,-4\n0,100,0.5,-9.99\n";
         let mut r = reader(text);
-        let header = Header::read("uv.csv", &mut r).unwrap();
+        let header = Header::read("uv.csv", text.as_bytes(), &mut r).unwrap();
         let e = read_rows("uv.csv", &header, &mut r, text.as_bytes(), MAX_CELLS)
             .unwrap_err()
             .to_string();
@@ -591,10 +705,10 @@ mod tests {
     fn too_many_rows_are_refused_before_they_are_held() {
         let text = "time,depth_m,speed_m_s\n0,40,1\n0,100,1\n\n1,40,1\n1,100,1\n";
         let mut r = reader(text);
-        let header = Header::read("n.csv", &mut r).unwrap();
+        let header = Header::read("n.csv", text.as_bytes(), &mut r).unwrap();
         assert_eq!(read_rows("n.csv", &header, &mut r, text.as_bytes(), 4).unwrap().rows.len(), 4);
         let mut r = reader(text);
-        let header = Header::read("n.csv", &mut r).unwrap();
+        let header = Header::read("n.csv", text.as_bytes(), &mut r).unwrap();
         match read_rows("n.csv", &header, &mut r, text.as_bytes(), 3) {
             Err(CurrentsError::TooManyRows(at, 3)) => assert_eq!(at.line, Some(6)),
             other => panic!("{other:?}"),

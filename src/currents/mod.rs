@@ -7,7 +7,8 @@
 //! ([`crate::synth`]) both go through it. The reader ([`CurrentField::from_csv_bytes`], in
 //! `long_csv.rs`) adds what belongs to the file: text checks, the header, one row per (time,
 //! depth), and names file, line and column in every error. Input is bounded before it is
-//! held: [`MAX_INPUT_BYTES`] of text, [`MAX_CELLS`] rows.
+//! held: [`MAX_INPUT_BYTES`] of text, [`MAX_RECORD_BYTES`] and [`MAX_COLUMNS`] fields a row,
+//! [`MAX_CELLS`] rows.
 
 mod long_csv;
 
@@ -51,6 +52,16 @@ pub const MAX_INPUT_BYTES: u64 = 256 * 1024 * 1024;
 /// Largest number of data rows (and so of cells, steps × bins) a reader accepts: ten years of
 /// hourly 79-bin profiles are 6.9 million. Checked row by row, before the field is allocated.
 pub const MAX_CELLS: usize = 10_000_000;
+
+/// Most fields in the header or a row: a long CSV has 3 or 4 columns, an instrument's export a
+/// few dozen. A header is checked before it is parsed (the CSV parser holds two copies of it at
+/// 8 bytes per field); a longer row is refused once parsed.
+pub const MAX_COLUMNS: usize = 1000;
+
+/// Longest row (or header) of a CSV file, bytes: a row of a long CSV is tens of bytes; 2 MiB
+/// leaves room to echo a bad number of a megabyte rather than refuse its row unread, and keeps
+/// what the parser holds for one row (16 bytes a field) to tens of megabytes.
+pub const MAX_RECORD_BYTES: usize = 2 * 1024 * 1024;
 
 /// Consecutive time steps may differ from the first step by this fraction of it (MODEL §4 says
 /// 1e-6 h for hourly data; relative, so it stays below a short step).
@@ -222,6 +233,12 @@ pub enum CurrentsError {
         mib = .1 / (1024 * 1024)
     )]
     TooLarge(Location, u64),
+    /// A row (or header) longer than [`MAX_RECORD_BYTES`], refused while it is read.
+    #[error("{0}: a row longer than {1} bytes; a row of a long CSV is tens of bytes")]
+    LongRow(Location, usize),
+    /// A header or row with more fields than [`MAX_COLUMNS`].
+    #[error("{0}: more than {1} fields; a long CSV needs 3 or 4")]
+    TooManyColumns(Location, usize),
     /// More data rows than [`MAX_CELLS`].
     #[error("{0}: more than {1} data rows (steps × bins), the limit of one record")]
     TooManyRows(Location, usize),
