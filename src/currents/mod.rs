@@ -193,9 +193,9 @@ pub enum FieldError {
         number(*.dt_h)
     )]
     Origin {
-        /// times_h[0], h.
+        /// `times_h[0]`, h.
         first_h: f64,
-        /// times_h[1] - times_h[0], h.
+        /// `times_h[1] - times_h[0]`, h.
         first_step_h: f64,
         /// The field's dt_h, h.
         dt_h: f64,
