@@ -1,0 +1,211 @@
+//! [`Relaxation`]: the structure of one speed grid, solved per design (the LP bound or the
+//! smoothed QP), and the smoothed value's design gradient from Clarabel's duals.
+
+use std::time::Instant;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSolver, IPSolver};
+
+use super::layout::Program;
+use super::{RelaxError, RelaxMode, RelaxSettings, RelaxSolution, classify_status};
+use crate::cells::{Cells, SpeedGrid};
+use crate::model::{Constants, Design};
+
+/// The relaxation of one speed grid: sparsity structure built once, solved per design.
+///
+/// ```
+/// use octcd::{cells::{Cells, SpeedGrid}, currents::CurrentField, model::Constants, plan};
+/// use octcd::plan::Planner;
+/// use octcd::relax::{RelaxSettings, Relaxation};
+///
+/// let constants = Constants::default();
+/// let grid = SpeedGrid::new(&CurrentField::embedded_default(), &constants, 9).unwrap();
+/// let mut relaxation = Relaxation::new(&grid, &constants, &RelaxSettings::default()).unwrap();
+/// let design = constants.base_design();
+/// let bound = relaxation.bound(&design).unwrap();
+/// let smoothed = relaxation.smoothed(&design).unwrap();
+/// let [d_kw_per_m, _pg, _nu] = smoothed.gradient_kw.unwrap();
+/// assert!(d_kw_per_m > 0.0, "a larger rotor harvests more");
+///
+/// let cells = Cells::new(&grid, &constants, &design);
+/// let exact = plan::evaluate(&cells, &plan::DpPlanner::default().solve(&cells));
+/// assert!(bound.value_kw >= exact.mean_net_power_kw - 1e-6);
+/// let rounded = plan::evaluate(&cells, &bound.rounded_path(&cells));
+/// assert!(rounded.mean_net_power_kw <= exact.mean_net_power_kw + 1e-9);
+/// ```
+pub struct Relaxation {
+    program: Program,
+    /// P with the w-block diagonal; its values are set when a solver is built.
+    p: CscMatrix<f64>,
+    q: Vec<f64>,
+    b: Vec<f64>,
+    bound_solver: Option<DefaultSolver<f64>>,
+    smoothed_solver: Option<DefaultSolver<f64>>,
+}
+
+impl std::fmt::Debug for Relaxation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Relaxation")
+            .field("steps", &self.program.layout.steps)
+            .field("depths", &self.program.layout.depths)
+            .field("variables", &self.program.layout.variables())
+            .field("rows", &self.program.layout.rows())
+            .field("settings", &self.program.settings)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Relaxation {
+    /// Builds the sparsity structure for `grid` (A, P's pattern, cones) once.
+    pub fn new(
+        grid: &SpeedGrid,
+        constants: &Constants,
+        settings: &RelaxSettings,
+    ) -> Result<Relaxation, RelaxError> {
+        settings.validate()?;
+        let (steps, depths) = (grid.steps(), grid.depth_count());
+        if steps == 0 || depths < 2 {
+            return Err(RelaxError::EmptyGrid { steps, depths });
+        }
+        let program = Program::new(grid, constants, settings);
+        Ok(Relaxation {
+            p: program.penalty_pattern(),
+            q: vec![0.0; program.layout.variables()],
+            b: program.initial_b(),
+            program,
+            bound_solver: None,
+            smoothed_solver: None,
+        })
+    }
+
+    /// The speed grid this relaxation was built on.
+    pub fn grid(&self) -> &SpeedGrid {
+        &self.program.grid
+    }
+
+    /// The settings this relaxation was built with.
+    pub fn settings(&self) -> &RelaxSettings {
+        &self.program.settings
+    }
+
+    /// Number of variables and of constraint rows of the program.
+    pub fn size(&self) -> (usize, usize) {
+        (self.program.layout.variables(), self.program.layout.rows())
+    }
+
+    /// The LP bound (`bound_kw`) at `design`: lambda = 0, hard generator cap, hard masks; at
+    /// least the exact DP value, up to the solver's tolerance.
+    pub fn bound(&mut self, design: &Design) -> Result<RelaxSolution, RelaxError> {
+        self.solve(design, RelaxMode::Bound)
+    }
+
+    /// The smoothed relaxation (`smoothed_kw`) at `design`, with its gradient.
+    pub fn smoothed(&mut self, design: &Design) -> Result<RelaxSolution, RelaxError> {
+        self.solve(design, RelaxMode::Smoothed)
+    }
+
+    /// [`Relaxation::bound`] or [`Relaxation::smoothed`].
+    pub fn solve(&mut self, design: &Design, mode: RelaxMode) -> Result<RelaxSolution, RelaxError> {
+        let start = Instant::now();
+        let program = &self.program;
+        let cells = Cells::new(&program.grid, &program.constants, design);
+        program.set_values(design, &cells, mode, &mut self.q, &mut self.b);
+        let l = program.layout;
+        let settings = &program.settings;
+        let penalty = match mode {
+            RelaxMode::Bound => 0.0,
+            // ½ xᵀPx = (lambda/K) sum w²
+            RelaxMode::Smoothed => 2.0 * settings.weight_penalty_kw / l.steps as f64,
+        };
+        let slot = match mode {
+            RelaxMode::Bound => &mut self.bound_solver,
+            RelaxMode::Smoothed => &mut self.smoothed_solver,
+        };
+        let solver_error = |e: &dyn std::fmt::Display| RelaxError::Solver(e.to_string());
+        let solver = match slot {
+            Some(solver) if settings.reuse_solver => {
+                solver.update_q(&self.q).map_err(|e| solver_error(&e))?;
+                solver.update_b(&self.b).map_err(|e| solver_error(&e))?;
+                solver
+            }
+            _ => {
+                self.p.nzval.fill(penalty);
+                let solver = DefaultSolver::new(
+                    &self.p,
+                    &self.q,
+                    &program.a,
+                    &self.b,
+                    &program.cones,
+                    settings.solver_settings(),
+                )
+                .map_err(|e| solver_error(&e))?;
+                slot.insert(solver)
+            }
+        };
+        let solve_start = Instant::now();
+        solver.solve();
+        // Clarabel's `solve_time` also counts the setup of a solver that is being reused.
+        let solve_s = solve_start.elapsed().as_secs_f64();
+        let solution = &solver.solution;
+        let status = classify_status(solution.status)
+            .map_err(|status| RelaxError::NotSolved { status, iterations: solution.iterations })?;
+        let (x, z) = (&solution.x, &solution.z);
+        let weights = x[..l.cells()].to_vec();
+        let k_inv = 1.0 / l.steps as f64;
+        // q_w = -g/K, so the gains are -q·w.
+        let gains_kw: f64 = -weights.iter().zip(&self.q).map(|(w, q)| w * q).sum::<f64>();
+        let pumps_kw = x[l.slacks()..].iter().sum::<f64>() * k_inv;
+        let penalty_kw = 0.5 * penalty * weights.iter().map(|w| w * w).sum::<f64>();
+        let primal_kw = gains_kw - pumps_kw - penalty_kw;
+        let (value_kw, gradient_kw) = match mode {
+            RelaxMode::Bound => (primal_kw.max(-solution.obj_val_dual), None),
+            RelaxMode::Smoothed => (primal_kw, Some(gradient(program, design, &cells, x, z))),
+        };
+        let result = RelaxSolution {
+            value_kw,
+            weights,
+            depth_count: l.depths,
+            status,
+            iterations: solution.iterations,
+            solve_s,
+            wall_s: 0.0,
+            gradient_kw,
+        };
+        if !settings.reuse_solver || !solver.is_data_update_allowed() {
+            *slot = None;
+        }
+        Ok(RelaxSolution { wall_s: start.elapsed().as_secs_f64(), ..result })
+    }
+}
+
+/// d smoothed_kw / d(d, Pg, nu) from the optimal weights and duals (docs/relaxation.md,
+/// Gradient).
+fn gradient(
+    program: &Program,
+    design: &Design,
+    cells: &Cells<'_>,
+    x: &[f64],
+    z: &[f64],
+) -> [f64; 3] {
+    let l = program.layout;
+    let c = &program.constants;
+    let k_inv = 1.0 / l.steps as f64;
+    let mut grad = [0.0; 3];
+    for k in 0..l.steps {
+        let inside = cells.in_envelope[k];
+        if !inside {
+            continue; // g = 0, u = 1 and slack fill rows: nothing moves with the design
+        }
+        for j in 0..l.depths {
+            let cell = k * l.depths + j;
+            let s = program.smooth_cell(design, inside, cell);
+            grad[0] += x[cell] * s.dg_dd * k_inv;
+            grad[1] += x[cell] * s.dg_dpg * k_inv;
+            grad[2] += z[l.row_upper(cell)] * s.du_dnu;
+        }
+        // b_hi = B_max nu/nu_b - B0, b_lo = B0 - B_min nu/nu_b.
+        grad[2] += z[l.row_fill_hi(k)] * c.max_fill_fraction / c.base_tank_volume_m3;
+        grad[2] -= z[l.row_fill_lo(k)] * c.min_fill_fraction / c.base_tank_volume_m3;
+    }
+    grad
+}
