@@ -7,7 +7,7 @@ use octcd::currents::CurrentField;
 use octcd::model::{Constants, Design};
 use octcd::plan::{Planner, evaluate};
 use octcd::relax::{
-    RelaxError, RelaxMode, RelaxSettings, RelaxStatus, Relaxation, RelaxedPlanner, SolverFailure,
+    RelaxError, RelaxMode, RelaxSettings, RelaxStatus, Relaxation, RelaxedPlanner, SolverStatus,
 };
 use proptest::prelude::*;
 
@@ -227,7 +227,7 @@ fn an_unfinished_solve_is_an_error_naming_the_status() {
         let error = relaxation.solve(&c.base_design(), mode).unwrap_err();
         assert_eq!(
             error,
-            RelaxError::NotSolved { status: SolverFailure::MaxIterations, iterations: 1 }
+            RelaxError::NotSolved { status: SolverStatus::MaxIterations, iterations: 1 }
         );
         assert!(error.to_string().contains("MaxIterations"), "{error}");
     }

@@ -35,9 +35,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::model::InvalidSetting;
 
+/// Clarabel's status, re-exported so that callers can match on [`RelaxError::NotSolved`]
+/// without depending on Clarabel themselves.
+pub use clarabel::solver::SolverStatus;
 pub use planner::RelaxedPlanner;
 pub use settings::RelaxSettings;
-pub use solution::{RelaxSolution, RelaxStatus, SolverFailure, classify_status};
+pub use solution::{RelaxSolution, RelaxStatus, classify_status};
 pub use solve::Relaxation;
 
 /// Largest weight a forbidden cell may hold: the upper bound of its weight is this instead of 0.
@@ -78,8 +81,8 @@ pub enum RelaxError {
     /// Clarabel stopped without a usable solution.
     #[error("the relaxation solver stopped with status {status} after {iterations} iterations")]
     NotSolved {
-        /// Clarabel's status.
-        status: SolverFailure,
+        /// Clarabel's status, as Clarabel gives it (never `Solved` or `AlmostSolved`).
+        status: SolverStatus,
         /// Iterations done.
         iterations: u32,
     },

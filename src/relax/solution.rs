@@ -27,53 +27,15 @@ impl std::fmt::Display for RelaxStatus {
     }
 }
 
-/// How a relaxation solve ended without a usable answer: Clarabel's status, by its name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum SolverFailure {
-    /// The solver did not run.
-    Unsolved,
-    /// Certificate of primal infeasibility (cannot happen for a valid grid: a path is feasible).
-    PrimalInfeasible,
-    /// Certificate of dual infeasibility (cannot happen: the objective is bounded).
-    DualInfeasible,
-    /// Primal infeasibility at reduced accuracy.
-    AlmostPrimalInfeasible,
-    /// Dual infeasibility at reduced accuracy.
-    AlmostDualInfeasible,
-    /// The iteration limit ([`RelaxSettings::max_iterations`](super::RelaxSettings::max_iterations)) was reached.
-    MaxIterations,
-    /// The time limit was reached.
-    MaxTime,
-    /// A numerical error in the solver.
-    NumericalError,
-    /// The solver stopped for lack of progress.
-    InsufficientProgress,
-    /// A user callback stopped the solver.
-    CallbackTerminated,
-}
-
-impl std::fmt::Display for SolverFailure {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        std::fmt::Debug::fmt(self, f)
-    }
-}
-
-/// Maps Clarabel's status to the project's: `Solved` and `AlmostSolved` are answers, everything
-/// else a failure named as Clarabel names it.
-pub fn classify_status(status: SolverStatus) -> Result<RelaxStatus, SolverFailure> {
+/// Splits Clarabel's status into an answer and a failure: `Solved` and `AlmostSolved` are
+/// answers ([`RelaxStatus`]); any other status is returned as it is, and
+/// [`RelaxError::NotSolved`](super::RelaxError::NotSolved) carries it (its `Display` is
+/// Clarabel's name for it, `MaxIterations` and so on).
+pub fn classify_status(status: SolverStatus) -> Result<RelaxStatus, SolverStatus> {
     match status {
         SolverStatus::Solved => Ok(RelaxStatus::Solved),
         SolverStatus::AlmostSolved => Ok(RelaxStatus::AlmostSolved),
-        SolverStatus::Unsolved => Err(SolverFailure::Unsolved),
-        SolverStatus::PrimalInfeasible => Err(SolverFailure::PrimalInfeasible),
-        SolverStatus::DualInfeasible => Err(SolverFailure::DualInfeasible),
-        SolverStatus::AlmostPrimalInfeasible => Err(SolverFailure::AlmostPrimalInfeasible),
-        SolverStatus::AlmostDualInfeasible => Err(SolverFailure::AlmostDualInfeasible),
-        SolverStatus::MaxIterations => Err(SolverFailure::MaxIterations),
-        SolverStatus::MaxTime => Err(SolverFailure::MaxTime),
-        SolverStatus::NumericalError => Err(SolverFailure::NumericalError),
-        SolverStatus::InsufficientProgress => Err(SolverFailure::InsufficientProgress),
-        SolverStatus::CallbackTerminated => Err(SolverFailure::CallbackTerminated),
+        failure => Err(failure),
     }
 }
 
@@ -152,20 +114,24 @@ mod tests {
         use SolverStatus::*;
         assert_eq!(classify_status(Solved), Ok(RelaxStatus::Solved));
         assert_eq!(classify_status(AlmostSolved), Ok(RelaxStatus::AlmostSolved));
-        for (status, failure) in [
-            (Unsolved, SolverFailure::Unsolved),
-            (PrimalInfeasible, SolverFailure::PrimalInfeasible),
-            (DualInfeasible, SolverFailure::DualInfeasible),
-            (AlmostPrimalInfeasible, SolverFailure::AlmostPrimalInfeasible),
-            (AlmostDualInfeasible, SolverFailure::AlmostDualInfeasible),
-            (MaxIterations, SolverFailure::MaxIterations),
-            (MaxTime, SolverFailure::MaxTime),
-            (NumericalError, SolverFailure::NumericalError),
-            (InsufficientProgress, SolverFailure::InsufficientProgress),
-            (CallbackTerminated, SolverFailure::CallbackTerminated),
+        for status in [
+            Unsolved,
+            PrimalInfeasible,
+            DualInfeasible,
+            AlmostPrimalInfeasible,
+            AlmostDualInfeasible,
+            MaxIterations,
+            MaxTime,
+            NumericalError,
+            InsufficientProgress,
+            CallbackTerminated,
         ] {
-            assert_eq!(classify_status(status), Err(failure));
-            assert_eq!(failure.to_string(), format!("{status:?}"));
+            assert_eq!(classify_status(status), Err(status));
+            let error = crate::relax::RelaxError::NotSolved { status, iterations: 3 };
+            assert_eq!(
+                error.to_string(),
+                format!("the relaxation solver stopped with status {status:?} after 3 iterations")
+            );
         }
     }
 }
