@@ -294,6 +294,65 @@ fn relaxed_planner_fits_the_planner_trait() {
     assert!(solution.value_kw >= dp - BOUND_TOLERANCE_KW);
 }
 
+/// `plan --planner relaxed` in one call: the same numbers as solving the two programs and the
+/// exact DP separately (what the CLI did by hand), and the smoothed optimum's rounded path.
+#[test]
+fn relaxed_planner_summary_is_what_plan_relaxed_reports() {
+    let c = Constants::default();
+    let g = default_window(48, 9);
+    let design = Design::from_array([22.0, 495.0, 18.824]);
+    let cells = Cells::new(&g, &c, &design);
+    let mut separate = Relaxation::new(&g, &c, &RelaxSettings::default()).unwrap();
+    let bound = separate.bound(&design).unwrap();
+    let smoothed = separate.smoothed(&design).unwrap();
+
+    let mut planner =
+        RelaxedPlanner::new(c.clone(), design, RelaxSettings::default(), RelaxMode::Smoothed);
+    let (path, summary) = planner.plan_with_summary(&cells).unwrap();
+    assert_eq!(path, smoothed.rounded_path(&cells));
+    assert_eq!(path, planner.plan(&cells).unwrap(), "the same path as the Planner trait gives");
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+    assert!(close(summary.bound_kw, bound.value_kw), "{summary:?}");
+    assert!(close(summary.smoothed_kw, smoothed.value_kw), "{summary:?}");
+    let gradient = smoothed.gradient_kw.unwrap();
+    assert!((0..3).all(|i| close(summary.gradient_kw[i], gradient[i])), "{summary:?}");
+    assert_eq!(summary.exact_dp_kw, dp_value(&cells));
+    assert!(summary.bound_kw >= summary.exact_dp_kw - BOUND_TOLERANCE_KW);
+    assert!(summary.smoothed_kw < summary.bound_kw, "smoothing and lambda lower the value here");
+    assert_eq!(summary.bound_solve.iterations, bound.iterations);
+    assert_eq!(summary.smoothed_solve.iterations, smoothed.iterations);
+    assert_eq!(summary.iterations(), bound.iterations + smoothed.iterations);
+    assert_eq!(summary.status(), RelaxStatus::Solved);
+    let solve_s = summary.bound_solve.solve_s + summary.smoothed_solve.solve_s;
+    assert!(summary.solve_s() == solve_s && solve_s > 0.0);
+    assert!(summary.smoothed_solve.wall_s >= summary.smoothed_solve.solve_s);
+
+    // A bound planner rounds the LP instead, with the same summary numbers.
+    let mut planner =
+        RelaxedPlanner::new(c.clone(), design, RelaxSettings::default(), RelaxMode::Bound);
+    let (path, other) = planner.plan_with_summary(&cells).unwrap();
+    assert_eq!(path, bound.rounded_path(&cells));
+    assert!(
+        close(other.bound_kw, summary.bound_kw) && close(other.smoothed_kw, summary.smoothed_kw)
+    );
+
+    // Failures are errors, kept for `last`.
+    let mut planner = RelaxedPlanner::new(
+        c.clone(),
+        c.base_design(),
+        RelaxSettings::default(),
+        RelaxMode::Smoothed,
+    );
+    assert_eq!(planner.plan_with_summary(&cells).unwrap_err(), RelaxError::CellsMismatch);
+    assert_eq!(planner.last(), Some(&Err(RelaxError::CellsMismatch)));
+    let settings = RelaxSettings { max_iterations: 1, ..RelaxSettings::default() };
+    let mut planner = RelaxedPlanner::new(c.clone(), design, settings, RelaxMode::Smoothed);
+    assert!(matches!(
+        planner.plan_with_summary(&cells).unwrap_err(),
+        RelaxError::NotSolved { status: SolverStatus::MaxIterations, .. }
+    ));
+}
+
 /// The gaps between the LP bound and the exact DP on the embedded default data (720 hourly steps,
 /// 17 depths) at the baseline and two other designs of the paper; run with `--nocapture` to see
 /// them.

@@ -38,7 +38,7 @@ use crate::model::InvalidSetting;
 /// Clarabel's status, re-exported so that callers can match on [`RelaxError::NotSolved`]
 /// without depending on Clarabel themselves.
 pub use clarabel::solver::SolverStatus;
-pub use planner::RelaxedPlanner;
+pub use planner::{RelaxedPlanner, RelaxedSummary, SolveSummary};
 pub use settings::RelaxSettings;
 pub use solution::{RelaxSolution, RelaxStatus, classify_status};
 pub use solve::Relaxation;

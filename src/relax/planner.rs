@@ -1,10 +1,10 @@
 //! [`RelaxedPlanner`]: the relaxation behind the crate's one inner-loop interface
 //! ([`Planner`]), rounded to the grid.
 
-use super::{RelaxError, RelaxMode, RelaxSettings, RelaxSolution, Relaxation};
+use super::{RelaxError, RelaxMode, RelaxSettings, RelaxSolution, RelaxStatus, Relaxation};
 use crate::cells::Cells;
 use crate::model::{Constants, Design};
-use crate::plan::{PlanError, Planner};
+use crate::plan::{DpPlanner, PlanError, Planner, evaluate};
 
 /// The relaxation as a [`Planner`]: solves the LP or the smoothed program at its design and
 /// returns the rounded path ([`RelaxSolution::rounded_path`]).
@@ -12,6 +12,27 @@ use crate::plan::{PlanError, Planner};
 /// When the solver stops without a solution (or the cells were not built from this planner's
 /// design) `plan` returns the error; [`RelaxedPlanner::last`] keeps the last outcome and
 /// [`RelaxedPlanner::try_plan`] also returns the solution (bound, gradient, status).
+/// [`RelaxedPlanner::plan_with_summary`] is what `octcd plan --planner relaxed` reports: both
+/// programs, the exact DP value and the two solves, in one call.
+///
+/// ```
+/// use octcd::{cells::{Cells, SpeedGrid}, currents::CurrentField, model::Constants};
+/// use octcd::relax::{RelaxMode, RelaxSettings, RelaxStatus, RelaxedPlanner};
+///
+/// let constants = Constants::default();
+/// let grid = SpeedGrid::new(&CurrentField::embedded_default(), &constants, 9).unwrap();
+/// let design = constants.base_design();
+/// let cells = Cells::new(&grid, &constants, &design);
+/// let mut planner =
+///     RelaxedPlanner::new(constants, design, RelaxSettings::default(), RelaxMode::Smoothed);
+/// let (path, summary) = planner.plan_with_summary(&cells).unwrap();
+/// assert_eq!(path.len(), grid.steps());
+/// assert!(summary.bound_kw >= summary.exact_dp_kw - 1e-4, "the LP bounds the DP");
+/// let [d_kw_per_m, _pg, _nu] = summary.gradient_kw;
+/// assert!(d_kw_per_m > 0.0);
+/// assert_eq!(summary.iterations(), summary.bound_solve.iterations + summary.smoothed_solve.iterations);
+/// assert!(matches!(summary.status(), RelaxStatus::Solved | RelaxStatus::AlmostSolved));
+/// ```
 #[derive(Debug)]
 pub struct RelaxedPlanner {
     constants: Constants,
@@ -60,6 +81,119 @@ impl RelaxedPlanner {
         };
         let solution = relaxation.solve(&self.design, self.mode)?;
         Ok((solution.rounded_path(cells), solution))
+    }
+
+    /// Everything `plan --planner relaxed` reports, in one call: the LP bound and the smoothed
+    /// relaxation at this planner's design (both solved on the same structure), the smoothed
+    /// value's gradient, the exact DP value on `cells`, and both solves' status, iterations and
+    /// times. The path is the planner's mode rounded to the grid, the same path
+    /// [`Planner::plan`] gives (`RelaxMode::Smoothed` for the CLI's relaxed planner).
+    ///
+    /// `cells` must be built from this planner's design ([`RelaxError::CellsMismatch`]
+    /// otherwise); a solve that stops without an answer is [`RelaxError::NotSolved`]. The
+    /// outcome of the mode's solve is kept for [`RelaxedPlanner::last`].
+    pub fn plan_with_summary(
+        &mut self,
+        cells: &Cells<'_>,
+    ) -> Result<(Vec<usize>, RelaxedSummary), RelaxError> {
+        let outcome = self.solve_both(cells);
+        self.last =
+            Some(outcome.as_ref().map(|(solution, _)| solution.clone()).map_err(Clone::clone));
+        let (solution, summary) = outcome?;
+        Ok((solution.rounded_path(cells), summary))
+    }
+
+    /// Both programs on `cells`: the mode's solution and the summary.
+    fn solve_both(
+        &mut self,
+        cells: &Cells<'_>,
+    ) -> Result<(RelaxSolution, RelaxedSummary), RelaxError> {
+        let (_, first) = self.try_plan(cells)?;
+        let other_mode = match self.mode {
+            RelaxMode::Bound => RelaxMode::Smoothed,
+            RelaxMode::Smoothed => RelaxMode::Bound,
+        };
+        let relaxation = self.relaxation.as_mut().expect("try_plan built the relaxation");
+        let other = relaxation.solve(&self.design, other_mode)?;
+        let (bound, smoothed) = match self.mode {
+            RelaxMode::Bound => (&first, &other),
+            RelaxMode::Smoothed => (&other, &first),
+        };
+        let gradient_kw = smoothed.gradient_kw.expect("the smoothed program has a gradient");
+        let exact = evaluate(cells, &DpPlanner::default().solve(cells));
+        let summary = RelaxedSummary {
+            bound_kw: bound.value_kw,
+            smoothed_kw: smoothed.value_kw,
+            gradient_kw,
+            exact_dp_kw: exact.mean_net_power_kw,
+            bound_solve: SolveSummary::of(bound),
+            smoothed_solve: SolveSummary::of(smoothed),
+        };
+        Ok((first, summary))
+    }
+}
+
+/// What [`RelaxedPlanner::plan_with_summary`] reports besides the path: the fields of
+/// `plan --planner relaxed` (README, "octcd plan").
+#[derive(Debug, Clone, PartialEq)]
+pub struct RelaxedSummary {
+    /// The LP optimum (lambda = 0, no smoothing), kW: at least the exact DP value, up to the
+    /// solver's tolerance.
+    pub bound_kw: f64,
+    /// The smoothed relaxation's value, kW.
+    pub smoothed_kw: f64,
+    /// d smoothed_kw / d(d, Pg, nu), in kW/m, kW/kW, kW/m³ (envelope theorem).
+    pub gradient_kw: [f64; 3],
+    /// The exact full-horizon DP value on the same cells (same design), kW.
+    pub exact_dp_kw: f64,
+    /// The LP bound's solve.
+    pub bound_solve: SolveSummary,
+    /// The smoothed program's solve.
+    pub smoothed_solve: SolveSummary,
+}
+
+impl RelaxedSummary {
+    /// The worse of the two statuses: `AlmostSolved` if either solve was only almost solved.
+    pub fn status(&self) -> RelaxStatus {
+        match (self.bound_solve.status, self.smoothed_solve.status) {
+            (RelaxStatus::Solved, RelaxStatus::Solved) => RelaxStatus::Solved,
+            _ => RelaxStatus::AlmostSolved,
+        }
+    }
+
+    /// Interior-point iterations of the two solves together.
+    pub fn iterations(&self) -> u32 {
+        self.bound_solve.iterations + self.smoothed_solve.iterations
+    }
+
+    /// Time in Clarabel's `solve()` of the two solves together, s.
+    pub fn solve_s(&self) -> f64 {
+        self.bound_solve.solve_s + self.smoothed_solve.solve_s
+    }
+}
+
+/// How one solve went: [`RelaxSolution`]'s status, iterations and times, without the weights.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveSummary {
+    /// Solved or AlmostSolved.
+    pub status: RelaxStatus,
+    /// Clarabel's interior-point iterations.
+    pub iterations: u32,
+    /// Time in Clarabel's `solve()`, s ([`RelaxSolution::solve_s`]).
+    pub solve_s: f64,
+    /// Time of the whole solve call, s ([`RelaxSolution::wall_s`]).
+    pub wall_s: f64,
+}
+
+impl SolveSummary {
+    /// The summary of `solution`.
+    pub fn of(solution: &RelaxSolution) -> SolveSummary {
+        SolveSummary {
+            status: solution.status,
+            iterations: solution.iterations,
+            solve_s: solution.solve_s,
+            wall_s: solution.wall_s,
+        }
     }
 }
 
