@@ -1,13 +1,14 @@
 //! The convex relaxation on the synthetic Florida Current (README "Speed"): the smoothed QP at
 //! 720 x 17 (target <= 150 ms on one core) and 168 x 17 (target <= 30 ms), its growth with the
 //! number of steps and of depths, the LP bound, and what reusing the structure saves when the
-//! design changes. Every iteration solves at the next of a cycle of designs, so each solve is a
-//! re-solve for a new design, as in the outer loop.
+//! design changes, Clarabel's two sparse LDL solvers (qdldl, and faer with `--features faer`)
+//! at 720 and 8760 steps. Every iteration solves at the next of a cycle of designs, so each
+//! solve is a re-solve for a new design, as in the outer loop.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use octcd::cells::SpeedGrid;
 use octcd::model::{Constants, Design};
-use octcd::relax::{RelaxMode, RelaxSettings, Relaxation};
+use octcd::relax::{DirectSolveMethod, RelaxMode, RelaxSettings, Relaxation};
 use octcd::synth::{SynthSettings, generate};
 use std::hint::black_box;
 use std::time::Duration;
@@ -106,5 +107,37 @@ fn relaxation(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, relaxation);
+/// The smoothed solve for a new design with each of Clarabel's LDL solvers: qdldl, and faer
+/// (octcd's `faer` feature) on rayon's threads (Clarabel's `max_threads = 0`, here the 2 cores)
+/// and on one thread. docs/relaxation.md, Measurements.
+fn solve_methods(c: &mut Criterion) {
+    let constants = Constants::default();
+    let one_thread = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let methods = [
+        ("qdldl", DirectSolveMethod::Qdldl, false),
+        #[cfg(feature = "faer")]
+        ("faer", DirectSolveMethod::Faer, false),
+        #[cfg(feature = "faer")]
+        ("faer_1thread", DirectSolveMethod::Faer, true),
+    ];
+    for (group_name, days, seconds) in
+        [("relax/solve_method_720x17", 30.0, 10), ("relax/smoothed_8760x17", 365.0, 40)]
+    {
+        let month_or_year = grid(days, 17);
+        let mut group = c.benchmark_group(group_name);
+        group.sample_size(10).measurement_time(Duration::from_secs(seconds));
+        for &(name, method, single) in &methods {
+            let settings =
+                RelaxSettings { direct_solve_method: method, ..RelaxSettings::default() };
+            let mut r = Relaxation::new(&month_or_year, &constants, &settings).unwrap();
+            let mut solve = cycle(&mut r, RelaxMode::Smoothed);
+            let mut run = || if single { one_thread.install(&mut solve) } else { solve() };
+            run();
+            group.bench_function(name, |b| b.iter(&mut run));
+        }
+        group.finish();
+    }
+}
+
+criterion_group!(benches, relaxation, solve_methods);
 criterion_main!(benches);

@@ -7,7 +7,8 @@ use octcd::currents::CurrentField;
 use octcd::model::{Constants, Design};
 use octcd::plan::{Planner, evaluate};
 use octcd::relax::{
-    RelaxError, RelaxMode, RelaxSettings, RelaxStatus, Relaxation, RelaxedPlanner, SolverStatus,
+    DirectSolveMethod, RelaxError, RelaxMode, RelaxSettings, RelaxSolution, RelaxStatus,
+    Relaxation, RelaxedPlanner, SolverStatus,
 };
 use proptest::prelude::*;
 
@@ -266,6 +267,45 @@ fn reused_solver_matches_a_fresh_one() {
     }
 }
 
+/// Every LDL solver octcd is built with (qdldl; faer with `--features faer`) is the one that
+/// factors when named, and gives the same answers as qdldl.
+#[test]
+fn every_direct_solve_method_gives_the_same_answers() {
+    let c = Constants::default();
+    let g = default_window(72, 9);
+    let methods = [
+        DirectSolveMethod::Qdldl,
+        #[cfg(feature = "faer")]
+        DirectSolveMethod::Faer,
+    ];
+    let designs = [[20.0, 700.0, 31.215], [22.0, 495.0, 18.824], [12.0, 300.0, 8.0]];
+    let mut reference = Vec::new();
+    for method in methods {
+        let settings = RelaxSettings { direct_solve_method: method, ..RelaxSettings::default() };
+        let mut relaxation = Relaxation::new(&g, &c, &settings).unwrap();
+        let solves =
+            designs.into_iter().flat_map(|d| [(d, RelaxMode::Bound), (d, RelaxMode::Smoothed)]);
+        for (i, (d, mode)) in solves.enumerate() {
+            let s = relaxation.solve(&Design::from_array(d), mode).unwrap();
+            assert_eq!(s.linear_solver, method.clarabel_name(), "{method:?}");
+            assert!(s.factor_nonzeros > 0);
+            let Some(r) = reference.get(i) else {
+                reference.push(s);
+                continue;
+            };
+            let r: &RelaxSolution = r;
+            let close = |a: f64, b: f64, tol: f64| (a - b).abs() < tol * b.abs().max(1.0);
+            assert!(close(s.value_kw, r.value_kw, 1e-6), "{method:?} {d:?} {mode:?}");
+            if let (Some(a), Some(b)) = (s.gradient_kw, r.gradient_kw) {
+                assert!(
+                    (0..3).all(|k| close(a[k], b[k], 1e-4)),
+                    "{method:?} {d:?}: {a:?} vs {b:?}"
+                );
+            }
+        }
+    }
+}
+
 /// The relaxed planner through the crate's one inner-loop interface.
 #[test]
 fn relaxed_planner_fits_the_planner_trait() {
@@ -387,4 +427,80 @@ fn relaxation_can_move_between_threads() {
     assert_send::<Relaxation>();
     assert_send::<RelaxedPlanner>();
     assert_send::<RelaxError>();
+}
+
+/// Peak memory of one relaxed plan at a size given by the environment, for the size limit and
+/// the solve-method comparison (docs/relaxation.md, Size limit; the command is there). Ignored:
+/// it is a measurement, run one size per process under `/usr/bin/time -v`.
+///
+/// - `OCTCD_PROBE_STEPS`: hourly steps of the synthetic Florida Current, on 17 depths (720);
+/// - `OCTCD_PROBE_METHOD`: `direct_solve_method`, `qdldl` or `faer` (qdldl);
+/// - `OCTCD_PROBE_SOLVES`: `plan` for what `plan --planner relaxed` does (both programs on one
+///   structure, both solvers kept, and the exact DP), `smoothed` for one smoothed solve (plan).
+#[test]
+#[ignore = "a measurement: run one size per process under /usr/bin/time -v"]
+fn relaxed_plan_memory_probe() {
+    let var = |name: &str, default: &str| std::env::var(name).unwrap_or(default.to_string());
+    let steps: usize = var("OCTCD_PROBE_STEPS", "720").parse().expect("OCTCD_PROBE_STEPS");
+    let method = var("OCTCD_PROBE_METHOD", "qdldl");
+    let settings: RelaxSettings = toml::from_str(&format!("direct_solve_method = \"{method}\""))
+        .expect("OCTCD_PROBE_METHOD: qdldl, or faer with --features faer");
+    let c = Constants::default();
+    let days = steps as f64 / 24.0;
+    let field = octcd::synth::generate(&octcd::synth::SynthSettings { days, ..Default::default() })
+        .unwrap();
+    let g = SpeedGrid::new(&field, &c, 17).unwrap();
+    assert_eq!(g.steps(), steps);
+    let design = c.base_design();
+    let cells = Cells::new(&g, &c, &design);
+    // Peak resident memory so far (Linux), to split the total between the stages.
+    let peak_mb = || {
+        let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+        let line = status.lines().find(|l| l.starts_with("VmHWM:")).unwrap_or("VmHWM: 0 kB");
+        line.split_whitespace().nth(1).and_then(|kb| kb.parse::<f64>().ok()).unwrap_or(0.0) / 1024.0
+    };
+    eprintln!("probe: peak {:.1} MB with the grid and cells", peak_mb());
+    let structure = Relaxation::new(&g, &c, &settings).unwrap();
+    eprintln!("probe: peak {:.1} MB with the relaxation's structure", peak_mb());
+    drop(structure);
+    let started = std::time::Instant::now();
+    match var("OCTCD_PROBE_SOLVES", "plan").as_str() {
+        "plan" => {
+            let mut planner = RelaxedPlanner::new(c.clone(), design, settings, RelaxMode::Smoothed);
+            let (path, summary) = planner.plan_with_summary(&cells).unwrap();
+            assert_eq!(path.len(), steps);
+            assert!(summary.bound_kw >= summary.exact_dp_kw - BOUND_TOLERANCE_KW);
+            eprintln!(
+                "probe: {steps} x 17, {method}, plan: bound {:.4} kW, smoothed {:.4} kW, DP {:.4} \
+                 kW, {} + {} iterations, solves {:.3} + {:.3} s, wall {:.3} s, {} with {} \
+                 nonzeros in L",
+                summary.bound_kw,
+                summary.smoothed_kw,
+                summary.exact_dp_kw,
+                summary.bound_solve.iterations,
+                summary.smoothed_solve.iterations,
+                summary.bound_solve.solve_s,
+                summary.smoothed_solve.solve_s,
+                started.elapsed().as_secs_f64(),
+                planner.last().unwrap().as_ref().unwrap().linear_solver,
+                planner.last().unwrap().as_ref().unwrap().factor_nonzeros,
+            );
+        }
+        "smoothed" => {
+            let solution = Relaxation::new(&g, &c, &settings).unwrap().smoothed(&design).unwrap();
+            assert!(solution.gradient_kw.unwrap().iter().all(|x| x.is_finite()));
+            eprintln!(
+                "probe: {steps} x 17, {method}, smoothed {:.4} kW, {} iterations, solve {:.3} s, \
+                 wall {:.3} s, {} with {} nonzeros in L",
+                solution.value_kw,
+                solution.iterations,
+                solution.solve_s,
+                started.elapsed().as_secs_f64(),
+                solution.linear_solver,
+                solution.factor_nonzeros,
+            );
+        }
+        other => panic!("OCTCD_PROBE_SOLVES: plan or smoothed, not {other}"),
+    }
+    eprintln!("probe: peak {:.1} MB at the end", peak_mb());
 }

@@ -39,7 +39,7 @@ use crate::model::InvalidSetting;
 /// without depending on Clarabel themselves.
 pub use clarabel::solver::SolverStatus;
 pub use planner::{RelaxedPlanner, RelaxedSummary, SolveSummary};
-pub use settings::RelaxSettings;
+pub use settings::{DirectSolveMethod, RelaxSettings};
 pub use solution::{RelaxSolution, RelaxStatus, classify_status};
 pub use solve::Relaxation;
 

@@ -35,6 +35,33 @@ pub struct RelaxSettings {
     /// answers (tests/relax.rs), 10–17 % faster per new design (docs/relaxation.md,
     /// Measurements).
     pub reuse_solver: bool,
+    /// Clarabel's sparse LDL factorization of the KKT system (`direct_solve_method`): `"qdldl"`
+    /// or, when octcd is built with its `faer` feature, `"faer"` (docs/relaxation.md,
+    /// Measurements).
+    pub direct_solve_method: DirectSolveMethod,
+}
+
+/// Which of Clarabel's sparse LDL solvers factors the KKT system. Written in lower case in a
+/// scenario file; any other name is rejected when the file is read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DirectSolveMethod {
+    /// Clarabel's own QDLDL (built in).
+    Qdldl,
+    /// The faer crate's sparse LDL (octcd's `faer` feature, Clarabel's `faer-sparse`).
+    #[cfg(feature = "faer")]
+    Faer,
+}
+
+impl DirectSolveMethod {
+    /// The name Clarabel's `direct_solve_method` setting takes.
+    pub fn clarabel_name(self) -> &'static str {
+        match self {
+            DirectSolveMethod::Qdldl => "qdldl",
+            #[cfg(feature = "faer")]
+            DirectSolveMethod::Faer => "faer",
+        }
+    }
 }
 
 impl Default for RelaxSettings {
@@ -49,6 +76,7 @@ impl Default for RelaxSettings {
             gap_tolerance: 1e-8,
             feasibility_tolerance: 1e-8,
             reuse_solver: true,
+            direct_solve_method: DirectSolveMethod::Qdldl,
         }
     }
 }
@@ -96,6 +124,7 @@ impl RelaxSettings {
             // Data updates are refused once presolve or zero-dropping changed the structure.
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
+            .direct_solve_method(self.direct_solve_method.clarabel_name().to_string())
             .build()
             .expect("every field set here is valid for Clarabel")
     }
@@ -117,5 +146,11 @@ mod tests {
         let parsed: RelaxSettings = toml::from_str("weight_penalty_kw = 2.0").unwrap();
         assert_eq!(parsed.weight_penalty_kw, 2.0);
         assert!(toml::from_str::<RelaxSettings>("lambda = 2.0").is_err());
+        let parsed: RelaxSettings = toml::from_str(r#"direct_solve_method = "qdldl""#).unwrap();
+        assert_eq!(parsed.direct_solve_method, DirectSolveMethod::Qdldl);
+        let bad = toml::from_str::<RelaxSettings>(r#"direct_solve_method = "mkl""#).unwrap_err();
+        assert!(bad.to_string().contains("qdldl"), "{bad}");
+        let faer = toml::from_str::<RelaxSettings>(r#"direct_solve_method = "faer""#);
+        assert_eq!(faer.is_ok(), cfg!(feature = "faer"), "faer only with the faer feature");
     }
 }

@@ -63,6 +63,12 @@ pub struct RelaxSolution {
     /// For the smoothed program: d smoothed_kw / d(d, Pg, nu) in kW/m, kW/kW, kW/m³ (envelope
     /// theorem). `None` for the LP bound, which is only piecewise differentiable.
     pub gradient_kw: Option<[f64; 3]>,
+    /// The LDL solver that factored the KKT system, as Clarabel names it (`"qdldl"`, `"faer"`):
+    /// [`RelaxSettings::direct_solve_method`](super::RelaxSettings::direct_solve_method) at work.
+    pub linear_solver: String,
+    /// Nonzeros of the KKT factor L (Clarabel's `info.linsolver.nnzL`), the part of the solver's
+    /// memory that depends on the ordering.
+    pub factor_nonzeros: usize,
 }
 
 impl RelaxSolution {

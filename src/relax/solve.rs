@@ -170,6 +170,8 @@ impl Relaxation {
             solve_s,
             wall_s: 0.0,
             gradient_kw,
+            linear_solver: solver.info.linsolver.name.clone(),
+            factor_nonzeros: solver.info.linsolver.nnzL,
         };
         if !settings.reuse_solver || !solver.is_data_update_allowed() {
             *slot = None;
