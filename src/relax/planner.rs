@@ -71,16 +71,22 @@ impl RelaxedPlanner {
         &mut self,
         cells: &Cells<'_>,
     ) -> Result<(Vec<usize>, RelaxSolution), RelaxError> {
+        let (design, mode) = (self.design, self.mode);
+        let solution = self.relaxation_for(cells)?.solve(&design, mode)?;
+        Ok((solution.rounded_path(cells), solution))
+    }
+
+    /// The relaxation of `cells`' grid (built on a new grid), once `cells` is checked to be of
+    /// this planner's design.
+    fn relaxation_for(&mut self, cells: &Cells<'_>) -> Result<&mut Relaxation, RelaxError> {
         let own = Cells::new(cells.grid, &self.constants, &self.design);
         if own.allowed != cells.allowed || own.p_oct_kw != cells.p_oct_kw {
             return Err(RelaxError::CellsMismatch);
         }
-        let relaxation = match &mut self.relaxation {
-            Some(r) if *r.grid() == *cells.grid => r,
-            slot => slot.insert(Relaxation::new(cells.grid, &self.constants, &self.settings)?),
-        };
-        let solution = relaxation.solve(&self.design, self.mode)?;
-        Ok((solution.rounded_path(cells), solution))
+        if !self.relaxation.as_ref().is_some_and(|r| *r.grid() == *cells.grid) {
+            self.relaxation = Some(Relaxation::new(cells.grid, &self.constants, &self.settings)?);
+        }
+        Ok(self.relaxation.as_mut().expect("built above for this grid"))
     }
 
     /// Everything `plan --planner relaxed` reports, in one call: the LP bound and the smoothed
@@ -103,19 +109,24 @@ impl RelaxedPlanner {
         Ok((solution.rounded_path(cells), summary))
     }
 
-    /// Both programs on `cells`: the mode's solution and the summary.
+    /// Both programs on `cells`: the mode's solution and the summary. The other mode's solver
+    /// is released before the mode's is built, so the peak memory is that of one solver
+    /// (docs/relaxation.md, Size limit); the mode's is kept for the next plan.
     fn solve_both(
         &mut self,
         cells: &Cells<'_>,
     ) -> Result<(RelaxSolution, RelaxedSummary), RelaxError> {
-        let (_, first) = self.try_plan(cells)?;
-        let other_mode = match self.mode {
+        let (design, mode) = (self.design, self.mode);
+        let other_mode = match mode {
             RelaxMode::Bound => RelaxMode::Smoothed,
             RelaxMode::Smoothed => RelaxMode::Bound,
         };
-        let relaxation = self.relaxation.as_mut().expect("try_plan built the relaxation");
-        let other = relaxation.solve(&self.design, other_mode)?;
-        let (bound, smoothed) = match self.mode {
+        let relaxation = self.relaxation_for(cells)?;
+        let other = relaxation.solve(&design, other_mode);
+        relaxation.release_solver(other_mode);
+        let other = other?;
+        let first = relaxation.solve(&design, mode)?;
+        let (bound, smoothed) = match mode {
             RelaxMode::Bound => (&first, &other),
             RelaxMode::Smoothed => (&other, &first),
         };
@@ -206,5 +217,33 @@ impl Planner for RelaxedPlanner {
             .map_err(|e| PlanError(Box::new(e.clone())));
         self.last = Some(outcome.map(|(_, solution)| solution));
         path
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cells::SpeedGrid;
+    use crate::currents::CurrentField;
+
+    /// The summary's other solve gives its solver back before the mode's is built, so that a
+    /// relaxed plan peaks at one solver's memory (docs/relaxation.md, Size limit); the mode's
+    /// is kept for the next plan, and a later `plan` still reuses it.
+    #[test]
+    fn the_summary_keeps_only_the_modes_solver() {
+        let c = Constants::default();
+        let mut g = SpeedGrid::new(&CurrentField::embedded_default(), &c, 5).unwrap();
+        g.speed_m_s.truncate(24 * 5);
+        let design = c.base_design();
+        let cells = Cells::new(&g, &c, &design);
+        for mode in [RelaxMode::Smoothed, RelaxMode::Bound] {
+            let mut planner =
+                RelaxedPlanner::new(c.clone(), design, RelaxSettings::default(), mode);
+            planner.plan_with_summary(&cells).unwrap();
+            let other =
+                if mode == RelaxMode::Bound { RelaxMode::Smoothed } else { RelaxMode::Bound };
+            let relaxation = planner.relaxation.as_ref().unwrap();
+            assert!(relaxation.keeps_solver(mode) && !relaxation.keeps_solver(other), "{mode:?}");
+        }
     }
 }

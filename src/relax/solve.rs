@@ -104,6 +104,25 @@ impl Relaxation {
         self.solve(design, RelaxMode::Smoothed)
     }
 
+    /// Drops the solver kept for `mode` ([`RelaxSettings::reuse_solver`]), which holds most of
+    /// a solve's memory (docs/relaxation.md, Size limit); the next solve in that mode builds a
+    /// new one from the cached matrices.
+    pub fn release_solver(&mut self, mode: RelaxMode) {
+        match mode {
+            RelaxMode::Bound => self.bound_solver = None,
+            RelaxMode::Smoothed => self.smoothed_solver = None,
+        }
+    }
+
+    /// Whether a solver is kept for `mode`.
+    #[cfg(test)]
+    pub(super) fn keeps_solver(&self, mode: RelaxMode) -> bool {
+        match mode {
+            RelaxMode::Bound => self.bound_solver.is_some(),
+            RelaxMode::Smoothed => self.smoothed_solver.is_some(),
+        }
+    }
+
     /// [`Relaxation::bound`] or [`Relaxation::smoothed`].
     pub fn solve(&mut self, design: &Design, mode: RelaxMode) -> Result<RelaxSolution, RelaxError> {
         let start = Instant::now();
