@@ -7,7 +7,7 @@ use octcd::currents::CurrentField;
 use octcd::model::{Constants, Design};
 use octcd::plan::{Planner, evaluate};
 use octcd::relax::{
-    DirectSolveMethod, RelaxError, RelaxMode, RelaxSettings, RelaxSolution, RelaxStatus,
+    DirectSolveMethod, MAX_CELLS, RelaxError, RelaxMode, RelaxSettings, RelaxSolution, RelaxStatus,
     Relaxation, RelaxedPlanner, SolverStatus,
 };
 use proptest::prelude::*;
@@ -418,6 +418,40 @@ fn bound_is_at_least_the_dp_on_the_default_data() {
         assert!(bound.value_kw >= dp - BOUND_TOLERANCE_KW);
         assert!(rounded <= dp + 1e-9);
     }
+}
+
+/// Issue 9: `plan --planner relaxed` on 192 000 steps grew to 7.4 GB. A grid one step above
+/// the limit is refused by `Relaxation::new` (before the structure is built) and by the
+/// planner, naming the limit and the grid and pointing to the soft planner.
+#[test]
+fn a_grid_above_the_size_limit_is_refused() {
+    let c = Constants::default();
+    let depths_m = default_window(1, 17).depths_m;
+    let steps = MAX_CELLS / 17 + 1;
+    let g = SpeedGrid { depths_m, dt_h: 1.0, speed_m_s: vec![1.5; steps * 17] };
+    assert!(g.steps() * g.depth_count() > MAX_CELLS);
+    let expected = RelaxError::TooLarge { steps, depths: 17, cells: steps * 17, limit: MAX_CELLS };
+    let error = Relaxation::new(&g, &c, &RelaxSettings::default()).unwrap_err();
+    assert_eq!(error, expected);
+    let message = error.to_string();
+    for part in [MAX_CELLS.to_string(), format!("{steps} x 17 = {}", steps * 17)] {
+        assert!(message.contains(&part), "{message} lacks {part}");
+    }
+    assert!(
+        message.contains("--planner soft") && message.contains("--surrogate soft"),
+        "{message}"
+    );
+
+    let design = c.base_design();
+    let cells = Cells::new(&g, &c, &design);
+    let mut planner =
+        RelaxedPlanner::new(c.clone(), design, RelaxSettings::default(), RelaxMode::Smoothed);
+    assert_eq!(planner.plan_with_summary(&cells).unwrap_err(), expected);
+    assert!(planner.plan(&cells).is_err());
+
+    // One step fewer fits (the structure alone: no solve).
+    let g = SpeedGrid { speed_m_s: vec![1.5; (MAX_CELLS / 17) * 17], ..g };
+    assert!(Relaxation::new(&g, &c, &RelaxSettings::default()).is_ok());
 }
 
 /// The outer loop may keep one relaxation per thread or behind a mutex.

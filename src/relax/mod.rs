@@ -41,7 +41,7 @@ pub use clarabel::solver::SolverStatus;
 pub use planner::{RelaxedPlanner, RelaxedSummary, SolveSummary};
 pub use settings::{DirectSolveMethod, RelaxSettings};
 pub use solution::{RelaxSolution, RelaxStatus, classify_status};
-pub use solve::Relaxation;
+pub use solve::{MAX_CELLS, PEAK_BYTES_PER_CELL, Relaxation};
 
 /// Largest weight a forbidden cell may hold: the upper bound of its weight is this instead of 0.
 ///
@@ -77,6 +77,25 @@ pub enum RelaxError {
         steps: usize,
         /// Number of depths n_z.
         depths: usize,
+    },
+    /// The grid has more cells (steps x depths) than the relaxation accepts ([`MAX_CELLS`]):
+    /// its solver would need about [`PEAK_BYTES_PER_CELL`] bytes of memory per cell.
+    #[error(
+        "the relaxation is limited to {limit} cells (steps x depths, about {} MB of memory at \
+         {PEAK_BYTES_PER_CELL} bytes per cell), and this grid has {steps} x {depths} = {cells} \
+         cells; for long records use the soft planner (`--planner soft`, or `--surrogate soft` \
+         for optimize)",
+        limit * PEAK_BYTES_PER_CELL / 1_000_000
+    )]
+    TooLarge {
+        /// Number of steps K.
+        steps: usize,
+        /// Number of depths n_z.
+        depths: usize,
+        /// K x n_z.
+        cells: usize,
+        /// [`MAX_CELLS`].
+        limit: usize,
     },
     /// Clarabel stopped without a usable solution.
     #[error("the relaxation solver stopped with status {status} after {iterations} iterations")]

@@ -77,8 +77,11 @@ impl RelaxedPlanner {
     }
 
     /// The relaxation of `cells`' grid (built on a new grid), once `cells` is checked to be of
-    /// this planner's design.
+    /// this planner's design and within [`MAX_CELLS`](super::MAX_CELLS).
     fn relaxation_for(&mut self, cells: &Cells<'_>) -> Result<&mut Relaxation, RelaxError> {
+        // Before the planner's own copy of the cells, as Relaxation::new checks before its
+        // structure.
+        super::solve::check_size(cells.steps, cells.depth_count())?;
         let own = Cells::new(cells.grid, &self.constants, &self.design);
         if own.allowed != cells.allowed || own.p_oct_kw != cells.p_oct_kw {
             return Err(RelaxError::CellsMismatch);

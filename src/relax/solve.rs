@@ -55,18 +55,49 @@ impl std::fmt::Debug for Relaxation {
     }
 }
 
+/// The largest relaxation [`Relaxation::new`] builds, in cells (steps x depths): 500 000, for
+/// example 29 411 hourly steps (3.4 years) on 17 depths, or a year of 30-minute steps.
+///
+/// Measured (docs/relaxation.md, Size limit): the peak memory of a relaxed plan is about 4 MiB
+/// plus 2.07 KiB per cell, almost all of it inside Clarabel's solver, at 720, 2160 and 8760
+/// steps x 17 depths alike. 500 000 cells keep it at about 1 GiB; longer records are for the
+/// soft planner (`--planner soft`, `--surrogate soft`).
+pub const MAX_CELLS: usize = 500_000;
+
+/// Measured peak memory of a relaxed plan per cell, bytes (2.07 KiB; see [`MAX_CELLS`]).
+pub const PEAK_BYTES_PER_CELL: usize = 2_120;
+
+/// [`RelaxError::TooLarge`] unless steps x depths is at most [`MAX_CELLS`].
+pub(super) fn check_size(steps: usize, depths: usize) -> Result<(), RelaxError> {
+    match steps.checked_mul(depths) {
+        Some(cells) if cells <= MAX_CELLS => Ok(()),
+        cells => Err(RelaxError::TooLarge {
+            steps,
+            depths,
+            cells: cells.unwrap_or(usize::MAX),
+            limit: MAX_CELLS,
+        }),
+    }
+}
+
 impl Relaxation {
     /// Builds the sparsity structure for `grid` (A, P's pattern, cones) once.
+    ///
+    /// A grid of more than [`MAX_CELLS`] cells (steps x depths) is refused with
+    /// [`RelaxError::TooLarge`] before anything is allocated.
     pub fn new(
         grid: &SpeedGrid,
         constants: &Constants,
         settings: &RelaxSettings,
     ) -> Result<Relaxation, RelaxError> {
         settings.validate()?;
-        let (steps, depths) = (grid.steps(), grid.depth_count());
+        // No division by zero in steps() for a grid without depths.
+        let depths = grid.depth_count();
+        let steps = if depths == 0 { 0 } else { grid.steps() };
         if steps == 0 || depths < 2 {
             return Err(RelaxError::EmptyGrid { steps, depths });
         }
+        check_size(steps, depths)?;
         let program = Program::new(grid, constants, settings);
         Ok(Relaxation {
             p: program.penalty_pattern(),
@@ -229,4 +260,26 @@ fn gradient(
         grad[2] -= z[l.row_fill_lo(k)] * c.min_fill_fraction / c.base_tank_volume_m3;
     }
     grad
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_size_limit_is_inclusive() {
+        assert_eq!(check_size(MAX_CELLS / 17, 17), Ok(()));
+        assert_eq!(check_size(1, MAX_CELLS), Ok(()));
+        let error = check_size(1, MAX_CELLS + 1).unwrap_err();
+        assert_eq!(
+            error,
+            RelaxError::TooLarge {
+                steps: 1,
+                depths: MAX_CELLS + 1,
+                cells: MAX_CELLS + 1,
+                limit: MAX_CELLS
+            }
+        );
+        assert!(matches!(check_size(usize::MAX, 2), Err(RelaxError::TooLarge { .. })));
+    }
 }
