@@ -7,7 +7,8 @@ use octcd::currents::CurrentField;
 use octcd::model::{Constants, Design};
 use octcd::plan::{Planner, evaluate};
 use octcd::relax::{
-    RelaxError, RelaxMode, RelaxSettings, RelaxStatus, Relaxation, RelaxedPlanner, SolverFailure,
+    DirectSolveMethod, MAX_CELLS, RelaxError, RelaxMode, RelaxSettings, RelaxSolution, RelaxStatus,
+    Relaxation, RelaxedPlanner, SolverStatus,
 };
 use proptest::prelude::*;
 
@@ -227,7 +228,7 @@ fn an_unfinished_solve_is_an_error_naming_the_status() {
         let error = relaxation.solve(&c.base_design(), mode).unwrap_err();
         assert_eq!(
             error,
-            RelaxError::NotSolved { status: SolverFailure::MaxIterations, iterations: 1 }
+            RelaxError::NotSolved { status: SolverStatus::MaxIterations, iterations: 1 }
         );
         assert!(error.to_string().contains("MaxIterations"), "{error}");
     }
@@ -266,6 +267,45 @@ fn reused_solver_matches_a_fresh_one() {
     }
 }
 
+/// Every LDL solver octcd is built with (qdldl; faer with `--features faer`) is the one that
+/// factors when named, and gives the same answers as qdldl.
+#[test]
+fn every_direct_solve_method_gives_the_same_answers() {
+    let c = Constants::default();
+    let g = default_window(72, 9);
+    let methods = [
+        DirectSolveMethod::Qdldl,
+        #[cfg(feature = "faer")]
+        DirectSolveMethod::Faer,
+    ];
+    let designs = [[20.0, 700.0, 31.215], [22.0, 495.0, 18.824], [12.0, 300.0, 8.0]];
+    let mut reference = Vec::new();
+    for method in methods {
+        let settings = RelaxSettings { direct_solve_method: method, ..RelaxSettings::default() };
+        let mut relaxation = Relaxation::new(&g, &c, &settings).unwrap();
+        let solves =
+            designs.into_iter().flat_map(|d| [(d, RelaxMode::Bound), (d, RelaxMode::Smoothed)]);
+        for (i, (d, mode)) in solves.enumerate() {
+            let s = relaxation.solve(&Design::from_array(d), mode).unwrap();
+            assert_eq!(s.linear_solver, method.clarabel_name(), "{method:?}");
+            assert!(s.factor_nonzeros > 0);
+            let Some(r) = reference.get(i) else {
+                reference.push(s);
+                continue;
+            };
+            let r: &RelaxSolution = r;
+            let close = |a: f64, b: f64, tol: f64| (a - b).abs() < tol * b.abs().max(1.0);
+            assert!(close(s.value_kw, r.value_kw, 1e-6), "{method:?} {d:?} {mode:?}");
+            if let (Some(a), Some(b)) = (s.gradient_kw, r.gradient_kw) {
+                assert!(
+                    (0..3).all(|k| close(a[k], b[k], 1e-4)),
+                    "{method:?} {d:?}: {a:?} vs {b:?}"
+                );
+            }
+        }
+    }
+}
+
 /// The relaxed planner through the crate's one inner-loop interface.
 #[test]
 fn relaxed_planner_fits_the_planner_trait() {
@@ -292,6 +332,65 @@ fn relaxed_planner_fits_the_planner_trait() {
     let (path, solution) = planner.try_plan(&cells).unwrap();
     assert_eq!(path, solution.rounded_path(&cells));
     assert!(solution.value_kw >= dp - BOUND_TOLERANCE_KW);
+}
+
+/// `plan --planner relaxed` in one call: the same numbers as solving the two programs and the
+/// exact DP separately (what the CLI did by hand), and the smoothed optimum's rounded path.
+#[test]
+fn relaxed_planner_summary_is_what_plan_relaxed_reports() {
+    let c = Constants::default();
+    let g = default_window(48, 9);
+    let design = Design::from_array([22.0, 495.0, 18.824]);
+    let cells = Cells::new(&g, &c, &design);
+    let mut separate = Relaxation::new(&g, &c, &RelaxSettings::default()).unwrap();
+    let bound = separate.bound(&design).unwrap();
+    let smoothed = separate.smoothed(&design).unwrap();
+
+    let mut planner =
+        RelaxedPlanner::new(c.clone(), design, RelaxSettings::default(), RelaxMode::Smoothed);
+    let (path, summary) = planner.plan_with_summary(&cells).unwrap();
+    assert_eq!(path, smoothed.rounded_path(&cells));
+    assert_eq!(path, planner.plan(&cells).unwrap(), "the same path as the Planner trait gives");
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+    assert!(close(summary.bound_kw, bound.value_kw), "{summary:?}");
+    assert!(close(summary.smoothed_kw, smoothed.value_kw), "{summary:?}");
+    let gradient = smoothed.gradient_kw.unwrap();
+    assert!((0..3).all(|i| close(summary.gradient_kw[i], gradient[i])), "{summary:?}");
+    assert_eq!(summary.exact_dp_kw, dp_value(&cells));
+    assert!(summary.bound_kw >= summary.exact_dp_kw - BOUND_TOLERANCE_KW);
+    assert!(summary.smoothed_kw < summary.bound_kw, "smoothing and lambda lower the value here");
+    assert_eq!(summary.bound_solve.iterations, bound.iterations);
+    assert_eq!(summary.smoothed_solve.iterations, smoothed.iterations);
+    assert_eq!(summary.iterations(), bound.iterations + smoothed.iterations);
+    assert_eq!(summary.status(), RelaxStatus::Solved);
+    let solve_s = summary.bound_solve.solve_s + summary.smoothed_solve.solve_s;
+    assert!(summary.solve_s() == solve_s && solve_s > 0.0);
+    assert!(summary.smoothed_solve.wall_s >= summary.smoothed_solve.solve_s);
+
+    // A bound planner rounds the LP instead, with the same summary numbers.
+    let mut planner =
+        RelaxedPlanner::new(c.clone(), design, RelaxSettings::default(), RelaxMode::Bound);
+    let (path, other) = planner.plan_with_summary(&cells).unwrap();
+    assert_eq!(path, bound.rounded_path(&cells));
+    assert!(
+        close(other.bound_kw, summary.bound_kw) && close(other.smoothed_kw, summary.smoothed_kw)
+    );
+
+    // Failures are errors, kept for `last`.
+    let mut planner = RelaxedPlanner::new(
+        c.clone(),
+        c.base_design(),
+        RelaxSettings::default(),
+        RelaxMode::Smoothed,
+    );
+    assert_eq!(planner.plan_with_summary(&cells).unwrap_err(), RelaxError::CellsMismatch);
+    assert_eq!(planner.last(), Some(&Err(RelaxError::CellsMismatch)));
+    let settings = RelaxSettings { max_iterations: 1, ..RelaxSettings::default() };
+    let mut planner = RelaxedPlanner::new(c.clone(), design, settings, RelaxMode::Smoothed);
+    assert!(matches!(
+        planner.plan_with_summary(&cells).unwrap_err(),
+        RelaxError::NotSolved { status: SolverStatus::MaxIterations, .. }
+    ));
 }
 
 /// The gaps between the LP bound and the exact DP on the embedded default data (720 hourly steps,
@@ -321,6 +420,40 @@ fn bound_is_at_least_the_dp_on_the_default_data() {
     }
 }
 
+/// Issue 9: `plan --planner relaxed` on 192 000 steps grew to 7.4 GB. A grid one step above
+/// the limit is refused by `Relaxation::new` (before the structure is built) and by the
+/// planner, naming the limit and the grid and pointing to the soft planner.
+#[test]
+fn a_grid_above_the_size_limit_is_refused() {
+    let c = Constants::default();
+    let depths_m = default_window(1, 17).depths_m;
+    let steps = MAX_CELLS / 17 + 1;
+    let g = SpeedGrid { depths_m, dt_h: 1.0, speed_m_s: vec![1.5; steps * 17] };
+    assert!(g.steps() * g.depth_count() > MAX_CELLS);
+    let expected = RelaxError::TooLarge { steps, depths: 17, cells: steps * 17, limit: MAX_CELLS };
+    let error = Relaxation::new(&g, &c, &RelaxSettings::default()).unwrap_err();
+    assert_eq!(error, expected);
+    let message = error.to_string();
+    for part in [MAX_CELLS.to_string(), format!("{steps} x 17 = {}", steps * 17)] {
+        assert!(message.contains(&part), "{message} lacks {part}");
+    }
+    assert!(
+        message.contains("--planner soft") && message.contains("--surrogate soft"),
+        "{message}"
+    );
+
+    let design = c.base_design();
+    let cells = Cells::new(&g, &c, &design);
+    let mut planner =
+        RelaxedPlanner::new(c.clone(), design, RelaxSettings::default(), RelaxMode::Smoothed);
+    assert_eq!(planner.plan_with_summary(&cells).unwrap_err(), expected);
+    assert!(planner.plan(&cells).is_err());
+
+    // One step fewer fits (the structure alone: no solve).
+    let g = SpeedGrid { speed_m_s: vec![1.5; (MAX_CELLS / 17) * 17], ..g };
+    assert!(Relaxation::new(&g, &c, &RelaxSettings::default()).is_ok());
+}
+
 /// The outer loop may keep one relaxation per thread or behind a mutex.
 #[test]
 fn relaxation_can_move_between_threads() {
@@ -328,4 +461,80 @@ fn relaxation_can_move_between_threads() {
     assert_send::<Relaxation>();
     assert_send::<RelaxedPlanner>();
     assert_send::<RelaxError>();
+}
+
+/// Peak memory of one relaxed plan at a size given by the environment, for the size limit and
+/// the solve-method comparison (docs/relaxation.md, Size limit; the command is there). Ignored:
+/// it is a measurement, run one size per process under `/usr/bin/time -v`.
+///
+/// - `OCTCD_PROBE_STEPS`: hourly steps of the synthetic Florida Current, on 17 depths (720);
+/// - `OCTCD_PROBE_METHOD`: `direct_solve_method`, `qdldl` or `faer` (qdldl);
+/// - `OCTCD_PROBE_SOLVES`: `plan` for what `plan --planner relaxed` does (both programs on one
+///   structure, both solvers kept, and the exact DP), `smoothed` for one smoothed solve (plan).
+#[test]
+#[ignore = "a measurement: run one size per process under /usr/bin/time -v"]
+fn relaxed_plan_memory_probe() {
+    let var = |name: &str, default: &str| std::env::var(name).unwrap_or(default.to_string());
+    let steps: usize = var("OCTCD_PROBE_STEPS", "720").parse().expect("OCTCD_PROBE_STEPS");
+    let method = var("OCTCD_PROBE_METHOD", "qdldl");
+    let settings: RelaxSettings = toml::from_str(&format!("direct_solve_method = \"{method}\""))
+        .expect("OCTCD_PROBE_METHOD: qdldl, or faer with --features faer");
+    let c = Constants::default();
+    let days = steps as f64 / 24.0;
+    let field = octcd::synth::generate(&octcd::synth::SynthSettings { days, ..Default::default() })
+        .unwrap();
+    let g = SpeedGrid::new(&field, &c, 17).unwrap();
+    assert_eq!(g.steps(), steps);
+    let design = c.base_design();
+    let cells = Cells::new(&g, &c, &design);
+    // Peak resident memory so far (Linux), to split the total between the stages.
+    let peak_mb = || {
+        let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+        let line = status.lines().find(|l| l.starts_with("VmHWM:")).unwrap_or("VmHWM: 0 kB");
+        line.split_whitespace().nth(1).and_then(|kb| kb.parse::<f64>().ok()).unwrap_or(0.0) / 1024.0
+    };
+    eprintln!("probe: peak {:.1} MB with the grid and cells", peak_mb());
+    let structure = Relaxation::new(&g, &c, &settings).unwrap();
+    eprintln!("probe: peak {:.1} MB with the relaxation's structure", peak_mb());
+    drop(structure);
+    let started = std::time::Instant::now();
+    match var("OCTCD_PROBE_SOLVES", "plan").as_str() {
+        "plan" => {
+            let mut planner = RelaxedPlanner::new(c.clone(), design, settings, RelaxMode::Smoothed);
+            let (path, summary) = planner.plan_with_summary(&cells).unwrap();
+            assert_eq!(path.len(), steps);
+            assert!(summary.bound_kw >= summary.exact_dp_kw - BOUND_TOLERANCE_KW);
+            eprintln!(
+                "probe: {steps} x 17, {method}, plan: bound {:.4} kW, smoothed {:.4} kW, DP {:.4} \
+                 kW, {} + {} iterations, solves {:.3} + {:.3} s, wall {:.3} s, {} with {} \
+                 nonzeros in L",
+                summary.bound_kw,
+                summary.smoothed_kw,
+                summary.exact_dp_kw,
+                summary.bound_solve.iterations,
+                summary.smoothed_solve.iterations,
+                summary.bound_solve.solve_s,
+                summary.smoothed_solve.solve_s,
+                started.elapsed().as_secs_f64(),
+                planner.last().unwrap().as_ref().unwrap().linear_solver,
+                planner.last().unwrap().as_ref().unwrap().factor_nonzeros,
+            );
+        }
+        "smoothed" => {
+            let solution = Relaxation::new(&g, &c, &settings).unwrap().smoothed(&design).unwrap();
+            assert!(solution.gradient_kw.unwrap().iter().all(|x| x.is_finite()));
+            eprintln!(
+                "probe: {steps} x 17, {method}, smoothed {:.4} kW, {} iterations, solve {:.3} s, \
+                 wall {:.3} s, {} with {} nonzeros in L",
+                solution.value_kw,
+                solution.iterations,
+                solution.solve_s,
+                started.elapsed().as_secs_f64(),
+                solution.linear_solver,
+                solution.factor_nonzeros,
+            );
+        }
+        other => panic!("OCTCD_PROBE_SOLVES: plan or smoothed, not {other}"),
+    }
+    eprintln!("probe: peak {:.1} MB at the end", peak_mb());
 }
