@@ -34,9 +34,12 @@
 
 pub mod cells;
 pub mod codesign;
+pub mod commands;
 pub mod currents;
+pub mod error;
 pub mod figures;
 pub mod input;
+pub mod limits;
 pub mod model;
 pub mod output;
 pub mod plan;

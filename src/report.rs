@@ -586,3 +586,17 @@ struct SensitivityRow {
     /// Against the base design (the sweep's 0% point), when the sweep has one.
     power_to_weight_change_percent: Option<f64>,
 }
+
+/// `octcd mass`'s summary of `design`'s masses.
+pub fn mass_human(design: &Design, mass: &MassBreakdown) -> String {
+    format!(
+        "design {:.3} m, {:.1} kW, 2 x {:.3} m3\nrotor      {:>9.0} kg\ngenerator  {:>9.0} kg\ntanks      {:>9.0} kg\ntotal      {:>9.0} kg\n",
+        design.rotor_diameter_m,
+        design.generator_rating_kw,
+        design.tank_volume_m3,
+        mass.rotor_kg,
+        mass.generator_kg,
+        mass.tanks_kg,
+        mass.total_kg
+    )
+}

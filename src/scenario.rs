@@ -139,6 +139,12 @@ pub struct ScenarioError {
 impl Scenario {
     /// Reads, parses and validates a scenario file of at most [`MAX_SCENARIO_BYTES`].
     pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
+        Scenario::from_path_with_text(path).map(|(scenario, _)| scenario)
+    }
+
+    /// [`Scenario::from_path`], also returning the file's text, so that a caller can name the
+    /// line of a value ([`find_key`]).
+    pub fn from_path_with_text(path: &Path) -> Result<(Scenario, String), ScenarioError> {
         let file = path.display().to_string();
         let error = |position, message: String| ScenarioError {
             file: input::escape(&file),
@@ -154,7 +160,7 @@ impl Scenario {
             let position = line_column(valid, valid.len());
             error(Some(position), "not UTF-8 text: a scenario is a TOML file".into())
         })?;
-        Scenario::from_toml(&file, text)
+        Ok((Scenario::from_toml(&file, text)?, text.to_string()))
     }
 
     /// Parses and validates scenario text of at most [`MAX_SCENARIO_BYTES`]; `file` names it in
@@ -235,7 +241,7 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
 }
 
 /// Where `key` is set inside `[table]`, for naming the line of a value that failed validation.
-fn find_key(text: &str, table: &str, key: &str) -> Option<(usize, usize)> {
+pub fn find_key(text: &str, table: &str, key: &str) -> Option<(usize, usize)> {
     let mut current = "";
     for (i, line) in text.lines().enumerate() {
         let trimmed = line.trim_start();

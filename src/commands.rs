@@ -1,0 +1,669 @@
+//! One function per subcommand of the `octcd` binary, taking validated requests and returning
+//! reports: the binary only parses flags, calls one of these and prints (docs/cli.md).
+//!
+//! ```no_run
+//! use octcd::commands::{self, Setup};
+//! let inputs = Setup::default().load().unwrap(); // the embedded data, the paper's constants
+//! let report = commands::plan(&inputs).unwrap(); // MPC, T = 2, 17 depths
+//! println!("{}", report.human());
+//! ```
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use crate::cells::{Cells, SpeedGrid};
+use crate::codesign::certify::{self, Certificate, CertifySettings};
+use crate::codesign::methods::{self, Method, MethodRun, OptimizeSettings};
+use crate::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
+use crate::codesign::{Counter, DesignSpace, ExactObjective, VarSet, sensitivity};
+use crate::currents::{CurrentField, EMBEDDED_DEFAULT_NAME};
+use crate::error::Error;
+use crate::limits;
+use crate::model::{Design, InvalidSetting, MassBreakdown};
+use crate::output;
+use crate::plan::{self, Planner, PlannerKind};
+use crate::relax::{RelaxMode, Relaxation, RelaxedPlanner};
+use crate::report::{
+    GradientReport, OptimizeReport, PlanContext, PlanReport, RelaxedReport, SensitivityReport,
+    SoftReport, SolverReport, Timing,
+};
+use crate::scenario::{PlannerName, Scenario};
+use crate::soft::SoftPlanner;
+use crate::study::{self, StudyConfig, StudyResults};
+use crate::synth::{self, SynthSettings};
+
+/// What every command reads: the data, the scenario, and the flags that override it.
+#[derive(Debug, Clone, Default)]
+pub struct Setup {
+    /// `--currents FILE`; the embedded default record if `None`.
+    pub currents: Option<PathBuf>,
+    /// `--scenario FILE.toml`.
+    pub scenario: Option<PathBuf>,
+    /// `--design D,PG,NU`.
+    pub design: Option<Design>,
+    /// `--planner`.
+    pub planner: Option<PlannerName>,
+    /// `--horizon T`.
+    pub horizon: Option<usize>,
+    /// `--depths N`.
+    pub depths: Option<usize>,
+    /// The smoothing flags.
+    pub smoothing: Smoothing,
+}
+
+/// The smoothing flags (each `None` keeps the scenario's value).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Smoothing {
+    /// `--generator-smoothing-kw`: mu of the relaxation and the soft DP.
+    pub generator_smoothing_kw: Option<f64>,
+    /// `--fill-smoothing`: tau of the relaxation and the soft DP.
+    pub fill_smoothing: Option<f64>,
+    /// `--weight-penalty-kw`: lambda of the relaxation.
+    pub weight_penalty_kw: Option<f64>,
+    /// `--temperature-kw`: gamma of the soft DP.
+    pub temperature_kw: Option<f64>,
+}
+
+/// What [`Setup::load`] made: the validated scenario with the flags applied, the data and its
+/// planning grid.
+#[derive(Debug)]
+pub struct Inputs {
+    /// The scenario, flags applied, validated.
+    pub scenario: Scenario,
+    /// Where the planner kind came from (a flag, or the scenario's line), for errors.
+    planner_source: String,
+    /// The design to evaluate.
+    pub design: Design,
+    /// The current field.
+    pub field: CurrentField,
+    /// Where it came from, as reports name it.
+    pub source: String,
+    /// The field on the planning depths.
+    pub grid: SpeedGrid,
+    /// Seconds spent reading and validating.
+    pub load_s: f64,
+}
+
+/// A flag whose value broke a settings rule: the flag's name, the value and the rule.
+fn flag_error(flag: &str, e: &InvalidSetting) -> Error {
+    Error::input(flag, format_args!("{} {}", crate::input::number(e.value), e.reason))
+}
+
+impl Setup {
+    /// Reads the scenario (or the paper's defaults), applies and checks the flags, reads the
+    /// data and puts it on the planning grid.
+    pub fn load(&self) -> Result<Inputs, Error> {
+        let (mut scenario, text) = match &self.scenario {
+            Some(path) => {
+                let (scenario, text) = Scenario::from_path_with_text(path)?;
+                (scenario, Some((path.display().to_string(), text)))
+            }
+            None => (Scenario::default(), None),
+        };
+        let located = |table: &str, key: &str| match &text {
+            Some((file, text)) => match crate::scenario::find_key(text, table, key) {
+                Some((line, column)) => format!("{file}, line {line}, column {column}"),
+                None => file.clone(),
+            },
+            None => "the defaults".to_string(),
+        };
+        let design = match self.design {
+            Some(design) => {
+                scenario.constants.validate_design(&design).map_err(|e| {
+                    Error::input("--design", format_args!("{} {}", e.field, e.reason))
+                })?;
+                design
+            }
+            None => scenario.design(),
+        };
+        let planner_source = match self.planner {
+            Some(kind) => {
+                scenario.planner.kind = kind;
+                format!("--planner {kind}")
+            }
+            None => {
+                format!("{}: planner.kind = {}", located("planner", "kind"), scenario.planner.kind)
+            }
+        };
+        let settings = &mut scenario.planner;
+        if let Some(horizon) = self.horizon {
+            limits::within(horizon, 1, limits::MAX_HORIZON_STEPS)
+                .map_err(|m| Error::input("--horizon", m))?;
+            settings.horizon_steps = horizon;
+        }
+        if let Some(depths) = self.depths {
+            limits::within(depths, 2, limits::MAX_DEPTHS)
+                .map_err(|m| Error::input("--depths", m))?;
+            settings.depth_count = depths;
+        }
+        self.smoothing.apply(&mut scenario)?;
+
+        let started = Instant::now();
+        let (field, source) = match &self.currents {
+            Some(path) => {
+                (CurrentField::from_path(path)?, crate::input::escape(&path.display().to_string()))
+            }
+            None => (CurrentField::embedded_default(), EMBEDDED_DEFAULT_NAME.to_string()),
+        };
+        let depths = scenario.planner.depth_count;
+        let cells = field.steps().saturating_mul(depths);
+        if cells > limits::MAX_GRID_CELLS {
+            return Err(Error::input(
+                "--depths",
+                format_args!(
+                    "{} steps × {depths} depths = {cells} cells, more than the limit of {}",
+                    field.steps(),
+                    limits::MAX_GRID_CELLS
+                ),
+            ));
+        }
+        let grid = SpeedGrid::new(&field, &scenario.constants, depths)
+            .map_err(|e| Error::input(format_args!("{source}, column depth_m"), e))?;
+        let load_s = started.elapsed().as_secs_f64();
+        Ok(Inputs { scenario, planner_source, design, field, source, grid, load_s })
+    }
+}
+
+impl Smoothing {
+    /// Sets the scenario's relaxation and soft DP smoothing from the flags, validated.
+    fn apply(&self, scenario: &mut Scenario) -> Result<(), Error> {
+        let (relax, soft) = (&mut scenario.relaxation, &mut scenario.soft);
+        if let Some(mu) = self.generator_smoothing_kw {
+            (relax.generator_smoothing_kw, soft.generator_smoothing_kw) = (mu, mu);
+        }
+        if let Some(tau) = self.fill_smoothing {
+            (relax.fill_smoothing, soft.fill_smoothing) = (tau, tau);
+        }
+        if let Some(lambda) = self.weight_penalty_kw {
+            relax.weight_penalty_kw = lambda;
+        }
+        if let Some(gamma) = self.temperature_kw {
+            soft.temperature_kw = gamma;
+        }
+        let flag_of = |field: &str| match field {
+            "generator_smoothing_kw" => "--generator-smoothing-kw",
+            "fill_smoothing" => "--fill-smoothing",
+            "weight_penalty_kw" => "--weight-penalty-kw",
+            _ => "--temperature-kw",
+        };
+        let given = |field: &str| match field {
+            "generator_smoothing_kw" => self.generator_smoothing_kw.is_some(),
+            "fill_smoothing" => self.fill_smoothing.is_some(),
+            "weight_penalty_kw" => self.weight_penalty_kw.is_some(),
+            "temperature_kw" => self.temperature_kw.is_some(),
+            _ => false,
+        };
+        for check in [relax.validate(), soft.validate()] {
+            match check {
+                Err(e) if given(e.field) => return Err(flag_error(flag_of(e.field), &e)),
+                // The scenario reader validated its own values; only a flag can break one here.
+                Err(e) => return Err(Error::Input(e.to_string())),
+                Ok(()) => {}
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Inputs {
+    /// The exact planner the settings name, or an error naming where `relaxed` or `soft` came
+    /// from, for the commands that need an exact one.
+    pub fn exact_planner(&self) -> Result<PlannerKind, Error> {
+        self.scenario.planner.exact_kind().ok_or_else(|| {
+            Error::input(&self.planner_source, "not an exact planner; this command takes dp or mpc")
+        })
+    }
+
+    /// The design space of `vars` around this design.
+    fn space(&self, vars: VarSet) -> DesignSpace {
+        DesignSpace { base: self.design, ..DesignSpace::new(&self.scenario.constants, vars) }
+    }
+}
+
+/// `octcd plan`: one design, one dataset, one planner.
+pub fn plan(inputs: &Inputs) -> Result<PlanReport, Error> {
+    let (constants, design) = (&inputs.scenario.constants, inputs.design);
+    let settings = &inputs.scenario.planner;
+    let started = Instant::now();
+    let cells = Cells::new(&inputs.grid, constants, &design);
+    let steps = inputs.grid.steps();
+    let (path, horizon, relaxed, soft) = match (settings.kind, settings.exact_kind()) {
+        (_, Some(kind)) => (kind.planner().plan(&cells)?, kind.horizon(steps), None, None),
+        (PlannerName::Soft, None) => {
+            let mut planner = SoftPlanner::new(constants.clone(), inputs.scenario.soft.clone())
+                .map_err(|e| Error::Input(e.to_string()))?;
+            let path = planner.plan(&cells)?;
+            let solution =
+                planner.last().ok_or_else(|| Error::Failed("no soft solution".into()))?;
+            let [d, pg, nu] = solution.gradient_kw;
+            let report = SoftReport {
+                soft_kw: solution.value_kw,
+                gradient: GradientReport { d_kw_per_m: d, pg_kw_per_kw: pg, nu_kw_per_m3: nu },
+                exact_dp_kw: plan::evaluate(&cells, &path).mean_net_power_kw,
+                smoothing: planner.settings().into(),
+                log_kernel_steps: solution.log_kernel_steps,
+            };
+            (path, steps, None, Some(report))
+        }
+        (_, None) => {
+            let relax = &inputs.scenario.relaxation;
+            let mut planner =
+                RelaxedPlanner::new(constants.clone(), design, relax.clone(), RelaxMode::Smoothed);
+            let (path, summary) = planner
+                .plan_with_summary(&cells)
+                .map_err(|e| relax_error(&inputs.planner_source, e))?;
+            let [d, pg, nu] = summary.gradient_kw;
+            let solve = |s: &crate::relax::SolveSummary| SolverReport {
+                status: s.status.to_string(),
+                iterations: s.iterations,
+                solve_s: s.solve_s,
+                bound: None,
+                smoothed: None,
+            };
+            let report = RelaxedReport {
+                bound_kw: summary.bound_kw,
+                smoothed_kw: summary.smoothed_kw,
+                gradient: GradientReport { d_kw_per_m: d, pg_kw_per_kw: pg, nu_kw_per_m3: nu },
+                exact_dp_kw: summary.exact_dp_kw,
+                solver: SolverReport {
+                    status: summary.status().to_string(),
+                    iterations: summary.iterations(),
+                    solve_s: summary.solve_s(),
+                    bound: Some(Box::new(solve(&summary.bound_solve))),
+                    smoothed: Some(Box::new(solve(&summary.smoothed_solve))),
+                },
+            };
+            (path, steps, Some(report), None)
+        }
+    };
+    let summary = plan::evaluate(&cells, &path);
+    let context = PlanContext {
+        currents: &inputs.source,
+        field: &inputs.field,
+        design,
+        mass: constants.mass(&design),
+        planner: settings.kind,
+        horizon,
+        timing: Timing { load: inputs.load_s, plan: started.elapsed().as_secs_f64() },
+    };
+    let mut report = PlanReport::new(context, &cells, &path, &summary);
+    report.relaxed = relaxed;
+    report.soft = soft;
+    Ok(report)
+}
+
+/// A relaxation error: bad input when the problem is too large or a setting is out of range,
+/// a failure when Clarabel stopped without an answer.
+fn relax_error(source: &str, e: crate::relax::RelaxError) -> Error {
+    use crate::relax::RelaxError;
+    match e {
+        RelaxError::Setting(_) | RelaxError::TooLarge { .. } => Error::input(source, e),
+        other => Error::Failed(other.to_string()),
+    }
+}
+
+/// What a long command tells its caller while it runs.
+pub enum Progress<'a> {
+    /// A method (or another stage) starts; `counter` counts its inner solves.
+    Stage {
+        /// What runs, e.g. `L-BFGS + polish (soft)`.
+        label: String,
+        /// Its inner solves so far.
+        counter: Counter,
+    },
+    /// A line of news, e.g. one stage's result.
+    Line(String),
+    /// The branch and bound's state after a batch.
+    Certify(&'a certify::Progress),
+}
+
+/// `octcd optimize`'s request.
+#[derive(Debug, Clone)]
+pub struct OptimizeRequest {
+    /// The methods, in order.
+    pub methods: Vec<Method>,
+    /// The free variables.
+    pub vars: VarSet,
+    /// The gradient methods' surrogate.
+    pub surrogate: SurrogateKind,
+    /// Budgets and seed.
+    pub settings: OptimizeSettings,
+    /// Worker threads (`None`: every core).
+    pub threads: Option<usize>,
+}
+
+impl OptimizeRequest {
+    /// Checks the request against the documented limits.
+    pub fn validate(&self) -> Result<(), Error> {
+        let s = &self.settings;
+        limits::within(s.ga_population, 4, limits::MAX_POPULATION)
+            .map_err(|m| Error::input("--population", m))?;
+        limits::within(s.ga_generations, 1, limits::MAX_GENERATIONS)
+            .map_err(|m| Error::input("--generations", m))?;
+        limits::threads(self.threads).map_err(|m| Error::input("--threads", m))?;
+        Ok(())
+    }
+}
+
+/// A thread pool of `threads` workers (or every core).
+fn pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize), Error> {
+    let threads = limits::threads(threads).map_err(|m| Error::input("--threads", m))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Failed(format!("cannot start {threads} threads: {e}")))?;
+    Ok((pool, threads))
+}
+
+/// The surrogate of `kind` on the inputs' grid.
+fn surrogate<'a>(
+    inputs: &'a Inputs,
+    kind: SurrogateKind,
+) -> Result<Mutex<Box<dyn Surrogate + 'a>>, Error> {
+    let (grid, constants) = (&inputs.grid, &inputs.scenario.constants);
+    let boxed: Box<dyn Surrogate + 'a> = match kind {
+        SurrogateKind::Soft => Box::new(
+            SoftSurrogate::new(grid, constants, inputs.scenario.soft.clone())
+                .map_err(|e| Error::Input(e.to_string()))?,
+        ),
+        SurrogateKind::Qp => Box::new(
+            Relaxation::new(grid, constants, &inputs.scenario.relaxation)
+                .map_err(|e| relax_error("--surrogate qp", e))?,
+        ),
+    };
+    Ok(Mutex::new(boxed))
+}
+
+/// `octcd optimize`: the methods one after another on the same box.
+pub fn optimize(
+    inputs: &Inputs,
+    request: &OptimizeRequest,
+    progress: &mut (dyn FnMut(Progress<'_>) + Send),
+) -> Result<OptimizeReport, Error> {
+    request.validate()?;
+    let planner = inputs.exact_planner()?;
+    let (pool, threads) = pool(request.threads)?;
+    let space = inputs.space(request.vars.clone());
+    let surrogate = match request.methods.iter().any(|m| m.is_smoothed()) {
+        true => Some(surrogate(inputs, request.surrogate)?),
+        false => None,
+    };
+    let mut runs = Vec::new();
+    for &method in &request.methods {
+        let objective =
+            ExactObjective::new(&inputs.grid, &inputs.scenario.constants, &space, planner);
+        let kind = method.is_smoothed().then_some(request.surrogate);
+        let label = methods::label(method, kind);
+        progress(Progress::Stage { label: label.clone(), counter: objective.counter.clone() });
+        let surrogate = surrogate.as_ref().map(|s| s as &Mutex<dyn Surrogate + '_>);
+        let run = pool
+            .install(|| methods::run(method, &objective, surrogate, &request.settings))
+            .map_err(|e| Error::Failed(format!("{label}: {e}")))?;
+        runs.push(run);
+    }
+    Ok(OptimizeReport {
+        currents: inputs.source.clone(),
+        planner: planner.name(),
+        horizon: planner.horizon(inputs.grid.steps()),
+        depths: inputs.grid.depth_count(),
+        seed: request.settings.seed,
+        threads,
+        runs,
+    })
+}
+
+/// `octcd sensitivity`: each variable over ±`span` of its base in `points` steps.
+pub fn sensitivity_sweep(
+    inputs: &Inputs,
+    span: f64,
+    points: usize,
+) -> Result<SensitivityReport, Error> {
+    let planner = inputs.exact_planner()?;
+    if !(span.is_finite() && span > 0.0 && span < 1.0) {
+        return Err(Error::input(
+            "--span",
+            format_args!(
+                "{} must be between 0 and 1 (a fraction of base)",
+                crate::input::number(span)
+            ),
+        ));
+    }
+    limits::within(points, 2, limits::MAX_SENSITIVITY_POINTS)
+        .map_err(|m| Error::input("--points", m))?;
+    let space = inputs.space(VarSet::all());
+    let objective = ExactObjective::new(&inputs.grid, &inputs.scenario.constants, &space, planner);
+    Ok(SensitivityReport {
+        currents: inputs.source.clone(),
+        planner: planner.name(),
+        horizon: planner.horizon(inputs.grid.steps()),
+        depths: inputs.grid.depth_count(),
+        span,
+        points: sensitivity(&objective, span, points)?,
+    })
+}
+
+/// `octcd certify`'s request.
+#[derive(Debug, Clone)]
+pub struct CertifyRequest {
+    /// The free variables.
+    pub vars: VarSet,
+    /// Tolerance and limits of the search.
+    pub settings: CertifySettings,
+    /// Methods whose best designs seed the incumbent (`--seed-from`).
+    pub seed_from: Vec<Method>,
+    /// The seeding methods' surrogate.
+    pub surrogate: SurrogateKind,
+    /// Budgets and seed of the seeding methods.
+    pub optimize: OptimizeSettings,
+    /// Worker threads (`None`: every core).
+    pub threads: Option<usize>,
+}
+
+/// What `octcd certify` reports: the certificate and the seeding runs.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CertifyReport {
+    /// Where the current data came from.
+    pub currents: String,
+    /// The certificate (CONTRACT fields at the top level).
+    #[serde(flatten)]
+    pub certificate: Certificate,
+    /// The methods that seeded the incumbent, each verified exactly.
+    pub seeds: Vec<MethodRun>,
+}
+
+impl CertifyReport {
+    /// A short summary: the bound, the best design, the gap, where the bound holds.
+    pub fn human(&self) -> String {
+        let c = &self.certificate;
+        let d = &c.best.design;
+        let mut s = format!(
+            "certify {} over {} on {} ({})\n",
+            c.vars, "the box 0.1-1.1 x base", self.currents, c.objective
+        );
+        for r in &self.seeds {
+            s += &format!(
+                "seed       {}: {:.6e} kW/kg\n",
+                r.label(),
+                r.best.power_to_weight_kw_per_kg
+            );
+        }
+        s += &format!(
+            "bound      no design in the box has P/m_t above {:.6e} kW/kg\n",
+            c.upper_bound_kw_per_kg
+        );
+        s += &format!(
+            "best       rotor {:.3} m, generator {:.1} kW, tanks 2 x {:.3} m3: P {:.2} kW, P/m_t {:.6e} kW/kg\n",
+            d.rotor_diameter_m,
+            d.generator_rating_kw,
+            d.tank_volume_m3,
+            c.best.power_kw,
+            c.best.power_to_weight_kw_per_kg
+        );
+        s += &format!(
+            "gap        {:.4}% ({}; tolerance {}%)\n",
+            100.0 * c.gap,
+            if c.converged {
+                "converged".to_string()
+            } else {
+                format!("stopped by the {:?} limit", c.stopped_by)
+            },
+            100.0 * c.tolerance
+        );
+        if c.objective != PlannerKind::Dp && c.slew_limit_may_bind {
+            s += &format!(
+                "holds      for the MPC objective wherever its path uses no slew override; the best design's path uses {}\n",
+                c.best_slew_overrides
+            );
+        }
+        s += &format!(
+            "search     {} boxes, {} exact evaluations, {:.2} s\n",
+            c.boxes, c.inner_evaluations, c.wall_s
+        );
+        s
+    }
+}
+
+/// `octcd certify`: branch and bound over the box (docs/model.md §8.1).
+pub fn certify(
+    inputs: &Inputs,
+    request: &CertifyRequest,
+    progress: &mut (dyn FnMut(Progress<'_>) + Send),
+) -> Result<CertifyReport, Error> {
+    let planner = inputs.exact_planner()?;
+    let s = &request.settings;
+    limits::within(s.max_boxes, 1, limits::MAX_CERTIFY_BOXES)
+        .map_err(|m| Error::input("--max-boxes", m))?;
+    if !(s.time_limit_s > 0.0 && s.time_limit_s <= limits::MAX_CERTIFY_TIME_S) {
+        return Err(Error::input(
+            "--time-limit-s",
+            format_args!(
+                "{} is outside (0, {}]",
+                crate::input::number(s.time_limit_s),
+                limits::MAX_CERTIFY_TIME_S
+            ),
+        ));
+    }
+    if !(s.tolerance.is_finite() && s.tolerance > 0.0 && s.tolerance < 1.0) {
+        return Err(Error::input(
+            "--tolerance",
+            format_args!(
+                "{} must be between 0 and 1 (relative)",
+                crate::input::number(s.tolerance)
+            ),
+        ));
+    }
+    let seeds = if request.seed_from.is_empty() {
+        Vec::new()
+    } else {
+        let seeding = OptimizeRequest {
+            methods: request.seed_from.clone(),
+            vars: request.vars.clone(),
+            surrogate: request.surrogate,
+            settings: request.optimize,
+            threads: request.threads,
+        };
+        optimize(inputs, &seeding, progress)?.runs
+    };
+    let (pool, _) = pool(request.threads)?;
+    let space = inputs.space(request.vars.clone());
+    let designs: Vec<Design> = seeds.iter().map(|r| r.best.design).collect();
+    progress(Progress::Stage { label: "branch and bound".into(), counter: Counter::default() });
+    let certificate = pool
+        .install(|| {
+            certify::certify(
+                &inputs.grid,
+                &inputs.scenario.constants,
+                &space,
+                planner,
+                &designs,
+                s,
+                &mut |p| progress(Progress::Certify(p)),
+            )
+        })
+        .map_err(|e| match e {
+            certify::CertifyError::Setting(_) | certify::CertifyError::SeedOutsideBox { .. } => {
+                Error::Input(e.to_string())
+            }
+            other => Error::Failed(other.to_string()),
+        })?;
+    Ok(CertifyReport { currents: inputs.source.clone(), certificate, seeds })
+}
+
+/// `octcd reproduce`'s request.
+#[derive(Debug, Clone)]
+pub struct ReproduceRequest {
+    /// The results folder.
+    pub out: PathBuf,
+    /// Seed of every method.
+    pub seed: u64,
+    /// Worker threads (`None`: every core).
+    pub threads: Option<usize>,
+}
+
+/// `octcd reproduce`: the whole study into `request.out`, which ends up either the complete new
+/// set of tables and figures or, on any error, untouched (docs/cli.md, "Output files").
+pub fn reproduce(
+    inputs: &Inputs,
+    request: &ReproduceRequest,
+    progress: &mut (dyn FnMut(Progress<'_>) + Send),
+) -> Result<StudyResults, Error> {
+    let planner = inputs.exact_planner()?;
+    let (pool, _) = pool(request.threads)?;
+    let config = StudyConfig {
+        planner,
+        relaxation: inputs.scenario.relaxation.clone(),
+        soft: inputs.scenario.soft.clone(),
+        optimize: OptimizeSettings { seed: request.seed, ..OptimizeSettings::default() },
+        sensitivity_span: 0.1,
+        sensitivity_points: 21,
+        certify: Some(CertifySettings::default()),
+    };
+    let constants = &inputs.scenario.constants;
+    let results = pool
+        .install(|| {
+            study::run_study(&inputs.source, &inputs.grid, constants, &config, |line| {
+                progress(Progress::Line(line.to_string()))
+            })
+        })
+        .map_err(|e| Error::Failed(e.to_string()))?;
+    output::replace_folder(&request.out, |dir| {
+        study::write_outputs(dir, &inputs.field, &inputs.grid, constants, planner, &results)
+            .map_err(|e| match e {
+                study::StudyError::Io { path, message } => {
+                    Error::Io { what: path, source: std::io::Error::other(message) }
+                }
+                other => Error::Failed(other.to_string()),
+            })
+    })?;
+    Ok(results)
+}
+
+/// `octcd mass`: the mass breakdown of the setup's design (no data read).
+pub fn mass(setup: &Setup) -> Result<(Design, MassBreakdown), Error> {
+    let scenario = match &setup.scenario {
+        Some(path) => Scenario::from_path(path)?,
+        None => Scenario::default(),
+    };
+    let design = match setup.design {
+        Some(design) => {
+            scenario
+                .constants
+                .validate_design(&design)
+                .map_err(|e| Error::input("--design", format_args!("{} {}", e.field, e.reason)))?;
+            design
+        }
+        None => scenario.design(),
+    };
+    Ok((design, scenario.constants.mass(&design)))
+}
+
+/// `octcd synth`: a synthetic Florida Current written as long CSV to `out`.
+pub fn synth(settings: &SynthSettings, out: &Path) -> Result<CurrentField, Error> {
+    let field = synth::generate(settings).map_err(|e| Error::Input(e.to_string()))?;
+    let mut csv = Vec::new();
+    field.write_csv(&mut csv).map_err(|e| Error::io("the CSV text", e))?;
+    output::write_file(out, &csv)
+        .map_err(|e| Error::io(format_args!("--out {}", out.display()), e))?;
+    Ok(field)
+}
