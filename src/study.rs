@@ -18,7 +18,7 @@ use crate::codesign::{
     DesignSpace, DesignVar, ExactObjective, ExactPoint, SensitivityPoint, VarSet, sensitivity,
 };
 use crate::currents::CurrentField;
-use crate::figures::{self, FigureError, Series};
+use crate::figures::{self, ConvergenceRun, FigureError, HourlyCase, Series};
 use crate::model::{Constants, Design, MassBreakdown};
 use crate::output::write_atomically;
 use crate::plan::PlanError;
@@ -384,39 +384,42 @@ pub fn write_outputs(
             )
         })
         .collect();
-    figures::sensitivity(dir, &sensitivity_series)?;
+    // Case I is the base design, the point every sweep passes through at 0%.
+    let base_kw_per_kg =
+        results.cases.first().map_or(f64::NAN, |c| c.point.power_to_weight_kw_per_kg);
+    figures::sensitivity(dir, base_kw_per_kg, &sensitivity_series)?;
 
     let mut hourly = Vec::new();
-    let mut speeds = Vec::new();
     let mut depths = Vec::new();
     let mut breakdown = None;
     for case in &results.cases {
         let trace = CaseTrace::new(grid, constants, planner, &case.point.design)?;
-        let time = field.times_h.clone();
-        hourly.push(Series::new(
-            case.name,
-            time.clone(),
-            trace.net_kw.iter().map(|p| p / case.mass_kg.total_kg).collect(),
-        ));
-        speeds.push(Series::new(
-            format!("{} speed", case.name),
-            time.clone(),
-            trace.speed_m_s.clone(),
-        ));
-        depths.push(Series::new(case.name, time.clone(), trace.depth_m.clone()));
+        hourly.push(HourlyCase {
+            label: case.name.to_string(),
+            power_to_weight_kw_per_kg: trace
+                .net_kw
+                .iter()
+                .map(|p| p / case.mass_kg.total_kg)
+                .collect(),
+            speed_m_s: trace.speed_m_s.clone(),
+        });
+        depths.push(Series::new(case.name, field.times_h.clone(), trace.depth_m.clone()));
         breakdown = Some(trace);
     }
-    figures::power_to_weight_hourly(dir, &field.times_h, &hourly, &speeds)?;
+    figures::power_to_weight_hourly(dir, &field.times_h, &hourly)?;
     figures::depth_path(dir, field, (constants.min_depth_m, constants.max_depth_m), &depths)?;
-    let convergence: Vec<Series> = results
+    let convergence: Vec<ConvergenceRun> = results
         .all_variables
         .iter()
-        .map(|r| {
-            Series::new(
-                r.label(),
-                r.history.iter().map(|h| h.evaluations as f64).collect(),
-                r.history.iter().map(|h| h.best_power_to_weight_kw_per_kg).collect(),
-            )
+        .map(|r| ConvergenceRun {
+            label: r.label(),
+            inner_solves: r.history.iter().map(|h| h.evaluations).collect(),
+            wall_s: r.history.iter().map(|h| h.wall_s).collect(),
+            best_power_to_weight_kw_per_kg: r
+                .history
+                .iter()
+                .map(|h| h.best_power_to_weight_kw_per_kg)
+                .collect(),
         })
         .collect();
     figures::convergence(dir, &convergence)?;

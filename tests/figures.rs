@@ -1,24 +1,50 @@
-//! The figure functions write a real PNG and an SVG with the axis titles, leave no temporary
-//! file, and answer bad input (empty, constant, NaN, mismatched lengths) without panicking.
+//! The figure functions write a PNG (the SVG's own rendering, text included) and an SVG with
+//! the titles, axis titles and legend names, leave no temporary file, draw what they say they
+//! draw (cropped depths, relative changes, differences, gaps) and answer bad input (empty,
+//! constant, non-finite, mismatched lengths) with an error or a drawing, never a panic.
 
 use std::path::Path;
 
 use octcd::currents::CurrentField;
-use octcd::figures::{self, FigureError, Series};
+use octcd::figures::{self, ConvergenceRun, FigureError, GAP_FLOOR_PERCENT, HourlyCase, Series};
+use resvg::tiny_skia::Pixmap;
 
 const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
 
-/// Both files exist, the PNG is a PNG of some substance, the SVG has `texts` as text.
-fn assert_figure(dir: &Path, stem: &str, texts: &[&str]) {
+/// The SVG's `width` and `height` attributes.
+fn svg_size(svg: &str) -> (u32, u32) {
+    let attr = |name: &str| -> u32 {
+        let at = svg.find(&format!(" {name}=\"")).expect("size attribute") + name.len() + 3;
+        svg[at..].split('"').next().unwrap().parse().unwrap()
+    };
+    (attr("width"), attr("height"))
+}
+
+/// Both files exist; the PNG decodes, has the SVG's size and dark (text) pixels in the title
+/// strip; the SVG is whole and has each of `texts` as a whole text element.
+fn assert_figure(dir: &Path, stem: &str, texts: &[&str]) -> String {
     let png = std::fs::read(dir.join(format!("{stem}.png"))).expect("PNG written");
     assert_eq!(png[..8], PNG_SIGNATURE, "{stem}.png has the PNG signature");
-    assert!(png.len() > 10_000, "{stem}.png is only {} bytes", png.len());
     let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).expect("SVG written");
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{stem}.svg is whole");
+    let image = Pixmap::decode_png(&png).expect("the PNG decodes");
+    assert_eq!((image.width(), image.height()), svg_size(&svg), "{stem}: PNG and SVG sizes");
+    // The title is centred in the top 45 rows: its glyphs are dark pixels on white.
+    let dark = image.pixels()[..image.width() as usize * 45]
+        .iter()
+        .filter(|p| p.red() < 100 && p.green() < 100 && p.blue() < 100)
+        .count();
+    assert!(dark > 300, "{stem}.png: the title was not rendered ({dark} dark pixels)");
     for text in texts {
-        assert!(svg.contains(&format!("{text}\n</text>")), "{stem}.svg lacks the text {text:?}");
+        assert!(has_text(&svg, text), "{stem}.svg lacks the text {text:?}");
     }
     assert_no_temporaries(dir);
+    svg
+}
+
+/// Whether `svg` has a text element whose whole content is `text` (as plotters escapes it).
+fn has_text(svg: &str, text: &str) -> bool {
+    svg.contains(&format!(">\n{}\n</text>", text.replace('\'', "&apos;")))
 }
 
 fn assert_no_temporaries(dir: &Path) {
@@ -32,6 +58,8 @@ fn hours(n: usize) -> Vec<f64> {
     (0..n).map(|k| k as f64).collect()
 }
 
+const BASE_KW_PER_KG: f64 = 4.27e-4;
+
 fn sensitivity_series() -> Vec<Series> {
     let pct = vec![-10.0, -5.0, 0.0, 5.0, 10.0];
     vec![
@@ -39,7 +67,7 @@ fn sensitivity_series() -> Vec<Series> {
         Series::new(
             "generator rating Pg",
             pct.clone(),
-            vec![4.3e-4, 4.29e-4, 4.27e-4, 4.2e-4, 4.1e-4],
+            vec![4.272e-4, 4.271e-4, 4.27e-4, 4.269e-4, 4.268e-4],
         ),
         Series::new("tank volume nu", pct, vec![4.3e-4, 4.28e-4, 4.27e-4, 4.25e-4, 4.24e-4]),
     ]
@@ -68,76 +96,155 @@ fn wavy(n: usize, mean: f64, amplitude: f64, period: f64) -> Vec<f64> {
 }
 
 #[test]
-fn sensitivity_writes_png_and_svg_with_axis_titles() {
+fn sensitivity_draws_relative_change_in_one_panel_per_variable() {
     let dir = tempfile::tempdir().unwrap();
-    figures::sensitivity(dir.path(), &sensitivity_series()).unwrap();
+    figures::sensitivity(dir.path(), BASE_KW_PER_KG, &sensitivity_series()).unwrap();
     assert_figure(
         dir.path(),
         "sensitivity",
         &[
+            "Sensitivity of the power-to-weight ratio to each design variable",
             "change of the design variable from the base design (%)",
-            "power-to-weight ratio P/m_t (W/kg)",
+            "change of P/m_t from the base design (%)",
             "rotor diameter d",
+            "generator rating Pg",
+            "tank volume nu",
+            "Base design: P/m_t = 4.2700×10⁻⁴ kW/kg. Each panel has its own y scale.",
+            // 3.8/4.27 - 1 = -11.0%, 4.7/4.27 - 1 = +10.1%: relative to the base, not absolute.
+            "-11.0% to +10.1%",
+            "-0.0468% to +0.0468%",
         ],
     );
 }
 
 #[test]
-fn power_to_weight_hourly_writes_both_axes() {
+fn sensitivity_needs_a_usable_base_value() {
+    let dir = tempfile::tempdir().unwrap();
+    for base in [0.0, f64::NAN, f64::INFINITY] {
+        let r = figures::sensitivity(dir.path(), base, &sensitivity_series());
+        assert!(matches!(r, Err(FigureError::Invalid { .. })), "base {base}: {r:?}");
+    }
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+fn hourly_case(label: &str, p: Vec<f64>, speed: Vec<f64>) -> HourlyCase {
+    HourlyCase { label: label.into(), power_to_weight_kw_per_kg: p, speed_m_s: speed }
+}
+
+#[test]
+fn hourly_draws_the_first_case_then_the_differences() {
     let dir = tempfile::tempdir().unwrap();
     let t = hours(48);
-    let cases: Vec<Series> = (0..3)
-        .map(|i| {
-            Series::new(
-                format!("Case {}", i + 1),
-                t.clone(),
-                wavy(48, 4e-4 + 2e-5 * i as f64, 2e-4, 5.0),
-            )
-        })
-        .collect();
-    let speed: Vec<Series> = (0..3)
-        .map(|i| Series::new(format!("speed {}", i + 1), t.clone(), wavy(48, 1.2, 0.3, 5.0)))
-        .collect();
-    figures::power_to_weight_hourly(dir.path(), &t, &cases, &speed).unwrap();
-    assert_figure(
+    let p1 = wavy(48, 4e-4, 2e-4, 5.0);
+    let p2: Vec<f64> = p1.iter().map(|p| p + 2e-5).collect();
+    let p3: Vec<f64> = p2.iter().map(|p| p - 1e-5).collect();
+    let speed = wavy(48, 1.2, 0.3, 5.0);
+    let cases = vec![
+        hourly_case("Case 1", p1.clone(), speed.clone()),
+        hourly_case("Case 2", p2, speed.clone()),
+        hourly_case("Case 3", p3, speed.clone()),
+    ];
+    figures::power_to_weight_hourly(dir.path(), &t, &cases).unwrap();
+    let svg = assert_figure(
         dir.path(),
         "power_to_weight_hourly",
         &[
             "time since start of data (h)",
-            "hourly power-to-weight ratio P/m_t (W/kg)",
-            "current speed at the turbine&apos;s depth (m/s)",
-            "speed 1 (right axis)",
+            "P/m_t (10⁻⁴ kW/kg)",
+            "difference (10⁻⁴ kW/kg)",
+            "speed at the turbine (m/s)",
+            "hourly P/m_t",
+            "current speed at the turbine's depth (right axis)",
+            "difference of hourly P/m_t",
+            "Case 1",
+            "Case 2 − Case 1",
+            "Case 3 − Case 2",
         ],
+    );
+    let mean1 = p1.iter().sum::<f64>() / 48.0;
+    let percent = 100.0 * 2e-5 / mean1;
+    assert!(has_text(&svg, &format!("mean +0.2000×10⁻⁴ kW/kg ({percent:+.2}%)")), "mean of II − I");
+    assert!(svg.contains("mean -0.1000×10⁻⁴ kW/kg ("), "mean of III − II");
+    // Same water for all three: no speed-difference axis.
+    assert!(!svg.contains("speed difference (m/s)"));
+
+    // Case 3 flies elsewhere for a few hours: its panel gets the speed difference.
+    let mut other = speed.clone();
+    other[10] += 0.2;
+    let cases = vec![
+        hourly_case("Case 1", p1.clone(), speed.clone()),
+        hourly_case("Case 3", p1.clone(), other),
+    ];
+    figures::power_to_weight_hourly(dir.path(), &t, &cases).unwrap();
+    assert_figure(
+        dir.path(),
+        "power_to_weight_hourly",
+        &["speed difference (m/s)", "difference of the speed at the turbine (right axis)"],
     );
 }
 
 #[test]
-fn depth_path_embeds_the_heatmap_and_draws_paths() {
+fn hourly_with_one_case_and_no_speed_draws_one_panel() {
     let dir = tempfile::tempdir().unwrap();
-    let field = small_field(48, 30);
+    let t = hours(24);
+    let cases = [hourly_case("Case I", wavy(24, 4e-4, 1e-4, 3.0), vec![])];
+    figures::power_to_weight_hourly(dir.path(), &t, &cases).unwrap();
+    let svg =
+        assert_figure(dir.path(), "power_to_weight_hourly", &["Case I", "P/m_t (10⁻⁴ kW/kg)"]);
+    assert!(!svg.contains("right axis"), "no speed, no speed legend");
+}
+
+#[test]
+fn depth_path_crops_to_the_band_and_draws_one_panel_per_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let field = small_field(48, 30); // bins from 10 to 300 m
+    let first = wavy(48, 100.0, 40.0, 4.0);
+    let mut second = first.clone();
+    second[3] += 10.0;
+    second[20] += 10.0;
     let paths = vec![
-        Series::new("Case I", hours(48), wavy(48, 100.0, 40.0, 4.0)),
-        Series::new("Case III", hours(48), wavy(48, 80.0, 20.0, 7.0)),
+        Series::new("Case I", hours(48), first.clone()),
+        Series::new("Case II", hours(48), first),
+        Series::new("Case III", hours(48), second),
     ];
     figures::depth_path(dir.path(), &field, (50.0, 150.0), &paths).unwrap();
-    assert_figure(
+    // The colour bar spans the speeds of the bins shown: those overlapping 40–160 m.
+    let shown: Vec<f64> = (0..48)
+        .flat_map(|k| {
+            let field = &field;
+            (3..16).map(move |b| field.speed_m_s[k * 30 + b]) // 40 m to 160 m
+        })
+        .collect();
+    let lo = shown.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = shown.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let svg = assert_figure(
         dir.path(),
         "depth_path",
         &[
+            "Planned depth paths over the current speed",
             "time since start of data (h)",
             "depth (m)",
             "current speed (m/s)",
-            "Case III",
+            "planned depth path",
+            "Case I's path, under the later ones",
             "operating band 50–150 m",
+            "Case I",
+            "Case II",
+            "Case III",
+            &format!("{lo:.2} m/s"),
+            &format!("{hi:.2} m/s"),
         ],
     );
-    let svg = std::fs::read_to_string(dir.path().join("depth_path.svg")).unwrap();
-    assert!(
-        svg.contains("<image ") && svg.contains("data:image/png;base64,iVBORw0KGgo"),
-        "raster embedded"
-    );
-    assert!(!svg.contains("#010203"), "the raster stand-in was replaced");
-    assert!(svg.len() < 1_000_000, "the SVG stays small ({} bytes)", svg.len());
+    assert!(svg.contains("; 0 of 48 steps at another depth than Case I\n</text>"));
+    assert!(svg.contains("; 2 of 48 steps at another depth than Case I\n</text>"));
+    // Cropped: no depth tick far outside the band, though the field reaches 300 m.
+    assert!(!has_text(&svg, "250") && !has_text(&svg, "300"), "the depth axis is cropped");
+    assert!(has_text(&svg, "100"));
+    // One heatmap per panel, each an embedded PNG.
+    assert_eq!(svg.matches("<image ").count(), 3);
+    assert!(svg.contains("data:image/png;base64,iVBORw0KGgo"), "raster embedded");
+    assert!(!svg.contains("#010203"), "every raster stand-in was replaced");
+    assert!(svg.len() < 1_500_000, "the SVG stays small ({} bytes)", svg.len());
 }
 
 #[test]
@@ -146,28 +253,92 @@ fn depth_path_draws_the_embedded_default_field() {
     let field = CurrentField::embedded_default();
     let path = Series::new("Case II", field.times_h.clone(), vec![100.0; field.steps()]);
     figures::depth_path(dir.path(), &field, (50.0, 150.0), &[path]).unwrap();
-    assert_figure(dir.path(), "depth_path", &["depth (m)"]);
+    let svg = assert_figure(dir.path(), "depth_path", &["depth (m)", "Case II"]);
+    assert_eq!(svg.matches("<image ").count(), 1);
+    assert!(!svg.contains("under the later ones"), "one path: nothing to compare with");
+}
+
+fn run(label: &str, solves: Vec<usize>, wall_s: Vec<f64>, best: Vec<f64>) -> ConvergenceRun {
+    ConvergenceRun {
+        label: label.into(),
+        inner_solves: solves,
+        wall_s,
+        best_power_to_weight_kw_per_kg: best,
+    }
+}
+
+fn convergence_runs() -> Vec<ConvergenceRun> {
+    vec![
+        run("GA", vec![40, 400, 3000], vec![0.01, 0.1, 0.9], vec![4.0e-4, 5.0e-4, 5.15e-4]),
+        run("PSO", vec![40, 2000], vec![0.02, 0.6], vec![4.1e-4, 5.14e-4]),
+        run(
+            "Nelder-Mead + polish (soft)",
+            vec![1, 20, 200],
+            vec![0.001, 0.02, 0.2],
+            vec![4.27e-4, 4.9e-4, 5.149e-4],
+        ),
+        run(
+            "L-BFGS + polish (soft)",
+            vec![1, 5, 30],
+            vec![0.001, 0.01, 0.1],
+            vec![4.27e-4, 4.95e-4, 5.148e-4],
+        ),
+        run(
+            "L-BFGS + polish (qp)",
+            vec![1, 5, 30],
+            vec![0.1, 1.0, 12.0],
+            vec![4.27e-4, 4.95e-4, 5.1499e-4],
+        ),
+    ]
 }
 
 #[test]
-fn convergence_writes_a_log_axis_figure() {
+fn convergence_draws_gaps_against_solves_and_wall_time() {
     let dir = tempfile::tempdir().unwrap();
-    let series = vec![
-        Series::new("GA", vec![1.0, 50.0, 400.0, 3000.0], vec![4.0e-4, 4.6e-4, 5.0e-4, 5.05e-4]),
-        Series::new("PSO", vec![1.0, 30.0, 2000.0], vec![4.1e-4, 4.8e-4, 5.04e-4]),
-        Series::new("Nelder-Mead", vec![1.0, 20.0, 200.0], vec![4.27e-4, 4.9e-4, 5.0e-4]),
-        Series::new("L-BFGS", vec![1.0, 5.0, 30.0], vec![4.27e-4, 4.95e-4, 5.05e-4]),
-    ];
-    figures::convergence(dir.path(), &series).unwrap();
+    figures::convergence(dir.path(), &convergence_runs()).unwrap();
+    let floor = format!("{GAP_FLOOR_PERCENT}");
+    assert_eq!(floor, "0.0001");
     assert_figure(
         dir.path(),
         "convergence",
         &[
-            "inner solves (exact planner runs and QP solves, log scale)",
-            "best exact power-to-weight ratio P/m_t (W/kg)",
-            "L-BFGS",
+            "Convergence of the outer optimizers",
+            "against inner solves",
+            "against wall time",
+            "inner solves (planner runs and surrogate solves, log scale)",
+            "wall time (s, log scale)",
+            "gap to the best exact P/m_t (%, log scale)",
+            "GA",
+            "PSO",
+            "Nelder-Mead + polish (soft)",
+            "L-BFGS + polish (soft)",
+            "L-BFGS + polish (qp)",
+            // The GA's gap ends at exactly 0: drawn at the floor, which the note says.
+            "Gap = (best − P/m_t) / best, best = 5.1500×10⁻⁴ kW/kg, the best exact P/m_t any \
+             run found; gaps below 0.0001% (the tables' resolution) are drawn at 0.0001%.",
         ],
     );
+}
+
+#[test]
+fn convergence_with_every_gap_zero_still_draws() {
+    let dir = tempfile::tempdir().unwrap();
+    let same = vec![
+        run("GA", vec![10], vec![0.5], vec![4e-4]),
+        run("PSO", vec![20], vec![0.7], vec![4e-4]),
+    ];
+    figures::convergence(dir.path(), &same).unwrap();
+    assert_figure(dir.path(), "convergence", &["GA", "PSO"]);
+}
+
+#[test]
+fn convergence_of_a_zero_best_is_invalid() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = figures::convergence(
+        dir.path(),
+        &[run("GA", vec![1, 2], vec![0.1, 0.2], vec![-1e-4, 0.0])],
+    );
+    assert!(matches!(r, Err(FigureError::Invalid { .. })), "{r:?}");
 }
 
 #[test]
@@ -182,10 +353,12 @@ fn power_breakdown_writes_three_panels() {
         dir.path(),
         "power_breakdown",
         &[
+            "Generated power and pumping power over time",
             "time since start of data (h)",
             "generated (kW)",
             "hold pumping (kW)",
             "change pumping (kW)",
+            "pumping to change depth P_CD (mean 0.0444 kW)",
         ],
     );
 }
@@ -196,12 +369,16 @@ fn empty_input_is_an_error_for_every_figure() {
     let d = dir.path();
     let empty = Series::new("nothing", vec![], vec![]);
     let is_empty = |r: Result<(), FigureError>| matches!(r, Err(FigureError::Empty { .. }));
-    assert!(is_empty(figures::sensitivity(d, &[])));
-    assert!(is_empty(figures::sensitivity(d, std::slice::from_ref(&empty))));
-    assert!(is_empty(figures::power_to_weight_hourly(d, &[], &[], &[])));
-    assert!(is_empty(figures::power_to_weight_hourly(d, &[], std::slice::from_ref(&empty), &[])));
+    assert!(is_empty(figures::sensitivity(d, BASE_KW_PER_KG, &[])));
+    assert!(is_empty(figures::sensitivity(d, BASE_KW_PER_KG, std::slice::from_ref(&empty))));
+    assert!(is_empty(figures::power_to_weight_hourly(d, &[], &[])));
+    assert!(is_empty(figures::power_to_weight_hourly(d, &[], &[hourly_case("I", vec![], vec![])])));
+    let all_nan = hourly_case("I", vec![f64::NAN; 3], vec![1.0; 3]);
+    assert!(is_empty(figures::power_to_weight_hourly(d, &hours(3), &[all_nan])));
     assert!(is_empty(figures::convergence(d, &[])));
-    assert!(is_empty(figures::convergence(d, std::slice::from_ref(&empty))));
+    assert!(is_empty(figures::convergence(d, &[run("GA", vec![], vec![], vec![])])));
+    // Values, but no point a log axis can place (no solves, no time).
+    assert!(is_empty(figures::convergence(d, &[run("GA", vec![0], vec![0.0], vec![4e-4])])));
     assert!(is_empty(figures::power_breakdown(d, &[], &[], &[], &[])));
     let no_steps = small_field(0, 5);
     assert!(is_empty(figures::depth_path(d, &no_steps, (50.0, 150.0), &[])));
@@ -216,16 +393,14 @@ fn constant_series_still_draw() {
     let d = dir.path();
     let flat_y = Series::new("flat", vec![-10.0, 0.0, 10.0], vec![4e-4; 3]);
     let one_x = Series::new("one x", vec![0.0, 0.0, 0.0], vec![3e-4, 4e-4, 5e-4]);
-    let single = Series::new("single point", vec![0.0], vec![0.0]);
-    figures::sensitivity(d, std::slice::from_ref(&flat_y)).unwrap();
-    figures::sensitivity(d, &[one_x]).unwrap();
-    figures::sensitivity(d, &[single]).unwrap();
+    let single = Series::new("single point", vec![0.0], vec![4e-4]);
+    figures::sensitivity(d, 4e-4, std::slice::from_ref(&flat_y)).unwrap();
+    figures::sensitivity(d, 4e-4, &[one_x]).unwrap();
+    figures::sensitivity(d, 4e-4, &[single]).unwrap();
     let t = hours(24);
-    let flat_case = Series::new("Case I", t.clone(), vec![4e-4; 24]);
-    let flat_speed = Series::new("speed", t.clone(), vec![1.0; 24]);
-    figures::power_to_weight_hourly(d, &t, &[flat_case], &[flat_speed]).unwrap();
-    figures::convergence(d, &[Series::new("GA", vec![10.0], vec![4e-4])]).unwrap();
-    figures::convergence(d, &[flat_y]).unwrap(); // x <= 0 skipped, the rest is flat
+    let flat = hourly_case("Case I", vec![4e-4; 24], vec![1.0; 24]);
+    figures::power_to_weight_hourly(d, &t, &[flat.clone(), flat]).unwrap();
+    figures::convergence(d, &[run("GA", vec![10], vec![1.0], vec![4e-4])]).unwrap();
     figures::power_breakdown(d, &t, &[100.0; 24], &[0.0; 24], &[0.0; 24]).unwrap();
     let mut still = small_field(12, 6);
     still.speed_m_s.iter_mut().for_each(|v| *v = 1.0);
@@ -250,56 +425,91 @@ fn non_finite_values_are_skipped() {
         vec![-10.0, -5.0, 0.0, f64::NAN, 10.0],
         vec![4e-4, f64::NAN, 4.2e-4, 4.3e-4, f64::INFINITY],
     );
-    figures::sensitivity(d, &[holes]).unwrap();
-    let solves =
-        Series::new("GA", vec![1.0, f64::NAN, 10.0, 100.0], vec![4e-4, 4.1e-4, f64::NAN, 5e-4]);
+    figures::sensitivity(d, 4.2e-4, &[holes]).unwrap();
+    let solves = run(
+        "GA",
+        vec![1, 5, 10, 100],
+        vec![0.1, f64::NAN, 0.3, f64::INFINITY],
+        vec![4e-4, 4.1e-4, f64::NAN, 5e-4],
+    );
     figures::convergence(d, &[solves]).unwrap();
     let t = hours(24);
     let mut generated = wavy(24, 200.0, 50.0, 4.0);
     generated[5] = f64::NAN;
     figures::power_breakdown(d, &t, &generated, &[f64::NAN; 24], &[0.1; 24]).unwrap();
-    let mut case = wavy(24, 4e-4, 1e-4, 4.0);
-    case[3] = f64::NEG_INFINITY;
-    figures::power_to_weight_hourly(d, &t, &[Series::new("Case I", t.clone(), case)], &[]).unwrap();
+    let mut p = wavy(24, 4e-4, 1e-4, 4.0);
+    p[3] = f64::NEG_INFINITY;
+    let mut speed = wavy(24, 1.0, 0.2, 4.0);
+    speed[7] = f64::NAN;
+    let cases =
+        [hourly_case("Case I", p.clone(), speed.clone()), hourly_case("Case II", p, vec![])];
+    figures::power_to_weight_hourly(d, &t, &cases).unwrap();
     let mut field = small_field(24, 10);
     field.speed_m_s[7] = f64::NAN;
     let mut depth = wavy(24, 100.0, 30.0, 4.0);
     depth[10] = f64::NAN;
-    figures::depth_path(d, &field, (f64::NAN, 150.0), &[Series::new("Case III", t, depth)])
-        .unwrap();
+    let paths =
+        [Series::new("Case I", t.clone(), depth.clone()), Series::new("Case III", t, depth)];
+    figures::depth_path(d, &field, (f64::NAN, 150.0), &paths).unwrap();
     assert_no_temporaries(d);
 
     let all_nan = Series::new("nan", vec![f64::NAN; 3], vec![f64::NAN; 3]);
-    assert!(matches!(figures::sensitivity(d, &[all_nan]), Err(FigureError::Empty { .. })));
+    assert!(matches!(figures::sensitivity(d, 4e-4, &[all_nan]), Err(FigureError::Empty { .. })));
 }
 
 #[test]
 fn mismatched_lengths_are_an_error() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
+    let mismatch =
+        |r: Result<(), FigureError>| matches!(r, Err(FigureError::LengthMismatch { .. }));
     let bad = Series::new("bad", vec![0.0, 1.0], vec![1.0]);
-    assert!(matches!(figures::sensitivity(d, &[bad]), Err(FigureError::LengthMismatch { .. })));
+    assert!(mismatch(figures::sensitivity(d, 4e-4, &[bad])));
     let t = hours(4);
     let r = figures::power_breakdown(d, &t, &[1.0; 4], &[1.0; 3], &[1.0; 4]);
     assert!(
         matches!(r, Err(FigureError::LengthMismatch { ref what, expected: 4, got: 3, .. }) if what == "hold_pump_kw")
     );
+    let short = hourly_case("Case II", vec![4e-4; 3], vec![]);
+    let r = figures::power_to_weight_hourly(d, &t, &[short]);
+    assert!(
+        matches!(r, Err(FigureError::LengthMismatch { ref what, expected: 4, got: 3, .. }) if what.contains("Case II"))
+    );
+    let short_speed = hourly_case("Case I", vec![4e-4; 4], vec![1.0; 5]);
+    assert!(mismatch(figures::power_to_weight_hourly(d, &t, &[short_speed])));
+    let r = figures::convergence(d, &[run("PSO", vec![1, 2], vec![0.1], vec![4e-4, 5e-4])]);
+    assert!(
+        matches!(r, Err(FigureError::LengthMismatch { ref what, .. }) if what.contains("wall_s") && what.contains("PSO"))
+    );
+    assert!(mismatch(figures::convergence(
+        d,
+        &[run("GA", vec![1], vec![0.1, 0.2], vec![4e-4, 5e-4])]
+    )));
     let mut field = small_field(4, 3);
     field.speed_m_s.pop();
-    assert!(matches!(
-        figures::depth_path(d, &field, (50.0, 150.0), &[]),
-        Err(FigureError::LengthMismatch { .. })
-    ));
+    assert!(mismatch(figures::depth_path(d, &field, (50.0, 150.0), &[])));
+    let path = Series::new("Case I", hours(4), vec![60.0; 3]);
+    assert!(mismatch(figures::depth_path(d, &small_field(4, 3), (50.0, 150.0), &[path])));
+    assert_eq!(std::fs::read_dir(d).unwrap().count(), 0, "a failed figure writes nothing");
+}
+
+#[test]
+fn values_too_far_apart_are_a_range_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let wide = Series::new("wide", vec![-1e308, 1e308], vec![4e-4, 4e-4]);
+    let r = figures::sensitivity(d, 4e-4, &[wide]);
+    assert!(matches!(r, Err(FigureError::Range { .. })), "{r:?}");
+    assert_eq!(std::fs::read_dir(d).unwrap().count(), 0);
 }
 
 #[test]
 fn figures_overwrite_and_create_the_folder() {
     let dir = tempfile::tempdir().unwrap();
     let nested = dir.path().join("results").join("figures");
-    figures::sensitivity(&nested, &sensitivity_series()).unwrap();
-    figures::sensitivity(&nested, &sensitivity_series()[..1]).unwrap();
-    assert_figure(&nested, "sensitivity", &["rotor diameter d"]);
-    let svg = std::fs::read_to_string(nested.join("sensitivity.svg")).unwrap();
+    figures::sensitivity(&nested, BASE_KW_PER_KG, &sensitivity_series()).unwrap();
+    figures::sensitivity(&nested, BASE_KW_PER_KG, &sensitivity_series()[..1]).unwrap();
+    let svg = assert_figure(&nested, "sensitivity", &["rotor diameter d"]);
     assert!(!svg.contains("tank volume nu"), "the second call replaced the first figure");
 }
 

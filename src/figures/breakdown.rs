@@ -1,0 +1,121 @@
+//! Generated power against the two pumping terms over time, in three stacked panels.
+
+use std::ops::Range;
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::data::{Extent, Line, check_len, check_range, extent_of, finite_segments};
+use super::render::{Area, DrawResult, Figure, Raster, render};
+use super::style::{
+    LegendEntry, X_LABELS, colour, draw_line, format_sig, house_mesh, legend_strip, tick_formatter,
+    titled,
+};
+use super::{BREAKDOWN_SIZE_PX, FigureError};
+
+/// Generated power against the two pumping terms over time (the paper's Case III), as three
+/// stacked panels sharing the time axis, since pumping is 100-1000 times smaller than
+/// generation: P_OCT, P_HD (pumping to hold depth) and P_CD (pumping to change depth), all in
+/// kW, each at `time_h` (hours). The legend gives each term's mean over the finite values.
+/// Writes `power_breakdown.png` and `power_breakdown.svg` in `dir`.
+pub fn power_breakdown(
+    dir: &Path,
+    time_h: &[f64],
+    generated_kw: &[f64],
+    hold_pump_kw: &[f64],
+    change_pump_kw: &[f64],
+) -> Result<(), FigureError> {
+    const FIG: &str = "power_breakdown";
+    let names = ["generated_kw", "hold_pump_kw", "change_pump_kw"];
+    let inputs = [generated_kw, hold_pump_kw, change_pump_kw];
+    let mut panels = Vec::with_capacity(3);
+    for (name, values) in names.iter().zip(inputs) {
+        check_len(FIG, || (*name).to_string(), time_h.len(), values.len())?;
+        panels.push(Line {
+            label: (*name).to_string(),
+            segments: finite_segments(time_h, values, 1.0),
+        });
+    }
+    let x = extent_of(&panels, |p| p.0).padded(0.0).ok_or(FigureError::Empty { figure: FIG })?;
+    check_range(FIG, "time", &x)?;
+    let mut ys = Vec::with_capacity(3);
+    for panel in &panels {
+        let mut e: Extent = extent_of(std::slice::from_ref(panel), |p| p.1);
+        e.include(0.0);
+        let y = e.padded_from_zero(0.1);
+        check_range(FIG, "power", &y)?;
+        ys.push(y);
+    }
+    render(dir, &Breakdown { panels, x, ys })
+}
+
+struct Breakdown {
+    /// Generated, hold pumping, change pumping (kW).
+    panels: Vec<Line>,
+    x: Range<f64>,
+    ys: Vec<Range<f64>>,
+}
+
+impl Figure for Breakdown {
+    const STEM: &'static str = "power_breakdown";
+
+    fn size(&self) -> (u32, u32) {
+        BREAKDOWN_SIZE_PX
+    }
+
+    fn draw(&self, root: &Area<'_>) -> DrawResult<Vec<Raster>> {
+        let body = titled(root, "Generated power and pumping power over time")?;
+        let names = [
+            ("generated P_OCT", "generated (kW)"),
+            ("pumping to hold depth P_HD", "hold pumping (kW)"),
+            ("pumping to change depth P_CD", "change pumping (kW)"),
+        ];
+        let entries: Vec<LegendEntry> = self
+            .panels
+            .iter()
+            .zip(names)
+            .enumerate()
+            .map(|(i, (p, (name, _)))| {
+                let label = match p.mean_y() {
+                    Some(m) => format!("{name} (mean {} kW)", format_sig(m, 3)),
+                    None => format!("{name} (no data)"),
+                };
+                LegendEntry::line(label, colour(i), 2, None)
+            })
+            .collect();
+        let area = legend_strip(&body, &entries)?;
+        let (_, h) = area.dim_in_pixel();
+        let x_area = 64;
+        let panel_h = (h.saturating_sub(x_area)) as i32;
+        let top_h = panel_h * 2 / 5;
+        let mid_h = panel_h * 3 / 10;
+        let (top, rest) = area.split_vertically(top_h);
+        let (mid, bottom) = rest.split_vertically(mid_h);
+        for (i, (panel_area, panel)) in [top, mid, bottom].iter().zip(&self.panels).enumerate() {
+            let last = i == 2;
+            let mut chart = ChartBuilder::on(panel_area)
+                .margin_left(10)
+                .margin_right(30)
+                .margin_top(8)
+                .margin_bottom(if last { 4 } else { 8 })
+                .x_label_area_size(if last { x_area } else { 0 })
+                .y_label_area_size(110)
+                .build_cartesian_2d(self.x.clone(), self.ys[i].clone())?;
+            let n_labels = if i == 0 { 6 } else { 4 };
+            let (fx, fy) =
+                (tick_formatter(&self.x, X_LABELS), tick_formatter(&self.ys[i], n_labels));
+            let mut mesh = chart.configure_mesh();
+            house_mesh(&mut mesh);
+            mesh.y_labels(n_labels)
+                .y_desc(names[i].1)
+                .x_label_formatter(&fx)
+                .y_label_formatter(&fy);
+            if last {
+                mesh.x_desc("time since start of data (h)");
+            }
+            mesh.draw()?;
+            draw_line(&mut chart, panel, colour(i).stroke_width(2))?;
+        }
+        Ok(Vec::new())
+    }
+}
