@@ -6,7 +6,9 @@
 use std::path::Path;
 
 use octcd::currents::CurrentField;
-use octcd::figures::{self, ConvergenceRun, FigureError, GAP_FLOOR_PERCENT, HourlyCase, Series};
+use octcd::figures::{
+    self, BoundStep, ConvergenceRun, FigureError, GAP_FLOOR_PERCENT, HourlyCase, LeafRect, Series,
+};
 use resvg::tiny_skia::Pixmap;
 
 const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
@@ -363,6 +365,79 @@ fn power_breakdown_writes_three_panels() {
     );
 }
 
+fn certify_history() -> Vec<BoundStep> {
+    let step = |boxes, upper, best| BoundStep {
+        boxes,
+        upper_bound_kw_per_kg: upper,
+        best_power_to_weight_kw_per_kg: best,
+    };
+    vec![
+        step(1, 6.3e-4, 1.8e-4),
+        step(3, 6.1e-4, 3.4e-4),
+        step(17, 5.9e-4, 3.7e-4),
+        step(200, 5.3e-4, 5.0e-4),
+        step(2000, 5.15e-4, 5.145e-4),
+    ]
+}
+
+fn leaf(d: (f64, f64), nu: (f64, f64), open: bool) -> LeafRect {
+    LeafRect { rotor_diameter_m: d, tank_volume_m3: nu, open }
+}
+
+fn certify_leaves() -> Vec<LeafRect> {
+    vec![
+        leaf((2.0, 12.0), (3.1, 34.3), false),
+        leaf((12.0, 17.0), (3.1, 34.3), false),
+        leaf((17.0, 22.0), (3.1, 18.0), false),
+        leaf((17.0, 22.0), (18.0, 34.3), true),
+        leaf((17.0, 22.0), (18.0, 34.3), true), // another Pg slice of the same rectangle
+    ]
+}
+
+#[test]
+fn certify_draws_the_bound_history_and_the_leaves() {
+    let dir = tempfile::tempdir().unwrap();
+    figures::certify(dir.path(), &certify_history(), &certify_leaves()).unwrap();
+    assert_figure(
+        dir.path(),
+        "certify",
+        &[
+            "Branch and bound: the certified bound and the final boxes",
+            "certified upper bound",
+            "incumbent (best exact P/m_t)",
+            "dropped leaf boxes (3)",
+            "open leaf boxes (2)",
+            "bound and incumbent",
+            "final gap 0.0972%",
+            "leaf boxes",
+            "boxes bounded (log scale)",
+            "P/m_t (10⁻⁴ kW/kg)",
+            "rotor diameter d (m)",
+            "tank volume nu (m³)",
+            "After 2000 boxes: no design beats 5.1500×10⁻⁴ kW/kg; the best found is \
+             5.1450×10⁻⁴ kW/kg.",
+        ],
+    );
+}
+
+#[test]
+fn certify_skips_an_infinite_root_bound_and_sorts_the_history() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut history = certify_history();
+    history[0].upper_bound_kw_per_kg = f64::INFINITY;
+    history.reverse();
+    figures::certify(dir.path(), &history, &[]).unwrap();
+    assert_figure(
+        dir.path(),
+        "certify",
+        &["final gap 0.0972%", "no leaves", "open leaf boxes (0)"],
+    );
+    // Leaves alone, one of zero height (a search over d only), draw too.
+    let flat = [leaf((20.0, 22.0), (31.2, 31.2), true), leaf((f64::NAN, 1.0), (1.0, 2.0), false)];
+    figures::certify(dir.path(), &[], &flat).unwrap();
+    assert_figure(dir.path(), "certify", &["no finite history", "open leaf boxes (1)"]);
+}
+
 #[test]
 fn empty_input_is_an_error_for_every_figure() {
     let dir = tempfile::tempdir().unwrap();
@@ -384,6 +459,14 @@ fn empty_input_is_an_error_for_every_figure() {
     assert!(is_empty(figures::depth_path(d, &no_steps, (50.0, 150.0), &[])));
     let no_bins = small_field(5, 0);
     assert!(is_empty(figures::depth_path(d, &no_bins, (50.0, 150.0), &[])));
+    assert!(is_empty(figures::certify(d, &[], &[])));
+    let nan_step = BoundStep {
+        boxes: 1,
+        upper_bound_kw_per_kg: f64::NAN,
+        best_power_to_weight_kw_per_kg: 4e-4,
+    };
+    let zero_boxes = BoundStep { boxes: 0, ..certify_history()[1] };
+    assert!(is_empty(figures::certify(d, &[nan_step, zero_boxes], &[])));
     assert_eq!(std::fs::read_dir(d).unwrap().count(), 0, "a failed figure writes nothing");
 }
 
@@ -413,7 +496,11 @@ fn constant_series_still_draw() {
     .unwrap();
     let one_cell = small_field(1, 1);
     figures::depth_path(d, &one_cell, (50.0, 150.0), &[]).unwrap();
+    let one_step =
+        [BoundStep { boxes: 1, upper_bound_kw_per_kg: 5e-4, best_power_to_weight_kw_per_kg: 5e-4 }];
+    figures::certify(d, &one_step, &[leaf((22.0, 22.0), (18.0, 18.0), false)]).unwrap();
     assert_figure(d, "depth_path", &["depth (m)"]);
+    assert_figure(d, "certify", &["final gap 0%"]);
 }
 
 #[test]
@@ -499,6 +586,9 @@ fn values_too_far_apart_are_a_range_error() {
     let d = dir.path();
     let wide = Series::new("wide", vec![-1e308, 1e308], vec![4e-4, 4e-4]);
     let r = figures::sensitivity(d, 4e-4, &[wide]);
+    assert!(matches!(r, Err(FigureError::Range { .. })), "{r:?}");
+    let wide = [leaf((-1e308, 1e308), (1.0, 2.0), false)];
+    let r = figures::certify(d, &[], &wide);
     assert!(matches!(r, Err(FigureError::Range { .. })), "{r:?}");
     assert_eq!(std::fs::read_dir(d).unwrap().count(), 0);
 }

@@ -34,6 +34,7 @@
 //! | [`depth_path`] | `depth_path` | where does each case fly, in which water? |
 //! | [`convergence`] | `convergence` | how fast, in solves and in seconds, does each optimizer get close to the best? |
 //! | [`power_breakdown`] | `power_breakdown` | what does pumping cost against generation? |
+//! | [`certify`] | `certify` | how did branch and bound close the gap, and where are the boxes it could not drop? |
 //!
 //! ```no_run
 //! use octcd::figures::{self, Series};
@@ -50,6 +51,7 @@
 use std::path::PathBuf;
 
 mod breakdown;
+mod certify;
 mod convergence;
 mod data;
 mod depth_path;
@@ -60,6 +62,7 @@ mod sensitivity;
 mod style;
 
 pub use breakdown::power_breakdown;
+pub use certify::{BoundStep, LeafRect, certify};
 pub use convergence::{ConvergenceRun, GAP_FLOOR_PERCENT, convergence};
 pub use depth_path::depth_path;
 pub use hourly::{HourlyCase, power_to_weight_hourly};
@@ -141,7 +144,7 @@ pub enum FigureError {
     },
 }
 
-/// Pixel size of the line figures with one row of panels (sensitivity, convergence).
+/// Pixel size of the line figures with one row of panels (sensitivity, convergence, certify).
 pub const LINE_FIGURE_SIZE_PX: (u32, u32) = (1400, 700);
 /// Width of the stacked-panel figures (hourly, depth path, breakdown); their height grows with
 /// the number of panels.

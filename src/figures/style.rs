@@ -169,6 +169,8 @@ pub(super) enum Swatch {
     Halo { colour: RGBColor, width: u32 },
     /// White dashes on a dark halo (the operating band).
     DashedHalo,
+    /// A filled box with an outline (areas, rectangles).
+    Fill { fill: RGBColor, edge: RGBColor },
 }
 
 pub(super) struct LegendEntry {
@@ -278,6 +280,11 @@ fn draw_swatch(area: &Area<'_>, swatch: Swatch, (x, y): (i32, i32)) -> DrawResul
         Swatch::DashedHalo => {
             area.draw(&PathElement::new(line.clone(), BLACK.mix(0.8).stroke_width(5)))?;
             area.draw(&DashedPathElement::new(line, 8, 6, WHITE.stroke_width(2)))?;
+        }
+        Swatch::Fill { fill, edge } => {
+            let corners = [(x + 4, y - 9), (x + SWATCH_W - 4, y + 9)];
+            area.draw(&Rectangle::new(corners, fill.filled()))?;
+            area.draw(&Rectangle::new(corners, edge.stroke_width(2)))?;
         }
     }
     Ok(())
