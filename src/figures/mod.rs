@@ -50,6 +50,9 @@
 
 use std::path::PathBuf;
 
+#[cfg(doc)]
+use crate::currents::CurrentField;
+
 mod breakdown;
 mod certify;
 mod convergence;
