@@ -109,7 +109,7 @@ fn relaxation(c: &mut Criterion) {
 
 /// The smoothed solve for a new design with each of Clarabel's LDL solvers: qdldl, and faer
 /// (octcd's `faer` feature) on rayon's threads (Clarabel's `max_threads = 0`, here the 2 cores)
-/// and on one thread. docs/relaxation.md, Measurements.
+/// and on one thread. docs/relaxation.md, LDL solver: qdldl or faer.
 fn solve_methods(c: &mut Criterion) {
     let constants = Constants::default();
     let one_thread = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();

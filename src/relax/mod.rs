@@ -17,6 +17,9 @@
 //! smoothing choices, the gradient and the measurements behind the defaults are in
 //! docs/relaxation.md, cited below by section.
 //!
+//! Grids of more than [`MAX_CELLS`] cells (steps x depths) are refused before anything is
+//! allocated, with an error that points to the soft planner (docs/relaxation.md, Size limit).
+//!
 //! One role per file: `settings` ([`RelaxSettings`] and their validation), `layout` (index
 //! arithmetic and the assembly of A, q and b), `solve` ([`Relaxation`], its solves and the
 //! gradient), `solution` ([`RelaxSolution`], [`RelaxStatus`]) and `planner`

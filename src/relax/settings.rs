@@ -36,8 +36,8 @@ pub struct RelaxSettings {
     /// Measurements).
     pub reuse_solver: bool,
     /// Clarabel's sparse LDL factorization of the KKT system (`direct_solve_method`): `"qdldl"`
-    /// or, when octcd is built with its `faer` feature, `"faer"` (docs/relaxation.md,
-    /// Measurements).
+    /// (the default) or, when octcd is built with its `faer` feature, `"faer"`, which was no
+    /// faster on this banded system (docs/relaxation.md, LDL solver: qdldl or faer).
     pub direct_solve_method: DirectSolveMethod,
 }
 
