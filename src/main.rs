@@ -57,9 +57,6 @@ struct SetupArgs {
     /// TOML scenario file overriding constants, design, planner and smoothing settings
     #[arg(long, value_name = "FILE.toml")]
     scenario: Option<PathBuf>,
-    /// Planner (optimize, sensitivity, certify, reproduce: an exact one, dp or mpc) [default: mpc]
-    #[arg(long, value_enum)]
-    planner: Option<PlannerName>,
     /// MPC window in steps, 1 to 8760 [default: 2]
     #[arg(long, value_name = "T")]
     horizon: Option<usize>,
@@ -92,13 +89,37 @@ struct DesignArg {
     design: Option<Design>,
 }
 
+/// `--planner` of the commands that verify with an exact planner.
+#[derive(Args)]
+struct ExactPlannerArg {
+    /// Exact planner that evaluates every design [default: the scenario's, else mpc]
+    #[arg(long, value_enum)]
+    planner: Option<ExactPlanner>,
+}
+
+/// The exact planners, as `--planner` names them.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ExactPlanner {
+    Dp,
+    Mpc,
+}
+
+impl ExactPlannerArg {
+    fn name(&self) -> Option<PlannerName> {
+        self.planner.map(|p| match p {
+            ExactPlanner::Dp => PlannerName::Dp,
+            ExactPlanner::Mpc => PlannerName::Mpc,
+        })
+    }
+}
+
 impl SetupArgs {
-    fn setup(&self, design: &DesignArg) -> Setup {
+    fn setup(&self, design: Option<Design>, planner: Option<PlannerName>) -> Setup {
         Setup {
             currents: self.currents.clone(),
             scenario: self.scenario.clone(),
-            design: design.design,
-            planner: self.planner,
+            design,
+            planner,
             horizon: self.horizon,
             depths: self.depths,
             smoothing: Smoothing {
@@ -151,6 +172,10 @@ struct PlanArgs {
     setup: SetupArgs,
     #[command(flatten)]
     design: DesignArg,
+    /// Planner: exact DP, MPC, the convex relaxation, or the soft DP [default: the scenario's,
+    /// else mpc]
+    #[arg(long, value_enum)]
+    planner: Option<PlannerName>,
     /// Also write the path (path.csv) and the JSON report (plan.json) into this folder
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -162,6 +187,8 @@ struct OptimizeArgs {
     setup: SetupArgs,
     #[command(flatten)]
     design: DesignArg,
+    #[command(flatten)]
+    planner: ExactPlannerArg,
     #[command(flatten)]
     methods: MethodArgs,
     /// Outer optimizer, or all of them
@@ -200,6 +227,8 @@ struct SensitivityArgs {
     setup: SetupArgs,
     #[command(flatten)]
     design: DesignArg,
+    #[command(flatten)]
+    planner: ExactPlannerArg,
     /// Half-width of each sweep as a fraction of the base value (0.1 = ±10%)
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     span: f64,
@@ -217,6 +246,8 @@ struct CertifyArgs {
     setup: SetupArgs,
     #[command(flatten)]
     design: DesignArg,
+    #[command(flatten)]
+    planner: ExactPlannerArg,
     #[command(flatten)]
     methods: MethodArgs,
     /// Relative tolerance of the certified gap, between 0 and 1
@@ -240,6 +271,8 @@ struct CertifyArgs {
 struct ReproduceArgs {
     #[command(flatten)]
     setup: SetupArgs,
+    #[command(flatten)]
+    planner: ExactPlannerArg,
     /// Folder for the tables and figures (replaced whole when the study succeeds)
     #[arg(long, value_name = "DIR", default_value = "results")]
     out: PathBuf,
@@ -304,13 +337,19 @@ fn usage(e: clap::Error) -> ExitCode {
         let _ = e.print();
         return ExitCode::from(2);
     }
-    // Clap's message spans several lines and may quote the bad value whole.
+    // Clap's message spans several lines (a list indented by two spaces, then usage) and
+    // quotes the bad value whole, in single quotes: one line, each quote cut as an echo.
     let rendered = e.render().to_string();
-    let mut lines = rendered.lines().map(str::trim);
-    let first = lines.next().unwrap_or("invalid usage");
-    let first = first.strip_prefix("error: ").unwrap_or(first);
-    let values = lines.find(|l| l.starts_with("[possible values")).map(|l| format!(" {l}"));
-    let line = format!("{first}{} (see octcd --help)", values.unwrap_or_default());
+    let message = rendered.strip_prefix("error: ").unwrap_or(&rendered);
+    let message = message.split("\n\nUsage").next().unwrap_or(message);
+    let message = message.split("\n\nFor more").next().unwrap_or(message);
+    let message = message.trim_end().replace("\n\n  ", "; ").replace("\n  ", " ");
+    let quoted: Vec<String> = message
+        .split('\'')
+        .enumerate()
+        .map(|(i, part)| if i % 2 == 1 { octcd::input::echo(part) } else { part.to_string() })
+        .collect();
+    let line = format!("{} (see octcd --help)", quoted.join("'"));
     eprintln!("octcd: {}", octcd::input::clean_message(&line));
     ExitCode::from(2)
 }
@@ -318,12 +357,12 @@ fn usage(e: clap::Error) -> ExitCode {
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Plan(a) => {
-            let report = commands::plan(&a.setup.setup(&a.design).load()?)?;
+            let report = commands::plan(&a.setup.setup(a.design.design, a.planner).load()?)?;
             let files = [("path.csv", report.path_csv())];
             emit(&report, report.human(), a.setup.json, a.out, "plan.json", files)
         }
         Command::Optimize(a) => {
-            let inputs = a.setup.setup(&a.design).load()?;
+            let inputs = a.setup.setup(a.design.design, a.planner.name()).load()?;
             let request = OptimizeRequest {
                 methods: a.method.methods(),
                 vars: a.methods.vars.clone(),
@@ -337,13 +376,16 @@ fn run(cli: Cli) -> Result<(), Error> {
             emit(&report, report.human(), a.setup.json, a.out, "optimize.json", files)
         }
         Command::Sensitivity(a) => {
-            let report =
-                commands::sensitivity_sweep(&a.setup.setup(&a.design).load()?, a.span, a.points)?;
+            let report = commands::sensitivity_sweep(
+                &a.setup.setup(a.design.design, a.planner.name()).load()?,
+                a.span,
+                a.points,
+            )?;
             let files = [("sensitivity.csv", report.csv())];
             emit(&report, report.human(), a.setup.json, a.out, "sensitivity.json", files)
         }
         Command::Certify(a) => {
-            let inputs = a.setup.setup(&a.design).load()?;
+            let inputs = a.setup.setup(a.design.design, a.planner.name()).load()?;
             let request = CertifyRequest {
                 vars: a.methods.vars.clone(),
                 settings: CertifySettings {
@@ -362,7 +404,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             emit(&report, human, a.setup.json, a.out, "certify.json", [])
         }
         Command::Reproduce(a) => {
-            let inputs = a.setup.setup(&DesignArg { design: None }).load()?;
+            let inputs = a.setup.setup(None, a.planner.name()).load()?;
             let request = ReproduceRequest { out: a.out, seed: a.seed, threads: a.threads };
             eprintln!(
                 "octcd reproduce: {} ({} steps), exact planner {}",

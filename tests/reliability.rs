@@ -1,0 +1,232 @@
+//! Regression tests of the binary, one per failure an adversarial pass found (issue 9): every
+//! input ends in a documented exit (0, 1 or 2), one clean line on stderr, no panic or abort, and
+//! outputs that parse. The readers' own cases are in tests/hostile_inputs.rs.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn octcd(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_octcd")).args(args).output().expect("the binary runs")
+}
+
+fn write(dir: &Path, name: &str, contents: &[u8]) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, contents).unwrap();
+    path
+}
+
+/// `steps` hourly stamps on bins at 40, 100 and 160 m.
+fn csv(steps: usize) -> String {
+    let mut s = String::from("time,depth_m,speed_m_s\n");
+    for k in 0..steps {
+        for (z, v) in [(40, 1.6), (100, 1.3), (160, 1.0)] {
+            s += &format!("{k},{z},{:.3}\n", v + 0.1 * ((k % 3) as f64));
+        }
+    }
+    s
+}
+
+/// Exit `code`, nothing on stdout, one stderr line without control characters and without a
+/// panic, naming `needles`.
+#[track_caller]
+fn one_line(out: &Output, code: i32, needles: &[&str]) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(code), "stderr: {stderr}");
+    assert!(out.stdout.is_empty(), "stdout: {}", String::from_utf8_lossy(&out.stdout));
+    let line = stderr.strip_suffix('\n').unwrap_or(&stderr);
+    assert!(!line.contains('\n'), "one line: {stderr:?}");
+    assert!(!line.chars().any(char::is_control), "no control characters: {line:?}");
+    assert!(!line.contains("panicked"), "{line}");
+    for needle in needles {
+        assert!(line.contains(needle), "`{needle}` missing from: {line}");
+    }
+    line.to_string()
+}
+
+#[test]
+fn nelder_mead_on_a_failing_relaxation_exits_1_instead_of_panicking() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = write(dir.path(), "s.toml", b"[relaxation]\nmax_iterations = 5\n");
+    let data = write(dir.path(), "d.csv", csv(24).as_bytes());
+    for method in ["nelder-mead", "lbfgs"] {
+        let out = octcd(&[
+            "optimize",
+            "--method",
+            method,
+            "--surrogate",
+            "qp",
+            "--depths",
+            "5",
+            "--scenario",
+            scenario.to_str().unwrap(),
+            "--currents",
+            data.to_str().unwrap(),
+        ]);
+        one_line(&out, 1, &["MaxIterations"]);
+    }
+}
+
+#[test]
+fn a_step_of_1e308_speeds_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = csv(4).replace("2,40,1.800", "2,40,1e308").replace("2,100,1.500", "2,100,1e308");
+    let data = write(dir.path(), "d.csv", text.as_bytes());
+    one_line(&octcd(&["plan", "--currents", data.to_str().unwrap()]), 2, &["d.csv", "line"]);
+}
+
+#[test]
+fn depths_of_u64_max_and_100000_are_refused_before_allocating() {
+    for depths in ["18446744073709551615", "100000"] {
+        one_line(&octcd(&["plan", "--depths", depths]), 2, &["--depths"]);
+    }
+}
+
+#[test]
+fn populations_points_threads_and_boxes_beyond_their_limits_are_refused() {
+    let cases: [&[&str]; 5] = [
+        &["optimize", "--method", "ga", "--population", "1000000000"],
+        &["optimize", "--method", "ga", "--generations", "1000000000"],
+        &["sensitivity", "--points", "1000000000"],
+        &["optimize", "--method", "ga", "--threads", "100000"],
+        &["certify", "--max-boxes", "1000000000"],
+    ];
+    for args in cases {
+        let named = args[args.len() - 2]; // the flag before the value
+        one_line(&octcd(args), 2, &[named]);
+    }
+}
+
+#[test]
+fn a_relaxed_plan_too_large_for_memory_is_refused_and_points_to_the_soft_planner() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = write(dir.path(), "long.csv", csv(192_000).as_bytes());
+    let out = octcd(&["plan", "--planner", "relaxed", "--currents", data.to_str().unwrap()]);
+    one_line(&out, 2, &["--planner relaxed", "soft"]);
+}
+
+#[test]
+fn a_closed_stdout_pipe_ends_quietly() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_octcd"))
+        .args(["plan", "--json"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 1];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap(); // then the pipe closes
+    let status = child.wait().unwrap();
+    let mut stderr = String::new();
+    child.stderr.take().unwrap().read_to_string(&mut stderr).unwrap();
+    assert_eq!(first[0], b'{');
+    assert!(status.success(), "exit {status}; stderr: {stderr}");
+    assert!(stderr.is_empty(), "quiet: {stderr}");
+}
+
+#[test]
+fn a_full_disk_is_an_io_failure_not_bad_input() {
+    let out = octcd(&["synth", "--days", "1", "--out", "/dev/full"]);
+    one_line(&out, 1, &["--out /dev/full"]);
+}
+
+#[test]
+fn a_planner_kind_from_the_scenario_is_named_at_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = write(dir.path(), "s.toml", b"# a comment\n[planner]\nkind = \"relaxed\"\n");
+    let out = octcd(&["sensitivity", "--scenario", s.to_str().unwrap()]);
+    let line = one_line(&out, 2, &["s.toml, line 3", "planner.kind = relaxed"]);
+    assert!(!line.contains("--planner"), "{line}");
+}
+
+#[test]
+fn synth_without_out_names_out() {
+    one_line(&octcd(&["synth"]), 2, &["--out"]);
+}
+
+#[test]
+fn help_shows_the_defaults_the_code_uses() {
+    let help = String::from_utf8(octcd(&["plan", "--help"]).stdout).unwrap();
+    let fill = octcd::relax::RelaxSettings::default().fill_smoothing;
+    assert_eq!(fill, octcd::soft::SoftSettings::default().fill_smoothing);
+    let mu = octcd::relax::RelaxSettings::default().generator_smoothing_kw;
+    let gamma = octcd::soft::SoftSettings::default().temperature_kw;
+    let compact: String = help.split_whitespace().collect::<Vec<_>>().join(" ");
+    for (flag, default) in
+        [("--fill-smoothing", fill), ("--generator-smoothing-kw", mu), ("--temperature-kw", gamma)]
+    {
+        let at = compact.find(flag).unwrap_or_else(|| panic!("{flag} in help"));
+        let text = &compact[at..];
+        let shown = text.split("[default: ").nth(1).and_then(|t| t.split(']').next()).unwrap();
+        assert_eq!(shown.parse::<f64>().unwrap(), default, "{flag}");
+    }
+}
+
+#[test]
+fn the_exact_commands_offer_only_exact_planners() {
+    for command in ["optimize", "sensitivity", "certify", "reproduce"] {
+        let help = String::from_utf8(octcd(&[command, "--help"]).stdout).unwrap();
+        let planner =
+            help.lines().skip_while(|l| !l.contains("--planner")).take(6).collect::<String>();
+        assert!(planner.contains("dp") && planner.contains("mpc"), "{command}: {planner}");
+        assert!(!planner.contains("relaxed") && !planner.contains("soft"), "{command}: {planner}");
+    }
+}
+
+#[test]
+fn out_through_a_symlink_writes_its_target_and_a_device_directly() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = write(dir.path(), "target.csv", b"old");
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let out = octcd(&["synth", "--days", "1", "--out", link.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "a link still");
+    assert!(std::fs::read_to_string(&target).unwrap().starts_with("time,depth_m,speed_m_s"));
+    let out = octcd(&["synth", "--days", "1", "--out", "/dev/null"]);
+    assert!(out.status.success());
+    assert!(!std::fs::metadata("/dev/null").unwrap().is_file(), "/dev/null is still a device");
+    let names: Vec<_> =
+        std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names.len(), 2, "nothing hidden left: {names:?}");
+}
+
+#[test]
+fn control_characters_and_a_long_flag_value_stay_one_short_line() {
+    // 100 kB: Linux refuses a single argument longer than 128 kB.
+    let long = format!("d,{}", "x".repeat(100_000));
+    for value in ["\u{1b}[31md\u{1b}[0m\nnu", long.as_str()] {
+        let line = one_line(&octcd(&["optimize", "--vars", value]), 2, &["--vars"]);
+        assert!(line.chars().count() < 1200, "{} characters", line.chars().count());
+    }
+    let line = one_line(&octcd(&["plan", "--design", "\u{7}20,700,31"]), 2, &["--design"]);
+    assert!(!line.contains('\u{7}'));
+}
+
+#[test]
+fn optimize_tables_parse_with_the_variable_set_quoted() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("o");
+    let out = octcd(&[
+        "optimize",
+        "--method",
+        "ga",
+        "--population",
+        "4",
+        "--generations",
+        "1",
+        "--depths",
+        "5",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for table in ["runs.csv", "history.csv"] {
+        let mut reader = csv::Reader::from_path(out_dir.join(table)).unwrap();
+        let width = reader.headers().unwrap().len();
+        for row in reader.records() {
+            let row = row.unwrap();
+            assert_eq!(row.len(), width, "{table}");
+            assert_eq!(&row[0], "d,pg,nu", "{table}");
+        }
+    }
+}
