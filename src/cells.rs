@@ -1,4 +1,4 @@
-//! The depth-time grid of cells (MODEL.md §4–§6): what one design can do at each depth and step.
+//! The depth-time grid of cells (docs/model.md §4–§6): what one design can do at each depth and step.
 //!
 //! [`SpeedGrid`] holds what does not depend on the design (speeds at the planning depths); a
 //! [`Cells`] adds what does (power, fill fraction, the envelope rule) and the move costs, all as
@@ -7,7 +7,7 @@
 use crate::currents::CurrentField;
 use crate::model::{Constants, Design};
 
-/// Current speeds interpolated to the planning depth grid (MODEL §4).
+/// Current speeds interpolated to the planning depth grid (docs/model.md §4).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpeedGrid {
     /// Planning depths z_j, m, evenly spaced from z_min to z_max inclusive.
@@ -95,7 +95,7 @@ impl SpeedGrid {
     }
 }
 
-/// Everything the planners need for one design on one speed grid (MODEL §5–§6).
+/// Everything the planners need for one design on one speed grid (docs/model.md §5–§6).
 ///
 /// Arrays are row-major `[step * depths + j]`. In a step out of the envelope every cell is
 /// allowed and `p_oct_kw` is 0 there.

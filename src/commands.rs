@@ -236,10 +236,9 @@ pub fn plan(inputs: &Inputs) -> Result<PlanReport, Error> {
             let path = planner.plan(&cells)?;
             let solution =
                 planner.last().ok_or_else(|| Error::Failed("no soft solution".into()))?;
-            let [d, pg, nu] = solution.gradient_kw;
             let report = SoftReport {
                 soft_kw: solution.value_kw,
-                gradient: GradientReport { d_kw_per_m: d, pg_kw_per_kw: pg, nu_kw_per_m3: nu },
+                gradient: GradientReport::from(solution.gradient_kw),
                 exact_dp_kw: plan::evaluate(&cells, &path).mean_net_power_kw,
                 smoothing: planner.settings().into(),
                 log_kernel_steps: solution.log_kernel_steps,
@@ -253,7 +252,6 @@ pub fn plan(inputs: &Inputs) -> Result<PlanReport, Error> {
             let (path, summary) = planner
                 .plan_with_summary(&cells)
                 .map_err(|e| relax_error(&inputs.planner_source, e))?;
-            let [d, pg, nu] = summary.gradient_kw;
             let solve = |s: &crate::relax::SolveSummary| SolverReport {
                 status: s.status.to_string(),
                 iterations: s.iterations,
@@ -264,7 +262,7 @@ pub fn plan(inputs: &Inputs) -> Result<PlanReport, Error> {
             let report = RelaxedReport {
                 bound_kw: summary.bound_kw,
                 smoothed_kw: summary.smoothed_kw,
-                gradient: GradientReport { d_kw_per_m: d, pg_kw_per_kw: pg, nu_kw_per_m3: nu },
+                gradient: GradientReport::from(summary.gradient_kw),
                 exact_dp_kw: summary.exact_dp_kw,
                 solver: SolverReport {
                     status: summary.status().to_string(),
@@ -465,7 +463,7 @@ pub struct CertifyRequest {
 pub struct CertifyReport {
     /// Where the current data came from.
     pub currents: String,
-    /// The certificate (CONTRACT fields at the top level).
+    /// The certificate (docs/cli.md fields at the top level).
     #[serde(flatten)]
     pub certificate: Certificate,
     /// The methods that seeded the incumbent, each verified exactly.

@@ -3,19 +3,32 @@
 //! A tethered ocean current turbine changes depth each step by pumping its buoyancy tanks,
 //! chasing the fastest water while paying pumping energy. Its geometry (rotor diameter,
 //! generator rating, tank volume) and the path it flies must be chosen together: a nested
-//! problem. The model is `shared/MODEL.md` of the project; sections are cited as "MODEL §n".
+//! problem. The model as implemented is the repository's `docs/model.md` (cited by section,
+//! "docs/model.md §n"); the command line, its JSON fields, exit statuses, limits and validation
+//! rules are in `docs/cli.md`.
 //!
 //! The data flow, one module per stage, dependencies pointing towards the model:
 //!
 //! 1. [`currents`]: a current field v(z, t) from a long CSV (or the embedded synthetic Florida
-//!    Current, made by [`synth`]).
+//!    Current, made by [`synth`]), validated by one constructor; [`input`] bounds the reads and
+//!    the echoes of input in errors.
 //! 2. [`cells`]: the field on the planning depth grid ([`cells::SpeedGrid`]), then, for one
 //!    design, what each depth-time cell generates and whether the turbine can hold it
 //!    ([`cells::Cells`]).
-//! 3. [`plan`]: the inner loop. Exact planners (full-horizon DP, receding-horizon MPC) choose a
-//!    path through the cells; [`plan::evaluate`] gives its exact value P(upsilon).
-//! 4. [`model`]: constants, the design vector and the mass model, so P(upsilon)/m_t(upsilon)
-//!    is the power-to-weight ratio the outer loop maximizes.
+//! 3. The inner loop, every planner behind [`plan::Planner`]: the exact ones in [`plan`]
+//!    (full-horizon DP, receding-horizon MPC; [`plan::evaluate`] gives a path's exact value
+//!    P(upsilon)), the convex relaxation in [`relax`] (Clarabel: an LP bound and a smoothed QP
+//!    with its design gradient) and the soft DP in [`soft`] (a log-sum-exp over paths with its
+//!    gradient at the cost of a few DPs), smoothed by the kernels of [`smoothing`].
+//! 4. The outer loop in [`codesign`]: P(upsilon)/m_t(upsilon) as an argmin problem over the
+//!    design box, the GA, PSO, Nelder-Mead and L-BFGS on exact or smoothed objectives, and the
+//!    branch-and-bound certificate ([`codesign::certify`]).
+//! 5. [`study`] runs the paper's study; [`report`] and [`figures`] write tables and figures
+//!    ([`output`] writes files so none is ever half-written).
+//! 6. [`commands`]: one function per subcommand of the binary, with [`error`] for the exit
+//!    status and [`limits`] for what a request may ask; [`scenario`] reads the TOML file.
+//!
+//! [`model`] (constants, the design vector and the mass model) is used by all of them.
 //!
 //! ```
 //! use octcd::{cells::{Cells, SpeedGrid}, currents::CurrentField, model::Constants, plan};

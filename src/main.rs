@@ -18,7 +18,7 @@ use octcd::commands::{
     self, CertifyRequest, OptimizeRequest, Progress, ReproduceRequest, Setup, Smoothing,
 };
 use octcd::error::Error;
-use octcd::model::Design;
+use octcd::model::{Design, DesignVar};
 use octcd::output::write_file;
 use octcd::scenario::PlannerName;
 use octcd::synth::SynthSettings;
@@ -525,21 +525,23 @@ fn print_stdout(text: &str) -> Result<(), Error> {
     out.write_all(text.as_bytes()).and_then(|()| out.flush()).map_err(|e| Error::io("stdout", e))
 }
 
-/// `--design D,PG,NU`: three numbers (their ranges are checked against the scenario's base).
+/// `--design D,PG,NU`: one positive number per design variable, in their order (the ranges
+/// are checked against the scenario's base).
 fn parse_design(text: &str) -> Result<Design, String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    let [d, pg, nu] = parts[..] else {
-        return Err(format!("expected three numbers D,PG,NU, got {} field(s)", parts.len()));
-    };
-    let number = |name: &str, s: &str| match s.parse::<f64>() {
-        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
-        _ => Err(format!("{name} `{}` must be a positive finite number", octcd::input::echo(s))),
-    };
-    Ok(Design {
-        rotor_diameter_m: number("rotor diameter", d)?,
-        generator_rating_kw: number("generator rating", pg)?,
-        tank_volume_m3: number("tank volume", nu)?,
-    })
+    if parts.len() != DesignVar::COUNT {
+        return Err(format!("expected {} numbers D,PG,NU, got {}", DesignVar::COUNT, parts.len()));
+    }
+    let mut bad = None;
+    let design = Design::from_fn(|var| match parts[var.index()].parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => x,
+        _ => {
+            let text = octcd::input::echo(parts[var.index()]);
+            bad.get_or_insert(format!("{} `{text}` must be a positive finite number", var.label()));
+            f64::NAN
+        }
+    });
+    bad.map_or(Ok(design), Err)
 }
 
 /// `--vars d,pg,nu`.

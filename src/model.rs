@@ -1,4 +1,4 @@
-//! The turbine model: constants (MODEL.md §1), the design vector and its box (§2), and the mass
+//! The turbine model: constants (docs/model.md §1), the design vector and its box (§2), and the mass
 //! model (§3).
 
 use serde::{Deserialize, Serialize};
@@ -46,11 +46,11 @@ pub struct Constants {
     pub pump_energy_full_change_kwh: f64,
     /// Fill fraction per speed change kappa1, s/m (Table I). Valid: 0 <= kappa1 <=
     /// [`MAX_FILL_PER_SPEED_S_PER_M`]: a faster current needs more air, so that the pumping
-    /// power P_HD of MODEL §6 is never negative.
+    /// power P_HD of docs/model.md §6 is never negative.
     pub fill_per_speed_s_per_m: f64,
     /// Fill fraction per depth change kappa2, 1/m (Table I; negative: deeper needs less air).
     /// Valid: -[`MAX_FILL_PER_DEPTH_PER_M`] <= kappa2 <= 0, so that the pumping power P_CD of
-    /// MODEL §6 is never negative.
+    /// docs/model.md §6 is never negative.
     pub fill_per_depth_per_m: f64,
     /// Rotor mass law coefficient alpha1 (Table I): m_r = alpha1 (d/2)^alpha2. Valid: positive,
     /// and m_r(d_b) within [`MASS_LAW_BASE_FACTOR`] of m_r_b either way.
@@ -64,7 +64,7 @@ pub struct Constants {
     /// Generator mass law exponent beta2 (Table I). Valid: 0 < beta2 <= [`MAX_MASS_EXPONENT`].
     pub generator_mass_exponent: f64,
     /// Tank mass per volume gamma1, kg/m³ (Table I). Valid: positive, finite (a larger tank
-    /// weighs more; the certified bound of MODEL §8 relies on mass growing in every variable).
+    /// weighs more; the certified bound of docs/model.md §8 relies on mass growing in every variable).
     pub tank_mass_per_volume_kg_m3: f64,
     /// Water density rho, kg/m³ (TCST paper eq. 11). Valid: within [`WATER_DENSITY_RANGE_KG_M3`].
     pub water_density_kg_m3: f64,
@@ -87,8 +87,8 @@ pub const BETZ_LIMIT: f64 = 16.0 / 27.0;
 /// bins of current data, z_min, z_max, z_eq).
 pub const MAX_OCEAN_DEPTH_M: f64 = 11_000.0;
 
-/// Fastest plausible current speed, m/s: five times the Florida Current's core speed (MODEL
-/// §10); a speed above it is a unit or parsing error, not an ocean current. Bounds current data
+/// Fastest plausible current speed, m/s: five times the Florida Current's core speed
+/// (docs/model.md §10); a speed above it is a unit or parsing error, not an ocean current. Bounds current data
 /// and v_eq.
 pub const MAX_CURRENT_SPEED_M_S: f64 = 10.0;
 
@@ -124,7 +124,7 @@ pub const MAX_FILL_PER_SPEED_S_PER_M: f64 = 100.0;
 pub const MAX_FILL_PER_DEPTH_PER_M: f64 = 1.0;
 
 /// Designs one evaluation accepts, as factors of the base design per component. The
-/// optimization box is 0.1–1.1 (MODEL §2); `plan` may look outside it, but a rotor of 1e-300 m
+/// optimization box is 0.1–1.1 (docs/model.md §2); `plan` may look outside it, but a rotor of 1e-300 m
 /// or 1e300 m is nonsense, not a design.
 pub const DESIGN_FACTOR_RANGE: (f64, f64) = (0.01, 10.0);
 
@@ -180,7 +180,7 @@ impl Constants {
     /// Checks that every constant is finite and in its physical range (each field's doc says
     /// which), and the rules that tie constants together: z_min < z_max, B_min < B_max, a base
     /// total mass that holds its parts, a tank mass positive over the whole design box of
-    /// MODEL §2, and mass laws that give the base design its base part masses within
+    /// docs/model.md §2, and mass laws that give the base design its base part masses within
     /// [`MASS_LAW_BASE_FACTOR`]. The error names the first bad field.
     pub fn validate(&self) -> Result<(), InvalidSetting> {
         let bad =
@@ -429,7 +429,7 @@ impl Constants {
                  smallest tank of the design box (0.1 nu_b) weighs nothing or less",
             );
         }
-        // The mass laws scale from the base parts (MODEL §3), so they must describe them: at
+        // The mass laws scale from the base parts (docs/model.md §3), so they must describe them: at
         // the paper's values 61191 against 61573 kg and 2247 against 2246.9 kg.
         let base = self.mass(&self.base_design());
         let (low, high) = (1.0 / MASS_LAW_BASE_FACTOR, MASS_LAW_BASE_FACTOR);
@@ -455,18 +455,16 @@ impl Constants {
     /// Checks one design to evaluate (the scenario's `[design]`, the `--design` flag) under
     /// constants that [`Constants::validate`] accepted: every component finite and within
     /// [`DESIGN_FACTOR_RANGE`] of its base value, and a positive tank mass (the design box of
-    /// MODEL §2 guarantees it; designs below 0.1 nu_b may lose it). The error's table is
+    /// docs/model.md §2 guarantees it; designs below 0.1 nu_b may lose it). The error's table is
     /// `design` and its field the component's name.
     pub fn validate_design(&self, design: &Design) -> Result<(), InvalidSetting> {
         let bad =
             |field, value, reason| Err(InvalidSetting { table: "design", field, value, reason });
         let (low, high) = DESIGN_FACTOR_RANGE;
         let base = self.base_design();
-        for (field, value, base_value) in [
-            ("rotor_diameter_m", design.rotor_diameter_m, base.rotor_diameter_m),
-            ("generator_rating_kw", design.generator_rating_kw, base.generator_rating_kw),
-            ("tank_volume_m3", design.tank_volume_m3, base.tank_volume_m3),
-        ] {
+        for (field, value, base_value) in
+            DesignVar::ALL.map(|var| (var.field(), design[var], base[var]))
+        {
             if !value.is_finite() {
                 return bad(field, value, "must be a finite number");
             }
@@ -489,7 +487,7 @@ impl Constants {
         Ok(())
     }
 
-    /// Tank mass m_B(nu) = m_B_b + gamma1 (nu - nu_b), kg (MODEL §3).
+    /// Tank mass m_B(nu) = m_B_b + gamma1 (nu - nu_b), kg (docs/model.md §3).
     fn tank_mass_kg(&self, tank_volume_m3: f64) -> f64 {
         self.base_tank_mass_kg
             + self.tank_mass_per_volume_kg_m3 * (tank_volume_m3 - self.base_tank_volume_m3)
@@ -504,14 +502,15 @@ impl Constants {
         }
     }
 
-    /// The design box of MODEL §2: `lower_factor * base <= design <= upper_factor * base`,
+    /// The design box of docs/model.md §2: `lower_factor * base <= design <= upper_factor * base`,
     /// with the paper's factors 0.1 and 1.1.
     pub fn design_bounds(&self) -> (Design, Design) {
         let base = self.base_design();
-        (base.scaled(0.1), base.scaled(1.1))
+        let (low, high) = DESIGN_BOX_FACTORS;
+        (base.scaled(low), base.scaled(high))
     }
 
-    /// Mass breakdown of a design (MODEL §3).
+    /// Mass breakdown of a design (docs/model.md §3).
     ///
     /// The total is built from differences against the base masses of Table I, so at the base
     /// design it is 497 418 kg, not m_t_b = 497 800 kg: the paper's own arithmetic, kept.
@@ -528,12 +527,12 @@ impl Constants {
         MassBreakdown { rotor_kg, generator_kg, tanks_kg, total_kg }
     }
 
-    /// Slew limit on the fill fraction per time step: Bdot_max * dt * 3600 (MODEL §6).
+    /// Slew limit on the fill fraction per time step: Bdot_max * dt * 3600 (docs/model.md §6).
     pub fn fill_slew_limit(&self, dt_h: f64) -> f64 {
         self.max_fill_rate_per_s * dt_h * 3600.0
     }
 
-    /// Rotor power per cubed speed, ½ rho pi (d/2)² cp / 1000, in kW/(m/s)³ (MODEL §5).
+    /// Rotor power per cubed speed, ½ rho pi (d/2)² cp / 1000, in kW/(m/s)³ (docs/model.md §5).
     pub fn rotor_power_per_speed_cubed_kw(&self, rotor_diameter_m: f64) -> f64 {
         let radius_m = rotor_diameter_m / 2.0;
         0.5 * self.water_density_kg_m3
@@ -545,13 +544,13 @@ impl Constants {
     }
 
     /// P_rotor = ½ rho pi (d/2)² cp v³ / 1000, kW: what the rotor would make before the
-    /// generator cap (MODEL §5).
+    /// generator cap (docs/model.md §5).
     pub fn rotor_power_kw(&self, rotor_diameter_m: f64, speed_m_s: f64) -> f64 {
         self.rotor_power_per_speed_cubed_kw(rotor_diameter_m) * speed_m_s.powi(3)
     }
 
     /// Fill fraction B = B_eq + kappa1 (v - v_eq) + kappa2 (z - z_eq) needed to hold depth
-    /// `depth_m` in a current of `speed_m_s` (MODEL §5).
+    /// `depth_m` in a current of `speed_m_s` (docs/model.md §5).
     pub fn fill_fraction(&self, speed_m_s: f64, depth_m: f64) -> f64 {
         self.nominal_fill_fraction
             + self.fill_per_speed_s_per_m * (speed_m_s - self.nominal_speed_m_s)
@@ -559,22 +558,24 @@ impl Constants {
     }
 
     /// The fill-fraction bounds (B_min nu/nu_b, B_max nu/nu_b) of tanks of `tank_volume_m3`
-    /// (MODEL §5): a larger tank widens the upper bound.
+    /// (docs/model.md §5): a larger tank widens the upper bound.
     pub fn fill_bounds(&self, tank_volume_m3: f64) -> (f64, f64) {
         let ratio = tank_volume_m3 / self.base_tank_volume_m3;
         (self.min_fill_fraction * ratio, self.max_fill_fraction * ratio)
     }
 
-    /// dm_t/d(d, Pg, nu) in kg/m, kg/kW, kg/m³ (MODEL §3): alpha1 alpha2/2 (d/2)^(alpha2-1),
+    /// dm_t/d(d, Pg, nu) in kg/m, kg/kW, kg/m³ (docs/model.md §3): alpha1 alpha2/2 (d/2)^(alpha2-1),
     /// beta1 beta2 Pg^(beta2-1), gamma1.
-    pub fn mass_gradient(&self, design: &Design) -> [f64; 3] {
+    pub fn mass_gradient(&self, design: &Design) -> [f64; DesignVar::COUNT] {
         let (a1, a2) = (self.rotor_mass_coeff, self.rotor_mass_exponent);
         let (b1, b2) = (self.generator_mass_coeff, self.generator_mass_exponent);
-        [
-            a1 * a2 / 2.0 * (design.rotor_diameter_m / 2.0).powf(a2 - 1.0),
-            b1 * b2 * design.generator_rating_kw.powf(b2 - 1.0),
-            self.tank_mass_per_volume_kg_m3,
-        ]
+        DesignVar::ALL.map(|var| match var {
+            DesignVar::RotorDiameter => {
+                a1 * a2 / 2.0 * (design.rotor_diameter_m / 2.0).powf(a2 - 1.0)
+            }
+            DesignVar::GeneratorRating => b1 * b2 * design.generator_rating_kw.powf(b2 - 1.0),
+            DesignVar::TankVolume => self.tank_mass_per_volume_kg_m3,
+        })
     }
 
     /// Gradient of P / m_t(design) from P (kW) and its gradient `power_gradient_kw` (kW per m,
@@ -593,7 +594,89 @@ impl Constants {
     }
 }
 
-/// The design vector upsilon = (d, Pg, nu) of MODEL §2.
+/// One component of the design vector (docs/model.md §2), and the table that every part of the
+/// project reads to handle the components: their names on the command line, in the scenario
+/// file and the JSON, their labels and units, their place in arrays, their base values and box.
+/// A new component is one more entry here plus its physics (its part in the mass model and in
+/// the cells' formulas); `tests/design_vars.rs` checks that the rest follows the table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum DesignVar {
+    /// Rotor diameter d, m.
+    #[serde(rename = "d")]
+    RotorDiameter,
+    /// Generator rated power Pg, kW.
+    #[serde(rename = "pg")]
+    GeneratorRating,
+    /// Volume of each of the two buoyancy tanks nu, m³.
+    #[serde(rename = "nu")]
+    TankVolume,
+}
+
+/// What [`DesignVar`]'s table holds for one component.
+struct VarInfo {
+    name: &'static str,
+    field: &'static str,
+    label: &'static str,
+    unit: &'static str,
+}
+
+const VARS: [VarInfo; 3] = [
+    VarInfo { name: "d", field: "rotor_diameter_m", label: "rotor diameter d", unit: "m" },
+    VarInfo { name: "pg", field: "generator_rating_kw", label: "generator rating Pg", unit: "kW" },
+    VarInfo { name: "nu", field: "tank_volume_m3", label: "tank volume nu", unit: "m³" },
+];
+
+/// The optimization box of every component, as factors of its base value (paper: 0.1–1.1).
+pub const DESIGN_BOX_FACTORS: (f64, f64) = (0.1, 1.1);
+
+impl DesignVar {
+    /// Every component, in the order of arrays and tables (d, Pg, nu).
+    pub const ALL: [DesignVar; 3] =
+        [DesignVar::RotorDiameter, DesignVar::GeneratorRating, DesignVar::TankVolume];
+
+    /// Number of components.
+    pub const COUNT: usize = DesignVar::ALL.len();
+
+    /// The scenario-file and JSON field names, in the order of [`DesignVar::ALL`].
+    pub const FIELDS: [&'static str; 3] = [VARS[0].field, VARS[1].field, VARS[2].field];
+
+    /// Place in arrays ordered as [`DesignVar::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Short name as on the command line (`--vars`): `d`, `pg`, `nu`.
+    pub fn name(self) -> &'static str {
+        VARS[self.index()].name
+    }
+
+    /// Field name in the scenario's `[design]` table and in JSON, e.g. `rotor_diameter_m`.
+    pub fn field(self) -> &'static str {
+        VARS[self.index()].field
+    }
+
+    /// Name for tables and legends, e.g. `rotor diameter d`.
+    pub fn label(self) -> &'static str {
+        VARS[self.index()].label
+    }
+
+    /// Unit of the component: `m`, `kW`, `m³`.
+    pub fn unit(self) -> &'static str {
+        VARS[self.index()].unit
+    }
+
+    /// The component whose command-line name is `name` (any case).
+    pub fn from_name(name: &str) -> Option<DesignVar> {
+        DesignVar::ALL.into_iter().find(|v| v.name().eq_ignore_ascii_case(name))
+    }
+
+    /// The component whose field name is `field`.
+    pub fn from_field(field: &str) -> Option<DesignVar> {
+        DesignVar::ALL.into_iter().find(|v| v.field() == field)
+    }
+}
+
+/// The design vector upsilon = (d, Pg, nu) of docs/model.md §2, indexed by [`DesignVar`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Design {
@@ -605,24 +688,56 @@ pub struct Design {
     pub tank_volume_m3: f64,
 }
 
+impl std::ops::Index<DesignVar> for Design {
+    type Output = f64;
+
+    fn index(&self, var: DesignVar) -> &f64 {
+        match var {
+            DesignVar::RotorDiameter => &self.rotor_diameter_m,
+            DesignVar::GeneratorRating => &self.generator_rating_kw,
+            DesignVar::TankVolume => &self.tank_volume_m3,
+        }
+    }
+}
+
+impl std::ops::IndexMut<DesignVar> for Design {
+    fn index_mut(&mut self, var: DesignVar) -> &mut f64 {
+        match var {
+            DesignVar::RotorDiameter => &mut self.rotor_diameter_m,
+            DesignVar::GeneratorRating => &mut self.generator_rating_kw,
+            DesignVar::TankVolume => &mut self.tank_volume_m3,
+        }
+    }
+}
+
 impl Design {
-    /// The three components in the order (d, Pg, nu).
-    pub fn to_array(&self) -> [f64; 3] {
-        [self.rotor_diameter_m, self.generator_rating_kw, self.tank_volume_m3]
+    /// A design whose component `var` is `value(var)`.
+    pub fn from_fn(mut value: impl FnMut(DesignVar) -> f64) -> Design {
+        let mut design =
+            Design { rotor_diameter_m: 0.0, generator_rating_kw: 0.0, tank_volume_m3: 0.0 };
+        for var in DesignVar::ALL {
+            design[var] = value(var);
+        }
+        design
     }
 
-    /// A design from (d, Pg, nu).
-    pub fn from_array([d, pg, nu]: [f64; 3]) -> Design {
-        Design { rotor_diameter_m: d, generator_rating_kw: pg, tank_volume_m3: nu }
+    /// The components in the order of [`DesignVar::ALL`].
+    pub fn to_array(&self) -> [f64; DesignVar::COUNT] {
+        DesignVar::ALL.map(|var| self[var])
+    }
+
+    /// A design from its components in the order of [`DesignVar::ALL`].
+    pub fn from_array(values: [f64; DesignVar::COUNT]) -> Design {
+        Design::from_fn(|var| values[var.index()])
     }
 
     /// Every component multiplied by `factor`.
     pub fn scaled(&self, factor: f64) -> Design {
-        Design::from_array(self.to_array().map(|x| x * factor))
+        Design::from_fn(|var| self[var] * factor)
     }
 }
 
-/// Masses of the turbine's parts, kg (MODEL §3).
+/// Masses of the turbine's parts, kg (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MassBreakdown {
     /// Rotor mass m_r, kg.

@@ -1,11 +1,11 @@
-//! The exact inner-loop planners of MODEL.md §7: full-horizon dynamic programming and
+//! The exact inner-loop planners of docs/model.md §7: full-horizon dynamic programming and
 //! receding-horizon MPC, and the exact evaluation of any depth path.
 //!
 //! Both planners run the same forward recursion over the depth-time grid. A cell's value is the
 //! best sum of P_net over the steps so far among the paths that end in it; unreachable and
 //! forbidden cells hold `-inf`, so the recursion needs no other bookkeeping.
 //!
-//! Rules that the paper left open and MODEL.md fixes, implemented here:
+//! Rules that the paper left open and docs/model.md fixes, implemented here:
 //! - **Envelope rule** (§5): built into [`Cells`] (`allowed`, and `p_oct_kw` = 0 out of it).
 //! - **Slew rule** (§6): a move whose fill-fraction change exceeds Bdot_max dt is forbidden,
 //!   unless no permitted move enters step k at all from the cells the recursion has reached;
@@ -132,7 +132,7 @@ impl DpPlanner {
     }
 }
 
-/// Receding-horizon MPC (MODEL §7): at each step, the exact DP over the next `horizon_steps`
+/// Receding-horizon MPC (docs/model.md §7): at each step, the exact DP over the next `horizon_steps`
 /// steps from the committed depth, with the measured speeds as the forecast; only the first
 /// depth is committed. A horizon of K or more steps gives the full-horizon DP's value.
 #[derive(Debug, Clone)]
@@ -214,7 +214,7 @@ fn advance_from(cells: &Cells<'_>, k: usize, from: usize, values: &mut [f64]) {
 /// from a reached cell of step k-1 into cell (k, j), plus g_kj; `back[j]` is the shallowest
 /// predecessor achieving it. Applies the slew rule, including its override.
 fn advance(cells: &Cells<'_>, k: usize, prev: &[f64], cur: &mut [f64], back: &mut [u32]) {
-    // Where no permitted move enters step k at all, the slew limit is ignored (MODEL §6).
+    // Where no permitted move enters step k at all, the slew limit is ignored (docs/model.md §6).
     if cells.slew_may_bind[k] && advance_pass::<true>(cells, k, prev, cur, back) {
         return;
     }
@@ -280,7 +280,7 @@ fn shallowest_best(values: &[f64]) -> usize {
     arg
 }
 
-/// What one step of a path does, in kW (MODEL §6).
+/// What one step of a path does, in kW (docs/model.md §6).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepPower {
     /// Generated power P_OCT, kW.
@@ -317,7 +317,7 @@ pub fn step_powers<'a>(
     })
 }
 
-/// Means over the K steps of what a path harvests and spends (MODEL §7, P(upsilon)).
+/// Means over the K steps of what a path harvests and spends (docs/model.md §7, P(upsilon)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PathSummary {
     /// P(upsilon): mean P_net, kW.
@@ -362,7 +362,7 @@ pub fn evaluate(cells: &Cells<'_>, path: &[usize]) -> PathSummary {
 /// The turbine without depth control: it holds depth `depth` (an index into the grid's depths;
 /// 0 is z_min, the paper's 50 m) all along (choice: the project's docs, model "Holding a depth").
 ///
-/// Where the envelope rule forbids that cell (MODEL §5: in an envelope step only feasible cells
+/// Where the envelope rule forbids that cell (docs/model.md §5: in an envelope step only feasible cells
 /// may be occupied) the turbine cannot hold the depth and generates nothing there, while its
 /// pumping P_HD still follows the speed changes at that depth; P_CD is 0 (it never rises). This
 /// is the baseline of the planning gain, (P_planned - P_hold) / P_hold (TCST paper: +17%).

@@ -1,4 +1,4 @@
-//! What a run reports: the `plan` result as JSON (CONTRACT "plan --json"), as a short human
+//! What a run reports: the `plan` result as JSON (docs/cli.md "plan --json"), as a short human
 //! summary, and its path as CSV.
 
 use serde::Serialize;
@@ -36,7 +36,7 @@ pub struct PathPoint {
     pub speed_m_s: f64,
     /// Fill fraction needed to hold the cell.
     pub fill_fraction: f64,
-    /// Whether the step is in the envelope (MODEL §5).
+    /// Whether the step is in the envelope (docs/model.md §5).
     pub in_envelope: bool,
     /// Generated power, kW.
     pub p_oct_kw: f64,
@@ -48,7 +48,7 @@ pub struct PathPoint {
     pub p_net_kw: f64,
 }
 
-/// The result of `octcd plan`: the CONTRACT fields and a few more.
+/// The result of `octcd plan`: the docs/cli.md fields and a few more.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlanReport {
     /// Where the current data came from.
@@ -77,23 +77,23 @@ pub struct PlanReport {
     pub mean_change_pump_kw: f64,
     /// P(upsilon) / m_t(upsilon), kW/kg.
     pub power_to_weight_kw_per_kg: f64,
-    /// Steps with no feasible cell (MODEL §5).
+    /// Steps with no feasible cell (docs/model.md §5).
     pub out_of_envelope_steps: usize,
-    /// Moves beyond the slew limit, made where no move within it was possible (MODEL §6).
+    /// Moves beyond the slew limit, made where no move within it was possible (docs/model.md §6).
     pub slew_overrides: usize,
     /// Seconds.
     pub timing_s: Timing,
-    /// With `--planner relaxed`: the relaxation's values (CONTRACT fields at the top level).
+    /// With `--planner relaxed`: the relaxation's values (docs/cli.md fields at the top level).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub relaxed: Option<RelaxedReport>,
-    /// With `--planner soft`: the soft DP's values (CONTRACT fields at the top level).
+    /// With `--planner soft`: the soft DP's values (docs/cli.md fields at the top level).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub soft: Option<SoftReport>,
     /// The path, one point per step.
     pub path: Vec<PathPoint>,
 }
 
-/// What `plan --planner relaxed` adds (CONTRACT): the LP bound, the smoothed value and its
+/// What `plan --planner relaxed` adds (docs/cli.md): the LP bound, the smoothed value and its
 /// gradient, and the exact DP value at the same design.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RelaxedReport {
@@ -109,11 +109,11 @@ pub struct RelaxedReport {
     pub solver: SolverReport,
 }
 
-/// What `plan --planner soft` adds (CONTRACT): the soft value and its gradient, the exact DP
+/// What `plan --planner soft` adds (docs/cli.md): the soft value and its gradient, the exact DP
 /// value (the path's), and the smoothing used.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SoftReport {
-    /// The soft DP value S, kW (MODEL §7 "Soft DP").
+    /// The soft DP value S, kW (docs/model.md §7.2).
     pub soft_kw: f64,
     /// Gradient of `soft_kw`, from the cell marginals.
     pub gradient: GradientReport,
@@ -155,6 +155,18 @@ pub struct GradientReport {
     pub pg_kw_per_kw: f64,
     /// kW per m³ of tank volume.
     pub nu_kw_per_m3: f64,
+}
+
+impl From<[f64; DesignVar::COUNT]> for GradientReport {
+    /// From a gradient ordered as [`DesignVar::ALL`].
+    fn from(g: [f64; DesignVar::COUNT]) -> Self {
+        let at = |var: DesignVar| g[var.index()];
+        GradientReport {
+            d_kw_per_m: at(DesignVar::RotorDiameter),
+            pg_kw_per_kw: at(DesignVar::GeneratorRating),
+            nu_kw_per_m3: at(DesignVar::TankVolume),
+        }
+    }
 }
 
 /// One or more Clarabel solves.
@@ -340,7 +352,7 @@ impl PlanReport {
     }
 }
 
-/// The result of `octcd optimize` (CONTRACT `optimize --json`).
+/// The result of `octcd optimize` (docs/cli.md `optimize --json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OptimizeReport {
     /// Where the current data came from.

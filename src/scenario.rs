@@ -28,7 +28,9 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 use crate::input::{self, ReadError};
-use crate::model::{Constants, Design, InvalidSetting};
+use std::collections::BTreeMap;
+
+use crate::model::{Constants, Design, DesignVar, InvalidSetting};
 use crate::plan::PlannerKind;
 use crate::relax::RelaxSettings;
 use crate::soft::SoftSettings;
@@ -37,28 +39,43 @@ use crate::soft::SoftSettings;
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Scenario {
-    /// Model constants (MODEL §1).
+    /// Model constants (docs/model.md §1).
     pub constants: Constants,
     /// The design to evaluate, component by component.
     pub design: DesignOverrides,
     /// Planner settings.
     pub planner: PlannerSettings,
-    /// Smoothing and solver settings of the convex relaxation (MODEL §7).
+    /// Smoothing and solver settings of the convex relaxation (docs/model.md §7).
     pub relaxation: RelaxSettings,
-    /// Smoothing of the soft DP (MODEL §7 "Soft DP").
+    /// Smoothing of the soft DP (docs/model.md §7.2).
     pub soft: SoftSettings,
 }
 
-/// Design components a scenario may set; unset ones stay at the base design.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct DesignOverrides {
-    /// Rotor diameter, m.
-    pub rotor_diameter_m: Option<f64>,
-    /// Generator rated power, kW.
-    pub generator_rating_kw: Option<f64>,
-    /// Volume of each buoyancy tank, m³.
-    pub tank_volume_m3: Option<f64>,
+/// Design components a scenario may set, by their field names ([`DesignVar::field`]); unset
+/// ones stay at the base design.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DesignOverrides(BTreeMap<DesignVar, f64>);
+
+impl DesignOverrides {
+    /// The value set for `var`, if any.
+    pub fn get(&self, var: DesignVar) -> Option<f64> {
+        self.0.get(&var).copied()
+    }
+}
+
+impl<'de> Deserialize<'de> for DesignOverrides {
+    /// A table whose keys are the components' field names; another key is an error naming the
+    /// ones allowed.
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let table = BTreeMap::<String, f64>::deserialize(deserializer)?;
+        let mut overrides = BTreeMap::new();
+        for (key, value) in table {
+            let var = DesignVar::from_field(&key)
+                .ok_or_else(|| serde::de::Error::unknown_field(&key, &DesignVar::FIELDS))?;
+            overrides.insert(var, value);
+        }
+        Ok(DesignOverrides(overrides))
+    }
 }
 
 /// Largest scenario file, bytes (1 MiB): a scenario sets a few dozen values.
@@ -175,7 +192,14 @@ impl Scenario {
             return Err(error(None, too_large(MAX_SCENARIO_BYTES)));
         }
         let scenario: Scenario = toml::from_str(text).map_err(|e| {
-            let position = e.span().map(|span| line_column(text, span.start));
+            let mut position = e.span().map(|span| line_column(text, span.start));
+            // A table read as a map (`[design]`) reports an unknown key at the table: name the
+            // key's own line.
+            if let Some(key) =
+                e.message().strip_prefix("unknown field `").and_then(|m| m.split('`').next())
+            {
+                position = find_key(text, "design", key).or(position);
+            }
             // The parser quotes keys and values as written: cut and escaped like any echo.
             error(position, input::clean_message(&e.message().trim().replace('\n', " ")))
         })?;
@@ -212,14 +236,7 @@ impl Scenario {
     /// The design: the scenario's components over the base design of its constants.
     pub fn design(&self) -> Design {
         let base = self.constants.base_design();
-        Design {
-            rotor_diameter_m: self.design.rotor_diameter_m.unwrap_or(base.rotor_diameter_m),
-            generator_rating_kw: self
-                .design
-                .generator_rating_kw
-                .unwrap_or(base.generator_rating_kw),
-            tank_volume_m3: self.design.tank_volume_m3.unwrap_or(base.tank_volume_m3),
-        }
+        Design::from_fn(|var| self.design.get(var).unwrap_or(base[var]))
     }
 }
 

@@ -1,4 +1,4 @@
-//! The two smoothing kernels shared by the smoothed relaxation and the soft DP (MODEL §7): a
+//! The two smoothing kernels shared by the smoothed relaxation and the soft DP (docs/model.md §7): a
 //! smooth minimum for the generator cap and a smooth ramp for the upper fill mask. Both are C¹
 //! and equal their hard counterparts outside a band of the given width; a width of 0 gives the
 //! hard function itself (min and the 0/1 mask), which is how the soft DP's exact limit is tested.

@@ -1,4 +1,4 @@
-//! The soft DP (MODEL §7 "Soft DP"): the exact DP's cells and moves with the max over paths
+//! The soft DP (docs/model.md §7.2): the exact DP's cells and moves with the max over paths
 //! replaced by a log-sum-exp at a temperature gamma (kW), the generator cap and the upper fill
 //! mask smoothed with the relaxation's kernels ([`crate::smoothing`]). Its value
 //!
@@ -110,7 +110,7 @@ pub struct SoftSolution {
     /// kernel's range).
     pub log_kernel_steps: usize,
     /// Steps where no move within the slew limit entered from a reached cell, so every move
-    /// between occupiable cells was allowed (MODEL §6).
+    /// between occupiable cells was allowed (docs/model.md §6).
     pub slew_overrides: usize,
 }
 
@@ -398,7 +398,7 @@ impl Workspace {
     }
 }
 
-/// One cell's soft data (MODEL §7): ln of its weight and the design derivatives.
+/// One cell's soft data (docs/model.md §7): ln of its weight and the design derivatives.
 #[derive(Debug, Clone, Copy)]
 struct CellTerms {
     /// g/gamma + ln u, -inf where the cell may not be occupied.
@@ -474,7 +474,7 @@ impl<'c, 'g> CellModel<'c, 'g> {
     }
 }
 
-/// Decides each transition's kernel and slew mask for this design (MODEL §6 slew rule on the
+/// Decides each transition's kernel and slew mask for this design (docs/model.md §6 slew rule on the
 /// occupiable cells) and returns the number of slew overrides.
 fn structure(cells: &Cells<'_>, w: &mut Workspace, cache: &FactorCache) -> usize {
     let n = cells.depth_count();

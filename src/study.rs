@@ -42,7 +42,7 @@ pub struct StudyConfig {
     pub sensitivity_span: f64,
     /// Points per sweep.
     pub sensitivity_points: usize,
-    /// Branch and bound on Case III after the methods (MODEL §8), seeded with their designs;
+    /// Branch and bound on Case III after the methods (docs/model.md §8), seeded with their designs;
     /// `None` skips it.
     pub certify: Option<CertifySettings>,
 }
@@ -289,7 +289,7 @@ impl StudyResults {
     pub fn summary_markdown(&self, constants: &Constants) -> String {
         let (lower, upper) = constants.design_bounds();
         let (lower, upper) = (lower.to_array(), upper.to_array());
-        // A design value, marked when it sits on a bound of the box (MODEL §2).
+        // A design value, marked when it sits on a bound of the box (docs/model.md §2).
         let value = |d: &Design, i: usize, decimals: usize| {
             let x = d.to_array()[i];
             let tol = 1e-9 * (upper[i] - lower[i]);
@@ -312,7 +312,7 @@ impl StudyResults {
         let _ = writeln!(
             s,
             "Data: `{}`; exact planner: {}; seed {}. Every P and P/m_t below is the exact \
-             planner's value (MODEL §8); P/m_t is in kW/kg. Run time {:.1} s.\n",
+             planner's value (docs/model.md §8); P/m_t is in kW/kg. Run time {:.1} s.\n",
             self.currents, self.planner, self.seed, self.wall_s
         );
         let _ = writeln!(s, "## The cases\n");
@@ -449,7 +449,8 @@ impl StudyResults {
             );
         }
         if let Some(c) = &self.certificate {
-            let _ = writeln!(s, "\n## Certified global optimum (branch and bound, MODEL §8)\n");
+            let _ =
+                writeln!(s, "\n## Certified global optimum (branch and bound, docs/model.md §8)\n");
             let _ = writeln!(
                 s,
                 "Over the whole box (0.1–1.1 × base in d, Pg and nu), with the {} objective: no \

@@ -1,4 +1,4 @@
-//! A synthetic Florida Current (MODEL.md §10) for runs without ADCP data.
+//! A synthetic Florida Current (docs/model.md §10) for runs without ADCP data.
 //!
 //! The along-stream speed at depth `z` (m) and time `t` (h), and the cross-stream speed, are
 //!
@@ -40,7 +40,7 @@
 //! The surface jet made depth planning nearly worthless (MPC over holding 50 m: +2%) and its
 //! speeds reached 2.17 m/s, so Case III's generator grew (721 kW) where the paper's shrank. The
 //! default site is calibrated so that the embedded 30-day record, with the baseline design, MPC
-//! T = 2 and 17 depths, reproduces the published outcomes at this site (MODEL §9–§10):
+//! T = 2 and 17 depths, reproduces the published outcomes at this site (docs/model.md §9–§10):
 //!
 //! | outcome | this record | paper |
 //! |---|---|---|
@@ -79,7 +79,7 @@ use std::f64::consts::{PI, SQRT_2, TAU};
 
 /// Depth of the shallowest bin (m): the paper's ADCP bins start near the surface.
 const TOP_BIN_M: f64 = 10.0;
-/// Bin spacing (m), as the paper's ADCP (MODEL §4: 5 m bins to 400 m).
+/// Bin spacing (m), as the paper's ADCP (docs/model.md §4: 5 m bins to 400 m).
 const BIN_SPACING_M: f64 = 5.0;
 /// Bins from 10 m to 400 m inclusive.
 const BIN_COUNT: usize = 79;
@@ -102,7 +102,7 @@ const TIDES: [(f64, f64); 3] = [(M2_PERIOD_H, 0.10), (23.93, 0.06), (25.82, 0.05
 /// Weights of the vertical noise modes cos(m π (z - top) / span), m = 0, 1, ... (both
 /// profiles): a few smooth modes keep the noise correlated and smooth in depth.
 const NOISE_MODE_WEIGHTS: [f64; 4] = [1.0, 0.7, 0.5, 0.35];
-/// Latitude of the site (degrees north, MODEL §10), which sets the inertial period.
+/// Latitude of the site (degrees north, docs/model.md §10), which sets the inertial period.
 const LATITUDE_DEG: f64 = 26.09;
 /// Soft floor (m/s): §10 sees 0.2 m/s as the low end over 50–350 m.
 const FLOOR_M_S: f64 = 0.2;
@@ -112,7 +112,7 @@ const CAP_M_S: f64 = 2.4;
 const KNEE_M_S: f64 = 0.05;
 
 /// The default site: a jet core that meanders in depth through the turbine's band and
-/// laterally past the mooring. Each value is a choice (MODEL §10 gives statistics, not a
+/// laterally past the mooring. Each value is a choice (docs/model.md §10 gives statistics, not a
 /// model); those marked *calibrated* were tuned together, with the default seed and 30 hourly
 /// days, for the outcomes in the module documentation, and checked on other seeds and a year.
 mod subsurface_core {
@@ -492,7 +492,7 @@ pub enum SynthError {
         /// The value given.
         value: f64,
     },
-    /// The generated field breaks a rule of MODEL §4 (a site whose cap exceeds the plausible
+    /// The generated field breaks a rule of docs/model.md §4 (a site whose cap exceeds the plausible
     /// current speed, for instance).
     #[error("the synthetic field is invalid: {0}")]
     Field(#[from] crate::currents::FieldError),
@@ -737,7 +737,7 @@ pub fn generate_with(
         times_h.push(t_h);
     }
     // dt_h is the first step of times_h exactly; the constructor checks the field like any
-    // reader's (MODEL §4).
+    // reader's (docs/model.md §4).
     debug_assert_eq!(times_h.get(1).copied(), Some(dt_h));
     Ok(CurrentField::new(time_labels, times_h, bin_depths_m, speed_m_s)?)
 }

@@ -1,4 +1,4 @@
-//! Branch and bound (MODEL.md §8 "Certified global optimum"): the box bound against the exact DP
+//! Branch and bound (docs/model.md §8.1): the box bound against the exact DP
 //! on random instances and boxes, monotone under splitting, never beaten by a dense grid
 //! search; the search converges, stops honestly at a limit and is the same on 1 and 2 threads.
 
@@ -27,7 +27,7 @@ fn constants_with((min_fill_fraction, max_fill_fraction): (f64, f64)) -> Constan
     Constants { min_fill_fraction, max_fill_fraction, ..Constants::default() }
 }
 
-/// A box from two factors of base per variable (0.1–1.1, as MODEL §2), in either order.
+/// A box from two factors of base per variable (0.1–1.1, as docs/model.md §2), in either order.
 fn design_box(c: &Constants, a: [f64; 3], b: [f64; 3]) -> (Design, Design) {
     let base = c.base_design().to_array();
     let lower = std::array::from_fn(|i| base[i] * a[i].min(b[i]));

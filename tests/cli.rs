@@ -25,7 +25,7 @@ fn good_csv(steps: usize) -> String {
     s
 }
 
-/// Asserts the CONTRACT's bad-input behaviour and that stderr says `needles`.
+/// Asserts the docs/cli.md's bad-input behaviour and that stderr says `needles`.
 fn assert_rejected(out: &Output, needles: &[&str]) {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "exit status; stderr: {stderr}");

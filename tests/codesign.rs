@@ -1,4 +1,4 @@
-//! The outer loop (MODEL.md §8): every method verified exactly, bounds respected, deterministic
+//! The outer loop (docs/model.md §8): every method verified exactly, bounds respected, deterministic
 //! for a seed on any number of threads, and L-BFGS + polish as good as a brute-force search.
 
 use std::sync::Mutex;

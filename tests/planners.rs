@@ -1,4 +1,4 @@
-//! The exact planners against an independent brute force (MODEL.md §5–§7).
+//! The exact planners against an independent brute force (docs/model.md §5–§7).
 
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::model::{Constants, Design};
@@ -8,7 +8,7 @@ use proptest::prelude::*;
 mod common;
 use common::{dp_value, grid, instance};
 
-/// The best mean P_net over all n^K paths, from the formulas of MODEL §5–§6 written out again
+/// The best mean P_net over all n^K paths, from the formulas of docs/model.md §5–§6 written out again
 /// here, with the slew rule's override decided on the set of cells reachable so far.
 fn brute_force(c: &Constants, design: &Design, grid: &SpeedGrid) -> f64 {
     let n = grid.depths_m.len();
@@ -138,7 +138,7 @@ fn binding_slew_limit_at_15_minutes() {
 fn slew_override_when_no_move_is_within_the_limit() {
     let c = Constants::default();
     // Step 0 allows only 1.0 m/s at 50 m (B = 0.0777); step 1 only cells with B near 1: every
-    // move changes B by more than 0.6705, so the limit is ignored for step 1 (MODEL §6).
+    // move changes B by more than 0.6705, so the limit is ignored for step 1 (docs/model.md §6).
     let g = grid(&c, &[vec![1.0, 0.3], vec![2.4, 2.6]], 0.25);
     let cells = Cells::new(&g, &c, &c.base_design());
     let path = DpPlanner::default().solve(&cells);

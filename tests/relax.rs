@@ -1,4 +1,4 @@
-//! The convex relaxation (MODEL.md §7 "Convex relaxation") against the exact DP, its closed form
+//! The convex relaxation (docs/model.md §7.1) against the exact DP, its closed form
 //! on a tiny instance, its smoothing limit, and its envelope-theorem gradient against central
 //! differences.
 
@@ -38,7 +38,7 @@ fn tight() -> RelaxSettings {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 
-    /// MODEL §7: every DP path is a feasible 0/1 point of the LP with the same value.
+    /// docs/model.md §7: every DP path is a feasible 0/1 point of the LP with the same value.
     #[test]
     fn bound_is_at_least_the_exact_dp((design, g) in instance(7, 5)) {
         let c = Constants::default();

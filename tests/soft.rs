@@ -1,4 +1,4 @@
-//! The soft DP (MODEL.md §7 "Soft DP") against a brute-force log-sum-exp over every path, the
+//! The soft DP (docs/model.md §7.2) against a brute-force log-sum-exp over every path, the
 //! exponential-cone program it solves (Clarabel), central differences of its gradient, its
 //! bounds around the exact DP and its limit as the smoothing vanishes.
 
@@ -17,7 +17,7 @@ use proptest::prelude::*;
 mod common;
 use common::{dp_value, grid, instance};
 
-/// The soft model of one instance written out again from MODEL §5–§7: per-cell g and u, and
+/// The soft model of one instance written out again from docs/model.md §5–§7: per-cell g and u, and
 /// the permitted moves with the slew override decided on the cells reached so far.
 struct SoftModel {
     steps: usize,
@@ -95,7 +95,7 @@ impl SoftModel {
         SoftModel { steps, n, g, u, cost, permitted, overrides }
     }
 
-    /// S by enumerating all n^K paths (MODEL §7's definition of soft_kw).
+    /// S by enumerating all n^K paths (docs/model.md §7's definition of soft_kw).
     fn brute_force(&self, gamma: f64) -> f64 {
         let (n, steps) = (self.n, self.steps);
         let mut exponents = Vec::new();
@@ -125,7 +125,7 @@ impl SoftModel {
     }
 
     /// S as the optimum of the entropy-regularized program over move flows, one exponential
-    /// cone per move (MODEL §7), solved by Clarabel.
+    /// cone per move (docs/model.md §7), solved by Clarabel.
     fn exponential_cone_program(&self, gamma: f64) -> f64 {
         let (n, steps) = (self.n, self.steps);
         // Variables: cell marginals m, move flows x, entropy terms t0 (step 0) and t (moves).
@@ -368,7 +368,7 @@ fn binding_slew_limit_matches_brute_force() {
     );
 }
 
-/// The soft value is the optimum of the exponential-cone program of MODEL §7, solved by
+/// The soft value is the optimum of the exponential-cone program of docs/model.md §7, solved by
 /// Clarabel, to 1e-6 relative.
 #[test]
 fn equals_the_exponential_cone_program() {

@@ -1,4 +1,4 @@
-//! The synthetic Florida Current (`octcd::synth`): its statistics against MODEL.md §10, the
+//! The synthetic Florida Current (`octcd::synth`): its statistics against docs/model.md §10, the
 //! published outcomes the default record is calibrated to (issue 10), the periods of its
 //! components, determinism, time labels and settings validation.
 
@@ -13,7 +13,7 @@ use octcd::synth::{
     SiteParameters, SiteProfile, SynthError, SynthSettings, generate, generate_with,
 };
 
-/// Speed at `depth_m` and `step`, linearly interpolated between bins (MODEL §4).
+/// Speed at `depth_m` and `step`, linearly interpolated between bins (docs/model.md §4).
 fn speed_at(field: &CurrentField, step: usize, depth_m: f64) -> f64 {
     let bins = &field.bin_depths_m;
     let upper = bins.iter().position(|&z| z >= depth_m).expect("depth within the bins");
@@ -29,7 +29,7 @@ fn mean_speed_m_s(field: &CurrentField, depth_m: f64) -> f64 {
     (0..field.steps()).map(|k| speed_at(field, k, depth_m)).sum::<f64>() / field.steps() as f64
 }
 
-/// Fraction of steps where no planning depth of the baseline design is feasible (MODEL §5 with
+/// Fraction of steps where no planning depth of the baseline design is feasible (docs/model.md §5 with
 /// Table I constants and nu = nu_b, so the fill bounds are 0 and 1).
 fn out_of_envelope_fraction(field: &CurrentField) -> f64 {
     let out = (0..field.steps())
@@ -179,7 +179,7 @@ fn scan(
     (0..21).map(|i| at(centre + step * (i as f64 - 10.0) / 10.0)).fold(coarse, better)
 }
 
-/// The default record against the published outcomes at the site (MODEL §9–§10), with the
+/// The default record against the published outcomes at the site (docs/model.md §9–§10), with the
 /// baseline design, MPC T = 2 and 17 depths: what the default site is calibrated to.
 #[test]
 fn default_record_reproduces_the_published_outcomes() {

@@ -1,4 +1,4 @@
-//! A certified global optimum of the co-design problem by branch and bound (MODEL §8, "Certified
+//! A certified global optimum of the co-design problem by branch and bound (docs/model.md §8, "Certified
 //! global optimum"): the best design found, and an upper bound that no design of the box beats.
 //!
 //! # The box bound
@@ -7,7 +7,7 @@
 //! runs over the same cells and moves as the exact DP with three relaxations:
 //!
 //! - a cell is *possibly feasible* in X when some nu in [nu_lo, nu_hi] makes it feasible
-//!   (MODEL §5: B_min nu/nu_b <= B_kj <= B_max nu/nu_b). With B_min >= 0 the cell's feasible
+//!   (docs/model.md §5: B_min nu/nu_b <= B_kj <= B_max nu/nu_b). With B_min >= 0 the cell's feasible
 //!   ratios r = nu/nu_b form the interval [B_kj/B_max, B_kj/B_min] (unbounded above when
 //!   B_min = 0, empty when B_kj < 0), and it meets the box exactly when
 //!   B_min r_lo <= B_kj <= B_max r_hi: the lower bound is widest at nu_lo, the upper at nu_hi;
@@ -17,7 +17,7 @@
 //!   so that rounding can only make a step look out of envelope, never hide it);
 //! - at step k every cell may be occupied if the step is possibly out of envelope, else only
 //!   the possibly feasible cells; a cell earns min(P_rotor(d_hi, v_kj), Pg_hi) if possibly
-//!   feasible, else 0; every move is allowed (no slew limit) and costs P_HD + P_CD (MODEL §6).
+//!   feasible, else 0; every move is allowed (no slew limit) and costs P_HD + P_CD (docs/model.md §6).
 //!
 //! Its optimal mean P_net, U_P(X), is at least P_DP(x) for every x in X: a path the exact DP
 //! may take at x is allowed in the bounding DP (a cell feasible at x is possibly feasible; a
@@ -30,7 +30,7 @@
 //!
 //! Shrinking X shrinks every set above and every earning, so a child's bound never exceeds its
 //! parent's. For the MPC objective the same U bounds P_MPC/m_t wherever the MPC path used no
-//! slew override (then DP >= MPC, MODEL §7); [`Certificate::best_slew_overrides`] and
+//! slew override (then DP >= MPC, docs/model.md §7); [`Certificate::best_slew_overrides`] and
 //! [`Certificate::slew_limit_may_bind`] say where that holds.
 //!
 //! # The search
@@ -207,7 +207,7 @@ pub struct BoundWork {
     cur: Vec<f64>,
 }
 
-/// The box bound of MODEL §8 on one speed grid, with everything that does not depend on the box
+/// The box bound of docs/model.md §8 on one speed grid, with everything that does not depend on the box
 /// precomputed: per-cell power per d², fill fractions, and per step the union of the cells'
 /// intervals of feasible tank ratio nu/nu_b.
 #[derive(Debug, Clone)]
@@ -388,7 +388,7 @@ impl<'g> BoxBound<'g> {
     }
 
     /// The smallest and largest total mass over the box, kg: at corners, m_t being a sum of
-    /// monotone functions of one variable each (MODEL §3).
+    /// monotone functions of one variable each (docs/model.md §3).
     pub fn mass_range_kg(&self, lower: &Design, upper: &Design) -> (f64, f64) {
         let (lo, hi) = (lower.to_array(), upper.to_array());
         (0..8)
@@ -467,7 +467,7 @@ pub enum StopReason {
     TimeLimit,
 }
 
-/// The result of [`certify`] (CONTRACT `certify --json`, plus the history and the leaves).
+/// The result of [`certify`] (docs/cli.md `certify --json`, plus the history and the leaves).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Certificate {
     /// The exact planner of the reported value (serialized `dp` or `mpc`).
@@ -486,7 +486,7 @@ pub struct Certificate {
     pub upper_bound_kw_per_kg: f64,
     /// The best design, by the exact planner.
     pub best: ExactPoint,
-    /// Slew overrides on the best design's path (MODEL §6). The bound covers P_MPC where the
+    /// Slew overrides on the best design's path (docs/model.md §6). The bound covers P_MPC where the
     /// MPC path uses none.
     pub best_slew_overrides: usize,
     /// Whether the slew limit can bind anywhere on this grid; when not, no path uses an
@@ -565,7 +565,7 @@ fn full_box(space: &DesignSpace) -> ([f64; 3], [f64; 3]) {
     (lower, upper)
 }
 
-/// Branch and bound over the design box of `space` (MODEL §8): the best design by the exact
+/// Branch and bound over the design box of `space` (docs/model.md §8): the best design by the exact
 /// `planner` and a certified upper bound on P/m_t over the box, to relative tolerance
 /// `settings.tolerance` unless a limit stops it first.
 ///

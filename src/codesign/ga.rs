@@ -1,6 +1,6 @@
 //! The paper's outer loop: a real-coded genetic algorithm, written as an argmin [`Solver`] over
 //! a [`PopulationState`] so it shares the executor, iteration limits and observers of the other
-//! optimizers (MODEL §8).
+//! optimizers (docs/model.md §8).
 //!
 //! Why not a GA crate: `metaheuristics-nature`'s `Rga` builds here but runs its own loop (no
 //! argmin executor, observers or counts) and pulls a second `rand`; the operators below are

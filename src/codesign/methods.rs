@@ -1,4 +1,4 @@
-//! The optimizers compared on equal terms (MODEL §8): each run is an argmin executor over one
+//! The optimizers compared on equal terms (docs/model.md §8): each run is an argmin executor over one
 //! objective, recorded by a [`Recorder`], and its best design is verified by the exact planner.
 
 use std::sync::Mutex;
@@ -124,7 +124,7 @@ impl Default for OptimizeSettings {
     }
 }
 
-/// The result of one method (CONTRACT `optimize --json`, one entry of `runs`).
+/// The result of one method (docs/cli.md `optimize --json`, one entry of `runs`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MethodRun {
     /// The method.

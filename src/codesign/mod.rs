@@ -1,8 +1,8 @@
-//! The outer loop (MODEL.md §8): maximize P(upsilon) / m_t(upsilon) over the design box, for any
+//! The outer loop (docs/model.md §8): maximize P(upsilon) / m_t(upsilon) over the design box, for any
 //! subset of (d, Pg, nu), with argmin's executor driving every optimizer.
 //!
 //! Optimizers work in *normalized coordinates*: each free variable x in [lo, hi] (0.1–1.1 x base,
-//! MODEL §2) is u = (x - lo) / (hi - lo) in [0, 1]. How each method keeps to the box:
+//! docs/model.md §2) is u = (x - lo) / (hi - lo) in [0, 1]. How each method keeps to the box:
 //! - the GA and PSO draw and clamp their populations in [0, 1];
 //! - Nelder-Mead evaluates the objective at the projection clamp(u, 0, 1), so a simplex that
 //!   leaves the box sees the value on its face and an optimum can sit exactly on a bound; the
@@ -31,45 +31,7 @@ use crate::cells::{Cells, SpeedGrid};
 use crate::model::{Constants, Design};
 use crate::plan::{PlanError, PlannerKind, evaluate};
 
-/// One component of the design vector.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum DesignVar {
-    /// Rotor diameter d, m.
-    #[serde(rename = "d")]
-    RotorDiameter,
-    /// Generator rating Pg, kW.
-    #[serde(rename = "pg")]
-    GeneratorRating,
-    /// Tank volume nu, m³.
-    #[serde(rename = "nu")]
-    TankVolume,
-}
-
-impl DesignVar {
-    /// All three, in the order (d, Pg, nu).
-    pub const ALL: [DesignVar; 3] =
-        [DesignVar::RotorDiameter, DesignVar::GeneratorRating, DesignVar::TankVolume];
-
-    /// Index into (d, Pg, nu).
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// Short name as on the command line: `d`, `pg`, `nu`.
-    pub fn name(self) -> &'static str {
-        ["d", "pg", "nu"][self.index()]
-    }
-
-    /// Name for tables and legends, e.g. `rotor diameter d`.
-    pub fn label(self) -> &'static str {
-        ["rotor diameter d", "generator rating Pg", "tank volume nu"][self.index()]
-    }
-
-    /// Unit of the variable: `m`, `kW`, `m³`.
-    pub fn unit(self) -> &'static str {
-        ["m", "kW", "m³"][self.index()]
-    }
-}
+pub use crate::model::DesignVar;
 
 /// A non-empty set of free design variables, in the order (d, Pg, nu). Serialized as on the
 /// command line, e.g. `"d,pg,nu"`.
@@ -115,25 +77,23 @@ impl FromStr for VarSet {
 
     /// Parses `d,pg,nu` or any non-empty subset, in any order, without repeats.
     fn from_str(text: &str) -> Result<VarSet, String> {
+        let names = || DesignVar::ALL.map(DesignVar::name).join(", ");
         let mut vars = Vec::new();
         for name in text.split(',').map(str::trim) {
-            let var = match name.to_ascii_lowercase().as_str() {
-                "d" => DesignVar::RotorDiameter,
-                "pg" => DesignVar::GeneratorRating,
-                "nu" => DesignVar::TankVolume,
-                other => return Err(format!("unknown design variable `{other}` (use d, pg, nu)")),
-            };
+            let var = DesignVar::from_name(name).ok_or_else(|| {
+                format!("unknown design variable `{}` (use {})", crate::input::echo(name), names())
+            })?;
             if vars.contains(&var) {
                 return Err(format!("design variable `{name}` given twice"));
             }
             vars.push(var);
         }
-        vars.sort_by_key(|v| v.index());
+        vars.sort();
         Ok(VarSet(vars))
     }
 }
 
-/// The design box of MODEL §2 restricted to the free variables, in normalized coordinates.
+/// The design box of docs/model.md §2 restricted to the free variables, in normalized coordinates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DesignSpace {
     /// Values of the held variables (and the base of the free ones).
@@ -192,7 +152,7 @@ impl DesignSpace {
     }
 }
 
-/// A design evaluated exactly: the numbers the tables compare (MODEL §8).
+/// A design evaluated exactly: the numbers the tables compare (docs/model.md §8).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ExactPoint {
     /// The design.
@@ -351,7 +311,7 @@ impl<I: State<Float = f64>> Observe<I> for Recorder<I> {
     }
 }
 
-/// One point of a convergence history (CONTRACT `history`).
+/// One point of a convergence history (docs/cli.md `history`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct HistoryPoint {
     /// Inner solves spent.

@@ -1,4 +1,4 @@
-//! The smoothed objective (MODEL §8): a *surrogate* of the inner loop whose value is
+//! The smoothed objective (docs/model.md §8): a *surrogate* of the inner loop whose value is
 //! differentiable in the design, with the exact gradient of its power-to-weight ratio, as an
 //! argmin problem. Two surrogates implement [`Surrogate`]: the soft DP ([`SoftSurrogate`], the
 //! default, a few exact DPs per solve) and the smoothed Clarabel relaxation ([`Relaxation`], the
@@ -19,7 +19,7 @@ use crate::soft::{SoftDp, SoftSettings};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum SurrogateKind {
-    /// The soft DP (MODEL §7 "Soft DP").
+    /// The soft DP (docs/model.md §7.2).
     #[default]
     Soft,
     /// The smoothed convex relaxation solved by Clarabel (a QP).

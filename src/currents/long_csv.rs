@@ -1,7 +1,7 @@
-//! The long CSV reader (CONTRACT "Current data"), in four stages that each name file, line and
+//! The long CSV reader (docs/cli.md "Current data"), in four stages that each name file, line and
 //! column: text checks ([`check_text`]), the header ([`Header`]), the rows ([`read_rows`]) and
 //! the field ([`assemble`], which groups the rows into steps and bins and hands them to
-//! [`CurrentField::new`] for the rules of MODEL §4).
+//! [`CurrentField::new`] for the rules of docs/model.md §4).
 
 use std::collections::HashMap;
 use std::io::Read;

@@ -1,7 +1,7 @@
-//! Current data (MODEL.md §4): the validated current field, its long-CSV reader, and the limits
+//! Current data (docs/model.md §4): the validated current field, its long-CSV reader, and the limits
 //! every reader keeps.
 //!
-//! A field is built through [`CurrentField::new`], which checks what MODEL §4 rejects whatever
+//! A field is built through [`CurrentField::new`], which checks what docs/model.md §4 rejects whatever
 //! the source (shape, at least 2 steps and 2 bins, strictly increasing bins and uniform times,
 //! finite and plausible speeds): the CSV reader and the synthetic generator
 //! ([`crate::synth`]) both go through it. The reader ([`CurrentField::from_csv_bytes`], in
@@ -63,12 +63,12 @@ pub const MAX_COLUMNS: usize = 1000;
 /// what the parser holds for one row (16 bytes a field) to tens of megabytes.
 pub const MAX_RECORD_BYTES: usize = 2 * 1024 * 1024;
 
-/// Consecutive time steps may differ from the first step by this fraction of it (MODEL §4 says
+/// Consecutive time steps may differ from the first step by this fraction of it (docs/model.md §4 says
 /// 1e-6 h for hourly data; relative, so it stays below a short step).
 pub const TIME_STEP_RELATIVE_TOLERANCE: f64 = 1e-6;
 
 /// Shortest time step, h (one second, the finest ADCP sampling): below it the pumping powers
-/// zeta kappa dv / dt of MODEL §6 run to infinity.
+/// zeta kappa dv / dt of docs/model.md §6 run to infinity.
 pub const MIN_TIME_STEP_H: f64 = 1.0 / 3600.0;
 
 /// Time stamps as hours lose a few units in the last place (RFC 3339 stamps are hours since
@@ -100,7 +100,7 @@ impl fmt::Display for Location {
     }
 }
 
-/// A current field that breaks a rule of MODEL §4, whatever its source. Steps and bins are
+/// A current field that breaks a rule of docs/model.md §4, whatever its source. Steps and bins are
 /// 0-based indices; a reader turns them into its own locations.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FieldError {
@@ -215,8 +215,7 @@ pub enum FieldError {
 }
 
 /// What a speed at or above [`MAX_CURRENT_SPEED_M_S`] breaks, in words.
-const SPEED_LIMIT_RULE: &str =
-    "is above the limit of 10 m/s: ocean currents stay far below it (MODEL §10: about 2 m/s)";
+const SPEED_LIMIT_RULE: &str = "is above the limit of 10 m/s: ocean currents stay far below it (docs/model.md §10: about 2 m/s)";
 
 /// What a bin deeper than [`MAX_OCEAN_DEPTH_M`] breaks, in words.
 const DEPTH_LIMIT_RULE: &str = "is deeper than any ocean (11000 m)";
@@ -317,7 +316,7 @@ pub enum CurrentsError {
         /// The missing bin, m.
         depth_m: f64,
     },
-    /// The rows make a field that breaks a rule of MODEL §4 (too few steps or bins, uneven
+    /// The rows make a field that breaks a rule of docs/model.md §4 (too few steps or bins, uneven
     /// time steps, ...), located at the row (or first row of the time stamp) concerned.
     #[error("{0}: {1}")]
     Field(Location, FieldError),
@@ -327,7 +326,7 @@ pub enum CurrentsError {
 }
 
 impl CurrentField {
-    /// A field from its parts, validated against MODEL §4 whatever their source.
+    /// A field from its parts, validated against docs/model.md §4 whatever their source.
     ///
     /// `times_h` may start anywhere (hours since 1970 for instance); the field stores them from
     /// the first, and its step `dt_h` is the first difference. Checked, in this order: the
@@ -447,7 +446,7 @@ impl CurrentField {
         &self.speed_m_s[step * n..(step + 1) * n]
     }
 
-    /// Reads and validates a long CSV file (MODEL §4, CONTRACT "Current data") of at most
+    /// Reads and validates a long CSV file (docs/model.md §4, docs/cli.md "Current data") of at most
     /// [`MAX_INPUT_BYTES`].
     pub fn from_path(path: &Path) -> Result<CurrentField, CurrentsError> {
         let name = path.display().to_string();

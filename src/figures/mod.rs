@@ -12,7 +12,7 @@
 //! drawing it): no system fonts are needed or read.
 //!
 //! **Units.** Power-to-weight ratios P/m_t are passed and drawn in **kW/kg**, the unit of the
-//! tables (`summary.md`, `cases.csv`) and of MODEL §7. Since the values are near 5e-4 kW/kg,
+//! tables (`summary.md`, `cases.csv`) and of docs/model.md §7. Since the values are near 5e-4 kW/kg,
 //! an axis of P/m_t shows the mantissa and says the power of ten in its title, e.g.
 //! "P/m_t (10⁻⁴ kW/kg)": a tick at 5.15 is the tables' 5.15e-4. Relative quantities (the
 //! sensitivity, the optimizers' gaps) are in percent, as the tables' "gap to best (%)".

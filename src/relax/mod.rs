@@ -1,4 +1,4 @@
-//! The convex relaxation of path planning (MODEL.md §7 "Convex relaxation"), solved by Clarabel:
+//! The convex relaxation of path planning (docs/model.md §7.1), solved by Clarabel:
 //! an LP whose optimum bounds every path from above ([`Relaxation::bound`]) and a smoothed QP
 //! whose optimum is differentiable in the design, with its exact gradient by the envelope theorem
 //! ([`Relaxation::smoothed`]).

@@ -101,7 +101,7 @@ impl RelaxSolution {
     }
 
     /// Gradient of value_kw / m_t(design) in kW/kg per (m, kW, m³), by the quotient rule with
-    /// the mass model of MODEL §3. `None` for the LP bound.
+    /// the mass model of docs/model.md §3. `None` for the LP bound.
     pub fn power_to_weight_gradient(
         &self,
         constants: &Constants,
