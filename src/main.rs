@@ -21,7 +21,7 @@ use octcd::error::Error;
 use octcd::model::{Design, DesignVar};
 use octcd::output::write_file;
 use octcd::scenario::PlannerName;
-use octcd::synth::SynthSettings;
+use octcd::synth::{SiteProfile, SynthSettings};
 
 #[derive(Parser)]
 #[command(name = "octcd", version, about = "Control co-design of ocean current turbines")]
@@ -60,7 +60,7 @@ struct SetupArgs {
     /// MPC window in steps, 1 to 8760 [default: 2]
     #[arg(long, value_name = "T")]
     horizon: Option<usize>,
-    /// Number of planning depths from z_min to z_max, 2 to 1001 [default: 17]
+    /// Number of planning depths from z_min to z_max, 2 to 1000 [default: 17]
     #[arg(long, value_name = "N")]
     depths: Option<usize>,
     /// Width mu of the smooth generator cap, kW, for the relaxation and the soft DP [default: 5]
@@ -307,9 +307,20 @@ struct SynthArgs {
     /// Random seed; the same seed gives the same file
     #[arg(long, default_value_t = SynthSettings::default().seed)]
     seed: u64,
+    /// The site: the calibrated default, or the original surface jet of the records made
+    /// before the recalibration
+    #[arg(long, value_enum, default_value = "subsurface-core")]
+    profile: Profile,
     /// Output CSV file (a link is followed, a device written directly)
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
+}
+
+/// `synth --profile`: the synthetic sites.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Profile {
+    SubsurfaceCore,
+    SurfaceJet,
 }
 
 fn main() -> ExitCode {
@@ -417,7 +428,10 @@ fn run(cli: Cli) -> Result<(), Error> {
                     eprintln!("  {line}");
                 }
             })?;
-            print_stdout(&results.summary_markdown(&inputs.scenario.constants))?;
+            match a.setup.json {
+                true => print_stdout(&json(&results)?)?,
+                false => print_stdout(&results.summary_markdown(&inputs.scenario.constants))?,
+            }
             eprintln!(
                 "octcd reproduce: wrote tables and figures to {} in {:.1} s",
                 request.out.display(),
@@ -437,6 +451,10 @@ fn run(cli: Cli) -> Result<(), Error> {
                 days: a.days,
                 step_minutes: a.step_minutes,
                 seed: a.seed,
+                profile: match a.profile {
+                    Profile::SubsurfaceCore => SiteProfile::SubsurfaceCore,
+                    Profile::SurfaceJet => SiteProfile::SurfaceJet,
+                },
                 ..Default::default()
             };
             let field = commands::synth(&settings, &a.out)?;
