@@ -46,6 +46,7 @@
 #![warn(missing_docs)]
 
 pub mod cells;
+pub mod cli;
 pub mod codesign;
 pub mod commands;
 pub mod currents;

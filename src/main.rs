@@ -1,327 +1,22 @@
-//! The `octcd` command line, in two stages as ripgrep parses: clap reads the raw flags, then each
-//! subcommand's flags become a validated request for one function of [`octcd::commands`]; the
-//! report is printed, and the one error type decides the exit status (docs/cli.md): 0 on
-//! success, 2 for bad input or usage, 1 for any other failure, quiet on a closed pipe.
+//! The `octcd` command line, in two stages as ripgrep parses: clap reads the raw flags
+//! ([`octcd::cli`]), then each subcommand's flags become a validated request for one function of
+//! [`octcd::commands`]; the report is printed, and the one error type decides the exit status
+//! (docs/cli.md): 0 on success, 2 for bad input or usage, 1 for any other failure, quiet on a
+//! closed pipe.
 
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use clap::{Args, Parser, Subcommand};
+use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use octcd::codesign::VarSet;
+use octcd::cli::{Cli, Command};
 use octcd::codesign::certify::CertifySettings;
-use octcd::codesign::methods::{Method, OptimizeSettings};
-use octcd::codesign::smoothed::SurrogateKind;
-use octcd::commands::{
-    self, CertifyRequest, OptimizeRequest, Progress, ReproduceRequest, Setup, Smoothing,
-};
+use octcd::commands::{self, CertifyRequest, OptimizeRequest, Progress, ReproduceRequest, Setup};
 use octcd::error::Error;
-use octcd::model::{Design, DesignVar};
 use octcd::output::write_file;
-use octcd::scenario::PlannerName;
-use octcd::synth::{SiteProfile, SynthSettings};
-
-#[derive(Parser)]
-#[command(name = "octcd", version, about = "Control co-design of ocean current turbines")]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Evaluate one design on one current dataset with one planner.
-    Plan(PlanArgs),
-    /// Co-design: search the design box for the best power-to-weight ratio.
-    Optimize(OptimizeArgs),
-    /// Sweep each design variable over ±span of its base, the others at base (exact planner).
-    Sensitivity(SensitivityArgs),
-    /// Branch and bound: a certified upper bound on the best P/m_t in the design box.
-    Certify(CertifyArgs),
-    /// The whole study on the embedded default data (or --currents): tables and figures.
-    Reproduce(ReproduceArgs),
-    /// Print the mass breakdown of a design (docs/model.md §3).
-    Mass(MassArgs),
-    /// Write a synthetic Florida Current dataset as long CSV.
-    Synth(SynthArgs),
-}
-
-/// The flags every data command shares.
-#[derive(Args)]
-struct SetupArgs {
-    /// Current data, long CSV [default: the embedded synthetic Florida Current, 30 days hourly]
-    #[arg(long, value_name = "FILE")]
-    currents: Option<PathBuf>,
-    /// TOML scenario file overriding constants, design, planner and smoothing settings
-    #[arg(long, value_name = "FILE.toml")]
-    scenario: Option<PathBuf>,
-    /// MPC window in steps, 1 to 8760 [default: 2]
-    #[arg(long, value_name = "T")]
-    horizon: Option<usize>,
-    /// Number of planning depths from z_min to z_max, 2 to 1000 [default: 17]
-    #[arg(long, value_name = "N")]
-    depths: Option<usize>,
-    /// Width mu of the smooth generator cap, kW, for the relaxation and the soft DP [default: 5]
-    #[arg(long, value_name = "KW", allow_negative_numbers = true)]
-    generator_smoothing_kw: Option<f64>,
-    /// Width tau of the smooth upper fill bound, for the relaxation and the soft DP [default: 0.05]
-    #[arg(long, value_name = "B", allow_negative_numbers = true)]
-    fill_smoothing: Option<f64>,
-    /// Weight lambda of the relaxation's quadratic term, kW [default: 0.5]
-    #[arg(long, value_name = "KW", allow_negative_numbers = true)]
-    weight_penalty_kw: Option<f64>,
-    /// Temperature gamma of the soft DP, kW, 1e-3 to 1e3 [default: 10]
-    #[arg(long, value_name = "KW", allow_negative_numbers = true)]
-    temperature_kw: Option<f64>,
-    /// Print one JSON object instead of the human summary
-    #[arg(long)]
-    json: bool,
-}
-
-/// `--design`, for the commands that evaluate a design or search around it.
-#[derive(Args)]
-struct DesignArg {
-    /// Design as rotor diameter m, generator rating kW, tank volume m3, each within 0.01-10 x
-    /// base [default: the scenario's, else 20,700,31.215]
-    #[arg(long, value_name = "D,PG,NU", value_parser = parse_design)]
-    design: Option<Design>,
-}
-
-/// `--planner` of the commands that verify with an exact planner.
-#[derive(Args)]
-struct ExactPlannerArg {
-    /// Exact planner that evaluates every design [default: the scenario's, else mpc]
-    #[arg(long, value_enum)]
-    planner: Option<ExactPlanner>,
-}
-
-/// The exact planners, as `--planner` names them.
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum ExactPlanner {
-    Dp,
-    Mpc,
-}
-
-impl ExactPlannerArg {
-    fn name(&self) -> Option<PlannerName> {
-        self.planner.map(|p| match p {
-            ExactPlanner::Dp => PlannerName::Dp,
-            ExactPlanner::Mpc => PlannerName::Mpc,
-        })
-    }
-}
-
-impl SetupArgs {
-    fn setup(&self, design: Option<Design>, planner: Option<PlannerName>) -> Setup {
-        Setup {
-            currents: self.currents.clone(),
-            scenario: self.scenario.clone(),
-            design,
-            planner,
-            horizon: self.horizon,
-            depths: self.depths,
-            smoothing: Smoothing {
-                generator_smoothing_kw: self.generator_smoothing_kw,
-                fill_smoothing: self.fill_smoothing,
-                weight_penalty_kw: self.weight_penalty_kw,
-                temperature_kw: self.temperature_kw,
-            },
-        }
-    }
-}
-
-/// The outer optimizers' flags.
-#[derive(Args)]
-struct MethodArgs {
-    /// Free design variables, any subset of d,pg,nu; the others stay at base
-    #[arg(long, value_name = "VARS", default_value = "d,pg,nu", value_parser = parse_vars)]
-    vars: VarSet,
-    /// Smoothed surrogate of lbfgs and nelder-mead: the soft DP or the QP relaxation
-    #[arg(long, value_enum, default_value = "soft")]
-    surrogate: SurrogateKind,
-    /// Seed of every random choice
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// Worker threads, at most 4 per core [default: every core]
-    #[arg(long, value_name = "N")]
-    threads: Option<usize>,
-    /// GA population, 4 to 10000
-    #[arg(long, default_value_t = OptimizeSettings::default().ga_population)]
-    population: usize,
-    /// GA generations, 1 to 100000
-    #[arg(long, default_value_t = OptimizeSettings::default().ga_generations)]
-    generations: u64,
-}
-
-impl MethodArgs {
-    fn settings(&self) -> OptimizeSettings {
-        OptimizeSettings {
-            seed: self.seed,
-            ga_population: self.population,
-            ga_generations: self.generations,
-            ..OptimizeSettings::default()
-        }
-    }
-}
-
-#[derive(Args)]
-struct PlanArgs {
-    #[command(flatten)]
-    setup: SetupArgs,
-    #[command(flatten)]
-    design: DesignArg,
-    /// Planner: exact DP, MPC, the convex relaxation, or the soft DP [default: the scenario's,
-    /// else mpc]
-    #[arg(long, value_enum)]
-    planner: Option<PlannerName>,
-    /// Also write the path (path.csv) and the JSON report (plan.json) into this folder
-    #[arg(long, value_name = "DIR")]
-    out: Option<PathBuf>,
-}
-
-#[derive(Args)]
-struct OptimizeArgs {
-    #[command(flatten)]
-    setup: SetupArgs,
-    #[command(flatten)]
-    design: DesignArg,
-    #[command(flatten)]
-    planner: ExactPlannerArg,
-    #[command(flatten)]
-    methods: MethodArgs,
-    /// Outer optimizer, or all of them
-    #[arg(long, value_enum, default_value = "all")]
-    method: MethodChoice,
-    /// Also write runs.csv, history.csv and optimize.json into this folder
-    #[arg(long, value_name = "DIR")]
-    out: Option<PathBuf>,
-}
-
-/// `--method`: one of [`Method`] or all of them.
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum MethodChoice {
-    Ga,
-    NelderMead,
-    Lbfgs,
-    Pso,
-    All,
-}
-
-impl MethodChoice {
-    fn methods(self) -> Vec<Method> {
-        match self {
-            MethodChoice::All => Method::ALL.to_vec(),
-            MethodChoice::Ga => vec![Method::Ga],
-            MethodChoice::NelderMead => vec![Method::NelderMead],
-            MethodChoice::Lbfgs => vec![Method::Lbfgs],
-            MethodChoice::Pso => vec![Method::Pso],
-        }
-    }
-}
-
-#[derive(Args)]
-struct SensitivityArgs {
-    #[command(flatten)]
-    setup: SetupArgs,
-    #[command(flatten)]
-    design: DesignArg,
-    #[command(flatten)]
-    planner: ExactPlannerArg,
-    /// Half-width of each sweep as a fraction of the base value (0.1 = ±10%)
-    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
-    span: f64,
-    /// Points per sweep, 2 to 10001
-    #[arg(long, default_value_t = 21)]
-    points: usize,
-    /// Also write sensitivity.csv and sensitivity.json into this folder
-    #[arg(long, value_name = "DIR")]
-    out: Option<PathBuf>,
-}
-
-#[derive(Args)]
-struct CertifyArgs {
-    #[command(flatten)]
-    setup: SetupArgs,
-    #[command(flatten)]
-    design: DesignArg,
-    #[command(flatten)]
-    planner: ExactPlannerArg,
-    #[command(flatten)]
-    methods: MethodArgs,
-    /// Relative tolerance of the certified gap, between 0 and 1
-    #[arg(long, default_value_t = CertifySettings::default().tolerance, allow_negative_numbers = true)]
-    tolerance: f64,
-    /// Most boxes to bound, 1 to 5000000
-    #[arg(long, default_value_t = CertifySettings::default().max_boxes)]
-    max_boxes: usize,
-    /// Wall-time limit, s, at most a day
-    #[arg(long, default_value_t = CertifySettings::default().time_limit_s, allow_negative_numbers = true)]
-    time_limit_s: f64,
-    /// Methods whose best designs seed the incumbent, e.g. ga,lbfgs [default: none]
-    #[arg(long, value_name = "METHODS", value_delimiter = ',')]
-    seed_from: Vec<Method>,
-    /// Also write certify.json into this folder
-    #[arg(long, value_name = "DIR")]
-    out: Option<PathBuf>,
-}
-
-#[derive(Args)]
-struct ReproduceArgs {
-    #[command(flatten)]
-    setup: SetupArgs,
-    #[command(flatten)]
-    planner: ExactPlannerArg,
-    /// Folder for the tables and figures (replaced whole when the study succeeds)
-    #[arg(long, value_name = "DIR", default_value = "results")]
-    out: PathBuf,
-    /// Seed of every random choice
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// Worker threads, at most 4 per core [default: every core]
-    #[arg(long, value_name = "N")]
-    threads: Option<usize>,
-}
-
-#[derive(Args)]
-struct MassArgs {
-    #[command(flatten)]
-    design: DesignArg,
-    /// TOML scenario file overriding constants and design
-    #[arg(long, value_name = "FILE.toml")]
-    scenario: Option<PathBuf>,
-    /// Print one JSON object {rotor, generator, tanks, total} in kg
-    #[arg(long)]
-    json: bool,
-}
-
-#[derive(Args)]
-struct SynthArgs {
-    /// Length of the record in days
-    #[arg(long, default_value_t = SynthSettings::default().days, allow_negative_numbers = true)]
-    days: f64,
-    /// Time step in minutes
-    #[arg(long, default_value_t = SynthSettings::default().step_minutes, allow_negative_numbers = true)]
-    step_minutes: f64,
-    /// Random seed; the same seed gives the same file
-    #[arg(long, default_value_t = SynthSettings::default().seed)]
-    seed: u64,
-    /// The site: the calibrated default, or the original surface jet of the records made
-    /// before the recalibration
-    #[arg(long, value_enum, default_value = "subsurface-core")]
-    profile: Profile,
-    /// Output CSV file (a link is followed, a device written directly)
-    #[arg(long, value_name = "FILE")]
-    out: PathBuf,
-}
-
-/// `synth --profile`: the synthetic sites.
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum Profile {
-    SubsurfaceCore,
-    SurfaceJet,
-}
+use octcd::synth::SynthSettings;
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
@@ -373,18 +68,18 @@ fn run(cli: Cli) -> Result<(), Error> {
             emit(&report, report.human(), a.setup.json, a.out, "plan.json", files)
         }
         Command::Optimize(a) => {
-            let inputs = a.setup.setup(a.design.design, a.planner.name()).load()?;
+            let (inputs, m) = (a.search.load()?, &a.search.methods);
             let request = OptimizeRequest {
                 methods: a.method.methods(),
-                vars: a.methods.vars.clone(),
-                surrogate: a.methods.surrogate,
-                settings: a.methods.settings(),
-                threads: a.methods.threads,
+                vars: m.vars.clone(),
+                surrogate: m.surrogate,
+                settings: m.settings(),
+                threads: m.threads,
             };
             request.validate()?;
             let report = with_progress(|p| commands::optimize(&inputs, &request, p))?;
             let files = [("runs.csv", report.runs_csv()), ("history.csv", report.history_csv())];
-            emit(&report, report.human(), a.setup.json, a.out, "optimize.json", files)
+            emit(&report, report.human(), a.search.setup.json, a.out, "optimize.json", files)
         }
         Command::Sensitivity(a) => {
             let report = commands::sensitivity_sweep(
@@ -396,9 +91,9 @@ fn run(cli: Cli) -> Result<(), Error> {
             emit(&report, report.human(), a.setup.json, a.out, "sensitivity.json", files)
         }
         Command::Certify(a) => {
-            let inputs = a.setup.setup(a.design.design, a.planner.name()).load()?;
+            let (inputs, m) = (a.search.load()?, &a.search.methods);
             let request = CertifyRequest {
-                vars: a.methods.vars.clone(),
+                vars: m.vars.clone(),
                 settings: CertifySettings {
                     tolerance: a.tolerance,
                     max_boxes: a.max_boxes,
@@ -406,13 +101,12 @@ fn run(cli: Cli) -> Result<(), Error> {
                     ..CertifySettings::default()
                 },
                 seed_from: a.seed_from.clone(),
-                surrogate: a.methods.surrogate,
-                optimize: a.methods.settings(),
-                threads: a.methods.threads,
+                surrogate: m.surrogate,
+                optimize: m.settings(),
+                threads: m.threads,
             };
             let report = with_progress(|p| commands::certify(&inputs, &request, p))?;
-            let human = report.human();
-            emit(&report, human, a.setup.json, a.out, "certify.json", [])
+            emit(&report, report.human(), a.search.setup.json, a.out, "certify.json", [])
         }
         Command::Reproduce(a) => {
             let inputs = a.setup.setup(None, a.planner.name()).load()?;
@@ -451,10 +145,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 days: a.days,
                 step_minutes: a.step_minutes,
                 seed: a.seed,
-                profile: match a.profile {
-                    Profile::SubsurfaceCore => SiteProfile::SubsurfaceCore,
-                    Profile::SurfaceJet => SiteProfile::SurfaceJet,
-                },
+                profile: a.profile.site(),
                 ..Default::default()
             };
             let field = commands::synth(&settings, &a.out)?;
@@ -541,28 +232,4 @@ fn json<T: serde::Serialize>(value: &T) -> Result<String, Error> {
 fn print_stdout(text: &str) -> Result<(), Error> {
     let mut out = std::io::stdout().lock();
     out.write_all(text.as_bytes()).and_then(|()| out.flush()).map_err(|e| Error::io("stdout", e))
-}
-
-/// `--design D,PG,NU`: one positive number per design variable, in their order (the ranges
-/// are checked against the scenario's base).
-fn parse_design(text: &str) -> Result<Design, String> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    if parts.len() != DesignVar::COUNT {
-        return Err(format!("expected {} numbers D,PG,NU, got {}", DesignVar::COUNT, parts.len()));
-    }
-    let mut bad = None;
-    let design = Design::from_fn(|var| match parts[var.index()].parse::<f64>() {
-        Ok(x) if x.is_finite() && x > 0.0 => x,
-        _ => {
-            let text = octcd::input::echo(parts[var.index()]);
-            bad.get_or_insert(format!("{} `{text}` must be a positive finite number", var.label()));
-            f64::NAN
-        }
-    });
-    bad.map_or(Ok(design), Err)
-}
-
-/// `--vars d,pg,nu`.
-fn parse_vars(text: &str) -> Result<VarSet, String> {
-    text.parse()
 }

@@ -157,6 +157,16 @@ pub struct GradientReport {
     pub nu_kw_per_m3: f64,
 }
 
+impl GradientReport {
+    /// The summary line of the gradient of `value`, e.g. `gradient   d soft/d(d, Pg, nu) = ...`.
+    pub fn human(&self, value: &str) -> String {
+        format!(
+            "gradient   d {value}/d(d, Pg, nu) = {:.4} kW/m, {:.5} kW/kW, {:.4} kW/m3",
+            self.d_kw_per_m, self.pg_kw_per_kw, self.nu_kw_per_m3
+        )
+    }
+}
+
 impl From<[f64; DesignVar::COUNT]> for GradientReport {
     /// From a gradient ordered as [`DesignVar::ALL`].
     fn from(g: [f64; DesignVar::COUNT]) -> Self {
@@ -292,12 +302,7 @@ impl PlanReport {
                 "relaxed    LP bound {:.3} kW >= exact DP {:.3} kW (gap {gap:.3}%); smoothed {:.3} kW; rounded path above",
                 r.bound_kw, r.exact_dp_kw, r.smoothed_kw
             );
-            let g = &r.gradient;
-            let _ = writeln!(
-                s,
-                "gradient   d smoothed/d(d, Pg, nu) = {:.4} kW/m, {:.5} kW/kW, {:.4} kW/m3",
-                g.d_kw_per_m, g.pg_kw_per_kw, g.nu_kw_per_m3
-            );
+            let _ = writeln!(s, "{}", r.gradient.human("smoothed"));
             let _ = writeln!(
                 s,
                 "solver     {} in {} iterations, {:.1} ms (LP and smoothed solves)",
@@ -317,12 +322,7 @@ impl PlanReport {
                 m.generator_smoothing_kw,
                 m.fill_smoothing
             );
-            let g = &r.gradient;
-            let _ = writeln!(
-                s,
-                "gradient   d soft/d(d, Pg, nu) = {:.4} kW/m, {:.5} kW/kW, {:.4} kW/m3",
-                g.d_kw_per_m, g.pg_kw_per_kw, g.nu_kw_per_m3
-            );
+            let _ = writeln!(s, "{}", r.gradient.human("soft"));
         }
         let _ = write!(
             s,

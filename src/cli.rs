@@ -1,0 +1,396 @@
+//! The command line's flags (docs/cli.md), parsed by clap in the binary and turned into the
+//! validated requests of [`crate::commands`]: the first of the two stages ripgrep parses in.
+//! Each flag's doc comment is its `--help` text.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::codesign::VarSet;
+use crate::codesign::certify::CertifySettings;
+use crate::codesign::methods::{Method, OptimizeSettings};
+use crate::codesign::smoothed::SurrogateKind;
+use crate::commands::{self, Setup, Smoothing};
+use crate::error::Error;
+use crate::model::{Design, DesignVar};
+use crate::scenario::PlannerName;
+use crate::synth::{SiteProfile, SynthSettings};
+
+/// The whole command line.
+#[derive(Parser)]
+#[command(name = "octcd", version, about = "Control co-design of ocean current turbines")]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands (docs/cli.md).
+#[derive(Subcommand)]
+pub enum Command {
+    /// Evaluate one design on one current dataset with one planner.
+    Plan(PlanArgs),
+    /// Co-design: search the design box for the best power-to-weight ratio.
+    Optimize(OptimizeArgs),
+    /// Sweep each design variable over ±span of its base, the others at base (exact planner).
+    Sensitivity(SensitivityArgs),
+    /// Branch and bound: a certified upper bound on the best P/m_t in the design box.
+    Certify(CertifyArgs),
+    /// The whole study on the embedded default data (or --currents): tables and figures.
+    Reproduce(ReproduceArgs),
+    /// Print the mass breakdown of a design (docs/model.md §3).
+    Mass(MassArgs),
+    /// Write a synthetic Florida Current dataset as long CSV.
+    Synth(SynthArgs),
+}
+
+/// The flags every data command shares.
+#[derive(Args)]
+pub struct SetupArgs {
+    /// Current data, long CSV [default: the embedded synthetic Florida Current, 30 days hourly]
+    #[arg(long, value_name = "FILE")]
+    pub currents: Option<PathBuf>,
+    /// TOML scenario file overriding constants, design, planner and smoothing settings
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario: Option<PathBuf>,
+    /// MPC window in steps, 1 to 8760 [default: 2]
+    #[arg(long, value_name = "T")]
+    pub horizon: Option<usize>,
+    /// Number of planning depths from z_min to z_max, 2 to 1000 [default: 17]
+    #[arg(long, value_name = "N")]
+    pub depths: Option<usize>,
+    /// Width mu of the smooth generator cap, kW, for the relaxation and the soft DP [default: 5]
+    #[arg(long, value_name = "KW", allow_negative_numbers = true)]
+    pub generator_smoothing_kw: Option<f64>,
+    /// Width tau of the smooth upper fill bound, for the relaxation and the soft DP [default: 0.05]
+    #[arg(long, value_name = "B", allow_negative_numbers = true)]
+    pub fill_smoothing: Option<f64>,
+    /// Weight lambda of the relaxation's quadratic term, kW [default: 0.5]
+    #[arg(long, value_name = "KW", allow_negative_numbers = true)]
+    pub weight_penalty_kw: Option<f64>,
+    /// Temperature gamma of the soft DP, kW, 1e-3 to 1e3 [default: 10]
+    #[arg(long, value_name = "KW", allow_negative_numbers = true)]
+    pub temperature_kw: Option<f64>,
+    /// Print one JSON object instead of the human summary
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `--design`, for the commands that evaluate a design or search around it.
+#[derive(Args)]
+pub struct DesignArg {
+    /// Design as rotor diameter m, generator rating kW, tank volume m3, each within 0.01-10 x
+    /// base [default: the scenario's, else 20,700,31.215]
+    #[arg(long, value_name = "D,PG,NU", value_parser = parse_design)]
+    pub design: Option<Design>,
+}
+
+/// `--planner` of the commands that verify with an exact planner.
+#[derive(Args)]
+pub struct ExactPlannerArg {
+    /// Exact planner that evaluates every design [default: the scenario's, else mpc]
+    #[arg(long, value_enum)]
+    pub planner: Option<ExactPlanner>,
+}
+
+/// The exact planners, as `--planner` names them.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum ExactPlanner {
+    /// Full-horizon DP.
+    Dp,
+    /// Receding-horizon MPC.
+    Mpc,
+}
+
+impl ExactPlannerArg {
+    /// The planner named, if any.
+    pub fn name(&self) -> Option<PlannerName> {
+        self.planner.map(|p| match p {
+            ExactPlanner::Dp => PlannerName::Dp,
+            ExactPlanner::Mpc => PlannerName::Mpc,
+        })
+    }
+}
+
+impl SetupArgs {
+    /// The setup these flags, `design` and `planner` ask for.
+    pub fn setup(&self, design: Option<Design>, planner: Option<PlannerName>) -> Setup {
+        Setup {
+            currents: self.currents.clone(),
+            scenario: self.scenario.clone(),
+            design,
+            planner,
+            horizon: self.horizon,
+            depths: self.depths,
+            smoothing: Smoothing {
+                generator_smoothing_kw: self.generator_smoothing_kw,
+                fill_smoothing: self.fill_smoothing,
+                weight_penalty_kw: self.weight_penalty_kw,
+                temperature_kw: self.temperature_kw,
+            },
+        }
+    }
+}
+
+/// The outer optimizers' flags.
+#[derive(Args)]
+pub struct MethodArgs {
+    /// Free design variables, any subset of d,pg,nu; the others stay at base
+    #[arg(long, value_name = "VARS", default_value = "d,pg,nu", value_parser = parse_vars)]
+    pub vars: VarSet,
+    /// Smoothed surrogate of lbfgs and nelder-mead: the soft DP or the QP relaxation
+    #[arg(long, value_enum, default_value = "soft")]
+    pub surrogate: SurrogateKind,
+    /// Seed of every random choice
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads, at most 4 per core [default: every core]
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// GA population, 4 to 10000
+    #[arg(long, default_value_t = OptimizeSettings::default().ga_population)]
+    pub population: usize,
+    /// GA generations, 1 to 100000
+    #[arg(long, default_value_t = OptimizeSettings::default().ga_generations)]
+    pub generations: u64,
+}
+
+impl MethodArgs {
+    /// The optimizers' budgets and seed.
+    pub fn settings(&self) -> OptimizeSettings {
+        OptimizeSettings {
+            seed: self.seed,
+            ga_population: self.population,
+            ga_generations: self.generations,
+            ..OptimizeSettings::default()
+        }
+    }
+}
+
+/// `octcd plan`.
+#[derive(Args)]
+pub struct PlanArgs {
+    /// The data, scenario and smoothing flags.
+    #[command(flatten)]
+    pub setup: SetupArgs,
+    /// `--design`.
+    #[command(flatten)]
+    pub design: DesignArg,
+    /// Planner: exact DP, MPC, the convex relaxation, or the soft DP [default: the scenario's,
+    /// else mpc]
+    #[arg(long, value_enum)]
+    pub planner: Option<PlannerName>,
+    /// Also write the path (path.csv) and the JSON report (plan.json) into this folder
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// The flags of the commands that search the design box.
+#[derive(Args)]
+pub struct SearchArgs {
+    /// The data, scenario and smoothing flags.
+    #[command(flatten)]
+    pub setup: SetupArgs,
+    /// `--design`.
+    #[command(flatten)]
+    pub design: DesignArg,
+    /// `--planner`, an exact one.
+    #[command(flatten)]
+    pub planner: ExactPlannerArg,
+    /// The optimizers' flags.
+    #[command(flatten)]
+    pub methods: MethodArgs,
+}
+
+impl SearchArgs {
+    /// Reads what the flags name.
+    pub fn load(&self) -> Result<commands::Inputs, Error> {
+        self.setup.setup(self.design.design, self.planner.name()).load()
+    }
+}
+
+/// `octcd optimize`.
+#[derive(Args)]
+pub struct OptimizeArgs {
+    /// The flags of a search of the box.
+    #[command(flatten)]
+    pub search: SearchArgs,
+    /// Outer optimizer, or all of them
+    #[arg(long, value_enum, default_value = "all")]
+    pub method: MethodChoice,
+    /// Also write runs.csv, history.csv and optimize.json into this folder
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// `--method`: one of [`Method`] or all of them.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodChoice {
+    /// The paper's GA.
+    Ga,
+    /// Nelder-Mead on the surrogate, then an exact polish.
+    NelderMead,
+    /// L-BFGS on the surrogate and its gradient, then an exact polish.
+    Lbfgs,
+    /// Particle swarm.
+    Pso,
+    /// Every method, one after another.
+    All,
+}
+
+impl MethodChoice {
+    /// The methods chosen.
+    pub fn methods(self) -> Vec<Method> {
+        match self {
+            MethodChoice::All => Method::ALL.to_vec(),
+            MethodChoice::Ga => vec![Method::Ga],
+            MethodChoice::NelderMead => vec![Method::NelderMead],
+            MethodChoice::Lbfgs => vec![Method::Lbfgs],
+            MethodChoice::Pso => vec![Method::Pso],
+        }
+    }
+}
+
+/// `octcd sensitivity`.
+#[derive(Args)]
+pub struct SensitivityArgs {
+    /// The data, scenario and smoothing flags.
+    #[command(flatten)]
+    pub setup: SetupArgs,
+    /// `--design`.
+    #[command(flatten)]
+    pub design: DesignArg,
+    /// `--planner`, an exact one.
+    #[command(flatten)]
+    pub planner: ExactPlannerArg,
+    /// Half-width of each sweep as a fraction of the base value (0.1 = ±10%)
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub span: f64,
+    /// Points per sweep, 2 to 10001
+    #[arg(long, default_value_t = 21)]
+    pub points: usize,
+    /// Also write sensitivity.csv and sensitivity.json into this folder
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// `octcd certify`.
+#[derive(Args)]
+pub struct CertifyArgs {
+    /// The flags of a search of the box.
+    #[command(flatten)]
+    pub search: SearchArgs,
+    /// Relative tolerance of the certified gap, between 0 and 1
+    #[arg(long, default_value_t = CertifySettings::default().tolerance, allow_negative_numbers = true)]
+    pub tolerance: f64,
+    /// Most boxes to bound, 1 to 5000000
+    #[arg(long, default_value_t = CertifySettings::default().max_boxes)]
+    pub max_boxes: usize,
+    /// Wall-time limit, s, at most a day
+    #[arg(long, default_value_t = CertifySettings::default().time_limit_s, allow_negative_numbers = true)]
+    pub time_limit_s: f64,
+    /// Methods whose best designs seed the incumbent, e.g. ga,lbfgs [default: none]
+    #[arg(long, value_name = "METHODS", value_delimiter = ',')]
+    pub seed_from: Vec<Method>,
+    /// Also write certify.json into this folder
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// `octcd reproduce`.
+#[derive(Args)]
+pub struct ReproduceArgs {
+    /// The data, scenario and smoothing flags.
+    #[command(flatten)]
+    pub setup: SetupArgs,
+    /// `--planner`, an exact one.
+    #[command(flatten)]
+    pub planner: ExactPlannerArg,
+    /// Folder for the tables and figures (replaced whole when the study succeeds)
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    pub out: PathBuf,
+    /// Seed of every random choice
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads, at most 4 per core [default: every core]
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+}
+
+/// `octcd mass`.
+#[derive(Args)]
+pub struct MassArgs {
+    /// `--design`.
+    #[command(flatten)]
+    pub design: DesignArg,
+    /// TOML scenario file overriding constants and design
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario: Option<PathBuf>,
+    /// Print one JSON object {rotor, generator, tanks, total} in kg
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `octcd synth`.
+#[derive(Args)]
+pub struct SynthArgs {
+    /// Length of the record in days
+    #[arg(long, default_value_t = SynthSettings::default().days, allow_negative_numbers = true)]
+    pub days: f64,
+    /// Time step in minutes
+    #[arg(long, default_value_t = SynthSettings::default().step_minutes, allow_negative_numbers = true)]
+    pub step_minutes: f64,
+    /// Random seed; the same seed gives the same file
+    #[arg(long, default_value_t = SynthSettings::default().seed)]
+    pub seed: u64,
+    /// The site: the calibrated default, or the original surface jet of the records made
+    /// before the recalibration
+    #[arg(long, value_enum, default_value = "subsurface-core")]
+    pub profile: Profile,
+    /// Output CSV file (a link is followed, a device written directly)
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+}
+
+/// `synth --profile`: the synthetic sites.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum Profile {
+    /// The calibrated site: a meandering subsurface core (the default).
+    SubsurfaceCore,
+    /// The original surface-intensified jet.
+    SurfaceJet,
+}
+
+impl Profile {
+    /// The synthetic site.
+    pub fn site(self) -> SiteProfile {
+        match self {
+            Profile::SubsurfaceCore => SiteProfile::SubsurfaceCore,
+            Profile::SurfaceJet => SiteProfile::SurfaceJet,
+        }
+    }
+}
+
+/// `--design D,PG,NU`: one positive number per design variable, in their order (the ranges
+/// are checked against the scenario's base).
+pub fn parse_design(text: &str) -> Result<Design, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != DesignVar::COUNT {
+        return Err(format!("expected {} numbers D,PG,NU, got {}", DesignVar::COUNT, parts.len()));
+    }
+    let mut bad = None;
+    let design = Design::from_fn(|var| match parts[var.index()].parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => x,
+        _ => {
+            let text = crate::input::echo(parts[var.index()]);
+            bad.get_or_insert(format!("{} `{text}` must be a positive finite number", var.label()));
+            f64::NAN
+        }
+    });
+    bad.map_or(Ok(design), Err)
+}
+
+/// `--vars d,pg,nu`.
+pub fn parse_vars(text: &str) -> Result<VarSet, String> {
+    text.parse()
+}
