@@ -1,0 +1,352 @@
+//! The soft DP (docs/model.md §7.2): the exact DP's cells and moves with the max over paths
+//! replaced by a log-sum-exp at a temperature gamma (kW), the generator cap and the upper fill
+//! mask smoothed with the relaxation's kernels ([`crate::smoothing`]). Its value
+//!
+//! ```text
+//! S = (gamma/K) ln sum over paths of prod_k u_(k,j_k) exp( [sum_k g_(k,j_k) - sum_k c_(k,j_(k-1),j_k)] / gamma )
+//! ```
+//!
+//! is smooth in the design, and its gradient follows from the cell marginals of one
+//! forward-backward pass (envelope theorem): a differentiable inner solve that costs a few exact
+//! DPs, where the Clarabel relaxation costs hundreds. The derivation, the entropy-regularized
+//! program it solves and the numerical scheme are in the project's docs (model, "Soft DP").
+//!
+//! # Numerics
+//!
+//! Both passes run in log space, one step at a time, each step's values shifted so that their
+//! maximum is 0 (the shifts are summed apart, with compensation, for the value). A step's
+//! transition LSE_i(x_i - c_ij/gamma) is computed by one of two kernels:
+//!
+//! - the **factored kernel** needs no exponential per move. exp(-c_ij/gamma) factors as
+//!   D_ij min(1, E_j F_i), with D_ij = exp(-P_CD(i, j)/gamma) (depths only), E_j =
+//!   exp(-h (v_j - r)/gamma) and F_i = exp(h (v_i - r)/gamma) (h = zeta kappa1/dt, r a reference
+//!   speed of the step), so the sum over i is n multiply-adds per cell after n exponentials per
+//!   step. It is used where every move of the step is permitted and the step's cost range
+//!   c_max/gamma is at most [`FACTORED_RANGE`]: then every factor is representable, every cell
+//!   of the step receives at least exp(-c_max/gamma) of the largest predecessor, and a
+//!   predecessor whose weight underflows (below e^-745 of the largest) carries at most
+//!   e^(c_max/gamma - 745) < 1e-200 of the mass it would have carried, since the largest
+//!   predecessor can reach every cell it reaches at most c_max dearer.
+//! - the **log kernel** computes each LSE with its own maximum, one exponential per move:
+//!   exact for any gamma, and the one that applies the slew limit's mask (a restricted step
+//!   is exactly where the underflow argument above fails).
+//!
+//! The factored kernel's E, F and D depend only on the grid, the constants and gamma, so they
+//! are cached across designs. The two passes are independent given the per-step structure
+//! (which moves are permitted), so they run on two threads where the grid is large enough.
+//!
+//! The settings, the solve (value and marginals) and the planner are here; the per-cell
+//! formulas are in `cell_model.rs`, the factor cache, the per-step structure and the two
+//! passes with their kernels in `passes.rs`.
+
+mod cell_model;
+mod passes;
+
+use serde::{Deserialize, Serialize};
+
+use crate::cells::Cells;
+use crate::model::{Constants, InvalidSetting};
+use crate::plan::{DpPlanner, PlanError, Planner};
+use cell_model::CellModel;
+use passes::{FactorCache, Pass, Workspace, log_sum_exp, max, structure};
+
+/// Smoothing of the soft DP, read from the scenario's `[soft]` table and validated once.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SoftSettings {
+    /// gamma, kW: temperature of the log-sum-exp over paths, in [1e-3, 1e3] kW.
+    pub temperature_kw: f64,
+    /// mu, kW: width of the smooth generator cap ([`smooth_min`]); 0 gives the hard cap.
+    ///
+    /// [`smooth_min`]: crate::smoothing::smooth_min
+    pub generator_smoothing_kw: f64,
+    /// tau, fill fraction: width of the smooth upper fill mask ([`fill_ramp`]); 0 gives the
+    /// hard mask.
+    ///
+    /// [`fill_ramp`]: crate::smoothing::fill_ramp
+    pub fill_smoothing: f64,
+}
+
+impl Default for SoftSettings {
+    /// Chosen by measurement on the embedded default data (the project's docs, model "Soft DP",
+    /// give the sweep).
+    fn default() -> Self {
+        SoftSettings { temperature_kw: 10.0, generator_smoothing_kw: 5.0, fill_smoothing: 0.05 }
+    }
+}
+
+/// The temperatures the soft DP is validated for, kW: below, the factored kernel never applies
+/// and the value is the exact DP's to within 1e-3 kW; above, the soft value is far from any path.
+pub const TEMPERATURE_RANGE_KW: (f64, f64) = (1e-3, 1e3);
+
+/// Largest step cost range c_max/gamma for which the factored kernel is used (module docs).
+pub const FACTORED_RANGE: f64 = 250.0;
+
+/// Grids with at least this many moves (K n_z²) run the two passes on two threads; below it the
+/// thread hand-off costs more than it saves (measured: the project's docs, "Soft DP").
+pub const PARALLEL_MIN_MOVES: usize = 40_000;
+
+impl SoftSettings {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), InvalidSetting> {
+        let bad =
+            |field, value, reason| Err(InvalidSetting { table: "soft", field, value, reason });
+        let (lo, hi) = TEMPERATURE_RANGE_KW;
+        if !(self.temperature_kw.is_finite() && (lo..=hi).contains(&self.temperature_kw)) {
+            return bad("temperature_kw", self.temperature_kw, "must be between 1e-3 and 1e3 kW");
+        }
+        if !(self.generator_smoothing_kw.is_finite()
+            && (0.0..=1000.0).contains(&self.generator_smoothing_kw))
+        {
+            return bad(
+                "generator_smoothing_kw",
+                self.generator_smoothing_kw,
+                "must be between 0 and 1000 kW",
+            );
+        }
+        if !(self.fill_smoothing.is_finite() && (0.0..=1.0).contains(&self.fill_smoothing)) {
+            return bad("fill_smoothing", self.fill_smoothing, "must be between 0 and 1");
+        }
+        Ok(())
+    }
+}
+
+/// What one soft solve returns.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SoftSolution {
+    /// The soft value S, kW.
+    pub value_kw: f64,
+    /// dS/d(d, Pg, nu) in kW/m, kW/kW, kW/m³ (envelope theorem, from the cell marginals).
+    pub gradient_kw: [f64; 3],
+    /// Step transitions computed by the log kernel (slew-masked, or beyond the factored
+    /// kernel's range).
+    pub log_kernel_steps: usize,
+    /// Steps where no move within the slew limit entered from a reached cell, so every move
+    /// between occupiable cells was allowed (docs/model.md §6).
+    pub slew_overrides: usize,
+}
+
+impl SoftSolution {
+    /// Gradient of S / m_t(design) in kW/kg per (m, kW, m³), by the quotient rule.
+    pub fn power_to_weight_gradient(
+        &self,
+        constants: &Constants,
+        design: &crate::model::Design,
+    ) -> [f64; 3] {
+        constants.power_to_weight_gradient(self.value_kw, self.gradient_kw, design)
+    }
+}
+
+/// Why a soft solve gave no value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SoftError {
+    /// A setting is out of range.
+    #[error(transparent)]
+    Setting(#[from] InvalidSetting),
+    /// The cells have no steps.
+    #[error("the soft DP needs at least 1 step, got 0")]
+    NoSteps,
+    /// The value or gradient came out non-finite (data beyond the model's range).
+    #[error("the soft DP value is not finite ({0}): check the data and settings")]
+    NotFinite(f64),
+}
+
+/// The soft DP with its workspace: allocates on the first solve of a grid size and reuses it.
+#[derive(Debug, Clone)]
+pub struct SoftDp {
+    settings: SoftSettings,
+    cache: Option<FactorCache>,
+    work: Workspace,
+}
+
+impl SoftDp {
+    /// A soft DP with `settings`, which are validated here.
+    pub fn new(settings: SoftSettings) -> Result<SoftDp, SoftError> {
+        settings.validate()?;
+        Ok(SoftDp { settings, cache: None, work: Workspace::default() })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SoftSettings {
+        &self.settings
+    }
+
+    /// The soft value and its design gradient for the design `cells` were built from.
+    pub fn solve(
+        &mut self,
+        cells: &Cells<'_>,
+        constants: &Constants,
+    ) -> Result<SoftSolution, SoftError> {
+        let (steps, n) = (cells.steps, cells.depth_count());
+        if steps == 0 {
+            return Err(SoftError::NoSteps);
+        }
+        let gamma = self.settings.temperature_kw;
+        if !self.cache.as_ref().is_some_and(|c| c.matches(cells, gamma)) {
+            self.cache = Some(FactorCache::new(cells, gamma));
+        }
+        let w = &mut self.work;
+        w.resize(steps, n);
+        let model = CellModel::new(cells, constants, &self.settings);
+        for k in 0..steps {
+            let row = k * n..(k + 1) * n;
+            let inside = cells.in_envelope[k];
+            for (cell, lw) in row.clone().zip(&mut w.weight[row.clone()]) {
+                *lw = model.terms(inside, cell).log_weight;
+            }
+            let top = max(&w.weight[row.clone()]);
+            w.weight_shift[k] = top;
+            for (s, &lw) in w.scaled_weight[row.clone()].iter_mut().zip(&w.weight[row]) {
+                *s = (lw - top).exp();
+            }
+        }
+        let cache = self.cache.as_ref().expect("set above");
+        let slew_overrides = structure(cells, w, cache);
+        let pass = Pass {
+            cells,
+            gamma,
+            weight: &w.weight,
+            scaled_weight: &w.scaled_weight,
+            weight_shift: &w.weight_shift,
+            transitions: &w.transitions,
+            cache,
+        };
+        let [scratch_f, scratch_b] = &mut w.scratch;
+        let (forward, backward) = (&mut w.forward, &mut w.backward);
+        let log_shift = if steps * n * n >= PARALLEL_MIN_MOVES {
+            rayon::join(|| pass.forward(forward, scratch_f), || pass.backward(backward, scratch_b))
+                .0
+        } else {
+            pass.backward(backward, scratch_b);
+            pass.forward(forward, scratch_f)
+        };
+
+        // The value: the forward shifts plus the log of what the last step holds.
+        let last = (steps - 1) * n..steps * n;
+        let tail = if pass.forward_scaled(steps - 1) {
+            let held: f64 = w.forward[last.clone()]
+                .iter()
+                .zip(&w.scaled_weight[last])
+                .map(|(t, o)| t * o)
+                .sum();
+            held.ln() + w.weight_shift[steps - 1]
+        } else {
+            log_sum_exp(last.map(|c| w.forward[c] + w.weight[c]))
+        };
+        let value_kw = gamma * (log_shift + tail) / steps as f64;
+
+        // Marginals, step by step, and the envelope-theorem gradient.
+        let mut gradient_kw = [0.0; 3];
+        let p = &mut w.scratch[0][..n];
+        for k in 0..steps {
+            if !cells.in_envelope[k] {
+                continue; // g = 0 and u = 1 there: nothing moves with the design
+            }
+            let row = k * n;
+            let (f_scaled, b_scaled) = (pass.forward_scaled(k), pass.backward_scaled(k));
+            if f_scaled && b_scaled {
+                for (j, pj) in p.iter_mut().enumerate() {
+                    let c = row + j;
+                    *pj = w.forward[c] * w.scaled_weight[c] * w.backward[c];
+                }
+            } else {
+                let log = |x: f64, scaled: bool| if scaled { x.ln() } else { x };
+                for (j, pj) in p.iter_mut().enumerate() {
+                    let c = row + j;
+                    *pj = log(w.forward[c], f_scaled) + w.weight[c] + log(w.backward[c], b_scaled);
+                }
+                let top = max(p);
+                p.iter_mut().for_each(|pj| *pj = (*pj - top).exp());
+            }
+            let mut step = [0.0; 4];
+            for (j, &pj) in p.iter().enumerate() {
+                if pj > 0.0 {
+                    let t = model.terms(true, row + j);
+                    step[0] += pj;
+                    step[1] += pj * t.dg_dd;
+                    step[2] += pj * t.dg_dpg;
+                    step[3] += pj * t.dlnu_dnu;
+                }
+            }
+            gradient_kw[0] += step[1] / step[0];
+            gradient_kw[1] += step[2] / step[0];
+            gradient_kw[2] += gamma * step[3] / step[0];
+        }
+        let gradient_kw = gradient_kw.map(|g| g / steps as f64);
+        for x in gradient_kw.iter().chain([&value_kw]) {
+            if !x.is_finite() {
+                return Err(SoftError::NotFinite(*x));
+            }
+        }
+        let log_kernel_steps = w.transitions[1..].iter().filter(|t| !t.factored).count();
+        Ok(SoftSolution { value_kw, gradient_kw, log_kernel_steps, slew_overrides })
+    }
+}
+
+/// The soft DP as a [`Planner`]: returns the exact DP's path (ties to the shallower depth) and
+/// keeps the soft value and gradient at the same design in [`SoftPlanner::last`].
+#[derive(Debug, Clone)]
+pub struct SoftPlanner {
+    constants: Constants,
+    soft: SoftDp,
+    dp: DpPlanner,
+    last: Option<SoftSolution>,
+}
+
+impl SoftPlanner {
+    /// A planner with `settings` (validated here) under `constants`.
+    pub fn new(constants: Constants, settings: SoftSettings) -> Result<SoftPlanner, SoftError> {
+        Ok(SoftPlanner {
+            constants,
+            soft: SoftDp::new(settings)?,
+            dp: DpPlanner::default(),
+            last: None,
+        })
+    }
+
+    /// The soft solution of the last plan.
+    pub fn last(&self) -> Option<&SoftSolution> {
+        self.last.as_ref()
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SoftSettings {
+        self.soft.settings()
+    }
+}
+
+impl Planner for SoftPlanner {
+    fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
+        self.last = None;
+        let solution =
+            self.soft.solve(cells, &self.constants).map_err(|e| PlanError(Box::new(e)))?;
+        self.last = Some(solution);
+        Ok(self.dp.solve(cells))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_validation_names_the_field() {
+        let bad = |s: SoftSettings| s.validate().unwrap_err().field;
+        let d = SoftSettings::default();
+        assert_eq!(bad(SoftSettings { temperature_kw: 0.0, ..d.clone() }), "temperature_kw");
+        assert_eq!(bad(SoftSettings { temperature_kw: 2e3, ..d.clone() }), "temperature_kw");
+        assert_eq!(bad(SoftSettings { temperature_kw: f64::NAN, ..d.clone() }), "temperature_kw");
+        assert_eq!(
+            bad(SoftSettings { generator_smoothing_kw: -1.0, ..d.clone() }),
+            "generator_smoothing_kw"
+        );
+        assert_eq!(bad(SoftSettings { fill_smoothing: 1.5, ..d.clone() }), "fill_smoothing");
+        assert!(d.validate().is_ok());
+        assert!(
+            SoftSettings { generator_smoothing_kw: 0.0, fill_smoothing: 0.0, ..d }
+                .validate()
+                .is_ok()
+        );
+        assert!(toml::from_str::<SoftSettings>("gamma = 2.0").is_err());
+    }
+}
