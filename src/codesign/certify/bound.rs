@@ -1,0 +1,280 @@
+//! The box bound of the module documentation ("The box bound"): the bounding DP over a box of
+//! designs, its precomputed per-grid data and its scratch space.
+
+use super::CertifyError;
+use crate::cells::{Cells, SpeedGrid};
+use crate::model::{Constants, Design, InvalidSetting};
+
+/// How much each cell's interval of tank ratios is shrunk (relative) before the coverage test,
+/// so that rounding cannot hide a step that some nu leaves out of the envelope.
+const INTERVAL_SHRINK: f64 = 1e-12;
+
+/// Reusable scratch space of the bounding DP: three rows of n_z values.
+#[derive(Debug, Clone, Default)]
+pub struct BoundWork {
+    earn: Vec<f64>,
+    prev: Vec<f64>,
+    cur: Vec<f64>,
+}
+
+/// The box bound of docs/model.md §8 on one speed grid, with everything that does not depend on the box
+/// precomputed: per-cell power per d², fill fractions, and per step the union of the cells'
+/// intervals of feasible tank ratio nu/nu_b.
+#[derive(Debug, Clone)]
+pub struct BoxBound<'g> {
+    grid: &'g SpeedGrid,
+    pub(super) steps: usize,
+    constants: Constants,
+    /// ½ rho pi cp v³ / 4000 per cell: P_rotor = this x d², kW/m².
+    power_kw_per_m2: Vec<f64>,
+    fill_fraction: Vec<f64>,
+    hold_pump_kw_per_m_s: f64,
+    change_pump_kw: Vec<f64>,
+    /// Per step k, `cover[cover_start[k]..cover_start[k + 1]]`: disjoint closed intervals of
+    /// tank ratio, sorted, whose union is where step k has a feasible cell.
+    cover_start: Vec<usize>,
+    cover: Vec<(f64, f64)>,
+    slew_limit_may_bind: bool,
+}
+
+impl<'g> BoxBound<'g> {
+    /// Precomputes the bound on `grid` under `constants` (which must validate and have
+    /// B_min >= 0).
+    pub fn new(grid: &'g SpeedGrid, constants: &Constants) -> Result<BoxBound<'g>, CertifyError> {
+        constants.validate()?;
+        if constants.min_fill_fraction < 0.0 {
+            return Err(InvalidSetting {
+                table: "constants",
+                field: "min_fill_fraction",
+                value: constants.min_fill_fraction,
+                reason: "must be >= 0 for the branch-and-bound box bound",
+            }
+            .into());
+        }
+        let n = grid.depth_count();
+        let speeds = grid.speed_m_s.len();
+        if n == 0 || speeds == 0 || speeds % n != 0 {
+            return Err(CertifyError::GridShape { depths: n, speeds });
+        }
+        if let Some(at) = grid.speed_m_s.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(CertifyError::GridSpeed {
+                step: at / n,
+                depth: at % n,
+                speed_m_s: grid.speed_m_s[at],
+            });
+        }
+        // Fill fractions and move costs do not depend on the design: take them from the cells
+        // of the base design, so they are the planners' own numbers.
+        let Cells { steps, fill_fraction, hold_pump_kw_per_m_s, change_pump_kw, .. } =
+            Cells::new(grid, constants, &constants.base_design());
+        let c = constants;
+        let per_v3 =
+            0.5 * c.water_density_kg_m3 * std::f64::consts::PI * c.power_coefficient / 4000.0;
+        let power_kw_per_m2 = grid.speed_m_s.iter().map(|&v| per_v3 * v * v * v).collect();
+
+        let (b_min, b_max) = (c.min_fill_fraction, c.max_fill_fraction);
+        let mut cover_start = Vec::with_capacity(steps + 1);
+        let mut cover = Vec::new();
+        let mut intervals = Vec::with_capacity(n);
+        for row in fill_fraction.chunks_exact(n) {
+            cover_start.push(cover.len());
+            intervals.clear();
+            for &b in row {
+                if b < 0.0 {
+                    continue; // B_min r <= B fails for every r > 0
+                }
+                let lo = b / b_max * (1.0 + INTERVAL_SHRINK);
+                let hi =
+                    if b_min > 0.0 { b / b_min * (1.0 - INTERVAL_SHRINK) } else { f64::INFINITY };
+                if lo <= hi {
+                    intervals.push((lo, hi));
+                }
+            }
+            intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let first = cover.len();
+            for &(lo, hi) in &intervals {
+                match cover[first..].last_mut() {
+                    Some((_, end)) if lo <= *end => *end = end.max(hi),
+                    _ => cover.push((lo, hi)),
+                }
+            }
+        }
+        cover_start.push(cover.len());
+
+        let limit = c.fill_slew_limit(grid.dt_h);
+        let ranges: Vec<(f64, f64)> = fill_fraction
+            .chunks_exact(n)
+            .map(|row| {
+                row.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &b| (l.min(b), h.max(b)))
+            })
+            .collect();
+        let slew_limit_may_bind =
+            ranges.windows(2).any(|w| (w[1].1 - w[0].0).max(w[0].1 - w[1].0) > limit);
+
+        Ok(BoxBound {
+            grid,
+            steps,
+            constants: constants.clone(),
+            power_kw_per_m2,
+            fill_fraction,
+            hold_pump_kw_per_m_s,
+            change_pump_kw,
+            cover_start,
+            cover,
+            slew_limit_may_bind,
+        })
+    }
+
+    /// Whether some move between two cells anywhere on the grid breaks the slew limit, for any
+    /// design. When not, no path ever uses a slew override and the bound covers MPC everywhere.
+    pub fn slew_limit_may_bind(&self) -> bool {
+        self.slew_limit_may_bind
+    }
+
+    /// Whether some tank ratio in [r_lo, r_hi] leaves step k with no feasible cell.
+    #[inline]
+    fn possibly_out(&self, k: usize, ratio_lo: f64, ratio_hi: f64) -> bool {
+        let parts = &self.cover[self.cover_start[k]..self.cover_start[k + 1]];
+        !parts.iter().any(|&(lo, hi)| lo <= ratio_lo && ratio_hi <= hi)
+    }
+
+    /// U_P(X): the optimal mean P_net of the bounding DP over the box [`lower`, `upper`]
+    /// (componentwise lower <= upper), kW. At least P_DP(x) for every design x in the box.
+    pub fn power_bound_kw(&self, lower: &Design, upper: &Design, work: &mut BoundWork) -> f64 {
+        let n = self.grid.depth_count();
+        let c = &self.constants;
+        let d2 = upper.rotor_diameter_m * upper.rotor_diameter_m;
+        let cap_kw = upper.generator_rating_kw;
+        // The ratios as `Cells` computes them: each fill bound is monotone in nu even after
+        // rounding, so the box's extremes are exactly these.
+        let ratio_lo = lower.tank_volume_m3 / c.base_tank_volume_m3;
+        let ratio_hi = upper.tank_volume_m3 / c.base_tank_volume_m3;
+        let (fill_lo, fill_hi) = (c.min_fill_fraction * ratio_lo, c.max_fill_fraction * ratio_hi);
+        let hd = self.hold_pump_kw_per_m_s;
+        work.earn.resize(n, 0.0);
+        work.prev.resize(n, 0.0);
+        work.cur.resize(n, 0.0);
+        let BoundWork { earn, prev, cur } = work;
+        for k in 0..self.steps {
+            let row = k * n..(k + 1) * n;
+            let out = self.possibly_out(k, ratio_lo, ratio_hi);
+            for ((e, &b), &p) in earn
+                .iter_mut()
+                .zip(&self.fill_fraction[row.clone()])
+                .zip(&self.power_kw_per_m2[row.clone()])
+            {
+                *e = if fill_lo <= b && b <= fill_hi {
+                    (p * d2).min(cap_kw)
+                } else if out {
+                    0.0
+                } else {
+                    f64::NEG_INFINITY
+                };
+            }
+            if k == 0 {
+                prev.copy_from_slice(earn);
+                continue;
+            }
+            let v = &self.grid.speed_m_s[row];
+            let v_prev = &self.grid.speed_m_s[(k - 1) * n..k * n];
+            for j in 0..n {
+                if earn[j] == f64::NEG_INFINITY {
+                    cur[j] = f64::NEG_INFINITY;
+                    continue;
+                }
+                let cd = &self.change_pump_kw[j * n..(j + 1) * n];
+                let v_j = v[j];
+                let mut best = f64::NEG_INFINITY;
+                for ((&p, &v_i), &c_ij) in prev.iter().zip(v_prev).zip(cd) {
+                    best = best.max(p - hd * (v_j - v_i).max(0.0) - c_ij);
+                }
+                cur[j] = earn[j] + best;
+            }
+            std::mem::swap(prev, cur);
+        }
+        let total = prev.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+        if self.steps == 0 { 0.0 } else { total / self.steps as f64 }
+    }
+
+    /// The smallest and largest total mass over the box, kg: at corners, m_t being a sum of
+    /// monotone functions of one variable each (docs/model.md §3).
+    pub fn mass_range_kg(&self, lower: &Design, upper: &Design) -> (f64, f64) {
+        let (lo, hi) = (lower.to_array(), upper.to_array());
+        (0..8)
+            .map(|corner: usize| {
+                let x = std::array::from_fn(|i| if corner >> i & 1 == 0 { lo[i] } else { hi[i] });
+                self.constants.mass(&Design::from_array(x)).total_kg
+            })
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), m| (l.min(m), h.max(m)))
+    }
+
+    /// U(X): an upper bound on P_DP/m_t over the box, kW/kg (infinite if the mass is not
+    /// positive over the whole box).
+    pub fn power_to_weight_bound(
+        &self,
+        lower: &Design,
+        upper: &Design,
+        work: &mut BoundWork,
+    ) -> f64 {
+        let (light_kg, heavy_kg) = self.mass_range_kg(lower, upper);
+        if light_kg.is_nan() || light_kg <= 0.0 {
+            return f64::INFINITY;
+        }
+        let power_kw = self.power_bound_kw(lower, upper, work);
+        power_kw / if power_kw >= 0.0 { light_kg } else { heavy_kg }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(500))]
+
+        /// The envelope test is exact: a step is possibly out of envelope if and only if the
+        /// rule of `Cells` finds it out of envelope at some nu of the box, searched at the box
+        /// ends and just beside every cell's thresholds (where feasibility changes).
+        #[test]
+        fn possibly_out_is_exact(
+            fills in prop_oneof![Just((0.0, 1.0)), Just((0.1, 1.0)), Just((0.3, 0.9))],
+            speeds in proptest::collection::vec(0.2..2.4f64, 3 * 4),
+            a in 0.1..1.1f64,
+            b in 0.1..1.1f64,
+        ) {
+            let c = Constants {
+                min_fill_fraction: fills.0,
+                max_fill_fraction: fills.1,
+                ..Constants::default()
+            };
+            let grid = SpeedGrid {
+                depths_m: vec![50.0, 83.0, 117.0, 150.0],
+                dt_h: 1.0,
+                speed_m_s: speeds,
+            };
+            let bound = BoxBound::new(&grid, &c).unwrap();
+            let nu_b = c.base_tank_volume_m3;
+            let (nu_lo, nu_hi) = (a.min(b) * nu_b, a.max(b) * nu_b);
+            let mut candidates = vec![nu_lo, nu_hi];
+            for &fill in &bound.fill_fraction {
+                for t in [fill / c.max_fill_fraction, fill / c.min_fill_fraction] {
+                    candidates.extend([t * (1.0 - 1e-9) * nu_b, t * (1.0 + 1e-9) * nu_b]);
+                }
+            }
+            candidates.retain(|nu| (nu_lo..=nu_hi).contains(nu));
+            for k in 0..3 {
+                let out_somewhere = candidates.iter().any(|&nu| {
+                    let x = Design { tank_volume_m3: nu, ..c.base_design() };
+                    !Cells::new(&grid, &c, &x).in_envelope[k]
+                });
+                prop_assert_eq!(
+                    bound.possibly_out(k, nu_lo / nu_b, nu_hi / nu_b),
+                    out_somewhere,
+                    "step {} box [{}, {}]", k, nu_lo, nu_hi
+                );
+            }
+        }
+    }
+}
