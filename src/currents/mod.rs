@@ -5,7 +5,7 @@
 //! the source (shape, at least 2 steps and 2 bins, strictly increasing bins and uniform times,
 //! finite and plausible speeds): the CSV reader and the synthetic generator
 //! ([`crate::synth`]) both go through it. The reader ([`CurrentField::from_csv_bytes`], in
-//! `long_csv.rs`) adds what belongs to the file: text checks, the header, one row per (time,
+//! `long_csv/`) adds what belongs to the file: text checks, the header, one row per (time,
 //! depth), and names file, line and column in every error. Input is bounded before it is
 //! held: [`MAX_INPUT_BYTES`] of text, [`MAX_RECORD_BYTES`] and [`MAX_COLUMNS`] fields a row,
 //! [`MAX_CELLS`] rows.
