@@ -21,7 +21,7 @@ pub use validate::{
 ///
 /// Field names carry their units. Each default cites its source; a scenario file can override
 /// any of them (see [`crate::scenario`]). Each field says the range [`Constants::validate`]
-/// accepts; `docs/validation.md` lists them all.
+/// accepts; docs/cli.md, "Validation rules", lists them all.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Constants {

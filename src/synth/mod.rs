@@ -87,8 +87,10 @@ const TOP_BIN_M: f64 = 10.0;
 const BIN_SPACING_M: f64 = 5.0;
 /// Bins from 10 m to 400 m inclusive.
 const BIN_COUNT: usize = 79;
-/// Guards against allocating a field nobody meant to ask for (over a century hourly).
-const MAX_STEPS: usize = 1_000_000;
+/// Most steps of a record: 11 years hourly. Its CSV (about 31 bytes a row, 79 rows a step) stays
+/// below the reader's 256 MiB limit (`currents::MAX_INPUT_BYTES`), so octcd can read back
+/// whatever it writes, and the field below the reader's cell limit.
+pub const MAX_STEPS: usize = 100_000;
 /// Meander periods (days), spread over the 2–21 day band of §10; many short ones so that a
 /// 30-day record sees several low events rather than one or none. Every meander (core speed,
 /// core depth, lateral offset) uses these periods with its own phases.
@@ -110,8 +112,7 @@ pub struct SynthSettings {
     pub seed: u64,
     /// Unix time of the first step in seconds (default 2017-09-01T00:00:00Z).
     pub start_unix_s: i64,
-    /// The site (default [`SiteProfile::SubsurfaceCore`]; `octcd synth` has no flag for it
-    /// yet).
+    /// The site (default [`SiteProfile::SubsurfaceCore`]; `octcd synth --profile`).
     pub profile: SiteProfile,
 }
 
@@ -131,7 +132,7 @@ impl Default for SynthSettings {
 #[derive(Debug, thiserror::Error)]
 pub enum SynthError {
     /// A length that must be a positive finite number is not.
-    #[error("{flag} must be a positive finite number, got {value}")]
+    #[error("{flag} must be a positive finite number, got {}", crate::input::number(*value))]
     NotPositive {
         /// The flag, e.g. `--days`.
         flag: &'static str,
@@ -139,25 +140,32 @@ pub enum SynthError {
         value: f64,
     },
     /// The step is not a whole (nonzero) number of seconds, so labels would drift.
-    #[error("--step-minutes must be a whole number of seconds, got {step_minutes} min")]
+    #[error(
+        "--step-minutes must be a whole number of seconds, got {} min",
+        crate::input::number(*step_minutes)
+    )]
     FractionalSecond {
         /// The step given, in minutes.
         step_minutes: f64,
     },
     /// The record has fewer than two steps or more than the guard allows.
-    #[error("--days {days} at --step-minutes {step_minutes} gives {steps} steps; need 2 to {max}")]
+    #[error(
+        "--days {} at --step-minutes {} gives {steps} steps; need 2 to {max}",
+        crate::input::number(*days),
+        crate::input::number(*step_minutes)
+    )]
     StepCount {
         /// Days given.
         days: f64,
         /// Step given, in minutes.
         step_minutes: f64,
         /// Resulting number of steps.
-        steps: usize,
+        steps: u64,
         /// Largest number of steps allowed.
         max: usize,
     },
     /// A site parameter is out of its range (see [`SiteParameters::validate`]).
-    #[error("site parameter {name} = {value} is out of range")]
+    #[error("site parameter {name} = {} is out of range", crate::input::number(*value))]
     SiteParameter {
         /// The parameter's field name.
         name: &'static str,
@@ -195,11 +203,13 @@ impl SynthSettings {
         }
         // The small tolerance keeps 30 days / 60 min at exactly 720 steps despite rounding.
         let ratio = self.days * 1440.0 / self.step_minutes + 1e-9;
-        let steps = if ratio >= (MAX_STEPS + 1) as f64 { MAX_STEPS + 1 } else { ratio as usize };
-        if !(2..=MAX_STEPS).contains(&steps) {
+        // A float-to-integer cast saturates, so a huge ratio reads as u64::MAX, never wraps.
+        let steps = ratio as u64;
+        if !(2..=MAX_STEPS as u64).contains(&steps) {
             let (days, step_minutes) = (self.days, self.step_minutes);
             return Err(SynthError::StepCount { days, step_minutes, steps, max: MAX_STEPS });
         }
+        let steps = steps as usize;
         let step_s = step_s.round() as i64;
         let last =
             (steps as i64 - 1).checked_mul(step_s).and_then(|d| self.start_unix_s.checked_add(d));
