@@ -1,5 +1,5 @@
 //! The soft DP against the exact DP on the same cells (README "Speed"): value + gradient on a
-//! year and a month of hourly steps, 17 depths, at the default smoothing, on 2 threads and on 1.
+//! year and a month of hourly steps, 17 depths, at the default smoothing.
 //! The target is soft <= 4x the exact DP on 8760 x 17, both measured in this run.
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -25,15 +25,9 @@ fn soft(c: &mut Criterion) {
             b.iter(|| black_box(dp.solve(black_box(&cells))))
         });
         let mut soft = SoftDp::new(SoftSettings::default()).unwrap();
-        // The forward and backward passes run on two threads when the pool has them.
-        for threads in [2, 1] {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            c.bench_function(&format!("soft/{name}/{threads}_threads"), |b| {
-                b.iter(|| {
-                    pool.install(|| black_box(soft.solve(black_box(&cells), &constants).unwrap()))
-                })
-            });
-        }
+        c.bench_function(&format!("soft/{name}"), |b| {
+            b.iter(|| black_box(soft.solve(black_box(&cells), &constants).unwrap()))
+        });
         c.bench_function(&format!("cells+soft/{name}"), |b| {
             b.iter(|| {
                 let cells = Cells::new(&g, &constants, &design);

@@ -8,32 +8,13 @@
 //!
 //! is smooth in the design, and its gradient follows from the cell marginals of one
 //! forward-backward pass (envelope theorem): a differentiable inner solve that costs a few exact
-//! DPs, where the Clarabel relaxation costs hundreds. The derivation, the entropy-regularized
-//! program it solves and the numerical scheme are in the project's docs (model, "Soft DP").
+//! DPs, where the Clarabel relaxation costs hundreds.
 //!
-//! # Numerics
-//!
-//! Both passes run in log space, one step at a time, each step's values shifted so that their
-//! maximum is 0 (the shifts are summed apart, with compensation, for the value). A step's
-//! transition LSE_i(x_i - c_ij/gamma) is computed by one of two kernels:
-//!
-//! - the **factored kernel** needs no exponential per move. exp(-c_ij/gamma) factors as
-//!   D_ij min(1, E_j F_i), with D_ij = exp(-P_CD(i, j)/gamma) (depths only), E_j =
-//!   exp(-h (v_j - r)/gamma) and F_i = exp(h (v_i - r)/gamma) (h = zeta kappa1/dt, r a reference
-//!   speed of the step), so the sum over i is n multiply-adds per cell after n exponentials per
-//!   step. It is used where every move of the step is permitted and the step's cost range
-//!   c_max/gamma is at most [`FACTORED_RANGE`]: then every factor is representable, every cell
-//!   of the step receives at least exp(-c_max/gamma) of the largest predecessor, and a
-//!   predecessor whose weight underflows (below e^-745 of the largest) carries at most
-//!   e^(c_max/gamma - 745) < 1e-200 of the mass it would have carried, since the largest
-//!   predecessor can reach every cell it reaches at most c_max dearer.
-//! - the **log kernel** computes each LSE with its own maximum, one exponential per move:
-//!   exact for any gamma, and the one that applies the slew limit's mask (a restricted step
-//!   is exactly where the underflow argument above fails).
-//!
-//! The factored kernel's E, F and D depend only on the grid, the constants and gamma, so they
-//! are cached across designs. The two passes are independent given the per-step structure
-//! (which moves are permitted), so they run on two threads where the grid is large enough.
+//! Both passes run step by step with each step's values scaled or shifted in log space, and a
+//! step's transition uses a factored kernel (no exponential per move) where every move is
+//! permitted and the step's cost range is representable, a log-space kernel elsewhere: why that
+//! is exact, the entropy-regularized program the value solves, the gradient and the measurements
+//! behind the defaults are in docs/model.md §7.2.
 //!
 //! The settings, the solve (value and marginals) and the planner are here; the per-cell
 //! formulas are in `cell_model.rs`, the factor cache, the per-step structure and the two
@@ -81,10 +62,6 @@ pub const TEMPERATURE_RANGE_KW: (f64, f64) = (1e-3, 1e3);
 
 /// Largest step cost range c_max/gamma for which the factored kernel is used (module docs).
 pub const FACTORED_RANGE: f64 = 250.0;
-
-/// Grids with at least this many moves (K n_z²) run the two passes on two threads; below it the
-/// thread hand-off costs more than it saves (measured: the project's docs, "Soft DP").
-pub const PARALLEL_MIN_MOVES: usize = 40_000;
 
 impl SoftSettings {
     /// Checks every field; the error names the first bad one.
@@ -213,13 +190,10 @@ impl SoftDp {
         };
         let [scratch_f, scratch_b] = &mut w.scratch;
         let (forward, backward) = (&mut w.forward, &mut w.backward);
-        let log_shift = if steps * n * n >= PARALLEL_MIN_MOVES {
-            rayon::join(|| pass.forward(forward, scratch_f), || pass.backward(backward, scratch_b))
-                .0
-        } else {
-            pass.backward(backward, scratch_b);
-            pass.forward(forward, scratch_f)
-        };
+        // The two passes are independent, but run one after the other: on two threads they were
+        // slower here (docs/model.md §7.2, "Numerics").
+        pass.backward(backward, scratch_b);
+        let log_shift = pass.forward(forward, scratch_f);
 
         // The value: the forward shifts plus the log of what the last step holds.
         let last = (steps - 1) * n..steps * n;
