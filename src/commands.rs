@@ -599,6 +599,9 @@ pub struct ReproduceRequest {
     pub threads: Option<usize>,
 }
 
+/// The relative gap `reproduce` certifies Case III to (`certify`'s default is 1e-3).
+pub const REPRODUCE_CERTIFY_TOLERANCE: f64 = 1e-4;
+
 /// `octcd reproduce`: the whole study into `request.out`, which ends up either the complete new
 /// set of tables and figures or, on any error, untouched (docs/cli.md, "Output files").
 pub fn reproduce(
@@ -615,7 +618,11 @@ pub fn reproduce(
         optimize: OptimizeSettings { seed: request.seed, ..OptimizeSettings::default() },
         sensitivity_span: 0.1,
         sensitivity_points: 21,
-        certify: Some(CertifySettings::default()),
+        // A 0.01% certificate: about 50 000 boxes, 13 s on the embedded record.
+        certify: Some(CertifySettings {
+            tolerance: REPRODUCE_CERTIFY_TOLERANCE,
+            ..CertifySettings::default()
+        }),
     };
     let constants = &inputs.scenario.constants;
     let results = pool

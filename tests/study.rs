@@ -13,6 +13,9 @@ fn reproduce_writes_every_table_and_figure() {
     let out = octcd(&["synth", "--days", "3", "--seed", "5", "--out", data.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let results = dir.path().join("results");
+    // An earlier run's folder is replaced whole: its stale file goes.
+    std::fs::create_dir(&results).unwrap();
+    std::fs::write(results.join("stale.md"), "from an earlier run").unwrap();
     let out = octcd(&[
         "reproduce",
         "--currents",
@@ -98,6 +101,7 @@ fn reproduce_writes_every_table_and_figure() {
         ("depth_path", "depth (m)"),
         ("convergence", "inner solves"),
         ("power_breakdown", "generated"),
+        ("certify", "boxes bounded"),
     ];
     for (stem, axis_title) in figures {
         let png = std::fs::read(results.join(format!("{stem}.png"))).unwrap();
@@ -115,4 +119,12 @@ fn reproduce_writes_every_table_and_figure() {
         .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
         .collect();
     assert!(leftovers.is_empty(), "temporary files left behind");
+    assert!(!results.join("stale.md").exists(), "the folder was replaced whole");
+    assert!(results.join("README.md").exists(), "the folder explains itself");
+    let beside: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|name| name.starts_with('.'))
+        .collect();
+    assert!(beside.is_empty(), "nothing hidden beside the folder: {beside:?}");
 }
