@@ -413,3 +413,122 @@ fn negative_numbers_reach_the_validation_that_names_the_flag() {
         assert_rejected(&octcd(&args), &[needle]);
     }
 }
+
+#[test]
+fn plan_soft_reports_the_soft_value_its_gradient_and_the_exact_dp_path() {
+    let r = json(&octcd(&["plan", "--planner", "soft", "--json"]));
+    let dp = json(&octcd(&["plan", "--planner", "dp", "--json"]));
+    assert_eq!(r["planner"], "soft");
+    // The path and the mean_* fields are the exact DP's.
+    assert_eq!(r["path"], dp["path"]);
+    assert_eq!(r["mean_net_power_kw"], dp["mean_net_power_kw"]);
+    assert_eq!(r["exact_dp_kw"], dp["mean_net_power_kw"]);
+    assert!(r["soft_kw"].as_f64().unwrap().is_finite());
+    for key in ["d_kw_per_m", "pg_kw_per_kw", "nu_kw_per_m3"] {
+        assert!(r["gradient"][key].as_f64().is_some(), "gradient.{key}");
+    }
+    assert!(r["gradient"]["d_kw_per_m"].as_f64().unwrap() > 0.0, "a larger rotor harvests more");
+    let s = &r["smoothing"];
+    let defaults = octcd::soft::SoftSettings::default();
+    assert_eq!(s["temperature_kw"].as_f64(), Some(defaults.temperature_kw));
+    assert_eq!(s["generator_smoothing_kw"].as_f64(), Some(defaults.generator_smoothing_kw));
+    assert_eq!(s["fill_smoothing"].as_f64(), Some(defaults.fill_smoothing));
+    // The flag sets the temperature, which moves the soft value and nothing exact.
+    let hot = json(&octcd(&["plan", "--planner", "soft", "--json", "--temperature-kw", "100"]));
+    assert_eq!(hot["smoothing"]["temperature_kw"].as_f64(), Some(100.0));
+    assert!(hot["soft_kw"].as_f64() > r["soft_kw"].as_f64());
+    assert_eq!(hot["exact_dp_kw"], r["exact_dp_kw"]);
+}
+
+#[test]
+fn plan_soft_on_a_bad_scenario_value_names_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = write(dir.path(), "s.toml", b"[soft]\ntemperature_kw = 0\n");
+    let out = octcd(&["plan", "--planner", "soft", "--scenario", s.to_str().unwrap()]);
+    assert_rejected(&out, &["s.toml", "line 2", "soft.temperature_kw"]);
+    assert_rejected(
+        &octcd(&["plan", "--planner", "soft", "--temperature-kw", "1e9"]),
+        &["--temperature-kw"],
+    );
+}
+
+#[test]
+fn certify_json_has_the_contract_fields_and_a_limit_reports_its_gap() {
+    let r = json(&octcd(&["certify", "--json", "--depths", "5", "--max-boxes", "40"]));
+    for key in [
+        "objective",
+        "vars",
+        "tolerance",
+        "converged",
+        "upper_bound_kw_per_kg",
+        "best",
+        "gap",
+        "boxes",
+        "wall_s",
+    ] {
+        assert!(r.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!((r["objective"].as_str(), r["vars"].as_str()), (Some("mpc"), Some("d,pg,nu")));
+    assert_eq!(r["tolerance"].as_f64(), Some(1e-3));
+    assert_eq!(r["converged"], false, "40 boxes do not close a 0.1% gap");
+    let (bound, best) = (
+        r["upper_bound_kw_per_kg"].as_f64().unwrap(),
+        r["best"]["power_to_weight_kw_per_kg"].as_f64().unwrap(),
+    );
+    assert!(bound > best && r["gap"].as_f64().unwrap() > 1e-3);
+    assert!((r["gap"].as_f64().unwrap() - (bound - best) / best).abs() < 1e-12);
+    assert!(r["best"]["design"]["rotor_diameter_m"].as_f64().is_some());
+    // Closed on a small record, seeded by the GA.
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("small.csv");
+    assert!(octcd(&["synth", "--days", "2", "--out", data.to_str().unwrap()]).status.success());
+    let r = json(&octcd(&[
+        "certify",
+        "--json",
+        "--currents",
+        data.to_str().unwrap(),
+        "--depths",
+        "5",
+        "--vars",
+        "d,nu",
+        "--seed-from",
+        "ga",
+        "--population",
+        "8",
+        "--generations",
+        "4",
+    ]));
+    assert_eq!(r["converged"], true);
+    assert!(r["gap"].as_f64().unwrap() <= 1e-3);
+    assert_eq!(r["seeds"].as_array().unwrap().len(), 1);
+    assert!(r["boxes"].as_u64().unwrap() > 1);
+}
+
+#[test]
+fn optimize_json_records_each_run_s_surrogate() {
+    let r =
+        json(&octcd(&["optimize", "--json", "--method", "lbfgs", "--vars", "d", "--depths", "5"]));
+    let run = &r["runs"][0];
+    assert_eq!(
+        (run["objective"].as_str(), run["surrogate"].as_str()),
+        (Some("smoothed"), Some("soft"))
+    );
+    assert!(run["soft_solves"].as_u64().unwrap() > 0);
+    assert!(run["history"][0]["wall_s"].as_f64().is_some());
+    let r = json(&octcd(&[
+        "optimize",
+        "--json",
+        "--method",
+        "ga",
+        "--vars",
+        "d",
+        "--depths",
+        "5",
+        "--population",
+        "4",
+        "--generations",
+        "2",
+    ]));
+    assert_eq!(r["runs"][0]["objective"], "exact");
+    assert!(r["runs"][0].get("surrogate").is_none());
+}
