@@ -1,29 +1,11 @@
 //! End-to-end runs of the `octcd` binary: good runs, and every bad input of the foundation issue
 //! rejected with exit status 2, nothing on stdout and one stderr line naming the file or flag.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
-fn octcd(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_octcd")).args(args).output().expect("the binary runs")
-}
-
-fn write(dir: &Path, name: &str, contents: &[u8]) -> PathBuf {
-    let path = dir.join(name);
-    std::fs::write(&path, contents).unwrap();
-    path
-}
-
-/// A valid small dataset: `steps` hourly stamps, bins at 40, 100 and 160 m.
-fn good_csv(steps: usize) -> String {
-    let mut s = String::from("time,depth_m,speed_m_s\n");
-    for k in 0..steps {
-        for (z, v) in [(40, 1.6), (100, 1.3), (160, 1.0)] {
-            s += &format!("{k},{z},{:.3}\n", v + 0.1 * ((k % 3) as f64));
-        }
-    }
-    s
-}
+mod common;
+use common::binary::{good_csv, octcd, write};
 
 /// Asserts the docs/cli.md's bad-input behaviour and that stderr says `needles`.
 fn assert_rejected(out: &Output, needles: &[&str]) {

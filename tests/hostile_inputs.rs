@@ -8,22 +8,10 @@ use octcd::currents::{
 use octcd::input::ECHO_MAX_CHARS;
 use octcd::scenario::{MAX_SCENARIO_BYTES, Scenario};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn octcd(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_octcd")).args(args).output().expect("the binary runs")
-}
-
-/// A valid small dataset: `steps` hourly stamps, bins at 40, 100 and 160 m.
-fn good_csv(steps: usize) -> String {
-    let mut s = String::from("time,depth_m,speed_m_s\n");
-    for k in 0..steps {
-        for (z, v) in [(40, 1.6), (100, 1.3), (160, 1.0)] {
-            s += &format!("{k},{z},{:.3}\n", v + 0.1 * ((k % 3) as f64));
-        }
-    }
-    s
-}
+mod common;
+use common::binary::{good_csv, octcd};
 
 fn read(csv: &str) -> Result<CurrentField, CurrentsError> {
     CurrentField::from_csv_bytes("h.csv", csv.as_bytes())

@@ -3,29 +3,10 @@
 //! outputs that parse. The readers' own cases are in tests/hostile_inputs.rs.
 
 use std::io::Read;
-use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
-fn octcd(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_octcd")).args(args).output().expect("the binary runs")
-}
-
-fn write(dir: &Path, name: &str, contents: &[u8]) -> PathBuf {
-    let path = dir.join(name);
-    std::fs::write(&path, contents).unwrap();
-    path
-}
-
-/// `steps` hourly stamps on bins at 40, 100 and 160 m.
-fn csv(steps: usize) -> String {
-    let mut s = String::from("time,depth_m,speed_m_s\n");
-    for k in 0..steps {
-        for (z, v) in [(40, 1.6), (100, 1.3), (160, 1.0)] {
-            s += &format!("{k},{z},{:.3}\n", v + 0.1 * ((k % 3) as f64));
-        }
-    }
-    s
-}
+mod common;
+use common::binary::{good_csv as csv, octcd, write};
 
 /// Exit `code`, nothing on stdout, one stderr line without control characters and without a
 /// panic, naming `needles`.

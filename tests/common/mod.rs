@@ -1,5 +1,8 @@
-//! Helpers shared by the planner and relaxation tests: small speed grids and random instances.
+//! Helpers shared by the tests: small speed grids and random instances for the planner and
+//! relaxation tests, and running the binary ([`binary`]).
 #![allow(dead_code)] // each test crate uses its own subset
+
+pub mod binary;
 
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::model::{Constants, Design};
