@@ -134,7 +134,7 @@ impl SiteProfile {
     /// The parameters of this profile.
     pub fn parameters(self) -> SiteParameters {
         // What both profiles share; each overrides the jet's zeros below, and a component left
-        // at zero amplitude here is switched off (its scales are then placeholders).
+        // at zero amplitude here is switched off (its scales then have no effect).
         let common = SiteParameters {
             core_speed_m_s: 0.0,
             core_speed_swing_m_s: 0.0,
