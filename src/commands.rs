@@ -85,6 +85,20 @@ pub struct Inputs {
     pub load_s: f64,
 }
 
+/// The `--design` flag's design checked against the scenario's base, or the scenario's design.
+fn design_of(scenario: &Scenario, flag: Option<Design>) -> Result<Design, Error> {
+    match flag {
+        Some(design) => {
+            scenario
+                .constants
+                .validate_design(&design)
+                .map_err(|e| Error::input("--design", format_args!("{} {}", e.field, e.reason)))?;
+            Ok(design)
+        }
+        None => Ok(scenario.design()),
+    }
+}
+
 /// A flag whose value broke a settings rule: the flag's name, the value and the rule.
 fn flag_error(flag: &str, e: &InvalidSetting) -> Error {
     Error::input(flag, format_args!("{} {}", crate::input::number(e.value), e.reason))
@@ -108,15 +122,7 @@ impl Setup {
             },
             None => "the defaults".to_string(),
         };
-        let design = match self.design {
-            Some(design) => {
-                scenario.constants.validate_design(&design).map_err(|e| {
-                    Error::input("--design", format_args!("{} {}", e.field, e.reason))
-                })?;
-                design
-            }
-            None => scenario.design(),
-        };
+        let design = design_of(&scenario, self.design)?;
         let planner_source = match self.planner {
             Some(kind) => {
                 scenario.planner.kind = kind;
@@ -650,16 +656,7 @@ pub fn mass(setup: &Setup) -> Result<(Design, MassBreakdown), Error> {
         Some(path) => Scenario::from_path(path)?,
         None => Scenario::default(),
     };
-    let design = match setup.design {
-        Some(design) => {
-            scenario
-                .constants
-                .validate_design(&design)
-                .map_err(|e| Error::input("--design", format_args!("{} {}", e.field, e.reason)))?;
-            design
-        }
-        None => scenario.design(),
-    };
+    let design = design_of(&scenario, setup.design)?;
     Ok((design, scenario.constants.mass(&design)))
 }
 

@@ -76,7 +76,6 @@ fn run(cli: Cli) -> Result<(), Error> {
                 settings: m.settings(),
                 threads: m.threads,
             };
-            request.validate()?;
             let report = with_progress(|p| commands::optimize(&inputs, &request, p))?;
             let files = [("runs.csv", report.runs_csv()), ("history.csv", report.history_csv())];
             emit(&report, report.human(), a.search.setup.json, a.out, "optimize.json", files)
