@@ -188,10 +188,10 @@ impl<'a> SmoothedObjective<'a> {
     }
 
     fn solve(&self, params: &[f64]) -> Result<Solved, Error> {
-        if let Some(last) = self.last.lock().ok().and_then(|l| l.clone()) {
-            if last.params == params {
-                return Ok(last);
-            }
+        if let Some(last) = self.last.lock().ok().and_then(|l| l.clone())
+            && last.params == params
+        {
+            return Ok(last);
         }
         let u = self.map.coords(params);
         let design = self.space.design(&u);

@@ -79,13 +79,13 @@ pub fn depth_path(
         .enumerate()
         .map(|(i, line)| {
             let mut detail = path_detail(line);
-            if i > 0 {
-                if let Some((differ, of)) = differing_steps(&raw[0], &raw[i]) {
-                    detail.push_str(&format!(
-                        "; {differ} of {of} steps at another depth than {}",
-                        raw[0].label
-                    ));
-                }
+            if i > 0
+                && let Some((differ, of)) = differing_steps(&raw[0], &raw[i])
+            {
+                detail.push_str(&format!(
+                    "; {differ} of {of} steps at another depth than {}",
+                    raw[0].label
+                ));
             }
             detail
         })

@@ -53,7 +53,7 @@ impl<'g> BoxBound<'g> {
         }
         let n = grid.depth_count();
         let speeds = grid.speed_m_s.len();
-        if n == 0 || speeds == 0 || speeds % n != 0 {
+        if n == 0 || speeds == 0 || !speeds.is_multiple_of(n) {
             return Err(CertifyError::GridShape { depths: n, speeds });
         }
         if let Some(at) = grid.speed_m_s.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
