@@ -20,6 +20,9 @@ use crate::synth::{SiteProfile, SynthSettings};
 #[derive(Parser)]
 #[command(name = "octcd", version, about = "Control co-design of ocean current turbines")]
 pub struct Cli {
+    /// No progress on stderr (only errors)
+    #[arg(long, global = true)]
+    pub quiet: bool,
     /// The subcommand.
     #[command(subcommand)]
     pub command: Command,
@@ -83,6 +86,15 @@ pub struct DesignArg {
     /// base [default: the scenario's, else 20,700,31.215]
     #[arg(long, value_name = "D,PG,NU", value_parser = parse_design)]
     pub design: Option<Design>,
+}
+
+/// `--force`, for the commands that write a folder with `--out`.
+#[derive(Args)]
+pub struct ForceArg {
+    /// Replace an --out folder octcd did not write: it is moved aside whole to DIR.old, nothing
+    /// in it deleted
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `--planner` of the commands that verify with an exact planner.
@@ -183,6 +195,9 @@ pub struct PlanArgs {
     /// Also write the path (path.csv) and the JSON report (plan.json) into this folder
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
 }
 
 /// The flags of the commands that search the design box.
@@ -221,6 +236,9 @@ pub struct OptimizeArgs {
     /// Also write runs.csv, history.csv and optimize.json into this folder
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
 }
 
 /// `--method`: one of [`Method`] or all of them.
@@ -272,6 +290,9 @@ pub struct SensitivityArgs {
     /// Also write sensitivity.csv and sensitivity.json into this folder
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
 }
 
 /// `octcd certify`.
@@ -295,6 +316,9 @@ pub struct CertifyArgs {
     /// Also write certify.json into this folder
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
 }
 
 /// `octcd reproduce`.
@@ -315,6 +339,9 @@ pub struct ReproduceArgs {
     /// Worker threads, at most 4 per core [default: every core]
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
 }
 
 /// `octcd mass`.

@@ -8,7 +8,7 @@
 //! println!("{}", report.human());
 //! ```
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -21,7 +21,7 @@ use crate::currents::{CurrentField, EMBEDDED_DEFAULT_NAME};
 use crate::error::Error;
 use crate::limits;
 use crate::model::{Design, InvalidSetting, MassBreakdown};
-use crate::output;
+use crate::output::{OutputFile, OutputSet};
 use crate::plan::{self, Planner, PlannerKind};
 use crate::relax::{RelaxMode, Relaxation, RelaxedPlanner};
 use crate::report::{
@@ -597,8 +597,6 @@ pub fn certify(
 /// `octcd reproduce`'s request.
 #[derive(Debug, Clone)]
 pub struct ReproduceRequest {
-    /// The results folder.
-    pub out: PathBuf,
     /// Seed of every method.
     pub seed: u64,
     /// Worker threads (`None`: every core).
@@ -608,13 +606,15 @@ pub struct ReproduceRequest {
 /// The relative gap `reproduce` certifies Case III to (`certify`'s default is 1e-3).
 pub const REPRODUCE_CERTIFY_TOLERANCE: f64 = 1e-4;
 
-/// `octcd reproduce`: the whole study into `request.out`, which ends up either the complete new
-/// set of tables and figures or, on any error, untouched (docs/cli.md, "Output files").
+/// `octcd reproduce`: the whole study into `out`, which ends up either the complete new set of
+/// tables and figures or, on any error, untouched (docs/cli.md, "Output files"). Returns the
+/// results and the set's note, if it moved something of the user's aside.
 pub fn reproduce(
     inputs: &Inputs,
     request: &ReproduceRequest,
+    out: OutputSet,
     progress: &mut (dyn FnMut(Progress<'_>) + Send),
-) -> Result<StudyResults, Error> {
+) -> Result<(StudyResults, Option<String>), Error> {
     let planner = inputs.exact_planner()?;
     let (pool, _) = pool(request.threads)?;
     let config = StudyConfig {
@@ -638,16 +638,15 @@ pub fn reproduce(
             })
         })
         .map_err(|e| Error::Failed(e.to_string()))?;
-    output::replace_folder(&request.out, |dir| {
-        study::write_outputs(dir, &inputs.field, &inputs.grid, constants, planner, &results)
-            .map_err(|e| match e {
-                study::StudyError::Io { path, message } => {
-                    Error::Io { what: path, source: std::io::Error::other(message) }
-                }
-                other => Error::Failed(other.to_string()),
-            })
-    })?;
-    Ok(results)
+    study::write_outputs(out.dir(), &inputs.field, &inputs.grid, constants, planner, &results)
+        .map_err(|e| match e {
+            study::StudyError::Io { path, message } => {
+                Error::Io { what: path, source: std::io::Error::other(message) }
+            }
+            other => Error::Failed(other.to_string()),
+        })?;
+    let note = out.commit()?;
+    Ok((results, note))
 }
 
 /// `octcd mass`: the mass breakdown of the setup's design (no data read).
@@ -660,12 +659,10 @@ pub fn mass(setup: &Setup) -> Result<(Design, MassBreakdown), Error> {
     Ok((design, scenario.constants.mass(&design)))
 }
 
-/// `octcd synth`: a synthetic Florida Current written as long CSV to `out`.
-pub fn synth(settings: &SynthSettings, out: &Path) -> Result<CurrentField, Error> {
+/// `octcd synth`: a synthetic Florida Current written as long CSV to `out`, streamed.
+pub fn synth(settings: &SynthSettings, mut out: OutputFile) -> Result<CurrentField, Error> {
     let field = synth::generate(settings).map_err(|e| Error::Input(e.to_string()))?;
-    let mut csv = Vec::new();
-    field.write_csv(&mut csv).map_err(|e| Error::io("the CSV text", e))?;
-    output::write_file(out, &csv)
-        .map_err(|e| Error::io(format_args!("--out {}", out.display()), e))?;
+    out.write_with(|mut w| field.write_csv(&mut w))?;
+    out.commit()?;
     Ok(field)
 }

@@ -24,9 +24,10 @@
 //!    design box, the GA, PSO, Nelder-Mead and L-BFGS on exact or smoothed objectives, and the
 //!    branch-and-bound certificate ([`codesign::certify`]).
 //! 5. [`study`] runs the paper's study; [`report`] and [`figures`] write tables and figures
-//!    ([`output`] writes files so none is ever half-written).
+//!    ([`output`] writes each `--out` as one whole set, checked before any work).
 //! 6. [`commands`]: one function per subcommand of the binary, with [`error`] for the exit
-//!    status and [`limits`] for what a request may ask; [`scenario`] reads the TOML file.
+//!    status and [`limits`] for what a request may ask; [`scenario`] reads the TOML file;
+//!    [`progress`] and [`diag`] write to stderr without a failed write deciding the outcome.
 //!
 //! [`model`] (constants, the design vector and the mass model) is used by all of them.
 //!
@@ -50,6 +51,7 @@ pub mod cli;
 pub mod codesign;
 pub mod commands;
 pub mod currents;
+pub mod diag;
 pub mod error;
 pub mod figures;
 pub mod input;
@@ -57,6 +59,7 @@ pub mod limits;
 pub mod model;
 pub mod output;
 pub mod plan;
+pub mod progress;
 pub mod relax;
 pub mod report;
 pub mod scenario;

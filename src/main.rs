@@ -2,23 +2,28 @@
 //! ([`octcd::cli`]), then each subcommand's flags become a validated request for one function of
 //! [`octcd::commands`]; the report is printed, and the one error type decides the exit status
 //! (docs/cli.md): 0 on success, 2 for bad input or usage, 1 for any other failure, quiet on a
-//! closed pipe.
+//! closed pipe, 130 or 143 on SIGINT or SIGTERM. A failed write to stderr never decides it
+//! ([`octcd::diag`]); every `--out` is checked before any work and written as one set
+//! ([`octcd::output`]).
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::Path;
 use std::process::ExitCode;
-use std::time::Duration;
 
 use clap::Parser;
-use indicatif::{ProgressBar, ProgressStyle};
-use octcd::cli::{Cli, Command};
+use octcd::cli::{Cli, Command, SetupArgs};
 use octcd::codesign::certify::CertifySettings;
 use octcd::commands::{self, CertifyRequest, OptimizeRequest, Progress, ReproduceRequest, Setup};
+use octcd::diag;
 use octcd::error::Error;
-use octcd::output::write_file;
+use octcd::output::{OutputFile, OutputSet, SetRequest};
+use octcd::progress::Reporter;
 use octcd::synth::SynthSettings;
 
 fn main() -> ExitCode {
+    // Without the handler a signal still ends the run; only its temporaries stay, for the next
+    // run to remove (docs/cli.md, "Output files").
+    let _ = octcd::output::install_signal_cleanup();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => return usage(e),
@@ -27,7 +32,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.is_broken_pipe() => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("octcd: {}", e.one_line());
+            diag!("octcd: {}", e.one_line());
             ExitCode::from(e.exit_code())
         }
     }
@@ -56,18 +61,28 @@ fn usage(e: clap::Error) -> ExitCode {
         .map(|(i, part)| if i % 2 == 1 { octcd::input::echo(part) } else { part.to_string() })
         .collect();
     let line = format!("{} (see octcd --help)", quoted.join("'"));
-    eprintln!("octcd: {}", octcd::input::clean_message(&line));
+    diag!("octcd: {}", octcd::input::clean_message(&line));
     ExitCode::from(2)
 }
 
 fn run(cli: Cli) -> Result<(), Error> {
+    let quiet = cli.quiet;
+    let set = |out: &Path, force: bool, setup: &SetupArgs| {
+        let inputs = setup.currents.iter().chain(&setup.scenario).cloned().collect();
+        OutputSet::prepare(out, SetRequest { force, command: command_line(), inputs })
+    };
+    let optional_set = |out: &Option<std::path::PathBuf>, force: bool, setup: &SetupArgs| {
+        out.as_deref().map(|out| set(out, force, setup)).transpose()
+    };
     match cli.command {
         Command::Plan(a) => {
+            let out = optional_set(&a.out, a.force.force, &a.setup)?;
             let report = commands::plan(&a.setup.setup(a.design.design, a.planner).load()?)?;
             let files = [("path.csv", report.path_csv())];
-            emit(&report, report.human(), a.setup.json, a.out, "plan.json", files)
+            emit(&report, report.human(), a.setup.json, out, "plan.json", files)
         }
         Command::Optimize(a) => {
+            let out = optional_set(&a.out, a.force.force, &a.search.setup)?;
             let (inputs, m) = (a.search.load()?, &a.search.methods);
             let request = OptimizeRequest {
                 methods: a.method.methods(),
@@ -76,20 +91,22 @@ fn run(cli: Cli) -> Result<(), Error> {
                 settings: m.settings(),
                 threads: m.threads,
             };
-            let report = with_progress(|p| commands::optimize(&inputs, &request, p))?;
+            let report = with_progress(quiet, |p| commands::optimize(&inputs, &request, p))?;
             let files = [("runs.csv", report.runs_csv()), ("history.csv", report.history_csv())];
-            emit(&report, report.human(), a.search.setup.json, a.out, "optimize.json", files)
+            emit(&report, report.human(), a.search.setup.json, out, "optimize.json", files)
         }
         Command::Sensitivity(a) => {
+            let out = optional_set(&a.out, a.force.force, &a.setup)?;
             let report = commands::sensitivity_sweep(
                 &a.setup.setup(a.design.design, a.planner.name()).load()?,
                 a.span,
                 a.points,
             )?;
             let files = [("sensitivity.csv", report.csv())];
-            emit(&report, report.human(), a.setup.json, a.out, "sensitivity.json", files)
+            emit(&report, report.human(), a.setup.json, out, "sensitivity.json", files)
         }
         Command::Certify(a) => {
+            let out = optional_set(&a.out, a.force.force, &a.search.setup)?;
             let (inputs, m) = (a.search.load()?, &a.search.methods);
             let request = CertifyRequest {
                 vars: m.vars.clone(),
@@ -104,32 +121,40 @@ fn run(cli: Cli) -> Result<(), Error> {
                 optimize: m.settings(),
                 threads: m.threads,
             };
-            let report = with_progress(|p| commands::certify(&inputs, &request, p))?;
-            emit(&report, report.human(), a.search.setup.json, a.out, "certify.json", [])
+            let report = with_progress(quiet, |p| commands::certify(&inputs, &request, p))?;
+            emit(&report, report.human(), a.search.setup.json, out, "certify.json", [])
         }
         Command::Reproduce(a) => {
+            let out = set(&a.out, a.force.force, &a.setup)?;
             let inputs = a.setup.setup(None, a.planner.name()).load()?;
-            let request = ReproduceRequest { out: a.out, seed: a.seed, threads: a.threads };
-            eprintln!(
+            let request = ReproduceRequest { seed: a.seed, threads: a.threads };
+            let header = format!(
                 "octcd reproduce: {} ({} steps), exact planner {}",
                 inputs.source,
                 inputs.grid.steps(),
                 inputs.exact_planner()?
             );
-            let results = commands::reproduce(&inputs, &request, &mut |p| {
-                if let Progress::Line(line) = p {
-                    eprintln!("  {line}");
-                }
+            let (results, note) = with_progress(quiet, |p| {
+                p(Progress::Line(header));
+                commands::reproduce(&inputs, &request, out, &mut |q| match q {
+                    Progress::Line(line) => p(Progress::Line(format!("  {line}"))),
+                    other => p(other),
+                })
             })?;
             match a.setup.json {
                 true => print_stdout(&json(&results)?)?,
                 false => print_stdout(&results.summary_markdown(&inputs.scenario.constants))?,
             }
-            eprintln!(
-                "octcd reproduce: wrote tables and figures to {} in {:.1} s",
-                request.out.display(),
-                results.wall_s
-            );
+            if let Some(note) = note {
+                diag!("octcd: {note}");
+            }
+            if !quiet {
+                diag!(
+                    "octcd reproduce: wrote tables and figures to {} in {:.1} s",
+                    octcd::input::escape(&a.out.display().to_string()),
+                    results.wall_s
+                );
+            }
             Ok(())
         }
         Command::Mass(a) => {
@@ -140,6 +165,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             print_stdout(&text)
         }
         Command::Synth(a) => {
+            let out = OutputFile::prepare(&a.out)?;
             let settings = SynthSettings {
                 days: a.days,
                 step_minutes: a.step_minutes,
@@ -147,75 +173,48 @@ fn run(cli: Cli) -> Result<(), Error> {
                 profile: a.profile.site(),
                 ..Default::default()
             };
-            let field = commands::synth(&settings, &a.out)?;
-            eprintln!(
-                "octcd: wrote {} ({} steps of {} min, {} depth bins, seed {})",
-                a.out.display(),
-                field.steps(),
-                a.step_minutes,
-                field.bin_depths_m.len(),
-                a.seed
-            );
+            commands::synth(&settings, out)?;
             Ok(())
         }
     }
 }
 
-/// Runs a long command with a progress line on stderr (hidden when stderr is not a terminal):
-/// the stage and its inner solves, or the branch and bound's boxes and gap.
-fn with_progress<T>(
-    command: impl FnOnce(&mut (dyn FnMut(Progress<'_>) + Send)) -> Result<T, Error>,
-) -> Result<T, Error> {
-    let bar = ProgressBar::new_spinner();
-    let mut stage = String::new();
-    let result = command(&mut |p| match p {
-        Progress::Stage { label, counter } => {
-            stage = label;
-            let stage = stage.clone();
-            let style = ProgressStyle::with_template("{spinner} {msg} {solves} [{elapsed}]")
-                .unwrap_or_else(|_| ProgressStyle::default_spinner())
-                .with_key(
-                    "solves",
-                    move |_: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                        let _ = write!(w, "{} inner solves", counter.get());
-                    },
-                );
-            bar.set_style(style);
-            bar.set_message(stage);
-            bar.enable_steady_tick(Duration::from_millis(100));
-        }
-        Progress::Line(line) => bar.println(line),
-        Progress::Certify(c) => bar.set_message(format!(
-            "{stage}: {} boxes, best {:.6e}, bound {:.6e} kW/kg",
-            c.boxes, c.best_power_to_weight_kw_per_kg, c.upper_bound_kw_per_kg
-        )),
-    });
-    bar.finish_and_clear();
-    result
+/// The command line as a set's manifest records it: `octcd` and the arguments, escaped.
+fn command_line() -> String {
+    let args = std::env::args_os().skip(1).map(|a| octcd::input::escape(&a.to_string_lossy()));
+    std::iter::once("octcd".to_string()).chain(args).collect::<Vec<_>>().join(" ")
 }
 
-/// Writes the report's `files` and its JSON into `--out DIR` (when given), then prints the JSON
-/// or the human text on stdout.
+/// Runs a long command with its progress on stderr ([`Reporter`]: a spinner on a terminal, a
+/// plain line every 10 s elsewhere, nothing with `--quiet`).
+fn with_progress<T>(
+    quiet: bool,
+    command: impl FnOnce(&mut (dyn FnMut(Progress<'_>) + Send)) -> Result<T, Error>,
+) -> Result<T, Error> {
+    let mut reporter = Reporter::new(quiet);
+    command(&mut |p| reporter.report(p))
+}
+
+/// Writes the report's `files` and its JSON into the `--out` set (when given) and swaps it in,
+/// then prints the JSON or the human text on stdout.
 fn emit<R: serde::Serialize, const N: usize>(
     report: &R,
     human: String,
     as_json: bool,
-    out: Option<PathBuf>,
+    out: Option<OutputSet>,
     json_name: &str,
     files: [(&str, Result<String, csv::Error>); N],
 ) -> Result<(), Error> {
     let text = json(report)?;
-    if let Some(dir) = out {
-        let at = |name: &str| dir.join(name);
-        std::fs::create_dir_all(&dir)
-            .map_err(|e| Error::io(format_args!("--out {}", dir.display()), e))?;
+    if let Some(set) = out {
         for (name, contents) in files {
             let contents = contents.map_err(|e| Error::Failed(format!("{name}: {e}")))?;
-            write_file(&at(name), contents.as_bytes())
-                .map_err(|e| Error::io(format_args!("--out {}", at(name).display()), e))?;
+            set.write_with(name, |w| w.write_all(contents.as_bytes()))?;
         }
-        write_file(&at(json_name), text.as_bytes())
-            .map_err(|e| Error::io(format_args!("--out {}", at(json_name).display()), e))?;
+        set.write_with(json_name, |w| w.write_all(text.as_bytes()))?;
+        if let Some(note) = set.commit()? {
+            diag!("octcd: {note}");
+        }
     }
     print_stdout(if as_json { &text } else { &human })
 }

@@ -13,9 +13,12 @@ fn reproduce_writes_every_table_and_figure() {
     let out = octcd(&["synth", "--days", "3", "--seed", "5", "--out", data.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let results = dir.path().join("results");
-    // An earlier run's folder is replaced whole: its stale file goes.
+    // An earlier run's set is replaced whole: its stale file, which its manifest lists, goes.
     std::fs::create_dir(&results).unwrap();
     std::fs::write(results.join("stale.md"), "from an earlier run").unwrap();
+    let manifest =
+        r#"{"octcd_version": "0.1.0", "command": "octcd reproduce", "files": ["stale.md"]}"#;
+    std::fs::write(results.join(octcd::output::MANIFEST), manifest).unwrap();
     let out = octcd(&[
         "reproduce",
         "--currents",

@@ -1,39 +1,118 @@
-//! Writing output files so that a reader never sees a half-written one (docs/cli.md, "Output
-//! files"): a regular file is written to a temporary file beside it and renamed into place; a
-//! symbolic link is followed and its target written the same way; a device or FIFO (say
-//! `/dev/null`) is written directly, never replaced; a results folder is built beside the old
-//! one and swapped in whole.
+//! Writing outputs so that nothing of a user's is lost and nothing is half-written
+//! (docs/cli.md, "Output files"):
+//! - a single file (`synth --out FILE`) is written to a locked temporary beside it and renamed
+//!   into place ([`OutputFile`]); a symbolic link is followed and its target written that way;
+//!   a device or FIFO (say `/dev/null`) is written directly, never replaced;
+//! - a folder (`--out DIR`) is one set, built whole beside its target and swapped in with one
+//!   atomic step, never replacing a folder octcd did not write ([`OutputSet`]);
+//! - temporaries are removed on a handled error, on SIGINT and SIGTERM
+//!   ([`install_signal_cleanup`]), and, after a kill, by the next run that finds their lock free
+//!   (`temp.rs`).
+//!
+//! Every output is checked before any work: `prepare` refuses a target of the wrong kind, or
+//! one that cannot be written, before the command starts computing.
 
-use std::fs;
-use std::io::{self, Write};
+mod set;
+mod temp;
+
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+
+pub use set::{MANIFEST, Manifest, OutputSet, SetRequest};
+pub use temp::install_signal_cleanup;
 
 use crate::error::Error;
 
-/// Writes `contents` to `path` (see the module docs), leaving no temporary file behind on an
-/// error.
-pub fn write_file(path: &Path, contents: &[u8]) -> io::Result<()> {
-    match fs::metadata(path) {
-        Ok(meta) if meta.is_dir() => {
-            return Err(io::Error::new(io::ErrorKind::IsADirectory, "is a folder"));
+/// `--out PATH` as messages show it.
+fn shown(path: &Path) -> String {
+    format!("--out {}", crate::input::escape(&path.display().to_string()))
+}
+
+/// A single output file being written (see the module docs). Dropped without
+/// [`OutputFile::commit`], it removes its temporary and leaves the target as it was.
+#[derive(Debug)]
+pub struct OutputFile {
+    /// `--out FILE` as the user wrote it, for messages.
+    flag: String,
+    /// Where the file goes (links resolved), and its temporary, if it is a regular file.
+    rename: Option<(PathBuf, PathBuf)>,
+    /// The temporary (locked: the lock marks this run alive), or the device itself.
+    out: Option<BufWriter<File>>,
+}
+
+impl OutputFile {
+    /// Checks `target` before any work (not a folder; its folder writable, shown by creating
+    /// the temporary), and removes what dead runs left beside it.
+    pub fn prepare(target: &Path) -> Result<OutputFile, Error> {
+        let flag = shown(target);
+        let io = |e: io::Error| Error::io(&flag, e);
+        match fs::metadata(target) {
+            Ok(meta) if meta.is_dir() => {
+                return Err(Error::input(&flag, "is a folder; name a file"));
+            }
+            // A device, FIFO or socket: written into, as a shell redirection would.
+            Ok(meta) if !meta.is_file() => {
+                let device = fs::OpenOptions::new().write(true).open(target).map_err(io)?;
+                return Ok(OutputFile { flag, rename: None, out: Some(BufWriter::new(device)) });
+            }
+            _ => {}
         }
-        // A device, FIFO or socket: write into it, as a shell redirection would.
-        Ok(meta) if !meta.is_file() => {
-            let mut file = fs::OpenOptions::new().write(true).open(path)?;
-            return file.write_all(contents);
+        let resolved = resolve_links(target).map_err(io)?;
+        let _folder = temp::lock_folder(temp::parent_of(&resolved)).map_err(io)?;
+        temp::remove_stale(&resolved).map_err(io)?;
+        let temp = temp::temp_path(&resolved);
+        let file = File::create_new(&temp).map_err(io)?;
+        temp::register(&temp);
+        if let Err(e) = file.try_lock() {
+            let _ = fs::remove_file(&temp);
+            return Err(io(io::Error::other(e.to_string())));
         }
-        _ => {}
+        Ok(OutputFile { flag, rename: Some((resolved, temp)), out: Some(BufWriter::new(file)) })
     }
-    write_atomically(&resolve_links(path)?, contents)
+
+    /// Writes the contents through `write`, buffered.
+    pub fn write_with(
+        &mut self,
+        write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+    ) -> Result<(), Error> {
+        let out = self.out.as_mut().ok_or_else(|| Error::Failed("written twice".into()))?;
+        write(out).map_err(|e| Error::io(&self.flag, e))
+    }
+
+    /// Flushes and syncs the file and renames it into place.
+    pub fn commit(mut self) -> Result<(), Error> {
+        let io = |e: io::Error| Error::io(&self.flag, e);
+        let out = self.out.take().ok_or_else(|| Error::Failed("committed twice".into()))?;
+        let file = out.into_inner().map_err(|e| io(e.into_error()))?;
+        if let Some((target, temp)) = &self.rename {
+            file.sync_all().map_err(io)?;
+            let mut registry = temp::registry();
+            temp::step("rename").and_then(|()| fs::rename(temp, target)).map_err(io)?;
+            temp::unregister(&mut registry, temp);
+            self.rename = None;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for OutputFile {
+    fn drop(&mut self) {
+        if let Some((_, temp)) = &self.rename {
+            let mut registry = temp::registry();
+            let _ = fs::remove_file(temp);
+            temp::unregister(&mut registry, temp);
+        }
+    }
 }
 
 /// Writes `contents` to `path` through a temporary file in the same folder, then renames it
-/// into place, so an interrupted run leaves either the old file or the new one. `path` itself
-/// is replaced: [`write_file`] resolves links first.
+/// into place, so an interrupted run leaves either the old file or the new one. Used for the
+/// files inside a set's private folder, where nothing else is written at the same time.
 pub fn write_atomically(path: &Path, contents: &[u8]) -> io::Result<()> {
-    let temp = sibling(path, "tmp");
+    let temp = temp::temp_path(path);
     let result = (|| {
-        let mut file = fs::File::create(&temp)?;
+        let mut file = File::create(&temp)?;
         file.write_all(contents)?;
         file.sync_all()?;
         fs::rename(&temp, path)
@@ -62,105 +141,5 @@ fn resolve_links(path: &Path) -> io::Result<PathBuf> {
     Err(io::Error::other("too many levels of symbolic links"))
 }
 
-/// A hidden sibling of `path` for a temporary: `.NAME.KIND-PID`.
-fn sibling(path: &Path, kind: &str) -> PathBuf {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    dir.join(format!(".{name}.{kind}-{}", std::process::id()))
-}
-
-/// Fills a new folder with `fill`, then puts it at `dir` in place of whatever was there: the
-/// folder ends up either the complete new set or, on any error, as it was, and no temporary
-/// folder is left behind on a handled error.
-pub fn replace_folder(
-    dir: &Path,
-    fill: impl FnOnce(&Path) -> Result<(), Error>,
-) -> Result<(), Error> {
-    let dir =
-        resolve_links(dir).map_err(|e| Error::io(format_args!("--out {}", dir.display()), e))?;
-    let named = |what: &Path| format!("--out {}", what.display());
-    if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
-        fs::create_dir_all(parent).map_err(|e| Error::io(named(parent), e))?;
-    }
-    let fresh = sibling(&dir, "new");
-    let _ = fs::remove_dir_all(&fresh);
-    fs::create_dir(&fresh).map_err(|e| Error::io(named(&fresh), e))?;
-    let swap = || -> Result<(), Error> {
-        fill(&fresh)?;
-        match fs::symlink_metadata(&dir) {
-            Ok(meta) if meta.is_dir() => {
-                let old = sibling(&dir, "old");
-                let _ = fs::remove_dir_all(&old);
-                fs::rename(&dir, &old).map_err(|e| Error::io(named(&dir), e))?;
-                if let Err(e) = fs::rename(&fresh, &dir) {
-                    let _ = fs::rename(&old, &dir);
-                    return Err(Error::io(named(&dir), e));
-                }
-                let _ = fs::remove_dir_all(&old);
-                Ok(())
-            }
-            Ok(_) => Err(Error::io(
-                named(&dir),
-                io::Error::new(io::ErrorKind::AlreadyExists, "exists and is not a folder"),
-            )),
-            Err(_) => fs::rename(&fresh, &dir).map_err(|e| Error::io(named(&dir), e)),
-        }
-    };
-    let result = swap();
-    if result.is_err() {
-        let _ = fs::remove_dir_all(&fresh);
-    }
-    result
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_link_is_followed_and_kept() {
-        let dir = tempfile::tempdir().unwrap();
-        let target = dir.path().join("target.csv");
-        fs::write(&target, "old").unwrap();
-        let link = dir.path().join("link.csv");
-        std::os::unix::fs::symlink("target.csv", &link).unwrap();
-        write_file(&link, b"new").unwrap();
-        assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "still a link");
-        assert_eq!(fs::read_to_string(&target).unwrap(), "new");
-        let leftovers = fs::read_dir(dir.path()).unwrap().count();
-        assert_eq!(leftovers, 2, "no temporary left");
-    }
-
-    #[test]
-    fn a_device_is_written_not_replaced() {
-        write_file(Path::new("/dev/null"), b"anything").unwrap();
-        let meta = fs::metadata("/dev/null").unwrap();
-        assert!(!meta.is_file(), "/dev/null is still a device");
-    }
-
-    #[test]
-    fn a_folder_is_replaced_whole_or_not_at_all() {
-        let dir = tempfile::tempdir().unwrap();
-        let out = dir.path().join("results");
-        fs::create_dir(&out).unwrap();
-        fs::write(out.join("old.md"), "old").unwrap();
-        let failed = replace_folder(&out, |d| {
-            fs::write(d.join("half.md"), "half").unwrap();
-            Err(Error::Failed("stopped".into()))
-        });
-        assert!(failed.is_err());
-        assert_eq!(fs::read_to_string(out.join("old.md")).unwrap(), "old", "left untouched");
-        assert!(!out.join("half.md").exists());
-        replace_folder(&out, |d| {
-            fs::write(d.join("new.md"), "new").map_err(|e| Error::io("new", e))
-        })
-        .unwrap();
-        assert!(out.join("new.md").exists() && !out.join("old.md").exists(), "the new set");
-        let names: Vec<_> =
-            fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
-        assert_eq!(names, vec![std::ffi::OsString::from("results")], "nothing hidden left");
-    }
-}
+mod tests;

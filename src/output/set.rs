@@ -1,0 +1,341 @@
+//! A folder of outputs (`--out DIR`) as one set (docs/cli.md, "Output files"): checked before
+//! any work, built whole in a locked temporary folder beside the target, then swapped in with
+//! one atomic step, so the target is at every moment either the old set or the new one.
+//!
+//! A set carries a manifest ([`MANIFEST`]: its files, the command, the version). A folder is
+//! replaced only when it is empty or is a set whose manifest lists everything in it; anything
+//! else is a folder octcd did not write, refused unless `--force`, and even then nothing in it
+//! is deleted: it is moved aside whole. Removing an old set removes only what its manifest
+//! lists.
+
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::temp::{self, parent_of, step};
+use super::{resolve_links, shown};
+use crate::error::Error;
+
+/// The manifest's name in every set.
+pub const MANIFEST: &str = ".octcd-manifest.json";
+
+/// What a set says of itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// The octcd version that wrote the set.
+    pub octcd_version: String,
+    /// The command line that wrote it.
+    pub command: String,
+    /// The set's files, sorted (the manifest itself not among them).
+    pub files: Vec<String>,
+}
+
+/// What [`OutputSet::prepare`] needs besides the target.
+#[derive(Debug, Clone, Default)]
+pub struct SetRequest {
+    /// `--force`: replace a folder octcd did not write, moving it aside whole.
+    pub force: bool,
+    /// The command line, for the manifest.
+    pub command: String,
+    /// The files the command reads (`--currents`, `--scenario`): the target may not hold them.
+    pub inputs: Vec<PathBuf>,
+}
+
+/// What is at a target.
+#[derive(Debug)]
+enum Found {
+    /// Nothing.
+    Absent,
+    /// An empty folder, or a set whose manifest lists all it holds.
+    Replaceable,
+    /// A folder holding `entry`, which no manifest lists.
+    Foreign { entry: String },
+}
+
+/// An output folder being built (see the module docs). Dropped without [`OutputSet::commit`], it
+/// removes its temporary folder and leaves the target as it was.
+#[derive(Debug)]
+pub struct OutputSet {
+    /// The folder the set ends up at (links resolved).
+    target: PathBuf,
+    /// `--out DIR` as the user wrote it, for messages.
+    flag: String,
+    /// The temporary folder the set is built in.
+    fresh: PathBuf,
+    /// The lock on `fresh` that marks this run alive.
+    _alive: File,
+    /// See [`SetRequest`].
+    request: SetRequest,
+    /// Whether the set was swapped in.
+    done: bool,
+}
+
+impl OutputSet {
+    /// Checks `target` before any work (its kind, that it is not the working folder, one of its
+    /// parents or a folder holding the inputs, that it may be replaced), removes what dead runs
+    /// left beside it, and makes the locked temporary folder the set is built in (which checks
+    /// that the folder is writable).
+    pub fn prepare(target: &Path, request: SetRequest) -> Result<OutputSet, Error> {
+        let flag = shown(target);
+        let io = |e: io::Error| Error::io(&flag, e);
+        let resolved = resolve_links(target).map_err(io)?;
+        check_place(&resolved, &flag, &request)?;
+        if let Found::Foreign { entry } = inspect(&resolved).map_err(io)?
+            && !request.force
+        {
+            return Err(foreign(&flag, &entry));
+        }
+        let parent = parent_of(&resolved);
+        fs::create_dir_all(parent).map_err(io)?;
+        let _folder = temp::lock_folder(parent).map_err(io)?;
+        temp::remove_stale(&resolved).map_err(io)?;
+        let fresh = temp::temp_path(&resolved);
+        step("create").and_then(|()| fs::create_dir(&fresh)).map_err(io)?;
+        let alive = match temp::try_lock(&fresh) {
+            Ok(Some(lock)) => lock,
+            other => {
+                let _ = fs::remove_dir(&fresh);
+                let e = other.err().unwrap_or_else(|| io::Error::other("locked by another run"));
+                return Err(io(e));
+            }
+        };
+        temp::register(&fresh);
+        Ok(OutputSet { target: resolved, flag, fresh, _alive: alive, request, done: false })
+    }
+
+    /// The folder to write the set's files into.
+    pub fn dir(&self) -> &Path {
+        &self.fresh
+    }
+
+    /// Writes the file `name` of the set through `write`, buffered, flushed and synced.
+    pub fn write_with(
+        &self,
+        name: &str,
+        write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+    ) -> Result<(), Error> {
+        let path = self.fresh.join(name);
+        let what = format!("{}/{name}", self.flag);
+        let result = (|| {
+            let mut out = BufWriter::new(File::create(&path)?);
+            write(&mut out)?;
+            out.into_inner().map_err(|e| e.into_error())?.sync_all()
+        })();
+        result.map_err(|e| Error::io(what, e))
+    }
+
+    /// Writes the manifest, then puts the set at the target in one atomic step and removes the
+    /// old set. Returns a note for the user when something of theirs was moved aside.
+    pub fn commit(mut self) -> Result<Option<String>, Error> {
+        let flag = self.flag.clone();
+        let io = |e: io::Error| Error::io(&flag, e);
+        self.write_manifest().map_err(io)?;
+        let _folder = temp::lock_folder(parent_of(&self.target)).map_err(io)?;
+        // A signal now waits until the target holds one whole set (docs/cli.md).
+        let mut registry = temp::registry();
+        let note = match inspect(&self.target).map_err(io)? {
+            Found::Absent => {
+                step("rename").and_then(|()| rename_new(&self.fresh, &self.target)).map_err(io)?;
+                None
+            }
+            Found::Replaceable => {
+                step("exchange").and_then(|()| exchange(&self.fresh, &self.target)).map_err(io)?;
+                // `fresh` now holds the old set; a failure to remove it leaves it for the next
+                // run to remove, by its manifest.
+                match step("remove-old").and_then(|()| remove_old(&self.fresh)) {
+                    Ok(true) | Err(_) => None,
+                    Ok(false) => Some(self.keep_aside(&self.fresh.clone()).map_err(io)?),
+                }
+            }
+            Found::Foreign { entry } if !self.request.force => return Err(foreign(&flag, &entry)),
+            Found::Foreign { .. } => {
+                let note = self.keep_aside(&self.target.clone()).map_err(io)?;
+                step("rename").and_then(|()| rename_new(&self.fresh, &self.target)).map_err(io)?;
+                Some(note)
+            }
+        };
+        temp::unregister(&mut registry, &self.fresh);
+        self.done = true;
+        Ok(note)
+    }
+
+    /// Lists the set's files in its manifest.
+    fn write_manifest(&self) -> io::Result<()> {
+        step("manifest")?;
+        let mut files = Vec::new();
+        for entry in fs::read_dir(&self.fresh)? {
+            files.push(entry?.file_name().to_string_lossy().into_owned());
+        }
+        files.sort();
+        let manifest = Manifest {
+            octcd_version: env!("CARGO_PKG_VERSION").to_string(),
+            command: self.request.command.clone(),
+            files,
+        };
+        let text = serde_json::to_string_pretty(&manifest).map_err(io::Error::other)? + "\n";
+        fs::write(self.fresh.join(MANIFEST), text)
+    }
+
+    /// Moves the folder at `from` (whose contents octcd did not all write) to a visible
+    /// `NAME.old`, `NAME.old-2`, ... beside the target; returns the note that says where.
+    fn keep_aside(&self, from: &Path) -> io::Result<String> {
+        let name = self.target.file_name().map(|n| n.to_string_lossy().into_owned());
+        let name = name.unwrap_or_default();
+        for n in 1..1000 {
+            let suffix = if n == 1 { ".old".to_string() } else { format!(".old-{n}") };
+            let aside = parent_of(&self.target).join(format!("{name}{suffix}"));
+            if fs::symlink_metadata(&aside).is_err() {
+                rename_new(from, &aside)?;
+                return Ok(format!(
+                    "{}: it held files octcd did not write; they are kept, whole, in {}",
+                    self.flag,
+                    crate::input::escape(&aside.display().to_string())
+                ));
+            }
+        }
+        Err(io::Error::other("no free NAME.old-N name beside it"))
+    }
+}
+
+impl Drop for OutputSet {
+    fn drop(&mut self) {
+        if !self.done {
+            let mut registry = temp::registry();
+            let _ = fs::remove_dir_all(&self.fresh);
+            temp::unregister(&mut registry, &self.fresh);
+        }
+    }
+}
+
+/// Refuses a target that is not a folder, is the working folder or one of its parents, or
+/// holds one of the inputs.
+fn check_place(target: &Path, flag: &str, request: &SetRequest) -> Result<(), Error> {
+    let meta = match fs::symlink_metadata(target) {
+        Ok(meta) => meta,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(Error::io(flag, e)),
+    };
+    if !meta.is_dir() {
+        return Err(Error::input(flag, "exists and is not a folder; name a folder for the set"));
+    }
+    let canonical = fs::canonicalize(target).map_err(|e| Error::io(flag, e))?;
+    if let Ok(cwd) = std::env::current_dir().and_then(fs::canonicalize)
+        && cwd.starts_with(&canonical)
+    {
+        return Err(Error::input(
+            flag,
+            "is the working folder or one of its parents; name a folder of its own, e.g. --out results",
+        ));
+    }
+    for input in &request.inputs {
+        if let Ok(input_path) = fs::canonicalize(input)
+            && input_path.starts_with(&canonical)
+        {
+            return Err(Error::input(
+                flag,
+                format_args!(
+                    "holds the input {}; name another folder",
+                    crate::input::escape(&input.display().to_string())
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The error for a folder octcd did not write.
+fn foreign(flag: &str, entry: &str) -> Error {
+    Error::input(
+        flag,
+        format_args!(
+            "holds {}, which octcd did not write; name another folder, or pass --force to move the folder aside whole and write the set in its place",
+            crate::input::echo(entry)
+        ),
+    )
+}
+
+/// What is at `target` (see [`Found`]).
+fn inspect(target: &Path) -> io::Result<Found> {
+    let entries = match fs::read_dir(target) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Found::Absent),
+        Err(e) => return Err(e),
+    };
+    let manifest = read_manifest(target);
+    for entry in entries {
+        let name = entry?.file_name().to_string_lossy().into_owned();
+        let listed = manifest.as_ref().is_some_and(|m| name == MANIFEST || m.files.contains(&name));
+        if !listed {
+            return Ok(Found::Foreign { entry: name });
+        }
+    }
+    Ok(Found::Replaceable)
+}
+
+/// The manifest of the set at `dir`, if it has a readable one.
+fn read_manifest(dir: &Path) -> Option<Manifest> {
+    let text = fs::read_to_string(dir.join(MANIFEST)).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// Removes the set at `dir`: with a manifest, only the files it lists and the manifest, then the
+/// folder if that left it empty; without one (a set still being built, all of it this run's),
+/// all of it. Returns whether the folder is gone.
+pub(crate) fn remove_set(dir: &Path) -> io::Result<bool> {
+    let Some(manifest) = read_manifest(dir) else {
+        fs::remove_dir_all(dir)?;
+        return Ok(true);
+    };
+    for name in &manifest.files {
+        let path = dir.join(name);
+        match fs::symlink_metadata(&path) {
+            Ok(meta) if meta.is_dir() => fs::remove_dir_all(&path)?,
+            Ok(_) => fs::remove_file(&path)?,
+            Err(_) => {}
+        }
+    }
+    fs::remove_file(dir.join(MANIFEST))?;
+    Ok(fs::remove_dir(dir).is_ok())
+}
+
+/// Removes the old set a swap left at `dir`: by its manifest, or, when it was an empty folder,
+/// the folder alone. Returns whether the folder is gone.
+fn remove_old(dir: &Path) -> io::Result<bool> {
+    match read_manifest(dir) {
+        Some(_) => remove_set(dir),
+        None => Ok(fs::remove_dir(dir).is_ok()),
+    }
+}
+
+/// Renames `from` to `to`, which must not exist (Linux: `renameat2(RENAME_NOREPLACE)`).
+fn rename_new(from: &Path, to: &Path) -> io::Result<()> {
+    #[cfg(any(target_os = "linux", target_os = "android"))]
+    {
+        use rustix::fs::{CWD, RenameFlags, renameat_with};
+        renameat_with(CWD, from, CWD, to, RenameFlags::NOREPLACE).map_err(io::Error::from)
+    }
+    #[cfg(not(any(target_os = "linux", target_os = "android")))]
+    {
+        fs::rename(from, to)
+    }
+}
+
+/// Swaps the folders `a` and `b` in one atomic step: Linux `renameat2(RENAME_EXCHANGE)`.
+/// Elsewhere two renames (`b` aside, `a` in place), documented in docs/cli.md: a kill between
+/// them leaves the old set in the hidden temporary and no target, which the next run removes.
+fn exchange(a: &Path, b: &Path) -> io::Result<()> {
+    #[cfg(any(target_os = "linux", target_os = "android"))]
+    {
+        use rustix::fs::{CWD, RenameFlags, renameat_with};
+        renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE).map_err(io::Error::from)
+    }
+    #[cfg(not(any(target_os = "linux", target_os = "android")))]
+    {
+        let aside = temp::temp_path(b);
+        fs::rename(b, &aside)?;
+        fs::rename(a, b)?;
+        fs::rename(&aside, a)
+    }
+}
