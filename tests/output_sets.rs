@@ -210,3 +210,37 @@ fn an_interrupted_synth_leaves_no_temporary() {
     assert!(out.status.success());
     assert_eq!(names(dir.path()), ["rec.csv"], "the next run removed it");
 }
+
+/// Killed `reproduce` runs left `.kl.new-PID` folders for good: the next run writing the same
+/// target finds their lock free and removes them.
+#[test]
+fn what_killed_reproduce_runs_left_is_removed_by_the_next_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let kl = dir.path().join("kl");
+    let mut left: Vec<Vec<String>> = Vec::new();
+    for _ in 0..2 {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_octcd"))
+            .args(["reproduce", "--quiet", "--out", kl.to_str().unwrap()])
+            .stdout(Stdio::null())
+            .spawn()
+            .unwrap();
+        let started = std::time::Instant::now();
+        let before = left.last().cloned().unwrap_or_default();
+        while [Vec::new(), before.clone()].contains(&names(dir.path()))
+            && started.elapsed() < Duration::from_secs(60)
+        {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        child.kill().unwrap();
+        child.wait().unwrap();
+        left.push(names(dir.path()));
+    }
+    // The second run removed the first one's folder as it started, then was killed too.
+    assert_eq!(left[0].len(), 1, "{left:?}");
+    assert_eq!(left[1].len(), 1, "{left:?}");
+    assert_ne!(left[0], left[1], "{left:?}");
+    let out = octcd(&["plan", "--depths", "5", "--out", kl.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(names(dir.path()), ["kl"], "the next run removed them");
+    assert_eq!(names(&kl), [".octcd-manifest.json", "path.csv", "plan.json"]);
+}
