@@ -47,6 +47,9 @@ impl OutputFile {
     pub fn prepare(target: &Path) -> Result<OutputFile, Error> {
         let flag = shown(target);
         let io = |e: io::Error| Error::io(&flag, e);
+        if target.as_os_str().is_empty() {
+            return Err(Error::input(&flag, "is empty; name a file"));
+        }
         match fs::metadata(target) {
             Ok(meta) if meta.is_dir() => {
                 return Err(Error::input(&flag, "is a folder; name a file"));

@@ -66,6 +66,9 @@ pub struct OutputSet {
     fresh: PathBuf,
     /// The lock on `fresh` that marks this run alive.
     _alive: File,
+    /// The folders above the target that `prepare` made, outermost first: removed again, when
+    /// empty, if the set is never committed.
+    made: Vec<PathBuf>,
     /// See [`SetRequest`].
     request: SetRequest,
     /// Whether the set was swapped in.
@@ -88,7 +91,7 @@ impl OutputSet {
             return Err(foreign(&flag, &entry));
         }
         let parent = parent_of(&resolved);
-        fs::create_dir_all(parent).map_err(io)?;
+        let made = temp::create_parents(parent).map_err(io)?;
         let _folder = temp::lock_folder(parent).map_err(io)?;
         temp::remove_stale(&resolved).map_err(io)?;
         let fresh = temp::temp_path(&resolved);
@@ -102,7 +105,7 @@ impl OutputSet {
             }
         };
         temp::register(&fresh);
-        Ok(OutputSet { target: resolved, flag, fresh, _alive: alive, request, done: false })
+        Ok(OutputSet { target: resolved, flag, fresh, _alive: alive, made, request, done: false })
     }
 
     /// The folder to write the set's files into.
@@ -205,6 +208,9 @@ impl Drop for OutputSet {
             let mut registry = temp::registry();
             let _ = fs::remove_dir_all(&self.fresh);
             temp::unregister(&mut registry, &self.fresh);
+            for dir in self.made.iter().rev() {
+                let _ = fs::remove_dir(dir);
+            }
         }
     }
 }
@@ -212,6 +218,9 @@ impl Drop for OutputSet {
 /// Refuses a target that is not a folder, is the working folder or one of its parents, or
 /// holds one of the inputs.
 fn check_place(target: &Path, flag: &str, request: &SetRequest) -> Result<(), Error> {
+    if target.as_os_str().is_empty() {
+        return Err(Error::input(flag, "is empty; name a folder for the set"));
+    }
     let meta = match fs::symlink_metadata(target) {
         Ok(meta) => meta,
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),

@@ -46,6 +46,13 @@ pub(crate) fn parent_of(path: &Path) -> &Path {
     }
 }
 
+/// Makes the folder `dir` and any missing parents; returns those it made, outermost first.
+pub(crate) fn create_parents(dir: &Path) -> io::Result<Vec<PathBuf>> {
+    let missing: Vec<&Path> = dir.ancestors().take_while(|d| !d.exists()).collect();
+    fs::create_dir_all(dir)?;
+    Ok(missing.into_iter().rev().map(Path::to_path_buf).collect())
+}
+
 /// The prefix of every temporary of `target`: `.NAME.octcd-`.
 fn prefix(target: &Path) -> String {
     let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();

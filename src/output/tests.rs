@@ -194,6 +194,13 @@ fn the_working_folder_and_a_file_are_refused_before_any_work() {
         OutputSet::prepare(Path::new("/"), SetRequest::default()).unwrap_err().exit_code(),
         2
     );
+    let empty = OutputSet::prepare(Path::new(""), SetRequest::default()).unwrap_err();
+    assert_eq!(empty.exit_code(), 2);
+    assert_eq!(OutputFile::prepare(Path::new("")).unwrap_err().exit_code(), 2);
+    // A set never committed removes the folders it made for itself.
+    let deep = dir.path().join("a/b/c");
+    drop(OutputSet::prepare(&deep, SetRequest::default()).unwrap());
+    assert!(!dir.path().join("a").exists(), "a/b made for the set, removed with it");
     let data = dir.path().join("data");
     fs::create_dir(&data).unwrap();
     fs::write(data.join("rec.csv"), "x").unwrap();
