@@ -111,7 +111,7 @@ impl Setup {
         let (mut scenario, text) = match &self.scenario {
             Some(path) => {
                 let (scenario, text) = Scenario::from_path_with_text(path)?;
-                (scenario, Some((path.display().to_string(), text)))
+                (scenario, Some((crate::input::path(&path.display().to_string()), text)))
             }
             None => (Scenario::default(), None),
         };
@@ -164,8 +164,11 @@ impl Setup {
                 ),
             ));
         }
+        let named = self.currents.as_ref().map_or(EMBEDDED_DEFAULT_NAME.to_string(), |p| {
+            crate::input::path(&p.display().to_string())
+        });
         let grid = SpeedGrid::new(&field, &scenario.constants, depths)
-            .map_err(|e| Error::input(format_args!("{source}, column depth_m"), e))?;
+            .map_err(|e| Error::input(format_args!("{named}, column depth_m"), e))?;
         let load_s = started.elapsed().as_secs_f64();
         Ok(Inputs { scenario, planner_source, design, field, source, grid, load_s })
     }

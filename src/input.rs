@@ -3,13 +3,18 @@
 //!
 //! The readers ([`crate::currents`], [`crate::scenario`]) put every piece of input they quote in
 //! an error through [`echo`] (cut to [`ECHO_MAX_CHARS`], control characters escaped), names of
-//! files through [`escape`] (escaped, never cut) and numbers through [`number`] (short form).
+//! files through [`path`] (escaped, a long one cut in the middle so that the message keeps its
+//! reason) and numbers through [`number`] (short form).
 
 use std::io::Read;
 use std::path::Path;
 
 /// Longest echo of input in an error message, in characters, the cut marker included.
 pub const ECHO_MAX_CHARS: usize = 80;
+
+/// Longest name of a file in an error message, in characters, the cut marker included: room
+/// for any real path, not for a 5000-character one that would crowd out the reason.
+pub const PATH_MAX_CHARS: usize = 200;
 
 /// Longest message of a foreign parser (TOML) that we pass on, in characters: room for the list
 /// of expected keys of the largest table, not for a quoted megabyte.
@@ -37,8 +42,8 @@ fn push_escaped(out: &mut String, c: char) {
 }
 
 /// `text` with control characters (ANSI escapes, newlines, NUL, DEL, C1) and invisible
-/// formatting characters written as Rust-style escapes (`\n`, `\u{1b}`), nothing cut. For names
-/// of files, which must be shown whole.
+/// formatting characters written as Rust-style escapes (`\n`, `\u{1b}`), nothing cut. For text
+/// that must be kept whole, such as the name of the data in a report.
 pub fn escape(text: &str) -> String {
     if !text.chars().any(|c| c.is_control() || is_invisible_format(c)) {
         return text.to_string();
@@ -77,6 +82,30 @@ pub fn echo(text: &str) -> String {
     out
 }
 
+/// The name of a file as it may appear in an error message: escaped as [`escape`] does and,
+/// when longer than [`PATH_MAX_CHARS`], cut in the middle, keeping its start (where it is) and
+/// its end (the file's own name) around `…[N characters]…`, N the characters left out.
+pub fn path(name: &str) -> String {
+    cut_middle(&escape(name), PATH_MAX_CHARS)
+}
+
+/// `text` if it has at most `max_chars` characters, else its start and end around
+/// `…[N characters]…` (N the characters left out), `max_chars` long at most. An escape such as
+/// `\u{1b}` may be cut; the text is escaped before, so no control character survives.
+fn cut_middle(text: &str, max_chars: usize) -> String {
+    let total = text.chars().count();
+    if total <= max_chars {
+        return text.to_string();
+    }
+    // The marker's count has at most as many digits as the total.
+    let marker_chars = format!("…[{total} characters]…").chars().count();
+    let kept = max_chars.saturating_sub(marker_chars);
+    let (head, tail) = (kept - kept / 2, kept / 2);
+    let start: String = text.chars().take(head).collect();
+    let end: String = text.chars().skip(total - tail).collect();
+    format!("{start}…[{} characters]…{end}", total - head - tail)
+}
+
 /// The escaped text up to the first escape that takes it past `max_chars` characters.
 fn escape_at_most(text: &str, max_chars: usize) -> String {
     let mut out = String::new();
@@ -93,8 +122,9 @@ fn escape_at_most(text: &str, max_chars: usize) -> String {
 }
 
 /// A message of a foreign parser that may quote the input: control characters escaped, every
-/// passage between backticks or double quotes cut as [`echo`] cuts, and the whole cut to
-/// [`MESSAGE_MAX_CHARS`].
+/// passage between backticks or double quotes cut as [`echo`] cuts, and the whole cut in the
+/// middle to [`MESSAGE_MAX_CHARS`], so that what it names (its start) and the reason (its end)
+/// are both kept.
 pub fn clean_message(message: &str) -> String {
     let mut text = escape(message);
     for quote in ['`', '"'] {
@@ -108,10 +138,7 @@ pub fn clean_message(message: &str) -> String {
             .collect();
         text = parts.join(&quote.to_string());
     }
-    if text.chars().count() > MESSAGE_MAX_CHARS {
-        text = text.chars().take(MESSAGE_MAX_CHARS - 1).collect::<String>() + "…";
-    }
-    text
+    cut_middle(&text, MESSAGE_MAX_CHARS)
 }
 
 /// `x` in plain form (`0.415`, `160`, `1000000`) up to 16 characters, else in the shorter of
@@ -222,11 +249,23 @@ mod tests {
     }
 
     #[test]
-    fn file_names_are_escaped_but_not_cut() {
-        let name = format!("{}\n.csv", "d/".repeat(100));
-        let e = escape(&name);
+    fn file_names_are_escaped_and_long_ones_cut_in_the_middle() {
+        let name = format!("{}\n.csv", "d/".repeat(90));
+        let e = path(&name);
         assert_eq!(e.chars().count(), name.chars().count() + 1);
         assert!(!e.contains('\n'));
+        let name = format!("/start/{}/end.csv", "x".repeat(5000));
+        let e = path(&name);
+        assert!(e.chars().count() <= PATH_MAX_CHARS, "{e}");
+        assert!(e.starts_with("/start/xxx") && e.ends_with("xxx/end.csv"), "{e}");
+        // The marker counts what it replaces: the kept characters and the count make the whole.
+        let (start, rest) = e.split_once("…[").unwrap();
+        let (count, end) = rest.split_once(" characters]…").unwrap();
+        let count: usize = count.parse().unwrap();
+        assert_eq!(start.chars().count() + count + end.chars().count(), name.chars().count());
+        // The limit itself is not cut.
+        let name = "p".repeat(PATH_MAX_CHARS);
+        assert_eq!(path(&name), name);
     }
 
     #[test]
@@ -238,8 +277,9 @@ mod tests {
         let m =
             clean_message(&format!("invalid type: string \"{}\"\nexpected f64", "\x1b".repeat(50)));
         assert!(!m.contains('\x1b') && !m.contains('\n'), "{m}");
-        let m = clean_message(&"word ".repeat(10_000));
-        assert_eq!(m.chars().count(), MESSAGE_MAX_CHARS);
+        let m = clean_message(&format!("{}: the reason", "word ".repeat(10_000)));
+        assert!(m.chars().count() <= MESSAGE_MAX_CHARS, "{m}");
+        assert!(m.starts_with("word word") && m.ends_with("word : the reason"), "{m}");
     }
 
     #[test]

@@ -145,7 +145,7 @@ impl std::fmt::Display for PlannerName {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{file}{}: {message}", position.map(|(l, c)| format!(", line {l}, column {c}")).unwrap_or_default())]
 pub struct ScenarioError {
-    /// The file as the user named it.
+    /// The file as the user named it, as messages show it ([`input::path`]).
     pub file: String,
     /// 1-based line and column.
     pub position: Option<(usize, usize)>,
@@ -164,7 +164,7 @@ impl Scenario {
     pub fn from_path_with_text(path: &Path) -> Result<(Scenario, String), ScenarioError> {
         let file = path.display().to_string();
         let error = |position, message: String| ScenarioError {
-            file: input::escape(&file),
+            file: input::path(&file),
             position,
             message,
         };
@@ -184,7 +184,7 @@ impl Scenario {
     /// errors.
     pub fn from_toml(file: &str, text: &str) -> Result<Scenario, ScenarioError> {
         let error = |position, message: String| ScenarioError {
-            file: input::escape(file),
+            file: input::path(file),
             position,
             message,
         };

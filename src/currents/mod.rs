@@ -89,7 +89,7 @@ pub struct Location {
 
 impl fmt::Display for Location {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", input::escape(&self.file))?;
+        write!(f, "{}", input::path(&self.file))?;
         if let Some(line) = self.line {
             write!(f, ", line {line}")?;
         }
