@@ -54,22 +54,22 @@ pub struct SetupArgs {
     #[arg(long, value_name = "FILE.toml")]
     pub scenario: Option<PathBuf>,
     /// MPC window in steps, 1 to 8760 [default: 2]
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
     pub horizon: Option<usize>,
     /// Number of planning depths from z_min to z_max, 2 to 1000 [default: 17]
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub depths: Option<usize>,
     /// Width mu of the smooth generator cap, kW, for the relaxation and the soft DP [default: 5]
-    #[arg(long, value_name = "KW", allow_negative_numbers = true)]
+    #[arg(long, value_name = "KW", allow_hyphen_values = true)]
     pub generator_smoothing_kw: Option<f64>,
     /// Width tau of the smooth upper fill bound, for the relaxation and the soft DP [default: 0.05]
-    #[arg(long, value_name = "B", allow_negative_numbers = true)]
+    #[arg(long, value_name = "B", allow_hyphen_values = true)]
     pub fill_smoothing: Option<f64>,
     /// Weight lambda of the relaxation's quadratic term, kW [default: 0.5]
-    #[arg(long, value_name = "KW", allow_negative_numbers = true)]
+    #[arg(long, value_name = "KW", allow_hyphen_values = true)]
     pub weight_penalty_kw: Option<f64>,
     /// Temperature gamma of the soft DP, kW, 1e-3 to 1e3 [default: 10]
-    #[arg(long, value_name = "KW", allow_negative_numbers = true)]
+    #[arg(long, value_name = "KW", allow_hyphen_values = true)]
     pub temperature_kw: Option<f64>,
     /// Print one JSON object instead of the human summary
     #[arg(long)]
@@ -81,7 +81,7 @@ pub struct SetupArgs {
 pub struct DesignArg {
     /// Design as rotor diameter m, generator rating kW, tank volume m3, each within 0.01-10 x
     /// base [default: the scenario's, else 20,700,31.215]
-    #[arg(long, value_name = "D,PG,NU", value_parser = parse_design)]
+    #[arg(long, value_name = "D,PG,NU", value_parser = parse_design, allow_hyphen_values = true)]
     pub design: Option<Design>,
 }
 
@@ -142,16 +142,16 @@ pub struct MethodArgs {
     #[arg(long, value_enum, default_value = "soft")]
     pub surrogate: SurrogateKind,
     /// Seed of every random choice
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     pub seed: u64,
     /// Worker threads, at most 4 per core [default: every core]
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub threads: Option<usize>,
     /// GA population, 4 to 10000
-    #[arg(long, default_value_t = OptimizeSettings::default().ga_population)]
+    #[arg(long, default_value_t = OptimizeSettings::default().ga_population, allow_hyphen_values = true)]
     pub population: usize,
     /// GA generations, 1 to 100000
-    #[arg(long, default_value_t = OptimizeSettings::default().ga_generations)]
+    #[arg(long, default_value_t = OptimizeSettings::default().ga_generations, allow_hyphen_values = true)]
     pub generations: u64,
 }
 
@@ -264,10 +264,10 @@ pub struct SensitivityArgs {
     #[command(flatten)]
     pub planner: ExactPlannerArg,
     /// Half-width of each sweep as a fraction of the base value (0.1 = ±10%)
-    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     pub span: f64,
     /// Points per sweep, 2 to 10001
-    #[arg(long, default_value_t = 21)]
+    #[arg(long, default_value_t = 21, allow_hyphen_values = true)]
     pub points: usize,
     /// Also write sensitivity.csv and sensitivity.json into this folder
     #[arg(long, value_name = "DIR")]
@@ -281,13 +281,13 @@ pub struct CertifyArgs {
     #[command(flatten)]
     pub search: SearchArgs,
     /// Relative tolerance of the certified gap, between 0 and 1
-    #[arg(long, default_value_t = CertifySettings::default().tolerance, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = CertifySettings::default().tolerance, allow_hyphen_values = true)]
     pub tolerance: f64,
     /// Most boxes to bound, 1 to 5000000
-    #[arg(long, default_value_t = CertifySettings::default().max_boxes)]
+    #[arg(long, default_value_t = CertifySettings::default().max_boxes, allow_hyphen_values = true)]
     pub max_boxes: usize,
     /// Wall-time limit, s, at most a day
-    #[arg(long, default_value_t = CertifySettings::default().time_limit_s, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = CertifySettings::default().time_limit_s, allow_hyphen_values = true)]
     pub time_limit_s: f64,
     /// Methods whose best designs seed the incumbent, e.g. ga,lbfgs [default: none]
     #[arg(long, value_name = "METHODS", value_delimiter = ',')]
@@ -310,10 +310,10 @@ pub struct ReproduceArgs {
     #[arg(long, value_name = "DIR", default_value = "results")]
     pub out: PathBuf,
     /// Seed of every random choice
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     pub seed: u64,
     /// Worker threads, at most 4 per core [default: every core]
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub threads: Option<usize>,
 }
 
@@ -335,13 +335,13 @@ pub struct MassArgs {
 #[derive(Args)]
 pub struct SynthArgs {
     /// Length of the record in days
-    #[arg(long, default_value_t = SynthSettings::default().days, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = SynthSettings::default().days, allow_hyphen_values = true)]
     pub days: f64,
     /// Time step in minutes
-    #[arg(long, default_value_t = SynthSettings::default().step_minutes, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = SynthSettings::default().step_minutes, allow_hyphen_values = true)]
     pub step_minutes: f64,
     /// Random seed; the same seed gives the same file
-    #[arg(long, default_value_t = SynthSettings::default().seed)]
+    #[arg(long, default_value_t = SynthSettings::default().seed, allow_hyphen_values = true)]
     pub seed: u64,
     /// The site: the calibrated default, or the original surface jet of the records made
     /// before the recalibration

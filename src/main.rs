@@ -9,7 +9,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use clap::Parser;
+use clap::builder::{StyledStr, Styles};
+use clap::{CommandFactory, Parser};
 use indicatif::{ProgressBar, ProgressStyle};
 use octcd::cli::{Cli, Command};
 use octcd::codesign::certify::CertifySettings;
@@ -33,22 +34,37 @@ fn main() -> ExitCode {
     }
 }
 
-/// Help and version go to stdout (exit 0); a usage error is one line on stderr (exit 2).
+/// Help and version go to stdout (exit 0); no command at all gets a short usage and a hint,
+/// as ripgrep does; any other usage error is one line on stderr naming the flag (exit 2).
 fn usage(e: clap::Error) -> ExitCode {
     if !e.use_stderr() {
         let _ = e.print();
         return ExitCode::SUCCESS;
     }
     if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-        let _ = e.print();
+        let commands: Vec<String> =
+            Cli::command().get_subcommands().map(|c| c.get_name().to_string()).collect();
+        eprintln!("usage: octcd <COMMAND> [OPTIONS]");
+        eprintln!("commands: {}; try octcd --help", commands.join(", "));
         return ExitCode::from(2);
     }
-    // Clap's message spans several lines (a list indented by two spaces, then usage) and
-    // quotes the bad value whole, in single quotes: one line, each quote cut as an echo.
-    let rendered = e.render().to_string();
+    // Rendered without styles and read raw: the styled text's `to_string()` strips every ANSI
+    // sequence, the user's own included, so that a value `ESC[31mdp` was shown as `dp`. Raw,
+    // the user's escapes stay and are escaped below. Clap's message spans several blocks (the
+    // error, tips indented by two spaces, usage, a pointer to --help) and quotes the bad value
+    // whole, in single quotes: one line, each quote cut as an echo.
+    let plain = e.with_cmd(&Cli::command().styles(Styles::plain())).render();
+    let rendered = plain.ansi().to_string();
     let message = rendered.strip_prefix("error: ").unwrap_or(&rendered);
-    let message = message.split("\n\nUsage").next().unwrap_or(message);
-    let message = message.split("\n\nFor more").next().unwrap_or(message);
+    // The usage block was styled when the error was made; it is dropped, as is the pointer.
+    let kept: Vec<&str> = message
+        .split("\n\n")
+        .filter(|block| {
+            let text = StyledStr::from(block.to_string()).to_string();
+            !(text.starts_with("Usage:") || text.starts_with("For more information"))
+        })
+        .collect();
+    let message = kept.join("\n\n");
     let message = message.trim_end().replace("\n\n  ", "; ").replace("\n  ", " ");
     let quoted: Vec<String> = message
         .split('\'')
