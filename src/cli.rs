@@ -4,7 +4,8 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand};
+use clap::parser::ValueSource;
+use clap::{ArgMatches, Args, Parser, Subcommand};
 
 use crate::codesign::VarSet;
 use crate::codesign::certify::CertifySettings;
@@ -23,6 +24,41 @@ pub struct Cli {
     /// The subcommand.
     #[command(subcommand)]
     pub command: Command,
+}
+
+impl Cli {
+    /// Refuses a flag given on the command line that the command would ignore (docs/cli.md,
+    /// "Validation rules"): `--surrogate` when no method that runs uses one (lbfgs and
+    /// nelder-mead do), `--population` and `--generations` when the GA does not run. `matches`
+    /// are the ones this command line was read from: they tell a given value from a default.
+    pub fn refuse_ignored(&self, matches: &ArgMatches) -> Result<(), Error> {
+        let (methods, chosen_by) = match &self.command {
+            Command::Optimize(a) => (a.method.methods(), "--method"),
+            Command::Certify(a) => (a.seed_from.clone(), "--seed-from"),
+            _ => return Ok(()),
+        };
+        let Some((_, matches)) = matches.subcommand() else { return Ok(()) };
+        let given = |id: &str| matches.value_source(id) == Some(ValueSource::CommandLine);
+        let chosen = match methods.is_empty() {
+            true => format!("certify without {chosen_by}"),
+            false => {
+                let names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
+                format!("{chosen_by} {}", names.join(","))
+            }
+        };
+        let unused = |flag: &str, users: &str| {
+            Error::input(flag, format_args!("{chosen} runs no method that uses it ({users})"))
+        };
+        if given("surrogate") && !methods.iter().any(|m| m.is_smoothed()) {
+            return Err(unused("--surrogate", "only lbfgs and nelder-mead do"));
+        }
+        for (id, flag) in [("population", "--population"), ("generations", "--generations")] {
+            if given(id) && !methods.contains(&Method::Ga) {
+                return Err(unused(flag, "only ga does"));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The subcommands (docs/cli.md).
