@@ -21,7 +21,9 @@ fn names_fields_and_places_come_from_the_table() {
     for (i, var) in DesignVar::ALL.into_iter().enumerate() {
         assert_eq!(var.index(), i);
         assert_eq!(DesignVar::from_name(var.name()), Some(var));
-        assert_eq!(DesignVar::from_name(&var.name().to_uppercase()), Some(var));
+        // Exactly as written: another case or a space names none (issue 15).
+        assert_eq!(DesignVar::from_name(&var.name().to_uppercase()), None);
+        assert_eq!(DesignVar::from_name(&format!(" {}", var.name())), None);
         assert_eq!(DesignVar::from_field(var.field()), Some(var));
         assert_eq!(DesignVar::FIELDS[i], var.field());
         // The label ends with the symbol the command line names in lower case: d, Pg, nu.

@@ -75,13 +75,18 @@ impl VarSet {
 impl FromStr for VarSet {
     type Err = String;
 
-    /// Parses `d,pg,nu` or any non-empty subset, in any order, without repeats.
+    /// Parses `d,pg,nu` or any non-empty subset, in any order, without repeats; each name
+    /// exactly as written here (lower case, no spaces), so `D` and ` d` are refused.
     fn from_str(text: &str) -> Result<VarSet, String> {
         let names = || DesignVar::ALL.map(DesignVar::name).join(", ");
         let mut vars = Vec::new();
-        for name in text.split(',').map(str::trim) {
+        for name in text.split(',') {
             let var = DesignVar::from_name(name).ok_or_else(|| {
-                format!("unknown design variable `{}` (use {})", crate::input::echo(name), names())
+                format!(
+                    "unknown design variable `{}` (use {}, lower case, without spaces)",
+                    crate::input::echo(name),
+                    names()
+                )
             })?;
             if vars.contains(&var) {
                 return Err(format!("design variable `{name}` given twice"));

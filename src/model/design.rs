@@ -74,9 +74,10 @@ impl DesignVar {
         VARS[self.index()].unit
     }
 
-    /// The component whose command-line name is `name` (any case).
+    /// The component whose command-line name is exactly `name` (`d`, `pg` or `nu`): `D` or
+    /// ` d` name none, so that what the user wrote is what the run reports.
     pub fn from_name(name: &str) -> Option<DesignVar> {
-        DesignVar::ALL.into_iter().find(|v| v.name().eq_ignore_ascii_case(name))
+        DesignVar::ALL.into_iter().find(|v| v.name() == name)
     }
 
     /// The component whose field name is `field`.
