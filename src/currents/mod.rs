@@ -252,6 +252,18 @@ pub enum CurrentsError {
         "{0}: missing column `{1}` (expected `time,depth_m,speed_m_s` or `time,depth_m,u_m_s,v_m_s`)"
     )]
     MissingColumn(Location, &'static str),
+    /// A column the reader uses appears twice in the header.
+    #[error("{at}: column `{column}` appears twice (columns {first} and {second}); keep one")]
+    DuplicateColumn {
+        /// The header's line.
+        at: Location,
+        /// The column's name.
+        column: &'static str,
+        /// Its first place, 1-based.
+        first: usize,
+        /// Its second place, 1-based.
+        second: usize,
+    },
     /// A row has fewer fields than the header.
     #[error("{at}: short row: {got} fields, the header has {expected}")]
     ShortRow {

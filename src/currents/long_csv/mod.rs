@@ -138,6 +138,19 @@ impl Header {
     /// Finds `time`, `depth_m` and `speed_m_s` (or `u_m_s` and `v_m_s`) in a header record.
     fn parse(name: &str, record: &ByteRecord) -> Result<Header, CurrentsError> {
         let find = |column: &str| record.iter().position(|h| h == column.as_bytes());
+        // A column the reader uses, given twice: which one holds the data is a guess.
+        for column in ["time", "depth_m", "speed_m_s", "u_m_s", "v_m_s"] {
+            let mut places =
+                record.iter().enumerate().filter(|(_, h)| *h == column.as_bytes()).map(|(i, _)| i);
+            if let (Some(first), Some(second)) = (places.next(), places.next()) {
+                return Err(CurrentsError::DuplicateColumn {
+                    at: at(name, Some(1)),
+                    column,
+                    first: first + 1,
+                    second: second + 1,
+                });
+            }
+        }
         let missing = |column| CurrentsError::MissingColumn(at(name, Some(1)), column);
         let time = find("time").ok_or_else(|| missing("time"))?;
         let depth = find("depth_m").ok_or_else(|| missing("depth_m"))?;

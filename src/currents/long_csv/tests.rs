@@ -110,6 +110,24 @@ fn header_names_the_missing_column() {
 }
 
 #[test]
+fn header_refuses_a_column_it_uses_given_twice() {
+    for (text, column, places) in [
+        ("time,depth_m,speed_m_s,speed_m_s\n", "speed_m_s", (3, 4)),
+        ("time,speed_m_s,depth_m,time\n", "time", (1, 4)),
+        ("u_m_s,time,depth_m,v_m_s,u_m_s\n", "u_m_s", (1, 5)),
+    ] {
+        match header_of(text) {
+            Err(CurrentsError::DuplicateColumn { at, column: c, first, second }) => {
+                assert_eq!((at.line, c, (first, second)), (Some(1), column, places))
+            }
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+    // Columns the reader ignores may repeat.
+    assert!(header_of("time,depth_m,speed_m_s,note,note\n").is_ok());
+}
+
+#[test]
 fn rows_keep_lines_and_share_one_label_per_time() {
     let r = rows_of("1,100,1.5\n\n0,40,1.0\n1,40,1.25\n1.0,160,1\n").unwrap();
     let lines: Vec<u32> = r.rows.iter().map(|row| row.line).collect();
