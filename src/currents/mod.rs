@@ -212,7 +212,15 @@ pub enum FieldError {
         /// The rule it breaks.
         problem: &'static str,
     },
+    /// Every speed is 0.
+    #[error("{NO_CURRENT_RULE}")]
+    NoCurrent,
 }
+
+/// A field whose every speed is 0: no design generates anything on it, so every P/m_t is 0
+/// and every comparison of designs (a change in percent, a gap) is 0/0.
+const NO_CURRENT_RULE: &str = "every speed is 0 m/s: a field without current generates no power, \
+     so no design can be compared with another";
 
 /// What a speed at or above [`MAX_CURRENT_SPEED_M_S`] breaks, in words.
 const SPEED_LIMIT_RULE: &str = "is above the limit of 10 m/s: ocean currents stay far below it (docs/model.md §10: about 2 m/s)";
@@ -346,7 +354,7 @@ impl CurrentField {
     /// time), at least 2 steps and 2 bins, bins finite in [0, [`MAX_OCEAN_DEPTH_M`]] and
     /// strictly increasing, times finite and strictly increasing, the first step at least
     /// [`MIN_TIME_STEP_H`], every step within [`TIME_STEP_RELATIVE_TOLERANCE`] of the first,
-    /// speeds finite in [0, [`MAX_CURRENT_SPEED_M_S`]].
+    /// speeds finite in [0, [`MAX_CURRENT_SPEED_M_S`]] and not all 0.
     pub fn new(
         time_labels: Vec<String>,
         times_h: Vec<f64>,
@@ -443,6 +451,9 @@ impl CurrentField {
                 SPEED_LIMIT_RULE
             };
             return Err(FieldError::Speed { step: i / bins, bin: i % bins, speed_m_s, problem });
+        }
+        if self.speed_m_s.iter().all(|&v| v == 0.0) {
+            return Err(FieldError::NoCurrent);
         }
         Ok(())
     }
@@ -621,6 +632,24 @@ mod tests {
         let (labels, times, bins, mut speeds) = parts(3);
         speeds[5] = MAX_CURRENT_SPEED_M_S;
         assert!(CurrentField::new(labels, times, bins, speeds).is_ok());
+    }
+
+    #[test]
+    fn a_field_without_current_is_refused() {
+        let (labels, times, bins, _) = parts(3);
+        let e = CurrentField::new(labels.clone(), times.clone(), bins.clone(), vec![0.0; 9]);
+        assert_eq!(e.unwrap_err(), FieldError::NoCurrent);
+        let mut speeds = vec![0.0; 9];
+        speeds[8] = 0.01; // one moving cell is a field
+        assert!(CurrentField::new(labels, times, bins, speeds).is_ok());
+        let e = CurrentField::from_csv_bytes(
+            "z.csv",
+            b"time,depth_m,speed_m_s\n0,40,0\n0,90,0\n1,40,0\n1,90,0\n",
+        );
+        assert_eq!(
+            e.unwrap_err().to_string(),
+            format!("z.csv, column 3 (speed_m_s): {NO_CURRENT_RULE}")
+        );
     }
 
     #[test]

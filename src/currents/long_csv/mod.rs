@@ -452,6 +452,13 @@ fn assemble(name: &str, header: &Header, rows: Rows) -> Result<CurrentField, Cur
             | FieldError::TooFewSteps(_)
             | FieldError::TooFewBins(_)
             | FieldError::Origin { .. } => at(name, None),
+            FieldError::NoCurrent => Location {
+                column: Some((
+                    header.speed_column() + 1,
+                    header.column_name(header.speed_column()),
+                )),
+                ..at(name, None)
+            },
             FieldError::BinDepth { bin, .. } => {
                 header.locate(name, u64::from(rows[*bin].line), header.depth)
             }
