@@ -16,7 +16,9 @@ use crate::cells::{Cells, SpeedGrid};
 use crate::codesign::certify::{self, Certificate, CertifySettings};
 use crate::codesign::methods::{self, Method, MethodRun, OptimizeSettings};
 use crate::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
-use crate::codesign::{Counter, DesignSpace, ExactObjective, VarSet, sensitivity};
+use crate::codesign::{
+    Counter, DesignSpace, ExactObjective, ExactPoint, VarSet, sensitivity, sensitivity_designs,
+};
 use crate::currents::{CurrentField, EMBEDDED_DEFAULT_NAME};
 use crate::error::Error;
 use crate::limits;
@@ -73,12 +75,16 @@ pub struct Inputs {
     pub scenario: Scenario,
     /// Where the planner kind came from (a flag, or the scenario's line), for errors.
     planner_source: String,
+    /// Where the design came from (`--design`, the scenario or the defaults), for errors.
+    design_source: String,
     /// The design to evaluate.
     pub design: Design,
     /// The current field.
     pub field: CurrentField,
     /// Where it came from, as reports name it.
     pub source: String,
+    /// Where it came from, as messages name it (a long path cut, [`crate::input::path`]).
+    named: String,
     /// The field on the planning depths.
     pub grid: SpeedGrid,
     /// Seconds spent reading and validating.
@@ -123,6 +129,11 @@ impl Setup {
             None => "the defaults".to_string(),
         };
         let design = design_of(&scenario, self.design)?;
+        let design_source = match (&self.design, &text) {
+            (Some(_), _) => "--design".to_string(),
+            (None, Some((file, _))) => format!("{file}: [design]"),
+            (None, None) => "the base design".to_string(),
+        };
         let planner_source = match self.planner {
             Some(kind) => {
                 scenario.planner.kind = kind;
@@ -170,7 +181,17 @@ impl Setup {
         let grid = SpeedGrid::new(&field, &scenario.constants, depths)
             .map_err(|e| Error::input(format_args!("{named}, column depth_m"), e))?;
         let load_s = started.elapsed().as_secs_f64();
-        Ok(Inputs { scenario, planner_source, design, field, source, grid, load_s })
+        Ok(Inputs {
+            scenario,
+            planner_source,
+            design_source,
+            design,
+            field,
+            source,
+            named,
+            grid,
+            load_s,
+        })
     }
 }
 
@@ -227,6 +248,61 @@ impl Inputs {
     /// The design space of `vars` around this design.
     fn space(&self, vars: VarSet) -> DesignSpace {
         DesignSpace { base: self.design, ..DesignSpace::new(&self.scenario.constants, vars) }
+    }
+
+    /// The design space of a search of the box over `vars`: the design's free variables are
+    /// the search's start, and one outside the box is refused rather than dropped (docs/cli.md,
+    /// "Validation rules").
+    fn search_space(&self, vars: &VarSet) -> Result<DesignSpace, Error> {
+        let space = self.space(vars.clone());
+        for &var in vars.vars() {
+            let (x, lo, hi) =
+                (self.design[var], space.lower[var.index()], space.upper[var.index()]);
+            if !(lo..=hi).contains(&x) {
+                use crate::input::{number, rounded};
+                return Err(Error::input(
+                    &self.design_source,
+                    format_args!(
+                        "{} {} is outside the box {}-{} that --vars {} searches (0.1-1.1 x base) \
+                         and would be dropped; move it inside, or hold {} by leaving it out of \
+                         --vars",
+                        var.field(),
+                        number(x),
+                        rounded(lo),
+                        rounded(hi),
+                        vars,
+                        var.name()
+                    ),
+                ));
+            }
+        }
+        Ok(space)
+    }
+
+    /// Refuses data on which `design` (named `label`) generates no power: a sweep's changes in
+    /// percent are against its P/m_t, which would be 0 (docs/cli.md, "Validation rules").
+    fn powered(
+        &self,
+        objective: &ExactObjective<'_>,
+        design: &Design,
+        label: &str,
+    ) -> Result<ExactPoint, Error> {
+        let point = objective.point(design)?;
+        if point.power_to_weight_kw_per_kg > 0.0 {
+            return Ok(point);
+        }
+        Err(Error::input(
+            &self.named,
+            format_args!(
+                "{} ({} m, {} kW, {} m3) generates {} kW on this data, so a sweep's change in \
+                 percent has no base",
+                label,
+                crate::input::number(design.rotor_diameter_m),
+                crate::input::number(design.generator_rating_kw),
+                crate::input::number(design.tank_volume_m3),
+                crate::input::number(point.power_kw)
+            ),
+        ))
     }
 }
 
@@ -391,7 +467,7 @@ pub fn optimize(
     request.validate()?;
     let planner = inputs.exact_planner()?;
     let (pool, threads) = pool(request.threads)?;
-    let space = inputs.space(request.vars.clone());
+    let space = inputs.search_space(&request.vars)?;
     let surrogate = match request.methods.iter().any(|m| m.is_smoothed()) {
         true => Some(surrogate(inputs, request.surrogate)?),
         false => None,
@@ -438,8 +514,28 @@ pub fn sensitivity_sweep(
     }
     limits::within(points, 2, limits::MAX_SENSITIVITY_POINTS)
         .map_err(|m| Error::input("--points", m))?;
+    // Every design the sweep evaluates lies within the design range.
+    let constants = &inputs.scenario.constants;
+    for (var, change, design) in sensitivity_designs(&inputs.design, span, points) {
+        if let Err(e) = constants.validate_design(&design) {
+            return Err(Error::input(
+                format_args!("--span {}", crate::input::number(span)),
+                format_args!(
+                    "the sweep of {} around {} reaches {} {} at {:+}%, which {}; narrow --span \
+                     or move the design",
+                    var.name(),
+                    inputs.design_source,
+                    e.field,
+                    crate::input::rounded(e.value),
+                    crate::input::rounded(100.0 * change),
+                    e.reason
+                ),
+            ));
+        }
+    }
     let space = inputs.space(VarSet::all());
-    let objective = ExactObjective::new(&inputs.grid, &inputs.scenario.constants, &space, planner);
+    let objective = ExactObjective::new(&inputs.grid, constants, &space, planner);
+    inputs.powered(&objective, &inputs.design, &inputs.design_source)?;
     Ok(SensitivityReport {
         currents: inputs.source.clone(),
         planner: planner.name(),
@@ -560,6 +656,7 @@ pub fn certify(
             ),
         ));
     }
+    let space = inputs.search_space(&request.vars)?;
     let seeds = if request.seed_from.is_empty() {
         Vec::new()
     } else {
@@ -573,7 +670,6 @@ pub fn certify(
         optimize(inputs, &seeding, progress)?.runs
     };
     let (pool, _) = pool(request.threads)?;
-    let space = inputs.space(request.vars.clone());
     let designs: Vec<Design> = seeds.iter().map(|r| r.best.design).collect();
     progress(Progress::Stage { label: "branch and bound".into(), counter: Counter::default() });
     let certificate = pool
@@ -620,6 +716,11 @@ pub fn reproduce(
 ) -> Result<StudyResults, Error> {
     let planner = inputs.exact_planner()?;
     let (pool, _) = pool(request.threads)?;
+    // The study's sweep is around the base design (Case I): checked before any of the work.
+    let constants = &inputs.scenario.constants;
+    let space = DesignSpace::new(constants, VarSet::all());
+    let objective = ExactObjective::new(&inputs.grid, constants, &space, planner);
+    inputs.powered(&objective, &constants.base_design(), "the base design")?;
     let config = StudyConfig {
         planner,
         relaxation: inputs.scenario.relaxation.clone(),
@@ -633,7 +734,6 @@ pub fn reproduce(
             ..CertifySettings::default()
         }),
     };
-    let constants = &inputs.scenario.constants;
     let results = pool
         .install(|| {
             study::run_study(&inputs.source, &inputs.grid, constants, &config, |line| {

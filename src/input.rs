@@ -152,6 +152,12 @@ pub fn number(x: f64) -> String {
     if plain.len() <= scientific.len() { plain } else { scientific }
 }
 
+/// `x` rounded to 12 significant digits, in [`number`]'s form: for values the code computed
+/// (`0.1 x 7700` is 770.0000000000001), not for values the user wrote, which are shown as given.
+pub fn rounded(x: f64) -> String {
+    number(format!("{x:.11e}").parse().unwrap_or(x))
+}
+
 /// Why bytes could not be read.
 #[derive(Debug)]
 pub enum ReadError {
@@ -293,6 +299,10 @@ mod tests {
         assert_eq!(number(-1e-300), "-1e-300");
         assert_eq!(number(f64::INFINITY), "inf");
         assert_eq!(number(f64::NAN), "NaN");
+        assert_eq!(rounded(0.1 * 7700.0), "770");
+        assert_eq!(rounded(0.2 * (1.0 - 0.999)), "0.0002");
+        assert_eq!(rounded(1e300), "1e300");
+        assert_eq!(rounded(f64::INFINITY), "inf");
     }
 
     #[test]
