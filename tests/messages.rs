@@ -1,0 +1,248 @@
+//! Regression tests of issue 15's "Messages" and "Accepted in silence" lists, one per case and
+//! named after the bug: each runs the binary and checks the one line on stderr and exit status
+//! 2 (docs/cli.md, "Exit status and errors" and "Validation rules").
+
+use std::any::TypeId;
+use std::path::Path;
+use std::process::Output;
+
+use clap::CommandFactory;
+use octcd::cli::Cli;
+use octcd::model::Design;
+
+mod common;
+use common::binary::{good_csv, octcd, write};
+
+/// Exit status 2, nothing on stdout, one stderr line `octcd: ...` without control characters;
+/// returns the line.
+fn refused(out: &Output) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    assert!(out.stdout.is_empty(), "stdout: {}", String::from_utf8_lossy(&out.stdout));
+    let line = stderr.strip_suffix('\n').unwrap_or(&stderr);
+    assert!(!line.contains('\n'), "one line: {line:?}");
+    assert!(!line.chars().any(char::is_control), "no control characters: {line:?}");
+    assert!(line.starts_with("octcd: "), "{line}");
+    line.to_string()
+}
+
+/// [`refused`], after the header line `reproduce` prints once its data is read (progress).
+fn refused_after_header(out: &Output) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let rest: Vec<&str> = stderr.lines().filter(|l| !l.starts_with("octcd reproduce: ")).collect();
+    refused(&Output { stderr: format!("{}\n", rest.join("\n")).into_bytes(), ..out.clone() })
+}
+
+/// `path` as an argument.
+fn arg(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+/// A long CSV of `steps` hourly stamps, every bin (40, 100, 160 m) at `speed_m_s`.
+fn uniform_csv(steps: usize, speed_m_s: f64) -> String {
+    let mut s = String::from("time,depth_m,speed_m_s\n");
+    for k in 0..steps {
+        for z in [40, 100, 160] {
+            s += &format!("{k},{z},{speed_m_s}\n");
+        }
+    }
+    s
+}
+
+#[test]
+fn no_arguments_print_a_short_usage_not_the_whole_help() {
+    let out = octcd(&[]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 2, "{stderr}");
+    assert_eq!(lines[0], "usage: octcd <COMMAND> [OPTIONS]");
+    assert!(lines[1].contains("plan") && lines[1].contains("octcd --help"), "{stderr}");
+}
+
+#[test]
+fn a_long_path_is_cut_in_the_middle_and_keeps_the_reason() {
+    let path = format!("/tmp/start-{}-end/data.csv", "a".repeat(5000));
+    let reason = std::fs::File::open(&path).unwrap_err().to_string();
+    for flag in ["--currents", "--scenario"] {
+        let line = refused(&octcd(&["plan", flag, &path]));
+        assert!(line.chars().count() < 300, "{} characters: {line}", line.chars().count());
+        assert!(line.starts_with("octcd: /tmp/start-aaa"), "{line}");
+        assert!(line.contains("characters]…aaa") && line.contains("aaa-end/data.csv: "), "{line}");
+        assert!(line.ends_with(&reason), "the reason `{reason}` is kept: {line}");
+    }
+}
+
+#[test]
+fn clap_shows_escape_sequences_escaped_not_dropped() {
+    let line = refused(&octcd(&["plan", "--planner", "\x1b[31mdp\x1b[0m"]));
+    assert!(line.contains(r"invalid value '\u{1b}[31mdp\u{1b}[0m' for '--planner"), "{line}");
+    // A value our own parser refuses goes through the same rendering.
+    let line = refused(&octcd(&["plan", "--design", "1,2,\x1b]0;x\x07"]));
+    assert!(line.contains(r"invalid value '1,2,\u{1b}]0;x\u{7}' for '--design"), "{line}");
+    // Clap's own styles never reach the line, on a terminal or not.
+    let line = refused(&octcd(&["plan", "--planner", "dpp"]));
+    assert!(line.contains("invalid value 'dpp'") && line.contains("'dp'"), "{line}");
+}
+
+/// Every flag of every subcommand whose value is a number (or the numbers of `--design`), as
+/// (subcommand, flag).
+fn numeric_flags() -> Vec<(String, String)> {
+    let numeric =
+        [TypeId::of::<usize>(), TypeId::of::<u64>(), TypeId::of::<f64>(), TypeId::of::<Design>()];
+    let mut flags = Vec::new();
+    for command in Cli::command().get_subcommands() {
+        for a in command.get_arguments() {
+            let Some(long) = a.get_long() else { continue };
+            if numeric.iter().any(|t| a.get_value_parser().type_id() == *t) {
+                flags.push((command.get_name().to_string(), format!("--{long}")));
+            }
+        }
+    }
+    flags
+}
+
+#[test]
+fn clap_errors_name_the_flag_for_negative_numbers() {
+    let flags = numeric_flags();
+    let names: Vec<&str> = flags.iter().map(|(_, f)| f.as_str()).collect();
+    for expected in ["--max-boxes", "--horizon", "--design", "--span", "--days", "--seed"] {
+        assert!(names.contains(&expected), "{expected} is among {names:?}");
+    }
+    assert!(flags.len() >= 40, "{} numeric flags", flags.len());
+    let dir = tempfile::tempdir().unwrap();
+    for (command, flag) in &flags {
+        for value in ["-1", "-x", "-inf"] {
+            // synth needs --out, and reproduce writes one: both into the temporary folder.
+            let out = dir.path().join(format!("{command}.out"));
+            let mut args = vec![command.as_str(), flag.as_str(), value];
+            if command == "synth" || command == "reproduce" {
+                args.extend(["--out", arg(&out)]);
+            }
+            let line = refused(&octcd(&args));
+            assert!(line.contains(flag.as_str()), "{command} {flag} {value}: {line}");
+            assert!(!out.exists(), "{command} {flag} {value} wrote {}", out.display());
+        }
+    }
+}
+
+#[test]
+fn a_duplicated_speed_column_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let body: String = good_csv(4)
+        .lines()
+        .enumerate()
+        .map(|(i, l)| if i == 0 { format!("{l},speed_m_s\n") } else { format!("{l},0.1\n") })
+        .collect();
+    let data = write(dir.path(), "dup.csv", body.as_bytes());
+    let line = refused(&octcd(&["plan", "--currents", arg(&data)]));
+    assert!(
+        line.ends_with(
+            "dup.csv, line 1: column `speed_m_s` appears twice (columns 3 and 4); keep one"
+        ),
+        "{line}"
+    );
+}
+
+#[test]
+fn design_variables_in_another_case_or_with_spaces_are_refused() {
+    for vars in ["D", " d", "d, pg", "d,PG", "nu "] {
+        let line = refused(&octcd(&["optimize", "--vars", vars, "--method", "ga"]));
+        assert!(
+            line.contains("'--vars <VARS>'") && line.contains("unknown design variable"),
+            "{line}"
+        );
+    }
+}
+
+#[test]
+fn a_sensitivity_sweep_outside_the_design_range_is_refused() {
+    let line = refused(&octcd(&["sensitivity", "--design", "0.2,7,0.31215", "--span", "0.999"]));
+    assert!(line.starts_with("octcd: --span 0.999: the sweep of d around --design"), "{line}");
+    assert!(line.contains("rotor_diameter_m 0.0002 at -99.9%"), "{line}");
+    // The same design at the range's edge cannot be swept at all, even by the default span.
+    let line = refused(&octcd(&["sensitivity", "--design", "0.2,700,31.215"]));
+    assert!(line.contains("--span 0.1") && line.contains("rotor_diameter_m 0.18"), "{line}");
+}
+
+#[test]
+fn all_zero_speeds_are_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = write(dir.path(), "zero.csv", uniform_csv(6, 0.0).as_bytes());
+    let out = dir.path().join("r");
+    for command in ["plan", "sensitivity", "optimize", "certify", "reproduce"] {
+        let line = refused(&octcd(&[command, "--currents", arg(&data), "--out", arg(&out)]));
+        assert!(line.contains("zero.csv, column 3 (speed_m_s): every speed is 0 m/s"), "{line}");
+        assert!(!out.exists(), "{command} wrote its output");
+    }
+}
+
+#[test]
+fn a_sweep_against_a_base_without_power_is_refused_not_written_as_nan() {
+    // Slow everywhere: every step is out of the envelope, so the base design generates 0 kW.
+    let dir = tempfile::tempdir().unwrap();
+    let data = write(dir.path(), "slow.csv", uniform_csv(6, 0.05).as_bytes());
+    let plan = octcd(&["plan", "--currents", arg(&data)]);
+    assert!(plan.status.success(), "a plan of no power is a fine answer");
+    let out = dir.path().join("s");
+    for command in ["sensitivity", "reproduce"] {
+        let line =
+            refused_after_header(&octcd(&[command, "--currents", arg(&data), "--out", arg(&out)]));
+        assert!(
+            line.contains("slow.csv: the base design (20 m, 700 kW, 31.215 m3) generates 0 kW"),
+            "{line}"
+        );
+        assert!(!out.exists(), "{command} wrote its output");
+    }
+}
+
+#[test]
+fn a_start_outside_the_box_is_refused_not_dropped() {
+    let line = refused(&octcd(&["optimize", "--vars", "d", "--design", "30,700,31.215"]));
+    assert!(
+        line.starts_with("octcd: --design: rotor_diameter_m 30 is outside the box 2-22"),
+        "{line}"
+    );
+    let line = refused(&octcd(&["certify", "--vars", "pg", "--design", "20,7000,31.215"]));
+    assert!(line.contains("generator_rating_kw 7000 is outside the box 70-770"), "{line}");
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = write(dir.path(), "s.toml", b"[design]\nrotor_diameter_m = 30.0\n");
+    let line = refused(&octcd(&["optimize", "--vars", "d", "--scenario", arg(&scenario)]));
+    assert!(line.contains("s.toml: [design]: rotor_diameter_m 30 is outside"), "{line}");
+    // A held variable may sit anywhere in the design range.
+    let ok = octcd(&[
+        "optimize",
+        "--vars",
+        "d",
+        "--design",
+        "21,7000,31.215",
+        "--method",
+        "ga",
+        "--population",
+        "4",
+        "--generations",
+        "1",
+        "--depths",
+        "3",
+    ]);
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+}
+
+#[test]
+fn a_surrogate_no_method_uses_is_refused_not_ignored() {
+    let line = refused(&octcd(&["optimize", "--method", "ga", "--surrogate", "qp"]));
+    assert_eq!(
+        line,
+        "octcd: --surrogate: --method ga runs no method that uses it (only lbfgs and nelder-mead do)"
+    );
+    let line = refused(&octcd(&["certify", "--surrogate", "soft"]));
+    assert!(line.contains("--surrogate: certify without --seed-from runs no method"), "{line}");
+    let line = refused(&octcd(&["certify", "--seed-from", "ga,pso", "--surrogate", "qp"]));
+    assert!(line.contains("--surrogate: --seed-from ga,pso runs no method"), "{line}");
+    // The GA's budgets likewise, when the GA does not run.
+    let line = refused(&octcd(&["optimize", "--method", "lbfgs", "--population", "8"]));
+    assert!(line.contains("--population: --method lbfgs runs no method that uses it"), "{line}");
+    let line = refused(&octcd(&["certify", "--seed-from", "pso", "--generations", "8"]));
+    assert!(line.contains("--generations: --seed-from pso runs no method"), "{line}");
+}
