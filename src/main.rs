@@ -10,7 +10,8 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
-use clap::Parser;
+use clap::builder::{StyledStr, Styles};
+use clap::{CommandFactory, FromArgMatches};
 use octcd::cli::{Cli, Command, SetupArgs};
 use octcd::codesign::certify::CertifySettings;
 use octcd::commands::{self, CertifyRequest, OptimizeRequest, Progress, ReproduceRequest, Setup};
@@ -24,11 +25,15 @@ fn main() -> ExitCode {
     // Without the handler a signal still ends the run; only its temporaries stay, for the next
     // run to remove (docs/cli.md, "Output files").
     let _ = octcd::output::install_signal_cleanup();
-    let cli = match Cli::try_parse() {
+    let matches = match Cli::command().try_get_matches() {
+        Ok(matches) => matches,
+        Err(e) => return usage(e),
+    };
+    let cli = match Cli::from_arg_matches(&matches) {
         Ok(cli) => cli,
         Err(e) => return usage(e),
     };
-    match run(cli) {
+    match cli.refuse_ignored(&matches).and_then(|()| run(cli)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.is_broken_pipe() => ExitCode::SUCCESS,
         Err(e) => {
@@ -38,22 +43,39 @@ fn main() -> ExitCode {
     }
 }
 
-/// Help and version go to stdout (exit 0); a usage error is one line on stderr (exit 2).
+/// Help and version go to stdout (exit 0); no command at all gets a short usage and a hint,
+/// as ripgrep does; any other usage error is one line on stderr naming the flag (exit 2).
 fn usage(e: clap::Error) -> ExitCode {
     if !e.use_stderr() {
         let _ = e.print();
         return ExitCode::SUCCESS;
     }
     if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-        let _ = e.print();
+        let commands: Vec<String> =
+            Cli::command().get_subcommands().map(|c| c.get_name().to_string()).collect();
+        diag!(
+            "usage: octcd <COMMAND> [OPTIONS], a command of {}; try octcd --help",
+            commands.join(", ")
+        );
         return ExitCode::from(2);
     }
-    // Clap's message spans several lines (a list indented by two spaces, then usage) and
-    // quotes the bad value whole, in single quotes: one line, each quote cut as an echo.
-    let rendered = e.render().to_string();
+    // Rendered without styles and read raw: the styled text's `to_string()` strips every ANSI
+    // sequence, the user's own included, so that a value `ESC[31mdp` was shown as `dp`. Raw,
+    // the user's escapes stay and are escaped below. Clap's message spans several blocks (the
+    // error, tips indented by two spaces, usage, a pointer to --help) and quotes the bad value
+    // whole, in single quotes: one line, each quote cut as an echo.
+    let plain = e.with_cmd(&Cli::command().styles(Styles::plain())).render();
+    let rendered = plain.ansi().to_string();
     let message = rendered.strip_prefix("error: ").unwrap_or(&rendered);
-    let message = message.split("\n\nUsage").next().unwrap_or(message);
-    let message = message.split("\n\nFor more").next().unwrap_or(message);
+    // The usage block was styled when the error was made; it is dropped, as is the pointer.
+    let kept: Vec<&str> = message
+        .split("\n\n")
+        .filter(|block| {
+            let text = StyledStr::from(block.to_string()).to_string();
+            !(text.starts_with("Usage:") || text.starts_with("For more information"))
+        })
+        .collect();
+    let message = kept.join("\n\n");
     let message = message.trim_end().replace("\n\n  ", "; ").replace("\n  ", " ");
     let quoted: Vec<String> = message
         .split('\'')
@@ -128,19 +150,8 @@ fn run(cli: Cli) -> Result<(), Error> {
             let out = set(&a.out, a.force.force, &a.setup)?;
             let inputs = a.setup.setup(None, a.planner.name()).load()?;
             let request = ReproduceRequest { seed: a.seed, threads: a.threads };
-            let header = format!(
-                "octcd reproduce: {} ({} steps), exact planner {}",
-                inputs.source,
-                inputs.grid.steps(),
-                inputs.exact_planner()?
-            );
-            let (results, note) = with_progress(quiet, |p| {
-                p(Progress::Line(header));
-                commands::reproduce(&inputs, &request, out, &mut |q| match q {
-                    Progress::Line(line) => p(Progress::Line(format!("  {line}"))),
-                    other => p(other),
-                })
-            })?;
+            let (results, note) =
+                with_progress(quiet, |p| commands::reproduce(&inputs, &request, out, p))?;
             match a.setup.json {
                 true => print_stdout(&json(&results)?)?,
                 false => print_stdout(&results.summary_markdown(&inputs.scenario.constants))?,
@@ -151,7 +162,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             if !quiet {
                 diag!(
                     "octcd reproduce: wrote tables and figures to {} in {:.1} s",
-                    octcd::input::escape(&a.out.display().to_string()),
+                    octcd::input::path(&a.out.display().to_string()),
                     results.wall_s
                 );
             }

@@ -26,7 +26,7 @@ use crate::error::Error;
 
 /// `--out PATH` as messages show it.
 fn shown(path: &Path) -> String {
-    format!("--out {}", crate::input::escape(&path.display().to_string()))
+    format!("--out {}", crate::input::path(&path.display().to_string()))
 }
 
 /// A single output file being written (see the module docs). Dropped without

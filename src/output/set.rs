@@ -194,7 +194,7 @@ impl OutputSet {
                 return Ok(format!(
                     "{}: it held files octcd did not write; they are kept, whole, in {}",
                     self.flag,
-                    crate::input::escape(&aside.display().to_string())
+                    crate::input::path(&aside.display().to_string())
                 ));
             }
         }
@@ -246,7 +246,7 @@ fn check_place(target: &Path, flag: &str, request: &SetRequest) -> Result<(), Er
                 flag,
                 format_args!(
                     "holds the input {}; name another folder",
-                    crate::input::escape(&input.display().to_string())
+                    crate::input::path(&input.display().to_string())
                 ),
             ));
         }
