@@ -132,17 +132,24 @@ impl Setup {
                 format!("{}: planner.kind = {}", located("planner", "kind"), scenario.planner.kind)
             }
         };
+        // The flags go through the scenario's own check of these values
+        // (`PlannerSettings::validate`): one rule for both, the error naming where the value
+        // came from.
         let settings = &mut scenario.planner;
-        if let Some(horizon) = self.horizon {
-            limits::within(horizon, 1, limits::MAX_HORIZON_STEPS)
-                .map_err(|m| Error::input("--horizon", m))?;
-            settings.horizon_steps = horizon;
-        }
-        if let Some(depths) = self.depths {
-            limits::within(depths, 2, limits::MAX_DEPTHS)
-                .map_err(|m| Error::input("--depths", m))?;
-            settings.depth_count = depths;
-        }
+        settings.horizon_steps = self.horizon.unwrap_or(settings.horizon_steps);
+        settings.depth_count = self.depths.unwrap_or(settings.depth_count);
+        settings.validate().map_err(|(key, message)| {
+            let flag = match key {
+                "horizon_steps" => self.horizon.map(|_| "--horizon"),
+                _ => self.depths.map(|_| "--depths"),
+            };
+            match flag {
+                Some(flag) => Error::input(flag, message),
+                None => {
+                    Error::input(located("planner", key), format_args!("planner.{key}: {message}"))
+                }
+            }
+        })?;
         self.smoothing.apply(&mut scenario)?;
 
         let started = Instant::now();
@@ -163,6 +170,29 @@ impl Setup {
                     limits::MAX_GRID_CELLS
                 ),
             ));
+        }
+        let window = match scenario.planner.kind {
+            PlannerName::Mpc => Some(scenario.planner.horizon_steps),
+            _ => None,
+        };
+        let transitions = limits::planner_transitions(field.steps(), depths, window);
+        if transitions > limits::MAX_PLANNER_TRANSITIONS {
+            let named =
+                |flag: &str, value: Option<usize>, key: &str, of_scenario: usize| match value {
+                    Some(v) => format!("{flag} {v}"),
+                    None => format!("{} (planner.{key} = {of_scenario})", located("planner", key)),
+                };
+            let settings = &scenario.planner;
+            return Err(Error::Input(format!(
+                "{}, {}: the MPC would make {transitions:.2e} transitions ({} steps × horizon \
+                 {} × {depths}² depths), more than the limit of {:.0e} (about 100 s); use a \
+                 shorter --horizon, fewer --depths or a shorter record",
+                named("--horizon", self.horizon, "horizon_steps", settings.horizon_steps),
+                named("--depths", self.depths, "depth_count", depths),
+                field.steps(),
+                settings.horizon_steps.min(field.steps()),
+                limits::MAX_PLANNER_TRANSITIONS as f64,
+            )));
         }
         let grid = SpeedGrid::new(&field, &scenario.constants, depths)
             .map_err(|e| Error::input(format_args!("{source}, column depth_m"), e))?;

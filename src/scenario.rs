@@ -92,7 +92,7 @@ pub const MAX_DEPTH_COUNT: usize = 1000;
 pub struct PlannerSettings {
     /// Which planner (paper: MPC).
     pub kind: PlannerName,
-    /// MPC window T in steps (paper: 2).
+    /// MPC window T in steps (paper: 2), 1 to [`crate::limits::MAX_HORIZON_STEPS`].
     pub horizon_steps: usize,
     /// Number of planning depths n_z (paper: 17), 2 to [`MAX_DEPTH_COUNT`].
     pub depth_count: usize,
@@ -105,6 +105,19 @@ impl Default for PlannerSettings {
 }
 
 impl PlannerSettings {
+    /// Checks the window and the depth count against the documented limits
+    /// ([`crate::limits::MAX_HORIZON_STEPS`], [`MAX_DEPTH_COUNT`]); on failure returns the key
+    /// and what is wrong. The one check of these values: the scenario reader calls it on the
+    /// file's values and `Setup::load` ([`crate::commands::Setup`]) again once the
+    /// `--horizon` and `--depths` flags are applied, so a flag and a scenario value obey the
+    /// same rule.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        use crate::limits::{MAX_HORIZON_STEPS, within};
+        within(self.horizon_steps, 1, MAX_HORIZON_STEPS).map_err(|m| ("horizon_steps", m))?;
+        within(self.depth_count, 2, MAX_DEPTH_COUNT).map_err(|m| ("depth_count", m))?;
+        Ok(())
+    }
+
     /// The exact planner these settings name; `None` for the relaxation and the soft DP,
     /// which are not exact planners.
     pub fn exact_kind(&self) -> Option<PlannerKind> {
@@ -220,17 +233,7 @@ impl Scenario {
         self.constants.validate_design(&self.design()).map_err(named)?;
         self.relaxation.validate().map_err(named)?;
         self.soft.validate().map_err(named)?;
-        if self.planner.horizon_steps < 1 {
-            return Err(("planner", "horizon_steps", "must be at least 1".into()));
-        }
-        if self.planner.depth_count < 2 {
-            return Err(("planner", "depth_count", "must be at least 2".into()));
-        }
-        if self.planner.depth_count > MAX_DEPTH_COUNT {
-            let message = format!("{} must be at most {MAX_DEPTH_COUNT}", self.planner.depth_count);
-            return Err(("planner", "depth_count", message));
-        }
-        Ok(())
+        self.planner.validate().map_err(|(key, message)| ("planner", key, message))
     }
 
     /// The design: the scenario's components over the base design of its constants.
@@ -345,7 +348,7 @@ mod tests {
         let text = format!("[planner]\ndepth_count = {}\n", MAX_DEPTH_COUNT + 1);
         let e = Scenario::from_toml("s.toml", &text).unwrap_err();
         assert_eq!(e.position, Some((2, 1)));
-        assert!(e.message.contains("at most 1000"), "{e}");
+        assert!(e.message.contains("outside 2..=1000"), "{e}");
         let text = format!("[planner]\ndepth_count = {MAX_DEPTH_COUNT}\n");
         assert!(Scenario::from_toml("s.toml", &text).is_ok());
     }
