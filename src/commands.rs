@@ -16,13 +16,13 @@ use crate::cells::{Cells, SpeedGrid};
 use crate::codesign::certify::{self, Certificate, CertifySettings};
 use crate::codesign::methods::{self, Method, MethodRun, OptimizeSettings};
 use crate::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
-use crate::codesign::{Counter, DesignSpace, ExactObjective, VarSet, sensitivity};
+use crate::codesign::{Counter, DesignSpace, ExactObjective, ExactPoint, VarSet, sensitivity};
 use crate::currents::{CurrentField, EMBEDDED_DEFAULT_NAME};
 use crate::error::Error;
 use crate::limits;
 use crate::model::{Design, InvalidSetting, MassBreakdown};
 use crate::output;
-use crate::plan::{self, Planner, PlannerKind};
+use crate::plan::{self, Deadline, Planner, PlannerKind};
 use crate::relax::{RelaxMode, Relaxation, RelaxedPlanner};
 use crate::report::{
     GradientReport, OptimizeReport, PlanContext, PlanReport, RelaxedReport, SensitivityReport,
@@ -83,6 +83,9 @@ pub struct Inputs {
     pub grid: SpeedGrid,
     /// Seconds spent reading and validating.
     pub load_s: f64,
+    /// When [`Setup::load`] started: the start of the command, from which `certify
+    /// --time-limit-s` counts.
+    pub started: Instant,
 }
 
 /// The `--design` flag's design checked against the scenario's base, or the scenario's design.
@@ -108,6 +111,7 @@ impl Setup {
     /// Reads the scenario (or the paper's defaults), applies and checks the flags, reads the
     /// data and puts it on the planning grid.
     pub fn load(&self) -> Result<Inputs, Error> {
+        let command_started = Instant::now();
         let (mut scenario, text) = match &self.scenario {
             Some(path) => {
                 let (scenario, text) = Scenario::from_path_with_text(path)?;
@@ -197,7 +201,16 @@ impl Setup {
         let grid = SpeedGrid::new(&field, &scenario.constants, depths)
             .map_err(|e| Error::input(format_args!("{source}, column depth_m"), e))?;
         let load_s = started.elapsed().as_secs_f64();
-        Ok(Inputs { scenario, planner_source, design, field, source, grid, load_s })
+        Ok(Inputs {
+            scenario,
+            planner_source,
+            design,
+            field,
+            source,
+            grid,
+            load_s,
+            started: command_started,
+        })
     }
 }
 
@@ -415,6 +428,18 @@ pub fn optimize(
     request: &OptimizeRequest,
     progress: &mut (dyn FnMut(Progress<'_>) + Send),
 ) -> Result<OptimizeReport, Error> {
+    optimize_until(inputs, request, Deadline::NONE, progress)
+}
+
+/// [`optimize`] that stops at `deadline` (the seeding of `certify`): the method running then is
+/// cut short and keeps the best design it evaluated exactly ([`methods::run`]); one that had
+/// evaluated none, and the methods after it, are left out, each said in a progress line.
+fn optimize_until(
+    inputs: &Inputs,
+    request: &OptimizeRequest,
+    deadline: Deadline,
+    progress: &mut (dyn FnMut(Progress<'_>) + Send),
+) -> Result<OptimizeReport, Error> {
     request.validate()?;
     let planner = inputs.exact_planner()?;
     let (pool, threads) = pool(request.threads)?;
@@ -426,15 +451,30 @@ pub fn optimize(
     let mut runs = Vec::new();
     for &method in &request.methods {
         let objective =
-            ExactObjective::new(&inputs.grid, &inputs.scenario.constants, &space, planner);
+            ExactObjective::new(&inputs.grid, &inputs.scenario.constants, &space, planner)
+                .with_deadline(deadline);
         let kind = method.is_smoothed().then_some(request.surrogate);
         let label = methods::label(method, kind);
+        if deadline.passed() {
+            progress(Progress::Line(format!("{label}: not run, the time limit has passed")));
+            continue;
+        }
         progress(Progress::Stage { label: label.clone(), counter: objective.counter.clone() });
         let surrogate = surrogate.as_ref().map(|s| s as &Mutex<dyn Surrogate + '_>);
-        let run = pool
-            .install(|| methods::run(method, &objective, surrogate, &request.settings))
-            .map_err(|e| Error::Failed(format!("{label}: {e}")))?;
-        runs.push(run);
+        match pool.install(|| methods::run(method, &objective, surrogate, &request.settings)) {
+            Ok(run) => {
+                if deadline.passed() {
+                    progress(Progress::Line(format!(
+                        "{label}: cut short by the time limit, with its best design so far"
+                    )));
+                }
+                runs.push(run);
+            }
+            Err(_) if deadline.passed() => progress(Progress::Line(format!(
+                "{label}: cut short by the time limit before it evaluated a design exactly"
+            ))),
+            Err(e) => return Err(Error::Failed(format!("{label}: {e}"))),
+        }
     }
     Ok(OptimizeReport {
         currents: inputs.source.clone(),
@@ -587,6 +627,11 @@ pub fn certify(
             ),
         ));
     }
+    // The time limit counts from the command's start: reading, seeding and the search. Seeding
+    // cut short by it keeps each method's best exact design so far; the branch and bound then
+    // bounds the root box, takes those designs as its incumbent and stops by the time limit.
+    let settings = CertifySettings { started: Some(inputs.started), ..*s };
+    let deadline = Deadline::after(inputs.started, s.time_limit_s);
     let seeds = if request.seed_from.is_empty() {
         Vec::new()
     } else {
@@ -597,23 +642,19 @@ pub fn certify(
             settings: request.optimize,
             threads: request.threads,
         };
-        optimize(inputs, &seeding, progress)?.runs
+        optimize_until(inputs, &seeding, deadline, progress)?.runs
     };
     let (pool, _) = pool(request.threads)?;
     let space = inputs.space(request.vars.clone());
-    let designs: Vec<Design> = seeds.iter().map(|r| r.best.design).collect();
+    // The seeds' best points were evaluated exactly by this planner on this grid.
+    let verified: Vec<ExactPoint> = seeds.iter().map(|r| r.best).collect();
     progress(Progress::Stage { label: "branch and bound".into(), counter: Counter::default() });
+    let problem = (&inputs.grid, &inputs.scenario.constants, &space, planner);
     let certificate = pool
         .install(|| {
-            certify::certify(
-                &inputs.grid,
-                &inputs.scenario.constants,
-                &space,
-                planner,
-                &designs,
-                s,
-                &mut |p| progress(Progress::Certify(p)),
-            )
+            certify::search(problem, (&[], &verified), &settings, &mut |p| {
+                progress(Progress::Certify(p))
+            })
         })
         .map_err(|e| match e {
             certify::CertifyError::Setting(_) | certify::CertifyError::SeedOutsideBox { .. } => {

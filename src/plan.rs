@@ -15,6 +15,8 @@
 //! - **Ties** (§7): the shallowest of the best final depths, and tracing back the shallowest of
 //!   the best predecessors (depth index 0 is the shallowest).
 
+use std::time::{Duration, Instant};
+
 use crate::cells::Cells;
 
 /// Which exact planner to run.
@@ -33,9 +35,16 @@ impl PlannerKind {
     /// The planner itself, with its workspace, behind the common trait: what production code
     /// plans with.
     pub fn planner(self) -> Box<dyn Planner + Send> {
+        self.planner_until(Deadline::NONE)
+    }
+
+    /// [`PlannerKind::planner`] that gives up once `deadline` passes ([`Deadline`]).
+    pub fn planner_until(self, deadline: Deadline) -> Box<dyn Planner + Send> {
         match self {
-            PlannerKind::Dp => Box::new(DpPlanner::default()),
-            PlannerKind::Mpc { horizon_steps } => Box::new(MpcPlanner::new(horizon_steps)),
+            PlannerKind::Dp => Box::new(DpPlanner::default().with_deadline(deadline)),
+            PlannerKind::Mpc { horizon_steps } => {
+                Box::new(MpcPlanner::new(horizon_steps).with_deadline(deadline))
+            }
         }
     }
 
@@ -77,8 +86,13 @@ impl std::fmt::Display for PlannerKind {
 ///
 /// Every planner answers with a path of depth indices (into the grid's depths), one per step,
 /// that keeps to the envelope rule; [`evaluate`] then gives its exact value. Implement this
-/// trait to add a planner. The exact planners never fail (their inherent `solve` says so in its
-/// type); the relaxation's can, when its solver stops without a solution.
+/// trait to add a planner. The exact planners fail only when their [`Deadline`] passes; the
+/// relaxation's also when its solver stops without a solution.
+///
+/// Cancellation is one mechanism for every planner: a planner is built with a [`Deadline`]
+/// (`with_deadline`, [`PlannerKind::planner_until`]), checks it between steps of its
+/// recursion, and once it has passed returns a [`PlanError`] for which
+/// [`PlanError::is_deadline_passed`] holds; the searches treat that as their time limit.
 pub trait Planner {
     /// Chooses one depth index for each of the `cells.steps` steps.
     fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError>;
@@ -89,15 +103,100 @@ pub trait Planner {
 #[error(transparent)]
 pub struct PlanError(pub Box<dyn std::error::Error + Send + Sync>);
 
+impl PlanError {
+    /// Whether the planner stopped because its [`Deadline`] passed (not a failure of the
+    /// planner: the caller's time limit).
+    pub fn is_deadline_passed(&self) -> bool {
+        self.0.downcast_ref::<DeadlinePassed>().is_some()
+    }
+}
+
+impl From<DeadlinePassed> for PlanError {
+    fn from(e: DeadlinePassed) -> Self {
+        PlanError(Box::new(e))
+    }
+}
+
+/// A planner (or a search) stopped because its [`Deadline`] passed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("the time limit passed before the work was done")]
+pub struct DeadlinePassed;
+
+/// A wall-clock instant after which long work gives up, or none: the one cancellation token of
+/// the planners and of the searches over them ([`Planner`]). Copy it freely; reading it costs
+/// one clock read, so the recursions read it every [`CHECK_TRANSITIONS`] transitions or so,
+/// never in their inner loops.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Deadline(Option<Instant>);
+
+/// About how many transitions (about 1 ns each, docs/cli.md "Limits") a recursion makes between
+/// two readings of its [`Deadline`]: a reading costs about 25 ns, so under 0.1 % of the work,
+/// and a passed deadline is seen within about 0.1 ms.
+pub const CHECK_TRANSITIONS: usize = 1 << 17;
+
+impl Deadline {
+    /// No deadline: the work always finishes.
+    pub const NONE: Deadline = Deadline(None);
+
+    /// `seconds` after `start`; none if that is not a representable instant (an infinite
+    /// limit).
+    pub fn after(start: Instant, seconds: f64) -> Deadline {
+        let instant = Duration::try_from_secs_f64(seconds).ok().and_then(|d| start.checked_add(d));
+        Deadline(instant)
+    }
+
+    /// Whether there is a deadline and it has passed.
+    #[inline]
+    pub fn passed(self) -> bool {
+        self.0.is_some_and(|at| Instant::now() >= at)
+    }
+
+    /// The time left (zero once passed); `None` without a deadline.
+    pub fn remaining(self) -> Option<Duration> {
+        self.0.map(|at| at.saturating_duration_since(Instant::now()))
+    }
+
+    /// `Err(DeadlinePassed)` once the deadline has passed.
+    pub fn check(self) -> Result<(), DeadlinePassed> {
+        if self.passed() { Err(DeadlinePassed) } else { Ok(()) }
+    }
+}
+
+/// Counts steps of a recursion down to the next reading of a [`Deadline`]: one reading per
+/// about [`CHECK_TRANSITIONS`] transitions, a step making `transitions_per_step`.
+struct DeadlineTicker {
+    deadline: Deadline,
+    every: usize,
+    left: usize,
+}
+
+impl DeadlineTicker {
+    fn new(deadline: Deadline, transitions_per_step: usize) -> DeadlineTicker {
+        let every = (CHECK_TRANSITIONS / transitions_per_step.max(1)).max(1);
+        DeadlineTicker { deadline, every, left: 0 }
+    }
+
+    /// Called once per step: reads the deadline on the first call and every `every` steps.
+    #[inline]
+    fn step(&mut self) -> Result<(), DeadlinePassed> {
+        if self.left == 0 {
+            self.left = self.every;
+            self.deadline.check()?;
+        }
+        self.left -= 1;
+        Ok(())
+    }
+}
+
 impl Planner for DpPlanner {
     fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
-        Ok(self.solve(cells))
+        Ok(self.solve_until(cells, self.deadline)?)
     }
 }
 
 impl Planner for MpcPlanner {
     fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
-        Ok(self.solve(cells))
+        Ok(self.solve_until(cells, self.deadline)?)
     }
 }
 
@@ -106,20 +205,42 @@ impl Planner for MpcPlanner {
 pub struct DpPlanner {
     back: Vec<u32>,
     values: Vec<f64>,
+    deadline: Deadline,
 }
 
 impl DpPlanner {
-    /// The optimal path on the grid (ties to the shallower depth).
+    /// This planner, giving up in [`Planner::plan`] once `deadline` passes.
+    pub fn with_deadline(self, deadline: Deadline) -> DpPlanner {
+        DpPlanner { deadline, ..self }
+    }
+
+    /// The optimal path on the grid (ties to the shallower depth), with no deadline.
     pub fn solve(&mut self, cells: &Cells<'_>) -> Vec<usize> {
+        match self.solve_until(cells, Deadline::NONE) {
+            Ok(path) => path,
+            Err(DeadlinePassed) => unreachable!("Deadline::NONE never passes"),
+        }
+    }
+
+    /// [`DpPlanner::solve`], or `Err` once `deadline` passes (read every
+    /// [`CHECK_TRANSITIONS`] transitions or so).
+    pub fn solve_until(
+        &mut self,
+        cells: &Cells<'_>,
+        deadline: Deadline,
+    ) -> Result<Vec<usize>, DeadlinePassed> {
         let (steps, n) = (cells.steps, cells.depth_count());
+        let mut ticker = DeadlineTicker::new(deadline, n * n);
+        ticker.step()?;
         if steps == 0 {
-            return Vec::new();
+            return Ok(Vec::new());
         }
         self.back.resize(steps * n, 0);
         self.values.resize(2 * n, 0.0);
         let (mut prev, mut cur) = self.values.split_at_mut(n);
         start_free(cells, prev);
         for k in 1..steps {
+            ticker.step()?;
             advance(cells, k, prev, cur, &mut self.back[k * n..(k + 1) * n]);
             std::mem::swap(&mut prev, &mut cur);
         }
@@ -128,7 +249,7 @@ impl DpPlanner {
         for k in (1..steps).rev() {
             path[k - 1] = self.back[k * n + path[k]] as usize;
         }
-        path
+        Ok(path)
     }
 }
 
@@ -140,24 +261,51 @@ pub struct MpcPlanner {
     horizon_steps: usize,
     back: Vec<u32>,
     values: Vec<f64>,
+    deadline: Deadline,
 }
 
 impl MpcPlanner {
     /// An MPC planner with window length `horizon_steps` (clamped to at least 1).
     pub fn new(horizon_steps: usize) -> MpcPlanner {
-        MpcPlanner { horizon_steps: horizon_steps.max(1), back: Vec::new(), values: Vec::new() }
+        MpcPlanner {
+            horizon_steps: horizon_steps.max(1),
+            back: Vec::new(),
+            values: Vec::new(),
+            deadline: Deadline::NONE,
+        }
+    }
+
+    /// This planner, giving up in [`Planner::plan`] once `deadline` passes.
+    pub fn with_deadline(self, deadline: Deadline) -> MpcPlanner {
+        MpcPlanner { deadline, ..self }
     }
 }
 
 impl MpcPlanner {
-    /// The path the receding horizon commits to, step by step.
+    /// The path the receding horizon commits to, step by step, with no deadline.
     pub fn solve(&mut self, cells: &Cells<'_>) -> Vec<usize> {
+        match self.solve_until(cells, Deadline::NONE) {
+            Ok(path) => path,
+            Err(DeadlinePassed) => unreachable!("Deadline::NONE never passes"),
+        }
+    }
+
+    /// [`MpcPlanner::solve`], or `Err` once `deadline` passes: read before the first window
+    /// and then every [`CHECK_TRANSITIONS`] transitions or so (every window when a window is
+    /// longer).
+    pub fn solve_until(
+        &mut self,
+        cells: &Cells<'_>,
+        deadline: Deadline,
+    ) -> Result<Vec<usize>, DeadlinePassed> {
         let (steps, n) = (cells.steps, cells.depth_count());
         let window = self.horizon_steps.min(steps);
+        let mut ticker = DeadlineTicker::new(deadline, window * n * n);
         self.back.resize(window * n, 0);
         self.values.resize(2 * n, 0.0);
         let mut path = Vec::with_capacity(steps);
         for k in 0..steps {
+            ticker.step()?;
             let last = (k + window - 1).min(steps - 1);
             let (mut prev, mut cur) = self.values.split_at_mut(n);
             match path.last() {
@@ -175,7 +323,7 @@ impl MpcPlanner {
             }
             path.push(depth);
         }
-        path
+        Ok(path)
     }
 }
 

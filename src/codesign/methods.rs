@@ -20,6 +20,7 @@ use super::{
     Counter, ExactObjective, ExactPoint, HistoryPoint, Recorder, Snapshot, VarSet,
     power_to_weight_of,
 };
+use crate::plan::Deadline;
 
 /// An outer optimizer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
@@ -189,12 +190,12 @@ fn exact_history(snapshots: &[Snapshot]) -> Vec<HistoryPoint> {
 
 /// Runs `solver` on `problem` in argmin's executor with a [`Recorder`] on `counter` and the
 /// clock `started`; `configure` sets the initial state, `best_of` reads a state's best point.
-/// Returns the final state and the snapshots.
+/// With a `deadline`, the executor's timeout (checked after each iteration) stops the run at
+/// the first iteration that ends past it. Returns the final state and the snapshots.
 fn recorded<O, S, I>(
     problem: O,
     solver: S,
-    counter: &Counter,
-    started: Instant,
+    (counter, started, deadline): (&Counter, Instant, Deadline),
     configure: impl FnOnce(I) -> I,
     best_of: fn(&I) -> Option<Vec<f64>>,
 ) -> Result<(I, Vec<Snapshot>), Error>
@@ -203,10 +204,13 @@ where
     I: State<Float = f64> + 'static,
 {
     let (recorder, snapshots) = Recorder::new(counter.clone(), started, best_of);
-    let result = Executor::new(problem, solver)
+    let mut executor = Executor::new(problem, solver)
         .configure(configure)
-        .add_observer(recorder, ObserverMode::Always)
-        .run()?;
+        .add_observer(recorder, ObserverMode::Always);
+    if let Some(left) = deadline.remaining() {
+        executor = executor.timeout(left);
+    }
+    let result = executor.run()?;
     let snapshots = snapshots.lock().map(|mut s| std::mem::take(&mut *s)).unwrap_or_default();
     Ok((result.state, snapshots))
 }
@@ -223,8 +227,7 @@ pub fn run_ga(
     let (state, snapshots) = recorded(
         objective.clone(),
         solver,
-        &objective.counter,
-        started,
+        (&objective.counter, started, objective.deadline),
         |s: GaState| s.max_iters(settings.ga_generations),
         |s| s.get_best_param().cloned(),
     )?;
@@ -246,8 +249,7 @@ pub fn run_pso(
     let (state, snapshots) = recorded(
         objective.clone(),
         solver,
-        &objective.counter,
-        started,
+        (&objective.counter, started, objective.deadline),
         |s: PsoState| s.max_iters(settings.pso_iterations),
         |s| s.get_best_param().map(|p| p.position.clone()),
     )?;
@@ -262,12 +264,12 @@ pub fn run_pso(
 type Simplex = IterState<Vec<f64>, (), (), (), (), f64>;
 
 /// Nelder-Mead from `start` (normalized) with a simplex of edge `edge` pointing into the box, at
-/// most `iterations` iterations, on a guarded `objective` (a failed cost ends the run with that
-/// error instead of argmin's panic). Returns the best point and the snapshots.
+/// most `iterations` iterations (and none ending past `deadline`), on a guarded `objective` (a
+/// failed cost ends the run with that error instead of argmin's panic). Returns the best point
+/// and the snapshots.
 fn nelder_mead<O>(
     objective: O,
-    counter: &Counter,
-    started: Instant,
+    (counter, started, deadline): (&Counter, Instant, Deadline),
     start: &[f64],
     edge: f64,
     iterations: u64,
@@ -281,8 +283,7 @@ where
     let (state, snapshots) = recorded(
         guarded,
         solver,
-        counter,
-        started,
+        (counter, started, deadline),
         |s: Simplex| s.max_iters(iterations),
         |s| s.get_best_param().cloned(),
     )?;
@@ -298,8 +299,7 @@ where
 /// box, which is what the objective saw) and its snapshots.
 pub fn polish<O>(
     objective: &O,
-    counter: &Counter,
-    started: Instant,
+    clock: (&Counter, Instant, Deadline),
     start: &[f64],
     settings: &OptimizeSettings,
 ) -> Result<(Vec<f64>, Vec<Snapshot>), Error>
@@ -308,8 +308,7 @@ where
 {
     let (best, snapshots) = nelder_mead(
         objective.clone(),
-        counter,
-        started,
+        clock,
         start,
         settings.polish_step,
         settings.polish_iterations,
@@ -373,18 +372,64 @@ fn finish(
 }
 
 /// Runs `method` on `exact`; the smoothed methods also need a `surrogate`.
+///
+/// When `exact.deadline` passes first, the run is cut short: the executor stops after the
+/// iteration that ends past it, an exact evaluation gives up, and the run reports the best
+/// design it had evaluated exactly by then (its value exact, its history that one point);
+/// `Err` if it had evaluated none.
 pub fn run(
     method: Method,
     exact: &ExactObjective<'_>,
     surrogate: Option<&Mutex<dyn Surrogate + '_>>,
     settings: &OptimizeSettings,
 ) -> Result<MethodRun, Error> {
-    match (method, surrogate) {
+    let started = Instant::now();
+    let result = match (method, surrogate) {
         (Method::Ga, _) => run_ga(exact, settings),
         (Method::Pso, _) => run_pso(exact, settings),
         (_, Some(surrogate)) => run_smoothed(method, exact, surrogate, settings),
         (_, None) => Err(Error::msg(format!("{method} needs a smoothed surrogate"))),
+    };
+    match result {
+        Err(e) if exact.deadline.passed() => {
+            let kind = match surrogate {
+                Some(s) if method.is_smoothed() => {
+                    Some(s.lock().map_err(|_| Error::msg("surrogate lock poisoned"))?.kind())
+                }
+                _ => None,
+            };
+            cut_short(exact, method, kind, started).ok_or(e)
+        }
+        other => other,
     }
+}
+
+/// The run of `method` stopped by the deadline: the best point `exact` evaluated, if any.
+fn cut_short(
+    exact: &ExactObjective<'_>,
+    method: Method,
+    surrogate: Option<SurrogateKind>,
+    started: Instant,
+) -> Option<MethodRun> {
+    let best = exact.best_point()?;
+    let (evaluations, wall_s) = (exact.counter.get(), started.elapsed().as_secs_f64());
+    Some(MethodRun {
+        method,
+        vars: exact.space.vars.clone(),
+        objective: if surrogate.is_some() { Objective::Smoothed } else { Objective::Exact },
+        surrogate,
+        best,
+        before_polish: None,
+        inner_evaluations: evaluations,
+        qp_solves: 0,
+        soft_solves: 0,
+        wall_s,
+        history: vec![HistoryPoint {
+            evaluations,
+            wall_s,
+            best_power_to_weight_kw_per_kg: best.power_to_weight_kw_per_kg,
+        }],
+    })
 }
 
 /// L-BFGS (More-Thuente) or Nelder-Mead on the smoothed objective from the base design, then
@@ -424,8 +469,7 @@ pub fn run_smoothed(
             let (_, snapshots) = recorded(
                 objective(map),
                 solver,
-                &exact.counter,
-                started,
+                (&exact.counter, started, exact.deadline),
                 |s: Iter| s.param(map.params(&start)).max_iters(settings.lbfgs_iterations),
                 |s| s.get_best_param().cloned(),
             )?;
@@ -435,8 +479,7 @@ pub fn run_smoothed(
             // A simplex of 10% of the box.
             let (_, snapshots) = nelder_mead(
                 objective(BoxMap::Project),
-                &exact.counter,
-                started,
+                (&exact.counter, started, exact.deadline),
                 &start,
                 0.1,
                 settings.nelder_mead_iterations,
@@ -488,7 +531,7 @@ pub fn run_smoothed(
     // optimum is slightly off: a short exact Nelder-Mead from the best iterate (by its exact
     // value, usually the smoothed optimum itself) finishes the job.
     let (polished, polish_snapshots) =
-        polish(exact, &exact.counter, started, &smoothed_optimum, settings)?;
+        polish(exact, (&exact.counter, started, exact.deadline), &smoothed_optimum, settings)?;
     history.extend(exact_history(&polish_snapshots));
     let mut run =
         finish(exact, method, Some(kind), &polished, Some(before_polish), started, history)?;

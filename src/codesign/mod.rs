@@ -29,7 +29,7 @@ use serde::Serialize;
 
 use crate::cells::{Cells, SpeedGrid};
 use crate::model::{Constants, Design};
-use crate::plan::{PlanError, PlannerKind, evaluate};
+use crate::plan::{Deadline, DeadlinePassed, PlanError, PlannerKind, evaluate};
 
 pub use crate::model::DesignVar;
 
@@ -163,6 +163,9 @@ pub struct ExactPoint {
     pub total_mass_kg: f64,
     /// P / m_t, kW/kg.
     pub power_to_weight_kw_per_kg: f64,
+    /// Moves over the slew limit on the planner's path (docs/model.md §6); not in the JSON.
+    #[serde(skip)]
+    pub slew_overrides: usize,
 }
 
 /// Counts inner solves (planner runs and QP solves) across threads.
@@ -182,7 +185,7 @@ impl Counter {
 }
 
 /// The exact objective: the configured planner (DP or MPC) on every design, counted. Cheap to
-/// clone: clones share the counter.
+/// clone: clones share the counter and the best point.
 #[derive(Clone)]
 pub struct ExactObjective<'a> {
     /// Speeds on the planning depth grid.
@@ -195,6 +198,12 @@ pub struct ExactObjective<'a> {
     pub planner: PlannerKind,
     /// Inner solves so far.
     pub counter: Counter,
+    /// When evaluations give up ([`Deadline`]): one that starts or runs past it returns a
+    /// [`PlanError`] for which [`PlanError::is_deadline_passed`] holds.
+    pub deadline: Deadline,
+    /// The best point evaluated so far, shared by the clones: what a search cut short by the
+    /// deadline still has, each value exact.
+    best: Arc<Mutex<Option<ExactPoint>>>,
 }
 
 impl<'a> ExactObjective<'a> {
@@ -205,22 +214,50 @@ impl<'a> ExactObjective<'a> {
         space: &'a DesignSpace,
         planner: PlannerKind,
     ) -> ExactObjective<'a> {
-        ExactObjective { grid, constants, space, planner, counter: Counter::default() }
+        ExactObjective {
+            grid,
+            constants,
+            space,
+            planner,
+            counter: Counter::default(),
+            deadline: Deadline::NONE,
+            best: Arc::default(),
+        }
     }
 
-    /// Plans `design` exactly and evaluates its path (one inner solve).
+    /// This objective with evaluations that give up once `deadline` passes.
+    pub fn with_deadline(self, deadline: Deadline) -> ExactObjective<'a> {
+        ExactObjective { deadline, ..self }
+    }
+
+    /// Plans `design` exactly and evaluates its path (one inner solve; none once the deadline
+    /// has passed).
     pub fn point(&self, design: &Design) -> Result<ExactPoint, PlanError> {
+        self.deadline.check().map_err(|e: DeadlinePassed| PlanError::from(e))?;
         self.counter.tick();
         let cells = Cells::new(self.grid, self.constants, design);
-        let path = self.planner.planner().plan(&cells)?;
-        let power_kw = evaluate(&cells, &path).mean_net_power_kw;
+        let path = self.planner.planner_until(self.deadline).plan(&cells)?;
+        let summary = evaluate(&cells, &path);
+        let power_kw = summary.mean_net_power_kw;
         let total_mass_kg = self.constants.mass(design).total_kg;
-        Ok(ExactPoint {
+        let point = ExactPoint {
             design: *design,
             power_kw,
             total_mass_kg,
             power_to_weight_kw_per_kg: power_kw / total_mass_kg,
-        })
+            slew_overrides: summary.slew_overrides,
+        };
+        if let Ok(mut best) = self.best.lock() {
+            if best.is_none_or(|b| point.power_to_weight_kw_per_kg > b.power_to_weight_kw_per_kg) {
+                *best = Some(point);
+            }
+        }
+        Ok(point)
+    }
+
+    /// The best point evaluated so far by this objective and its clones.
+    pub fn best_point(&self) -> Option<ExactPoint> {
+        self.best.lock().ok().and_then(|b| *b)
     }
 }
 

@@ -81,9 +81,9 @@ use serde::Serialize;
 pub use bound::{BoundWork, BoxBound};
 
 use super::{DesignSpace, ExactObjective, ExactPoint, VarSet};
-use crate::cells::{Cells, SpeedGrid};
+use crate::cells::SpeedGrid;
 use crate::model::{Constants, Design, InvalidSetting};
-use crate::plan::{PlanError, PlannerKind, evaluate};
+use crate::plan::{Deadline, PlanError, PlannerKind};
 
 /// Settings of the branch and bound: a plain struct, validated once by [`certify`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,9 +93,18 @@ pub struct CertifySettings {
     pub tolerance: f64,
     /// Largest number of boxes bounded, the root included (default 1 000 000).
     pub max_boxes: usize,
-    /// Wall-time limit, s (default 600; `f64::INFINITY` for none). A search stopped by time is
-    /// not reproducible to the box; one stopped by the box limit is.
+    /// Wall-time limit, s, counted from `started` (default 600; `f64::INFINITY` for none). A
+    /// search stopped by time is not reproducible to the box; one stopped by the box limit is.
+    ///
+    /// Every exact evaluation checks it ([`crate::plan::Deadline`]): one still running when it
+    /// passes gives up, and the search stops with `stopped_by` time-limit, the bound of every
+    /// box bounded so far and the best design evaluated so far. The root box's bound (one
+    /// DP-sized pass) is always computed; if no design at all was evaluated by then there is
+    /// no certificate ([`CertifyError::TimeLimit`]).
     pub time_limit_s: f64,
+    /// When the time limit's clock started, and what `wall_s` counts from: the start of the
+    /// command whose limit this is (`None`: when [`certify`] is called).
+    pub started: Option<Instant>,
     /// Open boxes split per batch (default 8); their 2 x 8 children are bounded in parallel.
     /// The result depends on this, not on the number of threads.
     pub batch_boxes: usize,
@@ -107,6 +116,7 @@ impl Default for CertifySettings {
             tolerance: 1e-3,
             max_boxes: 1_000_000,
             time_limit_s: 600.0,
+            started: None,
             batch_boxes: 8,
         }
     }
@@ -133,9 +143,19 @@ impl CertifySettings {
     }
 }
 
-/// Why [`certify`] (or [`BoxBound::new`]) refused its input.
+/// Why [`certify`] (or [`BoxBound::new`]) refused its input, or gave no certificate.
 #[derive(Debug, thiserror::Error)]
 pub enum CertifyError {
+    /// The time limit passed before any design was evaluated exactly: no incumbent, so no
+    /// certificate.
+    #[error(
+        "the time limit of {limit_s} s passed before any design was evaluated exactly: no \
+         certificate (a longer time limit gives one)"
+    )]
+    TimeLimit {
+        /// The limit, s.
+        limit_s: f64,
+    },
     /// A search setting or model constant is out of range, or outside what the bound covers
     /// (B_min >= 0).
     #[error(transparent)]
@@ -279,9 +299,11 @@ pub struct Certificate {
     pub gap: f64,
     /// Boxes bounded, the root included.
     pub boxes: usize,
-    /// Exact planner runs: box centres, seeds and the final check of the best.
+    /// Exact planner runs: box centres and seeds (those cut short by the time limit
+    /// included).
     pub inner_evaluations: usize,
-    /// Wall time, s.
+    /// Wall time, s, from [`CertifySettings::started`] (the command's start: seeding included)
+    /// to the end of the search.
     pub wall_s: f64,
     /// Bound and incumbent after the root and after each batch.
     pub history: Vec<CertifyHistoryPoint>,
@@ -365,7 +387,20 @@ pub fn certify(
     settings: &CertifySettings,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Certificate, CertifyError> {
-    let started = Instant::now();
+    search((grid, constants, space, planner), (seeds, &[]), settings, progress)
+}
+
+/// [`certify`] of `problem` (grid, constants, box, exact planner), with the seeds as designs to
+/// evaluate and as points already evaluated exactly by the same planner on the same grid (the
+/// seeding runs of `octcd certify`, which may have used up the time limit).
+pub(crate) fn search(
+    (grid, constants, space, planner): (&SpeedGrid, &Constants, &DesignSpace, PlannerKind),
+    (seeds, verified): (&[Design], &[ExactPoint]),
+    settings: &CertifySettings,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Certificate, CertifyError> {
+    let started = settings.started.unwrap_or_else(Instant::now);
+    let deadline = Deadline::after(started, settings.time_limit_s);
     settings.validate()?;
     if let PlannerKind::Mpc { horizon_steps: 0 } = planner {
         return Err(InvalidSetting {
@@ -384,7 +419,8 @@ pub fn certify(
     if light_kg.is_nan() || light_kg <= 0.0 {
         return Err(CertifyError::Mass { mass_kg: light_kg });
     }
-    for (index, seed) in seeds.iter().enumerate() {
+    let designs = seeds.iter().chain(verified.iter().map(|p| &p.design));
+    for (index, seed) in designs.enumerate() {
         let x = seed.to_array();
         for var in super::DesignVar::ALL {
             let i = var.index();
@@ -401,7 +437,9 @@ pub fn certify(
         }
     }
 
-    let objective = ExactObjective::new(grid, constants, space, planner);
+    let objective = ExactObjective::new(grid, constants, space, planner).with_deadline(deadline);
+    // An evaluation cut short by the deadline is no failure: the search stops after its batch.
+    let mut timed_out = false;
     let eps = settings.tolerance;
     let threshold = |best: &ExactPoint| {
         let p = best.power_to_weight_kw_per_kg;
@@ -422,14 +460,18 @@ pub fn certify(
     );
     let mut candidates = vec![centre(&full_lower, &full_upper)];
     candidates.extend_from_slice(seeds);
-    let evaluated: Vec<ExactPoint> =
-        candidates.par_iter().map(|x| objective.point(x)).collect::<Result<_, _>>()?;
-    let mut best = evaluated[0];
-    for point in &evaluated[1..] {
-        if point.power_to_weight_kw_per_kg > best.power_to_weight_kw_per_kg {
-            best = *point;
+    let evaluated: Vec<Result<ExactPoint, PlanError>> =
+        candidates.par_iter().map(|x| objective.point(x)).collect();
+    let mut best: Option<ExactPoint> = None;
+    for result in evaluated {
+        if let Some(point) = unless_timed_out(result, &mut timed_out)? {
+            best = Some(better(best, point));
         }
     }
+    for &point in verified {
+        best = Some(better(best, point));
+    }
+    let mut best = best.ok_or(CertifyError::TimeLimit { limit_s: settings.time_limit_s })?;
 
     let mut boxes = 1;
     let mut next_id = 1;
@@ -468,7 +510,7 @@ pub fn certify(
         if room == 0 {
             break StopReason::BoxLimit;
         }
-        if started.elapsed().as_secs_f64() >= settings.time_limit_s {
+        if timed_out || deadline.passed() {
             break StopReason::TimeLimit;
         }
         // Split the best boxes above the threshold at the midpoint of their widest side.
@@ -493,22 +535,26 @@ pub fn certify(
             children.push((parent.lower, left_upper));
             children.push((right_lower, parent.upper));
         }
-        let results: Vec<(f64, ExactPoint)> = children
+        // Each child's bound always completes; a centre cut short by the deadline only
+        // leaves the incumbent as it was, and ends the search after this batch.
+        let results: Vec<(f64, Result<ExactPoint, PlanError>)> = children
             .par_iter()
             .map_init(BoundWork::default, |work, (lower, upper)| {
                 let (lo, hi) = (Design::from_array(*lower), Design::from_array(*upper));
                 let bound = bounder.power_to_weight_bound(&lo, &hi, work);
-                Ok((bound, objective.point(&centre(lower, upper))?))
+                (bound, objective.point(&centre(lower, upper)))
             })
-            .collect::<Result<_, PlanError>>()?;
+            .collect();
         boxes += children.len();
-        for (_, point) in &results {
-            if point.power_to_weight_kw_per_kg > best.power_to_weight_kw_per_kg {
-                best = *point;
+        let mut bounds = Vec::with_capacity(results.len());
+        for (bound, result) in results {
+            if let Some(point) = unless_timed_out(result, &mut timed_out)? {
+                best = better(Some(best), point);
             }
+            bounds.push(bound);
         }
         let cut = threshold(&best);
-        for ((lower, upper), (bound, _)) in children.into_iter().zip(results) {
+        for ((lower, upper), bound) in children.into_iter().zip(bounds) {
             if bound <= cut {
                 pruned_bound = pruned_bound.max(bound);
                 leaves.push(LeafBox {
@@ -533,9 +579,7 @@ pub fn certify(
         upper_bound_kw_per_kg: b.bound,
         open: b.bound > cut,
     }));
-    objective.counter.tick();
-    let cells = Cells::new(grid, constants, &best.design);
-    let best_slew_overrides = evaluate(&cells, &planner.planner().plan(&cells)?).slew_overrides;
+    let best_slew_overrides = best.slew_overrides;
     let p = best.power_to_weight_kw_per_kg;
     let excess = upper_bound_kw_per_kg - p;
     let gap = if excess == 0.0 { 0.0 } else { excess / p.abs() };
@@ -557,4 +601,27 @@ pub fn certify(
         history,
         leaves,
     })
+}
+
+/// The better of the incumbent and `point` by P/m_t (the incumbent on a tie).
+fn better(incumbent: Option<ExactPoint>, point: ExactPoint) -> ExactPoint {
+    match incumbent {
+        Some(best) if best.power_to_weight_kw_per_kg >= point.power_to_weight_kw_per_kg => best,
+        _ => point,
+    }
+}
+
+/// The point of an exact evaluation; `None`, and `timed_out` set, if the deadline cut it short.
+fn unless_timed_out(
+    result: Result<ExactPoint, PlanError>,
+    timed_out: &mut bool,
+) -> Result<Option<ExactPoint>, PlanError> {
+    match result {
+        Ok(point) => Ok(Some(point)),
+        Err(e) if e.is_deadline_passed() => {
+            *timed_out = true;
+            Ok(None)
+        }
+        Err(e) => Err(e),
+    }
 }
