@@ -159,7 +159,11 @@ impl Setup {
         let started = Instant::now();
         let (field, source) = match &self.currents {
             Some(path) => {
-                (CurrentField::from_path(path)?, crate::input::escape(&path.display().to_string()))
+                let name = crate::input::escape(&path.display().to_string());
+                if limits::address_space_limit().is_some() {
+                    read_fits(path, &name)?;
+                }
+                (CurrentField::from_path(path)?, name)
             }
             None => (CurrentField::embedded_default(), EMBEDDED_DEFAULT_NAME.to_string()),
         };
@@ -198,6 +202,15 @@ impl Setup {
                 limits::MAX_PLANNER_TRANSITIONS as f64,
             )));
         }
+        let field_bytes = (field.speed_m_s.len() * 8 + field.steps() * 64) as u64;
+        let planner = scenario.planner.kind;
+        limits::fits_address_space(limits::plan_memory_bytes(field_bytes, cells, planner))
+            .map_err(|m| {
+                Error::Failed(format!(
+                    "{} steps × {depths} depths = {cells} cells: {m}",
+                    field.steps()
+                ))
+            })?;
         let grid = SpeedGrid::new(&field, &scenario.constants, depths)
             .map_err(|e| Error::input(format_args!("{source}, column depth_m"), e))?;
         let load_s = started.elapsed().as_secs_f64();
@@ -212,6 +225,38 @@ impl Setup {
             started: command_started,
         })
     }
+}
+
+/// Checks that reading the current file at `path` fits the process's address-space limit:
+/// its size and its lines, counted through a small buffer, give the estimate
+/// ([`limits::read_memory_bytes`]). A file that cannot be read is left to the reader to report.
+fn read_fits(path: &Path, name: &str) -> Result<(), Error> {
+    use std::io::Read;
+    // Only a regular file: a pipe's data would be consumed, a device has no end.
+    match std::fs::metadata(path) {
+        Ok(meta) if meta.is_file() => {}
+        _ => return Ok(()),
+    }
+    let Ok(mut file) = std::fs::File::open(path) else { return Ok(()) };
+    let (mut bytes, mut lines) = (0u64, 0u64);
+    let mut buffer = vec![0u8; 1 << 16];
+    loop {
+        match file.read(&mut buffer) {
+            Ok(0) => break,
+            Ok(n) => {
+                bytes += n as u64;
+                lines += buffer[..n].iter().filter(|&&b| b == b'\n').count() as u64;
+                // Past the reader's own limit it refuses the file by itself.
+                if bytes > crate::currents::MAX_INPUT_BYTES {
+                    return Ok(());
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(_) => return Ok(()),
+        }
+    }
+    limits::fits_address_space(limits::read_memory_bytes(bytes, lines + 1))
+        .map_err(|m| Error::Failed(format!("{name}: reading {bytes} bytes of {lines} lines {m}")))
 }
 
 impl Smoothing {
@@ -271,7 +316,7 @@ impl Inputs {
 }
 
 /// `octcd plan`: one design, one dataset, one planner.
-pub fn plan(inputs: &Inputs) -> Result<PlanReport, Error> {
+pub fn plan(inputs: &Inputs) -> Result<PlanReport<'_>, Error> {
     let (constants, design) = (&inputs.scenario.constants, inputs.design);
     let settings = &inputs.scenario.planner;
     let started = Instant::now();
@@ -334,7 +379,7 @@ pub fn plan(inputs: &Inputs) -> Result<PlanReport, Error> {
         horizon,
         timing: Timing { load: inputs.load_s, plan: started.elapsed().as_secs_f64() },
     };
-    let mut report = PlanReport::new(context, &cells, &path, &summary);
+    let mut report = PlanReport::new(context, cells, path, &summary);
     report.relaxed = relaxed;
     report.soft = soft;
     Ok(report)

@@ -4,12 +4,84 @@
 //! field) are in [`crate::currents`] and [`crate::scenario`]; the relaxation's problem size in
 //! [`crate::relax`].
 
+use crate::scenario::PlannerName;
+
 /// Most planning depths (`--depths`): the DP's cost grows as K n_z².
 pub const MAX_DEPTHS: usize = crate::scenario::MAX_DEPTH_COUNT;
 
-/// Most depth-time cells of a plan, steps × depths: about 100 bytes each across the cells, the
-/// DP and the soft DP, so 1 GB at this limit.
+/// Most depth-time cells of a plan, steps × depths: at most [`SOFT_BYTES_PER_CELL`] each, so
+/// 0.85 GB at this limit besides the data ([`plan_memory_bytes`]).
 pub const MAX_GRID_CELLS: usize = 10_000_000;
+
+/// Peak memory of a DP or MPC plan per cell, bytes: the speeds on the grid (8), the cells'
+/// power, fill fraction and envelope flag (17) and the DP's back pointers (4). Measured with
+/// `/usr/bin/time -v` (maximum resident set) in release: `plan --planner dp` on 10 000 steps of
+/// 2 bins, 148.8 MB at 500 depths and 295.3 MB at 1000, 29.3 bytes a cell; the MPC 25.
+pub const PLAN_BYTES_PER_CELL: u64 = 30;
+
+/// Peak memory of a soft-DP plan per cell, bytes (its forward, backward and weight tables and
+/// factor cache on top of the DP's): 40 000 steps, 424.0 MB at 125 depths, 840.5 MB at 250,
+/// 83.3 bytes a cell.
+pub const SOFT_BYTES_PER_CELL: u64 = 85;
+
+/// Peak memory of reading long CSV per row, bytes, besides the file's text: the parsed row,
+/// its time stamp's label and index, the sort and the field. Measured: 10 M rows of 2 bins
+/// (5 M steps, 173 MB) peak at 1088 MB, 93 bytes a row past the text; a 1000-day 15-minute
+/// `synth` record (7.6 M rows of 79 bins, 241 MB) at 545 MB, 40 bytes a row.
+pub const READ_BYTES_PER_ROW: u64 = 100;
+
+/// Address space a run needs besides its data: the binary, its threads' stacks and the
+/// allocator's arenas (the smallest `plan` runs under `ulimit -v` 30 MB; a run's address
+/// space exceeds its resident peak by 10–20 % on the largest reads).
+pub const BASE_ADDRESS_SPACE_BYTES: u64 = 128 * 1024 * 1024;
+
+/// Estimated peak memory of reading a long-CSV file of `file_bytes` bytes and `rows` lines.
+pub fn read_memory_bytes(file_bytes: u64, rows: u64) -> u64 {
+    file_bytes.saturating_add(rows.saturating_mul(READ_BYTES_PER_ROW))
+}
+
+/// Peak memory of the relaxation per cell, bytes: Clarabel's "about 2 KiB a cell" (docs/cli.md,
+/// Limits), within its own limit of 500 000 cells ([`crate::relax`]).
+pub const RELAXED_BYTES_PER_CELL: u64 = 2048;
+
+/// Estimated peak memory of planning `cells` cells with `planner`, a field of `field_bytes`
+/// held, bytes.
+pub fn plan_memory_bytes(field_bytes: u64, cells: usize, planner: PlannerName) -> u64 {
+    let per_cell = match planner {
+        PlannerName::Dp | PlannerName::Mpc => PLAN_BYTES_PER_CELL,
+        PlannerName::Soft => SOFT_BYTES_PER_CELL,
+        PlannerName::Relaxed => RELAXED_BYTES_PER_CELL,
+    };
+    field_bytes.saturating_add((cells as u64).saturating_mul(per_cell))
+}
+
+/// The process's address-space limit (`ulimit -v`, RLIMIT_AS), bytes, if it has one.
+pub fn address_space_limit() -> Option<u64> {
+    #[cfg(unix)]
+    {
+        rustix::process::getrlimit(rustix::process::Resource::As).current
+    }
+    #[cfg(not(unix))]
+    {
+        None
+    }
+}
+
+/// `Ok` if work estimated to need `bytes` (plus [`BASE_ADDRESS_SPACE_BYTES`]) fits the
+/// process's address-space limit, else what it needs and the limit: the machine's limit, not
+/// the request's, so the caller reports a failure (exit 1), not bad input.
+pub fn fits_address_space(bytes: u64) -> Result<(), String> {
+    let needed = bytes.saturating_add(BASE_ADDRESS_SPACE_BYTES);
+    match address_space_limit() {
+        Some(limit) if needed > limit => Err(format!(
+            "needs about {} MB, more than this process's address-space limit of {} MB \
+             (ulimit -v); raise it or ask for less",
+            needed.div_ceil(1_000_000),
+            limit / 1_000_000
+        )),
+        _ => Ok(()),
+    }
+}
 
 /// Longest MPC window (`--horizon`), steps: the cost grows as K T n_z² (a year of hourly
 /// steps; a window of the whole record equals the DP).

@@ -15,7 +15,7 @@ use octcd::cli::{Cli, Command};
 use octcd::codesign::certify::CertifySettings;
 use octcd::commands::{self, CertifyRequest, OptimizeRequest, Progress, ReproduceRequest, Setup};
 use octcd::error::Error;
-use octcd::output::write_file;
+use octcd::output::write_file_with;
 use octcd::synth::SynthSettings;
 
 fn main() -> ExitCode {
@@ -63,9 +63,17 @@ fn usage(e: clap::Error) -> ExitCode {
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Plan(a) => {
-            let report = commands::plan(&a.setup.setup(a.design.design, a.planner).load()?)?;
-            let files = [("path.csv", report.path_csv())];
-            emit(&report, report.human(), a.setup.json, a.out, "plan.json", files)
+            let inputs = a.setup.setup(a.design.design, a.planner).load()?;
+            let report = commands::plan(&inputs)?;
+            let path_csv = |out: &mut dyn Write| report.write_path_csv(out).map_err(csv_io);
+            emit(
+                &report,
+                report.human(),
+                a.setup.json,
+                a.out,
+                "plan.json",
+                [("path.csv", &path_csv)],
+            )
         }
         Command::Optimize(a) => {
             let (inputs, m) = (a.search.load()?, &a.search.methods);
@@ -77,7 +85,9 @@ fn run(cli: Cli) -> Result<(), Error> {
                 threads: m.threads,
             };
             let report = with_progress(|p| commands::optimize(&inputs, &request, p))?;
-            let files = [("runs.csv", report.runs_csv()), ("history.csv", report.history_csv())];
+            let runs = |out: &mut dyn Write| write_text(out, report.runs_csv());
+            let history = |out: &mut dyn Write| write_text(out, report.history_csv());
+            let files: [(&str, &Writes); 2] = [("runs.csv", &runs), ("history.csv", &history)];
             emit(&report, report.human(), a.search.setup.json, a.out, "optimize.json", files)
         }
         Command::Sensitivity(a) => {
@@ -86,8 +96,15 @@ fn run(cli: Cli) -> Result<(), Error> {
                 a.span,
                 a.points,
             )?;
-            let files = [("sensitivity.csv", report.csv())];
-            emit(&report, report.human(), a.setup.json, a.out, "sensitivity.json", files)
+            let csv = |out: &mut dyn Write| write_text(out, report.csv());
+            emit(
+                &report,
+                report.human(),
+                a.setup.json,
+                a.out,
+                "sensitivity.json",
+                [("sensitivity.csv", &csv)],
+            )
         }
         Command::Certify(a) => {
             let (inputs, m) = (a.search.load()?, &a.search.methods);
@@ -194,30 +211,45 @@ fn with_progress<T>(
     result
 }
 
+/// What writes one output file's contents.
+type Writes<'a> = dyn Fn(&mut dyn Write) -> std::io::Result<()> + 'a;
+
 /// Writes the report's `files` and its JSON into `--out DIR` (when given), then prints the JSON
-/// or the human text on stdout.
+/// or the human text on stdout. Each is streamed to its file or to stdout; nothing is made that
+/// is not written.
 fn emit<R: serde::Serialize, const N: usize>(
     report: &R,
     human: String,
     as_json: bool,
     out: Option<PathBuf>,
     json_name: &str,
-    files: [(&str, Result<String, csv::Error>); N],
+    files: [(&str, &Writes<'_>); N],
 ) -> Result<(), Error> {
-    let text = json(report)?;
     if let Some(dir) = out {
         let at = |name: &str| dir.join(name);
         std::fs::create_dir_all(&dir)
             .map_err(|e| Error::io(format_args!("--out {}", dir.display()), e))?;
-        for (name, contents) in files {
-            let contents = contents.map_err(|e| Error::Failed(format!("{name}: {e}")))?;
-            write_file(&at(name), contents.as_bytes())
+        for (name, write) in files {
+            write_file_with(&at(name), write)
                 .map_err(|e| Error::io(format_args!("--out {}", at(name).display()), e))?;
         }
-        write_file(&at(json_name), text.as_bytes())
+        write_file_with(&at(json_name), |w| write_json(w, report))
             .map_err(|e| Error::io(format_args!("--out {}", at(json_name).display()), e))?;
     }
-    print_stdout(if as_json { &text } else { &human })
+    if as_json {
+        let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
+        write_json(&mut stdout, report)
+            .and_then(|()| stdout.flush())
+            .map_err(|e| Error::io("stdout", e))
+    } else {
+        print_stdout(&human)
+    }
+}
+
+/// Writes `value` to `out` as pretty JSON with a final newline.
+fn write_json<T: serde::Serialize>(mut out: &mut dyn Write, value: &T) -> std::io::Result<()> {
+    serde_json::to_writer_pretty(&mut out, value).map_err(std::io::Error::from)?;
+    out.write_all(b"\n")
 }
 
 /// `value` as pretty JSON with a final newline.
@@ -225,6 +257,20 @@ fn json<T: serde::Serialize>(value: &T) -> Result<String, Error> {
     serde_json::to_string_pretty(value)
         .map(|t| t + "\n")
         .map_err(|e| Error::Failed(format!("cannot write JSON: {e}")))
+}
+
+/// Writes a table made whole (a few rows) to `out`.
+fn write_text(out: &mut dyn Write, text: Result<String, csv::Error>) -> std::io::Result<()> {
+    out.write_all(text.map_err(csv_io)?.as_bytes())
+}
+
+/// A CSV writer's error as an I/O error.
+fn csv_io(e: csv::Error) -> std::io::Error {
+    let message = e.to_string();
+    match e.into_kind() {
+        csv::ErrorKind::Io(e) => e,
+        _ => std::io::Error::other(message),
+    }
 }
 
 /// Prints to stdout, reporting a closed pipe as an error the caller ends quietly on.

@@ -13,28 +13,47 @@ use crate::error::Error;
 /// Writes `contents` to `path` (see the module docs), leaving no temporary file behind on an
 /// error.
 pub fn write_file(path: &Path, contents: &[u8]) -> io::Result<()> {
+    write_file_with(path, |out| out.write_all(contents))
+}
+
+/// [`write_file`] of what `write` writes, streamed through a buffer (a report of millions of
+/// rows is never held whole).
+pub fn write_file_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> io::Result<()> {
     match fs::metadata(path) {
         Ok(meta) if meta.is_dir() => {
             return Err(io::Error::new(io::ErrorKind::IsADirectory, "is a folder"));
         }
         // A device, FIFO or socket: write into it, as a shell redirection would.
         Ok(meta) if !meta.is_file() => {
-            let mut file = fs::OpenOptions::new().write(true).open(path)?;
-            return file.write_all(contents);
+            let mut file = io::BufWriter::new(fs::OpenOptions::new().write(true).open(path)?);
+            write(&mut file)?;
+            return file.flush();
         }
         _ => {}
     }
-    write_atomically(&resolve_links(path)?, contents)
+    write_atomically_with(&resolve_links(path)?, write)
 }
 
 /// Writes `contents` to `path` through a temporary file in the same folder, then renames it
 /// into place, so an interrupted run leaves either the old file or the new one. `path` itself
 /// is replaced: [`write_file`] resolves links first.
 pub fn write_atomically(path: &Path, contents: &[u8]) -> io::Result<()> {
+    write_atomically_with(path, |out| out.write_all(contents))
+}
+
+/// [`write_atomically`] of what `write` writes, through a buffer.
+fn write_atomically_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> io::Result<()> {
     let temp = sibling(path, "tmp");
     let result = (|| {
-        let mut file = fs::File::create(&temp)?;
-        file.write_all(contents)?;
+        let mut file = io::BufWriter::new(fs::File::create(&temp)?);
+        write(&mut file)?;
+        let file = file.into_inner().map_err(io::IntoInnerError::into_error)?;
         file.sync_all()?;
         fs::rename(&temp, path)
     })();

@@ -1,7 +1,12 @@
 //! What a run reports: the `plan` result as JSON (docs/cli.md "plan --json"), as a short human
 //! summary, and its path as CSV.
+//!
+//! The plan's path is never held as rows: [`PathRows`] keeps the cells and the depth indices and
+//! makes each row as it is serialized, so a report of 10 million cells costs no more memory than
+//! the plan itself, and the JSON and CSV go straight to their writer.
 
 use serde::Serialize;
+use serde::ser::SerializeSeq;
 use std::fmt::Write as _;
 
 use crate::cells::Cells;
@@ -25,11 +30,11 @@ pub struct Timing {
 
 /// One step of a planned path.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PathPoint {
+pub struct PathPoint<'a> {
     /// Hours since the first step.
     pub time_h: f64,
     /// The time stamp as written in the data.
-    pub time: String,
+    pub time: &'a str,
     /// Depth, m.
     pub depth_m: f64,
     /// Current speed at that depth, m/s.
@@ -50,7 +55,7 @@ pub struct PathPoint {
 
 /// The result of `octcd plan`: the docs/cli.md fields and a few more.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PlanReport {
+pub struct PlanReport<'a> {
     /// Where the current data came from.
     pub currents: String,
     /// The design evaluated.
@@ -89,8 +94,68 @@ pub struct PlanReport {
     /// With `--planner soft`: the soft DP's values (docs/cli.md fields at the top level).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub soft: Option<SoftReport>,
-    /// The path, one point per step.
-    pub path: Vec<PathPoint>,
+    /// The path, one point per step, made as it is serialized.
+    pub path: PathRows<'a>,
+}
+
+/// A planned path and what its rows are made of: serialized as a sequence of [`PathPoint`]s,
+/// each made when it is written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathRows<'a> {
+    /// The cells the path was planned on.
+    cells: Cells<'a>,
+    /// The field of the cells, for the time stamps.
+    field: &'a CurrentField,
+    /// Depth index at each step.
+    path: Vec<usize>,
+}
+
+impl<'a> PathRows<'a> {
+    /// The rows of `path` on `cells` (one depth index per step), timed by `field`.
+    pub fn new(cells: Cells<'a>, field: &'a CurrentField, path: Vec<usize>) -> PathRows<'a> {
+        PathRows { cells, field, path }
+    }
+
+    /// Number of rows: the steps.
+    pub fn len(&self) -> usize {
+        self.path.len()
+    }
+
+    /// Whether the path has no step.
+    pub fn is_empty(&self) -> bool {
+        self.path.is_empty()
+    }
+
+    /// The rows, one per step.
+    pub fn points(&self) -> impl Iterator<Item = PathPoint<'_>> + '_ {
+        let (cells, path) = (&self.cells, &self.path);
+        step_powers(cells, path).enumerate().map(move |(k, p)| {
+            let cell = cells.at(k, path[k]);
+            PathPoint {
+                time_h: self.field.times_h[k],
+                time: &self.field.time_labels[k],
+                depth_m: cells.grid.depths_m[path[k]],
+                speed_m_s: cells.grid.speed_m_s[cell],
+                fill_fraction: cells.fill_fraction[cell],
+                in_envelope: cells.in_envelope[k],
+                p_oct_kw: p.p_oct_kw,
+                p_hd_kw: p.p_hd_kw,
+                p_cd_kw: p.p_cd_kw,
+                p_net_kw: p.net_kw(),
+            }
+        })
+    }
+}
+
+impl Serialize for PathRows<'_> {
+    /// As a sequence of [`PathPoint`]s, made one at a time.
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut seq = serializer.serialize_seq(Some(self.len()))?;
+        for point in self.points() {
+            seq.serialize_element(&point)?;
+        }
+        seq.end()
+    }
 }
 
 /// What `plan --planner relaxed` adds (docs/cli.md): the LP bound, the smoothed value and its
@@ -214,32 +279,15 @@ pub struct PlanContext<'a> {
     pub timing: Timing,
 }
 
-impl PlanReport {
-    /// Collects the report of `path` on `cells`.
+impl<'a> PlanReport<'a> {
+    /// The report of `path` on `cells`, which it keeps to make the path's rows when they are
+    /// written.
     pub fn new(
-        context: PlanContext<'_>,
-        cells: &Cells<'_>,
-        path: &[usize],
+        context: PlanContext<'a>,
+        cells: Cells<'a>,
+        path: Vec<usize>,
         summary: &PathSummary,
     ) -> Self {
-        let points = step_powers(cells, path)
-            .enumerate()
-            .map(|(k, p)| {
-                let cell = cells.at(k, path[k]);
-                PathPoint {
-                    time_h: context.field.times_h[k],
-                    time: context.field.time_labels[k].clone(),
-                    depth_m: cells.grid.depths_m[path[k]],
-                    speed_m_s: cells.grid.speed_m_s[cell],
-                    fill_fraction: cells.fill_fraction[cell],
-                    in_envelope: cells.in_envelope[k],
-                    p_oct_kw: p.p_oct_kw,
-                    p_hd_kw: p.p_hd_kw,
-                    p_cd_kw: p.p_cd_kw,
-                    p_net_kw: p.net_kw(),
-                }
-            })
-            .collect();
         PlanReport {
             currents: context.currents.to_string(),
             design: context.design,
@@ -259,7 +307,7 @@ impl PlanReport {
             timing_s: context.timing,
             relaxed: None,
             soft: None,
-            path: points,
+            path: PathRows::new(cells, context.field, path),
         }
     }
 
@@ -346,9 +394,14 @@ impl PlanReport {
         s
     }
 
-    /// The path as CSV, one row per step.
-    pub fn path_csv(&self) -> Result<String, csv::Error> {
-        csv_table(&self.path)
+    /// Writes the path as CSV to `out`, one row per step, through a buffer.
+    pub fn write_path_csv(&self, out: impl std::io::Write) -> Result<(), csv::Error> {
+        let mut writer = csv::Writer::from_writer(std::io::BufWriter::new(out));
+        for point in self.path.points() {
+            writer.serialize(point)?;
+        }
+        writer.flush()?;
+        Ok(())
     }
 }
 

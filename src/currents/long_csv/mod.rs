@@ -379,7 +379,7 @@ fn read_rows(
 /// time with the bins of the first; then builds the field with [`CurrentField::new`] and
 /// locates any rule it breaks at the row, or the first row of the time stamp, concerned.
 fn assemble(name: &str, header: &Header, rows: Rows) -> Result<CurrentField, CurrentsError> {
-    let Rows { mut rows, labels } = rows;
+    let Rows { mut rows, mut labels } = rows;
     if rows.is_empty() {
         return Err(CurrentsError::Empty(at(name, None)));
     }
@@ -426,7 +426,8 @@ fn assemble(name: &str, header: &Header, rows: Rows) -> Result<CurrentField, Cur
     }
 
     let field = CurrentField::new(
-        groups.iter().map(|g| label_of(&g[0]).clone()).collect(),
+        // Moved, not copied: one label per step, so a copy would double them at the peak.
+        groups.iter().map(|g| std::mem::take(&mut labels[g[0].label as usize])).collect(),
         groups.iter().map(|g| g[0].time_h).collect(),
         bins,
         rows.iter().map(|r| r.speed_m_s).collect(),
