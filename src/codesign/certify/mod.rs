@@ -299,8 +299,9 @@ pub struct Certificate {
     pub gap: f64,
     /// Boxes bounded, the root included.
     pub boxes: usize,
-    /// Exact planner runs: box centres and seeds (those cut short by the time limit
-    /// included).
+    /// Exact planner runs of the search: box centres and the seed designs it was given to
+    /// evaluate, those cut short by the time limit included (points already evaluated, such as
+    /// `octcd certify`'s seeding results, are not run again).
     pub inner_evaluations: usize,
     /// Wall time, s, from [`CertifySettings::started`] (the command's start: seeding included)
     /// to the end of the search.
