@@ -185,11 +185,15 @@ impl Setup {
         };
         let transitions = limits::planner_transitions(field.steps(), depths, window);
         if transitions > limits::MAX_PLANNER_TRANSITIONS {
-            let named =
-                |flag: &str, value: Option<usize>, key: &str, of_scenario: usize| match value {
-                    Some(v) => format!("{flag} {v}"),
-                    None => format!("{} (planner.{key} = {of_scenario})", located("planner", key)),
-                };
+            let named = |flag: &str, value: Option<usize>, key: &str, of_scenario: usize| match (
+                value, &text,
+            ) {
+                (Some(v), _) => format!("{flag} {v}"),
+                (None, Some(_)) => {
+                    format!("{} (planner.{key} = {of_scenario})", located("planner", key))
+                }
+                (None, None) => format!("{flag} {of_scenario} (the default)"),
+            };
             let settings = &scenario.planner;
             return Err(Error::Input(format!(
                 "{}, {}: the MPC would make {transitions:.2e} transitions ({} steps × horizon \
