@@ -8,7 +8,7 @@
 //! println!("{}", report.human());
 //! ```
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -24,7 +24,7 @@ use crate::error::Error;
 use crate::limits;
 use crate::model::{Design, InvalidSetting, MassBreakdown};
 use crate::output::{OutputFile, OutputSet};
-use crate::plan::{self, Planner, PlannerKind};
+use crate::plan::{self, Deadline, Planner, PlannerKind};
 use crate::relax::{RelaxMode, Relaxation, RelaxedPlanner};
 use crate::report::{
     GradientReport, OptimizeReport, PlanContext, PlanReport, RelaxedReport, SensitivityReport,
@@ -89,6 +89,9 @@ pub struct Inputs {
     pub grid: SpeedGrid,
     /// Seconds spent reading and validating.
     pub load_s: f64,
+    /// When [`Setup::load`] started: the start of the command, from which `certify
+    /// --time-limit-s` counts.
+    pub started: Instant,
 }
 
 /// The `--design` flag's design checked against the scenario's base, or the scenario's design.
@@ -114,6 +117,7 @@ impl Setup {
     /// Reads the scenario (or the paper's defaults), applies and checks the flags, reads the
     /// data and puts it on the planning grid.
     pub fn load(&self) -> Result<Inputs, Error> {
+        let command_started = Instant::now();
         let (mut scenario, text) = match &self.scenario {
             Some(path) => {
                 let (scenario, text) = Scenario::from_path_with_text(path)?;
@@ -143,23 +147,34 @@ impl Setup {
                 format!("{}: planner.kind = {}", located("planner", "kind"), scenario.planner.kind)
             }
         };
+        // The flags go through the scenario's own check of these values
+        // (`PlannerSettings::validate`): one rule for both, the error naming where the value
+        // came from.
         let settings = &mut scenario.planner;
-        if let Some(horizon) = self.horizon {
-            limits::within(horizon, 1, limits::MAX_HORIZON_STEPS)
-                .map_err(|m| Error::input("--horizon", m))?;
-            settings.horizon_steps = horizon;
-        }
-        if let Some(depths) = self.depths {
-            limits::within(depths, 2, limits::MAX_DEPTHS)
-                .map_err(|m| Error::input("--depths", m))?;
-            settings.depth_count = depths;
-        }
+        settings.horizon_steps = self.horizon.unwrap_or(settings.horizon_steps);
+        settings.depth_count = self.depths.unwrap_or(settings.depth_count);
+        settings.validate().map_err(|(key, message)| {
+            let flag = match key {
+                "horizon_steps" => self.horizon.map(|_| "--horizon"),
+                _ => self.depths.map(|_| "--depths"),
+            };
+            match flag {
+                Some(flag) => Error::input(flag, message),
+                None => {
+                    Error::input(located("planner", key), format_args!("planner.{key}: {message}"))
+                }
+            }
+        })?;
         self.smoothing.apply(&mut scenario)?;
 
         let started = Instant::now();
         let (field, source) = match &self.currents {
             Some(path) => {
-                (CurrentField::from_path(path)?, crate::input::escape(&path.display().to_string()))
+                let name = crate::input::escape(&path.display().to_string());
+                if limits::address_space_limit().is_some() {
+                    read_fits(path, &name)?;
+                }
+                (CurrentField::from_path(path)?, name)
             }
             None => (CurrentField::embedded_default(), EMBEDDED_DEFAULT_NAME.to_string()),
         };
@@ -178,6 +193,42 @@ impl Setup {
         let named = self.currents.as_ref().map_or(EMBEDDED_DEFAULT_NAME.to_string(), |p| {
             crate::input::path(&p.display().to_string())
         });
+        let window = match scenario.planner.kind {
+            PlannerName::Mpc => Some(scenario.planner.horizon_steps),
+            _ => None,
+        };
+        let transitions = limits::planner_transitions(field.steps(), depths, window);
+        if transitions > limits::MAX_PLANNER_TRANSITIONS {
+            let given = |flag: &str, value: Option<usize>, key: &str, of_scenario: usize| match (
+                value, &text,
+            ) {
+                (Some(v), _) => format!("{flag} {v}"),
+                (None, Some(_)) => {
+                    format!("{} (planner.{key} = {of_scenario})", located("planner", key))
+                }
+                (None, None) => format!("{flag} {of_scenario} (the default)"),
+            };
+            let settings = &scenario.planner;
+            return Err(Error::Input(format!(
+                "{}, {}: the MPC would make {transitions:.2e} transitions ({} steps × horizon \
+                 {} × {depths}² depths), more than the limit of {:.0e} (about 100 s); use a \
+                 shorter --horizon, fewer --depths or a shorter record",
+                given("--horizon", self.horizon, "horizon_steps", settings.horizon_steps),
+                given("--depths", self.depths, "depth_count", depths),
+                field.steps(),
+                settings.horizon_steps.min(field.steps()),
+                limits::MAX_PLANNER_TRANSITIONS as f64,
+            )));
+        }
+        let field_bytes = (field.speed_m_s.len() * 8 + field.steps() * 64) as u64;
+        let planner = scenario.planner.kind;
+        limits::fits_address_space(limits::plan_memory_bytes(field_bytes, cells, planner))
+            .map_err(|m| {
+                Error::Failed(format!(
+                    "{} steps × {depths} depths = {cells} cells: {m}",
+                    field.steps()
+                ))
+            })?;
         let grid = SpeedGrid::new(&field, &scenario.constants, depths)
             .map_err(|e| Error::input(format_args!("{named}, column depth_m"), e))?;
         let load_s = started.elapsed().as_secs_f64();
@@ -191,8 +242,41 @@ impl Setup {
             named,
             grid,
             load_s,
+            started: command_started,
         })
     }
+}
+
+/// Checks that reading the current file at `path` fits the process's address-space limit:
+/// its size and its lines, counted through a small buffer, give the estimate
+/// ([`limits::read_memory_bytes`]). A file that cannot be read is left to the reader to report.
+fn read_fits(path: &Path, name: &str) -> Result<(), Error> {
+    use std::io::Read;
+    // Only a regular file: a pipe's data would be consumed, a device has no end.
+    match std::fs::metadata(path) {
+        Ok(meta) if meta.is_file() => {}
+        _ => return Ok(()),
+    }
+    let Ok(mut file) = std::fs::File::open(path) else { return Ok(()) };
+    let (mut bytes, mut lines) = (0u64, 0u64);
+    let mut buffer = vec![0u8; 1 << 16];
+    loop {
+        match file.read(&mut buffer) {
+            Ok(0) => break,
+            Ok(n) => {
+                bytes += n as u64;
+                lines += buffer[..n].iter().filter(|&&b| b == b'\n').count() as u64;
+                // Past the reader's own limit it refuses the file by itself.
+                if bytes > crate::currents::MAX_INPUT_BYTES {
+                    return Ok(());
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(_) => return Ok(()),
+        }
+    }
+    limits::fits_address_space(limits::read_memory_bytes(bytes, lines + 1))
+        .map_err(|m| Error::Failed(format!("{name}: reading {bytes} bytes of {lines} lines {m}")))
 }
 
 impl Smoothing {
@@ -307,7 +391,7 @@ impl Inputs {
 }
 
 /// `octcd plan`: one design, one dataset, one planner.
-pub fn plan(inputs: &Inputs) -> Result<PlanReport, Error> {
+pub fn plan(inputs: &Inputs) -> Result<PlanReport<'_>, Error> {
     let (constants, design) = (&inputs.scenario.constants, inputs.design);
     let settings = &inputs.scenario.planner;
     let started = Instant::now();
@@ -370,7 +454,7 @@ pub fn plan(inputs: &Inputs) -> Result<PlanReport, Error> {
         horizon,
         timing: Timing { load: inputs.load_s, plan: started.elapsed().as_secs_f64() },
     };
-    let mut report = PlanReport::new(context, &cells, &path, &summary);
+    let mut report = PlanReport::new(context, cells, path, &summary);
     report.relaxed = relaxed;
     report.soft = soft;
     Ok(report)
@@ -464,6 +548,18 @@ pub fn optimize(
     request: &OptimizeRequest,
     progress: &mut (dyn FnMut(Progress<'_>) + Send),
 ) -> Result<OptimizeReport, Error> {
+    optimize_until(inputs, request, Deadline::NONE, progress)
+}
+
+/// [`optimize`] that stops at `deadline` (the seeding of `certify`): the method running then is
+/// cut short and keeps the best design it evaluated exactly ([`methods::run`]); one that had
+/// evaluated none, and the methods after it, are left out, each said in a progress line.
+fn optimize_until(
+    inputs: &Inputs,
+    request: &OptimizeRequest,
+    deadline: Deadline,
+    progress: &mut (dyn FnMut(Progress<'_>) + Send),
+) -> Result<OptimizeReport, Error> {
     request.validate()?;
     let planner = inputs.exact_planner()?;
     let (pool, threads) = pool(request.threads)?;
@@ -475,15 +571,30 @@ pub fn optimize(
     let mut runs = Vec::new();
     for &method in &request.methods {
         let objective =
-            ExactObjective::new(&inputs.grid, &inputs.scenario.constants, &space, planner);
+            ExactObjective::new(&inputs.grid, &inputs.scenario.constants, &space, planner)
+                .with_deadline(deadline);
         let kind = method.is_smoothed().then_some(request.surrogate);
         let label = methods::label(method, kind);
+        if deadline.passed() {
+            progress(Progress::Line(format!("{label}: not run, the time limit has passed")));
+            continue;
+        }
         progress(Progress::Stage { label: label.clone(), counter: objective.counter.clone() });
         let surrogate = surrogate.as_ref().map(|s| s as &Mutex<dyn Surrogate + '_>);
-        let run = pool
-            .install(|| methods::run(method, &objective, surrogate, &request.settings))
-            .map_err(|e| Error::Failed(format!("{label}: {e}")))?;
-        runs.push(run);
+        match pool.install(|| methods::run(method, &objective, surrogate, &request.settings)) {
+            Ok(run) => {
+                if deadline.passed() {
+                    progress(Progress::Line(format!(
+                        "{label}: cut short by the time limit, with its best design so far"
+                    )));
+                }
+                runs.push(run);
+            }
+            Err(_) if deadline.passed() => progress(Progress::Line(format!(
+                "{label}: cut short by the time limit before it evaluated a design exactly"
+            ))),
+            Err(e) => return Err(Error::Failed(format!("{label}: {e}"))),
+        }
     }
     Ok(OptimizeReport {
         currents: inputs.source.clone(),
@@ -657,6 +768,11 @@ pub fn certify(
         ));
     }
     let space = inputs.search_space(&request.vars)?;
+    // The time limit counts from the command's start: reading, seeding and the search. Seeding
+    // cut short by it keeps each method's best exact design so far; the branch and bound then
+    // bounds the root box, takes those designs as its incumbent and stops by the time limit.
+    let settings = CertifySettings { started: Some(inputs.started), ..*s };
+    let deadline = Deadline::after(inputs.started, s.time_limit_s);
     let seeds = if request.seed_from.is_empty() {
         Vec::new()
     } else {
@@ -667,22 +783,18 @@ pub fn certify(
             settings: request.optimize,
             threads: request.threads,
         };
-        optimize(inputs, &seeding, progress)?.runs
+        optimize_until(inputs, &seeding, deadline, progress)?.runs
     };
     let (pool, _) = pool(request.threads)?;
-    let designs: Vec<Design> = seeds.iter().map(|r| r.best.design).collect();
+    // The seeds' best points were evaluated exactly by this planner on this grid.
+    let verified: Vec<ExactPoint> = seeds.iter().map(|r| r.best).collect();
     progress(Progress::Stage { label: "branch and bound".into(), counter: Counter::default() });
+    let problem = (&inputs.grid, &inputs.scenario.constants, &space, planner);
     let certificate = pool
         .install(|| {
-            certify::certify(
-                &inputs.grid,
-                &inputs.scenario.constants,
-                &space,
-                planner,
-                &designs,
-                s,
-                &mut |p| progress(Progress::Certify(p)),
-            )
+            certify::search(problem, (&[], &verified), &settings, &mut |p| {
+                progress(Progress::Certify(p))
+            })
         })
         .map_err(|e| match e {
             certify::CertifyError::Setting(_) | certify::CertifyError::SeedOutsideBox { .. } => {

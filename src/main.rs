@@ -99,9 +99,10 @@ fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Plan(a) => {
             let out = optional_set(&a.out, a.force.force, &a.setup)?;
-            let report = commands::plan(&a.setup.setup(a.design.design, a.planner).load()?)?;
-            let files = [("path.csv", report.path_csv())];
-            emit(&report, report.human(), a.setup.json, out, "plan.json", files)
+            let inputs = a.setup.setup(a.design.design, a.planner).load()?;
+            let report = commands::plan(&inputs)?;
+            let path_csv = |out: &mut dyn Write| report.write_path_csv(out).map_err(csv_io);
+            emit(&report, report.human(), a.setup.json, out, "plan.json", [("path.csv", &path_csv)])
         }
         Command::Optimize(a) => {
             let out = optional_set(&a.out, a.force.force, &a.search.setup)?;
@@ -114,7 +115,9 @@ fn run(cli: Cli) -> Result<(), Error> {
                 threads: m.threads,
             };
             let report = with_progress(quiet, |p| commands::optimize(&inputs, &request, p))?;
-            let files = [("runs.csv", report.runs_csv()), ("history.csv", report.history_csv())];
+            let runs = |out: &mut dyn Write| write_text(out, report.runs_csv());
+            let history = |out: &mut dyn Write| write_text(out, report.history_csv());
+            let files: [(&str, &Writes); 2] = [("runs.csv", &runs), ("history.csv", &history)];
             emit(&report, report.human(), a.search.setup.json, out, "optimize.json", files)
         }
         Command::Sensitivity(a) => {
@@ -124,8 +127,15 @@ fn run(cli: Cli) -> Result<(), Error> {
                 a.span,
                 a.points,
             )?;
-            let files = [("sensitivity.csv", report.csv())];
-            emit(&report, report.human(), a.setup.json, out, "sensitivity.json", files)
+            let csv = |out: &mut dyn Write| write_text(out, report.csv());
+            emit(
+                &report,
+                report.human(),
+                a.setup.json,
+                out,
+                "sensitivity.json",
+                [("sensitivity.csv", &csv)],
+            )
         }
         Command::Certify(a) => {
             let out = optional_set(&a.out, a.force.force, &a.search.setup)?;
@@ -206,28 +216,43 @@ fn with_progress<T>(
     command(&mut |p| reporter.report(p))
 }
 
+/// What writes one output file's contents.
+type Writes<'a> = dyn Fn(&mut dyn Write) -> std::io::Result<()> + 'a;
+
 /// Writes the report's `files` and its JSON into the `--out` set (when given) and swaps it in,
-/// then prints the JSON or the human text on stdout.
+/// then prints the JSON or the human text on stdout. Each is streamed to its file or to stdout;
+/// nothing is made that is not written.
 fn emit<R: serde::Serialize, const N: usize>(
     report: &R,
     human: String,
     as_json: bool,
     out: Option<OutputSet>,
     json_name: &str,
-    files: [(&str, Result<String, csv::Error>); N],
+    files: [(&str, &Writes<'_>); N],
 ) -> Result<(), Error> {
-    let text = json(report)?;
     if let Some(set) = out {
-        for (name, contents) in files {
-            let contents = contents.map_err(|e| Error::Failed(format!("{name}: {e}")))?;
-            set.write_with(name, |w| w.write_all(contents.as_bytes()))?;
+        for (name, write) in files {
+            set.write_with(name, write)?;
         }
-        set.write_with(json_name, |w| w.write_all(text.as_bytes()))?;
+        set.write_with(json_name, |w| write_json(w, report))?;
         if let Some(note) = set.commit()? {
             diag!("octcd: {note}");
         }
     }
-    print_stdout(if as_json { &text } else { &human })
+    if as_json {
+        let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
+        write_json(&mut stdout, report)
+            .and_then(|()| stdout.flush())
+            .map_err(|e| Error::io("stdout", e))
+    } else {
+        print_stdout(&human)
+    }
+}
+
+/// Writes `value` to `out` as pretty JSON with a final newline.
+fn write_json<T: serde::Serialize>(mut out: &mut dyn Write, value: &T) -> std::io::Result<()> {
+    serde_json::to_writer_pretty(&mut out, value).map_err(std::io::Error::from)?;
+    out.write_all(b"\n")
 }
 
 /// `value` as pretty JSON with a final newline.
@@ -235,6 +260,20 @@ fn json<T: serde::Serialize>(value: &T) -> Result<String, Error> {
     serde_json::to_string_pretty(value)
         .map(|t| t + "\n")
         .map_err(|e| Error::Failed(format!("cannot write JSON: {e}")))
+}
+
+/// Writes a table made whole (a few rows) to `out`.
+fn write_text(out: &mut dyn Write, text: Result<String, csv::Error>) -> std::io::Result<()> {
+    out.write_all(text.map_err(csv_io)?.as_bytes())
+}
+
+/// A CSV writer's error as an I/O error.
+fn csv_io(e: csv::Error) -> std::io::Error {
+    let message = e.to_string();
+    match e.into_kind() {
+        csv::ErrorKind::Io(e) => e,
+        _ => std::io::Error::other(message),
+    }
 }
 
 /// Prints to stdout, reporting a closed pipe as an error the caller ends quietly on.
