@@ -50,8 +50,8 @@ enum Found {
     Absent,
     /// An empty folder, or a set whose manifest lists all it holds.
     Replaceable,
-    /// A folder holding `entry`, which no manifest lists.
-    Foreign { entry: String },
+    /// A folder holding `entry`, which no manifest lists; `manifest` tells whether it has one.
+    Foreign { entry: String, manifest: bool },
 }
 
 /// An output folder being built (see the module docs). Dropped without [`OutputSet::commit`], it
@@ -85,10 +85,10 @@ impl OutputSet {
         let io = |e: io::Error| Error::io(&flag, e);
         let resolved = resolve_links(target).map_err(io)?;
         check_place(&resolved, &flag, &request)?;
-        if let Found::Foreign { entry } = inspect(&resolved).map_err(io)?
+        if let found @ Found::Foreign { .. } = inspect(&resolved).map_err(io)?
             && !request.force
         {
-            return Err(foreign(&flag, &entry));
+            return Err(foreign(&flag, &found));
         }
         let parent = parent_of(&resolved);
         let made = temp::create_parents(parent).map_err(io)?;
@@ -152,7 +152,9 @@ impl OutputSet {
                     Ok(false) => Some(self.keep_aside(&self.fresh.clone()).map_err(io)?),
                 }
             }
-            Found::Foreign { entry } if !self.request.force => return Err(foreign(&flag, &entry)),
+            found @ Found::Foreign { .. } if !self.request.force => {
+                return Err(foreign(&flag, &found));
+            }
             Found::Foreign { .. } => {
                 let note = self.keep_aside(&self.target.clone()).map_err(io)?;
                 step("rename").and_then(|()| rename_new(&self.fresh, &self.target)).map_err(io)?;
@@ -188,7 +190,7 @@ impl OutputSet {
         let name = name.unwrap_or_default();
         for n in 1..1000 {
             let suffix = if n == 1 { ".old".to_string() } else { format!(".old-{n}") };
-            let aside = parent_of(&self.target).join(format!("{name}{suffix}"));
+            let aside = self.target.with_file_name(format!("{name}{suffix}"));
             if fs::symlink_metadata(&aside).is_err() {
                 rename_new(from, &aside)?;
                 return Ok(format!(
@@ -254,13 +256,22 @@ fn check_place(target: &Path, flag: &str, request: &SetRequest) -> Result<(), Er
     Ok(())
 }
 
-/// The error for a folder octcd did not write.
-fn foreign(flag: &str, entry: &str) -> Error {
+/// The error for a folder octcd did not write (`found` is [`Found::Foreign`]).
+fn foreign(flag: &str, found: &Found) -> Error {
+    let what = match found {
+        Found::Foreign { entry, manifest: true } => {
+            format!("holds {}, which its manifest does not list", crate::input::echo(entry))
+        }
+        Found::Foreign { entry, manifest: false } => format!(
+            "holds {} and no {MANIFEST}: octcd did not write it (or wrote it before sets carried a manifest)",
+            crate::input::echo(entry)
+        ),
+        _ => "cannot be replaced".to_string(),
+    };
     Error::input(
         flag,
         format_args!(
-            "holds {}, which octcd did not write; name another folder, or pass --force to move the folder aside whole and write the set in its place",
-            crate::input::echo(entry)
+            "{what}; name another folder, or pass --force to move the folder aside whole and write the set in its place"
         ),
     )
 }
@@ -277,7 +288,7 @@ fn inspect(target: &Path) -> io::Result<Found> {
         let name = entry?.file_name().to_string_lossy().into_owned();
         let listed = manifest.as_ref().is_some_and(|m| name == MANIFEST || m.files.contains(&name));
         if !listed {
-            return Ok(Found::Foreign { entry: name });
+            return Ok(Found::Foreign { entry: name, manifest: manifest.is_some() });
         }
     }
     Ok(Found::Replaceable)
