@@ -529,8 +529,9 @@ impl StudyResults {
 /// What the results folder holds (its README.md, written with the rest).
 const FOLDER_README: &str = "# results
 
-Written whole by `octcd reproduce --out DIR` (docs/cli.md, `reproduce`); a new run replaces
-the folder. The numbers are the exact planner's (docs/model.md §8); P/m_t is in kW/kg.
+Written whole by `octcd reproduce --out DIR` (docs/cli.md, `reproduce`); a new run swaps in
+its own set, removing only the files `.octcd-manifest.json` lists (docs/cli.md, \"Output
+files\"). The numbers are the exact planner's (docs/model.md §8); P/m_t is in kW/kg.
 
 | file | what it holds |
 |---|---|
