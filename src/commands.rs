@@ -220,9 +220,8 @@ impl Setup {
                 limits::MAX_PLANNER_TRANSITIONS as f64,
             )));
         }
-        let field_bytes = (field.speed_m_s.len() * 8 + field.steps() * 64) as u64;
         let planner = scenario.planner.kind;
-        limits::fits_address_space(limits::plan_memory_bytes(field_bytes, cells, planner))
+        limits::fits_address_space(limits::plan_memory_bytes(field_bytes(&field), cells, planner))
             .map_err(|m| {
                 Error::Failed(format!(
                     "{} steps × {depths} depths = {cells} cells: {m}",
@@ -513,6 +512,35 @@ impl OptimizeRequest {
     }
 }
 
+/// The bytes a current field holds: its speeds and its time stamps' labels.
+fn field_bytes(field: &CurrentField) -> u64 {
+    (field.speed_m_s.len() * 8 + field.steps() * 64) as u64
+}
+
+/// Checks that `threads` exact evaluations at once, each with its own cells and DP tables, and
+/// a surrogate of `surrogate_bytes_per_cell` fit the process's address-space limit (docs/cli.md,
+/// "Limits"): [`Setup::load`] checked one plan.
+fn fits_workers(
+    inputs: &Inputs,
+    threads: usize,
+    surrogate_bytes_per_cell: u64,
+) -> Result<(), Error> {
+    let cells = inputs.grid.steps() * inputs.grid.depth_count();
+    let per_cell = limits::PLAN_BYTES_PER_CELL * threads as u64 + surrogate_bytes_per_cell;
+    let bytes = field_bytes(&inputs.field).saturating_add(per_cell.saturating_mul(cells as u64));
+    limits::fits_address_space(bytes).map_err(|m| {
+        Error::Failed(format!("{threads} threads (--threads) on {cells} cells each: {m}"))
+    })
+}
+
+/// The surrogate's memory per cell, bytes ([`limits`]).
+fn surrogate_bytes_per_cell(kind: SurrogateKind) -> u64 {
+    match kind {
+        SurrogateKind::Soft => limits::SOFT_BYTES_PER_CELL,
+        SurrogateKind::Qp => limits::RELAXED_BYTES_PER_CELL,
+    }
+}
+
 /// A thread pool of `threads` workers (or every core).
 fn pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize), Error> {
     let threads = limits::threads(threads).map_err(|m| Error::input("--threads", m))?;
@@ -563,8 +591,11 @@ fn optimize_until(
     request.validate()?;
     let planner = inputs.exact_planner()?;
     let (pool, threads) = pool(request.threads)?;
+    let smoothed = request.methods.iter().any(|m| m.is_smoothed());
+    let surrogate_bytes = if smoothed { surrogate_bytes_per_cell(request.surrogate) } else { 0 };
+    fits_workers(inputs, threads, surrogate_bytes)?;
     let space = inputs.search_space(&request.vars)?;
-    let surrogate = match request.methods.iter().any(|m| m.is_smoothed()) {
+    let surrogate = match smoothed {
         true => Some(surrogate(inputs, request.surrogate)?),
         false => None,
     };
@@ -785,7 +816,8 @@ pub fn certify(
         };
         optimize_until(inputs, &seeding, deadline, progress)?.runs
     };
-    let (pool, _) = pool(request.threads)?;
+    let (pool, threads) = pool(request.threads)?;
+    fits_workers(inputs, threads, 0)?;
     // The seeds' best points were evaluated exactly by this planner on this grid.
     let verified: Vec<ExactPoint> = seeds.iter().map(|r| r.best).collect();
     progress(Progress::Stage { label: "branch and bound".into(), counter: Counter::default() });
@@ -827,7 +859,11 @@ pub fn reproduce(
     progress: &mut (dyn FnMut(Progress<'_>) + Send),
 ) -> Result<(StudyResults, Option<String>), Error> {
     let planner = inputs.exact_planner()?;
-    let (pool, _) = pool(request.threads)?;
+    let (pool, threads) = pool(request.threads)?;
+    // The study runs both surrogates, one after the other.
+    let surrogates = surrogate_bytes_per_cell(SurrogateKind::Soft)
+        .max(surrogate_bytes_per_cell(SurrogateKind::Qp));
+    fits_workers(inputs, threads, surrogates)?;
     // The study's sweep is around the base design (Case I): checked before any of the work.
     let constants = &inputs.scenario.constants;
     let space = DesignSpace::new(constants, VarSet::all());

@@ -231,3 +231,18 @@ fn plan_without_json_streams_its_report_within_the_address_space_limit() {
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(r["path"].as_array().unwrap().len(), 300_000);
 }
+
+#[cfg(target_os = "linux")]
+#[test]
+fn optimize_threads_beyond_the_address_space_limit_are_refused_before_planning() {
+    // 300 000 steps × 17 depths: one plan (about 180 MB with the data) fits 600 MiB, four
+    // workers each with their own cells and DP tables (about 640 MB) do not. The check used to
+    // count one planner only.
+    let dir = tempfile::tempdir().unwrap();
+    let data = write(dir.path(), "d.csv", two_bin_csv(300_000).as_bytes());
+    let args = ["optimize", "--method", "ga", "--threads", "4", "--currents"];
+    let out = octcd_under(600 * 1024, &[&args[..], &[data.to_str().unwrap()]].concat());
+    let stderr = one_line(&out);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("4 threads (--threads)") && stderr.contains("ulimit -v"), "{stderr}");
+}
