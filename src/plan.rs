@@ -216,10 +216,7 @@ impl DpPlanner {
 
     /// The optimal path on the grid (ties to the shallower depth), with no deadline.
     pub fn solve(&mut self, cells: &Cells<'_>) -> Vec<usize> {
-        match self.solve_until(cells, Deadline::NONE) {
-            Ok(path) => path,
-            Err(DeadlinePassed) => unreachable!("Deadline::NONE never passes"),
-        }
+        unbounded(self.solve_until(cells, Deadline::NONE))
     }
 
     /// [`DpPlanner::solve`], or `Err` once `deadline` passes (read every
@@ -253,6 +250,11 @@ impl DpPlanner {
     }
 }
 
+/// The path of a plan made under [`Deadline::NONE`], which never passes.
+fn unbounded(plan: Result<Vec<usize>, DeadlinePassed>) -> Vec<usize> {
+    plan.unwrap_or_else(|DeadlinePassed| unreachable!("Deadline::NONE never passes"))
+}
+
 /// Receding-horizon MPC (docs/model.md §7): at each step, the exact DP over the next `horizon_steps`
 /// steps from the committed depth, with the measured speeds as the forecast; only the first
 /// depth is committed. A horizon of K or more steps gives the full-horizon DP's value.
@@ -284,10 +286,7 @@ impl MpcPlanner {
 impl MpcPlanner {
     /// The path the receding horizon commits to, step by step, with no deadline.
     pub fn solve(&mut self, cells: &Cells<'_>) -> Vec<usize> {
-        match self.solve_until(cells, Deadline::NONE) {
-            Ok(path) => path,
-            Err(DeadlinePassed) => unreachable!("Deadline::NONE never passes"),
-        }
+        unbounded(self.solve_until(cells, Deadline::NONE))
     }
 
     /// [`MpcPlanner::solve`], or `Err` once `deadline` passes: read before the first window
