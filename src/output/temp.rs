@@ -94,7 +94,8 @@ pub(crate) fn remove_stale(target: &Path) -> io::Result<Vec<PathBuf>> {
     let mut kept = Vec::new();
     for entry in fs::read_dir(parent_of(target))? {
         let entry = entry?;
-        if !entry.file_name().to_string_lossy().starts_with(&prefix) {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !name.strip_prefix(&prefix).is_some_and(is_pid_and_number) {
             continue;
         }
         let path = entry.path();
@@ -108,6 +109,13 @@ pub(crate) fn remove_stale(target: &Path) -> io::Result<Vec<PathBuf>> {
         }
     }
     Ok(kept)
+}
+
+/// Whether `text` is `PID-N`, the end of a temporary's name ([`temp_path`]): nothing else
+/// beside a target is taken for a temporary.
+fn is_pid_and_number(text: &str) -> bool {
+    let digits = |part: &str| !part.is_empty() && part.bytes().all(|b| b.is_ascii_digit());
+    text.split_once('-').is_some_and(|(pid, n)| digits(pid) && digits(n))
 }
 
 /// Removes one registered temporary: a folder being filled holds only what this run wrote.

@@ -223,6 +223,9 @@ fn what_dead_runs_left_is_removed_and_live_runs_are_left_alone() {
     fs::write(&dead_file, "half").unwrap();
     let live = OutputSet::prepare(&out, SetRequest::default()).unwrap();
     let live_dir = live.dir().to_path_buf();
+    // A user's file that only looks like a temporary is not one.
+    let lookalike = dir.path().join(".out.octcd-notes");
+    fs::write(&lookalike, "mine").unwrap();
     let other = dir.path().join("other"); // another target's temporaries are not ours
     let others = dir.path().join(".other.octcd-4000000-2");
     fs::create_dir(&others).unwrap();
@@ -230,6 +233,7 @@ fn what_dead_runs_left_is_removed_and_live_runs_are_left_alone() {
     assert!(!dead_dir.exists() && !dead_file.exists(), "the dead runs' temporaries");
     assert!(live_dir.exists(), "a live run's temporary is kept");
     assert!(others.exists() && !other.exists());
+    assert_eq!(fs::read_to_string(&lookalike).unwrap(), "mine");
     drop(live);
     assert!(!live_dir.exists());
 }
