@@ -308,16 +308,24 @@ pub(crate) fn remove_set(dir: &Path) -> io::Result<bool> {
         fs::remove_dir_all(dir)?;
         return Ok(true);
     };
-    for name in &manifest.files {
+    // A set holds files only, each named by one plain component: a manifest naming anything
+    // else (a folder, `..`, a path) was not written by octcd, and that entry is left alone.
+    for name in manifest.files.iter().filter(|n| is_plain_name(n)) {
         let path = dir.join(name);
         match fs::symlink_metadata(&path) {
-            Ok(meta) if meta.is_dir() => fs::remove_dir_all(&path)?,
-            Ok(_) => fs::remove_file(&path)?,
-            Err(_) => {}
+            Ok(meta) if !meta.is_dir() => fs::remove_file(&path)?,
+            _ => {}
         }
     }
     fs::remove_file(dir.join(MANIFEST))?;
     Ok(fs::remove_dir(dir).is_ok())
+}
+
+/// Whether `name` is one plain file name (not `.`, `..` or a path).
+fn is_plain_name(name: &str) -> bool {
+    let mut parts = Path::new(name).components();
+    matches!((parts.next(), parts.next()), (Some(std::path::Component::Normal(_)), None))
+        && !name.contains('/')
 }
 
 /// Removes the old set a swap left at `dir`: by its manifest, or, when it was an empty folder,

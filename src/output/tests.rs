@@ -261,3 +261,20 @@ fn writers_at_once_leave_one_whole_set() {
     assert_eq!(found[0].1, found[1].1, "both files from one writer: {found:?}");
     assert_eq!(names(dir.path()), ["oc"]);
 }
+
+/// A manifest that names a path outside its folder, or a folder, does not make octcd remove it.
+#[test]
+fn a_manifest_naming_paths_outside_its_folder_removes_nothing_there() {
+    let dir = tempfile::tempdir().unwrap();
+    let precious = dir.path().join("precious.txt");
+    fs::write(&precious, "keep").unwrap();
+    let stale = dir.path().join(".out.octcd-4000000-0");
+    fs::create_dir_all(stale.join("sub")).unwrap();
+    fs::write(stale.join("sub/inside.txt"), "keep too").unwrap();
+    let manifest =
+        r#"{"octcd_version": "0", "command": "x", "files": ["../precious.txt", "sub", ".."]}"#;
+    fs::write(stale.join(MANIFEST), manifest).unwrap();
+    write_set(&dir.path().join("out"), &[("a.csv", "a")]).unwrap();
+    assert_eq!(fs::read_to_string(&precious).unwrap(), "keep");
+    assert_eq!(fs::read_to_string(stale.join("sub/inside.txt")).unwrap(), "keep too");
+}
