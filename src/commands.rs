@@ -172,7 +172,7 @@ impl Setup {
             Some(path) => {
                 let name = crate::input::escape(&path.display().to_string());
                 if limits::address_space_limit().is_some() {
-                    read_fits(path, &name)?;
+                    read_fits(path, &crate::input::path(&name))?;
                 }
                 (CurrentField::from_path(path)?, name)
             }
@@ -190,9 +190,8 @@ impl Setup {
                 ),
             ));
         }
-        let named = self.currents.as_ref().map_or(EMBEDDED_DEFAULT_NAME.to_string(), |p| {
-            crate::input::path(&p.display().to_string())
-        });
+        // `source` is already escaped; messages cut it in the middle as well.
+        let named = crate::input::path(&source);
         let window = match scenario.planner.kind {
             PlannerName::Mpc => Some(scenario.planner.horizon_steps),
             _ => None,
