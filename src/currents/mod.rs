@@ -11,6 +11,14 @@
 //! [`MAX_CELLS`] rows.
 
 mod long_csv;
+mod netcdf;
+pub mod profiles;
+mod source;
+
+pub use source::{
+    Columns, DepthPositive, Loaded, Provenance, ReadOptions, Site, SitePick, UsedVariable,
+    is_netcdf_magic, load, load_csv_bytes,
+};
 
 use std::fmt;
 use std::io::Read;
@@ -340,6 +348,24 @@ pub enum CurrentsError {
     /// time steps, ...), located at the row (or first row of the time stamp) concerned.
     #[error("{0}: {1}")]
     Field(Location, FieldError),
+    /// The record cannot be put on a planning step (a long gap, a sparse bin, the band not
+    /// covered): [`profiles::regularize`]'s rules.
+    #[error("{0}: {1}")]
+    Record(Location, profiles::RecordError),
+    /// A NetCDF file that cannot be read, or whose variables break a convention: the file, the
+    /// variable if one is concerned, and the reason.
+    #[error("{file}{}: {reason}", .variable.as_ref().map_or(String::new(), |v| format!(", variable `{v}`")))]
+    Netcdf {
+        /// The file as the user named it.
+        file: String,
+        /// The variable concerned, echoed.
+        variable: Option<String>,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A reading flag that does not apply to the data's format.
+    #[error("{0}")]
+    Flag(String),
     /// A CSV-level problem (for example an unterminated quote).
     #[error("{0}: {1}")]
     Csv(Location, String),
@@ -499,7 +525,7 @@ impl CurrentField {
     /// Parses and validates long CSV text of at most [`MAX_INPUT_BYTES`]; `name` is used in
     /// error messages.
     pub fn from_csv_bytes(name: &str, bytes: &[u8]) -> Result<CurrentField, CurrentsError> {
-        long_csv::read(name, bytes)
+        Ok(load_csv_bytes(name, bytes, &ReadOptions::default())?.field)
     }
 
     /// Writes the field as long CSV (`time,depth_m,speed_m_s`), speeds to 0.1 mm/s.

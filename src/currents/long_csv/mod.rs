@@ -15,6 +15,27 @@ use super::{
 use crate::input::{clean_message, echo};
 use crate::model::{MAX_CURRENT_SPEED_M_S, MAX_OCEAN_DEPTH_M};
 
+/// Reads long CSV `bytes` named `name` into profiles. (Shim over [`read`] until the reader
+/// reads gaps itself.)
+pub(super) fn read_profiles(
+    name: &str,
+    bytes: &[u8],
+    _options: &super::ReadOptions,
+) -> Result<(super::profiles::Profiles, super::Provenance), CurrentsError> {
+    let field = read(name, bytes)?;
+    let utc = chrono::DateTime::parse_from_rfc3339(&field.time_labels[0]).is_ok();
+    let clock = if utc { super::profiles::Clock::Utc } else { super::profiles::Clock::Hours };
+    let profiles = super::profiles::Profiles {
+        clock,
+        times_h: field.times_h,
+        labels: Some(field.time_labels),
+        bin_depths_m: field.bin_depths_m,
+        speed_m_s: field.speed_m_s,
+    };
+    let provenance = super::Provenance { format: "long CSV".into(), ..Default::default() };
+    Ok((profiles, provenance))
+}
+
 /// Reads long CSV `bytes` named `name` into a validated field.
 pub(super) fn read(name: &str, bytes: &[u8]) -> Result<CurrentField, CurrentsError> {
     let text = check_text(name, bytes)?;

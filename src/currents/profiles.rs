@@ -1,0 +1,584 @@
+//! From the profiles a reader found to the field the planners see (docs/model.md §4, "Irregular
+//! and gappy data"): every reader (long CSV, NetCDF) hands over [`Profiles`], speeds at fixed
+//! depth bins at increasing times with NaN where a value is missing, and [`regularize`] puts
+//! them on a uniform planning step through [`CurrentField::new`].
+//!
+//! The rules, in the order they apply:
+//! 1. Profiles missing at every bin at the start or the end of the record are trimmed.
+//! 2. The planning step is `--step-minutes`, else the median step between profiles.
+//! 3. Each bin is resampled linearly in time onto the steps t_0 + k dt. A run of missing values
+//!    (a gap) of at most `max_gap` planning steps is filled by the same interpolation (at the
+//!    record's ends, by the nearest value); a longer gap, or a bin with more than
+//!    [`MAX_MISSING_FRACTION`] of its values missing, makes the bin unusable.
+//! 4. An unusable bin outside the band is dropped; one the band needs (inside [z_min, z_max],
+//!    or the nearest above z_min or below z_max) is refused, naming the gap's time span or its
+//!    missing fraction. Valid data that end above z_max (or start below z_min) are refused,
+//!    naming the depth where they end.
+//!
+//! A record that is already uniform and complete, on its own step, is taken as it is: its time
+//! stamps as written, its values unchanged.
+
+use std::fmt;
+
+use super::{CurrentField, FieldError, MAX_CELLS, MIN_TIME_STEP_H, TIME_STEP_RELATIVE_TOLERANCE};
+use crate::input::number;
+
+/// Most missing values a bin may have and still be used, as a fraction of the record's
+/// profiles: a fifth. Past it the bin's values are more interpolation than measurement.
+pub const MAX_MISSING_FRACTION: f64 = 0.2;
+
+/// Default longest gap filled by interpolation, in planning steps: 2. At hourly steps, two
+/// missing hours span 3 h, a quarter of the M2 tide's 12.42 h period; a straight line across
+/// them is off by at most 1 − cos(π · 3 / 12.42) ≈ 29 % of the tidal amplitude (a few cm/s in
+/// the Florida Current, docs/model.md §10), while across longer gaps it would cut off a tide.
+pub const DEFAULT_MAX_GAP_STEPS: usize = 2;
+
+/// Longest `max_gap` accepted, in steps (a week of hours): past it a gap is a different record.
+pub const MAX_GAP_STEPS_LIMIT: usize = 168;
+
+/// Two times closer than this fraction of the planning step are the same time.
+const SAME_TIME_FRACTION: f64 = 1e-6;
+
+/// What the profile times count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Clock {
+    /// Hours since 1970-01-01T00:00:00Z.
+    Utc,
+    /// Plain hours from an unstated origin (a CSV of numbers of hours).
+    Hours,
+}
+
+/// Speeds at fixed depth bins at increasing times, as a reader found them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profiles {
+    /// What the times count.
+    pub clock: Clock,
+    /// The time of each profile, h, strictly increasing.
+    pub times_h: Vec<f64>,
+    /// The time stamps as written, one per profile, if the source has them (a CSV's): a record
+    /// taken as it is keeps them.
+    pub labels: Option<Vec<String>>,
+    /// Depth of each bin, m, positive down, strictly increasing.
+    pub bin_depths_m: Vec<f64>,
+    /// Speed, m/s, row-major `[profile * bins + bin]`; NaN where missing.
+    pub speed_m_s: Vec<f64>,
+}
+
+/// The operating depth band the planners need covered, [z_min, z_max] in m (docs/model.md §1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Band {
+    /// z_min, m.
+    pub min_depth_m: f64,
+    /// z_max, m.
+    pub max_depth_m: f64,
+}
+
+/// How to put profiles on the planning step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resample {
+    /// The planning step, minutes; the median step of the record if `None`.
+    pub step_minutes: Option<f64>,
+    /// Longest gap filled, in planning steps.
+    pub max_gap_steps: usize,
+    /// The band the field must cover; `None` needs no bin (every unusable one is dropped) and
+    /// leaves the band to the planning grid.
+    pub band: Option<Band>,
+}
+
+impl Default for Resample {
+    fn default() -> Self {
+        Resample { step_minutes: None, max_gap_steps: DEFAULT_MAX_GAP_STEPS, band: None }
+    }
+}
+
+/// One bin's data as read, before resampling.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BinStats {
+    /// Depth, m.
+    pub depth_m: f64,
+    /// Fraction of the profiles with a value.
+    pub valid_fraction: f64,
+    /// Mean of the values, m/s (NaN if none).
+    pub mean_m_s: f64,
+    /// 95th percentile (nearest rank), m/s.
+    pub p95_m_s: f64,
+    /// Largest value, m/s.
+    pub max_m_s: f64,
+    /// Whether the planning field keeps the bin.
+    pub kept: bool,
+}
+
+/// A bin left out of the field, and why.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct DroppedBin {
+    /// Depth, m.
+    pub depth_m: f64,
+    /// Why, in words.
+    pub reason: String,
+}
+
+/// What [`regularize`] did.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Resampling {
+    /// Profiles read.
+    pub profiles: usize,
+    /// Profiles trimmed at the start and the end, missing at every bin.
+    pub trimmed_profiles: usize,
+    /// Median step between profiles, minutes.
+    pub native_step_minutes: f64,
+    /// The planning step, minutes.
+    pub planning_step_minutes: f64,
+    /// Steps of the field.
+    pub steps: usize,
+    /// Cells interpolated between neighbouring values (their times differ from the step's).
+    pub resampled_cells: usize,
+    /// Cells filled across a gap.
+    pub filled_cells: usize,
+    /// Gaps filled.
+    pub filled_gaps: usize,
+    /// Whether the record was taken as it is (uniform and complete on its own step).
+    pub as_read: bool,
+    /// Bins left out.
+    pub dropped_bins: Vec<DroppedBin>,
+    /// Every bin as read.
+    pub bins: Vec<BinStats>,
+}
+
+/// A record that cannot become a planning field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RecordError {
+    /// A rule of docs/model.md §4 on the resampled field.
+    #[error(transparent)]
+    Field(#[from] FieldError),
+    /// A gap longer than the limit in a bin the band needs.
+    #[error(
+        "depth {} m: no data from {from} to {to} ({} steps of {} min missing), longer than \
+         --max-gap {max_gap} steps",
+        number(*.depth_m),
+        .missing_steps,
+        number(*.step_minutes)
+    )]
+    Gap {
+        /// The bin, m.
+        depth_m: f64,
+        /// The last time with data before the gap.
+        from: String,
+        /// The first time with data after it.
+        to: String,
+        /// Planning steps missing.
+        missing_steps: usize,
+        /// The planning step, minutes.
+        step_minutes: f64,
+        /// The limit, steps.
+        max_gap: usize,
+    },
+    /// A bin the band needs that misses too many values.
+    #[error(
+        "depth {} m misses {}% of its values, more than the {}% a bin the band {}–{} m needs \
+         may miss",
+        number(*.depth_m),
+        number((1000.0 * *.missing_fraction).round() / 10.0),
+        number(100.0 * MAX_MISSING_FRACTION),
+        number(.band.min_depth_m),
+        number(.band.max_depth_m)
+    )]
+    Sparse {
+        /// The bin, m.
+        depth_m: f64,
+        /// Its missing fraction.
+        missing_fraction: f64,
+        /// The band.
+        band: Band,
+    },
+    /// Usable data that end above the band's bottom or start below its top.
+    #[error(
+        "the usable data {} at {} m, {} the band {}–{} m the planners need (docs/model.md §4)",
+        if *.deep_end { "end" } else { "start" },
+        number(*.depth_m),
+        if *.deep_end { "above the bottom of" } else { "below the top of" },
+        number(.band.min_depth_m),
+        number(.band.max_depth_m)
+    )]
+    BandNotCovered {
+        /// Whether the deep end is missing (else the shallow one).
+        deep_end: bool,
+        /// Where the usable data end (or start), m; NaN if there are none.
+        depth_m: f64,
+        /// The band.
+        band: Band,
+    },
+    /// No value at all.
+    #[error("every value is missing")]
+    NoData,
+    /// A planning step out of range.
+    #[error(
+        "--step-minutes {}: the planning step must be at least 1 s and at most 1 day",
+        number(*.0)
+    )]
+    Step(f64),
+    /// Too many cells on the planning step.
+    #[error(
+        "{steps} steps of {} min × {bins} bins = more than the limit of {MAX_CELLS} cells; use a \
+         longer --step-minutes or a shorter record",
+        number(*.step_minutes)
+    )]
+    TooManyCells {
+        /// Steps asked for.
+        steps: u64,
+        /// The step, minutes.
+        step_minutes: f64,
+        /// Bins.
+        bins: usize,
+    },
+}
+
+impl fmt::Display for Band {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}–{} m", number(self.min_depth_m), number(self.max_depth_m))
+    }
+}
+
+/// The time `t_h` as a label on `clock`: RFC 3339 UTC, or a number of hours.
+pub fn time_label(clock: Clock, t_h: f64) -> String {
+    match clock {
+        Clock::Hours => number(t_h),
+        Clock::Utc => {
+            let ns = (t_h * 3.6e12).round();
+            let secs = (ns / 1e9).floor();
+            let nanos = (ns - secs * 1e9).clamp(0.0, 999_999_999.0) as u32;
+            match chrono::DateTime::from_timestamp(secs as i64, nanos) {
+                Some(t) => t.to_rfc3339_opts(chrono::SecondsFormat::AutoSi, true),
+                None => format!("{} h since 1970", number(t_h)),
+            }
+        }
+    }
+}
+
+/// Statistics of one bin's values.
+fn bin_stats(depth_m: f64, values: impl Iterator<Item = f64>, total: usize) -> BinStats {
+    let mut valid: Vec<f64> = values.filter(|v| !v.is_nan()).collect();
+    valid.sort_unstable_by(f64::total_cmp);
+    let n = valid.len();
+    let (mean_m_s, p95_m_s, max_m_s) = match n {
+        0 => (f64::NAN, f64::NAN, f64::NAN),
+        _ => {
+            let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n);
+            (valid.iter().sum::<f64>() / n as f64, valid[rank - 1], valid[n - 1])
+        }
+    };
+    let valid_fraction = if total == 0 { 0.0 } else { n as f64 / total as f64 };
+    BinStats { depth_m, valid_fraction, mean_m_s, p95_m_s, max_m_s, kept: false }
+}
+
+/// The median of the positive differences of `times_h`, h.
+fn median_step_h(times_h: &[f64]) -> f64 {
+    let mut steps: Vec<f64> = times_h.windows(2).map(|w| w[1] - w[0]).collect();
+    if steps.is_empty() {
+        return f64::NAN;
+    }
+    let mid = steps.len() / 2;
+    let (_, m, _) = steps.select_nth_unstable_by(mid, f64::total_cmp);
+    *m
+}
+
+/// One bin resampled: its values on the steps, and what it took.
+struct Resampled {
+    values: Vec<f64>,
+    resampled: usize,
+    filled: usize,
+    gaps: usize,
+}
+
+/// Why a bin cannot be used.
+enum Unusable {
+    Sparse(f64),
+    Gap { from_h: f64, to_h: f64, missing_steps: usize },
+    Empty,
+}
+
+/// Resamples one bin's `(time, value)` samples (NaN missing) onto `grid_h`.
+fn resample_bin(
+    times_h: &[f64],
+    values: &[f64],
+    grid_h: &[f64],
+    native_h: f64,
+    step_h: f64,
+    max_gap: usize,
+) -> Result<Resampled, Unusable> {
+    let valid: Vec<(f64, f64)> =
+        times_h.iter().zip(values).filter(|(_, v)| !v.is_nan()).map(|(&t, &v)| (t, v)).collect();
+    let (Some(&first), Some(&last)) = (valid.first(), valid.last()) else {
+        return Err(Unusable::Empty);
+    };
+    let same = SAME_TIME_FRACTION * step_h;
+    // A span between two values is a gap when it misses at least one native record.
+    let is_gap = |span_h: f64| span_h > 1.5 * native_h;
+    let missing_steps = |span_h: f64| ((span_h / step_h) - 1.0).round().max(1.0) as usize;
+    let gap_ok = |span_h: f64| span_h <= (max_gap as f64 + 1.0) * step_h + 0.1 * native_h;
+    for pair in valid.windows(2) {
+        let span = pair[1].0 - pair[0].0;
+        if is_gap(span) && !gap_ok(span) {
+            let missing_steps = missing_steps(span);
+            return Err(Unusable::Gap { from_h: pair[0].0, to_h: pair[1].0, missing_steps });
+        }
+    }
+    let missing = 1.0 - valid.len() as f64 / times_h.len() as f64;
+    if missing > MAX_MISSING_FRACTION {
+        return Err(Unusable::Sparse(missing));
+    }
+    let (t0, t_end) = (grid_h[0], grid_h[grid_h.len() - 1]);
+    for (edge, span) in [(first.0, first.0 - t0), (last.0, t_end - last.0)] {
+        if span > same && span > max_gap as f64 * step_h + 0.1 * native_h {
+            let (from_h, to_h) = if edge == first.0 { (t0, edge) } else { (edge, t_end) };
+            return Err(Unusable::Gap {
+                from_h,
+                to_h,
+                missing_steps: (span / step_h).round() as usize,
+            });
+        }
+    }
+    let mut out =
+        Resampled { values: Vec::with_capacity(grid_h.len()), resampled: 0, filled: 0, gaps: 0 };
+    let mut gap_seen: Option<usize> = None;
+    let mut i = 0;
+    for &t in grid_h {
+        while i + 1 < valid.len() && valid[i + 1].0 <= t + same {
+            i += 1;
+        }
+        let (ta, va) = valid[i];
+        if (t - ta).abs() <= same {
+            out.values.push(va);
+            continue;
+        }
+        if t < ta || i + 1 == valid.len() {
+            // Before the first value or after the last: the nearest one.
+            out.values.push(va);
+            if (t - ta).abs() > 0.5 * native_h {
+                out.filled += 1;
+                if gap_seen != Some(usize::MAX - i) {
+                    out.gaps += 1;
+                    gap_seen = Some(usize::MAX - i);
+                }
+            } else {
+                out.resampled += 1;
+            }
+            continue;
+        }
+        let (tb, vb) = valid[i + 1];
+        let w = (t - ta) / (tb - ta);
+        out.values.push(va + w * (vb - va));
+        if is_gap(tb - ta) {
+            out.filled += 1;
+            if gap_seen != Some(i) {
+                out.gaps += 1;
+                gap_seen = Some(i);
+            }
+        } else {
+            out.resampled += 1;
+        }
+    }
+    Ok(out)
+}
+
+/// Puts `profiles` on the planning step (the rules of the module's documentation) and builds
+/// the field through [`CurrentField::new`].
+pub fn regularize(
+    profiles: Profiles,
+    how: &Resample,
+) -> Result<(CurrentField, Resampling), RecordError> {
+    let Profiles { clock, times_h, labels, bin_depths_m, speed_m_s } = profiles;
+    let bins = bin_depths_m.len();
+    let total = times_h.len();
+    if bins == 0 || speed_m_s.len() != total * bins {
+        return Err(FieldError::Shape {
+            labels: labels.as_ref().map_or(total, Vec::len),
+            times: total,
+            bins,
+            speeds: speed_m_s.len(),
+        }
+        .into());
+    }
+    let column = |b: usize| speed_m_s.iter().skip(b).step_by(bins).copied();
+    let mut stats: Vec<BinStats> =
+        bin_depths_m.iter().enumerate().map(|(b, &z)| bin_stats(z, column(b), total)).collect();
+
+    // 1. Trim profiles missing everywhere at both ends.
+    let empty = |k: usize| speed_m_s[k * bins..(k + 1) * bins].iter().all(|v| v.is_nan());
+    let Some(first) = (0..total).find(|&k| !empty(k)) else {
+        return Err(RecordError::NoData);
+    };
+    let last = (0..total).rev().find(|&k| !empty(k)).unwrap_or(first);
+    let trimmed_profiles = first + (total - 1 - last);
+    let kept_times = &times_h[first..=last];
+    if kept_times.len() < 2 {
+        return Err(FieldError::TooFewSteps(kept_times.len()).into());
+    }
+    for (step, w) in kept_times.windows(2).enumerate() {
+        if !(w[1] > w[0]) {
+            let time = time_label(clock, w[0]);
+            return Err(
+                FieldError::NonPositiveStep { step: step + 1, time, got_h: w[1] - w[0] }.into()
+            );
+        }
+    }
+
+    // 2. The steps.
+    let native_h = median_step_h(kept_times);
+    let step_h = match how.step_minutes {
+        Some(m) if m.is_finite() && (MIN_TIME_STEP_H * 60.0..=1440.0).contains(&m) => m / 60.0,
+        Some(m) => return Err(RecordError::Step(m)),
+        None => native_h,
+    };
+    if step_h < MIN_TIME_STEP_H {
+        let time = time_label(clock, kept_times[0]);
+        return Err(FieldError::StepTooShort { time, got_h: step_h }.into());
+    }
+    let (t0, t_last) = (kept_times[0], kept_times[kept_times.len() - 1]);
+    let span_steps = ((t_last - t0) / step_h + SAME_TIME_FRACTION).floor();
+    let steps = span_steps as u64 + 1;
+    if steps.saturating_mul(bins as u64) > MAX_CELLS as u64 {
+        return Err(RecordError::TooManyCells { steps, step_minutes: step_h * 60.0, bins });
+    }
+    let steps = steps as usize;
+
+    // A uniform, complete record on its own step is taken as it is.
+    let uniform = kept_times.windows(2).all(|w| {
+        ((w[1] - w[0]) - native_h).abs()
+            <= TIME_STEP_RELATIVE_TOLERANCE * native_h + 8.0 * f64::EPSILON * w[1].abs()
+    });
+    let complete = speed_m_s[first * bins..(last + 1) * bins].iter().all(|v| !v.is_nan());
+    let same_step = (step_h - native_h).abs() <= TIME_STEP_RELATIVE_TOLERANCE * native_h;
+    if uniform && complete && same_step {
+        for s in &mut stats {
+            s.kept = true;
+        }
+        let labels = match labels {
+            Some(mut l) => {
+                l.truncate(last + 1);
+                l.drain(..first);
+                l
+            }
+            None => kept_times.iter().map(|&t| time_label(clock, t)).collect(),
+        };
+        let speeds = speed_m_s[first * bins..(last + 1) * bins].to_vec();
+        let field = CurrentField::new(labels, kept_times.to_vec(), bin_depths_m, speeds)?;
+        let report = Resampling {
+            profiles: total,
+            trimmed_profiles,
+            native_step_minutes: native_h * 60.0,
+            planning_step_minutes: step_h * 60.0,
+            steps: field.steps(),
+            resampled_cells: 0,
+            filled_cells: 0,
+            filled_gaps: 0,
+            as_read: true,
+            dropped_bins: vec![],
+            bins: stats,
+        };
+        return Ok((field, report));
+    }
+
+    // 3. Resample each bin.
+    let grid_h: Vec<f64> = (0..steps).map(|k| t0 + k as f64 * step_h).collect();
+    let needed = how.band.map_or_else(Vec::new, |band| needed_bins(&bin_depths_m, band));
+    let mut columns: Vec<(usize, Resampled)> = Vec::new();
+    let mut dropped = Vec::new();
+    let label = |t: f64| time_label(clock, t);
+    for b in 0..bins {
+        let values: Vec<f64> = column(b).skip(first).take(kept_times.len()).collect();
+        match resample_bin(kept_times, &values, &grid_h, native_h, step_h, how.max_gap_steps) {
+            Ok(r) => columns.push((b, r)),
+            Err(why) => {
+                let depth_m = bin_depths_m[b];
+                // The band, if it needs this bin.
+                let band = how.band.filter(|_| needed.contains(&b));
+                let reason = match (why, band) {
+                    (Unusable::Empty, _) => "no data".to_string(),
+                    (Unusable::Sparse(missing_fraction), Some(band)) => {
+                        return Err(RecordError::Sparse { depth_m, missing_fraction, band });
+                    }
+                    (Unusable::Sparse(missing), None) => format!(
+                        "misses {}% of its values (more than {}%)",
+                        number((1000.0 * missing).round() / 10.0),
+                        number(100.0 * MAX_MISSING_FRACTION)
+                    ),
+                    (Unusable::Gap { from_h, to_h, missing_steps }, Some(_)) => {
+                        return Err(RecordError::Gap {
+                            depth_m,
+                            from: label(from_h),
+                            to: label(to_h),
+                            missing_steps,
+                            step_minutes: step_h * 60.0,
+                            max_gap: how.max_gap_steps,
+                        });
+                    }
+                    (Unusable::Gap { from_h, to_h, missing_steps }, None) => format!(
+                        "no data from {} to {} ({missing_steps} steps), longer than --max-gap {}",
+                        label(from_h),
+                        label(to_h),
+                        how.max_gap_steps
+                    ),
+                };
+                dropped.push(DroppedBin { depth_m, reason });
+            }
+        }
+    }
+    // 4. The band must be covered by the bins kept.
+    let kept_depths: Vec<f64> = columns.iter().map(|(b, _)| bin_depths_m[*b]).collect();
+    match (kept_depths.first(), kept_depths.last(), how.band) {
+        (None, _, _) | (_, None, _) => return Err(RecordError::NoData),
+        (_, _, None) => {}
+        (Some(&top), Some(&bottom), Some(band)) => {
+            if bottom < band.max_depth_m {
+                return Err(RecordError::BandNotCovered { deep_end: true, depth_m: bottom, band });
+            }
+            if top > band.min_depth_m {
+                return Err(RecordError::BandNotCovered { deep_end: false, depth_m: top, band });
+            }
+        }
+    }
+    let kept = columns.len();
+    let mut speeds = vec![0.0; steps * kept];
+    let (mut resampled_cells, mut filled_cells, mut filled_gaps) = (0, 0, 0);
+    for (j, (b, r)) in columns.iter().enumerate() {
+        stats[*b].kept = true;
+        resampled_cells += r.resampled;
+        filled_cells += r.filled;
+        filled_gaps += r.gaps;
+        for (k, v) in r.values.iter().enumerate() {
+            speeds[k * kept + j] = *v;
+        }
+    }
+    drop(columns);
+    let labels = grid_h.iter().map(|&t| label(t)).collect();
+    let field = CurrentField::new(labels, grid_h, kept_depths, speeds)?;
+    let report = Resampling {
+        profiles: total,
+        trimmed_profiles,
+        native_step_minutes: native_h * 60.0,
+        planning_step_minutes: step_h * 60.0,
+        steps,
+        resampled_cells,
+        filled_cells,
+        filled_gaps,
+        as_read: false,
+        dropped_bins: dropped,
+        bins: stats,
+    };
+    Ok((field, report))
+}
+
+/// The bins the band needs: those inside it and the nearest outside each end.
+fn needed_bins(depths_m: &[f64], band: Band) -> Vec<usize> {
+    let above = depths_m.iter().rposition(|&z| z <= band.min_depth_m);
+    let below = depths_m.iter().position(|&z| z >= band.max_depth_m);
+    let inside = depths_m
+        .iter()
+        .enumerate()
+        .filter(|(_, z)| band.min_depth_m < **z && **z < band.max_depth_m)
+        .map(|(b, _)| b);
+    above.into_iter().chain(inside).chain(below).collect()
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,183 @@
+use super::*;
+
+const BAND: Band = Band { min_depth_m: 50.0, max_depth_m: 150.0 };
+
+/// Hourly UTC profiles at 2017-09-01 at bins 40, 100, 160 m with speed 1 + 0.1 k + 0.01 bin.
+fn hourly(steps: usize) -> Profiles {
+    let t0 = 1_504_224_000.0 / 3600.0;
+    let bins = vec![40.0, 100.0, 160.0];
+    let mut speed = Vec::new();
+    for k in 0..steps {
+        for b in 0..3 {
+            speed.push(1.0 + 0.1 * k as f64 + 0.01 * b as f64);
+        }
+    }
+    Profiles {
+        clock: Clock::Utc,
+        times_h: (0..steps).map(|k| t0 + k as f64).collect(),
+        labels: None,
+        bin_depths_m: bins,
+        speed_m_s: speed,
+    }
+}
+
+fn how() -> Resample {
+    Resample { band: Some(BAND), ..Resample::default() }
+}
+
+#[test]
+fn a_uniform_complete_record_is_taken_as_it_is() {
+    let mut p = hourly(5);
+    p.labels = Some((0..5).map(|k| format!("label {k}")).collect());
+    let expected = p.speed_m_s.clone();
+    let (field, report) = regularize(p, &how()).unwrap();
+    assert!(report.as_read);
+    assert_eq!(field.speed_m_s, expected);
+    assert_eq!(field.time_labels[4], "label 4");
+    assert_eq!((field.dt_h, report.native_step_minutes), (1.0, 60.0));
+    assert!(report.bins.iter().all(|b| b.kept && b.valid_fraction == 1.0));
+}
+
+#[test]
+fn generated_labels_are_rfc3339_utc() {
+    let (field, _) = regularize(hourly(3), &how()).unwrap();
+    assert_eq!(field.time_labels[0], "2017-09-01T00:00:00Z");
+    assert_eq!(field.time_labels[2], "2017-09-01T02:00:00Z");
+    assert_eq!(time_label(Clock::Hours, 2.5), "2.5");
+}
+
+#[test]
+fn a_missing_hour_is_filled_by_interpolation_and_counted() {
+    let mut p = hourly(6);
+    p.speed_m_s[3 * 3 + 1] = f64::NAN; // step 3, bin 100 m
+    let (field, report) = regularize(p, &how()).unwrap();
+    assert!(!report.as_read);
+    assert_eq!((report.filled_cells, report.filled_gaps, report.resampled_cells), (1, 1, 0));
+    assert!((field.speeds_at(3)[1] - 1.31).abs() < 1e-12);
+    // A whole profile missing: one filled cell per bin.
+    let mut p = hourly(6);
+    p.times_h.remove(2);
+    p.speed_m_s.drain(6..9);
+    let (field, report) = regularize(p, &how()).unwrap();
+    assert_eq!((field.steps(), report.filled_cells, report.filled_gaps), (6, 3, 3));
+    assert!((field.speeds_at(2)[0] - 1.2).abs() < 1e-12);
+}
+
+#[test]
+fn a_gap_longer_than_the_limit_is_refused_in_the_band_and_dropped_outside() {
+    let mut p = hourly(20);
+    for k in 2..5 {
+        p.speed_m_s[k * 3 + 1] = f64::NAN; // three hours missing at 100 m
+    }
+    let e = regularize(p.clone(), &how()).unwrap_err();
+    assert!(matches!(e, RecordError::Gap { missing_steps: 3, max_gap: 2, .. }), "{e:?}");
+    let text = e.to_string();
+    assert!(
+        text.contains("2017-09-01T01:00:00Z") && text.contains("2017-09-01T05:00:00Z"),
+        "{text}"
+    );
+    // With --max-gap 3 it is filled.
+    let (_, report) = regularize(p, &Resample { max_gap_steps: 3, ..how() }).unwrap();
+    assert_eq!((report.filled_cells, report.filled_gaps), (3, 1));
+    // Outside the band (a bin at 10 m above the 40 m one), the bin is dropped.
+    let mut p = hourly(20);
+    p.bin_depths_m = vec![10.0, 40.0, 160.0];
+    p.bin_depths_m[1] = 40.0;
+    for k in 2..5 {
+        p.speed_m_s[k * 3] = f64::NAN;
+    }
+    let (field, report) = regularize(p, &how()).unwrap();
+    assert_eq!(field.bin_depths_m, vec![40.0, 160.0]);
+    assert_eq!(report.dropped_bins.len(), 1);
+    assert!(report.dropped_bins[0].reason.contains("longer than --max-gap 2"));
+    assert!(!report.bins[0].kept && report.bins[1].kept);
+}
+
+#[test]
+fn a_sparse_bin_in_the_band_is_refused() {
+    let mut p = hourly(20);
+    for k in (0..20).step_by(3) {
+        p.speed_m_s[k * 3 + 1] = f64::NAN; // 7 of 20 missing, never two in a row
+    }
+    let e = regularize(p, &how()).unwrap_err();
+    assert!(matches!(e, RecordError::Sparse { depth_m: 100.0, .. }), "{e:?}");
+    assert!(e.to_string().contains("35%"), "{e}");
+}
+
+#[test]
+fn data_ending_above_the_band_are_refused_naming_the_depth() {
+    let mut p = hourly(4);
+    for k in 0..4 {
+        p.speed_m_s[k * 3 + 2] = f64::NAN; // nothing at 160 m: the seabed
+    }
+    let e = regularize(p, &how()).unwrap_err();
+    assert!(matches!(e, RecordError::BandNotCovered { deep_end: true, depth_m: 100.0, .. }));
+    assert!(e.to_string().contains("end at 100 m, above the bottom of the band 50–150 m"), "{e}");
+}
+
+#[test]
+fn jittered_times_are_resampled_on_the_median_step() {
+    let mut p = hourly(8);
+    let t0 = p.times_h[0];
+    let jitter_min = [0.0, -0.1, 0.05, 0.0, -0.05, 0.02, 0.0, 0.0];
+    for (k, j) in jitter_min.iter().enumerate() {
+        p.times_h[k] = t0 + k as f64 + j / 60.0;
+    }
+    let (field, report) = regularize(p, &how()).unwrap();
+    assert_eq!(field.steps(), 8);
+    assert!((report.native_step_minutes - 60.0).abs() < 0.11);
+    assert_eq!(report.filled_cells, 0);
+    assert!(report.resampled_cells > 0);
+    assert!((field.dt_h - report.native_step_minutes / 60.0).abs() < 1e-12);
+}
+
+#[test]
+fn step_minutes_sets_the_planning_step() {
+    let (field, report) =
+        regularize(hourly(3), &Resample { step_minutes: Some(30.0), ..how() }).unwrap();
+    assert_eq!((field.steps(), field.dt_h), (5, 0.5));
+    assert_eq!(report.resampled_cells, 2 * 3);
+    assert!((field.speeds_at(1)[0] - 1.05).abs() < 1e-12);
+    for bad in [0.0, -5.0, f64::NAN, 1e-3, 2000.0] {
+        let e = regularize(hourly(3), &Resample { step_minutes: Some(bad), ..how() });
+        assert!(matches!(e, Err(RecordError::Step(_))), "{bad}");
+    }
+    let e = regularize(hourly(3), &Resample { step_minutes: Some(1.0 / 60.0), ..how() });
+    assert!(e.is_ok());
+}
+
+#[test]
+fn empty_profiles_at_the_ends_are_trimmed_and_edges_filled() {
+    let mut p = hourly(8);
+    p.speed_m_s[..3].fill(f64::NAN);
+    p.speed_m_s[7 * 3..].fill(f64::NAN);
+    p.speed_m_s[3 + 2] = f64::NAN; // the first kept profile lacks 160 m
+    let (field, report) = regularize(p, &how()).unwrap();
+    assert_eq!((report.trimmed_profiles, field.steps()), (2, 6));
+    assert_eq!(field.time_labels[0], "2017-09-01T01:00:00Z");
+    assert_eq!(report.filled_cells, 1);
+    assert_eq!(field.speeds_at(0)[2], field.speeds_at(1)[2]);
+}
+
+#[test]
+fn a_record_without_values_and_too_many_cells_are_refused() {
+    let mut p = hourly(3);
+    p.speed_m_s.fill(f64::NAN);
+    assert_eq!(regularize(p, &how()).unwrap_err(), RecordError::NoData);
+    let mut p = hourly(3);
+    p.times_h[2] = p.times_h[0] + 24.0 * 365.0 * 20.0;
+    let e = regularize(p, &Resample { step_minutes: Some(0.02), ..how() }).unwrap_err();
+    assert!(matches!(e, RecordError::TooManyCells { .. }), "{e:?}");
+}
+
+#[test]
+fn bin_statistics_describe_the_values_as_read() {
+    let mut p = hourly(20);
+    p.speed_m_s[3] = f64::NAN;
+    let (_, report) = regularize(p, &how()).unwrap();
+    let b = &report.bins[0];
+    assert_eq!(b.valid_fraction, 0.95);
+    assert!((b.max_m_s - 2.9).abs() < 1e-12);
+    assert!((b.p95_m_s - 2.9).abs() < 1e-12);
+    assert!((b.mean_m_s - (1.0 + (1.2 + 2.9) * 18.0 / 2.0) / 19.0).abs() < 1e-12);
+}

@@ -1,0 +1,201 @@
+//! One path from a file to the planning field, whatever its format (docs/cli.md "Current
+//! data"): [`load`] tells NetCDF from CSV by the file's first bytes, reads [`Profiles`] with the
+//! reader of that format, and puts them on the planning step with [`regularize`]. Every command,
+//! `octcd currents` among them, reads its data through it.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::profiles::{Profiles, Resample, Resampling, regularize};
+use super::{CurrentField, CurrentsError, Location, MAX_INPUT_BYTES, read_error};
+use crate::input;
+
+/// A water column of a gridded file, `--site LAT,LON`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Site {
+    /// Latitude, degrees north, −90 to 90.
+    pub lat_deg: f64,
+    /// Longitude, degrees east, −180 to 360.
+    pub lon_deg: f64,
+}
+
+/// Which CSV column holds what, `--columns time=NAME,depth=NAME,speed=NAME` (or `u=`, `v=`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Columns {
+    /// The time column's name [default: `time`].
+    pub time: Option<String>,
+    /// The depth column's name [default: `depth_m`].
+    pub depth: Option<String>,
+    /// The speed column's name [default: `speed_m_s`].
+    pub speed: Option<String>,
+    /// The eastward velocity column's name [default: `u_m_s`].
+    pub u: Option<String>,
+    /// The northward velocity column's name [default: `v_m_s`].
+    pub v: Option<String>,
+}
+
+/// How the depths of a CSV count, `--depth-positive`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DepthPositive {
+    /// Depth below the surface, positive down (the long CSV's `depth_m`).
+    #[default]
+    Down,
+    /// Height, positive up: depths are negated.
+    Up,
+}
+
+/// The reading flags: which column, which site, which step.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ReadOptions {
+    /// `--site`: the water column of a gridded NetCDF file.
+    pub site: Option<Site>,
+    /// `--qc`: which quality flags keep a value (NetCDF), `None` for the default.
+    pub qc: Option<String>,
+    /// `--columns` (CSV).
+    pub columns: Option<Columns>,
+    /// `--depth-positive` (CSV).
+    pub depth_positive: DepthPositive,
+    /// `--step-minutes`, `--max-gap` and the band.
+    pub resample: Resample,
+}
+
+/// A variable (or column) a reader used, and for what.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct UsedVariable {
+    /// What it gave: `time`, `depth`, `speed`, `u`, `v`, `flags of u`, ...
+    pub role: String,
+    /// Its name in the file.
+    pub name: String,
+    /// The attributes read, as `name = value` (echoed).
+    pub attributes: Vec<String>,
+}
+
+/// The grid point a site was read at.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SitePick {
+    /// The site asked for.
+    pub requested: Site,
+    /// The grid point used.
+    pub grid: Site,
+    /// Great-circle distance between them, km.
+    pub distance_km: f64,
+}
+
+/// What a reader found besides the values: the format, what it used and the conventions it
+/// applied.
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct Provenance {
+    /// The format, e.g. `long CSV`, `NetCDF-4 (HDF5)`, `NetCDF-3 classic (CDF-1)`.
+    pub format: String,
+    /// The variables or columns used.
+    pub variables: Vec<UsedVariable>,
+    /// The conventions applied, one sentence each.
+    pub conventions: Vec<String>,
+    /// The grid point, for a gridded file.
+    pub site: Option<SitePick>,
+}
+
+/// A field read through [`load`], with what was done to it.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    /// The planning field.
+    pub field: CurrentField,
+    /// What the reader found.
+    pub provenance: Provenance,
+    /// What resampling did.
+    pub resampling: Resampling,
+}
+
+/// The first bytes of a NetCDF file: classic (`CDF` 1, 2, 5) or HDF5.
+pub fn is_netcdf_magic(head: &[u8]) -> bool {
+    head.starts_with(b"CDF\x01")
+        || head.starts_with(b"CDF\x02")
+        || head.starts_with(b"CDF\x05")
+        || head.starts_with(b"\x89HDF\r\n\x1a\n")
+}
+
+/// A location naming only the file.
+pub(super) fn in_file(name: &str) -> Location {
+    Location { file: name.to_string(), line: None, column: None }
+}
+
+/// Reads the current data at `path` (NetCDF or CSV, by its first bytes) into the planning
+/// field.
+pub fn load(path: &Path, options: &ReadOptions) -> Result<Loaded, CurrentsError> {
+    let name = input::escape(&path.display().to_string());
+    let mut head = [0u8; 8];
+    let netcdf = {
+        use std::io::Read;
+        match std::fs::File::open(path) {
+            Ok(mut f) => {
+                let n = f.read(&mut head).unwrap_or(0);
+                is_netcdf_magic(&head[..n])
+            }
+            Err(e) => return Err(CurrentsError::Unreadable(in_file(&name), e.to_string())),
+        }
+    };
+    let (profiles, provenance) = if netcdf {
+        refuse_csv_flags(options)?;
+        super::netcdf::read(path, &name, options)?
+    } else {
+        refuse_netcdf_flags(options, &name)?;
+        let bytes =
+            input::read_file_at_most(path, MAX_INPUT_BYTES).map_err(|e| read_error(&name, e))?;
+        super::long_csv::read_profiles(&name, &bytes, options)?
+    };
+    finish(&name, profiles, provenance, &options.resample)
+}
+
+/// Reads long CSV `bytes` named `name` into the planning field.
+pub fn load_csv_bytes(
+    name: &str,
+    bytes: &[u8],
+    options: &ReadOptions,
+) -> Result<Loaded, CurrentsError> {
+    refuse_netcdf_flags(options, name)?;
+    let (profiles, provenance) = super::long_csv::read_profiles(name, bytes, options)?;
+    finish(name, profiles, provenance, &options.resample)
+}
+
+/// Regularizes what a reader found.
+fn finish(
+    name: &str,
+    profiles: Profiles,
+    provenance: Provenance,
+    how: &Resample,
+) -> Result<Loaded, CurrentsError> {
+    let (field, resampling) =
+        regularize(profiles, how).map_err(|e| CurrentsError::Record(in_file(name), e))?;
+    Ok(Loaded { field, provenance, resampling })
+}
+
+/// The flags a CSV reads and a NetCDF file does not: refused, not ignored.
+fn refuse_csv_flags(options: &ReadOptions) -> Result<(), CurrentsError> {
+    let flag = if options.columns.is_some() {
+        "--columns"
+    } else if options.depth_positive != DepthPositive::Down {
+        "--depth-positive"
+    } else {
+        return Ok(());
+    };
+    Err(CurrentsError::Flag(format!(
+        "{flag}: applies to CSV data only; a NetCDF file names its variables and the direction \
+         of its depth axis itself"
+    )))
+}
+
+/// The flags only a NetCDF file reads.
+fn refuse_netcdf_flags(options: &ReadOptions, name: &str) -> Result<(), CurrentsError> {
+    let flag = if options.site.is_some() {
+        "--site"
+    } else if options.qc.is_some() {
+        "--qc"
+    } else {
+        return Ok(());
+    };
+    Err(CurrentsError::Flag(format!(
+        "{flag}: applies to NetCDF data only, and {} is read as CSV",
+        input::path(name)
+    )))
+}
