@@ -10,6 +10,7 @@
 //! held: [`MAX_INPUT_BYTES`] of text, [`MAX_RECORD_BYTES`] and [`MAX_COLUMNS`] fields a row,
 //! [`MAX_CELLS`] rows.
 
+pub mod cf;
 mod long_csv;
 
 use std::fmt;

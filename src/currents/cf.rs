@@ -1,0 +1,987 @@
+//! The CF conventions octcd reads from a NetCDF file's text attributes (docs/model.md §4): time
+//! `units` and `calendar`, velocity and depth `units`, `positive`, and the quality flags
+//! (`flag_values`, `flag_meanings`) with the `--qc` choice of which to keep.
+//!
+//! Pure functions on attribute text, no I/O. Every refusal is a [`CfError`] whose message is one
+//! clause naming the offending text (through [`echo`]) and the reason, without the file name: the
+//! reader prefixes `FILE, variable `x`: `. No input makes any of them panic.
+
+use chrono::NaiveDate;
+
+use crate::input::{echo, number};
+
+/// Why a CF attribute cannot be read. The text fields hold the offending input already passed
+/// through [`echo`] (cut and escaped).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CfError {
+    /// Time `units` that are not `UNIT since EPOCH` with a unit of fixed length and a valid epoch.
+    #[error("time units `{units}`: {reason}")]
+    TimeUnits {
+        /// The `units` attribute (echoed).
+        units: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A `calendar` other than standard, gregorian or proleptic_gregorian.
+    #[error("calendar `{0}` is not supported (only standard, gregorian and proleptic_gregorian)")]
+    Calendar(String),
+    /// Velocity `units` that are not m/s, cm/s or mm/s.
+    #[error("units `{0}` are not a velocity unit octcd reads (m s-1, cm s-1 or mm s-1)")]
+    VelocityUnits(String),
+    /// Depth `units` that are not a length octcd reads.
+    #[error("units `{units}` {reason}")]
+    DepthUnits {
+        /// The `units` attribute (echoed).
+        units: String,
+        /// Why it is refused.
+        reason: &'static str,
+    },
+    /// A `positive` attribute other than up or down.
+    #[error("positive `{0}` is neither up nor down")]
+    Positive(String),
+    /// A `--qc` value that cannot be read.
+    #[error("--qc `{spec}`: {reason}")]
+    QcSpec {
+        /// The `--qc` value (echoed).
+        spec: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// `flag_values` and `flag_meanings` that do not pair up.
+    #[error("flag_values has {values} values but flag_meanings has {meanings} meanings")]
+    FlagCount {
+        /// Number of flag values.
+        values: usize,
+        /// Number of flag meanings.
+        meanings: usize,
+    },
+    /// The default `--qc` found no good meaning among the file's flags.
+    #[error(
+        "flag_meanings `{0}` name no good value (good, probably_good or pass); choose the flags \
+         to keep with --qc (meanings or values, or all)"
+    )]
+    NoGoodFlag(String),
+    /// A `--qc` item that is neither a meaning nor a value of the variable's flags.
+    #[error(
+        "--qc `{item}` is neither a flag meaning nor a flag value here (flag_meanings `{meanings}`, \
+         flag_values `{values}`)"
+    )]
+    QcItem {
+        /// The item (echoed).
+        item: String,
+        /// The variable's flag meanings (echoed).
+        meanings: String,
+        /// The variable's flag values (echoed).
+        values: String,
+    },
+}
+
+/// A CF time coordinate's `units`: raw values are `seconds_per_unit` seconds from the epoch.
+///
+/// The epoch is an exact instant, `epoch_unix_s + epoch_subsec_ns / 1e9` seconds since
+/// 1970-01-01T00:00:00Z (its time-zone offset applied).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeUnits {
+    /// Length of one unit of the raw values, s (1e-9 for nanoseconds to 86400 for days).
+    pub seconds_per_unit: f64,
+    /// Whole seconds of the epoch since 1970-01-01T00:00:00Z (negative before).
+    pub epoch_unix_s: i64,
+    /// Nanoseconds of the epoch after `epoch_unix_s`, below 1e9.
+    pub epoch_subsec_ns: u32,
+}
+
+impl TimeUnits {
+    /// The epoch in hours since 1970-01-01T00:00:00Z: whole hours exactly, plus the fraction of
+    /// an hour, so one rounding in all.
+    pub fn epoch_unix_h(&self) -> f64 {
+        let hours = self.epoch_unix_s.div_euclid(3600);
+        let rest_s = self.epoch_unix_s.rem_euclid(3600);
+        hours as f64 + (rest_s as f64 + f64::from(self.epoch_subsec_ns) * 1e-9) / 3600.0
+    }
+
+    /// The raw time `value` in hours since 1970-01-01T00:00:00Z. A value that is not finite
+    /// gives a value that is not finite (the field's validation refuses it).
+    pub fn unix_hours(&self, value: f64) -> f64 {
+        self.epoch_unix_h() + value * self.seconds_per_unit / 3600.0
+    }
+}
+
+/// The first day of the Gregorian calendar: the standard (mixed Julian/Gregorian) calendar
+/// counts the days before it as Julian dates.
+const GREGORIAN_START: (i32, u32, u32) = (1582, 10, 15);
+
+/// Reads CF time `units` (`UNIT since EPOCH`, case-insensitive) under `calendar` (None is CF's
+/// default, standard).
+///
+/// UNIT is nanoseconds to days in their UDUNITS spellings (`ns`, `us`, `µs`, `ms`, `msec`, `s`,
+/// `sec`, `min`, `h`, `hr`, `d`, singular and plural names); weeks, months and years are refused.
+/// EPOCH is `Y-M-D`, then optionally a time `h:m[:s[.fraction]]` after `T` or spaces (fields of
+/// one or two digits; digits of the fraction past nanoseconds are dropped), then optionally a
+/// time zone: `Z`, `UTC`, `GMT`, `±hh[:mm]`, `±hhmm`, or after a time an unsigned `hh[:mm]` as
+/// UDUNITS writes it. The offset is applied: 00:00 at -05:00 is 05:00 UTC. The calendars
+/// standard and gregorian refuse an epoch dated before 1582-10-15 (a Julian date there);
+/// proleptic_gregorian accepts it.
+pub fn parse_time_units(units: &str, calendar: Option<&str>) -> Result<TimeUnits, CfError> {
+    let refuse = |reason: String| CfError::TimeUnits { units: echo(units), reason };
+    let proleptic = match calendar.map(|c| c.trim().to_ascii_lowercase()).as_deref() {
+        None | Some("standard" | "gregorian") => false,
+        Some("proleptic_gregorian") => true,
+        Some(_) => return Err(CfError::Calendar(echo(calendar.unwrap_or_default()))),
+    };
+    let form = || "expected `UNIT since EPOCH`, e.g. `hours since 1970-01-01 00:00:00`".to_string();
+    let (unit, rest) =
+        units.trim().split_once(char::is_whitespace).ok_or_else(|| refuse(form()))?;
+    let (since, epoch) =
+        rest.trim_start().split_once(char::is_whitespace).ok_or_else(|| refuse(form()))?;
+    if !since.eq_ignore_ascii_case("since") {
+        return Err(refuse(form()));
+    }
+    let seconds_per_unit = match unit.to_lowercase().as_str() {
+        "nanosecond" | "nanoseconds" | "ns" => 1e-9,
+        "microsecond" | "microseconds" | "us" | "µs" | "μs" => 1e-6,
+        "millisecond" | "milliseconds" | "ms" | "msec" => 1e-3,
+        "second" | "seconds" | "sec" | "secs" | "s" => 1.0,
+        "minute" | "minutes" | "min" | "mins" => 60.0,
+        "hour" | "hours" | "hr" | "hrs" | "h" => 3600.0,
+        "day" | "days" | "d" => 86400.0,
+        "month" | "months" => {
+            return Err(refuse(
+                "a month has no fixed length in CF; use days, hours, minutes or seconds".into(),
+            ));
+        }
+        "year" | "years" | "yr" | "yrs" => {
+            return Err(refuse(
+                "a year has no fixed length in CF; use days, hours, minutes or seconds".into(),
+            ));
+        }
+        "week" | "weeks" => {
+            return Err(refuse(
+                "octcd reads units of nanoseconds to days; write weeks as days".into(),
+            ));
+        }
+        _ => {
+            return Err(refuse(format!(
+                "`{}` is not a time unit octcd reads (nanoseconds to days)",
+                echo(unit)
+            )));
+        }
+    };
+    let epoch = epoch.trim();
+    let parsed = parse_epoch(epoch)
+        .map_err(|problem| refuse(format!("the epoch `{}` {problem}", echo(epoch))))?;
+    if !proleptic && parsed.date < gregorian_start() {
+        return Err(refuse(format!(
+            "the epoch is before 1582-10-15, a Julian date in the {} calendar (mixed \
+             Julian/Gregorian), which shifts dates before then; only proleptic_gregorian is read \
+             there",
+            calendar.map_or("default (standard)".to_string(), |c| format!("`{}`", echo(c)))
+        )));
+    }
+    Ok(TimeUnits {
+        seconds_per_unit,
+        epoch_unix_s: parsed.unix_s,
+        epoch_subsec_ns: parsed.subsec_ns,
+    })
+}
+
+/// 1582-10-15 as a date.
+fn gregorian_start() -> NaiveDate {
+    let (y, m, d) = GREGORIAN_START;
+    NaiveDate::from_ymd_opt(y, m, d).unwrap_or(NaiveDate::MIN)
+}
+
+/// An epoch read by [`parse_epoch`].
+struct Epoch {
+    /// The date as written (before the time-zone offset).
+    date: NaiveDate,
+    /// Whole seconds since 1970-01-01T00:00:00Z, offset applied.
+    unix_s: i64,
+    /// Nanoseconds after `unix_s`.
+    subsec_ns: u32,
+}
+
+/// A cursor over the bytes of an epoch, lowercased.
+struct Cursor<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl Cursor<'_> {
+    fn peek(&self) -> Option<u8> {
+        self.bytes.get(self.at).copied()
+    }
+
+    fn done(&self) -> bool {
+        self.at >= self.bytes.len()
+    }
+
+    fn eat(&mut self, byte: u8) -> bool {
+        let hit = self.peek() == Some(byte);
+        if hit {
+            self.at += 1;
+        }
+        hit
+    }
+
+    fn eat_word(&mut self, word: &str) -> bool {
+        let hit = self.bytes.get(self.at..).is_some_and(|rest| rest.starts_with(word.as_bytes()));
+        if hit {
+            self.at += word.len();
+        }
+        hit
+    }
+
+    /// Skips whitespace; whether there was any.
+    fn spaces(&mut self) -> bool {
+        let start = self.at;
+        while self.peek().is_some_and(|b| b.is_ascii_whitespace()) {
+            self.at += 1;
+        }
+        self.at > start
+    }
+
+    /// One to `max` digits: their value and count, None if there is no digit.
+    fn digits(&mut self, max: usize) -> Option<(u32, usize)> {
+        let mut value = 0u32;
+        let mut count = 0;
+        while count < max
+            && let Some(b) = self.peek().filter(u8::is_ascii_digit)
+        {
+            value = value * 10 + u32::from(b - b'0');
+            count += 1;
+            self.at += 1;
+        }
+        (count > 0).then_some((value, count))
+    }
+
+    /// The digits of a decimal fraction as nanoseconds (digits past the ninth dropped), None if
+    /// there is no digit.
+    fn fraction_ns(&mut self) -> Option<u32> {
+        let (mut ns, mut places) = (0u32, 0);
+        let start = self.at;
+        while let Some(b) = self.peek().filter(u8::is_ascii_digit) {
+            if places < 9 {
+                ns = ns * 10 + u32::from(b - b'0');
+                places += 1;
+            }
+            self.at += 1;
+        }
+        (self.at > start).then(|| ns * 10u32.pow(9 - places))
+    }
+}
+
+/// What an epoch that is not a date looks like, in words.
+const EPOCH_FORM: &str =
+    "is not a date `YYYY-MM-DD[ hh:mm[:ss[.f]]][ zone]` (zone Z, UTC, GMT, +hh:mm, +hhmm)";
+
+/// Reads a CF epoch (see [`parse_time_units`]); the error says what is wrong with it.
+fn parse_epoch(text: &str) -> Result<Epoch, &'static str> {
+    let lower = text.to_ascii_lowercase();
+    let mut c = Cursor { bytes: lower.as_bytes(), at: 0 };
+    let (year, _) = c.digits(4).ok_or(EPOCH_FORM)?;
+    let (month, day) = match (c.eat(b'-'), c.digits(2), c.eat(b'-'), c.digits(2)) {
+        (true, Some((month, _)), true, Some((day, _))) => (month, day),
+        _ => return Err(EPOCH_FORM),
+    };
+    let date = i32::try_from(year)
+        .ok()
+        .and_then(|y| NaiveDate::from_ymd_opt(y, month, day))
+        .ok_or("names a day that does not exist")?;
+    let t = c.eat(b't');
+    let spaced = c.spaces();
+    let (mut second_of_day, mut subsec_ns) = (0, 0);
+    let mut timed = false;
+    if (t || spaced) && c.peek().is_some_and(|b| b.is_ascii_digit()) {
+        let (h, m) = match (c.digits(2), c.eat(b':'), c.digits(2)) {
+            (Some((h, _)), true, Some((m, _))) => (h, m),
+            _ => return Err(EPOCH_FORM),
+        };
+        let mut s = 0;
+        if c.eat(b':') {
+            s = c.digits(2).ok_or(EPOCH_FORM)?.0;
+            if c.eat(b'.') {
+                subsec_ns = c.fraction_ns().ok_or(EPOCH_FORM)?;
+            }
+        }
+        if h > 23 || m > 59 || s > 59 {
+            return Err("has an hour, minute or second out of range");
+        }
+        second_of_day = i64::from(h * 3600 + m * 60 + s);
+        timed = true;
+    } else if t {
+        return Err(EPOCH_FORM);
+    }
+    let offset_s = parse_zone(&mut c, timed)?;
+    c.spaces();
+    if !c.done() {
+        return Err(EPOCH_FORM);
+    }
+    // NaiveDate's default is 1970-01-01.
+    let days = date.signed_duration_since(NaiveDate::default()).num_days();
+    Ok(Epoch { date, unix_s: days * 86_400 + second_of_day - offset_s, subsec_ns })
+}
+
+/// Reads the time zone after the date or time, as seconds east of UTC (0 if there is none). An
+/// unsigned offset (UDUNITS writes `1990-1-1 0:0:0 5:30` as well as `-6:00`) is read only after
+/// a space that follows a time.
+fn parse_zone(c: &mut Cursor<'_>, after_time: bool) -> Result<i64, &'static str> {
+    let spaced = c.spaces();
+    if c.done() || c.eat(b'z') || c.eat_word("utc") || c.eat_word("gmt") {
+        return Ok(0);
+    }
+    let sign = if c.eat(b'+') {
+        1
+    } else if c.eat(b'-') {
+        -1
+    } else if spaced && after_time && c.peek().is_some_and(|b| b.is_ascii_digit()) {
+        1
+    } else {
+        return Err(EPOCH_FORM);
+    };
+    let (h, h_digits) = c.digits(2).ok_or(EPOCH_FORM)?;
+    let m = if c.eat(b':') || (h_digits == 2 && c.peek().is_some_and(|b| b.is_ascii_digit())) {
+        match c.digits(2) {
+            Some((m, 2)) => m,
+            _ => return Err(EPOCH_FORM),
+        }
+    } else {
+        0
+    };
+    if h > 23 || m > 59 {
+        return Err("has a time-zone offset out of range (at most 23:59)");
+    }
+    Ok(sign * i64::from(h * 3600 + m * 60))
+}
+
+/// `units` lowercased, whitespace runs made one space, no space around `/`.
+fn normalize_units(units: &str) -> String {
+    units
+        .to_lowercase()
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+        .replace(" /", "/")
+        .replace("/ ", "/")
+}
+
+/// Whether `rest` (what follows a length in normalized units) means "per second": ` s-1`,
+/// `.s-1`, ` s^-1`, ` s**-1` (also with `sec` or `second`), `/s`, `/sec`, `/second`, ` per
+/// second`.
+fn is_per_second(rest: &str) -> bool {
+    const SECOND: [&str; 3] = ["s", "sec", "second"];
+    let power = |s: &str| {
+        SECOND.iter().any(|base| {
+            s.strip_prefix(base).is_some_and(|exp| matches!(exp, "-1" | "^-1" | "**-1"))
+        })
+    };
+    let per = |s: &str| s.strip_prefix("per ").is_some_and(|base| SECOND.contains(&base));
+    match rest.split_at_checked(1) {
+        Some((" ", s)) => power(s) || per(s),
+        Some((".", s)) => power(s),
+        Some(("/", s)) => SECOND.contains(&s),
+        _ => false,
+    }
+}
+
+/// Names of the metre, the centimetre and the millimetre, with their factors to metres.
+const LENGTHS: [(&[&str], f64); 3] = [
+    (&["m", "meter", "meters", "metre", "metres"], 1.0),
+    (&["cm", "centimeter", "centimeters", "centimetre", "centimetres"], 0.01),
+    (&["mm", "millimeter", "millimeters", "millimetre", "millimetres"], 0.001),
+];
+
+/// The factor from velocity `units` to m/s, and a note when it was assumed.
+///
+/// Reads metres, centimetres and millimetres per second in their usual spellings (`m s-1`,
+/// `m/s`, `m s^-1`, `m.s-1`, `m s**-1`, `ms-1`, `meters/second`, `metres per second`, `m sec-1`,
+/// `cm/s`, `mm s-1`, ...), case-insensitive, whitespace normalized. Missing units give 1 with a
+/// note. Anything else (knots, `m`, `1`) is refused.
+pub fn velocity_factor(units: Option<&str>) -> Result<(f64, Option<&'static str>), CfError> {
+    let Some(text) = units else {
+        return Ok((1.0, Some("no units attribute: m/s assumed")));
+    };
+    let normalized = normalize_units(text);
+    if normalized == "ms-1" {
+        return Ok((1.0, None));
+    }
+    for (names, factor) in LENGTHS {
+        if names.iter().any(|name| normalized.strip_prefix(name).is_some_and(is_per_second)) {
+            return Ok((factor, None));
+        }
+    }
+    Err(CfError::VelocityUnits(echo(text)))
+}
+
+/// Names of pressure units, which a depth coordinate sometimes carries instead of a length.
+const PRESSURES: [&str; 9] =
+    ["dbar", "dbars", "decibar", "decibars", "db", "bar", "mbar", "pa", "hpa"];
+
+/// The factor from depth `units` to metres, and a note when it was assumed.
+///
+/// Reads m, meter(s), metre(s) (1), cm and centimeter(s) (0.01), km and kilometer(s) (1000),
+/// case-insensitive. Missing units give 1 with a note. Pressure (dbar, decibar) is refused: it
+/// is not depth. Anything else is refused.
+pub fn depth_factor(units: Option<&str>) -> Result<(f64, Option<&'static str>), CfError> {
+    let Some(text) = units else {
+        return Ok((1.0, Some("no units attribute: m assumed")));
+    };
+    let normalized = normalize_units(text);
+    let kilometres = (&["km", "kilometer", "kilometers", "kilometre", "kilometres"][..], 1000.0);
+    let lengths = [LENGTHS[0], LENGTHS[1], kilometres];
+    if let Some((_, factor)) =
+        lengths.iter().find(|(names, _)| names.contains(&normalized.as_str()))
+    {
+        return Ok((*factor, None));
+    }
+    let reason = if PRESSURES.contains(&normalized.as_str()) {
+        "are pressure, not depth: octcd reads depth as a length (m)"
+    } else {
+        "are not a depth unit octcd reads (m, cm or km)"
+    };
+    Err(CfError::DepthUnits { units: echo(text), reason })
+}
+
+/// The direction of a vertical coordinate's increasing values (CF `positive`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Positive {
+    /// Values increase upward (heights; depths are negative).
+    Up,
+    /// Values increase downward (depths).
+    Down,
+}
+
+/// Reads a CF `positive` attribute: `up` or `down`, case-insensitive, trimmed.
+pub fn positive(value: &str) -> Result<Positive, CfError> {
+    let trimmed = value.trim();
+    if trimmed.eq_ignore_ascii_case("up") {
+        Ok(Positive::Up)
+    } else if trimmed.eq_ignore_ascii_case("down") {
+        Ok(Positive::Down)
+    } else {
+        Err(CfError::Positive(echo(value)))
+    }
+}
+
+/// The flag meanings the default `--qc` keeps, normalized (lowercase, `-` as `_`): good,
+/// probably good and pass, as the common QC schemes (Argo, SeaDataNet, IOOS QARTOD) name them.
+pub const GOOD_MEANINGS: [&str; 8] = [
+    "good",
+    "good_data",
+    "good_value",
+    "probably_good",
+    "probably_good_data",
+    "probably_good_value",
+    "pass",
+    "passed",
+];
+
+/// Which values a quality-flag variable lets through (`--qc`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum QcChoice {
+    /// Keep the values whose flag meaning is one of [`GOOD_MEANINGS`].
+    Default,
+    /// Ignore the flags: keep every value.
+    All,
+    /// Keep the values whose flag has one of these meanings or values, as written (trimmed).
+    Keep(Vec<String>),
+}
+
+/// Reads a `--qc` value: `default`, `all` (case-insensitive), or a comma-separated list of flag
+/// meanings or flag values (`good,probably_good` or `1,2`). Empty items are refused.
+pub fn parse_qc(spec: &str) -> Result<QcChoice, CfError> {
+    let trimmed = spec.trim();
+    if trimmed.eq_ignore_ascii_case("default") {
+        return Ok(QcChoice::Default);
+    }
+    if trimmed.eq_ignore_ascii_case("all") {
+        return Ok(QcChoice::All);
+    }
+    let mut items = Vec::new();
+    for (index, item) in trimmed.split(',').enumerate() {
+        let item = item.trim();
+        if item.is_empty() {
+            let reason = if trimmed.is_empty() {
+                "expected default, all or a comma-separated list of flag meanings or values"
+                    .to_string()
+            } else {
+                format!("item {} is empty", index + 1)
+            };
+            return Err(CfError::QcSpec { spec: echo(spec), reason });
+        }
+        items.push(item.to_string());
+    }
+    Ok(QcChoice::Keep(items))
+}
+
+/// A flag meaning or `--qc` item compared as CF writes meanings: lowercase, `-` as `_`.
+fn normalize_meaning(meaning: &str) -> String {
+    meaning.to_lowercase().replace('-', "_")
+}
+
+/// The flag values to keep under `choice`, in the order of `flag_values`; None for
+/// [`QcChoice::All`], which ignores the flags (and does not read them).
+///
+/// `flag_meanings` is the space-separated CF attribute, one meaning per flag value. The default
+/// keeps the values whose meaning is in [`GOOD_MEANINGS`] and is refused when there is none;
+/// [`QcChoice::Keep`] keeps the values named by meaning or by number, and refuses an item that
+/// names neither.
+pub fn good_flag_values(
+    flag_values: &[f64],
+    flag_meanings: &str,
+    choice: &QcChoice,
+) -> Result<Option<Vec<f64>>, CfError> {
+    let items = match choice {
+        QcChoice::All => return Ok(None),
+        QcChoice::Default => None,
+        QcChoice::Keep(items) => Some(items),
+    };
+    let meanings: Vec<String> = flag_meanings.split_whitespace().map(normalize_meaning).collect();
+    if meanings.len() != flag_values.len() {
+        return Err(CfError::FlagCount { values: flag_values.len(), meanings: meanings.len() });
+    }
+    let mut keep = vec![false; flag_values.len()];
+    match items {
+        None => {
+            for (kept, meaning) in keep.iter_mut().zip(&meanings) {
+                *kept = GOOD_MEANINGS.contains(&meaning.as_str());
+            }
+            if !keep.contains(&true) {
+                return Err(CfError::NoGoodFlag(echo(flag_meanings)));
+            }
+        }
+        Some(items) => {
+            for item in items {
+                let wanted = normalize_meaning(item);
+                let as_value = item.trim().parse::<f64>().ok();
+                let mut found = false;
+                for ((kept, meaning), value) in keep.iter_mut().zip(&meanings).zip(flag_values) {
+                    if *meaning == wanted || as_value == Some(*value) {
+                        *kept = true;
+                        found = true;
+                    }
+                }
+                if !found {
+                    let values: Vec<String> = flag_values.iter().map(|v| number(*v)).collect();
+                    return Err(CfError::QcItem {
+                        item: echo(item),
+                        meanings: echo(flag_meanings),
+                        values: echo(&values.join(" ")),
+                    });
+                }
+            }
+        }
+    }
+    Ok(Some(flag_values.iter().zip(&keep).filter(|(_, kept)| **kept).map(|(v, _)| *v).collect()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn units(text: &str) -> TimeUnits {
+        parse_time_units(text, None).unwrap_or_else(|e| panic!("{text}: {e}"))
+    }
+
+    fn epoch_s(text: &str) -> i64 {
+        units(&format!("seconds since {text}")).epoch_unix_s
+    }
+
+    fn refusal(text: &str, calendar: Option<&str>) -> String {
+        match parse_time_units(text, calendar) {
+            Ok(t) => panic!("{text} accepted as {t:?}"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn every_time_unit_spelling() {
+        let families: [(&[&str], f64); 7] = [
+            (&["nanosecond", "nanoseconds", "ns", "NS"], 1e-9),
+            (&["microsecond", "microseconds", "us", "µs", "μs"], 1e-6),
+            (&["millisecond", "milliseconds", "ms", "msec"], 1e-3),
+            (&["second", "seconds", "sec", "secs", "s", "Seconds"], 1.0),
+            (&["minute", "minutes", "min", "mins"], 60.0),
+            (&["hour", "hours", "hr", "hrs", "h", "HOURS"], 3600.0),
+            (&["day", "days", "d", "Days"], 86400.0),
+        ];
+        for (names, seconds) in families {
+            for name in names {
+                let t = units(&format!("  {name}   SINCE  1970-01-01  "));
+                assert_eq!(t.seconds_per_unit, seconds, "{name}");
+                assert_eq!((t.epoch_unix_s, t.epoch_subsec_ns), (0, 0), "{name}");
+            }
+        }
+    }
+
+    #[test]
+    fn refused_time_units_name_the_unit_and_why() {
+        assert_eq!(
+            refusal("months since 2000-01-01", None),
+            "time units `months since 2000-01-01`: a month has no fixed length in CF; use days, \
+             hours, minutes or seconds"
+        );
+        assert!(refusal("years since 2000-01-01", None).contains("a year has no fixed length"));
+        assert!(refusal("weeks since 2000-01-01", None).contains("write weeks as days"));
+        assert!(
+            refusal("fortnights since 2000-01-01", None)
+                .contains("`fortnights` is not a time unit")
+        );
+        for form in ["hours", "hours since", "hours after 2000-01-01", "", "since 2000-01-01"] {
+            assert!(refusal(form, None).contains("expected `UNIT since EPOCH`"), "{form}");
+        }
+    }
+
+    #[test]
+    fn epoch_forms() {
+        assert_eq!(epoch_s("1970-01-01"), 0);
+        assert_eq!(epoch_s("1970-01-01 00:00:00"), 0);
+        assert_eq!(epoch_s("1970-01-01T00:00:00Z"), 0);
+        assert_eq!(epoch_s("1970-01-01t00:00:00z"), 0);
+        assert_eq!(epoch_s("2000-01-01 00:00:00 UTC"), 946_684_800);
+        assert_eq!(epoch_s("2000-01-01 00:00:00 GMT"), 946_684_800);
+        assert_eq!(epoch_s("2000-01-01 UTC"), 946_684_800);
+        assert_eq!(epoch_s("2000-01-01T00:00:00+00:00"), 946_684_800);
+        assert_eq!(epoch_s("1900-01-01 00:00:00Z"), -2_208_988_800);
+        assert_eq!(epoch_s("1990-1-1 0:0:0"), 631_152_000);
+        assert_eq!(epoch_s("1990-1-1 0:0"), 631_152_000);
+        assert_eq!(epoch_s("1970-01-01 01:02"), 3720);
+        assert_eq!(epoch_s("1970-01-01    01:02:03"), 3723);
+        assert_eq!(epoch_s("1582-10-15"), -12_219_292_800);
+        let t = units("seconds since 2020-08-15 00:22:30.001030206");
+        assert_eq!((t.epoch_unix_s, t.epoch_subsec_ns), (1_597_450_950, 1_030_206));
+        let t = units("seconds since 1970-01-01 00:00:00.5");
+        assert_eq!((t.epoch_unix_s, t.epoch_subsec_ns), (0, 500_000_000));
+        let t = units("seconds since 1970-01-01 00:00:00.1234567891234");
+        assert_eq!((t.epoch_unix_s, t.epoch_subsec_ns), (0, 123_456_789));
+    }
+
+    #[test]
+    fn time_zone_offsets_are_applied() {
+        assert_eq!(epoch_s("2000-01-01 00:00:00 -05:00"), 946_702_800);
+        assert_eq!(epoch_s("2000-01-01 00:00:00-05:00"), 946_702_800);
+        assert_eq!(epoch_s("2000-01-01T00:00:00-0500"), 946_702_800);
+        assert_eq!(epoch_s("1970-01-01 00:00:00 +0530"), -19_800);
+        assert_eq!(epoch_s("1970-01-01 00:00:00 +05:30"), -19_800);
+        assert_eq!(epoch_s("1970-01-01 00:00:00 0:00"), 0);
+        assert_eq!(epoch_s("1970-01-01 00:00:00 -6:00"), 21_600);
+        assert_eq!(epoch_s("1970-01-01 00:00:00 +1"), -3600);
+        assert_eq!(epoch_s("1970-01-01 00:00:00 5:30"), -19_800);
+        assert_eq!(epoch_s("1970-01-01 -05:00"), 18_000);
+        let t = units("hours since 2000-01-01 00:00:00 -05:00");
+        assert_eq!(t.epoch_unix_s, 946_702_800);
+        assert_eq!(t.unix_hours(0.0), 946_702_800.0 / 3600.0);
+        // The negative side: a whole hour below zero.
+        assert_eq!(units("seconds since 1970-01-01 00:00:00 +01:00").epoch_unix_h(), -1.0);
+    }
+
+    #[test]
+    fn bad_epochs_are_refused() {
+        for epoch in [
+            "1970-13-01",
+            "1970-02-30",
+            "1970-01-01 24:00:00",
+            "1970-01-01 00:60",
+            "1970-01-01 00:00:60",
+            "1970-01-01 00:00:00 +24:00",
+            "1970-01-01 00:00:00 +530",
+            "1970-01-01 00:00:00.",
+            "1970-01-01T",
+            "1970-01-01 noon",
+            "1970-01-01 00",
+            "1970/01/01",
+            "19700101",
+            "10000-01-01",
+            "1970-01-01 00:00:00 EST",
+            "1970-01-01 00:00:00Z junk",
+            "٣-01-01",
+        ] {
+            let message = refusal(&format!("days since {epoch}"), None);
+            assert!(message.contains("the epoch `"), "{epoch}: {message}");
+        }
+        // An unsigned offset follows a time, never a date alone (there it would be the time).
+        assert!(refusal("days since 1970-01-01 5:30 x", None).contains("the epoch"));
+    }
+
+    #[test]
+    fn precision_of_nanoseconds() {
+        let t = units("nanoseconds since 2020-08-15 00:22:30.001030206");
+        assert_eq!(t.seconds_per_unit, 1e-9);
+        // Decimal arithmetic: (1597450950 + 0.001030206 + 300) / 3600.
+        let expected = 443_736.458_333_619_5;
+        assert!((t.unix_hours(3e11) - expected).abs() < 1e-9, "{}", t.unix_hours(3e11));
+    }
+
+    #[test]
+    fn days_since_1900_with_z() {
+        // netcdf-reader's CF parser failed on this one.
+        let t = units("days since 1900-01-01 00:00:00Z");
+        assert_eq!(t.seconds_per_unit, 86400.0);
+        assert_eq!(t.epoch_unix_s, -2_208_988_800);
+        // 25567 days from 1900-01-01 is 1970-01-01.
+        assert_eq!(t.unix_hours(25567.0), 0.0);
+        assert_eq!(t.unix_hours(25567.5), 12.0);
+    }
+
+    #[test]
+    fn calendars() {
+        for calendar in ["standard", "gregorian", "proleptic_gregorian", "Standard", " GREGORIAN "]
+        {
+            assert!(
+                parse_time_units("days since 2000-01-01", Some(calendar)).is_ok(),
+                "{calendar}"
+            );
+        }
+        for calendar in
+            ["noleap", "365_day", "360_day", "julian", "all_leap", "366_day", "none", "utc", ""]
+        {
+            assert_eq!(
+                refusal("days since 2000-01-01", Some(calendar)),
+                format!(
+                    "calendar `{calendar}` is not supported (only standard, gregorian and \
+                     proleptic_gregorian)"
+                )
+            );
+        }
+    }
+
+    #[test]
+    fn mixed_calendar_refuses_epochs_before_1582_10_15() {
+        for calendar in [None, Some("standard"), Some("gregorian")] {
+            let message = refusal("days since 1582-10-14", calendar);
+            assert!(message.contains("before 1582-10-15"), "{message}");
+            assert!(message.contains("mixed Julian/Gregorian"), "{message}");
+            assert!(
+                refusal("days since 1000-01-01 00:00:00", calendar).contains("before 1582-10-15")
+            );
+            assert!(parse_time_units("days since 1582-10-15", calendar).is_ok());
+        }
+        let t = parse_time_units("days since 1000-01-01", Some("proleptic_gregorian"));
+        assert_eq!(t.map(|t| t.epoch_unix_s), Ok(-30_610_224_000));
+        let t = parse_time_units("days since 0000-01-01", Some("proleptic_gregorian"));
+        assert!(t.is_ok());
+    }
+
+    #[test]
+    fn velocity_spellings() {
+        let m_s = [
+            "m s-1",
+            "m/s",
+            "m s^-1",
+            "m.s-1",
+            "m s**-1",
+            "ms-1",
+            "meter/second",
+            "meters/second",
+            "metre/second",
+            "metres per second",
+            "meter second-1",
+            "meters second-1",
+            "m sec-1",
+            "m/sec",
+            "M S-1",
+            "  m   s-1 ",
+            "m / s",
+            "m\ts-1",
+            "meters per second",
+            "M/S",
+        ];
+        for units in m_s {
+            assert_eq!(velocity_factor(Some(units)), Ok((1.0, None)), "{units}");
+        }
+        let cm_s = [
+            "cm s-1",
+            "cm/s",
+            "centimeters/second",
+            "centimetres per second",
+            "cm.s-1",
+            "cm sec-1",
+            "cm/sec",
+            "CM S-1",
+            "cm s^-1",
+        ];
+        for units in cm_s {
+            assert_eq!(velocity_factor(Some(units)), Ok((0.01, None)), "{units}");
+        }
+        for units in ["mm s-1", "mm/s", "millimeters/second", "millimetres per second"] {
+            assert_eq!(velocity_factor(Some(units)), Ok((0.001, None)), "{units}");
+        }
+        assert_eq!(velocity_factor(None), Ok((1.0, Some("no units attribute: m/s assumed"))));
+    }
+
+    #[test]
+    fn other_velocity_units_are_refused() {
+        assert_eq!(
+            velocity_factor(Some("knots")).map_err(|e| e.to_string()),
+            Err("units `knots` are not a velocity unit octcd reads (m s-1, cm s-1 or mm s-1)"
+                .to_string())
+        );
+        for units in
+            ["m", "1", "degrees", "", "m s-2", "km/s", "cms-1", "m/s/s", "s-1", "m\u{1b}[2J/s"]
+        {
+            assert!(velocity_factor(Some(units)).is_err(), "{units}");
+        }
+        let message = velocity_factor(Some("m\u{1b}[2J")).map_err(|e| e.to_string());
+        assert!(message.is_err_and(|m| m.contains("\\u{1b}") && !m.contains('\u{1b}')));
+    }
+
+    #[test]
+    fn depth_units() {
+        for units in ["m", "meter", "meters", "metre", "metres", "M", " Meters "] {
+            assert_eq!(depth_factor(Some(units)), Ok((1.0, None)), "{units}");
+        }
+        for units in ["cm", "centimeters", "centimetre"] {
+            assert_eq!(depth_factor(Some(units)), Ok((0.01, None)), "{units}");
+        }
+        for units in ["km", "kilometers", "kilometre"] {
+            assert_eq!(depth_factor(Some(units)), Ok((1000.0, None)), "{units}");
+        }
+        assert_eq!(depth_factor(None), Ok((1.0, Some("no units attribute: m assumed"))));
+        for units in ["dbar", "decibar", "DBAR"] {
+            let message = depth_factor(Some(units)).map_err(|e| e.to_string());
+            assert_eq!(
+                message,
+                Err(format!(
+                    "units `{units}` are pressure, not depth: octcd reads depth as a length (m)"
+                ))
+            );
+        }
+        for units in ["1", "level", "ft", "", "m s-1"] {
+            let message = depth_factor(Some(units)).map_err(|e| e.to_string());
+            assert_eq!(
+                message,
+                Err(format!("units `{units}` are not a depth unit octcd reads (m, cm or km)"))
+            );
+        }
+    }
+
+    #[test]
+    fn positive_values() {
+        assert_eq!(positive("up"), Ok(Positive::Up));
+        assert_eq!(positive(" Down "), Ok(Positive::Down));
+        assert_eq!(positive("DOWN"), Ok(Positive::Down));
+        assert_eq!(
+            positive("sideways").map_err(|e| e.to_string()),
+            Err("positive `sideways` is neither up nor down".to_string())
+        );
+        assert!(positive("").is_err());
+    }
+
+    #[test]
+    fn qc_specs() {
+        assert_eq!(parse_qc("default"), Ok(QcChoice::Default));
+        assert_eq!(parse_qc(" ALL "), Ok(QcChoice::All));
+        assert_eq!(
+            parse_qc("good, probably_good,not_evaluated"),
+            Ok(QcChoice::Keep(vec!["good".into(), "probably_good".into(), "not_evaluated".into()]))
+        );
+        assert_eq!(parse_qc("1,2"), Ok(QcChoice::Keep(vec!["1".into(), "2".into()])));
+        assert_eq!(
+            parse_qc("1,,2").map_err(|e| e.to_string()),
+            Err("--qc `1,,2`: item 2 is empty".to_string())
+        );
+        assert!(parse_qc("1,").is_err());
+        assert!(parse_qc("").is_err_and(|e| e.to_string().contains("expected default, all")));
+    }
+
+    const ARGO_VALUES: [f64; 10] = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0];
+    const ARGO_MEANINGS: &str = "no_qc_performed good_data probably_good_data \
+        bad_data_that_are_potentially_correctable bad_data value_changed not_used \
+        not_used interpolated_value missing_value";
+
+    #[test]
+    fn default_qc_keeps_good_meanings() {
+        assert_eq!(
+            good_flag_values(&ARGO_VALUES, ARGO_MEANINGS, &QcChoice::Default),
+            Ok(Some(vec![1.0, 2.0]))
+        );
+        let qartod = [1.0, 2.0, 3.0, 4.0, 9.0];
+        let meanings = "PASS NOT_EVALUATED SUSPECT FAIL MISSING";
+        assert_eq!(good_flag_values(&qartod, meanings, &QcChoice::Default), Ok(Some(vec![1.0])));
+        let meanings = "Good Probably-Good bad";
+        assert_eq!(
+            good_flag_values(&[1.0, 2.0, 4.0], meanings, &QcChoice::Default),
+            Ok(Some(vec![1.0, 2.0]))
+        );
+        for meaning in GOOD_MEANINGS {
+            assert_eq!(
+                good_flag_values(&[7.0, 8.0], &format!("bad {meaning}"), &QcChoice::Default),
+                Ok(Some(vec![8.0]))
+            );
+        }
+        let message =
+            good_flag_values(&[1.0, 2.0], "ok meh", &QcChoice::Default).map_err(|e| e.to_string());
+        assert_eq!(
+            message,
+            Err("flag_meanings `ok meh` name no good value (good, probably_good or pass); \
+                 choose the flags to keep with --qc (meanings or values, or all)"
+                .to_string())
+        );
+    }
+
+    #[test]
+    fn all_ignores_the_flags() {
+        assert_eq!(good_flag_values(&ARGO_VALUES, ARGO_MEANINGS, &QcChoice::All), Ok(None));
+        assert_eq!(good_flag_values(&[1.0], "a b c", &QcChoice::All), Ok(None));
+    }
+
+    #[test]
+    fn counts_must_match() {
+        assert_eq!(
+            good_flag_values(&[1.0, 2.0, 3.0], "good bad", &QcChoice::Default)
+                .map_err(|e| e.to_string()),
+            Err("flag_values has 3 values but flag_meanings has 2 meanings".to_string())
+        );
+    }
+
+    #[test]
+    fn keep_by_meaning_or_value() {
+        let keep = |items: &[&str]| {
+            let choice = QcChoice::Keep(items.iter().map(|s| s.to_string()).collect());
+            good_flag_values(&ARGO_VALUES, ARGO_MEANINGS, &choice)
+        };
+        assert_eq!(keep(&["good_data", "Probably-Good-Data"]), Ok(Some(vec![1.0, 2.0])));
+        assert_eq!(keep(&["1", "2.0", "interpolated_value"]), Ok(Some(vec![1.0, 2.0, 8.0])));
+        assert_eq!(keep(&["not_used"]), Ok(Some(vec![6.0, 7.0])));
+        assert_eq!(keep(&["9", "9"]), Ok(Some(vec![9.0])));
+        let message = keep(&["good_data", "excellent"]).map_err(|e| e.to_string());
+        assert!(
+            message.as_ref().is_err_and(|m| m.starts_with(
+                "--qc `excellent` is neither a flag meaning nor a flag value here (flag_meanings \
+                 `no_qc_performed good_data"
+            )),
+            "{message:?}"
+        );
+        assert!(
+            keep(&["10"])
+                .is_err_and(|e| e.to_string().contains("flag_values `0 1 2 3 4 5 6 7 8 9`"))
+        );
+        assert!(keep(&["good"]).is_err());
+    }
+
+    proptest! {
+        #[test]
+        fn no_input_panics(text in any::<String>(), other in any::<String>(), values in proptest::collection::vec(any::<f64>(), 0..6)) {
+            let _ = parse_time_units(&text, None);
+            let _ = parse_time_units(&text, Some(&other));
+            let _ = parse_time_units(&format!("days since {text}"), Some("proleptic_gregorian"));
+            let _ = velocity_factor(Some(&text));
+            let _ = depth_factor(Some(&text));
+            let _ = positive(&text);
+            if let Ok(choice) = parse_qc(&text) {
+                let _ = good_flag_values(&values, &other, &choice);
+            }
+            let _ = good_flag_values(&values, &text, &QcChoice::Default);
+        }
+
+        #[test]
+        fn no_epoch_panics(epoch in "[0-9:T .+Zz-]{0,40}", unit in "(ns|s|hours|days|months)") {
+            for calendar in [None, Some("proleptic_gregorian")] {
+                if let Ok(t) = parse_time_units(&format!("{unit} since {epoch}"), calendar) {
+                    prop_assert!(t.epoch_subsec_ns < 1_000_000_000);
+                    prop_assert!(t.unix_hours(1.0).is_finite());
+                }
+            }
+        }
+    }
+}
