@@ -12,6 +12,8 @@ use crate::codesign::certify::CertifySettings;
 use crate::codesign::methods::{Method, OptimizeSettings};
 use crate::codesign::smoothed::SurrogateKind;
 use crate::commands::{self, Setup, Smoothing};
+use crate::currents::profiles::{DEFAULT_MAX_GAP_STEPS, Resample};
+use crate::currents::{Columns, DepthPositive, ReadOptions, Site};
 use crate::error::Error;
 use crate::model::{Design, DesignVar};
 use crate::scenario::PlannerName;
@@ -81,14 +83,76 @@ pub enum Command {
     Mass(MassArgs),
     /// Write a synthetic Florida Current dataset as long CSV.
     Synth(SynthArgs),
+    /// Read current data (NetCDF or CSV) as every command reads it, and report what was read.
+    Currents(CurrentsArgs),
+}
+
+/// How current data are read: the water column, the planning step, gaps, flags and columns
+/// (docs/cli.md "Current data").
+#[derive(Args, Clone)]
+pub struct ReadArgs {
+    /// The water column of a gridded NetCDF file: the grid point nearest LAT,LON (degrees
+    /// north and east; longitudes -180 to 360)
+    #[arg(long, value_name = "LAT,LON", value_parser = parse_site, allow_hyphen_values = true)]
+    pub site: Option<Site>,
+    /// Planning step, minutes, 1/60 to 1440 [default: the data's median step]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub step_minutes: Option<f64>,
+    /// Longest gap filled by interpolation, in planning steps, 0 to 168
+    #[arg(long, value_name = "STEPS", default_value_t = DEFAULT_MAX_GAP_STEPS, allow_hyphen_values = true)]
+    pub max_gap: usize,
+    /// NetCDF quality flags kept: default (good, probably good, pass), all (flags ignored), or
+    /// a list of flag meanings or values such as good,not_evaluated
+    #[arg(long, value_name = "FLAGS")]
+    pub qc: Option<String>,
+    /// CSV column names, e.g. time=Date,depth=Depth,speed=Speed (or u=...,v=...)
+    #[arg(long, value_name = "MAP", value_parser = parse_columns)]
+    pub columns: Option<Columns>,
+    /// Direction of a CSV's depths: down (below the surface) or up (heights, negative below)
+    #[arg(long, value_enum, default_value = "down")]
+    pub depth_positive: DepthPositiveArg,
+}
+
+/// `--depth-positive`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum DepthPositiveArg {
+    /// Depths below the surface, positive down.
+    Down,
+    /// Heights, positive up: negated.
+    Up,
+}
+
+impl ReadArgs {
+    /// The reading options these flags ask for (the band is the scenario's, set by
+    /// [`Setup::load`]).
+    pub fn options(&self) -> ReadOptions {
+        ReadOptions {
+            site: self.site,
+            qc: self.qc.clone(),
+            columns: self.columns.clone(),
+            depth_positive: match self.depth_positive {
+                DepthPositiveArg::Down => DepthPositive::Down,
+                DepthPositiveArg::Up => DepthPositive::Up,
+            },
+            resample: Resample {
+                step_minutes: self.step_minutes,
+                max_gap_steps: self.max_gap,
+                band: None,
+            },
+        }
+    }
 }
 
 /// The flags every data command shares.
 #[derive(Args)]
 pub struct SetupArgs {
-    /// Current data, long CSV [default: the embedded synthetic Florida Current, 30 days hourly]
+    /// Current data: NetCDF (CF: HYCOM, CMEMS, moorings, dolfyn ADCP files) or long CSV
+    /// [default: the embedded synthetic Florida Current, 30 days hourly]
     #[arg(long, value_name = "FILE")]
     pub currents: Option<PathBuf>,
+    /// How the data are read.
+    #[command(flatten)]
+    pub read: ReadArgs,
     /// TOML scenario file overriding constants, design, planner and smoothing settings
     #[arg(long, value_name = "FILE.toml")]
     pub scenario: Option<PathBuf>,
@@ -165,6 +229,7 @@ impl SetupArgs {
     pub fn setup(&self, design: Option<Design>, planner: Option<PlannerName>) -> Setup {
         Setup {
             currents: self.currents.clone(),
+            read: self.read.options(),
             scenario: self.scenario.clone(),
             design,
             planner,
@@ -394,6 +459,39 @@ pub struct MassArgs {
     pub json: bool,
 }
 
+/// `octcd currents`.
+#[derive(Args)]
+pub struct CurrentsArgs {
+    /// Current data: NetCDF or long CSV [default: the embedded synthetic Florida Current]
+    #[arg(long, value_name = "FILE")]
+    pub currents: Option<PathBuf>,
+    /// How the data are read.
+    #[command(flatten)]
+    pub read: ReadArgs,
+    /// TOML scenario file: its band z_min to z_max is checked for cover
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario: Option<PathBuf>,
+    /// Print one JSON object instead of the human summary
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the field as the planners see it: FILE.csv (long CSV, RFC 3339 UTC) or
+    /// FILE.nc (CF-1.8 NetCDF)
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+impl CurrentsArgs {
+    /// The setup these flags ask for.
+    pub fn setup(&self) -> Setup {
+        Setup {
+            currents: self.currents.clone(),
+            read: self.read.options(),
+            scenario: self.scenario.clone(),
+            ..Setup::default()
+        }
+    }
+}
+
 /// `octcd synth`.
 #[derive(Args)]
 pub struct SynthArgs {
@@ -451,6 +549,65 @@ pub fn parse_design(text: &str) -> Result<Design, String> {
         }
     });
     bad.map_or(Ok(design), Err)
+}
+
+/// `--site LAT,LON`: degrees north in −90..90, degrees east in −180..360.
+pub fn parse_site(text: &str) -> Result<Site, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [lat, lon] = parts.as_slice() else {
+        return Err(format!("expected LAT,LON, two numbers, got {}", parts.len()));
+    };
+    let number =
+        |part: &str, what: &str, range: std::ops::RangeInclusive<f64>| match part.parse::<f64>() {
+            Ok(x) if range.contains(&x) => Ok(x),
+            _ => Err(format!(
+                "{what} `{}` must be a number from {} to {}",
+                crate::input::echo(part),
+                range.start(),
+                range.end()
+            )),
+        };
+    Ok(Site {
+        lat_deg: number(lat, "latitude", -90.0..=90.0)?,
+        lon_deg: number(lon, "longitude", -180.0..=360.0)?,
+    })
+}
+
+/// `--columns time=NAME,depth=NAME,speed=NAME` (or `u=NAME,v=NAME`).
+pub fn parse_columns(text: &str) -> Result<Columns, String> {
+    let mut columns = Columns::default();
+    for item in text.split(',') {
+        let Some((role, name)) = item.split_once('=') else {
+            return Err(format!(
+                "`{}` is not ROLE=NAME (roles: time, depth, speed, u, v)",
+                crate::input::echo(item)
+            ));
+        };
+        let name = name.trim();
+        if name.is_empty() {
+            return Err(format!("`{}` names no column", crate::input::echo(item)));
+        }
+        let slot = match role.trim() {
+            "time" => &mut columns.time,
+            "depth" => &mut columns.depth,
+            "speed" => &mut columns.speed,
+            "u" => &mut columns.u,
+            "v" => &mut columns.v,
+            other => {
+                return Err(format!(
+                    "unknown role `{}` (roles: time, depth, speed, u, v)",
+                    crate::input::echo(other)
+                ));
+            }
+        };
+        if slot.replace(name.to_string()).is_some() {
+            return Err(format!("role `{}` is given twice", role.trim()));
+        }
+    }
+    if columns.speed.is_some() && (columns.u.is_some() || columns.v.is_some()) {
+        return Err("give speed= or u= and v=, not both".into());
+    }
+    Ok(columns)
 }
 
 /// `--vars d,pg,nu`.

@@ -19,7 +19,9 @@ use crate::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
 use crate::codesign::{
     Counter, DesignSpace, ExactObjective, ExactPoint, VarSet, sensitivity, sensitivity_designs,
 };
-use crate::currents::{CurrentField, EMBEDDED_DEFAULT_NAME};
+use crate::currents::profiles::{Band, MAX_GAP_STEPS_LIMIT, Resampling};
+use crate::currents::summary::CurrentsSummary;
+use crate::currents::{self, CurrentField, EMBEDDED_DEFAULT_NAME, Loaded, Provenance, ReadOptions};
 use crate::error::Error;
 use crate::limits;
 use crate::model::{Design, InvalidSetting, MassBreakdown};
@@ -40,6 +42,9 @@ use crate::synth::{self, SynthSettings};
 pub struct Setup {
     /// `--currents FILE`; the embedded default record if `None`.
     pub currents: Option<PathBuf>,
+    /// How the data are read (`--site`, `--step-minutes`, `--max-gap`, `--qc`, `--columns`,
+    /// `--depth-positive`); the band is set from the scenario.
+    pub read: ReadOptions,
     /// `--scenario FILE.toml`.
     pub scenario: Option<PathBuf>,
     /// `--design D,PG,NU`.
@@ -83,6 +88,10 @@ pub struct Inputs {
     pub field: CurrentField,
     /// Where it came from, as reports name it.
     pub source: String,
+    /// What the reader found (format, variables, conventions, site).
+    pub provenance: Provenance,
+    /// What resampling onto the planning step did.
+    pub resampling: Resampling,
     /// Where it came from, as messages name it (a long path cut, [`crate::input::path`]).
     named: String,
     /// The field on the planning depths.
@@ -168,16 +177,12 @@ impl Setup {
         self.smoothing.apply(&mut scenario)?;
 
         let started = Instant::now();
-        let (field, source) = match &self.currents {
-            Some(path) => {
-                let name = crate::input::escape(&path.display().to_string());
-                if limits::address_space_limit().is_some() {
-                    read_fits(path, &crate::input::path(&name))?;
-                }
-                (CurrentField::from_path(path)?, name)
-            }
-            None => (CurrentField::embedded_default(), EMBEDDED_DEFAULT_NAME.to_string()),
+        let band = Band {
+            min_depth_m: scenario.constants.min_depth_m,
+            max_depth_m: scenario.constants.max_depth_m,
         };
+        let (loaded, source) = self.read_currents(Some(band))?;
+        let Loaded { field, provenance, resampling } = loaded;
         let depths = scenario.planner.depth_count;
         let cells = field.steps().saturating_mul(depths);
         if cells > limits::MAX_GRID_CELLS {
@@ -237,12 +242,73 @@ impl Setup {
             design,
             field,
             source,
+            provenance,
+            resampling,
             named,
             grid,
             load_s,
             started: command_started,
         })
     }
+}
+
+impl Setup {
+    /// Reads the current data as every command does, the band (if any) required of the bins
+    /// (docs/model.md §4); returns them with their name as reports show it.
+    pub fn read_currents(&self, band: Option<Band>) -> Result<(Loaded, String), Error> {
+        let mut read = self.read.clone();
+        read.resample.band = band;
+        if read.resample.max_gap_steps > MAX_GAP_STEPS_LIMIT {
+            return Err(Error::input(
+                "--max-gap",
+                format_args!(
+                    "{} steps, more than the limit of {MAX_GAP_STEPS_LIMIT}: a longer gap is a \
+                     different record",
+                    read.resample.max_gap_steps
+                ),
+            ));
+        }
+        match &self.currents {
+            Some(path) => {
+                let name = crate::input::escape(&path.display().to_string());
+                if limits::address_space_limit().is_some() && !is_netcdf_path(path) {
+                    read_fits(path, &crate::input::path(&name))?;
+                }
+                Ok((currents::load(path, &read)?, name))
+            }
+            None => {
+                let bytes = currents::EMBEDDED_DEFAULT_CSV.as_bytes();
+                let loaded = currents::load_csv_bytes(EMBEDDED_DEFAULT_NAME, bytes, &read)?;
+                Ok((loaded, EMBEDDED_DEFAULT_NAME.to_string()))
+            }
+        }
+    }
+}
+
+/// Whether the file at `path` starts as NetCDF does.
+fn is_netcdf_path(path: &Path) -> bool {
+    use std::io::Read;
+    let mut head = [0u8; 8];
+    let n = std::fs::File::open(path).and_then(|mut f| f.read(&mut head)).unwrap_or(0);
+    currents::is_netcdf_magic(&head[..n])
+}
+
+/// `octcd currents`: reads the data as every command does, but without requiring the band of
+/// any bin, and reports what was read; returns the field with its steps labelled in RFC 3339
+/// UTC (or hours), as `--out` writes it.
+pub fn currents(setup: &Setup) -> Result<(CurrentsSummary, CurrentField), Error> {
+    let scenario = match &setup.scenario {
+        Some(path) => Scenario::from_path_with_text(path)?.0,
+        None => Scenario::default(),
+    };
+    let band = Band {
+        min_depth_m: scenario.constants.min_depth_m,
+        max_depth_m: scenario.constants.max_depth_m,
+    };
+    let (loaded, source) = setup.read_currents(None)?;
+    let mut field = loaded.field.clone();
+    field.time_labels = loaded.resampling.labels(&field);
+    Ok((CurrentsSummary::new(source, loaded, band), field))
 }
 
 /// Checks that reading the current file at `path` fits the process's address-space limit:

@@ -185,6 +185,34 @@ fn run(cli: Cli) -> Result<(), Error> {
                 if a.json { json(&mass)? } else { octcd::report::mass_human(&design, &mass) };
             print_stdout(&text)
         }
+        Command::Currents(a) => {
+            let out = match &a.out {
+                Some(path) => {
+                    refuse_overwriting_input(path, a.currents.as_deref())?;
+                    Some(OutputFile::prepare(path)?)
+                }
+                None => None,
+            };
+            let (summary, field) = commands::currents(&a.setup())?;
+            if let (Some(mut file), Some(path)) = (out, &a.out) {
+                let netcdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("nc"));
+                if netcdf {
+                    let about = octcd::currents::NetcdfAbout {
+                        source: summary.currents.clone(),
+                        site: summary.provenance.site.map(|s| (s.grid.lat_deg, s.grid.lon_deg)),
+                        history: command_line(),
+                    };
+                    file.write_with(|w| field.write_netcdf(w, &about))?;
+                } else {
+                    file.write_with(|mut w| field.write_csv(&mut w))?;
+                }
+                file.commit()?;
+            }
+            match a.json {
+                true => print_stdout(&json(&summary)?),
+                false => print_stdout(&summary.human()),
+            }
+        }
         Command::Synth(a) => {
             let out = OutputFile::prepare(&a.out)?;
             let settings = SynthSettings {
@@ -198,6 +226,23 @@ fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
     }
+}
+
+/// Refuses an `--out` that is the `--currents` file itself: the data would be replaced by
+/// what was read from them.
+fn refuse_overwriting_input(out: &Path, input: Option<&Path>) -> Result<(), Error> {
+    let Some(input) = input else { return Ok(()) };
+    let same = match (std::fs::canonicalize(out), std::fs::canonicalize(input)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same {
+        return Err(Error::input(
+            format_args!("--out {}", octcd::input::path(&out.display().to_string())),
+            "is the --currents file itself; name another file",
+        ));
+    }
+    Ok(())
 }
 
 /// The command line as a set's manifest records it: `octcd` and the arguments, escaped.

@@ -13,12 +13,15 @@
 pub mod cf;
 mod long_csv;
 mod netcdf;
+mod netcdf_out;
 pub mod profiles;
 mod source;
+pub mod summary;
 
+pub use netcdf_out::{NetcdfAbout, NetcdfError};
 pub use source::{
     Columns, DepthPositive, Loaded, Provenance, ReadOptions, Site, SitePick, UsedVariable,
-    is_netcdf_magic, load, load_csv_bytes,
+    is_netcdf_magic, load, load_csv_bytes, load_netcdf_bytes,
 };
 
 use std::fmt;

@@ -5,7 +5,9 @@
 //!
 //! The rules, in the order they apply:
 //! 1. Profiles missing at every bin at the start or the end of the record are trimmed.
-//! 2. The planning step is `--step-minutes`, else the median step between profiles.
+//! 2. The planning step is `--step-minutes`, else the median step between profiles, rounded to
+//!    the whole minute (or second) when within 1 % of one: jittered sampling (59.9 to 60.05
+//!    minutes between hourly records) plans on 60 minutes.
 //! 3. Each bin is resampled linearly in time onto the steps t_0 + k dt. A run of missing values
 //!    (a gap) of at most `max_gap` planning steps is filled by the same interpolation (at the
 //!    record's ends, by the nearest value); a longer gap, or a bin with more than
@@ -120,6 +122,12 @@ pub struct DroppedBin {
 /// What [`regularize`] did.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Resampling {
+    /// What the times count.
+    #[serde(skip)]
+    pub clock: Clock,
+    /// The time of the field's first step on that clock, h.
+    #[serde(skip)]
+    pub start_h: f64,
     /// Profiles read.
     pub profiles: usize,
     /// Profiles trimmed at the start and the end, missing at every bin.
@@ -192,7 +200,7 @@ pub enum RecordError {
     },
     /// Usable data that end above the band's bottom or start below its top.
     #[error(
-        "the usable data {} at {} m, {} the band {}–{} m the planners need (docs/model.md §4)",
+        "the data {} at {} m, {} the band {}–{} m the planners need (docs/model.md §4)",
         if *.deep_end { "end" } else { "start" },
         number(*.depth_m),
         if *.deep_end { "above the bottom of" } else { "below the top of" },
@@ -238,14 +246,23 @@ impl fmt::Display for Band {
     }
 }
 
+impl Resampling {
+    /// The field's step times as labels on its clock: RFC 3339 UTC (or numbers of hours), the
+    /// form `octcd currents --out` writes whatever the source wrote.
+    pub fn labels(&self, field: &CurrentField) -> Vec<String> {
+        field.times_h.iter().map(|&t| time_label(self.clock, self.start_h + t)).collect()
+    }
+}
+
 /// The time `t_h` as a label on `clock`: RFC 3339 UTC, or a number of hours.
 pub fn time_label(clock: Clock, t_h: f64) -> String {
     match clock {
         Clock::Hours => number(t_h),
         Clock::Utc => {
-            let ns = (t_h * 3.6e12).round();
-            let secs = (ns / 1e9).floor();
-            let nanos = (ns - secs * 1e9).clamp(0.0, 999_999_999.0) as u32;
+            // To the microsecond: hours since 1970 in f64 carry about 0.1 µs of rounding.
+            let us = (t_h * 3.6e9).round();
+            let secs = (us / 1e6).floor();
+            let nanos = ((us - secs * 1e6) * 1e3).clamp(0.0, 999_999_999.0) as u32;
             match chrono::DateTime::from_timestamp(secs as i64, nanos) {
                 Some(t) => t.to_rfc3339_opts(chrono::SecondsFormat::AutoSi, true),
                 None => format!("{} h since 1970", number(t_h)),
@@ -279,6 +296,18 @@ fn median_step_h(times_h: &[f64]) -> f64 {
     let mid = steps.len() / 2;
     let (_, m, _) = steps.select_nth_unstable_by(mid, f64::total_cmp);
     *m
+}
+
+/// A median step of jittered records as the step they were meant to have: rounded to the
+/// whole minute when within 1 % of one, else to the whole second when within 1 % of one.
+fn nice_step_h(step_h: f64) -> f64 {
+    for unit_h in [1.0 / 60.0, 1.0 / 3600.0] {
+        let whole = (step_h / unit_h).round() * unit_h;
+        if whole > 0.0 && (step_h - whole).abs() <= 0.01 * whole {
+            return whole;
+        }
+    }
+    step_h
 }
 
 /// One bin resampled: its values on the steps, and what it took.
@@ -423,7 +452,7 @@ pub fn regularize(
     }
 
     // 2. The steps.
-    let native_h = median_step_h(kept_times);
+    let native_h = nice_step_h(median_step_h(kept_times));
     let step_h = match how.step_minutes {
         Some(m) if m.is_finite() && (MIN_TIME_STEP_H * 60.0..=1440.0).contains(&m) => m / 60.0,
         Some(m) => return Err(RecordError::Step(m)),
@@ -463,6 +492,8 @@ pub fn regularize(
         let speeds = speed_m_s[first * bins..(last + 1) * bins].to_vec();
         let field = CurrentField::new(labels, kept_times.to_vec(), bin_depths_m, speeds)?;
         let report = Resampling {
+            clock,
+            start_h: kept_times[0],
             profiles: total,
             trimmed_profiles,
             native_step_minutes: native_h * 60.0,
@@ -481,6 +512,19 @@ pub fn regularize(
     // 3. Resample each bin.
     let grid_h: Vec<f64> = (0..steps).map(|k| t0 + k as f64 * step_h).collect();
     let needed = how.band.map_or_else(Vec::new, |band| needed_bins(&bin_depths_m, band));
+    // Data that do not reach the band are refused for that first, whatever their gaps.
+    if let Some(band) = how.band {
+        let with_data: Vec<f64> =
+            stats.iter().filter(|b| b.valid_fraction > 0.0).map(|b| b.depth_m).collect();
+        if let (Some(&top), Some(&bottom)) = (with_data.first(), with_data.last()) {
+            if bottom < band.max_depth_m {
+                return Err(RecordError::BandNotCovered { deep_end: true, depth_m: bottom, band });
+            }
+            if top > band.min_depth_m {
+                return Err(RecordError::BandNotCovered { deep_end: false, depth_m: top, band });
+            }
+        }
+    }
     let mut columns: Vec<(usize, Resampled)> = Vec::new();
     let mut dropped = Vec::new();
     let label = |t: f64| time_label(clock, t);
@@ -553,6 +597,8 @@ pub fn regularize(
     let labels = grid_h.iter().map(|&t| label(t)).collect();
     let field = CurrentField::new(labels, grid_h, kept_depths, speeds)?;
     let report = Resampling {
+        clock,
+        start_h: t0,
         profiles: total,
         trimmed_profiles,
         native_step_minutes: native_h * 60.0,

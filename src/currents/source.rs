@@ -139,6 +139,14 @@ pub fn load(path: &Path, options: &ReadOptions) -> Result<Loaded, CurrentsError>
         refuse_csv_flags(options)?;
         super::netcdf::read(path, &name, options)?
     } else {
+        let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if matches!(extension.as_deref(), Some("nc" | "nc4" | "cdf" | "netcdf")) {
+            return Err(CurrentsError::Netcdf {
+                file: name,
+                variable: None,
+                reason: "is not NetCDF: it starts with neither `CDF` nor the HDF5 signature".into(),
+            });
+        }
         refuse_netcdf_flags(options, &name)?;
         let bytes =
             input::read_file_at_most(path, MAX_INPUT_BYTES).map_err(|e| read_error(&name, e))?;
@@ -155,6 +163,18 @@ pub fn load_csv_bytes(
 ) -> Result<Loaded, CurrentsError> {
     refuse_netcdf_flags(options, name)?;
     let (profiles, provenance) = super::long_csv::read_profiles(name, bytes, options)?;
+    finish(name, profiles, provenance, &options.resample)
+}
+
+/// Reads NetCDF `bytes` named `name` into the planning field (the path [`load`] takes for a
+/// NetCDF file, from memory: for tests and the fuzz harness).
+pub fn load_netcdf_bytes(
+    name: &str,
+    bytes: &[u8],
+    options: &ReadOptions,
+) -> Result<Loaded, CurrentsError> {
+    refuse_csv_flags(options)?;
+    let (profiles, provenance) = super::netcdf::read_bytes(bytes, name, options)?;
     finish(name, profiles, provenance, &options.resample)
 }
 
