@@ -1,0 +1,278 @@
+//! The NetCDF reader against fixtures written by other writers (scipy, netCDF4-python, xarray;
+//! tests/data/netcdf/make_fixtures.py) and one real dolfyn ADCP file: the numbers checked are
+//! the ones the fixtures' script computed with netCDF4-python and wrote to expected.json.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use octcd::currents::profiles::{Band, RecordError, Resample};
+use octcd::currents::{CurrentField, CurrentsError, Loaded, ReadOptions, Site, load};
+use serde_json::Value;
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/netcdf").join(name)
+}
+
+fn expected() -> Value {
+    serde_json::from_str(&std::fs::read_to_string(fixture("expected.json")).unwrap()).unwrap()
+}
+
+const FLORIDA: Site = Site { lat_deg: 26.09, lon_deg: -79.8 };
+
+fn read(name: &str, site: Option<Site>) -> Loaded {
+    read_with(name, ReadOptions { site, ..ReadOptions::default() }).unwrap()
+}
+
+fn read_with(name: &str, options: ReadOptions) -> Result<Loaded, CurrentsError> {
+    load(&fixture(name), &options)
+}
+
+/// The speed at `step` and depth `depth_m` of a field.
+fn speed(field: &CurrentField, step: usize, depth_m: f64) -> f64 {
+    let bin = field.bin_depths_m.iter().position(|&z| (z - depth_m).abs() < 1e-6).unwrap();
+    field.speeds_at(step)[bin]
+}
+
+fn close(a: f64, b: f64, tol: f64) {
+    assert!((a - b).abs() <= tol, "{a} vs {b}");
+}
+
+fn num(v: &Value) -> f64 {
+    v.as_f64().unwrap()
+}
+
+#[test]
+fn hycom_short_packing_on_a_0_360_grid() {
+    let e = &expected()["hycom_glby.nc"];
+    let loaded = read("hycom_glby.nc", Some(FLORIDA));
+    let (f, p) = (&loaded.field, &loaded.provenance);
+    assert_eq!(p.format, "NetCDF-4 (HDF5)");
+    let site = p.site.unwrap();
+    close(site.grid.lat_deg, num(&e["nearest"]["lat"]), 1e-4);
+    close(site.grid.lon_deg, num(&e["nearest"]["lon_0_360"]), 1e-4);
+    close(site.distance_km, num(&e["nearest"]["distance_km"]), 1e-3);
+    assert_eq!(f.steps(), 48);
+    assert_eq!(f.time_labels[0], e["first_time"].as_str().unwrap());
+    close(speed(f, 0, 0.0), num(&e["speed_t0_depth0_nearest"]), 2e-6);
+    close(speed(f, 0, 100.0), num(&e["speed_t0_depth100_nearest"]), 2e-6);
+    close(speed(f, 47, 400.0), num(&e["speed_t47_depth400_nearest"]), 2e-6);
+    assert!(p.variables.iter().any(|v| v.name == "water_u" && v.role == "u"));
+}
+
+#[test]
+fn a_land_point_and_a_shelf_point_are_refused_with_the_reason() {
+    // The land point, lat index 3 and lon index 0 (26.2 N, 280.04 E).
+    let land = Site { lat_deg: 26.2, lon_deg: -79.96 };
+    let e = read_with("hycom_glby.nc", ReadOptions { site: Some(land), ..ReadOptions::default() });
+    let text = e.unwrap_err().to_string();
+    assert!(text.contains("every value is missing at this grid point"), "{text}");
+    // The shelf point (26.04 N, 280.04 E) has data to 150 m only: a band to 250 m is refused
+    // naming where they end.
+    let shelf = Site { lat_deg: 26.04, lon_deg: 280.04 };
+    let band = Some(Band { min_depth_m: 50.0, max_depth_m: 250.0 });
+    let options = ReadOptions {
+        site: Some(shelf),
+        resample: Resample { band, ..Resample::default() },
+        ..ReadOptions::default()
+    };
+    match read_with("hycom_glby.nc", options) {
+        Err(CurrentsError::Record(_, RecordError::BandNotCovered { deep_end, depth_m, .. })) => {
+            assert!(deep_end);
+            assert_eq!(depth_m, 150.0);
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_grid_needs_a_site_inside_it() {
+    let text = read_with("hycom_glby.nc", ReadOptions::default()).unwrap_err().to_string();
+    assert!(text.contains("4 × 4 water columns") && text.contains("--site"), "{text}");
+    let far = ReadOptions { site: Some(Site { lat_deg: 30.0, lon_deg: -79.8 }), ..ReadOptions::default() };
+    let text = read_with("hycom_glby.nc", far).unwrap_err().to_string();
+    assert!(text.contains("outside the grid"), "{text}");
+}
+
+#[test]
+fn cmems_names_on_a_180_grid() {
+    let e = &expected()["cmems.nc"];
+    let loaded = read("cmems.nc", Some(FLORIDA));
+    let site = loaded.provenance.site.unwrap();
+    close(site.grid.lon_deg, num(&e["nearest"]["lon"]), 1e-5);
+    close(site.distance_km, num(&e["nearest"]["distance_km"]), 1e-3);
+    let f = &loaded.field;
+    assert_eq!(f.time_labels[0], e["first_time"].as_str().unwrap());
+    assert_eq!(f.bin_depths_m[0], 0.494025, "single precision depths as written");
+    close(f.speeds_at(0)[0], num(&e["speed_t0_depth0_nearest"]), 2e-6);
+    let last = f.bin_depths_m.len() - 1;
+    close(f.speeds_at(0)[last], num(&e["speed_t0_depth_last_nearest"]), 2e-6);
+}
+
+#[test]
+fn a_cf_mooring_with_flags_jitter_a_gap_and_decreasing_depths() {
+    let e = &expected()["mooring_cf.nc"];
+    let loaded = read("mooring_cf.nc", None);
+    let (f, p, r) = (&loaded.field, &loaded.provenance, &loaded.resampling);
+    assert_eq!(p.format, "NetCDF-3 classic (CDF-1)");
+    // Jittered hourly records plan on 60 minutes; the missing hour is filled.
+    assert_eq!(f.dt_h, 1.0);
+    assert_eq!(r.profiles, 72);
+    assert_eq!(f.steps(), 72, "71 records span 72 hours with the gap");
+    assert!(r.filled_cells > 0 && r.resampled_cells > 0);
+    assert_eq!(f.bin_depths_m.first(), Some(&20.0));
+    assert!(p.conventions.iter().any(|c| c.contains("reversed")));
+    assert!(p.conventions.iter().any(|c| c.contains("converted to m/s")));
+    // Step 0 is record 0.
+    close(speed(f, 0, 20.0), num(&e["speed_m_s_record0_depth20"]), 2e-6);
+    close(speed(f, 0, 380.0), num(&e["speed_m_s_record0_depth380"]), 2e-6);
+    // The flagged cells are masked, then filled: no wild value survives.
+    assert!(f.speed_m_s.iter().all(|&v| v < 2.5), "a flagged value was kept");
+    let flagged: Vec<&str> = p.conventions.iter().filter(|c| c.contains("kept flags")).map(String::as_str).collect();
+    assert_eq!(flagged.len(), 2, "{flagged:?}");
+    // --qc all keeps the suspect and bad values.
+    let all = read_with("mooring_cf.nc", ReadOptions { qc: Some("all".into()), ..ReadOptions::default() });
+    let all = all.unwrap();
+    assert!(all.field.speed_m_s.iter().any(|&v| v > 2.5));
+}
+
+#[test]
+fn heights_positive_up_and_the_misspelt_postive() {
+    for name in ["mooring_up.nc", "mooring_postive.nc"] {
+        let e = &expected()[name];
+        let loaded = read(name, None);
+        let f = &loaded.field;
+        assert_eq!(f.bin_depths_m[0], 20.0, "{name}");
+        assert_eq!(*f.bin_depths_m.last().unwrap(), 380.0);
+        close(speed(f, 0, 20.0), num(&e["speed_t0_depth20"]), 2e-6);
+        close(speed(f, 0, 380.0), num(&e["speed_t0_depth380"]), 2e-6);
+        assert_eq!(f.time_labels[0], e["first_time"].as_str().unwrap());
+    }
+    let p = read("mooring_postive.nc", None).provenance;
+    assert!(p.conventions.iter().any(|c| c.contains("postive (sic) = up")), "{p:?}");
+}
+
+#[test]
+fn cdf5_with_plain_names() {
+    let e = &expected()["cdf5.nc"];
+    let loaded = read("cdf5.nc", None);
+    assert_eq!(loaded.provenance.format, "NetCDF-3 64-bit data (CDF-5)");
+    close(speed(&loaded.field, 0, 5.0), num(&e["speed_t0_depth5"]), 2e-6);
+    close(speed(&loaded.field, 47, 95.0), num(&e["speed_t47_depth95"]), 2e-6);
+}
+
+#[test]
+fn a_downward_looking_adcp_places_bins_below_the_instrument() {
+    let loaded = read("adcp_down.nc", None);
+    let c = loaded.provenance.conventions.join("; ");
+    assert!(c.contains("depth(t) + range"), "{c}");
+    // Bins start near the instrument's ~10 m plus the first 2 m cell.
+    let top = loaded.field.bin_depths_m[0];
+    assert!((11.0..15.0).contains(&top), "{top}");
+    close(loaded.field.dt_h, 10.0 / 60.0, 1e-9);
+}
+
+#[test]
+fn the_real_sequim_bay_adcp_looks_up_from_the_bed() {
+    let e = &expected()["adcp.ENU.b1.20200815.nc"];
+    let loaded = read("adcp.ENU.b1.20200815.nc", None);
+    let (f, p) = (&loaded.field, &loaded.provenance);
+    let c = p.conventions.join("; ");
+    assert!(c.contains("looks up") && c.contains("depth(t) − range"), "{c}");
+    assert_eq!(loaded.resampling.profiles, e["n_time"].as_u64().unwrap() as usize);
+    assert!(f.time_labels[0].starts_with("2020-08-15T00:22:30.00103"), "{}", f.time_labels[0]);
+    close(f.dt_h, 5.0 / 60.0, 1e-9);
+    // Below the water depth's low point (7.97 m at low tide) every kept bin is under water.
+    assert!(f.bin_depths_m.iter().all(|&z| z >= 0.0));
+    assert!(f.speed_m_s.iter().all(|&v| (0.0..3.0).contains(&v)));
+}
+
+/// One refusal: the file, the variable (if any) and a phrase of the reason.
+fn refused(name: &str, site: Option<Site>, phrase: &str) {
+    let e = read_with(name, ReadOptions { site, ..ReadOptions::default() }).unwrap_err();
+    let text = e.to_string();
+    assert!(text.contains(name), "{text}");
+    assert!(text.contains(phrase), "{name}: {text}");
+    assert!(!text.contains('\n') && text.chars().count() < 600, "{text}");
+}
+
+#[test]
+fn bad_files_are_refused_naming_file_variable_and_reason() {
+    refused("not_netcdf.nc", None, "is not NetCDF");
+    refused("truncated.nc", Some(FLORIDA), "water_v");
+    refused("truncated3.nc", None, "cannot be read as NetCDF");
+    refused("plain_hdf5.nc", None, "no velocity variable");
+    refused("adcp_beam.nc", None, "coord_sys");
+    refused("adcp_allnan.nc", None, "variable `vel`: every value is missing");
+    refused("adcp_nodepth.nc", None, "no `depth` variable");
+    refused("no_velocity.nc", None, "temperature, salinity");
+    refused("two_eastward.nc", None, "`u_total` and `u_detided`");
+    refused("bad_units.nc", None, "`knots`");
+    refused("bad_calendar.nc", None, "`noleap`");
+    refused("wrong_dims.nc", None, "none is depth");
+    refused("big_dims.nc", None, "2147483647 records");
+}
+
+#[test]
+fn csv_flags_are_refused_for_netcdf_and_netcdf_flags_for_csv() {
+    let columns = ReadOptions { columns: Some(Default::default()), ..ReadOptions::default() };
+    let text = read_with("cdf5.nc", columns).unwrap_err().to_string();
+    assert!(text.starts_with("--columns: applies to CSV data only"), "{text}");
+    let bin = env!("CARGO_BIN_EXE_octcd");
+    let out = Command::new(bin).args(["plan", "--site", "26,-80"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--site: applies to NetCDF data only"), "{err}");
+}
+
+#[test]
+fn every_command_reads_netcdf_and_currents_writes_what_the_planners_see() {
+    let bin = env!("CARGO_BIN_EXE_octcd");
+    let dir = tempfile::tempdir().unwrap();
+    let nc = fixture("mooring_cf.nc");
+    let nc = nc.to_str().unwrap();
+    let plan = Command::new(bin).args(["plan", "--currents", nc, "--json"]).output().unwrap();
+    assert_eq!(plan.status.code(), Some(0), "{}", String::from_utf8_lossy(&plan.stderr));
+    let report: Value = serde_json::from_slice(&plan.stdout).unwrap();
+    assert_eq!(report["steps"], 72);
+    // `currents --json` parses, and --out writes CSV and NetCDF that read back the same.
+    let csv = dir.path().join("field.csv");
+    let out_nc = dir.path().join("field.nc");
+    for out in [&csv, &out_nc] {
+        let run = Command::new(bin)
+            .args(["currents", "--currents", nc, "--json", "--out"])
+            .arg(out)
+            .output()
+            .unwrap();
+        assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+        let summary: Value = serde_json::from_slice(&run.stdout).unwrap();
+        assert_eq!(summary["format"], "NetCDF-3 classic (CDF-1)");
+        assert_eq!(summary["steps"], 72);
+        assert_eq!(summary["bins"].as_array().unwrap().len(), 10);
+        assert!(summary["filled_cells"].as_u64().unwrap() > 0);
+    }
+    let original = read("mooring_cf.nc", None).field;
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("time,depth_m,speed_m_s\n2019-03-01T00:00:00Z,20,"), "{}", &text[..80]);
+    let back_csv = load(&csv, &ReadOptions::default()).unwrap().field;
+    let back_nc = load(&out_nc, &ReadOptions::default()).unwrap().field;
+    for back in [&back_csv, &back_nc] {
+        assert_eq!(back.bin_depths_m, original.bin_depths_m);
+        assert_eq!(back.steps(), original.steps());
+        for (a, b) in back.speed_m_s.iter().zip(&original.speed_m_s) {
+            close(*a, *b, 5.1e-5); // the CSV's four decimals
+        }
+    }
+    assert_eq!(back_nc.time_labels[1], "2019-03-01T01:00:00Z");
+    // --out naming the input itself is refused before anything is written.
+    let copy = dir.path().join("in.nc");
+    std::fs::copy(nc, &copy).unwrap();
+    let run = Command::new(bin)
+        .args(["currents", "--currents"])
+        .arg(&copy)
+        .arg("--out")
+        .arg(&copy)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    assert_eq!(std::fs::read(&copy).unwrap(), std::fs::read(nc).unwrap());
+}
