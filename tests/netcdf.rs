@@ -76,10 +76,13 @@ fn a_land_point_and_a_shelf_point_are_refused_with_the_reason() {
         ..ReadOptions::default()
     };
     match read_with("hycom_glby.nc", options) {
-        Err(CurrentsError::Record(_, RecordError::BandNotCovered { deep_end, depth_m, .. })) => {
-            assert!(deep_end);
-            assert_eq!(depth_m, 150.0);
-        }
+        Err(CurrentsError::Record(_, e)) => match *e {
+            RecordError::BandNotCovered { deep_end, depth_m, .. } => {
+                assert!(deep_end);
+                assert_eq!(depth_m, 150.0);
+            }
+            other => panic!("{other:?}"),
+        },
         other => panic!("{other:?}"),
     }
 }
@@ -88,7 +91,10 @@ fn a_land_point_and_a_shelf_point_are_refused_with_the_reason() {
 fn a_grid_needs_a_site_inside_it() {
     let text = read_with("hycom_glby.nc", ReadOptions::default()).unwrap_err().to_string();
     assert!(text.contains("4 × 4 water columns") && text.contains("--site"), "{text}");
-    let far = ReadOptions { site: Some(Site { lat_deg: 30.0, lon_deg: -79.8 }), ..ReadOptions::default() };
+    let far = ReadOptions {
+        site: Some(Site { lat_deg: 30.0, lon_deg: -79.8 }),
+        ..ReadOptions::default()
+    };
     let text = read_with("hycom_glby.nc", far).unwrap_err().to_string();
     assert!(text.contains("outside the grid"), "{text}");
 }
@@ -127,10 +133,14 @@ fn a_cf_mooring_with_flags_jitter_a_gap_and_decreasing_depths() {
     close(speed(f, 0, 380.0), num(&e["speed_m_s_record0_depth380"]), 2e-6);
     // The flagged cells are masked, then filled: no wild value survives.
     assert!(f.speed_m_s.iter().all(|&v| v < 2.5), "a flagged value was kept");
-    let flagged: Vec<&str> = p.conventions.iter().filter(|c| c.contains("kept flags")).map(String::as_str).collect();
+    let flagged: Vec<&str> =
+        p.conventions.iter().filter(|c| c.contains("kept flags")).map(String::as_str).collect();
     assert_eq!(flagged.len(), 2, "{flagged:?}");
     // --qc all keeps the suspect and bad values.
-    let all = read_with("mooring_cf.nc", ReadOptions { qc: Some("all".into()), ..ReadOptions::default() });
+    let all = read_with(
+        "mooring_cf.nc",
+        ReadOptions { qc: Some("all".into()), ..ReadOptions::default() },
+    );
     let all = all.unwrap();
     assert!(all.field.speed_m_s.iter().any(|&v| v > 2.5));
 }
@@ -252,7 +262,11 @@ fn every_command_reads_netcdf_and_currents_writes_what_the_planners_see() {
     }
     let original = read("mooring_cf.nc", None).field;
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert!(text.starts_with("time,depth_m,speed_m_s\n2019-03-01T00:00:00Z,20,"), "{}", &text[..80]);
+    assert!(
+        text.starts_with("time,depth_m,speed_m_s\n2019-03-01T00:00:00Z,20,"),
+        "{}",
+        &text[..80]
+    );
     let back_csv = load(&csv, &ReadOptions::default()).unwrap().field;
     let back_nc = load(&out_nc, &ReadOptions::default()).unwrap().field;
     for back in [&back_csv, &back_nc] {

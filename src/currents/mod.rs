@@ -355,7 +355,7 @@ pub enum CurrentsError {
     /// The record cannot be put on a planning step (a long gap, a sparse bin, the band not
     /// covered): [`profiles::regularize`]'s rules.
     #[error("{0}: {1}")]
-    Record(Location, profiles::RecordError),
+    Record(Location, Box<profiles::RecordError>),
     /// A NetCDF file that cannot be read, or whose variables break a convention: the file, the
     /// variable if one is concerned, and the reason.
     #[error("{file}{}: {reason}", .variable.as_ref().map_or(String::new(), |v| format!(", variable `{v}`")))]

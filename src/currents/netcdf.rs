@@ -392,12 +392,12 @@ fn nearest(values: &[f64], want: f64, lon: bool) -> Option<(usize, bool)> {
     Some((i, d <= 0.5 * spacing + 1e-9))
 }
 
+/// The latitude and longitude indices of the column read (if the velocity has those
+/// dimensions), and the grid point picked for a site.
+type GridPoint = (Option<u64>, Option<u64>, Option<SitePick>);
+
 /// Picks the grid point of `site` on the latitude and longitude axes.
-fn pick_site(
-    file: &NcFile,
-    layout: &Layout<'_>,
-    site: Option<Site>,
-) -> Result<(Option<u64>, Option<u64>, Option<SitePick>), Problem> {
+fn pick_site(file: &NcFile, layout: &Layout<'_>, site: Option<Site>) -> Result<GridPoint, Problem> {
     let size =
         |axis: Axis| layout.roles.iter().position(|&r| r == axis).map_or(1, |i| layout.sizes[i]);
     let columns = size(Axis::Lat).saturating_mul(size(Axis::Lon));
@@ -844,14 +844,12 @@ fn read_open(file: &NcFile, options: &ReadOptions) -> Result<(Profiles, Provenan
         }
         (None, None) => component(velocity.u, 0, "speed")?,
     };
-    if provenance.conventions.iter().all(|c| !c.contains("packing")) {
-        if velocity.u.attribute("scale_factor").is_some()
-            || velocity.u.attribute("add_offset").is_some()
-        {
-            provenance
-                .conventions
-                .push(format!("{}: packing undone (scale_factor, add_offset)", velocity.u.name));
-        }
+    if velocity.u.attribute("scale_factor").is_some()
+        || velocity.u.attribute("add_offset").is_some()
+    {
+        provenance
+            .conventions
+            .push(format!("{}: packing undone (scale_factor, add_offset)", velocity.u.name));
     }
     if speeds.iter().all(|v| v.is_nan()) {
         let at = if lat_i.is_some() { " at this grid point (land?)" } else { "" };

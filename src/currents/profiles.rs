@@ -443,7 +443,7 @@ pub fn regularize(
         return Err(FieldError::TooFewSteps(kept_times.len()).into());
     }
     for (step, w) in kept_times.windows(2).enumerate() {
-        if !(w[1] > w[0]) {
+        if w[1] <= w[0] || w[1].is_nan() || w[0].is_nan() {
             let time = time_label(clock, w[0]);
             return Err(
                 FieldError::NonPositiveStep { step: step + 1, time, got_h: w[1] - w[0] }.into()
@@ -528,12 +528,11 @@ pub fn regularize(
     let mut columns: Vec<(usize, Resampled)> = Vec::new();
     let mut dropped = Vec::new();
     let label = |t: f64| time_label(clock, t);
-    for b in 0..bins {
+    for (b, &depth_m) in bin_depths_m.iter().enumerate() {
         let values: Vec<f64> = column(b).skip(first).take(kept_times.len()).collect();
         match resample_bin(kept_times, &values, &grid_h, native_h, step_h, how.max_gap_steps) {
             Ok(r) => columns.push((b, r)),
             Err(why) => {
-                let depth_m = bin_depths_m[b];
                 // The band, if it needs this bin.
                 let band = how.band.filter(|_| needed.contains(&b));
                 let reason = match (why, band) {

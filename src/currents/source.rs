@@ -186,7 +186,7 @@ fn finish(
     how: &Resample,
 ) -> Result<Loaded, CurrentsError> {
     let (field, resampling) =
-        regularize(profiles, how).map_err(|e| CurrentsError::Record(in_file(name), e))?;
+        regularize(profiles, how).map_err(|e| CurrentsError::Record(in_file(name), Box::new(e)))?;
     Ok(Loaded { field, provenance, resampling })
 }
 
