@@ -185,9 +185,24 @@ fn find_velocity<'f>(file: &NcFile, vars: &'f [NcVariable]) -> Result<Velocity<'
     }
     Err(at_file(format!(
         "no velocity variable: none has standard_name {EASTWARD}, {NORTHWARD} or {SPEED}, nor \
-         a known name (water_u/water_v, uo/vo, u/v, vel); the variables are: {}",
-        listed(vars)
+         a known name (water_u/water_v, uo/vo, u/v, vel); the variables are: {}{}",
+        listed(vars),
+        phony_hint(file)
     )))
+}
+
+/// For HDF5 that was not written as NetCDF-4 (h5py's plain datasets): no dimension is
+/// declared, and the reader names each variable's axes after their sizes (`dim_48`).
+fn phony_hint(file: &NcFile) -> &'static str {
+    let no_dimensions = file.dimensions().is_ok_and(|dims| dims.is_empty());
+    let has_variables =
+        file.variables().is_ok_and(|vars| vars.iter().any(|v| !v.dimensions.is_empty()));
+    if file.format() == NcFormat::Nc4 && no_dimensions && has_variables {
+        " (the file declares no dimensions: HDF5 not written as NetCDF-4, e.g. by h5py; write \
+         it with xarray or netCDF4)"
+    } else {
+        ""
+    }
 }
 
 /// dolfyn's `vel(dir, range, time)`: earth coordinates only, E and N along `dir`.
@@ -703,7 +718,7 @@ fn read_open(file: &NcFile, options: &ReadOptions) -> Result<(Profiles, Provenan
             {
                 return Err(at_file(format!("coord_sys = {}: {BEAM_REASON}", echo(&sys))));
             }
-            return Err(at_file(format!("its variables cannot be listed: {}", crate_error(&e))));
+            return Err(unopened(&e));
         }
     };
     let velocity = find_velocity(file, vars)?;
@@ -1003,7 +1018,8 @@ fn dolfyn_depths(
     speeds: Vec<f64>,
     provenance: &mut Provenance,
 ) -> Result<(Vec<f64>, Vec<f64>), Problem> {
-    let orientation = global_text(file, "orientation").unwrap_or_default().to_ascii_lowercase();
+    let orientation_as_written = global_text(file, "orientation").unwrap_or_default();
+    let orientation = orientation_as_written.to_ascii_lowercase();
     let Some(depth_var) = vars.iter().find(|v| v.name == "depth") else {
         let pressure = if vars.iter().any(|v| v.name == "pressure") {
             " (a `pressure` variable is present, but octcd does not turn pressure into depth: \
@@ -1018,7 +1034,11 @@ fn dolfyn_depths(
                  surface is unknown{pressure}; add `depth(time)` in m (the instrument's depth \
                  when it looks down, the water depth when it sits on the bed looking up) and set \
                  the global attribute orientation to up or down",
-                if orientation.is_empty() { "missing".to_string() } else { echo(&orientation) }
+                if orientation.is_empty() {
+                    "missing".to_string()
+                } else {
+                    echo(&orientation_as_written)
+                }
             ),
         ));
     };
@@ -1040,8 +1060,12 @@ fn dolfyn_depths(
                 "vel",
                 format!(
                     "orientation = {}: octcd places bins for up (on the bed looking up, depth − \
-                     range) or down (looking down, depth + range) only",
-                    if other.is_empty() { "missing" } else { other }
+                     range), down (looking down, depth + range) or AHRS with orientmat only",
+                    if other.is_empty() {
+                        "missing".to_string()
+                    } else {
+                        echo(&orientation_as_written)
+                    }
                 ),
             ));
         }
@@ -1101,8 +1125,9 @@ fn dolfyn_depths(
         "depth(t) − range (on the bed looking up)"
     };
     provenance.conventions.push(format!(
-        "dolfyn ADCP, coord_sys = earth, orientation = {orientation}{orientation_note}: a bin lies at {rule}; \
+        "dolfyn ADCP, coord_sys = earth, orientation = {}{orientation_note}: a bin lies at {rule}; \
          profiles interpolated onto bins at the median depth {} m; {above} bins above the surface left out",
+        echo(&orientation_as_written),
         number(median)
     ));
     provenance.variables.push(UsedVariable {
