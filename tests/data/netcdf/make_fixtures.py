@@ -35,7 +35,6 @@ import hashlib
 import json
 import math
 import os
-import shutil
 import sys
 import tempfile
 import warnings
@@ -300,7 +299,8 @@ def make_cmems(path):
     ds = xr.Dataset(
         {
             "uo": (("time", "depth", "latitude", "longitude"), u,
-                   {"standard_name": "eastward_sea_water_velocity", "long_name": "Eastward velocity",
+                   {"standard_name": "eastward_sea_water_velocity",
+                    "long_name": "Eastward velocity",
                     "units": "m s-1", "unit_long": "Meters per second",
                     "valid_min": np.float32(-5.0), "valid_max": np.float32(5.0)}),
             "vo": (("time", "depth", "latitude", "longitude"), v,
@@ -964,8 +964,9 @@ def simple_column(nt=48, depths=(10.0, 50.0, 100.0, 200.0), seed=42):
     return times, depth, u, v
 
 
-def scipy_column(path, version, u_units="m s-1", calendar=None, extra_vars=None,
-                 velocity=True, temp_sal=False):
+def scipy_column(path, version, u_units="m s-1", calendar=None):
+    """A valid CF column (time 48 h, depth 10/50/100/200 m, scalar lat/lon, u/v) made with scipy,
+    spoiled by one attribute: u/v units (values converted to them), or the time calendar."""
     times, depth, u, v = simple_column()
     f = scipy.io.netcdf_file(path, "w", version=version)
     f.Conventions = "CF-1.8"
@@ -989,26 +990,13 @@ def scipy_column(path, version, u_units="m s-1", calendar=None, extra_vars=None,
         x.standard_name = sn
         x.units = un
         x[()] = val
-    if velocity:
-        fac = 1.0 / 0.514444 if u_units == "knots" else 1.0
-        for nm, data, sn in (("u", u, "eastward_sea_water_velocity"),
-                             ("v", v, "northward_sea_water_velocity")):
-            x = f.createVariable(nm, "f", ("time", "depth"))
-            x.standard_name = sn
-            x.units = u_units
-            x[:] = (data * fac).astype(np.float32)
-    if temp_sal:
-        rng = np.random.default_rng(7)
-        t = (28.0 - 0.04 * depth[None, :] + rng.normal(0, 0.05, (len(times), len(depth))))
-        s = (36.0 + 0.002 * depth[None, :] + rng.normal(0, 0.01, (len(times), len(depth))))
-        x = f.createVariable("temperature", "f", ("time", "depth"))
-        x.standard_name = "sea_water_potential_temperature"
-        x.units = "degC"
-        x[:] = t.astype(np.float32)
-        x = f.createVariable("salinity", "f", ("time", "depth"))
-        x.standard_name = "sea_water_practical_salinity"
-        x.units = "1"
-        x[:] = s.astype(np.float32)
+    fac = 1.0 / 0.514444 if u_units == "knots" else 1.0  # 1 knot = 0.514444 m/s
+    for nm, data, sn in (("u", u, "eastward_sea_water_velocity"),
+                         ("v", v, "northward_sea_water_velocity")):
+        x = f.createVariable(nm, "f", ("time", "depth"))
+        x.standard_name = sn
+        x.units = u_units
+        x[:] = (data * fac).astype(np.float32)
     f.close()
 
 
@@ -1220,17 +1208,23 @@ def expect_real(path):
 
 
 _OPEN_SNIPPET = """
-import sys, warnings, xarray as xr
+import os, sys, warnings, xarray as xr
 warnings.simplefilter("ignore")
-with xr.open_dataset(sys.argv[1]) as ds:
-    ds.load()
-    print("opens: vars " + ",".join(sorted(ds.variables)))
+try:
+    with xr.open_dataset(sys.argv[1]) as ds:
+        ds.load()
+        print("opens: vars " + ",".join(sorted(ds.variables)))
+except Exception as exc:
+    msg = str(exc).replace(os.path.dirname(os.path.abspath(sys.argv[1])) + os.sep, "")
+    print("fails: " + type(exc).__name__ + ": " + msg.splitlines()[0][:160])
+    sys.exit(1)
 """
 
 
 def _limit_memory():
     import resource
-    resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))  # 2 GiB: big_dims.nc must not eat the machine
+    # 2 GiB: big_dims.nc must not eat the machine
+    resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
 
 
 def verify_open(out):
@@ -1241,11 +1235,7 @@ def verify_open(out):
     for n in GOOD + BAD:
         r = subprocess.run([sys.executable, "-c", _OPEN_SNIPPET, os.path.join(out, n)],
                            capture_output=True, text=True, preexec_fn=_limit_memory, timeout=300)
-        if r.returncode == 0:
-            report[n] = r.stdout.strip()
-        else:
-            last = (r.stderr.strip().splitlines() or ["(no message)"])[-1]
-            report[n] = f"fails: {last[:160]}"
+        report[n] = r.stdout.strip() or "fails: (no message) " + r.stderr.strip()[-160:]
     for n in GOOD:
         if not report[n].startswith("opens"):
             raise SystemExit(f"good file {n} does not open in xarray: {report[n]}")
