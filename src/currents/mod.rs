@@ -1,5 +1,6 @@
-//! Current data (docs/model.md §4): the validated current field, its long-CSV reader, and the limits
-//! every reader keeps.
+//! Current data (docs/model.md §4): the validated current field, its long-CSV reader, the limits
+//! every reader keeps, and its writers: long CSV ([`CurrentField::write_csv`]) and CF-1.8 NetCDF
+//! ([`CurrentField::write_netcdf`], in `netcdf_out.rs`).
 //!
 //! A field is built through [`CurrentField::new`], which checks what docs/model.md §4 rejects whatever
 //! the source (shape, at least 2 steps and 2 bins, strictly increasing bins and uniform times,
@@ -11,6 +12,7 @@
 //! [`MAX_CELLS`] rows.
 
 mod long_csv;
+mod netcdf_out;
 
 use std::fmt;
 use std::io::Read;
@@ -18,6 +20,8 @@ use std::path::Path;
 
 use crate::input::{self, ReadError, echo, number};
 use crate::model::{MAX_CURRENT_SPEED_M_S, MAX_OCEAN_DEPTH_M};
+
+pub use netcdf_out::{NetcdfAbout, NetcdfError};
 
 /// A current field v(z, t) on depth bins z_1 < ... < z_n at uniformly spaced times.
 ///
