@@ -146,8 +146,10 @@ impl CurrentField {
     /// CDF-1 (CDF-2 or CDF-5 past 2 GiB), `speed(time, depth)` in m s-1 as exact doubles, the
     /// time axis decoded by CF readers to the labels' instants.
     ///
-    /// The whole file is encoded in memory first (about four copies of the speeds at the
-    /// peak), so nothing is written when the field cannot be encoded. Errors: the sink's own
+    /// The whole file is encoded in memory first, so nothing is written when the field cannot
+    /// be encoded; the encoder holds about four copies of the speeds at its peak (measured: the
+    /// largest `synth` record, 64 MB of speeds, peaks at 332 MB resident, against 81 MB for
+    /// its CSV). Errors: the sink's own
     /// [`io::Error`], or one of kind `InvalidInput` or `Other` carrying a [`NetcdfError`]
     /// (labels that are neither all RFC 3339 nor all hours, or that disagree with `times_h`;
     /// a site off the globe; a field that fails [`CurrentField::validate`]).
