@@ -79,7 +79,7 @@ pub enum Command {
     Reproduce(ReproduceArgs),
     /// Print the mass breakdown of a design (docs/model.md §3).
     Mass(MassArgs),
-    /// Write a synthetic Florida Current dataset as long CSV.
+    /// Write a synthetic Florida Current dataset as long CSV, or NetCDF for FILE.nc.
     Synth(SynthArgs),
 }
 
@@ -410,7 +410,8 @@ pub struct SynthArgs {
     /// before the recalibration
     #[arg(long, value_enum, default_value = "subsurface-core")]
     pub profile: Profile,
-    /// Output CSV file (a link is followed, a device written directly)
+    /// Output file: CF-1.8 NetCDF if it ends in .nc, else long CSV (a link is followed, a
+    /// device written directly)
     #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
 }

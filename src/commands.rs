@@ -19,7 +19,7 @@ use crate::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
 use crate::codesign::{
     Counter, DesignSpace, ExactObjective, ExactPoint, VarSet, sensitivity, sensitivity_designs,
 };
-use crate::currents::{CurrentField, EMBEDDED_DEFAULT_NAME};
+use crate::currents::{CurrentField, EMBEDDED_DEFAULT_NAME, NetcdfAbout};
 use crate::error::Error;
 use crate::limits;
 use crate::model::{Design, InvalidSetting, MassBreakdown};
@@ -914,10 +914,55 @@ pub fn mass(setup: &Setup) -> Result<(Design, MassBreakdown), Error> {
     Ok((design, scenario.constants.mass(&design)))
 }
 
-/// `octcd synth`: a synthetic Florida Current written as long CSV to `out`, streamed.
-pub fn synth(settings: &SynthSettings, mut out: OutputFile) -> Result<CurrentField, Error> {
+/// How `octcd synth` writes its record, chosen by the name of `--out`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SynthFormat {
+    /// Long CSV, speeds to 0.1 mm/s, streamed ([`CurrentField::write_csv`]).
+    Csv,
+    /// CF-1.8 NetCDF, speeds exact, encoded whole first ([`CurrentField::write_netcdf`]).
+    Netcdf,
+}
+
+impl SynthFormat {
+    /// NetCDF if `path` ends in `.nc` (any case), else long CSV: a device such as `/dev/null`
+    /// gets CSV.
+    pub fn for_path(path: &Path) -> SynthFormat {
+        match path.extension().is_some_and(|e| e.eq_ignore_ascii_case("nc")) {
+            true => SynthFormat::Netcdf,
+            false => SynthFormat::Csv,
+        }
+    }
+}
+
+/// `octcd synth`: a synthetic Florida Current written to `out` as `format`. A NetCDF file
+/// names the generator and its settings in `source`, `history` (the command line) in
+/// `history`, and the site of docs/model.md §10 in `lat` and `lon`.
+pub fn synth(
+    settings: &SynthSettings,
+    format: SynthFormat,
+    history: &str,
+    mut out: OutputFile,
+) -> Result<CurrentField, Error> {
     let field = synth::generate(settings).map_err(|e| Error::Input(e.to_string()))?;
-    out.write_with(|mut w| field.write_csv(&mut w))?;
+    match format {
+        SynthFormat::Csv => out.write_with(|mut w| field.write_csv(&mut w))?,
+        SynthFormat::Netcdf => {
+            let about = NetcdfAbout {
+                source: format!(
+                    "synthetic Florida Current, octcd {} synth: seed {}, {} days of {}-minute \
+                     steps, profile {}",
+                    env!("CARGO_PKG_VERSION"),
+                    settings.seed,
+                    crate::input::number(settings.days),
+                    crate::input::number(settings.step_minutes),
+                    settings.profile.name()
+                ),
+                site: Some((settings.profile.parameters().latitude_deg, synth::LONGITUDE_DEG)),
+                history: history.to_string(),
+            };
+            out.write_with(|w| field.write_netcdf(w, &about))?
+        }
+    }
     out.commit()?;
     Ok(field)
 }

@@ -194,7 +194,8 @@ fn run(cli: Cli) -> Result<(), Error> {
                 profile: a.profile.site(),
                 ..Default::default()
             };
-            commands::synth(&settings, out)?;
+            let format = commands::SynthFormat::for_path(&a.out);
+            commands::synth(&settings, format, &command_line(), out)?;
             Ok(())
         }
     }

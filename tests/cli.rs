@@ -514,3 +514,53 @@ fn optimize_json_records_each_run_s_surrogate() {
     assert_eq!(r["runs"][0]["objective"], "exact");
     assert!(r["runs"][0].get("surrogate").is_none());
 }
+
+/// `synth --out FILE.nc` writes CF-1.8 NetCDF through the same temporary and rename as the CSV:
+/// the file reads back with the generator's own field, exactly, and nothing else is left.
+#[test]
+fn synth_writes_netcdf_for_a_dot_nc_name() {
+    use netcdf_reader::{NcAttrValue, NcFile, NcFormat};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("x.nc");
+    let out = octcd(&["synth", "--days", "2", "--out", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stdout.is_empty() && out.stderr.is_empty());
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(names, ["x.nc"], "the temporary was renamed into place");
+
+    let field =
+        octcd::synth::generate(&octcd::synth::SynthSettings { days: 2.0, ..Default::default() })
+            .unwrap();
+    let file = NcFile::open(&path).unwrap();
+    assert_eq!(file.format(), NcFormat::Classic);
+    assert_eq!(file.dimension("time").unwrap().size, 48);
+    assert_eq!(file.dimension("depth").unwrap().size, 79);
+    let text = |value: &NcAttrValue| value.as_string().unwrap();
+    let global = |name: &str| text(&file.global_attribute(name).unwrap().value);
+    assert_eq!(global("Conventions"), "CF-1.8");
+    assert_eq!(global("featureType"), "timeSeriesProfile");
+    assert_eq!(global("history"), format!("octcd synth --days 2 --out {}", path.display()));
+    assert!(global("source").contains("seed 20170901, 2 days of 60-minute steps"));
+    let units = file.variable("time").unwrap().attribute("units").unwrap();
+    assert_eq!(text(&units.value), "hours since 2017-09-01 00:00:00");
+    let read = |name: &str| {
+        let mut v = vec![0.0; file.variable(name).unwrap().num_elements().unwrap() as usize];
+        file.read_variable_into::<f64>(name, &mut v).unwrap();
+        v
+    };
+    assert_eq!(read("time"), field.times_h);
+    assert_eq!(read("depth"), field.bin_depths_m);
+    assert_eq!(read("speed"), field.speed_m_s, "exact, not rounded as the CSV's");
+    assert_eq!((read("lat"), read("lon")), (vec![26.09], vec![-79.80]));
+
+    // Any case of .nc; any other name is CSV as before.
+    let upper = dir.path().join("y.NC");
+    assert!(octcd(&["synth", "--days", "1", "--out", upper.to_str().unwrap()]).status.success());
+    assert!(std::fs::read(&upper).unwrap().starts_with(b"CDF\x01"));
+    let csv = dir.path().join("y.nc.csv");
+    assert!(octcd(&["synth", "--days", "1", "--out", csv.to_str().unwrap()]).status.success());
+    assert!(std::fs::read_to_string(&csv).unwrap().starts_with("time,depth_m,speed_m_s\n"));
+}

@@ -79,7 +79,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use std::f64::consts::{PI, SQRT_2, TAU};
 
-pub use site::{SiteParameters, SiteProfile};
+pub use site::{LONGITUDE_DEG, SiteParameters, SiteProfile};
 
 /// Depth of the shallowest bin (m): the paper's ADCP bins start near the surface.
 const TOP_BIN_M: f64 = 10.0;

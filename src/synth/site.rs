@@ -13,6 +13,9 @@ const TIDES: [(f64, f64); 3] = [(M2_PERIOD_H, 0.10), (23.93, 0.06), (25.82, 0.05
 const NOISE_MODE_WEIGHTS: [f64; 4] = [1.0, 0.7, 0.5, 0.35];
 /// Latitude of the site (degrees north, docs/model.md §10), which sets the inertial period.
 const LATITUDE_DEG: f64 = 26.09;
+/// Longitude of the site (degrees east, docs/model.md §10: 79.80°W). No formula uses it; it
+/// places the record in a NetCDF file (`octcd synth --out FILE.nc`).
+pub const LONGITUDE_DEG: f64 = -79.80;
 /// Soft floor (m/s): §10 sees 0.2 m/s as the low end over 50–350 m.
 const FLOOR_M_S: f64 = 0.2;
 /// Soft cap (m/s): above the 2.09 m/s of hurricane Irma at 75 m (§10).
@@ -131,6 +134,14 @@ pub enum SiteProfile {
 }
 
 impl SiteProfile {
+    /// The profile's name as `octcd synth --profile` spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            SiteProfile::SubsurfaceCore => "subsurface-core",
+            SiteProfile::SurfaceJet => "surface-jet",
+        }
+    }
+
     /// The parameters of this profile.
     pub fn parameters(self) -> SiteParameters {
         // What both profiles share; each overrides the jet's zeros below, and a component left
