@@ -400,6 +400,15 @@ fn hours_axis(labels: &[String]) -> Result<(TimeAxis, Vec<f64>), NetcdfError> {
     Ok((TimeAxis { units, values, comment: Some(NO_DATES_COMMENT) }, offsets_h))
 }
 
+// Checked by hand with xarray 2026.9.0 (netCDF4 and scipy engines), numpy 2.4, pandas 3.1: the
+// file of the embedded field opens, its time decodes to the CSV's stamps as datetime64[ns], and
+// its speeds equal the CSV's exactly (`True True True`):
+//
+//     python -c "import xarray as xr, pandas as pd; ds = xr.open_dataset('embedded.nc'); c = pd.read_csv('data/florida_current_synthetic.csv').pivot(index='time', columns='depth_m', values='speed_m_s'); print((ds.time.values == pd.to_datetime(c.index).tz_localize(None).values).all(), (ds.depth.values == c.columns.values).all(), (ds.speed.values == c.values).all())"
+//
+// (`octcd synth --out x.nc` makes the same record with unrounded speeds: `ds.speed.round(4)`
+// equals the CSV.) IOOS compliance-checker 6.1 `--test=cf:1.8` passes the embedded field's
+// file with and without a site, and fields of plain hours and of sub-second stamps.
 #[cfg(test)]
 mod tests {
     use super::*;
