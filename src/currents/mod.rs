@@ -1,5 +1,6 @@
-//! Current data (docs/model.md §4): the validated current field, its long-CSV reader, and the limits
-//! every reader keeps.
+//! Current data (docs/model.md §4): the validated current field, its long-CSV reader, the limits
+//! every reader keeps, and its writers: long CSV ([`CurrentField::write_csv`]) and CF-1.8 NetCDF
+//! ([`CurrentField::write_netcdf`], in `netcdf_out.rs`).
 //!
 //! A field is built through [`CurrentField::new`], which checks what docs/model.md §4 rejects whatever
 //! the source (shape, at least 2 steps and 2 bins, strictly increasing bins and uniform times,
