@@ -775,6 +775,17 @@ fn read_open(file: &NcFile, options: &ReadOptions) -> Result<(Profiles, Provenan
         ));
     }
     let times_h: Vec<f64> = raw_times.iter().map(|&t| time_units.unix_hours(t)).collect();
+    // Ten thousand years either side of 1970: past it a time is not a date of any record.
+    if let Some(k) = times_h.iter().position(|t| !t.is_finite() || t.abs() > 8.8e7) {
+        return Err(at_var(
+            &layout.time.name,
+            format!(
+                "time {k} ({} {}) is not a date within 10 000 years of 1970",
+                number(raw_times[k]),
+                echo(&units)
+            ),
+        ));
+    }
     provenance.variables.push(UsedVariable {
         role: "time".into(),
         name: layout.time.name.clone(),

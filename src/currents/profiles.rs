@@ -462,8 +462,18 @@ pub fn regularize(
         let time = time_label(clock, kept_times[0]);
         return Err(FieldError::StepTooShort { time, got_h: step_h }.into());
     }
+    if let Some(step) = kept_times.iter().position(|t| !t.is_finite()) {
+        return Err(FieldError::Time { step, time_h: kept_times[step] }.into());
+    }
     let (t0, t_last) = (kept_times[0], kept_times[kept_times.len() - 1]);
     let span_steps = ((t_last - t0) / step_h + SAME_TIME_FRACTION).floor();
+    if !span_steps.is_finite() {
+        return Err(FieldError::Time { step: kept_times.len() - 1, time_h: t_last }.into());
+    }
+    if span_steps < 1.0 {
+        // The record is shorter than one planning step.
+        return Err(FieldError::TooFewSteps(1).into());
+    }
     let steps = span_steps as u64 + 1;
     if steps.saturating_mul(bins as u64) > MAX_CELLS as u64 {
         return Err(RecordError::TooManyCells { steps, step_minutes: step_h * 60.0, bins });

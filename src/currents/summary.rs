@@ -112,7 +112,7 @@ impl CurrentsSummary {
         } else {
             let _ = writeln!(
                 s,
-                "resampling   {} cells interpolated in time, {} cells filled in {} gaps",
+                "resampling   {} cells interpolated in time, {} cells filled in {} gaps (counted per bin)",
                 r.resampled_cells, r.filled_cells, r.filled_gaps
             );
         }

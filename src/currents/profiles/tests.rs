@@ -181,3 +181,15 @@ fn bin_statistics_describe_the_values_as_read() {
     assert!((b.p95_m_s - 2.9).abs() < 1e-12);
     assert!((b.mean_m_s - (1.0 + (1.2 + 2.9) * 18.0 / 2.0) / 19.0).abs() < 1e-12);
 }
+
+#[test]
+fn times_at_the_edge_of_f64_and_records_shorter_than_a_step_are_refused() {
+    // Found by the fuzz harness: an infinite span made an empty grid.
+    let mut p = hourly(3);
+    p.times_h[1] = f64::MAX;
+    p.times_h[2] = f64::INFINITY;
+    p.speed_m_s[4] = f64::NAN;
+    assert!(matches!(regularize(p, &how()), Err(RecordError::Field(_))));
+    let e = regularize(hourly(2), &Resample { step_minutes: Some(120.0), ..how() });
+    assert_eq!(e.unwrap_err(), RecordError::Field(FieldError::TooFewSteps(1)));
+}
