@@ -61,7 +61,10 @@ impl Error {
 
 impl From<crate::currents::CurrentsError> for Error {
     fn from(e: crate::currents::CurrentsError) -> Self {
-        Error::Input(e.to_string())
+        match e {
+            crate::currents::CurrentsError::Memory(m) => Error::Failed(m),
+            e => Error::Input(e.to_string()),
+        }
     }
 }
 

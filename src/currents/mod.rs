@@ -368,6 +368,10 @@ pub enum CurrentsError {
         /// What is wrong.
         reason: String,
     },
+    /// Reading would not fit this process's address-space limit (`ulimit -v`): the machine's
+    /// limit, not bad input (exit status 1).
+    #[error("{0}")]
+    Memory(String),
     /// A reading flag that does not apply to the data's format.
     #[error("{0}")]
     Flag(String),

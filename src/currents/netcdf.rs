@@ -44,20 +44,22 @@ const SPEED: &str = "sea_water_speed";
 const KNOWN_COMPONENTS: [(&str, &str); 4] =
     [("water_u", "water_v"), ("uo", "vo"), ("u", "v"), ("U", "V")];
 
-/// A reading problem: the variable concerned and the reason.
+/// A reading problem: the variable concerned and the reason; `machine` when it is this
+/// machine's memory limit, not the file, that stops the read.
 struct Problem {
     variable: Option<String>,
     reason: String,
+    machine: bool,
 }
 
 /// A problem with variable `name`.
 fn at_var(name: &str, reason: impl Into<String>) -> Problem {
-    Problem { variable: Some(echo(name)), reason: reason.into() }
+    Problem { variable: Some(echo(name)), reason: reason.into(), machine: false }
 }
 
 /// A problem with the file as a whole.
 fn at_file(reason: impl Into<String>) -> Problem {
-    Problem { variable: None, reason: reason.into() }
+    Problem { variable: None, reason: reason.into(), machine: false }
 }
 
 /// The crate's error, one line, cut.
@@ -72,11 +74,20 @@ pub(super) fn read(
     name: &str,
     options: &ReadOptions,
 ) -> Result<(Profiles, Provenance), CurrentsError> {
-    read_column(path, options).map_err(|p| CurrentsError::Netcdf {
-        file: name.to_string(),
-        variable: p.variable,
-        reason: p.reason,
-    })
+    read_column(path, options).map_err(|p| located(name, p))
+}
+
+/// The error of a problem in the file named `name`.
+fn located(name: &str, p: Problem) -> CurrentsError {
+    let variable = p.variable.as_ref().map_or(String::new(), |v| format!(", variable `{v}`"));
+    match p.machine {
+        true => {
+            CurrentsError::Memory(format!("{}{variable}: {}", crate::input::path(name), p.reason))
+        }
+        false => {
+            CurrentsError::Netcdf { file: name.to_string(), variable: p.variable, reason: p.reason }
+        }
+    }
 }
 
 /// A string attribute of a variable, trimmed.
@@ -693,11 +704,7 @@ pub(super) fn read_bytes(
     NcFile::from_bytes_with_options(bytes, open_options())
         .map_err(|e| unopened(&e))
         .and_then(|file| read_open(&file, options))
-        .map_err(|p| CurrentsError::Netcdf {
-            file: name.to_string(),
-            variable: p.variable,
-            reason: p.reason,
-        })
+        .map_err(|p| located(name, p))
 }
 
 /// The whole read of the file at `path`, problems unlocated.
@@ -754,6 +761,14 @@ fn read_open(file: &NcFile, options: &ReadOptions) -> Result<(Profiles, Provenan
             ),
         ));
     }
+    // The column's values, held about six times over (two components as read, unpacked, the
+    // speeds, the profiles, the field), and the chunk cache, besides the mapped file.
+    let column_bytes = nt.saturating_mul(nz).saturating_mul(8 * 6);
+    crate::limits::fits_address_space(column_bytes.saturating_add(CHUNK_CACHE_BYTES as u64))
+        .map_err(|m| Problem {
+            machine: true,
+            ..at_var(&velocity.u.name, format!("reading {nt} times × {nz} depths {m}"))
+        })?;
     let (lat_i, lon_i, site) = pick_site(file, &layout, options.site)?;
     let mut provenance = Provenance {
         format: format_name(file.format()).to_string(),
