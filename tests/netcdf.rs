@@ -290,3 +290,55 @@ fn every_command_reads_netcdf_and_currents_writes_what_the_planners_see() {
     assert_eq!(run.status.code(), Some(2));
     assert_eq!(std::fs::read(&copy).unwrap(), std::fs::read(nc).unwrap());
 }
+
+#[test]
+fn the_reading_flags_are_checked_and_applied() {
+    let bin = env!("CARGO_BIN_EXE_octcd");
+    let nc = fixture("mooring_cf.nc");
+    let run = |args: &[&str]| {
+        let out = Command::new(bin)
+            .arg("currents")
+            .arg("--currents")
+            .arg(&nc)
+            .args(args)
+            .output()
+            .unwrap();
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    for (args, phrase) in [
+        (&["--max-gap", "169"][..], "--max-gap: 169 steps, more than the limit of 168"),
+        (&["--step-minutes", "0"][..], "--step-minutes 0"),
+        (&["--site", "91,0"][..], "latitude `91` must be a number from -90 to 90"),
+        (&["--site", "26"][..], "expected LAT,LON"),
+        (&["--qc", "good,,bad"][..], "--qc"),
+        (&["--qc", "excellent"][..], "excellent"),
+        (&["--columns", "time=t"][..], "--columns: applies to CSV data only"),
+    ] {
+        let (code, _, err) = run(args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains(phrase), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+    // --step-minutes 30 doubles the steps; the missing hour is then 3 steps, filled with
+    // --max-gap 3. --qc keeps the suspect values it names.
+    let (code, _, err) = run(&["--step-minutes", "30"]);
+    assert_eq!(code, Some(2));
+    assert!(
+        err.contains("no bin is usable (depth 20 m: no data from 2019-03-02T05:59:15"),
+        "{err}"
+    );
+    let (code, out, _) = run(&["--step-minutes", "30", "--max-gap", "3", "--json"]);
+    assert_eq!(code, Some(0));
+    let summary: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(summary["steps"], 144);
+    assert_eq!(summary["planning_step_minutes"], 30.0);
+    let (code, out, _) = run(&["--qc", "good,probably_good,suspect", "--json"]);
+    assert_eq!(code, Some(0));
+    let summary: Value = serde_json::from_str(&out).unwrap();
+    let conventions = summary["conventions"].to_string();
+    assert!(conventions.contains("kept flags good, probably_good, suspect"), "{conventions}");
+}

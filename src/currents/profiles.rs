@@ -218,6 +218,9 @@ pub enum RecordError {
     /// No value at all.
     #[error("every value is missing")]
     NoData,
+    /// Every bin unusable; the first one's reason.
+    #[error("no bin is usable{0}")]
+    NoUsableBin(String),
     /// A planning step out of range.
     #[error(
         "--step-minutes {}: the planning step must be at least 1 s and at most 1 day",
@@ -579,7 +582,12 @@ pub fn regularize(
     // 4. The band must be covered by the bins kept.
     let kept_depths: Vec<f64> = columns.iter().map(|(b, _)| bin_depths_m[*b]).collect();
     match (kept_depths.first(), kept_depths.last(), how.band) {
-        (None, _, _) | (_, None, _) => return Err(RecordError::NoData),
+        (None, _, _) | (_, None, _) => {
+            let first = dropped.first().map_or(String::new(), |d: &DroppedBin| {
+                format!(" (depth {} m: {})", number(d.depth_m), d.reason)
+            });
+            return Err(RecordError::NoUsableBin(first));
+        }
         (_, _, None) => {}
         (Some(&top), Some(&bottom), Some(band)) => {
             if bottom < band.max_depth_m {
