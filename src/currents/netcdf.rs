@@ -512,12 +512,14 @@ fn positive_of(file: &NcFile, depth: &NcVariable) -> Result<(Positive, String), 
 }
 
 /// Reads the variable's column: `fixed` gives the index of every dimension that is not time
-/// or depth; returns the values as `[time][depth]`, unpacked and masked.
+/// or depth; returns the values as `[time][depth]`, unpacked and masked, or as stored when
+/// `raw` (flags are compared as stored).
 fn read_column_values(
     file: &NcFile,
     var: &NcVariable,
     layout: &Layout<'_>,
     fixed: &dyn Fn(Axis) -> u64,
+    raw: bool,
 ) -> Result<Vec<f64>, Problem> {
     let selections = layout
         .roles
@@ -528,14 +530,19 @@ fn read_column_values(
         })
         .collect();
     let slice = NcSliceInfo { selections };
-    let data = file
-        .read_variable_slice_unpacked_masked(&var.name, &slice)
-        .map_err(|e| at_var(&var.name, crate_error(&e)))?;
+    let data = match raw {
+        true => file.read_variable_slice_as_f64(&var.name, &slice),
+        false => file.read_variable_slice_unpacked_masked(&var.name, &slice),
+    }
+    .map_err(|e| at_var(&var.name, crate_error(&e)))?;
+    // The array's own storage when it is in order (no copy), else its values in order.
+    let flat: Vec<f64> = match data.is_standard_layout() {
+        true => data.into_raw_vec_and_offset().0,
+        false => data.iter().copied().collect(),
+    };
     // The remaining axes, in the variable's order, are time and depth.
-    let kept: Vec<Axis> =
-        layout.roles.iter().copied().filter(|r| matches!(r, Axis::Time | Axis::Depth)).collect();
-    let time_first = kept.first() == Some(&Axis::Time);
-    let flat: Vec<f64> = data.iter().copied().collect();
+    let time_first =
+        layout.roles.iter().find(|r| matches!(r, Axis::Time | Axis::Depth)) == Some(&Axis::Time);
     if time_first {
         return Ok(flat);
     }
@@ -604,7 +611,7 @@ fn apply_flags(
             format!("its dimensions differ from those of `{}`", echo(&var.name)),
         ));
     }
-    let raw = read_raw_column(file, flags, layout, fixed)?;
+    let raw = read_column_values(file, flags, layout, fixed, true)?;
     let mut dropped = 0usize;
     for (v, f) in values.iter_mut().zip(&raw) {
         if !v.is_nan() && !keep.contains(f) {
@@ -630,42 +637,6 @@ fn apply_flags(
         var.name
     );
     Ok(Some((used, note)))
-}
-
-/// The raw (not unpacked, not masked) values of a flag variable's column.
-fn read_raw_column(
-    file: &NcFile,
-    var: &NcVariable,
-    layout: &Layout<'_>,
-    fixed: &dyn Fn(Axis) -> u64,
-) -> Result<Vec<f64>, Problem> {
-    let selections = layout
-        .roles
-        .iter()
-        .map(|&r| match r {
-            Axis::Time | Axis::Depth => NcSliceInfoElem::Slice { start: 0, end: u64::MAX, step: 1 },
-            other => NcSliceInfoElem::Index(fixed(other)),
-        })
-        .collect();
-    let data = file
-        .read_variable_slice_as_f64(&var.name, &NcSliceInfo { selections })
-        .map_err(|e| at_var(&var.name, crate_error(&e)))?;
-    let kept: Vec<Axis> =
-        layout.roles.iter().copied().filter(|r| matches!(r, Axis::Time | Axis::Depth)).collect();
-    let flat: Vec<f64> = data.iter().copied().collect();
-    if kept.first() == Some(&Axis::Time) {
-        return Ok(flat);
-    }
-    let (nz, nt) = (layout_size(layout, Axis::Depth), layout_size(layout, Axis::Time));
-    let mut out = vec![f64::NAN; flat.len()];
-    for z in 0..nz {
-        for t in 0..nt {
-            if let (Some(o), Some(&v)) = (out.get_mut(t * nz + z), flat.get(z * nt + t)) {
-                *o = v;
-            }
-        }
-    }
-    Ok(out)
 }
 
 /// The attributes of `var` worth reporting, as `name = value`.
@@ -832,7 +803,7 @@ fn read_open(file: &NcFile, options: &ReadOptions) -> Result<(Profiles, Provenan
             let (factor, note) = cf::velocity_factor(text_attr(var, "units").as_deref())
                 .map_err(|e| at_var(&var.name, e.to_string()))?;
             let fixed = fixed_for(dir_index);
-            let mut values = read_column_values(file, var, &layout, &fixed)?;
+            let mut values = read_column_values(file, var, &layout, &fixed, false)?;
             if factor != 1.0 {
                 values.iter_mut().for_each(|v| *v *= factor);
                 provenance.conventions.push(format!(
