@@ -87,10 +87,14 @@ pub enum Command {
     Currents(CurrentsArgs),
 }
 
-/// How current data are read: the water column, the planning step, gaps, flags and columns
-/// (docs/cli.md "Current data").
+/// The current data and how they are read: the water column, the planning step, gaps, flags
+/// and columns (docs/cli.md "Current data").
 #[derive(Args, Clone)]
-pub struct ReadArgs {
+pub struct DataArgs {
+    /// Current data: NetCDF (CF: HYCOM, CMEMS, moorings, dolfyn ADCP files) or long CSV
+    /// [default: the embedded synthetic Florida Current, 30 days hourly]
+    #[arg(long, value_name = "FILE")]
+    pub currents: Option<PathBuf>,
     /// The water column of a gridded NetCDF file: the grid point nearest LAT,LON (degrees
     /// north and east; longitudes -180 to 360)
     #[arg(long, value_name = "LAT,LON", value_parser = parse_site, allow_hyphen_values = true)]
@@ -122,7 +126,7 @@ pub enum DepthPositiveArg {
     Up,
 }
 
-impl ReadArgs {
+impl DataArgs {
     /// The reading options these flags ask for (the band is the scenario's, set by
     /// [`Setup::load`]).
     pub fn options(&self) -> ReadOptions {
@@ -146,13 +150,9 @@ impl ReadArgs {
 /// The flags every data command shares.
 #[derive(Args)]
 pub struct SetupArgs {
-    /// Current data: NetCDF (CF: HYCOM, CMEMS, moorings, dolfyn ADCP files) or long CSV
-    /// [default: the embedded synthetic Florida Current, 30 days hourly]
-    #[arg(long, value_name = "FILE")]
-    pub currents: Option<PathBuf>,
-    /// How the data are read.
+    /// The current data and how they are read.
     #[command(flatten)]
-    pub read: ReadArgs,
+    pub data: DataArgs,
     /// TOML scenario file overriding constants, design, planner and smoothing settings
     #[arg(long, value_name = "FILE.toml")]
     pub scenario: Option<PathBuf>,
@@ -228,8 +228,8 @@ impl SetupArgs {
     /// The setup these flags, `design` and `planner` ask for.
     pub fn setup(&self, design: Option<Design>, planner: Option<PlannerName>) -> Setup {
         Setup {
-            currents: self.currents.clone(),
-            read: self.read.options(),
+            currents: self.data.currents.clone(),
+            read: self.data.options(),
             scenario: self.scenario.clone(),
             design,
             planner,
@@ -462,12 +462,9 @@ pub struct MassArgs {
 /// `octcd currents`.
 #[derive(Args)]
 pub struct CurrentsArgs {
-    /// Current data: NetCDF or long CSV [default: the embedded synthetic Florida Current]
-    #[arg(long, value_name = "FILE")]
-    pub currents: Option<PathBuf>,
-    /// How the data are read.
+    /// The current data and how they are read.
     #[command(flatten)]
-    pub read: ReadArgs,
+    pub data: DataArgs,
     /// TOML scenario file: its band z_min to z_max is checked for cover
     #[arg(long, value_name = "FILE.toml")]
     pub scenario: Option<PathBuf>,
@@ -484,8 +481,8 @@ impl CurrentsArgs {
     /// The setup these flags ask for.
     pub fn setup(&self) -> Setup {
         Setup {
-            currents: self.currents.clone(),
-            read: self.read.options(),
+            currents: self.data.currents.clone(),
+            read: self.data.options(),
             scenario: self.scenario.clone(),
             ..Setup::default()
         }

@@ -90,7 +90,7 @@ fn usage(e: clap::Error) -> ExitCode {
 fn run(cli: Cli) -> Result<(), Error> {
     let quiet = cli.quiet;
     let set = |out: &Path, force: bool, setup: &SetupArgs| {
-        let inputs = setup.currents.iter().chain(&setup.scenario).cloned().collect();
+        let inputs = setup.data.currents.iter().chain(&setup.scenario).cloned().collect();
         OutputSet::prepare(out, SetRequest { force, command: command_line(), inputs })
     };
     let optional_set = |out: &Option<std::path::PathBuf>, force: bool, setup: &SetupArgs| {
@@ -188,7 +188,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Currents(a) => {
             let out = match &a.out {
                 Some(path) => {
-                    refuse_overwriting_input(path, a.currents.as_deref())?;
+                    refuse_overwriting_input(path, a.data.currents.as_deref())?;
                     Some(OutputFile::prepare(path)?)
                 }
                 None => None,
