@@ -234,6 +234,12 @@ fn dolfyn_velocity<'f>(
         return Err(at_var("vel", format!("its `dir` dimension has {} entries", dir_dim.size)));
     }
     let names = match vars.iter().find(|v| v.name == "dir") {
+        Some(dir)
+            if dir.num_elements().is_err_and(|_| true)
+                || dir.num_elements().is_ok_and(|n| n > 16) =>
+        {
+            return Err(at_var("dir", "more than 16 entries: not dolfyn's E, N, U1, U2"));
+        }
         Some(_) => {
             file.read_variable_as_strings("dir").map_err(|e| at_var("dir", crate_error(&e)))?
         }
@@ -540,13 +546,19 @@ fn read_column_values(
         true => data.into_raw_vec_and_offset().0,
         false => data.iter().copied().collect(),
     };
+    let (nz, nt) = (layout_size(layout, Axis::Depth), layout_size(layout, Axis::Time));
+    if Some(flat.len()) != nz.checked_mul(nt) {
+        return Err(at_var(
+            &var.name,
+            format!("the column read has {} values, not {nt} times × {nz} depths", flat.len()),
+        ));
+    }
     // The remaining axes, in the variable's order, are time and depth.
     let time_first =
         layout.roles.iter().find(|r| matches!(r, Axis::Time | Axis::Depth)) == Some(&Axis::Time);
     if time_first {
         return Ok(flat);
     }
-    let (nz, nt) = (layout_size(layout, Axis::Depth), layout_size(layout, Axis::Time));
     let mut out = vec![f64::NAN; flat.len()];
     for z in 0..nz {
         for t in 0..nt {
@@ -754,6 +766,12 @@ fn read_open(file: &NcFile, options: &ReadOptions) -> Result<(Profiles, Provenan
     let time_units = cf::parse_time_units(&units, calendar.as_deref())
         .map_err(|e| at_var(&layout.time.name, e.to_string()))?;
     let raw_times = read_axis(file, layout.time)?;
+    if raw_times.len() as u64 != nt {
+        return Err(at_var(
+            &layout.time.name,
+            format!("{} values for {nt} times", raw_times.len()),
+        ));
+    }
     if let Some(k) = raw_times.iter().position(|t| !t.is_finite()) {
         return Err(at_var(
             &layout.time.name,
@@ -878,6 +896,12 @@ fn read_open(file: &NcFile, options: &ReadOptions) -> Result<(Profiles, Provenan
         .map_err(|e| at_var(&layout.depth.name, e.to_string()))?;
     let axis_values: Vec<f64> =
         read_axis(file, layout.depth)?.iter().map(|z| z * depth_factor).collect();
+    if axis_values.len() as u64 != nz {
+        return Err(at_var(
+            &layout.depth.name,
+            format!("{} values for {nz} depths", axis_values.len()),
+        ));
+    }
     if let Some(note) = depth_note {
         provenance.conventions.push(format!("{}: {note}", layout.depth.name));
     }
