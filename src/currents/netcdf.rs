@@ -234,10 +234,7 @@ fn dolfyn_velocity<'f>(
         return Err(at_var("vel", format!("its `dir` dimension has {} entries", dir_dim.size)));
     }
     let names = match vars.iter().find(|v| v.name == "dir") {
-        Some(dir)
-            if dir.num_elements().is_err_and(|_| true)
-                || dir.num_elements().is_ok_and(|n| n > 16) =>
-        {
+        Some(dir) if !dir.num_elements().is_ok_and(|n| n <= 16) => {
             return Err(at_var("dir", "more than 16 entries: not dolfyn's E, N, U1, U2"));
         }
         Some(_) => {
