@@ -105,6 +105,31 @@ pub struct Inputs {
     pub started: Instant,
 }
 
+impl Inputs {
+    /// What was done to the data to put them on the planning step, in one line, when anything
+    /// was (a record taken as read has nothing to say): the planning commands print it on
+    /// stderr, so that filled gaps are never silent.
+    pub fn data_note(&self) -> Option<String> {
+        let r = &self.resampling;
+        if r.as_read && r.trimmed_profiles == 0 {
+            return None;
+        }
+        let dropped = match r.dropped_bins.len() {
+            0 => String::new(),
+            n => format!(", {n} bins dropped"),
+        };
+        Some(format!(
+            "{}: resampled onto {}-minute steps: {} cells interpolated, {} filled in {} gaps{dropped} \
+             (octcd currents shows each bin)",
+            self.named,
+            crate::input::number(r.planning_step_minutes),
+            r.resampled_cells,
+            r.filled_cells,
+            r.filled_gaps
+        ))
+    }
+}
+
 /// The `--design` flag's design checked against the scenario's base, or the scenario's design.
 fn design_of(scenario: &Scenario, flag: Option<Design>) -> Result<Design, Error> {
     match flag {

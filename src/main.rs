@@ -99,14 +99,14 @@ fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Plan(a) => {
             let out = optional_set(&a.out, a.force.force, &a.setup)?;
-            let inputs = a.setup.setup(a.design.design, a.planner).load()?;
+            let inputs = noted(a.setup.setup(a.design.design, a.planner).load()?, quiet);
             let report = commands::plan(&inputs)?;
             let path_csv = |out: &mut dyn Write| report.write_path_csv(out).map_err(csv_io);
             emit(&report, report.human(), a.setup.json, out, "plan.json", [("path.csv", &path_csv)])
         }
         Command::Optimize(a) => {
             let out = optional_set(&a.out, a.force.force, &a.search.setup)?;
-            let (inputs, m) = (a.search.load()?, &a.search.methods);
+            let (inputs, m) = (noted(a.search.load()?, quiet), &a.search.methods);
             let request = OptimizeRequest {
                 methods: a.method.methods(),
                 vars: m.vars.clone(),
@@ -123,7 +123,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Sensitivity(a) => {
             let out = optional_set(&a.out, a.force.force, &a.setup)?;
             let report = commands::sensitivity_sweep(
-                &a.setup.setup(a.design.design, a.planner.name()).load()?,
+                &noted(a.setup.setup(a.design.design, a.planner.name()).load()?, quiet),
                 a.span,
                 a.points,
             )?;
@@ -139,7 +139,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Command::Certify(a) => {
             let out = optional_set(&a.out, a.force.force, &a.search.setup)?;
-            let (inputs, m) = (a.search.load()?, &a.search.methods);
+            let (inputs, m) = (noted(a.search.load()?, quiet), &a.search.methods);
             let request = CertifyRequest {
                 vars: m.vars.clone(),
                 settings: CertifySettings {
@@ -158,7 +158,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Command::Reproduce(a) => {
             let out = set(&a.out, a.force.force, &a.setup)?;
-            let inputs = a.setup.setup(None, a.planner.name()).load()?;
+            let inputs = noted(a.setup.setup(None, a.planner.name()).load()?, quiet);
             let request = ReproduceRequest { seed: a.seed, threads: a.threads };
             let (results, note) =
                 with_progress(quiet, |p| commands::reproduce(&inputs, &request, out, p))?;
@@ -227,6 +227,14 @@ fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
     }
+}
+
+/// The inputs, after saying on stderr (unless `--quiet`) what resampling did to the data.
+fn noted(inputs: commands::Inputs, quiet: bool) -> commands::Inputs {
+    if let (Some(note), false) = (inputs.data_note(), quiet) {
+        diag!("octcd: {note}");
+    }
+    inputs
 }
 
 /// Refuses an `--out` that is the `--currents` file itself: the data would be replaced by
