@@ -27,8 +27,6 @@
 //!
 //! `cargo bench --bench netcdf`
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::fs::File;
 use std::hint::black_box;
 use std::io::BufWriter;
@@ -48,64 +46,13 @@ const NX: usize = 50;
 /// The column's own data, counted as f64.
 const COLUMN_BYTES: usize = NT * NZ * 8;
 
-struct Counting;
-
-thread_local! {
-    static LIVE: Cell<isize> = const { Cell::new(0) };
-    static PEAK: Cell<isize> = const { Cell::new(0) };
-}
-
-fn count(delta: isize) {
-    let _ = LIVE.try_with(|live| {
-        let now = live.get() + delta;
-        live.set(now);
-        let _ = PEAK.try_with(|peak| peak.set(peak.get().max(now)));
-    });
-}
-
-// SAFETY: every call is forwarded to the system allocator unchanged; the counting only touches
-// const-initialized thread-local cells, which never allocate.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        // SAFETY: the caller's contract for `alloc` is passed on.
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            count(layout.size() as isize);
-        }
-        p
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        // SAFETY: as for `alloc`.
-        let p = unsafe { System.alloc_zeroed(layout) };
-        if !p.is_null() {
-            count(layout.size() as isize);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {
-        // SAFETY: the caller's contract for `dealloc` is passed on.
-        unsafe { System.dealloc(p, layout) };
-        count(-(layout.size() as isize));
-    }
-    unsafe fn realloc(&self, p: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        // SAFETY: the caller's contract for `realloc` is passed on.
-        let q = unsafe { System.realloc(p, layout, new_size) };
-        if !q.is_null() {
-            count(new_size as isize - layout.size() as isize);
-        }
-        q
-    }
-}
+// The counting allocator the fuzz harnesses use.
+#[path = "../tests/common/counting.rs"]
+mod counting;
+use counting::{Counting, peak_bytes};
 
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
-
-fn peak_bytes<T>(f: impl FnOnce() -> T) -> (T, usize) {
-    let start = LIVE.with(Cell::get);
-    PEAK.with(|p| p.set(start));
-    let out = f();
-    (out, (PEAK.with(Cell::get) - start).max(0) as usize)
-}
 
 /// The process's peak resident set in kB (VmHWM), if /proc says.
 fn vm_hwm_kb() -> Option<u64> {
@@ -297,13 +244,14 @@ fn data_file(storage: Storage) -> PathBuf {
     if !path.exists() {
         std::fs::create_dir_all(&dir).expect("the bench-data folder");
         let started = Instant::now();
-        generate(storage, &path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let (made, peak) = peak_bytes(|| generate(storage, &path));
+        made.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         println!(
-            "generated {} in {:.1} s, {:.1} MB (peak heap of the run so far {:.2} GB)",
+            "generated {} in {:.1} s, {:.1} MB (peak heap {:.2} GB)",
             path.display(),
             started.elapsed().as_secs_f64(),
             file_mb(&path),
-            PEAK.with(Cell::get) as f64 / 1e9,
+            peak as f64 / 1e9,
         );
     }
     path

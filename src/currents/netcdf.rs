@@ -514,22 +514,48 @@ fn positive_of(file: &NcFile, depth: &NcVariable) -> Result<(Positive, String), 
     }
 }
 
-/// Reads the variable's column: `fixed` gives the index of every dimension that is not time
-/// or depth; returns the values as `[time][depth]`, unpacked and masked, or as stored when
-/// `raw` (flags are compared as stored).
+/// The indices of the column read along the dimensions that are not time or depth.
+#[derive(Debug, Clone, Copy)]
+struct Pick {
+    lat: u64,
+    lon: u64,
+    /// dolfyn's component along `dir`.
+    dir: u64,
+}
+
+impl Pick {
+    /// The index along a dimension of role `axis`.
+    fn index(&self, axis: Axis) -> u64 {
+        match axis {
+            Axis::Lat => self.lat,
+            Axis::Lon => self.lon,
+            Axis::Dir => self.dir,
+            _ => 0,
+        }
+    }
+}
+
+/// Times read at once, in cells (times × depths): the column is read in blocks of about half
+/// a megabyte, so that what is held besides the speeds stays small.
+const BLOCK_CELLS: u64 = 1 << 16;
+
+/// Reads times `times` of the variable's column at `pick`: the values as `[time][depth]`,
+/// unpacked and masked, or as stored when `raw` (flags are compared as stored).
 fn read_column_values(
     file: &NcFile,
     var: &NcVariable,
     layout: &Layout<'_>,
-    fixed: &dyn Fn(Axis) -> u64,
+    pick: Pick,
     raw: bool,
+    times: std::ops::Range<u64>,
 ) -> Result<Vec<f64>, Problem> {
     let selections = layout
         .roles
         .iter()
         .map(|&r| match r {
-            Axis::Time | Axis::Depth => NcSliceInfoElem::Slice { start: 0, end: u64::MAX, step: 1 },
-            other => NcSliceInfoElem::Index(fixed(other)),
+            Axis::Time => NcSliceInfoElem::Slice { start: times.start, end: times.end, step: 1 },
+            Axis::Depth => NcSliceInfoElem::Slice { start: 0, end: u64::MAX, step: 1 },
+            other => NcSliceInfoElem::Index(pick.index(other)),
         })
         .collect();
     let slice = NcSliceInfo { selections };
@@ -543,7 +569,7 @@ fn read_column_values(
         true => data.into_raw_vec_and_offset().0,
         false => data.iter().copied().collect(),
     };
-    let (nz, nt) = (layout_size(layout, Axis::Depth), layout_size(layout, Axis::Time));
+    let (nz, nt) = (layout_size(layout, Axis::Depth), (times.end - times.start) as usize);
     if Some(flat.len()) != nz.checked_mul(nt) {
         return Err(at_var(
             &var.name,
@@ -572,30 +598,35 @@ fn layout_size(layout: &Layout<'_>, role: Axis) -> usize {
     layout.roles.iter().position(|&r| r == role).map_or(1, |i| layout.sizes[i] as usize)
 }
 
+/// The QC flags of a component: the flag variable, the values kept, the values masked so far.
+struct Flags<'f> {
+    var: &'f NcVariable,
+    keep: Vec<f64>,
+    masked: usize,
+    /// The meanings kept, for the note.
+    kept_meanings: String,
+}
+
 /// The QC flags of `var` (its `ancillary_variables` with `flag_values` and `flag_meanings`)
-/// applied to `values`: the values whose flag is not kept become NaN. Returns a note.
-fn apply_flags(
-    file: &NcFile,
-    vars: &[NcVariable],
+/// under `choice`: `None` when it has none, or when they are ignored (then with a note).
+fn find_flags<'f>(
+    vars: &'f [NcVariable],
     var: &NcVariable,
-    layout: &Layout<'_>,
-    fixed: &dyn Fn(Axis) -> u64,
     choice: &cf::QcChoice,
-    values: &mut [f64],
-) -> Result<Option<(UsedVariable, String)>, Problem> {
+    provenance: &mut Provenance,
+) -> Result<Option<Flags<'f>>, Problem> {
     let Some(list) = text_attr(var, "ancillary_variables") else { return Ok(None) };
     let flags = list
         .split_whitespace()
         .filter_map(|n| vars.iter().find(|v| v.name == n))
         .find(|v| v.attribute("flag_values").is_some() || v.attribute("flag_masks").is_some());
     let Some(flags) = flags else { return Ok(None) };
+    let role = format!("flags of {}", var.name);
     if matches!(choice, cf::QcChoice::All) {
-        let used = UsedVariable {
-            role: format!("flags of {}", var.name),
-            name: flags.name.clone(),
-            attributes: vec![],
-        };
-        return Ok(Some((used, format!("{}: flags ignored (--qc all)", flags.name))));
+        let used = UsedVariable { role, name: flags.name.clone(), attributes: vec![] };
+        provenance.variables.push(used);
+        provenance.conventions.push(format!("{}: flags ignored (--qc all)", flags.name));
+        return Ok(None);
     }
     let flag_values = flags.attribute("flag_values").and_then(|a| a.value.as_f64_vec());
     let meanings = text_attr(flags, "flag_meanings");
@@ -620,32 +651,63 @@ fn apply_flags(
             format!("its dimensions differ from those of `{}`", echo(&var.name)),
         ));
     }
-    let raw = read_column_values(file, flags, layout, fixed, true)?;
-    let mut dropped = 0usize;
-    for (v, f) in values.iter_mut().zip(&raw) {
-        if !v.is_nan() && !keep.contains(f) {
-            *v = f64::NAN;
-            dropped += 1;
-        }
-    }
     let kept_meanings: Vec<&str> = meanings
         .split_whitespace()
         .zip(&flag_values)
         .filter(|(_, f)| keep.contains(f))
         .map(|(m, _)| m)
         .collect();
-    let used = UsedVariable {
-        role: format!("flags of {}", var.name),
+    provenance.variables.push(UsedVariable {
+        role,
         name: flags.name.clone(),
         attributes: vec![format!("flag_meanings = {}", echo(&meanings))],
-    };
-    let note = format!(
-        "{}: kept flags {}; {dropped} values of {} flagged otherwise masked",
-        flags.name,
-        echo(&kept_meanings.join(", ")),
-        var.name
-    );
-    Ok(Some((used, note)))
+    });
+    Ok(Some(Flags { var: flags, keep, masked: 0, kept_meanings: echo(&kept_meanings.join(", ")) }))
+}
+
+/// One velocity component (or the speed) as it is read: the variable, where, its unit's factor
+/// and its flags.
+struct Component<'f> {
+    var: &'f NcVariable,
+    pick: Pick,
+    factor: f64,
+    flags: Option<Flags<'f>>,
+}
+
+impl Component<'_> {
+    /// Times `times` of the component, in m/s, flagged values masked.
+    fn read(
+        &mut self,
+        file: &NcFile,
+        layout: &Layout<'_>,
+        times: std::ops::Range<u64>,
+    ) -> Result<Vec<f64>, Problem> {
+        let mut values =
+            read_column_values(file, self.var, layout, self.pick, false, times.clone())?;
+        if self.factor != 1.0 {
+            values.iter_mut().for_each(|v| *v *= self.factor);
+        }
+        if let Some(flags) = &mut self.flags {
+            let raw = read_column_values(file, flags.var, layout, self.pick, true, times)?;
+            for (v, f) in values.iter_mut().zip(&raw) {
+                if !v.is_nan() && !flags.keep.contains(f) {
+                    *v = f64::NAN;
+                    flags.masked += 1;
+                }
+            }
+        }
+        Ok(values)
+    }
+
+    /// The note of the values the flags masked, once the column is read.
+    fn flags_note(&self) -> Option<String> {
+        self.flags.as_ref().map(|f| {
+            format!(
+                "{}: kept flags {}; {} values of {} flagged otherwise masked",
+                f.var.name, f.kept_meanings, f.masked, self.var.name
+            )
+        })
+    }
 }
 
 /// The attributes of `var` worth reporting, as `name = value`.
@@ -694,7 +756,10 @@ fn read_column(path: &Path, options: &ReadOptions) -> Result<(Profiles, Provenan
 }
 
 /// The whole read of an open file, problems unlocated.
-fn read_open(file: &NcFile, options: &ReadOptions) -> Result<(Profiles, Provenance), Problem> {
+fn read_open<'f>(
+    file: &'f NcFile,
+    options: &ReadOptions,
+) -> Result<(Profiles, Provenance), Problem> {
     let vars = match file.variables() {
         Ok(vars) => vars,
         Err(e) => {
@@ -741,9 +806,9 @@ fn read_open(file: &NcFile, options: &ReadOptions) -> Result<(Profiles, Provenan
             ),
         ));
     }
-    // The column's values, held about six times over (two components as read, unpacked, the
-    // speeds, the profiles, the field), and the chunk cache, besides the mapped file.
-    let column_bytes = nt.saturating_mul(nz).saturating_mul(8 * 6);
+    // The column's speeds, held twice (the profiles, then the field), a block of each
+    // component and the chunk cache, besides the mapped file.
+    let column_bytes = nt.saturating_mul(nz).saturating_mul(8 * 2);
     crate::limits::fits_address_space(column_bytes.saturating_add(CHUNK_CACHE_BYTES as u64))
         .map_err(|m| Problem {
             machine: true,
@@ -799,28 +864,18 @@ fn read_open(file: &NcFile, options: &ReadOptions) -> Result<(Profiles, Provenan
         calendar.as_deref().map_or(String::new(), |c| format!(", calendar {}", echo(c)))
     ));
 
-    // The velocity's column.
+    // The velocity's column, read in blocks of times; the speed is made as they come.
     let dolfyn = velocity.dir.is_some();
-    let fixed_for = |dir_index: u64| {
-        move |axis: Axis| match axis {
-            Axis::Lat => lat_i.unwrap_or(0),
-            Axis::Lon => lon_i.unwrap_or(0),
-            Axis::Dir => dir_index,
-            _ => 0,
-        }
-    };
     let choice = match &options.qc {
         Some(spec) => cf::parse_qc(spec).map_err(|e| at_file(format!("--qc: {e}")))?,
         None => cf::QcChoice::Default,
     };
+    let pick = Pick { lat: lat_i.unwrap_or(0), lon: lon_i.unwrap_or(0), dir: 0 };
     let mut component =
-        |var: &NcVariable, dir_index: u64, role: &str| -> Result<Vec<f64>, Problem> {
+        |var: &'f NcVariable, dir: u64, role: &str| -> Result<Component<'f>, Problem> {
             let (factor, note) = cf::velocity_factor(text_attr(var, "units").as_deref())
                 .map_err(|e| at_var(&var.name, e.to_string()))?;
-            let fixed = fixed_for(dir_index);
-            let mut values = read_column_values(file, var, &layout, &fixed, false)?;
             if factor != 1.0 {
-                values.iter_mut().for_each(|v| *v *= factor);
                 provenance.conventions.push(format!(
                     "{}: converted to m/s (× {})",
                     var.name,
@@ -830,12 +885,7 @@ fn read_open(file: &NcFile, options: &ReadOptions) -> Result<(Profiles, Provenan
             if let Some(note) = note {
                 provenance.conventions.push(format!("{}: {note}", var.name));
             }
-            if let Some((used, note)) =
-                apply_flags(file, vars, var, &layout, &fixed, &choice, &mut values)?
-            {
-                provenance.variables.push(used);
-                provenance.conventions.push(note);
-            }
+            let flags = find_flags(vars, var, &choice, &mut provenance)?;
             if !dolfyn || role == "u (E)" {
                 provenance.variables.push(UsedVariable {
                     role: role.into(),
@@ -856,21 +906,35 @@ fn read_open(file: &NcFile, options: &ReadOptions) -> Result<(Profiles, Provenan
                     ),
                 });
             }
-            Ok(values)
+            Ok(Component { var, pick: Pick { dir, ..pick }, factor, flags })
         };
-    let speeds: Vec<f64> = match (velocity.v, velocity.dir) {
+    let (mut first, mut second) = match (velocity.v, velocity.dir) {
         (_, Some((e, n))) => {
-            let u = component(velocity.u, e, "u (E)")?;
-            let v = component(velocity.u, n, "v (N)")?;
-            u.iter().zip(&v).map(|(a, b)| a.hypot(*b)).collect()
+            (component(velocity.u, e, "u (E)")?, Some(component(velocity.u, n, "v (N)")?))
         }
-        (Some(vvar), None) => {
-            let u = component(velocity.u, 0, "u")?;
-            let v = component(vvar, 0, "v")?;
-            u.iter().zip(&v).map(|(a, b)| a.hypot(*b)).collect()
-        }
-        (None, None) => component(velocity.u, 0, "speed")?,
+        (Some(v), None) => (component(velocity.u, 0, "u")?, Some(component(v, 0, "v")?)),
+        (None, None) => (component(velocity.u, 0, "speed")?, None),
     };
+    let mut speeds: Vec<f64> = Vec::with_capacity((nt * nz) as usize);
+    let block = (BLOCK_CELLS / nz.max(1)).max(1);
+    let mut start = 0;
+    while start < nt {
+        let times = start..(start + block).min(nt);
+        let a = first.read(file, &layout, times.clone())?;
+        match &mut second {
+            Some(c) => {
+                let b = c.read(file, &layout, times.clone())?;
+                speeds.extend(a.iter().zip(&b).map(|(x, y)| x.hypot(*y)));
+            }
+            None => speeds.extend(a),
+        }
+        start = times.end;
+    }
+    for c in std::iter::once(&first).chain(&second) {
+        if let Some(note) = c.flags_note() {
+            provenance.conventions.push(note);
+        }
+    }
     if velocity.u.attribute("scale_factor").is_some()
         || velocity.u.attribute("add_offset").is_some()
     {

@@ -502,7 +502,11 @@ pub fn regularize(
             }
             None => kept_times.iter().map(|&t| time_label(clock, t)).collect(),
         };
-        let speeds = speed_m_s[first * bins..(last + 1) * bins].to_vec();
+        // Moved, not copied, when nothing was trimmed: the field is the record.
+        let speeds = match first == 0 && last + 1 == total {
+            true => speed_m_s,
+            false => speed_m_s[first * bins..(last + 1) * bins].to_vec(),
+        };
         let field = CurrentField::new(labels, kept_times.to_vec(), bin_depths_m, speeds)?;
         let report = Resampling {
             clock,
