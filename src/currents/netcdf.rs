@@ -535,9 +535,9 @@ impl Pick {
     }
 }
 
-/// Times read at once, in cells (times × depths): the column is read in blocks of about half
-/// a megabyte, so that what is held besides the speeds stays small.
-const BLOCK_CELLS: u64 = 1 << 16;
+/// Times read at once, in cells (times × depths): the column is read in blocks of 128 kB of
+/// f64, so that what is held besides the speeds stays small.
+const BLOCK_CELLS: u64 = 1 << 14;
 
 /// Reads times `times` of the variable's column at `pick`: the values as `[time][depth]`,
 /// unpacked and masked, or as stored when `raw` (flags are compared as stored).
