@@ -716,11 +716,17 @@ fn reported_attrs(var: &NcVariable, names: &[&str]) -> Vec<String> {
         .iter()
         .filter_map(|&n| {
             let a = var.attribute(n)?;
-            let value = a.value.as_string().or_else(|| {
-                a.value
-                    .as_f64_vec()
-                    .map(|v| v.iter().map(|x| number(*x)).collect::<Vec<_>>().join(" "))
-            })?;
+            let value = match &a.value {
+                // Single precision as its shortest decimal (0.001, not 0.0010000000474974513).
+                netcdf_reader::NcAttrValue::Floats(v) => {
+                    v.iter().map(f32::to_string).collect::<Vec<_>>().join(" ")
+                }
+                other => other.as_string().or_else(|| {
+                    other
+                        .as_f64_vec()
+                        .map(|v| v.iter().map(|x| number(*x)).collect::<Vec<_>>().join(" "))
+                })?,
+            };
             Some(format!("{n} = {}", echo(&value)))
         })
         .collect()

@@ -77,7 +77,7 @@ impl CurrentsSummary {
             } else {
                 format!(" ({})", v.attributes.join(", "))
             };
-            let _ = writeln!(s, "variable     {:<6} {}{attrs}", v.role, v.name);
+            let _ = writeln!(s, "variable     {}: {}{attrs}", v.role, v.name);
         }
         for c in &p.conventions {
             let _ = writeln!(s, "convention   {c}");
