@@ -25,7 +25,8 @@ files back (netCDF4 without automatic masking/scaling, so packing, fill values a
 applied here by hand, as a reader has to).
 
 The real file adcp.ENU.b1.20200815.nc and MHKiT-LICENSE.md are copied here by hand from
-shared/data; this script reads the copy (if present) only to report its expected numbers.
+MHKiT-Python (examples/data/tidal); this script reads the copy (if present) only to report its
+expected numbers.
 """
 
 import argparse
