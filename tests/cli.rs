@@ -45,9 +45,9 @@ fn bad_current_files_are_rejected_with_file_line_and_column() {
             vec!["bad_number.csv", "line 6", "column 3 (speed_m_s)", "fast"],
         ),
         (
-            "nan.csv",
-            good_csv(3).replacen("1,100,1.400", "1,100,NaN", 1),
-            vec!["nan.csv", "line 6", "column 3", "NaN"],
+            "inf.csv",
+            good_csv(3).replacen("1,100,1.400", "1,100,inf", 1),
+            vec!["inf.csv", "line 6", "column 3", "inf"],
         ),
         (
             "inf_depth.csv",
@@ -70,14 +70,16 @@ fn bad_current_files_are_rejected_with_file_line_and_column() {
             vec!["duplicate.csv", "line 11", "duplicate", "first at line 3"],
         ),
         (
+            // One time of three lacks 160 m: the bin misses a third of its values and is
+            // dropped, and the bins left end above the band.
             "lacks_bin.csv",
             good_csv(3).replacen("1,160,1.100\n", "", 1),
-            vec!["lacks_bin.csv", "line 5", "160"],
+            vec!["lacks_bin.csv", "40–100 m", "do not cover"],
         ),
         (
-            "non_uniform.csv",
-            good_csv(4).replace("3,", "3.5,"),
-            vec!["non_uniform.csv", "line 11", "column 1 (time)", "time step"],
+            "sub_second.csv",
+            good_csv(3).replace("1,", "0.0000001,").replace("2,", "0.0000002,"),
+            vec!["sub_second.csv", "shorter than one second"],
         ),
         (
             "bad_time.csv",
@@ -112,6 +114,32 @@ fn bad_current_files_are_rejected_with_file_line_and_column() {
         &octcd(&["plan", "--currents", missing.to_str().unwrap()]),
         &["no_such_file.csv", "cannot read"],
     );
+}
+
+#[test]
+fn gappy_and_uneven_current_files_are_resampled_and_planned() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (name, contents) in [
+        ("nan.csv", good_csv(6).replacen("1,100,1.400", "1,100,NaN", 1)),
+        ("empty_cell.csv", good_csv(6).replacen("1,100,1.400", "1,100,", 1)),
+        ("lacks_bin.csv", good_csv(6).replacen("1,160,1.100\n", "", 1)),
+        (
+            "lacks_hour.csv",
+            good_csv(6)
+                .lines()
+                .filter(|l| !l.starts_with("3,"))
+                .map(|l| format!("{l}\n"))
+                .collect(),
+        ),
+        ("uneven.csv", good_csv(6).replace("3,", "3.5,")),
+    ] {
+        let out = plan_on(d, name, &contents);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{name}: {stderr}");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(stdout.contains(&format!("{name} (6 steps of 1 h)")), "{name}: {stdout}");
+    }
 }
 
 #[test]

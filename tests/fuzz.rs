@@ -11,7 +11,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::time::{Duration, Instant};
 
-use octcd::currents::CurrentField;
+use octcd::currents::{CurrentField, CurrentsError, MAX_CELLS};
 use octcd::input::{ECHO_MAX_CHARS, MESSAGE_MAX_CHARS};
 use octcd::scenario::{MAX_DEPTH_COUNT, Scenario};
 use proptest::prelude::*;
@@ -310,7 +310,19 @@ fn check_currents(input: &[u8]) -> Result<(), TestCaseError> {
     let started = Instant::now();
     let (result, peak) = peak_bytes(|| CurrentField::from_csv_bytes("fuzz.csv", input));
     prop_assert!(started.elapsed() < SLOW, "{:?} for {} bytes", started.elapsed(), input.len());
-    prop_assert!(peak <= 64 * 1024 + 48 * input.len(), "{peak} bytes held for {}", input.len());
+    // The reader holds a small multiple of its input. Resampling (docs/model.md §4) builds the
+    // planning grid, 8 bytes a step, before it finds that every bin has a gap longer than
+    // --max-gap: stamps a century apart on an hourly median step hold a century of steps, at
+    // most MAX_CELLS. Only its refusals may hold that grid.
+    let grid = match &result {
+        Err(CurrentsError::Record(..)) => 8 * MAX_CELLS,
+        _ => 0,
+    };
+    prop_assert!(
+        peak <= 64 * 1024 + 48 * input.len() + grid,
+        "{peak} bytes held for {}",
+        input.len()
+    );
     match result {
         Ok(field) => {
             prop_assert!(field.validate().is_ok(), "{:?}", field.validate());

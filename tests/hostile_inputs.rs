@@ -3,7 +3,8 @@
 //! the binary too (exit status 2, one short stderr line).
 
 use octcd::currents::{
-    CurrentField, CurrentsError, FieldError, MAX_INPUT_BYTES, TIME_STEP_RELATIVE_TOLERANCE,
+    CurrentField, CurrentsError, FieldError, MAX_INPUT_BYTES, ReadOptions,
+    TIME_STEP_RELATIVE_TOLERANCE, load_csv_bytes,
 };
 use octcd::input::ECHO_MAX_CHARS;
 use octcd::scenario::{MAX_SCENARIO_BYTES, Scenario};
@@ -57,7 +58,7 @@ fn a_1_mb_bad_number_is_echoed_in_80_characters() {
     let csv = good_csv(3).replacen("1,100,1.400", &format!("1,100,{digits}x"), 1);
     match read(&csv).unwrap_err() {
         CurrentsError::BadNumber(at, echoed) => {
-            assert_eq!((at.line, at.column), (Some(6), Some((3, "speed_m_s"))));
+            assert_eq!((at.line, at.column), (Some(6), Some((3, "speed_m_s".into()))));
             assert!(echoed.chars().count() <= ECHO_MAX_CHARS, "{echoed}");
             assert!(
                 echoed.starts_with("7777") && echoed.contains("1048577 characters"),
@@ -102,6 +103,7 @@ fn a_file_name_with_control_characters_stays_on_one_line() {
 #[test]
 fn time_tolerance_is_relative_to_the_step() {
     assert_eq!(TIME_STEP_RELATIVE_TOLERANCE, 1e-6);
+    let load = |csv: &str| load_csv_bytes("h.csv", csv.as_bytes(), &ReadOptions::default());
     let stamps = |seconds: [&str; 3]| {
         let mut s = String::from("time,depth_m,speed_m_s\n");
         for sec in seconds {
@@ -109,27 +111,27 @@ fn time_tolerance_is_relative_to_the_step() {
         }
         s
     };
-    assert!(read(&stamps(["00", "01", "02"])).is_ok());
+    let uniform = load(&stamps(["00", "01", "02"])).unwrap();
+    assert!(uniform.resampling.as_read);
+    assert_eq!(uniform.field.time_labels[2], "2017-09-01T00:00:02Z", "stamps kept as written");
     // 2 ms late on a 1 s step: 0.2 % of the step, though within the former absolute 1e-6 h
-    // (3.6 ms).
-    match read(&stamps(["00", "01", "02.002"])).unwrap_err() {
-        CurrentsError::Field(at, FieldError::NonUniformStep { step: 2, .. }) => {
-            assert_eq!(at.line, Some(6))
-        }
-        other => panic!("{other}"),
-    }
-    // 1 ms late on an hourly step is well within 1e-6 of it.
+    // (3.6 ms). Not uniform: it was refused, and is now resampled onto the median step.
+    let late = load(&stamps(["00", "01", "02.002"])).unwrap();
+    assert!(!late.resampling.as_read);
+    // 1 ms late on an hourly step is well within 1e-6 of it: taken as read.
     let hourly = "time,depth_m,speed_m_s\n2017-09-01T00:00:00Z,40,1\n2017-09-01T00:00:00Z,100,1\n\
                   2017-09-01T01:00:00Z,40,1\n2017-09-01T01:00:00Z,100,1\n\
                   2017-09-01T02:00:00.001Z,40,1\n2017-09-01T02:00:00.001Z,100,1\n";
-    assert!(read(hourly).is_ok());
+    let hourly = load(hourly).unwrap();
+    assert!(hourly.resampling.as_read);
+    assert_eq!(hourly.field.time_labels[2], "2017-09-01T02:00:00.001Z");
 }
 
 #[test]
 fn steps_shorter_than_a_second_are_rejected() {
     let csv = "time,depth_m,speed_m_s\n0,40,1\n0,100,1\n1e-9,40,1\n1e-9,100,1\n";
     let e = read(csv).unwrap_err().to_string();
-    assert!(e.contains("line 4, column 1 (time)") && e.contains("shorter than one second"), "{e}");
+    assert!(e.starts_with("h.csv: time step of") && e.contains("shorter than one second"), "{e}");
 }
 
 #[test]

@@ -3,12 +3,13 @@
 //!
 //! A field is built through [`CurrentField::new`], which checks what docs/model.md §4 rejects whatever
 //! the source (shape, at least 2 steps and 2 bins, strictly increasing bins and uniform times,
-//! finite and plausible speeds): the CSV reader and the synthetic generator
-//! ([`crate::synth`]) both go through it. The reader ([`CurrentField::from_csv_bytes`], in
-//! `long_csv/`) adds what belongs to the file: text checks, the header, one row per (time,
-//! depth), and names file, line and column in every error. Input is bounded before it is
-//! held: [`MAX_INPUT_BYTES`] of text, [`MAX_RECORD_BYTES`] and [`MAX_COLUMNS`] fields a row,
-//! [`MAX_CELLS`] rows.
+//! finite and plausible speeds): the readers, through [`profiles::regularize`], and the
+//! synthetic generator ([`crate::synth`]) all go through it. The CSV reader
+//! ([`CurrentField::from_csv_bytes`], [`load_csv_bytes`], in `long_csv/`) reads the file's
+//! profiles, gaps and all, and checks what belongs to the file: text checks, the header, the
+//! numbers, one row per (time, depth); it names file, line and column in every error. Input is
+//! bounded before it is held: [`MAX_INPUT_BYTES`] of text, [`MAX_RECORD_BYTES`] and
+//! [`MAX_COLUMNS`] fields a row, [`MAX_CELLS`] rows.
 
 mod long_csv;
 mod netcdf;
@@ -91,8 +92,8 @@ pub struct Location {
     pub file: String,
     /// 1-based line number, if the problem has one.
     pub line: Option<u64>,
-    /// 1-based column number and the column's header name, if the problem has one.
-    pub column: Option<(usize, &'static str)>,
+    /// 1-based column number and the column's header name (echoed), if the problem has one.
+    pub column: Option<(usize, Box<str>)>,
 }
 
 impl fmt::Display for Location {
@@ -263,18 +264,20 @@ pub enum CurrentsError {
     /// The file is not text (NUL bytes or invalid UTF-8).
     #[error("{0}: this is a binary file, not CSV text")]
     Binary(Location),
-    /// A required column is not in the header.
+    /// A required column is not in the header: its name and the header's columns (both
+    /// echoed).
     #[error(
-        "{0}: missing column `{1}` (expected `time,depth_m,speed_m_s` or `time,depth_m,u_m_s,v_m_s`)"
+        "{0}: missing column `{1}`; the header is `{2}` (the defaults are `time,depth_m,speed_m_s` \
+         or `time,depth_m,u_m_s,v_m_s`; --columns names others)"
     )]
-    MissingColumn(Location, &'static str),
+    MissingColumn(Location, String, String),
     /// A column the reader uses appears twice in the header.
     #[error("{at}: column `{column}` appears twice (columns {first} and {second}); keep one")]
     DuplicateColumn {
         /// The header's line.
         at: Location,
-        /// The column's name.
-        column: &'static str,
+        /// The column's name (echoed).
+        column: String,
         /// Its first place, 1-based.
         first: usize,
         /// Its second place, 1-based.
@@ -293,22 +296,38 @@ pub enum CurrentsError {
     /// A field that should be a number is not a finite one.
     #[error("{0}: `{1}` is not a finite number")]
     BadNumber(Location, String),
-    /// A time stamp that is neither RFC 3339 nor a number of hours.
-    #[error("{0}: `{1}` is neither an RFC 3339 time stamp nor a number of hours")]
+    /// A time stamp that is neither a date and time nor a number of hours.
+    #[error(
+        "{0}: `{1}` is neither a date and time (RFC 3339, or `YYYY-MM-DD HH:MM[:SS]` read as UTC) \
+         nor a number of hours"
+    )]
     BadTime(Location, String),
-    /// Some rows give times as RFC 3339 and others as hours.
-    #[error("{0}: time stamps mix RFC 3339 and plain hours; use one format")]
+    /// Some rows give times as dates and others as hours.
+    #[error("{0}: time stamps mix dates and plain hours; use one format")]
     MixedTimeFormats(Location),
+    /// Some stamps have a zone (`Z`, an offset) and others none.
+    #[error(
+        "{0}: time stamps mix stamps with a zone (`Z`, `+01:00`) and stamps without one; give \
+         every stamp a zone, or none (read as UTC)"
+    )]
+    MixedTimeZones(Location),
     /// A negative speed, or a negative depth.
     #[error("{0}: {1} must not be negative, got {value}", value = number(*.2))]
     Negative(Location, &'static str, f64),
+    /// A negative depth in a file whose depths are all 0 or negative: heights, positive up.
+    #[error(
+        "{0}: depth (positive down) must not be negative, got {value}; every depth of the file \
+         is 0 or negative, as heights are: read them with --depth-positive up",
+        value = number(*.1)
+    )]
+    DepthsAsHeights(Location, f64),
     /// A speed or depth beyond what the ocean has.
     #[error("{at}: {quantity} of {} {unit} {rule}", number(*.value))]
     Implausible {
         /// Where.
         at: Location,
-        /// What, e.g. `speed` or `hypot(u_m_s, v_m_s)`.
-        quantity: &'static str,
+        /// What, e.g. `speed`, `depth_m` or `hypot(u_m_s, v_m_s)` (the columns' names, echoed).
+        quantity: Box<str>,
         /// The value.
         value: f64,
         /// Its unit.
@@ -331,21 +350,21 @@ pub enum CurrentsError {
         /// Line of the first row with this time and depth.
         first_line: u64,
     },
-    /// A time stamp lacks a depth bin that another time stamp has.
+    /// The distinct times and depths make more cells than [`MAX_CELLS`].
     #[error(
-        "{at}: time `{time}` has no row for depth bin {} m (other times have one)",
-        number(*.depth_m)
+        "{at}: {times} distinct times × {bins} distinct depths make more than the limit of \
+         {MAX_CELLS} cells (each depth written at any time is a bin at every time)"
     )]
-    MissingBin {
-        /// The first row of that time stamp.
+    TooManyCells {
+        /// The file.
         at: Location,
-        /// Time stamp as written (echoed).
-        time: String,
-        /// The missing bin, m.
-        depth_m: f64,
+        /// Distinct times.
+        times: usize,
+        /// Distinct depths.
+        bins: usize,
     },
-    /// The rows make a field that breaks a rule of docs/model.md §4 (too few steps or bins, uneven
-    /// time steps, ...), located at the row (or first row of the time stamp) concerned.
+    /// The rows break a rule of docs/model.md §4 that a reader checks itself (every speed 0),
+    /// located at the column concerned.
     #[error("{0}: {1}")]
     Field(Location, FieldError),
     /// The record cannot be put on a planning step (a long gap, a sparse bin, the band not
@@ -363,12 +382,10 @@ pub enum CurrentsError {
         /// What is wrong.
         reason: String,
     },
-    /// A reading flag that does not apply to the data's format.
+    /// A reading flag that does not apply to the data's format, or names columns that
+    /// cannot be.
     #[error("{0}")]
     Flag(String),
-    /// A CSV-level problem (for example an unterminated quote).
-    #[error("{0}: {1}")]
-    Csv(Location, String),
 }
 
 impl CurrentField {
