@@ -25,9 +25,9 @@ pub const PLAN_BYTES_PER_CELL: u64 = 30;
 pub const SOFT_BYTES_PER_CELL: u64 = 85;
 
 /// Peak memory of reading long CSV per row, bytes, besides the file's text: the parsed row,
-/// its time stamp's label and index, the sort and the field. Measured: 10 M rows of 2 bins
-/// (5 M steps, 173 MB) peak at 1088 MB, 93 bytes a row past the text; a 1000-day 15-minute
-/// `synth` record (7.6 M rows of 79 bins, 241 MB) at 545 MB, 40 bytes a row.
+/// its time stamp's label, the sort of rows out of order, and the field. Measured: 10 M rows
+/// of 2 bins (5 M steps, 173 MB) peak at 679 MB, 51 bytes a row past the text; a 1000-day
+/// 15-minute `synth` record (7.6 M rows of 79 bins, 241 MB) at 363 MB, 16 bytes a row.
 pub const READ_BYTES_PER_ROW: u64 = 100;
 
 /// Address space a run needs besides its data: the binary, its threads' stacks and the
