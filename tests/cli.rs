@@ -70,11 +70,11 @@ fn bad_current_files_are_rejected_with_file_line_and_column() {
             vec!["duplicate.csv", "line 11", "duplicate", "first at line 3"],
         ),
         (
-            // One time of three lacks 160 m: the bin misses a third of its values and is
-            // dropped, and the bins left end above the band.
+            // One time of three lacks 160 m: the bin misses a third of its values, and the
+            // band 50–150 m needs it (the nearest bin below 150 m).
             "lacks_bin.csv",
             good_csv(3).replacen("1,160,1.100\n", "", 1),
-            vec!["lacks_bin.csv", "40–100 m", "do not cover"],
+            vec!["lacks_bin.csv", "depth 160 m misses 33.3% of its values", "band 50–150 m"],
         ),
         (
             "sub_second.csv",

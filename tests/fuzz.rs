@@ -11,7 +11,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::time::{Duration, Instant};
 
-use octcd::currents::{CurrentField, CurrentsError, MAX_CELLS};
+use octcd::currents::CurrentField;
 use octcd::input::{ECHO_MAX_CHARS, MESSAGE_MAX_CHARS};
 use octcd::scenario::{MAX_DEPTH_COUNT, Scenario};
 use proptest::prelude::*;
@@ -310,19 +310,9 @@ fn check_currents(input: &[u8]) -> Result<(), TestCaseError> {
     let started = Instant::now();
     let (result, peak) = peak_bytes(|| CurrentField::from_csv_bytes("fuzz.csv", input));
     prop_assert!(started.elapsed() < SLOW, "{:?} for {} bytes", started.elapsed(), input.len());
-    // The reader holds a small multiple of its input. Resampling (docs/model.md §4) builds the
-    // planning grid, 8 bytes a step, before it finds that every bin has a gap longer than
-    // --max-gap: stamps a century apart on an hourly median step hold a century of steps, at
-    // most MAX_CELLS. Only its refusals may hold that grid.
-    let grid = match &result {
-        Err(CurrentsError::Record(..)) => 8 * MAX_CELLS,
-        _ => 0,
-    };
-    prop_assert!(
-        peak <= 64 * 1024 + 48 * input.len() + grid,
-        "{peak} bytes held for {}",
-        input.len()
-    );
+    // The reader and the resampling hold a small multiple of the input: every bin is checked
+    // for its gaps before anything of the planning grid's size is made (docs/model.md §4).
+    prop_assert!(peak <= 64 * 1024 + 48 * input.len(), "{peak} bytes held for {}", input.len());
     match result {
         Ok(field) => {
             prop_assert!(field.validate().is_ok(), "{:?}", field.validate());
@@ -449,4 +439,15 @@ fn an_endless_input_is_held_to_its_limit() {
     let (result, peak) = peak_bytes(|| CurrentField::from_reader("endless", endless, limit));
     assert!(result.is_err());
     assert!(peak <= limit as usize + (1 << 20), "{peak} bytes held for a limit of {limit}");
+}
+
+/// A stamp a century after the others (found by this harness): every bin has a century-long gap
+/// and is refused before a century of hourly steps is made.
+#[test]
+fn a_stamp_a_century_late_is_refused_without_making_its_grid() {
+    let late = format!("{CSV_HOURS}876000,40,1.6\n876000,100,1.3\n876000,160,1.0\n");
+    let (result, peak) = peak_bytes(|| CurrentField::from_csv_bytes("late.csv", late.as_bytes()));
+    let e = result.unwrap_err().to_string();
+    assert!(e.contains("no bin is usable") && e.contains("--max-gap"), "{e}");
+    assert!(peak <= 64 * 1024 + 48 * late.len(), "{peak} bytes held");
 }

@@ -277,13 +277,16 @@ pub fn time_label(clock: Clock, t_h: f64) -> String {
 /// Statistics of one bin's values.
 fn bin_stats(depth_m: f64, values: impl Iterator<Item = f64>, total: usize) -> BinStats {
     let mut valid: Vec<f64> = values.filter(|v| !v.is_nan()).collect();
-    valid.sort_unstable_by(f64::total_cmp);
     let n = valid.len();
     let (mean_m_s, p95_m_s, max_m_s) = match n {
         0 => (f64::NAN, f64::NAN, f64::NAN),
         _ => {
+            let mean = valid.iter().sum::<f64>() / n as f64;
+            let max = valid.iter().copied().fold(f64::MIN, f64::max);
+            // The nearest rank, found by selection rather than a sort.
             let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n);
-            (valid.iter().sum::<f64>() / n as f64, valid[rank - 1], valid[n - 1])
+            let (_, p95, _) = valid.select_nth_unstable_by(rank - 1, f64::total_cmp);
+            (mean, *p95, max)
         }
     };
     let valid_fraction = if total == 0 { 0.0 } else { n as f64 / total as f64 };
@@ -328,20 +331,35 @@ enum Unusable {
     Empty,
 }
 
-/// Resamples one bin's `(time, value)` samples (NaN missing) onto `grid_h`.
-fn resample_bin(
-    times_h: &[f64],
-    values: &[f64],
-    grid_h: &[f64],
-    native_h: f64,
+/// The planning steps: t_0 + k dt for k < steps.
+#[derive(Debug, Clone, Copy)]
+struct Grid {
+    t0_h: f64,
     step_h: f64,
+    steps: usize,
+}
+
+impl Grid {
+    /// The time of step `k`, h.
+    fn time_h(&self, k: usize) -> f64 {
+        self.t0_h + k as f64 * self.step_h
+    }
+}
+
+/// Whether one bin's valid `(time, value)` samples can be put on `grid`: not empty, no gap
+/// longer than `max_gap` steps (the ends of the record included), at most
+/// [`MAX_MISSING_FRACTION`] of the `profiles` missing. Nothing of the grid's size is held.
+fn check_bin(
+    valid: &[(f64, f64)],
+    profiles: usize,
+    grid: Grid,
+    native_h: f64,
     max_gap: usize,
-) -> Result<Resampled, Unusable> {
-    let valid: Vec<(f64, f64)> =
-        times_h.iter().zip(values).filter(|(_, v)| !v.is_nan()).map(|(&t, &v)| (t, v)).collect();
+) -> Result<(), Unusable> {
     let (Some(&first), Some(&last)) = (valid.first(), valid.last()) else {
         return Err(Unusable::Empty);
     };
+    let step_h = grid.step_h;
     let same = SAME_TIME_FRACTION * step_h;
     // A span between two values is a gap when it misses at least one native record.
     let is_gap = |span_h: f64| span_h > 1.5 * native_h;
@@ -354,11 +372,11 @@ fn resample_bin(
             return Err(Unusable::Gap { from_h: pair[0].0, to_h: pair[1].0, missing_steps });
         }
     }
-    let missing = 1.0 - valid.len() as f64 / times_h.len() as f64;
+    let missing = 1.0 - valid.len() as f64 / profiles as f64;
     if missing > MAX_MISSING_FRACTION {
         return Err(Unusable::Sparse(missing));
     }
-    let (t0, t_end) = (grid_h[0], grid_h[grid_h.len() - 1]);
+    let (t0, t_end) = (grid.t0_h, grid.time_h(grid.steps - 1));
     for (edge, span) in [(first.0, first.0 - t0), (last.0, t_end - last.0)] {
         if span > same && span > max_gap as f64 * step_h + 0.1 * native_h {
             let (from_h, to_h) = if edge == first.0 { (t0, edge) } else { (edge, t_end) };
@@ -369,11 +387,19 @@ fn resample_bin(
             });
         }
     }
+    Ok(())
+}
+
+/// Resamples one usable bin's valid `(time, value)` samples onto `grid` ([`check_bin`] passed).
+fn resample_bin(valid: &[(f64, f64)], grid: Grid, native_h: f64) -> Resampled {
+    let step_h = grid.step_h;
+    let same = SAME_TIME_FRACTION * step_h;
+    let is_gap = |span_h: f64| span_h > 1.5 * native_h;
     let mut out =
-        Resampled { values: Vec::with_capacity(grid_h.len()), resampled: 0, filled: 0, gaps: 0 };
+        Resampled { values: Vec::with_capacity(grid.steps), resampled: 0, filled: 0, gaps: 0 };
     let mut gap_seen: Option<usize> = None;
     let mut i = 0;
-    for &t in grid_h {
+    for t in (0..grid.steps).map(|k| grid.time_h(k)) {
         while i + 1 < valid.len() && valid[i + 1].0 <= t + same {
             i += 1;
         }
@@ -409,7 +435,7 @@ fn resample_bin(
             out.resampled += 1;
         }
     }
-    Ok(out)
+    out
 }
 
 /// Puts `profiles` on the planning step (the rules of the module's documentation) and builds
@@ -477,7 +503,7 @@ pub fn regularize(
         // The record is shorter than one planning step.
         return Err(FieldError::TooFewSteps(1).into());
     }
-    let steps = span_steps as u64 + 1;
+    let steps = (span_steps as u64).saturating_add(1);
     if steps.saturating_mul(bins as u64) > MAX_CELLS as u64 {
         return Err(RecordError::TooManyCells { steps, step_minutes: step_h * 60.0, bins });
     }
@@ -526,8 +552,9 @@ pub fn regularize(
         return Ok((field, report));
     }
 
-    // 3. Resample each bin.
-    let grid_h: Vec<f64> = (0..steps).map(|k| t0 + k as f64 * step_h).collect();
+    // 3. Check each bin, then resample the usable ones: nothing of the grid's size is made
+    // before every bin has passed.
+    let grid = Grid { t0_h: t0, step_h, steps };
     let needed = how.band.map_or_else(Vec::new, |band| needed_bins(&bin_depths_m, band));
     // Data that do not reach the band are refused for that first, whatever their gaps.
     if let Some(band) = how.band {
@@ -542,13 +569,16 @@ pub fn regularize(
             }
         }
     }
-    let mut columns: Vec<(usize, Resampled)> = Vec::new();
+    let mut usable: Vec<usize> = Vec::new();
     let mut dropped = Vec::new();
     let label = |t: f64| time_label(clock, t);
+    let valid_of = |b: usize| -> Vec<(f64, f64)> {
+        let values = column(b).skip(first).take(kept_times.len());
+        kept_times.iter().zip(values).filter(|(_, v)| !v.is_nan()).map(|(&t, v)| (t, v)).collect()
+    };
     for (b, &depth_m) in bin_depths_m.iter().enumerate() {
-        let values: Vec<f64> = column(b).skip(first).take(kept_times.len()).collect();
-        match resample_bin(kept_times, &values, &grid_h, native_h, step_h, how.max_gap_steps) {
-            Ok(r) => columns.push((b, r)),
+        match check_bin(&valid_of(b), kept_times.len(), grid, native_h, how.max_gap_steps) {
+            Ok(()) => usable.push(b),
             Err(why) => {
                 // The band, if it needs this bin.
                 let band = how.band.filter(|_| needed.contains(&b));
@@ -584,7 +614,7 @@ pub fn regularize(
         }
     }
     // 4. The band must be covered by the bins kept.
-    let kept_depths: Vec<f64> = columns.iter().map(|(b, _)| bin_depths_m[*b]).collect();
+    let kept_depths: Vec<f64> = usable.iter().map(|&b| bin_depths_m[b]).collect();
     match (kept_depths.first(), kept_depths.last(), how.band) {
         (None, _, _) | (_, None, _) => {
             let first = dropped.first().map_or(String::new(), |d: &DroppedBin| {
@@ -602,11 +632,12 @@ pub fn regularize(
             }
         }
     }
-    let kept = columns.len();
+    let kept = usable.len();
     let mut speeds = vec![0.0; steps * kept];
     let (mut resampled_cells, mut filled_cells, mut filled_gaps) = (0, 0, 0);
-    for (j, (b, r)) in columns.iter().enumerate() {
-        stats[*b].kept = true;
+    for (j, &b) in usable.iter().enumerate() {
+        let r = resample_bin(&valid_of(b), grid, native_h);
+        stats[b].kept = true;
         resampled_cells += r.resampled;
         filled_cells += r.filled;
         filled_gaps += r.gaps;
@@ -614,7 +645,7 @@ pub fn regularize(
             speeds[k * kept + j] = *v;
         }
     }
-    drop(columns);
+    let grid_h: Vec<f64> = (0..steps).map(|k| grid.time_h(k)).collect();
     let labels = grid_h.iter().map(|&t| label(t)).collect();
     let field = CurrentField::new(labels, grid_h, kept_depths, speeds)?;
     let report = Resampling {
