@@ -9,9 +9,10 @@
 //!
 //! The data flow, one module per stage, dependencies pointing towards the model:
 //!
-//! 1. [`currents`]: a current field v(z, t) from a long CSV (or the embedded synthetic Florida
-//!    Current, made by [`synth`]), validated by one constructor; [`input`] bounds the reads and
-//!    the echoes of input in errors.
+//! 1. [`currents`]: a current field v(z, t) from a NetCDF file (CF conventions, one water
+//!    column) or a long CSV (or the embedded synthetic Florida Current, made by [`synth`]):
+//!    each reader's profiles are resampled onto the planning step and validated by one
+//!    constructor; [`input`] bounds the reads and the echoes of input in errors.
 //! 2. [`cells`]: the field on the planning depth grid ([`cells::SpeedGrid`]), then, for one
 //!    design, what each depth-time cell generates and whether the turbine can hold it
 //!    ([`cells::Cells`]).
