@@ -1001,25 +1001,32 @@ def scipy_column(path, version, u_units="m s-1", calendar=None):
     f.close()
 
 
+def nc4_column(nc, title, nt, depth, calendar=None):
+    """The skeleton of an hourly netCDF4 column: globals, dims, time and depth, in that order."""
+    nc.Conventions = "CF-1.8"
+    nc.title = title
+    nc.octcd_fixture = GLOBAL_NOTE
+    nc.createDimension("time", nt)
+    nc.createDimension("depth", len(depth))
+    tv = nc.createVariable("time", "f8", ("time",))
+    tv.standard_name = "time"
+    tv.units = "hours since 2023-08-01 00:00:00"
+    if calendar is not None:
+        tv.calendar = calendar
+    tv[:] = np.arange(nt, dtype=np.float64)
+    dv = nc.createVariable("depth", "f8", ("depth",))
+    dv.standard_name = "depth"
+    dv.units = "m"
+    dv.positive = "down"
+    dv[:] = depth
+
+
 def make_no_velocity(path):
     """NETCDF4_CLASSIC (HDF5 with the classic data model): temperature and salinity only."""
     times, depth, _, _ = simple_column()
     rng = np.random.default_rng(7)
     with netCDF4.Dataset(path, "w", format="NETCDF4_CLASSIC") as nc:
-        nc.Conventions = "CF-1.8"
-        nc.title = "CTD-like column without currents"
-        nc.octcd_fixture = GLOBAL_NOTE
-        nc.createDimension("time", len(times))
-        nc.createDimension("depth", len(depth))
-        tv = nc.createVariable("time", "f8", ("time",))
-        tv.standard_name = "time"
-        tv.units = "hours since 2023-08-01 00:00:00"
-        tv[:] = np.arange(len(times), dtype=np.float64)
-        dv = nc.createVariable("depth", "f8", ("depth",))
-        dv.standard_name = "depth"
-        dv.units = "m"
-        dv.positive = "down"
-        dv[:] = depth
+        nc4_column(nc, "CTD-like column without currents", len(times), depth)
         for nm, val, sn, un in (("lat", 26.09, "latitude", "degrees_north"),
                                 ("lon", -79.8, "longitude", "degrees_east")):
             x = nc.createVariable(nm, "f8", ())
@@ -1041,21 +1048,8 @@ def make_no_velocity(path):
 def make_two_eastward(path):
     times, depth, u, v = simple_column(seed=43)
     with netCDF4.Dataset(path, "w", format="NETCDF4") as nc:
-        nc.Conventions = "CF-1.8"
-        nc.title = "Column with total and detided currents (two eastward components)"
-        nc.octcd_fixture = GLOBAL_NOTE
-        nc.createDimension("time", len(times))
-        nc.createDimension("depth", len(depth))
-        tv = nc.createVariable("time", "f8", ("time",))
-        tv.standard_name = "time"
-        tv.units = "hours since 2023-08-01 00:00:00"
-        tv.calendar = "gregorian"
-        tv[:] = np.arange(len(times), dtype=np.float64)
-        dv = nc.createVariable("depth", "f8", ("depth",))
-        dv.standard_name = "depth"
-        dv.units = "m"
-        dv.positive = "down"
-        dv[:] = depth
+        nc4_column(nc, "Column with total and detided currents (two eastward components)",
+                   len(times), depth, calendar="gregorian")
         for nm, data, sn, ln in (
                 ("u_total", u, "eastward_sea_water_velocity", "eastward current, total"),
                 ("u_detided", u - 0.02, "eastward_sea_water_velocity",
