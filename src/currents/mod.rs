@@ -1,5 +1,7 @@
-//! Current data (docs/model.md §4): the validated current field, its long-CSV reader, the limits
-//! every reader keeps, and its writers: long CSV ([`CurrentField::write_csv`]) and CF-1.8 NetCDF
+//! Current data (docs/model.md §4): the validated current field, its readers (NetCDF with the CF
+//! conventions in `netcdf.rs` and [`cf`], long CSV in `long_csv/`, both reached through
+//! [`load`]), the resampling onto the planning step ([`profiles`]), the limits every reader
+//! keeps, and its writers: long CSV ([`CurrentField::write_csv`]) and CF-1.8 NetCDF
 //! ([`CurrentField::write_netcdf`], in `netcdf_out.rs`).
 //!
 //! A field is built through [`CurrentField::new`], which checks what docs/model.md §4 rejects whatever
