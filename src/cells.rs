@@ -132,8 +132,8 @@ impl<'g> Cells<'g> {
         let n = grid.depth_count();
         let steps = grid.steps();
         let c = constants;
-        let power_kw_per_v3 = c.rotor_power_per_speed_cubed_kw(design.rotor_diameter_m);
-        let (fill_lo, fill_hi) = c.fill_bounds(design.tank_volume_m3);
+        let power_kw_per_v3 = c.rotor_power_per_speed_cubed_kw(design.rotor_diameter_m());
+        let (fill_lo, fill_hi) = c.fill_bounds(design.tank_volume_m3());
 
         let mut p_oct_kw = Vec::with_capacity(steps * n);
         let mut fill_fraction = Vec::with_capacity(steps * n);
@@ -146,7 +146,7 @@ impl<'g> Cells<'g> {
                 let b = c.fill_fraction(v, z);
                 fill_fraction.push(b);
                 allowed.push(fill_lo <= b && b <= fill_hi);
-                p_oct_kw.push((power_kw_per_v3 * v * v * v).min(design.generator_rating_kw));
+                p_oct_kw.push((power_kw_per_v3 * v * v * v).min(design.generator_rating_kw()));
             }
             let inside = allowed[first..].iter().any(|&a| a);
             in_envelope.push(inside);

@@ -15,7 +15,7 @@ use crate::commands::{self, Setup, Smoothing};
 use crate::currents::profiles::{DEFAULT_MAX_GAP_STEPS, Resample};
 use crate::currents::{Columns, DepthPositive, ReadOptions, Site};
 use crate::error::Error;
-use crate::model::{Design, DesignVar};
+use crate::model::{BoundsInput, DesignInput, DesignVar};
 use crate::scenario::PlannerName;
 use crate::synth::{SiteProfile, SynthSettings};
 
@@ -182,10 +182,15 @@ pub struct SetupArgs {
 /// `--design`, for the commands that evaluate a design or search around it.
 #[derive(Args)]
 pub struct DesignArg {
-    /// Design as rotor diameter m, generator rating kW, tank volume m3, each within 0.01-10 x
-    /// base [default: the scenario's, else 20,700,31.215]
-    #[arg(long, value_name = "D,PG,NU", value_parser = parse_design, allow_hyphen_values = true)]
-    pub design: Option<Design>,
+    /// The design (help from the design table).
+    #[arg(
+        long,
+        value_name = DesignVar::placeholder(),
+        help = design_help(),
+        value_parser = parse_design,
+        allow_hyphen_values = true
+    )]
+    pub design: Option<DesignInput>,
 }
 
 /// `--force`, for the commands that write a folder with `--out`.
@@ -226,12 +231,13 @@ impl ExactPlannerArg {
 
 impl SetupArgs {
     /// The setup these flags, `design` and `planner` ask for.
-    pub fn setup(&self, design: Option<Design>, planner: Option<PlannerName>) -> Setup {
+    pub fn setup(&self, design: Option<DesignInput>, planner: Option<PlannerName>) -> Setup {
         Setup {
             currents: self.data.currents.clone(),
             read: self.data.options(),
             scenario: self.scenario.clone(),
             design,
+            bounds: None,
             planner,
             horizon: self.horizon,
             depths: self.depths,
@@ -248,8 +254,14 @@ impl SetupArgs {
 /// The outer optimizers' flags.
 #[derive(Args)]
 pub struct MethodArgs {
-    /// Free design variables, any subset of d,pg,nu; the others stay at base
-    #[arg(long, value_name = "VARS", default_value = "d,pg,nu", value_parser = parse_vars)]
+    /// The free variables (help from the design table).
+    #[arg(
+        long,
+        value_name = "VARS",
+        help = vars_help(),
+        default_value = VarSet::paper_label(),
+        value_parser = parse_vars
+    )]
     pub vars: VarSet,
     /// Smoothed surrogate of lbfgs and nelder-mead: the soft DP or the QP relaxation
     #[arg(long, value_enum, default_value = "soft")]
@@ -316,12 +328,20 @@ pub struct SearchArgs {
     /// The optimizers' flags.
     #[command(flatten)]
     pub methods: MethodArgs,
+    /// Box of the search per design variable, NAME=LO:HI in its unit, e.g. d=18:26,nu=10:40;
+    /// the others keep the scenario's [bounds], else 0.1-1.1 x base
+    #[arg(long, value_name = "BOUNDS", value_parser = parse_bounds, allow_hyphen_values = true)]
+    pub bounds: Option<BoundsInput>,
 }
 
 impl SearchArgs {
     /// Reads what the flags name.
     pub fn load(&self) -> Result<commands::Inputs, Error> {
-        self.setup.setup(self.design.design, self.planner.name()).load()
+        commands::Setup {
+            bounds: self.bounds.clone(),
+            ..self.setup.setup(self.design.design, self.planner.name())
+        }
+        .load()
     }
 }
 
@@ -530,23 +550,40 @@ impl Profile {
     }
 }
 
-/// `--design D,PG,NU`: one positive number per design variable, in their order (the ranges
-/// are checked against the scenario's base).
-pub fn parse_design(text: &str) -> Result<Design, String> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    if parts.len() != DesignVar::COUNT {
-        return Err(format!("expected {} numbers D,PG,NU, got {}", DesignVar::COUNT, parts.len()));
-    }
-    let mut bad = None;
-    let design = Design::from_fn(|var| match parts[var.index()].parse::<f64>() {
-        Ok(x) if x.is_finite() && x > 0.0 => x,
-        _ => {
-            let text = crate::input::echo(parts[var.index()]);
-            bad.get_or_insert(format!("{} `{text}` must be a positive finite number", var.label()));
-            f64::NAN
-        }
-    });
-    bad.map_or(Ok(design), Err)
+/// The help of `--vars`, from the design table.
+fn vars_help() -> &'static str {
+    static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    TEXT.get_or_init(|| {
+        format!(
+            "Free design variables, any subset of {}; the others stay at base",
+            DesignVar::names(",")
+        )
+    })
+}
+
+/// The help of `--design`, from the design table.
+fn design_help() -> &'static str {
+    static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    TEXT.get_or_init(|| {
+        let base = crate::model::Constants::default().base_design();
+        let values = DesignVar::ALL.map(|v| crate::input::number(base[v])).join(",");
+        format!(
+            "Design as {}, each within 0.01-10 x base [default: the scenario's, else {values}]",
+            DesignVar::with_units()
+        )
+    })
+}
+
+/// `--design D,PG,NU`: one positive number per design variable, in the table's order (the
+/// ranges are checked against the scenario's base).
+pub fn parse_design(text: &str) -> Result<DesignInput, String> {
+    text.parse()
+}
+
+/// `--bounds NAME=LO:HI,...`: the box of some design variables (checked against the scenario's
+/// base when the run starts).
+pub fn parse_bounds(text: &str) -> Result<BoundsInput, String> {
+    text.parse()
 }
 
 /// `--site LAT,LON`: degrees north in −90..90, degrees east in −180..360.

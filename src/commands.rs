@@ -26,7 +26,7 @@ use crate::currents::{
 };
 use crate::error::Error;
 use crate::limits;
-use crate::model::{Design, InvalidSetting, MassBreakdown};
+use crate::model::{BoundsInput, Design, DesignBox, DesignInput, InvalidSetting, MassBreakdown};
 use crate::output::{OutputFile, OutputSet};
 use crate::plan::{self, Deadline, Planner, PlannerKind};
 use crate::relax::{RelaxMode, Relaxation, RelaxedPlanner};
@@ -50,7 +50,9 @@ pub struct Setup {
     /// `--scenario FILE.toml`.
     pub scenario: Option<PathBuf>,
     /// `--design D,PG,NU`.
-    pub design: Option<Design>,
+    pub design: Option<DesignInput>,
+    /// `--bounds NAME=LO:HI,...`.
+    pub bounds: Option<BoundsInput>,
     /// `--planner`.
     pub planner: Option<PlannerName>,
     /// `--horizon T`.
@@ -86,6 +88,8 @@ pub struct Inputs {
     design_source: String,
     /// The design to evaluate.
     pub design: Design,
+    /// The optimization box: `--bounds` over the scenario's `[bounds]` over the default box.
+    pub bounds: DesignBox,
     /// The current field.
     pub field: CurrentField,
     /// Where it came from, as reports name it.
@@ -131,9 +135,10 @@ impl Inputs {
 }
 
 /// The `--design` flag's design checked against the scenario's base, or the scenario's design.
-fn design_of(scenario: &Scenario, flag: Option<Design>) -> Result<Design, Error> {
+fn design_of(scenario: &Scenario, flag: Option<DesignInput>) -> Result<Design, Error> {
     match flag {
-        Some(design) => {
+        Some(input) => {
+            let design = input.resolve(&scenario.design());
             scenario
                 .constants
                 .validate_design(&design)
@@ -169,6 +174,18 @@ impl Setup {
             None => "the defaults".to_string(),
         };
         let design = design_of(&scenario, self.design)?;
+        let mut bounds = scenario.design_box();
+        if let Some(flag) = &self.bounds {
+            for &(var, lower, upper) in &flag.0 {
+                bounds = bounds.with_bounds(var, lower, upper);
+            }
+            scenario.constants.validate_box(&bounds).map_err(|e| {
+                Error::input(
+                    "--bounds",
+                    format_args!("{} {} {}", e.field, crate::input::number(e.value), e.reason),
+                )
+            })?;
+        }
         let design_source = match (&self.design, &text) {
             (Some(_), _) => "--design".to_string(),
             (None, Some((file, _))) => format!("{file}: [design]"),
@@ -267,6 +284,7 @@ impl Setup {
             planner_source,
             design_source,
             design,
+            bounds,
             field,
             source,
             provenance,
@@ -422,7 +440,7 @@ impl Inputs {
 
     /// The design space of `vars` around this design.
     fn space(&self, vars: VarSet) -> DesignSpace {
-        DesignSpace { base: self.design, ..DesignSpace::new(&self.scenario.constants, vars) }
+        DesignSpace::with_box(self.design, self.bounds, vars)
     }
 
     /// The design space of a search of the box over `vars`: the design's free variables are
@@ -431,16 +449,14 @@ impl Inputs {
     fn search_space(&self, vars: &VarSet) -> Result<DesignSpace, Error> {
         let space = self.space(vars.clone());
         for &var in vars.vars() {
-            let (x, lo, hi) =
-                (self.design[var], space.lower[var.index()], space.upper[var.index()]);
+            let (x, lo, hi) = (self.design[var], space.lower[var], space.upper[var]);
             if !(lo..=hi).contains(&x) {
                 use crate::input::{number, rounded};
                 return Err(Error::input(
                     &self.design_source,
                     format_args!(
-                        "{} {} is outside the box {}-{} that --vars {} searches (0.1-1.1 x base) \
-                         and would be dropped; move it inside, or hold {} by leaving it out of \
-                         --vars",
+                        "{} {} is outside the box {}-{} that --vars {} searches and would be \
+                         dropped; move it inside, or hold {} by leaving it out of --vars",
                         var.field(),
                         number(x),
                         rounded(lo),
@@ -469,12 +485,10 @@ impl Inputs {
         Err(Error::input(
             &self.named,
             format_args!(
-                "{} ({} m, {} kW, {} m3) generates {} kW on this data, so a sweep's change in \
-                 percent has no base",
+                "{} ({}) generates {} kW on this data, so a sweep's change in percent has no \
+                 base",
                 label,
-                crate::input::number(design.rotor_diameter_m),
-                crate::input::number(design.generator_rating_kw),
-                crate::input::number(design.tank_volume_m3),
+                crate::report::design_numbers(design),
                 crate::input::number(point.power_kw)
             ),
         ))
@@ -831,9 +845,9 @@ impl CertifyReport {
         );
         s += &format!(
             "best       rotor {:.3} m, generator {:.1} kW, tanks 2 x {:.3} m3: P {:.2} kW, P/m_t {:.6e} kW/kg\n",
-            d.rotor_diameter_m,
-            d.generator_rating_kw,
-            d.tank_volume_m3,
+            d.rotor_diameter_m(),
+            d.generator_rating_kw(),
+            d.tank_volume_m3(),
             c.best.power_kw,
             c.best.power_to_weight_kw_per_kg
         );

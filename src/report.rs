@@ -10,11 +10,11 @@ use serde::ser::SerializeSeq;
 use std::fmt::Write as _;
 
 use crate::cells::Cells;
-use crate::codesign::methods::{Method, MethodRun, Objective};
+use crate::codesign::methods::{Method, MethodRun};
 use crate::codesign::smoothed::SurrogateKind;
 use crate::codesign::{DesignVar, VarSet};
 use crate::currents::CurrentField;
-use crate::model::{Design, MassBreakdown};
+use crate::model::{Design, DesignVector, MassBreakdown};
 use crate::plan::{PathSummary, step_powers};
 use crate::scenario::PlannerName;
 use crate::soft::SoftSettings;
@@ -211,36 +211,37 @@ impl From<&SoftSettings> for SmoothingReport {
     }
 }
 
-/// d value / d(d, Pg, nu).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct GradientReport {
-    /// kW per m of rotor diameter.
-    pub d_kw_per_m: f64,
-    /// kW per kW of generator rating.
-    pub pg_kw_per_kw: f64,
-    /// kW per m³ of tank volume.
-    pub nu_kw_per_m3: f64,
-}
+/// d value / d(design): one key per design component, `{name}_kw_per_{unit}` (`d_kw_per_m`,
+/// `pg_kw_per_kw`, `nu_kw_per_m3`, ...), in kW per unit of the component.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GradientReport(pub DesignVector);
 
-impl GradientReport {
-    /// The summary line of the gradient of `value`, e.g. `gradient   d soft/d(d, Pg, nu) = ...`.
-    pub fn human(&self, value: &str) -> String {
-        format!(
-            "gradient   d {value}/d(d, Pg, nu) = {:.4} kW/m, {:.5} kW/kW, {:.4} kW/m3",
-            self.d_kw_per_m, self.pg_kw_per_kw, self.nu_kw_per_m3
-        )
+impl Serialize for GradientReport {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(DesignVar::COUNT))?;
+        for var in DesignVar::ALL {
+            map.serialize_entry(&var.gradient_key(), &self.0[var.index()])?;
+        }
+        map.end()
     }
 }
 
-impl From<[f64; DesignVar::COUNT]> for GradientReport {
-    /// From a gradient ordered as [`DesignVar::ALL`].
-    fn from(g: [f64; DesignVar::COUNT]) -> Self {
-        let at = |var: DesignVar| g[var.index()];
-        GradientReport {
-            d_kw_per_m: at(DesignVar::RotorDiameter),
-            pg_kw_per_kw: at(DesignVar::GeneratorRating),
-            nu_kw_per_m3: at(DesignVar::TankVolume),
-        }
+impl GradientReport {
+    /// The summary line of the gradient of `value`, e.g.
+    /// `gradient   d soft/d(d, Pg, nu) = 12.3456 kW/m, 0.00012 kW/kW, 0.1234 kW/m3`.
+    pub fn human(&self, value: &str) -> String {
+        let symbols = DesignVar::ALL.map(DesignVar::symbol).join(", ");
+        let parts = DesignVar::ALL
+            .map(|var| format!("{:.5} kW/{}", self.0[var.index()], var.unit_ascii()))
+            .join(", ");
+        format!("gradient   d {value}/d({symbols}) = {parts}")
+    }
+}
+
+impl From<DesignVector> for GradientReport {
+    fn from(g: DesignVector) -> Self {
+        GradientReport(g)
     }
 }
 
@@ -324,16 +325,10 @@ impl<'a> PlanReport<'a> {
         let _ =
             writeln!(s, "currents   {} ({} steps of {} h)", self.currents, self.steps, self.dt_h);
         let _ = writeln!(s, "planner    {planner}, {} depths", self.depths);
-        let _ = writeln!(
-            s,
-            "design     rotor {:.3} m, generator {:.1} kW, tanks 2 x {:.3} m3",
-            d.rotor_diameter_m, d.generator_rating_kw, d.tank_volume_m3
-        );
-        let _ = writeln!(
-            s,
-            "mass       rotor {:.0} kg, generator {:.0} kg, tanks {:.0} kg, total {:.0} kg",
-            m.rotor_kg, m.generator_kg, m.tanks_kg, m.total_kg
-        );
+        let _ = writeln!(s, "design     {}", design_human(d));
+        let parts =
+            DesignVar::ALL.map(|var| format!("{} {:.0} kg", var.part(), m.part_kg(var))).join(", ");
+        let _ = writeln!(s, "mass       {parts}, total {:.0} kg", m.total_kg);
         let _ = writeln!(
             s,
             "power      generated {:.2} kW - hold pumping {:.2} kW - depth-change pumping {:.2} kW = net {:.2} kW",
@@ -438,40 +433,37 @@ impl OptimizeReport {
             "co-design of P/m_t on {} ({} planner, horizon {}, {} depths; seed {}, {} threads)",
             self.currents, self.planner, self.horizon, self.depths, self.seed, self.threads
         );
+        let vars_width = self.runs.iter().map(|r| r.vars.label().len()).fold(4, usize::max);
+        let mut header = format!(
+            "{:<12} {:<vars_width$} {:<9} {:>12} {:>8}",
+            "method", "vars", "objective", "inner solves", "wall s"
+        );
+        for var in DesignVar::ALL {
+            let _ = write!(header, " {:>8}", format!("{} {}", var.symbol(), var.unit_ascii()));
+        }
         let _ = writeln!(
             s,
-            "{:<12} {:<8} {:<9} {:>12} {:>8} {:>8} {:>8} {:>7} {:>9} {:>8} {:>13} {:>8}",
-            "method",
-            "vars",
-            "objective",
-            "inner solves",
-            "wall s",
-            "d m",
-            "Pg kW",
-            "nu m3",
-            "P kW",
-            "m_t kg",
-            "P/m_t kW/kg",
-            "gap %"
+            "{header} {:>9} {:>8} {:>13} {:>8}",
+            "P kW", "m_t kg", "P/m_t kW/kg", "gap %"
         );
         for r in &self.runs {
             let d = &r.best.design;
             let gap = 100.0 * (best - r.best.power_to_weight_kw_per_kg) / best;
+            let mut row = format!(
+                "{:<12} {:<vars_width$} {:<9} {:>12} {:>8.3}",
+                r.method.name(),
+                r.vars.label(),
+                r.objective.to_string(),
+                r.inner_evaluations,
+                r.wall_s
+            );
+            for var in DesignVar::ALL {
+                let _ = write!(row, " {:>8}", var.format(d[var]));
+            }
             let _ = writeln!(
                 s,
-                "{:<12} {:<8} {:<9} {:>12} {:>8.3} {:>8.3} {:>8.2} {:>7.3} {:>9.3} {:>8.0} {:>13.6e} {:>8.4}",
-                r.method.name(),
-                r.vars,
-                r.objective,
-                r.inner_evaluations,
-                r.wall_s,
-                d.rotor_diameter_m,
-                d.generator_rating_kw,
-                d.tank_volume_m3,
-                r.best.power_kw,
-                r.best.total_mass_kg,
-                r.best.power_to_weight_kw_per_kg,
-                gap
+                "{row} {:>9.3} {:>8.0} {:>13.6e} {:>8.4}",
+                r.best.power_kw, r.best.total_mass_kg, r.best.power_to_weight_kw_per_kg, gap
             );
         }
         s
@@ -497,25 +489,6 @@ pub fn csv_table<T: Serialize>(rows: impl IntoIterator<Item = T>) -> Result<Stri
     }
     let bytes = writer.into_inner().map_err(|e| csv::Error::from(e.into_error()))?;
     Ok(String::from_utf8(bytes).expect("serde_csv writes the UTF-8 it is given"))
-}
-
-/// One row of `runs.csv`.
-#[derive(Debug, Serialize)]
-struct RunRow<'a> {
-    vars: &'a VarSet,
-    method: Method,
-    surrogate: Option<SurrogateKind>,
-    objective: Objective,
-    rotor_diameter_m: f64,
-    generator_rating_kw: f64,
-    tank_volume_m3: f64,
-    power_kw: f64,
-    total_mass_kg: f64,
-    power_to_weight_kw_per_kg: f64,
-    inner_evaluations: usize,
-    qp_solves: usize,
-    soft_solves: usize,
-    wall_s: f64,
 }
 
 /// One row of `history.csv`.
@@ -548,24 +521,87 @@ pub fn history_csv<'a>(
 /// One row per run with its verified best design and what it spent.
 pub fn runs_csv<'a>(runs: impl IntoIterator<Item = &'a MethodRun>) -> Result<String, csv::Error> {
     csv_table(runs.into_iter().map(|r| {
-        let d = &r.best.design;
-        RunRow {
-            vars: &r.vars,
-            method: r.method,
-            surrogate: r.surrogate,
-            objective: r.objective,
-            rotor_diameter_m: d.rotor_diameter_m,
-            generator_rating_kw: d.generator_rating_kw,
-            tank_volume_m3: d.tank_volume_m3,
-            power_kw: r.best.power_kw,
-            total_mass_kg: r.best.total_mass_kg,
-            power_to_weight_kw_per_kg: r.best.power_to_weight_kw_per_kg,
-            inner_evaluations: r.inner_evaluations,
-            qp_solves: r.qp_solves,
-            soft_solves: r.soft_solves,
-            wall_s: r.wall_s,
-        }
+        let mut row = CsvRow::default()
+            .text("vars", r.vars.label())
+            .text("method", r.method.name())
+            .text("surrogate", r.surrogate.map(|k| k.to_string()).unwrap_or_default())
+            .text("objective", r.objective.to_string())
+            .design(&r.best.design);
+        row = row
+            .number("power_kw", r.best.power_kw)
+            .number("total_mass_kg", r.best.total_mass_kg)
+            .number("power_to_weight_kw_per_kg", r.best.power_to_weight_kw_per_kg)
+            .count("inner_evaluations", r.inner_evaluations)
+            .count("qp_solves", r.qp_solves)
+            .count("soft_solves", r.soft_solves)
+            .number("wall_s", r.wall_s);
+        row
     }))
+}
+
+/// A CSV row built column by column, so that the design's columns come from the design table
+/// ([`CsvRow::design`]): serialized as a struct, so [`csv_table`] writes its header.
+#[derive(Debug, Clone, Default)]
+pub struct CsvRow(Vec<(&'static str, CsvCell)>);
+
+/// One cell of a [`CsvRow`].
+#[derive(Debug, Clone)]
+enum CsvCell {
+    Number(f64),
+    Count(usize),
+    Text(String),
+    Empty,
+}
+
+impl CsvRow {
+    /// Adds a number column.
+    pub fn number(mut self, name: &'static str, value: f64) -> CsvRow {
+        self.0.push((name, CsvCell::Number(value)));
+        self
+    }
+
+    /// Adds a number column that may be empty.
+    pub fn optional(mut self, name: &'static str, value: Option<f64>) -> CsvRow {
+        self.0.push((name, value.map_or(CsvCell::Empty, CsvCell::Number)));
+        self
+    }
+
+    /// Adds a count column.
+    pub fn count(mut self, name: &'static str, value: usize) -> CsvRow {
+        self.0.push((name, CsvCell::Count(value)));
+        self
+    }
+
+    /// Adds a text column (an empty text is an empty field).
+    pub fn text(mut self, name: &'static str, value: impl Into<String>) -> CsvRow {
+        let value = value.into();
+        self.0.push((name, if value.is_empty() { CsvCell::Empty } else { CsvCell::Text(value) }));
+        self
+    }
+
+    /// Adds one column per design component, under its field name, in the table's order.
+    pub fn design(mut self, design: &Design) -> CsvRow {
+        for var in DesignVar::ALL {
+            self.0.push((var.field(), CsvCell::Number(design[var])));
+        }
+        self
+    }
+}
+
+impl Serialize for CsvRow {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut row = serializer.serialize_struct("row", self.0.len())?;
+        for (name, cell) in &self.0 {
+            match cell {
+                CsvCell::Number(x) => row.serialize_field(name, x)?,
+                CsvCell::Count(n) => row.serialize_field(name, n)?,
+                CsvCell::Text(t) => row.serialize_field(name, t)?,
+                CsvCell::Empty => row.serialize_field(name, &None::<f64>)?,
+            }
+        }
+        row.end()
+    }
 }
 
 /// The result of `octcd sensitivity` (the paper's Fig. 5 data).
@@ -594,20 +630,23 @@ impl SensitivityReport {
             "sensitivity of P/m_t (kW/kg) to each design variable, others at base ({} planner, {})",
             self.planner, self.currents
         );
-        let _ = writeln!(s, "{:>10} {:>13} {:>13} {:>13}", "change %", "d", "Pg", "nu");
+        let mut header = format!("{:>10}", "change %");
+        for var in DesignVar::ALL {
+            let _ = write!(header, " {:>13}", var.symbol());
+        }
+        let _ = writeln!(s, "{header}");
         let column = |var: DesignVar| self.points.iter().filter(move |p| p.var == var);
-        let rows = column(DesignVar::RotorDiameter)
-            .zip(column(DesignVar::GeneratorRating))
-            .zip(column(DesignVar::TankVolume));
-        for ((d, pg), nu) in rows {
-            let _ = writeln!(
-                s,
-                "{:>10.2} {:>13.6e} {:>13.6e} {:>13.6e}",
-                d.change_percent,
-                d.point.power_to_weight_kw_per_kg,
-                pg.point.power_to_weight_kw_per_kg,
-                nu.point.power_to_weight_kw_per_kg
-            );
+        let first = DesignVar::ALL[0];
+        for (i, point) in column(first).enumerate() {
+            let mut row = format!("{:>10.2}", point.change_percent);
+            for var in DesignVar::ALL {
+                match column(var).nth(i) {
+                    Some(p) => write!(row, " {:>13.6e}", p.point.power_to_weight_kw_per_kg),
+                    None => write!(row, " {:>13}", ""),
+                }
+                .ok();
+            }
+            let _ = writeln!(s, "{row}");
         }
         s
     }
@@ -620,48 +659,45 @@ impl SensitivityReport {
             .find(|p| p.change_percent == 0.0)
             .map(|p| p.point.power_to_weight_kw_per_kg);
         csv_table(self.points.iter().map(|p| {
-            let d = &p.point.design;
-            SensitivityRow {
-                var: p.var,
-                change_percent: p.change_percent,
-                rotor_diameter_m: d.rotor_diameter_m,
-                generator_rating_kw: d.generator_rating_kw,
-                tank_volume_m3: d.tank_volume_m3,
-                power_kw: p.point.power_kw,
-                total_mass_kg: p.point.total_mass_kg,
-                power_to_weight_kw_per_kg: p.point.power_to_weight_kw_per_kg,
-                power_to_weight_change_percent: base
-                    .map(|b| 100.0 * (p.point.power_to_weight_kw_per_kg / b - 1.0)),
-            }
+            CsvRow::default()
+                .text("var", p.var.name())
+                .number("change_percent", p.change_percent)
+                .design(&p.point.design)
+                .number("power_kw", p.point.power_kw)
+                .number("total_mass_kg", p.point.total_mass_kg)
+                .number("power_to_weight_kw_per_kg", p.point.power_to_weight_kw_per_kg)
+                .optional(
+                    "power_to_weight_change_percent",
+                    base.map(|b| 100.0 * (p.point.power_to_weight_kw_per_kg / b - 1.0)),
+                )
         }))
     }
 }
 
-/// One row of `sensitivity.csv`.
-#[derive(Debug, Serialize)]
-struct SensitivityRow {
-    var: DesignVar,
-    change_percent: f64,
-    rotor_diameter_m: f64,
-    generator_rating_kw: f64,
-    tank_volume_m3: f64,
-    power_kw: f64,
-    total_mass_kg: f64,
-    power_to_weight_kw_per_kg: f64,
-    /// Against the base design (the sweep's 0% point), when the sweep has one.
-    power_to_weight_change_percent: Option<f64>,
+/// A design in one line with its numbers as given, e.g. `d 20 m, Pg 700 kW, nu 31.215 m3`.
+pub fn design_numbers(design: &Design) -> String {
+    DesignVar::ALL
+        .map(|var| {
+            format!("{} {} {}", var.symbol(), crate::input::number(design[var]), var.unit_ascii())
+        })
+        .join(", ")
 }
 
-/// `octcd mass`'s summary of `design`'s masses.
+/// A design in one line, e.g. `d 20.000 m, Pg 700.0 kW, nu 31.215 m3` (nu is each tank's).
+pub fn design_human(design: &Design) -> String {
+    DesignVar::ALL
+        .map(|var| format!("{} {} {}", var.symbol(), var.format(design[var]), var.unit_ascii()))
+        .join(", ")
+}
+
+/// `octcd mass`'s summary of `design`'s masses: one line per part, the rest of the structure
+/// and the total.
 pub fn mass_human(design: &Design, mass: &MassBreakdown) -> String {
-    format!(
-        "design {:.3} m, {:.1} kW, 2 x {:.3} m3\nrotor      {:>9.0} kg\ngenerator  {:>9.0} kg\ntanks      {:>9.0} kg\ntotal      {:>9.0} kg\n",
-        design.rotor_diameter_m,
-        design.generator_rating_kw,
-        design.tank_volume_m3,
-        mass.rotor_kg,
-        mass.generator_kg,
-        mass.tanks_kg,
-        mass.total_kg
-    )
+    let mut s = format!("design {}\n", design_human(design));
+    for var in DesignVar::ALL {
+        let _ = writeln!(s, "{:<10} {:>9.0} kg", var.part(), mass.part_kg(var));
+    }
+    let _ = writeln!(s, "{:<10} {:>9.0} kg", "rest", mass.rest_kg());
+    let _ = writeln!(s, "{:<10} {:>9.0} kg", "total", mass.total_kg);
+    s
 }

@@ -4,8 +4,11 @@
 //! [constants]            # any field of `model::Constants`; defaults are the paper's
 //! water_density_kg_m3 = 1025.0
 //!
-//! [design]               # any of the three; the rest stay at the base design
+//! [design]               # any design component by its field; the rest stay at the base design
 //! rotor_diameter_m = 22.0
+//!
+//! [bounds]               # the optimization box of any component, [lower, upper] in its unit;
+//! rotor_diameter_m = [18.0, 26.0]   # the rest keep 0.1-1.1 x base
 //!
 //! [planner]
 //! kind = "dp"            # "dp", "mpc", "relaxed" or "soft" (default "mpc")
@@ -20,7 +23,8 @@
 //! ```
 //!
 //! Unknown keys are rejected; a bad value is named with its line. Every value is checked against
-//! its physical range ([`Constants::validate`], [`Constants::validate_design`], the settings'
+//! its physical range ([`Constants::validate`], [`Constants::validate_design`],
+//! [`Constants::validate_box`], the settings'
 //! own `validate`); a file is at most [`MAX_SCENARIO_BYTES`]. Command-line flags override what
 //! the file says.
 
@@ -30,7 +34,7 @@ use std::path::Path;
 use crate::input::{self, ReadError};
 use std::collections::BTreeMap;
 
-use crate::model::{Constants, Design, DesignVar, InvalidSetting};
+use crate::model::{Constants, Design, DesignBox, DesignVar, InvalidSetting};
 use crate::plan::PlannerKind;
 use crate::relax::RelaxSettings;
 use crate::soft::SoftSettings;
@@ -43,6 +47,8 @@ pub struct Scenario {
     pub constants: Constants,
     /// The design to evaluate, component by component.
     pub design: DesignOverrides,
+    /// The optimization box, component by component: `field = [lower, upper]`.
+    pub bounds: BoundsOverrides,
     /// Planner settings.
     pub planner: PlannerSettings,
     /// Smoothing and solver settings of the convex relaxation (docs/model.md §7).
@@ -60,6 +66,33 @@ impl DesignOverrides {
     /// The value set for `var`, if any.
     pub fn get(&self, var: DesignVar) -> Option<f64> {
         self.0.get(&var).copied()
+    }
+}
+
+/// Bounds of the optimization box a scenario may set, `field = [lower, upper]` by the
+/// components' field names, in their units; unset ones keep the default box (the table's factors
+/// of the base, 0.1–1.1).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BoundsOverrides(BTreeMap<DesignVar, (f64, f64)>);
+
+impl BoundsOverrides {
+    /// The bounds set for `var`, if any.
+    pub fn get(&self, var: DesignVar) -> Option<(f64, f64)> {
+        self.0.get(&var).copied()
+    }
+}
+
+impl<'de> Deserialize<'de> for BoundsOverrides {
+    /// A table whose keys are the components' field names and whose values are two numbers.
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let table = BTreeMap::<String, [f64; 2]>::deserialize(deserializer)?;
+        let mut bounds = BTreeMap::new();
+        for (key, [lower, upper]) in table {
+            let var = DesignVar::from_field(&key)
+                .ok_or_else(|| serde::de::Error::unknown_field(&key, &DesignVar::FIELDS))?;
+            bounds.insert(var, (lower, upper));
+        }
+        Ok(BoundsOverrides(bounds))
     }
 }
 
@@ -211,7 +244,9 @@ impl Scenario {
             if let Some(key) =
                 e.message().strip_prefix("unknown field `").and_then(|m| m.split('`').next())
             {
-                position = find_key(text, "design", key).or(position);
+                position = find_key(text, "design", key)
+                    .or_else(|| find_key(text, "bounds", key))
+                    .or(position);
             }
             // The parser quotes keys and values as written: cut and escaped like any echo.
             error(position, input::clean_message(&e.message().trim().replace('\n', " ")))
@@ -231,9 +266,21 @@ impl Scenario {
         self.constants.validate().map_err(named)?;
         // Unset components are the base design, which the constants' ranges keep valid.
         self.constants.validate_design(&self.design()).map_err(named)?;
+        self.constants.validate_box(&self.design_box()).map_err(named)?;
         self.relaxation.validate().map_err(named)?;
         self.soft.validate().map_err(named)?;
         self.planner.validate().map_err(|(key, message)| ("planner", key, message))
+    }
+
+    /// The optimization box: the scenario's `[bounds]` over the default box of its constants.
+    pub fn design_box(&self) -> DesignBox {
+        let mut bounds = self.constants.design_box();
+        for var in DesignVar::ALL {
+            if let Some((lower, upper)) = self.bounds.get(var) {
+                bounds = bounds.with_bounds(var, lower, upper);
+            }
+        }
+        bounds
     }
 
     /// The design: the scenario's components over the base design of its constants.
@@ -296,8 +343,8 @@ mod tests {
         )
         .unwrap();
         assert_eq!(s.constants.water_density_kg_m3, 1025.0);
-        assert_eq!(s.design().rotor_diameter_m, 22.0);
-        assert_eq!(s.design().generator_rating_kw, 700.0);
+        assert_eq!(s.design().rotor_diameter_m(), 22.0);
+        assert_eq!(s.design().generator_rating_kw(), 700.0);
         assert_eq!(s.planner.exact_kind(), Some(PlannerKind::Dp));
     }
 

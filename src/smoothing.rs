@@ -1,7 +1,11 @@
-//! The two smoothing kernels shared by the smoothed relaxation and the soft DP (docs/model.md §7): a
-//! smooth minimum for the generator cap and a smooth ramp for the upper fill mask. Both are C¹
-//! and equal their hard counterparts outside a band of the given width; a width of 0 gives the
-//! hard function itself (min and the 0/1 mask), which is how the soft DP's exact limit is tested.
+//! The smoothed cell model shared by the smoothed relaxation and the soft DP (docs/model.md §7):
+//! each cell's generated power g and feasibility factor u as smooth functions of the design,
+//! with their design gradients, built from two kernels: a smooth minimum for the generator cap
+//! and a smooth ramp for the fill masks. Both kernels are C¹ and equal their hard counterparts
+//! outside a band of the given width; a width of 0 gives the hard function itself (min and the
+//! 0/1 mask), which is how the soft DP's exact limit is tested.
+
+use crate::model::{Constants, Design, DesignVar, DesignVector};
 
 /// Quadratic-blend smooth minimum of `x` and `cap` with width `mu` >= 0, and its partial
 /// derivative with respect to `x` (the one with respect to `cap` is 1 minus it).
@@ -36,6 +40,106 @@ pub fn fill_ramp(margin: f64, tau: f64) -> (f64, f64) {
     }
     let t = -margin / tau;
     (1.0 - t * t * (3.0 - 2.0 * t), 6.0 * t * (1.0 - t) / tau)
+}
+
+/// Widths of the two kernels: the generator cap's mu, kW, and the fill masks' tau (a fill
+/// fraction). Read from the relaxation's or the soft DP's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Widths {
+    /// mu, kW ([`smooth_min`]).
+    pub generator_kw: f64,
+    /// tau, fill fraction ([`fill_ramp`]).
+    pub fill: f64,
+}
+
+/// One cell's smoothed data: g and u, with their design gradients.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SmoothCell {
+    /// Smoothed generated power g, kW: smooth_min(P_rotor, Pg).
+    pub g_kw: f64,
+    /// dg/d(design), kW per unit of each component.
+    pub dg_kw: DesignVector,
+    /// Smoothed feasibility u in [0, 1]: the product of the fill masks' ramps.
+    pub u: f64,
+    /// du/d(design), per unit of each component.
+    pub du: DesignVector,
+}
+
+/// The smoothed cells of one design (docs/model.md §7): one formula for g and u and their design
+/// gradients, used by the relaxation (which floors u at its interior margin) and the soft DP
+/// (which takes ln u).
+///
+/// The upper fill mask B <= B_max nu/nu_b gets the ramp. The lower one, B >= B_min nu/nu_b,
+/// gets the same ramp when B_min > 0, so that its dependence on the tank enters the gradient;
+/// with B_min = 0 (Table I) it does not move with the design and stays hard.
+#[derive(Debug, Clone)]
+pub struct SmoothCellModel {
+    widths: Widths,
+    rotor_kw_per_v3: f64,
+    two_over_d: f64,
+    generator_rating_kw: f64,
+    fill_lo: f64,
+    fill_hi: f64,
+    /// The fill bounds' derivatives with respect to the design.
+    dfill_lo: DesignVector,
+    dfill_hi: DesignVector,
+    hard_lower: bool,
+}
+
+impl SmoothCellModel {
+    /// The model of `design` under `constants` with kernel `widths`.
+    pub fn new(constants: &Constants, design: &Design, widths: Widths) -> SmoothCellModel {
+        let c = constants;
+        let (fill_lo, fill_hi) = c.fill_bounds(design.tank_volume_m3());
+        let nu = DesignVar::TankVolume.index();
+        let mut dfill_lo = DesignVector::zeros();
+        let mut dfill_hi = DesignVector::zeros();
+        dfill_lo[nu] = c.min_fill_fraction / c.base_tank_volume_m3;
+        dfill_hi[nu] = c.max_fill_fraction / c.base_tank_volume_m3;
+        SmoothCellModel {
+            widths,
+            rotor_kw_per_v3: c.rotor_power_per_speed_cubed_kw(design.rotor_diameter_m()),
+            two_over_d: 2.0 / design.rotor_diameter_m(),
+            generator_rating_kw: design.generator_rating_kw(),
+            fill_lo,
+            fill_hi,
+            dfill_lo,
+            dfill_hi,
+            hard_lower: c.min_fill_fraction == 0.0,
+        }
+    }
+
+    /// The fill bounds (B_min nu/nu_b, B_max nu/nu_b) and their design gradients.
+    pub fn fill_bounds(&self) -> ((f64, f64), (DesignVector, DesignVector)) {
+        ((self.fill_lo, self.fill_hi), (self.dfill_lo, self.dfill_hi))
+    }
+
+    /// The smoothed data of a cell in the envelope with speed `speed_m_s` and fill fraction
+    /// `fill_fraction` (the design's, as [`crate::cells::Cells`] computes it).
+    #[inline]
+    pub fn cell(&self, speed_m_s: f64, fill_fraction: f64) -> SmoothCell {
+        let v = speed_m_s;
+        let rotor_kw = self.rotor_kw_per_v3 * v * v * v;
+        let (g_kw, dg_dx) =
+            smooth_min(rotor_kw, self.generator_rating_kw, self.widths.generator_kw);
+        let mut dg_kw = DesignVector::zeros();
+        dg_kw[DesignVar::RotorDiameter.index()] = dg_dx * rotor_kw * self.two_over_d;
+        dg_kw[DesignVar::GeneratorRating.index()] = 1.0 - dg_dx;
+        let b = fill_fraction;
+        let (upper, dupper) = fill_ramp(self.fill_hi - b, self.widths.fill);
+        let (lower, dlower) = if self.hard_lower {
+            (if b >= self.fill_lo { 1.0 } else { 0.0 }, 0.0)
+        } else {
+            fill_ramp(b - self.fill_lo, self.widths.fill)
+        };
+        let u = upper * lower;
+        let du = if u > 0.0 {
+            self.dfill_hi * (dupper * lower) - self.dfill_lo * (upper * dlower)
+        } else {
+            DesignVector::zeros()
+        };
+        SmoothCell { g_kw, dg_kw, u, du }
+    }
 }
 
 #[cfg(test)]

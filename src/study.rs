@@ -287,18 +287,13 @@ impl StudyResults {
     /// the gains, the sensitivity, the single-variable co-designs and the method comparison.
     /// Values on a bound of the design box are marked †.
     pub fn summary_markdown(&self, constants: &Constants) -> String {
-        let (lower, upper) = constants.design_bounds();
-        let (lower, upper) = (lower.to_array(), upper.to_array());
+        let bounds = constants.design_box();
         // A design value, marked when it sits on a bound of the box (docs/model.md §2).
-        let value = |d: &Design, i: usize, decimals: usize| {
-            let x = d.to_array()[i];
-            let tol = 1e-9 * (upper[i] - lower[i]);
-            let mark = if (x - lower[i]).abs() <= tol || (x - upper[i]).abs() <= tol {
-                " †"
-            } else {
-                ""
-            };
-            format!("{x:.decimals$}{mark}")
+        let value = |d: &Design, var: DesignVar| {
+            let (x, lo, hi) = (d[var], bounds.lower[var], bounds.upper[var]);
+            let tol = 1e-9 * (hi - lo);
+            let on_bound = (x - lo).abs() <= tol || (x - hi).abs() <= tol;
+            format!("{}{}", var.format(x), if on_bound { " †" } else { "" })
         };
         let baseline = self.cases.first().map(|c| c.point.power_to_weight_kw_per_kg);
         let gain = |p: &ExactPoint| {
@@ -334,13 +329,17 @@ impl StudyResults {
             self.cases.iter().map(|c| c.name).collect::<Vec<_>>().join(" | ")
         );
         let _ = writeln!(s, "|---|{}", "---:|".repeat(self.cases.len()));
-        let rows: [TableRow<'_>; 13] = [
-            ("rotor diameter d (m)", &|c| value(&c.point.design, 0, 3)),
-            ("generator rating Pg (kW)", &|c| value(&c.point.design, 1, 1)),
-            ("tank volume nu (m³)", &|c| value(&c.point.design, 2, 3)),
-            ("rotor mass m_r (kg)", &|c| format!("{:.0}", c.mass_kg.rotor_kg)),
-            ("generator mass m_g (kg)", &|c| format!("{:.0}", c.mass_kg.generator_kg)),
-            ("tank mass m_B (kg)", &|c| format!("{:.0}", c.mass_kg.tanks_kg)),
+        let design_rows = DesignVar::ALL.map(|var| {
+            let cell: Box<dyn Fn(&Case) -> String + '_> =
+                Box::new(move |c: &Case| value(&c.point.design, var));
+            (format!("{} ({})", var.label(), var.unit()), cell)
+        });
+        let mass_rows = DesignVar::ALL.map(|var| {
+            let cell: Box<dyn Fn(&Case) -> String + '_> =
+                Box::new(move |c: &Case| format!("{:.0}", c.mass_kg.part_kg(var)));
+            (format!("{} (kg)", var.part_label()), cell)
+        });
+        let fixed: [TableRow<'_>; 7] = [
             ("total mass m_t (kg)", &|c| format!("{:.0}", c.mass_kg.total_kg)),
             ("mean net power P (kW)", &|c| format!("{:.2}", c.point.power_kw)),
             ("P/m_t (kW/kg)", &|c| format!("{:.4e}", c.point.power_to_weight_kw_per_kg)),
@@ -351,6 +350,12 @@ impl StudyResults {
             }),
             ("found by", &|c| c.found_by.clone().unwrap_or_else(|| "–".into())),
         ];
+        let rows = design_rows.into_iter().chain(mass_rows).chain(fixed.into_iter().map(
+            |(name, cell)| {
+                let cell: Box<dyn Fn(&Case) -> String + '_> = Box::new(cell);
+                (name.to_string(), cell)
+            },
+        ));
         for (name, cell) in rows {
             let _ = writeln!(
                 s,
@@ -397,15 +402,18 @@ impl StudyResults {
             }
         }
 
-        let header = "| d (m) | Pg (kW) | nu (m³) | P (kW) | m_t (kg) | P/m_t (kW/kg) | over Case I (%) | inner solves | QP solves | soft solves | wall (s) |";
-        let rule = "---:|".repeat(11);
+        let design_header: String =
+            DesignVar::ALL.map(|var| format!("| {} ({}) ", var.symbol(), var.unit())).concat();
+        let header = format!(
+            "{design_header}| P (kW) | m_t (kg) | P/m_t (kW/kg) | over Case I (%) | inner solves \
+             | QP solves | soft solves | wall (s) |"
+        );
+        let rule = "---:|".repeat(DesignVar::COUNT + 8);
         let run = |r: &MethodRun| {
             let (d, b) = (&r.best.design, &r.best);
             format!(
-                "{} | {} | {} | {:.2} | {:.0} | {:.6e} | {} | {} | {} | {} | {:.2}",
-                value(d, 0, 3),
-                value(d, 1, 1),
-                value(d, 2, 3),
+                "{} | {:.2} | {:.0} | {:.6e} | {} | {} | {} | {} | {:.2}",
+                DesignVar::ALL.map(|var| value(d, var)).join(" | "),
                 b.power_kw,
                 b.total_mass_kg,
                 b.power_to_weight_kw_per_kg,
@@ -460,9 +468,9 @@ impl StudyResults {
                  certified gap above is (bound − method) / method.",
                 c.objective,
                 c.upper_bound_kw_per_kg,
-                c.best.design.rotor_diameter_m,
-                c.best.design.generator_rating_kw,
-                c.best.design.tank_volume_m3,
+                c.best.design.rotor_diameter_m(),
+                c.best.design.generator_rating_kw(),
+                c.best.design.tank_volume_m3(),
                 c.best.power_to_weight_kw_per_kg,
                 100.0 * c.gap,
                 if c.converged {
@@ -489,39 +497,20 @@ impl StudyResults {
 
     /// Table II analogue as CSV, one row per case.
     pub fn cases_csv(&self) -> Result<String, csv::Error> {
-        #[derive(Serialize)]
-        struct Row<'a> {
-            case: &'a str,
-            found_by: Option<&'a str>,
-            rotor_diameter_m: f64,
-            generator_rating_kw: f64,
-            tank_volume_m3: f64,
-            rotor_mass_kg: f64,
-            generator_mass_kg: f64,
-            tank_mass_kg: f64,
-            total_mass_kg: f64,
-            power_kw: f64,
-            power_to_weight_kw_per_kg: f64,
-            hold_depth_power_kw: f64,
-            planning_gain_percent: f64,
-        }
+        use crate::report::CsvRow;
         crate::report::csv_table(self.cases.iter().map(|c| {
-            let (d, m) = (&c.point.design, &c.mass_kg);
-            Row {
-                case: c.name,
-                found_by: c.found_by.as_deref(),
-                rotor_diameter_m: d.rotor_diameter_m,
-                generator_rating_kw: d.generator_rating_kw,
-                tank_volume_m3: d.tank_volume_m3,
-                rotor_mass_kg: m.rotor_kg,
-                generator_mass_kg: m.generator_kg,
-                tank_mass_kg: m.tanks_kg,
-                total_mass_kg: m.total_kg,
-                power_kw: c.point.power_kw,
-                power_to_weight_kw_per_kg: c.point.power_to_weight_kw_per_kg,
-                hold_depth_power_kw: c.hold_depth_power_kw,
-                planning_gain_percent: c.planning_gain_percent(),
+            let mut row = CsvRow::default()
+                .text("case", c.name)
+                .text("found_by", c.found_by.clone().unwrap_or_default())
+                .design(&c.point.design);
+            for var in DesignVar::ALL {
+                row = row.number(var.part_mass_column(), c.mass_kg.part_kg(var));
             }
+            row.number("total_mass_kg", c.mass_kg.total_kg)
+                .number("power_kw", c.point.power_kw)
+                .number("power_to_weight_kw_per_kg", c.point.power_to_weight_kw_per_kg)
+                .number("hold_depth_power_kw", c.hold_depth_power_kw)
+                .number("planning_gain_percent", c.planning_gain_percent())
         }))
     }
 }
@@ -669,8 +658,8 @@ pub fn write_outputs(
             .leaves
             .iter()
             .map(|l| LeafRect {
-                rotor_diameter_m: (l.lower.rotor_diameter_m, l.upper.rotor_diameter_m),
-                tank_volume_m3: (l.lower.tank_volume_m3, l.upper.tank_volume_m3),
+                rotor_diameter_m: (l.lower.rotor_diameter_m(), l.upper.rotor_diameter_m()),
+                tank_volume_m3: (l.lower.tank_volume_m3(), l.upper.tank_volume_m3()),
                 open: l.open,
             })
             .collect();

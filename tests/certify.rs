@@ -7,7 +7,7 @@ use octcd::codesign::certify::{
     BoundWork, BoxBound, Certificate, CertifyError, CertifySettings, StopReason, certify,
 };
 use octcd::codesign::{DesignSpace, ExactObjective, VarSet};
-use octcd::model::{Constants, Design};
+use octcd::model::{Constants, Design, DesignBox, DesignVar};
 use octcd::plan::{PlannerKind, evaluate};
 use octcd::synth::{SynthSettings, generate};
 use proptest::prelude::*;
@@ -27,21 +27,40 @@ fn constants_with((min_fill_fraction, max_fill_fraction): (f64, f64)) -> Constan
     Constants { min_fill_fraction, max_fill_fraction, ..Constants::default() }
 }
 
-/// A box from two factors of base per variable (0.1–1.1, as docs/model.md §2), in either order.
-fn design_box(c: &Constants, a: [f64; 3], b: [f64; 3]) -> (Design, Design) {
-    let base = c.base_design().to_array();
-    let lower = std::array::from_fn(|i| base[i] * a[i].min(b[i]));
-    let upper = std::array::from_fn(|i| base[i] * a[i].max(b[i]));
-    (Design::from_array(lower), Design::from_array(upper))
+/// One value per design variable drawn from `range`: the strategies follow the design table.
+fn per_var(range: std::ops::Range<f64>) -> impl Strategy<Value = Vec<f64>> {
+    proptest::collection::vec(range, DesignVar::COUNT)
 }
 
-/// The eight corners of the box and points at `fractions` of the way from lower to upper.
-fn samples(lower: &Design, upper: &Design, fractions: &[[f64; 3]]) -> Vec<Design> {
-    let (lo, hi) = (lower.to_array(), upper.to_array());
-    let corners = (0..8usize)
-        .map(|corner| std::array::from_fn(|i| if corner >> i & 1 == 0 { lo[i] } else { hi[i] }));
-    let inside = fractions.iter().map(|t| std::array::from_fn(|i| lo[i] + t[i] * (hi[i] - lo[i])));
-    corners.chain(inside).map(Design::from_array).collect()
+/// One value per design variable: `d`, `pg`, `nu` for the paper's three, `rest` for any other.
+fn paper(d: f64, pg: f64, nu: f64, rest: f64) -> Vec<f64> {
+    DesignVar::ALL
+        .map(|v| match v {
+            DesignVar::RotorDiameter => d,
+            DesignVar::GeneratorRating => pg,
+            DesignVar::TankVolume => nu,
+            #[allow(unreachable_patterns)]
+            _ => rest,
+        })
+        .to_vec()
+}
+
+/// A box from two factors of base per variable (0.1–1.1, as docs/model.md §2), in either order.
+fn design_box(c: &Constants, a: &[f64], b: &[f64]) -> (Design, Design) {
+    let base = c.base_design();
+    let lower = Design::from_fn(|v| base[v] * a[v.index()].min(b[v.index()]));
+    let upper = Design::from_fn(|v| base[v] * a[v.index()].max(b[v.index()]));
+    (lower, upper)
+}
+
+/// The 2ⁿ corners of the box and points at `fractions` of the way from lower to upper.
+fn samples(lower: &Design, upper: &Design, fractions: &[Vec<f64>]) -> Vec<Design> {
+    let corners: Vec<Design> = DesignBox { lower: *lower, upper: *upper }.corners().collect();
+    assert_eq!(corners.len(), 1 << DesignVar::COUNT);
+    let inside = fractions
+        .iter()
+        .map(|t| Design::from_fn(|v| lower[v] + t[v.index()] * (upper[v] - lower[v])));
+    corners.into_iter().chain(inside).collect()
 }
 
 /// Exact DP P (kW) and P/m_t (kW/kg) of a design.
@@ -78,12 +97,12 @@ proptest! {
     fn the_bound_covers_every_design_in_the_box(
         (_, g) in instance(6, 5),
         fills in fill_bounds(),
-        a in [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
-        b in [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
-        fractions in proptest::collection::vec([0.0..1.0f64, 0.0..1.0f64, 0.0..1.0f64], 6),
+        a in per_var(0.1..1.1),
+        b in per_var(0.1..1.1),
+        fractions in proptest::collection::vec(per_var(0.0..1.0), 6),
     ) {
         let c = constants_with(fills);
-        let (lower, upper) = design_box(&c, a, b);
+        let (lower, upper) = design_box(&c, &a, &b);
         assert_covers(&g, &c, &lower, &upper, &samples(&lower, &upper, &fractions));
     }
 
@@ -92,24 +111,22 @@ proptest! {
     fn splitting_never_raises_the_bound(
         (_, g) in instance(6, 5),
         fills in fill_bounds(),
-        a in [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
-        b in [0.1..1.1f64, 0.1..1.1f64, 0.1..1.1f64],
-        axis in 0usize..3,
+        a in per_var(0.1..1.1),
+        b in per_var(0.1..1.1),
+        axis in 0usize..DesignVar::COUNT,
         at in 0.0..1.0f64,
     ) {
         let c = constants_with(fills);
-        let (lower, upper) = design_box(&c, a, b);
+        let (lower, upper) = design_box(&c, &a, &b);
         let bound = BoxBound::new(&g, &c).unwrap();
         let mut work = BoundWork::default();
-        let (lo, hi) = (lower.to_array(), upper.to_array());
-        let mut mid_hi = hi;
-        let mut mid_lo = lo;
-        mid_hi[axis] = lo[axis] + at * (hi[axis] - lo[axis]);
+        let axis = DesignVar::ALL[axis];
+        let (mut mid_hi, mut mid_lo) = (upper, lower);
+        mid_hi[axis] = lower[axis] + at * (upper[axis] - lower[axis]);
         mid_lo[axis] = mid_hi[axis];
         let parent_kw = bound.power_bound_kw(&lower, &upper, &mut work);
         let parent = bound.power_to_weight_bound(&lower, &upper, &mut work);
-        for (l, h) in [(lo, mid_hi), (mid_lo, hi)] {
-            let (l, h) = (Design::from_array(l), Design::from_array(h));
+        for (l, h) in [(lower, mid_hi), (mid_lo, upper)] {
             let child_kw = bound.power_bound_kw(&l, &h, &mut work);
             let child = bound.power_to_weight_bound(&l, &h, &mut work);
             prop_assert!(child_kw <= parent_kw, "child {child_kw} > parent {parent_kw}");
@@ -135,17 +152,18 @@ fn the_bound_covers_partly_out_of_envelope_steps_and_binding_slew() {
     for fills in [(0.0, 1.0), (0.1, 1.0), (0.3, 0.9)] {
         let c = constants_with(fills);
         let g = grid(&c, &speeds, 0.25);
-        let (lower, upper) = design_box(&c, [0.5, 0.3, 0.4], [1.1, 1.1, 1.1]);
+        let (lower, upper) = design_box(&c, &paper(0.5, 0.3, 0.4, 1.0), &paper(1.1, 1.1, 1.1, 1.0));
         // The cases are really there.
         let small = Cells::new(&g, &c, &lower);
         let large = Cells::new(&g, &c, &upper);
         assert!(small.out_of_envelope_steps() > large.out_of_envelope_steps(), "{fills:?}");
         assert!(large.out_of_envelope_steps() >= 1);
         assert!(large.slew_may_bind.iter().any(|&b| b), "the slew limit can bind");
-        let fractions: Vec<[f64; 3]> = (0..=40)
+        let fractions: Vec<Vec<f64>> = (0..=40)
             .flat_map(|i| {
                 let t = i as f64 / 40.0;
-                [[1.0, 1.0, t], [t, 1.0, t], [1.0, 0.5, t], [0.0, 0.0, t]]
+                [(1.0, 1.0, t), (t, 1.0, t), (1.0, 0.5, t), (0.0, 0.0, t)]
+                    .map(|(d, pg, nu)| paper(d, pg, nu, 1.0))
             })
             .collect();
         assert_covers(&g, &c, &lower, &upper, &samples(&lower, &upper, &fractions));
@@ -321,14 +339,14 @@ fn seeds_join_the_incumbent() {
     let c = Constants::default();
     let g = small_grid(&c);
     let space = DesignSpace::new(&c, "d".parse().unwrap());
-    let seed = Design { rotor_diameter_m: 22.0, ..c.base_design() };
+    let seed = c.base_design().with(DesignVar::RotorDiameter, 22.0);
     let r =
         certify(&g, &c, &space, PlannerKind::Dp, &[seed], &CertifySettings::default(), &mut |_| {})
             .unwrap();
     assert_eq!(r.best.design, seed);
     assert!(r.converged);
     let unseeded = run(&g, &c, "d", PlannerKind::Dp, &CertifySettings::default());
-    assert!(unseeded.best.design.rotor_diameter_m < 22.0);
+    assert!(unseeded.best.design.rotor_diameter_m() < 22.0);
     assert!(r.boxes <= unseeded.boxes, "a better incumbent prunes sooner");
 }
 
@@ -396,8 +414,8 @@ fn bad_settings_and_inputs_are_errors_naming_them() {
         CertifyError::Setting(e) if e.table == "constants"
     ));
 
-    let outside = Design { rotor_diameter_m: 30.0, ..c.base_design() };
-    let nan = Design { tank_volume_m3: f64::NAN, ..c.base_design() };
+    let outside = c.base_design().with(DesignVar::RotorDiameter, 30.0);
+    let nan = c.base_design().with(DesignVar::TankVolume, f64::NAN);
     for (seeds, bad_var) in [(vec![c.base_design(), outside], "d"), (vec![nan], "nu")] {
         match go(&c, &space, dp, &seeds, &d) {
             CertifyError::SeedOutsideBox { var, .. } => assert_eq!(var, bad_var),
@@ -406,16 +424,19 @@ fn bad_settings_and_inputs_are_errors_naming_them() {
     }
     // A held variable must stay at base.
     let d_only = DesignSpace::new(&c, "d".parse().unwrap());
-    let moved = Design { generator_rating_kw: 600.0, ..c.base_design() };
+    let moved = c.base_design().with(DesignVar::GeneratorRating, 600.0);
     assert!(matches!(
         go(&c, &d_only, dp, &[moved], &d),
         CertifyError::SeedOutsideBox { var: "pg", .. }
     ));
 
-    let flat =
-        DesignSpace { lower: [20.0, 70.0, 3.0], upper: [20.0, 770.0, 34.0], ..space.clone() };
+    let flat = DesignSpace {
+        lower: Design::from_array([20.0, 70.0, 3.0]),
+        upper: Design::from_array([20.0, 770.0, 34.0]),
+        ..space.clone()
+    };
     assert!(matches!(go(&c, &flat, dp, &[], &d), CertifyError::Space { var: "d", .. }));
-    let zero = DesignSpace { lower: [0.0, 70.0, 3.0], ..space.clone() };
+    let zero = DesignSpace { lower: Design::from_array([0.0, 70.0, 3.0]), ..space.clone() };
     assert!(matches!(go(&c, &zero, dp, &[], &d), CertifyError::Space { var: "d", .. }));
 
     let mut holes = g.clone();

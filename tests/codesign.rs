@@ -7,7 +7,7 @@ use octcd::cells::SpeedGrid;
 use octcd::codesign::methods::{self, Method, MethodRun, OptimizeSettings};
 use octcd::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
 use octcd::codesign::{DesignSpace, ExactObjective, VarSet};
-use octcd::model::Constants;
+use octcd::model::{Constants, DesignBox, DesignVar};
 use octcd::plan::PlannerKind;
 use octcd::relax::{RelaxSettings, Relaxation};
 use octcd::soft::SoftSettings;
@@ -66,7 +66,7 @@ fn every_method_reports_a_fresh_exact_evaluation_inside_the_box() {
     let c = Constants::default();
     let grid = small_grid(&c);
     let space = DesignSpace::new(&c, VarSet::all());
-    let (lower, upper) = c.design_bounds();
+    let DesignBox { lower, upper } = c.design_box();
     for method in Method::ALL {
         let r = run(method, &grid, &c, &space, &quick());
         let fresh = ExactObjective::new(&grid, &c, &space, PlannerKind::Mpc { horizon_steps: 2 })
@@ -78,9 +78,9 @@ fn every_method_reports_a_fresh_exact_evaluation_inside_the_box() {
             "{}: the reported best is the exact value of its design",
             method.name()
         );
-        let (x, lo, hi) = (r.best.design.to_array(), lower.to_array(), upper.to_array());
+        let x = r.best.design;
         assert!(
-            (0..3).all(|i| lo[i] <= x[i] && x[i] <= hi[i]),
+            DesignVar::ALL.into_iter().all(|v| lower[v] <= x[v] && x[v] <= upper[v]),
             "{}: {x:?} outside the box",
             method.name()
         );
@@ -101,8 +101,8 @@ fn rotor_optimum_sits_exactly_on_its_upper_bound() {
     let space = DesignSpace::new(&c, "d".parse().unwrap());
     for method in Method::ALL {
         let r = run(method, &grid, &c, &space, &quick());
-        assert_eq!(r.best.design.rotor_diameter_m, 22.0, "{}", method.name());
-        assert_eq!(r.best.design.generator_rating_kw, 700.0, "held at base");
+        assert_eq!(r.best.design.rotor_diameter_m(), 22.0, "{}", method.name());
+        assert_eq!(r.best.design.generator_rating_kw(), 700.0, "held at base");
     }
 }
 

@@ -8,7 +8,7 @@ use std::process::Output;
 
 use clap::CommandFactory;
 use octcd::cli::Cli;
-use octcd::model::Design;
+use octcd::model::DesignInput;
 
 mod common;
 use common::binary::{good_csv, octcd, write};
@@ -82,8 +82,12 @@ fn clap_shows_escape_sequences_escaped_not_dropped() {
 /// Every flag of every subcommand whose value is a number (or the numbers of `--design`), as
 /// (subcommand, flag).
 fn numeric_flags() -> Vec<(String, String)> {
-    let numeric =
-        [TypeId::of::<usize>(), TypeId::of::<u64>(), TypeId::of::<f64>(), TypeId::of::<Design>()];
+    let numeric = [
+        TypeId::of::<usize>(),
+        TypeId::of::<u64>(),
+        TypeId::of::<f64>(),
+        TypeId::of::<DesignInput>(),
+    ];
     let mut flags = Vec::new();
     for command in Cli::command().get_subcommands() {
         for a in command.get_arguments() {
@@ -182,7 +186,9 @@ fn a_sweep_against_a_base_without_power_is_refused_not_written_as_nan() {
     for command in ["sensitivity", "reproduce"] {
         let line = refused(&octcd(&[command, "--currents", arg(&data), "--out", arg(&out)]));
         assert!(
-            line.contains("slow.csv: the base design (20 m, 700 kW, 31.215 m3) generates 0 kW"),
+            line.contains(
+                "slow.csv: the base design (d 20 m, Pg 700 kW, nu 31.215 m3) generates 0 kW"
+            ),
             "{line}"
         );
         assert!(!out.exists(), "{command} wrote its output");

@@ -1,7 +1,7 @@
 //! The exact planners against an independent brute force (docs/model.md §5–§7).
 
 use octcd::cells::{Cells, SpeedGrid};
-use octcd::model::{Constants, Design};
+use octcd::model::{Constants, Design, DesignVar};
 use octcd::plan::{DpPlanner, MpcPlanner, Planner, PlannerKind, evaluate};
 use proptest::prelude::*;
 
@@ -20,7 +20,7 @@ fn brute_force(c: &Constants, design: &Design, grid: &SpeedGrid) -> f64 {
             + c.fill_per_speed_s_per_m * (v(k, j) - c.nominal_speed_m_s)
             + c.fill_per_depth_per_m * (z(j) - c.nominal_depth_m)
     };
-    let ratio = design.tank_volume_m3 / c.base_tank_volume_m3;
+    let ratio = design.tank_volume_m3() / c.base_tank_volume_m3;
     let feasible = |k: usize, j: usize| {
         let b = fill(k, j);
         c.min_fill_fraction * ratio <= b && b <= c.max_fill_fraction * ratio
@@ -31,9 +31,9 @@ fn brute_force(c: &Constants, design: &Design, grid: &SpeedGrid) -> f64 {
         if !in_envelope[k] {
             return 0.0;
         }
-        let area = std::f64::consts::PI * (design.rotor_diameter_m / 2.0).powi(2);
+        let area = std::f64::consts::PI * (design.rotor_diameter_m() / 2.0).powi(2);
         (0.5 * c.water_density_kg_m3 * area * c.power_coefficient * v(k, j).powi(3) / 1000.0)
-            .min(design.generator_rating_kw)
+            .min(design.generator_rating_kw())
     };
     let limit = c.max_fill_rate_per_s * grid.dt_h * 3600.0;
     let slew_ok = |k: usize, i: usize, j: usize| (fill(k, j) - fill(k - 1, i)).abs() <= limit;
@@ -92,7 +92,7 @@ fn hand_computed_three_steps() {
     // Two depths (50 m, 150 m), hourly; the path 50 -> 150 -> 50 m at Pg = 300 kW.
     let c = Constants::default();
     let g = grid(&c, &[vec![1.6, 1.5], vec![2.0, 1.8], vec![1.2, 1.4]], 1.0);
-    let design = Design { generator_rating_kw: 300.0, ..c.base_design() };
+    let design = c.base_design().with(DesignVar::GeneratorRating, 300.0);
     let cells = Cells::new(&g, &c, &design);
     let s = evaluate(&cells, &[0, 1, 0]);
     // P_OCT = ½ 1030 π 10² 0.415 v³ / 1000 = 67.14369 v³ kW, capped at 300 kW:

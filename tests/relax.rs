@@ -4,7 +4,7 @@
 
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::currents::CurrentField;
-use octcd::model::{Constants, Design};
+use octcd::model::{Constants, Design, DesignVar, DesignVector};
 use octcd::plan::{Planner, evaluate};
 use octcd::relax::{
     DirectSolveMethod, MAX_CELLS, RelaxError, RelaxMode, RelaxSettings, RelaxSolution, RelaxStatus,
@@ -89,7 +89,7 @@ proptest! {
 fn hand_solved_two_steps_two_depths() {
     let c = Constants::default();
     let g = grid(&c, &[vec![0.5, 1.5], vec![1.1, 1.7]], 1.0);
-    let design = Design { generator_rating_kw: 70.0, ..c.base_design() };
+    let design = c.base_design().with(DesignVar::GeneratorRating, 70.0);
     let cells = Cells::new(&g, &c, &design);
     assert_eq!(cells.allowed, vec![false, true, true, true]);
     assert!(cells.p_oct_kw[1..].iter().all(|&p| p == 70.0));
@@ -166,20 +166,21 @@ fn gradient_matches_central_differences() {
     let c = Constants::default();
     let g = default_window(96, 9);
     let mut relaxation = Relaxation::new(&g, &c, &tight()).unwrap();
-    let designs =
-        [[22.0, 495.0, 18.824], [21.0, 400.0, 16.0], [18.0, 300.0, 14.0], [22.0, 600.0, 12.0]];
-    let mut acted = [false; 3];
-    for d in designs {
-        let design = Design::from_array(d);
+    let designs = common::gradient_designs(
+        &c,
+        &[[22.0, 495.0, 18.824], [21.0, 400.0, 16.0], [18.0, 300.0, 14.0], [22.0, 600.0, 12.0]],
+        &[0.95, 0.45],
+    );
+    let mut acted = [false; DesignVar::COUNT];
+    for design in designs {
+        let d = design;
         let solution = relaxation.smoothed(&design).unwrap();
         let analytic = solution.gradient_kw.unwrap();
         let ratio_analytic = solution.power_to_weight_gradient(&c, &design).unwrap();
-        for i in 0..3 {
-            let h = 1e-5 * d[i];
-            let (mut up, mut down) = (d, d);
-            up[i] += h;
-            down[i] -= h;
-            let (up, down) = (Design::from_array(up), Design::from_array(down));
+        for var in DesignVar::ALL {
+            let i = var.index();
+            let h = 1e-5 * d[var];
+            let (up, down) = (d.with(var, d[var] + h), d.with(var, d[var] - h));
             let v_up = relaxation.smoothed(&up).unwrap().value_kw;
             let v_down = relaxation.smoothed(&down).unwrap().value_kw;
             let fd = (v_up - v_down) / (2.0 * h);
@@ -192,7 +193,7 @@ fn gradient_matches_central_differences() {
             acted[i] |= analytic[i].abs() > 100.0 * tolerance;
             let ratio = |v: f64, x: &Design| v / c.mass(x).total_kg;
             let fd_ratio = (ratio(v_up, &up) - ratio(v_down, &down)) / (2.0 * h);
-            let scale = solution.value_kw / c.mass(&design).total_kg / d[i];
+            let scale = solution.value_kw / c.mass(&design).total_kg / d[var];
             assert!(
                 (ratio_analytic[i] - fd_ratio).abs() <= 1e-5 * scale + tolerance / 4e5,
                 "design {d:?}, component {i}: P/m_t gradient {} vs {fd_ratio}",
@@ -200,7 +201,7 @@ fn gradient_matches_central_differences() {
             );
         }
     }
-    assert_eq!(acted, [true; 3], "every component must be exercised by some design");
+    assert_eq!(acted, [true; DesignVar::COUNT], "every component must be exercised by some design");
 }
 
 #[test]
@@ -208,10 +209,10 @@ fn power_to_weight_gradient_is_the_quotient_rule() {
     let c = Constants::default();
     let design = c.base_design();
     // With zero power gradient, the ratio falls as -P m_t' / m_t².
-    let g = c.power_to_weight_gradient(200.0, [0.0; 3], &design);
+    let g = c.power_to_weight_gradient(200.0, &DesignVector::zeros(), &design);
     let m = c.mass(&design).total_kg;
     let dm = c.mass_gradient(&design);
-    for i in 0..3 {
+    for i in 0..DesignVar::COUNT {
         assert!((g[i] + 200.0 * dm[i] / (m * m)).abs() < 1e-18);
     }
     assert!((dm[2] - c.tank_mass_per_volume_kg_m3).abs() < 1e-12);
@@ -256,7 +257,7 @@ fn reused_solver_matches_a_fresh_one() {
                 "{d:?} {mode:?}"
             );
             if let (Some(ga), Some(gb)) = (a.gradient_kw, b.gradient_kw) {
-                for i in 0..3 {
+                for i in 0..DesignVar::COUNT {
                     assert!(
                         (ga[i] - gb[i]).abs() < 1e-4 * gb[i].abs().max(1.0),
                         "{d:?}: {ga:?} vs {gb:?}"
@@ -298,7 +299,7 @@ fn every_direct_solve_method_gives_the_same_answers() {
             assert!(close(s.value_kw, r.value_kw, 1e-6), "{method:?} {d:?} {mode:?}");
             if let (Some(a), Some(b)) = (s.gradient_kw, r.gradient_kw) {
                 assert!(
-                    (0..3).all(|k| close(a[k], b[k], 1e-4)),
+                    (0..DesignVar::COUNT).all(|k| close(a[k], b[k], 1e-4)),
                     "{method:?} {d:?}: {a:?} vs {b:?}"
                 );
             }
@@ -355,7 +356,10 @@ fn relaxed_planner_summary_is_what_plan_relaxed_reports() {
     assert!(close(summary.bound_kw, bound.value_kw), "{summary:?}");
     assert!(close(summary.smoothed_kw, smoothed.value_kw), "{summary:?}");
     let gradient = smoothed.gradient_kw.unwrap();
-    assert!((0..3).all(|i| close(summary.gradient_kw[i], gradient[i])), "{summary:?}");
+    assert!(
+        (0..DesignVar::COUNT).all(|i| close(summary.gradient_kw[i], gradient[i])),
+        "{summary:?}"
+    );
     assert_eq!(summary.exact_dp_kw, dp_value(&cells));
     assert!(summary.bound_kw >= summary.exact_dp_kw - BOUND_TOLERANCE_KW);
     assert!(summary.smoothed_kw < summary.bound_kw, "smoothing and lambda lower the value here");

@@ -8,7 +8,7 @@ use clarabel::solver::{
 };
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::currents::CurrentField;
-use octcd::model::{Constants, Design};
+use octcd::model::{Constants, Design, DesignVar};
 use octcd::plan::Planner;
 use octcd::smoothing::{fill_ramp, smooth_min};
 use octcd::soft::{SoftDp, SoftPlanner, SoftSettings, SoftSolution};
@@ -45,7 +45,7 @@ impl SoftModel {
                 + c.fill_per_speed_s_per_m * (v(k, j) - c.nominal_speed_m_s)
                 + c.fill_per_depth_per_m * (z(j) - c.nominal_depth_m)
         };
-        let ratio = design.tank_volume_m3 / c.base_tank_volume_m3;
+        let ratio = design.tank_volume_m3() / c.base_tank_volume_m3;
         let (lo, hi) = (c.min_fill_fraction * ratio, c.max_fill_fraction * ratio);
         let feasible = |k: usize, j: usize| lo <= fill(k, j) && fill(k, j) <= hi;
         let in_envelope: Vec<bool> = (0..steps).map(|k| (0..n).any(|j| feasible(k, j))).collect();
@@ -53,12 +53,12 @@ impl SoftModel {
         let mut u = vec![1.0; steps * n];
         for k in (0..steps).filter(|&k| in_envelope[k]) {
             for j in 0..n {
-                let area = std::f64::consts::PI * (design.rotor_diameter_m / 2.0).powi(2);
+                let area = std::f64::consts::PI * (design.rotor_diameter_m() / 2.0).powi(2);
                 let rotor =
                     0.5 * c.water_density_kg_m3 * area * c.power_coefficient * v(k, j).powi(3)
                         / 1000.0;
                 g[k * n + j] =
-                    smooth_min(rotor, design.generator_rating_kw, s.generator_smoothing_kw).0;
+                    smooth_min(rotor, design.generator_rating_kw(), s.generator_smoothing_kw).0;
                 let lower = if fill(k, j) >= lo { 1.0 } else { 0.0 };
                 u[k * n + j] = fill_ramp(hi - fill(k, j), s.fill_smoothing).0 * lower;
             }
@@ -271,8 +271,12 @@ fn smoothing() -> impl Strategy<Value = SoftSettings> {
         .prop_map(|(g, m, t)| settings(g, m, t))
 }
 
+/// |a - b| relative to the larger, or to 1 mW for values near 0 (the values are O(100 kW)). A
+/// floor of 1e-12 kW failed `recursion_equals_brute_force` on a case of 1.4e-11 kW off by
+/// 3e-20 kW, and `equals_the_exponential_cone_program` on an all-out-of-envelope case where the
+/// soft value is 0 and Clarabel's 8.6e-12 kW.
 fn relative_gap(a: f64, b: f64) -> f64 {
-    (a - b).abs() / a.abs().max(b.abs()).max(1e-12)
+    (a - b).abs() / a.abs().max(b.abs()).max(1e-3)
 }
 
 proptest! {
@@ -410,22 +414,19 @@ fn gradient_equals_central_differences() {
     let c = Constants::default();
     let g = default_window(96, 9);
     let s = SoftSettings::default();
-    let mut acted = [false; 3];
-    for design in [
-        Design::from_array([20.0, 700.0, 31.215]),
-        Design::from_array([22.0, 495.0, 18.824]),
-        Design::from_array([21.0, 600.0, 17.0]),
-        Design::from_array([15.0, 300.0, 25.0]),
-    ] {
+    let mut acted = [false; DesignVar::COUNT];
+    let designs = common::gradient_designs(
+        &c,
+        &[[20.0, 700.0, 31.215], [22.0, 495.0, 18.824], [21.0, 600.0, 17.0], [15.0, 300.0, 25.0]],
+        &[0.95, 0.45],
+    );
+    for design in designs {
         let value = |x: Design| soft(&Cells::new(&g, &c, &x), &c, &s).value_kw;
         let analytic = soft(&Cells::new(&g, &c, &design), &c, &s).gradient_kw;
-        for i in 0..3 {
-            let h = 1e-5 * design.to_array()[i];
-            let shifted = |delta: f64| {
-                let mut x = design.to_array();
-                x[i] += delta;
-                value(Design::from_array(x))
-            };
+        for var in DesignVar::ALL {
+            let i = var.index();
+            let h = 1e-5 * design[var];
+            let shifted = |delta: f64| value(design.with(var, design[var] + delta));
             let fd = (shifted(h) - shifted(-h)) / (2.0 * h);
             assert!(
                 (analytic[i] - fd).abs() <= 1e-5 + 1e-4 * fd.abs(),
@@ -435,7 +436,7 @@ fn gradient_equals_central_differences() {
             acted[i] |= analytic[i].abs() > 1e-3;
         }
     }
-    assert_eq!(acted, [true; 3], "every component must be exercised by some design");
+    assert_eq!(acted, [true; DesignVar::COUNT], "every component must be exercised by some design");
 }
 
 /// As gamma, mu and tau go to 0 together, S converges to the exact DP value.

@@ -7,7 +7,7 @@ use octcd::cells::{Cells, SpeedGrid};
 use octcd::codesign::methods::{OptimizeSettings, run_ga};
 use octcd::codesign::{DesignSpace, ExactObjective, ExactPoint, VarSet};
 use octcd::currents::CurrentField;
-use octcd::model::{Constants, Design};
+use octcd::model::{Constants, Design, DesignVar};
 use octcd::plan::{PlannerKind, evaluate};
 use octcd::synth::{
     SiteParameters, SiteProfile, SynthError, SynthSettings, generate, generate_with,
@@ -164,7 +164,8 @@ fn scan(
     var: usize,
     points: usize,
 ) -> ExactPoint {
-    let (lo, hi) = (objective.space.lower[var], objective.space.upper[var]);
+    let v = DesignVar::ALL[var];
+    let (lo, hi) = (objective.space.lower[v], objective.space.upper[v]);
     let at = |x: f64| {
         let mut values = start.design.to_array();
         values[var] = x.clamp(lo, hi);
@@ -195,7 +196,7 @@ fn default_record_reproduces_the_published_outcomes() {
     let base = c.base_design();
     // Case II's interval for d is 2..22 m (the box's 0.1 x base is the same 2 m).
     let rotor_space = DesignSpace {
-        lower: [2.0, base.generator_rating_kw, base.tank_volume_m3],
+        lower: base.with(DesignVar::RotorDiameter, 2.0),
         ..DesignSpace::new(&c, "d".parse().unwrap())
     };
     let all_space = DesignSpace::new(&c, VarSet::all());
@@ -224,19 +225,19 @@ fn default_record_reproduces_the_published_outcomes() {
         }
     }
     assert!(case_3.power_to_weight_kw_per_kg >= case_2.power_to_weight_kw_per_kg);
-    let Design { generator_rating_kw: pg, tank_volume_m3: nu, .. } = case_3.design;
-    assert!(pg < base.generator_rating_kw, "Case III generator {pg:.1} kW is not below base");
+    let (pg, nu) = (case_3.design.generator_rating_kw(), case_3.design.tank_volume_m3());
+    assert!(pg < base.generator_rating_kw(), "Case III generator {pg:.1} kW is not below base");
     assert_in("Case III generator rating (kW)", pg, 70.0, 630.0);
-    assert_in("Case III tank over base", nu / base.tank_volume_m3, 0.5, 0.7);
+    assert_in("Case III tank over base", nu / base.tank_volume_m3(), 0.5, 0.7);
     println!(
         "MPC {planned:.2} kW, hold 50 m {held:.2} kW, gain {:.1}%; Case II d = {:.3} m, \
          {:+.2}% P/m_t; Case III ({:.3} m, {pg:.1} kW, {nu:.3} m3 = {:.0}% of base), \
          P {:.2} kW, P/m_t {:.4e} kW/kg",
         100.0 * (planned - held) / held,
-        case_2.design.rotor_diameter_m,
+        case_2.design.rotor_diameter_m(),
         100.0 * ratio_2,
-        case_3.design.rotor_diameter_m,
-        100.0 * nu / base.tank_volume_m3,
+        case_3.design.rotor_diameter_m(),
+        100.0 * nu / base.tank_volume_m3(),
         case_3.power_kw,
         case_3.power_to_weight_kw_per_kg
     );

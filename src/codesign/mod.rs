@@ -28,13 +28,13 @@ use argmin::core::{CostFunction, Error, State};
 use serde::Serialize;
 
 use crate::cells::{Cells, SpeedGrid};
-use crate::model::{Constants, Design};
+use crate::model::{Constants, Design, DesignBox};
 use crate::plan::{Deadline, DeadlinePassed, PlanError, PlannerKind, evaluate};
 
 pub use crate::model::DesignVar;
 
-/// A non-empty set of free design variables, in the order (d, Pg, nu). Serialized as on the
-/// command line, e.g. `"d,pg,nu"`.
+/// A non-empty set of free design variables, in the table's order. Serialized as on the command
+/// line, e.g. `"d,pg,nu"`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct VarSet(Vec<DesignVar>);
 
@@ -51,9 +51,21 @@ impl std::fmt::Display for VarSet {
 }
 
 impl VarSet {
-    /// All three variables.
+    /// Every variable of the design table.
     pub fn all() -> VarSet {
         VarSet(DesignVar::ALL.to_vec())
+    }
+
+    /// The paper's variables: every one `--design` requires (d, Pg, nu), the default of
+    /// `--vars`.
+    pub fn paper() -> VarSet {
+        VarSet(DesignVar::ALL.into_iter().filter(|v| !v.optional()).collect())
+    }
+
+    /// [`VarSet::paper`] as written on the command line.
+    pub fn paper_label() -> &'static str {
+        static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+        TEXT.get_or_init(|| VarSet::paper().label())
     }
 
     /// One variable alone.
@@ -75,10 +87,10 @@ impl VarSet {
 impl FromStr for VarSet {
     type Err = String;
 
-    /// Parses `d,pg,nu` or any non-empty subset, in any order, without repeats; each name
+    /// Parses every variable's name, comma-separated, or any non-empty subset, in any order, without repeats; each name
     /// exactly as written here (lower case, no spaces), so `D` and ` d` are refused.
     fn from_str(text: &str) -> Result<VarSet, String> {
-        let names = || DesignVar::ALL.map(DesignVar::name).join(", ");
+        let names = || DesignVar::names(", ");
         let mut vars = Vec::new();
         for name in text.split(',') {
             let var = DesignVar::from_name(name).ok_or_else(|| {
@@ -103,24 +115,29 @@ impl FromStr for VarSet {
 pub struct DesignSpace {
     /// Values of the held variables (and the base of the free ones).
     pub base: Design,
-    /// Lower bounds of (d, Pg, nu).
-    pub lower: [f64; 3],
-    /// Upper bounds of (d, Pg, nu).
-    pub upper: [f64; 3],
+    /// Lower corner of the box.
+    pub lower: Design,
+    /// Upper corner of the box.
+    pub upper: Design,
     /// The free variables.
     pub vars: VarSet,
 }
 
 impl DesignSpace {
-    /// The paper's box, 0.1–1.1 x base, around the base design of `constants`.
+    /// The default box of `constants` (each component's table factors of its base, the
+    /// paper's 0.1–1.1) around its base design.
     pub fn new(constants: &Constants, vars: VarSet) -> DesignSpace {
-        let (lower, upper) = constants.design_bounds();
-        DesignSpace {
-            base: constants.base_design(),
-            lower: lower.to_array(),
-            upper: upper.to_array(),
-            vars,
-        }
+        DesignSpace::with_box(constants.base_design(), constants.design_box(), vars)
+    }
+
+    /// The box `bounds` around `base`.
+    pub fn with_box(base: Design, bounds: DesignBox, vars: VarSet) -> DesignSpace {
+        DesignSpace { base, lower: bounds.lower, upper: bounds.upper, vars }
+    }
+
+    /// The box as a [`DesignBox`].
+    pub fn bounds(&self) -> DesignBox {
+        DesignBox { lower: self.lower, upper: self.upper }
     }
 
     /// Number of free variables.
@@ -130,30 +147,25 @@ impl DesignSpace {
 
     /// The design at normalized coordinates `u`, each clamped to [0, 1] (the projection).
     pub fn design(&self, u: &[f64]) -> Design {
-        let mut x = self.base.to_array();
-        for (var, &ui) in self.vars.vars().iter().zip(u) {
-            let i = var.index();
-            x[i] = self.lower[i] + ui.clamp(0.0, 1.0) * (self.upper[i] - self.lower[i]);
+        let mut x = self.base;
+        for (&var, &ui) in self.vars.vars().iter().zip(u) {
+            x[var] = self.lower[var] + ui.clamp(0.0, 1.0) * (self.upper[var] - self.lower[var]);
         }
-        Design::from_array(x)
+        x
     }
 
     /// Normalized coordinates of `design`'s free variables.
     pub fn coords(&self, design: &Design) -> Vec<f64> {
-        let x = design.to_array();
         self.vars
             .vars()
             .iter()
-            .map(|v| {
-                let i = v.index();
-                (x[i] - self.lower[i]) / (self.upper[i] - self.lower[i])
-            })
+            .map(|&v| (design[v] - self.lower[v]) / (self.upper[v] - self.lower[v]))
             .collect()
     }
 
     /// Width hi - lo of each free variable, for the chain rule to normalized coordinates.
     pub fn widths(&self) -> Vec<f64> {
-        self.vars.vars().iter().map(|v| self.upper[v.index()] - self.lower[v.index()]).collect()
+        self.vars.vars().iter().map(|&v| self.upper[v] - self.lower[v]).collect()
     }
 }
 

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Counter, DesignSpace, cost_of};
 use crate::cells::{Cells, SpeedGrid};
-use crate::model::{Constants, Design};
+use crate::model::{Constants, Design, DesignVector};
 use crate::relax::Relaxation;
 use crate::soft::{SoftDp, SoftSettings};
 
@@ -40,8 +40,8 @@ impl std::fmt::Display for SurrogateKind {
 pub struct SmoothedValue {
     /// The smoothed mean net power, kW.
     pub power_kw: f64,
-    /// Its gradient in (d, Pg, nu), kW per m, kW, m³.
-    pub gradient_kw: [f64; 3],
+    /// Its gradient, kW per unit of each design component.
+    pub gradient_kw: DesignVector,
 }
 
 /// A differentiable stand-in for the exact planner: one solve per design.
@@ -204,7 +204,7 @@ impl<'a> SmoothedObjective<'a> {
         };
         let mass_kg = self.constants.mass(&design).total_kg;
         let design_gradient =
-            self.constants.power_to_weight_gradient(value.power_kw, value.gradient_kw, &design);
+            self.constants.power_to_weight_gradient(value.power_kw, &value.gradient_kw, &design);
         let widths = self.space.widths();
         let du_dp = self.map.derivative(params);
         let gradient = self

@@ -9,7 +9,9 @@ mod validate;
 
 use serde::{Deserialize, Serialize};
 
-pub use design::{DESIGN_BOX_FACTORS, Design, DesignVar, MassBreakdown};
+pub use design::{
+    BoundsInput, DESIGN_DIM, Design, DesignBox, DesignInput, DesignVar, DesignVector, MassBreakdown,
+};
 pub use validate::{
     BETZ_LIMIT, DESIGN_FACTOR_RANGE, InvalidSetting, MASS_LAW_BASE_FACTOR,
     MAX_BASE_GENERATOR_RATING_KW, MAX_BASE_ROTOR_DIAMETER_M, MAX_BASE_TANK_VOLUME_M3,
@@ -128,42 +130,30 @@ impl Default for Constants {
 impl Constants {
     /// Tank mass m_B(nu) = m_B_b + gamma1 (nu - nu_b), kg (docs/model.md §3).
     fn tank_mass_kg(&self, tank_volume_m3: f64) -> f64 {
-        self.base_tank_mass_kg
-            + self.tank_mass_per_volume_kg_m3 * (tank_volume_m3 - self.base_tank_volume_m3)
+        DesignVar::TankVolume.part_mass(self, tank_volume_m3).0
     }
 
-    /// The base design (d_b, Pg_b, nu_b).
+    /// The base design: each component's base value.
     pub fn base_design(&self) -> Design {
-        Design {
-            rotor_diameter_m: self.base_rotor_diameter_m,
-            generator_rating_kw: self.base_generator_rating_kw,
-            tank_volume_m3: self.base_tank_volume_m3,
-        }
+        Design::from_fn(|var| var.base(self))
     }
 
-    /// The design box of docs/model.md §2: `lower_factor * base <= design <= upper_factor * base`,
-    /// with the paper's factors 0.1 and 1.1.
-    pub fn design_bounds(&self) -> (Design, Design) {
-        let base = self.base_design();
-        let (low, high) = DESIGN_BOX_FACTORS;
-        (base.scaled(low), base.scaled(high))
+    /// The default design box of docs/model.md §2: each component within its table factors of
+    /// its base (the paper's 0.1 and 1.1); `--bounds` and a scenario's `[bounds]` change it.
+    pub fn design_box(&self) -> DesignBox {
+        DesignBox::default_for(self)
     }
 
-    /// Mass breakdown of a design (docs/model.md §3).
+    /// Mass breakdown of a design (docs/model.md §3): each component's part, and the total.
     ///
-    /// The total is built from differences against the base masses of Table I, so at the base
-    /// design it is 497 418 kg, not m_t_b = 497 800 kg: the paper's own arithmetic, kept.
+    /// The total is built from differences against the base part masses of Table I, so at the
+    /// base design it is 497 418 kg, not m_t_b = 497 800 kg: the paper's own arithmetic, kept.
     pub fn mass(&self, design: &Design) -> MassBreakdown {
-        let rotor_kg =
-            self.rotor_mass_coeff * (design.rotor_diameter_m / 2.0).powf(self.rotor_mass_exponent);
-        let generator_kg = self.generator_mass_coeff
-            * design.generator_rating_kw.powf(self.generator_mass_exponent);
-        let tanks_kg = self.tank_mass_kg(design.tank_volume_m3);
-        let total_kg = self.base_total_mass_kg
-            + (rotor_kg - self.base_rotor_mass_kg)
-            + (generator_kg - self.base_generator_mass_kg)
-            + (tanks_kg - self.base_tank_mass_kg);
-        MassBreakdown { rotor_kg, generator_kg, tanks_kg, total_kg }
+        let parts_kg = DesignVar::ALL.map(|var| var.part_mass(self, design[var]).0);
+        let total_kg = DesignVar::ALL.into_iter().fold(self.base_total_mass_kg, |total, var| {
+            total + (parts_kg[var.index()] - design::base_part_mass_kg(self, var))
+        });
+        MassBreakdown { parts_kg, total_kg }
     }
 
     /// Slew limit on the fill fraction per time step: Bdot_max * dt * 3600 (docs/model.md §6).
@@ -203,33 +193,24 @@ impl Constants {
         (self.min_fill_fraction * ratio, self.max_fill_fraction * ratio)
     }
 
-    /// dm_t/d(d, Pg, nu) in kg/m, kg/kW, kg/m³ (docs/model.md §3): alpha1 alpha2/2 (d/2)^(alpha2-1),
-    /// beta1 beta2 Pg^(beta2-1), gamma1.
-    pub fn mass_gradient(&self, design: &Design) -> [f64; DesignVar::COUNT] {
-        let (a1, a2) = (self.rotor_mass_coeff, self.rotor_mass_exponent);
-        let (b1, b2) = (self.generator_mass_coeff, self.generator_mass_exponent);
-        DesignVar::ALL.map(|var| match var {
-            DesignVar::RotorDiameter => {
-                a1 * a2 / 2.0 * (design.rotor_diameter_m / 2.0).powf(a2 - 1.0)
-            }
-            DesignVar::GeneratorRating => b1 * b2 * design.generator_rating_kw.powf(b2 - 1.0),
-            DesignVar::TankVolume => self.tank_mass_per_volume_kg_m3,
+    /// dm_t/d(design), kg per unit of each component (docs/model.md §3): each part's derivative.
+    pub fn mass_gradient(&self, design: &Design) -> DesignVector {
+        DesignVector::from_fn(|i, _| {
+            let var = DesignVar::ALL[i];
+            var.part_mass(self, design[var]).1
         })
     }
 
-    /// Gradient of P / m_t(design) from P (kW) and its gradient `power_gradient_kw` (kW per m,
-    /// kW, m³): (P' m_t - P m_t') / m_t², in kW/kg per (m, kW, m³).
+    /// Gradient of P / m_t(design) from P (kW) and its gradient `power_gradient_kw` (kW per
+    /// unit of each component): (P' m_t - P m_t') / m_t², in kW/kg per unit.
     pub fn power_to_weight_gradient(
         &self,
         power_kw: f64,
-        power_gradient_kw: [f64; 3],
+        power_gradient_kw: &DesignVector,
         design: &Design,
-    ) -> [f64; 3] {
+    ) -> DesignVector {
         let mass_kg = self.mass(design).total_kg;
-        let dm = self.mass_gradient(design);
-        std::array::from_fn(|i| {
-            (power_gradient_kw[i] * mass_kg - power_kw * dm[i]) / (mass_kg * mass_kg)
-        })
+        (power_gradient_kw * mass_kg - self.mass_gradient(design) * power_kw) / (mass_kg * mass_kg)
     }
 }
 
@@ -253,21 +234,27 @@ mod tests {
         ];
         for ((d, pg, nu), (mr, mg, mb, mt)) in cases {
             let m = c.mass(&Design::from_array([d, pg, nu]));
-            assert_eq!(m.rotor_kg.round(), mr, "rotor mass at d = {d}");
+            assert_eq!(m.part_kg(DesignVar::RotorDiameter).round(), mr, "rotor mass at d = {d}");
             assert!(
-                (m.generator_kg - mg).abs() <= 1.0,
+                (m.part_kg(DesignVar::GeneratorRating) - mg).abs() <= 1.0,
                 "generator mass {} at Pg = {pg}",
-                m.generator_kg
+                m.part_kg(DesignVar::GeneratorRating)
             );
-            assert_eq!(m.tanks_kg.round(), mb, "tank mass at nu = {nu}");
+            assert_eq!(m.part_kg(DesignVar::TankVolume).round(), mb, "tank mass at nu = {nu}");
             assert!((m.total_kg - mt).abs() <= 1.0, "total {} vs {mt}", m.total_kg);
         }
         // Where the inputs are printed exactly, the roundings match exactly.
         let base = c.mass(&c.base_design());
-        assert_eq!((base.generator_kg.round(), base.total_kg.round()), (2247.0, 497418.0));
+        assert_eq!(
+            (base.part_kg(DesignVar::GeneratorRating).round(), base.total_kg.round()),
+            (2247.0, 497418.0)
+        );
         // The generator rating that reproduces the printed 1633 kg.
         let m = c.mass(&Design::from_array([22.0, 495.3, 18.824]));
-        assert_eq!((m.generator_kg.round(), m.total_kg.round()), (1633.0, 508353.0));
+        assert_eq!(
+            (m.part_kg(DesignVar::GeneratorRating).round(), m.total_kg.round()),
+            (1633.0, 508353.0)
+        );
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Validation of the model's settings: the ranges of the constants and of one design, and the
 //! error every settings struct reports.
 
-use super::{Constants, Design, DesignVar};
+use super::{Constants, Design, DesignBox, DesignVar};
 
 /// The Betz limit 16/27: no turbine in an open flow extracts more of the kinetic energy flux
 /// (Betz 1920), so it bounds the power coefficient cp.
@@ -312,8 +312,8 @@ impl Constants {
         // The tank mass falls with the volume: positive at the smallest tank of the box, it is
         // positive over the box, and so is every total (the rest of the base total plus
         // positive parts).
-        let (lower, _) = self.design_bounds();
-        if self.tank_mass_kg(lower.tank_volume_m3) <= 0.0 {
+        let lower = self.design_box().lower;
+        if self.tank_mass_kg(lower.tank_volume_m3()) <= 0.0 {
             return bad(
                 "base_tank_mass_kg",
                 self.base_tank_mass_kg,
@@ -325,7 +325,9 @@ impl Constants {
         // the paper's values 61191 against 61573 kg and 2247 against 2246.9 kg.
         let base = self.mass(&self.base_design());
         let (low, high) = (1.0 / MASS_LAW_BASE_FACTOR, MASS_LAW_BASE_FACTOR);
-        if !(low..=high).contains(&(base.rotor_kg / self.base_rotor_mass_kg)) {
+        if !(low..=high)
+            .contains(&(base.part_kg(DesignVar::RotorDiameter) / self.base_rotor_mass_kg))
+        {
             return bad(
                 "rotor_mass_coeff",
                 self.rotor_mass_coeff,
@@ -333,13 +335,53 @@ impl Constants {
                  than 10 times off base_rotor_mass_kg",
             );
         }
-        if !(low..=high).contains(&(base.generator_kg / self.base_generator_mass_kg)) {
+        if !(low..=high)
+            .contains(&(base.part_kg(DesignVar::GeneratorRating) / self.base_generator_mass_kg))
+        {
             return bad(
                 "generator_mass_coeff",
                 self.generator_mass_coeff,
                 "with generator_mass_exponent gives the base generator a mass beta1 Pg_b^beta2 \
                  more than 10 times off base_generator_mass_kg",
             );
+        }
+        Ok(())
+    }
+
+    /// Checks a design box (`--bounds`, the scenario's `[bounds]`) under constants that
+    /// [`Constants::validate`] accepted: for every component, finite bounds with lower < upper,
+    /// both within [`DESIGN_FACTOR_RANGE`] of its base value, and a positive part mass at the
+    /// lower bound (every part's mass grows with its component, so it is positive over the
+    /// box). The error's table is `bounds`, its field the component's, its value the bound at
+    /// fault.
+    pub fn validate_box(&self, bounds: &DesignBox) -> Result<(), InvalidSetting> {
+        let bad =
+            |field, value, reason| Err(InvalidSetting { table: "bounds", field, value, reason });
+        let (low, high) = DESIGN_FACTOR_RANGE;
+        for var in DesignVar::ALL {
+            let (lo, hi, base) = (bounds.lower[var], bounds.upper[var], var.base(self));
+            for value in [lo, hi] {
+                if !value.is_finite() {
+                    return bad(var.field(), value, "must be a finite number");
+                }
+                if !(low * base..=high * base).contains(&value) {
+                    return bad(
+                        var.field(),
+                        value,
+                        "must be between 0.01 and 10 times the component's base value",
+                    );
+                }
+            }
+            if lo >= hi {
+                return bad(var.field(), lo, "the lower bound must be below the upper");
+            }
+            if var.part_mass(self, lo).0 <= 0.0 {
+                return bad(
+                    var.field(),
+                    lo,
+                    "is so small a lower bound that the part's mass is not positive there",
+                );
+            }
         }
         Ok(())
     }
@@ -369,10 +411,10 @@ impl Constants {
                 );
             }
         }
-        if self.tank_mass_kg(design.tank_volume_m3) <= 0.0 {
+        if self.tank_mass_kg(design.tank_volume_m3()) <= 0.0 {
             return bad(
                 "tank_volume_m3",
-                design.tank_volume_m3,
+                design.tank_volume_m3(),
                 "is so small that the tank mass m_B_b + gamma1 (nu - nu_b) is not positive",
             );
         }
@@ -505,8 +547,11 @@ mod tests {
         assert_eq!(rejected(light), Some("base_tank_mass_kg"));
         let heavy = Constants { base_tank_mass_kg: zero_at_the_corner * 1.001, ..c.clone() };
         assert_eq!(rejected(heavy.clone()), None);
-        let (lower, _) = heavy.design_bounds();
-        assert!(heavy.mass(&lower).tanks_kg > 0.0 && heavy.mass(&lower).total_kg > 0.0);
+        let lower = heavy.design_box().lower;
+        assert!(
+            heavy.mass(&lower).part_kg(DesignVar::TankVolume) > 0.0
+                && heavy.mass(&lower).total_kg > 0.0
+        );
     }
 
     #[test]
@@ -557,7 +602,7 @@ mod tests {
         // Within the factors but below the tank volume that still weighs something.
         let c = Constants { base_tank_mass_kg: 19_000.0, ..Constants::default() };
         assert!(c.validate().is_ok());
-        let tiny_tank = Design { tank_volume_m3: 0.02 * c.base_tank_volume_m3, ..base };
+        let tiny_tank = base.with(DesignVar::TankVolume, 0.02 * c.base_tank_volume_m3);
         let e = c.validate_design(&tiny_tank).unwrap_err();
         assert_eq!(e.field, "tank_volume_m3");
         assert!(e.reason.contains("tank mass"), "{e}");

@@ -7,8 +7,8 @@ use clarabel::solver::SupportedConeT;
 
 use super::{INTERIOR_MARGIN, RelaxMode, RelaxSettings};
 use crate::cells::{Cells, SpeedGrid};
-use crate::model::{Constants, Design};
-use crate::smoothing::{fill_ramp, smooth_min};
+use crate::model::{Constants, Design, DesignVector};
+use crate::smoothing::{SmoothCell, SmoothCellModel, Widths};
 
 /// Index arithmetic of the sparse program (docs/relaxation.md, Sparse form).
 #[derive(Debug, Clone, Copy)]
@@ -83,10 +83,6 @@ pub(super) struct Program {
     pub(super) constants: Constants,
     pub(super) settings: RelaxSettings,
     pub(super) layout: Layout,
-    /// P_rotor / d², kW/m²: ½ rho pi cp v³ / 4 / 1000 per cell.
-    pub(super) power_per_d2_kw: Vec<f64>,
-    /// B_kj, design-independent.
-    pub(super) fill_fraction: Vec<f64>,
     /// Per step: (min_j B_kj - 1, max_j B_kj + 1), the slack fill bounds of out-of-envelope steps.
     pub(super) slack_fill_bounds: Vec<(f64, f64)>,
     /// B0 = B_eq - kappa1 v_eq - kappa2 z_eq, so that Bbar = B0 + kappa1 vbar + kappa2 zbar.
@@ -121,9 +117,6 @@ impl Program {
                 (lo - 1.0, hi + 1.0)
             })
             .collect();
-        // P_rotor / d² per cell: the rotor law at d = 1 m.
-        let per_d2 = c.rotor_power_per_speed_cubed_kw(1.0);
-        let power_per_d2_kw = grid.speed_m_s.iter().map(|&v| per_d2 * v * v * v).collect();
         // B0 = B(v = 0, z = 0), so that Bbar = B0 + kappa1 vbar + kappa2 zbar.
         let fill_offset = c.fill_fraction(0.0, 0.0);
         let a = constraint_matrix(&layout, grid, constants);
@@ -136,8 +129,6 @@ impl Program {
             constants: constants.clone(),
             settings: settings.clone(),
             layout,
-            power_per_d2_kw,
-            fill_fraction,
             slack_fill_bounds,
             fill_offset,
             a,
@@ -166,45 +157,30 @@ impl Program {
         b
     }
 
-    /// The data of cell `cell` (in step `k`) for the smoothed program: g, u and their design
-    /// derivatives.
+    /// The smoothed cell model of `design` with this program's kernel widths.
+    pub(super) fn smooth_model(&self, design: &Design) -> SmoothCellModel {
+        let s = &self.settings;
+        let widths = Widths { generator_kw: s.generator_smoothing_kw, fill: s.fill_smoothing };
+        SmoothCellModel::new(&self.constants, design, widths)
+    }
+
+    /// The data of cell `cell` of `cells` for the smoothed program: g, u and their design
+    /// gradients, with u floored at [`INTERIOR_MARGIN`] (where it does not move).
     pub(super) fn smooth_cell(
-        &self,
-        design: &Design,
+        model: &SmoothCellModel,
+        cells: &Cells<'_>,
         in_envelope: bool,
         cell: usize,
     ) -> SmoothCell {
         if !in_envelope {
-            return SmoothCell { g_kw: 0.0, u: 1.0, ..SmoothCell::default() };
+            let zero = DesignVector::zeros();
+            return SmoothCell { g_kw: 0.0, dg_kw: zero, u: 1.0, du: zero };
         }
-        let c = &self.constants;
-        let s = &self.settings;
-        let d = design.rotor_diameter_m;
-        let rotor_kw = self.power_per_d2_kw[cell] * d * d;
-        let (g_kw, dg_dx) =
-            smooth_min(rotor_kw, design.generator_rating_kw, s.generator_smoothing_kw);
-        let ratio = design.tank_volume_m3 / c.base_tank_volume_m3;
-        let b = self.fill_fraction[cell];
-        let (upper, dupper) = fill_ramp(c.max_fill_fraction * ratio - b, s.fill_smoothing);
-        let dupper_dnu = dupper * c.max_fill_fraction / c.base_tank_volume_m3;
-        // B_min = 0 (Table I): the lower condition B >= 0 does not move with the design, so it
-        // stays hard. Otherwise it gets the same ramp as the upper one.
-        let (lower, dlower_dnu) = if c.min_fill_fraction == 0.0 {
-            (if b >= 0.0 { 1.0 } else { 0.0 }, 0.0)
+        let s = model.cell(cells.grid.speed_m_s[cell], cells.fill_fraction[cell]);
+        if s.u < INTERIOR_MARGIN {
+            SmoothCell { u: INTERIOR_MARGIN, du: DesignVector::zeros(), ..s }
         } else {
-            let (f, df) = fill_ramp(b - c.min_fill_fraction * ratio, s.fill_smoothing);
-            (f, -df * c.min_fill_fraction / c.base_tank_volume_m3)
-        };
-        let (u, du_dnu) = match upper * lower {
-            u if u < INTERIOR_MARGIN => (INTERIOR_MARGIN, 0.0),
-            u => (u, dupper_dnu * lower + upper * dlower_dnu),
-        };
-        SmoothCell {
-            g_kw,
-            dg_dd: dg_dx * 2.0 * self.power_per_d2_kw[cell] * d,
-            dg_dpg: 1.0 - dg_dx,
-            u,
-            du_dnu,
+            s
         }
     }
 
@@ -219,8 +195,8 @@ impl Program {
     ) {
         let l = self.layout;
         let k_inv = 1.0 / l.steps as f64;
-        let c = &self.constants;
-        let ratio = design.tank_volume_m3 / c.base_tank_volume_m3;
+        let model = self.smooth_model(design);
+        let ((fill_lo, fill_hi), _) = model.fill_bounds();
         for k in 0..l.steps {
             let inside = cells.in_envelope[k];
             for j in 0..l.depths {
@@ -233,34 +209,20 @@ impl Program {
                         false => (0.0, INTERIOR_MARGIN),
                     },
                     RelaxMode::Smoothed => {
-                        let s = self.smooth_cell(design, inside, cell);
+                        let s = Program::smooth_cell(&model, cells, inside, cell);
                         (s.g_kw, s.u)
                     }
                 };
                 q[cell] = -g_kw * k_inv;
                 b[l.row_upper(cell)] = u;
             }
-            let (lo, hi) = if inside {
-                (c.min_fill_fraction * ratio, c.max_fill_fraction * ratio)
-            } else {
-                self.slack_fill_bounds[k]
-            };
+            let (lo, hi) = if inside { (fill_lo, fill_hi) } else { self.slack_fill_bounds[k] };
             b[l.row_fill_hi(k)] = hi - self.fill_offset;
             b[l.row_fill_lo(k)] = self.fill_offset - lo;
         }
         q[l.cells()..l.slacks()].fill(0.0);
         q[l.slacks()..].fill(k_inv);
     }
-}
-
-/// One cell's data in the smoothed program.
-#[derive(Debug, Clone, Copy, Default)]
-pub(super) struct SmoothCell {
-    pub(super) g_kw: f64,
-    pub(super) dg_dd: f64,
-    pub(super) dg_dpg: f64,
-    pub(super) u: f64,
-    pub(super) du_dnu: f64,
 }
 
 /// A, column by column (docs/relaxation.md, Sparse form); rows within a column are increasing.

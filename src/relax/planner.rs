@@ -3,7 +3,7 @@
 
 use super::{RelaxError, RelaxMode, RelaxSettings, RelaxSolution, RelaxStatus, Relaxation};
 use crate::cells::Cells;
-use crate::model::{Constants, Design};
+use crate::model::{Constants, Design, DesignVector};
 use crate::plan::{DpPlanner, PlanError, Planner, evaluate};
 
 /// The relaxation as a [`Planner`]: solves the LP or the smoothed program at its design and
@@ -28,7 +28,7 @@ use crate::plan::{DpPlanner, PlanError, Planner, evaluate};
 /// let (path, summary) = planner.plan_with_summary(&cells).unwrap();
 /// assert_eq!(path.len(), grid.steps());
 /// assert!(summary.bound_kw >= summary.exact_dp_kw - 1e-4, "the LP bounds the DP");
-/// let [d_kw_per_m, _pg, _nu] = summary.gradient_kw;
+/// let d_kw_per_m = summary.gradient_kw[octcd::model::DesignVar::RotorDiameter.index()];
 /// assert!(d_kw_per_m > 0.0);
 /// assert_eq!(summary.iterations(), summary.bound_solve.iterations + summary.smoothed_solve.iterations);
 /// assert!(matches!(summary.status(), RelaxStatus::Solved | RelaxStatus::AlmostSolved));
@@ -156,8 +156,8 @@ pub struct RelaxedSummary {
     pub bound_kw: f64,
     /// The smoothed relaxation's value, kW.
     pub smoothed_kw: f64,
-    /// d smoothed_kw / d(d, Pg, nu), in kW/m, kW/kW, kW/m³ (envelope theorem).
-    pub gradient_kw: [f64; 3],
+    /// d smoothed_kw / d(design), kW per unit of each component (envelope theorem).
+    pub gradient_kw: DesignVector,
     /// The exact full-horizon DP value on the same cells (same design), kW.
     pub exact_dp_kw: f64,
     /// The LP bound's solve.

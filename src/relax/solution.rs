@@ -5,7 +5,7 @@ use clarabel::solver::SolverStatus;
 use serde::Serialize;
 
 use crate::cells::Cells;
-use crate::model::{Constants, Design};
+use crate::model::{Constants, Design, DesignVector};
 
 /// How a relaxation solve ended, when it gave a usable answer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -60,9 +60,9 @@ pub struct RelaxSolution {
     pub solve_s: f64,
     /// Time of the whole call (data for the design, solver setup or update, solve), s.
     pub wall_s: f64,
-    /// For the smoothed program: d smoothed_kw / d(d, Pg, nu) in kW/m, kW/kW, kW/m³ (envelope
-    /// theorem). `None` for the LP bound, which is only piecewise differentiable.
-    pub gradient_kw: Option<[f64; 3]>,
+    /// For the smoothed program: d smoothed_kw / d(design), kW per unit of each component
+    /// (envelope theorem). `None` for the LP bound, which is only piecewise differentiable.
+    pub gradient_kw: Option<DesignVector>,
     /// The LDL solver that factored the KKT system, as Clarabel names it (`"qdldl"`, `"faer"`):
     /// [`RelaxSettings::direct_solve_method`](super::RelaxSettings::direct_solve_method) at work.
     pub linear_solver: String,
@@ -100,14 +100,14 @@ impl RelaxSolution {
             .collect()
     }
 
-    /// Gradient of value_kw / m_t(design) in kW/kg per (m, kW, m³), by the quotient rule with
-    /// the mass model of docs/model.md §3. `None` for the LP bound.
+    /// Gradient of value_kw / m_t(design) in kW/kg per unit of each component, by the quotient
+    /// rule with the mass model of docs/model.md §3. `None` for the LP bound.
     pub fn power_to_weight_gradient(
         &self,
         constants: &Constants,
         design: &Design,
-    ) -> Option<[f64; 3]> {
-        self.gradient_kw.map(|g| constants.power_to_weight_gradient(self.value_kw, g, design))
+    ) -> Option<DesignVector> {
+        self.gradient_kw.map(|g| constants.power_to_weight_gradient(self.value_kw, &g, design))
     }
 }
 

@@ -9,12 +9,13 @@ use clarabel::solver::{DefaultSolver, IPSolver};
 use super::layout::Program;
 use super::{RelaxError, RelaxMode, RelaxSettings, RelaxSolution, classify_status};
 use crate::cells::{Cells, SpeedGrid};
-use crate::model::{Constants, Design};
+use crate::model::{Constants, Design, DesignVector};
 
 /// The relaxation of one speed grid: sparsity structure built once, solved per design.
 ///
 /// ```
-/// use octcd::{cells::{Cells, SpeedGrid}, currents::CurrentField, model::Constants, plan};
+/// use octcd::{cells::{Cells, SpeedGrid}, currents::CurrentField, plan};
+/// use octcd::model::{Constants, DesignVar};
 /// use octcd::plan::Planner;
 /// use octcd::relax::{RelaxSettings, Relaxation};
 ///
@@ -24,7 +25,7 @@ use crate::model::{Constants, Design};
 /// let design = constants.base_design();
 /// let bound = relaxation.bound(&design).unwrap();
 /// let smoothed = relaxation.smoothed(&design).unwrap();
-/// let [d_kw_per_m, _pg, _nu] = smoothed.gradient_kw.unwrap();
+/// let d_kw_per_m = smoothed.gradient_kw.unwrap()[DesignVar::RotorDiameter.index()];
 /// assert!(d_kw_per_m > 0.0, "a larger rotor harvests more");
 ///
 /// let cells = Cells::new(&grid, &constants, &design);
@@ -230,19 +231,22 @@ impl Relaxation {
     }
 }
 
-/// d smoothed_kw / d(d, Pg, nu) from the optimal weights and duals (docs/relaxation.md,
-/// Gradient).
+/// d smoothed_kw / d(design) from the optimal weights and duals (docs/relaxation.md,
+/// Gradient): the value is -(q·x) at the optimum, so by the envelope theorem its gradient is
+/// -(dq·x) + z·db over the design-dependent entries: q_w = -g/K, the cells' upper rows b = u,
+/// and the steps' fill rows b_hi = B_hi - B0, b_lo = B0 - B_lo.
 fn gradient(
     program: &Program,
     design: &Design,
     cells: &Cells<'_>,
     x: &[f64],
     z: &[f64],
-) -> [f64; 3] {
+) -> DesignVector {
     let l = program.layout;
-    let c = &program.constants;
     let k_inv = 1.0 / l.steps as f64;
-    let mut grad = [0.0; 3];
+    let model = program.smooth_model(design);
+    let (_, (dfill_lo, dfill_hi)) = model.fill_bounds();
+    let mut grad = DesignVector::zeros();
     for k in 0..l.steps {
         let inside = cells.in_envelope[k];
         if !inside {
@@ -250,14 +254,10 @@ fn gradient(
         }
         for j in 0..l.depths {
             let cell = k * l.depths + j;
-            let s = program.smooth_cell(design, inside, cell);
-            grad[0] += x[cell] * s.dg_dd * k_inv;
-            grad[1] += x[cell] * s.dg_dpg * k_inv;
-            grad[2] += z[l.row_upper(cell)] * s.du_dnu;
+            let s = Program::smooth_cell(&model, cells, inside, cell);
+            grad += s.dg_kw * (x[cell] * k_inv) + s.du * z[l.row_upper(cell)];
         }
-        // b_hi = B_max nu/nu_b - B0, b_lo = B0 - B_min nu/nu_b.
-        grad[2] += z[l.row_fill_hi(k)] * c.max_fill_fraction / c.base_tank_volume_m3;
-        grad[2] -= z[l.row_fill_lo(k)] * c.min_fill_fraction / c.base_tank_volume_m3;
+        grad += dfill_hi * z[l.row_fill_hi(k)] - dfill_lo * z[l.row_fill_lo(k)];
     }
     grad
 }

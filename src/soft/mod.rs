@@ -26,7 +26,7 @@ mod passes;
 use serde::{Deserialize, Serialize};
 
 use crate::cells::Cells;
-use crate::model::{Constants, InvalidSetting};
+use crate::model::{Constants, DesignVector, InvalidSetting};
 use crate::plan::{DpPlanner, PlanError, Planner};
 use cell_model::CellModel;
 use passes::{FactorCache, Pass, Workspace, log_sum_exp, max, structure};
@@ -93,8 +93,8 @@ impl SoftSettings {
 pub struct SoftSolution {
     /// The soft value S, kW.
     pub value_kw: f64,
-    /// dS/d(d, Pg, nu) in kW/m, kW/kW, kW/m³ (envelope theorem, from the cell marginals).
-    pub gradient_kw: [f64; 3],
+    /// dS/d(design), kW per unit of each component (envelope theorem, from the cell marginals).
+    pub gradient_kw: DesignVector,
     /// Step transitions computed by the log kernel (slew-masked, or beyond the factored
     /// kernel's range).
     pub log_kernel_steps: usize,
@@ -104,13 +104,13 @@ pub struct SoftSolution {
 }
 
 impl SoftSolution {
-    /// Gradient of S / m_t(design) in kW/kg per (m, kW, m³), by the quotient rule.
+    /// Gradient of S / m_t(design) in kW/kg per unit of each component, by the quotient rule.
     pub fn power_to_weight_gradient(
         &self,
         constants: &Constants,
         design: &crate::model::Design,
-    ) -> [f64; 3] {
-        constants.power_to_weight_gradient(self.value_kw, self.gradient_kw, design)
+    ) -> DesignVector {
+        constants.power_to_weight_gradient(self.value_kw, &self.gradient_kw, design)
     }
 }
 
@@ -210,7 +210,7 @@ impl SoftDp {
         let value_kw = gamma * (log_shift + tail) / steps as f64;
 
         // Marginals, step by step, and the envelope-theorem gradient.
-        let mut gradient_kw = [0.0; 3];
+        let mut gradient_kw = DesignVector::zeros();
         let p = &mut w.scratch[0][..n];
         for k in 0..steps {
             if !cells.in_envelope[k] {
@@ -232,21 +232,19 @@ impl SoftDp {
                 let top = max(p);
                 p.iter_mut().for_each(|pj| *pj = (*pj - top).exp());
             }
-            let mut step = [0.0; 4];
+            // The step's marginal mass, and its weighted sums of dg and d ln u.
+            let (mut mass, mut dg, mut dlnu) = (0.0, DesignVector::zeros(), DesignVector::zeros());
             for (j, &pj) in p.iter().enumerate() {
                 if pj > 0.0 {
                     let t = model.terms(true, row + j);
-                    step[0] += pj;
-                    step[1] += pj * t.dg_dd;
-                    step[2] += pj * t.dg_dpg;
-                    step[3] += pj * t.dlnu_dnu;
+                    mass += pj;
+                    dg += t.dg_kw * pj;
+                    dlnu += t.dlnu * pj;
                 }
             }
-            gradient_kw[0] += step[1] / step[0];
-            gradient_kw[1] += step[2] / step[0];
-            gradient_kw[2] += gamma * step[3] / step[0];
+            gradient_kw += dg / mass + dlnu * gamma / mass;
         }
-        let gradient_kw = gradient_kw.map(|g| g / steps as f64);
+        let gradient_kw = gradient_kw / steps as f64;
         for x in gradient_kw.iter().chain([&value_kw]) {
             if !x.is_finite() {
                 return Err(SoftError::NotFinite(*x));

@@ -3,7 +3,7 @@
 
 use super::CertifyError;
 use crate::cells::{Cells, SpeedGrid};
-use crate::model::{Constants, Design, InvalidSetting};
+use crate::model::{Constants, Design, DesignBox, InvalidSetting};
 
 /// How much each cell's interval of tank ratios is shrunk (relative) before the coverage test,
 /// so that rounding cannot hide a step that some nu leaves out of the envelope.
@@ -144,12 +144,12 @@ impl<'g> BoxBound<'g> {
     pub fn power_bound_kw(&self, lower: &Design, upper: &Design, work: &mut BoundWork) -> f64 {
         let n = self.grid.depth_count();
         let c = &self.constants;
-        let d2 = upper.rotor_diameter_m * upper.rotor_diameter_m;
-        let cap_kw = upper.generator_rating_kw;
+        let d2 = upper.rotor_diameter_m() * upper.rotor_diameter_m();
+        let cap_kw = upper.generator_rating_kw();
         // The ratios as `Cells` computes them: each fill bound is monotone in nu even after
         // rounding, so the box's extremes are exactly these.
-        let ratio_lo = lower.tank_volume_m3 / c.base_tank_volume_m3;
-        let ratio_hi = upper.tank_volume_m3 / c.base_tank_volume_m3;
+        let ratio_lo = lower.tank_volume_m3() / c.base_tank_volume_m3;
+        let ratio_hi = upper.tank_volume_m3() / c.base_tank_volume_m3;
         let (fill_lo, fill_hi) = (c.min_fill_fraction * ratio_lo, c.max_fill_fraction * ratio_hi);
         let hd = self.hold_pump_kw_per_m_s;
         work.earn.resize(n, 0.0);
@@ -197,15 +197,12 @@ impl<'g> BoxBound<'g> {
         if self.steps == 0 { 0.0 } else { total / self.steps as f64 }
     }
 
-    /// The smallest and largest total mass over the box, kg: at corners, m_t being a sum of
-    /// monotone functions of one variable each (docs/model.md §3).
+    /// The smallest and largest total mass over the box, kg: at its 2ⁿ corners, m_t being a sum
+    /// of monotone functions of one variable each (docs/model.md §3).
     pub fn mass_range_kg(&self, lower: &Design, upper: &Design) -> (f64, f64) {
-        let (lo, hi) = (lower.to_array(), upper.to_array());
-        (0..8)
-            .map(|corner: usize| {
-                let x = std::array::from_fn(|i| if corner >> i & 1 == 0 { lo[i] } else { hi[i] });
-                self.constants.mass(&Design::from_array(x)).total_kg
-            })
+        DesignBox { lower: *lower, upper: *upper }
+            .corners()
+            .map(|x| self.constants.mass(&x).total_kg)
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), m| (l.min(m), h.max(m)))
     }
 
@@ -266,7 +263,7 @@ mod tests {
             candidates.retain(|nu| (nu_lo..=nu_hi).contains(nu));
             for k in 0..3 {
                 let out_somewhere = candidates.iter().any(|&nu| {
-                    let x = Design { tank_volume_m3: nu, ..c.base_design() };
+                    let x = c.base_design().with(crate::model::DesignVar::TankVolume, nu);
                     !Cells::new(&grid, &c, &x).in_envelope[k]
                 });
                 prop_assert_eq!(

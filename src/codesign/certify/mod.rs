@@ -82,7 +82,7 @@ pub use bound::{BoundWork, BoxBound};
 
 use super::{DesignSpace, ExactObjective, ExactPoint, VarSet};
 use crate::cells::SpeedGrid;
-use crate::model::{Constants, Design, InvalidSetting};
+use crate::model::{Constants, Design, DesignVar, InvalidSetting};
 use crate::plan::{Deadline, PlanError, PlannerKind};
 
 /// Settings of the branch and bound: a plain struct, validated once by [`certify`].
@@ -316,8 +316,8 @@ pub struct Certificate {
 
 /// An open box in the best-first queue: ordered by bound, then oldest first.
 struct OpenBox {
-    lower: [f64; 3],
-    upper: [f64; 3],
+    lower: Design,
+    upper: Design,
     bound: f64,
     id: usize,
 }
@@ -341,10 +341,8 @@ impl Ord for OpenBox {
 
 /// Checks the free variables' bounds and the held values.
 fn validate_space(space: &DesignSpace) -> Result<(), CertifyError> {
-    let base = space.base.to_array();
     for var in super::DesignVar::ALL {
-        let i = var.index();
-        let (lower, upper, base) = (space.lower[i], space.upper[i], base[i]);
+        let (lower, upper, base) = (space.lower[var], space.upper[var], space.base[var]);
         let bad = |reason| Err(CertifyError::Space { var: var.name(), lower, upper, base, reason });
         if !(base.is_finite() && base > 0.0) {
             return bad("the base must be a positive finite number");
@@ -362,11 +360,10 @@ fn validate_space(space: &DesignSpace) -> Result<(), CertifyError> {
 }
 
 /// The box of the whole design space: free variables over their bounds, held ones at base.
-fn full_box(space: &DesignSpace) -> ([f64; 3], [f64; 3]) {
-    let (mut lower, mut upper) = (space.base.to_array(), space.base.to_array());
-    for var in space.vars.vars() {
-        let i = var.index();
-        (lower[i], upper[i]) = (space.lower[i], space.upper[i]);
+fn full_box(space: &DesignSpace) -> (Design, Design) {
+    let (mut lower, mut upper) = (space.base, space.base);
+    for &var in space.vars.vars() {
+        (lower[var], upper[var]) = (space.lower[var], space.upper[var]);
     }
     (lower, upper)
 }
@@ -415,22 +412,19 @@ pub(crate) fn search(
     let bounder = BoxBound::new(grid, constants)?;
     validate_space(space)?;
     let (full_lower, full_upper) = full_box(space);
-    let (light_kg, _) =
-        bounder.mass_range_kg(&Design::from_array(full_lower), &Design::from_array(full_upper));
+    let (light_kg, _) = bounder.mass_range_kg(&full_lower, &full_upper);
     if light_kg.is_nan() || light_kg <= 0.0 {
         return Err(CertifyError::Mass { mass_kg: light_kg });
     }
     let designs = seeds.iter().chain(verified.iter().map(|p| &p.design));
     for (index, seed) in designs.enumerate() {
-        let x = seed.to_array();
         for var in super::DesignVar::ALL {
-            let i = var.index();
-            let (lower, upper) = (full_lower[i], full_upper[i]);
-            if !(lower <= x[i] && x[i] <= upper) {
+            let (lower, upper, value) = (full_lower[var], full_upper[var], seed[var]);
+            if !(lower <= value && value <= upper) {
                 return Err(CertifyError::SeedOutsideBox {
                     index,
                     var: var.name(),
-                    value: x[i],
+                    value,
                     lower,
                     upper,
                 });
@@ -446,19 +440,13 @@ pub(crate) fn search(
         let p = best.power_to_weight_kw_per_kg;
         p + eps * p.abs()
     };
-    let centre = |lower: &[f64; 3], upper: &[f64; 3]| {
-        Design::from_array(std::array::from_fn(|i| 0.5 * (lower[i] + upper[i])))
-    };
-    let widths: [f64; 3] = std::array::from_fn(|i| space.upper[i] - space.lower[i]);
-    let free: Vec<usize> = space.vars.vars().iter().map(|v| v.index()).collect();
+    let centre = |lower: &Design, upper: &Design| Design((lower.0 + upper.0) * 0.5);
+    let widths = space.upper.0 - space.lower.0;
+    let free: Vec<DesignVar> = space.vars.vars().to_vec();
 
     // The root: its bound, its centre and the seeds, in this order for ties.
     let mut work = BoundWork::default();
-    let root_bound = bounder.power_to_weight_bound(
-        &Design::from_array(full_lower),
-        &Design::from_array(full_upper),
-        &mut work,
-    );
+    let root_bound = bounder.power_to_weight_bound(&full_lower, &full_upper, &mut work);
     let mut candidates = vec![centre(&full_lower, &full_upper)];
     candidates.extend_from_slice(seeds);
     let evaluated: Vec<Result<ExactPoint, PlanError>> =
@@ -524,9 +512,9 @@ pub(crate) fn search(
             let axis = free
                 .iter()
                 .copied()
-                .fold((free[0], f64::NEG_INFINITY), |(arg, w), i| {
-                    let wi = (parent.upper[i] - parent.lower[i]) / widths[i];
-                    if wi > w { (i, wi) } else { (arg, w) }
+                .fold((free[0], f64::NEG_INFINITY), |(arg, w), var| {
+                    let wi = (parent.upper[var] - parent.lower[var]) / widths[var.index()];
+                    if wi > w { (var, wi) } else { (arg, w) }
                 })
                 .0;
             let mid = 0.5 * (parent.lower[axis] + parent.upper[axis]);
@@ -541,8 +529,7 @@ pub(crate) fn search(
         let results: Vec<(f64, Result<ExactPoint, PlanError>)> = children
             .par_iter()
             .map_init(BoundWork::default, |work, (lower, upper)| {
-                let (lo, hi) = (Design::from_array(*lower), Design::from_array(*upper));
-                let bound = bounder.power_to_weight_bound(&lo, &hi, work);
+                let bound = bounder.power_to_weight_bound(lower, upper, work);
                 (bound, objective.point(&centre(lower, upper)))
             })
             .collect();
@@ -558,12 +545,7 @@ pub(crate) fn search(
         for ((lower, upper), bound) in children.into_iter().zip(bounds) {
             if bound <= cut {
                 pruned_bound = pruned_bound.max(bound);
-                leaves.push(LeafBox {
-                    lower: Design::from_array(lower),
-                    upper: Design::from_array(upper),
-                    upper_bound_kw_per_kg: bound,
-                    open: false,
-                });
+                leaves.push(LeafBox { lower, upper, upper_bound_kw_per_kg: bound, open: false });
             } else {
                 open.push(OpenBox { lower, upper, bound, id: next_id });
             }
@@ -575,8 +557,8 @@ pub(crate) fn search(
     let upper_bound_kw_per_kg = upper_bound(&open, pruned_bound, &best);
     let cut = threshold(&best);
     leaves.extend(open.into_sorted_vec().into_iter().rev().map(|b| LeafBox {
-        lower: Design::from_array(b.lower),
-        upper: Design::from_array(b.upper),
+        lower: b.lower,
+        upper: b.upper,
         upper_bound_kw_per_kg: b.bound,
         open: b.bound > cut,
     }));
