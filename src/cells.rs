@@ -5,7 +5,7 @@
 //! flat per-step arrays so the planners' recursions touch nothing else.
 
 use crate::currents::CurrentField;
-use crate::model::{Constants, Design};
+use crate::model::{Constants, Design, DesignVector};
 
 /// Current speeds interpolated to the planning depth grid (docs/model.md §4).
 #[derive(Debug, Clone, PartialEq)]
@@ -122,6 +122,12 @@ pub struct Cells<'g> {
     pub slew_may_bind: Vec<bool>,
     /// P_HD per unit speed increase, kW/(m/s): zeta kappa1 / dt.
     pub hold_pump_kw_per_m_s: f64,
+    /// The design's fill fraction per speed change kappa1, s/m ([`Constants::fill_per_speed`]).
+    pub fill_per_speed_s_per_m: f64,
+    /// d kappa1 / d(design), s/m per unit of each component.
+    pub fill_per_speed_gradient: DesignVector,
+    /// d(hold_pump_kw_per_m_s) / d(design): zeta (d kappa1/d design) / dt.
+    pub hold_pump_gradient: DesignVector,
     /// P_CD of each move, kW, indexed `[to * depths + from]`: zeta kappa2 dz / dt when rising.
     pub change_pump_kw: Vec<f64>,
 }
@@ -133,6 +139,7 @@ impl<'g> Cells<'g> {
         let steps = grid.steps();
         let c = constants;
         let power_kw_per_v3 = c.rotor_power_per_speed_cubed_kw(design.rotor_diameter_m());
+        let (kappa1, dkappa1) = c.fill_per_speed(design);
         let (fill_lo, fill_hi) = c.fill_bounds(design.tank_volume_m3());
 
         let mut p_oct_kw = Vec::with_capacity(steps * n);
@@ -143,7 +150,7 @@ impl<'g> Cells<'g> {
             let v_row = &grid.speed_m_s[k * n..(k + 1) * n];
             let first = fill_fraction.len();
             for (&v, &z) in v_row.iter().zip(&grid.depths_m) {
-                let b = c.fill_fraction(v, z);
+                let b = c.fill_fraction_with(kappa1, v, z);
                 fill_fraction.push(b);
                 allowed.push(fill_lo <= b && b <= fill_hi);
                 p_oct_kw.push((power_kw_per_v3 * v * v * v).min(design.generator_rating_kw()));
@@ -198,7 +205,10 @@ impl<'g> Cells<'g> {
             in_envelope,
             fill_slew_limit,
             slew_may_bind,
-            hold_pump_kw_per_m_s: zeta * c.fill_per_speed_s_per_m / grid.dt_h,
+            hold_pump_kw_per_m_s: zeta * kappa1 / grid.dt_h,
+            fill_per_speed_s_per_m: kappa1,
+            fill_per_speed_gradient: dkappa1,
+            hold_pump_gradient: dkappa1 * (zeta / grid.dt_h),
             change_pump_kw,
         }
     }

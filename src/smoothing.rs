@@ -5,6 +5,7 @@
 //! outside a band of the given width; a width of 0 gives the hard function itself (min and the
 //! 0/1 mask), which is how the soft DP's exact limit is tested.
 
+use crate::cells::Cells;
 use crate::model::{Constants, Design, DesignVar, DesignVector};
 
 /// Quadratic-blend smooth minimum of `x` and `cap` with width `mu` >= 0, and its partial
@@ -84,6 +85,9 @@ pub struct SmoothCellModel {
     dfill_lo: DesignVector,
     dfill_hi: DesignVector,
     hard_lower: bool,
+    /// d kappa1 / d(design): a cell's fill fraction moves by it times (v - v_eq).
+    dkappa1: DesignVector,
+    nominal_speed_m_s: f64,
 }
 
 impl SmoothCellModel {
@@ -106,6 +110,8 @@ impl SmoothCellModel {
             dfill_lo,
             dfill_hi,
             hard_lower: c.min_fill_fraction == 0.0,
+            dkappa1: c.fill_per_speed(design).1,
+            nominal_speed_m_s: c.nominal_speed_m_s,
         }
     }
 
@@ -114,18 +120,19 @@ impl SmoothCellModel {
         ((self.fill_lo, self.fill_hi), (self.dfill_lo, self.dfill_hi))
     }
 
-    /// The smoothed data of a cell in the envelope with speed `speed_m_s` and fill fraction
-    /// `fill_fraction` (the design's, as [`crate::cells::Cells`] computes it).
+    /// The smoothed data of cell `cell` of `cells` (the cells of this model's design), in a
+    /// step in the envelope.
     #[inline]
-    pub fn cell(&self, speed_m_s: f64, fill_fraction: f64) -> SmoothCell {
-        let v = speed_m_s;
+    pub fn cell(&self, cells: &Cells<'_>, cell: usize) -> SmoothCell {
+        let v = cells.grid.speed_m_s[cell];
         let rotor_kw = self.rotor_kw_per_v3 * v * v * v;
         let (g_kw, dg_dx) =
             smooth_min(rotor_kw, self.generator_rating_kw, self.widths.generator_kw);
         let mut dg_kw = DesignVector::zeros();
         dg_kw[DesignVar::RotorDiameter.index()] = dg_dx * rotor_kw * self.two_over_d;
         dg_kw[DesignVar::GeneratorRating.index()] = 1.0 - dg_dx;
-        let b = fill_fraction;
+        let b = cells.fill_fraction[cell];
+        let db = self.dkappa1 * (v - self.nominal_speed_m_s);
         let (upper, dupper) = fill_ramp(self.fill_hi - b, self.widths.fill);
         let (lower, dlower) = if self.hard_lower {
             (if b >= self.fill_lo { 1.0 } else { 0.0 }, 0.0)
@@ -134,7 +141,7 @@ impl SmoothCellModel {
         };
         let u = upper * lower;
         let du = if u > 0.0 {
-            self.dfill_hi * (dupper * lower) - self.dfill_lo * (upper * dlower)
+            (self.dfill_hi - db) * (dupper * lower) + (db - self.dfill_lo) * (upper * dlower)
         } else {
             DesignVector::zeros()
         };

@@ -493,3 +493,35 @@ fn extreme_temperatures_stay_finite() {
         );
     }
 }
+
+/// When a design component moves the hold pump coefficient zeta kappa1/dt (the cable does,
+/// through kappa1), its gradient carries -(1/K) E[sum of speed rises] times the coefficient's
+/// derivative: checked against central differences of the soft value in the coefficient, on
+/// hourly data (factored kernel) and 15-minute data (slew mask, log kernel).
+#[test]
+fn the_hold_pump_term_equals_central_differences() {
+    let c = Constants::default();
+    for (steps, dt) in [(48, 1.0), (24, 0.25)] {
+        let base = default_window(steps, 9);
+        let g = SpeedGrid { dt_h: dt, ..base };
+        let s = SoftSettings::default();
+        let design = common::paper_design(&c, 21.0, 600.0, 20.0);
+        let cells = Cells::new(&g, &c, &design);
+        let at = |h: f64| {
+            let mut moved = cells.clone();
+            moved.hold_pump_kw_per_m_s = h;
+            soft(&moved, &c, &s).value_kw
+        };
+        let h0 = cells.hold_pump_kw_per_m_s;
+        let step = 1e-4 * h0;
+        let fd = (at(h0 + step) - at(h0 - step)) / (2.0 * step);
+        assert!(fd < 0.0, "pumping costs power");
+        // A unit derivative of the coefficient along d: the gradient's d component moves by
+        // exactly the term.
+        let mut marked = cells.clone();
+        marked.hold_pump_gradient[DesignVar::RotorDiameter.index()] = 1.0;
+        let d = DesignVar::RotorDiameter.index();
+        let term = soft(&marked, &c, &s).gradient_kw[d] - soft(&cells, &c, &s).gradient_kw[d];
+        assert!((term - fd).abs() <= 1e-6 + 1e-4 * fd.abs(), "dt {dt}: term {term} vs fd {fd}");
+    }
+}

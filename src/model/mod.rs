@@ -179,11 +179,27 @@ impl Constants {
     }
 
     /// Fill fraction B = B_eq + kappa1 (v - v_eq) + kappa2 (z - z_eq) needed to hold depth
-    /// `depth_m` in a current of `speed_m_s` (docs/model.md §5).
+    /// `depth_m` in a current of `speed_m_s` (docs/model.md §5), with the base kappa1.
     pub fn fill_fraction(&self, speed_m_s: f64, depth_m: f64) -> f64 {
+        self.fill_fraction_with(self.fill_per_speed_s_per_m, speed_m_s, depth_m)
+    }
+
+    /// The fill fraction of docs/model.md §5 with fill per speed change `kappa1` (s/m): the
+    /// design's, [`Constants::fill_per_speed`].
+    pub fn fill_fraction_with(&self, kappa1: f64, speed_m_s: f64, depth_m: f64) -> f64 {
         self.nominal_fill_fraction
-            + self.fill_per_speed_s_per_m * (speed_m_s - self.nominal_speed_m_s)
+            + kappa1 * (speed_m_s - self.nominal_speed_m_s)
             + self.fill_per_depth_per_m * (depth_m - self.nominal_depth_m)
+    }
+
+    /// The fill fraction per speed change kappa1 of `design`, s/m, and its gradient with
+    /// respect to the design (docs/model.md §5): the blow-down of the turbine, which the hull
+    /// and tanks of the paper's three components leave at the constant `fill_per_speed_s_per_m`.
+    /// The planners, the relaxation and the soft DP take kappa1 and its gradient from here, so a
+    /// component that changes the blow-down needs no code of its own there.
+    pub fn fill_per_speed(&self, design: &Design) -> (f64, DesignVector) {
+        let _ = design;
+        (self.fill_per_speed_s_per_m, DesignVector::zeros())
     }
 
     /// The fill-fraction bounds (B_min nu/nu_b, B_max nu/nu_b) of tanks of `tank_volume_m3`

@@ -83,11 +83,11 @@ pub(super) struct Program {
     pub(super) constants: Constants,
     pub(super) settings: RelaxSettings,
     pub(super) layout: Layout,
-    /// Per step: (min_j B_kj - 1, max_j B_kj + 1), the slack fill bounds of out-of-envelope steps.
-    pub(super) slack_fill_bounds: Vec<(f64, f64)>,
-    /// B0 = B_eq - kappa1 v_eq - kappa2 z_eq, so that Bbar = B0 + kappa1 vbar + kappa2 zbar.
-    pub(super) fill_offset: f64,
+    /// A with the constants' kappa1; [`Program::set_kappa`] sets a design's.
     pub(super) a: CscMatrix<f64>,
+    /// The entries of A that carry kappa1: the fill rows' and the hold pump rows' coefficients
+    /// of vbar.
+    pub(super) kappa_entries: Vec<KappaEntry>,
     pub(super) cones: Vec<SupportedConeT<f64>>,
 }
 
@@ -100,26 +100,7 @@ impl Program {
     ) -> Program {
         let (steps, depths) = (grid.steps(), grid.depth_count());
         let layout = Layout { steps, depths };
-        let c = constants;
-        let fill_fraction: Vec<f64> = grid
-            .speed_m_s
-            .iter()
-            .enumerate()
-            .map(|(cell, &v)| c.fill_fraction(v, grid.depths_m[cell % depths]))
-            .collect();
-        let slack_fill_bounds = fill_fraction
-            .chunks(depths)
-            .map(|row| {
-                let (lo, hi) =
-                    row.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &b| {
-                        (lo.min(b), hi.max(b))
-                    });
-                (lo - 1.0, hi + 1.0)
-            })
-            .collect();
-        // B0 = B(v = 0, z = 0), so that Bbar = B0 + kappa1 vbar + kappa2 zbar.
-        let fill_offset = c.fill_fraction(0.0, 0.0);
-        let a = constraint_matrix(&layout, grid, constants);
+        let (a, kappa_entries) = constraint_matrix(&layout, grid, constants);
         let cones = vec![
             SupportedConeT::ZeroConeT(layout.equalities()),
             SupportedConeT::NonnegativeConeT(layout.rows() - layout.equalities()),
@@ -129,9 +110,8 @@ impl Program {
             constants: constants.clone(),
             settings: settings.clone(),
             layout,
-            slack_fill_bounds,
-            fill_offset,
             a,
+            kappa_entries,
             cones,
         }
     }
@@ -176,7 +156,7 @@ impl Program {
             let zero = DesignVector::zeros();
             return SmoothCell { g_kw: 0.0, dg_kw: zero, u: 1.0, du: zero };
         }
-        let s = model.cell(cells.grid.speed_m_s[cell], cells.fill_fraction[cell]);
+        let s = model.cell(cells, cell);
         if s.u < INTERIOR_MARGIN {
             SmoothCell { u: INTERIOR_MARGIN, du: DesignVector::zeros(), ..s }
         } else {
@@ -184,7 +164,21 @@ impl Program {
         }
     }
 
-    /// Sets q and b for `design` (A and the cones never change).
+    /// Sets the entries of `a` that carry kappa1 to `kappa1` (the design's, s/m), with the
+    /// arithmetic of [`constraint_matrix`]; returns whether any value changed.
+    pub(super) fn set_kappa(&self, a: &mut CscMatrix<f64>, kappa1: f64) -> bool {
+        let hold = self.constants.pump_energy_full_change_kwh * kappa1 / self.grid.dt_h;
+        let mut changed = false;
+        for e in &self.kappa_entries {
+            let value = e.role.value(kappa1, hold);
+            changed |= a.nzval[e.nz].to_bits() != value.to_bits();
+            a.nzval[e.nz] = value;
+        }
+        changed
+    }
+
+    /// Sets q and b for `design` (the cones never change; A's kappa1 entries are set by
+    /// [`Program::set_kappa`]).
     pub(super) fn set_values(
         &self,
         design: &Design,
@@ -197,6 +191,8 @@ impl Program {
         let k_inv = 1.0 / l.steps as f64;
         let model = self.smooth_model(design);
         let ((fill_lo, fill_hi), _) = model.fill_bounds();
+        // B0 = B(v = 0, z = 0), so that Bbar = B0 + kappa1 vbar + kappa2 zbar.
+        let fill_offset = self.fill_offset(cells);
         for k in 0..l.steps {
             let inside = cells.in_envelope[k];
             for j in 0..l.depths {
@@ -216,29 +212,104 @@ impl Program {
                 q[cell] = -g_kw * k_inv;
                 b[l.row_upper(cell)] = u;
             }
-            let (lo, hi) = if inside { (fill_lo, fill_hi) } else { self.slack_fill_bounds[k] };
-            b[l.row_fill_hi(k)] = hi - self.fill_offset;
-            b[l.row_fill_lo(k)] = self.fill_offset - lo;
+            let (lo, hi) = if inside { (fill_lo, fill_hi) } else { slack_fill_bounds(cells, k) };
+            b[l.row_fill_hi(k)] = hi - fill_offset;
+            b[l.row_fill_lo(k)] = fill_offset - lo;
         }
         q[l.cells()..l.slacks()].fill(0.0);
         q[l.slacks()..].fill(k_inv);
     }
 }
 
+impl Program {
+    /// B0 = B(v = 0, z = 0) of the design of `cells`, so that Bbar = B0 + kappa1 vbar + kappa2
+    /// zbar.
+    pub(super) fn fill_offset(&self, cells: &Cells<'_>) -> f64 {
+        self.constants.fill_fraction_with(cells.fill_per_speed_s_per_m, 0.0, 0.0)
+    }
+
+    /// dB0 / d(design) = -v_eq d kappa1 / d(design).
+    pub(super) fn fill_offset_gradient(&self, cells: &Cells<'_>) -> DesignVector {
+        -cells.fill_per_speed_gradient * self.constants.nominal_speed_m_s
+    }
+}
+
+/// The slack fill bounds of an out-of-envelope step k: (min_j B_kj - 1, max_j B_kj + 1), which
+/// no mean fill fraction of the step can reach.
+fn slack_fill_bounds(cells: &Cells<'_>, k: usize) -> (f64, f64) {
+    let n = cells.depth_count();
+    let (lo, hi) = cells.fill_fraction[k * n..(k + 1) * n]
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &b| (lo.min(b), hi.max(b)));
+    (lo - 1.0, hi + 1.0)
+}
+
+/// What an entry of A that carries kappa1 is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum KappaRole {
+    /// kappa1 in the upper fill row of its step.
+    FillHigh,
+    /// -kappa1 in the lower fill row.
+    FillLow,
+    /// zeta kappa1 / dt in the hold pump row of the move into the step.
+    HoldInto,
+    /// -zeta kappa1 / dt in the hold pump row of the move out of the step.
+    HoldOut,
+}
+
+impl KappaRole {
+    /// The entry's value at `kappa1`, with `hold` = zeta kappa1 / dt computed once.
+    fn value(self, kappa1: f64, hold: f64) -> f64 {
+        match self {
+            KappaRole::FillHigh => kappa1,
+            KappaRole::FillLow => -kappa1,
+            KappaRole::HoldInto => hold,
+            KappaRole::HoldOut => -hold,
+        }
+    }
+
+    /// d value / d kappa1, with `hold_per_kappa` = zeta / dt.
+    pub(super) fn per_kappa(self, hold_per_kappa: f64) -> f64 {
+        match self {
+            KappaRole::FillHigh => 1.0,
+            KappaRole::FillLow => -1.0,
+            KappaRole::HoldInto => hold_per_kappa,
+            KappaRole::HoldOut => -hold_per_kappa,
+        }
+    }
+}
+
+/// An entry of A that carries kappa1: where it is in A's values, its row and column, its role.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct KappaEntry {
+    pub(super) nz: usize,
+    pub(super) row: usize,
+    pub(super) col: usize,
+    pub(super) role: KappaRole,
+}
+
 /// A, column by column (docs/relaxation.md, Sparse form); rows within a column are increasing.
-fn constraint_matrix(l: &Layout, grid: &SpeedGrid, c: &Constants) -> CscMatrix<f64> {
+/// Also returns the entries that carry kappa1 (the constants' here).
+fn constraint_matrix(
+    l: &Layout,
+    grid: &SpeedGrid,
+    c: &Constants,
+) -> (CscMatrix<f64>, Vec<KappaEntry>) {
     let nvar = l.variables();
     let nnz = 5 * l.cells() + 2 * (3 * l.steps + 2 * l.moves()) + 4 * l.moves();
     let mut colptr = Vec::with_capacity(nvar + 1);
     let mut rowval = Vec::with_capacity(nnz);
     let mut nzval = Vec::with_capacity(nnz);
     colptr.push(0);
+    // Appends a column and returns the index of its first entry in A's values.
     let mut column = |entries: &[(usize, f64)]| {
+        let first = rowval.len();
         for &(row, value) in entries {
             rowval.push(row);
             nzval.push(value);
         }
         colptr.push(rowval.len());
+        first
     };
     for k in 0..l.steps {
         for (j, &z) in grid.depths_m.iter().enumerate() {
@@ -262,20 +333,34 @@ fn constraint_matrix(l: &Layout, grid: &SpeedGrid, c: &Constants) -> CscMatrix<f
         (Layout::row_vbar, Layout::row_hold, c.fill_per_speed_s_per_m, hold_kw_per_m_s),
         (Layout::row_zbar, Layout::row_change, c.fill_per_depth_per_m, change_kw_per_m),
     ];
-    for (definition_row, pump_row, fill_coeff, pump_coeff) in means {
+    let mut kappa_entries = Vec::with_capacity(4 * l.steps);
+    for (mean, (definition_row, pump_row, fill_coeff, pump_coeff)) in means.into_iter().enumerate()
+    {
         for k in 0..l.steps {
             let mut entries = vec![
                 (definition_row(l, k), -1.0),
                 (l.row_fill_hi(k), fill_coeff),
                 (l.row_fill_lo(k), -fill_coeff),
             ];
+            let mut roles = vec![None, Some(KappaRole::FillHigh), Some(KappaRole::FillLow)];
             if k >= 1 {
                 entries.push((pump_row(l, k), pump_coeff));
+                roles.push(Some(KappaRole::HoldInto));
             }
             if k + 1 < l.steps {
                 entries.push((pump_row(l, k + 1), -pump_coeff));
+                roles.push(Some(KappaRole::HoldOut));
             }
-            column(&entries);
+            let first = column(&entries);
+            // The vbar columns (the first of the two means) carry kappa1.
+            if mean == 0 {
+                let col = l.cells() + k;
+                for (i, (&(row, _), role)) in entries.iter().zip(&roles).enumerate() {
+                    if let Some(role) = *role {
+                        kappa_entries.push(KappaEntry { nz: first + i, row, col, role });
+                    }
+                }
+            }
         }
     }
     for k in 1..l.steps {
@@ -284,5 +369,5 @@ fn constraint_matrix(l: &Layout, grid: &SpeedGrid, c: &Constants) -> CscMatrix<f
     for k in 1..l.steps {
         column(&[(l.row_change(k), -1.0), (l.row_change_sign(k), -1.0)]);
     }
-    CscMatrix::new(l.rows(), nvar, colptr, rowval, nzval)
+    (CscMatrix::new(l.rows(), nvar, colptr, rowval, nzval), kappa_entries)
 }

@@ -38,6 +38,8 @@ pub struct Relaxation {
     program: Program,
     /// P with the w-block diagonal; its values are set when a solver is built.
     p: CscMatrix<f64>,
+    /// A with the kappa1 of the last design solved ([`Program::set_kappa`]).
+    a: CscMatrix<f64>,
     q: Vec<f64>,
     b: Vec<f64>,
     bound_solver: Option<DefaultSolver<f64>>,
@@ -102,6 +104,7 @@ impl Relaxation {
         let program = Program::new(grid, constants, settings);
         Ok(Relaxation {
             p: program.penalty_pattern(),
+            a: program.a.clone(),
             q: vec![0.0; program.layout.variables()],
             b: program.initial_b(),
             program,
@@ -161,6 +164,7 @@ impl Relaxation {
         let program = &self.program;
         let cells = Cells::new(&program.grid, &program.constants, design);
         program.set_values(design, &cells, mode, &mut self.q, &mut self.b);
+        let a_changed = program.set_kappa(&mut self.a, cells.fill_per_speed_s_per_m);
         let l = program.layout;
         let settings = &program.settings;
         let penalty = match mode {
@@ -177,6 +181,9 @@ impl Relaxation {
             Some(solver) if settings.reuse_solver => {
                 solver.update_q(&self.q).map_err(|e| solver_error(&e))?;
                 solver.update_b(&self.b).map_err(|e| solver_error(&e))?;
+                if a_changed {
+                    solver.update_A(&self.a).map_err(|e| solver_error(&e))?;
+                }
                 solver
             }
             _ => {
@@ -184,7 +191,7 @@ impl Relaxation {
                 let solver = DefaultSolver::new(
                     &self.p,
                     &self.q,
-                    &program.a,
+                    &self.a,
                     &self.b,
                     &program.cones,
                     settings.solver_settings(),
@@ -233,8 +240,9 @@ impl Relaxation {
 
 /// d smoothed_kw / d(design) from the optimal weights and duals (docs/relaxation.md,
 /// Gradient): the value is -(q·x) at the optimum, so by the envelope theorem its gradient is
-/// -(dq·x) + z·db over the design-dependent entries: q_w = -g/K, the cells' upper rows b = u,
-/// and the steps' fill rows b_hi = B_hi - B0, b_lo = B0 - B_lo.
+/// -(dq·x) - z·(dA x) + z·db over the design-dependent entries: q_w = -g/K, the cells' upper
+/// rows b = u, the steps' fill rows b_hi = B_hi - B0, b_lo = B0 - B_lo, and the entries of A
+/// that carry kappa1 (when the design moves it).
 fn gradient(
     program: &Program,
     design: &Design,
@@ -246,6 +254,8 @@ fn gradient(
     let k_inv = 1.0 / l.steps as f64;
     let model = program.smooth_model(design);
     let (_, (dfill_lo, dfill_hi)) = model.fill_bounds();
+    let moves_kappa = cells.fill_per_speed_gradient != DesignVector::zeros();
+    let dfill_offset = program.fill_offset_gradient(cells);
     let mut grad = DesignVector::zeros();
     for k in 0..l.steps {
         let inside = cells.in_envelope[k];
@@ -258,6 +268,18 @@ fn gradient(
             grad += s.dg_kw * (x[cell] * k_inv) + s.du * z[l.row_upper(cell)];
         }
         grad += dfill_hi * z[l.row_fill_hi(k)] - dfill_lo * z[l.row_fill_lo(k)];
+        if moves_kappa {
+            grad += dfill_offset * (z[l.row_fill_lo(k)] - z[l.row_fill_hi(k)]);
+        }
+    }
+    if moves_kappa {
+        let hold_per_kappa = program.constants.pump_energy_full_change_kwh / program.grid.dt_h;
+        let za_x: f64 = program
+            .kappa_entries
+            .iter()
+            .map(|e| z[e.row] * x[e.col] * e.role.per_kappa(hold_per_kappa))
+            .sum();
+        grad -= cells.fill_per_speed_gradient * za_x;
     }
     grad
 }

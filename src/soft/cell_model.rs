@@ -47,7 +47,7 @@ impl<'c, 'g> CellModel<'c, 'g> {
         if !in_envelope {
             return CellTerms { log_weight: 0.0, dg_kw: zero, dlnu: zero };
         }
-        let s = self.model.cell(self.cells.grid.speed_m_s[cell], self.cells.fill_fraction[cell]);
+        let s = self.model.cell(self.cells, cell);
         if s.u <= 0.0 {
             return CellTerms { log_weight: f64::NEG_INFINITY, dg_kw: zero, dlnu: zero };
         }

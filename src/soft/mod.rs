@@ -244,6 +244,13 @@ impl SoftDp {
             }
             gradient_kw += dg / mass + dlnu * gamma / mass;
         }
+        // The moves' costs depend on the design through the hold pump coefficient zeta kappa1/dt
+        // when a component moves kappa1 (docs/model.md §5): their term is
+        // -(d coefficient/d design) E[sum of speed rises].
+        if cells.hold_pump_gradient != DesignVector::zeros() {
+            let rise = pass.expected_rise(&w.forward, &w.backward, &mut w.scratch[0]);
+            gradient_kw -= cells.hold_pump_gradient * rise;
+        }
         let gradient_kw = gradient_kw / steps as f64;
         for x in gradient_kw.iter().chain([&value_kw]) {
             if !x.is_finite() {

@@ -349,6 +349,58 @@ impl Pass<'_, '_> {
     }
 }
 
+impl Pass<'_, '_> {
+    /// E[sum over moves of max(v_to - v_from, 0)] under the soft DP's path distribution, m/s:
+    /// the expected speed increases that the hold pump P_HD pays for, from the pair marginals
+    /// forward x own weight x move weight x own weight x backward of each transition (log
+    /// space). dS/dx of the hold pump coefficient is -1/K times this (docs/model.md §7.2).
+    pub(super) fn expected_rise(
+        &self,
+        forward: &[f64],
+        backward: &[f64],
+        scratch: &mut [f64],
+    ) -> f64 {
+        let cells = self.cells;
+        let n = cells.depth_count();
+        let speed = &cells.grid.speed_m_s;
+        let (from, into) = scratch.split_at_mut(n);
+        let log = |x: f64, scaled: bool| if scaled { x.ln() } else { x };
+        let mut total = 0.0;
+        for k in 1..cells.steps {
+            let (fs, bs) = (self.forward_scaled(k - 1), self.backward_scaled(k));
+            for (c, f) in ((k - 1) * n..k * n).zip(from.iter_mut()) {
+                *f = log(forward[c], fs) + self.weight[c];
+            }
+            for (c, t) in (k * n..(k + 1) * n).zip(into.iter_mut()) {
+                *t = log(backward[c], bs) + self.weight[c];
+            }
+            let mut top = f64::NEG_INFINITY;
+            for (i, &a) in from.iter().enumerate() {
+                for (j, &b) in into.iter().enumerate() {
+                    if a > f64::NEG_INFINITY && b > f64::NEG_INFINITY && self.permitted(k, i, j) {
+                        top = top.max(a + b - self.cost(k, i, j));
+                    }
+                }
+            }
+            if top == f64::NEG_INFINITY {
+                continue;
+            }
+            let (mut mass, mut rise) = (0.0, 0.0);
+            for (i, &a) in from.iter().enumerate() {
+                for (j, &b) in into.iter().enumerate() {
+                    if a > f64::NEG_INFINITY && b > f64::NEG_INFINITY && self.permitted(k, i, j) {
+                        let p = (a + b - self.cost(k, i, j) - top).exp();
+                        mass += p;
+                        rise += p * (speed[k * n + j] - speed[(k - 1) * n + i]).max(0.0);
+                    }
+                }
+            }
+            total += rise / mass;
+        }
+        total
+    }
+}
+
 /// sum_i weights_i min(factor scaled_i, plain_i): the factored kernel's sum over one cell's
 /// moves (module docs), with scaled_i = plain_i F_i, so min(factor scaled_i, plain_i) =
 /// plain_i min(1, E F_i). Four partial sums, so the loop vectorizes.
