@@ -70,7 +70,7 @@ fn exact_dp(g: &SpeedGrid, c: &Constants, x: &Design) -> (f64, f64) {
 }
 
 fn assert_covers(g: &SpeedGrid, c: &Constants, lower: &Design, upper: &Design, xs: &[Design]) {
-    let bound = BoxBound::new(g, c).unwrap();
+    let bound = BoxBound::new(g, c, &c.design_box()).unwrap();
     let mut work = BoundWork::default();
     let bound_kw = bound.power_bound_kw(lower, upper, &mut work);
     let bound_ratio = bound.power_to_weight_bound(lower, upper, &mut work);
@@ -118,7 +118,7 @@ proptest! {
     ) {
         let c = constants_with(fills);
         let (lower, upper) = design_box(&c, &a, &b);
-        let bound = BoxBound::new(&g, &c).unwrap();
+        let bound = BoxBound::new(&g, &c, &c.design_box()).unwrap();
         let mut work = BoundWork::default();
         let axis = DesignVar::ALL[axis];
         let (mut mid_hi, mut mid_lo) = (upper, lower);

@@ -39,8 +39,13 @@ pub struct BoxBound<'g> {
 
 impl<'g> BoxBound<'g> {
     /// Precomputes the bound on `grid` under `constants` (which must validate and have
-    /// B_min >= 0).
-    pub fn new(grid: &'g SpeedGrid, constants: &Constants) -> Result<BoxBound<'g>, CertifyError> {
+    /// B_min >= 0) for boxes inside `search` (the box a certificate searches: it decides
+    /// [`BoxBound::slew_limit_may_bind`]).
+    pub fn new(
+        grid: &'g SpeedGrid,
+        constants: &Constants,
+        search: &DesignBox,
+    ) -> Result<BoxBound<'g>, CertifyError> {
         constants.validate()?;
         if constants.min_fill_fraction < 0.0 {
             return Err(InvalidSetting {
@@ -101,16 +106,25 @@ impl<'g> BoxBound<'g> {
         }
         cover_start.push(cover.len());
 
-        let limit = c.fill_slew_limit(grid.dt_h);
-        let ranges: Vec<(f64, f64)> = fill_fraction
-            .chunks_exact(n)
-            .map(|row| {
-                row.iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &b| (l.min(b), h.max(b)))
-            })
-            .collect();
-        let slew_limit_may_bind =
-            ranges.windows(2).any(|w| (w[1].1 - w[0].0).max(w[0].1 - w[1].0) > limit);
+        // Each fill-fraction difference between two cells is linear in kappa1, so the largest
+        // over the search box's kappa1 range is at one of its ends (kappa1 is linear in each
+        // component, so its ends are at corners of the box).
+        let kappas = search.corners().map(|x| c.fill_per_speed(&x).0);
+        let (kappa_lo, kappa_hi) =
+            kappas.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), k| (l.min(k), h.max(k)));
+        let slew_limit_may_bind = [kappa_lo, kappa_hi].into_iter().any(|kappa1| {
+            if kappa1 == c.fill_per_speed_s_per_m {
+                slew_may_bind(&fill_fraction, n, c.fill_slew_limit(grid.dt_h))
+            } else {
+                let fills: Vec<f64> = grid
+                    .speed_m_s
+                    .iter()
+                    .enumerate()
+                    .map(|(cell, &v)| c.fill_fraction_with(kappa1, v, grid.depths_m[cell % n]))
+                    .collect();
+                slew_may_bind(&fills, n, c.fill_slew_limit(grid.dt_h))
+            }
+        });
 
         Ok(BoxBound {
             grid,
@@ -127,7 +141,7 @@ impl<'g> BoxBound<'g> {
     }
 
     /// Whether some move between two cells anywhere on the grid breaks the slew limit, for any
-    /// design. When not, no path ever uses a slew override and the bound covers MPC everywhere.
+    /// design of the search box. When not, no path ever uses a slew override and the bound covers MPC everywhere.
     pub fn slew_limit_may_bind(&self) -> bool {
         self.slew_limit_may_bind
     }
@@ -223,6 +237,18 @@ impl<'g> BoxBound<'g> {
     }
 }
 
+/// Whether some move between two cells of consecutive steps changes the fill fraction by more
+/// than `limit`: `fills` row-major with rows of `n`.
+fn slew_may_bind(fills: &[f64], n: usize, limit: f64) -> bool {
+    let ranges: Vec<(f64, f64)> = fills
+        .chunks_exact(n)
+        .map(|row| {
+            row.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &b| (l.min(b), h.max(b)))
+        })
+        .collect();
+    ranges.windows(2).any(|w| (w[1].1 - w[0].0).max(w[0].1 - w[1].0) > limit)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -251,7 +277,7 @@ mod tests {
                 dt_h: 1.0,
                 speed_m_s: speeds,
             };
-            let bound = BoxBound::new(&grid, &c).unwrap();
+            let bound = BoxBound::new(&grid, &c, &c.design_box()).unwrap();
             let nu_b = c.base_tank_volume_m3;
             let (nu_lo, nu_hi) = (a.min(b) * nu_b, a.max(b) * nu_b);
             let mut candidates = vec![nu_lo, nu_hi];

@@ -82,7 +82,7 @@ pub use bound::{BoundWork, BoxBound};
 
 use super::{DesignSpace, ExactObjective, ExactPoint, VarSet};
 use crate::cells::SpeedGrid;
-use crate::model::{Constants, Design, DesignVar, InvalidSetting};
+use crate::model::{Constants, Design, DesignBox, DesignVar, InvalidSetting};
 use crate::plan::{Deadline, PlanError, PlannerKind};
 
 /// Settings of the branch and bound: a plain struct, validated once by [`certify`].
@@ -409,9 +409,10 @@ pub(crate) fn search(
         }
         .into());
     }
-    let bounder = BoxBound::new(grid, constants)?;
     validate_space(space)?;
     let (full_lower, full_upper) = full_box(space);
+    let bounder =
+        BoxBound::new(grid, constants, &DesignBox { lower: full_lower, upper: full_upper })?;
     let (light_kg, _) = bounder.mass_range_kg(&full_lower, &full_upper);
     if light_kg.is_nan() || light_kg <= 0.0 {
         return Err(CertifyError::Mass { mass_kg: light_kg });
