@@ -17,7 +17,7 @@ fn branch_and_bound(c: &mut Criterion) {
     let default = SpeedGrid::new(&CurrentField::embedded_default(), &constants, 17).unwrap();
     let field = generate(&SynthSettings { days: 10.0, ..Default::default() }).unwrap();
     let record = SpeedGrid::new(&field, &constants, 17).unwrap();
-    let space = DesignSpace::new(&constants, VarSet::all());
+    let space = DesignSpace::new(&constants, VarSet::paper());
     let settings = CertifySettings::default();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     let mpc = PlannerKind::Mpc { horizon_steps: 2 };

@@ -22,7 +22,7 @@ fn outer(c: &mut Criterion) {
     let default = SpeedGrid::new(&CurrentField::embedded_default(), &constants, 17).unwrap();
     let year_field = generate(&SynthSettings { days: 365.0, ..Default::default() }).unwrap();
     let year = SpeedGrid::new(&year_field, &constants, 17).unwrap();
-    let space = DesignSpace::new(&constants, VarSet::all());
+    let space = DesignSpace::new(&constants, VarSet::paper());
     let settings = OptimizeSettings::default();
     let mpc = PlannerKind::Mpc { horizon_steps: 2 };
     let pool = |threads| rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();

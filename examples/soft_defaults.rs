@@ -43,7 +43,7 @@ fn main() {
         (10.0, 5.0, 0.1),
         (10.0, 10.0, 0.05),
     ];
-    let space = DesignSpace::new(&c, VarSet::all());
+    let space = DesignSpace::new(&c, VarSet::paper());
     let mpc = PlannerKind::Mpc { horizon_steps: 2 };
     let optimize = OptimizeSettings::default();
     println!("data       gamma   mu    tau   gap (%)  before polish (%)  inner solves (soft)");

@@ -197,10 +197,10 @@ pub fn run_study(
     }
     let mut all_variables = Vec::new();
     for (method, surrogate) in COMPARED {
-        all_variables.push(optimize(&VarSet::all(), method, surrogate)?);
+        all_variables.push(optimize(&VarSet::paper(), method, surrogate)?);
     }
 
-    let space = DesignSpace::new(constants, VarSet::all());
+    let space = DesignSpace::new(constants, VarSet::paper());
     let objective = ExactObjective::new(grid, constants, &space, config.planner);
     fn best_of(runs: &[MethodRun]) -> Option<&MethodRun> {
         runs.iter().fold(None::<&MethodRun>, |best, r| match best {

@@ -354,7 +354,7 @@ fn seeds_join_the_incumbent() {
 fn progress_hook_sees_the_history() {
     let c = Constants::default();
     let g = small_grid(&c);
-    let space = DesignSpace::new(&c, VarSet::all());
+    let space = DesignSpace::new(&c, VarSet::paper());
     let mut seen = Vec::new();
     let r = certify(&g, &c, &space, PlannerKind::Dp, &[], &CertifySettings::default(), &mut |p| {
         seen.push((p.boxes, p.upper_bound_kw_per_kg, p.best_power_to_weight_kw_per_kg))
@@ -373,7 +373,7 @@ fn progress_hook_sees_the_history() {
 fn bad_settings_and_inputs_are_errors_naming_them() {
     let c = Constants::default();
     let g = small_grid(&c);
-    let space = DesignSpace::new(&c, VarSet::all());
+    let space = DesignSpace::new(&c, VarSet::paper());
     let go =
         |c: &Constants, space: &DesignSpace, planner, seeds: &[Design], s: &CertifySettings| {
             certify(&g, c, space, planner, seeds, s, &mut |_| {}).unwrap_err()

@@ -199,7 +199,7 @@ fn default_record_reproduces_the_published_outcomes() {
         lower: base.with(DesignVar::RotorDiameter, 2.0),
         ..DesignSpace::new(&c, "d".parse().unwrap())
     };
-    let all_space = DesignSpace::new(&c, VarSet::all());
+    let all_space = DesignSpace::new(&c, VarSet::paper());
     let exact = |space| ExactObjective::new(&grid, &c, space, mpc);
     let (rotor, all) = (exact(&rotor_space), exact(&all_space));
 
