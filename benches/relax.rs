@@ -7,7 +7,7 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use octcd::cells::SpeedGrid;
-use octcd::model::{Constants, Design};
+use octcd::model::{Constants, Design, DesignVar};
 use octcd::relax::{DirectSolveMethod, RelaxMode, RelaxSettings, Relaxation};
 use octcd::synth::{SynthSettings, generate};
 use std::hint::black_box;
@@ -19,12 +19,15 @@ fn grid(days: f64, depths: usize) -> SpeedGrid {
 }
 
 /// Designs spread over the box, small tanks and generators included (so the caps and the
-/// upper fill bound act).
+/// upper fill bound act); any other variable at base.
 fn designs() -> Vec<Design> {
+    let base = Constants::default().base_design();
     (0..8)
         .map(|i| {
             let f = 0.7 + 0.05 * i as f64;
-            Design::from_array([20.0 * f, 700.0 * (1.1 - 0.05 * i as f64), 31.215 * f])
+            base.with(DesignVar::RotorDiameter, 20.0 * f)
+                .with(DesignVar::GeneratorRating, 700.0 * (1.1 - 0.05 * i as f64))
+                .with(DesignVar::TankVolume, 31.215 * f)
         })
         .collect()
 }

@@ -431,12 +431,12 @@ fn bad_settings_and_inputs_are_errors_naming_them() {
     ));
 
     let flat = DesignSpace {
-        lower: Design::from_array([20.0, 70.0, 3.0]),
-        upper: Design::from_array([20.0, 770.0, 34.0]),
+        lower: common::paper(&c, [20.0, 70.0, 3.0]),
+        upper: common::paper(&c, [20.0, 770.0, 34.0]),
         ..space.clone()
     };
     assert!(matches!(go(&c, &flat, dp, &[], &d), CertifyError::Space { var: "d", .. }));
-    let zero = DesignSpace { lower: Design::from_array([0.0, 70.0, 3.0]), ..space.clone() };
+    let zero = DesignSpace { lower: common::paper(&c, [0.0, 70.0, 3.0]), ..space.clone() };
     assert!(matches!(go(&c, &zero, dp, &[], &d), CertifyError::Space { var: "d", .. }));
 
     let mut holes = g.clone();

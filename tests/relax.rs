@@ -125,7 +125,7 @@ fn smoothed_value_converges_to_the_bound() {
     let c = Constants::default();
     let g = default_window(96, 9);
     // A small tank and a generator below the peak: all three smoothings act.
-    let design = Design::from_array([22.0, 495.0, 18.824]);
+    let design = common::paper(&c, [22.0, 495.0, 18.824]);
     let defaults = RelaxSettings::default();
     let bound = Relaxation::new(&g, &c, &tight()).unwrap().bound(&design).unwrap().value_kw;
     let mut gaps = Vec::new();
@@ -248,7 +248,7 @@ fn reused_solver_matches_a_fresh_one() {
     for d in
         [[20.0, 700.0, 31.215], [22.0, 495.0, 18.824], [12.0, 300.0, 8.0], [20.0, 700.0, 31.215]]
     {
-        let design = Design::from_array(d);
+        let design = common::paper(&c, d);
         for mode in [RelaxMode::Bound, RelaxMode::Smoothed] {
             let a = reused.solve(&design, mode).unwrap();
             let b = Relaxation::new(&g, &c, &fresh_settings).unwrap().solve(&design, mode).unwrap();
@@ -287,7 +287,7 @@ fn every_direct_solve_method_gives_the_same_answers() {
         let solves =
             designs.into_iter().flat_map(|d| [(d, RelaxMode::Bound), (d, RelaxMode::Smoothed)]);
         for (i, (d, mode)) in solves.enumerate() {
-            let s = relaxation.solve(&Design::from_array(d), mode).unwrap();
+            let s = relaxation.solve(&common::paper(&c, d), mode).unwrap();
             assert_eq!(s.linear_solver, method.clarabel_name(), "{method:?}");
             assert!(s.factor_nonzeros > 0);
             let Some(r) = reference.get(i) else {
@@ -312,7 +312,7 @@ fn every_direct_solve_method_gives_the_same_answers() {
 fn relaxed_planner_fits_the_planner_trait() {
     let c = Constants::default();
     let g = default_window(48, 9);
-    let design = Design::from_array([22.0, 495.0, 18.824]);
+    let design = common::paper(&c, [22.0, 495.0, 18.824]);
     let cells = Cells::new(&g, &c, &design);
     let dp = dp_value(&cells);
     for mode in [RelaxMode::Bound, RelaxMode::Smoothed] {
@@ -341,7 +341,7 @@ fn relaxed_planner_fits_the_planner_trait() {
 fn relaxed_planner_summary_is_what_plan_relaxed_reports() {
     let c = Constants::default();
     let g = default_window(48, 9);
-    let design = Design::from_array([22.0, 495.0, 18.824]);
+    let design = common::paper(&c, [22.0, 495.0, 18.824]);
     let cells = Cells::new(&g, &c, &design);
     let mut separate = Relaxation::new(&g, &c, &RelaxSettings::default()).unwrap();
     let bound = separate.bound(&design).unwrap();
@@ -406,7 +406,7 @@ fn bound_is_at_least_the_dp_on_the_default_data() {
     let g = SpeedGrid::new(&CurrentField::embedded_default(), &c, 17).unwrap();
     let mut relaxation = Relaxation::new(&g, &c, &RelaxSettings::default()).unwrap();
     for d in [[20.0, 700.0, 31.215], [22.0, 700.0, 31.215], [22.0, 495.0, 18.824]] {
-        let design = Design::from_array(d);
+        let design = common::paper(&c, d);
         let cells = Cells::new(&g, &c, &design);
         let dp = dp_value(&cells);
         let bound = relaxation.bound(&design).unwrap();

@@ -444,7 +444,7 @@ fn gradient_equals_central_differences() {
 fn converges_to_the_dp_as_the_smoothing_vanishes() {
     let c = Constants::default();
     let g = default_window(120, 17);
-    let design = Design::from_array([22.0, 495.0, 18.824]);
+    let design = common::paper(&c, [22.0, 495.0, 18.824]);
     let cells = Cells::new(&g, &c, &design);
     let dp = dp_value(&cells);
     let gaps: Vec<f64> = [1.0, 0.1, 0.01, 0.001]

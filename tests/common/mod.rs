@@ -68,3 +68,8 @@ pub fn gradient_designs(c: &Constants, paper: &[[f64; 3]], scales: &[f64]) -> Ve
         .chain(scales.iter().map(|&f| base.scaled(f)))
         .collect()
 }
+
+/// [`paper_design`] from an array (d, Pg, nu).
+pub fn paper(c: &Constants, [d, pg, nu]: [f64; 3]) -> Design {
+    paper_design(c, d, pg, nu)
+}
