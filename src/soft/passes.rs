@@ -368,6 +368,36 @@ impl Pass<'_, '_> {
         let mut total = 0.0;
         for k in 1..cells.steps {
             let (fs, bs) = (self.forward_scaled(k - 1), self.backward_scaled(k));
+            if self.transitions[k].factored && fs && bs {
+                // Scaled values and the factored move weight D_ji min(1, E_kj F_ki): no
+                // exponential per move.
+                let (prev, next) = ((k - 1) * n..k * n, k * n..(k + 1) * n);
+                for ((f, &x), &s) in
+                    from.iter_mut().zip(&forward[prev.clone()]).zip(&self.scaled_weight[prev])
+                {
+                    *f = x * s;
+                }
+                for ((t, &x), &s) in
+                    into.iter_mut().zip(&backward[next.clone()]).zip(&self.scaled_weight[next])
+                {
+                    *t = x * s;
+                }
+                let (e, f) =
+                    (&self.cache.into[k * n..(k + 1) * n], &self.cache.from[k * n..(k + 1) * n]);
+                let (mut mass, mut rise) = (0.0, 0.0);
+                for (j, &b) in into.iter().enumerate() {
+                    let (d, v_j) = (&self.cache.change[j * n..(j + 1) * n], speed[k * n + j]);
+                    for (i, &a) in from.iter().enumerate() {
+                        let p = a * b * d[i] * (e[j] * f[i]).min(1.0);
+                        mass += p;
+                        rise += p * (v_j - speed[(k - 1) * n + i]).max(0.0);
+                    }
+                }
+                if mass > 0.0 {
+                    total += rise / mass;
+                }
+                continue;
+            }
             for (c, f) in ((k - 1) * n..k * n).zip(from.iter_mut()) {
                 *f = log(forward[c], fs) + self.weight[c];
             }
