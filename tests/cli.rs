@@ -6,6 +6,7 @@ use std::process::Output;
 
 mod common;
 use common::binary::{good_csv, octcd, write};
+use octcd::model::DesignVar;
 
 /// Asserts the docs/cli.md's bad-input behaviour and that stderr says `needles`.
 fn assert_rejected(out: &Output, needles: &[&str]) {
@@ -392,7 +393,7 @@ fn optimize_and_sensitivity_json() {
     }
     let s = json(&octcd(&["sensitivity", "--currents", data, "--points", "5", "--json"]));
     let points = s["points"].as_array().unwrap();
-    assert_eq!(points.len(), 15, "5 points for each of 3 variables");
+    assert_eq!(points.len(), 5 * DesignVar::COUNT, "5 points for each variable");
     assert_eq!(points[0]["change_percent"], -10.0);
 }
 

@@ -29,9 +29,8 @@ fn names_fields_and_places_come_from_the_table() {
         assert_eq!(DesignVar::from_name(&format!(" {}", var.name())), None);
         assert_eq!(DesignVar::from_field(var.field()), Some(var));
         assert_eq!(DesignVar::FIELDS[i], var.field());
-        // The label ends with the symbol the command line names in lower case: d, Pg, nu.
-        let symbol = var.label().rsplit(' ').next().unwrap();
-        assert_eq!(symbol.to_lowercase(), var.name());
+        // The label ends with the symbol of tables and formulas: d, Pg, nu, ...
+        assert_eq!(var.label().rsplit(' ').next(), Some(var.symbol()));
         assert!(!var.unit().is_empty());
         let parsed: VarSet = var.name().parse().unwrap();
         assert_eq!(parsed.vars(), &[var]);

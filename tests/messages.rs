@@ -186,9 +186,8 @@ fn a_sweep_against_a_base_without_power_is_refused_not_written_as_nan() {
     for command in ["sensitivity", "reproduce"] {
         let line = refused(&octcd(&[command, "--currents", arg(&data), "--out", arg(&out)]));
         assert!(
-            line.contains(
-                "slow.csv: the base design (d 20 m, Pg 700 kW, nu 31.215 m3) generates 0 kW"
-            ),
+            line.contains("slow.csv: the base design (d 20 m, Pg 700 kW, nu 31.215 m3")
+                && line.contains(") generates 0 kW"),
             "{line}"
         );
         assert!(!out.exists(), "{command} wrote its output");

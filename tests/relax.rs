@@ -184,7 +184,7 @@ fn gradient_matches_central_differences() {
             let v_up = relaxation.smoothed(&up).unwrap().value_kw;
             let v_down = relaxation.smoothed(&down).unwrap().value_kw;
             let fd = (v_up - v_down) / (2.0 * h);
-            let tolerance = 5e-4 + 1e-4 * analytic[i].abs();
+            let tolerance = 5.0 * 2.5e-8 / h + 1e-4 * analytic[i].abs();
             assert!(
                 (analytic[i] - fd).abs() <= tolerance,
                 "design {d:?}, component {i}: analytic {} vs central difference {fd}",

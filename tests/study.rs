@@ -54,7 +54,8 @@ fn reproduce_writes_every_table_and_figure() {
             .unwrap();
     assert_eq!(json["cases"].as_array().unwrap().len(), 3);
     assert_eq!(json["all_variables"].as_array().unwrap().len(), 5);
-    assert_eq!(json["single_variable"].as_array().unwrap().len(), 6);
+    let single = json["single_variable"].as_array().unwrap().len();
+    assert_eq!(single, 2 * octcd::model::DesignVar::COUNT, "GA and L-BFGS for each variable");
     // Case II and III are co-designs: never worse than the baseline.
     let ratio = |i: usize| json["cases"][i]["point"]["power_to_weight_kw_per_kg"].as_f64().unwrap();
     assert!(
