@@ -111,7 +111,8 @@ pub struct Cells<'g> {
     pub p_oct_kw: Vec<f64>,
     /// Fill fraction B_kj needed to hold the cell.
     pub fill_fraction: Vec<f64>,
-    /// Whether the envelope rule lets the turbine occupy the cell.
+    /// Whether the envelope rule lets the turbine occupy the cell: its fill fraction within the
+    /// tanks' bounds and its depth within the cable's reach (z >= H - L, docs/model.md §11).
     pub allowed: Vec<bool>,
     /// Whether step k is in the envelope (some cell is feasible).
     pub in_envelope: Vec<bool>,
@@ -140,6 +141,7 @@ impl<'g> Cells<'g> {
         let c = constants;
         let power_kw_per_v3 = c.rotor_power_per_speed_cubed_kw(design.rotor_diameter_m());
         let (kappa1, dkappa1) = c.fill_per_speed(design);
+        let reach_top_m = c.reach_top_depth_m(design);
         let (fill_lo, fill_hi) = c.fill_bounds(design.tank_volume_m3());
 
         let mut p_oct_kw = Vec::with_capacity(steps * n);
@@ -152,7 +154,7 @@ impl<'g> Cells<'g> {
             for (&v, &z) in v_row.iter().zip(&grid.depths_m) {
                 let b = c.fill_fraction_with(kappa1, v, z);
                 fill_fraction.push(b);
-                allowed.push(fill_lo <= b && b <= fill_hi);
+                allowed.push(fill_lo <= b && b <= fill_hi && z >= reach_top_m);
                 p_oct_kw.push((power_kw_per_v3 * v * v * v).min(design.generator_rating_kw()));
             }
             let inside = allowed[first..].iter().any(|&a| a);

@@ -53,6 +53,17 @@ pub struct Widths {
     pub fill: f64,
 }
 
+/// The reach ramp's width, m: `fill_width` (tau, a fill fraction) as a depth through kappa2
+/// (tau / |kappa2|: 19.2 m at Table I's kappa2 and tau = 0.05), at most the band's height; 0
+/// with tau = 0 (the hard mask).
+fn reach_width_m(c: &Constants, fill_width: f64) -> f64 {
+    let band_m = c.max_depth_m - c.min_depth_m;
+    if c.fill_per_depth_per_m == 0.0 {
+        return if fill_width == 0.0 { 0.0 } else { band_m };
+    }
+    (fill_width / c.fill_per_depth_per_m.abs()).min(band_m)
+}
+
 /// One cell's smoothed data: g and u, with their design gradients.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SmoothCell {
@@ -72,7 +83,9 @@ pub struct SmoothCell {
 ///
 /// The upper fill mask B <= B_max nu/nu_b gets the ramp. The lower one, B >= B_min nu/nu_b,
 /// gets the same ramp when B_min > 0, so that its dependence on the tank enters the gradient;
-/// with B_min = 0 (Table I) it does not move with the design and stays hard.
+/// with B_min = 0 (Table I) it does not move with the design and stays hard. The cable's reach
+/// mask z >= H - L gets the ramp too, with the fill ramp's width as a depth (docs/model.md
+/// §11), and B moves with L through kappa1.
 #[derive(Debug, Clone)]
 pub struct SmoothCellModel {
     widths: Widths,
@@ -88,6 +101,11 @@ pub struct SmoothCellModel {
     /// d kappa1 / d(design): a cell's fill fraction moves by it times (v - v_eq).
     dkappa1: DesignVector,
     nominal_speed_m_s: f64,
+    /// The cable's reach H - L, m: cells above it get the reach ramp.
+    reach_top_m: f64,
+    /// Width of the reach ramp, m: the fill ramp's tau as a depth, tau / |kappa2| (a fill
+    /// bound is a depth bound through kappa2), at most the band's height.
+    reach_width_m: f64,
 }
 
 impl SmoothCellModel {
@@ -112,6 +130,8 @@ impl SmoothCellModel {
             hard_lower: c.min_fill_fraction == 0.0,
             dkappa1: c.fill_per_speed(design).1,
             nominal_speed_m_s: c.nominal_speed_m_s,
+            reach_top_m: c.reach_top_depth_m(design),
+            reach_width_m: reach_width_m(c, widths.fill),
         }
     }
 
@@ -139,9 +159,16 @@ impl SmoothCellModel {
         } else {
             fill_ramp(b - self.fill_lo, self.widths.fill)
         };
-        let u = upper * lower;
+        // The cable's reach: the ramp of the margin z - (H - L), whose derivative in L is 1.
+        let z = cells.grid.depths_m[cell % cells.depth_count()];
+        let (reach, dreach) = fill_ramp(z - self.reach_top_m, self.reach_width_m);
+        let u = upper * lower * reach;
         let du = if u > 0.0 {
-            (self.dfill_hi - db) * (dupper * lower) + (db - self.dfill_lo) * (upper * dlower)
+            let mut du = ((self.dfill_hi - db) * (dupper * lower)
+                + (db - self.dfill_lo) * (upper * dlower))
+                * reach;
+            du[DesignVar::CableLength.index()] += upper * lower * dreach;
+            du
         } else {
             DesignVector::zeros()
         };

@@ -15,15 +15,18 @@ fn brute_force(c: &Constants, design: &Design, grid: &SpeedGrid) -> f64 {
     let steps = grid.speed_m_s.len() / n;
     let v = |k: usize, j: usize| grid.speed_m_s[k * n + j];
     let z = |j: usize| grid.depths_m[j];
+    // The cable (§11): kappa1 proportional to its length, and no cell above its reach H - L.
+    let kappa1 = c.fill_per_speed_s_per_m * design.cable_length_m() / c.base_cable_length_m;
     let fill = |k: usize, j: usize| {
         c.nominal_fill_fraction
-            + c.fill_per_speed_s_per_m * (v(k, j) - c.nominal_speed_m_s)
+            + kappa1 * (v(k, j) - c.nominal_speed_m_s)
             + c.fill_per_depth_per_m * (z(j) - c.nominal_depth_m)
     };
     let ratio = design.tank_volume_m3() / c.base_tank_volume_m3;
+    let reach_m = c.seabed_depth_m - design.cable_length_m();
     let feasible = |k: usize, j: usize| {
         let b = fill(k, j);
-        c.min_fill_fraction * ratio <= b && b <= c.max_fill_fraction * ratio
+        c.min_fill_fraction * ratio <= b && b <= c.max_fill_fraction * ratio && z(j) >= reach_m
     };
     let in_envelope: Vec<bool> = (0..steps).map(|k| (0..n).any(|j| feasible(k, j))).collect();
     let allowed = |k: usize, j: usize| !in_envelope[k] || feasible(k, j);
@@ -69,7 +72,7 @@ fn brute_force(c: &Constants, design: &Design, grid: &SpeedGrid) -> f64 {
             let dv = v(k, j) - v(k - 1, i);
             let dz = z(j) - z(i);
             let hd = if dv > 0.0 {
-                c.pump_energy_full_change_kwh * c.fill_per_speed_s_per_m * dv / grid.dt_h
+                c.pump_energy_full_change_kwh * kappa1 * dv / grid.dt_h
             } else {
                 0.0
             };

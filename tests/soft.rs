@@ -40,14 +40,20 @@ impl SoftModel {
         let steps = grid.speed_m_s.len() / n;
         let v = |k: usize, j: usize| grid.speed_m_s[k * n + j];
         let z = |j: usize| grid.depths_m[j];
+        // The cable (§11): kappa1 proportional to its length, and its reach H - L, smoothed
+        // over the fill ramp's width as a depth.
+        let kappa1 = c.fill_per_speed_s_per_m * design.cable_length_m() / c.base_cable_length_m;
         let fill = |k: usize, j: usize| {
             c.nominal_fill_fraction
-                + c.fill_per_speed_s_per_m * (v(k, j) - c.nominal_speed_m_s)
+                + kappa1 * (v(k, j) - c.nominal_speed_m_s)
                 + c.fill_per_depth_per_m * (z(j) - c.nominal_depth_m)
         };
         let ratio = design.tank_volume_m3() / c.base_tank_volume_m3;
         let (lo, hi) = (c.min_fill_fraction * ratio, c.max_fill_fraction * ratio);
-        let feasible = |k: usize, j: usize| lo <= fill(k, j) && fill(k, j) <= hi;
+        let reach_m = c.seabed_depth_m - design.cable_length_m();
+        let reach_width_m =
+            (s.fill_smoothing / c.fill_per_depth_per_m.abs()).min(c.max_depth_m - c.min_depth_m);
+        let feasible = |k: usize, j: usize| lo <= fill(k, j) && fill(k, j) <= hi && z(j) >= reach_m;
         let in_envelope: Vec<bool> = (0..steps).map(|k| (0..n).any(|j| feasible(k, j))).collect();
         let mut g = vec![0.0; steps * n];
         let mut u = vec![1.0; steps * n];
@@ -60,7 +66,9 @@ impl SoftModel {
                 g[k * n + j] =
                     smooth_min(rotor, design.generator_rating_kw(), s.generator_smoothing_kw).0;
                 let lower = if fill(k, j) >= lo { 1.0 } else { 0.0 };
-                u[k * n + j] = fill_ramp(hi - fill(k, j), s.fill_smoothing).0 * lower;
+                u[k * n + j] = fill_ramp(hi - fill(k, j), s.fill_smoothing).0
+                    * lower
+                    * fill_ramp(z(j) - reach_m, reach_width_m).0;
             }
         }
         let occupiable = |k: usize, j: usize| u[k * n + j] > 0.0;
@@ -80,8 +88,7 @@ impl SoftModel {
                         reached[i] && occupiable(k, j) && (!any || slew_ok(k, i, j));
                     let dv = v(k, j) - v(k - 1, i);
                     let dz = z(j) - z(i);
-                    let hd = c.pump_energy_full_change_kwh * c.fill_per_speed_s_per_m * dv.max(0.0)
-                        / grid.dt_h;
+                    let hd = c.pump_energy_full_change_kwh * kappa1 * dv.max(0.0) / grid.dt_h;
                     let cd = if dz < 0.0 {
                         c.pump_energy_full_change_kwh * c.fill_per_depth_per_m * dz / grid.dt_h
                     } else {

@@ -15,7 +15,7 @@ use serde::{Serialize, Serializer};
 use super::Constants;
 
 /// Number of components of the design vector.
-pub const DESIGN_DIM: usize = 3;
+pub const DESIGN_DIM: usize = 4;
 
 /// A vector over the design's components, in the order of [`DesignVar::ALL`]: a design's values
 /// ([`Design`]) or a gradient with respect to them (units per component's unit).
@@ -35,6 +35,9 @@ pub enum DesignVar {
     /// Volume of each of the two buoyancy tanks nu, m³.
     #[serde(rename = "nu")]
     TankVolume,
+    /// Length of the mooring cable L, m (docs/model.md §11, this project's extension).
+    #[serde(rename = "cable")]
+    CableLength,
 }
 
 /// What [`DesignVar`]'s table holds for one component.
@@ -136,12 +139,35 @@ const VARS: [VarInfo; DESIGN_DIM] = [
         },
         base_part_mass: |c| c.base_tank_mass_kg,
     },
+    VarInfo {
+        name: "cable",
+        field: "cable_length_m",
+        label: "cable length L",
+        symbol: "L",
+        unit: "m",
+        unit_ascii: "m",
+        digits: 1,
+        base: |c| c.base_cable_length_m,
+        box_factors: PAPER_BOX,
+        // Not one of the paper's three: `--design D,PG,NU` leaves it at the scenario's.
+        optional: true,
+        part: "cable",
+        part_label: "cable mass m_c",
+        part_column: "cable_mass_kg",
+        // m_c = mu_c L (docs/model.md §11)
+        part_mass: |c, l| (c.cable_mass_per_length_kg_m * l, c.cable_mass_per_length_kg_m),
+        base_part_mass: |c| c.cable_mass_per_length_kg_m * c.base_cable_length_m,
+    },
 ];
 
 impl DesignVar {
     /// Every component, in the order of arrays and tables.
-    pub const ALL: [DesignVar; DESIGN_DIM] =
-        [DesignVar::RotorDiameter, DesignVar::GeneratorRating, DesignVar::TankVolume];
+    pub const ALL: [DesignVar; DESIGN_DIM] = [
+        DesignVar::RotorDiameter,
+        DesignVar::GeneratorRating,
+        DesignVar::TankVolume,
+        DesignVar::CableLength,
+    ];
 
     /// Number of components.
     pub const COUNT: usize = DESIGN_DIM;
@@ -357,6 +383,11 @@ impl Design {
     /// Volume of each of the two buoyancy tanks nu, m³.
     pub fn tank_volume_m3(&self) -> f64 {
         self[DesignVar::TankVolume]
+    }
+
+    /// Length of the mooring cable L, m.
+    pub fn cable_length_m(&self) -> f64 {
+        self[DesignVar::CableLength]
     }
 }
 

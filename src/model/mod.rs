@@ -15,8 +15,9 @@ pub use design::{
 pub use validate::{
     BETZ_LIMIT, DESIGN_FACTOR_RANGE, InvalidSetting, MASS_LAW_BASE_FACTOR,
     MAX_BASE_GENERATOR_RATING_KW, MAX_BASE_ROTOR_DIAMETER_M, MAX_BASE_TANK_VOLUME_M3,
-    MAX_CURRENT_SPEED_M_S, MAX_FILL_PER_DEPTH_PER_M, MAX_FILL_PER_SPEED_S_PER_M, MAX_MASS_EXPONENT,
-    MAX_OCEAN_DEPTH_M, MAX_TOTAL_MASS_KG, WATER_DENSITY_RANGE_KG_M3,
+    MAX_CABLE_LENGTH_M, MAX_CABLE_MASS_PER_LENGTH_KG_M, MAX_CURRENT_SPEED_M_S,
+    MAX_FILL_PER_DEPTH_PER_M, MAX_FILL_PER_SPEED_S_PER_M, MAX_MASS_EXPONENT, MAX_OCEAN_DEPTH_M,
+    MAX_TOTAL_MASS_KG, WATER_DENSITY_RANGE_KG_M3,
 };
 
 /// Every physical constant of the model, with the paper's values as defaults.
@@ -93,6 +94,15 @@ pub struct Constants {
     pub nominal_speed_m_s: f64,
     /// Nominal depth z_eq, m (paper §II-B, x_eq). Valid: 0 <= z_eq <= [`MAX_OCEAN_DEPTH_M`].
     pub nominal_depth_m: f64,
+    /// Base mooring cable length L_b, m (paper §II; docs/model.md §11). Valid: 0 < L_b <=
+    /// [`MAX_CABLE_LENGTH_M`].
+    pub base_cable_length_m: f64,
+    /// Cable mass per length mu_c, kg/m (docs/model.md §11, this project's choice: a
+    /// wire-rope-class line). Valid: 0 <= mu_c <= [`MAX_CABLE_MASS_PER_LENGTH_KG_M`].
+    pub cable_mass_per_length_kg_m: f64,
+    /// Seabed depth H at the anchor, m (docs/model.md §10–§11): a cell shallower than H - L is
+    /// out of the cable's reach. Valid: z_max <= H <= [`MAX_OCEAN_DEPTH_M`].
+    pub seabed_depth_m: f64,
 }
 
 impl Default for Constants {
@@ -123,6 +133,9 @@ impl Default for Constants {
             nominal_fill_fraction: 0.4677,
             nominal_speed_m_s: 1.6,
             nominal_depth_m: 50.0,
+            base_cable_length_m: 607.0,
+            cable_mass_per_length_kg_m: 20.0,
+            seabed_depth_m: 325.0,
         }
     }
 }
@@ -197,9 +210,20 @@ impl Constants {
     /// and tanks of the paper's three components leave at the constant `fill_per_speed_s_per_m`.
     /// The planners, the relaxation and the soft DP take kappa1 and its gradient from here, so a
     /// component that changes the blow-down needs no code of its own there.
+    ///
+    /// The cable (docs/model.md §11): at fixed fill, the turbine's height above the anchor is L
+    /// sin phi, so its depth change per speed change is proportional to L: kappa1 (L / L_b).
     pub fn fill_per_speed(&self, design: &Design) -> (f64, DesignVector) {
-        let _ = design;
-        (self.fill_per_speed_s_per_m, DesignVector::zeros())
+        let l_b = self.base_cable_length_m;
+        let mut gradient = DesignVector::zeros();
+        gradient[DesignVar::CableLength.index()] = self.fill_per_speed_s_per_m / l_b;
+        (self.fill_per_speed_s_per_m * (design.cable_length_m() / l_b), gradient)
+    }
+
+    /// The shallowest depth the cable lets the turbine reach, H - L, m (docs/model.md §11): a
+    /// cell above it is infeasible. Negative (no limit) at the base cable.
+    pub fn reach_top_depth_m(&self, design: &Design) -> f64 {
+        self.seabed_depth_m - design.cable_length_m()
     }
 
     /// The fill-fraction bounds (B_min nu/nu_b, B_max nu/nu_b) of tanks of `tank_volume_m3`
@@ -248,8 +272,9 @@ mod tests {
             ((22.0, 700.0, 31.215), (80795.0, 2247.0, 20427.0, 517021.0)),
             ((22.0, 495.0, 18.824), (80795.0, 1633.0, 12372.0, 508353.0)),
         ];
+        let paper = |d, pg, nu| Design::from_array([d, pg, nu, c.base_cable_length_m]);
         for ((d, pg, nu), (mr, mg, mb, mt)) in cases {
-            let m = c.mass(&Design::from_array([d, pg, nu]));
+            let m = c.mass(&paper(d, pg, nu));
             assert_eq!(m.part_kg(DesignVar::RotorDiameter).round(), mr, "rotor mass at d = {d}");
             assert!(
                 (m.part_kg(DesignVar::GeneratorRating) - mg).abs() <= 1.0,
@@ -266,7 +291,7 @@ mod tests {
             (2247.0, 497418.0)
         );
         // The generator rating that reproduces the printed 1633 kg.
-        let m = c.mass(&Design::from_array([22.0, 495.3, 18.824]));
+        let m = c.mass(&paper(22.0, 495.3, 18.824));
         assert_eq!(
             (m.part_kg(DesignVar::GeneratorRating).round(), m.total_kg.round()),
             (1633.0, 508353.0)
@@ -276,7 +301,7 @@ mod tests {
     #[test]
     fn mass_gradient_matches_the_mass_model() {
         let c = Constants::default();
-        let design = Design::from_array([22.0, 495.0, 18.824]);
+        let design = Design::from_array([22.0, 495.0, 18.824, 500.0]);
         let grad = c.mass_gradient(&design);
         for (i, &g) in grad.iter().enumerate() {
             let h = 1e-4 * design.to_array()[i];

@@ -37,6 +37,12 @@ pub const MAX_TOTAL_MASS_KG: f64 = 1e9;
 /// size to a power between 1 and 3 (Table I: 2.9158 and 0.9223).
 pub const MAX_MASS_EXPONENT: f64 = 5.0;
 
+/// Longest base mooring cable, m: twice the deepest ocean.
+pub const MAX_CABLE_LENGTH_M: f64 = 20_000.0;
+
+/// Heaviest cable per length, kg/m: 1 t/m, a chain of about 200 mm.
+pub const MAX_CABLE_MASS_PER_LENGTH_KG_M: f64 = 1000.0;
+
 /// How far the rotor and generator mass laws may put the base design's part masses from the
 /// base part masses m_r_b, m_g_b, as a factor either way.
 pub const MASS_LAW_BASE_FACTOR: f64 = 10.0;
@@ -78,7 +84,7 @@ impl Constants {
         let bad =
             |field, value, reason| Err(InvalidSetting { table: "constants", field, value, reason });
         // (field, value, lowest, lowest allowed?, highest, what the range is)
-        let ranges: [(&'static str, f64, f64, bool, f64, &'static str); 25] = [
+        let ranges: [(&'static str, f64, f64, bool, f64, &'static str); 28] = [
             (
                 "base_rotor_diameter_m",
                 self.base_rotor_diameter_m,
@@ -279,6 +285,30 @@ impl Constants {
                 MAX_OCEAN_DEPTH_M,
                 "must be in [0, 11000] m (depth is positive down)",
             ),
+            (
+                "base_cable_length_m",
+                self.base_cable_length_m,
+                0.0,
+                false,
+                MAX_CABLE_LENGTH_M,
+                "must be in (0, 20000] m",
+            ),
+            (
+                "cable_mass_per_length_kg_m",
+                self.cable_mass_per_length_kg_m,
+                0.0,
+                true,
+                MAX_CABLE_MASS_PER_LENGTH_KG_M,
+                "must be in [0, 1000] kg/m (a longer cable weighs no less)",
+            ),
+            (
+                "seabed_depth_m",
+                self.seabed_depth_m,
+                0.0,
+                true,
+                MAX_OCEAN_DEPTH_M,
+                "must be in [0, 11000] m (depth is positive down)",
+            ),
         ];
         for (field, value, lowest, lowest_allowed, highest, reason) in ranges {
             if !value.is_finite() {
@@ -291,6 +321,13 @@ impl Constants {
         }
         if self.max_depth_m <= self.min_depth_m {
             return bad("max_depth_m", self.max_depth_m, "must exceed min_depth_m");
+        }
+        if self.seabed_depth_m < self.max_depth_m {
+            return bad(
+                "seabed_depth_m",
+                self.seabed_depth_m,
+                "must be at least max_depth_m: the operating band lies above the seabed",
+            );
         }
         if self.max_fill_fraction <= self.min_fill_fraction {
             return bad(
@@ -458,9 +495,32 @@ mod tests {
                 "min_depth_m",
             ),
             (
-                Constants { max_depth_m: MAX_OCEAN_DEPTH_M, ..d() },
-                Constants { max_depth_m: MAX_OCEAN_DEPTH_M + 1.0, ..d() },
+                Constants {
+                    max_depth_m: MAX_OCEAN_DEPTH_M,
+                    seabed_depth_m: MAX_OCEAN_DEPTH_M,
+                    ..d()
+                },
+                Constants {
+                    max_depth_m: MAX_OCEAN_DEPTH_M + 1.0,
+                    seabed_depth_m: MAX_OCEAN_DEPTH_M,
+                    ..d()
+                },
                 "max_depth_m",
+            ),
+            (
+                Constants { seabed_depth_m: 150.0, ..d() },
+                Constants { seabed_depth_m: 149.0, ..d() },
+                "seabed_depth_m",
+            ),
+            (
+                Constants { cable_mass_per_length_kg_m: 0.0, ..d() },
+                Constants { cable_mass_per_length_kg_m: -1e-9, ..d() },
+                "cable_mass_per_length_kg_m",
+            ),
+            (
+                Constants { base_cable_length_m: MAX_CABLE_LENGTH_M, ..d() },
+                Constants { base_cable_length_m: 0.0, ..d() },
+                "base_cable_length_m",
             ),
             (
                 Constants { min_fill_fraction: 0.0, max_fill_fraction: 1.0, ..d() },

@@ -9,12 +9,18 @@ use crate::model::{Constants, Design, DesignBox, InvalidSetting};
 /// so that rounding cannot hide a step that some nu leaves out of the envelope.
 const INTERVAL_SHRINK: f64 = 1e-12;
 
-/// Reusable scratch space of the bounding DP: three rows of n_z values.
+/// How much each cell's fill-fraction interval over a cable box is widened (relative) so that
+/// rounding of kappa1 (L / L_b) cannot put an interior cable's fill fraction outside it.
+const FILL_WIDEN: f64 = 1e-12;
+
+/// Reusable scratch space of the bounding DP: three rows of n_z values, and a row of tank-ratio
+/// intervals for the envelope test of boxes over the cable.
 #[derive(Debug, Clone, Default)]
 pub struct BoundWork {
     earn: Vec<f64>,
     prev: Vec<f64>,
     cur: Vec<f64>,
+    intervals: Vec<(f64, f64)>,
 }
 
 /// The box bound of docs/model.md §8 on one speed grid, with everything that does not depend on the box
@@ -153,6 +159,62 @@ impl<'g> BoxBound<'g> {
         !parts.iter().any(|&(lo, hi)| lo <= ratio_lo && ratio_hi <= hi)
     }
 
+    /// The interval of cell (k, j)'s fill fraction over the cable box, widened by
+    /// [`FILL_WIDEN`].
+    #[inline]
+    fn fill_range(&self, k: usize, j: usize, cable: &CableBox) -> (f64, f64) {
+        let c = &self.constants;
+        let (v, z) = (self.grid.speed_m_s[k * self.grid.depth_count() + j], self.grid.depths_m[j]);
+        let a = c.fill_fraction_with(cable.kappa_lo, v, z);
+        let b = c.fill_fraction_with(cable.kappa_hi, v, z);
+        let (lo, hi) = (a.min(b), a.max(b));
+        let pad = FILL_WIDEN * (1.0 + lo.abs().max(hi.abs()));
+        (lo - pad, hi + pad)
+    }
+
+    /// Whether some design of the box may leave step k with no feasible cell, over a box of
+    /// cables: `false` only when every (tank ratio, cable) of the box has a feasible cell,
+    /// shown by cells feasible for every cable of the box (within the shortest cable's reach,
+    /// fill interval inside the bounds) whose tank-ratio intervals cover [r_lo, r_hi]. Exact
+    /// when the cable is fixed; conservative (never wrongly `false`) otherwise.
+    fn possibly_out_over_cable(
+        &self,
+        k: usize,
+        cable: &CableBox,
+        (ratio_lo, ratio_hi): (f64, f64),
+        intervals: &mut Vec<(f64, f64)>,
+    ) -> bool {
+        let c = &self.constants;
+        let (b_min, b_max) = (c.min_fill_fraction, c.max_fill_fraction);
+        intervals.clear();
+        for j in 0..self.grid.depth_count() {
+            if self.grid.depths_m[j] < cable.reach_all_m {
+                continue; // out of the shortest cable's reach
+            }
+            let (lo_b, hi_b) = self.fill_range(k, j, cable);
+            if lo_b < 0.0 {
+                continue; // B_min r <= B fails at some cable for every r > 0
+            }
+            let lo = hi_b / b_max * (1.0 + INTERVAL_SHRINK);
+            let hi =
+                if b_min > 0.0 { lo_b / b_min * (1.0 - INTERVAL_SHRINK) } else { f64::INFINITY };
+            if lo <= hi {
+                intervals.push((lo, hi));
+            }
+        }
+        intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Merge and look for one interval that holds [r_lo, r_hi].
+        let mut current: Option<(f64, f64)> = None;
+        for &(lo, hi) in intervals.iter() {
+            current = match current {
+                Some((start, end)) if lo <= end => Some((start, end.max(hi))),
+                Some((start, end)) if start <= ratio_lo && ratio_hi <= end => return false,
+                _ => Some((lo, hi)),
+            };
+        }
+        !current.is_some_and(|(start, end)| start <= ratio_lo && ratio_hi <= end)
+    }
+
     /// U_P(X): the optimal mean P_net of the bounding DP over the box [`lower`, `upper`]
     /// (componentwise lower <= upper), kW. At least P_DP(x) for every design x in the box.
     pub fn power_bound_kw(&self, lower: &Design, upper: &Design, work: &mut BoundWork) -> f64 {
@@ -165,26 +227,55 @@ impl<'g> BoxBound<'g> {
         let ratio_lo = lower.tank_volume_m3() / c.base_tank_volume_m3;
         let ratio_hi = upper.tank_volume_m3() / c.base_tank_volume_m3;
         let (fill_lo, fill_hi) = (c.min_fill_fraction * ratio_lo, c.max_fill_fraction * ratio_hi);
-        let hd = self.hold_pump_kw_per_m_s;
+        // The cable (docs/model.md §11): kappa1 grows with L, so over [L_lo, L_hi] each cell's
+        // fill fraction lies between its values at the two ends; the hold pump is cheapest at
+        // L_lo; the reach is widest at L_hi and narrowest at L_lo.
+        let (kappa_lo, _) = c.fill_per_speed(lower);
+        let (kappa_hi, _) = c.fill_per_speed(upper);
+        let (reach_any_m, reach_all_m) = (c.reach_top_depth_m(upper), c.reach_top_depth_m(lower));
+        let at_base = kappa_lo == c.fill_per_speed_s_per_m
+            && kappa_hi == c.fill_per_speed_s_per_m
+            && reach_all_m < self.grid.depths_m[0];
+        let hd = if at_base {
+            self.hold_pump_kw_per_m_s
+        } else {
+            c.pump_energy_full_change_kwh * kappa_lo / self.grid.dt_h
+        };
         work.earn.resize(n, 0.0);
         work.prev.resize(n, 0.0);
         work.cur.resize(n, 0.0);
-        let BoundWork { earn, prev, cur } = work;
+        let BoundWork { earn, prev, cur, intervals } = work;
         for k in 0..self.steps {
             let row = k * n..(k + 1) * n;
-            let out = self.possibly_out(k, ratio_lo, ratio_hi);
-            for ((e, &b), &p) in earn
-                .iter_mut()
-                .zip(&self.fill_fraction[row.clone()])
-                .zip(&self.power_kw_per_m2[row.clone()])
-            {
-                *e = if fill_lo <= b && b <= fill_hi {
-                    (p * d2).min(cap_kw)
-                } else if out {
-                    0.0
-                } else {
-                    f64::NEG_INFINITY
-                };
+            if at_base {
+                let out = self.possibly_out(k, ratio_lo, ratio_hi);
+                for ((e, &b), &p) in earn
+                    .iter_mut()
+                    .zip(&self.fill_fraction[row.clone()])
+                    .zip(&self.power_kw_per_m2[row.clone()])
+                {
+                    *e = if fill_lo <= b && b <= fill_hi {
+                        (p * d2).min(cap_kw)
+                    } else if out {
+                        0.0
+                    } else {
+                        f64::NEG_INFINITY
+                    };
+                }
+            } else {
+                let cable = CableBox { kappa_lo, kappa_hi, reach_any_m, reach_all_m };
+                let out = self.possibly_out_over_cable(k, &cable, (ratio_lo, ratio_hi), intervals);
+                for (j, e) in earn.iter_mut().enumerate() {
+                    let (b_lo, b_hi) = self.fill_range(k, j, &cable);
+                    let reached = self.grid.depths_m[j] >= cable.reach_any_m;
+                    *e = if reached && fill_lo <= b_hi && b_lo <= fill_hi {
+                        (self.power_kw_per_m2[k * n + j] * d2).min(cap_kw)
+                    } else if out {
+                        0.0
+                    } else {
+                        f64::NEG_INFINITY
+                    };
+                }
             }
             if k == 0 {
                 prev.copy_from_slice(earn);
@@ -235,6 +326,16 @@ impl<'g> BoxBound<'g> {
         let power_kw = self.power_bound_kw(lower, upper, work);
         power_kw / if power_kw >= 0.0 { light_kg } else { heavy_kg }
     }
+}
+
+/// The cable's part of a box: kappa1 at its shortest and longest cable, and the reach H - L of
+/// its longest (any cell below it is reachable by some cable of the box) and shortest (every
+/// cable of the box reaches below it).
+struct CableBox {
+    kappa_lo: f64,
+    kappa_hi: f64,
+    reach_any_m: f64,
+    reach_all_m: f64,
 }
 
 /// Whether some move between two cells of consecutive steps changes the fill fraction by more
