@@ -1,0 +1,156 @@
+//! The study's cases as data: what each is and which runs its design comes from. A case is one
+//! entry of [`CASES`]; the runs, the summary, the tables and the figures follow the table.
+
+use crate::codesign::methods::{self, MethodRun};
+use crate::codesign::{DesignVar, ExactPoint, VarSet};
+
+use super::{COMPARED, SINGLE_VARIABLE};
+
+/// Where a case's design comes from.
+#[derive(Debug, Clone, Copy)]
+pub enum CaseDesign {
+    /// The base design of the constants (Case I).
+    Base,
+    /// The best of the [`SINGLE_VARIABLE`] runs on this variable alone, the others at base
+    /// (Case II: the rotor diameter).
+    BestSingle(DesignVar),
+    /// The best of the [`COMPARED`] methods on these variables together (Case III: the
+    /// paper's three, [`VarSet::paper`]).
+    BestCompared(fn() -> VarSet),
+}
+
+/// One case of the study (a column of the paper's Table II).
+#[derive(Debug, Clone, Copy)]
+pub struct CaseSpec {
+    /// "Case I", "Case II", ...
+    pub name: &'static str,
+    /// What the case is, as the summary lists it.
+    pub description: &'static str,
+    /// Where its design comes from.
+    pub design: CaseDesign,
+    /// Whether the study certifies it by branch and bound over the box of its variables,
+    /// seeded with its runs' designs (a [`CaseDesign::BestCompared`] case). The study holds
+    /// one certificate: at most one case is certified.
+    pub certified: bool,
+}
+
+/// The cases, in the order of the tables; the first is the baseline the gains are against.
+pub const CASES: [CaseSpec; 3] = [
+    CaseSpec {
+        name: "Case I",
+        description: "the baseline design",
+        design: CaseDesign::Base,
+        certified: false,
+    },
+    CaseSpec {
+        name: "Case II",
+        description: "co-design of the rotor diameter, Pg and nu at base",
+        design: CaseDesign::BestSingle(DesignVar::RotorDiameter),
+        certified: false,
+    },
+    CaseSpec {
+        name: "Case III",
+        description: "co-design of all three variables",
+        design: CaseDesign::BestCompared(VarSet::paper),
+        certified: true,
+    },
+];
+
+impl CaseSpec {
+    /// The variables of the compared runs the case reports, if it is a compared case.
+    pub fn compared_vars(&self) -> Option<VarSet> {
+        match self.design {
+            CaseDesign::BestCompared(vars) => Some(vars()),
+            CaseDesign::Base | CaseDesign::BestSingle(_) => None,
+        }
+    }
+
+    /// The runs this case chooses its design from, among the study's runs.
+    pub fn candidates<'r>(
+        &self,
+        single_variable: &'r [MethodRun],
+        compared: &'r [MethodRun],
+    ) -> Vec<&'r MethodRun> {
+        let (runs, vars) = match self.design {
+            CaseDesign::Base => return Vec::new(),
+            CaseDesign::BestSingle(var) => (single_variable, VarSet::single(var)),
+            CaseDesign::BestCompared(vars) => (compared, vars()),
+        };
+        runs.iter().filter(|r| r.vars == vars).collect()
+    }
+
+    /// How the case chose its design, for the summary ("the better of its two runs (GA,
+    /// L-BFGS + polish (soft))"); `None` for the baseline.
+    pub fn choice(&self) -> Option<String> {
+        match self.design {
+            CaseDesign::Base => None,
+            CaseDesign::BestSingle(_) => {
+                let labels = SINGLE_VARIABLE
+                    .map(|(method, surrogate)| methods::label(method, Some(surrogate)))
+                    .join(", ");
+                Some(format!(
+                    "the {} of its {} runs ({labels})",
+                    superlative(SINGLE_VARIABLE.len()),
+                    count_word(SINGLE_VARIABLE.len())
+                ))
+            }
+            CaseDesign::BestCompared(_) => Some(format!(
+                "the {} of the {} methods compared below",
+                superlative(COMPARED.len()),
+                count_word(COMPARED.len())
+            )),
+        }
+    }
+}
+
+/// The best run by exact P/m_t, the first of equals.
+pub fn best_of<'r>(runs: &[&'r MethodRun]) -> Option<&'r MethodRun> {
+    runs.iter().copied().fold(None::<&MethodRun>, |best, r| match best {
+        Some(b) if b.best.power_to_weight_kw_per_kg >= r.best.power_to_weight_kw_per_kg => Some(b),
+        _ => Some(r),
+    })
+}
+
+/// The point a case reports: its best run's, or `base` (the baseline, or a case without runs).
+pub fn case_point(found_by: Option<&MethodRun>, base: ExactPoint) -> ExactPoint {
+    found_by.map_or(base, |r| r.best)
+}
+
+/// "better" of two, "best" of more.
+fn superlative(count: usize) -> &'static str {
+    if count == 2 { "better" } else { "best" }
+}
+
+/// A count in words up to ten, in digits above.
+fn count_word(count: usize) -> String {
+    const WORDS: [&str; 11] =
+        ["no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten"];
+    WORDS.get(count).map_or_else(|| count.to_string(), |w| w.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_baseline_comes_first_and_one_case_at_most_is_certified() {
+        assert!(matches!(CASES[0].design, CaseDesign::Base));
+        assert!(CASES.iter().filter(|c| c.certified).count() <= 1);
+        for case in CASES.iter().filter(|c| c.certified) {
+            assert!(case.compared_vars().is_some(), "{} is certified without runs", case.name);
+        }
+    }
+
+    #[test]
+    fn the_choice_names_the_runs() {
+        assert_eq!(
+            CASES[1].choice().as_deref(),
+            Some("the better of its two runs (GA, L-BFGS + polish (soft))")
+        );
+        assert_eq!(
+            CASES[2].choice().as_deref(),
+            Some("the best of the five methods compared below")
+        );
+        assert_eq!(CASES[0].choice(), None);
+    }
+}

@@ -1,0 +1,155 @@
+//! The paper's whole study, end to end (`octcd reproduce`): Case I (the baseline), the
+//! single-variable co-designs (Case II is the rotor one), Case III (the paper's three variables
+//! together), each by the GA and by L-BFGS + polish on the soft DP, the method comparison on
+//! Case III (GA, PSO, Nelder-Mead and L-BFGS on the soft DP, L-BFGS on the QP relaxation), its
+//! branch-and-bound certificate and the ±10% sensitivity sweep; then the tables and figures.
+//!
+//! One file per part: the cases as data ([`cases`]), the runs ([`run`]), the Markdown summary
+//! (`summary.rs`), the CSV tables (`tables.rs`), the results folder's README (`readme.rs`),
+//! the figures' data (`figures.rs`) and the writing of the folder (`output.rs`). A case is one
+//! entry of [`CASES`]: adding one is a local change there.
+
+mod cases;
+mod figures;
+mod output;
+mod readme;
+mod run;
+mod summary;
+mod tables;
+
+use serde::Serialize;
+
+use crate::codesign::certify::{Certificate, CertifyError, CertifySettings};
+use crate::codesign::methods::{Method, MethodRun, OptimizeSettings};
+use crate::codesign::smoothed::SurrogateKind;
+use crate::codesign::{ExactPoint, SensitivityPoint};
+use crate::figures::FigureError;
+use crate::model::MassBreakdown;
+use crate::plan::{PlanError, PlannerKind};
+use crate::relax::{RelaxError, RelaxSettings};
+use crate::soft::{SoftError, SoftSettings};
+
+pub use cases::{CASES, CaseDesign, CaseSpec};
+pub use output::write_outputs;
+pub use run::run_study;
+
+/// What the study runs with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyConfig {
+    /// The exact planner (paper: MPC, T = 2).
+    pub planner: PlannerKind,
+    /// The relaxation's smoothing and solver settings (the QP surrogate).
+    pub relaxation: RelaxSettings,
+    /// The soft DP's smoothing (the default surrogate).
+    pub soft: SoftSettings,
+    /// Budgets and seed of the optimizers.
+    pub optimize: OptimizeSettings,
+    /// Half-width of the sensitivity sweep (paper: 0.1).
+    pub sensitivity_span: f64,
+    /// Points per sweep.
+    pub sensitivity_points: usize,
+    /// Branch and bound on the certified case ([`CaseSpec::certified`], Case III) after the
+    /// methods (docs/model.md §8), seeded with their designs; `None` skips it.
+    pub certify: Option<CertifySettings>,
+}
+
+/// One column of the Table II analogue.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Case {
+    /// "Case I", "Case II", "Case III".
+    pub name: &'static str,
+    /// What the case is.
+    pub description: &'static str,
+    /// The method whose design the case reports (none for the baseline).
+    pub found_by: Option<String>,
+    /// The design and its exact values.
+    pub point: ExactPoint,
+    /// Its masses, kg.
+    pub mass_kg: MassBreakdown,
+    /// Mean net power of the same design holding 50 m (z_min) all along, kW
+    /// ([`crate::plan::hold_depth`]): the baseline of the planning gain.
+    pub hold_depth_power_kw: f64,
+}
+
+impl Case {
+    /// What depth planning gains over holding 50 m, percent.
+    pub fn planning_gain_percent(&self) -> f64 {
+        100.0 * (self.point.power_kw / self.hold_depth_power_kw - 1.0)
+    }
+}
+
+/// Everything the study found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StudyResults {
+    /// Where the current data came from.
+    pub currents: String,
+    /// Exact planner name and horizon.
+    pub planner: String,
+    /// Seed of every method.
+    pub seed: u64,
+    /// The cases of [`CASES`] (paper Table II), in its order.
+    pub cases: Vec<Case>,
+    /// The methods of [`SINGLE_VARIABLE`] for each variable alone, variable by variable.
+    pub single_variable: Vec<MethodRun>,
+    /// The methods of [`COMPARED`] on the variables of each compared case (Case III: the
+    /// paper's three), case by case.
+    pub all_variables: Vec<MethodRun>,
+    /// The ±span sweep of each variable.
+    pub sensitivity: Vec<SensitivityPoint>,
+    /// The certified upper bound on the certified case's P/m_t over the whole box, when run.
+    pub certificate: Option<Certificate>,
+    /// Wall-clock time of the runs, s.
+    pub wall_s: f64,
+}
+
+/// Why the study stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// The relaxation could not be built or solved.
+    #[error(transparent)]
+    Relax(#[from] RelaxError),
+    /// The soft DP could not be set up.
+    #[error(transparent)]
+    Soft(#[from] SoftError),
+    /// An exact evaluation failed.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    /// The branch and bound refused its input or failed.
+    #[error(transparent)]
+    Certify(#[from] CertifyError),
+    /// An optimizer failed.
+    #[error("{method} on {vars}: {message}")]
+    Optimizer {
+        /// The method.
+        method: &'static str,
+        /// Its free variables.
+        vars: String,
+        /// argmin's error.
+        message: String,
+    },
+    /// A figure could not be drawn or written.
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+    /// A table could not be written.
+    #[error("{path}: cannot write: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The system's message.
+        message: String,
+    },
+}
+
+/// The methods run on each variable alone, each with the surrogate its smoothed runs use.
+pub const SINGLE_VARIABLE: [(Method, SurrogateKind); 2] =
+    [(Method::Ga, SurrogateKind::Soft), (Method::Lbfgs, SurrogateKind::Soft)];
+
+/// The methods compared on a compared case (Case III), each with the surrogate its smoothed
+/// runs use.
+pub const COMPARED: [(Method, SurrogateKind); 5] = [
+    (Method::Ga, SurrogateKind::Soft),
+    (Method::Pso, SurrogateKind::Soft),
+    (Method::NelderMead, SurrogateKind::Soft),
+    (Method::Lbfgs, SurrogateKind::Soft),
+    (Method::Lbfgs, SurrogateKind::Qp),
+];

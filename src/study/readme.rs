@@ -1,0 +1,25 @@
+//! The results folder's own README.md, written with the tables and figures: what each file
+//! holds.
+
+/// What the results folder holds (its README.md, written with the rest).
+pub(super) const FOLDER_README: &str = "# results
+
+Written whole by `octcd reproduce --out DIR` (docs/cli.md, `reproduce`); a new run swaps in
+its own set, removing only the files `.octcd-manifest.json` lists (docs/cli.md, \"Output
+files\"). The numbers are the exact planner's (docs/model.md §8); P/m_t is in kW/kg.
+
+| file | what it holds |
+|---|---|
+| `summary.md` | the cases, the Table II layout, the sensitivity, the single-variable co-designs, the methods compared on Case III, the certificate |
+| `summary.json` | everything above, and every run's convergence history and the certificate's |
+| `cases.csv` | one row per case: design, masses, power, P/m_t, the planning gain over holding 50 m |
+| `runs.csv` | one row per optimizer run: method, surrogate, design, exact values, inner solves, wall time |
+| `history.csv` | one row per history point of every run: inner solves, wall time, best exact P/m_t |
+| `sensitivity.csv` | the ±10% sweep of each variable, with the change of P/m_t against the base |
+| `sensitivity.png`, `.svg` | that sweep, one panel per variable |
+| `power_to_weight_hourly.png`, `.svg` | hourly P/m_t of Case I and what each later case changes |
+| `depth_path.png`, `.svg` | the three cases' depth paths over the current speed |
+| `convergence.png`, `.svg` | each method's gap to the best exact P/m_t against inner solves and wall time |
+| `power_breakdown.png`, `.svg` | generated power and pumping, hour by hour, for Case III |
+| `certify.png`, `.svg` | the branch and bound: bound and incumbent against boxes, the leaf boxes in (d, nu) |
+";
