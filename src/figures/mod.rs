@@ -58,6 +58,7 @@ mod certify;
 mod convergence;
 mod data;
 mod depth_path;
+mod font;
 mod heatmap;
 mod hourly;
 mod render;

@@ -2,17 +2,15 @@
 //! `<image>`s, rasterise the SVG with resvg into the PNG, then write both files.
 
 use std::path::Path;
-use std::sync::{Arc, OnceLock};
 
 use base64::Engine as _;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 use resvg::tiny_skia;
 use resvg::usvg;
 
 use super::FigureError;
-use super::style::FONT;
+use super::font::{ensure_plotters_font, font_database};
 use crate::output::write_atomically;
 
 /// The drawing area every figure draws on: plotters' SVG backend writing into a string.
@@ -51,30 +49,6 @@ fn draw_error<E: std::fmt::Display>(figure: &'static str) -> impl Fn(E) -> Figur
 
 fn io_error(path: &Path) -> impl Fn(std::io::Error) -> FigureError + '_ {
     move |e| FigureError::Io { path: path.to_path_buf(), message: e.to_string() }
-}
-
-/// Registers the embedded font with plotters once per process (plotters keeps a global font
-/// table; it measures text with it while laying out legends and label areas).
-fn ensure_plotters_font() -> Result<(), FigureError> {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| {
-        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok()
-    });
-    if ok { Ok(()) } else { Err(FigureError::Font) }
-}
-
-/// resvg's font database: the embedded DejaVu Sans only, answering for the generic
-/// `sans-serif` family the SVG names, so no system font is ever looked up.
-fn font_database() -> Arc<usvg::fontdb::Database> {
-    static DATABASE: OnceLock<Arc<usvg::fontdb::Database>> = OnceLock::new();
-    DATABASE
-        .get_or_init(|| {
-            let mut db = usvg::fontdb::Database::new();
-            db.load_font_data(dejavu::sans::regular().to_vec());
-            db.set_sans_serif_family("DejaVu Sans");
-            Arc::new(db)
-        })
-        .clone()
 }
 
 /// Draws `figure` and writes `<stem>.svg` and `<stem>.png` in `dir` (created if missing), both

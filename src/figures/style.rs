@@ -11,10 +11,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::data::Line;
+use super::font::FONT;
 use super::render::{Area, DrawResult};
 
-/// The font family the SVG names; the renderer maps it to the embedded DejaVu Sans.
-pub(super) const FONT: &str = "sans-serif";
 pub(super) const TEXT: RGBColor = RGBColor(30, 30, 30);
 pub(super) const TEXT_LIGHT: RGBColor = RGBColor(95, 95, 95);
 pub(super) const GRID: RGBColor = RGBColor(225, 225, 225);
