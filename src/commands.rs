@@ -26,7 +26,7 @@ use crate::currents::{
 };
 use crate::error::Error;
 use crate::limits;
-use crate::model::{BoundsInput, Design, DesignBox, DesignInput, InvalidSetting, MassBreakdown};
+use crate::model::{BoundsInput, Design, DesignBox, DesignInput, MassBreakdown};
 use crate::output::{OutputFile, OutputSet};
 use crate::plan::{self, Deadline, Planner, PlannerKind};
 use crate::relax::{RelaxMode, Relaxation, RelaxedPlanner};
@@ -34,8 +34,8 @@ use crate::report::{
     GradientReport, OptimizeReport, PlanContext, PlanReport, RelaxedReport, SensitivityReport,
     SoftReport, SolverReport, Timing,
 };
-use crate::scenario::{PlannerName, Scenario};
-use crate::soft::SoftPlanner;
+use crate::scenario::{PlannerField, PlannerName, Scenario};
+use crate::soft::{SoftPlanner, SoftSettings};
 use crate::study::{self, StudyConfig, StudyResults};
 use crate::synth::{self, SynthSettings};
 
@@ -149,11 +149,6 @@ fn design_of(scenario: &Scenario, flag: Option<DesignInput>) -> Result<Design, E
     }
 }
 
-/// A flag whose value broke a settings rule: the flag's name, the value and the rule.
-fn flag_error(flag: &str, e: &InvalidSetting) -> Error {
-    Error::input(flag, format_args!("{} {}", crate::input::number(e.value), e.reason))
-}
-
 impl Setup {
     /// Reads the scenario (or the paper's defaults), applies and checks the flags, reads the
     /// data and puts it on the planning grid.
@@ -206,16 +201,14 @@ impl Setup {
         let settings = &mut scenario.planner;
         settings.horizon_steps = self.horizon.unwrap_or(settings.horizon_steps);
         settings.depth_count = self.depths.unwrap_or(settings.depth_count);
-        settings.validate().map_err(|(key, message)| {
-            let flag = match key {
-                "horizon_steps" => self.horizon.map(|_| "--horizon"),
-                _ => self.depths.map(|_| "--depths"),
+        settings.validate().map_err(|e| {
+            let flag = match e.field {
+                PlannerField::HorizonSteps => self.horizon.map(|_| "--horizon"),
+                PlannerField::DepthCount => self.depths.map(|_| "--depths"),
             };
             match flag {
-                Some(flag) => Error::input(flag, message),
-                None => {
-                    Error::input(located("planner", key), format_args!("planner.{key}: {message}"))
-                }
+                Some(flag) => Error::input(flag, e.message),
+                None => Error::input(located("planner", e.field.key()), e),
             }
         })?;
         self.smoothing.apply(&mut scenario)?;
@@ -388,42 +381,81 @@ fn read_fits(path: &Path, name: &str) -> Result<(), Error> {
         .map_err(|m| Error::Failed(format!("{name}: reading {bytes} bytes of {lines} lines {m}")))
 }
 
+/// One smoothing flag: its name and the settings it sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SmoothingFlag {
+    /// `--generator-smoothing-kw`: mu of the relaxation and the soft DP.
+    GeneratorSmoothing,
+    /// `--fill-smoothing`: tau of the relaxation and the soft DP.
+    FillSmoothing,
+    /// `--weight-penalty-kw`: lambda of the relaxation.
+    WeightPenalty,
+    /// `--temperature-kw`: gamma of the soft DP.
+    Temperature,
+}
+
+impl SmoothingFlag {
+    /// Every flag, in the order they are applied and checked.
+    const ALL: [SmoothingFlag; 4] = [
+        SmoothingFlag::GeneratorSmoothing,
+        SmoothingFlag::FillSmoothing,
+        SmoothingFlag::WeightPenalty,
+        SmoothingFlag::Temperature,
+    ];
+
+    /// The flag as written on the command line.
+    fn flag(self) -> &'static str {
+        match self {
+            SmoothingFlag::GeneratorSmoothing => "--generator-smoothing-kw",
+            SmoothingFlag::FillSmoothing => "--fill-smoothing",
+            SmoothingFlag::WeightPenalty => "--weight-penalty-kw",
+            SmoothingFlag::Temperature => "--temperature-kw",
+        }
+    }
+
+    /// The value `smoothing` gives this flag, if it was given.
+    fn value(self, smoothing: &Smoothing) -> Option<f64> {
+        let Smoothing { generator_smoothing_kw, fill_smoothing, weight_penalty_kw, temperature_kw } =
+            *smoothing;
+        match self {
+            SmoothingFlag::GeneratorSmoothing => generator_smoothing_kw,
+            SmoothingFlag::FillSmoothing => fill_smoothing,
+            SmoothingFlag::WeightPenalty => weight_penalty_kw,
+            SmoothingFlag::Temperature => temperature_kw,
+        }
+    }
+
+    /// Sets the settings this flag stands for to `value`.
+    fn set(self, relax: &mut crate::relax::RelaxSettings, soft: &mut SoftSettings, value: f64) {
+        match self {
+            SmoothingFlag::GeneratorSmoothing => {
+                (relax.generator_smoothing_kw, soft.generator_smoothing_kw) = (value, value)
+            }
+            SmoothingFlag::FillSmoothing => {
+                (relax.fill_smoothing, soft.fill_smoothing) = (value, value)
+            }
+            SmoothingFlag::WeightPenalty => relax.weight_penalty_kw = value,
+            SmoothingFlag::Temperature => soft.temperature_kw = value,
+        }
+    }
+}
+
 impl Smoothing {
-    /// Sets the scenario's relaxation and soft DP smoothing from the flags, validated.
+    /// Sets the scenario's relaxation and soft DP smoothing from the flags, one flag at a
+    /// time, each checked once set: the scenario reader validated the scenario's own values,
+    /// so a setting that fails after a flag is set was broken by that flag, and the error
+    /// names it.
     fn apply(&self, scenario: &mut Scenario) -> Result<(), Error> {
         let (relax, soft) = (&mut scenario.relaxation, &mut scenario.soft);
-        if let Some(mu) = self.generator_smoothing_kw {
-            (relax.generator_smoothing_kw, soft.generator_smoothing_kw) = (mu, mu);
-        }
-        if let Some(tau) = self.fill_smoothing {
-            (relax.fill_smoothing, soft.fill_smoothing) = (tau, tau);
-        }
-        if let Some(lambda) = self.weight_penalty_kw {
-            relax.weight_penalty_kw = lambda;
-        }
-        if let Some(gamma) = self.temperature_kw {
-            soft.temperature_kw = gamma;
-        }
-        let flag_of = |field: &str| match field {
-            "generator_smoothing_kw" => "--generator-smoothing-kw",
-            "fill_smoothing" => "--fill-smoothing",
-            "weight_penalty_kw" => "--weight-penalty-kw",
-            _ => "--temperature-kw",
-        };
-        let given = |field: &str| match field {
-            "generator_smoothing_kw" => self.generator_smoothing_kw.is_some(),
-            "fill_smoothing" => self.fill_smoothing.is_some(),
-            "weight_penalty_kw" => self.weight_penalty_kw.is_some(),
-            "temperature_kw" => self.temperature_kw.is_some(),
-            _ => false,
-        };
-        for check in [relax.validate(), soft.validate()] {
-            match check {
-                Err(e) if given(e.field) => return Err(flag_error(flag_of(e.field), &e)),
-                // The scenario reader validated its own values; only a flag can break one here.
-                Err(e) => return Err(Error::Input(e.to_string())),
-                Ok(()) => {}
-            }
+        for flag in SmoothingFlag::ALL {
+            let Some(value) = flag.value(self) else { continue };
+            flag.set(relax, soft, value);
+            relax.validate().and_then(|()| soft.validate()).map_err(|e| {
+                Error::input(
+                    flag.flag(),
+                    format_args!("{} {}", crate::input::number(e.value), e.reason),
+                )
+            })?;
         }
         Ok(())
     }
@@ -857,7 +889,7 @@ impl CertifyReport {
             if c.converged {
                 "converged".to_string()
             } else {
-                format!("stopped by the {:?} limit", c.stopped_by)
+                format!("stopped by {}", c.stopped_by)
             },
             100.0 * c.tolerance
         );

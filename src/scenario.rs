@@ -28,20 +28,21 @@
 //! own `validate`); a file is at most [`MAX_SCENARIO_BYTES`]. Command-line flags override what
 //! the file says.
 
-use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::Path;
 
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
+
 use crate::input::{self, ReadError};
-use std::collections::BTreeMap;
 
 use crate::model::{Constants, Design, DesignBox, DesignVar, InvalidSetting};
 use crate::plan::PlannerKind;
 use crate::relax::RelaxSettings;
 use crate::soft::SoftSettings;
 
-/// A whole scenario: what a TOML file may set.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+/// A whole scenario: what a TOML file may set ([`Scenario::from_toml`] reads one).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Scenario {
     /// Model constants (docs/model.md §1).
     pub constants: Constants,
@@ -82,33 +83,64 @@ impl BoundsOverrides {
     }
 }
 
-impl<'de> Deserialize<'de> for BoundsOverrides {
-    /// A table whose keys are the components' field names and whose values are two numbers.
-    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let table = BTreeMap::<String, [f64; 2]>::deserialize(deserializer)?;
-        let mut bounds = BTreeMap::new();
-        for (key, [lower, upper]) in table {
-            let var = DesignVar::from_field(&key)
-                .ok_or_else(|| serde::de::Error::unknown_field(&key, &DesignVar::FIELDS))?;
-            bounds.insert(var, (lower, upper));
-        }
-        Ok(BoundsOverrides(bounds))
+/// The scenario file as TOML lays it out: the `[design]` and `[bounds]` tables keyed by the
+/// text of their keys, with the keys' spans, so that [`ScenarioFile::into_scenario`] can name the
+/// line of a key that is no design component.
+#[derive(Debug, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct ScenarioFile {
+    constants: Constants,
+    design: BTreeMap<Spanned<String>, f64>,
+    bounds: BTreeMap<Spanned<String>, [f64; 2]>,
+    planner: PlannerSettings,
+    relaxation: RelaxSettings,
+    soft: SoftSettings,
+}
+
+/// A key of `[design]` or `[bounds]` that names no design component: its span in the file and
+/// the message naming the components allowed.
+struct UnknownComponent {
+    span: std::ops::Range<usize>,
+    message: String,
+}
+
+impl ScenarioFile {
+    /// The scenario, each `[design]` and `[bounds]` key resolved to its design component.
+    fn into_scenario(self) -> Result<Scenario, UnknownComponent> {
+        let ScenarioFile { constants, design, bounds, planner, relaxation, soft } = self;
+        Ok(Scenario {
+            constants,
+            design: DesignOverrides(components(design)?),
+            bounds: BoundsOverrides(
+                components(bounds)?.into_iter().map(|(var, [lo, hi])| (var, (lo, hi))).collect(),
+            ),
+            planner,
+            relaxation,
+            soft,
+        })
     }
 }
 
-impl<'de> Deserialize<'de> for DesignOverrides {
-    /// A table whose keys are the components' field names; another key is an error naming the
-    /// ones allowed.
-    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let table = BTreeMap::<String, f64>::deserialize(deserializer)?;
-        let mut overrides = BTreeMap::new();
-        for (key, value) in table {
-            let var = DesignVar::from_field(&key)
-                .ok_or_else(|| serde::de::Error::unknown_field(&key, &DesignVar::FIELDS))?;
-            overrides.insert(var, value);
-        }
-        Ok(DesignOverrides(overrides))
-    }
+/// A table keyed by design components' field names ([`DesignVar::field`]), by component.
+fn components<T>(
+    table: BTreeMap<Spanned<String>, T>,
+) -> Result<BTreeMap<DesignVar, T>, UnknownComponent> {
+    table
+        .into_iter()
+        .map(|(key, value)| match DesignVar::from_field(key.get_ref()) {
+            Some(var) => Ok((var, value)),
+            None => Err(UnknownComponent {
+                span: key.span(),
+                // Worded as serde words an unknown key of the other tables.
+                message: <toml::de::Error as serde::de::Error>::unknown_field(
+                    key.get_ref(),
+                    &DesignVar::FIELDS,
+                )
+                .message()
+                .to_string(),
+            }),
+        })
+        .collect()
 }
 
 /// Largest scenario file, bytes (1 MiB): a scenario sets a few dozen values.
@@ -139,15 +171,16 @@ impl Default for PlannerSettings {
 
 impl PlannerSettings {
     /// Checks the window and the depth count against the documented limits
-    /// ([`crate::limits::MAX_HORIZON_STEPS`], [`MAX_DEPTH_COUNT`]); on failure returns the key
-    /// and what is wrong. The one check of these values: the scenario reader calls it on the
-    /// file's values and `Setup::load` ([`crate::commands::Setup`]) again once the
-    /// `--horizon` and `--depths` flags are applied, so a flag and a scenario value obey the
-    /// same rule.
-    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+    /// ([`crate::limits::MAX_HORIZON_STEPS`], [`MAX_DEPTH_COUNT`]); the error names the field.
+    /// The one check of these values: the scenario reader calls it on the file's values and
+    /// `Setup::load` ([`crate::commands::Setup`]) again once the `--horizon` and `--depths`
+    /// flags are applied, so a flag and a scenario value obey the same rule.
+    pub fn validate(&self) -> Result<(), InvalidPlannerSetting> {
         use crate::limits::{MAX_HORIZON_STEPS, within};
-        within(self.horizon_steps, 1, MAX_HORIZON_STEPS).map_err(|m| ("horizon_steps", m))?;
-        within(self.depth_count, 2, MAX_DEPTH_COUNT).map_err(|m| ("depth_count", m))?;
+        let bad = |field| move |message| InvalidPlannerSetting { field, message };
+        within(self.horizon_steps, 1, MAX_HORIZON_STEPS)
+            .map_err(bad(PlannerField::HorizonSteps))?;
+        within(self.depth_count, 2, MAX_DEPTH_COUNT).map_err(bad(PlannerField::DepthCount))?;
         Ok(())
     }
 
@@ -158,6 +191,65 @@ impl PlannerSettings {
             PlannerName::Dp => Some(PlannerKind::Dp),
             PlannerName::Mpc => Some(PlannerKind::Mpc { horizon_steps: self.horizon_steps }),
             PlannerName::Relaxed | PlannerName::Soft => None,
+        }
+    }
+}
+
+/// A count of [`PlannerSettings`] that [`PlannerSettings::validate`] checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlannerField {
+    /// `horizon_steps`, the MPC window.
+    HorizonSteps,
+    /// `depth_count`, the planning depths.
+    DepthCount,
+}
+
+impl PlannerField {
+    /// The key in the scenario's `[planner]` table.
+    pub fn key(self) -> &'static str {
+        match self {
+            PlannerField::HorizonSteps => "horizon_steps",
+            PlannerField::DepthCount => "depth_count",
+        }
+    }
+}
+
+/// A planner setting outside its range: which one and what is wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("planner.{}: {message}", field.key())]
+pub struct InvalidPlannerSetting {
+    /// The setting.
+    pub field: PlannerField,
+    /// What is wrong, with the value and the range ([`crate::limits::within`]).
+    pub message: String,
+}
+
+/// A scenario value that failed its check: a setting of the model or the surrogates, or of the
+/// planner.
+#[derive(Debug, Clone, PartialEq)]
+enum InvalidValue {
+    /// Of `[constants]`, `[design]`, `[bounds]`, `[relaxation]` or `[soft]`.
+    Setting(InvalidSetting),
+    /// Of `[planner]`.
+    Planner(InvalidPlannerSetting),
+}
+
+impl InvalidValue {
+    /// The table and key the value is written under.
+    fn key(&self) -> (&'static str, &'static str) {
+        match self {
+            InvalidValue::Setting(e) => (e.table, e.field),
+            InvalidValue::Planner(e) => ("planner", e.field.key()),
+        }
+    }
+
+    /// `table.key: what is wrong`, as the scenario reader reports it.
+    fn message(&self) -> String {
+        match self {
+            InvalidValue::Setting(e) => {
+                format!("{}.{}: {} {}", e.table, e.field, input::number(e.value), e.reason)
+            }
+            InvalidValue::Planner(e) => e.to_string(),
         }
     }
 }
@@ -237,39 +329,31 @@ impl Scenario {
         if text.len() as u64 > MAX_SCENARIO_BYTES {
             return Err(error(None, too_large(MAX_SCENARIO_BYTES)));
         }
-        let scenario: Scenario = toml::from_str(text).map_err(|e| {
-            let mut position = e.span().map(|span| line_column(text, span.start));
-            // A table read as a map (`[design]`) reports an unknown key at the table: name the
-            // key's own line.
-            if let Some(key) =
-                e.message().strip_prefix("unknown field `").and_then(|m| m.split('`').next())
-            {
-                position = find_key(text, "design", key)
-                    .or_else(|| find_key(text, "bounds", key))
-                    .or(position);
-            }
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| {
+            let position = e.span().map(|span| line_column(text, span.start));
             // The parser quotes keys and values as written: cut and escaped like any echo.
             error(position, input::clean_message(&e.message().trim().replace('\n', " ")))
         })?;
+        let scenario = file.into_scenario().map_err(|e| {
+            error(Some(line_column(text, e.span.start)), input::clean_message(&e.message))
+        })?;
         if let Err(bad) = scenario.validate() {
-            let (table, key, message) = bad;
-            return Err(error(find_key(text, table, key), format!("{table}.{key}: {message}")));
+            let (table, key) = bad.key();
+            return Err(error(find_key(text, table, key), bad.message()));
         }
         Ok(scenario)
     }
 
-    /// Checks every value; on failure returns (table, key, what is wrong).
-    fn validate(&self) -> Result<(), (&'static str, &'static str, String)> {
-        let named = |e: InvalidSetting| {
-            (e.table, e.field, format!("{} {}", input::number(e.value), e.reason))
-        };
-        self.constants.validate().map_err(named)?;
+    /// Checks every value; the error names the first bad one.
+    fn validate(&self) -> Result<(), InvalidValue> {
+        let setting = InvalidValue::Setting;
+        self.constants.validate().map_err(setting)?;
         // Unset components are the base design, which the constants' ranges keep valid.
-        self.constants.validate_design(&self.design()).map_err(named)?;
-        self.constants.validate_box(&self.design_box()).map_err(named)?;
-        self.relaxation.validate().map_err(named)?;
-        self.soft.validate().map_err(named)?;
-        self.planner.validate().map_err(|(key, message)| ("planner", key, message))
+        self.constants.validate_design(&self.design()).map_err(setting)?;
+        self.constants.validate_box(&self.design_box()).map_err(setting)?;
+        self.relaxation.validate().map_err(setting)?;
+        self.soft.validate().map_err(setting)?;
+        self.planner.validate().map_err(InvalidValue::Planner)
     }
 
     /// The optimization box: the scenario's `[bounds]` over the default box of its constants.

@@ -270,6 +270,17 @@ pub enum StopReason {
     TimeLimit,
 }
 
+impl std::fmt::Display for StopReason {
+    /// What stopped the search, for sentences: "stopped by the box limit".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            StopReason::Converged => "the tolerance",
+            StopReason::BoxLimit => "the box limit",
+            StopReason::TimeLimit => "the time limit",
+        })
+    }
+}
+
 /// The result of [`certify`] (docs/cli.md `certify --json`, plus the history and the leaves).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Certificate {
