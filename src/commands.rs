@@ -1019,7 +1019,8 @@ pub fn reproduce(
         optimize: OptimizeSettings { seed: request.seed, ..OptimizeSettings::default() },
         sensitivity_span: 0.1,
         sensitivity_points: 21,
-        // A 0.01% certificate: about 50 000 boxes, 13 s on the embedded record.
+        // A 0.01% certificate, ten times finer than `certify`'s default: seeded with the
+        // methods' designs it stays cheap (summary.md reports its boxes and time).
         certify: Some(CertifySettings {
             tolerance: REPRODUCE_CERTIFY_TOLERANCE,
             ..CertifySettings::default()

@@ -88,10 +88,9 @@ pub fn fits_address_space(bytes: u64) -> Result<(), String> {
 pub const MAX_HORIZON_STEPS: usize = 8760;
 
 /// Most transitions one planner run may make (cell pairs (k-1, i) -> (k, j) the recursion
-/// scores): [`planner_transitions`]. Measured in release on a 2-core machine at 0.9–1.1 ns a
-/// transition for the DP and the MPC alike (a year hourly: DP with 300 depths 0.90 s for
-/// 7.9e8, MPC T = 1000 on 17 depths 2.45 s for 2.5e9, MPC T = 50 on 100 depths 3.8 s for
-/// 4.4e9), so this is about 100 s of one plan, and of each exact evaluation of `optimize`,
+/// scores): [`planner_transitions`]. A transition costs about a nanosecond in release, for the
+/// DP and the MPC alike (README, Speed), so this is about 100 s of one plan, and of each exact
+/// evaluation of `optimize`,
 /// `sensitivity` and `certify`. The DP stays far below it within [`MAX_GRID_CELLS`] (at most
 /// 1e10); the MPC can pass it (a 10-year 15-minute record with T = 8760 would make 8.9e11).
 pub const MAX_PLANNER_TRANSITIONS: u64 = 100_000_000_000;

@@ -147,9 +147,8 @@ impl CurrentField {
     /// time axis decoded by CF readers to the labels' instants.
     ///
     /// The whole file is encoded in memory first, so nothing is written when the field cannot
-    /// be encoded; the encoder holds about four copies of the speeds at its peak (measured: the
-    /// largest `synth` record, 64 MB of speeds, peaks at 332 MB resident, against 81 MB for
-    /// its CSV). Errors: the sink's own
+    /// be encoded; the encoder holds about four copies of the speeds at its peak (README, Speed).
+    /// Errors: the sink's own
     /// [`io::Error`], or one of kind `InvalidInput` or `Other` carrying a [`NetcdfError`]
     /// (labels that are neither all RFC 3339 nor all hours, or that disagree with `times_h`;
     /// a site off the globe; a field that fails [`CurrentField::validate`]).
