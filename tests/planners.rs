@@ -6,52 +6,21 @@ use octcd::plan::{DpPlanner, MpcPlanner, Planner, PlannerKind, evaluate};
 use proptest::prelude::*;
 
 mod common;
+use common::cell_model::CellModel;
 use common::{dp_value, grid, instance};
 
-/// The best mean P_net over all n^K paths, from the formulas of docs/model.md §5–§6 written out again
-/// here, with the slew rule's override decided on the set of cells reachable so far.
+/// The best mean P_net over all n^K paths, on the cell model of docs/model.md §5–§6 written out
+/// again ([`CellModel`]), with the slew rule's override decided on the set of cells reachable so
+/// far.
 fn brute_force(c: &Constants, design: &Design, grid: &SpeedGrid) -> f64 {
-    let n = grid.depths_m.len();
-    let steps = grid.speed_m_s.len() / n;
-    let v = |k: usize, j: usize| grid.speed_m_s[k * n + j];
-    let z = |j: usize| grid.depths_m[j];
-    let fill = |k: usize, j: usize| {
-        c.nominal_fill_fraction
-            + c.fill_per_speed_s_per_m * (v(k, j) - c.nominal_speed_m_s)
-            + c.fill_per_depth_per_m * (z(j) - c.nominal_depth_m)
+    let model = CellModel::new(c, design, grid);
+    let (n, steps) = (model.n, model.steps);
+    let allowed = |k: usize, j: usize| !model.in_envelope(k) || model.feasible(k, j);
+    let p_oct = |k: usize, j: usize| match model.in_envelope(k) {
+        true => model.rotor_kw(k, j).min(model.generator_rating_kw()),
+        false => 0.0,
     };
-    let ratio = design.tank_volume_m3() / c.base_tank_volume_m3;
-    let feasible = |k: usize, j: usize| {
-        let b = fill(k, j);
-        c.min_fill_fraction * ratio <= b && b <= c.max_fill_fraction * ratio
-    };
-    let in_envelope: Vec<bool> = (0..steps).map(|k| (0..n).any(|j| feasible(k, j))).collect();
-    let allowed = |k: usize, j: usize| !in_envelope[k] || feasible(k, j);
-    let p_oct = |k: usize, j: usize| {
-        if !in_envelope[k] {
-            return 0.0;
-        }
-        let area = std::f64::consts::PI * (design.rotor_diameter_m() / 2.0).powi(2);
-        (0.5 * c.water_density_kg_m3 * area * c.power_coefficient * v(k, j).powi(3) / 1000.0)
-            .min(design.generator_rating_kw())
-    };
-    let limit = c.max_fill_rate_per_s * grid.dt_h * 3600.0;
-    let slew_ok = |k: usize, i: usize, j: usize| (fill(k, j) - fill(k - 1, i)).abs() <= limit;
-    // permitted[k][i][j]: the move (k-1, i) -> (k, j) is permitted.
-    let mut reachable: Vec<bool> = (0..n).map(|j| allowed(0, j)).collect();
-    let mut permitted = vec![vec![vec![false; n]; n]; steps];
-    for (k, moves) in permitted.iter_mut().enumerate().skip(1) {
-        let within = |i: usize, j: usize| reachable[i] && allowed(k, j) && slew_ok(k, i, j);
-        let any = (0..n).any(|i| (0..n).any(|j| within(i, j)));
-        *moves = (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| reachable[i] && allowed(k, j) && (!any || slew_ok(k, i, j)))
-                    .collect()
-            })
-            .collect();
-        reachable = (0..n).map(|j| (0..n).any(|i| moves[i][j])).collect();
-    }
+    let (permitted, _) = model.permitted_moves(allowed);
     let mut best = f64::NEG_INFINITY;
     let mut path = vec![0usize; steps];
     for code in 0..n.pow(steps as u32) {
@@ -66,19 +35,7 @@ fn brute_force(c: &Constants, design: &Design, grid: &SpeedGrid) -> f64 {
         let mut total = p_oct(0, path[0]);
         for k in 1..steps {
             let (i, j) = (path[k - 1], path[k]);
-            let dv = v(k, j) - v(k - 1, i);
-            let dz = z(j) - z(i);
-            let hd = if dv > 0.0 {
-                c.pump_energy_full_change_kwh * c.fill_per_speed_s_per_m * dv / grid.dt_h
-            } else {
-                0.0
-            };
-            let cd = if dz < 0.0 {
-                c.pump_energy_full_change_kwh * c.fill_per_depth_per_m * dz / grid.dt_h
-            } else {
-                0.0
-            };
-            total += p_oct(k, j) - hd - cd;
+            total += p_oct(k, j) - model.move_cost_kw(k, i, j);
         }
         best = best.max(total);
     }

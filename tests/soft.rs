@@ -15,10 +15,12 @@ use octcd::soft::{SoftDp, SoftPlanner, SoftSettings, SoftSolution};
 use proptest::prelude::*;
 
 mod common;
+use common::cell_model::CellModel;
 use common::{dp_value, grid, instance};
 
-/// The soft model of one instance written out again from docs/model.md §5–§7: per-cell g and u, and
-/// the permitted moves with the slew override decided on the cells reached so far.
+/// The soft model of one instance on the cell model written out again ([`CellModel`], docs/model.md
+/// §5–§6) with the smoothing of §7.2: per-cell g and u, and the permitted moves with the slew
+/// override decided on the cells reached so far.
 struct SoftModel {
     steps: usize,
     n: usize,
@@ -36,62 +38,33 @@ struct SoftModel {
 
 impl SoftModel {
     fn new(c: &Constants, design: &Design, grid: &SpeedGrid, s: &SoftSettings) -> SoftModel {
-        let n = grid.depths_m.len();
-        let steps = grid.speed_m_s.len() / n;
-        let v = |k: usize, j: usize| grid.speed_m_s[k * n + j];
-        let z = |j: usize| grid.depths_m[j];
-        let fill = |k: usize, j: usize| {
-            c.nominal_fill_fraction
-                + c.fill_per_speed_s_per_m * (v(k, j) - c.nominal_speed_m_s)
-                + c.fill_per_depth_per_m * (z(j) - c.nominal_depth_m)
-        };
-        let ratio = design.tank_volume_m3() / c.base_tank_volume_m3;
-        let (lo, hi) = (c.min_fill_fraction * ratio, c.max_fill_fraction * ratio);
-        let feasible = |k: usize, j: usize| lo <= fill(k, j) && fill(k, j) <= hi;
-        let in_envelope: Vec<bool> = (0..steps).map(|k| (0..n).any(|j| feasible(k, j))).collect();
+        let model = CellModel::new(c, design, grid);
+        let (n, steps) = (model.n, model.steps);
+        let (lo, hi) = model.fill_bounds();
         let mut g = vec![0.0; steps * n];
         let mut u = vec![1.0; steps * n];
-        for k in (0..steps).filter(|&k| in_envelope[k]) {
+        for k in (0..steps).filter(|&k| model.in_envelope(k)) {
             for j in 0..n {
-                let area = std::f64::consts::PI * (design.rotor_diameter_m() / 2.0).powi(2);
-                let rotor =
-                    0.5 * c.water_density_kg_m3 * area * c.power_coefficient * v(k, j).powi(3)
-                        / 1000.0;
+                let rotor = model.rotor_kw(k, j);
                 g[k * n + j] =
-                    smooth_min(rotor, design.generator_rating_kw(), s.generator_smoothing_kw).0;
-                let lower = if fill(k, j) >= lo { 1.0 } else { 0.0 };
-                u[k * n + j] = fill_ramp(hi - fill(k, j), s.fill_smoothing).0 * lower;
+                    smooth_min(rotor, model.generator_rating_kw(), s.generator_smoothing_kw).0;
+                let fill = model.fill(k, j);
+                let lower = if fill >= lo { 1.0 } else { 0.0 };
+                u[k * n + j] = fill_ramp(hi - fill, s.fill_smoothing).0 * lower;
             }
         }
-        let occupiable = |k: usize, j: usize| u[k * n + j] > 0.0;
-        let limit = c.max_fill_rate_per_s * grid.dt_h * 3600.0;
-        let slew_ok = |k: usize, i: usize, j: usize| (fill(k, j) - fill(k - 1, i)).abs() <= limit;
-        let mut cost = vec![vec![vec![0.0; n]; n]; steps];
-        let mut permitted = vec![vec![vec![false; n]; n]; steps];
-        let mut reached: Vec<bool> = (0..n).map(|j| occupiable(0, j)).collect();
-        let mut overrides = 0;
-        for k in 1..steps {
-            let within = |i: usize, j: usize| reached[i] && occupiable(k, j) && slew_ok(k, i, j);
-            let any = (0..n).any(|i| (0..n).any(|j| within(i, j)));
-            overrides += usize::from(!any);
-            for i in 0..n {
-                for j in 0..n {
-                    permitted[k][i][j] =
-                        reached[i] && occupiable(k, j) && (!any || slew_ok(k, i, j));
-                    let dv = v(k, j) - v(k - 1, i);
-                    let dz = z(j) - z(i);
-                    let hd = c.pump_energy_full_change_kwh * c.fill_per_speed_s_per_m * dv.max(0.0)
-                        / grid.dt_h;
-                    let cd = if dz < 0.0 {
-                        c.pump_energy_full_change_kwh * c.fill_per_depth_per_m * dz / grid.dt_h
-                    } else {
-                        0.0
-                    };
-                    cost[k][i][j] = hd + cd;
-                }
-            }
-            reached = (0..n).map(|j| (0..n).any(|i| permitted[k][i][j])).collect();
-        }
+        let (permitted, overrides) = model.permitted_moves(|k, j| u[k * n + j] > 0.0);
+        let cost = (0..steps)
+            .map(|k| {
+                (0..n)
+                    .map(|i| {
+                        (0..n)
+                            .map(|j| if k == 0 { 0.0 } else { model.move_cost_kw(k, i, j) })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
         SoftModel { steps, n, g, u, cost, permitted, overrides }
     }
 

@@ -1,10 +1,7 @@
 //! `octcd reproduce` end to end on a small synthetic dataset: every table and figure written.
 
-use std::process::Command;
-
-fn octcd(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_octcd")).args(args).output().expect("the binary runs")
-}
+mod common;
+use common::binary::octcd;
 
 #[test]
 fn reproduce_writes_every_table_and_figure() {

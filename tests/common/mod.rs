@@ -1,8 +1,10 @@
 //! Helpers shared by the tests: small speed grids and random instances for the planner and
-//! relaxation tests, and running the binary ([`binary`]).
+//! relaxation tests, the cell model written out again for the brute forces ([`cell_model`]),
+//! and running the binary ([`binary`]).
 #![allow(dead_code)] // each test crate uses its own subset
 
 pub mod binary;
+pub mod cell_model;
 
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::model::{Constants, Design, DesignVar};
