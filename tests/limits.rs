@@ -201,6 +201,8 @@ fn plan_report_rows_are_the_same_in_json_and_csv() {
     assert_eq!(csv.lines().count(), 51);
 }
 
+/// Bug: `plan` on data too large for `ulimit -v` aborted with an allocation failure (status
+/// 134, no message) instead of refusing the request.
 #[cfg(target_os = "linux")]
 #[test]
 fn plan_beyond_the_address_space_limit_is_refused_not_aborted() {
@@ -232,6 +234,8 @@ fn plan_without_json_streams_its_report_within_the_address_space_limit() {
     assert_eq!(r["path"].as_array().unwrap().len(), 300_000);
 }
 
+/// Bug: the memory check counted one planner only, so `optimize --threads 4` passed it and its
+/// workers' cells and DP tables then exhausted the address space.
 #[cfg(target_os = "linux")]
 #[test]
 fn optimize_threads_beyond_the_address_space_limit_are_refused_before_planning() {
