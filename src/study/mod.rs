@@ -4,7 +4,7 @@
 //! Case III (GA, PSO, Nelder-Mead and L-BFGS on the soft DP, L-BFGS on the QP relaxation), its
 //! branch-and-bound certificate and the ±10% sensitivity sweep; then the tables and figures.
 //!
-//! One file per part: the cases as data ([`cases`]), the runs ([`run`]), the Markdown summary
+//! One file per part: the cases as data (`cases.rs`), the runs (`run.rs`), the Markdown summary
 //! (`summary.rs`), the CSV tables (`tables.rs`), the results folder's README (`readme.rs`),
 //! the figures' data (`figures.rs`) and the writing of the folder (`output.rs`). A case is one
 //! entry of [`CASES`]: adding one is a local change there.
