@@ -35,6 +35,9 @@ fn reproduce_writes_every_table_and_figure() {
         "Case I",
         "Case II",
         "Case III",
+        "Case IV",
+        "cable length L (m)",
+        "Case IV: certified global optimum",
         "total mass m_t (kg)",
         "P/m_t (kW/kg)",
         "Nelder-Mead + polish (soft)",
@@ -45,22 +48,30 @@ fn reproduce_writes_every_table_and_figure() {
     }
     assert_eq!(String::from_utf8(out.stdout).unwrap(), summary, "stdout is the summary");
     let cases = std::fs::read_to_string(results.join("cases.csv")).unwrap();
-    assert_eq!(cases.lines().count(), 4, "header and three cases");
+    let case_count = octcd::study::CASES.len();
+    assert_eq!(cases.lines().count(), 1 + case_count, "header and one row per case");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(results.join("summary.json")).unwrap())
             .unwrap();
-    assert_eq!(json["cases"].as_array().unwrap().len(), 3);
-    assert_eq!(json["all_variables"].as_array().unwrap().len(), 5);
+    assert_eq!(json["cases"].as_array().unwrap().len(), case_count);
+    let compared = octcd::study::CASES.iter().filter(|c| c.compared_vars().is_some()).count();
+    assert_eq!(json["all_variables"].as_array().unwrap().len(), 5 * compared);
+    let certified = octcd::study::CASES.iter().filter(|c| c.certificate.is_some()).count();
+    assert_eq!(json["certificates"].as_array().unwrap().len(), certified);
     let single = json["single_variable"].as_array().unwrap().len();
     assert_eq!(single, 2 * octcd::model::DesignVar::COUNT, "GA and L-BFGS for each variable");
-    // Case II and III are co-designs: never worse than the baseline.
+    // Case II, III and IV are co-designs: never worse than the one before (IV frees III's
+    // variables and one more).
     let ratio = |i: usize| json["cases"][i]["point"]["power_to_weight_kw_per_kg"].as_f64().unwrap();
     assert!(
-        ratio(1) >= ratio(0) && ratio(2) >= ratio(1) * (1.0 - 1e-3),
-        "{} {} {}",
+        ratio(1) >= ratio(0)
+            && ratio(2) >= ratio(1) * (1.0 - 1e-3)
+            && ratio(3) >= ratio(2) * (1.0 - 1e-3),
+        "{} {} {} {}",
         ratio(0),
         ratio(1),
-        ratio(2)
+        ratio(2),
+        ratio(3)
     );
     for table in ["runs.csv", "sensitivity.csv", "history.csv"] {
         assert!(
@@ -84,6 +95,7 @@ fn reproduce_writes_every_table_and_figure() {
     let runs = csv::Reader::from_path(results.join("runs.csv")).unwrap().into_records();
     let vars: Vec<String> = runs.map(|r| r.unwrap()[0].to_string()).collect();
     assert_eq!(vars.iter().filter(|v| *v == "d,pg,nu").count(), 5, "{vars:?}");
+    assert_eq!(vars.iter().filter(|v| *v == "d,pg,nu,cable").count(), 5, "{vars:?}");
     for needle in [
         "## The cases",
         "Design found by",

@@ -29,30 +29,55 @@ pub struct CaseSpec {
     /// Where its design comes from.
     pub design: CaseDesign,
     /// Whether the study certifies it by branch and bound over the box of its variables,
-    /// seeded with its runs' designs (a [`CaseDesign::BestCompared`] case). The study holds
-    /// one certificate: at most one case is certified.
-    pub certified: bool,
+    /// seeded with its runs' designs (a [`CaseDesign::BestCompared`] case), and with what
+    /// tolerance and time limit.
+    pub certificate: Option<CaseCertificate>,
 }
 
+/// How a case's certificate is run: the study's settings (`reproduce`'s flags), except where
+/// the case sets its own.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CaseCertificate {
+    /// Relative tolerance, instead of the study's.
+    pub tolerance: Option<f64>,
+    /// Time limit, s, instead of the study's.
+    pub time_limit_s: Option<f64>,
+}
+
+/// The study's own settings.
+const STUDY_SETTINGS: CaseCertificate = CaseCertificate { tolerance: None, time_limit_s: None };
+
+/// Case IV's certificate: 0.1%, at most 60 s. A fourth dimension multiplies the boxes: at the
+/// study's 0.01% the search would not end in minutes (README, Speed).
+pub const CASE_IV_CERTIFICATE: CaseCertificate =
+    CaseCertificate { tolerance: Some(1e-3), time_limit_s: Some(60.0) };
+
 /// The cases, in the order of the tables; the first is the baseline the gains are against.
-pub const CASES: [CaseSpec; 3] = [
+pub const CASES: [CaseSpec; 4] = [
     CaseSpec {
         name: "Case I",
         description: "the baseline design",
         design: CaseDesign::Base,
-        certified: false,
+        certificate: None,
     },
     CaseSpec {
         name: "Case II",
         description: "co-design of the rotor diameter, Pg and nu at base",
         design: CaseDesign::BestSingle(DesignVar::RotorDiameter),
-        certified: false,
+        certificate: None,
     },
     CaseSpec {
         name: "Case III",
         description: "co-design of all three variables",
         design: CaseDesign::BestCompared(VarSet::paper),
-        certified: true,
+        certificate: Some(STUDY_SETTINGS),
+    },
+    CaseSpec {
+        name: "Case IV",
+        description: "co-design of all four variables, the mooring cable's length L with the \
+                      paper's three (this project's extension, docs/model.md §11)",
+        design: CaseDesign::BestCompared(VarSet::all),
+        certificate: Some(CASE_IV_CERTIFICATE),
     },
 ];
 
@@ -133,10 +158,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_baseline_comes_first_and_one_case_at_most_is_certified() {
+    fn the_baseline_comes_first_and_only_compared_cases_are_certified() {
         assert!(matches!(CASES[0].design, CaseDesign::Base));
-        assert!(CASES.iter().filter(|c| c.certified).count() <= 1);
-        for case in CASES.iter().filter(|c| c.certified) {
+        for case in CASES.iter().filter(|c| c.certificate.is_some()) {
             assert!(case.compared_vars().is_some(), "{} is certified without runs", case.name);
         }
     }

@@ -56,7 +56,8 @@ pub(super) fn write_figures(
             &t.change_pump_kw,
         )?;
     }
-    if let Some(c) = &results.certificate {
+    // The search of the first certificate (Case III, the paper's three variables).
+    if let Some(c) = results.certificates.first() {
         let (history, leaves) = certificate_search(c);
         figures::certify(dir, &history, &leaves)?;
     }

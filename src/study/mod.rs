@@ -96,8 +96,10 @@ pub struct StudyResults {
     pub all_variables: Vec<MethodRun>,
     /// The ±span sweep of each variable.
     pub sensitivity: Vec<SensitivityPoint>,
-    /// The certified upper bound on the certified case's P/m_t over the whole box, when run.
-    pub certificate: Option<Certificate>,
+    /// The certificates of the certified cases ([`CaseSpec::certificate`]), in the cases'
+    /// order, when run: a certified upper bound on P/m_t over the box of each case's
+    /// variables.
+    pub certificates: Vec<Certificate>,
     /// Wall-clock time of the runs, s.
     pub wall_s: f64,
 }

@@ -52,13 +52,19 @@ pub fn run_study(
             case(grid, constants, spec, found_by, case_point(found_by, base))
         })
         .collect();
-    let certified = CASES.iter().find(|c| c.certified);
-    let certificate = match (&config.certify, certified) {
-        (Some(settings), Some(spec)) => {
-            Some(runner.certify(spec, &all_variables, settings, &mut progress)?)
+    let mut certificates = Vec::new();
+    if let Some(settings) = &config.certify {
+        for spec in &CASES {
+            let Some(own) = spec.certificate else { continue };
+            let settings = CertifySettings {
+                tolerance: own.tolerance.unwrap_or(settings.tolerance),
+                time_limit_s: own.time_limit_s.unwrap_or(settings.time_limit_s),
+                started: None,
+                ..settings.clone()
+            };
+            certificates.push(runner.certify(spec, &all_variables, &settings, &mut progress)?);
         }
-        _ => None,
-    };
+    }
     let t = Instant::now();
     let sweep = sensitivity(&objective, config.sensitivity_span, config.sensitivity_points)?;
     progress(&format!(
@@ -75,7 +81,7 @@ pub fn run_study(
         single_variable,
         all_variables,
         sensitivity: sweep,
-        certificate,
+        certificates,
         wall_s: started.elapsed().as_secs_f64(),
     })
 }

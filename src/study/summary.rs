@@ -27,12 +27,19 @@ impl StudyResults {
         for spec in &CASES {
             if let Some(vars) = spec.compared_vars() {
                 self.write_compared(&mut s, &cells, spec, &vars);
-                if let Some(c) = self.certificate.as_ref().filter(|_| spec.certified) {
-                    write_certificate(&mut s, c);
+                if let Some(c) = self.certificate_of(spec) {
+                    write_certificate(&mut s, spec, c);
                 }
             }
         }
         s
+    }
+
+    /// The certificate of `spec`, if it was certified: the one over its variables.
+    pub fn certificate_of(&self, spec: &CaseSpec) -> Option<&Certificate> {
+        let vars = spec.compared_vars()?;
+        spec.certificate?;
+        self.certificates.iter().find(|c| c.vars == vars)
     }
 
     /// P/m_t of the baseline (the first case), kW/kg.
@@ -176,10 +183,7 @@ impl StudyResults {
         );
         let runs: Vec<&MethodRun> = self.all_variables.iter().filter(|r| &r.vars == vars).collect();
         let best = runs.iter().map(|r| r.best.power_to_weight_kw_per_kg).fold(f64::MIN, f64::max);
-        let bound = match spec.certified {
-            true => self.certificate.as_ref().map(|c| c.upper_bound_kw_per_kg),
-            false => None,
-        };
+        let bound = self.certificate_of(spec).map(|c| c.upper_bound_kw_per_kg);
         let _ = writeln!(
             s,
             "| method | objective {} gap to best (%) | certified gap (%) |",
@@ -202,8 +206,12 @@ impl StudyResults {
 }
 
 /// The certificate: the bound, the best design and how close it is.
-fn write_certificate(s: &mut String, c: &Certificate) {
-    let _ = writeln!(s, "\n## Certified global optimum (branch and bound, docs/model.md §8)\n");
+fn write_certificate(s: &mut String, spec: &CaseSpec, c: &Certificate) {
+    let _ = writeln!(
+        s,
+        "\n## {}: certified global optimum (branch and bound, docs/model.md §8)\n",
+        spec.name
+    );
     let symbols: Vec<String> = c.vars.vars().iter().map(|v| v.symbol().to_string()).collect();
     let design = DesignVar::ALL
         .map(|var| format!("{} {}", var.format(c.best.design[var]), var.unit()))
