@@ -927,12 +927,10 @@ pub fn certify(
     // The seeds' best points were evaluated exactly by this planner on this grid.
     let verified: Vec<ExactPoint> = seeds.iter().map(|r| r.best).collect();
     progress(Progress::Stage { label: "branch and bound".into(), counter: Counter::default() });
-    let problem = (&inputs.grid, &inputs.scenario.constants, &space, planner);
     let certificate = pool
         .install(|| {
-            certify::search(problem, (&[], &verified), &settings, &mut |p| {
-                progress(Progress::Certify(p))
-            })
+            certify::CertifyProblem::new(&inputs.grid, &inputs.scenario.constants, &space, planner)?
+                .search(&[], &verified, &settings, &mut |p| progress(Progress::Certify(p)))
         })
         .map_err(|e| match e {
             certify::CertifyError::Setting(_) | certify::CertifyError::SeedOutsideBox { .. } => {

@@ -370,7 +370,8 @@ fn full_box(space: &DesignSpace) -> (Design, Design) {
 
 /// Branch and bound over the design box of `space` (docs/model.md §8): the best design by the exact
 /// `planner` and a certified upper bound on P/m_t over the box, to relative tolerance
-/// `settings.tolerance` unless a limit stops it first.
+/// `settings.tolerance` unless a limit stops it first. [`CertifyProblem::new`] then
+/// [`CertifyProblem::certify`], with `settings` checked first.
 ///
 /// `seeds` (e.g. the best designs of other optimizers) join the incumbent; they must lie in the
 /// box. `progress` is called after the root and after each batch. Runs on rayon's current
@@ -385,147 +386,230 @@ pub fn certify(
     settings: &CertifySettings,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Certificate, CertifyError> {
-    search((grid, constants, space, planner), (seeds, &[]), settings, progress)
+    settings.validate()?;
+    CertifyProblem::new(grid, constants, space, planner)?.certify(seeds, settings, progress)
 }
 
-/// [`certify`] of `problem` (grid, constants, box, exact planner), with the seeds as designs to
-/// evaluate and as points already evaluated exactly by the same planner on the same grid (the
-/// seeding runs of `octcd certify`, which may have used up the time limit).
-pub(crate) fn search(
-    (grid, constants, space, planner): (&SpeedGrid, &Constants, &DesignSpace, PlannerKind),
-    (seeds, verified): (&[Design], &[ExactPoint]),
-    settings: &CertifySettings,
-    progress: &mut dyn FnMut(&Progress),
-) -> Result<Certificate, CertifyError> {
-    let started = settings.started.unwrap_or_else(Instant::now);
-    let deadline = Deadline::after(started, settings.time_limit_s);
-    settings.validate()?;
-    if let PlannerKind::Mpc { horizon_steps: 0 } = planner {
-        return Err(InvalidSetting {
-            table: "planner",
-            field: "horizon_steps",
-            value: 0.0,
-            reason: "must be at least 1",
+/// What the branch and bound searches: the speed grid and constants, the box and its free
+/// variables, and the exact planner of the incumbent, checked once by [`CertifyProblem::new`]
+/// together with the bound precomputed on the grid.
+#[derive(Debug, Clone)]
+pub struct CertifyProblem<'a> {
+    grid: &'a SpeedGrid,
+    constants: &'a Constants,
+    space: &'a DesignSpace,
+    planner: PlannerKind,
+    bounder: BoxBound<'a>,
+    /// The whole box: free variables over their bounds, held ones at base.
+    full: (Design, Design),
+}
+
+impl<'a> CertifyProblem<'a> {
+    /// Checks the planner (an MPC window of at least one step), the grid and constants (what
+    /// [`BoxBound::new`] needs), the box ([`CertifyError::Space`]) and that the total mass stays
+    /// positive over it ([`CertifyError::Mass`]), and precomputes the bound.
+    pub fn new(
+        grid: &'a SpeedGrid,
+        constants: &'a Constants,
+        space: &'a DesignSpace,
+        planner: PlannerKind,
+    ) -> Result<CertifyProblem<'a>, CertifyError> {
+        if let PlannerKind::Mpc { horizon_steps: 0 } = planner {
+            return Err(InvalidSetting {
+                table: "planner",
+                field: "horizon_steps",
+                value: 0.0,
+                reason: "must be at least 1",
+            }
+            .into());
         }
-        .into());
+        let bounder = BoxBound::new(grid, constants)?;
+        validate_space(space)?;
+        let full = full_box(space);
+        let (light_kg, _) = bounder.mass_range_kg(&full.0, &full.1);
+        if light_kg.is_nan() || light_kg <= 0.0 {
+            return Err(CertifyError::Mass { mass_kg: light_kg });
+        }
+        Ok(CertifyProblem { grid, constants, space, planner, bounder, full })
     }
-    let bounder = BoxBound::new(grid, constants)?;
-    validate_space(space)?;
-    let (full_lower, full_upper) = full_box(space);
-    let (light_kg, _) = bounder.mass_range_kg(&full_lower, &full_upper);
-    if light_kg.is_nan() || light_kg <= 0.0 {
-        return Err(CertifyError::Mass { mass_kg: light_kg });
+
+    /// The branch and bound of [`certify`] on this problem.
+    pub fn certify(
+        &self,
+        seeds: &[Design],
+        settings: &CertifySettings,
+        progress: &mut dyn FnMut(&Progress),
+    ) -> Result<Certificate, CertifyError> {
+        self.search(seeds, &[], settings, progress)
     }
-    let designs = seeds.iter().chain(verified.iter().map(|p| &p.design));
-    for (index, seed) in designs.enumerate() {
-        for var in super::DesignVar::ALL {
-            let (lower, upper, value) = (full_lower[var], full_upper[var], seed[var]);
-            if !(lower <= value && value <= upper) {
-                return Err(CertifyError::SeedOutsideBox {
-                    index,
-                    var: var.name(),
-                    value,
-                    lower,
-                    upper,
-                });
+
+    /// [`CertifyProblem::certify`] with `seeds` to evaluate and `verified` points already
+    /// evaluated exactly by the same planner on the same grid (the seeding runs of `octcd
+    /// certify`, which may have used up the time limit).
+    pub fn search(
+        &self,
+        seeds: &[Design],
+        verified: &[ExactPoint],
+        settings: &CertifySettings,
+        progress: &mut dyn FnMut(&Progress),
+    ) -> Result<Certificate, CertifyError> {
+        let started = settings.started.unwrap_or_else(Instant::now);
+        let deadline = Deadline::after(started, settings.time_limit_s);
+        settings.validate()?;
+        self.check_seeds(seeds.iter().chain(verified.iter().map(|p| &p.design)))?;
+        let objective = ExactObjective::new(self.grid, self.constants, self.space, self.planner)
+            .with_deadline(deadline);
+        let mut search = Search::start(self, &objective, settings, started, (seeds, verified))?;
+        search.report(progress);
+        let stopped_by = loop {
+            let cut = search.threshold();
+            if search.open.peek().is_none_or(|b| b.bound <= cut) {
+                break StopReason::Converged;
+            }
+            let room = (settings.max_boxes - search.boxes) / 2;
+            if room == 0 {
+                break StopReason::BoxLimit;
+            }
+            if search.timed_out || deadline.passed() {
+                break StopReason::TimeLimit;
+            }
+            search.batch(settings.batch_boxes.min(room))?;
+            search.report(progress);
+        };
+        Ok(search.finish(stopped_by))
+    }
+
+    /// Checks that every design of `designs` lies in the box (held variables at base).
+    fn check_seeds<'d>(
+        &self,
+        designs: impl Iterator<Item = &'d Design>,
+    ) -> Result<(), CertifyError> {
+        let (full_lower, full_upper) = self.full;
+        for (index, seed) in designs.enumerate() {
+            for var in super::DesignVar::ALL {
+                let (lower, upper, value) = (full_lower[var], full_upper[var], seed[var]);
+                if !(lower <= value && value <= upper) {
+                    return Err(CertifyError::SeedOutsideBox {
+                        index,
+                        var: var.name(),
+                        value,
+                        lower,
+                        upper,
+                    });
+                }
             }
         }
+        Ok(())
     }
 
-    let objective = ExactObjective::new(grid, constants, space, planner).with_deadline(deadline);
-    // An evaluation cut short by the deadline is no failure: the search stops after its batch.
-    let mut timed_out = false;
-    let eps = settings.tolerance;
-    let threshold = |best: &ExactPoint| {
-        let p = best.power_to_weight_kw_per_kg;
-        p + eps * p.abs()
-    };
-    let centre = |lower: &Design, upper: &Design| Design((lower.0 + upper.0) * 0.5);
-    let widths = space.upper.0 - space.lower.0;
-    let free: Vec<DesignVar> = space.vars.vars().to_vec();
+    /// The free variable along which `(lower, upper)` is widest in normalized coordinates (the
+    /// first of equals).
+    fn widest_axis(&self, lower: &Design, upper: &Design) -> DesignVar {
+        let free = self.space.vars.vars();
+        let widths = self.space.upper.0 - self.space.lower.0;
+        free.iter()
+            .copied()
+            .fold((free[0], f64::NEG_INFINITY), |(arg, w), var| {
+                let wi = (upper[var] - lower[var]) / widths[var.index()];
+                if wi > w { (var, wi) } else { (arg, w) }
+            })
+            .0
+    }
+}
 
-    // The root: its bound, its centre and the seeds, in this order for ties.
-    let mut work = BoundWork::default();
-    let root_bound = bounder.power_to_weight_bound(&full_lower, &full_upper, &mut work);
-    let mut candidates = vec![centre(&full_lower, &full_upper)];
-    candidates.extend_from_slice(seeds);
-    let evaluated: Vec<Result<ExactPoint, PlanError>> =
-        candidates.par_iter().map(|x| objective.point(x)).collect();
-    let mut best: Option<ExactPoint> = None;
-    for result in evaluated {
-        if let Some(point) = unless_timed_out(result, &mut timed_out)? {
+/// The centre of the box `(lower, upper)`.
+fn centre(lower: &Design, upper: &Design) -> Design {
+    Design((lower.0 + upper.0) * 0.5)
+}
+
+/// The state of one branch and bound: the incumbent, the open boxes, the leaves and the
+/// history.
+struct Search<'p, 'o> {
+    problem: &'p CertifyProblem<'p>,
+    objective: &'o ExactObjective<'p>,
+    eps: f64,
+    started: Instant,
+    /// The best exact point so far.
+    best: ExactPoint,
+    /// Whether an exact evaluation was cut short by the deadline (no failure: the search
+    /// stops after its batch).
+    timed_out: bool,
+    boxes: usize,
+    next_id: usize,
+    open: BinaryHeap<OpenBox>,
+    leaves: Vec<LeafBox>,
+    /// The largest bound of a dropped box.
+    pruned_bound: f64,
+    history: Vec<CertifyHistoryPoint>,
+}
+
+impl<'p, 'o> Search<'p, 'o> {
+    /// The search at its root: the root box's bound, and the incumbent from its centre and the
+    /// seeds (evaluated in parallel, in this order for ties), then the points already
+    /// evaluated. No incumbent at all is [`CertifyError::TimeLimit`].
+    fn start(
+        problem: &'p CertifyProblem<'p>,
+        objective: &'o ExactObjective<'p>,
+        settings: &CertifySettings,
+        started: Instant,
+        (seeds, verified): (&[Design], &[ExactPoint]),
+    ) -> Result<Search<'p, 'o>, CertifyError> {
+        let (lower, upper) = problem.full;
+        let root_bound =
+            problem.bounder.power_to_weight_bound(&lower, &upper, &mut BoundWork::default());
+        let mut candidates = vec![centre(&lower, &upper)];
+        candidates.extend_from_slice(seeds);
+        let evaluated: Vec<Result<ExactPoint, PlanError>> =
+            candidates.par_iter().map(|x| objective.point(x)).collect();
+        let mut timed_out = false;
+        let mut best: Option<ExactPoint> = None;
+        for result in evaluated {
+            if let Some(point) = unless_timed_out(result, &mut timed_out)? {
+                best = Some(better(best, point));
+            }
+        }
+        for &point in verified {
             best = Some(better(best, point));
         }
+        let best = best.ok_or(CertifyError::TimeLimit { limit_s: settings.time_limit_s })?;
+        let mut open = BinaryHeap::new();
+        open.push(OpenBox { lower, upper, bound: root_bound, id: 0 });
+        Ok(Search {
+            problem,
+            objective,
+            eps: settings.tolerance,
+            started,
+            best,
+            timed_out,
+            boxes: 1,
+            next_id: 1,
+            open,
+            leaves: Vec::new(),
+            pruned_bound: f64::NEG_INFINITY,
+            history: Vec::new(),
+        })
     }
-    for &point in verified {
-        best = Some(better(best, point));
+
+    /// A box is dropped when its bound is at most this: incumbent (1 + eps).
+    fn threshold(&self) -> f64 {
+        let p = self.best.power_to_weight_kw_per_kg;
+        p + self.eps * p.abs()
     }
-    let mut best = best.ok_or(CertifyError::TimeLimit { limit_s: settings.time_limit_s })?;
 
-    let mut boxes = 1;
-    let mut next_id = 1;
-    let mut open = BinaryHeap::new();
-    let mut leaves = Vec::new();
-    let mut pruned_bound = f64::NEG_INFINITY;
-    open.push(OpenBox { lower: full_lower, upper: full_upper, bound: root_bound, id: 0 });
-    let mut history = Vec::new();
-    let upper_bound = |open: &BinaryHeap<OpenBox>, pruned: f64, best: &ExactPoint| {
-        let top = open.peek().map_or(f64::NEG_INFINITY, |b| b.bound);
-        top.max(pruned).max(best.power_to_weight_kw_per_kg)
-    };
-    let mut report = |boxes, open: &BinaryHeap<OpenBox>, pruned, best: &ExactPoint| {
-        let point = CertifyHistoryPoint {
-            boxes,
-            upper_bound_kw_per_kg: upper_bound(open, pruned, best),
-            best_power_to_weight_kw_per_kg: best.power_to_weight_kw_per_kg,
-        };
-        history.push(point);
-        progress(&Progress {
-            boxes,
-            open_boxes: open.len(),
-            best_power_to_weight_kw_per_kg: point.best_power_to_weight_kw_per_kg,
-            upper_bound_kw_per_kg: point.upper_bound_kw_per_kg,
-            wall_s: started.elapsed().as_secs_f64(),
-        });
-    };
-    report(boxes, &open, pruned_bound, &best);
+    /// The certified bound so far: the largest bound of any leaf, open or dropped, and at least
+    /// the incumbent.
+    fn upper_bound(&self) -> f64 {
+        let top = self.open.peek().map_or(f64::NEG_INFINITY, |b| b.bound);
+        top.max(self.pruned_bound).max(self.best.power_to_weight_kw_per_kg)
+    }
 
-    let stopped_by = loop {
-        let cut = threshold(&best);
-        if open.peek().is_none_or(|b| b.bound <= cut) {
-            break StopReason::Converged;
-        }
-        let room = (settings.max_boxes - boxes) / 2;
-        if room == 0 {
-            break StopReason::BoxLimit;
-        }
-        if timed_out || deadline.passed() {
-            break StopReason::TimeLimit;
-        }
-        // Split the best boxes above the threshold at the midpoint of their widest side.
-        let mut children = Vec::new();
-        while children.len() < 2 * settings.batch_boxes.min(room) {
-            let parent = match open.peek_mut() {
-                Some(top) if top.bound > cut => PeekMut::pop(top),
-                _ => break,
-            };
-            let axis = free
-                .iter()
-                .copied()
-                .fold((free[0], f64::NEG_INFINITY), |(arg, w), var| {
-                    let wi = (parent.upper[var] - parent.lower[var]) / widths[var.index()];
-                    if wi > w { (var, wi) } else { (arg, w) }
-                })
-                .0;
-            let mid = 0.5 * (parent.lower[axis] + parent.upper[axis]);
-            let (mut left_upper, mut right_lower) = (parent.upper, parent.lower);
-            left_upper[axis] = mid;
-            right_lower[axis] = mid;
-            children.push((parent.lower, left_upper));
-            children.push((right_lower, parent.upper));
-        }
+    /// One batch: splits up to `parents` open boxes above the threshold, bounds the children and
+    /// evaluates their centres in parallel, then merges in a fixed order.
+    fn batch(&mut self, parents: usize) -> Result<(), CertifyError> {
+        let children = self.split(parents);
         // Each child's bound always completes; a centre cut short by the deadline only
         // leaves the incumbent as it was, and ends the search after this batch.
+        let (bounder, objective) = (&self.problem.bounder, self.objective);
         let results: Vec<(f64, Result<ExactPoint, PlanError>)> = children
             .par_iter()
             .map_init(BoundWork::default, |work, (lower, upper)| {
@@ -533,57 +617,106 @@ pub(crate) fn search(
                 (bound, objective.point(&centre(lower, upper)))
             })
             .collect();
-        boxes += children.len();
+        self.boxes += children.len();
         let mut bounds = Vec::with_capacity(results.len());
         for (bound, result) in results {
-            if let Some(point) = unless_timed_out(result, &mut timed_out)? {
-                best = better(Some(best), point);
+            if let Some(point) = unless_timed_out(result, &mut self.timed_out)? {
+                self.best = better(Some(self.best), point);
             }
             bounds.push(bound);
         }
-        let cut = threshold(&best);
+        let cut = self.threshold();
         for ((lower, upper), bound) in children.into_iter().zip(bounds) {
             if bound <= cut {
-                pruned_bound = pruned_bound.max(bound);
-                leaves.push(LeafBox { lower, upper, upper_bound_kw_per_kg: bound, open: false });
+                self.pruned_bound = self.pruned_bound.max(bound);
+                self.leaves.push(LeafBox {
+                    lower,
+                    upper,
+                    upper_bound_kw_per_kg: bound,
+                    open: false,
+                });
             } else {
-                open.push(OpenBox { lower, upper, bound, id: next_id });
+                self.open.push(OpenBox { lower, upper, bound, id: self.next_id });
             }
-            next_id += 1;
+            self.next_id += 1;
         }
-        report(boxes, &open, pruned_bound, &best);
-    };
+        Ok(())
+    }
 
-    let upper_bound_kw_per_kg = upper_bound(&open, pruned_bound, &best);
-    let cut = threshold(&best);
-    leaves.extend(open.into_sorted_vec().into_iter().rev().map(|b| LeafBox {
-        lower: b.lower,
-        upper: b.upper,
-        upper_bound_kw_per_kg: b.bound,
-        open: b.bound > cut,
-    }));
-    let best_slew_overrides = best.slew_overrides;
-    let p = best.power_to_weight_kw_per_kg;
-    let excess = upper_bound_kw_per_kg - p;
-    let gap = if excess == 0.0 { 0.0 } else { excess / p.abs() };
-    Ok(Certificate {
-        objective: planner,
-        horizon: planner.horizon(bounder.steps),
-        vars: space.vars.clone(),
-        tolerance: eps,
-        converged: stopped_by == StopReason::Converged,
-        stopped_by,
-        upper_bound_kw_per_kg,
-        best,
-        best_slew_overrides,
-        slew_limit_may_bind: bounder.slew_limit_may_bind(),
-        gap,
-        boxes,
-        inner_evaluations: objective.counter.get(),
-        wall_s: started.elapsed().as_secs_f64(),
-        history,
-        leaves,
-    })
+    /// Pops up to `parents` open boxes above the threshold and splits each in two at the
+    /// midpoint of its widest side.
+    fn split(&mut self, parents: usize) -> Vec<(Design, Design)> {
+        let cut = self.threshold();
+        let mut children = Vec::with_capacity(2 * parents);
+        while children.len() < 2 * parents {
+            let parent = match self.open.peek_mut() {
+                Some(top) if top.bound > cut => PeekMut::pop(top),
+                _ => break,
+            };
+            let axis = self.problem.widest_axis(&parent.lower, &parent.upper);
+            let mid = 0.5 * (parent.lower[axis] + parent.upper[axis]);
+            let (mut left_upper, mut right_lower) = (parent.upper, parent.lower);
+            left_upper[axis] = mid;
+            right_lower[axis] = mid;
+            children.push((parent.lower, left_upper));
+            children.push((right_lower, parent.upper));
+        }
+        children
+    }
+
+    /// Records the bound and the incumbent in the history and tells `progress`.
+    fn report(&mut self, progress: &mut dyn FnMut(&Progress)) {
+        let point = CertifyHistoryPoint {
+            boxes: self.boxes,
+            upper_bound_kw_per_kg: self.upper_bound(),
+            best_power_to_weight_kw_per_kg: self.best.power_to_weight_kw_per_kg,
+        };
+        self.history.push(point);
+        progress(&Progress {
+            boxes: self.boxes,
+            open_boxes: self.open.len(),
+            best_power_to_weight_kw_per_kg: point.best_power_to_weight_kw_per_kg,
+            upper_bound_kw_per_kg: point.upper_bound_kw_per_kg,
+            wall_s: self.started.elapsed().as_secs_f64(),
+        });
+    }
+
+    /// The certificate of a search stopped by `stopped_by`: the open boxes join the leaves, best
+    /// first.
+    fn finish(self, stopped_by: StopReason) -> Certificate {
+        let upper_bound_kw_per_kg = self.upper_bound();
+        let cut = self.threshold();
+        let Search {
+            problem, objective, eps, started, best, boxes, open, mut leaves, history, ..
+        } = self;
+        leaves.extend(open.into_sorted_vec().into_iter().rev().map(|b| LeafBox {
+            lower: b.lower,
+            upper: b.upper,
+            upper_bound_kw_per_kg: b.bound,
+            open: b.bound > cut,
+        }));
+        let p = best.power_to_weight_kw_per_kg;
+        let excess = upper_bound_kw_per_kg - p;
+        let gap = if excess == 0.0 { 0.0 } else { excess / p.abs() };
+        Certificate {
+            objective: problem.planner,
+            horizon: problem.planner.horizon(problem.bounder.steps),
+            vars: problem.space.vars.clone(),
+            tolerance: eps,
+            converged: stopped_by == StopReason::Converged,
+            stopped_by,
+            upper_bound_kw_per_kg,
+            best,
+            best_slew_overrides: best.slew_overrides,
+            slew_limit_may_bind: problem.bounder.slew_limit_may_bind(),
+            gap,
+            boxes,
+            inner_evaluations: objective.counter.get(),
+            wall_s: started.elapsed().as_secs_f64(),
+            history,
+            leaves,
+        }
+    }
 }
 
 /// The better of the incumbent and `point` by P/m_t (the incumbent on a tie).
