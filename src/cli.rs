@@ -39,7 +39,7 @@ impl Cli {
     pub fn refuse_ignored(&self, matches: &ArgMatches) -> Result<(), Error> {
         let (methods, chosen_by) = match &self.command {
             Command::Optimize(a) => (a.method.methods(), "--method"),
-            Command::Certify(a) => (a.seed_from.clone(), "--seed-from"),
+            Command::Certify(a) => (a.seed_methods(), "--seed-from"),
             _ => return Ok(()),
         };
         let Some((_, matches)) = matches.subcommand() else { return Ok(()) };
@@ -55,7 +55,7 @@ impl Cli {
             Error::input(flag, format_args!("{chosen} runs no method that uses it ({users})"))
         };
         if given("surrogate") && !methods.iter().any(|m| m.is_smoothed()) {
-            return Err(unused("--surrogate", "only lbfgs and nelder-mead do"));
+            return Err(unused("--surrogate", "only lbfgs, bfgs and nelder-mead do"));
         }
         for (id, flag) in [("population", "--population"), ("generations", "--generations")] {
             if given(id) && !methods.contains(&Method::Ga) {
@@ -263,9 +263,9 @@ pub struct MethodArgs {
         value_parser = parse_vars
     )]
     pub vars: VarSet,
-    /// Smoothed surrogate of lbfgs and nelder-mead: the soft DP or the QP relaxation
+    /// Smoothed surrogate of lbfgs, bfgs and nelder-mead: the soft DP or the QP relaxation
     #[arg(long, value_enum, default_value = "soft")]
-    pub surrogate: SurrogateKind,
+    pub surrogate: SurrogateArg,
     /// Seed of every random choice
     #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     pub seed: u64,
@@ -278,6 +278,25 @@ pub struct MethodArgs {
     /// GA generations, 1 to 100000
     #[arg(long, default_value_t = OptimizeSettings::default().ga_generations, allow_hyphen_values = true)]
     pub generations: u64,
+}
+
+/// The smoothed surrogates, as `--surrogate` names them ([`SurrogateKind`]).
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum SurrogateArg {
+    /// The soft DP (docs/model.md §7.2).
+    Soft,
+    /// The smoothed convex relaxation solved by Clarabel (a QP).
+    Qp,
+}
+
+impl SurrogateArg {
+    /// The surrogate named.
+    pub fn kind(self) -> SurrogateKind {
+        match self {
+            SurrogateArg::Soft => SurrogateKind::Soft,
+            SurrogateArg::Qp => SurrogateKind::Qp,
+        }
+    }
 }
 
 impl MethodArgs {
@@ -304,13 +323,38 @@ pub struct PlanArgs {
     /// Planner: exact DP, MPC, the convex relaxation, or the soft DP [default: the scenario's,
     /// else mpc]
     #[arg(long, value_enum)]
-    pub planner: Option<PlannerName>,
+    pub planner: Option<PlannerArg>,
     /// Also write the path (path.csv) and the JSON report (plan.json) into this folder
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// `--force`.
     #[command(flatten)]
     pub force: ForceArg,
+}
+
+impl PlanArgs {
+    /// The planner `--planner` names, if any.
+    pub fn planner_name(&self) -> Option<PlannerName> {
+        self.planner.map(|p| match p {
+            PlannerArg::Dp => PlannerName::Dp,
+            PlannerArg::Mpc => PlannerName::Mpc,
+            PlannerArg::Relaxed => PlannerName::Relaxed,
+            PlannerArg::Soft => PlannerName::Soft,
+        })
+    }
+}
+
+/// The planners, as `plan --planner` names them ([`PlannerName`]).
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum PlannerArg {
+    /// Full-horizon DP.
+    Dp,
+    /// Receding-horizon MPC.
+    Mpc,
+    /// The convex relaxation (Clarabel), rounded to the grid; `plan` only.
+    Relaxed,
+    /// The soft DP: the exact DP's path with the soft value and its gradient; `plan` only.
+    Soft,
 }
 
 /// The flags of the commands that search the design box.
@@ -371,6 +415,8 @@ pub enum MethodChoice {
     NelderMead,
     /// L-BFGS on the surrogate and its gradient, then an exact polish.
     Lbfgs,
+    /// BFGS on the surrogate and its gradient, then an exact polish.
+    Bfgs,
     /// Particle swarm.
     Pso,
     /// Every method, one after another.
@@ -385,7 +431,38 @@ impl MethodChoice {
             MethodChoice::Ga => vec![Method::Ga],
             MethodChoice::NelderMead => vec![Method::NelderMead],
             MethodChoice::Lbfgs => vec![Method::Lbfgs],
+            MethodChoice::Bfgs => vec![Method::Bfgs],
             MethodChoice::Pso => vec![Method::Pso],
+        }
+    }
+}
+
+/// One outer optimizer, as `--seed-from` names it ([`Method`]).
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// The paper's real-coded GA on the exact objective.
+    Ga,
+    /// argmin's Nelder-Mead on the smoothed objective, then an exact polish.
+    NelderMead,
+    /// argmin's L-BFGS (More-Thuente) on the smoothed objective and its gradient, then an
+    /// exact polish.
+    Lbfgs,
+    /// argmin's BFGS (More-Thuente, a dense inverse Hessian starting at the identity) on the
+    /// smoothed objective and its gradient, then an exact polish.
+    Bfgs,
+    /// argmin's particle swarm on the exact objective.
+    Pso,
+}
+
+impl MethodArg {
+    /// The method named.
+    pub fn method(self) -> Method {
+        match self {
+            MethodArg::Ga => Method::Ga,
+            MethodArg::NelderMead => Method::NelderMead,
+            MethodArg::Lbfgs => Method::Lbfgs,
+            MethodArg::Bfgs => Method::Bfgs,
+            MethodArg::Pso => Method::Pso,
         }
     }
 }
@@ -433,13 +510,20 @@ pub struct CertifyArgs {
     pub time_limit_s: f64,
     /// Methods whose best designs seed the incumbent, e.g. ga,lbfgs [default: none]
     #[arg(long, value_name = "METHODS", value_delimiter = ',')]
-    pub seed_from: Vec<Method>,
+    pub seed_from: Vec<MethodArg>,
     /// Also write certify.json into this folder
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// `--force`.
     #[command(flatten)]
     pub force: ForceArg,
+}
+
+impl CertifyArgs {
+    /// The methods `--seed-from` names, in its order.
+    pub fn seed_methods(&self) -> Vec<Method> {
+        self.seed_from.iter().map(|m| m.method()).collect()
+    }
 }
 
 /// `octcd reproduce`.

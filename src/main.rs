@@ -99,7 +99,7 @@ fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Plan(a) => {
             let out = optional_set(&a.out, a.force.force, &a.setup)?;
-            let inputs = noted(a.setup.setup(a.design.design, a.planner).load()?, quiet);
+            let inputs = noted(a.setup.setup(a.design.design, a.planner_name()).load()?, quiet);
             let report = commands::plan(&inputs)?;
             let path_csv = |out: &mut dyn Write| report.write_path_csv(out).map_err(csv_io);
             emit(&report, report.human(), a.setup.json, out, "plan.json", [("path.csv", &path_csv)])
@@ -110,7 +110,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let request = OptimizeRequest {
                 methods: a.method.methods(),
                 vars: m.vars.clone(),
-                surrogate: m.surrogate,
+                surrogate: m.surrogate.kind(),
                 settings: m.settings(),
                 threads: m.threads,
             };
@@ -148,8 +148,8 @@ fn run(cli: Cli) -> Result<(), Error> {
                     time_limit_s: a.time_limit_s,
                     ..CertifySettings::default()
                 },
-                seed_from: a.seed_from.clone(),
-                surrogate: m.surrogate,
+                seed_from: a.seed_methods(),
+                surrogate: m.surrogate.kind(),
                 optimize: m.settings(),
                 threads: m.threads,
             };

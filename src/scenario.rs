@@ -163,7 +163,7 @@ impl PlannerSettings {
 }
 
 /// Planner names as written in a scenario file or on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PlannerName {
     /// Full-horizon DP.

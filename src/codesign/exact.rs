@@ -5,6 +5,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use argmin::core::{CostFunction, Error};
+use nalgebra::DVector;
 use serde::Serialize;
 
 use super::DesignSpace;
@@ -132,10 +133,11 @@ pub fn power_to_weight_of(cost: f64) -> f64 {
 }
 
 impl CostFunction for ExactObjective<'_> {
-    type Param = Vec<f64>;
+    /// Normalized coordinates of the free variables.
+    type Param = DVector<f64>;
     type Output = f64;
 
-    fn cost(&self, u: &Vec<f64>) -> Result<f64, Error> {
-        Ok(cost_of(self.point(&self.space.design(u))?.power_to_weight_kw_per_kg))
+    fn cost(&self, u: &DVector<f64>) -> Result<f64, Error> {
+        Ok(cost_of(self.point(&self.space.design(u.as_slice()))?.power_to_weight_kw_per_kg))
     }
 }

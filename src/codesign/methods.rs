@@ -5,11 +5,15 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use argmin::core::observers::ObserverMode;
-use argmin::core::{CostFunction, Error, Executor, IterState, PopulationState, Solver, State};
+use argmin::core::{
+    CostFunction, Error, Executor, Gradient, IterState, PopulationState, Solver, State,
+};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::neldermead::NelderMead;
 use argmin::solver::particleswarm::{Particle, ParticleSwarm};
-use argmin::solver::quasinewton::LBFGS;
+use argmin::solver::quasinewton::{BFGS, LBFGS};
+use argmin_math::ArgminEye;
+use nalgebra::DVector;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -23,7 +27,7 @@ use super::{
 use crate::plan::Deadline;
 
 /// An outer optimizer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// The paper's real-coded GA on the exact objective.
@@ -33,17 +37,21 @@ pub enum Method {
     /// argmin's L-BFGS (More-Thuente) on the smoothed objective and its gradient, then an
     /// exact polish.
     Lbfgs,
+    /// argmin's BFGS (More-Thuente, a dense inverse Hessian starting at the identity) on the
+    /// smoothed objective and its gradient, then an exact polish.
+    Bfgs,
     /// argmin's particle swarm on the exact objective.
     Pso,
 }
 
 impl Method {
     /// Every method, in the order of the comparison table.
-    pub const ALL: [Method; 4] = [Method::Ga, Method::Pso, Method::NelderMead, Method::Lbfgs];
+    pub const ALL: [Method; 5] =
+        [Method::Ga, Method::Pso, Method::NelderMead, Method::Lbfgs, Method::Bfgs];
 
     /// Whether the method optimizes a smoothed surrogate (and so needs one).
     pub fn is_smoothed(self) -> bool {
-        matches!(self, Method::NelderMead | Method::Lbfgs)
+        matches!(self, Method::NelderMead | Method::Lbfgs | Method::Bfgs)
     }
 
     /// Name as on the command line.
@@ -52,6 +60,7 @@ impl Method {
             Method::Ga => "ga",
             Method::NelderMead => "nelder-mead",
             Method::Lbfgs => "lbfgs",
+            Method::Bfgs => "bfgs",
             Method::Pso => "pso",
         }
     }
@@ -99,6 +108,8 @@ pub struct OptimizeSettings {
     pub nelder_mead_iterations: u64,
     /// Iteration limit of L-BFGS (default 100).
     pub lbfgs_iterations: u64,
+    /// Iteration limit of BFGS (default 100).
+    pub bfgs_iterations: u64,
     /// Iteration limit of the exact Nelder-Mead polish (default 30).
     pub polish_iterations: u64,
     /// Edge of the polish simplex in normalized coordinates (default 0.01, i.e. 1% of the box).
@@ -118,6 +129,7 @@ impl Default for OptimizeSettings {
             pso_iterations: 60,
             nelder_mead_iterations: 200,
             lbfgs_iterations: 100,
+            bfgs_iterations: 100,
             polish_iterations: 30,
             polish_step: 0.01,
             polish_tolerance: 1e-9,
@@ -169,6 +181,7 @@ pub fn label(method: Method, surrogate: Option<SurrogateKind>) -> String {
         Method::Pso => "PSO",
         Method::NelderMead => "Nelder-Mead + polish",
         Method::Lbfgs => "L-BFGS + polish",
+        Method::Bfgs => "BFGS + polish",
     };
     match surrogate {
         Some(kind) if method.is_smoothed() => format!("{base} ({kind})"),
@@ -197,7 +210,7 @@ fn recorded<O, S, I>(
     solver: S,
     (counter, started, deadline): (&Counter, Instant, Deadline),
     configure: impl FnOnce(I) -> I,
-    best_of: fn(&I) -> Option<Vec<f64>>,
+    best_of: fn(&I) -> Option<DVector<f64>>,
 ) -> Result<(I, Vec<Snapshot>), Error>
 where
     S: Solver<O, I>,
@@ -220,10 +233,10 @@ pub fn run_ga(
     objective: &ExactObjective<'_>,
     settings: &OptimizeSettings,
 ) -> Result<MethodRun, Error> {
-    type GaState = PopulationState<Vec<f64>, f64>;
+    type GaState = PopulationState<DVector<f64>, f64>;
     let started = Instant::now();
-    let solver =
-        GeneticAlgorithm::new(objective.space.dim(), settings.ga_population, settings.seed);
+    let solver = GeneticAlgorithm::new(objective.space.dim(), settings.seed)
+        .with_population(settings.ga_population)?;
     let (state, snapshots) = recorded(
         objective.clone(),
         solver,
@@ -241,10 +254,11 @@ pub fn run_pso(
     objective: &ExactObjective<'_>,
     settings: &OptimizeSettings,
 ) -> Result<MethodRun, Error> {
-    type PsoState = PopulationState<Particle<Vec<f64>, f64>, f64>;
+    type PsoState = PopulationState<Particle<DVector<f64>, f64>, f64>;
     let started = Instant::now();
     let dim = objective.space.dim();
-    let solver = ParticleSwarm::new((vec![0.0; dim], vec![1.0; dim]), settings.pso_particles)
+    let unit_box = (DVector::zeros(dim), DVector::from_element(dim, 1.0));
+    let solver = ParticleSwarm::new(unit_box, settings.pso_particles)
         .with_rng_generator(ChaCha8Rng::seed_from_u64(settings.seed));
     let (state, snapshots) = recorded(
         objective.clone(),
@@ -261,7 +275,7 @@ pub fn run_pso(
     finish(objective, Method::Pso, None, &best, None, started, history)
 }
 
-type Simplex = IterState<Vec<f64>, (), (), (), (), f64>;
+type Simplex = IterState<DVector<f64>, (), (), (), (), f64>;
 
 /// Nelder-Mead from `start` (normalized) with a simplex of edge `edge` pointing into the box, at
 /// most `iterations` iterations (and none ending past `deadline`), on a guarded `objective` (a
@@ -270,13 +284,13 @@ type Simplex = IterState<Vec<f64>, (), (), (), (), f64>;
 fn nelder_mead<O>(
     objective: O,
     (counter, started, deadline): (&Counter, Instant, Deadline),
-    start: &[f64],
+    start: &DVector<f64>,
     edge: f64,
     iterations: u64,
     sd_tolerance: f64,
-) -> Result<(Vec<f64>, Vec<Snapshot>), Error>
+) -> Result<(DVector<f64>, Vec<Snapshot>), Error>
 where
-    O: CostFunction<Param = Vec<f64>, Output = f64>,
+    O: CostFunction<Param = DVector<f64>, Output = f64>,
 {
     let (guarded, failure) = Guarded::new(objective);
     let solver = NelderMead::new(inward_simplex(start, edge)).with_sd_tolerance(sd_tolerance)?;
@@ -290,7 +304,7 @@ where
     if let Some(message) = failure.lock().ok().and_then(|f| f.clone()) {
         return Err(Error::msg(message));
     }
-    let best = state.get_best_param().cloned().unwrap_or_else(|| start.to_vec());
+    let best = state.get_best_param().cloned().unwrap_or_else(|| start.clone());
     Ok((best, snapshots))
 }
 
@@ -300,11 +314,11 @@ where
 pub fn polish<O>(
     objective: &O,
     clock: (&Counter, Instant, Deadline),
-    start: &[f64],
+    start: &DVector<f64>,
     settings: &OptimizeSettings,
-) -> Result<(Vec<f64>, Vec<Snapshot>), Error>
+) -> Result<(DVector<f64>, Vec<Snapshot>), Error>
 where
-    O: CostFunction<Param = Vec<f64>, Output = f64> + Clone,
+    O: CostFunction<Param = DVector<f64>, Output = f64> + Clone,
 {
     let (best, snapshots) = nelder_mead(
         objective.clone(),
@@ -314,15 +328,15 @@ where
         settings.polish_iterations,
         settings.polish_tolerance,
     )?;
-    Ok((best.iter().map(|u| u.clamp(0.0, 1.0)).collect(), snapshots))
+    Ok((best.map(|u| u.clamp(0.0, 1.0)), snapshots))
 }
 
 /// A Nelder-Mead simplex at `start` (normalized) with edges of length `edge` along each axis,
 /// each pointing into the unit box.
-fn inward_simplex(start: &[f64], edge: f64) -> Vec<Vec<f64>> {
-    let mut simplex = vec![start.to_vec()];
+fn inward_simplex(start: &DVector<f64>, edge: f64) -> Vec<DVector<f64>> {
+    let mut simplex = vec![start.clone()];
     for i in 0..start.len() {
-        let mut vertex = start.to_vec();
+        let mut vertex = start.clone();
         vertex[i] += if start[i] + edge <= 1.0 { edge } else { -edge };
         simplex.push(vertex);
     }
@@ -334,12 +348,12 @@ fn finish(
     objective: &ExactObjective<'_>,
     method: Method,
     surrogate: Option<SurrogateKind>,
-    best: &[f64],
+    best: &DVector<f64>,
     before_polish: Option<ExactPoint>,
     started: Instant,
     mut history: Vec<HistoryPoint>,
 ) -> Result<MethodRun, Error> {
-    let point = objective.point(&objective.space.design(best))?;
+    let point = objective.point(&objective.space.design(best.as_slice()))?;
     let evaluations = objective.counter.get();
     // The history is of the best so far: keep it monotone and end it at the verified value.
     let mut best_so_far = f64::NEG_INFINITY;
@@ -432,20 +446,19 @@ fn cut_short(
     })
 }
 
-/// L-BFGS (More-Thuente) or Nelder-Mead on the smoothed objective from the base design, then
-/// the exact polish; both points are evaluated exactly and the better one is reported.
+/// L-BFGS or BFGS (More-Thuente) or Nelder-Mead on the smoothed objective from the base
+/// design, then the exact polish; both points are evaluated exactly and the better one is
+/// reported.
 pub fn run_smoothed(
     method: Method,
     exact: &ExactObjective<'_>,
     surrogate: &Mutex<dyn Surrogate + '_>,
     settings: &OptimizeSettings,
 ) -> Result<MethodRun, Error> {
-    type Iter = IterState<Vec<f64>, Vec<f64>, (), (), (), f64>;
-
     let started = Instant::now();
     let kind = surrogate.lock().map_err(|_| Error::msg("surrogate lock poisoned"))?.kind();
     let space = exact.space;
-    let start = space.coords(&space.base);
+    let start = DVector::from_vec(space.coords(&space.base));
     let solves = Counter::default();
     let objective = |map| {
         SmoothedObjective::new(
@@ -457,29 +470,19 @@ pub fn run_smoothed(
             solves.clone(),
         )
     };
+    let clock = (&exact.counter, started, exact.deadline);
     let (map, snapshots) = match method {
-        Method::Lbfgs => {
+        Method::Lbfgs | Method::Bfgs => {
             let map = BoxMap::Sine;
-            // Tolerances sit just above the noise of the QP's value (its gap tolerance, about
-            // 1e-9 W/kg here): tighter ones only made the line search chase noise (the
-            // project's docs, model "Outer loop").
-            let linesearch = MoreThuenteLineSearch::new().with_width_tolerance(1e-2)?;
-            let solver =
-                LBFGS::new(linesearch, 7).with_tolerance_grad(1e-7)?.with_tolerance_cost(1e-9)?;
-            let (_, snapshots) = recorded(
-                objective(map),
-                solver,
-                (&exact.counter, started, exact.deadline),
-                |s: Iter| s.param(map.params(&start)).max_iters(settings.lbfgs_iterations),
-                |s| s.get_best_param().cloned(),
-            )?;
+            let snapshots =
+                quasi_newton(method, objective(map), clock, map.params(&start), settings)?;
             (map, snapshots)
         }
         Method::NelderMead => {
             // A simplex of 10% of the box.
             let (_, snapshots) = nelder_mead(
                 objective(BoxMap::Project),
-                (&exact.counter, started, exact.deadline),
+                clock,
                 &start,
                 0.1,
                 settings.nelder_mead_iterations,
@@ -495,7 +498,7 @@ pub fn run_smoothed(
     // The history: each new best point of the smoothed run, evaluated exactly (and counted).
     // The checks are independent, so they run in parallel after the run; a point's wall time
     // is when the optimizer reached it, and the checks' time counts from the polish on.
-    let mut distinct: Vec<(&Snapshot, Vec<f64>)> = Vec::new();
+    let mut distinct: Vec<(&Snapshot, DVector<f64>)> = Vec::new();
     for snapshot in &snapshots {
         let u = map.coords(&snapshot.best_coords);
         if distinct.last().is_none_or(|(_, last)| *last != u) {
@@ -504,10 +507,13 @@ pub fn run_smoothed(
     }
     let checked: Vec<ExactPoint> = {
         use rayon::prelude::*;
-        distinct.par_iter().map(|(_, u)| exact.point(&space.design(u))).collect::<Result<_, _>>()?
+        distinct
+            .par_iter()
+            .map(|(_, u)| exact.point(&space.design(u.as_slice())))
+            .collect::<Result<_, _>>()?
     };
     let mut history = Vec::new();
-    let mut best_exact: Option<(ExactPoint, Vec<f64>)> = None;
+    let mut best_exact: Option<(ExactPoint, DVector<f64>)> = None;
     for ((snapshot, u), point) in distinct.iter().zip(checked) {
         // Solves spent when the optimizer reached this point, plus the exact checks so far.
         history.push(HistoryPoint {
@@ -524,7 +530,7 @@ pub fn run_smoothed(
     }
     let (before_polish, smoothed_optimum) = match best_exact {
         Some(found) => found,
-        None => (exact.point(&space.design(&start))?, start.clone()),
+        None => (exact.point(&space.design(start.as_slice()))?, start.clone()),
     };
 
     // Optima sit on kinks of the exact objective (generator cap, fill bound), where the smoothed
@@ -540,4 +546,85 @@ pub fn run_smoothed(
         SurrogateKind::Soft => run.soft_solves = solves.get(),
     }
     Ok(run)
+}
+
+/// The quasi-Newton methods' tolerances on the norm of the gradient (W/kg per unit of the
+/// sine-mapped parameters) and on the change of the cost (W/kg) from one iteration to the
+/// next. They sit just above the noise of the QP's value (its gap tolerance, about 1e-9 W/kg
+/// here): tighter ones only made the line search chase noise (docs/model.md §8, "Outer loop").
+const QUASI_NEWTON_TOLERANCES: (f64, f64) = (1e-7, 1e-9);
+
+/// L-BFGS (memory 7) or BFGS, each with argmin's More-Thuente line search, on `objective` from
+/// `start` (sine-mapped parameters), at most `settings.lbfgs_iterations` or
+/// `settings.bfgs_iterations` iterations. Returns the snapshots of the run.
+fn quasi_newton(
+    method: Method,
+    objective: SmoothedObjective<'_>,
+    clock: (&Counter, Instant, Deadline),
+    start: DVector<f64>,
+    settings: &OptimizeSettings,
+) -> Result<Vec<Snapshot>, Error> {
+    let (gradient_tolerance, cost_tolerance) = QUASI_NEWTON_TOLERANCES;
+    if method == Method::Bfgs {
+        // argmin's BFGS needs the outer product s y^T of two parameter vectors
+        // (`ArgminDot<P, H>` for P: ArgminDot<G, H>), which argmin-math's nalgebra backend
+        // lacks: it implements `ArgminDot<DVector, DMatrix>` for no vector type, so BFGS over
+        // `DVector` does not compile. BFGS runs on argmin-math's Vec backend instead,
+        // `Vec<f64>` parameters and a `Vec<Vec<f64>>` inverse Hessian, through [`VecParams`].
+        type Iter = IterState<Vec<f64>, Vec<f64>, (), Vec<Vec<f64>>, (), f64>;
+        // The initial inverse Hessian is the identity in the sine-mapped parameters.
+        let identity = <Vec<Vec<f64>> as ArgminEye>::eye(start.len());
+        let linesearch = MoreThuenteLineSearch::new().with_width_tolerance(1e-2)?;
+        let solver = BFGS::new(linesearch)
+            .with_tolerance_grad(gradient_tolerance)?
+            .with_tolerance_cost(cost_tolerance)?;
+        let (_, snapshots) = recorded(
+            VecParams(objective),
+            solver,
+            clock,
+            |s: Iter| {
+                s.param(start.as_slice().to_vec())
+                    .inv_hessian(identity)
+                    .max_iters(settings.bfgs_iterations)
+            },
+            |s| s.get_best_param().map(|p| DVector::from_column_slice(p)),
+        )?;
+        Ok(snapshots)
+    } else {
+        type Iter = IterState<DVector<f64>, DVector<f64>, (), (), (), f64>;
+        let linesearch = MoreThuenteLineSearch::new().with_width_tolerance(1e-2)?;
+        let solver = LBFGS::new(linesearch, 7)
+            .with_tolerance_grad(gradient_tolerance)?
+            .with_tolerance_cost(cost_tolerance)?;
+        let (_, snapshots) = recorded(
+            objective,
+            solver,
+            clock,
+            |s: Iter| s.param(start).max_iters(settings.lbfgs_iterations),
+            |s| s.get_best_param().cloned(),
+        )?;
+        Ok(snapshots)
+    }
+}
+
+/// A problem over nalgebra vectors seen by argmin over `Vec<f64>`: for the solvers whose
+/// operations argmin-math's nalgebra backend lacks (BFGS, see [`quasi_newton`]).
+struct VecParams<O>(O);
+
+impl<O: CostFunction<Param = DVector<f64>, Output = f64>> CostFunction for VecParams<O> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, p: &Vec<f64>) -> Result<f64, Error> {
+        self.0.cost(&DVector::from_column_slice(p))
+    }
+}
+
+impl<O: Gradient<Param = DVector<f64>, Gradient = DVector<f64>>> Gradient for VecParams<O> {
+    type Param = Vec<f64>;
+    type Gradient = Vec<f64>;
+
+    fn gradient(&self, p: &Vec<f64>) -> Result<Vec<f64>, Error> {
+        Ok(self.0.gradient(&DVector::from_column_slice(p))?.data.into())
+    }
 }

@@ -7,8 +7,8 @@
 //! - Nelder-Mead evaluates the objective at the projection clamp(u, 0, 1), so a simplex that
 //!   leaves the box sees the value on its face and an optimum can sit exactly on a bound; the
 //!   reported design is the projected point;
-//! - L-BFGS (unconstrained) works in y with u = (1 + sin y) / 2, so every y is inside the box
-//!   and u = 1 (or 0) is a regular stationary point of the transformed problem.
+//! - L-BFGS and BFGS (unconstrained) work in y with u = (1 + sin y) / 2, so every y is inside
+//!   the box and u = 1 (or 0) is a regular stationary point of the transformed problem.
 //!
 //! Costs are minimized, so every objective returns -P/m_t in W/kg (kW/kg x 1000, which keeps
 //! argmin's absolute tolerances meaningful).

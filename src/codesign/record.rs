@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use argmin::core::observers::Observe;
 use argmin::core::{Error, State};
+use nalgebra::DVector;
 use serde::Serialize;
 
 use super::Counter;
@@ -20,7 +21,7 @@ pub struct Snapshot {
     /// Best cost so far (exact or smoothed, as the method's objective).
     pub best_cost: f64,
     /// Normalized coordinates of the best point so far.
-    pub best_coords: Vec<f64>,
+    pub best_coords: DVector<f64>,
 }
 
 /// An argmin observer that records a [`Snapshot`] after initialization and every iteration:
@@ -29,7 +30,7 @@ pub struct Recorder<I> {
     counter: Counter,
     started: Instant,
     snapshots: Arc<Mutex<Vec<Snapshot>>>,
-    coords_of: fn(&I) -> Option<Vec<f64>>,
+    coords_of: fn(&I) -> Option<DVector<f64>>,
 }
 
 impl<I> Recorder<I> {
@@ -38,7 +39,7 @@ impl<I> Recorder<I> {
     pub fn new(
         counter: Counter,
         started: Instant,
-        coords_of: fn(&I) -> Option<Vec<f64>>,
+        coords_of: fn(&I) -> Option<DVector<f64>>,
     ) -> (Self, Arc<Mutex<Vec<Snapshot>>>) {
         let snapshots = Arc::new(Mutex::new(Vec::new()));
         (Recorder { counter, started, snapshots: snapshots.clone(), coords_of }, snapshots)

@@ -7,6 +7,7 @@
 use std::sync::{Arc, Mutex};
 
 use argmin::core::{CostFunction, Error, Gradient};
+use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
 use super::{Counter, DesignSpace, cost_of};
@@ -16,7 +17,7 @@ use crate::relax::Relaxation;
 use crate::soft::{SoftDp, SoftSettings};
 
 /// Which smoothed inner solve the gradient methods optimize.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SurrogateKind {
     /// The soft DP (docs/model.md §7.2).
@@ -113,34 +114,32 @@ impl Surrogate for SoftSurrogate<'_> {
 pub enum BoxMap {
     /// u = clamp(p, 0, 1): the projection, for Nelder-Mead.
     Project,
-    /// u = (1 + sin p) / 2: smooth and onto, for L-BFGS; a bound is a stationary point.
+    /// u = (1 + sin p) / 2: smooth and onto, for L-BFGS and BFGS; a bound is a stationary point.
     Sine,
 }
 
 impl BoxMap {
     /// Normalized coordinates of the optimizer's parameters.
-    pub fn coords(self, p: &[f64]) -> Vec<f64> {
+    pub fn coords(self, p: &DVector<f64>) -> DVector<f64> {
         match self {
-            BoxMap::Project => p.iter().map(|x| x.clamp(0.0, 1.0)).collect(),
-            BoxMap::Sine => p.iter().map(|x| 0.5 * (1.0 + x.sin())).collect(),
+            BoxMap::Project => p.map(|x| x.clamp(0.0, 1.0)),
+            BoxMap::Sine => p.map(|x| 0.5 * (1.0 + x.sin())),
         }
     }
 
     /// The optimizer's parameters of normalized coordinates `u`.
-    pub fn params(self, u: &[f64]) -> Vec<f64> {
+    pub fn params(self, u: &DVector<f64>) -> DVector<f64> {
         match self {
-            BoxMap::Project => u.to_vec(),
-            BoxMap::Sine => u.iter().map(|x| (2.0 * x.clamp(0.0, 1.0) - 1.0).asin()).collect(),
+            BoxMap::Project => u.clone(),
+            BoxMap::Sine => u.map(|x| (2.0 * x.clamp(0.0, 1.0) - 1.0).asin()),
         }
     }
 
     /// du/dp per component (the projection's derivative is taken as 1 inside and on the box).
-    fn derivative(self, p: &[f64]) -> Vec<f64> {
+    fn derivative(self, p: &DVector<f64>) -> DVector<f64> {
         match self {
-            BoxMap::Project => {
-                p.iter().map(|x| if (0.0..=1.0).contains(x) { 1.0 } else { 0.0 }).collect()
-            }
-            BoxMap::Sine => p.iter().map(|x| 0.5 * x.cos()).collect(),
+            BoxMap::Project => p.map(|x| if (0.0..=1.0).contains(&x) { 1.0 } else { 0.0 }),
+            BoxMap::Sine => p.map(|x| 0.5 * x.cos()),
         }
     }
 }
@@ -149,9 +148,9 @@ impl BoxMap {
 /// the same point cost one solve.
 #[derive(Debug, Clone)]
 struct Solved {
-    params: Vec<f64>,
+    params: DVector<f64>,
     cost: f64,
-    gradient: Vec<f64>,
+    gradient: DVector<f64>,
 }
 
 /// -smoothed P / m_t in W/kg over the optimizer's parameters, with its gradient.
@@ -187,14 +186,14 @@ impl<'a> SmoothedObjective<'a> {
         }
     }
 
-    fn solve(&self, params: &[f64]) -> Result<Solved, Error> {
+    fn solve(&self, params: &DVector<f64>) -> Result<Solved, Error> {
         if let Some(last) = self.last.lock().ok().and_then(|l| l.clone())
-            && last.params == params
+            && last.params == *params
         {
             return Ok(last);
         }
         let u = self.map.coords(params);
-        let design = self.space.design(&u);
+        let design = self.space.design(u.as_slice());
         let value = {
             let mut surrogate =
                 self.surrogate.lock().map_err(|_| Error::msg("surrogate lock poisoned"))?;
@@ -205,18 +204,16 @@ impl<'a> SmoothedObjective<'a> {
         let mass_kg = self.constants.mass(&design).total_kg;
         let design_gradient =
             self.constants.power_to_weight_gradient(value.power_kw, &value.gradient_kw, &design);
-        let widths = self.space.widths();
-        let du_dp = self.map.derivative(params);
+        // The chain rule to the optimizer's parameters: d cost/dp = d cost/dx (x - lo)/du du/dp,
+        // component by component over the free variables.
         let gradient = self
             .space
-            .vars
-            .vars()
-            .iter()
-            .enumerate()
-            .map(|(i, var)| cost_of(design_gradient[var.index()]) * widths[i] * du_dp[i])
-            .collect();
+            .free(&design_gradient)
+            .map(cost_of)
+            .component_mul(&self.space.widths())
+            .component_mul(&self.map.derivative(params));
         let solved =
-            Solved { params: params.to_vec(), cost: cost_of(value.power_kw / mass_kg), gradient };
+            Solved { params: params.clone(), cost: cost_of(value.power_kw / mass_kg), gradient };
         if let Ok(mut last) = self.last.lock() {
             *last = Some(solved.clone());
         }
@@ -225,19 +222,19 @@ impl<'a> SmoothedObjective<'a> {
 }
 
 impl CostFunction for SmoothedObjective<'_> {
-    type Param = Vec<f64>;
+    type Param = DVector<f64>;
     type Output = f64;
 
-    fn cost(&self, params: &Vec<f64>) -> Result<f64, Error> {
+    fn cost(&self, params: &DVector<f64>) -> Result<f64, Error> {
         Ok(self.solve(params)?.cost)
     }
 }
 
 impl Gradient for SmoothedObjective<'_> {
-    type Param = Vec<f64>;
-    type Gradient = Vec<f64>;
+    type Param = DVector<f64>;
+    type Gradient = DVector<f64>;
 
-    fn gradient(&self, params: &Vec<f64>) -> Result<Vec<f64>, Error> {
+    fn gradient(&self, params: &DVector<f64>) -> Result<DVector<f64>, Error> {
         Ok(self.solve(params)?.gradient)
     }
 }
@@ -258,11 +255,11 @@ impl<O> Guarded<O> {
     }
 }
 
-impl<O: CostFunction<Param = Vec<f64>, Output = f64>> CostFunction for Guarded<O> {
-    type Param = Vec<f64>;
+impl<O: CostFunction<Param = DVector<f64>, Output = f64>> CostFunction for Guarded<O> {
+    type Param = DVector<f64>;
     type Output = f64;
 
-    fn cost(&self, p: &Vec<f64>) -> Result<f64, Error> {
+    fn cost(&self, p: &DVector<f64>) -> Result<f64, Error> {
         let failed = || self.failure.lock().map_or(true, |f| f.is_some());
         if failed() {
             return Ok(f64::INFINITY);

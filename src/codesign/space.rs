@@ -3,9 +3,10 @@
 
 use std::str::FromStr;
 
+use nalgebra::DVector;
 use serde::Serialize;
 
-use crate::model::{Constants, Design, DesignBox, DesignVar};
+use crate::model::{Constants, Design, DesignBox, DesignVar, DesignVector};
 
 /// A non-empty set of free design variables, in the table's order. Serialized as on the command
 /// line, e.g. `"d,pg,nu"`.
@@ -138,7 +139,13 @@ impl DesignSpace {
     }
 
     /// Width hi - lo of each free variable, for the chain rule to normalized coordinates.
-    pub fn widths(&self) -> Vec<f64> {
-        self.vars.vars().iter().map(|&v| self.upper[v] - self.lower[v]).collect()
+    pub fn widths(&self) -> DVector<f64> {
+        self.free(&(self.upper.0 - self.lower.0))
+    }
+
+    /// The free variables' components of `full` (a design, or a gradient over every design
+    /// variable), in the order of the optimizers' parameters.
+    pub fn free(&self, full: &DesignVector) -> DVector<f64> {
+        DVector::from_iterator(self.dim(), self.vars.vars().iter().map(|v| full[v.index()]))
     }
 }
