@@ -43,7 +43,7 @@ fn outer(c: &mut Criterion) {
     let soft = SoftSurrogate::new(&default, &constants, SoftSettings::default()).unwrap();
     let soft = Mutex::new(soft);
     let soft: &Mutex<dyn Surrogate + '_> = &soft;
-    for method in [Method::Lbfgs, Method::NelderMead] {
+    for method in [Method::Lbfgs, Method::Bfgs, Method::NelderMead] {
         group.bench_function(format!("{method}+polish_soft/2_threads"), |b| {
             b.iter(|| two.install(|| run_smoothed(method, &objective(), soft, &settings).unwrap()))
         });
@@ -51,9 +51,11 @@ fn outer(c: &mut Criterion) {
     let qp = Relaxation::new(&default, &constants, &RelaxSettings::default()).unwrap();
     let qp = Mutex::new(qp);
     let qp: &Mutex<dyn Surrogate + '_> = &qp;
-    group.bench_function("lbfgs+polish_qp/2_threads", |b| {
-        b.iter(|| two.install(|| run_smoothed(Method::Lbfgs, &objective(), qp, &settings).unwrap()))
-    });
+    for method in [Method::Lbfgs, Method::Bfgs] {
+        group.bench_function(format!("{method}+polish_qp/2_threads"), |b| {
+            b.iter(|| two.install(|| run_smoothed(method, &objective(), qp, &settings).unwrap()))
+        });
+    }
     group.finish();
 
     let mut group = c.benchmark_group("optimize/year_8760x17");
@@ -65,11 +67,11 @@ fn outer(c: &mut Criterion) {
     let soft = SoftSurrogate::new(&year, &constants, SoftSettings::default()).unwrap();
     let soft = Mutex::new(soft);
     let soft: &Mutex<dyn Surrogate + '_> = &soft;
-    group.bench_function("lbfgs+polish_soft/2_threads", |b| {
-        b.iter(|| {
-            two.install(|| run_smoothed(Method::Lbfgs, &objective(), soft, &settings).unwrap())
-        })
-    });
+    for method in [Method::Lbfgs, Method::Bfgs] {
+        group.bench_function(format!("{method}+polish_soft/2_threads"), |b| {
+            b.iter(|| two.install(|| run_smoothed(method, &objective(), soft, &settings).unwrap()))
+        });
+    }
     group.finish();
 }
 

@@ -1,5 +1,6 @@
 //! The outer loop (docs/model.md §8): every method verified exactly, bounds respected, deterministic
-//! for a seed on any number of threads, and L-BFGS + polish as good as a brute-force search.
+//! for a seed on any number of threads, and L-BFGS and BFGS + polish as good as a brute-force
+//! search and as each other.
 
 use std::sync::Mutex;
 
@@ -124,22 +125,43 @@ fn brute_force(grid: &SpeedGrid, c: &Constants, space: &DesignSpace, per_axis: u
 }
 
 #[test]
-fn lbfgs_with_polish_matches_brute_force_in_one_and_two_variables() {
+fn lbfgs_and_bfgs_with_polish_match_brute_force_in_one_and_two_variables() {
     let c = Constants::default();
     let grid = small_grid(&c);
     for (vars, per_axis) in [("d", 401), ("pg", 401), ("d,pg", 61)] {
         let space = DesignSpace::new(&c, vars.parse().unwrap());
         let best = brute_force(&grid, &c, &space, per_axis);
         for surrogate in [SurrogateKind::Soft, SurrogateKind::Qp] {
-            let settings = OptimizeSettings::default();
-            let r = run_on(surrogate, Method::Lbfgs, &grid, &c, &space, &settings);
-            let found = r.best.power_to_weight_kw_per_kg;
-            assert!(
-                found >= best * (1.0 - 5e-4),
-                "{vars}: L-BFGS + polish ({surrogate}) {found:e} vs brute force {best:e}"
-            );
+            for method in [Method::Lbfgs, Method::Bfgs] {
+                let settings = OptimizeSettings::default();
+                let r = run_on(surrogate, method, &grid, &c, &space, &settings);
+                let found = r.best.power_to_weight_kw_per_kg;
+                assert!(
+                    found >= best * (1.0 - 5e-4),
+                    "{vars}: {} {found:e} vs brute force {best:e}",
+                    r.label()
+                );
+            }
         }
     }
+}
+
+/// In three variables on the small record the two do not end at the same design: BFGS (its
+/// dense inverse Hessian) found P/m_t = 5.7330e-4 kW/kg, L-BFGS 5.7256e-4 (0.13% lower), so
+/// the test asks BFGS to reach at least what L-BFGS reaches, inside the box.
+#[test]
+fn bfgs_reaches_at_least_the_optimum_of_lbfgs_in_three_variables() {
+    let c = Constants::default();
+    let grid = small_grid(&c);
+    let space = DesignSpace::new(&c, VarSet::all());
+    let settings = OptimizeSettings::default();
+    let lbfgs = run(Method::Lbfgs, &grid, &c, &space, &settings);
+    let bfgs = run(Method::Bfgs, &grid, &c, &space, &settings);
+    let (a, b) = (lbfgs.best.power_to_weight_kw_per_kg, bfgs.best.power_to_weight_kw_per_kg);
+    assert!(b >= a * (1.0 - 1e-5), "L-BFGS {a:e} vs BFGS {b:e}");
+    assert!(space.coords(&bfgs.best.design).iter().all(|u| (0.0..=1.0).contains(u)));
+    assert_eq!(bfgs.label(), "BFGS + polish (soft)");
+    assert!(bfgs.soft_solves > 0 && bfgs.qp_solves == 0);
 }
 
 #[test]
