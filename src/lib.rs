@@ -22,8 +22,8 @@
 //!    with its design gradient) and the soft DP in [`soft`] (a log-sum-exp over paths with its
 //!    gradient at the cost of a few DPs), smoothed by the kernels of [`smoothing`].
 //! 4. The outer loop in [`codesign`]: P(upsilon)/m_t(upsilon) as an argmin problem over the
-//!    design box, the GA, PSO, Nelder-Mead and L-BFGS on exact or smoothed objectives, and the
-//!    branch-and-bound certificate ([`codesign::certify`]).
+//!    design box, the GA, PSO, Nelder-Mead, L-BFGS and BFGS on exact or smoothed objectives, and
+//!    the branch-and-bound certificate ([`codesign::certify`]).
 //! 5. [`study`] runs the paper's study; [`report`] and [`figures`] write tables and figures
 //!    ([`output`] writes each `--out` as one whole set, checked before any work).
 //! 6. [`commands`]: one function per subcommand of the binary, with [`error`] for the exit
