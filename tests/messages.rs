@@ -232,7 +232,7 @@ fn a_surrogate_no_method_uses_is_refused_not_ignored() {
     let line = refused(&octcd(&["optimize", "--method", "ga", "--surrogate", "qp"]));
     assert_eq!(
         line,
-        "octcd: --surrogate: --method ga runs no method that uses it (only lbfgs and nelder-mead do)"
+        "octcd: --surrogate: --method ga runs no method that uses it (only lbfgs, bfgs and nelder-mead do)"
     );
     let line = refused(&octcd(&["certify", "--surrogate", "soft"]));
     assert!(line.contains("--surrogate: certify without --seed-from runs no method"), "{line}");
