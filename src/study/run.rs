@@ -60,7 +60,7 @@ pub fn run_study(
                 tolerance: own.tolerance.unwrap_or(settings.tolerance),
                 time_limit_s: own.time_limit_s.unwrap_or(settings.time_limit_s),
                 started: None,
-                ..settings.clone()
+                ..*settings
             };
             certificates.push(runner.certify(spec, &all_variables, &settings, &mut progress)?);
         }
