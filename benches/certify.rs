@@ -1,6 +1,8 @@
 //! Branch and bound to a 0.1% gap (`certify --vars d,pg,nu`), on 2 threads: the embedded default
 //! data (720 hourly steps) and a 240-hour synthetic record, 17 depths, with the exact DP and
-//! with MPC T = 2 as the objective. Prints each case's boxes, gap and time once before timing.
+//! with MPC T = 2 as the objective; and Case IV's certificate (all four variables, the cable
+//! included, 0.1%, MPC T = 2, on the default data), unseeded as `octcd certify` runs it. Prints
+//! each case's boxes, gap and time once before timing.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use octcd::cells::SpeedGrid;
@@ -48,6 +50,22 @@ fn branch_and_bound(c: &mut Criterion) {
         );
         group.bench_function(name, |b| b.iter(|| black_box(run())));
     }
+    group.finish();
+
+    // Case IV: a fourth dimension, so one run per sample is the cost of a whole certificate.
+    let all = DesignSpace::new(&constants, VarSet::all());
+    let mut group = c.benchmark_group("certify_d,pg,nu,cable");
+    group.sample_size(10);
+    let run = || {
+        pool.install(|| certify(&default, &constants, &all, mpc, &[], &settings, &mut |_| {}))
+            .unwrap()
+    };
+    let r = run();
+    eprintln!(
+        "default_720h/mpc_t2 (d,pg,nu,cable): {} boxes, gap {:.3e}, converged {}, {:.2} s",
+        r.boxes, r.gap, r.converged, r.wall_s
+    );
+    group.bench_function("default_720h/mpc_t2", |b| b.iter(|| black_box(run())));
     group.finish();
 }
 
