@@ -85,16 +85,27 @@ pub(super) fn panel_label<'a>(
     label: &str,
     detail: &str,
 ) -> DrawResult<Area<'a>> {
-    let height = PANEL_TITLE_PX as i32 + 12;
-    let (strip, rest) = area.split_vertically(height);
-    let y = height / 2 + 2;
+    let line = PANEL_TITLE_PX as i32 + 12;
     let anchor = Pos::new(HPos::Left, VPos::Center);
     let style = text_style(PANEL_TITLE_PX).pos(anchor);
+    let detail_style = (FONT, NOTE_PX + 1).into_font().color(&TEXT_LIGHT).pos(anchor);
+    let (label_w, _) = area.estimate_text_size(label, &style)?;
+    let (detail_w, _) = area.estimate_text_size(detail, &detail_style)?;
+    let (width, _) = area.dim_in_pixel();
+    // The detail beside the label when both fit the panel's width, else on a line of its own
+    // (narrow panels: four design variables side by side).
+    let beside = detail.is_empty() || left_px + (label_w + 12 + detail_w) as i32 <= width as i32;
+    let height = if beside { line } else { line + NOTE_PX as i32 + 6 };
+    let (strip, rest) = area.split_vertically(height);
+    let y = line / 2 + 2;
     strip.draw(&Text::new(label.to_string(), (left_px, y), style.clone()))?;
     if !detail.is_empty() {
-        let (w, _) = strip.estimate_text_size(label, &style)?;
-        let detail_style = (FONT, NOTE_PX + 1).into_font().color(&TEXT_LIGHT).pos(anchor);
-        strip.draw(&Text::new(detail.to_string(), (left_px + w as i32 + 12, y), detail_style))?;
+        let at = if beside {
+            (left_px + label_w as i32 + 12, y)
+        } else {
+            (left_px, line + NOTE_PX as i32 / 2)
+        };
+        strip.draw(&Text::new(detail.to_string(), at, detail_style))?;
     }
     Ok(rest)
 }

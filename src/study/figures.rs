@@ -11,7 +11,7 @@ use crate::figures::{self, BoundStep, ConvergenceRun, HourlyCase, LeafRect, Seri
 use crate::model::{Constants, Design};
 use crate::plan::{PlanError, PlannerKind, step_powers};
 
-use super::{StudyError, StudyResults};
+use super::{CASES, StudyError, StudyResults};
 
 /// Draws every figure of the study into `dir` (PNG + SVG each).
 pub(super) fn write_figures(
@@ -79,11 +79,14 @@ fn sensitivity_series(sweep: &[SensitivityPoint]) -> Vec<Series> {
         .collect()
 }
 
-/// The compared methods' histories: best exact P/m_t against inner solves and wall time.
+/// The compared methods' histories on the first compared case (Case III, the paper's
+/// comparison): best exact P/m_t against inner solves and wall time.
 fn convergence_runs(results: &StudyResults) -> Vec<ConvergenceRun> {
+    let first = CASES.iter().find_map(|c| c.compared_vars());
     results
         .all_variables
         .iter()
+        .filter(|r| first.as_ref() == Some(&r.vars))
         .map(|r| ConvergenceRun {
             label: r.label(),
             inner_solves: r.history.iter().map(|h| h.evaluations).collect(),
