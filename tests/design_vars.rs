@@ -156,7 +156,7 @@ fn every_output_carries_every_variable() {
     let plan_human = stdout(&["plan", "--currents", data]);
     let mass_human = stdout(&["mass"]);
     let runs = dir.path().join("runs");
-    let optimize = json(&[
+    let ga = [
         "optimize",
         "--currents",
         data,
@@ -166,23 +166,10 @@ fn every_output_carries_every_variable() {
         "4",
         "--generations",
         "1",
-        "--vars",
-        &DesignVar::names(","),
-        "--json",
-        "--out",
-        runs.to_str().unwrap(),
-    ]);
-    let optimize_human = stdout(&[
-        "optimize",
-        "--currents",
-        data,
-        "--method",
-        "ga",
-        "--population",
-        "4",
-        "--generations",
-        "1",
-    ]);
+    ];
+    let (names, runs_dir) = (DesignVar::names(","), runs.to_str().unwrap());
+    let optimize = json(&[&ga[..], &["--vars", &names, "--json", "--out", runs_dir]].concat());
+    let optimize_human = stdout(&ga);
     let runs_csv = std::fs::read_to_string(runs.join("runs.csv")).unwrap();
     let mut runs_csv = csv::Reader::from_reader(runs_csv.as_bytes());
     let header = runs_csv.headers().unwrap().clone();
