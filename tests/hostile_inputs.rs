@@ -31,6 +31,8 @@ fn rejected_briefly(out: &Output, max_chars: usize) -> String {
     line.to_string()
 }
 
+/// Bug: the CSV reader refused only negative speeds, so a speed of 1e6 m/s was read as data and
+/// planned on.
 #[test]
 fn speeds_of_1e6_m_s_are_rejected() {
     let e = read(&good_csv(3).replacen("1,100,1.400", "1,100,1e6", 1)).unwrap_err().to_string();
@@ -38,6 +40,8 @@ fn speeds_of_1e6_m_s_are_rejected() {
     assert!(e.contains("limit of 10 m/s"), "{e}");
 }
 
+/// Bug: the speed of `u_m_s, v_m_s` rows was taken as `hypot(u, v)` unchecked, so components of
+/// 1.5e308 gave an infinite speed and 8 and -8 m/s a speed above any limit, both accepted.
 #[test]
 fn velocity_components_whose_hypot_overflows_are_rejected() {
     let uv = "time,depth_m,u_m_s,v_m_s\n0,40,1,1\n0,100,1.5e308,-1.5e308\n";
@@ -52,6 +56,7 @@ fn velocity_components_whose_hypot_overflows_are_rejected() {
     assert!(e.contains("line 3") && e.contains("11.31"), "{e}");
 }
 
+/// Bug: a bad number was quoted verbatim in its error, so a 1 MB field made a 1 MB stderr line.
 #[test]
 fn a_1_mb_bad_number_is_echoed_in_80_characters() {
     let digits = "7".repeat(1 << 20);
@@ -74,6 +79,8 @@ fn a_1_mb_bad_number_is_echoed_in_80_characters() {
     assert!(line.contains("big_number.csv, line 6, column 3"), "{line}");
 }
 
+/// Bug: errors quoted fields verbatim, so ANSI escapes, carriage returns and bidi overrides in a
+/// CSV field reached the terminal.
 #[test]
 fn ansi_escapes_in_a_field_are_escaped() {
     for csv in [
@@ -92,6 +99,8 @@ fn ansi_escapes_in_a_field_are_escaped() {
     assert!(line.contains("`\\u{1b}[31mred`"), "{line}");
 }
 
+/// Bug: errors printed the file name as given, so a newline or an ANSI escape in it split the
+/// stderr line and reached the terminal.
 #[test]
 fn a_file_name_with_control_characters_stays_on_one_line() {
     let dir = tempfile::tempdir().unwrap();
@@ -100,6 +109,8 @@ fn a_file_name_with_control_characters_stays_on_one_line() {
     assert!(line.contains("two\\nlines\\u{1b}[31m.csv") && line.contains("cannot read"), "{line}");
 }
 
+/// Bug: time steps were uniform within an absolute 1e-6 h (3.6 ms), so a stamp 2 ms late on a 1 s
+/// step passed as uniform.
 #[test]
 fn time_tolerance_is_relative_to_the_step() {
     assert_eq!(TIME_STEP_RELATIVE_TOLERANCE, 1e-6);
@@ -127,6 +138,8 @@ fn time_tolerance_is_relative_to_the_step() {
     assert_eq!(hourly.field.time_labels[2], "2017-09-01T02:00:00.001Z");
 }
 
+/// Bug: any positive uniform step was accepted, so times of 0 and 1e-9 h made a field with a
+/// 3.6 µs step.
 #[test]
 fn steps_shorter_than_a_second_are_rejected() {
     let csv = "time,depth_m,speed_m_s\n0,40,1\n0,100,1\n1e-9,40,1\n1e-9,100,1\n";
@@ -143,12 +156,15 @@ fn a_time_step_that_is_not_positive_is_rejected() {
     assert!(e.to_string().contains("after `a` is not positive"), "{e}");
 }
 
+/// Bug: the CSV reader refused only negative depths, so a bin at 1e300 m was accepted.
 #[test]
 fn depths_beyond_the_deepest_ocean_are_rejected() {
     let e = read(&good_csv(3).replace(",160,", ",1e300,")).unwrap_err().to_string();
     assert!(e.contains("line 4, column 2 (depth_m): depth_m of 1e300 m is deeper"), "{e}");
 }
 
+/// Bug: the readers read whole files (`fs::read`, `read_to_string`), so `--currents /dev/zero`
+/// grew without end, and so did `--scenario /dev/zero`.
 #[test]
 fn dev_zero_is_cut_at_the_input_limit() {
     let zero = Path::new("/dev/zero");
@@ -169,6 +185,8 @@ fn dev_zero_is_cut_at_the_input_limit() {
     assert!(e.to_string().contains(&format!("limit of {MAX_SCENARIO_BYTES} bytes")), "{e}");
 }
 
+/// Bug: current files were read whole whatever their size (`fs::read`): nothing refused a file
+/// over the input limit.
 #[test]
 fn an_oversized_file_is_refused_before_it_is_read() {
     let dir = tempfile::tempdir().unwrap();
@@ -192,6 +210,8 @@ fn scenario_error(text: &str) -> (Option<(usize, usize)>, String) {
     (e.position, e.to_string())
 }
 
+/// Bug: `base_total_mass_kg` had only to be positive, so 1 kg passed and gave negative total
+/// masses.
 #[test]
 fn base_total_mass_of_1_kg_is_rejected() {
     let (at, e) = scenario_error("[constants]\nbase_total_mass_kg = 1\n");
@@ -199,6 +219,7 @@ fn base_total_mass_of_1_kg_is_rejected() {
     assert!(e.contains("constants.base_total_mass_kg: 1 must be at least"), "{e}");
 }
 
+/// Bug: `power_coefficient` had only to be positive, so values above the Betz limit passed.
 #[test]
 fn cp_above_betz_is_rejected() {
     let (at, e) = scenario_error("[constants]\n\n  power_coefficient = 0.6\n");
@@ -207,6 +228,8 @@ fn cp_above_betz_is_rejected() {
     assert!(Scenario::from_toml("s.toml", "[constants]\npower_coefficient = 0.59\n").is_ok());
 }
 
+/// Bug: the fill bounds were checked only for `max_fill_fraction > min_fill_fraction`, so -0.1
+/// and 7 passed.
 #[test]
 fn fill_bounds_outside_0_1_are_rejected() {
     for (text, field) in [
@@ -219,6 +242,8 @@ fn fill_bounds_outside_0_1_are_rejected() {
     }
 }
 
+/// Bug: `fill_per_depth_per_m` (kappa2) and `fill_per_speed_s_per_m` (kappa1) had only to be
+/// finite, so signs that make P_CD or P_HD negative, pumping that pays, passed.
 #[test]
 fn pumping_that_pays_is_rejected() {
     let (_, e) = scenario_error("[constants]\nfill_per_depth_per_m = 0.0026\n");
@@ -227,6 +252,8 @@ fn pumping_that_pays_is_rejected() {
     assert!(e.contains("fill_per_speed_s_per_m") && e.contains("P_HD"), "{e}");
 }
 
+/// Bug: `[design]` values had only to be positive and finite, so tank volumes of 1e300 and 1e-300
+/// m3 passed.
 #[test]
 fn designs_of_1e300_and_1e_300_are_rejected() {
     for value in ["1e300", "1e-300"] {
@@ -236,6 +263,7 @@ fn designs_of_1e300_and_1e_300_are_rejected() {
     }
 }
 
+/// Bug: TOML parse messages quote keys as written, so a megabyte key made a megabyte stderr line.
 #[test]
 fn a_1_mb_scenario_key_is_echoed_briefly() {
     let dir = tempfile::tempdir().unwrap();
