@@ -42,6 +42,8 @@ fn uniform_csv(steps: usize, speed_m_s: f64) -> String {
     s
 }
 
+/// Bug: `octcd` without a command printed the 17 lines of its help on stderr instead of a usage
+/// line.
 #[test]
 fn no_arguments_print_a_short_usage_not_the_whole_help() {
     let out = octcd(&[]);
@@ -54,6 +56,8 @@ fn no_arguments_print_a_short_usage_not_the_whole_help() {
     assert!(lines[0].contains("plan") && lines[0].ends_with("try octcd --help"), "{stderr}");
 }
 
+/// Bug: a 5000-character path gave one 1010-character line cut inside the path, and its reason
+/// (`File name too long`) was lost.
 #[test]
 fn a_long_path_is_cut_in_the_middle_and_keeps_the_reason() {
     let path = format!("/tmp/start-{}-end/data.csv", "a".repeat(5000));
@@ -67,6 +71,8 @@ fn a_long_path_is_cut_in_the_middle_and_keeps_the_reason() {
     }
 }
 
+/// Bug: clap's error display stripped every ANSI sequence, the user's own included, so
+/// `--planner ESC[31mdp` was reported as `invalid value 'dp'`.
 #[test]
 fn clap_shows_escape_sequences_escaped_not_dropped() {
     let line = refused(&octcd(&["plan", "--planner", "\x1b[31mdp\x1b[0m"]));
@@ -100,6 +106,8 @@ fn numeric_flags() -> Vec<(String, String)> {
     flags
 }
 
+/// Bug: numeric flags took no hyphen values, so `--max-boxes -1` was refused as `unexpected
+/// argument '-1'`, without naming the flag.
 #[test]
 fn clap_errors_name_the_flag_for_negative_numbers() {
     let flags = numeric_flags();
@@ -124,6 +132,8 @@ fn clap_errors_name_the_flag_for_negative_numbers() {
     }
 }
 
+/// Bug: a header with `speed_m_s` twice was read with the first column, without a word, while the
+/// data may be in the second.
 #[test]
 fn a_duplicated_speed_column_is_refused() {
     let dir = tempfile::tempdir().unwrap();
@@ -142,6 +152,8 @@ fn a_duplicated_speed_column_is_refused() {
     );
 }
 
+/// Bug: `--vars D` and `--vars ' d'` were accepted (any case, trimmed), so a run reported
+/// variables other than those written.
 #[test]
 fn design_variables_in_another_case_or_with_spaces_are_refused() {
     for vars in ["D", " d", "d, pg", "d,PG", "nu "] {
@@ -153,6 +165,8 @@ fn design_variables_in_another_case_or_with_spaces_are_refused() {
     }
 }
 
+/// Bug: `sensitivity --design 0.2,7,0.31215 --span 0.999` evaluated d = 0.0002 m, far outside the
+/// design range of 0.01-10x base.
 #[test]
 fn a_sensitivity_sweep_outside_the_design_range_is_refused() {
     let line = refused(&octcd(&["sensitivity", "--design", "0.2,7,0.31215", "--span", "0.999"]));
@@ -163,6 +177,8 @@ fn a_sensitivity_sweep_outside_the_design_range_is_refused() {
     assert!(line.contains("--span 0.1") && line.contains("rotor_diameter_m 0.18"), "{line}");
 }
 
+/// Bug: all-zero speeds were read, so every P/m_t comparison was 0/0: sensitivity.csv got NaN,
+/// optimize a NaN gap, and reproduce failed late, at the sensitivity figure.
 #[test]
 fn all_zero_speeds_are_refused_before_any_work() {
     let dir = tempfile::tempdir().unwrap();
@@ -175,6 +191,8 @@ fn all_zero_speeds_are_refused_before_any_work() {
     }
 }
 
+/// Bug: on data where the base design generates nothing, a sweep's percent changes were 0/0:
+/// sensitivity.csv got NaN and reproduce failed late, at the figure.
 #[test]
 fn a_sweep_against_a_base_without_power_is_refused_not_written_as_nan() {
     // Slow everywhere: every step is out of the envelope, so the base design generates 0 kW.
@@ -194,6 +212,7 @@ fn a_sweep_against_a_base_without_power_is_refused_not_written_as_nan() {
     }
 }
 
+/// Bug: `optimize --vars d --design 30,700,31.215` clamped the start into the box without a word.
 #[test]
 fn a_start_outside_the_box_is_refused_not_dropped() {
     let line = refused(&octcd(&["optimize", "--vars", "d", "--design", "30,700,31.215"]));
@@ -226,6 +245,8 @@ fn a_start_outside_the_box_is_refused_not_dropped() {
     assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
 }
 
+/// Bug: `optimize --method ga --surrogate qp` ignored the surrogate without a word, as
+/// `--population` and `--generations` were ignored when the GA did not run.
 #[test]
 fn a_surrogate_no_method_uses_is_refused_not_ignored() {
     let line = refused(&octcd(&["optimize", "--method", "ga", "--surrogate", "qp"]));
