@@ -25,6 +25,8 @@ fn one_line(out: &Output, code: i32, needles: &[&str]) -> String {
     line.to_string()
 }
 
+/// Bug: a relaxation that failed inside Nelder-Mead made argmin panic, instead of ending the run
+/// with the solver's error.
 #[test]
 fn nelder_mead_on_a_failing_relaxation_exits_1_instead_of_panicking() {
     let dir = tempfile::tempdir().unwrap();
@@ -48,6 +50,8 @@ fn nelder_mead_on_a_failing_relaxation_exits_1_instead_of_panicking() {
     }
 }
 
+/// Bug: the CSV reader took any finite speed that was not negative, so a step at 1e308 m/s went on
+/// to the planners instead of being refused as bad input.
 #[test]
 fn a_step_of_1e308_speeds_is_bad_input() {
     let dir = tempfile::tempdir().unwrap();
@@ -56,6 +60,8 @@ fn a_step_of_1e308_speeds_is_bad_input() {
     one_line(&octcd(&["plan", "--currents", data.to_str().unwrap()]), 2, &["d.csv", "line"]);
 }
 
+/// Bug: `--depths` was checked only for at least 2, so 18446744073709551615 or 100000 depths went
+/// on to allocate a grid of that many depths.
 #[test]
 fn depths_of_u64_max_and_100000_are_refused_before_allocating() {
     for depths in ["18446744073709551615", "100000"] {
@@ -63,6 +69,8 @@ fn depths_of_u64_max_and_100000_are_refused_before_allocating() {
     }
 }
 
+/// Bug: `--population`, `--generations`, `--points` and `--threads` had no upper limit, so a
+/// billion of them (or 100000 threads) was taken with nothing bounding its work or memory.
 #[test]
 fn populations_points_threads_and_boxes_beyond_their_limits_are_refused() {
     let cases: [&[&str]; 5] = [
@@ -78,6 +86,8 @@ fn populations_points_threads_and_boxes_beyond_their_limits_are_refused() {
     }
 }
 
+/// Bug: `plan --planner relaxed` on 192 000 steps grew to 7.4 GB in Clarabel's solver instead of
+/// being refused.
 #[test]
 fn a_relaxed_plan_too_large_for_memory_is_refused_and_points_to_the_soft_planner() {
     let dir = tempfile::tempdir().unwrap();
@@ -86,6 +96,8 @@ fn a_relaxed_plan_too_large_for_memory_is_refused_and_points_to_the_soft_planner
     one_line(&out, 2, &["--planner relaxed", "soft"]);
 }
 
+/// Bug: reports were printed with `println!`, which panics when stdout is a pipe whose reader
+/// has gone (`plan --json | head -c 1`).
 #[test]
 fn a_closed_stdout_pipe_ends_quietly() {
     let mut child = Command::new(env!("CARGO_BIN_EXE_octcd"))
@@ -104,12 +116,16 @@ fn a_closed_stdout_pipe_ends_quietly() {
     assert!(stderr.is_empty(), "quiet: {stderr}");
 }
 
+/// Bug: every failed write of `--out` was reported as bad input, so `synth --out /dev/full`
+/// exited 2 instead of 1.
 #[test]
 fn a_full_disk_is_an_io_failure_not_bad_input() {
     let out = octcd(&["synth", "--days", "1", "--out", "/dev/full"]);
     one_line(&out, 1, &["--out /dev/full"]);
 }
 
+/// Bug: `kind = "relaxed"` in a scenario's `[planner]` was refused as `--planner relaxed`, naming a
+/// flag the user never gave.
 #[test]
 fn a_planner_kind_from_the_scenario_is_named_at_its_line() {
     let dir = tempfile::tempdir().unwrap();
@@ -119,11 +135,14 @@ fn a_planner_kind_from_the_scenario_is_named_at_its_line() {
     assert!(!line.contains("--planner"), "{line}");
 }
 
+/// Bug: only the first line of clap's message was kept, so `synth` without `--out` said required
+/// arguments were missing without naming `--out`.
 #[test]
 fn synth_without_out_names_out() {
     one_line(&octcd(&["synth"]), 2, &["--out"]);
 }
 
+/// Bug: the help gave `--fill-smoothing` a default of 0.02 while `RelaxSettings` used 0.05.
 #[test]
 fn help_shows_the_defaults_the_code_uses() {
     let help = String::from_utf8(octcd(&["plan", "--help"]).stdout).unwrap();
@@ -142,6 +161,8 @@ fn help_shows_the_defaults_the_code_uses() {
     }
 }
 
+/// Bug: optimize, sensitivity, certify and reproduce shared plan's `--planner`, so their help
+/// offered `relaxed` and `soft`, which they then refused.
 #[test]
 fn the_exact_commands_offer_only_exact_planners() {
     for command in ["optimize", "sensitivity", "certify", "reproduce"] {
@@ -153,6 +174,9 @@ fn the_exact_commands_offer_only_exact_planners() {
     }
 }
 
+/// Bug: `--out` was written to a temporary beside it and renamed over it, so a symbolic link was
+/// replaced by a plain file (its target untouched) and `--out /dev/null` meant a rename over the
+/// device.
 #[test]
 fn out_through_a_symlink_writes_its_target_and_a_device_directly() {
     let dir = tempfile::tempdir().unwrap();
@@ -171,6 +195,8 @@ fn out_through_a_symlink_writes_its_target_and_a_device_directly() {
     assert_eq!(names.len(), 2, "nothing hidden left: {names:?}");
 }
 
+/// Bug: clap's message was printed as rendered, so a 100 kB `--vars` value made a 100 kB stderr
+/// line and a BEL in `--design` reached the terminal.
 #[test]
 fn control_characters_and_a_long_flag_value_stay_one_short_line() {
     // 100 kB: Linux refuses a single argument longer than 128 kB.
@@ -183,6 +209,8 @@ fn control_characters_and_a_long_flag_value_stay_one_short_line() {
     assert!(!line.contains('\u{7}'));
 }
 
+/// Bug: runs.csv and history.csv were written by hand with the variable set unquoted, so `d,pg,nu`
+/// split into three fields and every row had two more than the header.
 #[test]
 fn optimize_tables_parse_with_the_variable_set_quoted() {
     let dir = tempfile::tempdir().unwrap();
