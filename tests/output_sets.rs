@@ -37,6 +37,8 @@ fn names(dir: &Path) -> Vec<String> {
     names
 }
 
+/// Bug: messages went through `eprintln!`, which panics when stderr fails: `plan --depths 1` with
+/// stderr on /dev/full exited 101, and `reproduce` died on a closed stderr pipe, leaving no folder.
 #[test]
 fn a_diagnostic_that_cannot_be_written_never_decides_the_exit_status() {
     let dir = tempfile::tempdir().unwrap();
@@ -80,6 +82,7 @@ fn a_diagnostic_that_cannot_be_written_never_decides_the_exit_status() {
     }
 }
 
+/// Bug: `synth` wrote a line to stderr on success, where the docs promise nothing.
 #[test]
 fn synth_says_nothing_on_success() {
     let dir = tempfile::tempdir().unwrap();
@@ -90,6 +93,8 @@ fn synth_says_nothing_on_success() {
     assert_eq!(names(dir.path()), ["s.csv"]);
 }
 
+/// Bug: `reproduce --out keep`, where `keep/` held the user's `thesis.tex`, replaced the folder
+/// whole and so silently deleted the file.
 #[test]
 fn reproduce_never_deletes_a_users_file_and_refuses_before_any_work() {
     let dir = tempfile::tempdir().unwrap();
@@ -105,6 +110,8 @@ fn reproduce_never_deletes_a_users_file_and_refuses_before_any_work() {
     assert_eq!(names(dir.path()), ["keep"], "nothing written beside it");
 }
 
+/// Bug: `reproduce --out .` and `reproduce --out notes.txt` (a regular file) ran the whole study,
+/// 57 s on the default record, and only then failed.
 #[test]
 fn reproduce_refuses_the_working_folder_a_file_and_the_datas_folder_before_any_work() {
     let dir = tempfile::tempdir().unwrap();
