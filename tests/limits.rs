@@ -57,6 +57,8 @@ fn octcd_under(limit_kb: u64, args: &[&str]) -> Output {
     std::process::Command::new("sh").args(["-c", &script]).output().expect("sh runs")
 }
 
+/// Bug: `certify --time-limit-s 1 --seed-from ga` ran its seeding outside the limit (18 s), and a
+/// 2 s limit once took 99.8 s while its JSON reported `wall_s` 2.01.
 #[test]
 fn certify_time_limit_covers_seeding() {
     // The seeding alone would take minutes: a GA of 100 x 1000.
@@ -94,6 +96,8 @@ fn certify_time_limit_covers_seeding() {
     assert!(best >= seed && bound >= best, "seed {seed}, best {best}, bound {bound}");
 }
 
+/// Bug: one MPC evaluation with a long horizon was never interrupted: `certify --time-limit-s 1`
+/// with `--planner mpc --horizon 3000` on a year took 13 s.
 #[test]
 fn certify_time_limit_interrupts_a_long_evaluation() {
     // One MPC evaluation of 720 steps x 720 x 100² = 5.2e9 transitions: seconds in release,
@@ -118,6 +122,8 @@ fn certify_time_limit_interrupts_a_long_evaluation() {
     assert!(elapsed_s < 30.0, "a 1 s limit took {elapsed_s:.1} s");
 }
 
+/// Bug: the DP and MPC planners read no deadline, so an evaluation under certify's time limit ran
+/// to its end (13 s for a 1 s limit).
 #[test]
 fn a_passed_deadline_stops_the_planners() {
     let constants = Constants::default();
@@ -140,6 +146,8 @@ fn a_passed_deadline_stops_the_planners() {
     assert_eq!(Deadline::after(Instant::now(), f64::INFINITY), Deadline::NONE);
 }
 
+/// Bug: a scenario's `horizon_steps = 9223372036854775807` was accepted while `--horizon 8761` was
+/// refused: flags and scenario values had different rules.
 #[test]
 fn scenario_horizon_goes_through_the_flag_limit() {
     let dir = tempfile::tempdir().unwrap();
@@ -154,6 +162,8 @@ fn scenario_horizon_goes_through_the_flag_limit() {
     assert_refused(&octcd(&["plan", "--depths", "1001"]), &["--depths", "outside 2..=1000"]);
 }
 
+/// Bug: nothing bounded the MPC's work, so `plan --planner mpc --horizon 8760` on a 10-year,
+/// 15-minute record (inside every other limit) ran for minutes.
 #[test]
 fn mpc_work_beyond_the_limit_is_refused_before_planning() {
     // 720 steps x 720 x 500² = 1.3e11 transitions, past the limit of 1e11: refused at once.
@@ -217,6 +227,8 @@ fn plan_beyond_the_address_space_limit_is_refused_not_aborted() {
     assert!(out.stdout.is_empty());
 }
 
+/// Bug: `plan` built every path row and the whole pretty JSON even without `--json`, so 9,999,998
+/// cells peaked at 2.97 GB and aborted under a 2 GB `ulimit -v`.
 #[cfg(target_os = "linux")]
 #[test]
 fn plan_without_json_streams_its_report_within_the_address_space_limit() {
