@@ -323,6 +323,9 @@ fn the_seeds_are_valid() {
 /// The factors are the measured ones rounded up: the reader reserves 32 bytes of rows per 24
 /// bytes of text, and the parser holds at most one row of MAX_RECORD_BYTES (2 MiB) at 16 bytes
 /// a field.
+///
+/// Bug: a row of two million one-byte fields made the csv parser hold 16 bytes a field (13 bytes
+/// per input byte), and a header of as many twice that.
 #[test]
 fn megabytes_of_digits_are_read_in_bounded_memory() {
     const MB: usize = 1 << 20;
@@ -377,6 +380,9 @@ fn megabytes_of_digits_are_read_in_bounded_memory() {
 }
 
 /// An endless reader is cut at its limit, and the buffer does not double past it.
+///
+/// Bug: the readers read with `fs::read`, so an endless input such as `--currents /dev/zero` grew
+/// without end.
 #[test]
 fn an_endless_input_is_held_to_its_limit() {
     use std::io::Read;
@@ -389,6 +395,9 @@ fn an_endless_input_is_held_to_its_limit() {
 
 /// A stamp a century after the others (found by this harness): every bin has a century-long gap
 /// and is refused before a century of hourly steps is made.
+///
+/// Bug: the resampler built the planning grid before it found every bin's gap too long, so a few
+/// rows a century apart held a century of hourly steps before they were refused.
 #[test]
 fn a_stamp_a_century_late_is_refused_without_making_its_grid() {
     let late = format!("{CSV_HOURS}876000,40,1.6\n876000,100,1.3\n876000,160,1.0\n");
