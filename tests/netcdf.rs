@@ -291,6 +291,8 @@ fn every_command_reads_netcdf_and_currents_writes_what_the_planners_see() {
     assert_eq!(std::fs::read(&copy).unwrap(), std::fs::read(nc).unwrap());
 }
 
+/// Bug (the `--step-minutes 30` case): a record whose every bin had a gap too long was refused with
+/// `every value is missing`, not with the first bin's gap.
 #[test]
 fn the_reading_flags_are_checked_and_applied() {
     let bin = env!("CARGO_BIN_EXE_octcd");
