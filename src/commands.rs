@@ -90,6 +90,8 @@ pub struct Inputs {
     pub design: Design,
     /// The optimization box: `--bounds` over the scenario's `[bounds]` over the default box.
     pub bounds: DesignBox,
+    /// Where the box came from, for errors.
+    bounds_source: String,
     /// The current field.
     pub field: CurrentField,
     /// Where it came from, as reports name it.
@@ -186,6 +188,11 @@ impl Setup {
             (None, Some((file, _))) => format!("{file}: [design]"),
             (None, None) => "the base design".to_string(),
         };
+        let bounds_source = match (&self.bounds, &text) {
+            (Some(_), _) => "--bounds".to_string(),
+            (None, Some((file, _))) => format!("{file}: [bounds]"),
+            (None, None) => "the default box".to_string(),
+        };
         let planner_source = match self.planner {
             Some(kind) => {
                 scenario.planner.kind = kind;
@@ -278,6 +285,7 @@ impl Setup {
             design_source,
             design,
             bounds,
+            bounds_source,
             field,
             source,
             provenance,
@@ -853,6 +861,9 @@ pub struct CertifyReport {
     pub certificate: Certificate,
     /// The methods that seeded the incumbent, each verified exactly.
     pub seeds: Vec<MethodRun>,
+    /// The box searched (`--bounds`, the scenario's `[bounds]`, else 0.1-1.1 x base); the
+    /// held variables sit at the design's values.
+    pub bounds: DesignBox,
 }
 
 impl CertifyReport {
@@ -862,7 +873,10 @@ impl CertifyReport {
         let d = &c.best.design;
         let mut s = format!(
             "certify {} over {} on {} ({})\n",
-            c.vars, "the box 0.1-1.1 x base", self.currents, c.objective
+            c.vars,
+            crate::report::box_human(&self.bounds, &c.vars),
+            self.currents,
+            c.objective
         );
         for r in &self.seeds {
             s += &format!(
@@ -876,10 +890,8 @@ impl CertifyReport {
             c.upper_bound_kw_per_kg
         );
         s += &format!(
-            "best       rotor {:.3} m, generator {:.1} kW, tanks 2 x {:.3} m3: P {:.2} kW, P/m_t {:.6e} kW/kg\n",
-            d.rotor_diameter_m(),
-            d.generator_rating_kw(),
-            d.tank_volume_m3(),
+            "best       {}: P {:.2} kW, P/m_t {:.6e} kW/kg\n",
+            crate::report::design_human(d),
             c.best.power_kw,
             c.best.power_to_weight_kw_per_kg
         );
@@ -970,7 +982,12 @@ pub fn certify(
             }
             other => Error::Failed(other.to_string()),
         })?;
-    Ok(CertifyReport { currents: inputs.source.clone(), certificate, seeds })
+    Ok(CertifyReport {
+        currents: inputs.source.clone(),
+        certificate,
+        seeds,
+        bounds: space.bounds(),
+    })
 }
 
 /// `octcd reproduce`'s request.
@@ -995,6 +1012,14 @@ pub fn reproduce(
     progress: &mut (dyn FnMut(Progress<'_>) + Send),
 ) -> Result<(StudyResults, Option<String>), Error> {
     let planner = inputs.exact_planner()?;
+    // The study is the paper's, on the paper's box: a box of the scenario's would be ignored.
+    if inputs.bounds != inputs.scenario.constants.design_box() {
+        return Err(Error::input(
+            &inputs.bounds_source,
+            "reproduce runs the paper's box, 0.1-1.1 x base; a [bounds] table applies to \
+             optimize and certify",
+        ));
+    }
     let (pool, threads) = pool(request.threads)?;
     // The study runs both surrogates, one after the other.
     let surrogates = surrogate_bytes_per_cell(SurrogateKind::Soft)

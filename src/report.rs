@@ -683,6 +683,24 @@ pub fn design_numbers(design: &Design) -> String {
         .join(", ")
 }
 
+/// The box of the free variables `vars` in one line, e.g. `d 2-22 m, pg 70-770 kW`.
+pub fn box_human(bounds: &crate::model::DesignBox, vars: &VarSet) -> String {
+    let parts: Vec<String> = vars
+        .vars()
+        .iter()
+        .map(|&var| {
+            format!(
+                "{} {}-{} {}",
+                var.name(),
+                crate::input::number(bounds.lower[var]),
+                crate::input::number(bounds.upper[var]),
+                var.unit_ascii()
+            )
+        })
+        .collect();
+    format!("the box {}", parts.join(", "))
+}
+
 /// A design in one line, e.g. `d 20.000 m, Pg 700.0 kW, nu 31.215 m3` (nu is each tank's).
 pub fn design_human(design: &Design) -> String {
     DesignVar::ALL

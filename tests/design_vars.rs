@@ -175,6 +175,8 @@ fn every_output_carries_every_variable() {
     let header = runs_csv.headers().unwrap().clone();
     let row = runs_csv.records().next().unwrap().unwrap();
     let help = stdout(&["optimize", "--help"]);
+    let certify_human =
+        stdout(&["certify", "--currents", data, "--vars", "d", "--tolerance", "0.5", "--quiet"]);
     for var in DesignVar::ALL {
         assert!(plan["design"][var.field()].is_f64(), "plan --json design.{}", var.field());
         assert!(plan["gradient"][var.gradient_key()].is_f64(), "gradient {}", var.gradient_key());
@@ -197,6 +199,7 @@ fn every_output_carries_every_variable() {
         let header = format!("{} {}", var.symbol(), var.unit_ascii());
         assert!(optimize_human.contains(&header), "optimize's table has `{header}`");
         assert!(help.contains(var.name()), "--vars and --design help name {}", var.name());
+        assert!(certify_human.contains(&symbol), "certify's best design names {}", var.symbol());
     }
     assert_eq!(plan["design"].as_object().unwrap().len(), DesignVar::COUNT);
     assert_eq!(plan["gradient"].as_object().unwrap().len(), DesignVar::COUNT);
@@ -246,4 +249,26 @@ fn the_design_flag_and_the_box_follow_the_table() {
         let flag = format!("{}=1:x", var.name());
         assert!(flag.parse::<BoundsInput>().is_err());
     }
+}
+
+/// `reproduce` is the paper's study on the paper's box: a scenario's `[bounds]` would be
+/// ignored there, so it is refused (exit 2, one line naming the table), before any work.
+#[test]
+fn reproduce_refuses_a_scenario_box() {
+    use common::binary::{octcd, write};
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = write(dir.path(), "s.toml", b"[bounds]\nrotor_diameter_m = [18, 30]\n");
+    let out_dir = dir.path().join("results");
+    let out = octcd(&[
+        "reproduce",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("s.toml: [bounds]") && stderr.contains("paper's box"), "{stderr}");
+    assert!(!out_dir.exists());
 }
