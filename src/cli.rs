@@ -185,7 +185,7 @@ pub struct DesignArg {
     /// The design (help from the design table).
     #[arg(
         long,
-        value_name = DesignVar::placeholder(),
+        value_name = DesignVar::value_name(),
         help = design_help(),
         value_parser = parse_design,
         allow_hyphen_values = true

@@ -204,7 +204,7 @@ fn every_output_carries_every_variable() {
     assert_eq!(plan["design"].as_object().unwrap().len(), DesignVar::COUNT);
     assert_eq!(plan["gradient"].as_object().unwrap().len(), DesignVar::COUNT);
     assert_eq!(mass.as_object().unwrap().len(), DesignVar::COUNT + 1, "the parts and the total");
-    assert!(help.contains(DesignVar::placeholder()));
+    assert!(help.contains(DesignVar::value_name()));
 }
 
 /// `--design` takes one number per variable, `--bounds` and the scenario's `[bounds]` set each
@@ -217,7 +217,7 @@ fn the_design_flag_and_the_box_follow_the_table() {
     let input: DesignInput = text.parse().unwrap();
     assert_eq!(input.resolve(&base), Design::from_fn(|v| 1.05 * base[v]));
     let too_many = format!("{text},1");
-    assert!(too_many.parse::<DesignInput>().unwrap_err().contains(DesignVar::placeholder()));
+    assert!(too_many.parse::<DesignInput>().unwrap_err().contains(DesignVar::value_name()));
 
     let corners: Vec<Design> = c.design_box().corners().collect();
     assert_eq!(corners.len(), 1 << DesignVar::COUNT);

@@ -284,9 +284,9 @@ impl DesignVar {
         self.info().optional
     }
 
-    /// The placeholder of a whole design on the command line, e.g. `D,PG,NU`, with the
+    /// The value name of a whole design on the command line, e.g. `D,PG,NU`, with the
     /// optional components in brackets.
-    pub fn placeholder() -> &'static str {
+    pub fn value_name() -> &'static str {
         static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
         TEXT.get_or_init(|| {
             let mut text = String::new();
@@ -399,7 +399,7 @@ pub struct DesignInput([Option<f64>; DESIGN_DIM]);
 impl std::str::FromStr for DesignInput {
     type Err = String;
 
-    /// Parses `D,PG,NU` (the [`DesignVar::placeholder`]): positive finite numbers.
+    /// Parses `D,PG,NU` (the [`DesignVar::value_name`]): positive finite numbers.
     fn from_str(text: &str) -> Result<DesignInput, String> {
         let parts: Vec<&str> = text.split(',').map(str::trim).collect();
         let required = DesignVar::ALL.iter().filter(|v| !v.optional()).count();
@@ -411,7 +411,7 @@ impl std::str::FromStr for DesignInput {
             };
             return Err(format!(
                 "expected {count} numbers {}, got {}",
-                DesignVar::placeholder(),
+                DesignVar::value_name(),
                 parts.len()
             ));
         }
