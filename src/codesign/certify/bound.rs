@@ -20,6 +20,8 @@ pub struct BoundWork {
     earn: Vec<f64>,
     prev: Vec<f64>,
     cur: Vec<f64>,
+    /// The step's cells' fill ranges over a box of cables.
+    fills: Vec<(f64, f64)>,
     intervals: Vec<(f64, f64)>,
 }
 
@@ -90,25 +92,9 @@ impl<'g> BoxBound<'g> {
         for row in fill_fraction.chunks_exact(n) {
             cover_start.push(cover.len());
             intervals.clear();
-            for &b in row {
-                if b < 0.0 {
-                    continue; // B_min r <= B fails for every r > 0
-                }
-                let lo = b / b_max * (1.0 + INTERVAL_SHRINK);
-                let hi =
-                    if b_min > 0.0 { b / b_min * (1.0 - INTERVAL_SHRINK) } else { f64::INFINITY };
-                if lo <= hi {
-                    intervals.push((lo, hi));
-                }
-            }
-            intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let first = cover.len();
-            for &(lo, hi) in &intervals {
-                match cover[first..].last_mut() {
-                    Some((_, end)) if lo <= *end => *end = end.max(hi),
-                    _ => cover.push((lo, hi)),
-                }
-            }
+            intervals.extend(row.iter().filter_map(|&b| ratio_interval((b, b), b_min, b_max)));
+            merge_intervals(&mut intervals);
+            cover.extend_from_slice(&intervals);
         }
         cover_start.push(cover.len());
 
@@ -177,42 +163,26 @@ impl<'g> BoxBound<'g> {
     /// shown by cells feasible for every cable of the box (within the shortest cable's reach,
     /// fill interval inside the bounds) whose tank-ratio intervals cover [r_lo, r_hi]. Exact
     /// when the cable is fixed; conservative (never wrongly `false`) otherwise.
+    /// `fills` are the step's cells' fill ranges over the box ([`BoxBound::fill_range`]).
     fn possibly_out_over_cable(
         &self,
-        k: usize,
+        fills: &[(f64, f64)],
         cable: &CableBox,
         (ratio_lo, ratio_hi): (f64, f64),
         intervals: &mut Vec<(f64, f64)>,
     ) -> bool {
-        let c = &self.constants;
-        let (b_min, b_max) = (c.min_fill_fraction, c.max_fill_fraction);
+        let (b_min, b_max) = (self.constants.min_fill_fraction, self.constants.max_fill_fraction);
         intervals.clear();
-        for j in 0..self.grid.depth_count() {
-            if self.grid.depths_m[j] < cable.reach_all_m {
-                continue; // out of the shortest cable's reach
-            }
-            let (lo_b, hi_b) = self.fill_range(k, j, cable);
-            if lo_b < 0.0 {
-                continue; // B_min r <= B fails at some cable for every r > 0
-            }
-            let lo = hi_b / b_max * (1.0 + INTERVAL_SHRINK);
-            let hi =
-                if b_min > 0.0 { lo_b / b_min * (1.0 - INTERVAL_SHRINK) } else { f64::INFINITY };
-            if lo <= hi {
-                intervals.push((lo, hi));
-            }
-        }
-        intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
-        // Merge and look for one interval that holds [r_lo, r_hi].
-        let mut current: Option<(f64, f64)> = None;
-        for &(lo, hi) in intervals.iter() {
-            current = match current {
-                Some((start, end)) if lo <= end => Some((start, end.max(hi))),
-                Some((start, end)) if start <= ratio_lo && ratio_hi <= end => return false,
-                _ => Some((lo, hi)),
-            };
-        }
-        !current.is_some_and(|(start, end)| start <= ratio_lo && ratio_hi <= end)
+        intervals.extend(
+            fills
+                .iter()
+                .zip(&self.grid.depths_m)
+                // Out of the shortest cable's reach, a cell is not feasible for every cable.
+                .filter(|&(_, &z)| z >= cable.reach_all_m)
+                .filter_map(|(&range, _)| ratio_interval(range, b_min, b_max)),
+        );
+        merge_intervals(intervals);
+        !intervals.iter().any(|&(lo, hi)| lo <= ratio_lo && ratio_hi <= hi)
     }
 
     /// U_P(X): the optimal mean P_net of the bounding DP over the box [`lower`, `upper`]
@@ -244,7 +214,8 @@ impl<'g> BoxBound<'g> {
         work.earn.resize(n, 0.0);
         work.prev.resize(n, 0.0);
         work.cur.resize(n, 0.0);
-        let BoundWork { earn, prev, cur, intervals } = work;
+        work.fills.resize(n, (0.0, 0.0));
+        let BoundWork { earn, prev, cur, fills, intervals } = work;
         for k in 0..self.steps {
             let row = k * n..(k + 1) * n;
             if at_base {
@@ -264,9 +235,12 @@ impl<'g> BoxBound<'g> {
                 }
             } else {
                 let cable = CableBox { kappa_lo, kappa_hi, reach_any_m, reach_all_m };
-                let out = self.possibly_out_over_cable(k, &cable, (ratio_lo, ratio_hi), intervals);
-                for (j, e) in earn.iter_mut().enumerate() {
-                    let (b_lo, b_hi) = self.fill_range(k, j, &cable);
+                for (j, f) in fills.iter_mut().enumerate() {
+                    *f = self.fill_range(k, j, &cable);
+                }
+                let out =
+                    self.possibly_out_over_cable(fills, &cable, (ratio_lo, ratio_hi), intervals);
+                for (j, (e, &(b_lo, b_hi))) in earn.iter_mut().zip(fills.iter()).enumerate() {
                     let reached = self.grid.depths_m[j] >= cable.reach_any_m;
                     *e = if reached && fill_lo <= b_hi && b_lo <= fill_hi {
                         (self.power_kw_per_m2[k * n + j] * d2).min(cap_kw)
@@ -326,6 +300,36 @@ impl<'g> BoxBound<'g> {
         let power_kw = self.power_bound_kw(lower, upper, work);
         power_kw / if power_kw >= 0.0 { light_kg } else { heavy_kg }
     }
+}
+
+/// The tank ratios r for which a cell whose fill fraction lies in [b_lo, b_hi] (over the box's
+/// cables; one value for a fixed cable) is feasible at every such fill: B_min r <= b_lo and
+/// b_hi <= B_max r, shrunk by [`INTERVAL_SHRINK`] so that rounding cannot hide a step some
+/// ratio leaves out of the envelope. `None` when no r > 0 works.
+fn ratio_interval((b_lo, b_hi): (f64, f64), b_min: f64, b_max: f64) -> Option<(f64, f64)> {
+    if b_lo < 0.0 {
+        return None; // B_min r <= B fails for every r > 0
+    }
+    let lo = b_hi / b_max * (1.0 + INTERVAL_SHRINK);
+    let hi = if b_min > 0.0 { b_lo / b_min * (1.0 - INTERVAL_SHRINK) } else { f64::INFINITY };
+    (lo <= hi).then_some((lo, hi))
+}
+
+/// Sorts `intervals` and merges the overlapping ones in place: disjoint, increasing.
+fn merge_intervals(intervals: &mut Vec<(f64, f64)>) {
+    intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut merged = 0;
+    for i in 0..intervals.len() {
+        let (lo, hi) = intervals[i];
+        if merged > 0 && lo <= intervals[merged - 1].1 {
+            let end = &mut intervals[merged - 1].1;
+            *end = end.max(hi);
+        } else {
+            intervals[merged] = (lo, hi);
+            merged += 1;
+        }
+    }
+    intervals.truncate(merged);
 }
 
 /// The cable's part of a box: kappa1 at its shortest and longest cable, and the reach H - L of
