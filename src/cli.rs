@@ -11,7 +11,7 @@ use crate::codesign::VarSet;
 use crate::codesign::certify::CertifySettings;
 use crate::codesign::methods::{Method, OptimizeSettings};
 use crate::codesign::smoothed::SurrogateKind;
-use crate::commands::{self, Setup, Smoothing};
+use crate::commands::{self, ReproduceRequest, Setup, Smoothing};
 use crate::currents::profiles::{DEFAULT_MAX_GAP_STEPS, Resample};
 use crate::currents::{Columns, DepthPositive, ReadOptions, Site};
 use crate::error::Error;
@@ -502,7 +502,8 @@ pub struct CertifyArgs {
     /// Relative tolerance of the certified gap, between 0 and 1
     #[arg(long, default_value_t = CertifySettings::default().tolerance, allow_hyphen_values = true)]
     pub tolerance: f64,
-    /// Most boxes to bound, 1 to 5000000
+    /// Most boxes to bound, 1 to 5000000: the root, then two per split, so an even limit
+    /// stops one below it
     #[arg(long, default_value_t = CertifySettings::default().max_boxes, allow_hyphen_values = true)]
     pub max_boxes: usize,
     /// Wall-time limit, s, at most a day
@@ -544,9 +545,44 @@ pub struct ReproduceArgs {
     /// Worker threads, at most 4 per core [default: every core]
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub threads: Option<usize>,
+    /// Parts of the study to leave out: qp (the L-BFGS run on the QP relaxation, the slowest
+    /// of the compared methods), certificate (every branch and bound)
+    #[arg(long, value_name = "PARTS", value_enum, value_delimiter = ',')]
+    pub skip: Vec<SkipArg>,
+    /// Relative tolerance of every certificate, between 0 and 1 [default: 1e-4 for Case III,
+    /// 1e-3 for Case IV]
+    #[arg(long, value_name = "F", allow_hyphen_values = true)]
+    pub certify_tolerance: Option<f64>,
+    /// Wall-time limit of each certificate, s, at most a day [default: 600 for Case III, 60
+    /// for Case IV]
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub certify_time_limit_s: Option<f64>,
     /// `--force`.
     #[command(flatten)]
     pub force: ForceArg,
+}
+
+/// `reproduce --skip`: the parts of the study that can be left out.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SkipArg {
+    /// L-BFGS + polish on the QP relaxation, in every method comparison.
+    Qp,
+    /// The branch and bound of every certified case.
+    Certificate,
+}
+
+impl ReproduceArgs {
+    /// The study's request these flags ask for.
+    pub fn request(&self) -> ReproduceRequest {
+        ReproduceRequest {
+            seed: self.seed,
+            threads: self.threads,
+            skip_qp: self.skip.contains(&SkipArg::Qp),
+            skip_certificate: self.skip.contains(&SkipArg::Certificate),
+            certify_tolerance: self.certify_tolerance,
+            certify_time_limit_s: self.certify_time_limit_s,
+        }
+    }
 }
 
 /// `octcd mass`.

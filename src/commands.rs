@@ -830,6 +830,8 @@ pub fn sensitivity_sweep(
         horizon: planner.horizon(inputs.grid.steps()),
         depths: inputs.grid.depth_count(),
         span,
+        centre: inputs.design,
+        centre_is_base: inputs.design == inputs.scenario.constants.base_design(),
         points: sensitivity(&objective, span, points)?,
     })
 }
@@ -911,8 +913,16 @@ impl CertifyReport {
                 c.best_slew_overrides
             );
         }
+        let limit = match c.stopped_by {
+            // An even limit cannot be reached: the root, then two boxes per split.
+            certify::StopReason::BoxLimit if c.boxes < c.max_boxes => format!(
+                " (the limit {} allows {}: the root, then two per split)",
+                c.max_boxes, c.boxes
+            ),
+            _ => String::new(),
+        };
         s += &format!(
-            "search     {} boxes, {} exact evaluations, {:.2} s\n",
+            "search     {} boxes{limit}, {} exact evaluations, {:.2} s\n",
             c.boxes, c.inner_evaluations, c.wall_s
         );
         s
@@ -929,25 +939,8 @@ pub fn certify(
     let s = &request.settings;
     limits::within(s.max_boxes, 1, limits::MAX_CERTIFY_BOXES)
         .map_err(|m| Error::input("--max-boxes", m))?;
-    if !(s.time_limit_s > 0.0 && s.time_limit_s <= limits::MAX_CERTIFY_TIME_S) {
-        return Err(Error::input(
-            "--time-limit-s",
-            format_args!(
-                "{} is outside (0, {}]",
-                crate::input::number(s.time_limit_s),
-                limits::MAX_CERTIFY_TIME_S
-            ),
-        ));
-    }
-    if !(s.tolerance.is_finite() && s.tolerance > 0.0 && s.tolerance < 1.0) {
-        return Err(Error::input(
-            "--tolerance",
-            format_args!(
-                "{} must be between 0 and 1 (relative)",
-                crate::input::number(s.tolerance)
-            ),
-        ));
-    }
+    check_time_limit("--time-limit-s", s.time_limit_s)?;
+    check_tolerance("--tolerance", s.tolerance)?;
     let space = inputs.search_space(&request.vars)?;
     // The time limit counts from the command's start: reading, seeding and the search. Seeding
     // cut short by it keeps each method's best exact design so far; the branch and bound then
@@ -970,10 +963,12 @@ pub fn certify(
     fits_workers(inputs, threads, 0)?;
     // The seeds' best points were evaluated exactly by this planner on this grid.
     let verified: Vec<ExactPoint> = seeds.iter().map(|r| r.best).collect();
-    progress(Progress::Stage { label: "branch and bound".into(), counter: Counter::default() });
+    let counter = Counter::default();
+    progress(Progress::Stage { label: "branch and bound".into(), counter: counter.clone() });
     let certificate = pool
         .install(|| {
             certify::CertifyProblem::new(&inputs.grid, &inputs.scenario.constants, &space, planner)?
+                .with_counter(counter)
                 .search(&[], &verified, &settings, &mut |p| progress(Progress::Certify(p)))
         })
         .map_err(|e| match e {
@@ -991,12 +986,71 @@ pub fn certify(
 }
 
 /// `octcd reproduce`'s request.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct ReproduceRequest {
     /// Seed of every method.
     pub seed: u64,
     /// Worker threads (`None`: every core).
     pub threads: Option<usize>,
+    /// Leave out L-BFGS + polish on the QP relaxation (`--skip qp`).
+    pub skip_qp: bool,
+    /// Leave out every certificate (`--skip certificate`).
+    pub skip_certificate: bool,
+    /// Every certificate's tolerance, over the cases' own (`--certify-tolerance`).
+    pub certify_tolerance: Option<f64>,
+    /// Every certificate's time limit, s, over the cases' own (`--certify-time-limit-s`).
+    pub certify_time_limit_s: Option<f64>,
+}
+
+impl ReproduceRequest {
+    /// Checks the request against the documented limits; a certificate flag with
+    /// `--skip certificate` would be ignored, and is refused.
+    pub fn validate(&self) -> Result<(), Error> {
+        limits::threads(self.threads).map_err(|m| Error::input("--threads", m))?;
+        if let Some(t) = self.certify_tolerance {
+            check_tolerance("--certify-tolerance", t)?;
+        }
+        if let Some(t) = self.certify_time_limit_s {
+            check_time_limit("--certify-time-limit-s", t)?;
+        }
+        if self.skip_certificate {
+            for (given, flag) in [
+                (self.certify_tolerance.is_some(), "--certify-tolerance"),
+                (self.certify_time_limit_s.is_some(), "--certify-time-limit-s"),
+            ] {
+                if given {
+                    return Err(Error::input(flag, "--skip certificate runs no certificate"));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A certificate's relative tolerance: strictly between 0 and 1.
+fn check_tolerance(flag: &str, tolerance: f64) -> Result<(), Error> {
+    match tolerance.is_finite() && tolerance > 0.0 && tolerance < 1.0 {
+        true => Ok(()),
+        false => Err(Error::input(
+            flag,
+            format_args!("{} must be between 0 and 1 (relative)", crate::input::number(tolerance)),
+        )),
+    }
+}
+
+/// A certificate's time limit, s: in (0, a day].
+fn check_time_limit(flag: &str, seconds: f64) -> Result<(), Error> {
+    match seconds > 0.0 && seconds <= limits::MAX_CERTIFY_TIME_S {
+        true => Ok(()),
+        false => Err(Error::input(
+            flag,
+            format_args!(
+                "{} is outside (0, {}]",
+                crate::input::number(seconds),
+                limits::MAX_CERTIFY_TIME_S
+            ),
+        )),
+    }
 }
 
 /// The relative gap `reproduce` certifies Case III to (`certify`'s default is 1e-3).
@@ -1011,6 +1065,7 @@ pub fn reproduce(
     out: OutputSet,
     progress: &mut (dyn FnMut(Progress<'_>) + Send),
 ) -> Result<(StudyResults, Option<String>), Error> {
+    request.validate()?;
     let planner = inputs.exact_planner()?;
     // The study is the paper's, on the paper's box: a box of the scenario's would be ignored.
     if inputs.bounds != inputs.scenario.constants.design_box() {
@@ -1042,12 +1097,20 @@ pub fn reproduce(
         optimize: OptimizeSettings { seed: request.seed, ..OptimizeSettings::default() },
         sensitivity_span: 0.1,
         sensitivity_points: 21,
+        compared: study::COMPARED
+            .into_iter()
+            .filter(|&(_, surrogate)| !(request.skip_qp && surrogate == SurrogateKind::Qp))
+            .collect(),
         // A 0.01% certificate, ten times finer than `certify`'s default: seeded with the
         // methods' designs it stays cheap (summary.md reports its boxes and time).
-        certify: Some(CertifySettings {
+        certify: (!request.skip_certificate).then(|| CertifySettings {
             tolerance: REPRODUCE_CERTIFY_TOLERANCE,
             ..CertifySettings::default()
         }),
+        certify_override: study::CaseCertificate {
+            tolerance: request.certify_tolerance,
+            time_limit_s: request.certify_time_limit_s,
+        },
     };
     let results = pool
         .install(|| {

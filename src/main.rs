@@ -14,7 +14,7 @@ use clap::builder::{StyledStr, Styles};
 use clap::{CommandFactory, FromArgMatches};
 use octcd::cli::{Cli, Command, SetupArgs};
 use octcd::codesign::certify::CertifySettings;
-use octcd::commands::{self, CertifyRequest, OptimizeRequest, Progress, ReproduceRequest, Setup};
+use octcd::commands::{self, CertifyRequest, OptimizeRequest, Progress, Setup};
 use octcd::diag;
 use octcd::error::Error;
 use octcd::output::{OutputFile, OutputSet, SetRequest};
@@ -159,7 +159,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Reproduce(a) => {
             let out = set(&a.out, a.force.force, &a.setup)?;
             let inputs = noted(a.setup.setup(None, a.planner.name()).load()?, quiet);
-            let request = ReproduceRequest { seed: a.seed, threads: a.threads };
+            let request = a.request();
             let (results, note) =
                 with_progress(quiet, |p| commands::reproduce(&inputs, &request, out, p))?;
             match a.setup.json {

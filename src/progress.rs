@@ -36,8 +36,10 @@ impl State {
         let mut s = self.stage.clone();
         if let Some(c) = &self.certify {
             s += &format!(": {c}");
-        } else if let Some(counter) = &self.counter {
-            s += &format!(": {} inner solves", counter.get());
+        }
+        if let Some(counter) = &self.counter {
+            let sep = if self.certify.is_some() { "," } else { ":" };
+            s += &format!("{sep} {} inner solves", counter.get());
         }
         s
     }
@@ -147,8 +149,9 @@ impl Reporter {
                 bar.enable_steady_tick(Duration::from_millis(100));
             }
             (Mode::Terminal(bar, _), Progress::Line(line)) => bar.println(line),
+            // The stage's style adds the inner solves after the comma.
             (Mode::Terminal(bar, stage), Progress::Certify(c)) => bar.set_message(format!(
-                "{stage}: {} boxes, best {:.6e}, bound {:.6e} kW/kg",
+                "{stage}: {} boxes, best {:.6e}, bound {:.6e} kW/kg,",
                 c.boxes, c.best_power_to_weight_kw_per_kg, c.upper_bound_kw_per_kg
             )),
             (Mode::Log(log, _), p) => {
@@ -214,6 +217,22 @@ mod tests {
         let ticks: Vec<_> = lines.iter().filter(|l| l.starts_with("octcd: ")).collect();
         assert!(ticks.len() >= 2, "{lines:?}");
         assert!(ticks.iter().all(|l| l.ends_with("GA: 1 inner solves")), "{lines:?}");
+    }
+
+    /// Bug: the branch and bound's progress said "0 inner solves" for the whole run.
+    #[test]
+    fn the_branch_and_bound_line_counts_its_solves() {
+        let counter = Counter::default();
+        let state = State {
+            stage: "branch and bound".into(),
+            counter: Some(counter.clone()),
+            certify: Some("9 boxes, best 5e-4, bound 6e-4 kW/kg".into()),
+        };
+        (0..12).for_each(|_| counter.tick());
+        assert_eq!(
+            state.describe(),
+            "branch and bound: 9 boxes, best 5e-4, bound 6e-4 kW/kg, 12 inner solves"
+        );
     }
 
     #[test]

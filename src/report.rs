@@ -615,9 +615,13 @@ pub struct SensitivityReport {
     pub horizon: usize,
     /// Planning depths.
     pub depths: usize,
-    /// Half-width of the sweep, as a fraction of base.
+    /// Half-width of the sweep, as a fraction of each variable's value at the centre.
     pub span: f64,
-    /// Every point of the three sweeps.
+    /// The design the sweep is centred on: the others are held at its values.
+    pub centre: Design,
+    /// Whether `centre` is the base design (the scenario's `[design]`, else Table I's).
+    pub centre_is_base: bool,
+    /// Every point of the sweeps.
     pub points: Vec<crate::codesign::SensitivityPoint>,
 }
 
@@ -625,9 +629,13 @@ impl SensitivityReport {
     /// A table: change in percent against P/m_t of each variable.
     pub fn human(&self) -> String {
         let mut s = String::new();
+        let others = match self.centre_is_base {
+            true => "others at base".to_string(),
+            false => format!("others at {}", design_human(&self.centre)),
+        };
         let _ = writeln!(
             s,
-            "sensitivity of P/m_t (kW/kg) to each design variable, others at base ({} planner, {})",
+            "sensitivity of P/m_t (kW/kg) to each design variable, {others} ({} planner, {})",
             self.planner, self.currents
         );
         let mut header = format!("{:>10}", "change %");

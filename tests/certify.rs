@@ -350,6 +350,29 @@ fn seeds_join_the_incumbent() {
     assert!(r.boxes <= unseeded.boxes, "a better incumbent prunes sooner");
 }
 
+/// Bug: `certify`'s progress showed "0 inner solves" for the whole run. A problem given a
+/// counter counts its searches' evaluations on it as they happen, and each certificate still
+/// counts its own search only.
+#[test]
+fn a_shared_counter_counts_the_search_as_it_runs() {
+    let c = Constants::default();
+    let g = small_grid(&c);
+    let space = DesignSpace::new(&c, VarSet::paper());
+    let counter = octcd::codesign::Counter::default();
+    let problem = octcd::codesign::certify::CertifyProblem::new(&g, &c, &space, PlannerKind::Dp)
+        .unwrap()
+        .with_counter(counter.clone());
+    let settings = CertifySettings { max_boxes: 41, ..Default::default() };
+    let mut during = Vec::new();
+    let first = problem.certify(&[], &settings, &mut |_| during.push(counter.get())).unwrap();
+    assert!(during.last().is_some_and(|&n| n > 1), "counted while running: {during:?}");
+    assert!(during.windows(2).all(|w| w[0] <= w[1]), "{during:?}");
+    assert_eq!(counter.get(), first.inner_evaluations);
+    let second = problem.certify(&[], &settings, &mut |_| {}).unwrap();
+    assert_eq!(second.inner_evaluations, first.inner_evaluations, "its own search only");
+    assert_eq!(counter.get(), first.inner_evaluations + second.inner_evaluations);
+}
+
 #[test]
 fn progress_hook_sees_the_history() {
     let c = Constants::default();

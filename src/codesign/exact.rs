@@ -91,6 +91,11 @@ impl<'a> ExactObjective<'a> {
         ExactObjective { deadline, ..self }
     }
 
+    /// This objective counting its solves on `counter`, which may be shared with others.
+    pub fn with_counter(self, counter: Counter) -> ExactObjective<'a> {
+        ExactObjective { counter, ..self }
+    }
+
     /// Plans `design` exactly and evaluates its path (one inner solve; none once the deadline
     /// has passed).
     pub fn point(&self, design: &Design) -> Result<ExactPoint, PlanError> {

@@ -2,7 +2,7 @@
 //! (docs/cli.md, "Output files"):
 //! - a single file (`synth --out FILE`) is written to a locked temporary beside it and renamed
 //!   into place ([`OutputFile`]); a symbolic link is followed and its target written that way;
-//!   a device or FIFO (say `/dev/null`) is written directly, never replaced;
+//!   a device or FIFO (say `/dev/null`) is written directly, never replaced; `-` is stdout;
 //! - a folder (`--out DIR`) is one set, built whole beside its target and swapped in with one
 //!   atomic step, never replacing a folder octcd did not write ([`OutputSet`]);
 //! - temporaries are removed on a handled error, on SIGINT and SIGTERM
@@ -37,8 +37,17 @@ pub struct OutputFile {
     flag: String,
     /// Where the file goes (links resolved), and its temporary, if it is a regular file.
     rename: Option<(PathBuf, PathBuf)>,
-    /// The temporary (locked: the lock marks this run alive), or the device itself.
-    out: Option<BufWriter<File>>,
+    /// The temporary (locked: the lock marks this run alive), the device itself, or stdout.
+    out: Option<Sink>,
+}
+
+/// Where an [`OutputFile`]'s bytes go.
+#[derive(Debug)]
+enum Sink {
+    /// A temporary beside the target, or a device.
+    File(BufWriter<File>),
+    /// Standard output (`--out -`).
+    Stdout(BufWriter<io::Stdout>),
 }
 
 impl OutputFile {
@@ -50,6 +59,10 @@ impl OutputFile {
         if target.as_os_str().is_empty() {
             return Err(Error::input(&flag, "is empty; name a file"));
         }
+        if target.as_os_str() == "-" {
+            let stdout = Sink::Stdout(BufWriter::new(io::stdout()));
+            return Ok(OutputFile { flag, rename: None, out: Some(stdout) });
+        }
         match fs::metadata(target) {
             Ok(meta) if meta.is_dir() => {
                 return Err(Error::input(&flag, "is a folder; name a file"));
@@ -57,7 +70,8 @@ impl OutputFile {
             // A device, FIFO or socket: written into, as a shell redirection would.
             Ok(meta) if !meta.is_file() => {
                 let device = fs::OpenOptions::new().write(true).open(target).map_err(io)?;
-                return Ok(OutputFile { flag, rename: None, out: Some(BufWriter::new(device)) });
+                let out = Some(Sink::File(BufWriter::new(device)));
+                return Ok(OutputFile { flag, rename: None, out });
             }
             _ => {}
         }
@@ -71,7 +85,8 @@ impl OutputFile {
             let _ = fs::remove_file(&temp);
             return Err(io(io::Error::other(e.to_string())));
         }
-        Ok(OutputFile { flag, rename: Some((resolved, temp)), out: Some(BufWriter::new(file)) })
+        let out = Some(Sink::File(BufWriter::new(file)));
+        Ok(OutputFile { flag, rename: Some((resolved, temp)), out })
     }
 
     /// Writes the contents through `write`, buffered.
@@ -79,14 +94,22 @@ impl OutputFile {
         &mut self,
         write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
     ) -> Result<(), Error> {
-        let out = self.out.as_mut().ok_or_else(|| Error::Failed("written twice".into()))?;
+        let out: &mut dyn Write = match self.out.as_mut() {
+            Some(Sink::File(file)) => file,
+            Some(Sink::Stdout(stdout)) => stdout,
+            None => return Err(Error::Failed("written twice".into())),
+        };
         write(out).map_err(|e| Error::io(&self.flag, e))
     }
 
     /// Flushes and syncs the file and renames it into place.
     pub fn commit(mut self) -> Result<(), Error> {
         let io = |e: io::Error| Error::io(&self.flag, e);
-        let out = self.out.take().ok_or_else(|| Error::Failed("committed twice".into()))?;
+        let out = match self.out.take() {
+            Some(Sink::File(file)) => file,
+            Some(Sink::Stdout(mut stdout)) => return stdout.flush().map_err(io),
+            None => return Err(Error::Failed("committed twice".into())),
+        };
         let file = out.into_inner().map_err(|e| io(e.into_error()))?;
         if let Some((target, temp)) = &self.rename {
             file.sync_all().map_err(io)?;

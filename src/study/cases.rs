@@ -4,7 +4,7 @@
 use crate::codesign::methods::{self, MethodRun};
 use crate::codesign::{DesignVar, ExactPoint, VarSet};
 
-use super::{COMPARED, SINGLE_VARIABLE};
+use super::SINGLE_VARIABLE;
 
 /// Where a case's design comes from.
 #[derive(Debug, Clone, Copy)]
@@ -14,7 +14,7 @@ pub enum CaseDesign {
     /// The best of the [`SINGLE_VARIABLE`] runs on this variable alone, the others at base
     /// (Case II: the rotor diameter).
     BestSingle(DesignVar),
-    /// The best of the [`COMPARED`] methods on these variables together (Case III: the
+    /// The best of the compared methods ([`super::StudyConfig::compared`]) on these variables together (Case III: the
     /// paper's three, [`VarSet::paper`]).
     BestCompared(fn() -> VarSet),
 }
@@ -105,8 +105,9 @@ impl CaseSpec {
     }
 
     /// How the case chose its design, for the summary ("the better of its two runs (GA,
-    /// L-BFGS + polish (soft))"); `None` for the baseline.
-    pub fn choice(&self) -> Option<String> {
+    /// L-BFGS + polish (soft))"), among `compared` methods for a compared case; `None` for the
+    /// baseline.
+    pub fn choice(&self, compared: usize) -> Option<String> {
         match self.design {
             CaseDesign::Base => None,
             CaseDesign::BestSingle(_) => {
@@ -121,8 +122,8 @@ impl CaseSpec {
             }
             CaseDesign::BestCompared(_) => Some(format!(
                 "the {} of the {} methods compared below",
-                superlative(COMPARED.len()),
-                count_word(COMPARED.len())
+                superlative(compared),
+                count_word(compared)
             )),
         }
     }
@@ -168,13 +169,17 @@ mod tests {
     #[test]
     fn the_choice_names_the_runs() {
         assert_eq!(
-            CASES[1].choice().as_deref(),
+            CASES[1].choice(5).as_deref(),
             Some("the better of its two runs (GA, L-BFGS + polish (soft))")
         );
         assert_eq!(
-            CASES[2].choice().as_deref(),
+            CASES[2].choice(5).as_deref(),
             Some("the best of the five methods compared below")
         );
-        assert_eq!(CASES[0].choice(), None);
+        assert_eq!(
+            CASES[2].choice(4).as_deref(),
+            Some("the best of the four methods compared below")
+        );
+        assert_eq!(CASES[0].choice(5), None);
     }
 }

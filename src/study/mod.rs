@@ -29,7 +29,7 @@ use crate::plan::{PlanError, PlannerKind};
 use crate::relax::{RelaxError, RelaxSettings};
 use crate::soft::{SoftError, SoftSettings};
 
-pub use cases::{CASES, CaseDesign, CaseSpec};
+pub use cases::{CASES, CaseCertificate, CaseDesign, CaseSpec};
 pub use output::write_outputs;
 pub use run::run_study;
 
@@ -48,9 +48,31 @@ pub struct StudyConfig {
     pub sensitivity_span: f64,
     /// Points per sweep.
     pub sensitivity_points: usize,
-    /// Branch and bound on the certified case ([`CaseSpec::certified`], Case III) after the
-    /// methods (docs/model.md §8), seeded with their designs; `None` skips it.
+    /// The methods compared on each compared case, each with its surrogate: [`COMPARED`], or
+    /// fewer (`reproduce --skip qp` leaves out L-BFGS on the QP relaxation).
+    pub compared: Vec<(Method, SurrogateKind)>,
+    /// Branch and bound on the certified cases ([`CaseSpec::certificate`]) after the methods
+    /// (docs/model.md §8), seeded with their designs; `None` skips it.
     pub certify: Option<CertifySettings>,
+    /// The user's own certificate tolerance and time limit (`reproduce --certify-tolerance`,
+    /// `--certify-time-limit-s`): each given one applies to every certified case, over the
+    /// case's own ([`CaseSpec::certificate`]) and the study's.
+    pub certify_override: CaseCertificate,
+}
+
+impl StudyConfig {
+    /// The certificate settings of a case that sets `own`: the user's value where given, else
+    /// the case's, else the study's.
+    pub fn certificate_settings(&self, own: CaseCertificate) -> Option<CertifySettings> {
+        let study = self.certify?;
+        let user = self.certify_override;
+        Some(CertifySettings {
+            tolerance: user.tolerance.or(own.tolerance).unwrap_or(study.tolerance),
+            time_limit_s: user.time_limit_s.or(own.time_limit_s).unwrap_or(study.time_limit_s),
+            started: None,
+            ..study
+        })
+    }
 }
 
 /// One column of the Table II analogue.
@@ -91,8 +113,8 @@ pub struct StudyResults {
     pub cases: Vec<Case>,
     /// The methods of [`SINGLE_VARIABLE`] for each variable alone, variable by variable.
     pub single_variable: Vec<MethodRun>,
-    /// The methods of [`COMPARED`] on the variables of each compared case (Case III: the
-    /// paper's three), case by case.
+    /// The methods of [`StudyConfig::compared`] on the variables of each compared case (Case
+    /// III: the paper's three), case by case.
     pub all_variables: Vec<MethodRun>,
     /// The ±span sweep of each variable.
     pub sensitivity: Vec<SensitivityPoint>,
@@ -100,6 +122,9 @@ pub struct StudyResults {
     /// order, when run: a certified upper bound on P/m_t over the box of each case's
     /// variables.
     pub certificates: Vec<Certificate>,
+    /// What the run left out at the user's request (`reproduce --skip`), as the summary says
+    /// it, e.g. "the QP comparison (L-BFGS + polish (qp))"; empty for the whole study.
+    pub skipped: Vec<String>,
     /// Wall-clock time of the runs, s.
     pub wall_s: f64,
 }

@@ -41,7 +41,7 @@ pub fn write_outputs(
     let json = serde_json::to_string_pretty(results)
         .map_err(|e| StudyError::Io { path: "summary.json".into(), message: e.to_string() })?;
     write("summary.json", &format!("{json}\n"))?;
-    table("sensitivity.csv", results.sensitivity_report(grid, planner).csv())?;
+    table("sensitivity.csv", results.sensitivity_report(grid, constants, planner).csv())?;
     table("history.csv", results.history_csv())?;
     figures::write_figures(dir, field, grid, constants, planner, results)
 }

@@ -13,9 +13,7 @@ use crate::model::{Constants, Design};
 use crate::relax::Relaxation;
 
 use super::cases::{best_of, case_point};
-use super::{
-    CASES, COMPARED, Case, CaseSpec, SINGLE_VARIABLE, StudyConfig, StudyError, StudyResults,
-};
+use super::{CASES, Case, CaseSpec, SINGLE_VARIABLE, StudyConfig, StudyError, StudyResults};
 
 /// Runs the study on `grid`; `progress` hears one line per stage.
 pub fn run_study(
@@ -36,7 +34,7 @@ pub fn run_study(
     }
     let mut all_variables = Vec::new();
     for vars in compared_var_sets() {
-        for (method, surrogate) in COMPARED {
+        for &(method, surrogate) in &config.compared {
             all_variables.push(runner.optimize(&vars, method, surrogate, &mut progress)?);
         }
     }
@@ -53,17 +51,12 @@ pub fn run_study(
         })
         .collect();
     let mut certificates = Vec::new();
-    if let Some(settings) = &config.certify {
-        for spec in &CASES {
-            let Some(own) = spec.certificate else { continue };
-            let settings = CertifySettings {
-                tolerance: own.tolerance.unwrap_or(settings.tolerance),
-                time_limit_s: own.time_limit_s.unwrap_or(settings.time_limit_s),
-                started: None,
-                ..*settings
-            };
-            certificates.push(runner.certify(spec, &all_variables, &settings, &mut progress)?);
-        }
+    for spec in &CASES {
+        let Some(settings) = spec.certificate.and_then(|own| config.certificate_settings(own))
+        else {
+            continue;
+        };
+        certificates.push(runner.certify(spec, &all_variables, &settings, &mut progress)?);
     }
     let t = Instant::now();
     let sweep = sensitivity(&objective, config.sensitivity_span, config.sensitivity_points)?;
@@ -82,8 +75,24 @@ pub fn run_study(
         all_variables,
         sensitivity: sweep,
         certificates,
+        skipped: skipped(config),
         wall_s: started.elapsed().as_secs_f64(),
     })
+}
+
+/// What `config` leaves out of the whole study, in the summary's words.
+fn skipped(config: &StudyConfig) -> Vec<String> {
+    let mut out: Vec<String> = super::COMPARED
+        .iter()
+        .filter(|m| !config.compared.contains(m))
+        .map(|&(method, surrogate)| {
+            format!("the run of {}", methods::label(method, Some(surrogate)))
+        })
+        .collect();
+    if config.certify.is_none() {
+        out.push("the certificates".into());
+    }
+    out
 }
 
 /// The variable sets of the compared cases, each once, in the cases' order.

@@ -64,7 +64,10 @@ impl StudyResults {
         }
         let choices: Vec<String> = CASES
             .iter()
-            .filter_map(|spec| spec.choice().map(|choice| (spec.name, choice)))
+            .filter_map(|spec| {
+                let compared = spec.candidates(&self.single_variable, &self.all_variables).len();
+                spec.choice(compared).map(|choice| (spec.name, choice))
+            })
             .enumerate()
             .map(|(i, (name, choice))| match i {
                 0 => format!("{name} reports {choice}"),
@@ -76,6 +79,13 @@ impl StudyResults {
             "\n{}. The design box is 0.1–1.1 × base; † marks a value on its bound.\n",
             and_list(&choices)
         );
+        if !self.skipped.is_empty() {
+            let _ = writeln!(
+                s,
+                "Left out of this run at the user's request (`reproduce --skip`): {}.\n",
+                and_list(&self.skipped)
+            );
+        }
     }
 
     /// The Table II layout: design, part masses, power, P/m_t and gains, one column per case.

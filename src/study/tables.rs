@@ -5,6 +5,7 @@
 use crate::cells::SpeedGrid;
 use crate::codesign::DesignVar;
 use crate::codesign::methods::MethodRun;
+use crate::model::Constants;
 use crate::plan::PlannerKind;
 use crate::report::{self, CsvRow, SensitivityReport};
 
@@ -39,14 +40,22 @@ impl StudyResults {
         report::history_csv(self.runs())
     }
 
-    /// The sensitivity sweep as `octcd sensitivity` writes it, for `planner` on `grid`.
-    pub fn sensitivity_report(&self, grid: &SpeedGrid, planner: PlannerKind) -> SensitivityReport {
+    /// The sensitivity sweep as `octcd sensitivity` writes it, for `planner` on `grid`: around
+    /// the base design of `constants`, as the study sweeps.
+    pub fn sensitivity_report(
+        &self,
+        grid: &SpeedGrid,
+        constants: &Constants,
+        planner: PlannerKind,
+    ) -> SensitivityReport {
         SensitivityReport {
             currents: self.currents.clone(),
             planner: planner.name(),
             horizon: planner.horizon(grid.steps()),
             depths: grid.depth_count(),
             span: self.sensitivity.first().map_or(0.0, |p| p.change_percent.abs() / 100.0),
+            centre: constants.base_design(),
+            centre_is_base: true,
             points: self.sensitivity.clone(),
         }
     }

@@ -80,7 +80,7 @@ use serde::Serialize;
 
 pub use bound::{BoundWork, BoxBound};
 
-use super::{DesignSpace, ExactObjective, ExactPoint, VarSet};
+use super::{Counter, DesignSpace, ExactObjective, ExactPoint, VarSet};
 use crate::cells::SpeedGrid;
 use crate::model::{Constants, Design, DesignBox, DesignVar, InvalidSetting};
 use crate::plan::{Deadline, PlanError, PlannerKind};
@@ -91,7 +91,9 @@ pub struct CertifySettings {
     /// Relative tolerance eps: a box is dropped when its bound is at most incumbent (1 + eps)
     /// (default 1e-3, "no design does more than 0.1% better").
     pub tolerance: f64,
-    /// Largest number of boxes bounded, the root included (default 1 000 000).
+    /// Largest number of boxes bounded, the root included (default 1 000 000). The root is
+    /// one box and every split bounds two, so a search stopped by this limit has bounded
+    /// `max_boxes` boxes when it is odd and `max_boxes - 1` when it is even.
     pub max_boxes: usize,
     /// Wall-time limit, s, counted from `started` (default 600; `f64::INFINITY` for none). A
     /// search stopped by time is not reproducible to the box; one stopped by the box limit is.
@@ -308,8 +310,11 @@ pub struct Certificate {
     pub slew_limit_may_bind: bool,
     /// (upper_bound - best) / |best| (0 when both are 0, infinite when only best is).
     pub gap: f64,
-    /// Boxes bounded, the root included.
+    /// Boxes bounded, the root included: always odd, since every split bounds two, so at most
+    /// `max_boxes` and, stopped by the box limit, one below an even `max_boxes`.
     pub boxes: usize,
+    /// The box limit it ran with ([`CertifySettings::max_boxes`]).
+    pub max_boxes: usize,
     /// Exact planner runs of the search: box centres and the seed designs it was given to
     /// evaluate, those cut short by the time limit included (points already evaluated, such as
     /// `octcd certify`'s seeding results, are not run again).
@@ -413,6 +418,9 @@ pub struct CertifyProblem<'a> {
     bounder: BoxBound<'a>,
     /// The whole box: free variables over their bounds, held ones at base.
     full: (Design, Design),
+    /// Counts the search's exact evaluations as they happen, for a caller's progress
+    /// ([`CertifyProblem::with_counter`]).
+    counter: Counter,
 }
 
 impl<'a> CertifyProblem<'a> {
@@ -441,7 +449,15 @@ impl<'a> CertifyProblem<'a> {
         if light_kg.is_nan() || light_kg <= 0.0 {
             return Err(CertifyError::Mass { mass_kg: light_kg });
         }
-        Ok(CertifyProblem { grid, constants, space, planner, bounder, full })
+        let counter = Counter::default();
+        Ok(CertifyProblem { grid, constants, space, planner, bounder, full, counter })
+    }
+
+    /// This problem with its searches' exact evaluations counted on `counter` as they happen
+    /// (a caller's progress shows it); each certificate's `inner_evaluations` still counts its
+    /// own search only.
+    pub fn with_counter(self, counter: Counter) -> CertifyProblem<'a> {
+        CertifyProblem { counter, ..self }
     }
 
     /// The branch and bound of [`certify`] on this problem.
@@ -469,7 +485,9 @@ impl<'a> CertifyProblem<'a> {
         settings.validate()?;
         self.check_seeds(seeds.iter().chain(verified.iter().map(|p| &p.design)))?;
         let objective = ExactObjective::new(self.grid, self.constants, self.space, self.planner)
-            .with_deadline(deadline);
+            .with_deadline(deadline)
+            .with_counter(self.counter.clone());
+        let counted_before = self.counter.get();
         let mut search = Search::start(self, &objective, settings, started, (seeds, verified))?;
         search.report(progress);
         let stopped_by = loop {
@@ -487,7 +505,7 @@ impl<'a> CertifyProblem<'a> {
             search.batch(settings.batch_boxes.min(room))?;
             search.report(progress);
         };
-        Ok(search.finish(stopped_by))
+        Ok(search.finish(stopped_by, counted_before))
     }
 
     /// Checks that every design of `designs` lies in the box (held variables at base).
@@ -539,6 +557,7 @@ struct Search<'p, 'o> {
     problem: &'p CertifyProblem<'p>,
     objective: &'o ExactObjective<'p>,
     eps: f64,
+    max_boxes: usize,
     started: Instant,
     /// The best exact point so far.
     best: ExactPoint,
@@ -589,6 +608,7 @@ impl<'p, 'o> Search<'p, 'o> {
             problem,
             objective,
             eps: settings.tolerance,
+            max_boxes: settings.max_boxes,
             started,
             best,
             timed_out,
@@ -692,13 +712,23 @@ impl<'p, 'o> Search<'p, 'o> {
         });
     }
 
-    /// The certificate of a search stopped by `stopped_by`: the open boxes join the leaves, best
-    /// first.
-    fn finish(self, stopped_by: StopReason) -> Certificate {
+    /// The certificate of a search stopped by `stopped_by`, whose counter stood at
+    /// `counted_before` when it started: the open boxes join the leaves, best first.
+    fn finish(self, stopped_by: StopReason, counted_before: usize) -> Certificate {
         let upper_bound_kw_per_kg = self.upper_bound();
         let cut = self.threshold();
         let Search {
-            problem, objective, eps, started, best, boxes, open, mut leaves, history, ..
+            problem,
+            objective,
+            eps,
+            max_boxes,
+            started,
+            best,
+            boxes,
+            open,
+            mut leaves,
+            history,
+            ..
         } = self;
         leaves.extend(open.into_sorted_vec().into_iter().rev().map(|b| LeafBox {
             lower: b.lower,
@@ -722,7 +752,8 @@ impl<'p, 'o> Search<'p, 'o> {
             slew_limit_may_bind: problem.bounder.slew_limit_may_bind(),
             gap,
             boxes,
-            inner_evaluations: objective.counter.get(),
+            max_boxes,
+            inner_evaluations: objective.counter.get() - counted_before,
             wall_s: started.elapsed().as_secs_f64(),
             history,
             leaves,
