@@ -778,6 +778,7 @@ fn optimize_until(
         planner: planner.name(),
         horizon: planner.horizon(inputs.grid.steps()),
         depths: inputs.grid.depth_count(),
+        record_h: inputs.grid.steps() as f64 * inputs.grid.dt_h,
         seed: request.settings.seed,
         threads,
         runs,
@@ -888,14 +889,18 @@ impl CertifyReport {
             );
         }
         s += &format!(
-            "bound      no design in the box has P/m_t above {:.6e} kW/kg\n",
-            c.upper_bound_kw_per_kg
+            "bound      no design in the box has P/m_t above {:.6e} kW/kg ({:.4} W/kg)\n",
+            c.upper_bound_kw_per_kg,
+            1000.0 * c.upper_bound_kw_per_kg
         );
+        let m = c.best.metrics();
         s += &format!(
-            "best       {}: P {:.2} kW, P/m_t {:.6e} kW/kg\n",
+            "best       {}: P {:.2} kW, P/m_t {:.6e} kW/kg ({:.4} W/kg), {}\n",
             crate::report::design_human(d),
             c.best.power_kw,
-            c.best.power_to_weight_kw_per_kg
+            c.best.power_to_weight_kw_per_kg,
+            m.power_to_weight_w_per_kg,
+            m.human()
         );
         s += &format!(
             "gap        {:.4}% ({}; tolerance {}%)\n",

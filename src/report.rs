@@ -14,7 +14,7 @@ use crate::codesign::methods::{Method, MethodRun};
 use crate::codesign::smoothed::SurrogateKind;
 use crate::codesign::{DesignVar, VarSet};
 use crate::currents::CurrentField;
-use crate::model::{Design, DesignVector, MassBreakdown};
+use crate::model::{Design, DesignVector, MassBreakdown, Metrics};
 use crate::plan::{PathSummary, step_powers};
 use crate::scenario::PlannerName;
 use crate::soft::SoftSettings;
@@ -82,6 +82,9 @@ pub struct PlanReport<'a> {
     pub mean_change_pump_kw: f64,
     /// P(upsilon) / m_t(upsilon), kW/kg.
     pub power_to_weight_kw_per_kg: f64,
+    /// W/kg, AEP and capacity factor of P (docs/model.md §8.2), fields at the top level.
+    #[serde(flatten)]
+    pub metrics: Metrics,
     /// Steps with no feasible cell (docs/model.md §5).
     pub out_of_envelope_steps: usize,
     /// Moves beyond the slew limit, made where no move within it was possible (docs/model.md §6).
@@ -303,6 +306,7 @@ impl<'a> PlanReport<'a> {
             mean_hold_pump_kw: summary.mean_hold_pump_kw,
             mean_change_pump_kw: summary.mean_change_pump_kw,
             power_to_weight_kw_per_kg: summary.mean_net_power_kw / context.mass.total_kg,
+            metrics: Metrics::of(&context.design, summary.mean_net_power_kw, context.mass.total_kg),
             out_of_envelope_steps: cells.out_of_envelope_steps(),
             slew_overrides: summary.slew_overrides,
             timing_s: context.timing,
@@ -337,7 +341,17 @@ impl<'a> PlanReport<'a> {
             self.mean_change_pump_kw,
             self.mean_net_power_kw
         );
-        let _ = writeln!(s, "P/m_t      {:.4e} kW/kg", self.power_to_weight_kw_per_kg);
+        let _ = writeln!(
+            s,
+            "P/m_t      {:.4e} kW/kg ({:.4} W/kg)",
+            self.power_to_weight_kw_per_kg, self.metrics.power_to_weight_w_per_kg
+        );
+        let _ = writeln!(
+            s,
+            "energy     {} ({})",
+            self.metrics.human(),
+            energy_basis(self.steps as f64 * self.dt_h)
+        );
         if let Some(r) = &self.relaxed {
             let gap = 100.0 * (r.bound_kw - r.exact_dp_kw) / r.exact_dp_kw.abs().max(1e-12);
             let _ = writeln!(
@@ -411,6 +425,8 @@ pub struct OptimizeReport {
     pub horizon: usize,
     /// Planning depths.
     pub depths: usize,
+    /// Length of the record, h (steps × step): what the AEP is scaled from.
+    pub record_h: f64,
     /// Seed of every method.
     pub seed: u64,
     /// Worker threads for population evaluations.
@@ -443,8 +459,8 @@ impl OptimizeReport {
         }
         let _ = writeln!(
             s,
-            "{header} {:>9} {:>8} {:>13} {:>8}",
-            "P kW", "m_t kg", "P/m_t kW/kg", "gap %"
+            "{header} {:>9} {:>8} {:>13} {:>7} {:>10} {:>5} {:>8}",
+            "P kW", "m_t kg", "P/m_t kW/kg", "W/kg", "AEP MWh/yr", "CF %", "gap %"
         );
         for r in &self.runs {
             let d = &r.best.design;
@@ -460,12 +476,20 @@ impl OptimizeReport {
             for var in DesignVar::ALL {
                 let _ = write!(row, " {:>8}", var.format(d[var]));
             }
+            let m = r.best.metrics();
             let _ = writeln!(
                 s,
-                "{row} {:>9.3} {:>8.0} {:>13.6e} {:>8.4}",
-                r.best.power_kw, r.best.total_mass_kg, r.best.power_to_weight_kw_per_kg, gap
+                "{row} {:>9.3} {:>8.0} {:>13.6e} {:>7.4} {:>10.0} {:>5.1} {:>8.4}",
+                r.best.power_kw,
+                r.best.total_mass_kg,
+                r.best.power_to_weight_kw_per_kg,
+                m.power_to_weight_w_per_kg,
+                m.annual_energy_mwh,
+                100.0 * m.capacity_factor,
+                gap
             );
         }
+        let _ = writeln!(s, "AEP and CF: {}", energy_basis(self.record_h));
         s
     }
 
@@ -531,12 +555,23 @@ pub fn runs_csv<'a>(runs: impl IntoIterator<Item = &'a MethodRun>) -> Result<Str
             .number("power_kw", r.best.power_kw)
             .number("total_mass_kg", r.best.total_mass_kg)
             .number("power_to_weight_kw_per_kg", r.best.power_to_weight_kw_per_kg)
+            .metrics(&r.best.metrics())
             .count("inner_evaluations", r.inner_evaluations)
             .count("qp_solves", r.qp_solves)
             .count("soft_solves", r.soft_solves)
             .number("wall_s", r.wall_s);
         row
     }))
+}
+
+/// How the AEP and the capacity factor were made, for the human outputs: "net power × 8766 h,
+/// scaled from a 30-day record; P / Pg".
+pub fn energy_basis(record_h: f64) -> String {
+    format!(
+        "mean net power × {} h, scaled from a {}-day record; P / Pg",
+        crate::model::HOURS_PER_YEAR,
+        crate::input::number((record_h / 24.0 * 10.0).round() / 10.0)
+    )
 }
 
 /// A CSV row built column by column, so that the design's columns come from the design table
@@ -577,6 +612,13 @@ impl CsvRow {
         let value = value.into();
         self.0.push((name, if value.is_empty() { CsvCell::Empty } else { CsvCell::Text(value) }));
         self
+    }
+
+    /// Adds the metrics' columns (docs/model.md §8.2), under their JSON names.
+    pub fn metrics(self, m: &Metrics) -> CsvRow {
+        self.number("power_to_weight_w_per_kg", m.power_to_weight_w_per_kg)
+            .number("annual_energy_mwh", m.annual_energy_mwh)
+            .number("capacity_factor", m.capacity_factor)
     }
 
     /// Adds one column per design component, under its field name, in the table's order.
@@ -700,8 +742,9 @@ pub fn box_human(bounds: &crate::model::DesignBox, vars: &VarSet) -> String {
             format!(
                 "{} {}-{} {}",
                 var.name(),
-                crate::input::number(bounds.lower[var]),
-                crate::input::number(bounds.upper[var]),
+                // Computed bounds (1.1 x 700 is 770.0000000000001) shown to 12 digits.
+                crate::input::rounded(bounds.lower[var]),
+                crate::input::rounded(bounds.upper[var]),
                 var.unit_ascii()
             )
         })

@@ -59,8 +59,9 @@ fn the_optimize_table_lines_up_under_its_header() {
                 &lines[2][start..end]
             );
         }
-        // method, vars, objective, solves, wall time, the design, P, m_t, P/m_t, gap.
-        assert_eq!(row.len(), 9 + octcd::model::DesignVar::COUNT, "{text}");
+        // method, vars, objective, solves, wall time, the design, P, m_t, P/m_t in kW/kg and
+        // W/kg, AEP, capacity factor, gap.
+        assert_eq!(row.len(), 12 + octcd::model::DesignVar::COUNT, "{text}");
     }
 }
 

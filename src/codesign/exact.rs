@@ -10,11 +10,13 @@ use serde::Serialize;
 
 use super::DesignSpace;
 use crate::cells::{Cells, SpeedGrid};
-use crate::model::{Constants, Design};
+use crate::model::{Constants, Design, Metrics};
 use crate::plan::{Deadline, DeadlinePassed, PlanError, PlannerKind, evaluate};
 
-/// A design evaluated exactly: the numbers the tables compare (docs/model.md §8).
+/// A design evaluated exactly: the numbers the tables compare (docs/model.md §8). Its JSON
+/// also carries the [`Metrics`] of its power (§8.2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(into = "ExactPointJson")]
 pub struct ExactPoint {
     /// The design.
     pub design: Design,
@@ -27,6 +29,36 @@ pub struct ExactPoint {
     /// Moves over the slew limit on the planner's path (docs/model.md §6); not in the JSON.
     #[serde(skip)]
     pub slew_overrides: usize,
+}
+
+impl ExactPoint {
+    /// The figures of merit of its power: W/kg, AEP and capacity factor.
+    pub fn metrics(&self) -> Metrics {
+        Metrics::of(&self.design, self.power_kw, self.total_mass_kg)
+    }
+}
+
+/// [`ExactPoint`] as JSON: its fields (the slew overrides left out) and its metrics.
+#[derive(Serialize)]
+struct ExactPointJson {
+    design: Design,
+    power_kw: f64,
+    total_mass_kg: f64,
+    power_to_weight_kw_per_kg: f64,
+    #[serde(flatten)]
+    metrics: Metrics,
+}
+
+impl From<ExactPoint> for ExactPointJson {
+    fn from(p: ExactPoint) -> ExactPointJson {
+        ExactPointJson {
+            design: p.design,
+            power_kw: p.power_kw,
+            total_mass_kg: p.total_mass_kg,
+            power_to_weight_kw_per_kg: p.power_to_weight_kw_per_kg,
+            metrics: p.metrics(),
+        }
+    }
 }
 
 /// Counts inner solves (planner runs and QP solves) across threads.

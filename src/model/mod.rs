@@ -5,6 +5,7 @@
 //! are in `validate.rs`, the design vector in `design.rs`.
 
 mod design;
+mod metrics;
 mod validate;
 
 use serde::{Deserialize, Serialize};
@@ -12,6 +13,7 @@ use serde::{Deserialize, Serialize};
 pub use design::{
     BoundsInput, DESIGN_DIM, Design, DesignBox, DesignInput, DesignVar, DesignVector, MassBreakdown,
 };
+pub use metrics::{HOURS_PER_YEAR, Metrics};
 pub use validate::{
     BETZ_LIMIT, DESIGN_FACTOR_RANGE, InvalidSetting, MASS_LAW_BASE_FACTOR,
     MAX_BASE_GENERATOR_RATING_KW, MAX_BASE_ROTOR_DIAMETER_M, MAX_BASE_TANK_VOLUME_M3,

@@ -125,6 +125,8 @@ pub struct StudyResults {
     /// What the run left out at the user's request (`reproduce --skip`), as the summary says
     /// it, e.g. "the QP comparison (L-BFGS + polish (qp))"; empty for the whole study.
     pub skipped: Vec<String>,
+    /// Length of the record, h (steps × step): what the AEP is scaled from.
+    pub record_h: f64,
     /// Wall-clock time of the runs, s.
     pub wall_s: f64,
 }

@@ -76,6 +76,7 @@ pub fn run_study(
         sensitivity: sweep,
         certificates,
         skipped: skipped(config),
+        record_h: grid.steps() as f64 * grid.dt_h,
         wall_s: started.elapsed().as_secs_f64(),
     })
 }

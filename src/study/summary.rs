@@ -53,8 +53,15 @@ impl StudyResults {
         let _ = writeln!(
             s,
             "Data: `{}`; exact planner: {}; seed {}. Every P and P/m_t below is the exact \
-             planner's value (docs/model.md §8); P/m_t is in kW/kg. Run time {:.1} s.\n",
-            self.currents, self.planner, self.seed, self.wall_s
+             planner's value (docs/model.md §8); P/m_t is in kW/kg (× 1000 in W/kg). The annual \
+             energy AEP is the mean net power × {} h, scaled from this {}-day record: it holds \
+             no season the record does not; the capacity factor is P / Pg. Run time {:.1} s.\n",
+            self.currents,
+            self.planner,
+            self.seed,
+            crate::model::HOURS_PER_YEAR,
+            crate::input::number((self.record_h / 2.4).round() / 10.0),
+            self.wall_s
         );
         let _ = writeln!(s, "## The cases\n");
         for c in &self.cases {
@@ -107,10 +114,17 @@ impl StudyResults {
                 Box::new(move |c: &Case| format!("{:.0}", c.mass_kg.part_kg(var)));
             (format!("{} (kg)", var.part_label()), cell)
         });
-        let fixed: [TableRow<'_>; 7] = [
+        let fixed: [TableRow<'_>; 10] = [
             ("total mass m_t (kg)", &|c| format!("{:.0}", c.mass_kg.total_kg)),
             ("mean net power P (kW)", &|c| format!("{:.2}", c.point.power_kw)),
             ("P/m_t (kW/kg)", &|c| format!("{:.4e}", c.point.power_to_weight_kw_per_kg)),
+            ("P/m_t (W/kg)", &|c| format!("{:.4}", c.point.metrics().power_to_weight_w_per_kg)),
+            ("annual energy AEP (MWh/yr)", &|c| {
+                format!("{:.0}", c.point.metrics().annual_energy_mwh)
+            }),
+            ("capacity factor P/Pg (%)", &|c| {
+                format!("{:.1}", 100.0 * c.point.metrics().capacity_factor)
+            }),
             ("P/m_t over Case I (%)", &|c| cells.gain(&c.point)),
             ("P holding 50 m (kW)", &|c| format!("{:.2}", c.hold_depth_power_kw)),
             ("planning gain over holding 50 m (%)", &|c| {
@@ -284,11 +298,12 @@ impl Cells {
     fn run(&self, r: &MethodRun) -> String {
         let b = &r.best;
         format!(
-            "{} | {:.2} | {:.0} | {:.6e} | {} | {} | {} | {} | {:.2}",
+            "{} | {:.2} | {:.0} | {:.6e} | {:.4} | {} | {} | {} | {} | {:.2}",
             DesignVar::ALL.map(|var| self.value(&b.design, var)).join(" | "),
             b.power_kw,
             b.total_mass_kg,
             b.power_to_weight_kw_per_kg,
+            b.metrics().power_to_weight_w_per_kg,
             self.gain(b),
             r.inner_evaluations,
             r.qp_solves,
@@ -303,14 +318,15 @@ fn run_header() -> String {
     let design: String =
         DesignVar::ALL.map(|var| format!("| {} ({}) ", var.symbol(), var.unit())).concat();
     format!(
-        "{design}| P (kW) | m_t (kg) | P/m_t (kW/kg) | over Case I (%) | inner solves | QP solves \
+        "{design}| P (kW) | m_t (kg) | P/m_t (kW/kg) | P/m_t (W/kg) | over Case I (%) | inner solves \
+         | QP solves \
          | soft solves | wall (s) |"
     )
 }
 
 /// The alignment row under [`run_header`].
 fn run_rule() -> String {
-    "---:|".repeat(DesignVar::COUNT + 8)
+    "---:|".repeat(DesignVar::COUNT + 9)
 }
 
 /// "a", "a and b", "a, b and c".

@@ -25,6 +25,7 @@ impl StudyResults {
             row.number("total_mass_kg", c.mass_kg.total_kg)
                 .number("power_kw", c.point.power_kw)
                 .number("power_to_weight_kw_per_kg", c.point.power_to_weight_kw_per_kg)
+                .metrics(&c.point.metrics())
                 .number("hold_depth_power_kw", c.hold_depth_power_kw)
                 .number("planning_gain_percent", c.planning_gain_percent())
         }))
