@@ -202,6 +202,15 @@ pub struct ForceArg {
     pub force: bool,
 }
 
+/// `--figures DIR`, for the commands that draw their own figures.
+#[derive(Args)]
+pub struct FiguresArg {
+    /// Also draw this command's figures (PNG and SVG) into this folder, written whole like
+    /// --out; it may be the --out folder
+    #[arg(long, value_name = "DIR")]
+    pub figures: Option<PathBuf>,
+}
+
 /// `--planner` of the commands that verify with an exact planner.
 #[derive(Args)]
 pub struct ExactPlannerArg {
@@ -327,6 +336,9 @@ pub struct PlanArgs {
     /// Also write the path (path.csv) and the JSON report (plan.json) into this folder
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// `--figures`.
+    #[command(flatten)]
+    pub figures: FiguresArg,
     /// `--force`.
     #[command(flatten)]
     pub force: ForceArg,
@@ -401,6 +413,9 @@ pub struct OptimizeArgs {
     /// Also write runs.csv, history.csv and optimize.json into this folder
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// `--figures`.
+    #[command(flatten)]
+    pub figures: FiguresArg,
     /// `--force`.
     #[command(flatten)]
     pub force: ForceArg,
@@ -488,6 +503,9 @@ pub struct SensitivityArgs {
     /// Also write sensitivity.csv and sensitivity.json into this folder
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// `--figures`.
+    #[command(flatten)]
+    pub figures: FiguresArg,
     /// `--force`.
     #[command(flatten)]
     pub force: ForceArg,
@@ -515,6 +533,9 @@ pub struct CertifyArgs {
     /// Also write certify.json into this folder
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// `--figures`.
+    #[command(flatten)]
+    pub figures: FiguresArg,
     /// `--force`.
     #[command(flatten)]
     pub force: ForceArg,

@@ -24,8 +24,9 @@
 //! 4. The outer loop in [`codesign`]: P(upsilon)/m_t(upsilon) as an argmin problem over the
 //!    design box, the GA, PSO, Nelder-Mead, L-BFGS and BFGS on exact or smoothed objectives, and
 //!    the branch-and-bound certificate ([`codesign::certify`]).
-//! 5. [`study`] runs the paper's study; [`report`] and [`figures`] write tables and figures
-//!    ([`output`] writes each `--out` as one whole set, checked before any work).
+//! 5. [`study`] runs the paper's study; [`report`] and [`figures`] write tables and figures,
+//!    [`plots`] the single commands' figures ([`output`] writes each `--out` and `--figures` as
+//!    one whole set, checked before any work).
 //! 6. [`commands`]: one function per subcommand of the binary, with [`error`] for the exit
 //!    status and [`limits`] for what a request may ask; [`scenario`] reads the TOML file;
 //!    [`progress`] and [`diag`] write to stderr without a failed write deciding the outcome.
@@ -60,6 +61,7 @@ pub mod limits;
 pub mod model;
 pub mod output;
 pub mod plan;
+pub mod plots;
 pub mod progress;
 pub mod relax;
 pub mod report;

@@ -18,6 +18,7 @@ use octcd::commands::{self, CertifyRequest, OptimizeRequest, Progress, Setup};
 use octcd::diag;
 use octcd::error::Error;
 use octcd::output::{OutputFile, OutputSet, SetRequest};
+use octcd::plots;
 use octcd::progress::Reporter;
 use octcd::synth::SynthSettings;
 
@@ -96,16 +97,28 @@ fn run(cli: Cli) -> Result<(), Error> {
     let optional_set = |out: &Option<std::path::PathBuf>, force: bool, setup: &SetupArgs| {
         out.as_deref().map(|out| set(out, force, setup)).transpose()
     };
+    // `--figures DIR`: its own set, or the `--out` set when it names the same folder.
+    let figure_set = |figures: &Option<std::path::PathBuf>,
+                      out: &Option<std::path::PathBuf>,
+                      force: bool,
+                      setup: &SetupArgs| match (figures, out) {
+        (Some(f), Some(o)) if same_folder(f, o) => Ok(Figures::InOut),
+        (Some(f), _) => set(f, force, setup).map(Figures::Own),
+        (None, _) => Ok(Figures::None),
+    };
     match cli.command {
         Command::Plan(a) => {
             let out = optional_set(&a.out, a.force.force, &a.setup)?;
+            let figures = figure_set(&a.figures.figures, &a.out, a.force.force, &a.setup)?;
             let inputs = noted(a.setup.setup(a.design.design, a.planner_name()).load()?, quiet);
             let report = commands::plan(&inputs)?;
+            figures.draw(out.as_ref(), |dir| plots::plan(dir, &inputs, &report))?;
             let path_csv = |out: &mut dyn Write| report.write_path_csv(out).map_err(csv_io);
             emit(&report, report.human(), a.setup.json, out, "plan.json", [("path.csv", &path_csv)])
         }
         Command::Optimize(a) => {
             let out = optional_set(&a.out, a.force.force, &a.search.setup)?;
+            let figures = figure_set(&a.figures.figures, &a.out, a.force.force, &a.search.setup)?;
             let (inputs, m) = (noted(a.search.load()?, quiet), &a.search.methods);
             let request = OptimizeRequest {
                 methods: a.method.methods(),
@@ -115,6 +128,8 @@ fn run(cli: Cli) -> Result<(), Error> {
                 threads: m.threads,
             };
             let report = with_progress(quiet, |p| commands::optimize(&inputs, &request, p))?;
+            let planner = inputs.exact_planner()?;
+            figures.draw(out.as_ref(), |dir| plots::optimize(dir, &inputs, planner, &report))?;
             let runs = |out: &mut dyn Write| write_text(out, report.runs_csv());
             let history = |out: &mut dyn Write| write_text(out, report.history_csv());
             let files: [(&str, &Writes); 2] = [("runs.csv", &runs), ("history.csv", &history)];
@@ -122,11 +137,13 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Command::Sensitivity(a) => {
             let out = optional_set(&a.out, a.force.force, &a.setup)?;
+            let figures = figure_set(&a.figures.figures, &a.out, a.force.force, &a.setup)?;
             let report = commands::sensitivity_sweep(
                 &noted(a.setup.setup(a.design.design, a.planner.name()).load()?, quiet),
                 a.span,
                 a.points,
             )?;
+            figures.draw(out.as_ref(), |dir| plots::sensitivity(dir, &report))?;
             let csv = |out: &mut dyn Write| write_text(out, report.csv());
             emit(
                 &report,
@@ -139,6 +156,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Command::Certify(a) => {
             let out = optional_set(&a.out, a.force.force, &a.search.setup)?;
+            let figures = figure_set(&a.figures.figures, &a.out, a.force.force, &a.search.setup)?;
             let (inputs, m) = (noted(a.search.load()?, quiet), &a.search.methods);
             let request = CertifyRequest {
                 vars: m.vars.clone(),
@@ -154,6 +172,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 threads: m.threads,
             };
             let report = with_progress(quiet, |p| commands::certify(&inputs, &request, p))?;
+            figures.draw(out.as_ref(), |dir| plots::certify(dir, &report.certificate))?;
             emit(&report, report.human(), a.search.setup.json, out, "certify.json", [])
         }
         Command::Reproduce(a) => {
@@ -227,6 +246,51 @@ fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
     }
+}
+
+/// Where a command's figures go (`--figures DIR`).
+enum Figures {
+    /// Not asked for.
+    None,
+    /// Their own set, committed once they are all drawn.
+    Own(OutputSet),
+    /// The `--out` set: committed with the rest of it.
+    InOut,
+}
+
+impl Figures {
+    /// Draws the figures with `draw` into their folder: their own set, committed here, or the
+    /// `--out` set `out`, which the caller commits.
+    fn draw(
+        self,
+        out: Option<&OutputSet>,
+        draw: impl FnOnce(&Path) -> Result<(), Error>,
+    ) -> Result<(), Error> {
+        match (self, out) {
+            (Figures::None, _) => Ok(()),
+            (Figures::Own(set), _) => {
+                draw(set.dir())?;
+                if let Some(note) = set.commit()? {
+                    diag!("octcd: {note}");
+                }
+                Ok(())
+            }
+            (Figures::InOut, Some(out)) => draw(out.dir()),
+            (Figures::InOut, None) => {
+                Err(Error::Failed("--figures names --out, which is not given".into()))
+            }
+        }
+    }
+}
+
+/// Whether two folder names are one folder: the same absolute path, or, when both exist, the
+/// same folder after links.
+fn same_folder(a: &Path, b: &Path) -> bool {
+    match (std::path::absolute(a), std::path::absolute(b)) {
+        (Ok(x), Ok(y)) if x.components().eq(y.components()) => return true,
+        _ => {}
+    }
+    matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
 }
 
 /// The inputs, after saying on stderr (unless `--quiet`) what resampling did to the data.

@@ -166,8 +166,9 @@ fn reproduce_takes_certificate_flags_and_skips_the_qp_run() {
     )
     .unwrap();
     let runs = json["all_variables"].as_array().unwrap();
+    assert!(runs.iter().any(|r| r["surrogate"] == "soft"), "the field is read: {runs:?}");
     assert_eq!(runs.len(), 2 * 4, "four methods on Case III and on Case IV");
-    assert!(runs.iter().all(|r| r["surrogate"].is_string() && r["surrogate"] != "qp"), "no QP run");
+    assert!(runs.iter().all(|r| r["surrogate"] != "qp"), "no QP run");
     let certificates = json["certificates"].as_array().unwrap();
     assert_eq!(certificates.len(), 2, "Case III and Case IV");
     // The user's tolerance applies to every certificate, Case IV's own 1e-3 included.

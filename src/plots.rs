@@ -1,0 +1,199 @@
+//! The single commands' figures (`--figures DIR`, docs/cli.md): from each command's result to
+//! the plain data of [`crate::figures`]. `reproduce` draws the study's own (`src/study/`).
+//!
+//! | command | figures |
+//! |---|---|
+//! | `plan` | `depth_path`, `power_breakdown`, `resource` of the design |
+//! | `optimize` | `convergence` of the runs; `depth_path` of the base and the best design; `power_breakdown` of the best |
+//! | `sensitivity` | `sensitivity` around its centre |
+//! | `certify` | `certify`: the search and its leaves |
+
+use std::path::Path;
+
+use crate::cells::{Cells, SpeedGrid};
+use crate::codesign::certify::Certificate;
+use crate::codesign::methods::MethodRun;
+use crate::codesign::{DesignVar, SensitivityPoint};
+use crate::commands::Inputs;
+use crate::error::Error;
+use crate::figures::{self, BoundStep, ConvergenceRun, FigureError, LeafRect, Series};
+use crate::model::{Constants, Design};
+use crate::plan::{PlanError, PlannerKind, step_powers};
+use crate::report::{OptimizeReport, PlanReport, SensitivityReport};
+
+/// A figure's failure as the command reports it: a failed write names its file, anything else
+/// is a failure of the drawing.
+pub fn figure_error(e: FigureError) -> Error {
+    match e {
+        FigureError::Io { path, message } => {
+            Error::io(path.display(), std::io::Error::other(message))
+        }
+        other => Error::Failed(other.to_string()),
+    }
+}
+
+/// `plan --figures`: the design's depth path over the current, its power breakdown and the
+/// resource.
+pub fn plan(dir: &Path, inputs: &Inputs, report: &PlanReport<'_>) -> Result<(), Error> {
+    let constants = &inputs.scenario.constants;
+    let band = (constants.min_depth_m, constants.max_depth_m);
+    let times: Vec<f64> = report.path.points().map(|p| p.time_h).collect();
+    let label = format!("{} planner", report.planner);
+    let depths = report.path.points().map(|p| p.depth_m).collect();
+    let paths = [Series::new(&label, times.clone(), depths)];
+    figures::depth_path(dir, &inputs.field, band, &paths).map_err(figure_error)?;
+    figures::power_breakdown(
+        dir,
+        &times,
+        &report.path.points().map(|p| p.p_oct_kw).collect::<Vec<_>>(),
+        &report.path.points().map(|p| p.p_hd_kw).collect::<Vec<_>>(),
+        &report.path.points().map(|p| p.p_cd_kw).collect::<Vec<_>>(),
+    )
+    .map_err(figure_error)
+}
+
+/// `optimize --figures`: the runs' convergence, and the paths of the base and the best design,
+/// with the best one's power breakdown.
+pub fn optimize(
+    dir: &Path,
+    inputs: &Inputs,
+    planner: PlannerKind,
+    report: &OptimizeReport,
+) -> Result<(), Error> {
+    figures::convergence(dir, &convergence_runs(&report.runs)).map_err(figure_error)?;
+    let Some(best) = report.runs.iter().max_by(|a, b| {
+        a.best.power_to_weight_kw_per_kg.total_cmp(&b.best.power_to_weight_kw_per_kg)
+    }) else {
+        return Ok(());
+    };
+    let constants = &inputs.scenario.constants;
+    let field = &inputs.field;
+    let trace = |design| {
+        DesignTrace::new(&inputs.grid, constants, planner, design)
+            .map_err(|e| Error::Failed(e.to_string()))
+    };
+    let (base, found) = (trace(&inputs.design)?, trace(&best.best.design)?);
+    let paths = [
+        Series::new("the given design", field.times_h.clone(), base.depth_m),
+        Series::new(
+            format!("best: {}", best.label()),
+            field.times_h.clone(),
+            found.depth_m.clone(),
+        ),
+    ];
+    figures::depth_path(dir, field, (constants.min_depth_m, constants.max_depth_m), &paths)
+        .map_err(figure_error)?;
+    figures::power_breakdown(
+        dir,
+        &field.times_h,
+        &found.generated_kw,
+        &found.hold_pump_kw,
+        &found.change_pump_kw,
+    )
+    .map_err(figure_error)
+}
+
+/// `sensitivity --figures`: P/m_t against the change of each variable.
+pub fn sensitivity(dir: &Path, report: &SensitivityReport) -> Result<(), Error> {
+    let centre = report
+        .points
+        .iter()
+        .find(|p| p.change_percent == 0.0)
+        .map_or(f64::NAN, |p| p.point.power_to_weight_kw_per_kg);
+    figures::sensitivity(dir, centre, &sensitivity_series(&report.points)).map_err(figure_error)
+}
+
+/// `certify --figures`: the bound and incumbent against boxes, and the leaves.
+pub fn certify(dir: &Path, certificate: &Certificate) -> Result<(), Error> {
+    let (history, leaves) = certificate_search(certificate);
+    figures::certify(dir, &history, &leaves).map_err(figure_error)
+}
+
+/// P/m_t against the change of each variable, one series per variable of the table.
+pub(crate) fn sensitivity_series(sweep: &[SensitivityPoint]) -> Vec<Series> {
+    DesignVar::ALL
+        .iter()
+        .map(|&var| {
+            let points: Vec<&SensitivityPoint> = sweep.iter().filter(|p| p.var == var).collect();
+            Series::new(
+                var.label(),
+                points.iter().map(|p| p.change_percent).collect(),
+                points.iter().map(|p| p.point.power_to_weight_kw_per_kg).collect(),
+            )
+        })
+        .collect()
+}
+
+/// Each run's history: best exact P/m_t against inner solves and wall time.
+pub(crate) fn convergence_runs<'r>(
+    runs: impl IntoIterator<Item = &'r MethodRun>,
+) -> Vec<ConvergenceRun> {
+    runs.into_iter()
+        .map(|r| ConvergenceRun {
+            label: r.label(),
+            inner_solves: r.history.iter().map(|h| h.evaluations).collect(),
+            wall_s: r.history.iter().map(|h| h.wall_s).collect(),
+            best_power_to_weight_kw_per_kg: r
+                .history
+                .iter()
+                .map(|h| h.best_power_to_weight_kw_per_kg)
+                .collect(),
+        })
+        .collect()
+}
+
+/// The branch and bound's bound and incumbent by boxes, and its leaves in the (d, nu) plane
+/// the figure draws.
+pub(crate) fn certificate_search(c: &Certificate) -> (Vec<BoundStep>, Vec<LeafRect>) {
+    let history = c
+        .history
+        .iter()
+        .map(|h| BoundStep {
+            boxes: h.boxes,
+            upper_bound_kw_per_kg: h.upper_bound_kw_per_kg,
+            best_power_to_weight_kw_per_kg: h.best_power_to_weight_kw_per_kg,
+        })
+        .collect();
+    let leaves = c
+        .leaves
+        .iter()
+        .map(|l| LeafRect {
+            rotor_diameter_m: (l.lower.rotor_diameter_m(), l.upper.rotor_diameter_m()),
+            tank_volume_m3: (l.lower.tank_volume_m3(), l.upper.tank_volume_m3()),
+            open: l.open,
+        })
+        .collect();
+    (history, leaves)
+}
+
+/// The exact path of one design, step by step, for the figures.
+pub(crate) struct DesignTrace {
+    /// Depth of each step, m.
+    pub depth_m: Vec<f64>,
+    /// P_OCT, kW.
+    pub generated_kw: Vec<f64>,
+    /// P_HD, kW.
+    pub hold_pump_kw: Vec<f64>,
+    /// P_CD, kW.
+    pub change_pump_kw: Vec<f64>,
+}
+
+impl DesignTrace {
+    /// Plans `design` with `planner` on `grid` and evaluates its path.
+    pub fn new(
+        grid: &SpeedGrid,
+        constants: &Constants,
+        planner: PlannerKind,
+        design: &Design,
+    ) -> Result<DesignTrace, PlanError> {
+        let cells = Cells::new(grid, constants, design);
+        let path = planner.planner().plan(&cells)?;
+        let powers: Vec<_> = step_powers(&cells, &path).collect();
+        Ok(DesignTrace {
+            depth_m: path.iter().map(|&j| grid.depths_m[j]).collect(),
+            generated_kw: powers.iter().map(|p| p.p_oct_kw).collect(),
+            hold_pump_kw: powers.iter().map(|p| p.p_hd_kw).collect(),
+            change_pump_kw: powers.iter().map(|p| p.p_cd_kw).collect(),
+        })
+    }
+}
