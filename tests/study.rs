@@ -104,6 +104,11 @@ fn reproduce_writes_every_table_and_figure() {
         "## Sensitivity",
         "QP solves",
         "soft solves",
+        "## What was calibrated and what was found",
+        "not the embedded record the synthetic site was calibrated on",
+        "P/m_t (W/kg)",
+        "annual energy AEP (MWh/yr)",
+        "capacity factor P/Pg (%)",
     ] {
         assert!(summary.contains(needle), "summary.md lacks {needle}");
     }

@@ -11,7 +11,7 @@ use crate::codesign::{DesignVar, ExactPoint, VarSet};
 use crate::model::{Constants, Design, DesignBox};
 use crate::plan::PlannerKind;
 
-use super::{CASES, Case, CaseSpec, StudyResults};
+use super::{CASES, Case, CaseDesign, CaseSpec, StudyResults};
 
 impl StudyResults {
     /// The tables as Markdown, readable alone: what the cases are, the Table II analogue with
@@ -22,6 +22,7 @@ impl StudyResults {
         let mut s = String::new();
         self.write_introduction(&mut s);
         self.write_cases(&mut s, &cells);
+        self.write_calibration(&mut s, &cells);
         self.write_sensitivity(&mut s);
         self.write_single_variable(&mut s, &cells);
         for spec in &CASES {
@@ -173,6 +174,61 @@ impl StudyResults {
             };
             let _ = writeln!(s, "| {} | {} | {} |", var.label(), at(lo), at(hi));
         }
+    }
+
+    /// What the data were calibrated to give, and what a bound of the box forces (Case II).
+    fn write_calibration(&self, s: &mut String, cells: &Cells) {
+        let _ = writeln!(s, "\n## What was calibrated and what was found\n");
+        if self.currents == crate::currents::EMBEDDED_DEFAULT_NAME {
+            let _ = writeln!(
+                s,
+                "The embedded record is the synthetic site of docs/model.md §10, calibrated until it \
+                 gave the paper's outcomes: the planning gain over holding 50 m, Case I's power, \
+                 Case II's gain over Case I, and Case III's generator rating and tank volume. \
+                 Those rows match the paper by construction: they check the calibration, not the \
+                 method. Nothing else was tuned: the certificates, the methods' comparison, Case \
+                 IV, the sensitivity to Pg, nu and L, and the energy metrics are outcomes."
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "These data are not the embedded record the synthetic site was calibrated on: \
+                 nothing below was tuned to them."
+            );
+        }
+        let rotor = DesignVar::RotorDiameter;
+        let single = |c: &&Case| {
+            CASES.iter().any(|spec| {
+                spec.name == c.name
+                    && matches!(spec.design, CaseDesign::BestSingle(v) if v == rotor)
+            })
+        };
+        let (Some(base), Some(case)) = (self.cases.first(), self.cases.iter().find(single)) else {
+            return;
+        };
+        let (d, upper) = (case.point.design[rotor], cells.bounds.upper[rotor]);
+        if (d - upper).abs() > 1e-9 * upper {
+            return;
+        }
+        let area = (d / base.point.design[rotor]).powi(2);
+        let forced = area * base.mass_kg.total_kg / case.mass_kg.total_kg - 1.0;
+        let measured =
+            case.point.power_to_weight_kw_per_kg / base.point.power_to_weight_kw_per_kg - 1.0;
+        let _ = writeln!(
+            s,
+            "\n{} puts the rotor diameter on the box's upper bound, {} m: its power is {:.4} × \
+             {}'s, against (d/d_b)² = {area:.4} for an unchanged path, so its gain is the box's \
+             doing: (d/d_b)² × m_t({}) / m_t({}) − 1 = {:+.2}%, against {:+.2}% measured. A \
+             wider box (`optimize --bounds d=LO:HI`) moves it.",
+            case.name,
+            rotor.format(d),
+            case.point.power_kw / base.point.power_kw,
+            base.name,
+            base.name,
+            case.name,
+            100.0 * forced,
+            100.0 * measured
+        );
     }
 
     /// The lowest and highest change of the sweep, percent, when they differ.
