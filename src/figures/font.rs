@@ -9,8 +9,10 @@ use resvg::usvg;
 
 use super::FigureError;
 
-/// The font family the SVG names; the renderer maps it to the embedded DejaVu Sans.
-pub(super) const FONT: &str = "sans-serif";
+/// The font family list the SVG names: the embedded font first, so an SVG viewer with DejaVu
+/// Sans installed draws what the PNG shows, then the generic family as the fallback of one
+/// without it. The renderer finds the first name in its database of the embedded font alone.
+pub(super) const FONT: &str = "DejaVu Sans, sans-serif";
 
 /// Registers the embedded font with plotters once per process (plotters keeps a global font
 /// table; it measures text with it while laying out legends and label areas).
@@ -22,8 +24,8 @@ pub(super) fn ensure_plotters_font() -> Result<(), FigureError> {
     if ok { Ok(()) } else { Err(FigureError::Font) }
 }
 
-/// resvg's font database: the embedded DejaVu Sans only, answering for the generic
-/// `sans-serif` family the SVG names, so no system font is ever looked up.
+/// resvg's font database: the embedded DejaVu Sans only, answering for its own name (the first
+/// of the [`FONT`] list) and for the generic `sans-serif`, so no system font is ever looked up.
 pub(super) fn font_database() -> Arc<usvg::fontdb::Database> {
     static DATABASE: OnceLock<Arc<usvg::fontdb::Database>> = OnceLock::new();
     DATABASE

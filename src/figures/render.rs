@@ -169,11 +169,16 @@ mod tests {
     #[test]
     fn embedded_text_is_rendered_without_system_fonts() {
         let blank = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"60\" height=\"30\"></svg>";
-        let text = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"60\" height=\"30\">\
-                    <text x=\"2\" y=\"22\" font-family=\"sans-serif\" font-size=\"20\">Ag</text></svg>";
-        assert_ne!(
-            rasterise("t", blank, (60, 30)).unwrap(),
-            rasterise("t", text, (60, 30)).unwrap()
-        );
+        let text = |family: &str| {
+            format!(
+                "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"60\" height=\"30\">\
+                 <text x=\"2\" y=\"22\" font-family=\"{family}\" font-size=\"20\">Ag</text></svg>"
+            )
+        };
+        let blank = rasterise("t", blank, (60, 30)).unwrap();
+        let named = rasterise("t", &text(super::super::font::FONT), (60, 30)).unwrap();
+        // The list the figures write and the generic fallback both reach the embedded font.
+        assert_ne!(blank, named);
+        assert_eq!(named, rasterise("t", &text("sans-serif"), (60, 30)).unwrap());
     }
 }
