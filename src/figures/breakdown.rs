@@ -3,31 +3,48 @@
 use std::ops::Range;
 use std::path::Path;
 
+use plotters::coord::ranged1d::Ranged;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::data::{Extent, Line, check_len, check_range, extent_of, finite_segments};
 use super::render::{Area, DrawResult, Figure, Raster, render};
+
 use super::style::{
-    LegendEntry, X_LABELS, colour, draw_line, format_sig, house_mesh, legend_strip, tick_formatter,
-    titled,
+    LegendEntry, NOTE_PX, X_LABELS, colour, draw_line, format_sig, house_mesh, legend_strip,
+    reference_line, text_style, tick_formatter, titled,
 };
 use super::{BREAKDOWN_SIZE_PX, FigureError};
 
-/// Generated power against the two pumping terms over time (the paper's Case III), as three
-/// stacked panels sharing the time axis, since pumping is 100-1000 times smaller than
-/// generation: P_OCT, P_HD (pumping to hold depth) and P_CD (pumping to change depth), all in
-/// kW, each at `time_h` (hours). The legend gives each term's mean over the finite values.
-/// Writes `power_breakdown.png` and `power_breakdown.svg` in `dir`.
-pub fn power_breakdown(
-    dir: &Path,
-    time_h: &[f64],
-    generated_kw: &[f64],
-    hold_pump_kw: &[f64],
-    change_pump_kw: &[f64],
-) -> Result<(), FigureError> {
+/// One design's power over time, for [`power_breakdown`]: every series as long as `time_h`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PowerTrace<'a> {
+    /// The design's name, shown in the title, e.g. "Case III".
+    pub label: &'a str,
+    /// Its generator rating Pg, kW: the rated power, marked on the generated-power panel.
+    pub generator_rating_kw: f64,
+    /// The step times, hours.
+    pub time_h: &'a [f64],
+    /// Generated power P_OCT in each step, kW.
+    pub generated_kw: &'a [f64],
+    /// Pumping power to hold depth P_HD in each step, kW.
+    pub hold_pump_kw: &'a [f64],
+    /// Pumping power to change depth P_CD in each step, kW.
+    pub change_pump_kw: &'a [f64],
+}
+
+/// One design's generated power against its two pumping terms over time, as three stacked
+/// panels sharing the time axis, since pumping is 100-1000 times smaller than generation:
+/// P_OCT, P_HD (pumping to hold depth) and P_CD (pumping to change depth), all in kW, each at
+/// `time_h` (hours). The title names the design (`trace.label`); the generated-power panel has
+/// a labelled dashed line at the rated power Pg (`generator_rating_kw`, left out when it is not
+/// finite and positive), where P_OCT saturates. The legend gives each term's mean over the
+/// finite values. Writes `power_breakdown.png` and `power_breakdown.svg` in `dir`.
+pub fn power_breakdown(dir: &Path, trace: &PowerTrace<'_>) -> Result<(), FigureError> {
     const FIG: &str = "power_breakdown";
     let names = ["generated_kw", "hold_pump_kw", "change_pump_kw"];
-    let inputs = [generated_kw, hold_pump_kw, change_pump_kw];
+    let inputs = [trace.generated_kw, trace.hold_pump_kw, trace.change_pump_kw];
+    let time_h = trace.time_h;
     let mut panels = Vec::with_capacity(3);
     for (name, values) in names.iter().zip(inputs) {
         check_len(FIG, || (*name).to_string(), time_h.len(), values.len())?;
@@ -38,18 +55,25 @@ pub fn power_breakdown(
     }
     let x = extent_of(&panels, |p| p.0).padded(0.0).ok_or(FigureError::Empty { figure: FIG })?;
     check_range(FIG, "time", &x)?;
+    let rated_kw = Some(trace.generator_rating_kw).filter(|p| p.is_finite() && *p > 0.0);
     let mut ys = Vec::with_capacity(3);
-    for panel in &panels {
+    for (i, panel) in panels.iter().enumerate() {
         let mut e: Extent = extent_of(std::slice::from_ref(panel), |p| p.1);
         e.include(0.0);
+        if let (0, Some(rated)) = (i, rated_kw) {
+            e.include(rated);
+        }
         let y = e.padded_from_zero(0.1);
         check_range(FIG, "power", &y)?;
         ys.push(y);
     }
-    render(dir, &Breakdown { panels, x, ys })
+    render(dir, &Breakdown { label: trace.label.to_string(), rated_kw, panels, x, ys })
 }
 
 struct Breakdown {
+    label: String,
+    /// The rated power Pg, kW, when it can be drawn.
+    rated_kw: Option<f64>,
     /// Generated, hold pumping, change pumping (kW).
     panels: Vec<Line>,
     x: Range<f64>,
@@ -64,7 +88,12 @@ impl Figure for Breakdown {
     }
 
     fn draw(&self, root: &Area<'_>) -> DrawResult<Vec<Raster>> {
-        let body = titled(root, "Generated power and pumping power over time")?;
+        let title = if self.label.is_empty() {
+            "Generated power and pumping power over time".to_string()
+        } else {
+            format!("{}: generated power and pumping power over time", self.label)
+        };
+        let body = titled(root, &title)?;
         let names = [
             ("generated P_OCT", "generated (kW)"),
             ("pumping to hold depth P_HD", "hold pumping (kW)"),
@@ -115,7 +144,31 @@ impl Figure for Breakdown {
             }
             mesh.draw()?;
             draw_line(&mut chart, panel, colour(i).stroke_width(2))?;
+            if let (0, Some(rated)) = (i, self.rated_kw) {
+                self.draw_rated(&mut chart, rated)?;
+            }
         }
         Ok(Vec::new())
+    }
+}
+
+impl Breakdown {
+    /// The dashed line at the rated power, labelled above its right end.
+    fn draw_rated<X, Y>(
+        &self,
+        chart: &mut ChartContext<'_, SVGBackend<'_>, Cartesian2d<X, Y>>,
+        rated_kw: f64,
+    ) -> DrawResult<()>
+    where
+        X: Ranged<ValueType = f64>,
+        Y: Ranged<ValueType = f64>,
+    {
+        reference_line(chart, (self.x.start, rated_kw), (self.x.end, rated_kw))?;
+        let style = text_style(NOTE_PX).pos(Pos::new(HPos::Right, VPos::Bottom));
+        let label = format!("rated power Pg = {} kW", format_sig(rated_kw, 4));
+        chart.draw_series(std::iter::once(
+            EmptyElement::at((self.x.end, rated_kw)) + Text::new(label, (-8, -4), style),
+        ))?;
+        Ok(())
     }
 }

@@ -155,14 +155,6 @@ impl Extent {
         }
     }
 
-    /// A range symmetric about zero that holds every value with `frac` to spare (differences).
-    pub fn symmetric(&self, frac: f64) -> Range<f64> {
-        match self.magnitude() {
-            Some(m) if m > 0.0 => -m * (1.0 + frac)..m * (1.0 + frac),
-            _ => -1.0..1.0,
-        }
-    }
-
     /// For a logarithmic axis of positive values: `factor` out on each side (a single value
     /// gets a decade around it).
     pub fn log_padded(&self, factor: f64) -> Option<Range<f64>> {
@@ -205,9 +197,29 @@ pub(super) fn steps_of(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     out
 }
 
+/// The median spacing of consecutive finite, increasing times (hours): the record's step,
+/// robust to a gap; `None` with fewer than two such times.
+pub(super) fn median_step_h(time_h: &[f64]) -> Option<f64> {
+    let mut steps: Vec<f64> =
+        time_h.windows(2).map(|w| w[1] - w[0]).filter(|d| d.is_finite() && *d > 0.0).collect();
+    if steps.is_empty() {
+        return None;
+    }
+    steps.sort_by(f64::total_cmp);
+    Some(steps[steps.len() / 2])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_step_is_the_median_spacing() {
+        assert_eq!(median_step_h(&[0.0, 0.25, 0.5, 3.0, 3.25]), Some(0.25));
+        assert_eq!(median_step_h(&[0.0, f64::NAN, 1.0, 2.0]), Some(1.0));
+        assert_eq!(median_step_h(&[5.0]), None);
+        assert_eq!(median_step_h(&[2.0, 1.0]), None);
+    }
 
     #[test]
     fn constant_extent_is_padded() {
@@ -225,9 +237,7 @@ mod tests {
     }
 
     #[test]
-    fn symmetric_and_log_ranges() {
-        assert_eq!(Extent::of([-1.0, 3.0]).symmetric(0.0), -3.0..3.0);
-        assert_eq!(Extent::of([0.0]).symmetric(0.1), -1.0..1.0);
+    fn log_ranges() {
         assert_eq!(Extent::of([2.0]).log_padded(2.0), Some(2.0 / 3.0..6.0));
         assert_eq!(Extent::of([1.0, 100.0]).log_padded(2.0), Some(0.5..200.0));
         assert_eq!(Extent::of([0.0, 1.0]).log_padded(2.0), None);

@@ -66,31 +66,38 @@ pub(super) fn cell_edges(centres: &[f64]) -> Vec<f64> {
     edges
 }
 
+/// A field a figure can draw: at least one step and one bin, a speed per step and bin, times
+/// and bin depths finite and strictly increasing.
+pub(super) fn check_field(figure: &'static str, field: &CurrentField) -> Result<(), FigureError> {
+    let (steps, bins) = (field.steps(), field.bin_depths_m.len());
+    if steps == 0 || bins == 0 {
+        return Err(FigureError::Empty { figure });
+    }
+    if field.speed_m_s.len() != steps * bins {
+        return Err(FigureError::LengthMismatch {
+            figure,
+            what: "the field's speed_m_s".into(),
+            expected: steps * bins,
+            got: field.speed_m_s.len(),
+        });
+    }
+    let monotone = |v: &[f64]| v.iter().all(|x| x.is_finite()) && v.windows(2).all(|w| w[1] > w[0]);
+    if !monotone(&field.times_h) || !monotone(&field.bin_depths_m) {
+        return Err(FigureError::Invalid {
+            figure,
+            message: "the field's times and bin depths must be finite and strictly increasing"
+                .into(),
+        });
+    }
+    Ok(())
+}
+
 impl Heat {
-    /// Checks the field (non-empty, consistent, times and depths strictly increasing) and
-    /// sets the colour scale to the whole field's speeds.
+    /// Checks the field ([`check_field`]) and sets the colour scale to the whole field's
+    /// speeds.
     pub fn new(figure: &'static str, field: &CurrentField) -> Result<Heat, FigureError> {
+        check_field(figure, field)?;
         let (steps, bins) = (field.steps(), field.bin_depths_m.len());
-        if steps == 0 || bins == 0 {
-            return Err(FigureError::Empty { figure });
-        }
-        if field.speed_m_s.len() != steps * bins {
-            return Err(FigureError::LengthMismatch {
-                figure,
-                what: "the field's speed_m_s".into(),
-                expected: steps * bins,
-                got: field.speed_m_s.len(),
-            });
-        }
-        let monotone =
-            |v: &[f64]| v.iter().all(|x| x.is_finite()) && v.windows(2).all(|w| w[1] > w[0]);
-        if !monotone(&field.times_h) || !monotone(&field.bin_depths_m) {
-            return Err(FigureError::Invalid {
-                figure,
-                message: "the field's times and bin depths must be finite and strictly increasing"
-                    .into(),
-            });
-        }
         let mut depth_edges = cell_edges(&field.bin_depths_m);
         if depth_edges[0] < 0.0 && field.bin_depths_m[0] >= 0.0 {
             depth_edges[0] = 0.0; // the first cell does not reach above the surface

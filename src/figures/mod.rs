@@ -1,6 +1,7 @@
 //! The study's figures: plain data in, `<stem>.png` and `<stem>.svg` out.
 //!
-//! Every function here takes plain numbers (plus a [`CurrentField`] for the heatmap), draws the
+//! Every function here takes plain numbers (plus a [`CurrentField`] for the heatmap and the
+//! resource), draws the
 //! figure once, as SVG, with plotters, then rasterises that SVG with `resvg` into the PNG, and
 //! only when both are complete writes the two files through [`crate::output::write_atomically`]:
 //! a failed drawing leaves no file and an interrupted run leaves no half-written one. The PNG is
@@ -9,7 +10,9 @@
 //!
 //! Text uses the DejaVu Sans font embedded in the binary (the `dejavu` crate), registered with
 //! plotters (for measuring text while laying out) and loaded into `resvg`'s font database (for
-//! drawing it): no system fonts are needed or read.
+//! drawing it): no system fonts are needed or read. The SVG names the family list
+//! `"DejaVu Sans, sans-serif"`, so a viewer with DejaVu Sans draws the SVG as the PNG, one
+//! without it falls back to its own sans-serif.
 //!
 //! **Units.** Power-to-weight ratios P/m_t are passed and drawn in **kW/kg**, the unit of the
 //! tables (`summary.md`, `cases.csv`) and of docs/model.md §7. Since the values are near 5e-4 kW/kg,
@@ -30,10 +33,11 @@
 //! | function | file stem | question |
 //! |---|---|---|
 //! | [`sensitivity`] | `sensitivity` | how much does P/m_t change with each design variable? |
-//! | [`power_to_weight_hourly`] | `power_to_weight_hourly` | where in time does each co-design step gain or lose? |
-//! | [`depth_path`] | `depth_path` | where does each case fly, in which water? |
+//! | [`resource`] | `resource` | how fast is the water at each depth, how often, and where is the operating band? |
+//! | [`power_to_weight_hourly`] | `power_to_weight_hourly` | where in time (step by step: hourly, 15-minute) does each co-design step gain or lose? |
+//! | [`depth_path`] | `depth_path` | where does each case fly, in which water, and in which steps do the cases part? |
 //! | [`convergence`] | `convergence` | how fast, in solves and in seconds, does each optimizer get close to the best? |
-//! | [`power_breakdown`] | `power_breakdown` | what does pumping cost against generation? |
+//! | [`power_breakdown`] | `power_breakdown` | what does pumping cost against generation, and how often is the generator at its rating? |
 //! | [`certify`] | `certify` | how did branch and bound close the gap, and where are the boxes it could not drop? |
 //!
 //! ```no_run
@@ -62,14 +66,16 @@ mod font;
 mod heatmap;
 mod hourly;
 mod render;
+mod resource;
 mod sensitivity;
 mod style;
 
-pub use breakdown::power_breakdown;
+pub use breakdown::{PowerTrace, power_breakdown};
 pub use certify::{BoundStep, LeafRect, certify};
 pub use convergence::{ConvergenceRun, GAP_FLOOR_PERCENT, convergence};
 pub use depth_path::depth_path;
 pub use hourly::{HourlyCase, power_to_weight_hourly};
+pub use resource::{RESOURCE_PERCENTILES, resource};
 pub use sensitivity::sensitivity;
 
 /// One named line of a figure: `y[i]` against `x[i]`.
@@ -153,5 +159,7 @@ pub const LINE_FIGURE_SIZE_PX: (u32, u32) = (1400, 700);
 /// Width of the stacked-panel figures (hourly, depth path, breakdown); their height grows with
 /// the number of panels.
 pub const STACKED_FIGURE_WIDTH_PX: u32 = 1200;
+/// Pixel size of the resource figure (speed against depth).
+pub const RESOURCE_SIZE_PX: (u32, u32) = (1100, 900);
 /// Pixel size of the three-panel power breakdown.
 pub const BREAKDOWN_SIZE_PX: (u32, u32) = (STACKED_FIGURE_WIDTH_PX, 900);

@@ -474,9 +474,80 @@ pub(super) fn format_kw_per_kg(v: f64) -> String {
     format!("{:.4}×10{} kW/kg", v * decade.factor(), superscript(decade.exponent))
 }
 
+/// "per hour", "per 15 min", "per 2 h", "per day" for a step of `step_h` hours (whole minutes
+/// below an hour, whole hours below a day); "per step" when there is no step or it is not a
+/// whole number of minutes.
+pub(super) fn per_step(step_h: Option<f64>) -> String {
+    let Some(step_h) = step_h.filter(|s| s.is_finite() && *s > 0.0) else {
+        return "per step".to_string();
+    };
+    let minutes = step_h * 60.0;
+    let whole = |v: f64| (v - v.round()).abs() < 1e-6 * v.max(1.0);
+    match minutes {
+        m if whole(m) && m.round() == 60.0 => "per hour".to_string(),
+        m if whole(m) && m.round() == 1440.0 => "per day".to_string(),
+        m if whole(m) && m < 60.0 => format!("per {} min", m.round()),
+        m if whole(m / 60.0) && m < 1440.0 => format!("per {} h", (m / 60.0).round()),
+        m if whole(m) && m < 1440.0 => format!("per {} min", m.round()),
+        m if whole(m / 1440.0) => format!("per {} days", (m / 1440.0).round()),
+        _ => "per step".to_string(),
+    }
+}
+
+/// The narrowest mark of one step, pixels, so that a single step shows on a long time axis.
+pub(super) const MIN_MARK_PX: i32 = 2;
+
+/// Pixel columns `[from, to)` covering each step `t ± half` (`to_px` maps a time to a pixel),
+/// each at least [`MIN_MARK_PX`] wide, neighbours merged.
+pub(super) fn pixel_columns(
+    times_h: &[f64],
+    half_h: f64,
+    to_px: impl Fn(f64) -> i32,
+) -> Vec<(i32, i32)> {
+    let mut out: Vec<(i32, i32)> = Vec::new();
+    for &t in times_h {
+        let (a, b) = (to_px(t - half_h), to_px(t + half_h));
+        let (mut from, mut to) = (a.min(b), a.max(b));
+        if to - from < MIN_MARK_PX {
+            let centre = (from + to) / 2;
+            from = centre - MIN_MARK_PX / 2;
+            to = from + MIN_MARK_PX;
+        }
+        match out.last_mut() {
+            Some(last) if from <= last.1 => last.1 = last.1.max(to),
+            _ => out.push((from, to)),
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn step_columns_have_a_minimum_width_and_merge() {
+        // 0.1 pixel per hour: every step is narrower than a pixel.
+        let cols = pixel_columns(&[10.0, 11.0, 500.0], 0.5, |t| (t / 10.0).round() as i32);
+        assert_eq!(cols, vec![(0, 2), (49, 51)]);
+        assert!(cols.iter().all(|(a, b)| b - a >= MIN_MARK_PX));
+        // 10 pixels per hour: the steps' own width.
+        assert_eq!(pixel_columns(&[2.0, 3.0], 0.5, |t| (10.0 * t) as i32), vec![(15, 35)]);
+    }
+
+    #[test]
+    fn the_step_is_named_in_minutes_hours_or_days() {
+        assert_eq!(per_step(Some(1.0)), "per hour");
+        assert_eq!(per_step(Some(0.25)), "per 15 min");
+        assert_eq!(per_step(Some(1.0 / 6.0)), "per 10 min");
+        assert_eq!(per_step(Some(3.0)), "per 3 h");
+        assert_eq!(per_step(Some(1.5)), "per 90 min");
+        assert_eq!(per_step(Some(24.0)), "per day");
+        assert_eq!(per_step(Some(48.0)), "per 2 days");
+        assert_eq!(per_step(Some(0.001)), "per step");
+        assert_eq!(per_step(None), "per step");
+        assert_eq!(per_step(Some(f64::NAN)), "per step");
+    }
 
     #[test]
     fn tick_labels_hide_float_noise() {

@@ -1,5 +1,6 @@
-//! The figures' data: the sweep per variable, each case's hourly P/m_t and depth path, the
-//! methods' convergence, the last case's power breakdown and the certificate's search.
+//! The figures' data: the sweep per variable, the current resource, each case's P/m_t per step
+//! and depth path, the methods' convergence, the last case's power breakdown and the
+//! certificate's search.
 
 use std::path::Path;
 
@@ -42,18 +43,25 @@ pub(super) fn write_figures(
             speed_m_s: trace.speed_m_s.clone(),
         });
         depths.push(Series::new(case.name, field.times_h.clone(), trace.depth_m.clone()));
-        breakdown = Some(trace);
+        breakdown = Some((case, trace));
     }
+    let band_m = (constants.min_depth_m, constants.max_depth_m);
+    figures::resource(dir, field, band_m)?;
     figures::power_to_weight_hourly(dir, &field.times_h, &hourly)?;
-    figures::depth_path(dir, field, (constants.min_depth_m, constants.max_depth_m), &depths)?;
+    figures::depth_path(dir, field, band_m, &depths)?;
     figures::convergence(dir, &convergence_runs(results))?;
-    if let Some(t) = breakdown {
+    // The last case: the study's fullest co-design.
+    if let Some((case, t)) = breakdown {
         figures::power_breakdown(
             dir,
-            &field.times_h,
-            &t.generated_kw,
-            &t.hold_pump_kw,
-            &t.change_pump_kw,
+            &figures::PowerTrace {
+                label: case.name,
+                generator_rating_kw: case.point.design.generator_rating_kw(),
+                time_h: &field.times_h,
+                generated_kw: &t.generated_kw,
+                hold_pump_kw: &t.hold_pump_kw,
+                change_pump_kw: &t.change_pump_kw,
+            },
         )?;
     }
     // The search of the first certificate (Case III, the paper's three variables).
