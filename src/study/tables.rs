@@ -5,6 +5,7 @@
 use crate::cells::SpeedGrid;
 use crate::codesign::DesignVar;
 use crate::codesign::methods::MethodRun;
+use crate::model::Constants;
 use crate::plan::PlannerKind;
 use crate::report::{self, CsvRow, SensitivityReport};
 
@@ -24,6 +25,7 @@ impl StudyResults {
             row.number("total_mass_kg", c.mass_kg.total_kg)
                 .number("power_kw", c.point.power_kw)
                 .number("power_to_weight_kw_per_kg", c.point.power_to_weight_kw_per_kg)
+                .metrics(&c.point.metrics())
                 .number("hold_depth_power_kw", c.hold_depth_power_kw)
                 .number("planning_gain_percent", c.planning_gain_percent())
         }))
@@ -39,14 +41,22 @@ impl StudyResults {
         report::history_csv(self.runs())
     }
 
-    /// The sensitivity sweep as `octcd sensitivity` writes it, for `planner` on `grid`.
-    pub fn sensitivity_report(&self, grid: &SpeedGrid, planner: PlannerKind) -> SensitivityReport {
+    /// The sensitivity sweep as `octcd sensitivity` writes it, for `planner` on `grid`: around
+    /// the base design of `constants`, as the study sweeps.
+    pub fn sensitivity_report(
+        &self,
+        grid: &SpeedGrid,
+        constants: &Constants,
+        planner: PlannerKind,
+    ) -> SensitivityReport {
         SensitivityReport {
             currents: self.currents.clone(),
             planner: planner.name(),
             horizon: planner.horizon(grid.steps()),
             depths: grid.depth_count(),
             span: self.sensitivity.first().map_or(0.0, |p| p.change_percent.abs() / 100.0),
+            centre: constants.base_design(),
+            centre_is_base: true,
             points: self.sensitivity.clone(),
         }
     }
