@@ -7,7 +7,8 @@ use std::path::Path;
 
 use octcd::currents::CurrentField;
 use octcd::figures::{
-    self, BoundStep, ConvergenceRun, FigureError, GAP_FLOOR_PERCENT, HourlyCase, LeafRect, Series,
+    self, BoundStep, ConvergenceRun, FigureError, GAP_FLOOR_PERCENT, HourlyCase, LeafRect,
+    PowerTrace, Series,
 };
 use resvg::tiny_skia::Pixmap;
 
@@ -129,6 +130,24 @@ fn sensitivity_needs_a_usable_base_value() {
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
 
+/// A breakdown with a rating of 1000 kW.
+fn trace<'a>(
+    label: &'a str,
+    time_h: &'a [f64],
+    generated_kw: &'a [f64],
+    hold_pump_kw: &'a [f64],
+    change_pump_kw: &'a [f64],
+) -> PowerTrace<'a> {
+    PowerTrace {
+        label,
+        generator_rating_kw: 1000.0,
+        time_h,
+        generated_kw,
+        hold_pump_kw,
+        change_pump_kw,
+    }
+}
+
 fn hourly_case(label: &str, p: Vec<f64>, speed: Vec<f64>) -> HourlyCase {
     HourlyCase { label: label.into(), power_to_weight_kw_per_kg: p, speed_m_s: speed }
 }
@@ -155,9 +174,9 @@ fn hourly_draws_the_first_case_then_the_differences() {
             "P/m_t (10⁻⁴ kW/kg)",
             "difference (10⁻⁴ kW/kg)",
             "speed at the turbine (m/s)",
-            "hourly P/m_t",
-            "current speed at the turbine's depth (right axis)",
-            "difference of hourly P/m_t",
+            "P/m_t per hour",
+            "current speed at the turbine's depth",
+            "difference of P/m_t per hour",
             "Case 1",
             "Case 2 − Case 1",
             "Case 3 − Case 2",
@@ -165,24 +184,27 @@ fn hourly_draws_the_first_case_then_the_differences() {
     );
     let mean1 = p1.iter().sum::<f64>() / 48.0;
     let percent = 100.0 * 2e-5 / mean1;
-    assert!(has_text(&svg, &format!("mean +0.2000×10⁻⁴ kW/kg ({percent:+.2}%)")), "mean of II − I");
+    let mean =
+        format!(">\nmean +0.2000×10⁻⁴ kW/kg ({percent:+.2}%); same water in all 48 steps\n<");
+    assert!(svg.contains(&mean), "mean of II − I");
     assert!(svg.contains("mean -0.1000×10⁻⁴ kW/kg ("), "mean of III − II");
-    // Same water for all three: no speed-difference axis.
-    assert!(!svg.contains("speed difference (m/s)"));
+    // Same water for all three: no step is shaded, and the labels say so.
+    assert!(!svg.contains("steps in other water"));
 
-    // Case 3 flies elsewhere for a few hours: its panel gets the speed difference.
+    // Case 3 flies elsewhere for one hour: its panel shades it and says by how much.
     let mut other = speed.clone();
-    other[10] += 0.2;
+    other[10] += 0.0005;
     let cases = vec![
         hourly_case("Case 1", p1.clone(), speed.clone()),
         hourly_case("Case 3", p1.clone(), other),
     ];
     figures::power_to_weight_hourly(dir.path(), &t, &cases).unwrap();
-    assert_figure(
+    let svg = assert_figure(
         dir.path(),
         "power_to_weight_hourly",
-        &["speed difference (m/s)", "difference of the speed at the turbine (right axis)"],
+        &["steps in other water (the speeds at the turbine differ)"],
     );
+    assert!(svg.contains("; other water in 1 of 48 steps, by at most 0.00050 m/s\n</text>"));
 }
 
 #[test]
@@ -197,7 +219,7 @@ fn hourly_with_one_case_and_no_speed_draws_one_panel() {
 }
 
 #[test]
-fn depth_path_crops_to_the_band_and_draws_one_panel_per_path() {
+fn depth_path_crops_to_the_band_and_draws_one_panel_per_distinct_path() {
     let dir = tempfile::tempdir().unwrap();
     let field = small_field(48, 30); // bins from 10 to 300 m
     let first = wavy(48, 100.0, 40.0, 4.0);
@@ -228,22 +250,24 @@ fn depth_path_crops_to_the_band_and_draws_one_panel_per_path() {
             "depth (m)",
             "current speed (m/s)",
             "planned depth path",
-            "Case I's path, under the later ones",
+            "path of the panel above, under this one",
+            "steps where the two differ",
+            "differs",
             "operating band 50–150 m",
-            "Case I",
-            "Case II",
+            "Cases I and II",
             "Case III",
             &format!("{lo:.2} m/s"),
             &format!("{hi:.2} m/s"),
         ],
     );
-    assert!(svg.contains("; 0 of 48 steps at another depth than Case I\n</text>"));
-    assert!(svg.contains("; 2 of 48 steps at another depth than Case I\n</text>"));
+    // Cases I and II fly the same path: one panel; Case III parts from it in two steps.
+    assert!(!has_text(&svg, "Case I") && !has_text(&svg, "Case II"), "identical panels merged");
+    assert!(svg.contains("; 2 of 48 steps at another depth than Cases I and II\n</text>"));
     // Cropped: no depth tick far outside the band, though the field reaches 300 m.
     assert!(!has_text(&svg, "250") && !has_text(&svg, "300"), "the depth axis is cropped");
     assert!(has_text(&svg, "100"));
     // One heatmap per panel, each an embedded PNG.
-    assert_eq!(svg.matches("<image ").count(), 3);
+    assert_eq!(svg.matches("<image ").count(), 2);
     assert!(svg.contains("data:image/png;base64,iVBORw0KGgo"), "raster embedded");
     assert!(!svg.contains("#010203"), "every raster stand-in was replaced");
     assert!(svg.len() < 1_500_000, "the SVG stays small ({} bytes)", svg.len());
@@ -257,7 +281,8 @@ fn depth_path_draws_the_embedded_default_field() {
     figures::depth_path(dir.path(), &field, (50.0, 150.0), &[path]).unwrap();
     let svg = assert_figure(dir.path(), "depth_path", &["depth (m)", "Case II"]);
     assert_eq!(svg.matches("<image ").count(), 1);
-    assert!(!svg.contains("under the later ones"), "one path: nothing to compare with");
+    assert!(!svg.contains("under this one"), "one path: nothing to compare with");
+    assert!(!has_text(&svg, "differs") && !svg.contains("at another depth"));
 }
 
 fn run(label: &str, solves: Vec<usize>, wall_s: Vec<f64>, best: Vec<f64>) -> ConvergenceRun {
@@ -350,12 +375,21 @@ fn power_breakdown_writes_three_panels() {
     let generated = wavy(72, 200.0, 80.0, 6.0);
     let hold: Vec<f64> = wavy(72, 5.0, 5.0, 3.0).into_iter().map(|v| v.max(0.0)).collect();
     let change: Vec<f64> = (0..72).map(|k| if k % 9 == 0 { 0.4 } else { 0.0 }).collect();
-    figures::power_breakdown(dir.path(), &t, &generated, &hold, &change).unwrap();
+    let trace = PowerTrace {
+        label: "Case III",
+        generator_rating_kw: 260.0,
+        time_h: &t,
+        generated_kw: &generated,
+        hold_pump_kw: &hold,
+        change_pump_kw: &change,
+    };
+    figures::power_breakdown(dir.path(), &trace).unwrap();
     assert_figure(
         dir.path(),
         "power_breakdown",
         &[
-            "Generated power and pumping power over time",
+            "Case III: generated power and pumping power over time",
+            "rated power Pg = 260.0 kW",
             "time since start of data (h)",
             "generated (kW)",
             "hold pumping (kW)",
@@ -454,7 +488,7 @@ fn empty_input_is_an_error_for_every_figure() {
     assert!(is_empty(figures::convergence(d, &[run("GA", vec![], vec![], vec![])])));
     // Values, but no point a log axis can place (no solves, no time).
     assert!(is_empty(figures::convergence(d, &[run("GA", vec![0], vec![0.0], vec![4e-4])])));
-    assert!(is_empty(figures::power_breakdown(d, &[], &[], &[], &[])));
+    assert!(is_empty(figures::power_breakdown(d, &trace("Case I", &[], &[], &[], &[]))));
     let no_steps = small_field(0, 5);
     assert!(is_empty(figures::depth_path(d, &no_steps, (50.0, 150.0), &[])));
     let no_bins = small_field(5, 0);
@@ -484,7 +518,8 @@ fn constant_series_still_draw() {
     let flat = hourly_case("Case I", vec![4e-4; 24], vec![1.0; 24]);
     figures::power_to_weight_hourly(d, &t, &[flat.clone(), flat]).unwrap();
     figures::convergence(d, &[run("GA", vec![10], vec![1.0], vec![4e-4])]).unwrap();
-    figures::power_breakdown(d, &t, &[100.0; 24], &[0.0; 24], &[0.0; 24]).unwrap();
+    figures::power_breakdown(d, &trace("Case I", &t, &[100.0; 24], &[0.0; 24], &[0.0; 24]))
+        .unwrap();
     let mut still = small_field(12, 6);
     still.speed_m_s.iter_mut().for_each(|v| *v = 1.0);
     figures::depth_path(
@@ -523,7 +558,7 @@ fn non_finite_values_are_skipped() {
     let t = hours(24);
     let mut generated = wavy(24, 200.0, 50.0, 4.0);
     generated[5] = f64::NAN;
-    figures::power_breakdown(d, &t, &generated, &[f64::NAN; 24], &[0.1; 24]).unwrap();
+    figures::power_breakdown(d, &trace("", &t, &generated, &[f64::NAN; 24], &[0.1; 24])).unwrap();
     let mut p = wavy(24, 4e-4, 1e-4, 4.0);
     p[3] = f64::NEG_INFINITY;
     let mut speed = wavy(24, 1.0, 0.2, 4.0);
@@ -553,7 +588,7 @@ fn mismatched_lengths_are_an_error() {
     let bad = Series::new("bad", vec![0.0, 1.0], vec![1.0]);
     assert!(mismatch(figures::sensitivity(d, 4e-4, &[bad])));
     let t = hours(4);
-    let r = figures::power_breakdown(d, &t, &[1.0; 4], &[1.0; 3], &[1.0; 4]);
+    let r = figures::power_breakdown(d, &trace("Case I", &t, &[1.0; 4], &[1.0; 3], &[1.0; 4]));
     assert!(
         matches!(r, Err(FigureError::LengthMismatch { ref what, expected: 4, got: 3, .. }) if what == "hold_pump_kw")
     );

@@ -110,6 +110,7 @@ fn reproduce_writes_every_table_and_figure() {
 
     let figures = [
         ("sensitivity", "change of the design variable"),
+        ("resource", "mean profile"),
         ("power_to_weight_hourly", "current speed"),
         ("depth_path", "depth (m)"),
         ("convergence", "inner solves"),

@@ -452,10 +452,10 @@ impl DepthPath {
         }
         // The path of the panel above under this one, so where the paths part it shows beside.
         let pixels_per_step = self.pixels_per_step(plot.dim_in_pixel().0);
-        if let Some(above) = index.checked_sub(1).and_then(|i| self.panels.get(i)) {
-            if self.panels.get(index).is_some_and(|p| p.differs.is_some()) {
-                self.draw_path(&mut chart, &above.line, REFERENCE, pixels_per_step)?;
-            }
+        if let Some(above) = index.checked_sub(1).and_then(|i| self.panels.get(i))
+            && self.panels.get(index).is_some_and(|p| p.differs.is_some())
+        {
+            self.draw_path(&mut chart, &above.line, REFERENCE, pixels_per_step)?;
         }
         if let Some(panel) = self.panels.get(index) {
             self.draw_path(&mut chart, &panel.line, PATH, pixels_per_step)?;
@@ -585,4 +585,65 @@ fn run_outline(columns: &[Option<(i32, i32)>], run: Range<usize>) -> Vec<(i32, i
         outline.push((c, bottom + 1));
     }
     outline
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn path(label: &str, depths: &[f64]) -> Series {
+        Series::new(label, (0..depths.len()).map(|k| k as f64).collect(), depths.to_vec())
+    }
+
+    #[test]
+    fn identical_paths_share_a_panel_and_a_label() {
+        let a = [50.0, 60.0, f64::NAN];
+        let paths = [
+            path("Case I", &a),
+            path("Case II", &[50.0, 70.0, 60.0]),
+            path("Case III", &a),
+            path("Case IV", &[50.0, 70.0, 60.0]),
+        ];
+        let groups = distinct_paths(&paths);
+        assert_eq!(groups, vec![vec![0, 2], vec![1, 3]]);
+        assert_eq!(group_label(&paths, &groups[0]), "Cases I and III");
+        let three = [path("Case I", &a), path("Case II", &a), path("Case III", &a)];
+        assert_eq!(group_label(&three, &[0, 1, 2]), "Cases I, II and III");
+        let mixed = [path("base", &a), path("Case II", &a)];
+        assert_eq!(group_label(&mixed, &[0, 1]), "base and Case II");
+        assert_eq!(group_label(&mixed, &[1]), "Case II");
+    }
+
+    #[test]
+    fn differing_steps_count_a_depth_in_one_path_only() {
+        let a = path("a", &[50.0, 60.0, f64::NAN, 70.0, f64::NAN]);
+        let b = path("b", &[50.0, 65.0, 60.0, 70.0, f64::NAN]);
+        let d = differing_steps(&a, &b).unwrap();
+        assert_eq!(d.times_h, vec![1.0, 2.0]);
+        assert_eq!(d.of, 4, "the step without a depth in either is not counted");
+        assert_eq!(differing_steps(&a, &path("c", &[50.0])), None);
+    }
+
+    #[test]
+    fn the_envelope_spans_every_depth_a_column_reaches() {
+        // Ten steps in 2 pixel columns: column 0 goes from row 10 to row 30, column 1 holds 20.
+        let depths = [10.0, 30.0, 10.0, 30.0, 20.0, 20.0, 20.0, 20.0, 20.0, 20.0];
+        let line = Line {
+            label: "p".into(),
+            segments: vec![steps_of(
+                &path("p", &depths).x.iter().copied().zip(depths).collect::<Vec<_>>(),
+            )],
+        };
+        let columns = envelope(&line, |&(t, z)| ((t / 5.0) as i32, z as i32), 2);
+        assert_eq!(columns, vec![Some((10, 30)), Some((20, 20))]);
+        assert_eq!(
+            envelope_runs(&[None, Some((1, 2)), Some((1, 1)), None, Some((3, 3))]),
+            vec![1..3, 4..5]
+        );
+        let outline = run_outline(&columns, 0..2);
+        assert_eq!(
+            outline,
+            vec![(0, 10), (1, 10), (1, 20), (2, 20), (2, 21), (1, 21), (1, 31), (0, 31)]
+        );
+    }
 }

@@ -70,10 +70,9 @@ pub fn resource(dir: &Path, field: &CurrentField, band_m: (f64, f64)) -> Result<
     let z = if top == 0.0 { 0.0..z.end } else { z };
     check_range(FIG, "depth", &z)?;
     let note = format!(
-        "Over {} steps {} ({} of record), each bin's speeds sorted over time.",
-        steps,
-        per_step(median_step_h(&field.times_h)).replacen("per", "of", 1),
+        "Each depth bin's speeds over the {steps} steps of the record ({}, a step {}).",
         record_length(field),
+        per_step(median_step_h(&field.times_h)),
     );
     render(dir, &Resource { profile, band, speed, z, note })
 }
@@ -177,16 +176,7 @@ impl Figure for Resource {
             .x_label_area_size(64)
             .y_label_area_size(96)
             .build_cartesian_2d(self.speed.clone(), self.z.end..self.z.start)?;
-        let (fx, fz) = (tick_formatter(&self.speed, 10), tick_formatter(&self.z, 10));
-        let mut mesh = chart.configure_mesh();
-        house_mesh(&mut mesh);
-        mesh.x_desc("current speed (m/s)")
-            .y_desc("depth (m)")
-            .x_labels(10)
-            .y_labels(10)
-            .x_label_formatter(&fx)
-            .y_label_formatter(&fz)
-            .draw()?;
+        // The band first, under the grid.
         if let Some((top, bottom)) = self.band {
             let (s0, s1) = (self.speed.start, self.speed.end);
             chart.draw_series(std::iter::once(Rectangle::new(
@@ -202,6 +192,16 @@ impl Figure for Resource {
                 ))?;
             }
         }
+        let (fx, fz) = (tick_formatter(&self.speed, 10), tick_formatter(&self.z, 10));
+        let mut mesh = chart.configure_mesh();
+        house_mesh(&mut mesh);
+        mesh.x_desc("current speed (m/s)")
+            .y_desc("depth (m)")
+            .x_labels(10)
+            .y_labels(10)
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fz)
+            .draw()?;
         for run in self.runs() {
             for ((lo, hi), t) in [((0, 4), OUTER), ((1, 3), INNER)] {
                 let mut outline: Vec<(f64, f64)> =

@@ -17,9 +17,10 @@ files\"). The numbers are the exact planner's (docs/model.md §8); P/m_t is in k
 | `history.csv` | one row per history point of every run: inner solves, wall time, best exact P/m_t |
 | `sensitivity.csv` | the ±10% sweep of each variable, with the change of P/m_t against the base |
 | `sensitivity.png`, `.svg` | that sweep, one panel per variable |
-| `power_to_weight_hourly.png`, `.svg` | hourly P/m_t of Case I and what each later case changes |
-| `depth_path.png`, `.svg` | the three cases' depth paths over the current speed |
+| `resource.png`, `.svg` | the current speed's 5–95% percentiles and mean at each depth, the operating band |
+| `power_to_weight_hourly.png`, `.svg` | P/m_t per step of Case I, its speed, and what each later case changes |
+| `depth_path.png`, `.svg` | the cases' depth paths over the current speed, identical ones in one panel |
 | `convergence.png`, `.svg` | each method's gap to the best exact P/m_t against inner solves and wall time |
-| `power_breakdown.png`, `.svg` | generated power and pumping, hour by hour, for Case III |
+| `power_breakdown.png`, `.svg` | generated power against Pg and pumping, step by step, for the last case |
 | `certify.png`, `.svg` | the branch and bound: bound and incumbent against boxes, the leaf boxes in (d, nu) |
 ";
