@@ -16,10 +16,10 @@ use crate::codesign::methods::MethodRun;
 use crate::codesign::{DesignVar, SensitivityPoint};
 use crate::commands::Inputs;
 use crate::error::Error;
-use crate::figures::{self, BoundStep, ConvergenceRun, FigureError, LeafRect, Series};
+use crate::figures::{self, BoundStep, ConvergenceRun, FigureError, LeafRect, PowerTrace, Series};
 use crate::model::{Constants, Design};
 use crate::plan::{PlanError, PlannerKind, step_powers};
-use crate::report::{OptimizeReport, PlanReport, SensitivityReport};
+use crate::report::{OptimizeReport, PlanReport, SensitivityReport, design_human};
 
 /// A figure's failure as the command reports it: a failed write names its file, anything else
 /// is a failure of the drawing.
@@ -38,18 +38,26 @@ pub fn plan(dir: &Path, inputs: &Inputs, report: &PlanReport<'_>) -> Result<(), 
     let constants = &inputs.scenario.constants;
     let band = (constants.min_depth_m, constants.max_depth_m);
     let times: Vec<f64> = report.path.points().map(|p| p.time_h).collect();
-    let label = format!("{} planner", report.planner);
+    let label = format!("{} ({} planner)", design_human(&report.design), report.planner);
     let depths = report.path.points().map(|p| p.depth_m).collect();
     let paths = [Series::new(&label, times.clone(), depths)];
     figures::depth_path(dir, &inputs.field, band, &paths).map_err(figure_error)?;
-    figures::power_breakdown(
-        dir,
-        &times,
-        &report.path.points().map(|p| p.p_oct_kw).collect::<Vec<_>>(),
-        &report.path.points().map(|p| p.p_hd_kw).collect::<Vec<_>>(),
-        &report.path.points().map(|p| p.p_cd_kw).collect::<Vec<_>>(),
-    )
-    .map_err(figure_error)
+    let name = design_human(&report.design);
+    let (generated, hold, change): (Vec<f64>, Vec<f64>, Vec<f64>) = (
+        report.path.points().map(|p| p.p_oct_kw).collect(),
+        report.path.points().map(|p| p.p_hd_kw).collect(),
+        report.path.points().map(|p| p.p_cd_kw).collect(),
+    );
+    let trace = PowerTrace {
+        label: &name,
+        generator_rating_kw: report.design.generator_rating_kw(),
+        time_h: &times,
+        generated_kw: &generated,
+        hold_pump_kw: &hold,
+        change_pump_kw: &change,
+    };
+    figures::power_breakdown(dir, &trace).map_err(figure_error)?;
+    figures::resource(dir, &inputs.field, band).map_err(figure_error)
 }
 
 /// `optimize --figures`: the runs' convergence, and the paths of the base and the best design,
@@ -83,14 +91,16 @@ pub fn optimize(
     ];
     figures::depth_path(dir, field, (constants.min_depth_m, constants.max_depth_m), &paths)
         .map_err(figure_error)?;
-    figures::power_breakdown(
-        dir,
-        &field.times_h,
-        &found.generated_kw,
-        &found.hold_pump_kw,
-        &found.change_pump_kw,
-    )
-    .map_err(figure_error)
+    let name = format!("the best design ({})", best.label());
+    let trace = PowerTrace {
+        label: &name,
+        generator_rating_kw: best.best.design.generator_rating_kw(),
+        time_h: &field.times_h,
+        generated_kw: &found.generated_kw,
+        hold_pump_kw: &found.hold_pump_kw,
+        change_pump_kw: &found.change_pump_kw,
+    };
+    figures::power_breakdown(dir, &trace).map_err(figure_error)
 }
 
 /// `sensitivity --figures`: P/m_t against the change of each variable.
