@@ -7,7 +7,8 @@ use std::path::Path;
 
 use octcd::currents::CurrentField;
 use octcd::figures::{
-    self, BoundStep, ConvergenceRun, FigureError, GAP_FLOOR_PERCENT, HourlyCase, LeafRect, Series,
+    self, BoundStep, CertifyBest, CertifySearch, ConvergenceRun, FigureError, GAP_FLOOR_PERCENT,
+    HourlyCase, LeafRect, Series,
 };
 use resvg::tiny_skia::Pixmap;
 
@@ -98,32 +99,60 @@ fn wavy(n: usize, mean: f64, amplitude: f64, period: f64) -> Vec<f64> {
 }
 
 #[test]
-fn sensitivity_draws_relative_change_in_one_panel_per_variable() {
+fn sensitivity_draws_a_tornado_on_one_axis_sorted_by_size() {
     let dir = tempfile::tempdir().unwrap();
-    figures::sensitivity(dir.path(), BASE_KW_PER_KG, &sensitivity_series()).unwrap();
+    figures::sensitivity(dir.path(), "the base design", BASE_KW_PER_KG, &sensitivity_series())
+        .unwrap();
+    let svg = assert_figure(
+        dir.path(),
+        "sensitivity",
+        &[
+            "Sensitivity of the power-to-weight ratio around the base design",
+            "change of P/m_t from the base design (%)",
+            "rotor diameter d (±10%)",
+            "generator rating Pg (±10%)",
+            "tank volume nu (±10%)",
+            "variable at -10% (upper bar)",
+            "variable at +10% (lower bar)",
+            "Centre: the base design, P/m_t = 4.2700×10⁻⁴ kW/kg. Each variable is changed alone, \
+             the others held; the value at each bar's end is the change of P/m_t.",
+            // 3.8/4.27 - 1 = -11.0%, 4.7/4.27 - 1 = +10.1%: relative to the centre.
+            "-11.0%",
+            "+10.1%",
+            // The small ones keep their values at the bar ends.
+            "+0.0468%",
+            "-0.0468%",
+            "+0.703%",
+            "-0.703%",
+        ],
+    );
+    // Sorted by size: rows are drawn from the bottom up, so the largest change (the rotor's)
+    // is the last row title drawn, on top.
+    let at = |t: &str| svg.find(&format!(">\n{t}\n</text>")).unwrap();
+    assert!(at("generator rating Pg (±10%)") < at("tank volume nu (±10%)"));
+    assert!(at("tank volume nu (±10%)") < at("rotor diameter d (±10%)"));
+}
+
+#[test]
+fn sensitivity_names_its_centre() {
+    let dir = tempfile::tempdir().unwrap();
+    figures::sensitivity(dir.path(), "the given design", BASE_KW_PER_KG, &sensitivity_series())
+        .unwrap();
     assert_figure(
         dir.path(),
         "sensitivity",
         &[
-            "Sensitivity of the power-to-weight ratio to each design variable",
-            "change of the design variable from the base design (%)",
-            "change of P/m_t from the base design (%)",
-            "rotor diameter d",
-            "generator rating Pg",
-            "tank volume nu",
-            "Base design: P/m_t = 4.2700×10⁻⁴ kW/kg. Each panel has its own y scale.",
-            // 3.8/4.27 - 1 = -11.0%, 4.7/4.27 - 1 = +10.1%: relative to the base, not absolute.
-            "-11.0% to +10.1%",
-            "-0.0468% to +0.0468%",
+            "Sensitivity of the power-to-weight ratio around the given design",
+            "change of P/m_t from the given design (%)",
         ],
     );
 }
 
 #[test]
-fn sensitivity_needs_a_usable_base_value() {
+fn sensitivity_needs_a_usable_centre_value() {
     let dir = tempfile::tempdir().unwrap();
     for base in [0.0, f64::NAN, f64::INFINITY] {
-        let r = figures::sensitivity(dir.path(), base, &sensitivity_series());
+        let r = figures::sensitivity(dir.path(), "the base design", base, &sensitivity_series());
         assert!(matches!(r, Err(FigureError::Invalid { .. })), "base {base}: {r:?}");
     }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
@@ -289,7 +318,7 @@ fn convergence_runs() -> Vec<ConvergenceRun> {
             "L-BFGS + polish (qp)",
             vec![1, 5, 30],
             vec![0.1, 1.0, 12.0],
-            vec![4.27e-4, 4.95e-4, 5.1499e-4],
+            vec![4.27e-4, 4.95e-4, 5.149999e-4],
         ),
     ]
 }
@@ -315,9 +344,13 @@ fn convergence_draws_gaps_against_solves_and_wall_time() {
             "Nelder-Mead + polish (soft)",
             "L-BFGS + polish (soft)",
             "L-BFGS + polish (qp)",
-            // The GA's gap ends at exactly 0: drawn at the floor, which the note says.
+            // The GA's gap ends at exactly 0: on the row "exact", which the note says.
             "Gap = (best − P/m_t) / best, best = 5.1500×10⁻⁴ kW/kg, the best exact P/m_t any \
-             run found; gaps below 0.0001% (the tables' resolution) are drawn at 0.0001%.",
+             run found; gaps below 0.0001% (the tables' resolution) are drawn at 0.0001%, a gap \
+             of 0 on the row \u{201c}exact\u{201d}.",
+            "exact",
+            // L-BFGS (qp) ends 0.00002% below the best: at the floor, hollow, explained.
+            "hollow end: gap below 0.0001%, drawn at it",
         ],
     );
 }
@@ -381,7 +414,7 @@ fn certify_history() -> Vec<BoundStep> {
 }
 
 fn leaf(d: (f64, f64), nu: (f64, f64), open: bool) -> LeafRect {
-    LeafRect { rotor_diameter_m: d, tank_volume_m3: nu, open }
+    LeafRect { rotor_diameter_m: d, generator_rating_kw: (70.0, 770.0), tank_volume_m3: nu, open }
 }
 
 fn certify_leaves() -> Vec<LeafRect> {
@@ -394,30 +427,51 @@ fn certify_leaves() -> Vec<LeafRect> {
     ]
 }
 
+fn best_design() -> CertifyBest {
+    CertifyBest {
+        rotor_diameter_m: 22.0,
+        generator_rating_kw: 495.3,
+        tank_volume_m3: 18.2,
+        power_to_weight_kw_per_kg: 5.145e-4,
+    }
+}
+
+fn search(history: Vec<BoundStep>, leaves: Vec<LeafRect>) -> CertifySearch {
+    CertifySearch { history, leaves, best: Some(best_design()), tolerance: 1e-3 }
+}
+
 #[test]
-fn certify_draws_the_bound_history_and_the_leaves() {
+fn certify_draws_the_gap_to_the_tolerance_and_the_leaves_with_zooms() {
     let dir = tempfile::tempdir().unwrap();
-    figures::certify(dir.path(), &certify_history(), &certify_leaves()).unwrap();
-    assert_figure(
+    figures::certify(dir.path(), &search(certify_history(), certify_leaves())).unwrap();
+    let svg = assert_figure(
         dir.path(),
         "certify",
         &[
-            "Branch and bound: the certified bound and the final boxes",
-            "certified upper bound",
-            "incumbent (best exact P/m_t)",
+            "Branch and bound: the gap to the tolerance and the final boxes",
+            "relative gap (bound − incumbent) / incumbent",
+            "tolerance 0.100%",
             "dropped leaf boxes (3)",
             "open leaf boxes (2)",
-            "bound and incumbent",
+            "best design",
+            "gap",
             "final gap 0.0972%",
             "leaf boxes",
             "boxes bounded (log scale)",
-            "P/m_t (10⁻⁴ kW/kg)",
+            "(bound − incumbent) / incumbent (%, log scale)",
             "rotor diameter d (m)",
             "tank volume nu (m³)",
+            "generator rating Pg (kW)",
+            "near the best design, on (d, nu)",
+            "near the best design, on (d, Pg)",
             "After 2000 boxes: no design beats 5.1500×10⁻⁴ kW/kg; the best found is \
              5.1450×10⁻⁴ kW/kg.",
+            "Best design: d = 22.000 m, Pg = 495.3 kW, nu = 18.200 m³ (P/m_t = 5.1450×10⁻⁴ \
+             kW/kg).",
         ],
     );
+    // Two zoom panels.
+    assert_eq!(svg.matches(">\nzoom\n</text>").count(), 2);
 }
 
 #[test]
@@ -426,16 +480,27 @@ fn certify_skips_an_infinite_root_bound_and_sorts_the_history() {
     let mut history = certify_history();
     history[0].upper_bound_kw_per_kg = f64::INFINITY;
     history.reverse();
-    figures::certify(dir.path(), &history, &[]).unwrap();
-    assert_figure(
-        dir.path(),
-        "certify",
-        &["final gap 0.0972%", "no leaves", "open leaf boxes (0)"],
-    );
+    let no_leaves = CertifySearch { best: None, ..search(history, vec![]) };
+    figures::certify(dir.path(), &no_leaves).unwrap();
+    let svg = assert_figure(dir.path(), "certify", &["final gap 0.0972%", "no leaves"]);
+    assert!(!svg.contains("open leaf boxes"), "no zero count in the legend");
+    assert!(!svg.contains("dropped leaf boxes"), "no zero count in the legend");
     // Leaves alone, one of zero height (a search over d only), draw too.
-    let flat = [leaf((20.0, 22.0), (31.2, 31.2), true), leaf((f64::NAN, 1.0), (1.0, 2.0), false)];
-    figures::certify(dir.path(), &[], &flat).unwrap();
-    assert_figure(dir.path(), "certify", &["no finite history", "open leaf boxes (1)"]);
+    let flat =
+        vec![leaf((20.0, 22.0), (31.2, 31.2), true), leaf((f64::NAN, 1.0), (1.0, 2.0), false)];
+    figures::certify(dir.path(), &search(vec![], flat)).unwrap();
+    let svg = assert_figure(dir.path(), "certify", &["no finite history", "open leaf boxes (1)"]);
+    assert!(!svg.contains("dropped leaf boxes"), "the NaN leaf is left out, so none is dropped");
+}
+
+#[test]
+fn certify_needs_a_positive_tolerance() {
+    let dir = tempfile::tempdir().unwrap();
+    for tolerance in [0.0, -1e-3, f64::NAN] {
+        let bad = CertifySearch { tolerance, ..search(certify_history(), certify_leaves()) };
+        let r = figures::certify(dir.path(), &bad);
+        assert!(matches!(r, Err(FigureError::Invalid { .. })), "tolerance {tolerance}: {r:?}");
+    }
 }
 
 #[test]
@@ -444,8 +509,9 @@ fn empty_input_is_an_error_for_every_figure() {
     let d = dir.path();
     let empty = Series::new("nothing", vec![], vec![]);
     let is_empty = |r: Result<(), FigureError>| matches!(r, Err(FigureError::Empty { .. }));
-    assert!(is_empty(figures::sensitivity(d, BASE_KW_PER_KG, &[])));
-    assert!(is_empty(figures::sensitivity(d, BASE_KW_PER_KG, std::slice::from_ref(&empty))));
+    let base = "the base design";
+    assert!(is_empty(figures::sensitivity(d, base, BASE_KW_PER_KG, &[])));
+    assert!(is_empty(figures::sensitivity(d, base, BASE_KW_PER_KG, std::slice::from_ref(&empty))));
     assert!(is_empty(figures::power_to_weight_hourly(d, &[], &[])));
     assert!(is_empty(figures::power_to_weight_hourly(d, &[], &[hourly_case("I", vec![], vec![])])));
     let all_nan = hourly_case("I", vec![f64::NAN; 3], vec![1.0; 3]);
@@ -459,14 +525,14 @@ fn empty_input_is_an_error_for_every_figure() {
     assert!(is_empty(figures::depth_path(d, &no_steps, (50.0, 150.0), &[])));
     let no_bins = small_field(5, 0);
     assert!(is_empty(figures::depth_path(d, &no_bins, (50.0, 150.0), &[])));
-    assert!(is_empty(figures::certify(d, &[], &[])));
+    assert!(is_empty(figures::certify(d, &search(vec![], vec![]))));
     let nan_step = BoundStep {
         boxes: 1,
         upper_bound_kw_per_kg: f64::NAN,
         best_power_to_weight_kw_per_kg: 4e-4,
     };
     let zero_boxes = BoundStep { boxes: 0, ..certify_history()[1] };
-    assert!(is_empty(figures::certify(d, &[nan_step, zero_boxes], &[])));
+    assert!(is_empty(figures::certify(d, &search(vec![nan_step, zero_boxes], vec![]))));
     assert_eq!(std::fs::read_dir(d).unwrap().count(), 0, "a failed figure writes nothing");
 }
 
@@ -477,9 +543,9 @@ fn constant_series_still_draw() {
     let flat_y = Series::new("flat", vec![-10.0, 0.0, 10.0], vec![4e-4; 3]);
     let one_x = Series::new("one x", vec![0.0, 0.0, 0.0], vec![3e-4, 4e-4, 5e-4]);
     let single = Series::new("single point", vec![0.0], vec![4e-4]);
-    figures::sensitivity(d, 4e-4, std::slice::from_ref(&flat_y)).unwrap();
-    figures::sensitivity(d, 4e-4, &[one_x]).unwrap();
-    figures::sensitivity(d, 4e-4, &[single]).unwrap();
+    figures::sensitivity(d, "the base design", 4e-4, std::slice::from_ref(&flat_y)).unwrap();
+    figures::sensitivity(d, "the base design", 4e-4, &[one_x]).unwrap();
+    figures::sensitivity(d, "the base design", 4e-4, &[single]).unwrap();
     let t = hours(24);
     let flat = hourly_case("Case I", vec![4e-4; 24], vec![1.0; 24]);
     figures::power_to_weight_hourly(d, &t, &[flat.clone(), flat]).unwrap();
@@ -498,7 +564,8 @@ fn constant_series_still_draw() {
     figures::depth_path(d, &one_cell, (50.0, 150.0), &[]).unwrap();
     let one_step =
         [BoundStep { boxes: 1, upper_bound_kw_per_kg: 5e-4, best_power_to_weight_kw_per_kg: 5e-4 }];
-    figures::certify(d, &one_step, &[leaf((22.0, 22.0), (18.0, 18.0), false)]).unwrap();
+    let point = vec![leaf((22.0, 22.0), (18.0, 18.0), false)];
+    figures::certify(d, &search(one_step.to_vec(), point)).unwrap();
     assert_figure(d, "depth_path", &["depth (m)"]);
     assert_figure(d, "certify", &["final gap 0%"]);
 }
@@ -512,7 +579,7 @@ fn non_finite_values_are_skipped() {
         vec![-10.0, -5.0, 0.0, f64::NAN, 10.0],
         vec![4e-4, f64::NAN, 4.2e-4, 4.3e-4, f64::INFINITY],
     );
-    figures::sensitivity(d, 4.2e-4, &[holes]).unwrap();
+    figures::sensitivity(d, "the base design", 4.2e-4, &[holes]).unwrap();
     let solves = run(
         "GA",
         vec![1, 5, 10, 100],
@@ -541,7 +608,10 @@ fn non_finite_values_are_skipped() {
     assert_no_temporaries(d);
 
     let all_nan = Series::new("nan", vec![f64::NAN; 3], vec![f64::NAN; 3]);
-    assert!(matches!(figures::sensitivity(d, 4e-4, &[all_nan]), Err(FigureError::Empty { .. })));
+    assert!(matches!(
+        figures::sensitivity(d, "the base design", 4e-4, &[all_nan]),
+        Err(FigureError::Empty { .. })
+    ));
 }
 
 #[test]
@@ -551,7 +621,7 @@ fn mismatched_lengths_are_an_error() {
     let mismatch =
         |r: Result<(), FigureError>| matches!(r, Err(FigureError::LengthMismatch { .. }));
     let bad = Series::new("bad", vec![0.0, 1.0], vec![1.0]);
-    assert!(mismatch(figures::sensitivity(d, 4e-4, &[bad])));
+    assert!(mismatch(figures::sensitivity(d, "the base design", 4e-4, &[bad])));
     let t = hours(4);
     let r = figures::power_breakdown(d, &t, &[1.0; 4], &[1.0; 3], &[1.0; 4]);
     assert!(
@@ -584,11 +654,12 @@ fn mismatched_lengths_are_an_error() {
 fn values_too_far_apart_are_a_range_error() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let wide = Series::new("wide", vec![-1e308, 1e308], vec![4e-4, 4e-4]);
-    let r = figures::sensitivity(d, 4e-4, &[wide]);
+    // Changes of P/m_t of -1e308% and +1e308%: finite, but not their span.
+    let wide = Series::new("wide", vec![-10.0, 10.0], vec![-4e302, 4e302]);
+    let r = figures::sensitivity(d, "the base design", 4e-4, &[wide]);
     assert!(matches!(r, Err(FigureError::Range { .. })), "{r:?}");
     let wide = [leaf((-1e308, 1e308), (1.0, 2.0), false)];
-    let r = figures::certify(d, &[], &wide);
+    let r = figures::certify(d, &search(vec![], wide.to_vec()));
     assert!(matches!(r, Err(FigureError::Range { .. })), "{r:?}");
     assert_eq!(std::fs::read_dir(d).unwrap().count(), 0);
 }
@@ -597,9 +668,11 @@ fn values_too_far_apart_are_a_range_error() {
 fn figures_overwrite_and_create_the_folder() {
     let dir = tempfile::tempdir().unwrap();
     let nested = dir.path().join("results").join("figures");
-    figures::sensitivity(&nested, BASE_KW_PER_KG, &sensitivity_series()).unwrap();
-    figures::sensitivity(&nested, BASE_KW_PER_KG, &sensitivity_series()[..1]).unwrap();
-    let svg = assert_figure(&nested, "sensitivity", &["rotor diameter d"]);
+    figures::sensitivity(&nested, "the base design", BASE_KW_PER_KG, &sensitivity_series())
+        .unwrap();
+    figures::sensitivity(&nested, "the base design", BASE_KW_PER_KG, &sensitivity_series()[..1])
+        .unwrap();
+    let svg = assert_figure(&nested, "sensitivity", &["rotor diameter d (±10%)"]);
     assert!(!svg.contains("tank volume nu"), "the second call replaced the first figure");
 }
 

@@ -29,12 +29,12 @@
 //!
 //! | function | file stem | question |
 //! |---|---|---|
-//! | [`sensitivity`] | `sensitivity` | how much does P/m_t change with each design variable? |
+//! | [`sensitivity`] | `sensitivity` | how much does P/m_t change with each design variable, and which one dominates? |
 //! | [`power_to_weight_hourly`] | `power_to_weight_hourly` | where in time does each co-design step gain or lose? |
 //! | [`depth_path`] | `depth_path` | where does each case fly, in which water? |
 //! | [`convergence`] | `convergence` | how fast, in solves and in seconds, does each optimizer get close to the best? |
 //! | [`power_breakdown`] | `power_breakdown` | what does pumping cost against generation? |
-//! | [`certify`] | `certify` | how did branch and bound close the gap, and where are the boxes it could not drop? |
+//! | [`certify`] | `certify` | how did branch and bound close the gap to its tolerance, and how did it cut the box around the best design? |
 //!
 //! ```no_run
 //! use octcd::figures::{self, Series};
@@ -45,7 +45,7 @@
 //!     y: vec![3.6e-4, 4.35e-4, 5.06e-4],
 //! };
 //! // P/m_t of the base design, kW/kg: the sweep is drawn relative to it, in percent.
-//! figures::sensitivity(dir, 4.3454e-4, &[rotor]).unwrap(); // sensitivity.png and .svg
+//! figures::sensitivity(dir, "the base design", 4.3454e-4, &[rotor]).unwrap(); // sensitivity.png, .svg
 //! ```
 
 use std::path::PathBuf;
@@ -66,7 +66,7 @@ mod sensitivity;
 mod style;
 
 pub use breakdown::power_breakdown;
-pub use certify::{BoundStep, LeafRect, certify};
+pub use certify::{BoundStep, CertifyBest, CertifySearch, LeafRect, certify};
 pub use convergence::{ConvergenceRun, GAP_FLOOR_PERCENT, convergence};
 pub use depth_path::depth_path;
 pub use hourly::{HourlyCase, power_to_weight_hourly};

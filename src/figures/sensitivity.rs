@@ -1,5 +1,6 @@
-//! Figure 5 of the paper: the relative change of P/m_t against the change of each design
-//! variable, one panel per variable, each on its own scale.
+//! The sensitivity of P/m_t to each design variable (the paper's Figure 5 as a tornado chart):
+//! the relative change of P/m_t at the two ends of each variable's sweep, all on one axis,
+//! sorted by size.
 
 use std::ops::Range;
 use std::path::Path;
@@ -7,78 +8,138 @@ use std::path::Path;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::data::{Line, check_range, clean_all, extent_of};
+use super::data::{Extent, Line, check_range, clean_all};
 use super::render::{Area, DrawResult, Figure, Raster, render};
 use super::style::{
-    AXIS_TITLE_PX, GRID, X_LABELS, Y_LABELS, colour, draw_line, format_kw_per_kg, house_mesh,
-    marker, marker_element, notes, panel_label, reference_line, text_style, tick_formatter, titled,
+    AXIS_TITLE_PX, LegendEntry, NOTE_PX, Swatch, TEXT, X_LABELS, colour, format_kw_per_kg,
+    house_mesh, legend_strip, lighter, notes, reference_line, text_style, tick_formatter, titled,
 };
 use super::{FigureError, LINE_FIGURE_SIZE_PX, Series};
 
-/// The y axis title of every panel's relative change.
-const Y_TITLE: &str = "change of P/m_t from the base design (%)";
-/// The shared x axis title.
-const X_TITLE: &str = "change of the design variable from the base design (%)";
-
-/// Figure 5 of the paper: how P/m_t changes with each design variable, as the relative change
-/// `100 (y / base - 1)` in percent, one panel per series (labelled with its label and the
-/// range of the change), each panel on its own y scale so that a variable with a 0.3% effect
-/// is as readable as one with 16%.
+/// How P/m_t changes with each design variable around a centre design, as a tornado chart: for
+/// each series, the relative change `100 (y / centre - 1)` in percent at the lowest and at the
+/// highest change of the variable it holds, as two horizontal bars from 0 (the upper half of
+/// the row for the lowest, the lower half for the highest), all on one shared axis so that a
+/// variable with a 16% effect dwarfs one with 0.04% at a glance, and each bar's value written
+/// at its end so that the small ones stay readable. Rows are sorted by their largest change,
+/// the largest on top; each row is labelled with the series' label and its sweep's range.
 ///
-/// `base_power_to_weight_kw_per_kg`: P/m_t of the base design in kW/kg (the value every
-/// series has at 0%), stated in a note under the title; it must be finite and non-zero
-/// ([`FigureError::Invalid`] otherwise). `series`: one per design variable (d, Pg, nu),
-/// `x` = change of the variable from the base design in percent, `y` = P/m_t in kW/kg. Each
-/// is drawn as a line with markers at the samples. Writes `sensitivity.png` and
-/// `sensitivity.svg` in `dir`.
+/// `centre_label`: what the sweeps are centred on, as a noun phrase ("the base design", "the
+/// given design"), used in the title and axis title. `centre_power_to_weight_kw_per_kg`: its
+/// P/m_t in kW/kg (the value every series has at 0%), stated in a note; it must be finite and
+/// non-zero ([`FigureError::Invalid`] otherwise). `series`: one per design variable, `x` =
+/// change of the variable from the centre in percent, `y` = P/m_t in kW/kg; points with a
+/// non-finite value are left out, a series with none is left out. A series whose every `x` is
+/// the same draws one bar over its whole row. Writes `sensitivity.png` and `sensitivity.svg`
+/// in `dir`.
 pub fn sensitivity(
     dir: &Path,
-    base_power_to_weight_kw_per_kg: f64,
+    centre_label: &str,
+    centre_power_to_weight_kw_per_kg: f64,
     series: &[Series],
 ) -> Result<(), FigureError> {
     const FIG: &str = "sensitivity";
-    let base = base_power_to_weight_kw_per_kg;
-    if !(base.is_finite() && base != 0.0) {
+    let centre = centre_power_to_weight_kw_per_kg;
+    if !(centre.is_finite() && centre != 0.0) {
         return Err(FigureError::Invalid {
             figure: FIG,
-            message: format!("the base design's P/m_t must be finite and non-zero, not {base}"),
+            message: format!("the centre design's P/m_t must be finite and non-zero, not {centre}"),
         });
     }
-    // The relative change, percent: y' = 100 (y / base - 1), as one map of y.
+    // The relative change, percent: y' = 100 (y / centre - 1), as one map of y.
     let relative: Vec<Series> = series
         .iter()
-        .map(|s| Series { y: s.y.iter().map(|y| 100.0 * (y / base - 1.0)).collect(), ..s.clone() })
+        .map(|s| Series {
+            y: s.y.iter().map(|y| 100.0 * (y / centre - 1.0)).collect(),
+            ..s.clone()
+        })
         .collect();
-    let lines = clean_all(FIG, &relative, 1.0)?;
-    let lines: Vec<Line> = lines.into_iter().filter(|l| !l.is_empty()).collect();
-    let x = extent_of(&lines, |p| p.0).padded(0.04).ok_or(FigureError::Empty { figure: FIG })?;
-    check_range(FIG, "x", &x)?;
-    let mut panels = Vec::with_capacity(lines.len());
-    for (i, line) in lines.into_iter().enumerate() {
-        let mut e = extent_of(std::slice::from_ref(&line), |p| p.1);
-        e.include(0.0); // the base value, so each panel shows where 0% is
-        let y = e.padded(0.1).ok_or(FigureError::Empty { figure: FIG })?;
-        check_range(FIG, "y", &y)?;
-        panels.push(Panel { index: i, line, y });
-    }
-    render(dir, &Sensitivity { base, panels, x })
+    let mut rows: Vec<Row> = clean_all(FIG, &relative, 1.0)?
+        .into_iter()
+        .enumerate()
+        .filter_map(|(index, line)| Row::of(index, &line))
+        .collect();
+    // The largest change on top (the chart's y grows upwards: the last row is drawn highest).
+    rows.sort_by(|a, b| a.size().total_cmp(&b.size()));
+    let mut e = Extent::of(rows.iter().flat_map(|r| [r.low.1, r.high.1]));
+    e.include(0.0);
+    let (lo, hi) = (e.lo.ok_or(FigureError::Empty { figure: FIG })?, e.hi.unwrap_or(0.0));
+    // Room at both ends for the value labels.
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let x = lo - LABEL_ROOM * span..hi + LABEL_ROOM * span;
+    check_range(FIG, "change of P/m_t", &x)?;
+    let same_ends =
+        rows.windows(2).all(|w| close(w[0].low.0, w[1].low.0) && close(w[0].high.0, w[1].high.0));
+    render(dir, &Sensitivity { centre_label: centre_label.to_string(), centre, rows, x, same_ends })
 }
 
-struct Panel {
-    /// Position among the drawn series (colour, marker).
+/// The fraction of the bars' span added at each end of the axis for the value labels.
+const LABEL_ROOM: f64 = 0.2;
+
+/// One variable's row: its two ends (change of the variable, change of P/m_t), percent.
+#[derive(Debug, Clone, PartialEq)]
+struct Row {
+    /// Position among the series (colour).
     index: usize,
-    line: Line,
-    y: Range<f64>,
+    label: String,
+    /// The point at the lowest change of the variable.
+    low: (f64, f64),
+    /// The point at the highest change of the variable.
+    high: (f64, f64),
 }
 
-impl Panel {
-    /// "-16.3% to +16.4%": the range of the change over the sweep.
-    fn detail(&self) -> String {
-        let e = extent_of(std::slice::from_ref(&self.line), |p| p.1);
-        match (e.lo, e.hi) {
-            (Some(lo), Some(hi)) => format!("{} to {}", signed_percent(lo), signed_percent(hi)),
-            _ => String::new(),
-        }
+impl Row {
+    /// The row of `line`'s extreme points in x, if it has any point.
+    fn of(index: usize, line: &Line) -> Option<Row> {
+        let first = *line.points().next()?;
+        let (low, high) = line.points().fold((first, first), |(lo, hi), &p| {
+            (if p.0 < lo.0 { p } else { lo }, if p.0 > hi.0 { p } else { hi })
+        });
+        Some(Row { index, label: line.label.clone(), low, high })
+    }
+
+    /// The largest change of P/m_t of the two ends, in magnitude.
+    fn size(&self) -> f64 {
+        self.low.1.abs().max(self.high.1.abs())
+    }
+
+    /// Whether the sweep has a single change of the variable (one bar, not two).
+    fn single(&self) -> bool {
+        self.low.0 == self.high.0
+    }
+
+    /// "rotor diameter d (±10%)", "tank volume nu (-5% to +10%)".
+    fn title(&self) -> String {
+        let (lo, hi) = (self.low.0, self.high.0);
+        let span = if self.single() {
+            signed_percent_short(lo)
+        } else if hi > 0.0 && close(lo, -hi) {
+            format!("±{}", unsigned_percent(hi))
+        } else {
+            format!("{} to {}", signed_percent_short(lo), signed_percent_short(hi))
+        };
+        format!("{} ({span})", self.label)
+    }
+}
+
+/// Whether two changes of a variable are the same sweep end (10 and 10.000000000000002).
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
+}
+
+/// `10%`, `2.5%`: a sweep's end without noise.
+fn unsigned_percent(v: f64) -> String {
+    format!("{}%", super::style::tick_label(&v.abs()))
+}
+
+/// `+10%`, `-2.5%`, `0%`.
+fn signed_percent_short(v: f64) -> String {
+    if v > 0.0 {
+        format!("+{}", unsigned_percent(v))
+    } else if v < 0.0 {
+        format!("-{}", unsigned_percent(v))
+    } else {
+        "0%".to_string()
     }
 }
 
@@ -93,9 +154,18 @@ fn signed_percent(v: f64) -> String {
 }
 
 struct Sensitivity {
-    base: f64,
-    panels: Vec<Panel>,
+    centre_label: String,
+    centre: f64,
+    /// Smallest change first (drawn lowest).
+    rows: Vec<Row>,
     x: Range<f64>,
+    /// Whether every row's sweep has the same two ends (the legend names them then).
+    same_ends: bool,
+}
+
+/// The shade of the bar of a variable's lowest change (the highest is the full colour).
+fn low_shade(c: RGBColor) -> RGBColor {
+    lighter(c, 0.55)
 }
 
 impl Figure for Sensitivity {
@@ -106,73 +176,109 @@ impl Figure for Sensitivity {
     }
 
     fn draw(&self, root: &Area<'_>) -> DrawResult<Vec<Raster>> {
-        let body =
-            titled(root, "Sensitivity of the power-to-weight ratio to each design variable")?;
+        let body = titled(
+            root,
+            &format!("Sensitivity of the power-to-weight ratio around {}", self.centre_label),
+        )?;
+        let ends = match (self.same_ends, self.rows.first()) {
+            (true, Some(r)) if !r.single() => {
+                (signed_percent_short(r.low.0), signed_percent_short(r.high.0))
+            }
+            _ => ("its lowest change".to_string(), "its highest change".to_string()),
+        };
+        let grey = RGBColor(120, 120, 120);
+        let entries = vec![
+            LegendEntry {
+                label: format!("variable at {} (upper bar)", ends.0),
+                swatch: Swatch::Fill { fill: low_shade(grey), edge: grey },
+            },
+            LegendEntry {
+                label: format!("variable at {} (lower bar)", ends.1),
+                swatch: Swatch::Fill { fill: grey, edge: grey },
+            },
+        ];
+        let body = legend_strip(&body, &entries)?;
         let body = notes(
             &body,
             &[format!(
-                "Base design: P/m_t = {}. Each panel has its own y scale.",
-                format_kw_per_kg(self.base)
+                "Centre: {}, P/m_t = {}. Each variable is changed alone, the others held; the \
+                 value at each bar's end is the change of P/m_t.",
+                self.centre_label,
+                format_kw_per_kg(self.centre)
             )],
         )?;
-        let x_title_h = AXIS_TITLE_PX as i32 + 16;
-        let (_, h) = body.dim_in_pixel();
-        let (plots, x_title) = body.split_vertically(h as i32 - x_title_h);
-        let n = self.panels.len().max(1);
-        let (w, _) = plots.dim_in_pixel();
-        // The first panel also holds the y axis title.
-        let y_title_w = 40;
-        let (y_title, row) = plots.split_horizontally(y_title_w);
-        let areas = row.split_evenly((1, n));
-        for (panel, area) in self.panels.iter().zip(&areas) {
-            self.draw_panel(area, panel)?;
-        }
-        let style = text_style(AXIS_TITLE_PX);
-        let (_, plots_h) = y_title.dim_in_pixel();
-        y_title.draw(&Text::new(
-            Y_TITLE,
-            (y_title_w / 2, plots_h as i32 / 2),
-            style
-                .clone()
-                .transform(FontTransform::Rotate270)
-                .pos(Pos::new(HPos::Center, VPos::Center)),
-        ))?;
-        x_title.draw(&Text::new(
-            X_TITLE,
-            (y_title_w + (w as i32 - y_title_w) / 2, x_title_h / 2),
-            style.pos(Pos::new(HPos::Center, VPos::Center)),
-        ))?;
+        self.draw_tornado(&body)?;
         Ok(Vec::new())
     }
 }
 
 impl Sensitivity {
-    fn draw_panel(&self, area: &Area<'_>, panel: &Panel) -> DrawResult<()> {
-        let y_area = 72;
-        let area = panel_label(area, y_area + 10, &panel.line.label, &panel.detail())?;
-        let mut chart = ChartBuilder::on(&area)
-            .margin_left(10)
-            .margin_right(24)
-            .margin_bottom(4)
-            .margin_top(4)
-            .x_label_area_size(36)
-            .y_label_area_size(y_area)
-            .build_cartesian_2d(self.x.clone(), panel.y.clone())?;
-        let (fx, fy) = (tick_formatter(&self.x, X_LABELS / 2), tick_formatter(&panel.y, Y_LABELS));
+    fn draw_tornado(&self, area: &Area<'_>) -> DrawResult<()> {
+        let n = self.rows.len();
+        let titles: Vec<String> = self.rows.iter().map(Row::title).collect();
+        let y = 0.0..n.max(1) as f64;
+        let mut chart = ChartBuilder::on(area)
+            .margin_left(16)
+            .margin_right(40)
+            .margin_bottom(10)
+            .margin_top(8)
+            .x_label_area_size(64)
+            .y_label_area_size(300)
+            .build_cartesian_2d(self.x.clone(), y)?;
+        let fx = tick_formatter(&self.x, X_LABELS);
         let mut mesh = chart.configure_mesh();
         house_mesh(&mut mesh);
-        mesh.x_labels(X_LABELS / 2).x_label_formatter(&fx).y_label_formatter(&fy).draw()?;
-        if self.x.start < 0.0 && self.x.end > 0.0 {
-            reference_line(&mut chart, (0.0, panel.y.start), (0.0, panel.y.end))?;
+        mesh.disable_y_mesh()
+            .y_labels(0)
+            .x_desc(format!("change of P/m_t from {} (%)", self.centre_label))
+            .x_label_formatter(&fx)
+            .draw()?;
+        // The rows' titles, right-aligned left of the axis, in pixels of `area`.
+        let (bx, by) = area.get_base_pixel();
+        let title_style = text_style(AXIS_TITLE_PX).pos(Pos::new(HPos::Right, VPos::Center));
+        for (i, title) in titles.iter().enumerate() {
+            let (px, py) = chart.backend_coord(&(self.x.start, i as f64 + 0.5));
+            area.draw(&Text::new(title.clone(), (px - bx - 14, py - by), title_style.clone()))?;
         }
-        chart.draw_series(LineSeries::new(
-            [(self.x.start, 0.0), (self.x.end, 0.0)],
-            GRID.mix(1.0).stroke_width(2),
-        ))?;
-        let c = colour(panel.index);
-        draw_line(&mut chart, &panel.line, c.stroke_width(3))?;
-        let m = marker(panel.index);
-        chart.draw_series(panel.line.points().map(|&p| marker_element!(p, m, c)))?;
+        // Half a row per end, a gap between rows.
+        const GAP: f64 = 0.12;
+        let label_style = |anchor: HPos| {
+            (super::font::FONT, NOTE_PX + 1)
+                .into_font()
+                .color(&TEXT)
+                .pos(Pos::new(anchor, VPos::Center))
+        };
+        let nudge = 0.006 * (self.x.end - self.x.start);
+        for (i, row) in self.rows.iter().enumerate() {
+            let c = colour(row.index);
+            let base = i as f64;
+            let bars: Vec<((f64, f64), (f64, f64), RGBColor)> = if row.single() {
+                vec![((base + GAP, base + 1.0 - GAP), row.high, c)]
+            } else {
+                vec![
+                    ((base + 0.5, base + 1.0 - GAP), row.low, low_shade(c)),
+                    ((base + GAP, base + 0.5), row.high, c),
+                ]
+            };
+            for ((y0, y1), (_, v), fill) in bars {
+                chart.draw_series(std::iter::once(Rectangle::new(
+                    [(0.0, y0), (v, y1)],
+                    fill.filled(),
+                )))?;
+                chart.draw_series(std::iter::once(Rectangle::new(
+                    [(0.0, y0), (v, y1)],
+                    c.stroke_width(1),
+                )))?;
+                let (at, anchor) =
+                    if v >= 0.0 { (v + nudge, HPos::Left) } else { (v - nudge, HPos::Right) };
+                chart.draw_series(std::iter::once(Text::new(
+                    signed_percent(v),
+                    (at, 0.5 * (y0 + y1)),
+                    label_style(anchor),
+                )))?;
+            }
+        }
+        reference_line(&mut chart, (0.0, 0.0), (0.0, n.max(1) as f64))?;
         Ok(())
     }
 }
@@ -180,6 +286,7 @@ impl Sensitivity {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::figures::data::finite_segments;
 
     #[test]
     fn signed_percent_keeps_three_digits() {
@@ -187,5 +294,26 @@ mod tests {
         assert_eq!(signed_percent(-0.2512), "-0.251%");
         assert_eq!(signed_percent(0.0), "0%");
         assert_eq!(signed_percent(-3.0), "-3.00%");
+        assert_eq!(signed_percent_short(-10.000000000000002), "-10%");
+    }
+
+    fn line(label: &str, x: &[f64], y: &[f64]) -> Line {
+        Line { label: label.into(), segments: finite_segments(x, y, 1.0) }
+    }
+
+    #[test]
+    fn a_row_holds_the_sweeps_ends_and_its_largest_change() {
+        let row = Row::of(0, &line("d", &[0.0, -10.0, 10.0, 5.0], &[0.0, -16.3, 16.4, 8.0]))
+            .expect("points");
+        assert_eq!((row.low, row.high), ((-10.0, -16.3), (10.0, 16.4)));
+        assert_eq!(row.size(), 16.4);
+        assert_eq!(row.title(), "d (±10%)");
+        let noisy = Row::of(0, &line("d", &[-10.000000000000002, 10.0], &[-1.0, 1.0])).unwrap();
+        assert_eq!(noisy.title(), "d (±10%)");
+        let lopsided = Row::of(1, &line("nu", &[-5.0, 10.0], &[0.2, -0.4])).unwrap();
+        assert_eq!(lopsided.title(), "nu (-5% to +10%)");
+        let single = Row::of(2, &line("one", &[0.0], &[0.0])).unwrap();
+        assert!(single.single());
+        assert!(Row::of(3, &line("none", &[f64::NAN], &[1.0])).is_none());
     }
 }

@@ -128,10 +128,12 @@ pub(super) enum Marker {
     Triangle,
     Square,
     Diamond,
+    /// A triangle pointing down.
+    InvertedTriangle,
 }
 
-pub(super) const MARKERS: [Marker; 4] =
-    [Marker::Circle, Marker::Triangle, Marker::Square, Marker::Diamond];
+pub(super) const MARKERS: [Marker; 5] =
+    [Marker::Circle, Marker::Triangle, Marker::Square, Marker::Diamond, Marker::InvertedTriangle];
 
 pub(super) fn marker(i: usize) -> Marker {
     MARKERS[i % MARKERS.len()]
@@ -154,6 +156,7 @@ pub(super) fn marker_outline(marker: Marker) -> Vec<(i32, i32)> {
         Marker::Triangle => polar(3, r + 1.5, -std::f64::consts::FRAC_PI_2),
         Marker::Square => polar(4, r, std::f64::consts::FRAC_PI_4),
         Marker::Diamond => polar(4, r + 1.0, 0.0),
+        Marker::InvertedTriangle => polar(3, r + 1.5, std::f64::consts::FRAC_PI_2),
     }
 }
 
@@ -170,6 +173,32 @@ macro_rules! marker_element {
 }
 pub(super) use marker_element;
 
+/// A marker's outline closed on itself, for drawing it as a path.
+pub(super) fn closed_outline(marker: Marker) -> Vec<(i32, i32)> {
+    let mut outline = marker_outline(marker);
+    if let Some(&first) = outline.first() {
+        outline.push(first);
+    }
+    outline
+}
+
+/// A hollow marker at `at`: white inside, a 2 px outline in the colour (a value drawn at a
+/// clamp rather than where it is, for instance).
+macro_rules! hollow_marker_element {
+    ($at:expr, $marker:expr, $colour:expr) => {
+        plotters::element::EmptyElement::at($at)
+            + plotters::element::Polygon::new(
+                $crate::figures::style::marker_outline($marker),
+                plotters::style::WHITE.filled(),
+            )
+            + plotters::element::PathElement::new(
+                $crate::figures::style::closed_outline($marker),
+                $colour.stroke_width(2),
+            )
+    };
+}
+pub(super) use hollow_marker_element;
+
 /// How a legend entry's sample is drawn.
 #[derive(Debug, Clone, Copy)]
 pub(super) enum Swatch {
@@ -181,6 +210,8 @@ pub(super) enum Swatch {
     DashedHalo,
     /// A filled box with an outline (areas, rectangles).
     Fill { fill: RGBColor, edge: RGBColor },
+    /// A marker alone, filled or hollow.
+    Marker { colour: RGBColor, marker: Marker, hollow: bool },
 }
 
 pub(super) struct LegendEntry {
@@ -205,17 +236,6 @@ impl LegendEntry {
 
 const SWATCH_W: i32 = 44;
 const LEGEND_ROW_H: i32 = 28;
-
-/// Entries of lines drawn 3 px wide in the palette's colours and markers, by index, skipping
-/// lines with nothing to draw.
-pub(super) fn marked_entries(lines: &[Line]) -> Vec<LegendEntry> {
-    lines
-        .iter()
-        .enumerate()
-        .filter(|(_, l)| !l.is_empty())
-        .map(|(i, l)| LegendEntry::line(l.label.clone(), colour(i), 3, Some(marker(i))))
-        .collect()
-}
 
 /// One row of the legend: (entry index, x offset in pixels) and the row's width.
 #[derive(Default)]
@@ -296,6 +316,14 @@ fn draw_swatch(area: &Area<'_>, swatch: Swatch, (x, y): (i32, i32)) -> DrawResul
             area.draw(&Rectangle::new(corners, fill.filled()))?;
             area.draw(&Rectangle::new(corners, edge.stroke_width(2)))?;
         }
+        Swatch::Marker { colour, marker, hollow } => {
+            let at = (x + SWATCH_W / 2, y);
+            if hollow {
+                area.draw(&hollow_marker_element!(at, marker, colour))?;
+            } else {
+                area.draw(&marker_element!(at, marker, colour))?;
+            }
+        }
     }
     Ok(())
 }
@@ -361,7 +389,7 @@ pub(super) fn log_axis(range: &Range<f64>) -> WithKeyPoints<LogCoord<f64>> {
 }
 
 /// The labelled and the unlabelled ticks of [`log_axis`], each ascending.
-fn log_ticks(range: &Range<f64>) -> (Vec<f64>, Vec<f64>) {
+pub(super) fn log_ticks(range: &Range<f64>) -> (Vec<f64>, Vec<f64>) {
     let (lo, hi) = (range.start.min(range.end), range.start.max(range.end));
     let (mut bold, mut light) = (Vec::new(), Vec::new());
     if !(lo > 0.0 && hi.is_finite()) {

@@ -7,7 +7,9 @@ use crate::cells::{Cells, SpeedGrid};
 use crate::codesign::certify::Certificate;
 use crate::codesign::{DesignVar, SensitivityPoint};
 use crate::currents::CurrentField;
-use crate::figures::{self, BoundStep, ConvergenceRun, HourlyCase, LeafRect, Series};
+use crate::figures::{
+    self, BoundStep, CertifyBest, CertifySearch, ConvergenceRun, HourlyCase, LeafRect, Series,
+};
 use crate::model::{Constants, Design};
 use crate::plan::{PlanError, PlannerKind, step_powers};
 
@@ -25,7 +27,8 @@ pub(super) fn write_figures(
     // Case I is the base design, the point every sweep passes through at 0%.
     let base_kw_per_kg =
         results.cases.first().map_or(f64::NAN, |c| c.point.power_to_weight_kw_per_kg);
-    figures::sensitivity(dir, base_kw_per_kg, &sensitivity_series(&results.sensitivity))?;
+    let series = sensitivity_series(&results.sensitivity);
+    figures::sensitivity(dir, "the base design", base_kw_per_kg, &series)?;
 
     let mut hourly = Vec::new();
     let mut depths = Vec::new();
@@ -58,8 +61,7 @@ pub(super) fn write_figures(
     }
     // The search of the first certificate (Case III, the paper's three variables).
     if let Some(c) = results.certificates.first() {
-        let (history, leaves) = certificate_search(c);
-        figures::certify(dir, &history, &leaves)?;
+        certify_figure(dir, c)?;
     }
     Ok(())
 }
@@ -100,9 +102,16 @@ fn convergence_runs(results: &StudyResults) -> Vec<ConvergenceRun> {
         .collect()
 }
 
-/// The branch and bound's bound and incumbent by boxes, and its leaves in the (d, nu) plane
-/// the figure draws.
-fn certificate_search(c: &Certificate) -> (Vec<BoundStep>, Vec<LeafRect>) {
+/// Draws a certificate's search (`certify.png` and `.svg` in `dir`): its gap by boxes down to
+/// its tolerance, its leaves in (d, nu) and, near its best design, in (d, nu) and (d, Pg).
+/// `reproduce` draws the first case's; `certify --figures DIR` draws its own.
+pub fn certify_figure(dir: &Path, certificate: &Certificate) -> Result<(), figures::FigureError> {
+    figures::certify(dir, &certify_search(certificate))
+}
+
+/// The figure's input from a certificate: history, leaves (d, Pg and nu bounds), best design,
+/// tolerance.
+fn certify_search(c: &Certificate) -> CertifySearch {
     let history = c
         .history
         .iter()
@@ -117,11 +126,19 @@ fn certificate_search(c: &Certificate) -> (Vec<BoundStep>, Vec<LeafRect>) {
         .iter()
         .map(|l| LeafRect {
             rotor_diameter_m: (l.lower.rotor_diameter_m(), l.upper.rotor_diameter_m()),
+            generator_rating_kw: (l.lower.generator_rating_kw(), l.upper.generator_rating_kw()),
             tank_volume_m3: (l.lower.tank_volume_m3(), l.upper.tank_volume_m3()),
             open: l.open,
         })
         .collect();
-    (history, leaves)
+    let d = &c.best.design;
+    let best = Some(CertifyBest {
+        rotor_diameter_m: d.rotor_diameter_m(),
+        generator_rating_kw: d.generator_rating_kw(),
+        tank_volume_m3: d.tank_volume_m3(),
+        power_to_weight_kw_per_kg: c.best.power_to_weight_kw_per_kg,
+    });
+    CertifySearch { history, leaves, best, tolerance: c.tolerance }
 }
 
 /// The exact path of one design, step by step, for the figures.

@@ -30,6 +30,7 @@ use crate::relax::{RelaxError, RelaxSettings};
 use crate::soft::{SoftError, SoftSettings};
 
 pub use cases::{CASES, CaseCertificate, CaseDesign, CaseSpec};
+pub use figures::certify_figure;
 pub use output::write_outputs;
 pub use run::run_study;
 
