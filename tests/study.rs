@@ -109,7 +109,7 @@ fn reproduce_writes_every_table_and_figure() {
     }
 
     let figures = [
-        ("sensitivity", "change of the design variable"),
+        ("sensitivity", "change of P/m_t from the base design"),
         ("power_to_weight_hourly", "current speed"),
         ("depth_path", "depth (m)"),
         ("convergence", "inner solves"),

@@ -173,7 +173,7 @@ fn log_extent(lines: &[RunLine]) -> Option<Range<f64>> {
 /// Run `i`'s line: solid and 5 px wide for even `i`, dashed and 3 px wide for odd `i` (drawn
 /// on top, so that a run following another stays visible).
 fn line_look(i: usize) -> (u32, bool) {
-    if i % 2 == 0 { (5, false) } else { (3, true) }
+    if i.is_multiple_of(2) { (5, false) } else { (3, true) }
 }
 
 /// `points` (pixels) moved so that none overlaps another: points within `spacing` of a

@@ -252,15 +252,16 @@ impl Sensitivity {
         for (i, row) in self.rows.iter().enumerate() {
             let c = colour(row.index);
             let base = i as f64;
-            let bars: Vec<((f64, f64), (f64, f64), RGBColor)> = if row.single() {
-                vec![((base + GAP, base + 1.0 - GAP), row.high, c)]
+            // (bottom, top, change of P/m_t, fill) of each bar.
+            let bars: Vec<(f64, f64, f64, RGBColor)> = if row.single() {
+                vec![(base + GAP, base + 1.0 - GAP, row.high.1, c)]
             } else {
                 vec![
-                    ((base + 0.5, base + 1.0 - GAP), row.low, low_shade(c)),
-                    ((base + GAP, base + 0.5), row.high, c),
+                    (base + 0.5, base + 1.0 - GAP, row.low.1, low_shade(c)),
+                    (base + GAP, base + 0.5, row.high.1, c),
                 ]
             };
-            for ((y0, y1), (_, v), fill) in bars {
+            for (y0, y1, v, fill) in bars {
                 chart.draw_series(std::iter::once(Rectangle::new(
                     [(0.0, y0), (v, y1)],
                     fill.filled(),
