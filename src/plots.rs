@@ -16,7 +16,10 @@ use crate::codesign::methods::MethodRun;
 use crate::codesign::{DesignVar, SensitivityPoint};
 use crate::commands::Inputs;
 use crate::error::Error;
-use crate::figures::{self, BoundStep, ConvergenceRun, FigureError, LeafRect, PowerTrace, Series};
+use crate::figures::{
+    self, BoundStep, CertifyBest, CertifySearch, ConvergenceRun, FigureError, LeafRect, PowerTrace,
+    Series,
+};
 use crate::model::{Constants, Design};
 use crate::plan::{PlanError, PlannerKind, step_powers};
 use crate::report::{OptimizeReport, PlanReport, SensitivityReport, design_human};
@@ -103,20 +106,24 @@ pub fn optimize(
     figures::power_breakdown(dir, &trace).map_err(figure_error)
 }
 
-/// `sensitivity --figures`: P/m_t against the change of each variable.
+/// `sensitivity --figures`: the change of P/m_t with each variable, around the sweep's centre.
 pub fn sensitivity(dir: &Path, report: &SensitivityReport) -> Result<(), Error> {
-    let centre = report
+    let at_centre = report
         .points
         .iter()
         .find(|p| p.change_percent == 0.0)
         .map_or(f64::NAN, |p| p.point.power_to_weight_kw_per_kg);
-    figures::sensitivity(dir, centre, &sensitivity_series(&report.points)).map_err(figure_error)
+    let centre = match report.centre_is_base {
+        true => "the base design".to_string(),
+        false => format!("the design {}", design_human(&report.centre)),
+    };
+    let series = sensitivity_series(&report.points);
+    figures::sensitivity(dir, &centre, at_centre, &series).map_err(figure_error)
 }
 
-/// `certify --figures`: the bound and incumbent against boxes, and the leaves.
+/// `certify --figures`: the gap against boxes, and the leaves around the best design.
 pub fn certify(dir: &Path, certificate: &Certificate) -> Result<(), Error> {
-    let (history, leaves) = certificate_search(certificate);
-    figures::certify(dir, &history, &leaves).map_err(figure_error)
+    figures::certify(dir, &certify_search(certificate)).map_err(figure_error)
 }
 
 /// P/m_t against the change of each variable, one series per variable of the table.
@@ -152,9 +159,9 @@ pub(crate) fn convergence_runs<'r>(
         .collect()
 }
 
-/// The branch and bound's bound and incumbent by boxes, and its leaves in the (d, nu) plane
-/// the figure draws.
-pub(crate) fn certificate_search(c: &Certificate) -> (Vec<BoundStep>, Vec<LeafRect>) {
+/// The certificate figure's input: the history, the leaves (d, Pg and nu bounds), the best
+/// design and the tolerance.
+pub(crate) fn certify_search(c: &Certificate) -> CertifySearch {
     let history = c
         .history
         .iter()
@@ -169,23 +176,35 @@ pub(crate) fn certificate_search(c: &Certificate) -> (Vec<BoundStep>, Vec<LeafRe
         .iter()
         .map(|l| LeafRect {
             rotor_diameter_m: (l.lower.rotor_diameter_m(), l.upper.rotor_diameter_m()),
+            generator_rating_kw: (l.lower.generator_rating_kw(), l.upper.generator_rating_kw()),
             tank_volume_m3: (l.lower.tank_volume_m3(), l.upper.tank_volume_m3()),
             open: l.open,
         })
         .collect();
-    (history, leaves)
+    let d = &c.best.design;
+    let best = Some(CertifyBest {
+        rotor_diameter_m: d.rotor_diameter_m(),
+        generator_rating_kw: d.generator_rating_kw(),
+        tank_volume_m3: d.tank_volume_m3(),
+        power_to_weight_kw_per_kg: c.best.power_to_weight_kw_per_kg,
+    });
+    CertifySearch { history, leaves, best, tolerance: c.tolerance }
 }
 
 /// The exact path of one design, step by step, for the figures.
 pub(crate) struct DesignTrace {
     /// Depth of each step, m.
     pub depth_m: Vec<f64>,
+    /// Current speed at that depth, m/s.
+    pub speed_m_s: Vec<f64>,
     /// P_OCT, kW.
     pub generated_kw: Vec<f64>,
     /// P_HD, kW.
     pub hold_pump_kw: Vec<f64>,
     /// P_CD, kW.
     pub change_pump_kw: Vec<f64>,
+    /// Net power, kW.
+    pub net_kw: Vec<f64>,
 }
 
 impl DesignTrace {
@@ -201,9 +220,15 @@ impl DesignTrace {
         let powers: Vec<_> = step_powers(&cells, &path).collect();
         Ok(DesignTrace {
             depth_m: path.iter().map(|&j| grid.depths_m[j]).collect(),
+            speed_m_s: path
+                .iter()
+                .enumerate()
+                .map(|(k, &j)| grid.speed_m_s[cells.at(k, j)])
+                .collect(),
             generated_kw: powers.iter().map(|p| p.p_oct_kw).collect(),
             hold_pump_kw: powers.iter().map(|p| p.p_hd_kw).collect(),
             change_pump_kw: powers.iter().map(|p| p.p_cd_kw).collect(),
+            net_kw: powers.iter().map(|p| p.net_kw()).collect(),
         })
     }
 }

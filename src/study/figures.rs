@@ -1,16 +1,16 @@
-//! The figures' data: the sweep per variable, the current resource, each case's P/m_t per step
-//! and depth path, the methods' convergence, the last case's power breakdown and the
-//! certificate's search.
+//! The figures' data: the sweep per variable, each case's hourly P/m_t and depth path, the
+//! methods' convergence, the last case's power breakdown, the resource and the certificate's
+//! search. The conversions from results to figure inputs are [`crate::plots`]'s, which the
+//! single commands' `--figures` share.
 
 use std::path::Path;
 
-use crate::cells::{Cells, SpeedGrid};
-use crate::codesign::certify::Certificate;
-use crate::codesign::{DesignVar, SensitivityPoint};
+use crate::cells::SpeedGrid;
 use crate::currents::CurrentField;
-use crate::figures::{self, BoundStep, ConvergenceRun, HourlyCase, LeafRect, Series};
-use crate::model::{Constants, Design};
-use crate::plan::{PlanError, PlannerKind, step_powers};
+use crate::figures::{self, HourlyCase, Series};
+use crate::model::Constants;
+use crate::plan::PlannerKind;
+use crate::plots::{DesignTrace, certify_search, convergence_runs, sensitivity_series};
 
 use super::{CASES, StudyError, StudyResults};
 
@@ -26,13 +26,14 @@ pub(super) fn write_figures(
     // Case I is the base design, the point every sweep passes through at 0%.
     let base_kw_per_kg =
         results.cases.first().map_or(f64::NAN, |c| c.point.power_to_weight_kw_per_kg);
-    figures::sensitivity(dir, base_kw_per_kg, &sensitivity_series(&results.sensitivity))?;
+    let series = sensitivity_series(&results.sensitivity);
+    figures::sensitivity(dir, "the base design", base_kw_per_kg, &series)?;
 
     let mut hourly = Vec::new();
     let mut depths = Vec::new();
     let mut breakdown = None;
     for case in &results.cases {
-        let trace = CaseTrace::new(grid, constants, planner, &case.point.design)?;
+        let trace = DesignTrace::new(grid, constants, planner, &case.point.design)?;
         hourly.push(HourlyCase {
             label: case.name.to_string(),
             power_to_weight_kw_per_kg: trace
@@ -49,7 +50,10 @@ pub(super) fn write_figures(
     figures::resource(dir, field, band_m)?;
     figures::power_to_weight_hourly(dir, &field.times_h, &hourly)?;
     figures::depth_path(dir, field, band_m, &depths)?;
-    figures::convergence(dir, &convergence_runs(results))?;
+    // The compared methods on the first compared case (Case III, the paper's comparison).
+    let first = CASES.iter().find_map(|c| c.compared_vars());
+    let compared = results.all_variables.iter().filter(|r| first.as_ref() == Some(&r.vars));
+    figures::convergence(dir, &convergence_runs(compared))?;
     // The last case: the study's fullest co-design.
     if let Some((case, t)) = breakdown {
         figures::power_breakdown(
@@ -66,103 +70,7 @@ pub(super) fn write_figures(
     }
     // The search of the first certificate (Case III, the paper's three variables).
     if let Some(c) = results.certificates.first() {
-        let (history, leaves) = certificate_search(c);
-        figures::certify(dir, &history, &leaves)?;
+        figures::certify(dir, &certify_search(c))?;
     }
     Ok(())
-}
-
-/// P/m_t against the change of each variable, one series per variable of the table.
-fn sensitivity_series(sweep: &[SensitivityPoint]) -> Vec<Series> {
-    DesignVar::ALL
-        .iter()
-        .map(|&var| {
-            let points: Vec<&SensitivityPoint> = sweep.iter().filter(|p| p.var == var).collect();
-            Series::new(
-                var.label(),
-                points.iter().map(|p| p.change_percent).collect(),
-                points.iter().map(|p| p.point.power_to_weight_kw_per_kg).collect(),
-            )
-        })
-        .collect()
-}
-
-/// The compared methods' histories on the first compared case (Case III, the paper's
-/// comparison): best exact P/m_t against inner solves and wall time.
-fn convergence_runs(results: &StudyResults) -> Vec<ConvergenceRun> {
-    let first = CASES.iter().find_map(|c| c.compared_vars());
-    results
-        .all_variables
-        .iter()
-        .filter(|r| first.as_ref() == Some(&r.vars))
-        .map(|r| ConvergenceRun {
-            label: r.label(),
-            inner_solves: r.history.iter().map(|h| h.evaluations).collect(),
-            wall_s: r.history.iter().map(|h| h.wall_s).collect(),
-            best_power_to_weight_kw_per_kg: r
-                .history
-                .iter()
-                .map(|h| h.best_power_to_weight_kw_per_kg)
-                .collect(),
-        })
-        .collect()
-}
-
-/// The branch and bound's bound and incumbent by boxes, and its leaves in the (d, nu) plane
-/// the figure draws.
-fn certificate_search(c: &Certificate) -> (Vec<BoundStep>, Vec<LeafRect>) {
-    let history = c
-        .history
-        .iter()
-        .map(|h| BoundStep {
-            boxes: h.boxes,
-            upper_bound_kw_per_kg: h.upper_bound_kw_per_kg,
-            best_power_to_weight_kw_per_kg: h.best_power_to_weight_kw_per_kg,
-        })
-        .collect();
-    let leaves = c
-        .leaves
-        .iter()
-        .map(|l| LeafRect {
-            rotor_diameter_m: (l.lower.rotor_diameter_m(), l.upper.rotor_diameter_m()),
-            tank_volume_m3: (l.lower.tank_volume_m3(), l.upper.tank_volume_m3()),
-            open: l.open,
-        })
-        .collect();
-    (history, leaves)
-}
-
-/// The exact path of one design, step by step, for the figures.
-struct CaseTrace {
-    depth_m: Vec<f64>,
-    speed_m_s: Vec<f64>,
-    generated_kw: Vec<f64>,
-    hold_pump_kw: Vec<f64>,
-    change_pump_kw: Vec<f64>,
-    net_kw: Vec<f64>,
-}
-
-impl CaseTrace {
-    fn new(
-        grid: &SpeedGrid,
-        constants: &Constants,
-        planner: PlannerKind,
-        design: &Design,
-    ) -> Result<CaseTrace, PlanError> {
-        let cells = Cells::new(grid, constants, design);
-        let path = planner.planner().plan(&cells)?;
-        let powers: Vec<_> = step_powers(&cells, &path).collect();
-        Ok(CaseTrace {
-            depth_m: path.iter().map(|&j| grid.depths_m[j]).collect(),
-            speed_m_s: path
-                .iter()
-                .enumerate()
-                .map(|(k, &j)| grid.speed_m_s[cells.at(k, j)])
-                .collect(),
-            generated_kw: powers.iter().map(|p| p.p_oct_kw).collect(),
-            hold_pump_kw: powers.iter().map(|p| p.p_hd_kw).collect(),
-            change_pump_kw: powers.iter().map(|p| p.p_cd_kw).collect(),
-            net_kw: powers.iter().map(|p| p.net_kw()).collect(),
-        })
-    }
 }
