@@ -187,3 +187,50 @@ fn reproduce_takes_certificate_flags_and_skips_the_qp_run() {
         assert_eq!(stderr.lines().count(), 1, "{stderr}");
     }
 }
+
+/// The PNG and SVG of each stem, read from `dir`.
+fn assert_figures(dir: &std::path::Path, stems: &[&str]) {
+    for stem in stems {
+        let png = std::fs::read(dir.join(format!("{stem}.png")))
+            .unwrap_or_else(|e| panic!("{stem}: {e}"));
+        assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "{stem}.png is a PNG");
+        let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
+        assert!(svg.contains("<svg") && svg.trim_end().ends_with("</svg>"), "{stem}.svg");
+    }
+}
+
+/// Bug: `plan`, `optimize`, `sensitivity` and `certify` drew no figures: a user who ran one
+/// design wanted its depth path and power breakdown. `--figures DIR` draws each command's, as a
+/// whole set of its own or inside the `--out` set.
+#[test]
+fn each_command_draws_its_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = write(dir.path(), "small.csv", good_csv(48).as_bytes());
+    let data = data.to_str().unwrap();
+    let folder = |name: &str| dir.path().join(name);
+    let run = |args: &[&str]| {
+        let mut all = args.to_vec();
+        all.extend(["--currents", data, "--depths", "3", "--quiet"]);
+        stdout(&octcd(&all))
+    };
+    run(&["plan", "--figures", folder("plan").to_str().unwrap()]);
+    assert_figures(&folder("plan"), &["depth_path", "power_breakdown", "resource"]);
+    // The --figures folder may be the --out folder: one set with both.
+    let both = folder("optimize");
+    let both = both.to_str().unwrap();
+    run(&["optimize", "--method", "lbfgs", "--out", both, "--figures", both]);
+    assert_figures(&folder("optimize"), &["convergence", "depth_path", "power_breakdown"]);
+    assert!(
+        folder("optimize").join("runs.csv").is_file()
+            && folder("optimize").join("optimize.json").is_file()
+    );
+    run(&["sensitivity", "--points", "3", "--figures", folder("sens").to_str().unwrap()]);
+    assert_figures(&folder("sens"), &["sensitivity"]);
+    run(&["certify", "--max-boxes", "41", "--figures", folder("cert").to_str().unwrap()]);
+    assert_figures(&folder("cert"), &["certify"]);
+    // A file where the folder should be is refused before any work.
+    let file = write(dir.path(), "taken", b"mine");
+    let out = octcd(&["plan", "--currents", data, "--figures", file.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read(&file).unwrap(), b"mine", "the user's file is untouched");
+}
