@@ -22,7 +22,7 @@ use crate::figures::{
 };
 use crate::model::{Constants, Design};
 use crate::plan::{PlanError, PlannerKind, step_powers};
-use crate::report::{OptimizeReport, PlanReport, SensitivityReport, design_human};
+use crate::report::{OptimizeReport, PathPoint, PlanReport, SensitivityReport, design_human};
 
 /// A figure's failure as the command reports it: a failed write names its file, anything else
 /// is a failure of the drawing.
@@ -40,17 +40,16 @@ pub fn figure_error(e: FigureError) -> Error {
 pub fn plan(dir: &Path, inputs: &Inputs, report: &PlanReport<'_>) -> Result<(), Error> {
     let constants = &inputs.scenario.constants;
     let band = (constants.min_depth_m, constants.max_depth_m);
-    let times: Vec<f64> = report.path.points().map(|p| p.time_h).collect();
+    // The path's rows, made once (each is evaluated as it is made).
+    let points: Vec<_> = report.path.points().collect();
+    let column = |value: fn(&PathPoint<'_>) -> f64| points.iter().map(value).collect::<Vec<f64>>();
+    let times = column(|p| p.time_h);
     let label = format!("{} ({} planner)", design_human(&report.design), report.planner);
-    let depths = report.path.points().map(|p| p.depth_m).collect();
-    let paths = [Series::new(&label, times.clone(), depths)];
+    let paths = [Series::new(&label, times.clone(), column(|p| p.depth_m))];
     figures::depth_path(dir, &inputs.field, band, &paths).map_err(figure_error)?;
     let name = design_human(&report.design);
-    let (generated, hold, change): (Vec<f64>, Vec<f64>, Vec<f64>) = (
-        report.path.points().map(|p| p.p_oct_kw).collect(),
-        report.path.points().map(|p| p.p_hd_kw).collect(),
-        report.path.points().map(|p| p.p_cd_kw).collect(),
-    );
+    let (generated, hold, change) =
+        (column(|p| p.p_oct_kw), column(|p| p.p_hd_kw), column(|p| p.p_cd_kw));
     let trace = PowerTrace {
         label: &name,
         generator_rating_kw: report.design.generator_rating_kw(),
