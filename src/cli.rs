@@ -73,7 +73,8 @@ pub enum Command {
     Plan(PlanArgs),
     /// Co-design: search the design box for the best power-to-weight ratio.
     Optimize(OptimizeArgs),
-    /// Sweep each design variable over ±span of its base, the others at base (exact planner).
+    /// Sweep each design variable over ±span around --design (default: base), the others held
+    /// there (exact planner).
     Sensitivity(SensitivityArgs),
     /// Branch and bound: a certified upper bound on the best P/m_t in the design box.
     Certify(CertifyArgs),
@@ -494,7 +495,7 @@ pub struct SensitivityArgs {
     /// `--planner`, an exact one.
     #[command(flatten)]
     pub planner: ExactPlannerArg,
-    /// Half-width of each sweep as a fraction of the base value (0.1 = ±10%)
+    /// Half-width of each sweep as a fraction of the centre's value (0.1 = ±10%)
     #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     pub span: f64,
     /// Points per sweep, 2 to 10001
