@@ -317,109 +317,235 @@ pub fn generate_with(
     settings: &SynthSettings,
     p: &SiteParameters,
 ) -> Result<CurrentField, SynthError> {
-    let (steps, step_s) = settings.plan()?;
-    p.validate()?;
-    let dt_h = step_s as f64 / 3600.0;
-    let bin_depths_m: Vec<f64> =
-        (0..BIN_COUNT).map(|i| TOP_BIN_M + BIN_SPACING_M * i as f64).collect();
-    let span_m = bin_depths_m[BIN_COUNT - 1] - TOP_BIN_M;
-    // Vertical noise modes, normalised so the noise's standard deviation is at most
-    // noise_std_m_s at any depth (reached at the top and bottom bins).
-    let mode_norm = p.noise_mode_weights.iter().map(|w| w * w).sum::<f64>().sqrt();
-    let modes: Vec<Vec<f64>> = p
-        .noise_mode_weights
-        .iter()
-        .enumerate()
-        .map(|(m, w)| {
-            let kz = m as f64 * PI / span_m;
-            bin_depths_m.iter().map(|z| w / mode_norm * (kz * (z - TOP_BIN_M)).cos()).collect()
-        })
-        .collect();
-
-    // Stream 0, in the original generator's order: speed meander, depth meander, tidal phases,
-    // then noise step by step. Stream 1, what the original did not have: lateral meander,
-    // internal-tide phase, then heave and near-inertial noise step by step.
-    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-    let mut rng1 = ChaCha8Rng::seed_from_u64(settings.seed);
-    rng1.set_stream(1);
-    let speed_meander = Meander::new(&mut rng);
-    let depth_meander = Meander::new(&mut rng);
-    let tides: Vec<(f64, f64, f64)> = p
-        .tides
-        .iter()
-        .map(|&(period_h, amp)| (TAU / period_h, TAU * rng.random::<f64>(), amp))
-        .collect();
-    let mut noise: Vec<RedNoise> = p
-        .noise_mode_weights
-        .iter()
-        .map(|_| RedNoise::new(p.noise_correlation_h, dt_h, p.smooth_noise))
-        .collect();
-
-    let lateral_meander = Meander::new(&mut rng1);
-    let internal_tide_phase = TAU * rng1.random::<f64>();
-    let mut heave_noise = RedNoise::new(p.internal_wave_correlation_h, dt_h, true);
-    let mut inertial_re = RedNoise::new(p.inertial_coherence_h, dt_h, true);
-    let mut inertial_im = RedNoise::new(p.inertial_coherence_h, dt_h, true);
-    // Inertial period 12 h / sin(latitude): 27.3 h at 26.09°N.
-    let inertial_omega = TAU / (12.0 / p.latitude_deg.to_radians().sin());
-    // Near-inertial envelope at each bin: amplitude decay and phase change with depth.
-    let inertial_shape: Vec<(f64, f64)> = bin_depths_m
-        .iter()
-        .map(|z| {
-            let s = z - TOP_BIN_M;
-            ((-s / p.inertial_decay_m).exp(), TAU * s / p.inertial_wavelength_m)
-        })
-        .collect();
-
+    let mut regional = Regional::new(settings, p)?;
+    let steps = regional.steps;
     let mut time_labels = Vec::with_capacity(steps);
     let mut times_h = Vec::with_capacity(steps);
     let mut speed_m_s = Vec::with_capacity(steps * BIN_COUNT);
-    let mut mode_amps = vec![0.0; modes.len()];
+    let mut column = vec![0.0; BIN_COUNT];
     for k in 0..steps {
-        let t_h = k as f64 * dt_h;
-        for (a, process) in mode_amps.iter_mut().zip(noise.iter_mut()) {
-            *a = process.step(&mut rng);
-        }
-        let heave_m = p.internal_tide_heave_m
-            * (TAU * t_h / M2_PERIOD_H + internal_tide_phase).sin()
-            + p.internal_wave_heave_m * heave_noise.step(&mut rng1);
-        // Complex near-inertial amplitude a + ib, slowly varying; the rotation is per bin below.
-        let (a_re, a_im) = (inertial_re.step(&mut rng1), inertial_im.step(&mut rng1));
-        let inertial_scale = p.inertial_m_s / SQRT_2;
-        let lateral = (-(p.lateral_swing * lateral_meander.at(t_h)).powi(2)).exp();
-        let core_speed_m_s =
-            (p.core_speed_m_s + p.core_speed_swing_m_s * speed_meander.at(t_h)) * lateral;
-        let core_depth_m =
-            p.core_depth_m * (p.core_depth_log_swing * depth_meander.at(t_h)).exp() + heave_m;
-        let tide_m_s: f64 =
-            tides.iter().map(|(omega, phase, amp)| amp * (omega * t_h + phase).sin()).sum();
-        for (i, z) in bin_depths_m.iter().enumerate() {
-            let red_m_s: f64 = modes.iter().zip(&mode_amps).map(|(mode, a)| mode[i] * a).sum();
-            let along =
-                core_speed_m_s * shape(p, z - core_depth_m) + tide_m_s + p.noise_std_m_s * red_m_s;
-            // Without a cross-stream flow the along-stream speed meets the floor with its sign,
-            // as in the original generator, so the surface-jet records stay byte for byte.
-            let raw = if p.inertial_m_s == 0.0 {
-                along
-            } else {
-                let (amp, phase) = inertial_shape[i];
-                let theta = inertial_omega * t_h + phase;
-                let (s, c) = theta.sin_cos();
-                // (a + ib) e^{-iθ}, θ = f t + 2π (z - top) / L_I: clockwise in (along, cross),
-                // cross-stream positive to the left of the flow; phase rising with depth.
-                let u_along = inertial_scale * amp * (a_re * c + a_im * s);
-                let u_cross = inertial_scale * amp * (a_im * c - a_re * s);
-                (along + u_along).hypot(u_cross)
-            };
-            speed_m_s.push(soft_clamp(p, raw));
-        }
-        let unix_s = settings.start_unix_s + k as i64 * step_s;
-        let label = DateTime::from_timestamp(unix_s, 0).expect("range checked in plan");
-        time_labels.push(label.to_rfc3339_opts(SecondsFormat::Secs, true));
-        times_h.push(t_h);
+        let step = regional.step(k);
+        step.column(&Column::SITE, &mut column);
+        speed_m_s.extend_from_slice(&column);
+        time_labels.push(step.label);
+        times_h.push(step.t_h);
     }
     // dt_h is the first step of times_h exactly; the constructor checks the field like any
     // reader's (docs/model.md §4).
-    debug_assert_eq!(times_h.get(1).copied(), Some(dt_h));
-    Ok(CurrentField::new(time_labels, times_h, bin_depths_m, speed_m_s)?)
+    debug_assert_eq!(times_h.get(1).copied(), Some(regional.dt_h));
+    Ok(CurrentField::new(time_labels, times_h, regional.bin_depths_m, speed_m_s)?)
+}
+
+/// Where a water column stands relative to the site, in the terms of the formulas: the site
+/// itself is [`Column::SITE`], whose speeds are the single-column record's exactly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Column {
+    /// Cross-stream distance from the site, east positive, in jet half-widths: `x` in
+    /// `J(t) = (U + sigma_U m_u(t)) exp(-(lambda m_x(t - delay) - x)^2)`.
+    cross_stream: f64,
+    /// Factor on the median core depth `Z` (1 at the site).
+    core_depth_factor: f64,
+    /// Delay of the lateral meander (h): meanders travel downstream, so a column north of the
+    /// site sees the axis's excursions later (0 at the site).
+    meander_delay_h: f64,
+}
+
+impl Column {
+    /// The site of docs/model.md §10.
+    const SITE: Column = Column { cross_stream: 0.0, core_depth_factor: 1.0, meander_delay_h: 0.0 };
+}
+
+/// The processes every column shares (the regional tides, noise, heave, near-inertial
+/// current and meanders), advanced one step at a time. Drawn in the original generator's
+/// order, so a site column computed from them is the single-column record bit for bit.
+struct Regional<'p> {
+    p: &'p SiteParameters,
+    start_unix_s: i64,
+    steps: usize,
+    step_s: i64,
+    dt_h: f64,
+    bin_depths_m: Vec<f64>,
+    modes: Vec<Vec<f64>>,
+    rng: ChaCha8Rng,
+    rng1: ChaCha8Rng,
+    speed_meander: Meander,
+    depth_meander: Meander,
+    lateral_meander: Meander,
+    tides: Vec<(f64, f64, f64)>,
+    noise: Vec<RedNoise>,
+    internal_tide_phase: f64,
+    heave_noise: RedNoise,
+    inertial_re: RedNoise,
+    inertial_im: RedNoise,
+    inertial_omega: f64,
+    inertial_shape: Vec<(f64, f64)>,
+    mode_amps: Vec<f64>,
+}
+
+/// One step of the regional processes: what a column needs besides its [`Column`].
+struct Step<'r, 'p> {
+    regional: &'r Regional<'p>,
+    t_h: f64,
+    label: String,
+    heave_m: f64,
+    tide_m_s: f64,
+    /// Red noise at each bin, before its standard deviation (m/s per m/s).
+    red: Vec<f64>,
+    /// Near-inertial (along, cross) current at each bin (m/s); empty without one.
+    inertial: Vec<(f64, f64)>,
+}
+
+impl<'p> Regional<'p> {
+    fn new(settings: &SynthSettings, p: &'p SiteParameters) -> Result<Self, SynthError> {
+        let (steps, step_s) = settings.plan()?;
+        p.validate()?;
+        let dt_h = step_s as f64 / 3600.0;
+        let bin_depths_m: Vec<f64> =
+            (0..BIN_COUNT).map(|i| TOP_BIN_M + BIN_SPACING_M * i as f64).collect();
+        let span_m = bin_depths_m[BIN_COUNT - 1] - TOP_BIN_M;
+        // Vertical noise modes, normalised so the noise's standard deviation is at most
+        // noise_std_m_s at any depth (reached at the top and bottom bins).
+        let mode_norm = p.noise_mode_weights.iter().map(|w| w * w).sum::<f64>().sqrt();
+        let modes: Vec<Vec<f64>> = p
+            .noise_mode_weights
+            .iter()
+            .enumerate()
+            .map(|(m, w)| {
+                let kz = m as f64 * PI / span_m;
+                bin_depths_m.iter().map(|z| w / mode_norm * (kz * (z - TOP_BIN_M)).cos()).collect()
+            })
+            .collect();
+
+        // Stream 0, in the original generator's order: speed meander, depth meander, tidal
+        // phases, then noise step by step. Stream 1, what the original did not have: lateral
+        // meander, internal-tide phase, then heave and near-inertial noise step by step.
+        let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
+        let mut rng1 = ChaCha8Rng::seed_from_u64(settings.seed);
+        rng1.set_stream(1);
+        let speed_meander = Meander::new(&mut rng);
+        let depth_meander = Meander::new(&mut rng);
+        let tides: Vec<(f64, f64, f64)> = p
+            .tides
+            .iter()
+            .map(|&(period_h, amp)| (TAU / period_h, TAU * rng.random::<f64>(), amp))
+            .collect();
+        let noise: Vec<RedNoise> = p
+            .noise_mode_weights
+            .iter()
+            .map(|_| RedNoise::new(p.noise_correlation_h, dt_h, p.smooth_noise))
+            .collect();
+
+        let lateral_meander = Meander::new(&mut rng1);
+        let internal_tide_phase = TAU * rng1.random::<f64>();
+        let heave_noise = RedNoise::new(p.internal_wave_correlation_h, dt_h, true);
+        let inertial_re = RedNoise::new(p.inertial_coherence_h, dt_h, true);
+        let inertial_im = RedNoise::new(p.inertial_coherence_h, dt_h, true);
+        // Inertial period 12 h / sin(latitude): 27.3 h at 26.09°N.
+        let inertial_omega = TAU / (12.0 / p.latitude_deg.to_radians().sin());
+        // Near-inertial envelope at each bin: amplitude decay and phase change with depth.
+        let inertial_shape: Vec<(f64, f64)> = bin_depths_m
+            .iter()
+            .map(|z| {
+                let s = z - TOP_BIN_M;
+                ((-s / p.inertial_decay_m).exp(), TAU * s / p.inertial_wavelength_m)
+            })
+            .collect();
+        let mode_amps = vec![0.0; modes.len()];
+        Ok(Self {
+            p,
+            start_unix_s: settings.start_unix_s,
+            steps,
+            step_s,
+            dt_h,
+            bin_depths_m,
+            modes,
+            rng,
+            rng1,
+            speed_meander,
+            depth_meander,
+            lateral_meander,
+            tides,
+            noise,
+            internal_tide_phase,
+            heave_noise,
+            inertial_re,
+            inertial_im,
+            inertial_omega,
+            inertial_shape,
+            mode_amps,
+        })
+    }
+
+    /// Advances the processes to step `k` (called for k = 0, 1, ... in order: the red noise
+    /// draws one step at a time).
+    fn step(&mut self, k: usize) -> Step<'_, 'p> {
+        let p = self.p;
+        let t_h = k as f64 * self.dt_h;
+        for (a, process) in self.mode_amps.iter_mut().zip(self.noise.iter_mut()) {
+            *a = process.step(&mut self.rng);
+        }
+        let heave_m = p.internal_tide_heave_m
+            * (TAU * t_h / M2_PERIOD_H + self.internal_tide_phase).sin()
+            + p.internal_wave_heave_m * self.heave_noise.step(&mut self.rng1);
+        // Complex near-inertial amplitude a + ib, slowly varying; the rotation is per bin below.
+        let (a_re, a_im) =
+            (self.inertial_re.step(&mut self.rng1), self.inertial_im.step(&mut self.rng1));
+        let inertial_scale = p.inertial_m_s / SQRT_2;
+        let tide_m_s: f64 =
+            self.tides.iter().map(|(omega, phase, amp)| amp * (omega * t_h + phase).sin()).sum();
+        let red = (0..BIN_COUNT)
+            .map(|i| self.modes.iter().zip(&self.mode_amps).map(|(mode, a)| mode[i] * a).sum())
+            .collect();
+        let inertial = match p.inertial_m_s == 0.0 {
+            true => Vec::new(),
+            false => self
+                .inertial_shape
+                .iter()
+                .map(|&(amp, phase)| {
+                    let theta = self.inertial_omega * t_h + phase;
+                    let (s, c) = theta.sin_cos();
+                    // (a + ib) e^{-iθ}, θ = f t + 2π (z - top) / L_I: clockwise in (along,
+                    // cross), cross-stream positive to the left of the flow; phase rising with
+                    // depth.
+                    let u_along = inertial_scale * amp * (a_re * c + a_im * s);
+                    let u_cross = inertial_scale * amp * (a_im * c - a_re * s);
+                    (u_along, u_cross)
+                })
+                .collect(),
+        };
+        let unix_s = self.start_unix_s + k as i64 * self.step_s;
+        let label = DateTime::from_timestamp(unix_s, 0).expect("range checked in plan");
+        let label = label.to_rfc3339_opts(SecondsFormat::Secs, true);
+        Step { regional: self, t_h, label, heave_m, tide_m_s, red, inertial }
+    }
+}
+
+impl Step<'_, '_> {
+    /// The speeds (m/s) of `column` at this step, one per bin, into `out`.
+    fn column(&self, column: &Column, out: &mut [f64]) {
+        let r = self.regional;
+        let p = r.p;
+        let t_h = self.t_h;
+        let offset = p.lateral_swing * r.lateral_meander.at(t_h - column.meander_delay_h)
+            - column.cross_stream;
+        let lateral = (-offset.powi(2)).exp();
+        let core_speed_m_s =
+            (p.core_speed_m_s + p.core_speed_swing_m_s * r.speed_meander.at(t_h)) * lateral;
+        let core_depth_m = p.core_depth_m
+            * column.core_depth_factor
+            * (p.core_depth_log_swing * r.depth_meander.at(t_h)).exp()
+            + self.heave_m;
+        for (i, (z, v)) in r.bin_depths_m.iter().zip(out.iter_mut()).enumerate() {
+            let along = core_speed_m_s * shape(p, z - core_depth_m)
+                + self.tide_m_s
+                + p.noise_std_m_s * self.red[i];
+            // Without a cross-stream flow the along-stream speed meets the floor with its sign,
+            // as in the original generator, so the surface-jet records stay byte for byte.
+            let raw = match self.inertial.get(i) {
+                None => along,
+                Some(&(u_along, u_cross)) => (along + u_along).hypot(u_cross),
+            };
+            *v = soft_clamp(p, raw);
+        }
+    }
 }
