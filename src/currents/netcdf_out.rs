@@ -24,7 +24,9 @@
 use std::io;
 
 use chrono::{DateTime, Utc};
-use netcdf_writer::{NcAttrValue, NcFileBuilder, NcFormat, NcWriteOptions, VariableId};
+use netcdf_writer::{
+    DimensionId, NcAttrValue, NcFileBuilder, NcFormat, NcWriteOptions, VariableId,
+};
 
 use super::CurrentField;
 use crate::input::{echo, number};
@@ -91,6 +93,22 @@ pub enum NetcdfError {
         /// Longitude, degrees east.
         lon_deg: f64,
     },
+    /// A grid whose sizes disagree (a grid assembled by hand).
+    #[error("the grid has {got} {what}, expected {expected}")]
+    GridShape {
+        /// What was counted.
+        what: &'static str,
+        /// How many the other sizes imply.
+        expected: usize,
+        /// How many there are.
+        got: usize,
+    },
+    /// A grid axis that is empty, off the globe or not strictly increasing.
+    #[error("the grid's {what} axis is empty, out of range or not strictly increasing")]
+    GridAxis {
+        /// The axis.
+        what: &'static str,
+    },
     /// The field does not satisfy its own rules (a field assembled by hand).
     #[error("the field is not valid: {0}")]
     Field(#[from] super::FieldError),
@@ -154,20 +172,12 @@ impl CurrentField {
     /// a site off the globe; a field that fails [`CurrentField::validate`]).
     pub fn write_netcdf(&self, out: &mut dyn io::Write, about: &NetcdfAbout) -> io::Result<()> {
         let builder = self.netcdf_builder(about)?;
-        let format = classic_format(
+        let format = column_format(
             self.steps(),
             self.bin_depths_m.len(),
             text_bytes(about).saturating_add(HEADER_BYTES_BOUND),
         );
-        let options = match format {
-            NcFormat::Classic => NcWriteOptions::classic(),
-            NcFormat::Offset64 => NcWriteOptions::offset64(),
-            _ => NcWriteOptions::cdf5(),
-        };
-        builder.write(out, options).map(|_| ()).map_err(|e| match e {
-            netcdf_writer::Error::Io(e) => e,
-            other => NetcdfError::Encode(other.to_string()).into(),
-        })
+        encode(&builder, format, out)
     }
 
     /// The file's definition and data, ready to encode.
@@ -178,38 +188,19 @@ impl CurrentField {
         {
             return Err(NetcdfError::Site { lat_deg, lon_deg });
         }
-        let time = time_axis(self)?;
-        let encode = |e: netcdf_writer::Error| NetcdfError::Encode(e.to_string());
-        let text = |s: &str| NcAttrValue::Chars(s.to_string());
-        let mut b = NcFileBuilder::new();
+        let time = time_axis(&self.time_labels, &self.times_h, self.dt_h)?;
+        let feature_type = about.site.map(|_| "timeSeriesProfile");
+        let mut b = header(about, "Ocean current speed profiles", feature_type)?;
+        let (time_dim, depth_dim) = time_and_depth_dimensions(&mut b, &time, &self.bin_depths_m)?;
 
-        b.add_attribute("Conventions", text("CF-1.8")).map_err(encode)?;
-        b.add_attribute("title", text("Ocean current speed profiles")).map_err(encode)?;
-        for (name, value) in [("source", &about.source), ("history", &about.history)] {
-            if !value.is_empty() {
-                b.add_attribute(name, text(value)).map_err(encode)?;
-            }
-        }
-        if about.site.is_some() {
-            b.add_attribute("featureType", text("timeSeriesProfile")).map_err(encode)?;
-        }
-
-        let time_dim = b.add_dimension("time", self.steps() as u64).map_err(encode)?;
-        let depth_dim = b.add_dimension("depth", self.bin_depths_m.len() as u64).map_err(encode)?;
-
-        let attrs = |b: &mut NcFileBuilder, var: VariableId, list: &[(&str, &str)]| {
-            list.iter().try_for_each(|(name, value)| {
-                b.add_variable_attribute(var, *name, text(value)).map_err(encode)
-            })
-        };
         if let Some((lat_deg, lon_deg)) = about.site {
             for (name, standard_name, units, value) in [
                 ("lat", "latitude", "degrees_north", lat_deg),
                 ("lon", "longitude", "degrees_east", lon_deg),
             ] {
-                let var = b.add_variable::<f64>(name, &[]).map_err(encode)?;
+                let var = b.add_variable::<f64>(name, &[]).map_err(encoding)?;
                 let long_name = format!("{standard_name} of the site");
-                attrs(
+                text_attributes(
                     &mut b,
                     var,
                     &[
@@ -218,44 +209,14 @@ impl CurrentField {
                         ("units", units),
                     ],
                 )?;
-                b.write_variable(var, &[value]).map_err(encode)?;
+                b.write_variable(var, &[value]).map_err(encoding)?;
             }
         }
-
-        let var = b.add_variable::<f64>("time", &[time_dim]).map_err(encode)?;
-        attrs(
-            &mut b,
-            var,
-            &[
-                ("standard_name", "time"),
-                ("long_name", "time"),
-                ("units", &time.units),
-                ("calendar", "proleptic_gregorian"),
-                ("axis", "T"),
-            ],
-        )?;
-        if let Some(comment) = time.comment {
-            attrs(&mut b, var, &[("comment", comment)])?;
-        }
-        b.write_variable(var, &time.values).map_err(encode)?;
-
-        let var = b.add_variable::<f64>("depth", &[depth_dim]).map_err(encode)?;
-        attrs(
-            &mut b,
-            var,
-            &[
-                ("standard_name", "depth"),
-                ("long_name", "depth of the bin below the sea surface"),
-                ("units", "m"),
-                ("positive", "down"),
-                ("axis", "Z"),
-            ],
-        )?;
-        b.write_variable(var, &self.bin_depths_m).map_err(encode)?;
+        time_and_depth_variables(&mut b, (time_dim, depth_dim), &time, &self.bin_depths_m)?;
 
         // Last, so that CDF-2 may hold it past 4 GiB (classic_format).
-        let var = b.add_variable::<f64>("speed", &[time_dim, depth_dim]).map_err(encode)?;
-        attrs(
+        let var = b.add_variable::<f64>("speed", &[time_dim, depth_dim]).map_err(encoding)?;
+        text_attributes(
             &mut b,
             var,
             &[
@@ -265,11 +226,260 @@ impl CurrentField {
             ],
         )?;
         if about.site.is_some() {
-            attrs(&mut b, var, &[("coordinates", "lat lon")])?;
+            text_attributes(&mut b, var, &[("coordinates", "lat lon")])?;
         }
-        b.write_variable(var, &self.speed_m_s).map_err(encode)?;
+        b.write_variable(var, &self.speed_m_s).map_err(encoding)?;
         Ok(b)
     }
+}
+
+/// Speed of one unit of a packed speed (m/s): [`SpeedGrid::packed_speed`] holds
+/// `round(speed / SPEED_SCALE_M_S)`, so values are within half of it (0.5 mm/s) of the speed.
+pub const SPEED_SCALE_M_S: f64 = 0.001;
+
+/// The packed value of a missing speed (below the seabed, or on land): the `_FillValue`, the
+/// netCDF library's default fill of a `short`.
+pub const SPEED_FILL: i16 = -32767;
+
+/// A speed field on a regular latitude–longitude grid, packed as CF shorts as ocean models
+/// publish theirs (HYCOM's `water_u`): the file of `octcd synth --region` (docs/cli.md,
+/// `synth`).
+///
+/// The file has dimensions `(time, depth, lat, lon)`, the coordinate variables `time`,
+/// `depth` (as a single column's file), `lat(lat)` in degrees_north and `lon(lon)` in
+/// degrees_east, and `speed(time, depth, lat, lon)` as `short` with `scale_factor`
+/// [`SPEED_SCALE_M_S`], `add_offset` 0 and `_FillValue` [`SPEED_FILL`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedGrid {
+    /// The steps' labels, as a [`CurrentField`]'s (RFC 3339 or plain hours).
+    pub time_labels: Vec<String>,
+    /// Hours of each step from the first, as a [`CurrentField`]'s.
+    pub times_h: Vec<f64>,
+    /// Depths of the bins (m, positive down), increasing.
+    pub bin_depths_m: Vec<f64>,
+    /// Latitudes of the grid's rows (degrees north), increasing.
+    pub lat_deg: Vec<f64>,
+    /// Longitudes of the grid's columns (degrees east), increasing.
+    pub lon_deg: Vec<f64>,
+    /// Speeds in units of [`SPEED_SCALE_M_S`] ([`SPEED_FILL`] where missing), in the file's
+    /// order: index `((step × bins + bin) × rows + row) × columns + column`.
+    pub packed_speed: Vec<i16>,
+}
+
+impl SpeedGrid {
+    /// Packs a speed (m/s) as the file stores it: `None` (missing) is [`SPEED_FILL`]; a speed is
+    /// rounded to [`SPEED_SCALE_M_S`] and saturates at the short's range (±32.7 m/s, far past
+    /// any ocean current).
+    pub fn pack(speed_m_s: Option<f64>) -> i16 {
+        match speed_m_s {
+            // A float-to-integer cast saturates; NaN becomes 0, so it is sent to the fill.
+            Some(v) if v.is_finite() => ((v / SPEED_SCALE_M_S).round() as i16).max(SPEED_FILL + 1),
+            _ => SPEED_FILL,
+        }
+    }
+
+    /// Writes the grid as CF-1.8 NetCDF (the type's documentation), the time axis as a single
+    /// column's file has it (module documentation). The file is encoded in memory first, so
+    /// nothing is written when the grid cannot be encoded. Errors as
+    /// [`CurrentField::write_netcdf`]'s: the sink's own, or one carrying a [`NetcdfError`]
+    /// (a grid whose sizes disagree, coordinates off the globe or not increasing, labels that
+    /// disagree with `times_h`). `about.site` is not used: a grid has its own coordinates.
+    pub fn write_netcdf(&self, out: &mut dyn io::Write, about: &NetcdfAbout) -> io::Result<()> {
+        let builder = self.netcdf_builder(about)?;
+        let (steps, bins) = (self.times_h.len() as u64, self.bin_depths_m.len() as u64);
+        let (rows, columns) = (self.lat_deg.len() as u64, self.lon_deg.len() as u64);
+        let doubles = |n: u64| n.saturating_mul(8);
+        let format = classic_format(
+            &[steps, bins, rows, columns],
+            &[doubles(steps), doubles(bins), doubles(rows), doubles(columns)],
+            self.packed_speed.len() as u64 * 2,
+            text_bytes(about).saturating_add(HEADER_BYTES_BOUND),
+        );
+        encode(&builder, format, out)
+    }
+
+    /// Checks the sizes and the coordinates.
+    fn validate(&self) -> Result<(), NetcdfError> {
+        let shape = |what: &'static str, expected: usize, got: usize| match expected == got {
+            true => Ok(()),
+            false => Err(NetcdfError::GridShape { what, expected, got }),
+        };
+        let steps = self.times_h.len();
+        shape("time labels", steps, self.time_labels.len())?;
+        if steps < 2 {
+            return Err(NetcdfError::GridShape {
+                what: "steps (at least 2)",
+                expected: 2,
+                got: steps,
+            });
+        }
+        let cells = [self.bin_depths_m.len(), self.lat_deg.len(), self.lon_deg.len()]
+            .into_iter()
+            .try_fold(steps, usize::checked_mul)
+            .unwrap_or(usize::MAX);
+        shape("packed speeds", cells, self.packed_speed.len())?;
+        let increasing =
+            |what: &'static str, values: &[f64], range: std::ops::RangeInclusive<f64>| {
+                let inside = values.iter().all(|v| range.contains(v));
+                match inside && values.windows(2).all(|w| w[0] < w[1]) && !values.is_empty() {
+                    true => Ok(()),
+                    false => Err(NetcdfError::GridAxis { what }),
+                }
+            };
+        increasing("depth", &self.bin_depths_m, 0.0..=f64::MAX)?;
+        increasing("latitude", &self.lat_deg, -90.0..=90.0)?;
+        increasing("longitude", &self.lon_deg, -180.0..=360.0)
+    }
+
+    /// The file's definition and data, ready to encode.
+    fn netcdf_builder(&self, about: &NetcdfAbout) -> Result<NcFileBuilder, NetcdfError> {
+        self.validate()?;
+        let dt_h = self.times_h[1] - self.times_h[0];
+        let time = time_axis(&self.time_labels, &self.times_h, dt_h)?;
+        let mut b = header(about, "Ocean current speed on a latitude-longitude grid", None)?;
+        let (time_dim, depth_dim) = time_and_depth_dimensions(&mut b, &time, &self.bin_depths_m)?;
+        let lat_dim = b.add_dimension("lat", self.lat_deg.len() as u64).map_err(encoding)?;
+        let lon_dim = b.add_dimension("lon", self.lon_deg.len() as u64).map_err(encoding)?;
+        time_and_depth_variables(&mut b, (time_dim, depth_dim), &time, &self.bin_depths_m)?;
+        for (name, dim, standard_name, units, axis, values) in [
+            ("lat", lat_dim, "latitude", "degrees_north", "Y", &self.lat_deg),
+            ("lon", lon_dim, "longitude", "degrees_east", "X", &self.lon_deg),
+        ] {
+            let var = b.add_variable::<f64>(name, &[dim]).map_err(encoding)?;
+            text_attributes(
+                &mut b,
+                var,
+                &[
+                    ("standard_name", standard_name),
+                    ("long_name", standard_name),
+                    ("units", units),
+                    ("axis", axis),
+                ],
+            )?;
+            b.write_variable(var, values).map_err(encoding)?;
+        }
+        // Last, so that CDF-2 may hold it past 4 GiB (classic_format).
+        let dims = [time_dim, depth_dim, lat_dim, lon_dim];
+        let var = b.add_variable::<i16>("speed", &dims).map_err(encoding)?;
+        text_attributes(
+            &mut b,
+            var,
+            &[
+                ("standard_name", "sea_water_speed"),
+                ("long_name", "current speed"),
+                ("units", "m s-1"),
+            ],
+        )?;
+        for (name, value) in [("scale_factor", SPEED_SCALE_M_S), ("add_offset", 0.0)] {
+            b.add_variable_attribute(var, name, NcAttrValue::Doubles(vec![value]))
+                .map_err(encoding)?;
+        }
+        b.set_variable_fill_value(var, SPEED_FILL).map_err(encoding)?;
+        b.write_variable(var, &self.packed_speed).map_err(encoding)?;
+        Ok(b)
+    }
+}
+
+/// Encodes `builder` as `format` into `out`: the sink's own error, or an [`NetcdfError::Encode`].
+fn encode(builder: &NcFileBuilder, format: NcFormat, out: &mut dyn io::Write) -> io::Result<()> {
+    let options = match format {
+        NcFormat::Classic => NcWriteOptions::classic(),
+        NcFormat::Offset64 => NcWriteOptions::offset64(),
+        _ => NcWriteOptions::cdf5(),
+    };
+    builder.write(out, options).map(|_| ()).map_err(|e| match e {
+        netcdf_writer::Error::Io(e) => e,
+        other => NetcdfError::Encode(other.to_string()).into(),
+    })
+}
+
+/// The encoder's refusal as a [`NetcdfError`].
+fn encoding(e: netcdf_writer::Error) -> NetcdfError {
+    NetcdfError::Encode(e.to_string())
+}
+
+/// Text attributes `list` of variable `var`.
+fn text_attributes(
+    b: &mut NcFileBuilder,
+    var: VariableId,
+    list: &[(&str, &str)],
+) -> Result<(), NetcdfError> {
+    list.iter().try_for_each(|(name, value)| {
+        b.add_variable_attribute(var, *name, NcAttrValue::Chars(value.to_string()))
+            .map_err(encoding)
+    })
+}
+
+/// A builder with the global attributes every file has: `Conventions`, `title`, `source` and
+/// `history` (when not empty), then `featureType` if given.
+fn header(
+    about: &NetcdfAbout,
+    title: &str,
+    feature_type: Option<&str>,
+) -> Result<NcFileBuilder, NetcdfError> {
+    let text = |s: &str| NcAttrValue::Chars(s.to_string());
+    let mut b = NcFileBuilder::new();
+    b.add_attribute("Conventions", text("CF-1.8")).map_err(encoding)?;
+    b.add_attribute("title", text(title)).map_err(encoding)?;
+    for (name, value) in [("source", &about.source), ("history", &about.history)] {
+        if !value.is_empty() {
+            b.add_attribute(name, text(value)).map_err(encoding)?;
+        }
+    }
+    if let Some(feature_type) = feature_type {
+        b.add_attribute("featureType", text(feature_type)).map_err(encoding)?;
+    }
+    Ok(b)
+}
+
+/// The `time` and `depth` dimensions.
+fn time_and_depth_dimensions(
+    b: &mut NcFileBuilder,
+    time: &TimeAxis,
+    bin_depths_m: &[f64],
+) -> Result<(DimensionId, DimensionId), NetcdfError> {
+    let time_dim = b.add_dimension("time", time.values.len() as u64).map_err(encoding)?;
+    let depth_dim = b.add_dimension("depth", bin_depths_m.len() as u64).map_err(encoding)?;
+    Ok((time_dim, depth_dim))
+}
+
+/// The coordinate variables `time(time)` and `depth(depth)`, with their values.
+fn time_and_depth_variables(
+    b: &mut NcFileBuilder,
+    (time_dim, depth_dim): (DimensionId, DimensionId),
+    time: &TimeAxis,
+    bin_depths_m: &[f64],
+) -> Result<(), NetcdfError> {
+    let var = b.add_variable::<f64>("time", &[time_dim]).map_err(encoding)?;
+    text_attributes(
+        b,
+        var,
+        &[
+            ("standard_name", "time"),
+            ("long_name", "time"),
+            ("units", &time.units),
+            ("calendar", "proleptic_gregorian"),
+            ("axis", "T"),
+        ],
+    )?;
+    if let Some(comment) = time.comment {
+        text_attributes(b, var, &[("comment", comment)])?;
+    }
+    b.write_variable(var, &time.values).map_err(encoding)?;
+
+    let var = b.add_variable::<f64>("depth", &[depth_dim]).map_err(encoding)?;
+    text_attributes(
+        b,
+        var,
+        &[
+            ("standard_name", "depth"),
+            ("long_name", "depth of the bin below the sea surface"),
+            ("units", "m"),
+            ("positive", "down"),
+            ("axis", "Z"),
+        ],
+    )?;
+    b.write_variable(var, bin_depths_m).map_err(encoding)
 }
 
 /// Bytes of the free text of `about` in the header.
@@ -277,23 +487,37 @@ fn text_bytes(about: &NetcdfAbout) -> u64 {
     (about.source.len() as u64).saturating_add(about.history.len() as u64)
 }
 
-/// The classic format of a file of `steps` × `bins` doubles whose header is at most
-/// `header_bytes`: CDF-1 if the whole file fits in 2^31 - 1 bytes (the format's offsets are
-/// signed 32-bit), else CDF-2 if every variable before `speed` fits in 2^32 - 4 bytes and the
-/// dimensions in 2^31 - 1 (its offsets are 64-bit, sizes and counts still 32-bit), else CDF-5.
-fn classic_format(steps: usize, bins: usize, header_bytes: u64) -> NcFormat {
+/// The classic format of a single-column file of `steps` × `bins` doubles whose header is at
+/// most `header_bytes` ([`classic_format`]; two scalar doubles for a site).
+fn column_format(steps: usize, bins: usize, header_bytes: u64) -> NcFormat {
     let (steps, bins) = (steps as u64, bins as u64);
     let doubles = |n: u64| n.saturating_mul(8);
-    let total = [doubles(steps), doubles(bins), doubles(steps.saturating_mul(bins)), doubles(2)]
-        .into_iter()
-        .fold(header_bytes, u64::saturating_add);
+    classic_format(
+        &[steps, bins],
+        &[doubles(2), doubles(steps), doubles(bins)],
+        doubles(steps.saturating_mul(bins)),
+        header_bytes,
+    )
+}
+
+/// The classic format of a file of dimensions `dimensions`, variables of `leading_bytes` and
+/// a last variable of `last_bytes`, whose header is at most `header_bytes`: CDF-1 if the whole
+/// file fits in 2^31 - 1 bytes (the format's offsets are signed 32-bit), else CDF-2 if every
+/// variable before the last fits in 2^32 - 4 bytes and every dimension in 2^31 - 1 (its
+/// offsets are 64-bit, sizes and counts still 32-bit), else CDF-5.
+fn classic_format(
+    dimensions: &[u64],
+    leading_bytes: &[u64],
+    last_bytes: u64,
+    header_bytes: u64,
+) -> NcFormat {
+    let total =
+        leading_bytes.iter().copied().chain([last_bytes]).fold(header_bytes, u64::saturating_add);
     let int_max = i32::MAX as u64;
     if total <= int_max {
         NcFormat::Classic
-    } else if steps <= int_max
-        && bins <= int_max
-        && doubles(steps) <= CDF2_MAX_VARIABLE_BYTES
-        && doubles(bins) <= CDF2_MAX_VARIABLE_BYTES
+    } else if dimensions.iter().all(|&n| n <= int_max)
+        && leading_bytes.iter().all(|&n| n <= CDF2_MAX_VARIABLE_BYTES)
     {
         NcFormat::Offset64
     } else {
@@ -301,20 +525,20 @@ fn classic_format(steps: usize, bins: usize, header_bytes: u64) -> NcFormat {
     }
 }
 
-/// The time coordinate of `field` (module documentation): from RFC 3339 labels if the first
-/// label is one, else from plain hours; each checked against `times_h`.
-fn time_axis(field: &CurrentField) -> Result<TimeAxis, NetcdfError> {
-    let labels = &field.time_labels;
+/// The time coordinate of a field's `labels` (module documentation): from RFC 3339 labels if
+/// the first label is one, else from plain hours; each checked against `times_h`, to a
+/// thousandth of the step `dt_h`.
+fn time_axis(labels: &[String], times_h: &[f64], dt_h: f64) -> Result<TimeAxis, NetcdfError> {
     let first = labels.first().map(String::as_str).unwrap_or_default();
     let (axis, offsets_h) = if DateTime::parse_from_rfc3339(first).is_ok() {
         dated_axis(labels)?
     } else {
         hours_axis(labels)?
     };
-    for (step, (&label_h, &times_h)) in offsets_h.iter().zip(&field.times_h).enumerate() {
+    for (step, (&label_h, &times_h)) in offsets_h.iter().zip(times_h).enumerate() {
         // A thousandth of a step: far above the rounding of hours since 1970 (1e-10 h), far
         // below any real disagreement.
-        if (label_h - times_h).abs() > 1e-3 * field.dt_h {
+        if (label_h - times_h).abs() > 1e-3 * dt_h {
             let label = echo(&labels[step]);
             return Err(NetcdfError::TimeMismatch { step, label, label_h, times_h });
         }
@@ -712,16 +936,16 @@ mod tests {
     #[test]
     fn the_format_is_the_smallest_classic_one_that_holds_the_file() {
         let header = HEADER_BYTES_BOUND;
-        assert_eq!(classic_format(720, 79, header), NcFormat::Classic);
+        assert_eq!(column_format(720, 79, header), NcFormat::Classic);
         // The largest field a reader accepts, 10 M cells: 80 MB.
-        assert_eq!(classic_format(5_000_000, 2, header), NcFormat::Classic);
+        assert_eq!(column_format(5_000_000, 2, header), NcFormat::Classic);
         // Past 2^31 - 1 bytes: 64-bit offsets.
         let cells_2gib = (1u64 << 31) / 8;
-        assert_eq!(classic_format((cells_2gib / 100) as usize, 98, header), NcFormat::Classic);
-        assert_eq!(classic_format((cells_2gib / 100) as usize, 101, header), NcFormat::Offset64);
+        assert_eq!(column_format((cells_2gib / 100) as usize, 98, header), NcFormat::Classic);
+        assert_eq!(column_format((cells_2gib / 100) as usize, 101, header), NcFormat::Offset64);
         // speed is last, so CDF-2 holds it past 4 GiB; a time axis past 4 GiB needs CDF-5.
-        assert_eq!(classic_format(100_000_000, 79, header), NcFormat::Offset64);
-        assert_eq!(classic_format(600_000_000, 2, header), NcFormat::Cdf5);
-        assert_eq!(classic_format(usize::MAX, usize::MAX, u64::MAX), NcFormat::Cdf5);
+        assert_eq!(column_format(100_000_000, 79, header), NcFormat::Offset64);
+        assert_eq!(column_format(600_000_000, 2, header), NcFormat::Cdf5);
+        assert_eq!(column_format(usize::MAX, usize::MAX, u64::MAX), NcFormat::Cdf5);
     }
 }

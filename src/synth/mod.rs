@@ -70,6 +70,7 @@
 //! (99% of them under 0.12 m/s): the meanders, the tides and the internal waves together, no
 //! jumps. The full-depth mean is 0.73 m/s (the paper's sample: 0.67).
 
+mod region;
 mod site;
 
 use crate::currents::CurrentField;
@@ -79,6 +80,11 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use std::f64::consts::{PI, SQRT_2, TAU};
 
+pub use region::{
+    CORE_DEPTH_LOG_SLOPE, DEFAULT_GRID, GRID_SPACING_DEG, GridSize, JET_HALF_WIDTH_KM,
+    MAX_GRID_SIDE, MAX_REGION_CELLS, MEANDER_SPEED_KM_H, SEABED_SLOPE_M_PER_NODE, generate_region,
+    seabed_depth_m,
+};
 pub use site::{LONGITUDE_DEG, SiteParameters, SiteProfile};
 
 /// Depth of the shallowest bin (m): the paper's ADCP bins start near the surface.
@@ -176,6 +182,32 @@ pub enum SynthError {
     /// current speed, for instance).
     #[error("the synthetic field is invalid: {0}")]
     Field(#[from] crate::currents::FieldError),
+    /// A region's grid with a side of no node or more than the limit.
+    #[error("--grid {grid}: rows and columns must each be 1 to {max}")]
+    GridSide {
+        /// The grid given.
+        grid: GridSize,
+        /// Most rows, and most columns.
+        max: usize,
+    },
+    /// A region of more cells than [`MAX_REGION_CELLS`].
+    #[error(
+        "--grid {grid}: {steps} steps × {} bins × {} rows × {} columns is {cells} cells, more \
+         than the limit of {max}; ask for fewer days or a smaller grid",
+        BIN_COUNT,
+        grid.rows,
+        grid.columns
+    )]
+    RegionTooLarge {
+        /// Steps of the record.
+        steps: usize,
+        /// The grid given.
+        grid: GridSize,
+        /// Cells asked for: steps × bins × rows × columns.
+        cells: u64,
+        /// The limit, [`MAX_REGION_CELLS`].
+        max: u64,
+    },
     /// A time label would fall outside the representable calendar.
     #[error("start time {start_unix_s} s (Unix) is out of the representable range")]
     StartOutOfRange {
