@@ -17,7 +17,7 @@ use crate::currents::{Columns, DepthPositive, ReadOptions, Site};
 use crate::error::Error;
 use crate::model::{BoundsInput, DesignInput, DesignVar};
 use crate::scenario::PlannerName;
-use crate::synth::{SiteProfile, SynthSettings};
+use crate::synth::{GridSize, SiteProfile, SynthSettings};
 
 /// The whole command line.
 #[derive(Parser)]
@@ -670,6 +670,19 @@ pub struct SynthArgs {
     /// device written directly)
     #[arg(long, value_name = "FILE")]
     pub out: PathBuf,
+    /// Write a region instead of the site's column: a (time, depth, lat, lon) grid around the
+    /// site, shaped like the Florida Strait (NetCDF only: --out must end in .nc)
+    #[arg(long)]
+    pub region: bool,
+    /// Size of the region, ROWSxCOLS (latitudes × longitudes 0.04° apart), each 1 to 201; the
+    /// site is the middle node [default: 11x11] (only with --region)
+    #[arg(long, value_name = "ROWSxCOLS", value_parser = parse_grid)]
+    pub grid: Option<GridSize>,
+}
+
+/// `synth --grid ROWSxCOLS`.
+pub fn parse_grid(text: &str) -> Result<GridSize, String> {
+    text.parse()
 }
 
 /// `synth --profile`: the synthetic sites.

@@ -1165,6 +1165,47 @@ impl SynthFormat {
     }
 }
 
+/// The `source` attribute of a synthetic file: the generator and its settings, then `more`.
+fn synth_source(settings: &SynthSettings, more: &str) -> String {
+    format!(
+        "synthetic Florida Current, octcd {} synth: seed {}, {} days of {}-minute steps, \
+         profile {}{more}",
+        env!("CARGO_PKG_VERSION"),
+        settings.seed,
+        crate::input::number(settings.days),
+        crate::input::number(settings.step_minutes),
+        settings.profile.name()
+    )
+}
+
+/// `octcd synth --region`: a synthetic region around the site (docs/model.md §10) written to
+/// `out` as CF-1.8 NetCDF. `source` names the generator, its settings and the grid; `history`
+/// is the command line.
+pub fn synth_region(
+    settings: &SynthSettings,
+    grid: synth::GridSize,
+    history: &str,
+    mut out: OutputFile,
+) -> Result<(), Error> {
+    let input = |e: synth::SynthError| Error::Input(e.to_string());
+    let (_, cells) = synth::region_cells(settings, grid).map_err(input)?;
+    // The packed speeds, the encoder's copy of them and the file it encodes, with room.
+    crate::limits::fits_address_space(cells.saturating_mul(2 * 5))
+        .map_err(|m| Error::Failed(format!("--grid {grid}: the region {m}")))?;
+    let region = synth::generate_region(settings, grid).map_err(input)?;
+    let spacing = crate::input::number(synth::GRID_SPACING_DEG);
+    let about = NetcdfAbout {
+        source: synth_source(
+            settings,
+            &format!(", region of {grid} nodes {spacing}° apart centred on the site"),
+        ),
+        site: None,
+        history: history.to_string(),
+    };
+    out.write_with(|w| region.write_netcdf(w, &about))?;
+    out.commit()
+}
+
 /// `octcd synth`: a synthetic Florida Current written to `out` as `format`. A NetCDF file
 /// names the generator and its settings in `source`, `history` (the command line) in
 /// `history`, and the site of docs/model.md §10 in `lat` and `lon`.
@@ -1179,15 +1220,7 @@ pub fn synth(
         SynthFormat::Csv => out.write_with(|mut w| field.write_csv(&mut w))?,
         SynthFormat::Netcdf => {
             let about = NetcdfAbout {
-                source: format!(
-                    "synthetic Florida Current, octcd {} synth: seed {}, {} days of {}-minute \
-                     steps, profile {}",
-                    env!("CARGO_PKG_VERSION"),
-                    settings.seed,
-                    crate::input::number(settings.days),
-                    crate::input::number(settings.step_minutes),
-                    settings.profile.name()
-                ),
+                source: synth_source(settings, ""),
                 site: Some((settings.profile.parameters().latitude_deg, synth::LONGITUDE_DEG)),
                 history: history.to_string(),
             };

@@ -233,6 +233,22 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
         }
         Command::Synth(a) => {
+            let format = commands::SynthFormat::for_path(&a.out);
+            // Refused before the output is prepared, as every flag that cannot be used.
+            let region = match (a.region, a.grid) {
+                (false, None) => None,
+                (false, Some(_)) => return Err(Error::input("--grid", "only --region uses it")),
+                (true, grid) => Some(grid.unwrap_or(octcd::synth::DEFAULT_GRID)),
+            };
+            if region.is_some() && format != commands::SynthFormat::Netcdf {
+                return Err(Error::input(
+                    "--out",
+                    format_args!(
+                        "--region writes NetCDF only, and `{}` does not end in .nc",
+                        octcd::input::echo(&a.out.to_string_lossy())
+                    ),
+                ));
+            }
             let out = OutputFile::prepare(&a.out)?;
             let settings = SynthSettings {
                 days: a.days,
@@ -241,8 +257,12 @@ fn run(cli: Cli) -> Result<(), Error> {
                 profile: a.profile.site(),
                 ..Default::default()
             };
-            let format = commands::SynthFormat::for_path(&a.out);
-            commands::synth(&settings, format, &command_line(), out)?;
+            match region {
+                None => {
+                    commands::synth(&settings, format, &command_line(), out)?;
+                }
+                Some(grid) => commands::synth_region(&settings, grid, &command_line(), out)?,
+            }
             Ok(())
         }
     }

@@ -83,7 +83,7 @@ use std::f64::consts::{PI, SQRT_2, TAU};
 pub use region::{
     CORE_DEPTH_LOG_SLOPE, DEFAULT_GRID, GRID_SPACING_DEG, GridSize, JET_HALF_WIDTH_KM,
     MAX_GRID_SIDE, MAX_REGION_CELLS, MEANDER_SPEED_KM_H, SEABED_SLOPE_M_PER_NODE, generate_region,
-    seabed_depth_m,
+    region_cells, seabed_depth_m,
 };
 pub use site::{LONGITUDE_DEG, SiteParameters, SiteProfile};
 

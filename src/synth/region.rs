@@ -8,7 +8,7 @@
 //! ```text
 //! J(t)   = (U + sigma_U m_u(t)) exp(-(lambda m_x(t - n / c) - x)^2)   the axis meanders as a whole
 //! z_c(t) = Z exp(g x) exp(sigma_z m_z(t)) + eta(t)                     the core deepens eastward
-//! seabed = H + s j                      (j columns east)              the seabed shoals westward
+//! seabed = H + s j,  j the grid columns east of the site              the seabed shoals westward
 //! ```
 //!
 //! with the tides, noise, heave and near-inertial current of the site everywhere, and no
@@ -112,19 +112,29 @@ pub fn seabed_depth_m(offset: isize) -> f64 {
     Constants::default().seabed_depth_m + SEABED_SLOPE_M_PER_NODE * offset as f64
 }
 
-/// Generates the region of `settings` on a `grid` centred on the site (module documentation):
-/// speeds below the seabed are missing. The site is node (rows / 2, columns / 2). The size is
-/// checked against [`MAX_REGION_CELLS`] before anything is allocated.
-pub fn generate_region(settings: &SynthSettings, grid: GridSize) -> Result<SpeedGrid, SynthError> {
+/// Checks `settings` and `grid` and returns the region's steps and cells (steps × bins × rows ×
+/// columns): a grid side outside 1 to [`MAX_GRID_SIDE`], or more cells than
+/// [`MAX_REGION_CELLS`], is refused.
+pub fn region_cells(settings: &SynthSettings, grid: GridSize) -> Result<(usize, u64), SynthError> {
     let (steps, _) = settings.plan()?;
     let GridSize { rows, columns } = grid;
     if !(1..=MAX_GRID_SIDE).contains(&rows) || !(1..=MAX_GRID_SIDE).contains(&columns) {
         return Err(SynthError::GridSide { grid, max: MAX_GRID_SIDE });
     }
+    // At most 100 000 × 79 × 201 × 201: far inside a u64.
     let cells = [BIN_COUNT, rows, columns].iter().fold(steps as u64, |n, &k| n * k as u64);
     if cells > MAX_REGION_CELLS {
         return Err(SynthError::RegionTooLarge { steps, grid, cells, max: MAX_REGION_CELLS });
     }
+    Ok((steps, cells))
+}
+
+/// Generates the region of `settings` on a `grid` centred on the site (module documentation):
+/// speeds below the seabed are missing. The site is node (rows / 2, columns / 2). The size is
+/// checked against [`MAX_REGION_CELLS`] before anything is allocated.
+pub fn generate_region(settings: &SynthSettings, grid: GridSize) -> Result<SpeedGrid, SynthError> {
+    let (steps, cells) = region_cells(settings, grid)?;
+    let GridSize { rows, columns } = grid;
     let p = settings.profile.parameters();
     let (site_lat, site_lon) = (p.latitude_deg, super::LONGITUDE_DEG);
     let lat_deg: Vec<f64> =
