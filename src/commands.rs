@@ -1189,7 +1189,8 @@ pub fn synth_region(
 ) -> Result<(), Error> {
     let input = |e: synth::SynthError| Error::Input(e.to_string());
     let (_, cells) = synth::region_cells(settings, grid).map_err(input)?;
-    // The packed speeds, the encoder's copy of them and the file it encodes, with room.
+    // The packed speeds, the encoder's copies and the encoded file: about 10 bytes a cell
+    // (measured, docs/cli.md `synth --region`).
     crate::limits::fits_address_space(cells.saturating_mul(2 * 5))
         .map_err(|m| Error::Failed(format!("--grid {grid}: the region {m}")))?;
     let region = synth::generate_region(settings, grid).map_err(input)?;

@@ -86,13 +86,7 @@ fn the_seabed_shoals_westward_until_the_band_and_then_every_bin_is_lost() {
     let text = column(-80.00, None).unwrap_err().to_string();
     assert!(text.contains("every value is missing at this grid point"), "{text}");
     // And through the binary: the planner refuses the shallow column naming the band.
-    let out = octcd(&[
-        "plan",
-        "--currents",
-        region().to_str().unwrap(),
-        "--site",
-        "26.09,-79.92",
-    ]);
+    let out = octcd(&["plan", "--currents", region().to_str().unwrap(), "--site", "26.09,-79.92"]);
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");

@@ -33,9 +33,9 @@ pub const DEFAULT_GRID: GridSize = GridSize { rows: 11, columns: 11 };
 pub const MAX_GRID_SIDE: usize = 201;
 
 /// Most cells (steps × 79 bins × rows × columns) of a region: 50 million, 100 MB of packed
-/// speeds, which the NetCDF encoder holds about four times at its peak. At 30 hourly days
-/// (56 880 cells a column) that is 879 columns, a 29 × 29 grid; an 11 × 11 grid is 6.9 million
-/// cells (14 MB).
+/// speeds; with the encoder's copies and the encoded file the peak is about 10 bytes a cell
+/// (measured, docs/cli.md `synth --region`), 0.5 GB. At 30 hourly days (56 880 cells a column)
+/// that is 879 columns, a 29 × 29 grid; an 11 × 11 grid is 6.9 million cells (14 MB).
 pub const MAX_REGION_CELLS: u64 = 50_000_000;
 
 /// E-folding half-width of the jet across the stream (km): the Florida Current is about 80 km
