@@ -22,7 +22,7 @@ pub mod profiles;
 mod source;
 pub mod summary;
 
-pub use netcdf_out::{NetcdfAbout, NetcdfError, SPEED_FILL, SPEED_SCALE_M_S, SpeedGrid};
+pub use netcdf_out::{NetcdfAbout, NetcdfError, PackedSpeedGrid, SPEED_FILL, SPEED_SCALE_M_S};
 pub use source::{
     Columns, DepthPositive, Loaded, Provenance, ReadOptions, Site, SitePick, UsedVariable,
     is_netcdf_magic, load, load_csv_bytes, load_netcdf_bytes,

@@ -15,6 +15,10 @@
 //! no dates) are written as `hours since 1970-01-01 00:00:00`, values as written, with a
 //! `comment` that the epoch is nominal.
 //!
+//! **A grid.** [`PackedSpeedGrid`] (`synth --region`) has dimensions `(time, depth, lat, lon)`,
+//! the same `time` and `depth`, coordinate variables `lat(lat)` and `lon(lon)`, and `speed` as
+//! CF-packed shorts (scale 1 mm/s, a `_FillValue` where a bin is below the seabed).
+//!
 //! **Format.** CDF-1 when the whole file fits in 2^31 - 1 bytes (every field octcd reads or
 //! makes: a file of [`super::MAX_CELLS`] cells is 80 MB), else CDF-2 (64-bit offsets; `speed`
 //! is the last variable, the one CDF-2 lets exceed 4 GiB), else CDF-5 ([`classic_format`]).
@@ -233,7 +237,7 @@ impl CurrentField {
     }
 }
 
-/// Speed of one unit of a packed speed (m/s): [`SpeedGrid::packed_speed`] holds
+/// Speed of one unit of a packed speed (m/s): [`PackedSpeedGrid::packed_speed`] holds
 /// `round(speed / SPEED_SCALE_M_S)`, so values are within half of it (0.5 mm/s) of the speed.
 pub const SPEED_SCALE_M_S: f64 = 0.001;
 
@@ -250,7 +254,7 @@ pub const SPEED_FILL: i16 = -32767;
 /// degrees_east, and `speed(time, depth, lat, lon)` as `short` with `scale_factor`
 /// [`SPEED_SCALE_M_S`], `add_offset` 0 and `_FillValue` [`SPEED_FILL`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct SpeedGrid {
+pub struct PackedSpeedGrid {
     /// The steps' labels, as a [`CurrentField`]'s (RFC 3339 or plain hours).
     pub time_labels: Vec<String>,
     /// Hours of each step from the first, as a [`CurrentField`]'s.
@@ -266,7 +270,7 @@ pub struct SpeedGrid {
     pub packed_speed: Vec<i16>,
 }
 
-impl SpeedGrid {
+impl PackedSpeedGrid {
     /// Packs a speed (m/s) as the file stores it: `None` (missing) is [`SPEED_FILL`]; a speed is
     /// rounded to [`SPEED_SCALE_M_S`] and saturates at the short's range (±32.7 m/s, far past
     /// any ocean current).
@@ -915,6 +919,75 @@ mod tests {
         let mut broken = good.clone();
         broken.speed_m_s.pop();
         assert!(matches!(refused(&broken, &NetcdfAbout::default()).0, NetcdfError::Field(_)));
+    }
+
+    /// A 2-step, 2-bin, 2 × 3 grid whose speeds count up in millimetres per second.
+    fn grid() -> PackedSpeedGrid {
+        PackedSpeedGrid {
+            time_labels: vec!["2017-09-01T00:00:00Z".into(), "2017-09-01T01:00:00Z".into()],
+            times_h: vec![0.0, 1.0],
+            bin_depths_m: vec![10.0, 15.0],
+            lat_deg: vec![26.05, 26.09],
+            lon_deg: vec![-79.84, -79.8, -79.76],
+            packed_speed: (0..24).map(|i| if i == 5 { SPEED_FILL } else { 1000 + i }).collect(),
+        }
+    }
+
+    #[test]
+    fn a_grid_unpacks_to_its_speeds_and_masks_its_fill() {
+        let mut bytes = Vec::new();
+        grid().write_netcdf(&mut bytes, &NetcdfAbout::default()).unwrap();
+        let file = NcFile::from_vec(bytes).unwrap();
+        assert_eq!(file.format(), NcFormat::Classic);
+        let names: Vec<&str> = file.variables().unwrap().iter().map(|v| v.name()).collect();
+        assert_eq!(names, ["time", "depth", "lat", "lon", "speed"]);
+        let speeds = file.read_variable_unpacked_masked("speed").unwrap();
+        assert_eq!(speeds.shape(), [2, 2, 2, 3]);
+        for (i, v) in speeds.iter().enumerate() {
+            match i {
+                5 => assert!(v.is_nan(), "the fill is masked"),
+                _ => assert!((v - (1.0 + 0.001 * i as f64)).abs() < 1e-12, "{i}: {v}"),
+            }
+        }
+        assert_eq!(values(&file, "lon"), [-79.84, -79.8, -79.76]);
+    }
+
+    #[test]
+    fn grids_it_cannot_describe_are_refused_before_a_byte_is_written() {
+        let refused = |g: &PackedSpeedGrid| {
+            let mut bytes = Vec::new();
+            let e = g.write_netcdf(&mut bytes, &NetcdfAbout::default()).unwrap_err();
+            assert!(bytes.is_empty(), "nothing written");
+            e.get_ref().and_then(|e| e.downcast_ref::<NetcdfError>()).cloned().unwrap()
+        };
+        let mut short = grid();
+        short.packed_speed.pop();
+        let e = refused(&short);
+        assert_eq!(e, NetcdfError::GridShape { what: "packed speeds", expected: 24, got: 23 });
+        let mut one_step = grid();
+        one_step.times_h.pop();
+        one_step.time_labels.pop();
+        one_step.packed_speed.truncate(12);
+        assert!(matches!(refused(&one_step), NetcdfError::GridShape { got: 1, .. }));
+        let mut backwards = grid();
+        backwards.lon_deg.reverse();
+        assert_eq!(refused(&backwards), NetcdfError::GridAxis { what: "longitude" });
+        let mut off = grid();
+        off.lat_deg[1] = 91.0;
+        assert_eq!(refused(&off), NetcdfError::GridAxis { what: "latitude" });
+        let mut lying = grid();
+        lying.times_h[1] = 2.0;
+        assert!(matches!(refused(&lying), NetcdfError::TimeMismatch { step: 1, .. }));
+    }
+
+    #[test]
+    fn speeds_pack_to_the_millimetre_and_missing_ones_to_the_fill() {
+        assert_eq!(PackedSpeedGrid::pack(Some(1.2345)), 1235);
+        assert_eq!(PackedSpeedGrid::pack(Some(0.0004)), 0);
+        assert_eq!(PackedSpeedGrid::pack(None), SPEED_FILL);
+        assert_eq!(PackedSpeedGrid::pack(Some(f64::NAN)), SPEED_FILL);
+        assert_eq!(PackedSpeedGrid::pack(Some(1e9)), i16::MAX);
+        assert_eq!(PackedSpeedGrid::pack(Some(-1e9)), SPEED_FILL + 1, "never the fill");
     }
 
     #[test]

@@ -18,7 +18,7 @@
 //! record's bins from 330 to 400 m, below that seabed, are missing.
 
 use super::{BIN_COUNT, Column, Regional, SynthError, SynthSettings};
-use crate::currents::SpeedGrid;
+use crate::currents::PackedSpeedGrid;
 use crate::model::Constants;
 
 /// Spacing of the grid in latitude and longitude (degrees): 0.04°, 4.0 km east–west and
@@ -132,7 +132,10 @@ pub fn region_cells(settings: &SynthSettings, grid: GridSize) -> Result<(usize, 
 /// Generates the region of `settings` on a `grid` centred on the site (module documentation):
 /// speeds below the seabed are missing. The site is node (rows / 2, columns / 2). The size is
 /// checked against [`MAX_REGION_CELLS`] before anything is allocated.
-pub fn generate_region(settings: &SynthSettings, grid: GridSize) -> Result<SpeedGrid, SynthError> {
+pub fn generate_region(
+    settings: &SynthSettings,
+    grid: GridSize,
+) -> Result<PackedSpeedGrid, SynthError> {
     let (steps, cells) = region_cells(settings, grid)?;
     let GridSize { rows, columns } = grid;
     let p = settings.profile.parameters();
@@ -170,13 +173,13 @@ pub fn generate_region(settings: &SynthSettings, grid: GridSize) -> Result<Speed
             step.column(column, &mut speeds);
             for (i, (&v, z)) in speeds.iter().zip(&step.regional.bin_depths_m).enumerate() {
                 let value = (z <= seabed_m).then_some(v);
-                block[i * nodes.len() + n] = SpeedGrid::pack(value);
+                block[i * nodes.len() + n] = PackedSpeedGrid::pack(value);
             }
         }
         time_labels.push(step.label);
         times_h.push(step.t_h);
     }
-    Ok(SpeedGrid {
+    Ok(PackedSpeedGrid {
         time_labels,
         times_h,
         bin_depths_m: regional.bin_depths_m,
@@ -244,7 +247,7 @@ mod tests {
         // The site's seabed is 325 m: the record's bins above it, none below.
         for k in 0..steps {
             for (i, (&v, &z)) in field.speeds_at(k).iter().zip(&field.bin_depths_m).enumerate() {
-                let want = SpeedGrid::pack((z <= 325.0).then_some(v));
+                let want = PackedSpeedGrid::pack((z <= 325.0).then_some(v));
                 assert_eq!(at(k, i, 1, 3), want, "step {k} bin {i}");
             }
         }
