@@ -386,7 +386,7 @@ pub struct SearchArgs {
     #[command(flatten)]
     pub methods: MethodArgs,
     /// Box of the search per design variable, NAME=LO:HI in its unit, e.g. d=18:26,nu=10:40;
-    /// the others keep the scenario's [bounds], else 0.1-1.1 x base
+    /// the others keep the scenario's `[bounds]`, else 0.1-1.1 x base
     #[arg(long, value_name = "BOUNDS", value_parser = parse_bounds, allow_hyphen_values = true)]
     pub bounds: Option<BoundsInput>,
 }

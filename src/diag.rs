@@ -1,6 +1,6 @@
 //! Messages on stderr that never decide a run's outcome (docs/cli.md, "Exit status"): a full
 //! disk, a closed pipe or a closed stderr loses the message, never the work. Every message and
-//! progress line of the binary goes through [`line`] (or the [`diag!`](crate::diag!) macro);
+//! progress line of the binary goes through [`line()`] (or the [`diag!`](crate::diag!) macro);
 //! indicatif's bar, the other writer, ignores its own write errors too.
 
 use std::fmt;
@@ -13,7 +13,7 @@ pub fn line(text: fmt::Arguments<'_>) {
     let _ = err.flush();
 }
 
-/// `eprintln!` that ignores a failed write ([`line`]).
+/// `eprintln!` that ignores a failed write ([`line()`]).
 #[macro_export]
 macro_rules! diag {
     ($($arg:tt)*) => {

@@ -29,7 +29,7 @@
 //!    one whole set, checked before any work).
 //! 6. [`commands`]: one function per subcommand of the binary, with [`error`] for the exit
 //!    status and [`limits`] for what a request may ask; [`scenario`] reads the TOML file;
-//!    [`progress`] and [`diag`] write to stderr without a failed write deciding the outcome.
+//!    [`progress`] and [`diag`](mod@diag) write to stderr without a failed write deciding the outcome.
 //!
 //! [`model`] (constants, the design vector and the mass model) is used by all of them.
 //!

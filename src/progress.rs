@@ -1,7 +1,7 @@
 //! Progress of long commands on stderr (docs/cli.md, "Progress"): on a terminal, indicatif's
 //! spinner with the stage, its inner solves and the elapsed time; elsewhere (a log file, CI, a
 //! batch job) a plain line about every [`LOG_INTERVAL`], like cargo or pip in a log; nothing with
-//! `--quiet`. A failed write never stops the run ([`crate::diag`]).
+//! `--quiet`. A failed write never stops the run ([`crate::diag`](mod@crate::diag)).
 
 use std::io::{IsTerminal, Write};
 use std::sync::{Arc, Condvar, Mutex};
