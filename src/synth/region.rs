@@ -32,11 +32,12 @@ pub const DEFAULT_GRID: GridSize = GridSize { rows: 11, columns: 11 };
 /// Most rows, and most columns, of a grid.
 pub const MAX_GRID_SIDE: usize = 201;
 
-/// Most cells (steps × 79 bins × rows × columns) of a region: 50 million, 100 MB of packed
+/// Most cells (steps × 79 bins × rows × columns) of a region: 200 million, 400 MB of packed
 /// speeds; with the encoder's copies and the encoded file the peak is about 10 bytes a cell
-/// (measured, docs/cli.md `synth --region`), 0.5 GB. At 30 hourly days (56 880 cells a column)
-/// that is 879 columns, a 29 × 29 grid; an 11 × 11 grid is 6.9 million cells (14 MB).
-pub const MAX_REGION_CELLS: u64 = 50_000_000;
+/// (measured, docs/cli.md `synth --region`), 2 GB. At 30 hourly days (56 880 cells a column)
+/// that is 3516 columns, a 59 × 59 grid, so the 50 × 50 region of the sweep's benchmark fits;
+/// an 11 × 11 grid is 6.9 million cells (14 MB).
+pub const MAX_REGION_CELLS: u64 = 200_000_000;
 
 /// E-folding half-width of the jet across the stream (km): the Florida Current is about 80 km
 /// wide in the Strait (docs/model.md §10); this project's choice.
@@ -220,10 +221,10 @@ mod tests {
     #[test]
     fn a_region_too_large_is_refused_before_it_is_made() {
         let settings = SynthSettings::default();
-        let grid = GridSize { rows: 30, columns: 30 };
+        let grid = GridSize { rows: 60, columns: 60 };
         match generate_region(&settings, grid) {
             Err(SynthError::RegionTooLarge { steps: 720, cells, .. }) => {
-                assert_eq!(cells, 720 * 79 * 900)
+                assert_eq!(cells, 720 * 79 * 3600)
             }
             other => panic!("{other:?}"),
         }
