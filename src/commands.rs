@@ -1008,10 +1008,10 @@ pub struct ReproduceRequest {
 }
 
 impl ReproduceRequest {
-    /// Checks the request against the documented limits; a certificate flag with
-    /// `--skip certificate` would be ignored, and is refused.
+    /// Checks the certificate flags against the documented limits (`--threads` is checked
+    /// where the pool is made); a certificate flag with `--skip certificate` would be ignored,
+    /// and is refused.
     pub fn validate(&self) -> Result<(), Error> {
-        limits::threads(self.threads).map_err(|m| Error::input("--threads", m))?;
         if let Some(t) = self.certify_tolerance {
             check_tolerance("--certify-tolerance", t)?;
         }

@@ -570,8 +570,13 @@ pub fn energy_basis(record_h: f64) -> String {
     format!(
         "mean net power × {} h, scaled from a {}-day record; P / Pg",
         crate::model::HOURS_PER_YEAR,
-        crate::input::number((record_h / 24.0 * 10.0).round() / 10.0)
+        record_days(record_h)
     )
+}
+
+/// A record's length in days to 0.1 day, as the AEP's basis names it: "30", "2.5".
+pub fn record_days(record_h: f64) -> String {
+    crate::input::number((record_h / 24.0 * 10.0).round() / 10.0)
 }
 
 /// A CSV row built column by column, so that the design's columns come from the design table

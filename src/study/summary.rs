@@ -61,7 +61,7 @@ impl StudyResults {
             self.planner,
             self.seed,
             crate::model::HOURS_PER_YEAR,
-            crate::input::number((self.record_h / 2.4).round() / 10.0),
+            crate::report::record_days(self.record_h),
             self.wall_s
         );
         let _ = writeln!(s, "## The cases\n");
