@@ -39,6 +39,18 @@ impl Cli {
     pub fn refuse_ignored(&self, matches: &ArgMatches) -> Result<(), Error> {
         let (methods, chosen_by) = match &self.command {
             Command::Optimize(a) => (a.method.methods(), "--method"),
+            Command::Sweep(a) if a.merge.is_none() => {
+                let Some((_, sweep)) = matches.subcommand() else { return Ok(()) };
+                for id in ["certify_tolerance", "certify_max_boxes"] {
+                    if !a.certify && sweep.value_source(id) == Some(ValueSource::CommandLine) {
+                        return Err(Error::input(
+                            format_args!("--{}", id.replace('_', "-")),
+                            "only --certify uses it",
+                        ));
+                    }
+                }
+                (vec![a.method.method()], "--method")
+            }
             Command::Certify(a) => (a.seed_methods(), "--seed-from"),
             _ => return Ok(()),
         };
@@ -86,6 +98,8 @@ pub enum Command {
     Synth(SynthArgs),
     /// Read current data (NetCDF or CSV) as every command reads it, and report what was read.
     Currents(CurrentsArgs),
+    /// Co-design every water column of a gridded NetCDF region (`sweep merge` joins shards).
+    Sweep(SweepArgs),
 }
 
 /// The current data and how they are read: the water column, the planning step, gaps, flags
@@ -546,6 +560,102 @@ impl CertifyArgs {
     /// The methods `--seed-from` names, in its order.
     pub fn seed_methods(&self) -> Vec<Method> {
         self.seed_from.iter().map(|m| m.method()).collect()
+    }
+}
+
+/// `octcd sweep`.
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SweepArgs {
+    /// `octcd sweep merge`.
+    #[command(subcommand)]
+    pub merge: Option<SweepCommand>,
+    /// The flags of a search of the box, at every site.
+    #[command(flatten)]
+    pub search: SearchArgs,
+    /// Outer optimizer at every site
+    #[arg(long, value_enum, default_value = "lbfgs")]
+    pub method: MethodArg,
+    /// Also certify every site's optimum by branch and bound
+    #[arg(long)]
+    pub certify: bool,
+    /// Relative tolerance of each site's certificate, between 0 and 1
+    #[arg(long, default_value_t = SWEEP_CERTIFY_TOLERANCE, allow_hyphen_values = true)]
+    pub certify_tolerance: f64,
+    /// Most boxes each site's certificate bounds, 1 to 5000000 (no time limit: a sweep's
+    /// results do not depend on the machine's speed)
+    #[arg(long, default_value_t = SWEEP_CERTIFY_MAX_BOXES, allow_hyphen_values = true)]
+    pub certify_max_boxes: usize,
+    /// This run's share of the sites, I of N (a Slurm array's task), e.g. 3/8
+    #[arg(long, value_name = "I/N", default_value = "1/1", value_parser = crate::sweep::Shard::parse)]
+    pub shard: crate::sweep::Shard,
+    /// The output folder; DIR.sweep-journal.jsonl beside it keeps the finished sites until
+    /// the set is written, and a rerun resumes from it
+    #[arg(long, value_name = "DIR", default_value = "sweep")]
+    pub out: PathBuf,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
+}
+
+/// Default tolerance of a sweep's certificates: 1%, coarser than `certify`'s 0.1%, since a
+/// sweep certifies thousands of sites.
+pub const SWEEP_CERTIFY_TOLERANCE: f64 = 0.01;
+/// Default box limit of a sweep's certificates.
+pub const SWEEP_CERTIFY_MAX_BOXES: usize = 20_000;
+
+/// The subcommands of `octcd sweep`.
+#[derive(Subcommand)]
+pub enum SweepCommand {
+    /// Join the output sets of one sweep's shards into one set
+    Merge(MergeArgs),
+}
+
+/// `octcd sweep merge`.
+#[derive(Args)]
+pub struct MergeArgs {
+    /// The shards' output folders
+    #[arg(value_name = "DIR", required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// The merged set's folder
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
+}
+
+impl SweepArgs {
+    /// The request these flags ask for; `--currents` is required.
+    pub fn request(&self) -> Result<crate::sweep::SweepRequest, Error> {
+        let Some(currents) = self.search.setup.data.currents.clone() else {
+            return Err(Error::input(
+                "--currents",
+                "sweep needs a gridded NetCDF region (time, depth, lat, lon); octcd synth \
+                 --region writes one",
+            ));
+        };
+        let m = &self.search.methods;
+        Ok(crate::sweep::SweepRequest {
+            source: crate::input::escape(&currents.display().to_string()),
+            setup: commands::Setup {
+                bounds: self.search.bounds.clone(),
+                ..self.search.setup.setup(self.search.design.design, self.search.planner.name())
+            },
+            currents,
+            vars: m.vars.clone(),
+            method: self.method.method(),
+            surrogate: m.surrogate.kind(),
+            settings: m.settings(),
+            certify: self.certify.then(|| CertifySettings {
+                tolerance: self.certify_tolerance,
+                max_boxes: self.certify_max_boxes,
+                time_limit_s: f64::INFINITY,
+                ..CertifySettings::default()
+            }),
+            shard: self.shard,
+            threads: m.threads,
+        })
     }
 }
 

@@ -155,6 +155,15 @@ impl Setup {
     /// Reads the scenario (or the paper's defaults), applies and checks the flags, reads the
     /// data and puts it on the planning grid.
     pub fn load(&self) -> Result<Inputs, Error> {
+        self.load_with(|band| self.read_currents(Some(band)))
+    }
+
+    /// [`Setup::load`] with the data read by `read`, which is given the scenario's band: the
+    /// columns of `octcd sweep`, each read from the region by its grid point.
+    pub fn load_with(
+        &self,
+        read: impl FnOnce(Band) -> Result<(Loaded, String), Error>,
+    ) -> Result<Inputs, Error> {
         let command_started = Instant::now();
         let (mut scenario, text) = match &self.scenario {
             Some(path) => {
@@ -225,7 +234,7 @@ impl Setup {
             min_depth_m: scenario.constants.min_depth_m,
             max_depth_m: scenario.constants.max_depth_m,
         };
-        let (loaded, source) = self.read_currents(Some(band))?;
+        let (loaded, source) = read(band)?;
         let Loaded { field, provenance, resampling } = loaded;
         let depths = scenario.planner.depth_count;
         let cells = field.steps().saturating_mul(depths);
@@ -486,7 +495,7 @@ impl Inputs {
     /// The design space of a search of the box over `vars`: the design's free variables are
     /// the search's start, and one outside the box is refused rather than dropped (docs/cli.md,
     /// "Validation rules").
-    fn search_space(&self, vars: &VarSet) -> Result<DesignSpace, Error> {
+    pub(crate) fn search_space(&self, vars: &VarSet) -> Result<DesignSpace, Error> {
         let space = self.space(vars.clone());
         for &var in vars.vars() {
             let (x, lo, hi) = (self.design[var], space.lower[var], space.upper[var]);
@@ -628,6 +637,8 @@ pub enum Progress<'a> {
     Line(String),
     /// The branch and bound's state after a batch.
     Certify(&'a certify::Progress),
+    /// A sweep's state after a batch of sites.
+    Sweep(&'a crate::sweep::SweepProgress),
 }
 
 /// `octcd optimize`'s request.
@@ -698,7 +709,7 @@ fn pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize), Error> {
 }
 
 /// The surrogate of `kind` on the inputs' grid.
-fn surrogate<'a>(
+pub(crate) fn surrogate<'a>(
     inputs: &'a Inputs,
     kind: SurrogateKind,
 ) -> Result<Mutex<Box<dyn Surrogate + 'a>>, Error> {
@@ -1230,4 +1241,324 @@ pub fn synth(
     }
     out.commit()?;
     Ok(field)
+}
+
+/// What `octcd sweep` and `octcd sweep merge` did: the set written and its description.
+#[derive(Debug, Clone)]
+pub struct SweepReport {
+    /// `--out` as the user wrote it.
+    pub out: String,
+    /// The set's description (`sweep.json`).
+    pub info: crate::sweep::SweepInfo,
+    /// The best site, if any was co-designed: its place and P/m_t, W/kg.
+    pub best: Option<(String, f64)>,
+    /// A note for the user when something of theirs was moved aside (`--force`).
+    pub note: Option<String>,
+}
+
+impl SweepReport {
+    /// The human summary: the counts, the best site and where the set is.
+    pub fn human(&self) -> String {
+        let info = &self.info;
+        let counts: Vec<String> = crate::sweep::SiteStatus::ALL
+            .iter()
+            .map(|s| format!("{} {}", info.counts.get(s.word()).copied().unwrap_or(0), s.label()))
+            .collect();
+        let mut s = format!(
+            "sweep: {} sites of {} × {} (shard {}): {}\n",
+            info.sites,
+            info.lats_deg.len(),
+            info.lons_deg.len(),
+            info.identity.shard,
+            counts.join(", ")
+        );
+        if let Some((place, w_per_kg)) = &self.best {
+            s += &format!("best site: {place}, P/m_t {w_per_kg:.4} W/kg\n");
+        }
+        s += &format!(
+            "wrote {0}/sites.csv, {0}/sweep.nc, {0}/summary.md and the maps {0}/map_*.png",
+            self.out
+        );
+        s
+    }
+}
+
+/// `octcd sweep`: every water column of the region `request.currents` co-designed into the
+/// output set at `out` (docs/cli.md "sweep"), resuming from the journal beside it, or from a
+/// finished set of the same sweep already there.
+pub fn sweep(
+    request: &crate::sweep::SweepRequest,
+    out: &Path,
+    set_request: crate::output::SetRequest,
+    progress: &mut (dyn FnMut(Progress<'_>) + Send),
+) -> Result<SweepReport, Error> {
+    use crate::sweep::{self, DataIdentity, Journal, SweepIdentity};
+    let started = Instant::now();
+    if request.setup.read.site.is_some() {
+        return Err(Error::input(
+            "--site",
+            "sweep visits every water column of the region; leave --site out (plan --site reads one)",
+        ));
+    }
+    let (pool, threads) = pool(request.threads)?;
+    if let Some(c) = &request.certify {
+        check_tolerance("--certify-tolerance", c.tolerance)?;
+        limits::within(c.max_boxes, 1, limits::MAX_CERTIFY_BOXES)
+            .map_err(|m| Error::input("--certify-max-boxes", m))?;
+    }
+    let region = currents::region::Region::open(&request.currents)?;
+    let data = DataIdentity::of_file(
+        &request.currents,
+        &request.source,
+        &region.velocity,
+        (region.lats_deg.len(), region.lons_deg.len()),
+    )?;
+    let identity = SweepIdentity {
+        octcd_version: env!("CARGO_PKG_VERSION").to_string(),
+        data,
+        settings: sweep_settings(request)?,
+        shard: request.shard,
+    };
+    let flag = crate::input::path(&out.display().to_string());
+    // A finished set of this sweep is resumed from; another sweep's is refused.
+    let mut finished = sweep::Finished::new();
+    if out.join(sweep::set::INFO).exists() {
+        let (theirs, records) = sweep::read_set(out, &flag)?;
+        let differences = identity.differences(&theirs.identity, true);
+        if !differences.is_empty() {
+            return Err(Error::Input(format!(
+                "--out {flag}: the output of another sweep ({}); choose another folder, or \
+                 remove it",
+                differences.join("; ")
+            )));
+        }
+        finished.extend(records.into_iter().map(|r| (r.site, r)));
+    }
+    let set = OutputSet::prepare(out, set_request)?;
+    let (mut journal, journaled) = Journal::open(&sweep::journal_path(out), &identity)?;
+    finished.extend(journaled);
+    let resumed = finished.len();
+    progress(Progress::Line(format!(
+        "sweep: {} of {} × {} water columns (shard {}), {} threads; finished sites go to {}{}",
+        sweep::planned_sites(&region, request.shard).len(),
+        region.lats_deg.len(),
+        region.lons_deg.len(),
+        request.shard,
+        threads,
+        journal.shown(),
+        match resumed {
+            0 => String::new(),
+            n => format!(", which holds {n} already"),
+        }
+    )));
+    let records = sweep::run(request, &region, &mut journal, finished, &pool, &mut |p| {
+        progress(Progress::Sweep(p))
+    })?;
+    let computed = records.iter().filter(|r| r.status == sweep::SiteStatus::Computed).count();
+    if computed == 0 && request.shard == sweep::Shard::WHOLE {
+        let counts: Vec<String> = sweep::SiteStatus::ALL[1..]
+            .iter()
+            .map(|s| format!("{} {}", records.iter().filter(|r| r.status == *s).count(), s.label()))
+            .collect();
+        let _ = journal.remove();
+        return Err(Error::Input(format!(
+            "{}: no water column is usable for the band {}–{} m ({}); the first says: {}",
+            crate::input::path(&request.source),
+            crate::input::number(band_of(request)?.0),
+            crate::input::number(band_of(request)?.1),
+            counts.join(", "),
+            records.first().map_or("", |r| r.reason.as_str())
+        )));
+    }
+    let info = sweep::SweepInfo {
+        identity,
+        vars: request.vars.label(),
+        lats_deg: region.lats_deg.clone(),
+        lons_deg: region.lons_deg.clone(),
+        shards: vec![request.shard],
+        sites: records.len(),
+        counts: sweep::counts(&records),
+        wall_s: started.elapsed().as_secs_f64(),
+        threads,
+        resumed_sites: resumed,
+    };
+    sweep::write_set(&set, &info, &records)?;
+    let note = set.commit()?;
+    journal.remove()?;
+    Ok(SweepReport { out: flag, best: sweep::best(&records), info, note })
+}
+
+/// The band of the scenario `request` plans with, m.
+fn band_of(request: &crate::sweep::SweepRequest) -> Result<(f64, f64), Error> {
+    let scenario = match &request.setup.scenario {
+        Some(path) => Scenario::from_path_with_text(path)?.0,
+        None => Scenario::default(),
+    };
+    Ok((scenario.constants.min_depth_m, scenario.constants.max_depth_m))
+}
+
+/// The settings that shape a site's result, by the flag (or file) that gives each: the
+/// identity's `settings` ([`crate::sweep::SweepIdentity`]).
+fn sweep_settings(
+    request: &crate::sweep::SweepRequest,
+) -> Result<std::collections::BTreeMap<String, String>, Error> {
+    let setup = &request.setup;
+    // A flag's value as given, or "default" (the scenario's, else the paper's).
+    fn given<T: std::fmt::Debug>(value: &Option<T>) -> String {
+        value.as_ref().map_or_else(|| "default".to_string(), |v| format!("{v:?}"))
+    }
+    let scenario = match &setup.scenario {
+        Some(path) => {
+            let name = crate::input::path(&path.display().to_string());
+            let bytes = std::fs::read(path).map_err(|e| Error::io(&name, e))?;
+            format!("{} bytes, CRC-32 {:08x}", bytes.len(), crc32fast::hash(&bytes))
+        }
+        None => "the paper's defaults".to_string(),
+    };
+    let method = match request.method.is_smoothed() {
+        true => methods::label(request.method, Some(request.surrogate)),
+        false => methods::label(request.method, None),
+    };
+    let certify = match &request.certify {
+        Some(c) => format!("tolerance {}, at most {} boxes", c.tolerance, c.max_boxes),
+        None => "off".to_string(),
+    };
+    let o = &request.settings;
+    let budgets = match request.method {
+        Method::Ga => format!("population {}, {} generations", o.ga_population, o.ga_generations),
+        Method::Pso => format!("{} particles, {} iterations", o.pso_particles, o.pso_iterations),
+        Method::NelderMead | Method::Lbfgs | Method::Bfgs => format!(
+            "{} iterations (L-BFGS {}, BFGS {}, Nelder-Mead {}); polish {} iterations, step {}, \
+             tolerance {} W/kg",
+            request.method.name(),
+            o.lbfgs_iterations,
+            o.bfgs_iterations,
+            o.nelder_mead_iterations,
+            o.polish_iterations,
+            o.polish_step,
+            o.polish_tolerance
+        ),
+    };
+    let read = &setup.read;
+    let smoothing = &setup.smoothing;
+    Ok([
+        ("--scenario", scenario),
+        ("--vars", request.vars.label()),
+        ("--method", method),
+        ("--seed", o.seed.to_string()),
+        ("optimizer budgets", budgets),
+        ("--certify", certify),
+        ("--design", given(&setup.design)),
+        ("--bounds", given(&setup.bounds)),
+        ("--planner", given(&setup.planner)),
+        ("--horizon", given(&setup.horizon)),
+        ("--depths", given(&setup.depths)),
+        ("--generator-smoothing-kw", given(&smoothing.generator_smoothing_kw)),
+        ("--fill-smoothing", given(&smoothing.fill_smoothing)),
+        ("--weight-penalty-kw", given(&smoothing.weight_penalty_kw)),
+        ("--temperature-kw", given(&smoothing.temperature_kw)),
+        ("--step-minutes", given(&read.resample.step_minutes)),
+        ("--max-gap", read.resample.max_gap_steps.to_string()),
+        ("--qc", given(&read.qc)),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect())
+}
+
+/// `octcd sweep merge`: the output sets of one sweep's shards joined into one set at `out`
+/// (docs/cli.md "sweep"). Sets of other sweeps (data, settings or version), a set given twice
+/// and missing shards are refused, naming the difference.
+pub fn sweep_merge(
+    dirs: &[PathBuf],
+    out: &Path,
+    set_request: crate::output::SetRequest,
+) -> Result<SweepReport, Error> {
+    use crate::sweep::{self, Shard};
+    let out_flag = crate::input::path(&out.display().to_string());
+    let canonical_out = std::fs::canonicalize(out).ok();
+    let mut sets = Vec::new();
+    let mut seen: Vec<(PathBuf, String)> = Vec::new();
+    for dir in dirs {
+        let shown = crate::input::path(&dir.display().to_string());
+        if !dir.is_dir() {
+            let what = if dir.exists() { "not a folder" } else { "no such folder" };
+            return Err(Error::Input(format!(
+                "sweep merge: {shown}: {what}; name the shards' output folders"
+            )));
+        }
+        let canonical = std::fs::canonicalize(dir).map_err(|e| Error::io(&shown, e))?;
+        if let Some((_, first)) = seen.iter().find(|(c, _)| *c == canonical) {
+            return Err(Error::Input(format!(
+                "sweep merge: {shown} and {first} are the same set; a set is merged once"
+            )));
+        }
+        if canonical_out.as_ref() == Some(&canonical) {
+            return Err(Error::input(
+                format_args!("--out {out_flag}"),
+                "is one of the sets merged; write the merge to a new folder",
+            ));
+        }
+        let (info, records) = sweep::read_set(dir, &shown)?;
+        seen.push((canonical, shown.clone()));
+        sets.push((shown, info, records));
+    }
+    let Some((first_name, first, _)) = sets.first() else {
+        return Err(Error::Input("sweep merge: name the shards' folders to merge".into()));
+    };
+    let mut held: Vec<(Shard, &str)> = Vec::new();
+    for (name, info, _) in &sets {
+        let differences = first.identity.differences(&info.identity, false);
+        if !differences.is_empty() {
+            return Err(Error::Input(format!(
+                "{name}: not a shard of the sweep of {first_name}: {}",
+                differences.join("; ")
+            )));
+        }
+        for &shard in &info.shards {
+            if let Some((_, other)) = held.iter().find(|(s, _)| *s == shard) {
+                return Err(Error::Input(format!(
+                    "{name}: shard {shard} is also in {other}; a shard is merged once"
+                )));
+            }
+            held.push((shard, name));
+        }
+    }
+    let count = first.identity.shard.count;
+    let whole = held.iter().any(|(s, _)| *s == Shard::WHOLE);
+    let missing: Vec<String> = (1..=count)
+        .map(|index| Shard { index, count })
+        .filter(|s| !whole && !held.iter().any(|(h, _)| h == s))
+        .map(|s| s.to_string())
+        .collect();
+    if !missing.is_empty() {
+        let shown: Vec<&str> = missing.iter().take(8).map(String::as_str).collect();
+        return Err(Error::Input(format!(
+            "sweep merge: {} of the {count} shards missing ({}{}); merge every shard's folder",
+            missing.len(),
+            shown.join(", "),
+            if missing.len() > 8 { ", ..." } else { "" }
+        )));
+    }
+    let set = OutputSet::prepare(out, set_request)?;
+    let mut records: Vec<sweep::SiteRecord> =
+        sets.iter().flat_map(|(_, _, r)| r.iter().cloned()).collect();
+    records.sort_by_key(|r| r.site);
+    let mut identity = first.identity.clone();
+    identity.shard = Shard::WHOLE;
+    let info = sweep::SweepInfo {
+        identity,
+        vars: first.vars.clone(),
+        lats_deg: first.lats_deg.clone(),
+        lons_deg: first.lons_deg.clone(),
+        shards: vec![Shard::WHOLE],
+        sites: records.len(),
+        counts: sweep::counts(&records),
+        wall_s: sets.iter().map(|(_, i, _)| i.wall_s).sum(),
+        threads: 0,
+        resumed_sites: 0,
+    };
+    sweep::write_set(&set, &info, &records)?;
+    let note = set.commit()?;
+    Ok(SweepReport { out: out_flag, best: sweep::best(&records), info, note })
 }

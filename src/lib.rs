@@ -24,7 +24,8 @@
 //! 4. The outer loop in [`codesign`]: P(upsilon)/m_t(upsilon) as an argmin problem over the
 //!    design box, the GA, PSO, Nelder-Mead, L-BFGS and BFGS on exact or smoothed objectives, and
 //!    the branch-and-bound certificate ([`codesign::certify`]).
-//! 5. [`study`] runs the paper's study; [`report`] and [`figures`] write tables and figures,
+//! 5. [`study`] runs the paper's study, [`sweep`] the co-design of every water column of a
+//!    region (one site at a time, in parallel, resumable and in shards); [`report`] and [`figures`] write tables and figures,
 //!    [`plots`] the single commands' figures ([`output`] writes each `--out` and `--figures` as
 //!    one whole set, checked before any work).
 //! 6. [`commands`]: one function per subcommand of the binary, with [`error`] for the exit
@@ -69,4 +70,5 @@ pub mod scenario;
 pub mod smoothing;
 pub mod soft;
 pub mod study;
+pub mod sweep;
 pub mod synth;

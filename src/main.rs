@@ -175,6 +175,31 @@ fn run(cli: Cli) -> Result<(), Error> {
             figures.draw(out.as_ref(), |dir| plots::certify(dir, &report.certificate))?;
             emit(&report, report.human(), a.search.setup.json, out, "certify.json", [])
         }
+        Command::Sweep(a) => match &a.merge {
+            Some(octcd::cli::SweepCommand::Merge(m)) => {
+                let request = SetRequest {
+                    force: m.force.force,
+                    command: command_line(),
+                    inputs: m.dirs.clone(),
+                };
+                let report = commands::sweep_merge(&m.dirs, &m.out, request)?;
+                sweep_done(&report, a.search.setup.json)
+            }
+            None => {
+                let request = a.request()?;
+                let set_request = SetRequest {
+                    force: a.force.force,
+                    command: command_line(),
+                    inputs: [request.currents.clone()]
+                        .into_iter()
+                        .chain(a.search.setup.scenario.clone())
+                        .collect(),
+                };
+                let report =
+                    with_progress(quiet, |p| commands::sweep(&request, &a.out, set_request, p))?;
+                sweep_done(&report, a.search.setup.json)
+            }
+        },
         Command::Reproduce(a) => {
             let out = set(&a.out, a.force.force, &a.setup)?;
             let inputs = noted(a.setup.setup(None, a.planner.name()).load()?, quiet);
@@ -352,6 +377,18 @@ fn with_progress<T>(
 ) -> Result<T, Error> {
     let mut reporter = Reporter::new(quiet);
     command(&mut |p| reporter.report(p))
+}
+
+/// Prints a sweep's description as JSON, or its human summary, and any note.
+fn sweep_done(report: &commands::SweepReport, as_json: bool) -> Result<(), Error> {
+    match as_json {
+        true => print_stdout(&json(&report.info)?)?,
+        false => print_stdout(&(report.human() + "\n"))?,
+    }
+    if let Some(note) = &report.note {
+        diag!("octcd: {note}");
+    }
+    Ok(())
 }
 
 /// What writes one output file's contents.

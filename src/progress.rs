@@ -149,6 +149,16 @@ impl Reporter {
                 bar.enable_steady_tick(Duration::from_millis(100));
             }
             (Mode::Terminal(bar, _), Progress::Line(line)) => bar.println(line),
+            (Mode::Terminal(bar, stage), Progress::Sweep(s)) => {
+                if stage != "sweep" {
+                    *stage = "sweep".into();
+                    let style = ProgressStyle::with_template("{spinner} {msg} [{elapsed}]")
+                        .unwrap_or_else(|_| ProgressStyle::default_spinner());
+                    bar.set_style(style);
+                    bar.enable_steady_tick(Duration::from_millis(100));
+                }
+                bar.set_message(s.line());
+            }
             // The stage's style adds the inner solves after the comma.
             (Mode::Terminal(bar, stage), Progress::Certify(c)) => bar.set_message(format!(
                 "{stage}: {} boxes, best {:.6e}, bound {:.6e} kW/kg,",
@@ -163,6 +173,9 @@ impl Reporter {
                     Progress::Line(line) => {
                         drop(state);
                         log.write(&line);
+                    }
+                    Progress::Sweep(s) => {
+                        *state = State { stage: s.line(), counter: None, certify: None };
                     }
                     Progress::Certify(c) => {
                         state.certify = Some(format!(

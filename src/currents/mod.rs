@@ -19,6 +19,7 @@ mod long_csv;
 mod netcdf;
 mod netcdf_out;
 pub mod profiles;
+pub mod region;
 mod source;
 pub mod summary;
 
@@ -387,6 +388,17 @@ pub enum CurrentsError {
         /// The variable concerned, echoed.
         variable: Option<String>,
         /// What is wrong.
+        reason: String,
+    },
+    /// A NetCDF water column whose every value is missing (land, on a model's grid): the
+    /// file, the velocity variable and the reason.
+    #[error("{file}{}: {reason}", .variable.as_ref().map_or(String::new(), |v| format!(", variable `{v}`")))]
+    NoValues {
+        /// The file as the user named it.
+        file: String,
+        /// The velocity variable, echoed.
+        variable: Option<String>,
+        /// What is missing.
         reason: String,
     },
     /// Reading would not fit this process's address-space limit (`ulimit -v`): the machine's

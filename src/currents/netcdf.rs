@@ -44,22 +44,32 @@ const SPEED: &str = "sea_water_speed";
 const KNOWN_COMPONENTS: [(&str, &str); 4] =
     [("water_u", "water_v"), ("uo", "vo"), ("u", "v"), ("U", "V")];
 
-/// A reading problem: the variable concerned and the reason; `machine` when it is this
-/// machine's memory limit, not the file, that stops the read.
+/// A reading problem: the variable concerned, the reason and its kind.
 struct Problem {
     variable: Option<String>,
     reason: String,
-    machine: bool,
+    kind: ProblemKind,
+}
+
+/// What a [`Problem`] is, for the error it becomes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ProblemKind {
+    /// The file or its conventions.
+    File,
+    /// This machine's memory limit, not the file, stops the read.
+    Machine,
+    /// The column holds no value at all (land, on a model's grid).
+    NoValues,
 }
 
 /// A problem with variable `name`.
 fn at_var(name: &str, reason: impl Into<String>) -> Problem {
-    Problem { variable: Some(echo(name)), reason: reason.into(), machine: false }
+    Problem { variable: Some(echo(name)), reason: reason.into(), kind: ProblemKind::File }
 }
 
 /// A problem with the file as a whole.
 fn at_file(reason: impl Into<String>) -> Problem {
-    Problem { variable: None, reason: reason.into(), machine: false }
+    Problem { variable: None, reason: reason.into(), kind: ProblemKind::File }
 }
 
 /// The crate's error, one line, cut.
@@ -80,13 +90,18 @@ pub(super) fn read(
 /// The error of a problem in the file named `name`.
 fn located(name: &str, p: Problem) -> CurrentsError {
     let variable = p.variable.as_ref().map_or(String::new(), |v| format!(", variable `{v}`"));
-    match p.machine {
-        true => {
+    match p.kind {
+        ProblemKind::Machine => {
             CurrentsError::Memory(format!("{}{variable}: {}", crate::input::path(name), p.reason))
         }
-        false => {
+        ProblemKind::File => {
             CurrentsError::Netcdf { file: name.to_string(), variable: p.variable, reason: p.reason }
         }
+        ProblemKind::NoValues => CurrentsError::NoValues {
+            file: name.to_string(),
+            variable: p.variable,
+            reason: p.reason,
+        },
     }
 }
 
@@ -755,6 +770,58 @@ pub(super) fn read_bytes(
         .map_err(|p| located(name, p))
 }
 
+/// The horizontal grid of a gridded NetCDF file as [`super::region::Region`] reads it: the
+/// velocity's latitude and longitude axes, and its numbers of times and depths.
+pub(super) struct GridAxes {
+    /// The velocity variable (the first component), echoed.
+    pub velocity: String,
+    /// Latitudes, degrees north, as stored.
+    pub lats_deg: Vec<f64>,
+    /// Longitudes, degrees east, as stored.
+    pub lons_deg: Vec<f64>,
+    /// Times in the file.
+    pub times: usize,
+    /// Depths in the file.
+    pub depths: usize,
+}
+
+/// Reads the latitude and longitude axes of the velocity of the NetCDF file at `path`
+/// (`name` as messages show it): a file whose velocity has no latitude or longitude
+/// dimension holds one water column, not a region, and is refused.
+pub(super) fn grid_axes(path: &Path, name: &str) -> Result<GridAxes, CurrentsError> {
+    let read = || -> Result<GridAxes, Problem> {
+        let file = NcFile::open_with_options(path, open_options()).map_err(|e| unopened(&e))?;
+        let vars = file.variables().map_err(|e| unopened(&e))?;
+        let velocity = find_velocity(&file, vars)?;
+        let layout = layout(vars, velocity.u)?;
+        let dims: Vec<&str> = velocity.u.dimensions.iter().map(|d| d.name.as_str()).collect();
+        let (Some(lat), Some(lon)) = (layout.lat, layout.lon) else {
+            return Err(at_var(
+                &velocity.u.name,
+                format!(
+                    "dimensions ({}): one water column, not a region; octcd sweep needs a \
+                     (time, depth, latitude, longitude) field (plan and optimize read one column)",
+                    echo(&dims.join(", "))
+                ),
+            ));
+        };
+        let (lats_deg, lons_deg) = (read_axis(&file, lat)?, read_axis(&file, lon)?);
+        for (axis, values) in [(lat, &lats_deg), (lon, &lons_deg)] {
+            if let Some(k) = values.iter().position(|x| !x.is_finite()) {
+                return Err(at_var(&axis.name, format!("value {k} is missing or not finite")));
+            }
+        }
+        Ok(GridAxes {
+            velocity: echo(&velocity.u.name),
+            lats_deg,
+            lons_deg,
+            times: layout_size(&layout, Axis::Time),
+            depths: layout_size(&layout, Axis::Depth),
+        })
+    };
+    read().map_err(|p| located(name, p))
+}
+
 /// The whole read of the file at `path`, problems unlocated.
 fn read_column(path: &Path, options: &ReadOptions) -> Result<(Profiles, Provenance), Problem> {
     let file = NcFile::open_with_options(path, open_options()).map_err(|e| unopened(&e))?;
@@ -817,7 +884,7 @@ fn read_open<'f>(
     let column_bytes = nt.saturating_mul(nz).saturating_mul(8 * 2);
     crate::limits::fits_address_space(column_bytes.saturating_add(CHUNK_CACHE_BYTES as u64))
         .map_err(|m| Problem {
-            machine: true,
+            kind: ProblemKind::Machine,
             ..at_var(&velocity.u.name, format!("reading {nt} times × {nz} depths {m}"))
         })?;
     let (lat_i, lon_i, site) = pick_site(file, &layout, options.site)?;
@@ -950,12 +1017,16 @@ fn read_open<'f>(
     }
     if speeds.iter().all(|v| v.is_nan()) {
         let at = if lat_i.is_some() { " at this grid point (land?)" } else { "" };
-        return Err(at_var(
-            &velocity.u.name,
-            format!(
-                "every value is missing{at} (NaN, _FillValue, missing_value, outside valid_range or flagged)"
-            ),
-        ));
+        return Err(Problem {
+            kind: ProblemKind::NoValues,
+            ..at_var(
+                &velocity.u.name,
+                format!(
+                    "every value is missing{at} (NaN, _FillValue, missing_value, outside \
+                     valid_range or flagged)"
+                ),
+            )
+        });
     }
 
     // Depth.

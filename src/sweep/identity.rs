@@ -1,0 +1,227 @@
+//! What makes two sweeps the same sweep (docs/cli.md "sweep"): the data (its size and CRC-32,
+//! not its path), the settings, the octcd version and the shard. A sweep resumes only its own
+//! journal, writes over only its own folder, and `sweep merge` joins only shards of one sweep;
+//! each refusal names what differs.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::io::Read;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+
+/// Most shards a sweep is split into.
+pub const MAX_SHARDS: usize = 1_000_000;
+
+/// `--shard I/N`: the share `index` (1-based) of `count`: the sites whose index is
+/// `index − 1` modulo `count`, so that land and sea fall evenly on every shard.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// I, 1 to N.
+    pub index: usize,
+    /// N, 1 to [`MAX_SHARDS`].
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole sweep, `1/1`.
+    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
+
+    /// Reads `I/N` (`--shard`); the error says what is wrong.
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let (i, n) = text
+            .split_once('/')
+            .ok_or_else(|| format!("`{}` is not I/N, e.g. 3/8", crate::input::echo(text)))?;
+        let number = |s: &str, what: &str| {
+            s.trim().parse::<usize>().map_err(|_| {
+                format!(
+                    "{what} `{}` of `{}` is not a whole number",
+                    crate::input::echo(s),
+                    crate::input::echo(text)
+                )
+            })
+        };
+        let (index, count) = (number(i, "I")?, number(n, "N")?);
+        if count == 0 || count > MAX_SHARDS {
+            return Err(format!("N = {count}: the shards number 1 to {MAX_SHARDS}"));
+        }
+        if index == 0 || index > count {
+            return Err(format!(
+                "I = {index}: the shards of {count} are 1/{count} to {count}/{count}"
+            ));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Whether site `site` is this shard's.
+    pub fn holds(self, site: usize) -> bool {
+        site % self.count == self.index - 1
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// The data a sweep reads, as it identifies them: the same bytes wherever the file lies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DataIdentity {
+    /// The file as the command named it (shown, not compared).
+    pub file: String,
+    /// Its size, bytes.
+    pub bytes: u64,
+    /// The CRC-32 of its bytes, hex.
+    pub crc32: String,
+    /// The velocity variable read.
+    pub velocity: String,
+    /// Latitudes × longitudes of its grid.
+    pub grid: (usize, usize),
+}
+
+impl DataIdentity {
+    /// Reads the file at `path` (named `file`) once for its CRC-32.
+    pub fn of_file(
+        path: &Path,
+        file: &str,
+        velocity: &str,
+        grid: (usize, usize),
+    ) -> Result<DataIdentity, Error> {
+        let io = |e: std::io::Error| Error::io(crate::input::path(file), e);
+        let mut reader = std::fs::File::open(path).map_err(io)?;
+        let mut hasher = crc32fast::Hasher::new();
+        let mut buffer = vec![0u8; 1 << 20];
+        let mut bytes = 0u64;
+        loop {
+            let n = reader.read(&mut buffer).map_err(io)?;
+            if n == 0 {
+                break;
+            }
+            hasher.update(&buffer[..n]);
+            bytes += n as u64;
+        }
+        Ok(DataIdentity {
+            file: file.to_string(),
+            bytes,
+            crc32: format!("{:08x}", hasher.finalize()),
+            velocity: velocity.to_string(),
+            grid,
+        })
+    }
+
+    /// The same bytes read the same way.
+    fn same(&self, other: &DataIdentity) -> bool {
+        (self.bytes, &self.crc32, &self.velocity, self.grid)
+            == (other.bytes, &other.crc32, &other.velocity, other.grid)
+    }
+}
+
+impl fmt::Display for DataIdentity {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} ({} bytes, CRC-32 {}, `{}` on {} × {})",
+            crate::input::path(&self.file),
+            self.bytes,
+            self.crc32,
+            self.velocity,
+            self.grid.0,
+            self.grid.1
+        )
+    }
+}
+
+/// A sweep's identity (`sweep.json`'s `identity`, the journal's first line).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepIdentity {
+    /// The octcd version.
+    pub octcd_version: String,
+    /// The data.
+    pub data: DataIdentity,
+    /// Every setting that shapes a site's result, by the flag or file that gives it.
+    pub settings: BTreeMap<String, String>,
+    /// The share of the sites.
+    pub shard: Shard,
+}
+
+impl SweepIdentity {
+    /// What differs between this sweep (`a`) and `other` (`b`), in words, each line naming one
+    /// difference; empty when they are one sweep. `shard_index`: whether the shard's index
+    /// counts (not when merging shards).
+    pub fn differences(&self, other: &SweepIdentity, shard_index: bool) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.octcd_version != other.octcd_version {
+            out.push(format!(
+                "octcd version {} against {}",
+                self.octcd_version, other.octcd_version
+            ));
+        }
+        if !self.data.same(&other.data) {
+            out.push(format!("data {} against {}", self.data, other.data));
+        }
+        let keys: std::collections::BTreeSet<&String> =
+            self.settings.keys().chain(other.settings.keys()).collect();
+        for key in keys {
+            let (a, b) = (self.settings.get(key), other.settings.get(key));
+            if a != b {
+                let shown = |v: Option<&String>| v.map_or("(not set)".to_string(), |v| v.clone());
+                out.push(format!("{key} {} against {}", shown(a), shown(b)));
+            }
+        }
+        if self.shard.count != other.shard.count
+            || (shard_index && self.shard.index != other.shard.index)
+        {
+            out.push(format!("shard {} against {}", self.shard, other.shard));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_parse_and_share_every_site_once() {
+        assert_eq!(Shard::parse("3/8"), Ok(Shard { index: 3, count: 8 }));
+        for bad in ["0/4", "5/4", "1/0", "x/4", "1/4/2", "14", "", "-1/4", "1/2000000"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+        let shards: Vec<Shard> = (1..=4).map(|i| Shard { index: i, count: 4 }).collect();
+        for site in 0..37 {
+            assert_eq!(shards.iter().filter(|s| s.holds(site)).count(), 1);
+        }
+        assert!((0..5).all(|s| Shard::WHOLE.holds(s)));
+    }
+
+    #[test]
+    fn differences_name_each_setting() {
+        let data = DataIdentity {
+            file: "a.nc".into(),
+            bytes: 10,
+            crc32: "0000abcd".into(),
+            velocity: "speed".into(),
+            grid: (2, 3),
+        };
+        let settings = BTreeMap::from([("--vars".to_string(), "d,pg,nu".to_string())]);
+        let a = SweepIdentity {
+            octcd_version: "0.1.0".into(),
+            data: data.clone(),
+            settings,
+            shard: Shard { index: 1, count: 2 },
+        };
+        let mut b = a.clone();
+        b.data.file = "elsewhere/a.nc".into();
+        b.shard.index = 2;
+        assert!(a.differences(&b, false).is_empty(), "the path and the shard's index do not count");
+        assert_eq!(a.differences(&b, true).len(), 1);
+        b.settings.insert("--vars".into(), "d".into());
+        b.data.crc32 = "ffffffff".into();
+        let d = a.differences(&b, false);
+        assert_eq!(d.len(), 2, "{d:?}");
+        assert!(d.iter().any(|l| l.starts_with("--vars d,pg,nu against d")), "{d:?}");
+    }
+}

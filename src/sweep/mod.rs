@@ -1,0 +1,191 @@
+//! `octcd sweep`: the co-design of every water column of a region (docs/cli.md "sweep").
+//!
+//! The data flow:
+//!
+//! ```text
+//! region.nc ──Region::open──▶ lat, lon axes ──plan: the shard's sites, minus the journal's──┐
+//!   ┌─────────────────────────────────────────────────────────────────────────────────────┘
+//!   └─▶ batches of sites, in parallel (rayon) ──site::co_design──▶ SiteRecord ──▶ journal
+//!         (one column read at a time)          (skip, or optimize + verify + certify)
+//!   ──▶ set::write: sites.csv, sweep.nc, maps, summary.md, sweep.json, as one output set
+//! ```
+//!
+//! Each site's result depends on its column and the settings only, never on the thread that
+//! ran it or on the other sites: the same sweep gives the same records (but `wall_s`) on any
+//! number of threads, in one run, resumed, or split into shards and merged.
+
+mod identity;
+mod journal;
+mod record;
+pub mod set;
+mod site;
+mod summary;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+pub use identity::{DataIdentity, MAX_SHARDS, Shard, SweepIdentity};
+pub use journal::{Finished, Journal, path_for as journal_path};
+pub use record::{SiteRecord, SiteStatus};
+pub use set::{SweepInfo, read_set, write_set};
+pub use site::{co_design, skip_reason};
+
+use crate::codesign::VarSet;
+use crate::codesign::certify::CertifySettings;
+use crate::codesign::methods::{Method, OptimizeSettings};
+use crate::codesign::smoothed::SurrogateKind;
+use crate::commands::Setup;
+use crate::currents::region::Region;
+use crate::error::Error;
+
+/// What `octcd sweep` runs at every site.
+#[derive(Debug, Clone)]
+pub struct SweepRequest {
+    /// The region's file.
+    pub currents: PathBuf,
+    /// The file as reports name it (escaped).
+    pub source: String,
+    /// The scenario and the flags every column is read and planned with (its `read.site`
+    /// is replaced by each grid point).
+    pub setup: Setup,
+    /// The free variables.
+    pub vars: VarSet,
+    /// The outer method (default L-BFGS on the soft DP, then the exact polish).
+    pub method: Method,
+    /// Its surrogate, for a smoothed method.
+    pub surrogate: SurrogateKind,
+    /// Budgets and seed.
+    pub settings: OptimizeSettings,
+    /// `--certify`: the branch and bound at every site, with these settings.
+    pub certify: Option<CertifySettings>,
+    /// The share of the sites.
+    pub shard: Shard,
+    /// Worker threads (`None`: every core).
+    pub threads: Option<usize>,
+}
+
+/// A sweep's state, after each batch.
+#[derive(Debug, Clone, Copy)]
+pub struct SweepProgress {
+    /// Sites of the shard finished, the journal's included.
+    pub done: usize,
+    /// Sites of the shard.
+    pub total: usize,
+    /// Of those done, how many were skipped.
+    pub skipped: usize,
+    /// Sites read back from the journal.
+    pub resumed: usize,
+    /// Seconds since this run started.
+    pub elapsed_s: f64,
+}
+
+impl SweepProgress {
+    /// Sites per second of this run.
+    pub fn rate(&self) -> f64 {
+        (self.done - self.resumed) as f64 / self.elapsed_s.max(1e-9)
+    }
+
+    /// Seconds left at this run's rate, if it has one.
+    pub fn eta_s(&self) -> Option<f64> {
+        let rate = self.rate();
+        (self.done > self.resumed && rate > 0.0).then(|| (self.total - self.done) as f64 / rate)
+    }
+
+    /// One line: sites done, the rate and the time left.
+    pub fn line(&self) -> String {
+        let eta = match self.eta_s() {
+            Some(s) => format!(
+                ", {} left",
+                indicatif::HumanDuration(std::time::Duration::from_secs_f64(s))
+            ),
+            None => String::new(),
+        };
+        let resumed = match self.resumed {
+            0 => String::new(),
+            n => format!(" ({n} from the journal)"),
+        };
+        format!(
+            "sweep: {} of {} sites{resumed}, {} skipped, {:.2} sites/s{eta}",
+            self.done,
+            self.total,
+            self.skipped,
+            self.rate()
+        )
+    }
+}
+
+/// The sites of `region` that `shard` holds, row-major: (site, (lat, lon)).
+pub fn planned_sites(region: &Region, shard: Shard) -> Vec<(usize, (usize, usize))> {
+    let lons = region.lons_deg.len();
+    (0..region.columns())
+        .filter(|&site| shard.holds(site))
+        .map(|site| (site, (site / lons, site % lons)))
+        .collect()
+}
+
+/// Sites run at once: enough per thread to keep every core busy between journal writes.
+const SITES_PER_THREAD_PER_BATCH: usize = 4;
+
+/// Runs the shard's sites that `journal` lacks, in batches on `pool`, appending each batch to
+/// the journal; returns every site of the shard (the journal's and the new), in site order.
+pub fn run(
+    request: &SweepRequest,
+    region: &Region,
+    journal: &mut Journal,
+    finished: journal::Finished,
+    pool: &rayon::ThreadPool,
+    progress: &mut dyn FnMut(&SweepProgress),
+) -> Result<Vec<SiteRecord>, Error> {
+    let started = Instant::now();
+    let planned = planned_sites(region, request.shard);
+    let mut done: std::collections::BTreeMap<usize, SiteRecord> = finished
+        .into_iter()
+        .filter(|(site, r)| {
+            planned
+                .binary_search_by_key(site, |p| p.0)
+                .is_ok_and(|k| planned[k].1 == (r.lat_index, r.lon_index))
+        })
+        .collect();
+    let resumed = done.len();
+    let todo: Vec<(usize, (usize, usize))> =
+        planned.iter().copied().filter(|(site, _)| !done.contains_key(site)).collect();
+    let mut skipped = done.values().filter(|r| r.status != SiteStatus::Computed).count();
+    let state = |done: usize, skipped: usize| SweepProgress {
+        done,
+        total: planned.len(),
+        skipped,
+        resumed,
+        elapsed_s: started.elapsed().as_secs_f64(),
+    };
+    progress(&state(done.len(), skipped));
+    let batch = SITES_PER_THREAD_PER_BATCH * pool.current_num_threads().max(1);
+    for chunk in todo.chunks(batch) {
+        let records: Vec<SiteRecord> = pool.install(|| {
+            chunk
+                .par_iter()
+                .map(|&(site, at)| site::co_design(region, request, site, at))
+                .collect::<Result<_, _>>()
+        })?;
+        journal.append(&records)?;
+        skipped += records.iter().filter(|r| r.status != SiteStatus::Computed).count();
+        done.extend(records.into_iter().map(|r| (r.site, r)));
+        progress(&state(done.len(), skipped));
+    }
+    Ok(done.into_values().collect())
+}
+
+/// Sites by status word, for `sweep.json`.
+pub fn counts(records: &[SiteRecord]) -> std::collections::BTreeMap<String, usize> {
+    SiteStatus::ALL
+        .iter()
+        .map(|s| (s.word().to_string(), records.iter().filter(|r| r.status == *s).count()))
+        .collect()
+}
+
+/// The best co-designed site: its place and P/m_t, W/kg.
+pub fn best(records: &[SiteRecord]) -> Option<(String, f64)> {
+    let r = summary::best_sites(records, 1).into_iter().next()?;
+    Some((summary::place(r.lat_deg, r.lon_deg), r.power_to_weight_w_per_kg?))
+}

@@ -1,0 +1,437 @@
+//! A sweep's output set (docs/cli.md "sweep", "Outputs"), written whole by [`write_set`] and read
+//! back by [`read_set`] for `sweep merge` and for resuming into a finished folder:
+//!
+//! | file | what |
+//! |---|---|
+//! | `sites.csv` | one row per site of the set ([`SiteRecord`]), full precision |
+//! | `sweep.nc` | CF-1.8 NetCDF on the (lat, lon) grid: each quantity and the status |
+//! | `map_*.png`, `map_*.svg` | maps of P/m_t, the gains, the speed and each free variable |
+//! | `summary.md` | the best sites, and how much the optimal design varies |
+//! | `sweep.json` | [`SweepInfo`]: the identity, the grid, the counts |
+
+use std::collections::BTreeMap;
+use std::io;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::identity::{Shard, SweepIdentity};
+use super::record::{SiteRecord, SiteStatus};
+use crate::codesign::VarSet;
+use crate::currents::grid_out::{GridVariable, SiteGrid};
+use crate::error::Error;
+use crate::figures::{MapLayer, map};
+use crate::model::DesignVar;
+use crate::output::OutputSet;
+use crate::plots::figure_error;
+
+/// The set's own description, `sweep.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepInfo {
+    /// The sweep (a merged set's shard is `1/1`).
+    pub identity: SweepIdentity,
+    /// The free variables, as `--vars` writes them.
+    pub vars: String,
+    /// The region's latitudes, degrees north, in the file's order.
+    pub lats_deg: Vec<f64>,
+    /// Its longitudes, degrees east.
+    pub lons_deg: Vec<f64>,
+    /// The shards whose sites the set holds (the merged ones, for a merge).
+    pub shards: Vec<Shard>,
+    /// Sites in the set.
+    pub sites: usize,
+    /// Sites by status word (`computed`, `land`, ...).
+    pub counts: BTreeMap<String, usize>,
+    /// Wall time of the run (or the shards' sum, for a merge), s.
+    pub wall_s: f64,
+    /// Worker threads of the run (0 for a merge).
+    pub threads: usize,
+    /// Sites read back from a journal rather than run.
+    pub resumed_sites: usize,
+}
+
+/// The name of the set's description.
+pub const INFO: &str = "sweep.json";
+/// The name of its table of sites.
+pub const SITES: &str = "sites.csv";
+
+/// One per-site quantity of the NetCDF file and the maps.
+struct Quantity {
+    name: &'static str,
+    long_name: &'static str,
+    units: &'static str,
+    value: fn(&SiteRecord) -> Option<f64>,
+    /// The map's colour-bar label, when the quantity is mapped.
+    map: Option<&'static str>,
+    diverging: bool,
+}
+
+/// Every numeric column of [`SiteRecord`] in the NetCDF file; those with a `map` drawn.
+const QUANTITIES: [Quantity; 22] = [
+    q(
+        "power_to_weight_w_per_kg",
+        "P/m_t of the optimal design",
+        "W kg-1",
+        |r| r.power_to_weight_w_per_kg,
+        Some("P/m_t (W/kg)"),
+        false,
+    ),
+    q(
+        "gain_over_base_percent",
+        "gain in P/m_t of the optimal design over the baseline design",
+        "percent",
+        |r| r.gain_over_base_percent,
+        Some("gain over the baseline (%)"),
+        true,
+    ),
+    q(
+        "planning_gain_percent",
+        "gain in P of depth planning over holding z_min",
+        "percent",
+        |r| r.planning_gain_percent,
+        Some("planning gain over holding 50 m (%)"),
+        true,
+    ),
+    q(
+        "mean_speed_z_min_m_s",
+        "mean current speed at z_min",
+        "m s-1",
+        |r| r.mean_speed_z_min_m_s,
+        Some("mean speed at z_min (m/s)"),
+        false,
+    ),
+    q(
+        "rotor_diameter_m",
+        "rotor diameter d of the optimal design",
+        "m",
+        |r| r.rotor_diameter_m,
+        Some("rotor diameter d (m)"),
+        false,
+    ),
+    q(
+        "generator_rating_kw",
+        "generator rating Pg of the optimal design",
+        "kW",
+        |r| r.generator_rating_kw,
+        Some("generator rating Pg (kW)"),
+        false,
+    ),
+    q(
+        "tank_volume_m3",
+        "tank volume nu of the optimal design",
+        "m3",
+        |r| r.tank_volume_m3,
+        Some("tank volume nu (m³)"),
+        false,
+    ),
+    q(
+        "cable_length_m",
+        "cable length L of the optimal design",
+        "m",
+        |r| r.cable_length_m,
+        Some("cable length L (m)"),
+        false,
+    ),
+    q(
+        "power_kw",
+        "mean net power P of the optimal design (exact planner)",
+        "kW",
+        |r| r.power_kw,
+        None,
+        false,
+    ),
+    q(
+        "total_mass_kg",
+        "total mass m_t of the optimal design",
+        "kg",
+        |r| r.total_mass_kg,
+        None,
+        false,
+    ),
+    q(
+        "annual_energy_mwh",
+        "annual energy of the optimal design (P x 8766 h)",
+        "MW h",
+        |r| r.annual_energy_mwh,
+        Some("annual energy (MWh)"),
+        false,
+    ),
+    q(
+        "capacity_factor",
+        "capacity factor P/Pg of the optimal design",
+        "1",
+        |r| r.capacity_factor,
+        None,
+        false,
+    ),
+    q(
+        "base_power_kw",
+        "mean net power P of the baseline design",
+        "kW",
+        |r| r.base_power_kw,
+        None,
+        false,
+    ),
+    q(
+        "base_total_mass_kg",
+        "total mass m_t of the baseline design",
+        "kg",
+        |r| r.base_total_mass_kg,
+        None,
+        false,
+    ),
+    q(
+        "base_power_to_weight_w_per_kg",
+        "P/m_t of the baseline design",
+        "W kg-1",
+        |r| r.base_power_to_weight_w_per_kg,
+        None,
+        false,
+    ),
+    q(
+        "hold_depth_power_kw",
+        "mean net power P of the optimal design holding z_min",
+        "kW",
+        |r| r.hold_depth_power_kw,
+        None,
+        false,
+    ),
+    q(
+        "certified_bound_w_per_kg",
+        "certified upper bound on P/m_t in the box",
+        "W kg-1",
+        |r| r.certified_bound_w_per_kg,
+        None,
+        false,
+    ),
+    q(
+        "certified_gap_percent",
+        "certified gap (bound - best) / best",
+        "percent",
+        |r| r.certified_gap_percent,
+        Some("certified gap (%)"),
+        false,
+    ),
+    q(
+        "certificate_converged",
+        "1 if the certificate met its tolerance, 0 if a box limit stopped it",
+        "1",
+        |r| r.certificate_converged.map(|c| f64::from(u8::from(c))),
+        None,
+        false,
+    ),
+    q(
+        "inner_solves",
+        "inner solves spent on the site",
+        "1",
+        |r| r.inner_solves.map(|n| n as f64),
+        None,
+        false,
+    ),
+    q("wall_s", "wall time of the site on its thread", "s", |r| Some(r.wall_s), None, false),
+    q(
+        "site",
+        "index of the site, row-major over (lat, lon)",
+        "1",
+        |r| Some(r.site as f64),
+        None,
+        false,
+    ),
+];
+
+/// A [`Quantity`] (a function, so that the table stays one line per quantity).
+const fn q(
+    name: &'static str,
+    long_name: &'static str,
+    units: &'static str,
+    value: fn(&SiteRecord) -> Option<f64>,
+    map: Option<&'static str>,
+    diverging: bool,
+) -> Quantity {
+    Quantity { name, long_name, units, value, map, diverging }
+}
+
+/// The design variable a quantity is, if it is one.
+fn design_var(name: &str) -> Option<DesignVar> {
+    DesignVar::ALL.into_iter().find(|v| v.field() == name)
+}
+
+/// The status legend of the maps: each skip reason, then the sites of other shards.
+const NOT_RUN: &str = "not in this set (another shard)";
+
+/// Writes the set's files into `set` (not committing it): `records` in site order, the sites
+/// of `info`'s shards.
+pub fn write_set(set: &OutputSet, info: &SweepInfo, records: &[SiteRecord]) -> Result<(), Error> {
+    let csv_error = |e: csv::Error| match e.into_kind() {
+        csv::ErrorKind::Io(e) => e,
+        other => io::Error::other(format!("{other:?}")),
+    };
+    set.write_with(SITES, |out| {
+        let mut writer = csv::Writer::from_writer(out);
+        for r in records {
+            writer.serialize(r).map_err(csv_error)?;
+        }
+        writer.flush()
+    })?;
+    let (nlat, nlon) = (info.lats_deg.len(), info.lons_deg.len());
+    let mut by_cell: Vec<Option<&SiteRecord>> = vec![None; nlat * nlon];
+    for r in records {
+        if let Some(cell) = by_cell.get_mut(r.site) {
+            *cell = Some(r);
+        }
+    }
+    let column = |value: fn(&SiteRecord) -> Option<f64>| -> Vec<f64> {
+        by_cell.iter().map(|r| r.and_then(value).unwrap_or(f64::NAN)).collect()
+    };
+    let values: Vec<Vec<f64>> = QUANTITIES.iter().map(|q| column(q.value)).collect();
+    let not_run = SiteStatus::ALL.len() as u8;
+    let status: Vec<u8> = by_cell.iter().map(|r| r.map_or(not_run, |r| r.status.code())).collect();
+    let meanings: Vec<&str> = SiteStatus::ALL.iter().map(|s| s.word()).chain(["not_run"]).collect();
+    let variables: Vec<GridVariable<'_>> = QUANTITIES
+        .iter()
+        .zip(&values)
+        .map(|(q, v)| GridVariable {
+            name: q.name,
+            long_name: q.long_name,
+            units: q.units,
+            values: v,
+        })
+        .collect();
+    let global = [
+        ("title", "octcd sweep: the co-design of every water column".to_string()),
+        ("source", format!("octcd {}", info.identity.octcd_version)),
+        ("octcd_data", info.identity.data.to_string()),
+        ("octcd_shards", info.shards.iter().map(Shard::to_string).collect::<Vec<_>>().join(" ")),
+        ("octcd_vars", info.vars.clone()),
+    ];
+    let grid = SiteGrid {
+        lats_deg: &info.lats_deg,
+        lons_deg: &info.lons_deg,
+        variables: &variables,
+        status: &status,
+        status_meanings: &meanings,
+        global: &global,
+    };
+    set.write_with("sweep.nc", |out| grid.write_netcdf(out))?;
+    draw_maps(set.dir(), info, records, &by_cell, &values)?;
+    let summary = super::summary::markdown(info, records);
+    set.write_with("summary.md", |out| out.write_all(summary.as_bytes()))?;
+    let json = serde_json::to_string_pretty(info).map_err(|e| Error::Failed(e.to_string()))?;
+    set.write_with(INFO, |out| writeln!(out, "{json}"))
+}
+
+/// The maps: every quantity with a map that has a value somewhere, the design variables only
+/// when free.
+fn draw_maps(
+    dir: &Path,
+    info: &SweepInfo,
+    records: &[SiteRecord],
+    by_cell: &[Option<&SiteRecord>],
+    values: &[Vec<f64>],
+) -> Result<(), Error> {
+    let free: VarSet = info.vars.parse().unwrap_or_else(|_| VarSet::paper());
+    let labels: Vec<&str> =
+        SiteStatus::ALL[1..].iter().map(|s| s.label()).chain([NOT_RUN]).collect();
+    let skipped: Vec<Option<usize>> = by_cell
+        .iter()
+        .map(|r| match r {
+            None => Some(labels.len() - 1),
+            Some(r) if r.status == SiteStatus::Computed => None,
+            Some(r) => Some(r.status.code() as usize - 1),
+        })
+        .collect();
+    let best = super::summary::best_sites(records, 5);
+    let marked: Vec<(usize, usize)> = best.iter().map(|r| (r.lat_index, r.lon_index)).collect();
+    for (q, v) in QUANTITIES.iter().zip(values) {
+        let Some(quantity) = q.map else { continue };
+        if design_var(q.name).is_some_and(|var| !free.vars().contains(&var)) {
+            continue;
+        }
+        if q.name.starts_with("certified") && v.iter().all(|x| x.is_nan()) {
+            continue;
+        }
+        let stem = format!("map_{}", q.name);
+        let title = format!("{} at each site", capitalized(q.long_name));
+        let layer = MapLayer {
+            stem: &stem,
+            title: &title,
+            quantity,
+            lats_deg: &info.lats_deg,
+            lons_deg: &info.lons_deg,
+            values: v,
+            skipped: &skipped,
+            skip_labels: &labels,
+            marked: if q.name == "power_to_weight_w_per_kg" { &marked[..] } else { &[] },
+            diverging: q.diverging,
+        };
+        map(dir, &layer).map_err(figure_error)?;
+    }
+    Ok(())
+}
+
+/// `text` with its first letter in upper case.
+fn capitalized(text: &str) -> String {
+    let mut chars = text.chars();
+    chars.next().map_or_else(String::new, |c| c.to_uppercase().chain(chars).collect())
+}
+
+/// Reads the set at `dir` (named `shown`): its description and its sites, checked against
+/// each other (every site on the grid, once, in one of the set's shards).
+pub fn read_set(dir: &Path, shown: &str) -> Result<(SweepInfo, Vec<SiteRecord>), Error> {
+    let info_path = dir.join(INFO);
+    let named = format!("{shown}/{INFO}");
+    let text = match std::fs::read_to_string(&info_path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {
+            return Err(Error::Input(format!(
+                "{shown}: not a sweep's output set (it has no {INFO})"
+            )));
+        }
+        Err(e) => return Err(Error::io(&named, e)),
+    };
+    let info: SweepInfo = serde_json::from_str(&text).map_err(|e| {
+        Error::Input(format!(
+            "{named}, line {}, column {}: not a sweep's description ({})",
+            e.line(),
+            e.column(),
+            crate::input::clean_message(&e.to_string())
+        ))
+    })?;
+    let sites_named = format!("{shown}/{SITES}");
+    let mut reader = csv::Reader::from_path(dir.join(SITES)).map_err(|e| match e.into_kind() {
+        csv::ErrorKind::Io(e) => Error::io(&sites_named, e),
+        other => Error::Input(format!("{sites_named}: {other:?}")),
+    })?;
+    let cells = info.lats_deg.len() * info.lons_deg.len();
+    let nlon = info.lons_deg.len();
+    let mut records: Vec<SiteRecord> = Vec::new();
+    let mut seen = vec![false; cells];
+    for row in reader.deserialize::<SiteRecord>() {
+        let r = row.map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line());
+            Error::Input(format!(
+                "{sites_named}, line {line}: not a row of a sweep ({})",
+                crate::input::clean_message(&e.to_string())
+            ))
+        })?;
+        let bad = |why: String| Error::Input(format!("{sites_named}: site {}: {why}", r.site));
+        if r.site >= cells || (r.lat_index, r.lon_index) != (r.site / nlon, r.site % nlon) {
+            return Err(bad(format!(
+                "at ({}, {}), not on the {} × {} grid of {INFO}",
+                r.lat_index,
+                r.lon_index,
+                info.lats_deg.len(),
+                nlon
+            )));
+        }
+        if !info.shards.iter().any(|s| s.holds(r.site)) {
+            return Err(bad("belongs to none of the set's shards".into()));
+        }
+        if std::mem::replace(&mut seen[r.site], true) {
+            return Err(bad("appears twice".into()));
+        }
+        records.push(r);
+    }
+    records.sort_by_key(|r| r.site);
+    Ok((info, records))
+}

@@ -1,0 +1,375 @@
+//! `octcd sweep` and `octcd sweep merge` (docs/cli.md "sweep"): every water column of a region
+//! co-designed, skipped columns with their reasons, the outputs parsed back, the same records
+//! on any number of threads, resumed, or split into shards and merged, and bad input refused
+//! in one line with exit status 2.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+mod common;
+use common::binary::octcd;
+use octcd::sweep::{SiteRecord, SiteStatus, SweepInfo};
+
+/// A region one latitude by 11 longitudes of 2 hourly days: the column five west of the site
+/// is land, three and four west are too shallow for the band (docs/model.md §10), eight are
+/// co-designed. Made once, with its whole sweep.
+fn fixture() -> &'static (tempfile::TempDir, PathBuf, PathBuf) {
+    static FILES: OnceLock<(tempfile::TempDir, PathBuf, PathBuf)> = OnceLock::new();
+    FILES.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let region = dir.path().join("r.nc");
+        let args = ["synth", "--region", "--grid", "1x11", "--days", "2", "--out"];
+        ok(&[&args[..], &[s(&region)]].concat());
+        let whole = dir.path().join("whole");
+        ok(&["--quiet", "sweep", "--currents", s(&region), "--out", s(&whole)]);
+        (dir, region, whole)
+    })
+}
+
+fn s(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+/// Runs the binary, which must succeed; returns its stdout.
+fn ok(args: &[&str]) -> String {
+    let out = octcd(args);
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Runs the binary, which must refuse with exit status 2 and one line on stderr; returns it.
+fn refused(args: &[&str]) -> String {
+    let out = octcd(args);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+    stderr
+}
+
+/// The rows of a set's sites.csv.
+fn sites(dir: &Path) -> Vec<SiteRecord> {
+    let mut reader = csv::Reader::from_path(dir.join("sites.csv")).unwrap();
+    reader.deserialize().map(Result::unwrap).collect()
+}
+
+/// The records without their wall times, which alone may differ between runs.
+fn timeless(mut records: Vec<SiteRecord>) -> Vec<SiteRecord> {
+    records.iter_mut().for_each(|r| r.wall_s = 0.0);
+    records
+}
+
+fn info(dir: &Path) -> SweepInfo {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn every_column_is_co_designed_or_skipped_with_its_reason() {
+    let (_, region, whole) = fixture();
+    let records = sites(whole);
+    assert_eq!(records.len(), 11);
+    let status: Vec<SiteStatus> = records.iter().map(|r| r.status).collect();
+    use SiteStatus::*;
+    assert_eq!(
+        status,
+        [
+            Land, TooShallow, TooShallow, Computed, Computed, Computed, Computed, Computed,
+            Computed, Computed, Computed
+        ]
+    );
+    assert!(records[0].reason.contains("every value is missing"), "{}", records[0].reason);
+    assert!(records[1].reason.contains("above the bottom of the band"), "{}", records[1].reason);
+    for r in &records {
+        assert_eq!((r.site, r.lat_index, r.lon_index), (r.lon_index, 0, r.site));
+        let computed = r.status == Computed;
+        assert_eq!(r.power_to_weight_w_per_kg.is_some(), computed);
+        assert_eq!(r.design().is_some(), computed);
+        assert!(r.certified_gap_percent.is_none());
+        if computed {
+            let (best, base) =
+                (r.power_to_weight_w_per_kg.unwrap(), r.base_power_to_weight_w_per_kg.unwrap());
+            assert!(best >= base, "the optimum is at least the baseline: {r:?}");
+            let p = r.power_kw.unwrap() / r.total_mass_kg.unwrap() * 1000.0;
+            assert!((p - best).abs() <= 1e-12 * best);
+            assert!(r.inner_solves.unwrap() > 1 && r.mean_speed_z_min_m_s.unwrap() > 0.3);
+        }
+    }
+    // The site column is the column `plan --site` plans: the baseline's power agrees.
+    let site = &records[5];
+    assert_eq!((site.lat_deg, site.lon_deg), (26.09, -79.8));
+    let plan = ok(&["plan", "--currents", s(region), "--site", "26.09,-79.80", "--json"]);
+    let plan: serde_json::Value = serde_json::from_str(&plan).unwrap();
+    assert_eq!(plan["mean_net_power_kw"].as_f64(), site.base_power_kw, "{plan}");
+
+    let info = info(whole);
+    assert_eq!((info.lats_deg.len(), info.lons_deg.len(), info.sites), (1, 11, 11));
+    assert_eq!(info.counts["computed"], 8);
+    assert_eq!(info.counts["land"], 1);
+    assert_eq!(info.counts["too_shallow"], 2);
+    let summary = std::fs::read_to_string(whole.join("summary.md")).unwrap();
+    assert!(summary.contains("| too shallow for the band | 2 |"), "{summary}");
+    assert!(summary.contains("## The best sites"), "{summary}");
+    for map in ["map_power_to_weight_w_per_kg", "map_gain_over_base_percent", "map_tank_volume_m3"]
+    {
+        for ext in ["png", "svg"] {
+            assert!(whole.join(format!("{map}.{ext}")).is_file(), "{map}.{ext}");
+        }
+    }
+    // The cable is not free: no map of it.
+    assert!(!whole.join("map_cable_length_m.png").exists());
+    assert!(!whole.with_file_name("whole.sweep-journal.jsonl").exists(), "the journal is removed");
+}
+
+#[test]
+fn the_netcdf_output_holds_every_quantity_on_the_grid() {
+    let (_, _, whole) = fixture();
+    let file = netcdf_reader::NcFile::open(whole.join("sweep.nc")).unwrap();
+    let records = sites(whole);
+    let lon = file.read_variable_unpacked_masked("lon").unwrap();
+    let lons: Vec<f64> = lon.iter().copied().collect();
+    assert_eq!(lons, records.iter().map(|r| r.lon_deg).collect::<Vec<_>>());
+    let p = file.read_variable_unpacked_masked("power_to_weight_w_per_kg").unwrap();
+    for (got, r) in p.iter().zip(&records) {
+        match r.power_to_weight_w_per_kg {
+            Some(want) => assert_eq!(*got, want),
+            None => assert!(got.is_nan(), "a skipped site is missing, not {got}"),
+        }
+    }
+    let status = file.read_variable_as_f64("status").unwrap();
+    let codes: Vec<u8> = status.iter().map(|&c| c as u8).collect();
+    assert_eq!(codes, records.iter().map(|r| r.status.code()).collect::<Vec<_>>());
+}
+
+#[test]
+fn the_records_do_not_depend_on_the_threads() {
+    let (dir, region, whole) = fixture();
+    let one = dir.path().join("one-thread");
+    ok(&["--quiet", "sweep", "--currents", s(region), "--threads", "1", "--out", s(&one)]);
+    assert_eq!(timeless(sites(&one)), timeless(sites(whole)));
+}
+
+#[test]
+fn shards_merge_into_the_whole_sweep_and_nothing_else() {
+    let (dir, region, whole) = fixture();
+    let shard = |i: &str| {
+        let out = dir.path().join(format!("shard{}", i.replace('/', "of")));
+        ok(&["--quiet", "sweep", "--currents", s(region), "--shard", i, "--out", s(&out)]);
+        out
+    };
+    let (a, b) = (shard("1/2"), shard("2/2"));
+    assert_eq!(sites(&a).iter().map(|r| r.site).collect::<Vec<_>>(), [0, 2, 4, 6, 8, 10]);
+    let merged = dir.path().join("merged");
+    ok(&["sweep", "merge", s(&a), s(&b), "--out", s(&merged)]);
+    assert_eq!(timeless(sites(&merged)), timeless(sites(whole)));
+    assert_eq!(info(&merged).identity, info(whole).identity, "a merge is the whole sweep");
+
+    let line = refused(&["sweep", "merge", s(&a), s(&a), "--out", s(&dir.path().join("m1"))]);
+    assert!(line.contains("are the same set"), "{line}");
+    let copy = dir.path().join("copy");
+    std::fs::create_dir(&copy).unwrap();
+    for entry in std::fs::read_dir(&a).unwrap() {
+        let entry = entry.unwrap();
+        std::fs::copy(entry.path(), copy.join(entry.file_name())).unwrap();
+    }
+    let line = refused(&["sweep", "merge", s(&a), s(&copy), "--out", s(&dir.path().join("m2"))]);
+    assert!(line.contains("shard 1/2 is also in"), "{line}");
+    let line = refused(&["sweep", "merge", s(&a), "--out", s(&dir.path().join("m3"))]);
+    assert!(line.contains("1 of the 2 shards missing (2/2)"), "{line}");
+    let other = dir.path().join("other");
+    ok(&[
+        "--quiet",
+        "sweep",
+        "--currents",
+        s(region),
+        "--shard",
+        "2/2",
+        "--vars",
+        "d,pg",
+        "--out",
+        s(&other),
+    ]);
+    let line = refused(&["sweep", "merge", s(&a), s(&other), "--out", s(&dir.path().join("m4"))]);
+    assert!(line.contains("--vars d,pg,nu against d,pg"), "{line}");
+    let line = refused(&["sweep", "merge", s(&a), s(&b), "--out", s(&a)]);
+    assert!(line.contains("is one of the sets merged"), "{line}");
+    assert!(!dir.path().join("m1").exists() && !dir.path().join("m4").exists());
+}
+
+#[test]
+fn a_sweep_resumes_from_its_journal() {
+    let (dir, region, whole) = fixture();
+    // The journal of a sweep killed after four sites, the last line cut short by the kill;
+    // one site's wall time marks it as read back rather than run again.
+    let out = dir.path().join("resumed");
+    let journal = dir.path().join("resumed.sweep-journal.jsonl");
+    let identity = serde_json::to_string(&info(whole).identity).unwrap();
+    let mut text = identity + "\n";
+    let mut done = sites(whole);
+    done[4].wall_s = 1234.5;
+    for r in &done[..4] {
+        text += &(serde_json::to_string(r).unwrap() + "\n");
+    }
+    text += &serde_json::to_string(&done[4]).unwrap();
+    text += "\n";
+    text += &serde_json::to_string(&done[5]).unwrap()[..40];
+    std::fs::write(&journal, text).unwrap();
+    let stderr = octcd(&["sweep", "--currents", s(region), "--out", s(&out)]);
+    assert!(stderr.status.success(), "{}", String::from_utf8_lossy(&stderr.stderr));
+    assert!(String::from_utf8_lossy(&stderr.stderr).contains("which holds 5 already"));
+    let records = sites(&out);
+    assert_eq!(records[4].wall_s, 1234.5, "read back from the journal");
+    assert_eq!(timeless(records), timeless(sites(whole)));
+    assert!(!journal.exists());
+    assert_eq!(info(&out).resumed_sites, 5);
+
+    // A journal of another sweep is refused, naming the difference, and kept.
+    let mut theirs = info(whole).identity;
+    theirs.settings.insert("--vars".into(), "d".into());
+    let fresh_journal = dir.path().join("fresh.sweep-journal.jsonl");
+    std::fs::write(&fresh_journal, serde_json::to_string(&theirs).unwrap() + "\n").unwrap();
+    let line = refused(&["sweep", "--currents", s(region), "--out", s(&dir.path().join("fresh"))]);
+    assert!(line.contains("the journal of another sweep (--vars d,pg,nu against d)"), "{line}");
+    assert!(fresh_journal.exists());
+}
+
+#[test]
+fn a_killed_sweep_loses_no_finished_site() {
+    let (dir, region, whole) = fixture();
+    let out = dir.path().join("killed");
+    let journal = dir.path().join("killed.sweep-journal.jsonl");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_octcd"))
+        .args(["--quiet", "sweep", "--currents", s(region), "--threads", "1", "--out", s(&out)])
+        .spawn()
+        .unwrap();
+    // Killed (SIGKILL: no handler runs) once the journal holds a batch of sites.
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) < 2 {
+        if child.try_wait().unwrap().is_some() || started.elapsed().as_secs() > 120 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    if out.exists() {
+        // The run ended before the kill: nothing to resume, and nothing lost.
+        assert_eq!(timeless(sites(&out)), timeless(sites(whole)));
+        return;
+    }
+    let kept = std::fs::read_to_string(&journal).unwrap().lines().count() - 1;
+    assert!(kept >= 1);
+    let stderr = octcd(&["sweep", "--currents", s(region), "--out", s(&out)]);
+    assert!(stderr.status.success(), "{}", String::from_utf8_lossy(&stderr.stderr));
+    assert_eq!(timeless(sites(&out)), timeless(sites(whole)));
+    assert!(info(&out).resumed_sites >= kept);
+}
+
+#[test]
+fn the_certificate_bounds_every_site() {
+    let (dir, _, _) = fixture();
+    let region = dir.path().join("small.nc");
+    ok(&["synth", "--region", "--grid", "1x3", "--days", "2", "--out", s(&region)]);
+    let out = dir.path().join("certified");
+    ok(&[
+        "--quiet",
+        "sweep",
+        "--currents",
+        s(&region),
+        "--vars",
+        "d,nu",
+        "--certify",
+        "--certify-max-boxes",
+        "41",
+        "--out",
+        s(&out),
+    ]);
+    for r in sites(&out) {
+        let (bound, best) =
+            (r.certified_bound_w_per_kg.unwrap(), r.power_to_weight_w_per_kg.unwrap());
+        assert!(bound >= best * (1.0 - 1e-12), "{r:?}");
+        let gap = r.certified_gap_percent.unwrap();
+        assert!((gap - 100.0 * (bound - best) / best).abs() < 1e-9);
+        assert!(r.certificate_converged.is_some());
+    }
+    assert!(out.join("map_certified_gap_percent.png").is_file());
+}
+
+#[test]
+fn an_output_folder_of_another_sweep_is_refused() {
+    let (dir, region, whole) = fixture();
+    let copy = dir.path().join("finished");
+    std::fs::create_dir(&copy).unwrap();
+    for entry in std::fs::read_dir(whole).unwrap() {
+        let entry = entry.unwrap();
+        std::fs::copy(entry.path(), copy.join(entry.file_name())).unwrap();
+    }
+    let line = refused(&["sweep", "--currents", s(region), "--vars", "d", "--out", s(&copy)]);
+    assert!(line.contains("the output of another sweep (--vars d against d,pg,nu)"), "{line}");
+    // The same sweep into its own finished folder runs nothing again.
+    let out = ok(&["sweep", "--currents", s(region), "--out", s(&copy)]);
+    assert!(out.contains("11 sites"), "{out}");
+    let records = sites(&copy);
+    assert_eq!(records, sites(whole), "read back, wall times included");
+}
+
+#[test]
+fn bad_requests_get_one_line_and_exit_2() {
+    let (dir, region, _) = fixture();
+    let out = dir.path().join("never");
+    let r = s(region);
+    let o = s(&out);
+    let column = dir.path().join("column.nc");
+    ok(&["synth", "--days", "2", "--out", s(&column)]);
+    let csv = dir.path().join("column.csv");
+    ok(&["synth", "--days", "2", "--out", s(&csv)]);
+    for (args, says) in [
+        (vec!["sweep", "--out", o], "--currents"),
+        (vec!["sweep", "--currents", r, "--shard", "0/4", "--out", o], "--shard"),
+        (vec!["sweep", "--currents", r, "--shard", "5/4", "--out", o], "--shard"),
+        (vec!["sweep", "--currents", r, "--shard", "two", "--out", o], "--shard"),
+        (vec!["sweep", "--currents", r, "--site", "26.09,-79.8", "--out", o], "--site"),
+        (
+            vec!["sweep", "--currents", r, "--certify-tolerance", "0.1", "--out", o],
+            "only --certify",
+        ),
+        (
+            vec!["sweep", "--currents", r, "--certify", "--certify-tolerance", "2", "--out", o],
+            "--certify-tolerance",
+        ),
+        (vec!["sweep", "--currents", s(&column), "--out", o], "one water column, not a region"),
+        (vec!["sweep", "--currents", s(&csv), "--out", o], "is not NetCDF"),
+        (vec!["sweep", "--currents", s(&dir.path().join("absent.nc")), "--out", o], "absent.nc"),
+        (vec!["sweep", "merge", s(&dir.path().join("absent")), "--out", o], "absent"),
+        (vec!["sweep", "merge", r, "--out", o], "not a folder"),
+    ] {
+        let line = refused(&args);
+        assert!(line.to_lowercase().contains(&says.to_lowercase()), "{args:?}: {line}");
+    }
+    assert!(!out.exists());
+    assert!(!dir.path().join("never.sweep-journal.jsonl").exists());
+}
+
+#[test]
+fn a_region_with_no_usable_column_is_refused() {
+    let (dir, _, _) = fixture();
+    use octcd::currents::{NetcdfAbout, PackedSpeedGrid, SPEED_FILL};
+    let (steps, bins, rows, cols) = (24, 3, 2, 2);
+    let grid = PackedSpeedGrid {
+        time_labels: (0..steps).map(|k| format!("{k}")).collect(),
+        times_h: (0..steps).map(|k| k as f64).collect(),
+        bin_depths_m: vec![40.0, 100.0, 160.0],
+        lat_deg: vec![26.0, 26.1],
+        lon_deg: vec![-80.0, -79.9],
+        packed_speed: vec![SPEED_FILL; steps * bins * rows * cols],
+    };
+    let mut bytes = Vec::new();
+    grid.write_netcdf(&mut bytes, &NetcdfAbout::default()).unwrap();
+    let land = dir.path().join("land.nc");
+    std::fs::write(&land, bytes).unwrap();
+    let out = dir.path().join("land-sweep");
+    // --quiet: the sweep's first progress line comes before the columns are read.
+    let line = refused(&["--quiet", "sweep", "--currents", s(&land), "--out", s(&out)]);
+    assert!(line.contains("no water column is usable"), "{line}");
+    assert!(line.contains("4 land"), "{line}");
+    assert!(!out.exists());
+    assert!(!dir.path().join("land-sweep.sweep-journal.jsonl").exists());
+}
