@@ -385,7 +385,11 @@ impl PackedSpeedGrid {
 }
 
 /// Encodes `builder` as `format` into `out`: the sink's own error, or an [`NetcdfError::Encode`].
-fn encode(builder: &NcFileBuilder, format: NcFormat, out: &mut dyn io::Write) -> io::Result<()> {
+pub(super) fn encode(
+    builder: &NcFileBuilder,
+    format: NcFormat,
+    out: &mut dyn io::Write,
+) -> io::Result<()> {
     let options = match format {
         NcFormat::Classic => NcWriteOptions::classic(),
         NcFormat::Offset64 => NcWriteOptions::offset64(),
@@ -398,12 +402,12 @@ fn encode(builder: &NcFileBuilder, format: NcFormat, out: &mut dyn io::Write) ->
 }
 
 /// The encoder's refusal as a [`NetcdfError`].
-fn encoding(e: netcdf_writer::Error) -> NetcdfError {
+pub(super) fn encoding(e: netcdf_writer::Error) -> NetcdfError {
     NetcdfError::Encode(e.to_string())
 }
 
 /// Text attributes `list` of variable `var`.
-fn text_attributes(
+pub(super) fn text_attributes(
     b: &mut NcFileBuilder,
     var: VariableId,
     list: &[(&str, &str)],
@@ -509,7 +513,7 @@ fn column_format(steps: usize, bins: usize, header_bytes: u64) -> NcFormat {
 /// file fits in 2^31 - 1 bytes (the format's offsets are signed 32-bit), else CDF-2 if every
 /// variable before the last fits in 2^32 - 4 bytes and every dimension in 2^31 - 1 (its
 /// offsets are 64-bit, sizes and counts still 32-bit), else CDF-5.
-fn classic_format(
+pub(super) fn classic_format(
     dimensions: &[u64],
     leading_bytes: &[u64],
     last_bytes: u64,
