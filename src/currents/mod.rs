@@ -15,6 +15,7 @@
 //! [`MAX_COLUMNS`] fields a row, [`MAX_CELLS`] rows.
 
 pub mod cf;
+pub mod grid_out;
 mod long_csv;
 mod netcdf;
 mod netcdf_out;
