@@ -63,7 +63,7 @@ pub struct GridVariable<'a> {
     pub long_name: &'a str,
     /// UDUNITS `units`, e.g. `W kg-1`, `kW`, `m`, `m s-1`, `1` (dimensionless), `s`.
     pub units: &'a str,
-    /// Row-major [lat][lon] values; NaN where there is none (written as the fill value).
+    /// Row-major `[lat][lon]` values; NaN where there is none (written as the fill value).
     pub values: &'a [f64],
 }
 
@@ -76,7 +76,7 @@ pub struct SiteGrid<'a> {
     pub lons_deg: &'a [f64],
     /// The quantities, each written as a double variable (lat, lon).
     pub variables: &'a [GridVariable<'a>],
-    /// Row-major [lat][lon] status code of each site: an index into `status_meanings`.
+    /// Row-major `[lat][lon]` status code of each site: an index into `status_meanings`.
     pub status: &'a [u8],
     /// The meanings of status 0, 1, ...: CF flag_meanings words, e.g.
     /// `["computed", "land", "too_shallow", "too_many_gaps", "not_run"]`.
