@@ -239,7 +239,7 @@ impl SiteGrid<'_> {
         encode(&builder, self.format(), out)
     }
 
-    /// Number of sites, once the axes are checked (their product then fits: `status` has it).
+    /// Number of sites; None when the product overflows, so that no slice can match it.
     fn sites(&self) -> Option<usize> {
         self.lats_deg.len().checked_mul(self.lons_deg.len())
     }
