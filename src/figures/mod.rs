@@ -38,6 +38,7 @@
 //! | [`depth_path`] | `depth_path` | where does each case fly, in which water, and in which steps do the cases part? |
 //! | [`convergence`] | `convergence` | how fast, in solves and in seconds, does each optimizer get close to the best? |
 //! | [`power_breakdown`] | `power_breakdown` | what does pumping cost against generation, and how often is the generator at its rating? |
+//! | [`map`] | the layer's stem, e.g. `map_power_to_weight` | across a region, where is the quantity (a site's best P/m_t, a gain) high, which water columns were skipped and why, and where are the best sites? |
 //! | [`certify`] | `certify` | how did branch and bound close the gap to its tolerance, and how did it cut the box around the best design? |
 //!
 //! ```no_run
@@ -65,6 +66,7 @@ mod depth_path;
 mod font;
 mod heatmap;
 mod hourly;
+mod map;
 mod render;
 mod resource;
 mod sensitivity;
@@ -75,6 +77,7 @@ pub use certify::{BoundStep, CertifyBest, CertifySearch, LeafRect, certify};
 pub use convergence::{ConvergenceRun, GAP_FLOOR_PERCENT, convergence};
 pub use depth_path::depth_path;
 pub use hourly::{HourlyCase, power_to_weight_hourly};
+pub use map::{MapLayer, map};
 pub use resource::{RESOURCE_PERCENTILES, resource};
 pub use sensitivity::sensitivity;
 
