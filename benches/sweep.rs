@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use octcd::codesign::VarSet;
 use octcd::codesign::methods::{Method, OptimizeSettings};
 use octcd::codesign::smoothed::SurrogateKind;
@@ -50,6 +50,8 @@ fn sweep_bench(c: &mut Criterion) {
     let dir = tempfile::tempdir().unwrap();
     let mut group = c.benchmark_group("sweep/site");
     group.sample_size(10);
+    // Sites per second, as criterion's throughput.
+    group.throughput(Throughput::Elements(1));
     for (days, depths) in [(30.0, 17), (90.0, 17), (365.0, 17), (30.0, 33)] {
         let path = dir.path().join(format!("column_{days}.nc"));
         // One row of three columns: the middle one is the site of docs/model.md §10.
@@ -63,6 +65,7 @@ fn sweep_bench(c: &mut Criterion) {
 
     let mut group = c.benchmark_group("sweep/region");
     group.sample_size(10);
+    group.throughput(Throughput::Elements(16));
     let path = dir.path().join("region.nc");
     let region = region(&path, 30.0, 4, 4);
     let request = request(&path, 17);

@@ -1307,6 +1307,15 @@ pub fn sweep(
             .map_err(|m| Error::input("--certify-max-boxes", m))?;
     }
     let region = currents::region::Region::open(&request.currents)?;
+    let (lats, lons) = (region.lats_deg.len(), region.lons_deg.len());
+    if lats.saturating_mul(lons) > sweep::MAX_REGION_SITES {
+        return Err(Error::Input(format!(
+            "{}: {lats} × {lons} water columns, more than the limit of {} of one sweep; cut the \
+             region into parts, each its own sweep",
+            crate::input::path(&request.source),
+            sweep::MAX_REGION_SITES
+        )));
+    }
     let data = DataIdentity::of_file(
         &request.currents,
         &request.source,
@@ -1354,10 +1363,11 @@ pub fn sweep(
     let records = sweep::run(request, &region, &mut journal, finished, &pool, &mut |p| {
         progress(Progress::Sweep(p))
     })?;
-    let computed = records.iter().filter(|r| r.status == sweep::SiteStatus::Computed).count();
-    if computed == 0 && request.shard == sweep::Shard::WHOLE {
-        let counts: Vec<String> = sweep::SiteStatus::ALL[1..]
+    let planned = records.iter().filter(|r| !r.status.is_skipped()).count();
+    if planned == 0 && request.shard == sweep::Shard::WHOLE {
+        let counts: Vec<String> = sweep::SiteStatus::ALL
             .iter()
+            .filter(|s| s.is_skipped())
             .map(|s| format!("{} {}", records.iter().filter(|r| r.status == *s).count(), s.label()))
             .collect();
         let _ = journal.remove();

@@ -430,6 +430,21 @@ fn a_50_by_50_sweep_draws_readably_and_stays_small() {
 }
 
 #[test]
+fn outliers_are_clipped_and_said_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut grid = review_case();
+    let (first, second) = {
+        let mut valued = (0..grid.values.len()).filter(|&i| grid.skipped[i].is_none());
+        (valued.next().unwrap(), valued.next().unwrap())
+    };
+    grid.values[first] = -1e308;
+    grid.values[second] = 1e308;
+    figures::map(dir.path(), &grid.layer("outliers", "P/m_t (W/kg)", true)).unwrap();
+    let svg = read_svg(dir.path(), "outliers");
+    assert!(svg.contains("beyond are drawn in the end colours"), "the map says it clipped");
+}
+
+#[test]
 fn bad_input_is_an_error_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let grid = review_case();
@@ -467,10 +482,18 @@ fn bad_input_is_an_error_and_writes_nothing() {
     for stem in ["", "../escape", "a/b", ".hidden"] {
         check(MapLayer { stem, ..base }, invalid);
     }
-    let mut huge = grid.values.clone();
-    huge[60] = -1e308;
-    huge[61] = 1e308;
-    check(MapLayer { values: &huge, ..base }, |e| matches!(e, FigureError::Range { .. }));
+    // A span that is not finite: two values alone, no percentile to clip them at.
+    let pair_lats = [26.0];
+    let pair_lons = [-79.9, -79.8];
+    let pair = MapLayer {
+        lats_deg: &pair_lats,
+        lons_deg: &pair_lons,
+        values: &[-1e308, 1e308],
+        skipped: &[None, None],
+        marked: &[],
+        ..base
+    };
+    check(pair, |e| matches!(e, FigureError::Range { .. }));
     let many_values = vec![0.5; 360_000];
     let many_skipped = vec![None; 360_000];
     let too_many = MapLayer {

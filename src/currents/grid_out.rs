@@ -28,7 +28,9 @@ use std::io;
 
 use netcdf_writer::{NC_FILL_DOUBLE, NcAttrValue, NcFileBuilder, NcFormat};
 
-use super::netcdf_out::{NetcdfError, classic_format, encode, encoding, text_attributes};
+use super::netcdf_out::{
+    NetcdfError, classic_format, encode, encoding, lat_lon_axes, text_attributes,
+};
 use crate::input::{echo, number};
 
 /// The `_FillValue` of every quantity, NetCDF's default fill of a double (`NC_FILL_DOUBLE`):
@@ -323,25 +325,7 @@ impl SiteGrid<'_> {
         for (name, value) in self.global {
             b.add_attribute(*name, text(value)).map_err(encoding)?;
         }
-        let lat_dim = b.add_dimension("lat", self.lats_deg.len() as u64).map_err(encoding)?;
-        let lon_dim = b.add_dimension("lon", self.lons_deg.len() as u64).map_err(encoding)?;
-        for (name, dim, standard_name, units, axis, values) in [
-            ("lat", lat_dim, "latitude", "degrees_north", "Y", self.lats_deg),
-            ("lon", lon_dim, "longitude", "degrees_east", "X", self.lons_deg),
-        ] {
-            let var = b.add_variable::<f64>(name, &[dim]).map_err(encoding)?;
-            text_attributes(
-                &mut b,
-                var,
-                &[
-                    ("standard_name", standard_name),
-                    ("long_name", standard_name),
-                    ("units", units),
-                    ("axis", axis),
-                ],
-            )?;
-            b.write_variable(var, values).map_err(encoding)?;
-        }
+        let (lat_dim, lon_dim) = lat_lon_axes(&mut b, self.lats_deg, self.lons_deg)?;
         let dims = [lat_dim, lon_dim];
         for variable in self.variables {
             let var = b.add_variable::<f64>(variable.name, &dims).map_err(encoding)?;

@@ -785,14 +785,29 @@ pub(super) struct GridAxes {
     pub depths: usize,
 }
 
-/// Reads the latitude and longitude axes of the velocity of the NetCDF file at `path`
-/// (`name` as messages show it): a file whose velocity has no latitude or longitude
-/// dimension holds one water column, not a region, and is refused.
-pub(super) fn grid_axes(path: &Path, name: &str) -> Result<GridAxes, CurrentsError> {
+/// Opens the NetCDF file at `path` (`name` as messages show it) once, for
+/// [`super::region::Region`] to read its columns from on every thread.
+pub(super) fn open(path: &Path, name: &str) -> Result<NcFile, CurrentsError> {
+    NcFile::open_with_options(path, open_options()).map_err(|e| located(name, unopened(&e)))
+}
+
+/// Reads the water column `options` names from the open `file` (`name` as messages show it):
+/// [`read`]'s path, without opening the file again.
+pub(super) fn read_from(
+    file: &NcFile,
+    name: &str,
+    options: &ReadOptions,
+) -> Result<(Profiles, Provenance), CurrentsError> {
+    read_open(file, options).map_err(|p| located(name, p))
+}
+
+/// Reads the latitude and longitude axes of the velocity of the open `file` (`name` as
+/// messages show it): a file whose velocity has no latitude or longitude dimension holds one
+/// water column, not a region, and is refused.
+pub(super) fn grid_axes(file: &NcFile, name: &str) -> Result<GridAxes, CurrentsError> {
     let read = || -> Result<GridAxes, Problem> {
-        let file = NcFile::open_with_options(path, open_options()).map_err(|e| unopened(&e))?;
         let vars = file.variables().map_err(|e| unopened(&e))?;
-        let velocity = find_velocity(&file, vars)?;
+        let velocity = find_velocity(file, vars)?;
         let layout = layout(vars, velocity.u)?;
         let dims: Vec<&str> = velocity.u.dimensions.iter().map(|d| d.name.as_str()).collect();
         let (Some(lat), Some(lon)) = (layout.lat, layout.lon) else {
@@ -805,7 +820,7 @@ pub(super) fn grid_axes(path: &Path, name: &str) -> Result<GridAxes, CurrentsErr
                 ),
             ));
         };
-        let (lats_deg, lons_deg) = (read_axis(&file, lat)?, read_axis(&file, lon)?);
+        let (lats_deg, lons_deg) = (read_axis(file, lat)?, read_axis(file, lon)?);
         for (axis, values) in [(lat, &lats_deg), (lon, &lons_deg)] {
             if let Some(k) = values.iter().position(|x| !x.is_finite()) {
                 return Err(at_var(&axis.name, format!("value {k} is missing or not finite")));

@@ -342,26 +342,8 @@ impl PackedSpeedGrid {
         let time = time_axis(&self.time_labels, &self.times_h, dt_h)?;
         let mut b = header(about, "Ocean current speed on a latitude-longitude grid", None)?;
         let (time_dim, depth_dim) = time_and_depth_dimensions(&mut b, &time, &self.bin_depths_m)?;
-        let lat_dim = b.add_dimension("lat", self.lat_deg.len() as u64).map_err(encoding)?;
-        let lon_dim = b.add_dimension("lon", self.lon_deg.len() as u64).map_err(encoding)?;
         time_and_depth_variables(&mut b, (time_dim, depth_dim), &time, &self.bin_depths_m)?;
-        for (name, dim, standard_name, units, axis, values) in [
-            ("lat", lat_dim, "latitude", "degrees_north", "Y", &self.lat_deg),
-            ("lon", lon_dim, "longitude", "degrees_east", "X", &self.lon_deg),
-        ] {
-            let var = b.add_variable::<f64>(name, &[dim]).map_err(encoding)?;
-            text_attributes(
-                &mut b,
-                var,
-                &[
-                    ("standard_name", standard_name),
-                    ("long_name", standard_name),
-                    ("units", units),
-                    ("axis", axis),
-                ],
-            )?;
-            b.write_variable(var, values).map_err(encoding)?;
-        }
+        let (lat_dim, lon_dim) = lat_lon_axes(&mut b, &self.lat_deg, &self.lon_deg)?;
         // Last, so that CDF-2 may hold it past 4 GiB (classic_format).
         let dims = [time_dim, depth_dim, lat_dim, lon_dim];
         let var = b.add_variable::<i16>("speed", &dims).map_err(encoding)?;
@@ -404,6 +386,36 @@ pub(super) fn encode(
 /// The encoder's refusal as a [`NetcdfError`].
 pub(super) fn encoding(e: netcdf_writer::Error) -> NetcdfError {
     NetcdfError::Encode(e.to_string())
+}
+
+/// The `lat` and `lon` dimensions and their CF coordinate variables (standard name, units,
+/// axis), in that order: the horizontal grid of a region (`synth --region`) and of a sweep's
+/// results (`super::grid_out`).
+pub(super) fn lat_lon_axes(
+    b: &mut NcFileBuilder,
+    lats_deg: &[f64],
+    lons_deg: &[f64],
+) -> Result<(DimensionId, DimensionId), NetcdfError> {
+    let lat_dim = b.add_dimension("lat", lats_deg.len() as u64).map_err(encoding)?;
+    let lon_dim = b.add_dimension("lon", lons_deg.len() as u64).map_err(encoding)?;
+    for (name, dim, standard_name, units, axis, values) in [
+        ("lat", lat_dim, "latitude", "degrees_north", "Y", lats_deg),
+        ("lon", lon_dim, "longitude", "degrees_east", "X", lons_deg),
+    ] {
+        let var = b.add_variable::<f64>(name, &[dim]).map_err(encoding)?;
+        text_attributes(
+            b,
+            var,
+            &[
+                ("standard_name", standard_name),
+                ("long_name", standard_name),
+                ("units", units),
+                ("axis", axis),
+            ],
+        )?;
+        b.write_variable(var, values).map_err(encoding)?;
+    }
+    Ok((lat_dim, lon_dim))
 }
 
 /// Text attributes `list` of variable `var`.

@@ -1,20 +1,24 @@
 //! The water columns of a gridded NetCDF field, as `octcd sweep` visits them (docs/cli.md
-//! "sweep"): [`Region::open`] reads the velocity's latitude and longitude axes once, and
-//! [`Region::column`] reads one water column through the same path as `--site` ([`super::load`]),
-//! so a column of a sweep is the column `plan --site` plans. One column is read at a time,
-//! never the whole 4-D field.
+//! "sweep"): [`Region::open`] opens the file once and reads the velocity's latitude and
+//! longitude axes, and [`Region::column`] reads one water column through the reader and the
+//! resampling `--site` goes through ([`super::load`]), so a column of a sweep is the column
+//! `plan --site` plans. One column is read at a time, never the whole 4-D field; the threads of
+//! a sweep share the one open file (and so one mapping of it).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use super::source::in_file;
-use super::{CurrentsError, Loaded, ReadOptions, Site, is_netcdf_magic, load};
+use netcdf_reader::NcFile;
+
+use super::source::{finish, in_file, refuse_csv_flags};
+use super::{CurrentsError, Loaded, ReadOptions, Site, is_netcdf_magic};
 use crate::input;
 
-/// A gridded field's horizontal grid, read once.
-#[derive(Debug, Clone)]
+/// A gridded field, open, with its horizontal grid.
 pub struct Region {
-    /// The file.
-    path: PathBuf,
+    /// The open file.
+    file: NcFile,
+    /// The file as messages name it (escaped).
+    name: String,
     /// The velocity variable the columns are read from (echoed).
     pub velocity: String,
     /// Latitudes of the grid, degrees north, in the file's order.
@@ -48,9 +52,11 @@ impl Region {
                     .into(),
             });
         }
-        let axes = super::netcdf::grid_axes(path, &name)?;
+        let file = super::netcdf::open(path, &name)?;
+        let axes = super::netcdf::grid_axes(&file, &name)?;
         Ok(Region {
-            path: path.to_path_buf(),
+            file,
+            name,
             velocity: axes.velocity,
             lats_deg: axes.lats_deg,
             lons_deg: axes.lons_deg,
@@ -78,10 +84,26 @@ impl Region {
         options: &ReadOptions,
     ) -> Result<Loaded, CurrentsError> {
         let site = self.site(lat, lon).ok_or_else(|| CurrentsError::Netcdf {
-            file: input::escape(&self.path.display().to_string()),
+            file: self.name.clone(),
             variable: None,
             reason: format!("no grid point ({lat}, {lon})"),
         })?;
-        load(&self.path, &ReadOptions { site: Some(site), ..options.clone() })
+        refuse_csv_flags(options)?;
+        let options = ReadOptions { site: Some(site), ..options.clone() };
+        let (profiles, provenance) = super::netcdf::read_from(&self.file, &self.name, &options)?;
+        finish(&self.name, profiles, provenance, &options.resample)
+    }
+}
+
+impl std::fmt::Debug for Region {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Region")
+            .field("file", &self.name)
+            .field("velocity", &self.velocity)
+            .field("lats_deg", &self.lats_deg)
+            .field("lons_deg", &self.lons_deg)
+            .field("times", &self.times)
+            .field("depths", &self.depths)
+            .finish()
     }
 }

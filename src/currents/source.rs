@@ -179,7 +179,7 @@ pub fn load_netcdf_bytes(
 }
 
 /// Regularizes what a reader found.
-fn finish(
+pub(super) fn finish(
     name: &str,
     profiles: Profiles,
     provenance: Provenance,
@@ -191,7 +191,7 @@ fn finish(
 }
 
 /// The flags a CSV reads and a NetCDF file does not: refused, not ignored.
-fn refuse_csv_flags(options: &ReadOptions) -> Result<(), CurrentsError> {
+pub(super) fn refuse_csv_flags(options: &ReadOptions) -> Result<(), CurrentsError> {
     let flag = if options.columns.is_some() {
         "--columns"
     } else if options.depth_positive != DepthPositive::Down {

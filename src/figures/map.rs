@@ -9,18 +9,16 @@ use plotters::coord::ranged1d::Ranged;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use resvg::{tiny_skia, usvg};
 
 use super::FigureError;
 use super::data::{Extent, check_len, check_range};
-use super::font::{FONT, ensure_plotters_font, font_database};
+use super::font::{FONT, ensure_plotters_font};
 use super::heatmap::{cell_edges, viridis};
-use super::render::{Area, DrawResult};
+use super::render::{Area, DrawResult, write_pair};
 use super::style::{
     AXIS, Decade, LEGEND_PX, NOTE_PX, TEXT, TEXT_LIGHT, TICK_PX, format_sig, house_mesh, notes,
     text_style, tick_formatter, tick_label, titled,
 };
-use crate::output::write_atomically;
 
 /// One quantity of a sweep on its (lat, lon) grid (docs: one cell per water column).
 #[derive(Debug, Clone, Copy)]
@@ -190,15 +188,36 @@ struct Scale {
     diverging: bool,
     /// The power of ten the bar's ticks are in.
     decade: Decade,
+    /// Values beyond the range, drawn in its end colours ([`Scale::of`]'s outliers).
+    clipped: usize,
 }
 
+/// The scale spans the values' 2nd to 98th percentiles when their full extent is more than
+/// this many times wider: a few outliers (a gain over a near-zero power, say) would otherwise
+/// wash every other cell into one colour.
+const OUTLIER_SPAN: f64 = 4.0;
+/// The percentiles of that clipped scale.
+const CLIP_PERCENTILES: (f64, f64) = (0.02, 0.98);
+
 impl Scale {
-    /// The scale of `values` (finite ones; `None` without any).
+    /// The scale of `values` (finite ones; `None` without any): their extent, or their 2nd to
+    /// 98th percentiles when outliers make the extent [`OUTLIER_SPAN`] times wider.
     fn of(
         values: impl Iterator<Item = f64>,
         diverging: bool,
     ) -> Result<Option<Scale>, FigureError> {
-        let extent = Extent::of(values);
+        let mut sorted: Vec<f64> = values.filter(|v| v.is_finite()).collect();
+        sorted.sort_by(f64::total_cmp);
+        let quantile = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
+        let (mut extent, mut clipped) = (Extent::of(sorted.iter().copied()), 0);
+        if sorted.len() >= 2 {
+            let (lo, hi) = (quantile(CLIP_PERCENTILES.0), quantile(CLIP_PERCENTILES.1));
+            let (first, last) = (sorted[0], sorted[sorted.len() - 1]);
+            if hi > lo && last - first > OUTLIER_SPAN * (hi - lo) {
+                extent = Extent::of([lo, hi]);
+                clipped = sorted.iter().filter(|&&v| v < lo || v > hi).count();
+            }
+        }
         let Some(magnitude) = extent.magnitude() else { return Ok(None) };
         let range = if diverging {
             let m = if magnitude > 0.0 { magnitude } else { 1.0 };
@@ -210,7 +229,7 @@ impl Scale {
         let top = range.start.abs().max(range.end.abs());
         let decade =
             if (1e-2..1e4).contains(&top) { Decade { exponent: 0 } } else { Decade::of(Some(top)) };
-        Ok(Some(Scale { range, diverging, decade }))
+        Ok(Some(Scale { range, diverging, decade, clipped }))
     }
 
     fn colour(&self, v: f64) -> RGBColor {
@@ -491,6 +510,13 @@ impl<'a> Map<'a> {
              {skipped} skipped.",
             self.valued, self.no_value
         )];
+        if let Some(scale) = self.scale.as_ref().filter(|s| s.clipped > 0) {
+            lines.push(format!(
+                "Colours span the values' 2nd to 98th percentiles: {} beyond are drawn in the \
+                 end colours.",
+                scale.clipped
+            ));
+        }
         if self.aspect() != self.ground_aspect {
             lines.push(format!(
                 "Not to scale: the map is held at {MAX_ASPECT}:1; on the ground it is {}:1.",
@@ -645,8 +671,8 @@ struct Layout {
     bar_h: u32,
 }
 
-/// Draws the map once as SVG, renders it with resvg, and writes both files atomically (as
-/// `render::render` does for the figures whose stem is fixed; a map's stem is the caller's).
+/// Draws the map once as SVG, then renders and writes both files as `render::render` does
+/// (a map's stem is the caller's, not a figure's constant).
 fn write_figure(dir: &Path, stem: &str, map: &Map<'_>, layout: &Layout) -> Result<(), FigureError> {
     let draw_error =
         |e: &dyn std::fmt::Display| FigureError::Draw { figure: FIG, message: e.to_string() };
@@ -656,27 +682,7 @@ fn write_figure(dir: &Path, stem: &str, map: &Map<'_>, layout: &Layout) -> Resul
         map.draw(&root, layout).map_err(|e| draw_error(&e))?;
         root.present().map_err(|e| draw_error(&e))?;
     }
-    let options = usvg::Options { fontdb: font_database(), ..usvg::Options::default() };
-    let tree = usvg::Tree::from_str(&svg, &options).map_err(|e| draw_error(&e))?;
-    let (w, h) = layout.size;
-    let mut pixmap = tiny_skia::Pixmap::new(w, h).ok_or_else(|| FigureError::Draw {
-        figure: FIG,
-        message: format!("cannot make a {w} x {h} pixel canvas"),
-    })?;
-    pixmap.fill(tiny_skia::Color::WHITE);
-    resvg::render(&tree, tiny_skia::Transform::identity(), &mut pixmap.as_mut());
-    let png = pixmap.encode_png().map_err(|e| draw_error(&e))?;
-
-    let io_error = |path: &Path| {
-        let path = path.to_path_buf();
-        move |e: std::io::Error| FigureError::Io { path: path.clone(), message: e.to_string() }
-    };
-    std::fs::create_dir_all(dir).map_err(io_error(dir))?;
-    let png_path = dir.join(format!("{stem}.png"));
-    write_atomically(&png_path, &png).map_err(io_error(&png_path))?;
-    let svg_path = dir.join(format!("{stem}.svg"));
-    write_atomically(&svg_path, svg.as_bytes()).map_err(io_error(&svg_path))?;
-    Ok(())
+    write_pair(dir, FIG, stem, &svg, layout.size)
 }
 
 impl Map<'_> {
@@ -927,6 +933,21 @@ mod tests {
         assert_eq!(coordinate_decimals(&[1.0 / 3.0]), 4);
         assert_eq!(uniform_spacing(&[26.0, 26.04, 26.08]), Some(26.04 - 26.0));
         assert_eq!(uniform_spacing(&[26.0, 26.04, 26.1]), None);
+    }
+
+    #[test]
+    fn a_few_outliers_do_not_wash_out_the_scale() {
+        let mut values: Vec<f64> = (0..100).map(f64::from).collect();
+        let plain = Scale::of(values.iter().copied(), false).unwrap().unwrap();
+        assert_eq!((plain.range.clone(), plain.clipped), (0.0..99.0, 0));
+        values.push(5000.0);
+        let clipped = Scale::of(values.iter().copied(), false).unwrap().unwrap();
+        assert_eq!((clipped.range.clone(), clipped.clipped), (2.0..98.0, 4));
+        let diverging = Scale::of(values.iter().copied(), true).unwrap().unwrap();
+        assert_eq!(diverging.range, -98.0..98.0);
+        // Three values: no percentile to clip at.
+        let few = Scale::of([0.0, 1.0, 1000.0].into_iter(), false).unwrap().unwrap();
+        assert_eq!((few.range.clone(), few.clipped), (0.0..1000.0, 0));
     }
 
     #[test]

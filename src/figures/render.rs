@@ -66,8 +66,20 @@ pub(super) fn render<F: Figure>(dir: &Path, figure: &F) -> Result<(), FigureErro
         rasters
     };
     let svg = embed_rasters(stem, &svg, &rasters)?;
-    let png = rasterise(stem, &svg, size)?;
+    write_pair(dir, stem, stem, &svg, size)
+}
 
+/// Rasterises the finished `svg` of `figure` (`size` pixels) and writes `<stem>.png` and
+/// `<stem>.svg` in `dir` (created if missing), both only after both are complete: the end of
+/// [`render`], and of the figures whose stem is the caller's (the sweep's maps).
+pub(super) fn write_pair(
+    dir: &Path,
+    figure: &'static str,
+    stem: &str,
+    svg: &str,
+    size: (u32, u32),
+) -> Result<(), FigureError> {
+    let png = rasterise(figure, svg, size)?;
     std::fs::create_dir_all(dir).map_err(io_error(dir))?;
     let png_path = dir.join(format!("{stem}.png"));
     write_atomically(&png_path, &png).map_err(io_error(&png_path))?;

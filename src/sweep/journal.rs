@@ -38,14 +38,17 @@ pub type Finished = BTreeMap<usize, SiteRecord>;
 impl Journal {
     /// Opens the journal at `path` for `identity`: a new one is written with its identity; an
     /// existing one is read back, refused when it is another sweep's (naming what differs),
-    /// and its sites returned. A last line cut short by a kill is dropped.
+    /// and its sites returned. A last line cut short by a kill is dropped, from the file too.
     pub fn open(path: &Path, identity: &SweepIdentity) -> Result<(Journal, Finished), Error> {
         let shown = crate::input::path(&path.display().to_string());
         let io = |e: io::Error| Error::io(&shown, e);
         let mut finished = Finished::new();
-        let exists = path.try_exists().map_err(io)?;
-        if exists {
-            let (theirs, sites) = read(path, &shown)?;
+        let mut whole_lines = 0;
+        // A journal without a whole first line is one whose run was killed before it wrote it.
+        let mut exists = false;
+        if path.try_exists().map_err(io)?
+            && let (Some(theirs), sites, len) = read(path, &shown)?
+        {
             let differences = identity.differences(&theirs, true);
             if !differences.is_empty() {
                 return Err(Error::Input(format!(
@@ -53,18 +56,16 @@ impl Journal {
                     differences.join("; ")
                 )));
             }
-            finished = sites;
+            (exists, whole_lines, finished) = (true, len, sites);
         }
         let mut file = OpenOptions::new().create(true).append(true).open(path).map_err(io)?;
         if !exists {
+            file.set_len(0).map_err(io)?;
             let line = serde_json::to_string(identity).map_err(|e| Error::Failed(e.to_string()))?;
             writeln!(file, "{line}").and_then(|()| file.sync_all()).map_err(io)?;
-        } else {
-            // A line cut short by a kill ends without a newline: the next line starts afresh.
-            let len = file.metadata().map_err(io)?.len();
-            if len > 0 && !ends_with_newline(path, len).map_err(io)? {
-                writeln!(file).map_err(io)?;
-            }
+        } else if file.metadata().map_err(io)?.len() > whole_lines {
+            // A line cut short by a kill, dropped so that the next one starts afresh.
+            file.set_len(whole_lines).map_err(io)?;
         }
         Ok((Journal { path: path.to_path_buf(), shown, file, synced: Instant::now() }, finished))
     }
@@ -97,19 +98,10 @@ impl Journal {
     }
 }
 
-/// Whether the file's last byte is a newline.
-fn ends_with_newline(path: &Path, len: u64) -> io::Result<bool> {
-    use std::io::{Read, Seek, SeekFrom};
-    let mut f = File::open(path)?;
-    f.seek(SeekFrom::Start(len - 1))?;
-    let mut last = [0u8; 1];
-    f.read_exact(&mut last)?;
-    Ok(last[0] == b'\n')
-}
-
-/// Reads a journal: its identity and its sites. A line that is not a site is bad input
-/// (naming the line), except an unterminated last one, which a kill cut short.
-fn read(path: &Path, shown: &str) -> Result<(SweepIdentity, Finished), Error> {
+/// Reads a journal: its identity (`None` when a kill cut its first line short), its sites and
+/// the length of its whole lines, bytes. A line that is not a site is bad input (naming the
+/// line), except an unterminated last one, which a kill cut short.
+fn read(path: &Path, shown: &str) -> Result<(Option<SweepIdentity>, Finished, u64), Error> {
     let io = |e: io::Error| Error::io(shown, e);
     let file = File::open(path).map_err(io)?;
     let mut lines = BufReader::new(file);
@@ -117,6 +109,7 @@ fn read(path: &Path, shown: &str) -> Result<(SweepIdentity, Finished), Error> {
     let mut number = 0usize;
     let mut identity = None;
     let mut sites = Finished::new();
+    let mut whole = 0u64;
     loop {
         line.clear();
         let n = lines.read_line(&mut line).map_err(io)?;
@@ -127,6 +120,7 @@ fn read(path: &Path, shown: &str) -> Result<(SweepIdentity, Finished), Error> {
         let complete = line.ends_with('\n');
         let text = line.trim_end();
         if text.is_empty() {
+            whole += if complete { n as u64 } else { 0 };
             continue;
         }
         let bad = |e: serde_json::Error| {
@@ -138,18 +132,84 @@ fn read(path: &Path, shown: &str) -> Result<(SweepIdentity, Finished), Error> {
             ))
         };
         match &identity {
+            // A line without its newline was cut short by a kill, whole or not.
+            _ if !complete => break,
             None => identity = Some(serde_json::from_str::<SweepIdentity>(text).map_err(bad)?),
-            Some(_) => match serde_json::from_str::<SiteRecord>(text) {
-                Ok(site) => {
-                    sites.insert(site.site, site);
-                }
-                Err(_) if !complete => break,
-                Err(e) => return Err(bad(e)),
+            Some(_) => {
+                let site = serde_json::from_str::<SiteRecord>(text).map_err(bad)?;
+                sites.insert(site.site, site);
+            }
+        }
+        whole += n as u64;
+    }
+    Ok((identity, sites, whole))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::identity::{DataIdentity, Shard};
+
+    fn identity() -> SweepIdentity {
+        SweepIdentity {
+            octcd_version: "0.1.0".into(),
+            data: DataIdentity {
+                file: "r.nc".into(),
+                bytes: 1,
+                crc32: "00000000".into(),
+                velocity: "speed".into(),
+                grid: (1, 3),
             },
+            settings: BTreeMap::new(),
+            shard: Shard::WHOLE,
         }
     }
-    let identity = identity.ok_or_else(|| {
-        Error::Input(format!("{shown}: an empty sweep journal; remove it to start afresh"))
-    })?;
-    Ok((identity, sites))
+
+    #[test]
+    fn a_journal_is_read_back_and_a_cut_last_line_dropped() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.sweep-journal.jsonl");
+        let (mut journal, done) = Journal::open(&path, &identity()).unwrap();
+        assert!(done.is_empty());
+        let sites: Vec<SiteRecord> =
+            (0..3).map(|k| SiteRecord::at(k, 0, k, 26.0, -79.9 + 0.04 * k as f64)).collect();
+        journal.append(&sites[..2]).unwrap();
+        drop(journal);
+        // A kill in the middle of the third line.
+        let line = serde_json::to_string(&sites[2]).unwrap();
+        let mut f = OpenOptions::new().append(true).open(&path).unwrap();
+        f.write_all(&line.as_bytes()[..20]).unwrap();
+        drop(f);
+        let (mut journal, done) = Journal::open(&path, &identity()).unwrap();
+        assert_eq!(done.values().cloned().collect::<Vec<_>>(), sites[..2]);
+        journal.append(&sites[2..]).unwrap();
+        drop(journal);
+        let (journal, done) = Journal::open(&path, &identity()).unwrap();
+        assert_eq!(done.values().cloned().collect::<Vec<_>>(), sites, "the cut line is skipped");
+        journal.remove().unwrap();
+        assert!(!path.exists());
+    }
+
+    #[test]
+    fn a_damaged_line_or_another_sweep_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.sweep-journal.jsonl");
+        let first = serde_json::to_string(&identity()).unwrap();
+        std::fs::write(&path, format!("{first}\n{{\"site\": 1}}\n\n")).unwrap();
+        let Err(Error::Input(m)) = Journal::open(&path, &identity()) else { panic!() };
+        assert!(m.contains("line 2, column"), "{m}");
+        let mut other = identity();
+        other.data.crc32 = "ffffffff".into();
+        std::fs::write(&path, format!("{first}\n")).unwrap();
+        let Err(Error::Input(m)) = Journal::open(&path, &other) else { panic!() };
+        assert!(m.contains("the journal of another sweep (data"), "{m}");
+        // A run killed before its first line was whole: a journal afresh.
+        for cut in ["", &first[..30]] {
+            std::fs::write(&path, cut).unwrap();
+            let (_, done) = Journal::open(&path, &identity()).unwrap();
+            assert!(done.is_empty());
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert_eq!(text, format!("{first}\n"));
+        }
+    }
 }

@@ -40,6 +40,11 @@ use crate::commands::Setup;
 use crate::currents::region::Region;
 use crate::error::Error;
 
+/// Most water columns (latitudes × longitudes) of one sweep's region: a 2000 × 2000 grid, a
+/// national assessment at HYCOM's 0.08°. A set holds about 0.6 kB per site (its record and
+/// its cells of `sweep.nc`), so 2.4 GB at the limit; checked before anything is allocated.
+pub const MAX_REGION_SITES: usize = 4_000_000;
+
 /// What `octcd sweep` runs at every site.
 #[derive(Debug, Clone)]
 pub struct SweepRequest {
@@ -151,7 +156,7 @@ pub fn run(
     let resumed = done.len();
     let todo: Vec<(usize, (usize, usize))> =
         planned.iter().copied().filter(|(site, _)| !done.contains_key(site)).collect();
-    let mut skipped = done.values().filter(|r| r.status != SiteStatus::Computed).count();
+    let mut skipped = done.values().filter(|r| r.status.is_skipped()).count();
     let state = |done: usize, skipped: usize| SweepProgress {
         done,
         total: planned.len(),
@@ -169,7 +174,7 @@ pub fn run(
                 .collect::<Result<_, _>>()
         })?;
         journal.append(&records)?;
-        skipped += records.iter().filter(|r| r.status != SiteStatus::Computed).count();
+        skipped += records.iter().filter(|r| r.status.is_skipped()).count();
         done.extend(records.into_iter().map(|r| (r.site, r)));
         progress(&state(done.len(), skipped));
     }

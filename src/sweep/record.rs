@@ -19,12 +19,26 @@ pub enum SiteStatus {
     TooShallow,
     /// A gap longer than `--max-gap`, or a bin the band needs missing too many values.
     TooManyGaps,
+    /// Co-designed, but even the optimum makes no net power: the water is too slow to pay
+    /// for the pumping. Its numbers are kept; the maps and the summary's statistics leave it
+    /// out with the skipped sites.
+    NoNetPower,
 }
 
 impl SiteStatus {
     /// Every status, in the order of the NetCDF `status` codes and the maps' legends.
-    pub const ALL: [SiteStatus; 4] =
-        [SiteStatus::Computed, SiteStatus::Land, SiteStatus::TooShallow, SiteStatus::TooManyGaps];
+    pub const ALL: [SiteStatus; 5] = [
+        SiteStatus::Computed,
+        SiteStatus::Land,
+        SiteStatus::TooShallow,
+        SiteStatus::TooManyGaps,
+        SiteStatus::NoNetPower,
+    ];
+
+    /// Whether the column was skipped unread by the planners (land, shallow, gaps).
+    pub fn is_skipped(self) -> bool {
+        matches!(self, SiteStatus::Land | SiteStatus::TooShallow | SiteStatus::TooManyGaps)
+    }
 
     /// The NetCDF `status` code: the index in [`SiteStatus::ALL`].
     pub fn code(self) -> u8 {
@@ -38,6 +52,7 @@ impl SiteStatus {
             SiteStatus::Land => "land",
             SiteStatus::TooShallow => "too_shallow",
             SiteStatus::TooManyGaps => "too_many_gaps",
+            SiteStatus::NoNetPower => "no_net_power",
         }
     }
 
@@ -48,13 +63,14 @@ impl SiteStatus {
             SiteStatus::Land => "land",
             SiteStatus::TooShallow => "too shallow for the band",
             SiteStatus::TooManyGaps => "too many gaps",
+            SiteStatus::NoNetPower => "no net power at the optimum",
         }
     }
 }
 
 /// One site's row of `sites.csv`: where it is, what became of it, and for a co-designed site
 /// the optimal and the baseline design's exact values (docs/cli.md "sweep" lists the columns).
-/// Skipped sites leave every quantity empty.
+/// Skipped sites leave every quantity empty; a site of no net power keeps them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SiteRecord {
     /// The site's index in the region, row-major over (latitude, longitude) as the file

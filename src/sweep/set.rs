@@ -89,7 +89,7 @@ const QUANTITIES: [Quantity; 22] = [
         "gain in P of depth planning over holding z_min",
         "percent",
         |r| r.planning_gain_percent,
-        Some("planning gain over holding 50 m (%)"),
+        Some("planning gain over holding z_min (%)"),
         true,
     ),
     q(

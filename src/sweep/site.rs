@@ -36,6 +36,15 @@ pub fn skip_reason(e: &CurrentsError) -> Option<SiteStatus> {
     }
 }
 
+/// What a skipped column's reading error says, without the file's name (every row has it).
+fn reason(e: &CurrentsError) -> String {
+    match e {
+        CurrentsError::NoValues { reason, .. } => reason.clone(),
+        CurrentsError::Record(_, record) => record.to_string(),
+        other => other.to_string(),
+    }
+}
+
 /// The site at (`lat`, `lon`), index `site`: read, co-designed, verified, and certified when
 /// asked.
 pub fn co_design(
@@ -54,7 +63,7 @@ pub fn co_design(
         match region.column(lat, lon, &read) {
             Ok(loaded) => Ok((loaded, request.source.clone())),
             Err(e) => {
-                skipped = skip_reason(&e).map(|status| (status, e.to_string()));
+                skipped = skip_reason(&e).map(|status| (status, reason(&e)));
                 Err(e.into())
             }
         }
@@ -130,6 +139,9 @@ fn co_design_column(
     }
     fill(record, inputs, &best, &base);
     record.inner_solves = Some(solves);
+    if best.power_kw <= 0.0 {
+        record.status = SiteStatus::NoNetPower;
+    }
     Ok(())
 }
 

@@ -8,10 +8,11 @@ use super::set::SweepInfo;
 use crate::codesign::VarSet;
 use crate::model::DesignVar;
 
-/// The `n` co-designed sites of highest P/m_t, best first (ties in site order).
+/// The `n` co-designed sites of net power with the highest P/m_t, best first (ties in site
+/// order).
 pub fn best_sites(records: &[SiteRecord], n: usize) -> Vec<&SiteRecord> {
     let mut computed: Vec<&SiteRecord> =
-        records.iter().filter(|r| r.power_to_weight_w_per_kg.is_some()).collect();
+        records.iter().filter(|r| r.status == SiteStatus::Computed).collect();
     computed.sort_by(|a, b| {
         let key = |r: &SiteRecord| r.power_to_weight_w_per_kg.unwrap_or(f64::NEG_INFINITY);
         key(b).total_cmp(&key(a)).then(a.site.cmp(&b.site))
@@ -96,7 +97,7 @@ pub fn markdown(info: &SweepInfo, records: &[SiteRecord]) -> String {
     let free: VarSet = info.vars.parse().unwrap_or_else(|_| VarSet::paper());
     let best = best_sites(records, 10);
     if best.is_empty() {
-        let _ = writeln!(s, "No site of this set was co-designed.");
+        let _ = writeln!(s, "No site of this set was co-designed to a net power.");
         return s;
     }
     let _ = writeln!(s, "## The best sites, by P/m_t of the optimal design\n");
