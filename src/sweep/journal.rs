@@ -70,7 +70,7 @@ impl Journal {
         Ok((Journal { path: path.to_path_buf(), shown, file, synced: Instant::now() }, finished))
     }
 
-    /// Appends a batch of finished sites, flushed (and synced every [`SYNC_INTERVAL`]).
+    /// Appends a batch of finished sites, flushed (and synced to disk every 10 s).
     pub fn append(&mut self, sites: &[SiteRecord]) -> Result<(), Error> {
         let mut text = String::new();
         for site in sites {

@@ -8,6 +8,9 @@ use super::set::SweepInfo;
 use crate::codesign::VarSet;
 use crate::model::DesignVar;
 
+/// A numeric column of [`SiteRecord`].
+type Column = fn(&SiteRecord) -> Option<f64>;
+
 /// The `n` co-designed sites of net power with the highest P/m_t, best first (ties in site
 /// order).
 pub fn best_sites(records: &[SiteRecord], n: usize) -> Vec<&SiteRecord> {
@@ -127,24 +130,24 @@ pub fn markdown(info: &SweepInfo, records: &[SiteRecord]) -> String {
     let _ = writeln!(s);
 
     let computed: Vec<&SiteRecord> =
-        records.iter().filter(|r| r.power_to_weight_w_per_kg.is_some()).collect();
+        records.iter().filter(|r| r.status == SiteStatus::Computed).collect();
     let _ = writeln!(
         s,
-        "## How much the optimal design varies across the {} co-designed sites\n",
+        "## How much the optimal design varies across the {} co-designed sites of net power\n",
         computed.len()
     );
     let _ = writeln!(
         s,
         "| quantity | min | 5% | median | 95% | max | spread (95% − 5%) / median |\n|---|---:|---:|---:|---:|---:|---:|"
     );
-    let mut rows: Vec<(String, fn(&SiteRecord) -> Option<f64>)> = vec![
+    let mut rows: Vec<(String, Column)> = vec![
         ("P/m_t (W/kg)".into(), |r| r.power_to_weight_w_per_kg),
         ("baseline P/m_t (W/kg)".into(), |r| r.base_power_to_weight_w_per_kg),
         ("gain over baseline (%)".into(), |r| r.gain_over_base_percent),
         ("planning gain (%)".into(), |r| r.planning_gain_percent),
     ];
     for &var in free.vars() {
-        let value: fn(&SiteRecord) -> Option<f64> = match var {
+        let value: Column = match var {
             DesignVar::RotorDiameter => |r| r.rotor_diameter_m,
             DesignVar::GeneratorRating => |r| r.generator_rating_kw,
             DesignVar::TankVolume => |r| r.tank_volume_m3,
@@ -198,6 +201,52 @@ pub fn markdown(info: &SweepInfo, records: &[SiteRecord]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sites_of_no_net_power_are_counted_but_not_ranked() {
+        use crate::sweep::identity::{DataIdentity, Shard, SweepIdentity};
+        let site = |k: usize, w_per_kg: f64, status: SiteStatus| {
+            let mut r = SiteRecord::at(k, 0, k, 26.0, -79.9 + 0.04 * k as f64);
+            r.status = status;
+            r.power_to_weight_w_per_kg = Some(w_per_kg);
+            r.generator_rating_kw = Some(500.0 + k as f64);
+            r
+        };
+        let records = [
+            site(0, 0.5, SiteStatus::Computed),
+            site(1, 0.4, SiteStatus::Computed),
+            site(2, -0.001, SiteStatus::NoNetPower),
+        ];
+        let info = SweepInfo {
+            identity: SweepIdentity {
+                octcd_version: "0.1.0".into(),
+                data: DataIdentity {
+                    file: "r.nc".into(),
+                    bytes: 1,
+                    crc32: "0".into(),
+                    velocity: "speed".into(),
+                    grid: (1, 3),
+                },
+                settings: Default::default(),
+                shard: Shard::WHOLE,
+            },
+            vars: "d,pg,nu".into(),
+            lats_deg: vec![26.0],
+            lons_deg: vec![-79.9, -79.86, -79.82],
+            shards: vec![Shard::WHOLE],
+            sites: 3,
+            counts: Default::default(),
+            wall_s: 1.0,
+            threads: 2,
+            resumed_sites: 0,
+        };
+        let text = markdown(&info, &records);
+        assert!(text.contains("| no net power at the optimum | 1 |"), "{text}");
+        assert!(text.contains("across the 2 co-designed sites of net power"), "{text}");
+        assert!(text.contains("| P/m_t (W/kg) | 0.4000 |"), "{text}");
+        assert!(!text.contains("-0.001"), "{text}");
+        assert_eq!(best_sites(&records, 5).len(), 2);
+    }
 
     #[test]
     fn quantiles_and_places() {
