@@ -11,13 +11,45 @@ use crate::codesign::VarSet;
 use crate::codesign::certify::CertifySettings;
 use crate::codesign::methods::{Method, OptimizeSettings};
 use crate::codesign::smoothed::SurrogateKind;
-use crate::commands::{self, ReproduceRequest, Setup, Smoothing};
+use crate::commands::{self, CertifyRequest, OptimizeRequest, ReproduceRequest, Setup, Smoothing};
 use crate::currents::profiles::{DEFAULT_MAX_GAP_STEPS, Resample};
 use crate::currents::{Columns, DepthPositive, ReadOptions, Site};
 use crate::error::Error;
 use crate::model::{BoundsInput, DesignInput, DesignVar};
 use crate::scenario::PlannerName;
 use crate::synth::{GridSize, SiteProfile, SynthSettings};
+
+/// A usage error of the command line as one line, the bad value echoed, ending in a pointer
+/// to `--help` (what the binary prints after `octcd: `, exit status 2, and the Python
+/// package's `ValueError` says).
+pub fn usage_line(e: clap::Error) -> String {
+    use clap::CommandFactory;
+    use clap::builder::{StyledStr, Styles};
+    // Rendered without styles and read raw: the styled text's `to_string()` strips every ANSI
+    // sequence, the user's own included, so that a value `ESC[31mdp` was shown as `dp`. Raw,
+    // the user's escapes stay and are escaped below. Clap's message spans several blocks (the
+    // error, tips indented by two spaces, usage, a pointer to --help) and quotes the bad value
+    // whole, in single quotes: one line, each quote cut as an echo.
+    let plain = e.with_cmd(&Cli::command().styles(Styles::plain())).render();
+    let rendered = plain.ansi().to_string();
+    let message = rendered.strip_prefix("error: ").unwrap_or(&rendered);
+    // The usage block was styled when the error was made; it is dropped, as is the pointer.
+    let kept: Vec<&str> = message
+        .split("\n\n")
+        .filter(|block| {
+            let text = StyledStr::from(block.to_string()).to_string();
+            !(text.starts_with("Usage:") || text.starts_with("For more information"))
+        })
+        .collect();
+    let message = kept.join("\n\n");
+    let message = message.trim_end().replace("\n\n  ", "; ").replace("\n  ", " ");
+    let quoted: Vec<String> = message
+        .split('\'')
+        .enumerate()
+        .map(|(i, part)| if i % 2 == 1 { crate::input::echo(part) } else { part.to_string() })
+        .collect();
+    crate::input::clean_message(&format!("{} (see octcd --help)", quoted.join("'")))
+}
 
 /// The whole command line.
 #[derive(Parser)]
@@ -406,13 +438,17 @@ pub struct SearchArgs {
 }
 
 impl SearchArgs {
-    /// Reads what the flags name.
-    pub fn load(&self) -> Result<commands::Inputs, Error> {
-        commands::Setup {
+    /// The setup the flags name.
+    pub fn setup(&self) -> Setup {
+        Setup {
             bounds: self.bounds.clone(),
             ..self.setup.setup(self.design.design, self.planner.name())
         }
-        .load()
+    }
+
+    /// Reads what the flags name.
+    pub fn load(&self) -> Result<commands::Inputs, Error> {
+        self.setup().load()
     }
 }
 
@@ -434,6 +470,20 @@ pub struct OptimizeArgs {
     /// `--force`.
     #[command(flatten)]
     pub force: ForceArg,
+}
+
+impl OptimizeArgs {
+    /// The request these flags ask for.
+    pub fn request(&self) -> OptimizeRequest {
+        let m = &self.search.methods;
+        OptimizeRequest {
+            methods: self.method.methods(),
+            vars: m.vars.clone(),
+            surrogate: m.surrogate.kind(),
+            settings: m.settings(),
+            threads: m.threads,
+        }
+    }
 }
 
 /// `--method`: one of [`Method`] or all of them.
@@ -561,6 +611,24 @@ impl CertifyArgs {
     pub fn seed_methods(&self) -> Vec<Method> {
         self.seed_from.iter().map(|m| m.method()).collect()
     }
+
+    /// The request these flags ask for.
+    pub fn request(&self) -> CertifyRequest {
+        let m = &self.search.methods;
+        CertifyRequest {
+            vars: m.vars.clone(),
+            settings: CertifySettings {
+                tolerance: self.tolerance,
+                max_boxes: self.max_boxes,
+                time_limit_s: self.time_limit_s,
+                ..CertifySettings::default()
+            },
+            seed_from: self.seed_methods(),
+            surrogate: m.surrogate.kind(),
+            optimize: m.settings(),
+            threads: m.threads,
+        }
+    }
 }
 
 /// `octcd sweep`.
@@ -628,21 +696,17 @@ pub struct MergeArgs {
 impl SweepArgs {
     /// The request these flags ask for; `--currents` is required.
     pub fn request(&self) -> Result<crate::sweep::SweepRequest, Error> {
-        let Some(currents) = self.search.setup.data.currents.clone() else {
-            return Err(Error::input(
-                "--currents",
-                "sweep needs a gridded NetCDF region (time, depth, lat, lon); octcd synth \
-                 --region writes one",
-            ));
-        };
+        let currents = self.search.setup.data.currents.clone();
         let m = &self.search.methods;
-        Ok(crate::sweep::SweepRequest {
-            source: crate::input::escape(&currents.display().to_string()),
+        let request = crate::sweep::SweepRequest {
+            source: currents
+                .as_ref()
+                .map_or_else(String::new, |c| crate::input::escape(&c.display().to_string())),
             setup: commands::Setup {
                 bounds: self.search.bounds.clone(),
                 ..self.search.setup.setup(self.search.design.design, self.search.planner.name())
             },
-            currents,
+            currents: currents.unwrap_or_default(),
             vars: m.vars.clone(),
             method: self.method.method(),
             surrogate: m.surrogate.kind(),
@@ -655,7 +719,18 @@ impl SweepArgs {
             }),
             shard: self.shard,
             threads: m.threads,
-        })
+        };
+        // Every other flag first, so that an error names the bad flag, whatever else is
+        // missing.
+        commands::check_sweep(&request)?;
+        if request.currents.as_os_str().is_empty() {
+            return Err(Error::input(
+                "--currents",
+                "sweep needs a gridded NetCDF region (time, depth, lat, lon); octcd synth \
+                 --region writes one",
+            ));
+        }
+        Ok(request)
     }
 }
 

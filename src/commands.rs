@@ -19,10 +19,11 @@ use crate::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
 use crate::codesign::{
     Counter, DesignSpace, ExactObjective, ExactPoint, VarSet, sensitivity, sensitivity_designs,
 };
-use crate::currents::profiles::{Band, MAX_GAP_STEPS_LIMIT, Resampling};
+use crate::currents::profiles::{Band, MAX_GAP_STEPS_LIMIT, Resample, Resampling};
 use crate::currents::summary::CurrentsSummary;
 use crate::currents::{
-    self, CurrentField, EMBEDDED_DEFAULT_NAME, Loaded, NetcdfAbout, Provenance, ReadOptions,
+    self, CurrentField, EMBEDDED_DEFAULT_NAME, Loaded, NetcdfAbout, Provenance, RawRecord,
+    ReadOptions,
 };
 use crate::error::Error;
 use crate::limits;
@@ -158,6 +159,12 @@ impl Setup {
         self.load_with(|band| self.read_currents(Some(band)))
     }
 
+    /// Checks the scenario and every flag but the data's, as [`Setup::load`] does before it
+    /// reads: `octcd sweep` checks them once, before it opens its region.
+    pub fn check(&self) -> Result<(), Error> {
+        self.prepare().map(|_| ())
+    }
+
     /// [`Setup::load`] with the data read by `read`, which is given the scenario's band: the
     /// columns of `octcd sweep`, each read from the region by its grid point.
     pub fn load_with(
@@ -165,70 +172,16 @@ impl Setup {
         read: impl FnOnce(Band) -> Result<(Loaded, String), Error>,
     ) -> Result<Inputs, Error> {
         let command_started = Instant::now();
-        let (mut scenario, text) = match &self.scenario {
-            Some(path) => {
-                let (scenario, text) = Scenario::from_path_with_text(path)?;
-                (scenario, Some((crate::input::path(&path.display().to_string()), text)))
-            }
-            None => (Scenario::default(), None),
-        };
-        let located = |table: &str, key: &str| match &text {
-            Some((file, text)) => match crate::scenario::find_key(text, table, key) {
-                Some((line, column)) => format!("{file}, line {line}, column {column}"),
-                None => file.clone(),
-            },
-            None => "the defaults".to_string(),
-        };
-        let design = design_of(&scenario, self.design)?;
-        let mut bounds = scenario.design_box();
-        if let Some(flag) = &self.bounds {
-            for &(var, lower, upper) in &flag.0 {
-                bounds = bounds.with_bounds(var, lower, upper);
-            }
-            scenario.constants.validate_box(&bounds).map_err(|e| {
-                Error::input(
-                    "--bounds",
-                    format_args!("{} {} {}", e.field, crate::input::number(e.value), e.reason),
-                )
-            })?;
-        }
-        let design_source = match (&self.design, &text) {
-            (Some(_), _) => "--design".to_string(),
-            (None, Some((file, _))) => format!("{file}: [design]"),
-            (None, None) => "the base design".to_string(),
-        };
-        let bounds_source = match (&self.bounds, &text) {
-            (Some(_), _) => "--bounds".to_string(),
-            (None, Some((file, _))) => format!("{file}: [bounds]"),
-            (None, None) => "the default box".to_string(),
-        };
-        let planner_source = match self.planner {
-            Some(kind) => {
-                scenario.planner.kind = kind;
-                format!("--planner {kind}")
-            }
-            None => {
-                format!("{}: planner.kind = {}", located("planner", "kind"), scenario.planner.kind)
-            }
-        };
-        // The flags go through the scenario's own check of these values
-        // (`PlannerSettings::validate`): one rule for both, the error naming where the value
-        // came from.
-        let settings = &mut scenario.planner;
-        settings.horizon_steps = self.horizon.unwrap_or(settings.horizon_steps);
-        settings.depth_count = self.depths.unwrap_or(settings.depth_count);
-        settings.validate().map_err(|e| {
-            let flag = match e.field {
-                PlannerField::HorizonSteps => self.horizon.map(|_| "--horizon"),
-                PlannerField::DepthCount => self.depths.map(|_| "--depths"),
-            };
-            match flag {
-                Some(flag) => Error::input(flag, e.message),
-                None => Error::input(located("planner", e.field.key()), e),
-            }
-        })?;
-        self.smoothing.apply(&mut scenario)?;
-
+        let Prepared {
+            scenario,
+            text,
+            design,
+            bounds,
+            design_source,
+            bounds_source,
+            planner_source,
+        } = self.prepare()?;
+        let located = |table: &str, key: &str| located(&text, table, key);
         let started = Instant::now();
         let band = Band {
             min_depth_m: scenario.constants.min_depth_m,
@@ -311,8 +264,16 @@ impl Setup {
     /// Reads the current data as every command does, the band (if any) required of the bins
     /// (docs/model.md §4); returns them with their name as reports show it.
     pub fn read_currents(&self, band: Option<Band>) -> Result<(Loaded, String), Error> {
-        let mut read = self.read.clone();
-        read.resample.band = band;
+        let raw = self.read_raw()?;
+        let how = Resample { band, ..self.read.resample };
+        let loaded = raw.regularize(&how)?;
+        Ok((loaded, raw.name))
+    }
+
+    /// Reads the current data's profiles as found, not yet on the planning step
+    /// ([`Setup::read_currents`] puts them there): the reading flags checked, the file bounded.
+    pub fn read_raw(&self) -> Result<RawRecord, Error> {
+        let read = &self.read;
         if read.resample.max_gap_steps > MAX_GAP_STEPS_LIMIT {
             return Err(Error::input(
                 "--max-gap",
@@ -329,18 +290,112 @@ impl Setup {
                 if limits::address_space_limit().is_some() && !is_netcdf_path(path) {
                     read_fits(path, &crate::input::path(&name))?;
                 }
-                Ok((currents::load(path, &read)?, name))
+                Ok(RawRecord::read(path, read)?)
             }
             None => {
                 let bytes = currents::EMBEDDED_DEFAULT_CSV.as_bytes();
-                let loaded = currents::load_csv_bytes(EMBEDDED_DEFAULT_NAME, bytes, &read)?;
-                Ok((loaded, EMBEDDED_DEFAULT_NAME.to_string()))
+                Ok(RawRecord::from_csv_bytes(EMBEDDED_DEFAULT_NAME, bytes, read)?)
             }
         }
     }
 }
 
-/// Whether the file at `path` starts as NetCDF does.
+/// What [`Setup::prepare`] made of the scenario and the flags.
+struct Prepared {
+    scenario: Scenario,
+    /// The scenario file's name and text, for the locations of its keys.
+    text: Option<(String, String)>,
+    design: Design,
+    bounds: DesignBox,
+    design_source: String,
+    bounds_source: String,
+    planner_source: String,
+}
+
+/// Where the scenario sets `table.key`: its file, line and column, or the defaults.
+fn located(text: &Option<(String, String)>, table: &str, key: &str) -> String {
+    match text {
+        Some((file, text)) => match crate::scenario::find_key(text, table, key) {
+            Some((line, column)) => format!("{file}, line {line}, column {column}"),
+            None => file.clone(),
+        },
+        None => "the defaults".to_string(),
+    }
+}
+
+impl Setup {
+    /// The scenario with the flags applied and checked, before any data are read.
+    fn prepare(&self) -> Result<Prepared, Error> {
+        let (mut scenario, text) = match &self.scenario {
+            Some(path) => {
+                let (scenario, text) = Scenario::from_path_with_text(path)?;
+                (scenario, Some((crate::input::path(&path.display().to_string()), text)))
+            }
+            None => (Scenario::default(), None),
+        };
+        let located = |table: &str, key: &str| located(&text, table, key);
+        let design = design_of(&scenario, self.design)?;
+        let mut bounds = scenario.design_box();
+        if let Some(flag) = &self.bounds {
+            for &(var, lower, upper) in &flag.0 {
+                bounds = bounds.with_bounds(var, lower, upper);
+            }
+            scenario.constants.validate_box(&bounds).map_err(|e| {
+                Error::input(
+                    "--bounds",
+                    format_args!("{} {} {}", e.field, crate::input::number(e.value), e.reason),
+                )
+            })?;
+        }
+        let design_source = match (&self.design, &text) {
+            (Some(_), _) => "--design".to_string(),
+            (None, Some((file, _))) => format!("{file}: [design]"),
+            (None, None) => "the base design".to_string(),
+        };
+        let bounds_source = match (&self.bounds, &text) {
+            (Some(_), _) => "--bounds".to_string(),
+            (None, Some((file, _))) => format!("{file}: [bounds]"),
+            (None, None) => "the default box".to_string(),
+        };
+        let planner_source = match self.planner {
+            Some(kind) => {
+                scenario.planner.kind = kind;
+                format!("--planner {kind}")
+            }
+            None => {
+                format!("{}: planner.kind = {}", located("planner", "kind"), scenario.planner.kind)
+            }
+        };
+        // The flags go through the scenario's own check of these values
+        // (`PlannerSettings::validate`): one rule for both, the error naming where the value
+        // came from.
+        let settings = &mut scenario.planner;
+        settings.horizon_steps = self.horizon.unwrap_or(settings.horizon_steps);
+        settings.depth_count = self.depths.unwrap_or(settings.depth_count);
+        settings.validate().map_err(|e| {
+            let flag = match e.field {
+                PlannerField::HorizonSteps => self.horizon.map(|_| "--horizon"),
+                PlannerField::DepthCount => self.depths.map(|_| "--depths"),
+            };
+            match flag {
+                Some(flag) => Error::input(flag, e.message),
+                None => Error::input(located("planner", e.field.key()), e),
+            }
+        })?;
+        self.smoothing.apply(&mut scenario)?;
+
+        Ok(Prepared {
+            scenario,
+            text,
+            design,
+            bounds,
+            design_source,
+            bounds_source,
+            planner_source,
+        })
+    }
+}
+
 fn is_netcdf_path(path: &Path) -> bool {
     use std::io::Read;
     let mut head = [0u8; 8];
@@ -552,7 +607,10 @@ pub fn plan(inputs: &Inputs) -> Result<PlanReport<'_>, Error> {
     let cells = Cells::new(&inputs.grid, constants, &design);
     let steps = inputs.grid.steps();
     let (path, horizon, relaxed, soft) = match (settings.kind, settings.exact_kind()) {
-        (_, Some(kind)) => (kind.planner().plan(&cells)?, kind.horizon(steps), None, None),
+        (_, Some(kind)) => {
+            let path = kind.planner_until(Deadline::INTERRUPTIBLE).plan(&cells)?;
+            (path, kind.horizon(steps), None, None)
+        }
         (PlannerName::Soft, None) => {
             let mut planner = SoftPlanner::new(constants.clone(), inputs.scenario.soft.clone())
                 .map_err(|e| Error::Input(e.to_string()))?;
@@ -733,7 +791,7 @@ pub fn optimize(
     request: &OptimizeRequest,
     progress: &mut (dyn FnMut(Progress<'_>) + Send),
 ) -> Result<OptimizeReport, Error> {
-    optimize_until(inputs, request, Deadline::NONE, progress)
+    optimize_until(inputs, request, Deadline::INTERRUPTIBLE, progress)
 }
 
 /// [`optimize`] that stops at `deadline` (the seeding of `certify`): the method running then is
@@ -834,7 +892,8 @@ pub fn sensitivity_sweep(
         }
     }
     let space = inputs.space(VarSet::all());
-    let objective = ExactObjective::new(&inputs.grid, constants, &space, planner);
+    let objective = ExactObjective::new(&inputs.grid, constants, &space, planner)
+        .with_deadline(Deadline::INTERRUPTIBLE);
     inputs.powered(&objective, &inputs.design, &inputs.design_source)?;
     Ok(SensitivityReport {
         currents: inputs.source.clone(),
@@ -1283,6 +1342,26 @@ impl SweepReport {
     }
 }
 
+/// Checks a sweep's flags before its region is opened, so that an error names the bad flag:
+/// the scenario and the planning flags (as each site would), the reading flags and the
+/// certificate's.
+pub fn check_sweep(request: &crate::sweep::SweepRequest) -> Result<(), Error> {
+    if request.setup.read.site.is_some() {
+        return Err(Error::input(
+            "--site",
+            "sweep visits every water column of the region; leave --site out (plan --site reads one)",
+        ));
+    }
+    limits::threads(request.threads).map_err(|m| Error::input("--threads", m))?;
+    if let Some(c) = &request.certify {
+        check_tolerance("--certify-tolerance", c.tolerance)?;
+        limits::within(c.max_boxes, 1, limits::MAX_CERTIFY_BOXES)
+            .map_err(|m| Error::input("--certify-max-boxes", m))?;
+    }
+    request.setup.read.resample.check_step().map_err(|e| Error::Input(e.to_string()))?;
+    request.setup.check()
+}
+
 /// `octcd sweep`: every water column of the region `request.currents` co-designed into the
 /// output set at `out` (docs/cli.md "sweep"), resuming from the journal beside it, or from a
 /// finished set of the same sweep already there.
@@ -1294,18 +1373,8 @@ pub fn sweep(
 ) -> Result<SweepReport, Error> {
     use crate::sweep::{self, DataIdentity, Journal, SweepIdentity};
     let started = Instant::now();
-    if request.setup.read.site.is_some() {
-        return Err(Error::input(
-            "--site",
-            "sweep visits every water column of the region; leave --site out (plan --site reads one)",
-        ));
-    }
+    check_sweep(request)?;
     let (pool, threads) = pool(request.threads)?;
-    if let Some(c) = &request.certify {
-        check_tolerance("--certify-tolerance", c.tolerance)?;
-        limits::within(c.max_boxes, 1, limits::MAX_CERTIFY_BOXES)
-            .map_err(|m| Error::input("--certify-max-boxes", m))?;
-    }
     let region = currents::region::Region::open(&request.currents)?;
     let (lats, lons) = (region.lats_deg.len(), region.lons_deg.len());
     if lats.saturating_mul(lons) > sweep::MAX_REGION_SITES {

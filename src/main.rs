@@ -10,11 +10,9 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
-use clap::builder::{StyledStr, Styles};
 use clap::{CommandFactory, FromArgMatches};
 use octcd::cli::{Cli, Command, SetupArgs};
-use octcd::codesign::certify::CertifySettings;
-use octcd::commands::{self, CertifyRequest, OptimizeRequest, Progress, Setup};
+use octcd::commands::{self, Progress, Setup};
 use octcd::diag;
 use octcd::error::Error;
 use octcd::output::{OutputFile, OutputSet, SetRequest};
@@ -60,31 +58,8 @@ fn usage(e: clap::Error) -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    // Rendered without styles and read raw: the styled text's `to_string()` strips every ANSI
-    // sequence, the user's own included, so that a value `ESC[31mdp` was shown as `dp`. Raw,
-    // the user's escapes stay and are escaped below. Clap's message spans several blocks (the
-    // error, tips indented by two spaces, usage, a pointer to --help) and quotes the bad value
-    // whole, in single quotes: one line, each quote cut as an echo.
-    let plain = e.with_cmd(&Cli::command().styles(Styles::plain())).render();
-    let rendered = plain.ansi().to_string();
-    let message = rendered.strip_prefix("error: ").unwrap_or(&rendered);
-    // The usage block was styled when the error was made; it is dropped, as is the pointer.
-    let kept: Vec<&str> = message
-        .split("\n\n")
-        .filter(|block| {
-            let text = StyledStr::from(block.to_string()).to_string();
-            !(text.starts_with("Usage:") || text.starts_with("For more information"))
-        })
-        .collect();
-    let message = kept.join("\n\n");
-    let message = message.trim_end().replace("\n\n  ", "; ").replace("\n  ", " ");
-    let quoted: Vec<String> = message
-        .split('\'')
-        .enumerate()
-        .map(|(i, part)| if i % 2 == 1 { octcd::input::echo(part) } else { part.to_string() })
-        .collect();
-    let line = format!("{} (see octcd --help)", quoted.join("'"));
-    diag!("octcd: {}", octcd::input::clean_message(&line));
+    let line = octcd::cli::usage_line(e);
+    diag!("octcd: {line}");
     ExitCode::from(2)
 }
 
@@ -119,14 +94,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Optimize(a) => {
             let out = optional_set(&a.out, a.force.force, &a.search.setup)?;
             let figures = figure_set(&a.figures.figures, &a.out, a.force.force, &a.search.setup)?;
-            let (inputs, m) = (noted(a.search.load()?, quiet), &a.search.methods);
-            let request = OptimizeRequest {
-                methods: a.method.methods(),
-                vars: m.vars.clone(),
-                surrogate: m.surrogate.kind(),
-                settings: m.settings(),
-                threads: m.threads,
-            };
+            let (inputs, request) = (noted(a.search.load()?, quiet), a.request());
             let report = with_progress(quiet, |p| commands::optimize(&inputs, &request, p))?;
             let planner = inputs.exact_planner()?;
             figures.draw(out.as_ref(), |dir| plots::optimize(dir, &inputs, planner, &report))?;
@@ -157,20 +125,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Certify(a) => {
             let out = optional_set(&a.out, a.force.force, &a.search.setup)?;
             let figures = figure_set(&a.figures.figures, &a.out, a.force.force, &a.search.setup)?;
-            let (inputs, m) = (noted(a.search.load()?, quiet), &a.search.methods);
-            let request = CertifyRequest {
-                vars: m.vars.clone(),
-                settings: CertifySettings {
-                    tolerance: a.tolerance,
-                    max_boxes: a.max_boxes,
-                    time_limit_s: a.time_limit_s,
-                    ..CertifySettings::default()
-                },
-                seed_from: a.seed_methods(),
-                surrogate: m.surrogate.kind(),
-                optimize: m.settings(),
-                threads: m.threads,
-            };
+            let (inputs, request) = (noted(a.search.load()?, quiet), a.request());
             let report = with_progress(quiet, |p| commands::certify(&inputs, &request, p))?;
             figures.draw(out.as_ref(), |dir| plots::certify(dir, &report.certificate))?;
             emit(&report, report.human(), a.search.setup.json, out, "certify.json", [])

@@ -15,6 +15,7 @@
 //! - **Ties** (§7): the shallowest of the best final depths, and tracing back the shallowest of
 //!   the best predecessors (depth index 0 is the shallowest).
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::cells::Cells;
@@ -126,8 +127,29 @@ pub struct DeadlinePassed;
 /// the planners and of the searches over them ([`Planner`]). Copy it freely; reading it costs
 /// one clock read, so the recursions read it every [`CHECK_TRANSITIONS`] transitions or so,
 /// never in their inner loops.
+///
+/// Every deadline but [`Deadline::NONE`] also passes once [`interrupt`] is called: the host of
+/// the library (the Python package, on Ctrl-C) stops the work in progress with it.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Deadline(Option<Instant>);
+pub struct Deadline {
+    at: Option<Instant>,
+    interruptible: bool,
+}
+
+/// Set by [`interrupt`], read by every interruptible [`Deadline`].
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Stops the interruptible work of this process (`true`) at its next reading of its deadline,
+/// as if its time limit had passed; `false` lets new work run again. The Python package calls
+/// it when Ctrl-C arrives during a long call, and again once the call has returned.
+pub fn interrupt(on: bool) {
+    INTERRUPTED.store(on, Ordering::Relaxed);
+}
+
+/// Whether [`interrupt`] is on.
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::Relaxed)
+}
 
 /// About how many transitions (about 1 ns each, docs/cli.md "Limits") a recursion makes between
 /// two readings of its [`Deadline`]: a reading costs about 25 ns, so under 0.1 % of the work,
@@ -135,25 +157,28 @@ pub struct Deadline(Option<Instant>);
 pub const CHECK_TRANSITIONS: usize = 1 << 17;
 
 impl Deadline {
-    /// No deadline: the work always finishes.
-    pub const NONE: Deadline = Deadline(None);
+    /// No deadline, and no [`interrupt`] either: the work always finishes.
+    pub const NONE: Deadline = Deadline { at: None, interruptible: false };
 
-    /// `seconds` after `start`; none if that is not a representable instant (an infinite
-    /// limit).
+    /// No time limit, but the work stops on [`interrupt`]: the commands' long work.
+    pub const INTERRUPTIBLE: Deadline = Deadline { at: None, interruptible: true };
+
+    /// `seconds` after `start` (none if that is not a representable instant: an infinite
+    /// limit), and on [`interrupt`].
     pub fn after(start: Instant, seconds: f64) -> Deadline {
         let instant = Duration::try_from_secs_f64(seconds).ok().and_then(|d| start.checked_add(d));
-        Deadline(instant)
+        Deadline { at: instant, interruptible: true }
     }
 
-    /// Whether there is a deadline and it has passed.
+    /// Whether there is a deadline and it has passed, or the work was interrupted.
     #[inline]
     pub fn passed(self) -> bool {
-        self.0.is_some_and(|at| Instant::now() >= at)
+        (self.interruptible && interrupted()) || self.at.is_some_and(|at| Instant::now() >= at)
     }
 
     /// The time left (zero once passed); `None` without a deadline.
     pub fn remaining(self) -> Option<Duration> {
-        self.0.map(|at| at.saturating_duration_since(Instant::now()))
+        self.at.map(|at| at.saturating_duration_since(Instant::now()))
     }
 
     /// `Err(DeadlinePassed)` once the deadline has passed.

@@ -26,8 +26,8 @@ pub mod summary;
 
 pub use netcdf_out::{NetcdfAbout, NetcdfError, PackedSpeedGrid, SPEED_FILL, SPEED_SCALE_M_S};
 pub use source::{
-    Columns, DepthPositive, Loaded, Provenance, ReadOptions, Site, SitePick, UsedVariable,
-    is_netcdf_magic, load, load_csv_bytes, load_netcdf_bytes,
+    Columns, DepthPositive, Loaded, Provenance, RawRecord, ReadOptions, Site, SitePick,
+    UsedVariable, is_netcdf_magic, load, load_csv_bytes, load_netcdf_bytes,
 };
 
 use std::fmt;

@@ -24,6 +24,7 @@ use std::fmt;
 
 use super::{CurrentField, FieldError, MAX_CELLS, MIN_TIME_STEP_H, TIME_STEP_RELATIVE_TOLERANCE};
 use crate::input::number;
+use crate::model::MAX_OCEAN_DEPTH_M;
 
 /// Most missing values a bin may have and still be used, as a fraction of the record's
 /// profiles: a fifth. Past it the bin's values are more interpolation than measurement.
@@ -66,6 +67,62 @@ pub struct Profiles {
     pub speed_m_s: Vec<f64>,
 }
 
+impl Profiles {
+    /// Profiles from arrays held elsewhere (the Python package's `CurrentField`), checked as a
+    /// reader checks its axes: one speed per (time, bin), at least 2 of each, times finite and
+    /// strictly increasing, bins finite in [0, [`MAX_OCEAN_DEPTH_M`]] and strictly increasing,
+    /// each speed NaN (missing) or finite. The speeds' range is checked on the planning field,
+    /// as for every reader ([`CurrentField::new`]).
+    pub fn new(
+        clock: Clock,
+        times_h: Vec<f64>,
+        bin_depths_m: Vec<f64>,
+        speed_m_s: Vec<f64>,
+    ) -> Result<Profiles, FieldError> {
+        let (steps, bins) = (times_h.len(), bin_depths_m.len());
+        if steps.checked_mul(bins) != Some(speed_m_s.len()) {
+            let speeds = speed_m_s.len();
+            return Err(FieldError::Shape { labels: steps, times: steps, bins, speeds });
+        }
+        if steps < 2 {
+            return Err(FieldError::TooFewSteps(steps));
+        }
+        if bins < 2 {
+            return Err(FieldError::TooFewBins(bins));
+        }
+        for (bin, &depth_m) in bin_depths_m.iter().enumerate() {
+            let problem = if !depth_m.is_finite() {
+                "is not a finite number"
+            } else if depth_m < 0.0 {
+                "is negative (depth is positive down)"
+            } else if depth_m > MAX_OCEAN_DEPTH_M {
+                "is deeper than any ocean (11000 m)"
+            } else if bin > 0 && depth_m <= bin_depths_m[bin - 1] {
+                "is not deeper than the bin before: bins must strictly increase"
+            } else {
+                continue;
+            };
+            return Err(FieldError::BinDepth { bin, depth_m, problem });
+        }
+        for (step, &time_h) in times_h.iter().enumerate() {
+            if !time_h.is_finite() {
+                return Err(FieldError::Time { step, time_h });
+            }
+            if step > 0 && time_h <= times_h[step - 1] {
+                let before = times_h[step - 1];
+                let time = time_label(clock, before);
+                return Err(FieldError::NonPositiveStep { step, time, got_h: time_h - before });
+            }
+        }
+        if let Some(i) = speed_m_s.iter().position(|v| v.is_infinite()) {
+            let (step, bin, speed_m_s) = (i / bins, i % bins, speed_m_s[i]);
+            let problem = "is not a finite number (NaN marks a missing value)";
+            return Err(FieldError::Speed { step, bin, speed_m_s, problem });
+        }
+        Ok(Profiles { clock, times_h, labels: None, bin_depths_m, speed_m_s })
+    }
+}
+
 /// The operating depth band the planners need covered, [z_min, z_max] in m (docs/model.md §1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Band {
@@ -90,6 +147,18 @@ pub struct Resample {
 impl Default for Resample {
     fn default() -> Self {
         Resample { step_minutes: None, max_gap_steps: DEFAULT_MAX_GAP_STEPS, band: None }
+    }
+}
+
+impl Resample {
+    /// Checks `--step-minutes`: at least 1 s and at most 1 day.
+    pub fn check_step(&self) -> Result<(), RecordError> {
+        match self.step_minutes {
+            Some(m) if !(m.is_finite() && (MIN_TIME_STEP_H * 60.0..=1440.0).contains(&m)) => {
+                Err(RecordError::Step(m))
+            }
+            _ => Ok(()),
+        }
     }
 }
 
@@ -482,9 +551,9 @@ pub fn regularize(
 
     // 2. The steps.
     let native_h = nice_step_h(median_step_h(kept_times));
+    how.check_step()?;
     let step_h = match how.step_minutes {
-        Some(m) if m.is_finite() && (MIN_TIME_STEP_H * 60.0..=1440.0).contains(&m) => m / 60.0,
-        Some(m) => return Err(RecordError::Step(m)),
+        Some(m) => m / 60.0,
         None => native_h,
     };
     if step_h < MIN_TIME_STEP_H {

@@ -123,36 +123,7 @@ pub(super) fn in_file(name: &str) -> Location {
 /// Reads the current data at `path` (NetCDF or CSV, by its first bytes) into the planning
 /// field.
 pub fn load(path: &Path, options: &ReadOptions) -> Result<Loaded, CurrentsError> {
-    let name = input::escape(&path.display().to_string());
-    let mut head = [0u8; 8];
-    let netcdf = {
-        use std::io::Read;
-        match std::fs::File::open(path) {
-            Ok(mut f) => {
-                let n = f.read(&mut head).unwrap_or(0);
-                is_netcdf_magic(&head[..n])
-            }
-            Err(e) => return Err(CurrentsError::Unreadable(in_file(&name), e.to_string())),
-        }
-    };
-    let (profiles, provenance) = if netcdf {
-        refuse_csv_flags(options)?;
-        super::netcdf::read(path, &name, options)?
-    } else {
-        let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
-        if matches!(extension.as_deref(), Some("nc" | "nc4" | "cdf" | "netcdf")) {
-            return Err(CurrentsError::Netcdf {
-                file: name,
-                variable: None,
-                reason: "is not NetCDF: it starts with neither `CDF` nor the HDF5 signature".into(),
-            });
-        }
-        refuse_netcdf_flags(options, &name)?;
-        let bytes =
-            input::read_file_at_most(path, MAX_INPUT_BYTES).map_err(|e| read_error(&name, e))?;
-        super::long_csv::read_profiles(&name, &bytes, options)?
-    };
-    finish(&name, profiles, provenance, &options.resample)
+    RawRecord::read(path, options)?.into_loaded(&options.resample)
 }
 
 /// Reads long CSV `bytes` named `name` into the planning field.
@@ -161,9 +132,7 @@ pub fn load_csv_bytes(
     bytes: &[u8],
     options: &ReadOptions,
 ) -> Result<Loaded, CurrentsError> {
-    refuse_netcdf_flags(options, name)?;
-    let (profiles, provenance) = super::long_csv::read_profiles(name, bytes, options)?;
-    finish(name, profiles, provenance, &options.resample)
+    RawRecord::from_csv_bytes(name, bytes, options)?.into_loaded(&options.resample)
 }
 
 /// Reads NetCDF `bytes` named `name` into the planning field (the path [`load`] takes for a
@@ -173,9 +142,91 @@ pub fn load_netcdf_bytes(
     bytes: &[u8],
     options: &ReadOptions,
 ) -> Result<Loaded, CurrentsError> {
-    refuse_csv_flags(options)?;
-    let (profiles, provenance) = super::netcdf::read_bytes(bytes, name, options)?;
-    finish(name, profiles, provenance, &options.resample)
+    RawRecord::from_netcdf_bytes(name, bytes, options)?.into_loaded(&options.resample)
+}
+
+/// A record as its reader found it, before the resampling onto the planning step ([`load`] is
+/// [`RawRecord::read`] then [`RawRecord::regularize`]). The Python package holds one and
+/// resamples it at each call with the band of that call's scenario, as the command line reads
+/// a file with it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RawRecord {
+    /// The source as messages name it (escaped).
+    pub name: String,
+    /// The profiles, gaps and all.
+    pub profiles: Profiles,
+    /// What the reader found.
+    pub provenance: Provenance,
+}
+
+impl RawRecord {
+    /// Reads the file at `path`, NetCDF or CSV by its first bytes (the reading half of
+    /// [`load`]).
+    pub fn read(path: &Path, options: &ReadOptions) -> Result<RawRecord, CurrentsError> {
+        let name = input::escape(&path.display().to_string());
+        let mut head = [0u8; 8];
+        let netcdf = {
+            use std::io::Read;
+            match std::fs::File::open(path) {
+                Ok(mut f) => {
+                    let n = f.read(&mut head).unwrap_or(0);
+                    is_netcdf_magic(&head[..n])
+                }
+                Err(e) => return Err(CurrentsError::Unreadable(in_file(&name), e.to_string())),
+            }
+        };
+        let (profiles, provenance) = if netcdf {
+            refuse_csv_flags(options)?;
+            super::netcdf::read(path, &name, options)?
+        } else {
+            let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+            if matches!(extension.as_deref(), Some("nc" | "nc4" | "cdf" | "netcdf")) {
+                return Err(CurrentsError::Netcdf {
+                    file: name,
+                    variable: None,
+                    reason: "is not NetCDF: it starts with neither `CDF` nor the HDF5 signature"
+                        .into(),
+                });
+            }
+            refuse_netcdf_flags(options, &name)?;
+            let bytes = input::read_file_at_most(path, MAX_INPUT_BYTES)
+                .map_err(|e| read_error(&name, e))?;
+            super::long_csv::read_profiles(&name, &bytes, options)?
+        };
+        Ok(RawRecord { name, profiles, provenance })
+    }
+
+    /// Reads long CSV `bytes` named `name`.
+    pub fn from_csv_bytes(
+        name: &str,
+        bytes: &[u8],
+        options: &ReadOptions,
+    ) -> Result<RawRecord, CurrentsError> {
+        refuse_netcdf_flags(options, name)?;
+        let (profiles, provenance) = super::long_csv::read_profiles(name, bytes, options)?;
+        Ok(RawRecord { name: name.to_string(), profiles, provenance })
+    }
+
+    /// Reads NetCDF `bytes` named `name` (an in-memory file: xarray's `to_netcdf()`, a test's).
+    pub fn from_netcdf_bytes(
+        name: &str,
+        bytes: &[u8],
+        options: &ReadOptions,
+    ) -> Result<RawRecord, CurrentsError> {
+        refuse_csv_flags(options)?;
+        let (profiles, provenance) = super::netcdf::read_bytes(bytes, name, options)?;
+        Ok(RawRecord { name: name.to_string(), profiles, provenance })
+    }
+
+    /// The record on the planning step `how` asks for, the band's bins required.
+    pub fn regularize(&self, how: &Resample) -> Result<Loaded, CurrentsError> {
+        self.clone().into_loaded(how)
+    }
+
+    /// [`RawRecord::regularize`], consuming the record.
+    fn into_loaded(self, how: &Resample) -> Result<Loaded, CurrentsError> {
+        finish(&self.name, self.profiles, self.provenance, how)
+    }
 }
 
 /// Regularizes what a reader found.

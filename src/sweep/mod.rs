@@ -29,8 +29,8 @@ use rayon::prelude::*;
 pub use identity::{DataIdentity, MAX_SHARDS, Shard, SweepIdentity};
 pub use journal::{Finished, Journal, path_for as journal_path};
 pub use record::{SiteRecord, SiteStatus};
-pub use set::{SweepInfo, read_set, write_set};
-pub use site::{co_design, skip_reason};
+pub use set::{SweepInfo, quantity_table, quantity_values, read_set, write_set};
+pub use site::{co_design, co_design_with, skip_reason};
 
 use crate::codesign::VarSet;
 use crate::codesign::certify::CertifySettings;

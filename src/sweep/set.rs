@@ -239,6 +239,17 @@ const QUANTITIES: [Quantity; 22] = [
     ),
 ];
 
+/// The per-site quantities of `sweep.nc`, in its order, as (name, long_name, units): for the
+/// other writers of the same grid (the Python package's `sweep`).
+pub fn quantity_table() -> Vec<(&'static str, &'static str, &'static str)> {
+    QUANTITIES.iter().map(|q| (q.name, q.long_name, q.units)).collect()
+}
+
+/// `record`'s value of each quantity of [`quantity_table`], NaN where it has none.
+pub fn quantity_values(record: &SiteRecord) -> Vec<f64> {
+    QUANTITIES.iter().map(|q| (q.value)(record).unwrap_or(f64::NAN)).collect()
+}
+
 /// A [`Quantity`] (a function, so that the table stays one line per quantity).
 const fn q(
     name: &'static str,

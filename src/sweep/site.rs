@@ -13,9 +13,9 @@ use crate::codesign::methods;
 use crate::codesign::smoothed::Surrogate;
 use crate::codesign::{ExactObjective, ExactPoint};
 use crate::commands::{self, Inputs};
-use crate::currents::CurrentsError;
 use crate::currents::profiles::RecordError;
 use crate::currents::region::Region;
+use crate::currents::{CurrentsError, Loaded, ReadOptions};
 use crate::error::Error;
 
 /// Why a column is skipped, when its reading error is one a region's column may have: land,
@@ -53,14 +53,25 @@ pub fn co_design(
     site: usize,
     (lat, lon): (usize, usize),
 ) -> Result<SiteRecord, Error> {
+    let record = SiteRecord::at(site, lat, lon, region.lats_deg[lat], region.lons_deg[lon]);
+    co_design_with(request, record, |read| region.column(lat, lon, read))
+}
+
+/// The co-design of the site `record` names, its column read by `read` with the reading
+/// options it is given (the band of the request's scenario set): [`co_design`]'s for a
+/// region's column, the Python package's for a column handed over by xarray.
+pub fn co_design_with(
+    request: &SweepRequest,
+    mut record: SiteRecord,
+    read: impl FnOnce(&ReadOptions) -> Result<Loaded, CurrentsError>,
+) -> Result<SiteRecord, Error> {
     let started = Instant::now();
-    let (lat_deg, lon_deg) = (region.lats_deg[lat], region.lons_deg[lon]);
-    let mut record = SiteRecord::at(site, lat, lon, lat_deg, lon_deg);
+    let (lat_deg, lon_deg) = (record.lat_deg, record.lon_deg);
     let mut skipped = None;
     let loaded = request.setup.load_with(|band| {
-        let mut read = request.setup.read.clone();
-        read.resample.band = Some(band);
-        match region.column(lat, lon, &read) {
+        let mut options = request.setup.read.clone();
+        options.resample.band = Some(band);
+        match read(&options) {
             Ok(loaded) => Ok((loaded, request.source.clone())),
             Err(e) => {
                 skipped = skip_reason(&e).map(|status| (status, reason(&e)));
@@ -102,7 +113,8 @@ fn co_design_column(
     let planner = inputs.exact_planner()?;
     let space = inputs.search_space(&request.vars)?;
     let (grid, constants) = (&inputs.grid, &inputs.scenario.constants);
-    let objective = ExactObjective::new(grid, constants, &space, planner);
+    let objective = ExactObjective::new(grid, constants, &space, planner)
+        .with_deadline(crate::plan::Deadline::INTERRUPTIBLE);
     let base = objective.point(&inputs.design).map_err(|e| Error::Failed(e.to_string()))?;
     let surrogate = match request.method.is_smoothed() {
         true => Some(commands::surrogate(inputs, request.surrogate)?),
