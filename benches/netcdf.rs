@@ -47,7 +47,7 @@ const NX: usize = 50;
 const COLUMN_BYTES: usize = NT * NZ * 8;
 
 // The counting allocator the fuzz harnesses use.
-#[path = "../tests/common/counting.rs"]
+#[path = "../tests/suite/common/counting.rs"]
 mod counting;
 use counting::{Counting, peak_bytes};
 

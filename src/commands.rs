@@ -550,7 +550,7 @@ impl Inputs {
     /// The design space of a search of the box over `vars`: the design's free variables are
     /// the search's start, and one outside the box is refused rather than dropped (docs/cli.md,
     /// "Validation rules").
-    pub(crate) fn search_space(&self, vars: &VarSet) -> Result<DesignSpace, Error> {
+    pub fn search_space(&self, vars: &VarSet) -> Result<DesignSpace, Error> {
         let space = self.space(vars.clone());
         for &var in vars.vars() {
             let (x, lo, hi) = (self.design[var], space.lower[var], space.upper[var]);

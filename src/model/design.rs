@@ -4,7 +4,7 @@
 //! Everything that handles the components reads them from [`DesignVar`]'s table: their names on
 //! the command line, in the scenario and the JSON, their labels and units, their base values in
 //! [`Constants`], their default box, and their part in the mass model (docs/model.md §3). A new
-//! component is one more entry here plus its physics in the cells; `tests/design_vars.rs`
+//! component is one more entry here plus its physics in the cells; `tests/suite/design_vars.rs`
 //! checks that the rest follows the table.
 
 use std::fmt::Write as _;

@@ -32,7 +32,7 @@ pub struct RelaxSettings {
     pub feasibility_tolerance: f64,
     /// Keep one solver per program and update its data per design (Clarabel's `update_q`,
     /// `update_b`) instead of building a new solver from the cached matrices each time. Same
-    /// answers (tests/relax.rs), 10–17 % faster per new design (docs/relaxation.md,
+    /// answers (tests/suite/relax.rs), 10–17 % faster per new design (docs/relaxation.md,
     /// Measurements).
     pub reuse_solver: bool,
     /// Clarabel's sparse LDL factorization of the KKT system (`direct_solve_method`): `"qdldl"`

@@ -54,7 +54,7 @@
 //! | Case III (d, Pg, nu) | 22 m, 507 kW, 18.04 m³ | 22 m, 495 kW, 18.824 m³ |
 //! | Case III tank, of base | 58% | 60% |
 //!
-//! (`tests/synth_stats.rs` checks these on the embedded record.) It keeps the statistics of
+//! (`tests/suite/synth_stats.rs` checks these on the embedded record.) It keeps the statistics of
 //! §10 that agree with those outcomes: means of 1.36 / 0.90 / 0.37 m/s at 50 / 150 / 300 m,
 //! speeds within 0.20–1.87 m/s, 4.6% of hours out of the baseline envelope. Where §10 and the
 //! outcomes conflict, the outcomes win:

@@ -11,14 +11,7 @@ use std::time::{Duration, Instant};
 use octcd::currents::{ReadOptions, Site, load_netcdf_bytes};
 use proptest::prelude::*;
 
-mod common {
-    pub mod counting;
-}
-
-use common::counting::{Counting, peak_bytes};
-
-#[global_allocator]
-static ALLOCATOR: Counting = Counting;
+use crate::counting::peak_bytes;
 
 /// The seeds: a CF mooring (CDF-1), a height axis (CDF-2), CDF-5, HYCOM's packed shorts and a
 /// dolfyn ADCP (NetCDF-4).

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-mod common;
+use crate::common;
 use common::binary::octcd;
 use netcdf_reader::{NcAttrValue, NcDimension, NcFile};
 use octcd::currents::profiles::{Band, RecordError, Resample};

@@ -5,7 +5,7 @@ use octcd::model::{Constants, Design, DesignVar};
 use octcd::plan::{DpPlanner, MpcPlanner, Planner, PlannerKind, evaluate};
 use proptest::prelude::*;
 
-mod common;
+use crate::common;
 use common::cell_model::CellModel;
 use common::{dp_value, grid, instance};
 

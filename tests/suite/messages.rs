@@ -10,7 +10,7 @@ use clap::CommandFactory;
 use octcd::cli::Cli;
 use octcd::model::DesignInput;
 
-mod common;
+use crate::common;
 use common::binary::{good_csv, octcd, write};
 
 /// Exit status 2, nothing on stdout, one stderr line `octcd: ...` without control characters;

@@ -11,7 +11,7 @@ use octcd::scenario::{MAX_SCENARIO_BYTES, Scenario};
 use std::path::Path;
 use std::process::Output;
 
-mod common;
+use crate::common;
 use common::binary::{good_csv, octcd};
 
 fn read(csv: &str) -> Result<CurrentField, CurrentsError> {

@@ -2,7 +2,7 @@
 //! that cannot be written, writers of one folder at once, signals and kills, and folders octcd
 //! did not write. One regression test per failure of the adversarial pass, named after it.
 
-mod common;
+use crate::common;
 
 use std::fs;
 use std::path::Path;

@@ -10,7 +10,7 @@ use octcd::currents::CurrentField;
 use octcd::model::Constants;
 use octcd::plan::{Deadline, DpPlanner, MpcPlanner, Planner, PlannerKind};
 
-mod common;
+use crate::common;
 use common::binary::{octcd, write};
 
 /// The run's stderr, which must be one line.
@@ -143,7 +143,9 @@ fn a_passed_deadline_stops_the_planners() {
     let later = Deadline::after(Instant::now(), 3600.0);
     let path = DpPlanner::default().with_deadline(later).plan(&cells).unwrap();
     assert_eq!(path, DpPlanner::default().solve(&cells));
-    assert_eq!(Deadline::after(Instant::now(), f64::INFINITY), Deadline::NONE);
+    // An infinite limit is no limit, but still stops on an interrupt (the Python package's
+    // Ctrl-C, tested there in a process of its own: the interrupt is process-wide).
+    assert_eq!(Deadline::after(Instant::now(), f64::INFINITY), Deadline::INTERRUPTIBLE);
 }
 
 /// Bug: a scenario's `horizon_steps = 9223372036854775807` was accepted while `--horizon 8761` was

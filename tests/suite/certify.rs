@@ -12,7 +12,7 @@ use octcd::plan::{PlannerKind, evaluate};
 use octcd::synth::{SynthSettings, generate};
 use proptest::prelude::*;
 
-mod common;
+use crate::common;
 use common::{dp_value, grid, instance};
 
 /// Rounding of the two DPs' sums over a few steps: far below any gap the search reports.

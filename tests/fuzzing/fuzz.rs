@@ -18,14 +18,7 @@ use proptest::sample::Index;
 // ---------------------------------------------------------------------------------------------
 // Memory: a counting allocator, per thread, so parallel tests do not blur each other's peaks.
 
-mod common {
-    pub mod counting;
-}
-
-use common::counting::{Counting, peak_bytes};
-
-#[global_allocator]
-static ALLOCATOR: Counting = Counting;
+use crate::counting::peak_bytes;
 
 // ---------------------------------------------------------------------------------------------
 // Seeds: small valid inputs of every form the readers accept.

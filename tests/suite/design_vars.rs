@@ -10,7 +10,7 @@ use octcd::plan::PlannerKind;
 use octcd::report::GradientReport;
 use octcd::scenario::Scenario;
 
-mod common;
+use crate::common;
 
 fn base() -> (Constants, Design) {
     let c = Constants::default();

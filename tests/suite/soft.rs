@@ -14,7 +14,7 @@ use octcd::smoothing::{fill_ramp, smooth_min};
 use octcd::soft::{SoftDp, SoftPlanner, SoftSettings, SoftSolution};
 use proptest::prelude::*;
 
-mod common;
+use crate::common;
 use common::cell_model::CellModel;
 use common::{dp_value, grid, instance};
 

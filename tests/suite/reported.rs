@@ -3,7 +3,7 @@
 
 use std::process::Command;
 
-mod common;
+use crate::common;
 use common::binary::{good_csv, octcd, write};
 
 /// stdout as text, after checking the run succeeded.

@@ -1,6 +1,6 @@
 //! `octcd reproduce` end to end on a small synthetic dataset: every table and figure written.
 
-mod common;
+use crate::common;
 use common::binary::octcd;
 
 #[test]

@@ -5,7 +5,7 @@
 use std::io::Read;
 use std::process::{Command, Output, Stdio};
 
-mod common;
+use crate::common;
 use common::binary::{good_csv as csv, octcd, write};
 
 /// Exit `code`, nothing on stdout, one stderr line without control characters and without a

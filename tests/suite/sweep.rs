@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-mod common;
+use crate::common;
 use common::binary::octcd;
 use octcd::sweep::{SiteRecord, SiteStatus, SweepInfo};
 

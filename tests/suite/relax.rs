@@ -12,7 +12,7 @@ use octcd::relax::{
 };
 use proptest::prelude::*;
 
-mod common;
+use crate::common;
 use common::{dp_value, grid, instance};
 
 /// Clarabel stops when the duality gap is below tol_gap_abs + tol_gap_rel |objective| (both
