@@ -13,6 +13,7 @@ that cannot be read :class:`OSError`, a computation that stopped without an answ
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
@@ -333,7 +334,7 @@ class CurrentField:
     ) -> "CurrentField":
         """A field from an xarray ``DataArray`` or ``Dataset`` (HYCOM, CMEMS, a mooring's, an
         ADCP's from dolfyn or MHKiT), read by the same CF rules as a NetCDF file: the object is
-        written as NetCDF in memory and read by octcd's reader, which finds the speed (or the
+        written as NetCDF-4 in memory (h5netcdf) and read by octcd's reader, which finds the speed (or the
         u and v) by standard name, the depth axis by its units and ``positive``, the times by
         their CF units, the quality flags by their ``flag_values``. ``site=(lat, lon)`` picks a
         water column of a gridded object, as ``--site``."""
@@ -418,21 +419,42 @@ def _xarray_name(obj: Any) -> str:
 
 
 def _netcdf_bytes(obj: Any) -> bytes:
-    """An xarray object as the bytes of a NetCDF-3 file (scipy's writer, in memory)."""
+    """An xarray object as the bytes of a NetCDF-4 file, written in memory by h5netcdf.
+
+    (Not NetCDF-3 by scipy's writer: it garbled values of a mooring's file among the tests,
+    and NetCDF-3 has no 64-bit integers for an ADCP's nanosecond times.)"""
     import xarray as xr
 
     if isinstance(obj, xr.DataArray):
         obj = obj.to_dataset(name=obj.name if obj.name is not None else "speed")
     elif not isinstance(obj, xr.Dataset):
         raise ValueError(f"from_xarray: an xarray DataArray or Dataset, not {type(obj).__name__}")
-    # The source file's storage settings (compression, chunks) do not apply to NetCDF-3; the
-    # values, their attributes and the CF time units are kept.
+    # The source file's storage settings (compression, chunks) are dropped; its packing, fill
+    # values and CF time units are kept, so that the reader decodes what it would decode from
+    # the file.
     obj = obj.copy(deep=False)
     for variable in obj.variables.values():
-        keep = {k: v for k, v in variable.encoding.items() if k in ("units", "calendar")}
-        variable.encoding = keep
-    data = obj.to_netcdf(engine="scipy")
+        variable.encoding = _kept_encoding(variable.encoding)
+    # On a dask.distributed worker xarray would take a cluster-wide lock named after the
+    # in-memory target, which the scheduler does not know: the write is local, so dask's
+    # synchronous scheduler is named for it.
+    try:
+        import dask
+
+        local = dask.config.set(scheduler="synchronous")
+    except ImportError:
+        local = contextlib.nullcontext()
+    with local:
+        data = obj.to_netcdf(engine="h5netcdf")
     return bytes(data)
+
+
+# The encodings an in-memory copy keeps (xarray's names).
+_ENCODING = ("dtype", "scale_factor", "add_offset", "_FillValue", "missing_value", "units", "calendar")
+
+
+def _kept_encoding(encoding: Dict[str, Any]) -> Dict[str, Any]:
+    return {k: v for k, v in encoding.items() if k in _ENCODING}
 
 
 def read_currents(

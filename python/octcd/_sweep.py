@@ -17,9 +17,6 @@ import numpy as np
 
 from . import _octcd
 
-# The storage settings kept when a column is written back as NetCDF: packed values are
-# written packed again, so that octcd's reader unpacks them as it unpacks the file.
-_ENCODING = ("dtype", "scale_factor", "add_offset", "_FillValue", "missing_value", "units", "calendar")
 
 _LAT_NAMES = ("lat", "latitude", "nav_lat", "y")
 _LON_NAMES = ("lon", "longitude", "nav_lon", "x")
@@ -80,7 +77,9 @@ class _Site:
         *arrays, lat, lon, i, j = args
         values = np.full(len(_octcd.quantities()) + 1, np.nan)
         column = self.column(arrays)
-        data = bytes(column.to_netcdf(engine="scipy"))
+        from . import _netcdf_bytes
+
+        data = _netcdf_bytes(column)
         name = f"column {float(lat):g},{float(lon):g}"
         field = _octcd.Field.from_netcdf_bytes(name, data, self.read_argv())
         at = (int(i) * self.lons + int(j), int(i), int(j))
@@ -170,7 +169,7 @@ def sweep(
     """
     import xarray as xr
 
-    from . import SWEEP_QUANTITIES, SWEEP_STATUSES
+    from . import SWEEP_QUANTITIES, SWEEP_STATUSES, _kept_encoding as kept
 
     if isinstance(ds, xr.DataArray):
         ds = ds.to_dataset(name=ds.name if ds.name is not None else "speed")
@@ -187,9 +186,6 @@ def sweep(
     if len(core) != 2:
         raise ValueError(f"sweep: `{names[0]}` has dimensions {ds[names[0]].dims}; expected time, depth, {lat}, {lon}")
     names = [n for n in names if set(ds[n].dims) == set(core) | {lat, lon}]
-
-    def kept(encoding):
-        return {k: v for k, v in encoding.items() if k in _ENCODING}
 
     coords = {d: (ds[d].values, dict(ds[d].attrs), kept(ds[d].encoding)) for d in core}
     read, sweep_argv = _argv(dict(

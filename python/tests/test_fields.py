@@ -1,5 +1,7 @@
 """Current fields from numpy, xarray and files, and back."""
 
+import pathlib
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -110,3 +112,28 @@ def test_a_region_column_by_site(data):
     by_xarray = octcd.CurrentField.from_xarray(ds, site=(lat, lon))
     np.testing.assert_array_equal(by_file.speed_m_s, by_xarray.speed_m_s)
     np.testing.assert_array_equal(by_file.depths_m, by_xarray.depths_m)
+
+
+FIXTURES = pathlib.Path(__file__).resolve().parents[2] / "tests" / "data" / "netcdf"
+
+
+@pytest.mark.parametrize(
+    "name, site",
+    [
+        ("hycom_glby.nc", (26.09, -79.80)),
+        ("cmems.nc", (26.09, -79.80)),
+        ("mooring_cf.nc", None),
+        ("mooring_up.nc", None),
+        ("adcp.ENU.b1.20200815.nc", None),
+    ],
+)
+def test_real_layouts_through_xarray_read_as_the_file(name, site):
+    """HYCOM, CMEMS, a CF mooring and a dolfyn/MHKiT ADCP file opened by xarray read as the
+    file itself: the same depths and speeds, and the same times to the microsecond (xarray
+    decodes fractional seconds to whole nanoseconds)."""
+    by_file = octcd.read_currents(FIXTURES / name, site=site)
+    by_xarray = octcd.CurrentField.from_xarray(xr.open_dataset(FIXTURES / name), site=site)
+    (t1, z1, v1), (t2, z2, v2) = by_file.profiles(), by_xarray.profiles()
+    assert np.max(np.abs(t1 - t2)) < np.timedelta64(1, "us")
+    np.testing.assert_array_equal(z1, z2)
+    np.testing.assert_array_equal(v1, v2)
