@@ -1,30 +1,36 @@
 # `make test`: the Rust tests, then the Python package's (CI runs exactly this, .ci/run).
 #
 # The Python tests run in a virtual environment of their own, .venv-test, made on the first
-# run: pip builds the package from python/ (fetching maturin, its build backend) and installs it
-# with its test extras from PyPI, then pytest runs python/tests. For the tests the extension is
-# built in the dev profile in the workspace's target/, where `cargo test` just built its
-# dependencies; `pip install ./python` alone builds the release profile. The Python tests compare with target/debug/octcd, which `cargo test` built.
+# run. Its test extras (python/pyproject.toml, `test`) are installed from PyPI while cargo
+# builds and runs the Rust tests; then pip builds the package from python/ (fetching maturin,
+# its build backend) and pytest runs python/tests. For the tests the extension is built in the
+# dev profile in the workspace's target/, where `cargo test --workspace` has just built octcd
+# and every dependency with the same features; `pip install ./python` alone builds the
+# release profile. The Python tests compare with target/debug/octcd. Needs Python 3.11 or
+# later (tomllib reads the extras) with venv and pip.
 
 PYTHON ?= python3
 VENV := .venv-test
 PY := $(VENV)/bin/python
+EXTRAS := import tomllib; print(" ".join(tomllib.load(open("python/pyproject.toml", "rb"))["project"]["optional-dependencies"]["test"]))
 
-.PHONY: test test-rust test-python
+.PHONY: test test-rust test-python python-deps
 
-test: test-rust test-python
+test:
+	$(MAKE) --no-print-directory -j2 test-rust python-deps
+	$(MAKE) --no-print-directory test-python
 
 # The whole workspace, so that the dependencies are built with the features the extension
-# needs too (and pip's build below finds them); the extension itself has no Rust tests.
+# asks for too; the extension itself has no Rust tests.
 test-rust:
 	cargo test --workspace
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
 
-# The package with its test extras, then the package again, rebuilt (cargo finds it up to
-# date on a first run), so that a rerun in the same .venv-test tests the current sources.
+python-deps: $(PY)
+	$(PY) -m pip install --quiet $$($(PY) -c '$(EXTRAS)')
+
 test-python: $(PY)
-	MATURIN_PEP517_ARGS="--profile dev" $(PY) -m pip install --quiet "./python[test]"
 	MATURIN_PEP517_ARGS="--profile dev" $(PY) -m pip install --quiet --force-reinstall --no-deps ./python
 	$(PY) -m pytest -q python/tests
