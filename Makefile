@@ -4,9 +4,10 @@
 # run. Its test extras (python/pyproject.toml, `test`) are installed from PyPI while cargo
 # builds and runs the Rust tests; then pip builds the package from python/ (fetching maturin,
 # its build backend) and pytest runs python/tests. For the tests the extension is built in the
-# dev profile in the workspace's target/, where `cargo test --workspace` has just built octcd
-# and every dependency with the same features; `pip install ./python` alone builds the
-# release profile. The Python tests compare with target/debug/octcd. Needs Python 3.11 or
+# test profile (the dev profile, as cargo names it when it builds the workspace's libraries for
+# `cargo test`) in the workspace's target/, where `cargo test --workspace` has just built octcd
+# and every dependency with the same features: only the extension's own crate is compiled.
+# `pip install ./python` alone builds the release profile. The Python tests compare with target/debug/octcd. Needs Python 3.11 or
 # later (tomllib reads the extras) with venv and pip.
 
 PYTHON ?= python3
@@ -32,5 +33,5 @@ python-deps: $(PY)
 	$(PY) -m pip install --quiet $$($(PY) -c '$(EXTRAS)')
 
 test-python: $(PY)
-	MATURIN_PEP517_ARGS="--profile dev" $(PY) -m pip install --quiet --force-reinstall --no-deps ./python
+	MATURIN_PEP517_ARGS="--profile test" $(PY) -m pip install --quiet --force-reinstall --no-deps ./python
 	$(PY) -m pytest -q python/tests
