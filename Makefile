@@ -4,9 +4,8 @@
 # run. Its test extras (python/pyproject.toml, `test`) are installed from PyPI while cargo
 # builds and runs the Rust tests; then pip builds the package from python/ (fetching maturin,
 # its build backend) and pytest runs python/tests. For the tests the extension is built in the
-# test profile (the dev profile, as cargo names it when it builds the workspace's libraries for
-# `cargo test`) in the workspace's target/, where `cargo test --workspace` has just built octcd
-# and every dependency with the same features: only the extension's own crate is compiled.
+# dev profile in the workspace's target/, where `cargo test --workspace` has just built every
+# dependency with the same features: octcd, PyO3 and the extension's own crate are compiled.
 # `pip install ./python` alone builds the release profile. The Python tests compare with target/debug/octcd. Needs Python 3.11 or
 # later (tomllib reads the extras) with venv and pip.
 
@@ -29,9 +28,16 @@ test-rust:
 $(PY):
 	$(PYTHON) -m venv $(VENV)
 
+# The test extras and the build backend, so that the package's build needs no isolated
+# environment of its own.
 python-deps: $(PY)
-	$(PY) -m pip install --quiet $$($(PY) -c '$(EXTRAS)')
+	$(PY) -m pip install --quiet "maturin>=1.16,<2" $$($(PY) -c '$(EXTRAS)')
 
+# The extension's build compiles octcd once more (cargo keeps the test build's apart): at
+# opt-level 1, which builds in about 90 s rather than 2 minutes and runs these tests about as
+# fast (29 s against 25 s).
 test-python: $(PY)
-	MATURIN_PEP517_ARGS="--profile test" $(PY) -m pip install --quiet --force-reinstall --no-deps ./python
+	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" \
+	MATURIN_PEP517_ARGS="--profile dev --config profile.dev.package.octcd.opt-level=1" \
+		$(PY) -m pip install --quiet --force-reinstall --no-deps --no-build-isolation ./python
 	$(PY) -m pytest -q python/tests
