@@ -30,12 +30,16 @@ def main(repeats=2000):
     field = octcd.default_field()
     for planner in ("dp", "mpc"):
         call = lambda: octcd.plan(field, planner=planner)  # noqa: E731
+        raw = lambda: octcd._octcd.plan(field._field, ["--planner", planner], False)  # noqa: E731
         timed(call, 100)  # warm up: the field's resampling is cached after the first call
         walls, works = timed(call, repeats)
-        wall, work = statistics.median(walls), statistics.median(works)
-        print(f"plan --planner {planner}, 720 x 17: wall {1e6 * wall:.1f} us, Rust work "
-              f"{1e6 * work:.1f} us, overhead {1e6 * (wall - work):.1f} us = "
-              f"{100 * (wall - work) / work:.1f}% of the work")
+        raws, _ = timed(raw, repeats)
+        wall, work, ext = statistics.median(walls), statistics.median(works), statistics.median(raws)
+        print(f"plan --planner {planner}, 720 x 17: wall {1e6 * wall:.1f} us; the extension's call "
+              f"{1e6 * ext:.1f} us, of which the command's work {1e6 * work:.1f} us; overhead "
+              f"{1e6 * (wall - work):.1f} us = {100 * (wall - work) / work:.1f}% of the work "
+              f"(Python's part {1e6 * (wall - ext):.1f} us, the extension's "
+              f"{1e6 * (ext - work):.1f} us)")
     call = lambda: octcd.soft(field, octcd.Design.base())  # noqa: E731
     timed(call, 100)
     walls, _ = timed(call, repeats)

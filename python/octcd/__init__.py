@@ -528,16 +528,23 @@ class PlanResult:
     ``p_cd_kw`` (pumping to change depth), ``p_net_kw``.
     """
 
-    __slots__ = ("summary", "report", "work_s", "_columns")
+    __slots__ = ("_summary", "_summary_json", "report", "work_s", "_columns")
 
-    def __init__(self, summary: Dict[str, Any], report: Optional[Dict[str, Any]], columns: List[np.ndarray], work_s: float):
-        #: The numbers of ``plan --json`` but the path.
-        self.summary = summary
+    def __init__(self, summary: str, report: Optional[Dict[str, Any]], columns: List[np.ndarray], work_s: float):
+        self._summary_json = summary
+        self._summary: Optional[Dict[str, Any]] = None
         #: ``plan --json`` whole, when asked for with ``report=True``.
         self.report = report
         #: Seconds of the command's own work (reading, cells, planner, evaluation).
         self.work_s = work_s
         self._columns = columns
+
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """The numbers of ``plan --json`` but the path (read on first use)."""
+        if self._summary is None:
+            self._summary = json.loads(self._summary_json)
+        return self._summary
 
     def __getattr__(self, name: str) -> Any:
         if name in _PATH_COLUMNS:
@@ -613,7 +620,7 @@ def plan(
                   fill_smoothing=fill_smoothing, weight_penalty_kw=weight_penalty_kw,
                   temperature_kw=temperature_kw)
     summary, whole, columns, work_s = _octcd.plan(_field(field), argv, report)
-    return PlanResult(json.loads(summary), None if whole is None else json.loads(whole), columns, work_s)
+    return PlanResult(summary, None if whole is None else json.loads(whole), columns, work_s)
 
 
 def soft(

@@ -137,12 +137,21 @@ fn run<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, Error> + Send) 
     }
 }
 
+/// The command line's definition, built on the first call.
+static COMMAND: Mutex<Option<clap::Command>> = Mutex::new(None);
+
 /// Parses `argv` (the flags after `octcd`) as the command line does, refusing what the
 /// command would ignore.
 fn parse(argv: Vec<String>) -> PyResult<Command> {
     let usage = |e| PyValueError::new_err(octcd::cli::usage_line(e));
     let argv = std::iter::once("octcd".to_string()).chain(argv);
-    let matches = Cli::command().try_get_matches_from(argv).map_err(usage)?;
+    // The command's definition is built once: building it took 250 µs, more than the DP of a
+    // 720 × 17 plan.
+    let matches = {
+        let mut command = COMMAND.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        command.get_or_insert_with(Cli::command).try_get_matches_from_mut(argv)
+    }
+    .map_err(usage)?;
     let cli = Cli::from_arg_matches(&matches).map_err(usage)?;
     cli.refuse_ignored(&matches).map_err(py_err)?;
     Ok(cli.command)
