@@ -27,7 +27,7 @@ use crate::currents::{
 };
 use crate::error::Error;
 use crate::limits;
-use crate::model::{BoundsInput, Design, DesignBox, DesignInput, MassBreakdown};
+use crate::model::{BoundsInput, Constants, Design, DesignBox, DesignInput, MassBreakdown};
 use crate::output::{OutputFile, OutputSet};
 use crate::plan::{self, Deadline, Planner, PlannerKind};
 use crate::relax::{RelaxMode, Relaxation, RelaxedPlanner};
@@ -142,14 +142,18 @@ fn design_of(scenario: &Scenario, flag: Option<DesignInput>) -> Result<Design, E
     match flag {
         Some(input) => {
             let design = input.resolve(&scenario.design());
-            scenario
-                .constants
-                .validate_design(&design)
-                .map_err(|e| Error::input("--design", format_args!("{} {}", e.field, e.reason)))?;
+            check_design(&scenario.constants, &design, "--design")?;
             Ok(design)
         }
         None => Ok(scenario.design()),
     }
+}
+
+/// `design` checked against the physical ranges of `constants`, an error naming `source`.
+fn check_design(constants: &Constants, design: &Design, source: &str) -> Result<(), Error> {
+    constants
+        .validate_design(design)
+        .map_err(|e| Error::input(source, format_args!("{} {}", e.field, e.reason)))
 }
 
 impl Setup {
@@ -230,14 +234,7 @@ impl Setup {
                 limits::MAX_PLANNER_TRANSITIONS as f64,
             )));
         }
-        let planner = scenario.planner.kind;
-        limits::fits_address_space(limits::plan_memory_bytes(field_bytes(&field), cells, planner))
-            .map_err(|m| {
-                Error::Failed(format!(
-                    "{} steps × {depths} depths = {cells} cells: {m}",
-                    field.steps()
-                ))
-            })?;
+        fits_memory(&field, depths, scenario.planner.kind)?;
         let grid = SpeedGrid::new(&field, &scenario.constants, depths)
             .map_err(|e| Error::input(format_args!("{named}, column depth_m"), e))?;
         let load_s = started.elapsed().as_secs_f64();
@@ -542,6 +539,19 @@ impl Inputs {
         })
     }
 
+    /// `design` checked as `--design` is (docs/cli.md, "Validation rules"), an error naming
+    /// `source` and the variable if it is refused: the Python package's planner takes a new
+    /// design at each call on the same inputs.
+    pub fn check_design(&self, design: &Design, source: &str) -> Result<(), Error> {
+        check_design(&self.scenario.constants, design, source)
+    }
+
+    /// `Ok` if planning these inputs with `planner` (not necessarily the scenario's) fits the
+    /// process's address-space limit, as [`Setup::load`] checked for the scenario's planner.
+    pub fn fits_memory(&self, planner: PlannerName) -> Result<(), Error> {
+        fits_memory(&self.field, self.grid.depth_count(), planner)
+    }
+
     /// The design space of `vars` around this design.
     fn space(&self, vars: VarSet) -> DesignSpace {
         DesignSpace::with_box(self.design, self.bounds, vars)
@@ -601,7 +611,13 @@ impl Inputs {
 
 /// `octcd plan`: one design, one dataset, one planner.
 pub fn plan(inputs: &Inputs) -> Result<PlanReport<'_>, Error> {
-    let (constants, design) = (&inputs.scenario.constants, inputs.design);
+    plan_design(inputs, inputs.design)
+}
+
+/// [`plan`] of `design` instead of the inputs' own, which the caller has checked
+/// ([`Inputs::check_design`]).
+pub fn plan_design(inputs: &Inputs, design: Design) -> Result<PlanReport<'_>, Error> {
+    let constants = &inputs.scenario.constants;
     let settings = &inputs.scenario.planner;
     let started = Instant::now();
     let cells = Cells::new(&inputs.grid, constants, &design);
@@ -728,6 +744,16 @@ impl OptimizeRequest {
 }
 
 /// The bytes a current field holds: its speeds and its time stamps' labels.
+/// `Ok` if planning `field` on `depths` depths with `planner` fits the process's address-space
+/// limit (docs/cli.md, "Limits"), else the failure (exit 1) saying what it needs.
+fn fits_memory(field: &CurrentField, depths: usize, planner: PlannerName) -> Result<(), Error> {
+    let cells = field.steps().saturating_mul(depths);
+    limits::fits_address_space(limits::plan_memory_bytes(field_bytes(field), cells, planner))
+        .map_err(|m| {
+            Error::Failed(format!("{} steps × {depths} depths = {cells} cells: {m}", field.steps()))
+        })
+}
+
 fn field_bytes(field: &CurrentField) -> u64 {
     (field.speed_m_s.len() * 8 + field.steps() * 64) as u64
 }

@@ -1,12 +1,15 @@
 """What a call from Python costs beyond the Rust work it runs (README "Speed", docs/python.md).
 
-    python python/bench/overhead.py            # after pip install ./python (release profile)
+    python python/bench/overhead.py [CALLS]     # after pip install ./python (release profile)
 
-For `plan` on the embedded 720-step record at 17 depths (DP and MPC), and for `soft`, it times
-many calls and compares the wall time of each with the seconds the extension measured around
-the command's own work (reading the field from its cache, the planning grid, cells, planner,
-evaluation: what the command line's `timing_s` covers), and for `soft` with the plan's work.
-The overhead is what is left: flag building and parsing, numpy arrays, JSON, dataclasses.
+On the embedded 720-step record at 17 depths, for :meth:`octcd.Planner.plan` (DP and MPC),
+:meth:`octcd.Planner.soft` and the functions :func:`octcd.plan` and :func:`octcd.soft` (which
+keep their planner between calls), it times many calls and takes, for each, its wall time less
+the seconds the extension measured around the library's work in it (``Planner.last_work_s``:
+cells, planner, exact evaluation and the path's rows; for ``soft``, cells and the soft DP).
+That difference is the call's overhead: the Python layer, the arguments, the numpy arrays, the
+result's objects. Printed: medians over CALLS calls (default 3000) after 200 of warm-up; the
+calls take turns, so that a slow moment of the machine falls on all of them.
 """
 
 import statistics
@@ -16,35 +19,46 @@ import time
 import octcd
 
 
-def timed(call, repeats):
-    walls, works = [], []
+def timed(calls, repeats):
+    """For each call: the medians of its wall time, of its work and of their difference."""
+    walls = [[] for _ in calls]
+    works = [[] for _ in calls]
     for _ in range(repeats):
-        start = time.perf_counter()
-        result = call()
-        walls.append(time.perf_counter() - start)
-        works.append(getattr(result, "work_s", None))
-    return walls, works
+        for i, (call, planner) in enumerate(calls):
+            start = time.perf_counter()
+            call()
+            walls[i].append(time.perf_counter() - start)
+            works[i].append(planner.last_work_s)
+    return [
+        (statistics.median(w), statistics.median(k), statistics.median(a - b for a, b in zip(w, k)))
+        for w, k in zip(walls, works)
+    ]
 
 
-def main(repeats=2000):
+def main(repeats=3000):
     field = octcd.default_field()
-    for planner in ("dp", "mpc"):
-        call = lambda: octcd.plan(field, planner=planner)  # noqa: E731
-        raw = lambda: octcd._octcd.plan(field._field, ["--planner", planner], False)  # noqa: E731
-        timed(call, 100)  # warm up: the field's resampling is cached after the first call
-        walls, works = timed(call, repeats)
-        raws, _ = timed(raw, repeats)
-        wall, work, ext = statistics.median(walls), statistics.median(works), statistics.median(raws)
-        print(f"plan --planner {planner}, 720 x 17: wall {1e6 * wall:.1f} us; the extension's call "
-              f"{1e6 * ext:.1f} us, of which the command's work {1e6 * work:.1f} us; overhead "
-              f"{1e6 * (wall - work):.1f} us = {100 * (wall - work) / work:.1f}% of the work "
-              f"(Python's part {1e6 * (wall - ext):.1f} us, the extension's "
-              f"{1e6 * (ext - work):.1f} us)")
-    call = lambda: octcd.soft(field, octcd.Design.base())  # noqa: E731
-    timed(call, 100)
-    walls, _ = timed(call, repeats)
-    print(f"soft, 720 x 17: wall {1e6 * statistics.median(walls):.1f} us per (value, gradient)")
+    design = octcd.Design(19.0, 650.0, 28.0)
+    x = design.to_array(octcd.PAPER_VARS)
+    dp, mpc = octcd.Planner(field, planner="dp"), octcd.Planner(field, planner="mpc")
+    octcd.plan(field, design, planner="dp")
+    octcd.soft(field, x)
+    # the planners the functions keep, whose last_work_s their calls set
+    kept = field._planners
+    plan_fn = next(p for key, p in kept.items() if key[0] == "dp")
+    soft_fn = next(p for key, p in kept.items() if key[0] == "soft")
+    calls = {
+        "Planner.plan, DP": (lambda: dp.plan(design), dp),
+        "Planner.plan, MPC T = 2": (lambda: mpc.plan(design), mpc),
+        "Planner.soft": (lambda: dp.soft(x), dp),
+        "octcd.plan(field, design, planner='dp')": (lambda: octcd.plan(field, design, planner="dp"), plan_fn),
+        "octcd.soft(field, x)": (lambda: octcd.soft(field, x), soft_fn),
+    }
+    timed(list(calls.values()), 200)
+    print(f"720 x 17, medians of {repeats} calls each")
+    for name, (wall, work, overhead) in zip(calls, timed(list(calls.values()), repeats)):
+        print(f"{name:42s} wall {1e6 * wall:7.1f} us, work {1e6 * work:7.1f} us: overhead "
+              f"{1e6 * overhead:5.1f} us = {100 * overhead / work:4.1f}% of the work")
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 2000)
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 3000)

@@ -18,6 +18,7 @@ import dataclasses
 import json
 import math
 import os
+import threading
 from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -32,6 +33,7 @@ __all__ = [
     "ExactPoint",
     "MassBreakdown",
     "PlanResult",
+    "Planner",
     "MethodRun",
     "OptimizeResult",
     "PolishResult",
@@ -285,7 +287,8 @@ class CurrentField:
         max_gap: the longest gap filled, in planning steps (``--max-gap``, default 2).
     """
 
-    __slots__ = ("_field",)
+    # _planners: what plan() and soft() keep for this field (_planner_for).
+    __slots__ = ("_field", "_planners")
 
     def __init__(
         self,
@@ -314,11 +317,13 @@ class CurrentField:
             raise ValueError(f"{name}: times and depths must be 1-D")
         argv = _flags(step_minutes=step_minutes, max_gap=max_gap)
         self._field = _octcd.Field.from_arrays(name, hours, utc, depths, speeds, argv)
+        self._planners: Dict[tuple, Planner] = {}
 
     @classmethod
     def _wrap(cls, field: "_octcd.Field") -> "CurrentField":
         self = cls.__new__(cls)
         self._field = field
+        self._planners = {}
         return self
 
     @classmethod
@@ -528,22 +533,25 @@ class PlanResult:
     ``p_cd_kw`` (pumping to change depth), ``p_net_kw``.
     """
 
-    __slots__ = ("_summary", "_summary_json", "report", "work_s", "_columns")
+    __slots__ = ("_numbers", "_summary", "report", "work_s", "_columns")
 
-    def __init__(self, summary: str, report: Optional[Dict[str, Any]], columns: List[np.ndarray], work_s: float):
-        self._summary_json = summary
+    def __init__(self, numbers: "_octcd.PlanNumbers", report: Optional[Dict[str, Any]], columns: np.ndarray,
+                 work_s: float):
+        self._numbers = numbers
         self._summary: Optional[Dict[str, Any]] = None
         #: ``plan --json`` whole, when asked for with ``report=True``.
         self.report = report
-        #: Seconds of the command's own work (reading, cells, planner, evaluation).
+        #: Seconds of the library's work for this result: cells, planner, exact evaluation and
+        #: the path's rows.
         self.work_s = work_s
+        # One row per column of _PATH_COLUMNS.
         self._columns = columns
 
     @property
     def summary(self) -> Dict[str, Any]:
         """The numbers of ``plan --json`` but the path (read on first use)."""
         if self._summary is None:
-            self._summary = json.loads(self._summary_json)
+            self._summary = json.loads(self._numbers.json())
         return self._summary
 
     def __getattr__(self, name: str) -> Any:
@@ -590,6 +598,187 @@ class PlanResult:
                 f"P/m_t = {1000 * self.summary['power_to_weight_kw_per_kg']:.4f} W/kg)")
 
 
+_OBJECTIVES = ("power", "power_to_weight")
+_PAPER_INDEX = tuple(_NAMES.index(n) for n in PAPER_VARS)
+# The indices of the variable lists met so far (only valid ones are kept: a few).
+_INDICES: Dict[Any, Tuple[int, ...]] = {}
+
+
+def _index(vars: Optional[Iterable[str]]) -> Tuple[int, ...]:
+    """The indices of ``vars`` (default d, pg, nu) in the order of every design vector."""
+    if vars is None:
+        return _PAPER_INDEX
+    key = vars if isinstance(vars, (str, tuple)) else tuple(vars)
+    index = _INDICES.get(key)
+    if index is None:
+        index = _INDICES[key] = tuple(_NAMES.index(n) for n in _vars(key))
+    return index
+
+
+class Planner:
+    """A current field and the settings of ``octcd plan``, read once, to plan many designs on.
+
+    Making one reads the scenario, checks every setting and puts the field on the planning
+    grid; :meth:`plan` and :meth:`soft` then only plan the design they are given: the way to
+    call the inner loop from an optimizer. (:func:`plan` and :func:`soft` keep the planners
+    they made, so that calling them again with the same field and settings costs no more.)
+
+    Args:
+        field: the :class:`CurrentField` (default the embedded record).
+        design: the default design, and the base of partial designs (default the scenario's,
+            or the baseline).
+        planner: ``"dp"``, ``"mpc"`` (the default), ``"relaxed"`` or ``"soft"``: what
+            :meth:`plan` runs (:meth:`soft` always runs the soft DP).
+        horizon: the MPC window, steps (default 2).
+        depths: planning depths from z_min to z_max (default 17).
+        scenario: a TOML scenario file, read here: a later change to it is not seen.
+        generator_smoothing_kw, fill_smoothing, weight_penalty_kw, temperature_kw: the
+            smoothing of the relaxation and the soft DP.
+
+    Attributes:
+        design: the default design.
+        last_work_s: seconds of the library's work in the last :meth:`plan` or :meth:`soft`
+            (cells, planner, evaluation), for telling it from the call's overhead.
+
+    A planner may be shared by threads: calls release the GIL and run at once.
+    """
+
+    __slots__ = ("design", "last_work_s", "_planner", "_base")
+
+    def __init__(
+        self,
+        field: Optional[CurrentField] = None,
+        design: Union[Design, Sequence[float], None] = None,
+        *,
+        planner: Optional[str] = None,
+        horizon: Optional[int] = None,
+        depths: Optional[int] = None,
+        scenario: Optional[str] = None,
+        generator_smoothing_kw: Optional[float] = None,
+        fill_smoothing: Optional[float] = None,
+        weight_penalty_kw: Optional[float] = None,
+        temperature_kw: Optional[float] = None,
+    ):
+        argv = _flags(design=_design(design), planner=planner, horizon=horizon, depths=depths,
+                      scenario=scenario, generator_smoothing_kw=generator_smoothing_kw,
+                      fill_smoothing=fill_smoothing, weight_penalty_kw=weight_penalty_kw,
+                      temperature_kw=temperature_kw)
+        self._planner = _octcd.Planner(_field(field), argv)
+        self._base: Tuple[float, ...] = tuple(self._planner.default_design)
+        self.design = Design(*self._base)
+        self.last_work_s = 0.0
+
+    def _values(self, design: Union[Design, Sequence[float], None], index: Sequence[int]) -> Optional[List[float]]:
+        """Every variable of ``design``: a :class:`Design`, or the values of the variables at
+        ``index``, the others the default design's."""
+        if design is None:
+            return None
+        if isinstance(design, Design):
+            return [design.rotor_diameter_m, design.generator_rating_kw, design.tank_volume_m3,
+                    design.cable_length_m]
+        x = np.ravel(design).tolist()
+        if len(x) != len(index):
+            names = ",".join(_NAMES[i] for i in index)
+            raise ValueError(f"{len(x)} values for the {len(index)} variables {names}")
+        values = list(self._base)
+        for i, value in zip(index, x):
+            values[i] = float(value)
+        return values
+
+    def plan(self, design: Union[Design, Sequence[float], None] = None, *, report: bool = False) -> PlanResult:
+        """Plans ``design`` (a :class:`Design` or the values of d, pg, nu, in their units;
+        default the planner's design) with the planner's settings, as ``octcd plan``.
+
+        ``report``: also keep ``plan --json`` whole, as ``result.report``.
+        """
+        numbers, whole, columns, work_s = self._planner.plan(self._values(design, _PAPER_INDEX), report)
+        self.last_work_s = work_s
+        return PlanResult(numbers, None if whole is None else json.loads(whole), columns, work_s)
+
+    def soft(
+        self,
+        design: Union[Design, Sequence[float], None] = None,
+        *,
+        vars: Optional[Iterable[str]] = None,
+        objective: str = "power",
+    ) -> Tuple[float, np.ndarray]:
+        """The soft DP (docs/model.md §7.2) at ``design``: its smooth value and exact gradient
+        with respect to the design, from one solve: ``(value, gradient)``.
+
+        ``design`` is a :class:`Design` or the values of ``vars`` (default d, pg, nu) in their
+        units, the others the planner's design; the gradient is over ``vars``, per unit of
+        each. ``objective="power"`` gives the soft mean net power S in kW (gradient in kW per
+        unit); ``"power_to_weight"`` gives S/m_t in kW/kg. Fit for
+        ``scipy.optimize.minimize(fun, x0, jac=True, bounds=...)`` with ``fun`` returning the
+        negated pair (the optimizers minimize).
+        """
+        index = _index(vars)
+        if objective not in _OBJECTIVES:
+            raise ValueError(f"objective: `power` or `power_to_weight`, not `{objective}`")
+        value, gradient, _, _, ptw, ptw_gradient, self.last_work_s = self._planner.soft(
+            self._values(design, index), index)
+        if objective == "power":
+            return value, gradient
+        return ptw, ptw_gradient
+
+    def _soft(self, values: Optional[List[float]], index: Sequence[int]) -> tuple:
+        """The soft DP's whole answer at every variable's ``values``: S, dS, m_t, dm_t, S/m_t
+        and its gradient, each gradient over the variables at ``index``, and the seconds of
+        its work."""
+        return self._planner.soft(values, index)
+
+    def __repr__(self) -> str:
+        return f"Planner({self.design})"
+
+
+# At most this many planners are kept per field by plan() and soft() (the oldest dropped).
+_PLANNERS_PER_FIELD = 4
+_PLANNERS_LOCK = threading.Lock()
+# The keyword arguments of Planner that plan() and soft() pass, in the order of their keys.
+_PLAN_SETTINGS = ("planner", "horizon", "depths", "scenario", "generator_smoothing_kw", "fill_smoothing",
+                  "weight_penalty_kw", "temperature_kw")
+_SOFT_SETTINGS = ("planner", "depths", "scenario", "generator_smoothing_kw", "fill_smoothing", "temperature_kw")
+
+
+def _planner_for(field: Optional[CurrentField], names: Tuple[str, ...], values: tuple) -> Planner:
+    """The planner of ``field`` with the settings ``names`` = ``values`` (keyword arguments of
+    :class:`Planner`, ``scenario`` the third or fourth), kept on the field by the first call;
+    a scenario file is keyed by its path and its modification too, so that a changed file is
+    read again. Read without the lock (a dict's get is atomic), changed with it."""
+    owner = field if field is not None else (_DEFAULT or default_field())
+    key = values
+    try:
+        scenario = values[names.index("scenario")]
+        if scenario is not None:
+            stat = os.stat(scenario)
+            key += ((os.path.abspath(scenario), stat.st_mtime_ns, stat.st_size, stat.st_ino),)
+        planner = owner._planners.get(key)
+        if planner is not None:
+            return planner
+    except (AttributeError, TypeError, OSError, ValueError):
+        pass
+    _field(owner)  # a ValueError naming what came instead of a field
+    planner = Planner(owner, **dict(zip(names, values)))  # the reader names a bad setting
+    try:
+        hash(key)
+    except TypeError:
+        return planner
+    with _PLANNERS_LOCK:
+        planners = owner._planners
+        planners[key] = planner
+        while len(planners) > _PLANNERS_PER_FIELD:
+            planners.pop(next(iter(planners)))
+    return planner
+
+
+def _refused(held: Planner, field: Optional[CurrentField], settings: Dict[str, Any],
+             design: Union[Design, Sequence[float], None], index: Sequence[int]) -> None:
+    """When ``held`` refused ``design``, raises the command line's message for it, from its
+    ``--design`` flag; returns if the flag is accepted (the error was another)."""
+    if design is not None:
+        Planner(field, Design(*held._values(design, index)), **settings)
+
+
 def plan(
     field: Optional[CurrentField] = None,
     design: Union[Design, Sequence[float], None] = None,
@@ -614,13 +803,18 @@ def plan(
         generator_smoothing_kw, fill_smoothing, weight_penalty_kw, temperature_kw: the
             smoothing of the relaxation and the soft DP.
         report: also keep ``plan --json`` whole, as ``result.report``.
+
+    The scenario read and the field on the planning grid are kept for the next call with the
+    same field and settings (:class:`Planner`).
     """
-    argv = _flags(design=_design(design), planner=planner, horizon=horizon, depths=depths,
-                  scenario=scenario, generator_smoothing_kw=generator_smoothing_kw,
-                  fill_smoothing=fill_smoothing, weight_penalty_kw=weight_penalty_kw,
-                  temperature_kw=temperature_kw)
-    summary, whole, columns, work_s = _octcd.plan(_field(field), argv, report)
-    return PlanResult(summary, None if whole is None else json.loads(whole), columns, work_s)
+    settings = (planner, horizon, depths, scenario, generator_smoothing_kw, fill_smoothing, weight_penalty_kw,
+                temperature_kw)
+    held = _planner_for(field, _PLAN_SETTINGS, settings)
+    try:
+        return held.plan(design, report=report)
+    except ValueError:
+        _refused(held, field, dict(zip(_PLAN_SETTINGS, settings)), design, _PAPER_INDEX)
+        raise
 
 
 def soft(
@@ -639,23 +833,22 @@ def soft(
     its exact gradient with respect to the design, from one solve: ``(value, gradient)``.
 
     ``design`` is a :class:`Design` or the values of ``vars`` (default d, pg, nu) in their
-    units, the other variables at the baseline; the gradient is over ``vars``, per unit of
-    each. ``objective="power"`` gives the soft mean net power S in kW (gradient in kW per
-    unit); ``"power_to_weight"`` gives S/m_t in kW/kg. Fit for
+    units, the other variables the scenario's (default the baseline); the gradient is over
+    ``vars``, per unit of each. ``objective="power"`` gives the soft mean net power S in kW
+    (gradient in kW per unit); ``"power_to_weight"`` gives S/m_t in kW/kg. Fit for
     ``scipy.optimize.minimize(fun, x0, jac=True, bounds=...)`` with ``fun`` returning the
     negated pair (the optimizers minimize).
+
+    As with :func:`plan`, what the settings read is kept for the next call.
     """
-    names = _vars(vars)
-    argv = _flags(design=_design(design, names), depths=depths, scenario=scenario,
-                  generator_smoothing_kw=generator_smoothing_kw, fill_smoothing=fill_smoothing,
-                  temperature_kw=temperature_kw)
-    value, gradient, mass_kg, mass_gradient, ptw, ptw_gradient = _octcd.soft(_field(field), argv)
-    index = [_NAMES.index(n) for n in names]
-    if objective == "power":
-        return value, np.array(gradient)[index]
-    if objective == "power_to_weight":
-        return ptw, np.array(ptw_gradient)[index]
-    raise ValueError(f"objective: `power` or `power_to_weight`, not `{objective}`")
+    index = _index(vars)
+    settings = ("soft", depths, scenario, generator_smoothing_kw, fill_smoothing, temperature_kw)
+    held = _planner_for(field, _SOFT_SETTINGS, settings)
+    try:
+        return held.soft(design, vars=vars, objective=objective)
+    except ValueError:
+        _refused(held, field, dict(zip(_SOFT_SETTINGS, settings)), design, index)
+        raise
 
 
 # --- the outer loop ------------------------------------------------------------------------

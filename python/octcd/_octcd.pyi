@@ -2,7 +2,7 @@
 package's functions, which build these calls' flags). Every ``argv`` holds the command line's
 flags for the command named, as docs/cli.md documents them."""
 
-from typing import List, Optional, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 import numpy.typing as npt
@@ -44,17 +44,37 @@ class Field:
     ) -> Tuple[npt.NDArray[np.float64], float, npt.NDArray[np.float64], npt.NDArray[np.float64], str]:
         """(hours from the start, the start in hours, depths m, speeds m/s, resampling JSON)."""
 
-def plan(
-    field: Field, argv: List[str], report: bool
-) -> Tuple[str, Optional[str], List[npt.NDArray[np.float64]], float]:
-    """``octcd plan``: (summary JSON, whole ``--json`` report if asked, the path's 9 columns,
-    seconds of the command's own work)."""
+class PlanNumbers:
+    """One plan's numbers, kept in the extension until asked for."""
 
-def soft(
-    field: Field, argv: List[str]
-) -> Tuple[float, List[float], float, List[float], float, List[float]]:
-    """The soft DP at the ``plan`` flags' design: S kW and dS/d(design), m_t kg and its
-    gradient, S/m_t kW/kg and its gradient (per unit of d m, Pg kW, nu m³, L m)."""
+    def json(self) -> str:
+        """As ``plan --json`` gives them, but the path."""
+
+class Planner:
+    """A field and the ``plan`` flags ``argv``, read once (the scenario, the planning grid)."""
+
+    def __init__(self, field: Field, argv: List[str]) -> None: ...
+    @property
+    def default_design(self) -> List[float]:
+        """The flags' design: d m, Pg kW, nu m³, L m."""
+    @property
+    def setup_s(self) -> float:
+        """Seconds of the work of making it."""
+    def plan(
+        self, design: Optional[List[float]] = None, report: bool = False
+    ) -> Tuple[PlanNumbers, Optional[str], npt.NDArray[np.float64], float]:
+        """``octcd plan`` of ``design`` (every variable; default the flags'): (its numbers,
+        the whole ``--json`` report if asked, the path's 9 columns as the rows of one array,
+        seconds of the work)."""
+    def soft(
+        self, design: Optional[List[float]], vars: Sequence[int]
+    ) -> Tuple[
+        float, npt.NDArray[np.float64], float, npt.NDArray[np.float64], float, npt.NDArray[np.float64], float
+    ]:
+        """The soft DP at ``design`` (every variable; ``None``: the flags'): S kW and its
+        gradient, m_t kg and its gradient, S/m_t kW/kg and its gradient, each gradient over the
+        variables at the indices ``vars`` per unit of each (d m, Pg kW, nu m³, L m), seconds of
+        the work."""
 
 def polish(field: Field, argv: List[str]) -> str:
     """The exact polish from the ``optimize`` flags' design, as JSON."""
@@ -66,9 +86,13 @@ def mass(argv: List[str]) -> Tuple[str, str]:
     """``octcd mass``: (design JSON, masses JSON in kg)."""
 
 def sweep_site(
-    field: Field, argv: List[str], lat_deg: float, lon_deg: float
+    field: Field,
+    argv: List[str],
+    at: Tuple[int, int, int],
+    degrees: Tuple[float, float],
 ) -> Tuple[str, str, List[float]]:
-    """One site of ``octcd sweep``: (status, reason, values of ``quantities()``)."""
+    """One site of ``octcd sweep`` at (its index, latitude index, longitude index) and
+    (latitude, longitude) in degrees: (status, reason, values of ``quantities()``)."""
 
 def sweep_site_check(argv: List[str]) -> None:
     """Checks the ``sweep`` flags."""

@@ -9,12 +9,11 @@ with SLSQP, say) can embed the path planning in a larger model.
 
 from __future__ import annotations
 
-from typing import Dict, Optional, Tuple
+from typing import Optional, Tuple
 
-import numpy as np
 import openmdao.api as om
 
-from . import PAPER_VARS, CurrentField, Design, _design, _field, _flags, _NAMES, _VARS, _vars, _octcd, plan
+from . import PAPER_VARS, CurrentField, Design, Planner, _design, _NAMES, _VARS, _vars
 
 # OpenMDAO's spelling of the design variables' units.
 _UNITS = {"m": "m", "kW": "kW", "m3": "m**3"}
@@ -28,13 +27,16 @@ class PlannerComp(om.ExplicitComponent):
         vars: the free variables, the component's inputs (default d, pg, nu), in their units
             (m, kW, m**3).
         design: the values of the variables held, and the inputs' defaults (default the
-            baseline).
+            scenario's design, or the baseline).
         power: ``"soft"`` (default): ``P`` is the soft DP's smooth value, consistent with its
             partials; ``"exact"``: ``P`` is the exact planner's (``planner``), the partials
             still the soft DP's, a smooth surrogate of a piecewise-smooth function.
         planner, horizon: the exact planner, for ``power="exact"`` (default the MPC, T = 2).
         depths, scenario, temperature_kw, generator_smoothing_kw, fill_smoothing: as
             :func:`octcd.soft`.
+
+    The scenario is read and the field put on the planning grid once, in ``setup``
+    (an :class:`octcd.Planner`).
     """
 
     def initialize(self):
@@ -49,18 +51,24 @@ class PlannerComp(om.ExplicitComponent):
         self.options.declare("temperature_kw", default=None, allow_none=True)
         self.options.declare("generator_smoothing_kw", default=None, allow_none=True)
         self.options.declare("fill_smoothing", default=None, allow_none=True)
-        self._last: Optional[Tuple[Tuple[float, ...], tuple]] = None
+        self._last: Optional[Tuple[list, tuple]] = None
 
     def setup(self):
         names = _vars(self.options["vars"])
-        field = self.options["field"]
+        o = self.options
+        field = o["field"]
         if field is not None and not isinstance(field, CurrentField):
             raise ValueError(f"PlannerComp: field is a CurrentField, not {type(field).__name__}")
         self._names = names
         self._index = [_NAMES.index(n) for n in names]
-        base = _design(self.options["design"]) or Design()
-        self._base = base
-        values = base.to_array(names)
+        # One planner for the whole run: the scenario read and the field put on the planning
+        # grid once. With power="soft" no exact planner runs, so none is asked for.
+        self._planner = Planner(field, _design(o["design"]), planner=o["planner"] if o["power"] == "exact" else "soft",
+                                horizon=o["horizon"], depths=o["depths"], scenario=o["scenario"],
+                                temperature_kw=o["temperature_kw"],
+                                generator_smoothing_kw=o["generator_smoothing_kw"],
+                                fill_smoothing=o["fill_smoothing"])
+        values = self._planner.design.to_array(names)
         for name, value in zip(names, values):
             unit = _UNITS[_VARS[_NAMES.index(name)][2]]
             self.add_input(name, val=value, units=unit, desc=_VARS[_NAMES.index(name)][1])
@@ -69,35 +77,32 @@ class PlannerComp(om.ExplicitComponent):
         self.add_output("P_per_m_t", units="kW/kg", desc="power-to-weight")
         self.declare_partials(["P", "m_t", "P_per_m_t"], list(names))
 
-    def _design(self, inputs) -> Design:
-        return Design.from_array([float(inputs[n][0]) for n in self._names], self._names, base=self._base)
+    def _values(self, inputs) -> list:
+        """Every design variable's value at the inputs, the held ones the planner's design."""
+        values = list(self._planner._base)
+        for i, name in zip(self._index, self._names):
+            values[i] = float(inputs[name][0])
+        return values
 
     def _soft(self, inputs) -> tuple:
         """The soft solve at the inputs, kept for the partials at the same point."""
-        key = tuple(float(inputs[n][0]) for n in self._names)
-        if self._last is None or self._last[0] != key:
-            o = self.options
-            argv = _flags(design=self._design(inputs), depths=o["depths"], scenario=o["scenario"],
-                          temperature_kw=o["temperature_kw"],
-                          generator_smoothing_kw=o["generator_smoothing_kw"],
-                          fill_smoothing=o["fill_smoothing"])
-            self._last = (key, _octcd.soft(_field(o["field"]), argv))
+        values = self._values(inputs)
+        if self._last is None or self._last[0] != values:
+            self._last = (values, self._planner._soft(values, self._index))
         return self._last[1]
 
     def compute(self, inputs, outputs):
-        value, _, mass_kg, _, ptw, _ = self._soft(inputs)
+        value, _, mass_kg, _, ptw, _, _ = self._soft(inputs)
         if self.options["power"] == "exact":
-            o = self.options
-            result = plan(o["field"], self._design(inputs), planner=o["planner"], horizon=o["horizon"],
-                          depths=o["depths"], scenario=o["scenario"])
+            result = self._planner.plan(Design(*self._values(inputs)))
             value, ptw = result.mean_net_power_kw, result.power_to_weight_kw_per_kg
         outputs["P"] = value
         outputs["m_t"] = mass_kg
         outputs["P_per_m_t"] = ptw
 
     def compute_partials(self, inputs, partials):
-        _, gradient, _, mass_gradient, _, ptw_gradient = self._soft(inputs)
-        for i, name in zip(self._index, self._names):
+        _, gradient, _, mass_gradient, _, ptw_gradient, _ = self._soft(inputs)
+        for i, name in enumerate(self._names):
             partials["P", name] = gradient[i]
             partials["m_t", name] = mass_gradient[i]
             partials["P_per_m_t", name] = ptw_gradient[i]

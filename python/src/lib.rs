@@ -34,8 +34,10 @@ use octcd::commands::{self, Inputs, Setup};
 use octcd::currents::profiles::{Band, Clock, Profiles, Resample};
 use octcd::currents::{CurrentsError, Loaded, Provenance, RawRecord};
 use octcd::error::Error;
-use octcd::model::{DESIGN_DIM, DesignVar};
+use octcd::model::{DESIGN_DIM, Design, DesignVar};
 use octcd::plan::{Deadline, interrupt};
+use octcd::report::PlanReport;
+use octcd::scenario::PlannerName;
 use octcd::soft::SoftDp;
 use octcd::sweep::{SiteRecord, SiteStatus};
 
@@ -73,6 +75,12 @@ fn readable(path: &std::path::Path) -> PyResult<()> {
         std::io::ErrorKind::IsADirectory => PyIsADirectoryError::new_err(message),
         _ => PyOSError::new_err(message),
     })
+}
+
+/// [`readable`] for the scenario file of `setup`, if it names one: a missing scenario is an
+/// `OSError` here as a missing data file is, where the command line calls both bad input.
+fn scenario_readable(setup: &Setup) -> PyResult<()> {
+    setup.scenario.as_deref().map_or(Ok(()), readable)
 }
 
 /// What a caught panic said.
@@ -373,12 +381,13 @@ impl Field {
     }
 }
 
-/// A plan's numbers besides its path, as `plan --json` gives them.
+/// A plan's numbers besides its path, as `plan --json` gives them: what [`PlanReport`] holds
+/// but the path, written as JSON when Python first asks ([`PlanNumbers::json`]).
 #[derive(serde::Serialize)]
-struct PlanSummary<'a> {
-    currents: &'a str,
+struct PlanSummary {
+    currents: String,
     design: octcd::model::Design,
-    mass_kg: &'a octcd::model::MassBreakdown,
+    mass_kg: octcd::model::MassBreakdown,
     planner: octcd::scenario::PlannerName,
     horizon: usize,
     depths: usize,
@@ -390,131 +399,266 @@ struct PlanSummary<'a> {
     mean_change_pump_kw: f64,
     power_to_weight_kw_per_kg: f64,
     #[serde(flatten)]
-    metrics: &'a octcd::model::Metrics,
+    metrics: octcd::model::Metrics,
     out_of_envelope_steps: usize,
     slew_overrides: usize,
-    timing_s: &'a octcd::report::Timing,
+    timing_s: octcd::report::Timing,
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    relaxed: &'a Option<octcd::report::RelaxedReport>,
+    relaxed: Option<octcd::report::RelaxedReport>,
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    soft: &'a Option<octcd::report::SoftReport>,
+    soft: Option<octcd::report::SoftReport>,
 }
 
-/// What [`plan`] returns: the summary as JSON, the whole `plan --json` report when asked, the
-/// path's columns, and the seconds spent in the command's work.
-type PlanOut = (String, Option<String>, [Vec<f64>; 9], f64);
+/// The numbers of one plan ([`Planner::plan`]), kept in Rust until they are asked for.
+#[pyclass(frozen, module = "octcd._octcd")]
+struct PlanNumbers(PlanSummary);
 
-/// What [`plan`] gives Python: [`PlanOut`] with the columns as numpy arrays.
-type PlanPy<'py> = (String, Option<String>, Vec<Bound<'py, PyArray1<f64>>>, f64);
+#[pymethods]
+impl PlanNumbers {
+    /// The numbers as `plan --json` gives them, but the path, as JSON.
+    fn json(&self) -> PyResult<String> {
+        to_json(&self.0).map_err(py_err)
+    }
+}
 
-/// `octcd plan` with the flags `argv` on `field`: (the summary as JSON, the whole report as
-/// `plan --json` prints it if `report`, the path's columns (hours, depth m, speed m/s, fill
-/// fraction, in the envelope 0/1, P_OCT, P_HD, P_CD, P_net kW) as arrays, the seconds the
-/// command's own work took: reading, cells, planner and evaluation).
-#[pyfunction]
-fn plan<'py>(
-    py: Python<'py>,
-    field: &Field,
-    argv: Vec<String>,
-    report: bool,
-) -> PyResult<PlanPy<'py>> {
-    let args = parsed!("plan", argv, Plan);
-    let setup = args.setup.setup(args.design.design, args.planner_name());
-    let work = || -> Result<PlanOut, Error> {
-        let started = Instant::now();
-        let inputs = field.inputs(&setup)?;
-        let plan = commands::plan(&inputs)?;
-        let work_s = started.elapsed().as_secs_f64();
-        let json = |e: serde_json::Error| Error::Failed(format!("cannot write JSON: {e}"));
-        let summary = serde_json::to_string(&PlanSummary {
-            currents: &plan.currents,
-            design: plan.design,
-            mass_kg: &plan.mass_kg,
-            planner: plan.planner,
-            horizon: plan.horizon,
-            depths: plan.depths,
-            steps: plan.steps,
-            dt_h: plan.dt_h,
-            mean_net_power_kw: plan.mean_net_power_kw,
-            mean_generated_kw: plan.mean_generated_kw,
-            mean_hold_pump_kw: plan.mean_hold_pump_kw,
-            mean_change_pump_kw: plan.mean_change_pump_kw,
-            power_to_weight_kw_per_kg: plan.power_to_weight_kw_per_kg,
-            metrics: &plan.metrics,
-            out_of_envelope_steps: plan.out_of_envelope_steps,
-            slew_overrides: plan.slew_overrides,
-            timing_s: &plan.timing_s,
-            relaxed: &plan.relaxed,
-            soft: &plan.soft,
-        })
-        .map_err(json)?;
-        let whole = if report { Some(serde_json::to_string(&plan).map_err(json)?) } else { None };
-        let mut columns: [Vec<f64>; 9] = Default::default();
-        for column in &mut columns {
-            column.reserve_exact(plan.steps);
-        }
-        for p in plan.path.points() {
-            let row = [
-                p.time_h,
-                p.depth_m,
-                p.speed_m_s,
-                p.fill_fraction,
-                if p.in_envelope { 1.0 } else { 0.0 },
-                p.p_oct_kw,
-                p.p_hd_kw,
-                p.p_cd_kw,
-                p.p_net_kw,
-            ];
-            for (column, value) in columns.iter_mut().zip(row) {
-                column.push(value);
+/// The path's columns, in the order of [`Planner::plan`]'s rows.
+const PATH_COLUMNS: usize = 9;
+
+/// What [`Planner::plan`] computes: its numbers, the whole report as JSON if asked, the
+/// path's columns (one row of `steps` values per column) and `steps`.
+type PlanOut = (PlanNumbers, Option<String>, Vec<f64>, usize);
+
+/// `work`'s result and the seconds it took, the freeing of its temporaries included.
+fn timed<T>(work: impl FnOnce() -> Result<T, Error>) -> Result<(T, f64), Error> {
+    let started = Instant::now();
+    let out = work()?;
+    Ok((out, started.elapsed().as_secs_f64()))
+}
+
+/// What [`Planner::plan`] gives Python: [`PlanOut`] with the columns as one numpy array.
+type PlanPy<'py> = (PlanNumbers, Option<String>, Bound<'py, PyArray2<f64>>, f64);
+
+/// What [`Planner::soft`] returns: S (kW) and dS/d(design) per unit of each variable asked for,
+/// m_t (kg) and its gradient, S/m_t (kW/kg) and its gradient, the seconds of the work (cells
+/// and solve). The gradients are numpy arrays made here: what Python does after the work runs
+/// on caches the work has emptied, so the less it does the better.
+type SoftOut<'py> = (
+    f64,
+    Bound<'py, PyArray1<f64>>,
+    f64,
+    Bound<'py, PyArray1<f64>>,
+    f64,
+    Bound<'py, PyArray1<f64>>,
+    f64,
+);
+
+/// A field and the flags of `octcd plan`, read once: the scenario, the record on the planning
+/// step and the planning grid, which every call of [`Planner::plan`] and [`Planner::soft`]
+/// plans a design on, as `octcd plan` would with that design. The soft DP's workspace is kept
+/// from call to call (a call while another thread uses it makes its own).
+#[pyclass(frozen, module = "octcd._octcd")]
+struct Planner {
+    inputs: Inputs,
+    soft: Mutex<SoftDp>,
+    /// Seconds of the work of making it: the scenario, the record on the planning step, the
+    /// planning grid.
+    #[pyo3(get)]
+    setup_s: f64,
+}
+
+impl Planner {
+    /// `design` (default the flags' one) checked as `--design` is, the error naming `design`.
+    fn design(&self, design: Option<[f64; DESIGN_DIM]>) -> PyResult<Design> {
+        match design {
+            None => Ok(self.inputs.design),
+            Some(values) => {
+                let design = Design::from_array(values);
+                self.inputs.check_design(&design, "design").map_err(py_err)?;
+                Ok(design)
             }
         }
-        Ok((summary, whole, columns, work_s))
-    };
-    // The profiles' count stands for the steps: the planning step is about the record's.
-    let (steps, depths) = (field.raw.profiles.times_h.len(), args.setup.depths.unwrap_or(17));
-    let window = args.setup.horizon.or(Some(2));
-    let (summary, whole, columns, work_s) =
-        match octcd::limits::planner_transitions(steps, depths, window) > INLINE_TRANSITIONS {
-            true => run(py, work)?,
-            false => quick(py, work)?,
-        };
-    let arrays = columns.into_iter().map(|c| PyArray1::from_vec(py, c)).collect();
-    Ok((summary, whole, arrays, work_s))
+    }
+
+    /// Whether planning with `planner` takes long enough to run on a thread of its own, where
+    /// Ctrl-C can stop it.
+    fn long(&self, window: Option<usize>) -> bool {
+        let grid = &self.inputs.grid;
+        octcd::limits::planner_transitions(grid.steps(), grid.depth_count(), window)
+            > INLINE_TRANSITIONS
+    }
 }
 
-/// What [`soft`] returns: S (kW) and dS/d(design) per unit of each variable, m_t (kg) and its
-/// gradient, S/m_t (kW/kg) and its gradient.
-type SoftOut = (f64, [f64; DESIGN_DIM], f64, [f64; DESIGN_DIM], f64, [f64; DESIGN_DIM]);
+#[pymethods]
+impl Planner {
+    /// Reads the `plan` flags `argv` (the scenario, `--depths`, the planner and its settings,
+    /// `--design` for the default design) and puts `field` on their planning grid.
+    #[new]
+    fn new(py: Python<'_>, field: &Field, argv: Vec<String>) -> PyResult<Planner> {
+        let args = parsed!("plan", argv, Plan);
+        let setup = args.setup.setup(args.design.design, args.planner_name());
+        scenario_readable(&setup)?;
+        quick(py, || {
+            let started = Instant::now();
+            let inputs = field.inputs(&setup)?;
+            let soft = SoftDp::new(inputs.scenario.soft.clone())
+                .map_err(|e| Error::input("the soft DP", e))?;
+            let setup_s = started.elapsed().as_secs_f64();
+            Ok(Planner { inputs, soft: Mutex::new(soft), setup_s })
+        })
+    }
 
-/// The soft DP at the design of the `plan` flags `argv` (docs/model.md §7.2): the smooth value
-/// of the inner loop and its exact gradient with respect to the design, from one solve.
-#[pyfunction]
-fn soft(py: Python<'_>, field: &Field, argv: Vec<String>) -> PyResult<SoftOut> {
-    let args = parsed!("plan", argv, Plan);
-    let setup = args.setup.setup(args.design.design, None);
-    quick(py, || {
-        let inputs = field.inputs(&setup)?;
-        let constants = &inputs.scenario.constants;
-        let design = inputs.design;
-        let cells = Cells::new(&inputs.grid, constants, &design);
-        let solution = SoftDp::new(inputs.scenario.soft.clone())
-            .and_then(|mut dp| dp.solve(&cells, constants))
-            .map_err(|e| Error::input("the soft DP", e))?;
-        let mass_kg = constants.mass(&design).total_kg;
-        let ptw = solution.value_kw / mass_kg;
-        let ptw_gradient = solution.power_to_weight_gradient(constants, &design);
-        let mass_gradient = constants.mass_gradient(&design);
-        let array = |v: &octcd::model::DesignVector| std::array::from_fn(|i| v[i]);
+    /// The design the flags give (`--design`, the scenario's or the base): every variable in
+    /// the order of [`design_vars`].
+    #[getter]
+    fn default_design(&self) -> [f64; DESIGN_DIM] {
+        self.inputs.design.to_array()
+    }
+
+    /// `octcd plan` of `design` (default the flags'): the numbers, the whole report as `plan
+    /// --json` prints it if `report`, the path's columns as the rows of one array (hours, depth
+    /// m, speed m/s, fill fraction, in the envelope 0/1, P_OCT, P_HD, P_CD, P_net kW) and the
+    /// seconds of the work: cells, planner, evaluation and the path's rows.
+    #[pyo3(signature = (design=None, report=false))]
+    fn plan<'py>(
+        &self,
+        py: Python<'py>,
+        design: Option<[f64; DESIGN_DIM]>,
+        report: bool,
+    ) -> PyResult<PlanPy<'py>> {
+        let design = self.design(design)?;
+        let work = || -> Result<PlanOut, Error> {
+            let plan = commands::plan_design(&self.inputs, design)?;
+            let whole = if report { Some(to_json(&plan)?) } else { None };
+            let steps = plan.steps;
+            let mut columns = vec![0.0; PATH_COLUMNS * steps];
+            for (k, p) in plan.path.points().enumerate() {
+                let row = [
+                    p.time_h,
+                    p.depth_m,
+                    p.speed_m_s,
+                    p.fill_fraction,
+                    if p.in_envelope { 1.0 } else { 0.0 },
+                    p.p_oct_kw,
+                    p.p_hd_kw,
+                    p.p_cd_kw,
+                    p.p_net_kw,
+                ];
+                for (i, value) in row.into_iter().enumerate() {
+                    columns[i * steps + k] = value;
+                }
+            }
+            // Every field but the path, named so that a field added to the report is not
+            // left out of the summary unseen.
+            let PlanReport {
+                currents,
+                design,
+                mass_kg,
+                planner,
+                horizon,
+                depths,
+                steps: _,
+                dt_h,
+                mean_net_power_kw,
+                mean_generated_kw,
+                mean_hold_pump_kw,
+                mean_change_pump_kw,
+                power_to_weight_kw_per_kg,
+                metrics,
+                out_of_envelope_steps,
+                slew_overrides,
+                timing_s,
+                relaxed,
+                soft,
+                path: _,
+            } = plan;
+            let numbers = PlanNumbers(PlanSummary {
+                currents,
+                design,
+                mass_kg,
+                planner,
+                horizon,
+                depths,
+                steps,
+                dt_h,
+                mean_net_power_kw,
+                mean_generated_kw,
+                mean_hold_pump_kw,
+                mean_change_pump_kw,
+                power_to_weight_kw_per_kg,
+                metrics,
+                out_of_envelope_steps,
+                slew_overrides,
+                timing_s,
+                relaxed,
+                soft,
+            });
+            Ok((numbers, whole, columns, steps))
+        };
+        let planner = &self.inputs.scenario.planner;
+        let window = (planner.kind == PlannerName::Mpc).then_some(planner.horizon_steps);
+        let ((numbers, whole, columns, steps), work_s) =
+            if self.long(window) { run(py, || timed(work))? } else { quick(py, || timed(work))? };
+        let columns = numpy::ndarray::Array2::from_shape_vec((PATH_COLUMNS, steps), columns)
+            .map_err(|e| PyRuntimeError::new_err(format!("octcd: internal error: {e}")))?;
+        Ok((numbers, whole, PyArray2::from_owned_array(py, columns), work_s))
+    }
+
+    /// The soft DP at `design` (default the flags'), docs/model.md §7.2: the smooth value of
+    /// the inner loop and its exact gradient with respect to the design variables `vars`
+    /// (indices in the order of [`design_vars`]), from one solve ([`SoftOut`]).
+    #[pyo3(signature = (design, vars))]
+    fn soft<'py>(
+        &self,
+        py: Python<'py>,
+        design: Option<[f64; DESIGN_DIM]>,
+        vars: Vec<usize>,
+    ) -> PyResult<SoftOut<'py>> {
+        if let Some(&i) = vars.iter().find(|&&i| i >= DESIGN_DIM) {
+            return Err(PyValueError::new_err(format!(
+                "vars: {i} is not a design variable's index (0 to {})",
+                DESIGN_DIM - 1
+            )));
+        }
+        let design = self.design(design)?;
+        let inputs = &self.inputs;
+        if inputs.scenario.planner.kind != PlannerName::Soft {
+            inputs.fits_memory(PlannerName::Soft).map_err(py_err)?;
+        }
+        let work = || {
+            let constants = &inputs.scenario.constants;
+            let cells = Cells::new(&inputs.grid, constants, &design);
+            // The kept workspace, or a new one while another thread has it.
+            let mut own = None;
+            let mut kept = self.soft.try_lock();
+            let dp = match kept.as_deref_mut() {
+                Ok(dp) => dp,
+                Err(_) => own.insert(
+                    SoftDp::new(inputs.scenario.soft.clone())
+                        .map_err(|e| Error::input("the soft DP", e))?,
+                ),
+            };
+            let solution =
+                dp.solve(&cells, constants).map_err(|e| Error::input("the soft DP", e))?;
+            let mass_kg = constants.mass(&design).total_kg;
+            let ptw = solution.value_kw / mass_kg;
+            let ptw_gradient = solution.power_to_weight_gradient(constants, &design);
+            let mass_gradient = constants.mass_gradient(&design);
+            Ok((solution.value_kw, solution.gradient_kw, mass_kg, mass_gradient, ptw, ptw_gradient))
+        };
+        let ((value, gradient, mass_kg, mass_gradient, ptw, ptw_gradient), work_s) =
+            if self.long(None) { run(py, || timed(work))? } else { quick(py, || timed(work))? };
+        let array =
+            |v: octcd::model::DesignVector| PyArray1::from_iter(py, vars.iter().map(|&i| v[i]));
         Ok((
-            solution.value_kw,
-            array(&solution.gradient_kw),
+            value,
+            array(gradient),
             mass_kg,
-            array(&mass_gradient),
+            array(mass_gradient),
             ptw,
-            array(&ptw_gradient),
+            array(ptw_gradient),
+            work_s,
         ))
-    })
+    }
 }
 
 /// The exact polish (a short Nelder-Mead on P/m_t by the exact planner, docs/model.md §8) from
@@ -524,6 +668,7 @@ fn soft(py: Python<'_>, field: &Field, argv: Vec<String>) -> PyResult<SoftOut> {
 fn polish(py: Python<'_>, field: &Field, argv: Vec<String>) -> PyResult<String> {
     let args = parsed!("optimize", argv, Optimize);
     let setup = args.search.setup();
+    scenario_readable(&setup)?;
     let request = args.request();
     run(py, || {
         let inputs = field.inputs(&setup)?;
@@ -559,6 +704,7 @@ fn search(py: Python<'_>, field: &Field, argv: Vec<String>, progress: bool) -> P
     match command {
         Command::Optimize(a) => {
             let (setup, request) = (a.search.setup(), a.request());
+            scenario_readable(&setup)?;
             run(py, || {
                 let inputs = field.inputs(&setup)?;
                 let report = commands::optimize(&inputs, &request, &mut |p| reporter.report(p))?;
@@ -567,6 +713,7 @@ fn search(py: Python<'_>, field: &Field, argv: Vec<String>, progress: bool) -> P
         }
         Command::Certify(a) => {
             let (setup, request) = (a.search.setup(), a.request());
+            scenario_readable(&setup)?;
             run(py, || {
                 let inputs = field.inputs(&setup)?;
                 let report = commands::certify(&inputs, &request, &mut |p| reporter.report(p))?;
@@ -576,6 +723,7 @@ fn search(py: Python<'_>, field: &Field, argv: Vec<String>, progress: bool) -> P
         Command::Sensitivity(a) => {
             let setup = a.setup.setup(a.design.design, a.planner.name());
             let (span, points) = (a.span, a.points);
+            scenario_readable(&setup)?;
             run(py, || {
                 let inputs = field.inputs(&setup)?;
                 to_json(&commands::sensitivity_sweep(&inputs, span, points)?)
@@ -596,6 +744,7 @@ fn to_json<T: serde::Serialize>(value: &T) -> Result<String, Error> {
 fn mass(py: Python<'_>, argv: Vec<String>) -> PyResult<(String, String)> {
     let args = parsed!("mass", argv, Mass);
     let setup = Setup { scenario: args.scenario, design: args.design.design, ..Setup::default() };
+    scenario_readable(&setup)?;
     quick(py, || {
         let (design, mass) = commands::mass(&setup)?;
         let json = |e: serde_json::Error| Error::Failed(format!("cannot write JSON: {e}"));
@@ -622,6 +771,7 @@ fn sweep_site(
     let currents = ["--currents".to_string(), field.raw.name.clone()];
     let args = parsed!("sweep", currents.into_iter().chain(argv), Sweep);
     let request = args.request().map_err(py_err)?;
+    scenario_readable(&request.setup)?;
     run(py, || {
         let record = SiteRecord::at(site, lat_index, lon_index, lat_deg, lon_deg);
         let resample = field.resample;
@@ -641,7 +791,8 @@ fn sweep_site(
 #[pyfunction]
 fn sweep_site_check(argv: Vec<String>) -> PyResult<()> {
     let currents = ["--currents".to_string(), "xarray".to_string()];
-    parsed!("sweep", currents.into_iter().chain(argv), Sweep).request().map(|_| ()).map_err(py_err)
+    let request = parsed!("sweep", currents.into_iter().chain(argv), Sweep).request();
+    scenario_readable(&request.map_err(py_err)?.setup)
 }
 
 /// The per-site quantities of a sweep, in the order of [`sweep_site`]'s values: (name,
@@ -672,8 +823,8 @@ fn design_vars() -> Vec<(&'static str, &'static str, &'static str, f64)> {
 #[pymodule]
 fn _octcd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Field>()?;
-    m.add_function(wrap_pyfunction!(plan, m)?)?;
-    m.add_function(wrap_pyfunction!(soft, m)?)?;
+    m.add_class::<Planner>()?;
+    m.add_class::<PlanNumbers>()?;
     m.add_function(wrap_pyfunction!(polish, m)?)?;
     m.add_function(wrap_pyfunction!(search, m)?)?;
     m.add_function(wrap_pyfunction!(mass, m)?)?;

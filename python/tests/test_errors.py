@@ -49,6 +49,15 @@ def test_files_that_cannot_be_read_are_os_errors(tmp_path):
     bad.write_text("time,depth_m,speed_m_s\nyesterday,10,1\n")
     with pytest.raises(ValueError, match="bad.csv, line 2"):
         octcd.read_currents(bad)
+    # a scenario as a data file
+    missing = tmp_path / "missing.toml"
+    for call in (lambda: octcd.plan(scenario=missing), lambda: octcd.Planner(scenario=missing),
+                 lambda: octcd.soft(None, scenario=missing), lambda: octcd.mass(scenario=missing),
+                 lambda: octcd.optimize(None, "nelder-mead", scenario=missing)):
+        with pytest.raises(FileNotFoundError, match="missing.toml: cannot read the file"):
+            call()
+    with pytest.raises(IsADirectoryError):
+        octcd.plan(scenario=tmp_path)
 
 
 def run_python(code, timeout=120, **kwargs):

@@ -36,11 +36,40 @@ def test_soft_agrees_with_plan_soft(field):
     assert gradient.shape == (4,)
 
 
+def test_a_planners_soft_is_softs(field):
+    held = octcd.Planner(field, planner="dp")
+    points = [BASE * np.array([0.9, 0.95, 0.8]), BASE, BASE * np.array([1.05, 0.5, 0.3])]
+    for x in points + points[::-1]:  # the kept workspace leaks nothing between calls
+        for objective in ("power", "power_to_weight"):
+            value, gradient = held.soft(x, objective=objective)
+            want_value, want_gradient = octcd.soft(field, x, objective=objective)
+            assert value == want_value
+            np.testing.assert_array_equal(gradient, want_gradient)
+    value, gradient = held.soft(octcd.Design(19.0, 650.0, 30.0, 800.0), vars="cable,d")
+    want = octcd.soft(field, octcd.Design(19.0, 650.0, 30.0, 800.0), vars=["cable", "d"])
+    assert value == want[0] and list(gradient) == list(want[1])
+
+
+def test_a_planner_shared_by_threads_gives_each_its_own_answer(field):
+    from concurrent.futures import ThreadPoolExecutor
+
+    held = octcd.Planner(field)
+    points = [BASE * (0.5 + 0.05 * i) for i in range(12)]
+    serial = [held.soft(x) for x in points]
+    with ThreadPoolExecutor(2) as pool:
+        threaded = list(pool.map(held.soft, points))
+    for (value, gradient), (want, want_gradient) in zip(threaded, serial):
+        assert value == want
+        np.testing.assert_array_equal(gradient, want_gradient)
+
+
 def negated(field):
-    """-S/m_t and its gradient, in units of the baseline (scipy minimizes)."""
+    """-S/m_t and its gradient, in units of the baseline (scipy minimizes): the field put on
+    the planning grid once, by a Planner."""
+    held = octcd.Planner(field)
 
     def fun(u):
-        value, gradient = octcd.soft(field, u * BASE, objective="power_to_weight")
+        value, gradient = held.soft(u * BASE, objective="power_to_weight")
         return -value * 1e6, -gradient * BASE * 1e6
 
     return fun

@@ -48,6 +48,60 @@ def test_plan_equals_the_command_line(data, cli, planner):
     assert np.mean(result.p_net_kw) == pytest.approx(result.mean_net_power_kw, rel=1e-9)
 
 
+@pytest.mark.parametrize("planner", ["mpc", "dp", "soft"])
+def test_a_planner_plans_each_design_as_plan_does(data, planner):
+    field = octcd.read_currents(data["csv"])
+    held = octcd.Planner(field, planner=planner, depths=13)
+    assert held.design == octcd.Design.base()
+    designs = [octcd.Design(18.5, 640.0, 30.0), octcd.Design(21.0, 500.0, 22.0, 700.0), octcd.Design()]
+    for design in designs + designs[::-1]:  # the kept soft DP workspace leaks nothing between calls
+        got = held.plan(design, report=True)
+        want = octcd.plan(field, design, planner=planner, depths=13, report=True)
+        for report in (got.report, want.report):
+            report.pop("timing_s")
+        assert got.report == want.report
+        assert got.summary == {k: v for k, v in got.report.items() if k != "path"} | {"timing_s": got.summary["timing_s"]}
+        np.testing.assert_array_equal(got.p_net_kw, want.p_net_kw)
+        assert got.design == design
+    # the values of d, pg, nu, the cable the planner's
+    assert held.plan([18.5, 640.0, 30.0]).mean_net_power_kw == held.plan(designs[0]).mean_net_power_kw
+    with_cable = octcd.Planner(field, octcd.Design(cable_length_m=700.0), planner=planner, depths=13)
+    assert with_cable.plan([21.0, 500.0, 22.0]).design == designs[1]
+
+
+def test_a_planner_refuses_a_bad_design_naming_it():
+    held = octcd.Planner()
+    with pytest.raises(ValueError, match=r"^design: rotor_diameter_m must be between"):
+        held.plan(octcd.Design(-3.0))
+    with pytest.raises(ValueError, match=r"^design: tank_volume_m3"):
+        held.soft([20.0, 700.0, float("nan")])
+    with pytest.raises(ValueError, match=r"^2 values for the 3 variables d,pg,nu$"):
+        held.soft([20.0, 700.0])
+    with pytest.raises(ValueError, match=r"^objective: `power` or `power_to_weight`, not `mass`$"):
+        held.soft(objective="mass")
+
+
+def test_plan_keeps_its_planner_and_reads_a_changed_scenario_again(data, tmp_path):
+    field = octcd.read_currents(data["csv"])
+    scenario = tmp_path / "scenario.toml"
+    scenario.write_text("[planner]\ndepth_count = 9\n")
+    assert octcd.plan(field, scenario=scenario).depths == 9
+    assert octcd.plan(field, scenario=scenario).depths == 9
+    assert len(field._planners) == 1
+    scenario.write_text("[planner]\ndepth_count = 13\n")
+    assert octcd.plan(field, scenario=scenario).depths == 13
+    scenario.write_text("[planner]\ndepth_count = 1\n")
+    with pytest.raises(ValueError, match="depth_count"):
+        octcd.plan(field, scenario=scenario)
+    scenario.unlink()
+    with pytest.raises(FileNotFoundError):
+        octcd.plan(field, scenario=scenario)
+    for depths in range(5, 12):
+        assert octcd.plan(field, depths=depths).depths == depths
+    assert len(field._planners) == 4  # the oldest dropped
+    assert octcd.soft(field, None)[0] == octcd.Planner(field, planner="soft").soft()[0]
+
+
 def test_plan_to_xarray_and_pandas():
     result = octcd.plan()
     ds = result.to_xarray()
