@@ -4,8 +4,8 @@
 # run. Its test extras (python/pyproject.toml, `test`) are installed from PyPI while cargo
 # builds and runs the Rust tests; then pip builds the package from python/ (fetching maturin,
 # its build backend) and pytest runs python/tests. For the tests the extension is built in the
-# dev profile in the workspace's target/, where `cargo test --workspace` has just built every
-# dependency with the same features: octcd, PyO3 and the extension's own crate are compiled.
+# dev profile in the workspace's target/, where `cargo test --workspace` has just built octcd
+# and every dependency with the same features: PyO3, numpy and the extension's crate are compiled.
 # `pip install ./python` alone builds the release profile. The Python tests compare with target/debug/octcd. Needs Python 3.11 or
 # later (tomllib reads the extras) with venv and pip.
 
@@ -33,11 +33,10 @@ $(PY):
 python-deps: $(PY)
 	$(PY) -m pip install --quiet "maturin>=1.16,<2" $$($(PY) -c '$(EXTRAS)')
 
-# The extension's build compiles octcd once more (cargo keeps the test build's apart): at
-# opt-level 1, which builds in about 90 s rather than 2 minutes and runs these tests about as
-# fast (29 s against 25 s).
+# The extension's build reuses octcd and every dependency `cargo test --workspace` built (the
+# dev profile, the same features, Cargo.toml's build-override): PyO3, numpy and the extension's
+# own crate are compiled, in about 30 s.
 test-python: $(PY)
-	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" \
-	MATURIN_PEP517_ARGS="--profile dev --config profile.dev.package.octcd.opt-level=1" \
+	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" MATURIN_PEP517_ARGS="--profile dev" \
 		$(PY) -m pip install --quiet --force-reinstall --no-deps --no-build-isolation ./python
 	$(PY) -m pytest -q python/tests

@@ -4,35 +4,38 @@
 
 On the embedded 720-step record at 17 depths, for :meth:`octcd.Planner.plan` (DP and MPC),
 :meth:`octcd.Planner.soft` and the functions :func:`octcd.plan` and :func:`octcd.soft` (which
-keep their planner between calls), it times many calls and takes, for each, its wall time less
-the seconds the extension measured around the library's work in it (``Planner.last_work_s``:
-cells, planner, exact evaluation and the path's rows; for ``soft``, cells and the soft DP).
-That difference is the call's overhead: the Python layer, the arguments, the numpy arrays, the
-result's objects. Printed: medians over CALLS calls (default 3000) after 200 of warm-up; the
-calls take turns, so that a slow moment of the machine falls on all of them.
+keep their planner between calls), it runs CALLS calls of each (default 3000) in a loop, as an
+optimizer would, and compares the loop's time with the seconds the extension measured around
+the library's work in each call (``Planner.last_work_s``: cells, planner, exact evaluation and
+the path's rows; for ``soft``, cells and the soft DP). What is left is the calls' overhead:
+the Python layer, the arguments, the numpy arrays, the result's objects, and freeing the last
+result. The loops run in blocks of 100 calls that take turns, so that a slow moment of the
+machine falls on all of them, after 200 calls of each as warm-up.
 """
 
-import statistics
 import sys
 import time
 
 import octcd
 
+BLOCK = 100
+
 
 def timed(calls, repeats):
-    """For each call: the medians of its wall time, of its work and of their difference."""
-    walls = [[] for _ in calls]
-    works = [[] for _ in calls]
-    for _ in range(repeats):
+    """For each call: the seconds per call of the loop and of the work in it."""
+    walls = [0.0] * len(calls)
+    works = [0.0] * len(calls)
+    for _ in range(max(1, repeats // BLOCK)):
         for i, (call, planner) in enumerate(calls):
+            work = 0.0
             start = time.perf_counter()
-            call()
-            walls[i].append(time.perf_counter() - start)
-            works[i].append(planner.last_work_s)
-    return [
-        (statistics.median(w), statistics.median(k), statistics.median(a - b for a, b in zip(w, k)))
-        for w, k in zip(walls, works)
-    ]
+            for _ in range(BLOCK):
+                call()
+                work += planner.last_work_s
+            walls[i] += time.perf_counter() - start
+            works[i] += work
+    n = max(1, repeats // BLOCK) * BLOCK
+    return [(wall / n, work / n) for wall, work in zip(walls, works)]
 
 
 def main(repeats=3000):
@@ -54,8 +57,9 @@ def main(repeats=3000):
         "octcd.soft(field, x)": (lambda: octcd.soft(field, x), soft_fn),
     }
     timed(list(calls.values()), 200)
-    print(f"720 x 17, medians of {repeats} calls each")
-    for name, (wall, work, overhead) in zip(calls, timed(list(calls.values()), repeats)):
+    print(f"720 x 17, {repeats} calls each, per call")
+    for name, (wall, work) in zip(calls, timed(list(calls.values()), repeats)):
+        overhead = wall - work
         print(f"{name:42s} wall {1e6 * wall:7.1f} us, work {1e6 * work:7.1f} us: overhead "
               f"{1e6 * overhead:5.1f} us = {100 * overhead / work:4.1f}% of the work")
 

@@ -598,7 +598,6 @@ class PlanResult:
                 f"P/m_t = {1000 * self.summary['power_to_weight_kw_per_kg']:.4f} W/kg)")
 
 
-_OBJECTIVES = ("power", "power_to_weight")
 _PAPER_INDEX = tuple(_NAMES.index(n) for n in PAPER_VARS)
 # The indices of the variable lists met so far (only valid ones are kept: a few).
 _INDICES: Dict[Any, Tuple[int, ...]] = {}
@@ -712,20 +711,25 @@ class Planner:
         ``scipy.optimize.minimize(fun, x0, jac=True, bounds=...)`` with ``fun`` returning the
         negated pair (the optimizers minimize).
         """
-        index = _index(vars)
-        if objective not in _OBJECTIVES:
+        # What runs here runs on the caches the last call's work emptied: it is kept short
+        # (the values of `vars` are put into the design by the extension).
+        index = _PAPER_INDEX if vars is None else _index(vars)
+        if objective != "power" and objective != "power_to_weight":
             raise ValueError(f"objective: `power` or `power_to_weight`, not `{objective}`")
-        value, gradient, _, _, ptw, ptw_gradient, self.last_work_s = self._planner.soft(
-            self._values(design, index), index)
+        if design is None or isinstance(design, Design):
+            out = self._planner.soft(self._values(design, index), None, index)
+        else:
+            out = self._planner.soft(None, design if getattr(design, "ndim", 1) == 1 else np.ravel(design), index)
+        self.last_work_s = out[6]
         if objective == "power":
-            return value, gradient
-        return ptw, ptw_gradient
+            return out[0], out[1]
+        return out[4], out[5]
 
     def _soft(self, values: Optional[List[float]], index: Sequence[int]) -> tuple:
         """The soft DP's whole answer at every variable's ``values``: S, dS, m_t, dm_t, S/m_t
         and its gradient, each gradient over the variables at ``index``, and the seconds of
         its work."""
-        return self._planner.soft(values, index)
+        return self._planner.soft(values, None, index)
 
     def __repr__(self) -> str:
         return f"Planner({self.design})"

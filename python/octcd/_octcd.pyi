@@ -67,11 +67,13 @@ class Planner:
         the whole ``--json`` report if asked, the path's 9 columns as the rows of one array,
         seconds of the work)."""
     def soft(
-        self, design: Optional[List[float]], vars: Sequence[int]
+        self, design: Optional[List[float]], x: Optional[Sequence[float]], vars: Sequence[int]
     ) -> Tuple[
         float, npt.NDArray[np.float64], float, npt.NDArray[np.float64], float, npt.NDArray[np.float64], float
     ]:
-        """The soft DP at ``design`` (every variable; ``None``: the flags'): S kW and its
+        """The soft DP at ``design`` (every variable), or with the values ``x`` of the
+        variables at the indices ``vars`` and the flags' design for the others, or (both
+        ``None``) at the flags' design: S kW and its
         gradient, m_t kg and its gradient, S/m_t kW/kg and its gradient, each gradient over the
         variables at the indices ``vars`` per unit of each (d m, Pg kW, nu m³, L m), seconds of
         the work."""

@@ -15,7 +15,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
-use std::sync::{Mutex, mpsc};
+use std::sync::{Mutex, OnceLock, mpsc};
 use std::time::{Duration, Instant};
 
 use clap::{CommandFactory, FromArgMatches};
@@ -409,24 +409,45 @@ struct PlanSummary {
     soft: Option<octcd::report::SoftReport>,
 }
 
-/// The numbers of one plan ([`Planner::plan`]), kept in Rust until they are asked for.
+/// The numbers of one plan ([`Planner::plan`]), kept in Rust until they are asked for; made
+/// before the plan, which fills them.
 #[pyclass(frozen, module = "octcd._octcd")]
-struct PlanNumbers(PlanSummary);
+struct PlanNumbers(OnceLock<PlanSummary>);
 
 #[pymethods]
 impl PlanNumbers {
     /// The numbers as `plan --json` gives them, but the path, as JSON.
     fn json(&self) -> PyResult<String> {
-        to_json(&self.0).map_err(py_err)
+        let summary = self.0.get().ok_or_else(|| {
+            PyRuntimeError::new_err("octcd: internal error: a plan's numbers before the plan")
+        })?;
+        to_json(summary).map_err(py_err)
     }
 }
 
 /// The path's columns, in the order of [`Planner::plan`]'s rows.
 const PATH_COLUMNS: usize = 9;
 
-/// What [`Planner::plan`] computes: its numbers, the whole report as JSON if asked, the
-/// path's columns (one row of `steps` values per column) and `steps`.
-type PlanOut = (PlanNumbers, Option<String>, Vec<f64>, usize);
+/// The buffer of a numpy array made for a plan's columns, written by the work with the GIL
+/// released: made uninitialized (zeroing it took 0.5 % of a 720 × 17 plan), every element
+/// written once.
+struct Columns {
+    data: *mut f64,
+    len: usize,
+}
+
+// SAFETY: the array is made by the calling thread, which holds it and lets no Python code see
+// it until the work has returned.
+unsafe impl Send for Columns {}
+
+impl Columns {
+    fn write(&self, i: usize, value: f64) {
+        assert!(i < self.len, "a column's element out of the array");
+        // SAFETY: in bounds, and the buffer is an f64 array's of `len` elements, written
+        // through this pointer only.
+        unsafe { self.data.add(i).write(value) }
+    }
+}
 
 /// `work`'s result and the seconds it took, the freeing of its temporaries included.
 fn timed<T>(work: impl FnOnce() -> Result<T, Error>) -> Result<(T, f64), Error> {
@@ -435,13 +456,17 @@ fn timed<T>(work: impl FnOnce() -> Result<T, Error>) -> Result<(T, f64), Error> 
     Ok((out, started.elapsed().as_secs_f64()))
 }
 
-/// What [`Planner::plan`] gives Python: [`PlanOut`] with the columns as one numpy array.
-type PlanPy<'py> = (PlanNumbers, Option<String>, Bound<'py, PyArray2<f64>>, f64);
+/// What [`Planner::plan`] gives Python: its numbers, the whole report as JSON if asked, the
+/// path's columns as the rows of one array, the seconds of the work.
+type PlanPy<'py> = (Bound<'py, PlanNumbers>, Option<String>, Bound<'py, PyArray2<f64>>, f64);
 
 /// What [`Planner::soft`] returns: S (kW) and dS/d(design) per unit of each variable asked for,
 /// m_t (kg) and its gradient, S/m_t (kW/kg) and its gradient, the seconds of the work (cells
-/// and solve). The gradients are numpy arrays made here: what Python does after the work runs
-/// on caches the work has emptied, so the less it does the better.
+/// and solve).
+///
+/// The Python objects of a result are made before the work, which fills them: code run after
+/// the work runs on the caches it has emptied (a numpy array made then took 50 µs, against 8
+/// before; docs/python.md, "Call overhead").
 type SoftOut<'py> = (
     f64,
     Bound<'py, PyArray1<f64>>,
@@ -526,11 +551,22 @@ impl Planner {
         report: bool,
     ) -> PyResult<PlanPy<'py>> {
         let design = self.design(design)?;
-        let work = || -> Result<PlanOut, Error> {
+        let steps = self.inputs.grid.steps();
+        // SAFETY: the work writes every element before Python sees the array (below); on an
+        // error the array is dropped unread.
+        let array = unsafe { PyArray2::<f64>::new(py, [PATH_COLUMNS, steps], false) };
+        let columns = Columns { data: array.data(), len: PATH_COLUMNS * steps };
+        let numbers = Bound::new(py, PlanNumbers(OnceLock::new()))?;
+        let summary = &numbers.get().0;
+        let work = move || -> Result<Option<String>, Error> {
             let plan = commands::plan_design(&self.inputs, design)?;
             let whole = if report { Some(to_json(&plan)?) } else { None };
-            let steps = plan.steps;
-            let mut columns = vec![0.0; PATH_COLUMNS * steps];
+            if plan.steps != steps || plan.path.len() != steps {
+                return Err(Error::Failed(format!(
+                    "internal error: a plan of {} steps on a grid of {steps}",
+                    plan.path.len()
+                )));
+            }
             for (k, p) in plan.path.points().enumerate() {
                 let row = [
                     p.time_h,
@@ -544,7 +580,7 @@ impl Planner {
                     p.p_net_kw,
                 ];
                 for (i, value) in row.into_iter().enumerate() {
-                    columns[i * steps + k] = value;
+                    columns.write(i * steps + k, value);
                 }
             }
             // Every field but the path, named so that a field added to the report is not
@@ -571,7 +607,7 @@ impl Planner {
                 soft,
                 path: _,
             } = plan;
-            let numbers = PlanNumbers(PlanSummary {
+            let filled = summary.set(PlanSummary {
                 currents,
                 design,
                 mass_kg,
@@ -592,25 +628,27 @@ impl Planner {
                 relaxed,
                 soft,
             });
-            Ok((numbers, whole, columns, steps))
+            filled
+                .map_err(|_| Error::Failed("internal error: a plan's numbers set twice".into()))?;
+            Ok(whole)
         };
         let planner = &self.inputs.scenario.planner;
         let window = (planner.kind == PlannerName::Mpc).then_some(planner.horizon_steps);
-        let ((numbers, whole, columns, steps), work_s) =
+        let (whole, work_s) =
             if self.long(window) { run(py, || timed(work))? } else { quick(py, || timed(work))? };
-        let columns = numpy::ndarray::Array2::from_shape_vec((PATH_COLUMNS, steps), columns)
-            .map_err(|e| PyRuntimeError::new_err(format!("octcd: internal error: {e}")))?;
-        Ok((numbers, whole, PyArray2::from_owned_array(py, columns), work_s))
+        Ok((numbers, whole, array, work_s))
     }
 
-    /// The soft DP at `design` (default the flags'), docs/model.md §7.2: the smooth value of
-    /// the inner loop and its exact gradient with respect to the design variables `vars`
-    /// (indices in the order of [`design_vars`]), from one solve ([`SoftOut`]).
-    #[pyo3(signature = (design, vars))]
+    /// The soft DP (docs/model.md §7.2) at `design` (every variable), or with the values `x`
+    /// of the variables `vars` (indices in the order of [`design_vars`]) and the flags' design
+    /// for the others, or at the flags' design: the smooth value of the inner loop and its
+    /// exact gradient with respect to `vars`, from one solve ([`SoftOut`]).
+    #[pyo3(signature = (design, x, vars))]
     fn soft<'py>(
         &self,
         py: Python<'py>,
         design: Option<[f64; DESIGN_DIM]>,
+        x: Option<Vec<f64>>,
         vars: Vec<usize>,
     ) -> PyResult<SoftOut<'py>> {
         if let Some(&i) = vars.iter().find(|&&i| i >= DESIGN_DIM) {
@@ -619,10 +657,40 @@ impl Planner {
                 DESIGN_DIM - 1
             )));
         }
+        let design = match x {
+            Some(x) if x.len() != vars.len() => {
+                let names: Vec<_> = vars.iter().map(|&i| DesignVar::ALL[i].name()).collect();
+                return Err(PyValueError::new_err(format!(
+                    "{} values for the {} variables {}",
+                    x.len(),
+                    vars.len(),
+                    names.join(",")
+                )));
+            }
+            Some(x) => {
+                let mut values = self.inputs.design.to_array();
+                for (&i, value) in vars.iter().zip(x) {
+                    values[i] = value;
+                }
+                Some(values)
+            }
+            None => design,
+        };
         let design = self.design(design)?;
         let inputs = &self.inputs;
         if inputs.scenario.planner.kind != PlannerName::Soft {
             inputs.fits_memory(PlannerName::Soft).map_err(py_err)?;
+        }
+        let arrays: [Bound<'py, PyArray1<f64>>; 3] =
+            std::array::from_fn(|_| PyArray1::zeros(py, vars.len(), false));
+        let mut slices = Vec::with_capacity(3);
+        for array in &arrays {
+            // SAFETY: the arrays were just made, and nothing else refers to their buffers
+            // until they are returned.
+            slices.push(
+                unsafe { array.as_slice_mut() }
+                    .map_err(|e| PyRuntimeError::new_err(format!("octcd: internal error: {e}")))?,
+            );
         }
         let work = || {
             let constants = &inputs.scenario.constants;
@@ -643,21 +711,19 @@ impl Planner {
             let ptw = solution.value_kw / mass_kg;
             let ptw_gradient = solution.power_to_weight_gradient(constants, &design);
             let mass_gradient = constants.mass_gradient(&design);
-            Ok((solution.value_kw, solution.gradient_kw, mass_kg, mass_gradient, ptw, ptw_gradient))
+            for (slice, gradient) in
+                slices.into_iter().zip([solution.gradient_kw, mass_gradient, ptw_gradient])
+            {
+                for (x, &i) in slice.iter_mut().zip(&vars) {
+                    *x = gradient[i];
+                }
+            }
+            Ok((solution.value_kw, mass_kg, ptw))
         };
-        let ((value, gradient, mass_kg, mass_gradient, ptw, ptw_gradient), work_s) =
+        let ((value, mass_kg, ptw), work_s) =
             if self.long(None) { run(py, || timed(work))? } else { quick(py, || timed(work))? };
-        let array =
-            |v: octcd::model::DesignVector| PyArray1::from_iter(py, vars.iter().map(|&i| v[i]));
-        Ok((
-            value,
-            array(gradient),
-            mass_kg,
-            array(mass_gradient),
-            ptw,
-            array(ptw_gradient),
-            work_s,
-        ))
+        let [gradient, mass_gradient, ptw_gradient] = arrays;
+        Ok((value, gradient, mass_kg, mass_gradient, ptw, ptw_gradient, work_s))
     }
 }
 
