@@ -683,8 +683,8 @@ pub fn plan_design(inputs: &Inputs, design: Design) -> Result<PlanReport<'_>, Er
         timing: Timing { load: inputs.load_s, plan: started.elapsed().as_secs_f64() },
     };
     let mut report = PlanReport::new(context, cells, path, &summary);
-    report.relaxed = relaxed;
-    report.soft = soft;
+    report.summary.relaxed = relaxed;
+    report.summary.soft = soft;
     Ok(report)
 }
 

@@ -44,15 +44,16 @@ pub fn plan(dir: &Path, inputs: &Inputs, report: &PlanReport<'_>) -> Result<(), 
     let points: Vec<_> = report.path.points().collect();
     let column = |value: fn(&PathPoint<'_>) -> f64| points.iter().map(value).collect::<Vec<f64>>();
     let times = column(|p| p.time_h);
-    let label = format!("{} ({} planner)", design_human(&report.design), report.planner);
+    let label =
+        format!("{} ({} planner)", design_human(&report.summary.design), report.summary.planner);
     let paths = [Series::new(&label, times.clone(), column(|p| p.depth_m))];
     figures::depth_path(dir, &inputs.field, band, &paths).map_err(figure_error)?;
-    let name = design_human(&report.design);
+    let name = design_human(&report.summary.design);
     let (generated, hold, change) =
         (column(|p| p.p_oct_kw), column(|p| p.p_hd_kw), column(|p| p.p_cd_kw));
     let trace = PowerTrace {
         label: &name,
-        generator_rating_kw: report.design.generator_rating_kw(),
+        generator_rating_kw: report.summary.design.generator_rating_kw(),
         time_h: &times,
         generated_kw: &generated,
         hold_pump_kw: &hold,

@@ -53,9 +53,20 @@ pub struct PathPoint<'a> {
     pub p_net_kw: f64,
 }
 
-/// The result of `octcd plan`: the docs/cli.md fields and a few more.
+/// The result of `octcd plan`: its numbers and its path, as docs/cli.md gives them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlanReport<'a> {
+    /// Every number but the path, at the top level.
+    #[serde(flatten)]
+    pub summary: PlanSummary,
+    /// The path, one point per step, made as it is serialized.
+    pub path: PathRows<'a>,
+}
+
+/// The numbers of `octcd plan` but its path: the docs/cli.md fields and a few more. Owns what
+/// it holds, so that it outlives the cells (the Python package keeps it).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanSummary {
     /// Where the current data came from.
     pub currents: String,
     /// The design evaluated.
@@ -97,8 +108,6 @@ pub struct PlanReport<'a> {
     /// With `--planner soft`: the soft DP's values (docs/cli.md fields at the top level).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub soft: Option<SoftReport>,
-    /// The path, one point per step, made as it is serialized.
-    pub path: PathRows<'a>,
 }
 
 /// A planned path and what its rows are made of: serialized as a sequence of [`PathPoint`]s,
@@ -292,7 +301,7 @@ impl<'a> PlanReport<'a> {
         path: Vec<usize>,
         summary: &PathSummary,
     ) -> Self {
-        PlanReport {
+        let summary = PlanSummary {
             currents: context.currents.to_string(),
             design: context.design,
             mass_kg: context.mass,
@@ -312,10 +321,12 @@ impl<'a> PlanReport<'a> {
             timing_s: context.timing,
             relaxed: None,
             soft: None,
-            path: PathRows::new(cells, context.field, path),
-        }
+        };
+        PlanReport { summary, path: PathRows::new(cells, context.field, path) }
     }
+}
 
+impl PlanSummary {
     /// A short readable summary.
     pub fn human(&self) -> String {
         let planner = match self.planner {
@@ -401,6 +412,13 @@ impl<'a> PlanReport<'a> {
             self.timing_s.plan * 1e3
         );
         s
+    }
+}
+
+impl PlanReport<'_> {
+    /// A short readable summary ([`PlanSummary::human`]).
+    pub fn human(&self) -> String {
+        self.summary.human()
     }
 
     /// Writes the path as CSV to `out`, one row per step, through a buffer.

@@ -36,7 +36,7 @@ use octcd::currents::{CurrentsError, Loaded, Provenance, RawRecord};
 use octcd::error::Error;
 use octcd::model::{DESIGN_DIM, Design, DesignVar};
 use octcd::plan::{Deadline, interrupt};
-use octcd::report::PlanReport;
+use octcd::report::PlanSummary;
 use octcd::scenario::PlannerName;
 use octcd::soft::SoftDp;
 use octcd::sweep::{SiteRecord, SiteStatus};
@@ -381,34 +381,6 @@ impl Field {
     }
 }
 
-/// A plan's numbers besides its path, as `plan --json` gives them: what [`PlanReport`] holds
-/// but the path, written as JSON when Python first asks ([`PlanNumbers::json`]).
-#[derive(serde::Serialize)]
-struct PlanSummary {
-    currents: String,
-    design: octcd::model::Design,
-    mass_kg: octcd::model::MassBreakdown,
-    planner: octcd::scenario::PlannerName,
-    horizon: usize,
-    depths: usize,
-    steps: usize,
-    dt_h: f64,
-    mean_net_power_kw: f64,
-    mean_generated_kw: f64,
-    mean_hold_pump_kw: f64,
-    mean_change_pump_kw: f64,
-    power_to_weight_kw_per_kg: f64,
-    #[serde(flatten)]
-    metrics: octcd::model::Metrics,
-    out_of_envelope_steps: usize,
-    slew_overrides: usize,
-    timing_s: octcd::report::Timing,
-    #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    relaxed: Option<octcd::report::RelaxedReport>,
-    #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    soft: Option<octcd::report::SoftReport>,
-}
-
 /// The numbers of one plan ([`Planner::plan`]), kept in Rust until they are asked for; made
 /// before the plan, which fills them.
 #[pyclass(frozen, module = "octcd._octcd")]
@@ -561,7 +533,7 @@ impl Planner {
         let work = move || -> Result<Option<String>, Error> {
             let plan = commands::plan_design(&self.inputs, design)?;
             let whole = if report { Some(to_json(&plan)?) } else { None };
-            if plan.steps != steps || plan.path.len() != steps {
+            if plan.summary.steps != steps || plan.path.len() != steps {
                 return Err(Error::Failed(format!(
                     "internal error: a plan of {} steps on a grid of {steps}",
                     plan.path.len()
@@ -583,52 +555,8 @@ impl Planner {
                     columns.write(i * steps + k, value);
                 }
             }
-            // Every field but the path, named so that a field added to the report is not
-            // left out of the summary unseen.
-            let PlanReport {
-                currents,
-                design,
-                mass_kg,
-                planner,
-                horizon,
-                depths,
-                steps: _,
-                dt_h,
-                mean_net_power_kw,
-                mean_generated_kw,
-                mean_hold_pump_kw,
-                mean_change_pump_kw,
-                power_to_weight_kw_per_kg,
-                metrics,
-                out_of_envelope_steps,
-                slew_overrides,
-                timing_s,
-                relaxed,
-                soft,
-                path: _,
-            } = plan;
-            let filled = summary.set(PlanSummary {
-                currents,
-                design,
-                mass_kg,
-                planner,
-                horizon,
-                depths,
-                steps,
-                dt_h,
-                mean_net_power_kw,
-                mean_generated_kw,
-                mean_hold_pump_kw,
-                mean_change_pump_kw,
-                power_to_weight_kw_per_kg,
-                metrics,
-                out_of_envelope_steps,
-                slew_overrides,
-                timing_s,
-                relaxed,
-                soft,
-            });
-            filled
+            summary
+                .set(plan.summary)
                 .map_err(|_| Error::Failed("internal error: a plan's numbers set twice".into()))?;
             Ok(whole)
         };
