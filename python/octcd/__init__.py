@@ -16,7 +16,6 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import json
-import math
 import os
 import threading
 from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union

@@ -11,7 +11,7 @@ runs it, a ``dask.distributed`` cluster among them (a ``LocalCluster``, or dask-
 
 from __future__ import annotations
 
-from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 

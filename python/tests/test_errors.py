@@ -1,6 +1,5 @@
 """Every exception type, and Ctrl-C."""
 
-import os
 import signal
 import subprocess
 import sys
