@@ -7,13 +7,10 @@
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use octcd::codesign::VarSet;
-use octcd::codesign::methods::{Method, OptimizeSettings};
-use octcd::codesign::smoothed::SurrogateKind;
-use octcd::commands::Setup;
 use octcd::currents::NetcdfAbout;
 use octcd::currents::region::Region;
-use octcd::sweep::{self, DataIdentity, Journal, Shard, SweepIdentity, SweepRequest};
+use octcd::request::{ModelRequest, ReadRequest, SearchRequest, SweepRequest};
+use octcd::sweep::{self, DataIdentity, Journal, Shard, SweepIdentity};
 use octcd::synth::{GridSize, SynthSettings, generate_region};
 
 /// A region of `rows` × `columns` columns of `days` hourly days, written to `path`.
@@ -29,20 +26,10 @@ fn region(path: &Path, days: f64, rows: usize, columns: usize) -> Region {
 /// The sweep's defaults at every site, on `depths` planning depths.
 fn request(path: &Path, depths: usize) -> SweepRequest {
     SweepRequest {
-        currents: path.to_path_buf(),
-        source: path.display().to_string(),
-        setup: Setup {
-            currents: Some(path.to_path_buf()),
-            depths: Some(depths),
-            ..Setup::default()
-        },
-        vars: VarSet::paper(),
-        method: Method::Lbfgs,
-        surrogate: SurrogateKind::Soft,
-        settings: OptimizeSettings::default(),
-        certify: None,
-        shard: Shard::WHOLE,
-        threads: Some(2),
+        read: ReadRequest { currents: Some(path.to_path_buf()), ..ReadRequest::default() },
+        model: ModelRequest { depths: Some(depths), ..ModelRequest::default() },
+        search: SearchRequest { threads: Some(2), ..SearchRequest::default() },
+        ..SweepRequest::default()
     }
 }
 

@@ -25,14 +25,19 @@
 //!    design box, the GA, PSO, Nelder-Mead, L-BFGS and BFGS on exact or smoothed objectives, and
 //!    the branch-and-bound certificate ([`codesign::certify`]).
 //! 5. [`study`] runs the paper's study, [`sweep`] the co-design of every water column of a
-//!    region (one site at a time, in parallel, resumable and in shards); [`report`] and [`figures`] write tables and figures,
-//!    [`plots`] the single commands' figures ([`output`] writes each `--out` and `--figures` as
-//!    one whole set, checked before any work).
-//! 6. [`commands`]: one function per subcommand of the binary, with [`error`] for the exit
-//!    status and [`limits`] for what a request may ask; [`scenario`] reads the TOML file;
-//!    [`progress`] and [`diag`](mod@diag) write to stderr without a failed write deciding the outcome.
+//!    region (one site at a time, in parallel, resumable and in shards); [`figures`] draws
+//!    figures from plain data, [`plots`] the single commands' ([`output`] writes each `--out`
+//!    and `--figures` as one whole set, checked before any work).
+//! 6. The surfaces' one core: every surface (the binary's flags in [`cli`], the Python
+//!    package's keywords) builds the same typed request ([`request`], validated once, each
+//!    parameter a [`param::Param`]), opens a [`session`] (the scenario with the request's
+//!    overrides, the data on the planning grid, the threads and memory it may use) and runs one
+//!    of the [`commands`], which returns a typed [`report`]. [`error`] keeps the causes to the
+//!    top and decides the exit status; [`scenario`] reads the TOML file; [`progress`] and
+//!    [`diag`](mod@diag) write to stderr without a failed write deciding the outcome.
 //!
-//! [`model`] (constants, the design vector and the mass model) is used by all of them.
+//! [`model`] (constants, the design vector and the mass model), [`limits`] (what a request may
+//! ask), [`names`] (the words of every choice) and [`input`] are used by all of them.
 //!
 //! ```
 //! use octcd::{cells::{Cells, SpeedGrid}, currents::CurrentField, model::Constants, plan};
@@ -60,13 +65,17 @@ pub mod figures;
 pub mod input;
 pub mod limits;
 pub mod model;
+pub mod names;
 pub mod output;
+pub mod param;
 pub mod plan;
 pub mod plots;
 pub mod progress;
 pub mod relax;
 pub mod report;
+pub mod request;
 pub mod scenario;
+pub mod session;
 pub mod smoothing;
 pub mod soft;
 pub mod study;

@@ -2,12 +2,13 @@
 //! (docs/cli.md, "Limits"). Each bounds memory or time: a request beyond one is bad input (exit
 //! 2) naming the flag and the limit. The readers' own limits (bytes of a file, cells of a
 //! field) are in [`crate::currents`] and [`crate::scenario`]; the relaxation's problem size in
-//! [`crate::relax`].
+//! [`crate::relax`]. This module imports nothing of the crate: every layer may use it.
 
-use crate::scenario::PlannerName;
-
-/// Most planning depths (`--depths`): the DP's cost grows as K n_z².
-pub const MAX_DEPTHS: usize = crate::scenario::MAX_DEPTH_COUNT;
+/// Most planning depths (`--depths`, `[planner] depth_count`): 1000 depths put 0.1 m between
+/// depths of the paper's 100 m band, far finer than 5 m ADCP bins, and keep the grid (steps ×
+/// depths) and the DP (steps × depths², whose cost grows as K n_z²) within memory and minutes
+/// for a year of data.
+pub const MAX_DEPTH_COUNT: usize = 1000;
 
 /// Most depth-time cells of a plan, steps × depths: at most [`SOFT_BYTES_PER_CELL`] each, so
 /// 0.85 GB at this limit besides the data ([`plan_memory_bytes`]).
@@ -44,15 +45,11 @@ pub fn read_memory_bytes(file_bytes: u64, rows: u64) -> u64 {
 /// Limits), within its own limit of 500 000 cells ([`crate::relax`]).
 pub const RELAXED_BYTES_PER_CELL: u64 = 2048;
 
-/// Estimated peak memory of planning `cells` cells with `planner`, a field of `field_bytes`
-/// held, bytes.
-pub fn plan_memory_bytes(field_bytes: u64, cells: usize, planner: PlannerName) -> u64 {
-    let per_cell = match planner {
-        PlannerName::Dp | PlannerName::Mpc => PLAN_BYTES_PER_CELL,
-        PlannerName::Soft => SOFT_BYTES_PER_CELL,
-        PlannerName::Relaxed => RELAXED_BYTES_PER_CELL,
-    };
-    field_bytes.saturating_add((cells as u64).saturating_mul(per_cell))
+/// Estimated peak memory of planning `cells` cells with a planner that needs `bytes_per_cell`
+/// ([`PLAN_BYTES_PER_CELL`], [`SOFT_BYTES_PER_CELL`], [`RELAXED_BYTES_PER_CELL`]), a field of
+/// `field_bytes` held, bytes.
+pub fn plan_memory_bytes(field_bytes: u64, cells: usize, bytes_per_cell: u64) -> u64 {
+    field_bytes.saturating_add((cells as u64).saturating_mul(bytes_per_cell))
 }
 
 /// The process's address-space limit (`ulimit -v`, RLIMIT_AS), bytes, if it has one.

@@ -1,24 +1,28 @@
 //! The `octcd` command line, in two stages as ripgrep parses: clap reads the raw flags
-//! ([`octcd::cli`]), then each subcommand's flags become a validated request for one function of
-//! [`octcd::commands`]; the report is printed, and the one error type decides the exit status
-//! (docs/cli.md): 0 on success, 2 for bad input or usage, 1 for any other failure, quiet on a
-//! closed pipe, 130 or 143 on SIGINT or SIGTERM. A failed write to stderr never decides it
-//! ([`octcd::diag`]); every `--out` is checked before any work and written as one set
-//! ([`octcd::output`]).
+//! ([`octcd::cli`]) and each subcommand's flags become its request ([`octcd::request`]),
+//! validated once; then the command runs on its session ([`octcd::session`],
+//! [`octcd::commands`]) and [`Targets::show`] turns its report into stdout, `--out` and
+//! `--figures`. The one error type decides the exit status (docs/cli.md): 0 on success, 2 for
+//! bad input or usage, 1 for any other failure, quiet on a closed pipe, 130 or 143 on SIGINT
+//! or SIGTERM. A failed write to stderr never decides it ([`octcd::diag`]); every `--out` is
+//! checked before any work and written as one set ([`octcd::output`]).
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{CommandFactory, FromArgMatches};
-use octcd::cli::{Cli, Command, SetupArgs};
-use octcd::commands::{self, Progress, Setup};
+use octcd::cli::{Cli, Command, SweepCommand};
+use octcd::commands;
 use octcd::diag;
 use octcd::error::Error;
 use octcd::output::{OutputFile, OutputSet, SetRequest};
+use octcd::param::Param;
 use octcd::plots;
-use octcd::progress::Reporter;
-use octcd::synth::SynthSettings;
+use octcd::progress::{Progress, Reporter};
+use octcd::report::Report;
+use octcd::request::{ModelRequest, ReadRequest};
+use octcd::session::Session;
 
 fn main() -> ExitCode {
     // Without the handler a signal still ends the run; only its temporaries stay, for the next
@@ -32,7 +36,7 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return usage(e),
     };
-    match cli.refuse_ignored(&matches).and_then(|()| run(cli)) {
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.is_broken_pipe() => ExitCode::SUCCESS,
         Err(e) => {
@@ -65,109 +69,110 @@ fn usage(e: clap::Error) -> ExitCode {
 
 fn run(cli: Cli) -> Result<(), Error> {
     let quiet = cli.quiet;
-    let set = |out: &Path, force: bool, setup: &SetupArgs| {
-        let inputs = setup.data.currents.iter().chain(&setup.scenario).cloned().collect();
-        OutputSet::prepare(out, SetRequest { force, command: command_line(), inputs })
-    };
-    let optional_set = |out: &Option<std::path::PathBuf>, force: bool, setup: &SetupArgs| {
-        out.as_deref().map(|out| set(out, force, setup)).transpose()
-    };
-    // `--figures DIR`: its own set, or the `--out` set when it names the same folder.
-    let figure_set = |figures: &Option<std::path::PathBuf>,
-                      out: &Option<std::path::PathBuf>,
-                      force: bool,
-                      setup: &SetupArgs| match (figures, out) {
-        (Some(f), Some(o)) if same_folder(f, o) => Ok(Figures::InOut),
-        (Some(f), _) => set(f, force, setup).map(Figures::Own),
-        (None, _) => Ok(Figures::None),
-    };
     match cli.command {
         Command::Plan(a) => {
-            let out = optional_set(&a.out, a.force.force, &a.setup)?;
-            let figures = figure_set(&a.figures.figures, &a.out, a.force.force, &a.setup)?;
-            let inputs = noted(a.setup.setup(a.design.design, a.planner_name()).load()?, quiet);
-            let report = commands::plan(&inputs)?;
-            figures.draw(out.as_ref(), |dir| plots::plan(dir, &inputs, &report))?;
-            let path_csv = |out: &mut dyn Write| report.write_path_csv(out).map_err(csv_io);
-            emit(&report, report.human(), a.setup.json, out, "plan.json", [("path.csv", &path_csv)])
+            let request = a.request();
+            request.validate()?;
+            let targets = Targets::prepare(
+                &a.out,
+                &a.figures.figures,
+                a.force.force,
+                &request.read,
+                &request.model,
+            )?;
+            let session = open(&request.read, &request.model, quiet)?;
+            let report = commands::plan::run(&session, &request)?;
+            targets.show(&report, a.setup.json, |dir| plots::plan(dir, &session, &report))
         }
         Command::Optimize(a) => {
-            let out = optional_set(&a.out, a.force.force, &a.search.setup)?;
-            let figures = figure_set(&a.figures.figures, &a.out, a.force.force, &a.search.setup)?;
-            let (inputs, request) = (noted(a.search.load()?, quiet), a.request());
-            let report = with_progress(quiet, |p| commands::optimize(&inputs, &request, p))?;
-            let planner = inputs.exact_planner()?;
-            figures.draw(out.as_ref(), |dir| plots::optimize(dir, &inputs, planner, &report))?;
-            let runs = |out: &mut dyn Write| write_text(out, report.runs_csv());
-            let history = |out: &mut dyn Write| write_text(out, report.history_csv());
-            let files: [(&str, &Writes); 2] = [("runs.csv", &runs), ("history.csv", &history)];
-            emit(&report, report.human(), a.search.setup.json, out, "optimize.json", files)
+            let request = a.request();
+            request.validate()?;
+            let targets = Targets::prepare(
+                &a.out,
+                &a.figures.figures,
+                a.force.force,
+                &request.read,
+                &request.model,
+            )?;
+            let session = open(&request.read, &request.model, quiet)?;
+            let report = with_progress(quiet, |p| commands::optimize::run(&session, &request, p))?;
+            let planner = session.exact_planner()?;
+            let json = a.search.setup.json;
+            targets.show(&report, json, |dir| plots::optimize(dir, &session, planner, &report))
         }
         Command::Sensitivity(a) => {
-            let out = optional_set(&a.out, a.force.force, &a.setup)?;
-            let figures = figure_set(&a.figures.figures, &a.out, a.force.force, &a.setup)?;
-            let report = commands::sensitivity_sweep(
-                &noted(a.setup.setup(a.design.design, a.planner.name()).load()?, quiet),
-                a.span,
-                a.points,
+            let request = a.request();
+            request.validate()?;
+            let targets = Targets::prepare(
+                &a.out,
+                &a.figures.figures,
+                a.force.force,
+                &request.read,
+                &request.model,
             )?;
-            figures.draw(out.as_ref(), |dir| plots::sensitivity(dir, &report))?;
-            let csv = |out: &mut dyn Write| write_text(out, report.csv());
-            emit(
-                &report,
-                report.human(),
-                a.setup.json,
-                out,
-                "sensitivity.json",
-                [("sensitivity.csv", &csv)],
-            )
+            let session = open(&request.read, &request.model, quiet)?;
+            let report = commands::sensitivity::run(&session, &request)?;
+            targets.show(&report, a.setup.json, |dir| plots::sensitivity(dir, &report))
         }
         Command::Certify(a) => {
-            let out = optional_set(&a.out, a.force.force, &a.search.setup)?;
-            let figures = figure_set(&a.figures.figures, &a.out, a.force.force, &a.search.setup)?;
-            let (inputs, request) = (noted(a.search.load()?, quiet), a.request());
-            let report = with_progress(quiet, |p| commands::certify(&inputs, &request, p))?;
-            figures.draw(out.as_ref(), |dir| plots::certify(dir, &report.certificate))?;
-            emit(&report, report.human(), a.search.setup.json, out, "certify.json", [])
-        }
-        Command::Sweep(a) => match &a.merge {
-            Some(octcd::cli::SweepCommand::Merge(m)) => {
-                let request = SetRequest {
-                    force: m.force.force,
-                    command: command_line(),
-                    inputs: m.dirs.clone(),
-                };
-                let report = commands::sweep_merge(&m.dirs, &m.out, request)?;
-                sweep_done(&report, a.search.setup.json)
-            }
-            None => {
-                let request = a.request()?;
-                let set_request = SetRequest {
-                    force: a.force.force,
-                    command: command_line(),
-                    inputs: [request.currents.clone()]
-                        .into_iter()
-                        .chain(a.search.setup.scenario.clone())
-                        .collect(),
-                };
-                let report =
-                    with_progress(quiet, |p| commands::sweep(&request, &a.out, set_request, p))?;
-                sweep_done(&report, a.search.setup.json)
-            }
-        },
-        Command::Reproduce(a) => {
-            let out = set(&a.out, a.force.force, &a.setup)?;
-            let inputs = noted(a.setup.setup(None, a.planner.name()).load()?, quiet);
             let request = a.request();
-            let (results, note) =
-                with_progress(quiet, |p| commands::reproduce(&inputs, &request, out, p))?;
+            request.validate()?;
+            let targets = Targets::prepare(
+                &a.out,
+                &a.figures.figures,
+                a.force.force,
+                &request.read,
+                &request.model,
+            )?;
+            let session = open(&request.read, &request.model, quiet)?;
+            let report = with_progress(quiet, |p| commands::certify::run(&session, &request, p))?;
+            let json = a.search.setup.json;
+            targets.show(&report, json, |dir| plots::certify(dir, &report.certificate))
+        }
+        Command::Sweep(a) => {
+            let report = match &a.merge {
+                Some(SweepCommand::Merge(m)) => {
+                    let set = SetRequest {
+                        force: m.force.force,
+                        command: command_line(),
+                        inputs: m.dirs.clone(),
+                    };
+                    commands::sweep::merge(&m.dirs, &m.out, set)?
+                }
+                None => {
+                    let request = a.request();
+                    commands::sweep::check(&request)?;
+                    let set = SetRequest {
+                        force: a.force.force,
+                        command: command_line(),
+                        inputs: inputs(&request.read, &request.model),
+                    };
+                    with_progress(quiet, |p| commands::sweep::run(&request, &a.out, set, p))?
+                }
+            };
+            match a.search.setup.json {
+                true => print_stdout(&json(&report.info)?)?,
+                false => print_stdout(&(report.human() + "\n"))?,
+            }
+            note(report.note)
+        }
+        Command::Reproduce(a) => {
+            let request = a.request();
+            request.validate()?;
+            let set = SetRequest {
+                force: a.force.force,
+                command: command_line(),
+                inputs: inputs(&request.read, &request.model),
+            };
+            let out = OutputSet::prepare(&a.out, set)?;
+            let session = open(&request.read, &request.model, quiet)?;
+            let (results, note_text) =
+                with_progress(quiet, |p| commands::reproduce::run(&session, &request, out, p))?;
             match a.setup.json {
                 true => print_stdout(&json(&results)?)?,
-                false => print_stdout(&results.summary_markdown(&inputs.scenario.constants))?,
+                false => print_stdout(&results.summary_markdown(session.constants()))?,
             }
-            if let Some(note) = note {
-                diag!("octcd: {note}");
-            }
+            note(note_text)?;
             if !quiet {
                 diag!(
                     "octcd reproduce: wrote tables and figures to {} in {:.1} s",
@@ -178,21 +183,23 @@ fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
         Command::Mass(a) => {
-            let setup = Setup { scenario: a.scenario, design: a.design.design, ..Setup::default() };
-            let (design, mass) = commands::mass(&setup)?;
-            let text =
-                if a.json { json(&mass)? } else { octcd::report::mass_human(&design, &mass) };
-            print_stdout(&text)
+            let (design, mass) = commands::mass::run(&a.request())?;
+            match a.json {
+                true => print_stdout(&json(&mass)?),
+                false => print_stdout(&octcd::report::mass_human(&design, &mass)),
+            }
         }
         Command::Currents(a) => {
+            let request = a.request();
+            request.validate()?;
             let out = match &a.out {
                 Some(path) => {
-                    refuse_overwriting_input(path, a.data.currents.as_deref())?;
+                    refuse_overwriting_input(path, request.read.currents.as_deref())?;
                     Some(OutputFile::prepare(path)?)
                 }
                 None => None,
             };
-            let (summary, field) = commands::currents(&a.setup())?;
+            let (summary, field) = commands::currents::run(&request)?;
             if let (Some(mut file), Some(path)) = (out, &a.out) {
                 let netcdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("nc"));
                 if netcdf {
@@ -213,39 +220,35 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
         }
         Command::Synth(a) => {
-            let format = commands::SynthFormat::for_path(&a.out);
+            let request = a.request();
             // Refused before the output is prepared, as every flag that cannot be used.
-            let region = match (a.region, a.grid) {
-                (false, None) => None,
-                (false, Some(_)) => return Err(Error::input("--grid", "only --region uses it")),
-                (true, grid) => Some(grid.unwrap_or(octcd::synth::DEFAULT_GRID)),
-            };
-            if region.is_some() && format != commands::SynthFormat::Netcdf {
-                return Err(Error::input(
-                    "--out",
-                    format_args!(
-                        "--region writes NetCDF only, and `{}` does not end in .nc",
-                        octcd::input::echo(&a.out.to_string_lossy())
-                    ),
-                ));
-            }
+            commands::synth::check(&request, &a.out)?;
             let out = OutputFile::prepare(&a.out)?;
-            let settings = SynthSettings {
-                days: a.days,
-                step_minutes: a.step_minutes,
-                seed: a.seed,
-                profile: a.profile.site(),
-                ..Default::default()
-            };
-            match region {
-                None => {
-                    commands::synth(&settings, format, &command_line(), out)?;
-                }
-                Some(grid) => commands::synth_region(&settings, grid, &command_line(), out)?,
-            }
-            Ok(())
+            commands::synth::run(&request, &a.out, out, &command_line())
         }
     }
+}
+
+/// Opens the session of a planning command, after saying on stderr (unless `--quiet`) what
+/// resampling did to the data.
+fn open(read: &ReadRequest, model: &ModelRequest, quiet: bool) -> Result<Session, Error> {
+    let session = Session::open(read, model)?;
+    if let (Some(note), false) = (session.data_note(), quiet) {
+        diag!("octcd: {note}");
+    }
+    Ok(session)
+}
+
+/// The files a request reads, which no output set may hold.
+fn inputs(read: &ReadRequest, model: &ModelRequest) -> Vec<PathBuf> {
+    read.currents.iter().chain(&model.scenario).cloned().collect()
+}
+
+/// Where a command's report goes besides stdout: its `--out` set and its `--figures`,
+/// prepared (checked, and their temporaries made) before any work.
+struct Targets {
+    out: Option<OutputSet>,
+    figures: Figures,
 }
 
 /// Where a command's figures go (`--figures DIR`).
@@ -258,29 +261,74 @@ enum Figures {
     InOut,
 }
 
-impl Figures {
-    /// Draws the figures with `draw` into their folder: their own set, committed here, or the
-    /// `--out` set `out`, which the caller commits.
-    fn draw(
+impl Targets {
+    /// Prepares `--out` and `--figures` (the `--out` set when it names the same folder) for a
+    /// command that reads `read` and `model`'s files.
+    fn prepare(
+        out: &Option<PathBuf>,
+        figures: &Option<PathBuf>,
+        force: bool,
+        read: &ReadRequest,
+        model: &ModelRequest,
+    ) -> Result<Targets, Error> {
+        let set = |dir: &Path| {
+            let request =
+                SetRequest { force, command: command_line(), inputs: inputs(read, model) };
+            OutputSet::prepare(dir, request)
+        };
+        let out_set = out.as_deref().map(set).transpose()?;
+        let figures = match (figures, out) {
+            (Some(f), Some(o)) if same_folder(f, o) => Figures::InOut,
+            (Some(f), _) => Figures::Own(set(f)?),
+            (None, _) => Figures::None,
+        };
+        Ok(Targets { out: out_set, figures })
+    }
+
+    /// Draws the figures with `draw`, writes the report's files and JSON into the `--out` set
+    /// and swaps it in, then prints the JSON or the human summary on stdout. Each file is
+    /// streamed to its place; nothing is made that is not written.
+    fn show<R: Report>(
         self,
-        out: Option<&OutputSet>,
+        report: &R,
+        as_json: bool,
         draw: impl FnOnce(&Path) -> Result<(), Error>,
     ) -> Result<(), Error> {
-        match (self, out) {
-            (Figures::None, _) => Ok(()),
+        match (self.figures, &self.out) {
+            (Figures::None, _) => {}
             (Figures::Own(set), _) => {
                 draw(set.dir())?;
-                if let Some(note) = set.commit()? {
-                    diag!("octcd: {note}");
-                }
-                Ok(())
+                note(set.commit()?)?;
             }
-            (Figures::InOut, Some(out)) => draw(out.dir()),
+            (Figures::InOut, Some(out)) => draw(out.dir())?,
             (Figures::InOut, None) => {
-                Err(Error::Failed("--figures names --out, which is not given".into()))
+                return Err(Error::Failed("--figures names --out, which is not given".into()));
             }
         }
+        if let Some(set) = self.out {
+            for (name, write) in report.files() {
+                set.write_with(name, |w| write(w))?;
+            }
+            set.write_with(R::JSON_NAME, |w| write_json(w, report))?;
+            note(set.commit()?)?;
+        }
+        if as_json {
+            let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
+            write_json(&mut stdout, report)
+                .and_then(|()| stdout.flush())
+                .map_err(|e| Error::io("stdout", e))
+        } else {
+            print_stdout(&report.human())
+        }
     }
+}
+
+/// Says a set's note on stderr, if it has one (something of the user's moved aside).
+fn note(note: Option<String>) -> Result<(), Error> {
+    if let Some(note) = note {
+        diag!("octcd: {note}");
+    }
+    Ok(())
 }
 
 /// Whether two folder names are one folder: the same absolute path, or, when both exist, the
@@ -293,14 +341,6 @@ fn same_folder(a: &Path, b: &Path) -> bool {
     matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
 }
 
-/// The inputs, after saying on stderr (unless `--quiet`) what resampling did to the data.
-fn noted(inputs: commands::Inputs, quiet: bool) -> commands::Inputs {
-    if let (Some(note), false) = (inputs.data_note(), quiet) {
-        diag!("octcd: {note}");
-    }
-    inputs
-}
-
 /// Refuses an `--out` that is the `--currents` file itself: the data would be replaced by
 /// what was read from them.
 fn refuse_overwriting_input(out: &Path, input: Option<&Path>) -> Result<(), Error> {
@@ -310,8 +350,9 @@ fn refuse_overwriting_input(out: &Path, input: Option<&Path>) -> Result<(), Erro
         _ => false,
     };
     if same {
-        return Err(Error::input(
-            format_args!("--out {}", octcd::input::path(&out.display().to_string())),
+        return Err(Error::value(
+            Param::Out,
+            octcd::input::path(&out.display().to_string()),
             "is the --currents file itself; name another file",
         ));
     }
@@ -334,51 +375,6 @@ fn with_progress<T>(
     command(&mut |p| reporter.report(p))
 }
 
-/// Prints a sweep's description as JSON, or its human summary, and any note.
-fn sweep_done(report: &commands::SweepReport, as_json: bool) -> Result<(), Error> {
-    match as_json {
-        true => print_stdout(&json(&report.info)?)?,
-        false => print_stdout(&(report.human() + "\n"))?,
-    }
-    if let Some(note) = &report.note {
-        diag!("octcd: {note}");
-    }
-    Ok(())
-}
-
-/// What writes one output file's contents.
-type Writes<'a> = dyn Fn(&mut dyn Write) -> std::io::Result<()> + 'a;
-
-/// Writes the report's `files` and its JSON into the `--out` set (when given) and swaps it in,
-/// then prints the JSON or the human text on stdout. Each is streamed to its file or to stdout;
-/// nothing is made that is not written.
-fn emit<R: serde::Serialize, const N: usize>(
-    report: &R,
-    human: String,
-    as_json: bool,
-    out: Option<OutputSet>,
-    json_name: &str,
-    files: [(&str, &Writes<'_>); N],
-) -> Result<(), Error> {
-    if let Some(set) = out {
-        for (name, write) in files {
-            set.write_with(name, write)?;
-        }
-        set.write_with(json_name, |w| write_json(w, report))?;
-        if let Some(note) = set.commit()? {
-            diag!("octcd: {note}");
-        }
-    }
-    if as_json {
-        let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
-        write_json(&mut stdout, report)
-            .and_then(|()| stdout.flush())
-            .map_err(|e| Error::io("stdout", e))
-    } else {
-        print_stdout(&human)
-    }
-}
-
 /// Writes `value` to `out` as pretty JSON with a final newline.
 fn write_json<T: serde::Serialize>(mut out: &mut dyn Write, value: &T) -> std::io::Result<()> {
     serde_json::to_writer_pretty(&mut out, value).map_err(std::io::Error::from)?;
@@ -390,20 +386,6 @@ fn json<T: serde::Serialize>(value: &T) -> Result<String, Error> {
     serde_json::to_string_pretty(value)
         .map(|t| t + "\n")
         .map_err(|e| Error::Failed(format!("cannot write JSON: {e}")))
-}
-
-/// Writes a table made whole (a few rows) to `out`.
-fn write_text(out: &mut dyn Write, text: Result<String, csv::Error>) -> std::io::Result<()> {
-    out.write_all(text.map_err(csv_io)?.as_bytes())
-}
-
-/// A CSV writer's error as an I/O error.
-fn csv_io(e: csv::Error) -> std::io::Error {
-    let message = e.to_string();
-    match e.into_kind() {
-        csv::ErrorKind::Io(e) => e,
-        _ => std::io::Error::other(message),
-    }
 }
 
 /// Prints to stdout, reporting a closed pipe as an error the caller ends quietly on.

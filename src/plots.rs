@@ -14,7 +14,6 @@ use crate::cells::{Cells, SpeedGrid};
 use crate::codesign::certify::Certificate;
 use crate::codesign::methods::MethodRun;
 use crate::codesign::{DesignVar, SensitivityPoint};
-use crate::commands::Inputs;
 use crate::error::Error;
 use crate::figures::{
     self, BoundStep, CertifyBest, CertifySearch, ConvergenceRun, FigureError, LeafRect, PowerTrace,
@@ -23,6 +22,7 @@ use crate::figures::{
 use crate::model::{Constants, Design};
 use crate::plan::{PlanError, PlannerKind, step_powers};
 use crate::report::{OptimizeReport, PathPoint, PlanReport, SensitivityReport, design_human};
+use crate::session::Session;
 
 /// A figure's failure as the command reports it: a failed write names its file, anything else
 /// is a failure of the drawing.
@@ -37,8 +37,8 @@ pub fn figure_error(e: FigureError) -> Error {
 
 /// `plan --figures`: the design's depth path over the current, its power breakdown and the
 /// resource.
-pub fn plan(dir: &Path, inputs: &Inputs, report: &PlanReport<'_>) -> Result<(), Error> {
-    let constants = &inputs.scenario.constants;
+pub fn plan(dir: &Path, session: &Session, report: &PlanReport<'_>) -> Result<(), Error> {
+    let constants = session.constants();
     let band = (constants.min_depth_m, constants.max_depth_m);
     // The path's rows, made once (each is evaluated as it is made).
     let points: Vec<_> = report.path.points().collect();
@@ -47,7 +47,7 @@ pub fn plan(dir: &Path, inputs: &Inputs, report: &PlanReport<'_>) -> Result<(), 
     let label =
         format!("{} ({} planner)", design_human(&report.summary.design), report.summary.planner);
     let paths = [Series::new(&label, times.clone(), column(|p| p.depth_m))];
-    figures::depth_path(dir, &inputs.field, band, &paths).map_err(figure_error)?;
+    figures::depth_path(dir, &session.field, band, &paths).map_err(figure_error)?;
     let name = design_human(&report.summary.design);
     let (generated, hold, change) =
         (column(|p| p.p_oct_kw), column(|p| p.p_hd_kw), column(|p| p.p_cd_kw));
@@ -60,14 +60,14 @@ pub fn plan(dir: &Path, inputs: &Inputs, report: &PlanReport<'_>) -> Result<(), 
         change_pump_kw: &change,
     };
     figures::power_breakdown(dir, &trace).map_err(figure_error)?;
-    figures::resource(dir, &inputs.field, band).map_err(figure_error)
+    figures::resource(dir, &session.field, band).map_err(figure_error)
 }
 
 /// `optimize --figures`: the runs' convergence, and the paths of the base and the best design,
 /// with the best one's power breakdown.
 pub fn optimize(
     dir: &Path,
-    inputs: &Inputs,
+    session: &Session,
     planner: PlannerKind,
     report: &OptimizeReport,
 ) -> Result<(), Error> {
@@ -77,13 +77,13 @@ pub fn optimize(
     }) else {
         return Ok(());
     };
-    let constants = &inputs.scenario.constants;
-    let field = &inputs.field;
+    let constants = session.constants();
+    let field = &session.field;
     let trace = |design| {
-        DesignTrace::new(&inputs.grid, constants, planner, design)
+        DesignTrace::new(&session.grid, constants, planner, design)
             .map_err(|e| Error::Failed(e.to_string()))
     };
-    let (base, found) = (trace(&inputs.design)?, trace(&best.best.design)?);
+    let (base, found) = (trace(&session.design())?, trace(&best.best.design)?);
     let paths = [
         Series::new("the given design", field.times_h.clone(), base.depth_m),
         Series::new(

@@ -1,4 +1,5 @@
-//! Progress of long commands on stderr (docs/cli.md, "Progress"): on a terminal, indicatif's
+//! Progress of long commands: what a command tells its caller while it runs ([`Progress`]),
+//! and how the binary shows it on stderr (docs/cli.md, "Progress"): on a terminal, indicatif's
 //! spinner with the stage, its inner solves and the elapsed time; elsewhere (a log file, CI, a
 //! batch job) a plain line about every [`LOG_INTERVAL`], like cargo or pip in a log; nothing with
 //! `--quiet`. A failed write never stops the run ([`crate::diag`](mod@crate::diag)).
@@ -10,8 +11,25 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::codesign::Counter;
-use crate::commands::Progress;
+use crate::codesign::{Counter, certify};
+use crate::sweep::SweepProgress;
+
+/// What a long command tells its caller while it runs.
+pub enum Progress<'a> {
+    /// A method (or another stage) starts; `counter` counts its inner solves.
+    Stage {
+        /// What runs, e.g. `L-BFGS + polish (soft)`.
+        label: String,
+        /// Its inner solves so far.
+        counter: Counter,
+    },
+    /// A line of news, e.g. one stage's result.
+    Line(String),
+    /// The branch and bound's state after a batch.
+    Certify(&'a certify::Progress),
+    /// A sweep's state after a batch of sites.
+    Sweep(&'a SweepProgress),
+}
 
 /// How often a plain progress line is written when stderr is not a terminal.
 pub const LOG_INTERVAL: Duration = Duration::from_secs(10);

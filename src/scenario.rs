@@ -31,10 +31,12 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use toml::Spanned;
 
 use crate::input::{self, ReadError};
+use crate::limits::MAX_DEPTH_COUNT;
+use crate::names::Named;
 
 use crate::model::{Constants, Design, DesignBox, DesignVar, InvalidSetting};
 use crate::plan::PlannerKind;
@@ -146,11 +148,6 @@ fn components<T>(
 /// Largest scenario file, bytes (1 MiB): a scenario sets a few dozen values.
 pub const MAX_SCENARIO_BYTES: u64 = 1024 * 1024;
 
-/// Most planning depths a scenario may ask for: 1000 depths put 0.1 m between depths of the
-/// paper's 100 m band, far finer than 5 m ADCP bins, and keep the grid (steps × depths) and the
-/// DP (steps × depths²) within memory and minutes for a year of data.
-pub const MAX_DEPTH_COUNT: usize = 1000;
-
 /// The exact planner's settings.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -254,9 +251,9 @@ impl InvalidValue {
     }
 }
 
-/// Planner names as written in a scenario file or on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "lowercase")]
+/// The planners, by the names a scenario file, the command line and the Python package give
+/// them: the one planner enum (docs/cli.md `--planner`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PlannerName {
     /// Full-horizon DP.
     Dp,
@@ -268,14 +265,53 @@ pub enum PlannerName {
     Soft,
 }
 
-impl std::fmt::Display for PlannerName {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+impl Named for PlannerName {
+    const WHAT: &'static str = "planners";
+    const ALL: &'static [PlannerName] =
+        &[PlannerName::Dp, PlannerName::Mpc, PlannerName::Relaxed, PlannerName::Soft];
+
+    fn name(self) -> &'static str {
+        match self {
             PlannerName::Dp => "dp",
             PlannerName::Mpc => "mpc",
             PlannerName::Relaxed => "relaxed",
             PlannerName::Soft => "soft",
-        })
+        }
+    }
+
+    fn help(self) -> &'static str {
+        match self {
+            PlannerName::Dp => "Full-horizon DP",
+            PlannerName::Mpc => "Receding-horizon MPC",
+            PlannerName::Relaxed => {
+                "The convex relaxation (Clarabel), rounded to the grid; `plan` only"
+            }
+            PlannerName::Soft => {
+                "The soft DP: the exact DP's path with the soft value and its gradient; `plan` only"
+            }
+        }
+    }
+}
+
+crate::named_words!(PlannerName);
+
+impl PlannerName {
+    /// The exact planners (dp, mpc), which verify every design of the searches.
+    pub const EXACT: &'static [PlannerName] = &[PlannerName::Dp, PlannerName::Mpc];
+
+    /// Whether this is an exact planner.
+    pub fn is_exact(self) -> bool {
+        PlannerName::EXACT.contains(&self)
+    }
+
+    /// Peak memory of a plan per depth-time cell, bytes ([`crate::limits`]).
+    pub fn bytes_per_cell(self) -> u64 {
+        use crate::limits::{PLAN_BYTES_PER_CELL, RELAXED_BYTES_PER_CELL, SOFT_BYTES_PER_CELL};
+        match self {
+            PlannerName::Dp | PlannerName::Mpc => PLAN_BYTES_PER_CELL,
+            PlannerName::Soft => SOFT_BYTES_PER_CELL,
+            PlannerName::Relaxed => RELAXED_BYTES_PER_CELL,
+        }
     }
 }
 

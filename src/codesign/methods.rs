@@ -26,9 +26,8 @@ use super::{
 };
 use crate::plan::Deadline;
 
-/// An outer optimizer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
+/// An outer optimizer: the one method enum (docs/cli.md `--method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
     /// The paper's real-coded GA on the exact objective.
     Ga,
@@ -66,11 +65,32 @@ impl Method {
     }
 }
 
-impl std::fmt::Display for Method {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+impl crate::names::Named for Method {
+    const WHAT: &'static str = "methods";
+    const ALL: &'static [Method] = &Method::ALL;
+
+    fn name(self) -> &'static str {
+        Method::name(self)
+    }
+
+    fn help(self) -> &'static str {
+        match self {
+            Method::Ga => "The paper's real-coded GA on the exact objective",
+            Method::NelderMead => {
+                "argmin's Nelder-Mead on the smoothed objective, then an exact polish"
+            }
+            Method::Lbfgs => {
+                "argmin's L-BFGS (More-Thuente) on the smoothed objective and its gradient, then an exact polish"
+            }
+            Method::Bfgs => {
+                "argmin's BFGS (More-Thuente, a dense inverse Hessian starting at the identity) on the smoothed objective and its gradient, then an exact polish"
+            }
+            Method::Pso => "argmin's particle swarm on the exact objective",
+        }
     }
 }
+
+crate::named_words!(Method);
 
 /// What a method optimized: the exact planner's value, or a smoothed surrogate of it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -8,7 +8,6 @@ use std::sync::{Arc, Mutex};
 
 use argmin::core::{CostFunction, Error, Gradient};
 use nalgebra::DVector;
-use serde::{Deserialize, Serialize};
 
 use super::{Counter, DesignSpace, cost_of};
 use crate::cells::{Cells, SpeedGrid};
@@ -16,9 +15,9 @@ use crate::model::{Constants, Design, DesignVector};
 use crate::relax::Relaxation;
 use crate::soft::{SoftDp, SoftSettings};
 
-/// Which smoothed inner solve the gradient methods optimize.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+/// Which smoothed inner solve the gradient methods optimize: the one surrogate enum
+/// (docs/cli.md `--surrogate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SurrogateKind {
     /// The soft DP (docs/model.md §7.2).
     #[default]
@@ -27,14 +26,26 @@ pub enum SurrogateKind {
     Qp,
 }
 
-impl std::fmt::Display for SurrogateKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+impl crate::names::Named for SurrogateKind {
+    const WHAT: &'static str = "surrogates";
+    const ALL: &'static [SurrogateKind] = &[SurrogateKind::Soft, SurrogateKind::Qp];
+
+    fn name(self) -> &'static str {
+        match self {
             SurrogateKind::Soft => "soft",
             SurrogateKind::Qp => "qp",
-        })
+        }
+    }
+
+    fn help(self) -> &'static str {
+        match self {
+            SurrogateKind::Soft => "The soft DP (docs/model.md §7.2)",
+            SurrogateKind::Qp => "The smoothed convex relaxation solved by Clarabel (a QP)",
+        }
     }
 }
+
+crate::named_words!(SurrogateKind);
 
 /// A smoothed value of the inner loop and its design gradient.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -35,7 +35,7 @@ pub struct Columns {
     pub v: Option<String>,
 }
 
-/// How the depths of a CSV count, `--depth-positive`.
+/// How the depths of a CSV count, `--depth-positive`: the one enum of it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum DepthPositive {
     /// Depth below the surface, positive down (the long CSV's `depth_m`).
@@ -44,6 +44,27 @@ pub enum DepthPositive {
     /// Height, positive up: depths are negated.
     Up,
 }
+
+impl crate::names::Named for DepthPositive {
+    const WHAT: &'static str = "depth directions";
+    const ALL: &'static [DepthPositive] = &[DepthPositive::Down, DepthPositive::Up];
+
+    fn name(self) -> &'static str {
+        match self {
+            DepthPositive::Down => "down",
+            DepthPositive::Up => "up",
+        }
+    }
+
+    fn help(self) -> &'static str {
+        match self {
+            DepthPositive::Down => "Depths below the surface, positive down",
+            DepthPositive::Up => "Heights, positive up: negated",
+        }
+    }
+}
+
+crate::named_words!(DepthPositive);
 
 /// The reading flags: which column, which site, which step.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -402,37 +402,57 @@ impl std::str::FromStr for DesignInput {
     /// Parses `D,PG,NU` (the [`DesignVar::value_name`]): positive finite numbers.
     fn from_str(text: &str) -> Result<DesignInput, String> {
         let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-        let required = DesignVar::ALL.iter().filter(|v| !v.optional()).count();
-        if !(required..=DESIGN_DIM).contains(&parts.len()) {
-            let count = if required == DESIGN_DIM {
-                DESIGN_DIM.to_string()
-            } else {
-                format!("{required} to {DESIGN_DIM}")
-            };
-            return Err(format!(
-                "expected {count} numbers {}, got {}",
-                DesignVar::value_name(),
-                parts.len()
-            ));
-        }
-        let mut values = [None; DESIGN_DIM];
+        DesignInput::check_count(parts.len())?;
+        let mut values = Vec::with_capacity(parts.len());
         for (var, part) in DesignVar::ALL.into_iter().zip(&parts) {
             match part.parse::<f64>() {
-                Ok(x) if x.is_finite() && x > 0.0 => values[var.index()] = Some(x),
-                _ => {
-                    let text = crate::input::echo(part);
-                    return Err(format!(
-                        "{} `{text}` must be a positive finite number",
-                        var.label()
-                    ));
-                }
+                Ok(x) if x.is_finite() && x > 0.0 => values.push(x),
+                _ => return Err(DesignInput::not_positive(var, &crate::input::echo(part))),
             }
         }
-        Ok(DesignInput(values))
+        DesignInput::from_values(&values)
     }
 }
 
 impl DesignInput {
+    /// The design of `values`, one per component in the table's order, the optional ones
+    /// possibly left out: positive finite numbers, as `--design` takes them.
+    pub fn from_values(values: &[f64]) -> Result<DesignInput, String> {
+        DesignInput::check_count(values.len())?;
+        let mut design = [None; DESIGN_DIM];
+        for (var, &x) in DesignVar::ALL.into_iter().zip(values) {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(DesignInput::not_positive(var, &crate::input::number(x)));
+            }
+            design[var.index()] = Some(x);
+        }
+        Ok(DesignInput(design))
+    }
+
+    /// The values given, in the table's order (`None` for an optional one left out).
+    pub fn values(&self) -> &[Option<f64>; DESIGN_DIM] {
+        &self.0
+    }
+
+    /// `Ok` if `count` values make a design: every required component, and at most all.
+    fn check_count(count: usize) -> Result<(), String> {
+        let required = DesignVar::ALL.iter().filter(|v| !v.optional()).count();
+        if (required..=DESIGN_DIM).contains(&count) {
+            return Ok(());
+        }
+        let expected = if required == DESIGN_DIM {
+            DESIGN_DIM.to_string()
+        } else {
+            format!("{required} to {DESIGN_DIM}")
+        };
+        Err(format!("expected {expected} numbers {}, got {count}", DesignVar::value_name()))
+    }
+
+    /// The message for a value `shown` of `var` that is no positive finite number.
+    fn not_positive(var: DesignVar, shown: &str) -> String {
+        format!("{} `{shown}` must be a positive finite number", var.label())
+    }
+
     /// The design, with the components left out taken from `fallback`.
     pub fn resolve(&self, fallback: &Design) -> Design {
         Design::from_fn(|var| self.0[var.index()].unwrap_or(fallback[var]))

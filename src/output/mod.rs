@@ -57,7 +57,7 @@ impl OutputFile {
         let flag = shown(target);
         let io = |e: io::Error| Error::io(&flag, e);
         if target.as_os_str().is_empty() {
-            return Err(Error::input(&flag, "is empty; name a file"));
+            return Err(Error::at(&flag, "is empty; name a file"));
         }
         if target.as_os_str() == "-" {
             let stdout = Sink::Stdout(BufWriter::new(io::stdout()));
@@ -65,7 +65,7 @@ impl OutputFile {
         }
         match fs::metadata(target) {
             Ok(meta) if meta.is_dir() => {
-                return Err(Error::input(&flag, "is a folder; name a file"));
+                return Err(Error::at(&flag, "is a folder; name a file"));
             }
             // A device, FIFO or socket: written into, as a shell redirection would.
             Ok(meta) if !meta.is_file() => {

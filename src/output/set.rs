@@ -221,7 +221,7 @@ impl Drop for OutputSet {
 /// holds one of the inputs.
 fn check_place(target: &Path, flag: &str, request: &SetRequest) -> Result<(), Error> {
     if target.as_os_str().is_empty() {
-        return Err(Error::input(flag, "is empty; name a folder for the set"));
+        return Err(Error::at(flag, "is empty; name a folder for the set"));
     }
     let meta = match fs::symlink_metadata(target) {
         Ok(meta) => meta,
@@ -229,13 +229,13 @@ fn check_place(target: &Path, flag: &str, request: &SetRequest) -> Result<(), Er
         Err(e) => return Err(Error::io(flag, e)),
     };
     if !meta.is_dir() {
-        return Err(Error::input(flag, "exists and is not a folder; name a folder for the set"));
+        return Err(Error::at(flag, "exists and is not a folder; name a folder for the set"));
     }
     let canonical = fs::canonicalize(target).map_err(|e| Error::io(flag, e))?;
     if let Ok(cwd) = std::env::current_dir().and_then(fs::canonicalize)
         && cwd.starts_with(&canonical)
     {
-        return Err(Error::input(
+        return Err(Error::at(
             flag,
             "is the working folder or one of its parents; name a folder of its own, e.g. --out results",
         ));
@@ -244,7 +244,7 @@ fn check_place(target: &Path, flag: &str, request: &SetRequest) -> Result<(), Er
         if let Ok(input_path) = fs::canonicalize(input)
             && input_path.starts_with(&canonical)
         {
-            return Err(Error::input(
+            return Err(Error::at(
                 flag,
                 format_args!(
                     "holds the input {}; name another folder",
@@ -268,7 +268,7 @@ fn foreign(flag: &str, found: &Found) -> Error {
         ),
         _ => "cannot be replaced".to_string(),
     };
-    Error::input(
+    Error::at(
         flag,
         format_args!(
             "{what}; name another folder, or pass --force to move the folder aside whole and write the set in its place"

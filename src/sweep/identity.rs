@@ -11,61 +11,9 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::Error;
-
-/// Most shards a sweep is split into.
-pub const MAX_SHARDS: usize = 1_000_000;
-
-/// `--shard I/N`: the share `index` (1-based) of `count`: the sites whose index is
-/// `index − 1` modulo `count`, so that land and sea fall evenly on every shard.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// I, 1 to N.
-    pub index: usize,
-    /// N, 1 to [`MAX_SHARDS`].
-    pub count: usize,
-}
-
-impl Shard {
-    /// The whole sweep, `1/1`.
-    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
-
-    /// Reads `I/N` (`--shard`); the error says what is wrong.
-    pub fn parse(text: &str) -> Result<Shard, String> {
-        let (i, n) = text
-            .split_once('/')
-            .ok_or_else(|| format!("`{}` is not I/N, e.g. 3/8", crate::input::echo(text)))?;
-        let number = |s: &str, what: &str| {
-            s.trim().parse::<usize>().map_err(|_| {
-                format!(
-                    "{what} `{}` of `{}` is not a whole number",
-                    crate::input::echo(s),
-                    crate::input::echo(text)
-                )
-            })
-        };
-        let (index, count) = (number(i, "I")?, number(n, "N")?);
-        if count == 0 || count > MAX_SHARDS {
-            return Err(format!("N = {count}: the shards number 1 to {MAX_SHARDS}"));
-        }
-        if index == 0 || index > count {
-            return Err(format!(
-                "I = {index}: the shards of {count} are 1/{count} to {count}/{count}"
-            ));
-        }
-        Ok(Shard { index, count })
-    }
-
-    /// Whether site `site` is this shard's.
-    pub fn holds(self, site: usize) -> bool {
-        site % self.count == self.index - 1
-    }
-}
-
-impl fmt::Display for Shard {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
-    }
-}
+use crate::param::Param;
+pub(crate) use crate::request::Shard;
+use crate::request::SweepRequest;
 
 /// The data a sweep reads, as it identifies them: the same bytes wherever the file lies.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -141,7 +89,8 @@ pub struct SweepIdentity {
     pub octcd_version: String,
     /// The data.
     pub data: DataIdentity,
-    /// Every setting that shapes a site's result, by the flag or file that gives it.
+    /// Every setting that shapes a site's result, by its parameter's key
+    /// ([`identity_settings`]).
     pub settings: BTreeMap<String, String>,
     /// The share of the sites.
     pub shard: Shard,
@@ -168,7 +117,8 @@ impl SweepIdentity {
             let (a, b) = (self.settings.get(key), other.settings.get(key));
             if a != b {
                 let shown = |v: Option<&String>| v.map_or("(not set)".to_string(), |v| v.clone());
-                out.push(format!("{key} {} against {}", shown(a), shown(b)));
+                let name = Param::from_key(key).map_or_else(|| key.clone(), |p| p.flag());
+                out.push(format!("{name} {} against {}", shown(a), shown(b)));
             }
         }
         if self.shard.count != other.shard.count
@@ -178,6 +128,59 @@ impl SweepIdentity {
         }
         out
     }
+}
+
+/// The parameters of a sweep's request that do not shape a site's result: the region's path
+/// (its bytes are the data's identity, [`DataIdentity`]), the threads (the same records on any
+/// number), and the shard (compared apart, [`SweepIdentity::differences`]).
+pub const NOT_IDENTITY: [&str; 3] = ["currents", "threads", "shard"];
+
+/// The settings of a sweep's identity: its request serialized, parameter by parameter (a
+/// parameter added to the request is in the identity without a line here), but for
+/// [`NOT_IDENTITY`]; the scenario file by its bytes, not its path; and the optimizers' fixed
+/// budgets, which the request does not set.
+pub fn identity_settings(request: &SweepRequest) -> Result<BTreeMap<String, String>, Error> {
+    let value = serde_json::to_value(request)
+        .map_err(|e| Error::Failed(format!("cannot write the sweep's identity: {e}")))?;
+    let serde_json::Value::Object(map) = value else {
+        return Err(Error::Failed("the sweep's request is not a table".into()));
+    };
+    let mut settings = BTreeMap::new();
+    for (key, value) in map {
+        if NOT_IDENTITY.contains(&key.as_str()) {
+            continue;
+        }
+        let text = match (key.as_str(), &value, &request.model.scenario) {
+            ("scenario", _, Some(path)) => {
+                let name = crate::input::path(&path.display().to_string());
+                let bytes = std::fs::read(path).map_err(|e| Error::io(&name, e))?;
+                format!("{} bytes, CRC-32 {:08x}", bytes.len(), crc32fast::hash(&bytes))
+            }
+            (_, serde_json::Value::Null, _) => "default".to_string(),
+            (_, serde_json::Value::String(text), _) => text.clone(),
+            (_, other, _) => other.to_string(),
+        };
+        settings.insert(key, text);
+    }
+    let o = request.search.settings();
+    settings.insert(
+        "optimizer budgets".into(),
+        format!(
+            "GA population {}, {} generations; PSO {} particles, {} iterations; L-BFGS {}, BFGS \
+             {}, Nelder-Mead {} iterations; polish {} iterations, step {}, tolerance {} W/kg",
+            o.ga_population,
+            o.ga_generations,
+            o.pso_particles,
+            o.pso_iterations,
+            o.lbfgs_iterations,
+            o.bfgs_iterations,
+            o.nelder_mead_iterations,
+            o.polish_iterations,
+            o.polish_step,
+            o.polish_tolerance
+        ),
+    );
+    Ok(settings)
 }
 
 #[cfg(test)]
@@ -206,7 +209,7 @@ mod tests {
             velocity: "speed".into(),
             grid: (2, 3),
         };
-        let settings = BTreeMap::from([("--vars".to_string(), "d,pg,nu".to_string())]);
+        let settings = BTreeMap::from([("vars".to_string(), "d,pg,nu".to_string())]);
         let a = SweepIdentity {
             octcd_version: "0.1.0".into(),
             data: data.clone(),
@@ -218,7 +221,7 @@ mod tests {
         b.shard.index = 2;
         assert!(a.differences(&b, false).is_empty(), "the path and the shard's index do not count");
         assert_eq!(a.differences(&b, true).len(), 1);
-        b.settings.insert("--vars".into(), "d".into());
+        b.settings.insert("vars".into(), "d".into());
         b.data.crc32 = "ffffffff".into();
         let d = a.differences(&b, false);
         assert_eq!(d.len(), 2, "{d:?}");

@@ -51,7 +51,7 @@ impl Journal {
         {
             let differences = identity.differences(&theirs, true);
             if !differences.is_empty() {
-                return Err(Error::Input(format!(
+                return Err(Error::Data(format!(
                     "{shown}: the journal of another sweep ({}); remove it, or choose another --out",
                     differences.join("; ")
                 )));
@@ -124,7 +124,7 @@ fn read(path: &Path, shown: &str) -> Result<(Option<SweepIdentity>, Finished, u6
             continue;
         }
         let bad = |e: serde_json::Error| {
-            Error::Input(format!(
+            Error::Data(format!(
                 "{shown}, line {number}, column {}: not a line of a sweep's journal ({}); remove \
                  the file to start the sweep afresh",
                 e.column(),
@@ -196,12 +196,12 @@ mod tests {
         let path = dir.path().join("s.sweep-journal.jsonl");
         let first = serde_json::to_string(&identity()).unwrap();
         std::fs::write(&path, format!("{first}\n{{\"site\": 1}}\n\n")).unwrap();
-        let Err(Error::Input(m)) = Journal::open(&path, &identity()) else { panic!() };
+        let Err(Error::Data(m)) = Journal::open(&path, &identity()) else { panic!() };
         assert!(m.contains("line 2, column"), "{m}");
         let mut other = identity();
         other.data.crc32 = "ffffffff".into();
         std::fs::write(&path, format!("{first}\n")).unwrap();
-        let Err(Error::Input(m)) = Journal::open(&path, &other) else { panic!() };
+        let Err(Error::Data(m)) = Journal::open(&path, &other) else { panic!() };
         assert!(m.contains("the journal of another sweep (data"), "{m}");
         // A run killed before its first line was whole: a journal afresh.
         for cut in ["", &first[..30]] {

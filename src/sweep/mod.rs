@@ -21,55 +21,25 @@ pub mod set;
 mod site;
 mod summary;
 
-use std::path::PathBuf;
 use std::time::Instant;
 
 use rayon::prelude::*;
 
-pub use identity::{DataIdentity, MAX_SHARDS, Shard, SweepIdentity};
+pub use crate::request::{MAX_SHARDS, Shard};
+pub use identity::{DataIdentity, SweepIdentity, identity_settings};
 pub use journal::{Finished, Journal, path_for as journal_path};
 pub use record::{SiteRecord, SiteStatus};
 pub use set::{SweepInfo, quantity_table, quantity_values, read_set, write_set};
-pub use site::{co_design, co_design_with, skip_reason};
+pub use site::{co_design, co_design_with, skip_reason, source_of};
 
-use crate::codesign::VarSet;
-use crate::codesign::certify::CertifySettings;
-use crate::codesign::methods::{Method, OptimizeSettings};
-use crate::codesign::smoothed::SurrogateKind;
-use crate::commands::Setup;
 use crate::currents::region::Region;
 use crate::error::Error;
+use crate::request::SweepRequest;
 
 /// Most water columns (latitudes × longitudes) of one sweep's region: a 2000 × 2000 grid, a
 /// national assessment at HYCOM's 0.08°. A set holds about 0.6 kB per site (its record and
 /// its cells of `sweep.nc`), so 2.4 GB at the limit; checked before anything is allocated.
 pub const MAX_REGION_SITES: usize = 4_000_000;
-
-/// What `octcd sweep` runs at every site.
-#[derive(Debug, Clone)]
-pub struct SweepRequest {
-    /// The region's file.
-    pub currents: PathBuf,
-    /// The file as reports name it (escaped).
-    pub source: String,
-    /// The scenario and the flags every column is read and planned with (its `read.site`
-    /// is replaced by each grid point).
-    pub setup: Setup,
-    /// The free variables.
-    pub vars: VarSet,
-    /// The outer method (default L-BFGS on the soft DP, then the exact polish).
-    pub method: Method,
-    /// Its surrogate, for a smoothed method.
-    pub surrogate: SurrogateKind,
-    /// Budgets and seed.
-    pub settings: OptimizeSettings,
-    /// `--certify`: the branch and bound at every site, with these settings.
-    pub certify: Option<CertifySettings>,
-    /// The share of the sites.
-    pub shard: Shard,
-    /// Worker threads (`None`: every core).
-    pub threads: Option<usize>,
-}
 
 /// A sweep's state, after each batch.
 #[derive(Debug, Clone, Copy)]

@@ -394,14 +394,14 @@ pub fn read_set(dir: &Path, shown: &str) -> Result<(SweepInfo, Vec<SiteRecord>),
     let text = match std::fs::read_to_string(&info_path) {
         Ok(text) => text,
         Err(e) if e.kind() == io::ErrorKind::NotFound => {
-            return Err(Error::Input(format!(
+            return Err(Error::Data(format!(
                 "{shown}: not a sweep's output set (it has no {INFO})"
             )));
         }
         Err(e) => return Err(Error::io(&named, e)),
     };
     let info: SweepInfo = serde_json::from_str(&text).map_err(|e| {
-        Error::Input(format!(
+        Error::Data(format!(
             "{named}, line {}, column {}: not a sweep's description ({})",
             e.line(),
             e.column(),
@@ -411,7 +411,7 @@ pub fn read_set(dir: &Path, shown: &str) -> Result<(SweepInfo, Vec<SiteRecord>),
     let sites_named = format!("{shown}/{SITES}");
     let mut reader = csv::Reader::from_path(dir.join(SITES)).map_err(|e| match e.into_kind() {
         csv::ErrorKind::Io(e) => Error::io(&sites_named, e),
-        other => Error::Input(format!("{sites_named}: {other:?}")),
+        other => Error::Data(format!("{sites_named}: {other:?}")),
     })?;
     let cells = info.lats_deg.len() * info.lons_deg.len();
     let nlon = info.lons_deg.len();
@@ -420,12 +420,12 @@ pub fn read_set(dir: &Path, shown: &str) -> Result<(SweepInfo, Vec<SiteRecord>),
     for row in reader.deserialize::<SiteRecord>() {
         let r = row.map_err(|e| {
             let line = e.position().map_or(0, |p| p.line());
-            Error::Input(format!(
+            Error::Data(format!(
                 "{sites_named}, line {line}: not a row of a sweep ({})",
                 crate::input::clean_message(&e.to_string())
             ))
         })?;
-        let bad = |why: String| Error::Input(format!("{sites_named}: site {}: {why}", r.site));
+        let bad = |why: String| Error::Data(format!("{sites_named}: site {}: {why}", r.site));
         if r.site >= cells || (r.lat_index, r.lon_index) != (r.site / nlon, r.site % nlon) {
             return Err(bad(format!(
                 "at ({}, {}), not on the {} × {} grid of {INFO}",

@@ -5,18 +5,18 @@
 use std::sync::Mutex;
 use std::time::Instant;
 
-use super::SweepRequest;
 use super::record::{SiteRecord, SiteStatus};
 use crate::cells::Cells;
 use crate::codesign::certify::{CertifyError, CertifyProblem};
 use crate::codesign::methods;
 use crate::codesign::smoothed::Surrogate;
 use crate::codesign::{ExactObjective, ExactPoint};
-use crate::commands::{self, Inputs};
 use crate::currents::profiles::RecordError;
 use crate::currents::region::Region;
 use crate::currents::{CurrentsError, Loaded, ReadOptions};
 use crate::error::Error;
+use crate::request::SweepRequest;
+use crate::session::Session;
 
 /// Why a column is skipped, when its reading error is one a region's column may have: land,
 /// a seabed above the band's bottom, gaps. `None` for errors that are the file's or the
@@ -68,19 +68,20 @@ pub fn co_design_with(
     let started = Instant::now();
     let (lat_deg, lon_deg) = (record.lat_deg, record.lon_deg);
     let mut skipped = None;
-    let loaded = request.setup.load_with(|band| {
-        let mut options = request.setup.read.clone();
+    let source = source_of(request);
+    let loaded = Session::open_with(&request.model, |band| {
+        let mut options = request.read.options();
         options.resample.band = Some(band);
         match read(&options) {
-            Ok(loaded) => Ok((loaded, request.source.clone())),
+            Ok(loaded) => Ok((loaded, source)),
             Err(e) => {
                 skipped = skip_reason(&e).map(|status| (status, reason(&e)));
                 Err(e.into())
             }
         }
     });
-    let inputs = match (loaded, skipped) {
-        (Ok(inputs), _) => inputs,
+    let session = match (loaded, skipped) {
+        (Ok(session), _) => session,
         (Err(_), Some((status, reason))) => {
             record.status = status;
             record.reason = reason;
@@ -89,39 +90,44 @@ pub fn co_design_with(
         }
         (Err(e), None) => return Err(at_site(lat_deg, lon_deg, e)),
     };
-    co_design_column(&inputs, request, &mut record).map_err(|e| at_site(lat_deg, lon_deg, e))?;
+    co_design_column(&session, request, &mut record).map_err(|e| at_site(lat_deg, lon_deg, e))?;
     record.wall_s = started.elapsed().as_secs_f64();
     Ok(record)
 }
 
-/// An error at a site, naming it.
-fn at_site(lat_deg: f64, lon_deg: f64, e: Error) -> Error {
-    let site = format!("site {},{}", crate::input::number(lat_deg), crate::input::number(lon_deg));
-    match e {
-        Error::Input(m) => Error::Input(format!("{site}: {m}")),
-        Error::Failed(m) => Error::Failed(format!("{site}: {m}")),
-        other => other,
-    }
+/// The region's file as reports name it (escaped).
+pub fn source_of(request: &SweepRequest) -> String {
+    let file = request.read.currents.as_deref().unwrap_or(std::path::Path::new(""));
+    crate::input::escape(&file.display().to_string())
 }
 
-/// The co-design of one column's inputs into `record`.
+/// An error at a site, naming it.
+fn at_site(lat_deg: f64, lon_deg: f64, e: Error) -> Error {
+    e.context(format_args!(
+        "site {},{}",
+        crate::input::number(lat_deg),
+        crate::input::number(lon_deg)
+    ))
+}
+
+/// The co-design of one column's session into `record`.
 fn co_design_column(
-    inputs: &Inputs,
+    session: &Session,
     request: &SweepRequest,
     record: &mut SiteRecord,
 ) -> Result<(), Error> {
-    let planner = inputs.exact_planner()?;
-    let space = inputs.search_space(&request.vars)?;
-    let (grid, constants) = (&inputs.grid, &inputs.scenario.constants);
+    let planner = session.exact_planner()?;
+    let space = session.search_space(&request.search.vars)?;
+    let (grid, constants) = (&session.grid, session.constants());
     let objective = ExactObjective::new(grid, constants, &space, planner)
         .with_deadline(crate::plan::Deadline::INTERRUPTIBLE);
-    let base = objective.point(&inputs.design).map_err(|e| Error::Failed(e.to_string()))?;
+    let base = objective.point(&session.design())?;
     let surrogate = match request.method.is_smoothed() {
-        true => Some(commands::surrogate(inputs, request.surrogate)?),
+        true => Some(session.surrogate(request.search.surrogate())?),
         false => None,
     };
     let surrogate = surrogate.as_ref().map(|s| s as &Mutex<dyn Surrogate + '_>);
-    let run = methods::run(request.method, &objective, surrogate, &request.settings)
+    let run = methods::run(request.method, &objective, surrogate, &request.search.settings())
         .map_err(|e| Error::Failed(format!("{}: {e}", request.method.name())))?;
     let mut best = if run.best.power_to_weight_kw_per_kg >= base.power_to_weight_kw_per_kg {
         run.best
@@ -129,11 +135,11 @@ fn co_design_column(
         base
     };
     let mut solves = run.inner_evaluations + 1;
-    if let Some(settings) = &request.certify {
+    if let Some(settings) = &request.certify_settings() {
         let certificate = CertifyProblem::new(grid, constants, &space, planner)
             .and_then(|p| p.search(&[], &[best, base], settings, &mut |_| {}))
             .map_err(|e| match e {
-                CertifyError::Setting(_) => Error::Input(e.to_string()),
+                CertifyError::Setting(_) => Error::usage(e),
                 other => Error::Failed(format!("certify: {other}")),
             })?;
         // The branch and bound evaluates designs too: its best is the site's optimum.
@@ -149,7 +155,7 @@ fn co_design_column(
         record.certificate_converged = Some(certificate.converged);
         solves += certificate.inner_evaluations;
     }
-    fill(record, inputs, &best, &base);
+    fill(record, session, &best, &base);
     record.inner_solves = Some(solves);
     if best.power_kw <= 0.0 {
         record.status = SiteStatus::NoNetPower;
@@ -158,8 +164,8 @@ fn co_design_column(
 }
 
 /// The optimum's and the baseline's numbers, the planning gain and the speed at z_min.
-fn fill(record: &mut SiteRecord, inputs: &Inputs, best: &ExactPoint, base: &ExactPoint) {
-    let grid = &inputs.grid;
+fn fill(record: &mut SiteRecord, session: &Session, best: &ExactPoint, base: &ExactPoint) {
+    let grid = &session.grid;
     record.set_optimum(best);
     record.base_power_kw = Some(base.power_kw);
     record.base_total_mass_kg = Some(base.total_mass_kg);
@@ -168,7 +174,7 @@ fn fill(record: &mut SiteRecord, inputs: &Inputs, best: &ExactPoint, base: &Exac
     let gain = |new: f64, old: f64| (old > 0.0).then(|| 100.0 * (new / old - 1.0));
     record.gain_over_base_percent =
         gain(best.power_to_weight_kw_per_kg, base.power_to_weight_kw_per_kg);
-    let cells = Cells::new(grid, &inputs.scenario.constants, &best.design);
+    let cells = Cells::new(grid, session.constants(), &best.design);
     let hold = crate::plan::hold_depth(&cells, 0).mean_net_power_kw;
     record.hold_depth_power_kw = Some(hold);
     record.planning_gain_percent = gain(best.power_kw, hold);

@@ -133,6 +133,26 @@ pub enum SiteProfile {
     SurfaceJet,
 }
 
+impl crate::names::Named for SiteProfile {
+    const WHAT: &'static str = "profiles";
+    const ALL: &'static [SiteProfile] = &[SiteProfile::SubsurfaceCore, SiteProfile::SurfaceJet];
+
+    fn name(self) -> &'static str {
+        SiteProfile::name(self)
+    }
+
+    fn help(self) -> &'static str {
+        match self {
+            SiteProfile::SubsurfaceCore => {
+                "The calibrated site: a meandering subsurface core (the default)"
+            }
+            SiteProfile::SurfaceJet => "The original surface-intensified jet",
+        }
+    }
+}
+
+crate::named_words!(SiteProfile);
+
 impl SiteProfile {
     /// The profile's name as `octcd synth --profile` spells it.
     pub fn name(self) -> &'static str {

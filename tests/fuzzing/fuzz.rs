@@ -11,7 +11,8 @@ use std::time::{Duration, Instant};
 
 use octcd::currents::CurrentField;
 use octcd::input::{ECHO_MAX_CHARS, MESSAGE_MAX_CHARS};
-use octcd::scenario::{MAX_DEPTH_COUNT, Scenario};
+use octcd::limits::MAX_DEPTH_COUNT;
+use octcd::scenario::Scenario;
 use proptest::prelude::*;
 use proptest::sample::Index;
 

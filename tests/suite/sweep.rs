@@ -223,7 +223,7 @@ fn a_sweep_resumes_from_its_journal() {
 
     // A journal of another sweep is refused, naming the difference, and kept.
     let mut theirs = info(whole).identity;
-    theirs.settings.insert("--vars".into(), "d".into());
+    theirs.settings.insert("vars".into(), "d".into());
     let fresh_journal = dir.path().join("fresh.sweep-journal.jsonl");
     std::fs::write(&fresh_journal, serde_json::to_string(&theirs).unwrap() + "\n").unwrap();
     let line = refused(&["sweep", "--currents", s(region), "--out", s(&dir.path().join("fresh"))]);

@@ -1,0 +1,242 @@
+//! The groups of flags several subcommands share, each mapped to the part of a request it
+//! gives ([`crate::request`]): the data, the scenario and its overrides, the outer methods.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::{design_help, exact_planner, vars_help};
+use crate::codesign::VarSet;
+use crate::codesign::methods::OptimizeSettings;
+use crate::codesign::smoothed::SurrogateKind;
+use crate::currents::profiles::DEFAULT_MAX_GAP_STEPS;
+use crate::currents::{Columns, DepthPositive, Site};
+use crate::model::{BoundsInput, DesignInput, DesignVar};
+use crate::request::{ModelRequest, ReadRequest, SearchRequest, parse_columns, parse_site};
+use crate::scenario::PlannerName;
+
+/// The current data and how they are read: the water column, the planning step, gaps, flags
+/// and columns (docs/cli.md "Current data").
+#[derive(Args, Clone)]
+pub struct DataArgs {
+    /// Current data: NetCDF (CF: HYCOM, CMEMS, moorings, dolfyn ADCP files) or long CSV
+    /// [default: the embedded synthetic Florida Current, 30 days hourly]
+    #[arg(long, value_name = "FILE")]
+    pub currents: Option<PathBuf>,
+    /// The water column of a gridded NetCDF file: the grid point nearest LAT,LON (degrees
+    /// north and east; longitudes -180 to 360)
+    #[arg(long, value_name = "LAT,LON", value_parser = parse_site, allow_hyphen_values = true)]
+    pub site: Option<Site>,
+    /// Planning step, minutes, 1/60 to 1440 [default: the data's median step]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub step_minutes: Option<f64>,
+    /// Longest gap filled by interpolation, in planning steps, 0 to 168
+    #[arg(long, value_name = "STEPS", default_value_t = DEFAULT_MAX_GAP_STEPS, allow_hyphen_values = true)]
+    pub max_gap: usize,
+    /// NetCDF quality flags kept: default (good, probably good, pass), all (flags ignored), or
+    /// a list of flag meanings or values such as good,not_evaluated
+    #[arg(long, value_name = "FLAGS")]
+    pub qc: Option<String>,
+    /// CSV column names, e.g. time=Date,depth=Depth,speed=Speed (or u=...,v=...)
+    #[arg(long, value_name = "MAP", value_parser = parse_columns)]
+    pub columns: Option<Columns>,
+    /// Direction of a CSV's depths: down (below the surface) or up (heights, negative below)
+    #[arg(long, value_enum, default_value = "down")]
+    pub depth_positive: DepthPositive,
+}
+
+impl DataArgs {
+    /// The reading part of a request.
+    pub fn request(&self) -> ReadRequest {
+        ReadRequest {
+            currents: self.currents.clone(),
+            site: self.site,
+            step_minutes: self.step_minutes,
+            max_gap: self.max_gap,
+            qc: self.qc.clone(),
+            columns: self.columns.clone(),
+            depth_positive: self.depth_positive,
+        }
+    }
+}
+
+/// The flags every data command shares.
+#[derive(Args)]
+pub struct SetupArgs {
+    /// The current data and how they are read.
+    #[command(flatten)]
+    pub data: DataArgs,
+    /// TOML scenario file overriding constants, design, planner and smoothing settings
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario: Option<PathBuf>,
+    /// MPC window in steps, 1 to 8760 [default: 2]
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
+    pub horizon: Option<usize>,
+    /// Number of planning depths from z_min to z_max, 2 to 1000 [default: 17]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub depths: Option<usize>,
+    /// Width mu of the smooth generator cap, kW, for the relaxation and the soft DP [default: 5]
+    #[arg(long, value_name = "KW", allow_hyphen_values = true)]
+    pub generator_smoothing_kw: Option<f64>,
+    /// Width tau of the smooth upper fill bound, for the relaxation and the soft DP [default: 0.05]
+    #[arg(long, value_name = "B", allow_hyphen_values = true)]
+    pub fill_smoothing: Option<f64>,
+    /// Weight lambda of the relaxation's quadratic term, kW [default: 0.5]
+    #[arg(long, value_name = "KW", allow_hyphen_values = true)]
+    pub weight_penalty_kw: Option<f64>,
+    /// Temperature gamma of the soft DP, kW, 1e-3 to 1e3 [default: 10]
+    #[arg(long, value_name = "KW", allow_hyphen_values = true)]
+    pub temperature_kw: Option<f64>,
+    /// Print one JSON object instead of the human summary
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl SetupArgs {
+    /// The model part of a request with `design`, `bounds` and `planner` (the flags of the
+    /// commands that have them).
+    pub fn model(
+        &self,
+        design: Option<DesignInput>,
+        bounds: Option<BoundsInput>,
+        planner: Option<PlannerName>,
+    ) -> ModelRequest {
+        ModelRequest {
+            scenario: self.scenario.clone(),
+            design,
+            bounds,
+            planner,
+            horizon: self.horizon,
+            depths: self.depths,
+            generator_smoothing_kw: self.generator_smoothing_kw,
+            fill_smoothing: self.fill_smoothing,
+            weight_penalty_kw: self.weight_penalty_kw,
+            temperature_kw: self.temperature_kw,
+        }
+    }
+}
+
+/// `--design`, for the commands that evaluate a design or search around it.
+#[derive(Args)]
+pub struct DesignArg {
+    /// The design (help from the design table).
+    #[arg(
+        long,
+        value_name = DesignVar::value_name(),
+        help = design_help(),
+        allow_hyphen_values = true
+    )]
+    pub design: Option<DesignInput>,
+}
+
+/// `--force`, for the commands that write a folder with `--out`.
+#[derive(Args)]
+pub struct ForceArg {
+    /// Replace an --out folder octcd did not write: it is moved aside whole to DIR.old, nothing
+    /// in it deleted
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `--figures DIR`, for the commands that draw their own figures.
+#[derive(Args)]
+pub struct FiguresArg {
+    /// Also draw this command's figures (PNG and SVG) into this folder, written whole like
+    /// --out; it may be the --out folder
+    #[arg(long, value_name = "DIR")]
+    pub figures: Option<PathBuf>,
+}
+
+/// `--planner` of the commands that verify with an exact planner.
+#[derive(Args)]
+pub struct ExactPlannerArg {
+    /// Exact planner that evaluates every design [default: the scenario's, else mpc]
+    #[arg(long, value_parser = exact_planner())]
+    pub planner: Option<PlannerName>,
+}
+
+/// The outer optimizers' flags.
+#[derive(Args)]
+pub struct MethodArgs {
+    /// The free variables (help from the design table).
+    #[arg(long, value_name = "VARS", help = vars_help(), default_value = VarSet::paper_label())]
+    pub vars: VarSet,
+    /// Smoothed surrogate of lbfgs, bfgs and nelder-mead: the soft DP or the QP relaxation
+    /// [default: soft]
+    #[arg(long, value_enum)]
+    pub surrogate: Option<SurrogateKind>,
+    /// Seed of every random choice
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
+    pub seed: u64,
+    /// Worker threads, at most 4 per core [default: every core]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub threads: Option<usize>,
+    /// GA population (help with its default).
+    #[arg(long, help = population_help(), allow_hyphen_values = true)]
+    pub population: Option<usize>,
+    /// GA generations (help with its default).
+    #[arg(long, help = generations_help(), allow_hyphen_values = true)]
+    pub generations: Option<u64>,
+}
+
+impl MethodArgs {
+    /// The methods' part of a request.
+    pub fn request(&self) -> SearchRequest {
+        SearchRequest {
+            vars: self.vars.clone(),
+            surrogate: self.surrogate,
+            seed: self.seed,
+            threads: self.threads,
+            population: self.population,
+            generations: self.generations,
+        }
+    }
+}
+
+/// The help of `--population`, with its default.
+fn population_help() -> &'static str {
+    static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    TEXT.get_or_init(|| {
+        format!(
+            "GA population, 4 to 10000 [default: {}]",
+            OptimizeSettings::default().ga_population
+        )
+    })
+}
+
+/// The help of `--generations`, with its default.
+fn generations_help() -> &'static str {
+    static TEXT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    TEXT.get_or_init(|| {
+        let defaults = OptimizeSettings::default();
+        format!("GA generations, 1 to 100000 [default: {}]", defaults.ga_generations)
+    })
+}
+
+/// The flags of the commands that search the design box.
+#[derive(Args)]
+pub struct SearchArgs {
+    /// The data, scenario and smoothing flags.
+    #[command(flatten)]
+    pub setup: SetupArgs,
+    /// `--design`.
+    #[command(flatten)]
+    pub design: DesignArg,
+    /// `--planner`, an exact one.
+    #[command(flatten)]
+    pub planner: ExactPlannerArg,
+    /// The optimizers' flags.
+    #[command(flatten)]
+    pub methods: MethodArgs,
+    /// Box of the search per design variable, NAME=LO:HI in its unit, e.g. d=18:26,nu=10:40;
+    /// the others keep the scenario's `[bounds]`, else 0.1-1.1 x base
+    #[arg(long, value_name = "BOUNDS", allow_hyphen_values = true)]
+    pub bounds: Option<BoundsInput>,
+}
+
+impl SearchArgs {
+    /// The model part of the request.
+    pub fn model(&self) -> ModelRequest {
+        self.setup.model(self.design.design, self.bounds.clone(), self.planner.planner)
+    }
+}

@@ -1,0 +1,403 @@
+//! Each subcommand's flags, and the request they make ([`crate::request`]): a mapping, no
+//! rule (the request's `validate` holds them all).
+
+use std::path::PathBuf;
+
+use clap::{Args, Subcommand};
+
+use super::args::{
+    DataArgs, DesignArg, ExactPlannerArg, FiguresArg, ForceArg, SearchArgs, SetupArgs,
+};
+use super::{MethodChoice, method_choice};
+use crate::codesign::certify::CertifySettings;
+use crate::codesign::methods::Method;
+use crate::request::{
+    CertifyRequest, CurrentsRequest, DEFAULT_CERTIFY_TOLERANCE, MassRequest, OptimizeRequest,
+    PlanRequest, ReproduceRequest, SensitivityRequest, Shard, StudyPart, SweepRequest,
+    SynthRequest,
+};
+use crate::scenario::PlannerName;
+use crate::synth::{GridSize, SiteProfile, SynthSettings};
+
+/// `octcd plan`.
+#[derive(Args)]
+pub struct PlanArgs {
+    /// The data, scenario and smoothing flags.
+    #[command(flatten)]
+    pub setup: SetupArgs,
+    /// `--design`.
+    #[command(flatten)]
+    pub design: DesignArg,
+    /// Planner: exact DP, MPC, the convex relaxation, or the soft DP [default: the scenario's,
+    /// else mpc]
+    #[arg(long, value_enum)]
+    pub planner: Option<PlannerName>,
+    /// Also write the path (path.csv) and the JSON report (plan.json) into this folder
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// `--figures`.
+    #[command(flatten)]
+    pub figures: FiguresArg,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
+}
+
+impl PlanArgs {
+    /// The request these flags make.
+    pub fn request(&self) -> PlanRequest {
+        PlanRequest {
+            read: self.setup.data.request(),
+            model: self.setup.model(self.design.design, None, self.planner),
+        }
+    }
+}
+
+/// `octcd optimize`.
+#[derive(Args)]
+pub struct OptimizeArgs {
+    /// The flags of a search of the box.
+    #[command(flatten)]
+    pub search: SearchArgs,
+    /// Outer optimizer, or all of them
+    #[arg(long, value_parser = method_choice(), default_value = "all")]
+    pub method: MethodChoice,
+    /// Also write runs.csv, history.csv and optimize.json into this folder
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// `--figures`.
+    #[command(flatten)]
+    pub figures: FiguresArg,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
+}
+
+impl OptimizeArgs {
+    /// The request these flags make.
+    pub fn request(&self) -> OptimizeRequest {
+        OptimizeRequest {
+            read: self.search.setup.data.request(),
+            model: self.search.model(),
+            search: self.search.methods.request(),
+            method: self.method.0.clone(),
+        }
+    }
+}
+
+/// `octcd sensitivity`.
+#[derive(Args)]
+pub struct SensitivityArgs {
+    /// The data, scenario and smoothing flags.
+    #[command(flatten)]
+    pub setup: SetupArgs,
+    /// `--design`.
+    #[command(flatten)]
+    pub design: DesignArg,
+    /// `--planner`, an exact one.
+    #[command(flatten)]
+    pub planner: ExactPlannerArg,
+    /// Half-width of each sweep as a fraction of the centre's value (0.1 = ±10%)
+    #[arg(long, default_value_t = SensitivityRequest::default().span, allow_hyphen_values = true)]
+    pub span: f64,
+    /// Points per sweep, 2 to 10001
+    #[arg(long, default_value_t = SensitivityRequest::default().points, allow_hyphen_values = true)]
+    pub points: usize,
+    /// Also write sensitivity.csv and sensitivity.json into this folder
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// `--figures`.
+    #[command(flatten)]
+    pub figures: FiguresArg,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
+}
+
+impl SensitivityArgs {
+    /// The request these flags make.
+    pub fn request(&self) -> SensitivityRequest {
+        SensitivityRequest {
+            read: self.setup.data.request(),
+            model: self.setup.model(self.design.design, None, self.planner.planner),
+            span: self.span,
+            points: self.points,
+        }
+    }
+}
+
+/// `octcd certify`.
+#[derive(Args)]
+pub struct CertifyArgs {
+    /// The flags of a search of the box.
+    #[command(flatten)]
+    pub search: SearchArgs,
+    /// Relative tolerance of the certified gap, between 0 and 1
+    #[arg(long, default_value_t = DEFAULT_CERTIFY_TOLERANCE, allow_hyphen_values = true)]
+    pub tolerance: f64,
+    /// Most boxes to bound, 1 to 5000000: the root, then two per split, so an even limit
+    /// stops one below it
+    #[arg(long, default_value_t = CertifySettings::default().max_boxes, allow_hyphen_values = true)]
+    pub max_boxes: usize,
+    /// Wall-time limit, s, at most a day
+    #[arg(long, default_value_t = CertifySettings::default().time_limit_s, allow_hyphen_values = true)]
+    pub time_limit_s: f64,
+    /// Methods whose best designs seed the incumbent, e.g. ga,lbfgs [default: none]
+    #[arg(long, value_name = "METHODS", value_enum, value_delimiter = ',')]
+    pub seed_from: Vec<Method>,
+    /// Also write certify.json into this folder
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// `--figures`.
+    #[command(flatten)]
+    pub figures: FiguresArg,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
+}
+
+impl CertifyArgs {
+    /// The request these flags make.
+    pub fn request(&self) -> CertifyRequest {
+        CertifyRequest {
+            read: self.search.setup.data.request(),
+            model: self.search.model(),
+            search: self.search.methods.request(),
+            tolerance: self.tolerance,
+            max_boxes: self.max_boxes,
+            time_limit_s: self.time_limit_s,
+            seed_from: self.seed_from.clone(),
+        }
+    }
+}
+
+/// `octcd sweep`.
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SweepArgs {
+    /// `octcd sweep merge`.
+    #[command(subcommand)]
+    pub merge: Option<SweepCommand>,
+    /// The flags of a search of the box, at every site.
+    #[command(flatten)]
+    pub search: SearchArgs,
+    /// Outer optimizer at every site
+    #[arg(long, value_enum, default_value = "lbfgs")]
+    pub method: Method,
+    /// Also certify every site's optimum by branch and bound
+    #[arg(long)]
+    pub certify: bool,
+    /// Relative tolerance of each site's certificate, between 0 and 1 [default: 0.01]
+    #[arg(long, allow_hyphen_values = true)]
+    pub certify_tolerance: Option<f64>,
+    /// Most boxes each site's certificate bounds, 1 to 5000000 (no time limit: a sweep's
+    /// results do not depend on the machine's speed) [default: 20000]
+    #[arg(long, allow_hyphen_values = true)]
+    pub certify_max_boxes: Option<usize>,
+    /// This run's share of the sites, I of N (a Slurm array's task), e.g. 3/8
+    #[arg(long, value_name = "I/N", default_value = "1/1", value_parser = Shard::parse)]
+    pub shard: Shard,
+    /// The output folder; DIR.sweep-journal.jsonl beside it keeps the finished sites until
+    /// the set is written, and a rerun resumes from it
+    #[arg(long, value_name = "DIR", default_value = "sweep")]
+    pub out: PathBuf,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
+}
+
+impl SweepArgs {
+    /// The request these flags make.
+    pub fn request(&self) -> SweepRequest {
+        SweepRequest {
+            read: self.search.setup.data.request(),
+            model: self.search.model(),
+            search: self.search.methods.request(),
+            method: self.method,
+            certify: self.certify,
+            certify_tolerance: self.certify_tolerance,
+            certify_max_boxes: self.certify_max_boxes,
+            shard: self.shard,
+        }
+    }
+}
+
+/// The defaults of a sweep's certificate, as its flags' help says them.
+#[cfg(test)]
+#[test]
+fn the_sweep_certificate_help_says_its_defaults() {
+    use crate::request::{SWEEP_CERTIFY_MAX_BOXES, SWEEP_CERTIFY_TOLERANCE};
+    use clap::CommandFactory;
+    let command = super::Cli::command();
+    let sweep = command.find_subcommand("sweep").cloned().unwrap_or_default();
+    let help = |id: &str| {
+        sweep
+            .get_arguments()
+            .find(|a| a.get_id() == id)
+            .and_then(|a| a.get_help().map(|h| h.to_string()))
+            .unwrap_or_default()
+    };
+    assert!(help("certify_tolerance").contains(&format!("[default: {SWEEP_CERTIFY_TOLERANCE}]")));
+    assert!(help("certify_max_boxes").contains(&format!("[default: {SWEEP_CERTIFY_MAX_BOXES}]")));
+}
+
+/// The subcommands of `octcd sweep`.
+#[derive(Subcommand)]
+pub enum SweepCommand {
+    /// Join the output sets of one sweep's shards into one set
+    Merge(MergeArgs),
+}
+
+/// `octcd sweep merge`.
+#[derive(Args)]
+pub struct MergeArgs {
+    /// The shards' output folders
+    #[arg(value_name = "DIR", required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// The merged set's folder
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
+}
+
+/// `octcd reproduce`.
+#[derive(Args)]
+pub struct ReproduceArgs {
+    /// The data, scenario and smoothing flags.
+    #[command(flatten)]
+    pub setup: SetupArgs,
+    /// `--planner`, an exact one.
+    #[command(flatten)]
+    pub planner: ExactPlannerArg,
+    /// Folder for the tables and figures (replaced whole when the study succeeds)
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    pub out: PathBuf,
+    /// Seed of every random choice
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
+    pub seed: u64,
+    /// Worker threads, at most 4 per core [default: every core]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub threads: Option<usize>,
+    /// Parts of the study to leave out: qp (the L-BFGS run on the QP relaxation, the slowest
+    /// of the compared methods), certificate (every branch and bound)
+    #[arg(long, value_name = "PARTS", value_enum, value_delimiter = ',')]
+    pub skip: Vec<StudyPart>,
+    /// Relative tolerance of every certificate, between 0 and 1 [default: 1e-4 for Case III,
+    /// 1e-3 for Case IV]
+    #[arg(long, value_name = "F", allow_hyphen_values = true)]
+    pub certify_tolerance: Option<f64>,
+    /// Wall-time limit of each certificate, s, at most a day [default: 600 for Case III, 60
+    /// for Case IV]
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub certify_time_limit_s: Option<f64>,
+    /// `--force`.
+    #[command(flatten)]
+    pub force: ForceArg,
+}
+
+impl ReproduceArgs {
+    /// The request these flags make.
+    pub fn request(&self) -> ReproduceRequest {
+        ReproduceRequest {
+            read: self.setup.data.request(),
+            model: self.setup.model(None, None, self.planner.planner),
+            seed: self.seed,
+            threads: self.threads,
+            skip: self.skip.clone(),
+            certify_tolerance: self.certify_tolerance,
+            certify_time_limit_s: self.certify_time_limit_s,
+        }
+    }
+}
+
+/// `octcd mass`.
+#[derive(Args)]
+pub struct MassArgs {
+    /// `--design`.
+    #[command(flatten)]
+    pub design: DesignArg,
+    /// TOML scenario file overriding constants and design
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario: Option<PathBuf>,
+    /// Print one JSON object {rotor, generator, tanks, total} in kg
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl MassArgs {
+    /// The request these flags make.
+    pub fn request(&self) -> MassRequest {
+        MassRequest { scenario: self.scenario.clone(), design: self.design.design }
+    }
+}
+
+/// `octcd currents`.
+#[derive(Args)]
+pub struct CurrentsArgs {
+    /// The current data and how they are read.
+    #[command(flatten)]
+    pub data: DataArgs,
+    /// TOML scenario file: its band z_min to z_max is checked for cover
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario: Option<PathBuf>,
+    /// Print one JSON object instead of the human summary
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the field as the planners see it: FILE.csv (long CSV, RFC 3339 UTC) or
+    /// FILE.nc (CF-1.8 NetCDF)
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+impl CurrentsArgs {
+    /// The request these flags make.
+    pub fn request(&self) -> CurrentsRequest {
+        CurrentsRequest { read: self.data.request(), scenario: self.scenario.clone() }
+    }
+}
+
+/// `octcd synth`.
+#[derive(Args)]
+pub struct SynthArgs {
+    /// Length of the record in days
+    #[arg(long, default_value_t = SynthSettings::default().days, allow_hyphen_values = true)]
+    pub days: f64,
+    /// Time step in minutes
+    #[arg(long, default_value_t = SynthSettings::default().step_minutes, allow_hyphen_values = true)]
+    pub step_minutes: f64,
+    /// Random seed; the same seed gives the same file
+    #[arg(long, default_value_t = SynthSettings::default().seed, allow_hyphen_values = true)]
+    pub seed: u64,
+    /// The site: the calibrated default, or the original surface jet of the records made
+    /// before the recalibration
+    #[arg(long, value_enum, default_value = "subsurface-core")]
+    pub profile: SiteProfile,
+    /// Output file: CF-1.8 NetCDF if it ends in .nc, else long CSV (a link is followed, a
+    /// device written directly)
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Write a region instead of the site's column: a (time, depth, lat, lon) grid around the
+    /// site, shaped like the Florida Strait (NetCDF only: --out must end in .nc)
+    #[arg(long)]
+    pub region: bool,
+    /// Size of the region, ROWSxCOLS (latitudes × longitudes 0.04° apart), each 1 to 201; the
+    /// site is the middle node [default: 11x11] (only with --region)
+    #[arg(long, value_name = "ROWSxCOLS")]
+    pub grid: Option<GridSize>,
+}
+
+impl SynthArgs {
+    /// The request these flags make.
+    pub fn request(&self) -> SynthRequest {
+        SynthRequest {
+            days: self.days,
+            step_minutes: self.step_minutes,
+            seed: self.seed,
+            profile: self.profile,
+            region: self.region,
+            grid: self.grid,
+        }
+    }
+}

@@ -1,0 +1,298 @@
+//! How the requests' values are written as text by the command line ([`parse_site`],
+//! [`parse_columns`]; the other types' `FromStr`) and as data by serde (Python's keywords, a
+//! sweep's identity): a site as `[lat, lon]`, columns as `{role: name}`, a design as its
+//! numbers, a box as `{name: [lo, hi]}`, variables as `"d,pg,nu"` or a list of names. Either
+//! way the same rules apply and the same messages say what is wrong.
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use crate::currents::{Columns, Site};
+use crate::error::Error;
+use crate::param::Param;
+
+/// A request of type `T` from `value` (a JSON-like tree: the Python package's keywords, a
+/// sweep's identity): every key must be one of `T`'s ([`keys`]), and a value that does not
+/// deserialize is an error naming its parameter.
+pub fn from_value<T: DeserializeOwned + Serialize + Default>(
+    value: serde_json::Value,
+) -> Result<T, Error> {
+    if let serde_json::Value::Object(map) = &value {
+        let known = keys::<T>();
+        if let Some(key) = map.keys().find(|k| !known.contains(k)) {
+            return Err(Error::usage(format_args!(
+                "`{}` is not a parameter of this command; its parameters are {}",
+                crate::input::echo(key),
+                known.join(", ")
+            )));
+        }
+    }
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let key = e.path().iter().next().map(|s| s.to_string()).unwrap_or_default();
+        let message = crate::input::clean_message(&e.inner().to_string());
+        match Param::from_key(&key) {
+            Some(param) => Error::input(param, message),
+            None => Error::usage(message),
+        }
+    })
+}
+
+/// The keys of a request of type `T`: its parameters, as serialized.
+pub fn keys<T: Serialize + Default>() -> Vec<String> {
+    match serde_json::to_value(T::default()) {
+        Ok(serde_json::Value::Object(map)) => map.keys().cloned().collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// `--site LAT,LON`: degrees north in −90..90, degrees east in −180..360.
+pub fn parse_site(text: &str) -> Result<Site, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [lat, lon] = parts.as_slice() else {
+        return Err(format!("expected LAT,LON, two numbers, got {}", parts.len()));
+    };
+    let number =
+        |part: &str, what: &str, range: std::ops::RangeInclusive<f64>| match part.parse::<f64>() {
+            Ok(x) if range.contains(&x) => Ok(x),
+            _ => Err(range_message(what, &crate::input::echo(part), &range)),
+        };
+    Ok(Site {
+        lat_deg: number(lat, "latitude", LATITUDES)?,
+        lon_deg: number(lon, "longitude", LONGITUDES)?,
+    })
+}
+
+/// The latitudes of a site, degrees north.
+const LATITUDES: std::ops::RangeInclusive<f64> = -90.0..=90.0;
+/// The longitudes of a site, degrees east (both conventions).
+const LONGITUDES: std::ops::RangeInclusive<f64> = -180.0..=360.0;
+
+fn range_message(what: &str, shown: &str, range: &std::ops::RangeInclusive<f64>) -> String {
+    format!("{what} `{shown}` must be a number from {} to {}", range.start(), range.end())
+}
+
+/// `Ok` if `site` is within [`parse_site`]'s ranges.
+pub(super) fn check_site(site: Site) -> Result<(), String> {
+    for (what, x, range) in
+        [("latitude", site.lat_deg, LATITUDES), ("longitude", site.lon_deg, LONGITUDES)]
+    {
+        if !range.contains(&x) {
+            return Err(range_message(what, &crate::input::number(x), &range));
+        }
+    }
+    Ok(())
+}
+
+/// `--columns time=NAME,depth=NAME,speed=NAME` (or `u=NAME,v=NAME`).
+pub fn parse_columns(text: &str) -> Result<Columns, String> {
+    let mut columns = Columns::default();
+    for item in text.split(',') {
+        let Some((role, name)) = item.split_once('=') else {
+            return Err(format!(
+                "`{}` is not ROLE=NAME (roles: time, depth, speed, u, v)",
+                crate::input::echo(item)
+            ));
+        };
+        set_column(&mut columns, role.trim(), name)?;
+    }
+    check_columns(&columns)?;
+    Ok(columns)
+}
+
+/// Names the column of `role` `name` in `columns`.
+fn set_column(columns: &mut Columns, role: &str, name: &str) -> Result<(), String> {
+    let name = name.trim();
+    if name.is_empty() {
+        return Err(format!("role `{}` names no column", crate::input::echo(role)));
+    }
+    let slot = match role {
+        "time" => &mut columns.time,
+        "depth" => &mut columns.depth,
+        "speed" => &mut columns.speed,
+        "u" => &mut columns.u,
+        "v" => &mut columns.v,
+        other => {
+            return Err(format!(
+                "unknown role `{}` (roles: time, depth, speed, u, v)",
+                crate::input::echo(other)
+            ));
+        }
+    };
+    if slot.replace(name.to_string()).is_some() {
+        return Err(format!("role `{role}` is given twice"));
+    }
+    Ok(())
+}
+
+/// `Ok` unless `columns` name both a speed and velocity components.
+fn check_columns(columns: &Columns) -> Result<(), String> {
+    match columns.speed.is_some() && (columns.u.is_some() || columns.v.is_some()) {
+        true => Err("give speed= or u= and v=, not both".into()),
+        false => Ok(()),
+    }
+}
+
+/// An `Option<Site>` as `[lat, lon]`.
+pub(super) mod site {
+    use super::*;
+
+    pub fn serialize<S: Serializer>(site: &Option<Site>, s: S) -> Result<S::Ok, S::Error> {
+        site.map(|p| [p.lat_deg, p.lon_deg]).serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Site>, D::Error> {
+        let pair = Option::<[f64; 2]>::deserialize(d)?;
+        let Some([lat_deg, lon_deg]) = pair else { return Ok(None) };
+        let site = Site { lat_deg, lon_deg };
+        check_site(site).map_err(serde::de::Error::custom)?;
+        Ok(Some(site))
+    }
+}
+
+/// An `Option<Columns>` as `{role: name}` (roles time, depth, speed, u, v).
+pub(super) mod columns {
+    use std::collections::BTreeMap;
+
+    use super::*;
+
+    pub fn serialize<S: Serializer>(columns: &Option<Columns>, s: S) -> Result<S::Ok, S::Error> {
+        columns
+            .as_ref()
+            .map(|c| {
+                [
+                    ("time", &c.time),
+                    ("depth", &c.depth),
+                    ("speed", &c.speed),
+                    ("u", &c.u),
+                    ("v", &c.v),
+                ]
+                .into_iter()
+                .filter_map(|(role, name)| Some((role, name.as_deref()?)))
+                .collect::<BTreeMap<&str, &str>>()
+            })
+            .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Columns>, D::Error> {
+        let Some(map) = Option::<BTreeMap<String, String>>::deserialize(d)? else {
+            return Ok(None);
+        };
+        let mut columns = Columns::default();
+        for (role, name) in &map {
+            set_column(&mut columns, role, name).map_err(serde::de::Error::custom)?;
+        }
+        check_columns(&columns).map_err(serde::de::Error::custom)?;
+        Ok(Some(columns))
+    }
+}
+
+/// An `Option<DesignInput>` as its numbers, in the design table's order.
+pub(super) mod design {
+    use super::*;
+    use crate::model::DesignInput;
+
+    pub fn serialize<S: Serializer>(design: &Option<DesignInput>, s: S) -> Result<S::Ok, S::Error> {
+        design.map(|d| d.values().iter().flatten().copied().collect::<Vec<f64>>()).serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<DesignInput>, D::Error> {
+        let Some(values) = Option::<Vec<f64>>::deserialize(d)? else { return Ok(None) };
+        DesignInput::from_values(&values).map(Some).map_err(serde::de::Error::custom)
+    }
+}
+
+/// An `Option<BoundsInput>` as `{name: [lo, hi]}`.
+pub(super) mod bounds {
+    use std::collections::BTreeMap;
+
+    use super::*;
+    use crate::model::{BoundsInput, DesignVar};
+
+    pub fn serialize<S: Serializer>(bounds: &Option<BoundsInput>, s: S) -> Result<S::Ok, S::Error> {
+        bounds
+            .as_ref()
+            .map(|b| {
+                b.0.iter().map(|&(var, lo, hi)| (var.name(), [lo, hi])).collect::<BTreeMap<_, _>>()
+            })
+            .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<BoundsInput>, D::Error> {
+        use serde::de::Error as _;
+        let Some(map) = Option::<BTreeMap<String, [f64; 2]>>::deserialize(d)? else {
+            return Ok(None);
+        };
+        let mut bounds = Vec::new();
+        for (name, [lo, hi]) in map {
+            let var = DesignVar::from_name(&name).ok_or_else(|| {
+                D::Error::custom(format!(
+                    "unknown design variable `{}` (use {})",
+                    crate::input::echo(&name),
+                    DesignVar::names(", ")
+                ))
+            })?;
+            if !(lo.is_finite() && hi.is_finite()) {
+                return Err(D::Error::custom(format!(
+                    "{} bounds {} and {} must be finite numbers",
+                    var.name(),
+                    crate::input::number(lo),
+                    crate::input::number(hi)
+                )));
+            }
+            bounds.push((var, lo, hi));
+        }
+        Ok(Some(BoundsInput(bounds)))
+    }
+}
+
+/// A `VarSet` as `"d,pg,nu"` (read also from a list of names).
+pub(super) mod vars {
+    use super::*;
+    use crate::codesign::VarSet;
+
+    pub fn serialize<S: Serializer>(vars: &VarSet, s: S) -> Result<S::Ok, S::Error> {
+        vars.label().serialize(s)
+    }
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Names {
+        Text(String),
+        List(Vec<String>),
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<VarSet, D::Error> {
+        let text = match Names::deserialize(d)? {
+            Names::Text(text) => text,
+            Names::List(names) => names.join(","),
+        };
+        text.parse().map_err(serde::de::Error::custom)
+    }
+}
+
+/// A `Vec<Method>` as a list of names (read also from one name, or `all`).
+pub(super) mod methods {
+    use super::*;
+    use crate::codesign::methods::Method;
+    use crate::names::Named;
+
+    pub fn serialize<S: Serializer>(methods: &[Method], s: S) -> Result<S::Ok, S::Error> {
+        methods.iter().map(|m| m.name()).collect::<Vec<_>>().serialize(s)
+    }
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Names {
+        One(String),
+        List(Vec<String>),
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Method>, D::Error> {
+        let names = match Names::deserialize(d)? {
+            Names::One(name) if name == "all" => return Ok(Method::ALL.to_vec()),
+            Names::One(name) => vec![name],
+            Names::List(names) => names,
+        };
+        names.iter().map(|n| Method::from_name(n).map_err(serde::de::Error::custom)).collect()
+    }
+}

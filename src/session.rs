@@ -1,0 +1,536 @@
+//! A session: what every planning command works on, made once from its request
+//! ([`crate::request`]): the scenario with the request's overrides applied and checked, the
+//! design and the box, the current field read and put on the planning step and grid, and the
+//! policy of what a command may start (threads, memory) (docs/cli.md, "Limits").
+//!
+//! ```no_run
+//! use octcd::request::PlanRequest;
+//! use octcd::session::Session;
+//! let request = PlanRequest::default(); // the embedded data, the paper's constants
+//! let session = Session::open(&request.read, &request.model).unwrap();
+//! let report = octcd::commands::plan::run(&session, &request).unwrap(); // MPC, T = 2
+//! println!("{}", report.human());
+//! ```
+
+use std::path::Path;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use crate::cells::SpeedGrid;
+use crate::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
+use crate::codesign::{DesignSpace, ExactObjective, ExactPoint, VarSet};
+use crate::currents::profiles::{Band, Resampling};
+use crate::currents::{
+    self, CurrentField, EMBEDDED_DEFAULT_NAME, Loaded, Provenance, RawRecord, ReadOptions,
+};
+use crate::error::Error;
+use crate::limits;
+use crate::model::{Constants, Design, DesignBox};
+use crate::param::Param;
+use crate::plan::PlannerKind;
+use crate::relax::Relaxation;
+use crate::request::{ModelRequest, ReadRequest};
+use crate::scenario::{PlannerField, PlannerName, Scenario};
+
+/// Where a setting came from, as messages name it: a parameter (`--design`), a place in the
+/// scenario file (`s.toml: [design]`), or the defaults (`the base design`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Source {
+    /// A parameter of the request, with the value shown where the message needs it.
+    Param(Param, Option<String>),
+    /// A place in the scenario file, in words.
+    Scenario(String),
+    /// The defaults, in words.
+    Default(&'static str),
+}
+
+impl Source {
+    /// The error `message` about the setting from this source: a bad parameter, bad
+    /// scenario data, or a bad request (the defaults).
+    pub fn error(&self, message: impl std::fmt::Display) -> Error {
+        match self {
+            Source::Param(param, None) => Error::input(*param, message),
+            Source::Param(param, Some(shown)) => Error::value(*param, shown, message),
+            Source::Scenario(place) => Error::data(place, message),
+            Source::Default(what) => Error::usage(format_args!("{what}: {message}")),
+        }
+    }
+}
+
+impl std::fmt::Display for Source {
+    /// In the command line's words (a message's flags are translated for other surfaces).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Source::Param(param, None) => write!(f, "{param}"),
+            Source::Param(param, Some(shown)) => write!(f, "{param} {shown}"),
+            Source::Scenario(place) => f.write_str(place),
+            Source::Default(what) => f.write_str(what),
+        }
+    }
+}
+
+/// The scenario with a request's overrides applied and checked, before any data are read
+/// ([`Session::prepare`]).
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// The scenario, overrides applied, validated.
+    pub scenario: Scenario,
+    /// The design to evaluate (or to start a search from, and hold).
+    pub design: Design,
+    /// The optimization box: `bounds` over the scenario's `[bounds]` over the default box.
+    pub bounds: DesignBox,
+    /// Where the design came from.
+    pub design_source: Source,
+    /// Where the box came from.
+    pub bounds_source: Source,
+    /// Where the planner came from.
+    pub planner_source: Source,
+}
+
+/// What every planning command works on ([`Session::open`]): the model, the current field,
+/// and the field on the planning grid.
+#[derive(Debug)]
+pub struct Session {
+    /// The scenario with the request's overrides, the design and the box.
+    pub model: Model,
+    /// The current field, on the planning step.
+    pub field: CurrentField,
+    /// Where it came from, as reports name it (escaped).
+    pub source: String,
+    /// What the reader found (format, variables, conventions, site).
+    pub provenance: Provenance,
+    /// What resampling onto the planning step did.
+    pub resampling: Resampling,
+    /// Where it came from, as messages name it (a long path cut, [`crate::input::path`]).
+    pub named: String,
+    /// The field on the planning depths.
+    pub grid: SpeedGrid,
+    /// Seconds spent reading and validating.
+    pub load_s: f64,
+    /// When the session was opened: the start of the command, from which `certify
+    /// --time-limit-s` counts.
+    pub started: Instant,
+}
+
+/// Where the scenario sets `table.key`: its file, line and column, or the defaults.
+fn located(text: &Option<(String, String)>, table: &str, key: &str) -> String {
+    match text {
+        Some((file, text)) => match crate::scenario::find_key(text, table, key) {
+            Some((line, column)) => format!("{file}, line {line}, column {column}"),
+            None => file.clone(),
+        },
+        None => "the defaults".to_string(),
+    }
+}
+
+/// `design` checked against the physical ranges of `constants`, an error from `source`.
+fn check_design(constants: &Constants, design: &Design, source: &Source) -> Result<(), Error> {
+    constants
+        .validate_design(design)
+        .map_err(|e| source.error(format_args!("{} {}", e.field, e.reason)))
+}
+
+impl Session {
+    /// Reads the scenario (or the paper's defaults), applies and checks the request's
+    /// overrides, reads the data and puts them on the planning grid.
+    pub fn open(read: &ReadRequest, model: &ModelRequest) -> Result<Session, Error> {
+        Session::open_with(model, |band| read_currents(read, Some(band)))
+    }
+
+    /// [`Session::open`] with the data read by `read`, which is given the scenario's band:
+    /// the columns of `octcd sweep`, each read from the region by its grid point, and the
+    /// records the Python package holds.
+    pub fn open_with(
+        model: &ModelRequest,
+        read: impl FnOnce(Band) -> Result<(Loaded, String), Error>,
+    ) -> Result<Session, Error> {
+        let started = Instant::now();
+        let (prepared, text) = Session::prepare_with_text(model)?;
+        let located = |table: &str, key: &str| located(&text, table, key);
+        let loading = Instant::now();
+        let constants = &prepared.scenario.constants;
+        let band = Band { min_depth_m: constants.min_depth_m, max_depth_m: constants.max_depth_m };
+        let (loaded, source) = read(band)?;
+        let Loaded { field, provenance, resampling } = loaded;
+        let settings = &prepared.scenario.planner;
+        let depths = settings.depth_count;
+        let cells = field.steps().saturating_mul(depths);
+        if cells > limits::MAX_GRID_CELLS {
+            return Err(Error::input(
+                Param::Depths,
+                format_args!(
+                    "{} steps × {depths} depths = {cells} cells, more than the limit of {}",
+                    field.steps(),
+                    limits::MAX_GRID_CELLS
+                ),
+            ));
+        }
+        // `source` is already escaped; messages cut it in the middle as well.
+        let named = crate::input::path(&source);
+        let window = (settings.kind == PlannerName::Mpc).then_some(settings.horizon_steps);
+        let transitions = limits::planner_transitions(field.steps(), depths, window);
+        if transitions > limits::MAX_PLANNER_TRANSITIONS {
+            let given = |param: Param, value: Option<usize>, key: &str, of_scenario: usize| match (
+                value, &text,
+            ) {
+                (Some(v), _) => format!("{param} {v}"),
+                (None, Some(_)) => {
+                    format!("{} (planner.{key} = {of_scenario})", located("planner", key))
+                }
+                (None, None) => format!("{param} {of_scenario} (the default)"),
+            };
+            return Err(Error::usage(format_args!(
+                "{}, {}: the MPC would make {transitions:.2e} transitions ({} steps × horizon \
+                 {} × {depths}² depths), more than the limit of {:.0e} (about 100 s); use a \
+                 shorter --horizon, fewer --depths or a shorter record",
+                given(Param::Horizon, model.horizon, "horizon_steps", settings.horizon_steps),
+                given(Param::Depths, model.depths, "depth_count", depths),
+                field.steps(),
+                settings.horizon_steps.min(field.steps()),
+                limits::MAX_PLANNER_TRANSITIONS as f64,
+            )));
+        }
+        fits_memory(&field, depths, settings.kind)?;
+        let grid = SpeedGrid::new(&field, constants, depths)
+            .map_err(|e| Error::data(format_args!("{named}, column depth_m"), e))?;
+        Ok(Session {
+            model: prepared,
+            field,
+            source,
+            provenance,
+            resampling,
+            named,
+            grid,
+            load_s: loading.elapsed().as_secs_f64(),
+            started,
+        })
+    }
+
+    /// The scenario with `model`'s overrides applied and checked, before any data are read:
+    /// `octcd sweep` checks it once, before it opens its region.
+    pub fn prepare(model: &ModelRequest) -> Result<Model, Error> {
+        Session::prepare_with_text(model).map(|(m, _)| m)
+    }
+
+    /// [`Session::prepare`], with the scenario file's name and text for the places of its
+    /// keys.
+    fn prepare_with_text(
+        request: &ModelRequest,
+    ) -> Result<(Model, Option<(String, String)>), Error> {
+        let (mut scenario, text) = match &request.scenario {
+            Some(path) => {
+                let (scenario, text) = Scenario::from_path_with_text(path)?;
+                (scenario, Some((crate::input::path(&path.display().to_string()), text)))
+            }
+            None => (Scenario::default(), None),
+        };
+        let located = |table: &str, key: &str| located(&text, table, key);
+        let design_source = match (&request.design, &text) {
+            (Some(_), _) => Source::Param(Param::Design, None),
+            (None, Some((file, _))) => Source::Scenario(format!("{file}: [design]")),
+            (None, None) => Source::Default("the base design"),
+        };
+        let design = match request.design {
+            Some(input) => {
+                let design = input.resolve(&scenario.design());
+                check_design(&scenario.constants, &design, &design_source)?;
+                design
+            }
+            None => scenario.design(),
+        };
+        let mut bounds = scenario.design_box();
+        if let Some(flag) = &request.bounds {
+            for &(var, lower, upper) in &flag.0 {
+                bounds = bounds.with_bounds(var, lower, upper);
+            }
+            scenario.constants.validate_box(&bounds).map_err(|e| {
+                Error::input(
+                    Param::Bounds,
+                    format_args!("{} {} {}", e.field, crate::input::number(e.value), e.reason),
+                )
+            })?;
+        }
+        let bounds_source = match (&request.bounds, &text) {
+            (Some(_), _) => Source::Param(Param::Bounds, None),
+            (None, Some((file, _))) => Source::Scenario(format!("{file}: [bounds]")),
+            (None, None) => Source::Default("the default box"),
+        };
+        let planner_source = match request.planner {
+            Some(kind) => {
+                scenario.planner.kind = kind;
+                Source::Param(Param::Planner, Some(kind.to_string()))
+            }
+            None => Source::Scenario(format!(
+                "{}: planner.kind = {}",
+                located("planner", "kind"),
+                scenario.planner.kind
+            )),
+        };
+        // The overrides go through the scenario's own check of these values
+        // (`PlannerSettings::validate`): one rule for both, the error naming where the value
+        // came from.
+        let settings = &mut scenario.planner;
+        settings.horizon_steps = request.horizon.unwrap_or(settings.horizon_steps);
+        settings.depth_count = request.depths.unwrap_or(settings.depth_count);
+        settings.validate().map_err(|e| {
+            let param = match e.field {
+                PlannerField::HorizonSteps => request.horizon.map(|_| Param::Horizon),
+                PlannerField::DepthCount => request.depths.map(|_| Param::Depths),
+            };
+            match param {
+                Some(param) => Error::input(param, e.message),
+                None => Error::data(located("planner", e.field.key()), e),
+            }
+        })?;
+        request.apply_smoothing(&mut scenario.relaxation, &mut scenario.soft)?;
+        let model =
+            Model { scenario, design, bounds, design_source, bounds_source, planner_source };
+        Ok((model, text))
+    }
+
+    /// The scenario, overrides applied.
+    pub fn scenario(&self) -> &Scenario {
+        &self.model.scenario
+    }
+
+    /// The model constants.
+    pub fn constants(&self) -> &Constants {
+        &self.model.scenario.constants
+    }
+
+    /// The design the request names (or the scenario's).
+    pub fn design(&self) -> Design {
+        self.model.design
+    }
+
+    /// What was done to the data to put them on the planning step, in one line, when anything
+    /// was (a record taken as read has nothing to say): the planning commands print it on
+    /// stderr, so that filled gaps are never silent.
+    pub fn data_note(&self) -> Option<String> {
+        let r = &self.resampling;
+        if r.as_read && r.trimmed_profiles == 0 {
+            return None;
+        }
+        let dropped = match r.dropped_bins.len() {
+            0 => String::new(),
+            n => format!(", {n} bins dropped"),
+        };
+        Some(format!(
+            "{}: resampled onto {}-minute steps: {} cells interpolated, {} filled in {} gaps{dropped} \
+             (octcd currents shows each bin)",
+            self.named,
+            crate::input::number(r.planning_step_minutes),
+            r.resampled_cells,
+            r.filled_cells,
+            r.filled_gaps
+        ))
+    }
+
+    /// The exact planner the settings name, or an error naming where `relaxed` or `soft` came
+    /// from, for the commands that need an exact one.
+    pub fn exact_planner(&self) -> Result<PlannerKind, Error> {
+        self.model.scenario.planner.exact_kind().ok_or_else(|| {
+            self.model.planner_source.error("not an exact planner; this command takes dp or mpc")
+        })
+    }
+
+    /// `design` checked as the request's design is (docs/cli.md, "Validation rules"), an
+    /// error naming `param` if it is refused: the Python package's planner takes a new design
+    /// at each call on the same session.
+    pub fn check_design(&self, design: &Design, param: Param) -> Result<(), Error> {
+        check_design(self.constants(), design, &Source::Param(param, None))
+    }
+
+    /// `Ok` if planning this session's field with `planner` (not necessarily the scenario's)
+    /// fits the process's address-space limit, as [`Session::open`] checked for the
+    /// scenario's planner.
+    pub fn fits_memory(&self, planner: PlannerName) -> Result<(), Error> {
+        fits_memory(&self.field, self.grid.depth_count(), planner)
+    }
+
+    /// Checks that `threads` exact evaluations at once, each with its own cells and DP tables,
+    /// and a surrogate of `surrogate_bytes_per_cell` fit the process's address-space limit
+    /// (docs/cli.md, "Limits"): [`Session::open`] checked one plan.
+    pub fn fits_workers(&self, threads: usize, surrogate_bytes_per_cell: u64) -> Result<(), Error> {
+        let cells = self.grid.steps() * self.grid.depth_count();
+        let per_cell = limits::PLAN_BYTES_PER_CELL * threads as u64 + surrogate_bytes_per_cell;
+        let bytes = field_bytes(&self.field).saturating_add(per_cell.saturating_mul(cells as u64));
+        limits::fits_address_space(bytes).map_err(|m| {
+            Error::Limit(format!("{threads} threads (--threads) on {cells} cells each: {m}"))
+        })
+    }
+
+    /// The design space of `vars` around this design.
+    pub fn space(&self, vars: VarSet) -> DesignSpace {
+        DesignSpace::with_box(self.model.design, self.model.bounds, vars)
+    }
+
+    /// The design space of a search of the box over `vars`: the design's free variables are
+    /// the search's start, and one outside the box is refused rather than dropped (docs/cli.md,
+    /// "Validation rules").
+    pub fn search_space(&self, vars: &VarSet) -> Result<DesignSpace, Error> {
+        let space = self.space(vars.clone());
+        for &var in vars.vars() {
+            let (x, lo, hi) = (self.model.design[var], space.lower[var], space.upper[var]);
+            if !(lo..=hi).contains(&x) {
+                use crate::input::{number, rounded};
+                return Err(self.model.design_source.error(format_args!(
+                    "{} {} is outside the box {}-{} that --vars {} searches and would be \
+                     dropped; move it inside, or hold {} by leaving it out of --vars",
+                    var.field(),
+                    number(x),
+                    rounded(lo),
+                    rounded(hi),
+                    vars,
+                    var.name()
+                )));
+            }
+        }
+        Ok(space)
+    }
+
+    /// Refuses data on which `design` (from `source`) generates no power: a sweep's changes in
+    /// percent are against its P/m_t, which would be 0 (docs/cli.md, "Validation rules").
+    pub fn powered(
+        &self,
+        objective: &ExactObjective<'_>,
+        design: &Design,
+        source: &Source,
+    ) -> Result<ExactPoint, Error> {
+        let point = objective.point(design)?;
+        if point.power_to_weight_kw_per_kg > 0.0 {
+            return Ok(point);
+        }
+        Err(Error::data(
+            &self.named,
+            format_args!(
+                "{} ({}) generates {} kW on this data, so a sweep's change in percent has no \
+                 base",
+                source,
+                crate::report::design_numbers(design),
+                crate::input::number(point.power_kw)
+            ),
+        ))
+    }
+
+    /// The surrogate of `kind` on this session's grid.
+    pub fn surrogate(&self, kind: SurrogateKind) -> Result<Mutex<Box<dyn Surrogate + '_>>, Error> {
+        let (grid, constants) = (&self.grid, self.constants());
+        let scenario = self.scenario();
+        let boxed: Box<dyn Surrogate + '_> = match kind {
+            SurrogateKind::Soft => Box::new(
+                SoftSurrogate::new(grid, constants, scenario.soft.clone())
+                    .map_err(|e| Error::usage(e.to_string()))?,
+            ),
+            SurrogateKind::Qp => {
+                Box::new(Relaxation::new(grid, constants, &scenario.relaxation).map_err(|e| {
+                    match Error::from(e) {
+                        input @ Error::Input(_) => input.context("--surrogate qp"),
+                        other => other,
+                    }
+                })?)
+            }
+        };
+        Ok(Mutex::new(boxed))
+    }
+}
+
+/// The surrogate's memory per cell, bytes ([`limits`]).
+pub fn surrogate_bytes_per_cell(kind: SurrogateKind) -> u64 {
+    match kind {
+        SurrogateKind::Soft => limits::SOFT_BYTES_PER_CELL,
+        SurrogateKind::Qp => limits::RELAXED_BYTES_PER_CELL,
+    }
+}
+
+/// A thread pool of `threads` workers (or every core), and their number.
+pub fn pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize), Error> {
+    let threads = limits::threads(threads).map_err(|m| Error::input(Param::Threads, m))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Limit(format!("cannot start {threads} threads: {e}")))?;
+    Ok((pool, threads))
+}
+
+/// Reads the current data as every command does, the band (if any) required of the bins
+/// (docs/model.md §4); returns them with their name as reports show it.
+pub fn read_currents(read: &ReadRequest, band: Option<Band>) -> Result<(Loaded, String), Error> {
+    let raw = read_raw(read)?;
+    let how = crate::currents::profiles::Resample { band, ..read.resample() };
+    let loaded = raw.regularize(&how)?;
+    Ok((loaded, raw.name))
+}
+
+/// Reads the current data's profiles as found, not yet on the planning step
+/// ([`read_currents`] puts them there): the file bounded by the process's memory.
+pub fn read_raw(read: &ReadRequest) -> Result<RawRecord, Error> {
+    let options: ReadOptions = read.options();
+    match &read.currents {
+        Some(path) => {
+            let name = crate::input::escape(&path.display().to_string());
+            if limits::address_space_limit().is_some() && !is_netcdf_path(path) {
+                read_fits(path, &crate::input::path(&name))?;
+            }
+            Ok(RawRecord::read(path, &options)?)
+        }
+        None => {
+            let bytes = currents::EMBEDDED_DEFAULT_CSV.as_bytes();
+            Ok(RawRecord::from_csv_bytes(EMBEDDED_DEFAULT_NAME, bytes, &options)?)
+        }
+    }
+}
+
+fn is_netcdf_path(path: &Path) -> bool {
+    use std::io::Read;
+    let mut head = [0u8; 8];
+    let n = std::fs::File::open(path).and_then(|mut f| f.read(&mut head)).unwrap_or(0);
+    currents::is_netcdf_magic(&head[..n])
+}
+
+/// Checks that reading the current file at `path` fits the process's address-space limit:
+/// its size and its lines, counted through a small buffer, give the estimate
+/// ([`limits::read_memory_bytes`]). A file that cannot be read is left to the reader to report.
+fn read_fits(path: &Path, name: &str) -> Result<(), Error> {
+    use std::io::Read;
+    // Only a regular file: a pipe's data would be consumed, a device has no end.
+    match std::fs::metadata(path) {
+        Ok(meta) if meta.is_file() => {}
+        _ => return Ok(()),
+    }
+    let Ok(mut file) = std::fs::File::open(path) else { return Ok(()) };
+    let (mut bytes, mut lines) = (0u64, 0u64);
+    let mut buffer = vec![0u8; 1 << 16];
+    loop {
+        match file.read(&mut buffer) {
+            Ok(0) => break,
+            Ok(n) => {
+                bytes += n as u64;
+                lines += buffer[..n].iter().filter(|&&b| b == b'\n').count() as u64;
+                // Past the reader's own limit it refuses the file by itself.
+                if bytes > crate::currents::MAX_INPUT_BYTES {
+                    return Ok(());
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(_) => return Ok(()),
+        }
+    }
+    limits::fits_address_space(limits::read_memory_bytes(bytes, lines + 1))
+        .map_err(|m| Error::Limit(format!("{name}: reading {bytes} bytes of {lines} lines {m}")))
+}
+
+/// `Ok` if planning `field` on `depths` depths with `planner` fits the process's address-space
+/// limit (docs/cli.md, "Limits"), else the failure (exit 1) saying what it needs.
+fn fits_memory(field: &CurrentField, depths: usize, planner: PlannerName) -> Result<(), Error> {
+    let cells = field.steps().saturating_mul(depths);
+    let bytes = limits::plan_memory_bytes(field_bytes(field), cells, planner.bytes_per_cell());
+    limits::fits_address_space(bytes).map_err(|m| {
+        Error::Limit(format!("{} steps × {depths} depths = {cells} cells: {m}", field.steps()))
+    })
+}
+
+/// The bytes a current field holds: its speeds and its time stamps' labels.
+fn field_bytes(field: &CurrentField) -> u64 {
+    (field.speed_m_s.len() * 8 + field.steps() * 64) as u64
+}
