@@ -28,7 +28,7 @@ pub use currents::{CurrentsRequest, MassRequest};
 pub use optimize::{OptimizeRequest, SensitivityRequest};
 pub use plan::PlanRequest;
 pub use reproduce::{REPRODUCE_CERTIFY_TOLERANCE, ReproduceRequest, StudyPart};
-pub use serde_as::{from_value, parse_columns, parse_site};
+pub use serde_as::{from_value, keys, parse_columns, parse_site};
 pub use sweep::{
     MAX_SHARDS, SWEEP_CERTIFY_MAX_BOXES, SWEEP_CERTIFY_TOLERANCE, Shard, SweepRequest,
 };

@@ -17,24 +17,38 @@ use crate::param::Param;
 pub fn from_value<T: DeserializeOwned + Serialize + Default>(
     value: serde_json::Value,
 ) -> Result<T, Error> {
-    if let serde_json::Value::Object(map) = &value {
-        let known = keys::<T>();
-        if let Some(key) = map.keys().find(|k| !known.contains(k)) {
-            return Err(Error::usage(format_args!(
-                "`{}` is not a parameter of this command; its parameters are {}",
-                crate::input::echo(key),
-                known.join(", ")
-            )));
-        }
+    let serde_json::Value::Object(map) = value else {
+        return Err(Error::usage("a request is a table of parameters"));
+    };
+    let known = keys::<T>();
+    if let Some(key) = map.keys().find(|k| !known.contains(k)) {
+        return Err(Error::usage(format_args!(
+            "`{}` is not a parameter of this command; its parameters are {}",
+            crate::input::echo(key),
+            known.join(", ")
+        )));
     }
-    serde_path_to_error::deserialize(value).map_err(|e| {
-        let key = e.path().iter().next().map(|s| s.to_string()).unwrap_or_default();
-        let message = crate::input::clean_message(&e.inner().to_string());
-        match Param::from_key(&key) {
+    let refused = |key: Option<&String>, e: serde_json::Error| {
+        let message = crate::input::clean_message(&e.to_string());
+        match key.and_then(|k| Param::from_key(k)) {
             Some(param) => Error::input(param, message),
             None => Error::usage(message),
         }
-    })
+    };
+    match serde_json::from_value(serde_json::Value::Object(map.clone())) {
+        Ok(request) => Ok(request),
+        // Flattened parts lose the path of the value refused: each parameter is tried alone
+        // to find it (the rules of a value never depend on another's).
+        Err(e) => {
+            for (key, value) in map {
+                let alone = serde_json::Value::Object([(key.clone(), value)].into_iter().collect());
+                if let Err(e) = serde_json::from_value::<T>(alone) {
+                    return Err(refused(Some(&key), e));
+                }
+            }
+            Err(refused(None, e))
+        }
+    }
 }
 
 /// The keys of a request of type `T`: its parameters, as serialized.
@@ -294,5 +308,48 @@ pub(super) mod methods {
             Names::List(names) => names,
         };
         names.iter().map(|n| Method::from_name(n).map_err(serde::de::Error::custom)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use serde_json::json;
+
+    use super::*;
+    use crate::request::{OptimizeRequest, PlanRequest, SweepRequest};
+
+    #[test]
+    fn a_request_round_trips_through_its_value() {
+        let text = json!({
+            "currents": "a.nc", "site": [26.1, -79.8], "max_gap": 3, "columns": {"speed": "spd,m/s"},
+            "design": [20.0, 700.0, 31.215], "bounds": {"d": [18.0, 26.0]}, "planner": "dp",
+            "depths": 9, "vars": ["d", "nu"], "method": "lbfgs", "surrogate": "qp",
+        });
+        let r: SweepRequest = from_value(text).unwrap();
+        assert_eq!(r.read.site.map(|s| s.lat_deg), Some(26.1));
+        assert_eq!(
+            r.read.columns.as_ref().and_then(|c| c.speed.clone()).as_deref(),
+            Some("spd,m/s")
+        );
+        assert_eq!(r.search.vars.label(), "d,nu");
+        let back: SweepRequest = from_value(serde_json::to_value(&r).unwrap()).unwrap();
+        assert_eq!(back, r);
+        let all: OptimizeRequest = from_value(json!({"method": "all"})).unwrap();
+        assert_eq!(all.method.len(), 5);
+    }
+
+    #[test]
+    fn a_bad_value_names_its_parameter_and_an_unknown_key_is_refused() {
+        let e = from_value::<PlanRequest>(json!({"depths": -1})).unwrap_err();
+        assert_eq!(e.param(), Some(Param::Depths), "{e}");
+        let e = from_value::<PlanRequest>(json!({"planner": "fast"})).unwrap_err();
+        assert_eq!(e.param(), Some(Param::Planner), "{e}");
+        assert!(e.to_string().contains("dp, mpc, relaxed, soft"), "{e}");
+        let e = from_value::<PlanRequest>(json!({"design": [20.0, -1.0, 3.0]})).unwrap_err();
+        assert_eq!(e.param(), Some(Param::Design), "{e}");
+        let e = from_value::<PlanRequest>(json!({"site": [95.0, 0.0]})).unwrap_err();
+        assert_eq!(e.param(), Some(Param::Site), "{e}");
+        let e = from_value::<PlanRequest>(json!({"depth": 9})).unwrap_err();
+        assert!(e.to_string().contains("`depth` is not a parameter"), "{e}");
     }
 }

@@ -227,4 +227,74 @@ mod tests {
         assert_eq!(d.len(), 2, "{d:?}");
         assert!(d.iter().any(|l| l.starts_with("--vars d,pg,nu against d")), "{d:?}");
     }
+
+    /// Each parameter of a sweep's request but [`NOT_IDENTITY`] is in its identity: changing
+    /// any one of them makes a resume refuse the journal, naming it. The table gives each
+    /// parameter another valid value; a parameter added to the request and missing here fails
+    /// the test.
+    #[test]
+    fn every_parameter_of_the_request_is_in_the_identity() {
+        use crate::request::{SweepRequest, from_value};
+        use serde_json::json;
+        let scenario = tempfile::NamedTempFile::new().unwrap();
+        std::fs::write(scenario.path(), "[planner]\ndepth_count = 9\n").unwrap();
+        let other = [
+            ("site", json!([26.0, -79.0])),
+            ("step_minutes", json!(30.0)),
+            ("max_gap", json!(5)),
+            ("qc", json!("all")),
+            ("columns", json!({"speed": "spd"})),
+            ("depth_positive", json!("up")),
+            ("scenario", json!(scenario.path())),
+            ("design", json!([21.0, 650.0, 30.0])),
+            ("bounds", json!({"d": [15.0, 21.0]})),
+            ("planner", json!("dp")),
+            ("horizon", json!(3)),
+            ("depths", json!(9)),
+            ("generator_smoothing_kw", json!(4.0)),
+            ("fill_smoothing", json!(0.04)),
+            ("weight_penalty_kw", json!(0.4)),
+            ("temperature_kw", json!(9.0)),
+            ("vars", json!("d,pg")),
+            ("surrogate", json!("qp")),
+            ("seed", json!(7)),
+            ("population", json!(30)),
+            ("generations", json!(20)),
+            ("method", json!("ga")),
+            ("certify", json!(true)),
+            ("certify_tolerance", json!(0.02)),
+            ("certify_max_boxes", json!(100)),
+        ];
+        let base = SweepRequest::default();
+        let settings = |r: &SweepRequest| identity_settings(r).unwrap();
+        let identity = |settings| SweepIdentity {
+            octcd_version: "0".into(),
+            data: DataIdentity {
+                file: "r.nc".into(),
+                bytes: 1,
+                crc32: "0".into(),
+                velocity: "u".into(),
+                grid: (1, 1),
+            },
+            settings,
+            shard: Shard::WHOLE,
+        };
+        let keys = crate::request::keys::<SweepRequest>();
+        for key in keys.iter().filter(|k| !NOT_IDENTITY.contains(&k.as_str())) {
+            let Some((_, value)) = other.iter().find(|(k, _)| k == key) else {
+                panic!("no other value of `{key}` in the table: is it in the identity?")
+            };
+            let changed: SweepRequest = from_value(json!({ key.as_str(): value })).unwrap();
+            let (a, b) = (identity(settings(&base)), identity(settings(&changed)));
+            let differences = a.differences(&b, true);
+            let flag = Param::from_key(key).map(|p| p.flag()).unwrap();
+            assert!(
+                differences.iter().any(|d| d.starts_with(&format!("{flag} "))),
+                "{key}: {differences:?}"
+            );
+        }
+        for key in NOT_IDENTITY {
+            assert!(keys.iter().any(|k| k == key), "{key} is a parameter");
+        }
+    }
 }
