@@ -16,24 +16,12 @@ use crate::codesign::methods::MethodRun;
 use crate::codesign::{DesignVar, SensitivityPoint};
 use crate::error::Error;
 use crate::figures::{
-    self, BoundStep, CertifyBest, CertifySearch, ConvergenceRun, FigureError, LeafRect, PowerTrace,
-    Series,
+    self, BoundStep, CertifyBest, CertifySearch, ConvergenceRun, LeafRect, PowerTrace, Series,
 };
 use crate::model::{Constants, Design};
 use crate::plan::{PlanError, PlannerKind, step_powers};
 use crate::report::{OptimizeReport, PathPoint, PlanReport, SensitivityReport, design_human};
 use crate::session::Session;
-
-/// A figure's failure as the command reports it: a failed write names its file, anything else
-/// is a failure of the drawing.
-pub fn figure_error(e: FigureError) -> Error {
-    match e {
-        FigureError::Io { path, message } => {
-            Error::io(path.display(), std::io::Error::other(message))
-        }
-        other => Error::Failed(other.to_string()),
-    }
-}
 
 /// `plan --figures`: the design's depth path over the current, its power breakdown and the
 /// resource.
@@ -47,7 +35,7 @@ pub fn plan(dir: &Path, session: &Session, report: &PlanReport<'_>) -> Result<()
     let label =
         format!("{} ({} planner)", design_human(&report.summary.design), report.summary.planner);
     let paths = [Series::new(&label, times.clone(), column(|p| p.depth_m))];
-    figures::depth_path(dir, &session.field, band, &paths).map_err(figure_error)?;
+    figures::depth_path(dir, &session.field, band, &paths)?;
     let name = design_human(&report.summary.design);
     let (generated, hold, change) =
         (column(|p| p.p_oct_kw), column(|p| p.p_hd_kw), column(|p| p.p_cd_kw));
@@ -59,8 +47,8 @@ pub fn plan(dir: &Path, session: &Session, report: &PlanReport<'_>) -> Result<()
         hold_pump_kw: &hold,
         change_pump_kw: &change,
     };
-    figures::power_breakdown(dir, &trace).map_err(figure_error)?;
-    figures::resource(dir, &session.field, band).map_err(figure_error)
+    figures::power_breakdown(dir, &trace)?;
+    figures::resource(dir, &session.field, band).map_err(Error::from)
 }
 
 /// `optimize --figures`: the runs' convergence, and the paths of the base and the best design,
@@ -71,7 +59,7 @@ pub fn optimize(
     planner: PlannerKind,
     report: &OptimizeReport,
 ) -> Result<(), Error> {
-    figures::convergence(dir, &convergence_runs(&report.runs)).map_err(figure_error)?;
+    figures::convergence(dir, &convergence_runs(&report.runs))?;
     let Some(best) = report.runs.iter().max_by(|a, b| {
         a.best.power_to_weight_kw_per_kg.total_cmp(&b.best.power_to_weight_kw_per_kg)
     }) else {
@@ -92,8 +80,7 @@ pub fn optimize(
             found.depth_m.clone(),
         ),
     ];
-    figures::depth_path(dir, field, (constants.min_depth_m, constants.max_depth_m), &paths)
-        .map_err(figure_error)?;
+    figures::depth_path(dir, field, (constants.min_depth_m, constants.max_depth_m), &paths)?;
     let name = format!("the best design ({})", best.label());
     let trace = PowerTrace {
         label: &name,
@@ -103,7 +90,7 @@ pub fn optimize(
         hold_pump_kw: &found.hold_pump_kw,
         change_pump_kw: &found.change_pump_kw,
     };
-    figures::power_breakdown(dir, &trace).map_err(figure_error)
+    figures::power_breakdown(dir, &trace).map_err(Error::from)
 }
 
 /// `sensitivity --figures`: the change of P/m_t with each variable, around the sweep's centre.
@@ -118,12 +105,12 @@ pub fn sensitivity(dir: &Path, report: &SensitivityReport) -> Result<(), Error> 
         false => format!("the design {}", design_human(&report.centre)),
     };
     let series = sensitivity_series(&report.points);
-    figures::sensitivity(dir, &centre, at_centre, &series).map_err(figure_error)
+    figures::sensitivity(dir, &centre, at_centre, &series).map_err(Error::from)
 }
 
 /// `certify --figures`: the gap against boxes, and the leaves around the best design.
 pub fn certify(dir: &Path, certificate: &Certificate) -> Result<(), Error> {
-    figures::certify(dir, &certify_search(certificate)).map_err(figure_error)
+    figures::certify(dir, &certify_search(certificate)).map_err(Error::from)
 }
 
 /// P/m_t against the change of each variable, one series per variable of the table.

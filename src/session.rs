@@ -407,7 +407,7 @@ impl Session {
                 "{} ({}) generates {} kW on this data, so a sweep's change in percent has no \
                  base",
                 source,
-                crate::report::design_numbers(design),
+                crate::model::design_numbers(design),
                 crate::input::number(point.power_kw)
             ),
         ))

@@ -166,3 +166,16 @@ pub const STACKED_FIGURE_WIDTH_PX: u32 = 1200;
 pub const RESOURCE_SIZE_PX: (u32, u32) = (1100, 900);
 /// Pixel size of the three-panel power breakdown.
 pub const BREAKDOWN_SIZE_PX: (u32, u32) = (STACKED_FIGURE_WIDTH_PX, 900);
+
+impl From<FigureError> for crate::error::Error {
+    /// A figure's failure as the commands report it: a failed write names its file, anything
+    /// else is a failure of the drawing.
+    fn from(e: FigureError) -> Self {
+        match e {
+            FigureError::Io { path, message } => {
+                crate::error::Error::io(path.display(), std::io::Error::other(message))
+            }
+            other => crate::error::Error::Failed(other.to_string()),
+        }
+    }
+}

@@ -6,6 +6,7 @@
 
 mod design;
 mod metrics;
+mod text;
 mod validate;
 
 use serde::{Deserialize, Serialize};
@@ -14,6 +15,7 @@ pub use design::{
     BoundsInput, DESIGN_DIM, Design, DesignBox, DesignInput, DesignVar, DesignVector, MassBreakdown,
 };
 pub use metrics::{HOURS_PER_YEAR, Metrics};
+pub use text::{design_human, design_numbers};
 pub use validate::{
     BETZ_LIMIT, DESIGN_FACTOR_RANGE, InvalidSetting, MASS_LAW_BASE_FACTOR,
     MAX_BASE_GENERATOR_RATING_KW, MAX_BASE_ROTOR_DIAMETER_M, MAX_BASE_TANK_VOLUME_M3,

@@ -12,6 +12,7 @@
 //! Every output is checked before any work: `prepare` refuses a target of the wrong kind, or
 //! one that cannot be written, before the command starts computing.
 
+mod manifest;
 mod set;
 mod temp;
 
@@ -19,7 +20,8 @@ use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-pub use set::{MANIFEST, Manifest, OutputSet, SetRequest};
+pub use manifest::{MANIFEST, Manifest};
+pub use set::{OutputSet, SetRequest};
 pub use temp::install_signal_cleanup;
 
 use crate::error::Error;

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
-use super::set::remove_set;
+use super::manifest::remove_set;
 
 /// The live run's temporaries, removed on SIGINT or SIGTERM.
 static REGISTRY: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());

@@ -28,6 +28,7 @@ use serde::Serialize;
 
 use crate::codesign::{DesignVar, VarSet};
 use crate::model::{Design, MassBreakdown, Metrics};
+pub use crate::model::{design_human, design_numbers};
 
 /// What writes one of a report's files into its writer.
 pub type Writes<'a> = Box<dyn Fn(&mut dyn Write) -> std::io::Result<()> + 'a>;
@@ -160,15 +161,6 @@ impl Serialize for CsvRow {
     }
 }
 
-/// A design in one line with its numbers as given, e.g. `d 20 m, Pg 700 kW, nu 31.215 m3`.
-pub fn design_numbers(design: &Design) -> String {
-    DesignVar::ALL
-        .map(|var| {
-            format!("{} {} {}", var.symbol(), crate::input::number(design[var]), var.unit_ascii())
-        })
-        .join(", ")
-}
-
 /// The box of the free variables `vars` in one line, e.g. `d 2-22 m, pg 70-770 kW`.
 pub fn box_human(bounds: &crate::model::DesignBox, vars: &VarSet) -> String {
     let parts: Vec<String> = vars
@@ -186,13 +178,6 @@ pub fn box_human(bounds: &crate::model::DesignBox, vars: &VarSet) -> String {
         })
         .collect();
     format!("the box {}", parts.join(", "))
-}
-
-/// A design in one line, e.g. `d 20.000 m, Pg 700.0 kW, nu 31.215 m3` (nu is each tank's).
-pub fn design_human(design: &Design) -> String {
-    DesignVar::ALL
-        .map(|var| format!("{} {} {}", var.symbol(), var.format(design[var]), var.unit_ascii()))
-        .join(", ")
 }
 
 /// `octcd mass`'s summary of `design`'s masses: one line per part, the rest of the structure

@@ -15,6 +15,7 @@
 //! number of threads, in one run, resumed, or split into shards and merged.
 
 mod identity;
+mod info;
 mod journal;
 mod record;
 pub mod set;

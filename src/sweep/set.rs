@@ -9,13 +9,11 @@
 //! | `summary.md` | the best sites, and how much the optimal design varies |
 //! | `sweep.json` | [`SweepInfo`]: the identity, the grid, the counts |
 
-use std::collections::BTreeMap;
 use std::io;
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
-
-use super::identity::{Shard, SweepIdentity};
+use super::identity::Shard;
+pub use super::info::SweepInfo;
 use super::record::{SiteRecord, SiteStatus};
 use crate::codesign::VarSet;
 use crate::currents::grid_out::{GridVariable, SiteGrid};
@@ -23,32 +21,6 @@ use crate::error::Error;
 use crate::figures::{MapLayer, map};
 use crate::model::DesignVar;
 use crate::output::OutputSet;
-use crate::plots::figure_error;
-
-/// The set's own description, `sweep.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SweepInfo {
-    /// The sweep (a merged set's shard is `1/1`).
-    pub identity: SweepIdentity,
-    /// The free variables, as `--vars` writes them.
-    pub vars: String,
-    /// The region's latitudes, degrees north, in the file's order.
-    pub lats_deg: Vec<f64>,
-    /// Its longitudes, degrees east.
-    pub lons_deg: Vec<f64>,
-    /// The shards whose sites the set holds (the merged ones, for a merge).
-    pub shards: Vec<Shard>,
-    /// Sites in the set.
-    pub sites: usize,
-    /// Sites by status word (`computed`, `land`, ...).
-    pub counts: BTreeMap<String, usize>,
-    /// Wall time of the run (or the shards' sum, for a merge), s.
-    pub wall_s: f64,
-    /// Worker threads of the run (0 for a merge).
-    pub threads: usize,
-    /// Sites read back from a journal rather than run.
-    pub resumed_sites: usize,
-}
 
 /// The name of the set's description.
 pub const INFO: &str = "sweep.json";
@@ -375,7 +347,7 @@ fn draw_maps(
             marked: if q.name == "power_to_weight_w_per_kg" { &marked[..] } else { &[] },
             diverging: q.diverging,
         };
-        map(dir, &layer).map_err(figure_error)?;
+        map(dir, &layer)?;
     }
     Ok(())
 }

@@ -3,8 +3,8 @@
 
 use std::fmt::Write;
 
+use super::info::SweepInfo;
 use super::record::{SiteRecord, SiteStatus};
-use super::set::SweepInfo;
 use crate::codesign::VarSet;
 use crate::model::DesignVar;
 
