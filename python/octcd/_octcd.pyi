@@ -1,103 +1,185 @@
 """Type stubs of the extension module ``octcd._octcd`` (the Rust layer; use the ``octcd``
-package's functions, which build these calls' flags). Every ``argv`` holds the command line's
-flags for the command named, as docs/cli.md documents them."""
+package's functions). Every ``request`` is a dict of a command's parameters by keyword, plain
+values only (``octcd._kwargs.request``), made into the library's typed request and checked by
+it; a report comes back as Python objects (dicts, lists, numbers)."""
 
-from typing import List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import numpy.typing as npt
 
+from ._design import Design, MassBreakdown
+
 __version__: str
 
+_Array = npt.NDArray[np.float64]
+_Request = Optional[Dict[str, Any]]
+
 class Field:
-    """A record of current profiles as read, resampled at each call with its scenario's band."""
+    """A record of current profiles as read, resampled by each session with its band."""
 
     @staticmethod
     def from_arrays(
         name: str,
-        times_h: npt.NDArray[np.float64],
+        times_h: _Array,
         utc: bool,
-        depths_m: npt.NDArray[np.float64],
-        speed_m_s: npt.NDArray[np.float64],
-        argv: List[str],
+        depths_m: _Array,
+        speed_m_s: _Array,
+        read: _Request = None,
     ) -> "Field":
         """Hours (since 1970 when ``utc``), depths in m positive down, speeds in m/s of shape
-        (times, depths) with NaN where missing; ``argv``: ``--step-minutes``, ``--max-gap``."""
+        (times, depths) with NaN where missing; ``read``: ``step_minutes``, ``max_gap``."""
     @staticmethod
-    def read(path: str, argv: List[str]) -> "Field":
-        """A file, as ``octcd currents --currents PATH`` with the reading flags ``argv``."""
+    def read(read: Dict[str, Any]) -> "Field":
+        """The file ``read["currents"]``, as ``octcd currents`` reads it."""
     @staticmethod
-    def from_netcdf_bytes(name: str, data: bytes, argv: List[str]) -> "Field":
+    def from_netcdf_bytes(name: str, data: bytes, read: _Request = None) -> "Field":
         """A NetCDF file held in memory."""
     @staticmethod
     def default() -> "Field":
         """The embedded 30 days of synthetic Florida Current."""
     @property
     def name(self) -> str: ...
-    def profiles(
-        self,
-    ) -> Tuple[npt.NDArray[np.float64], bool, npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    def profiles(self) -> Tuple[_Array, bool, _Array, _Array]:
         """(hours, UTC or not, depths m, speeds m/s (times, depths))."""
-    def provenance_json(self) -> str: ...
-    def planning(
-        self, argv: List[str]
-    ) -> Tuple[npt.NDArray[np.float64], float, npt.NDArray[np.float64], npt.NDArray[np.float64], str]:
-        """(hours from the start, the start in hours, depths m, speeds m/s, resampling JSON)."""
+    def provenance(self) -> Dict[str, Any]: ...
+    def planning(self, scenario: Optional[str] = None) -> Tuple[_Array, float, _Array, _Array, Dict[str, Any]]:
+        """(hours from the start, the start in hours, depths m, speeds m/s, resampling)."""
 
-class PlanNumbers:
-    """One plan's numbers, kept in the extension until asked for."""
+class PlanResult:
+    """A planned path and its exact value (``octcd plan``): the numbers as attributes, the
+    path as numpy arrays of one value per step."""
 
-    def json(self) -> str:
-        """As ``plan --json`` gives them, but the path."""
+    @property
+    def currents(self) -> str: ...
+    @property
+    def planner(self) -> str: ...
+    @property
+    def horizon(self) -> int: ...
+    @property
+    def depths(self) -> int: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def dt_h(self) -> float: ...
+    @property
+    def mean_net_power_kw(self) -> float: ...
+    @property
+    def mean_generated_kw(self) -> float: ...
+    @property
+    def mean_hold_pump_kw(self) -> float: ...
+    @property
+    def mean_change_pump_kw(self) -> float: ...
+    @property
+    def power_to_weight_kw_per_kg(self) -> float: ...
+    @property
+    def power_to_weight_w_per_kg(self) -> float: ...
+    @property
+    def annual_energy_mwh(self) -> float: ...
+    @property
+    def capacity_factor(self) -> float: ...
+    @property
+    def out_of_envelope_steps(self) -> int: ...
+    @property
+    def slew_overrides(self) -> int: ...
+    @property
+    def soft_kw(self) -> Optional[float]: ...
+    @property
+    def bound_kw(self) -> Optional[float]: ...
+    @property
+    def smoothed_kw(self) -> Optional[float]: ...
+    @property
+    def exact_dp_kw(self) -> Optional[float]: ...
+    @property
+    def gradient(self) -> Optional[Dict[str, float]]: ...
+    @property
+    def smoothing(self) -> Optional[Dict[str, float]]: ...
+    @property
+    def solver(self) -> Optional[Dict[str, Any]]: ...
+    @property
+    def design(self) -> Design: ...
+    @property
+    def mass(self) -> MassBreakdown: ...
+    @property
+    def summary(self) -> Dict[str, Any]: ...
+    @property
+    def report(self) -> Optional[Dict[str, Any]]: ...
+    @property
+    def work_s(self) -> float: ...
+    @property
+    def time(self) -> np.ndarray:
+        """``datetime64[ns]`` (UTC), or hours from the start when the record has no clock."""
+    @property
+    def time_h(self) -> _Array: ...
+    @property
+    def depth_m(self) -> _Array: ...
+    @property
+    def speed_m_s(self) -> _Array: ...
+    @property
+    def fill_fraction(self) -> _Array: ...
+    @property
+    def in_envelope(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def p_oct_kw(self) -> _Array: ...
+    @property
+    def p_hd_kw(self) -> _Array: ...
+    @property
+    def p_cd_kw(self) -> _Array: ...
+    @property
+    def p_net_kw(self) -> _Array: ...
+    def columns(self) -> Dict[str, np.ndarray]: ...
+    def to_xarray(self) -> Any: ...
+    def to_pandas(self) -> Any: ...
 
 class Planner:
-    """A field and the ``plan`` flags ``argv``, read once (the scenario, the planning grid)."""
+    """A field and the ``plan`` parameters ``request``, opened once."""
 
-    def __init__(self, field: Field, argv: List[str]) -> None: ...
+    def __init__(self, field: Field, request: _Request = None) -> None: ...
     @property
     def default_design(self) -> List[float]:
-        """The flags' design: d m, Pg kW, nu m³, L m."""
+        """The request's design, every variable in the table's order."""
     @property
     def setup_s(self) -> float:
         """Seconds of the work of making it."""
-    def plan(
-        self, design: Optional[List[float]] = None, report: bool = False
-    ) -> Tuple[PlanNumbers, Optional[str], npt.NDArray[np.float64], float]:
-        """``octcd plan`` of ``design`` (every variable; default the flags'): (its numbers,
-        the whole ``--json`` report if asked, the path's 9 columns as the rows of one array,
-        seconds of the work)."""
+    def plan(self, design: Optional[List[float]] = None, report: bool = False) -> PlanResult:
+        """``octcd plan`` of ``design`` (every variable; default the request's)."""
     def soft(
         self, design: Optional[List[float]], x: Optional[Sequence[float]], vars: Sequence[int]
-    ) -> Tuple[
-        float, npt.NDArray[np.float64], float, npt.NDArray[np.float64], float, npt.NDArray[np.float64], float
-    ]:
+    ) -> Tuple[float, _Array, float, _Array, float, _Array, float]:
         """The soft DP at ``design`` (every variable), or with the values ``x`` of the
-        variables at the indices ``vars`` and the flags' design for the others, or (both
-        ``None``) at the flags' design: S kW and its
-        gradient, m_t kg and its gradient, S/m_t kW/kg and its gradient, each gradient over the
-        variables at the indices ``vars`` per unit of each (d m, Pg kW, nu m³, L m), seconds of
-        the work."""
+        variables at the indices ``vars`` and the request's design for the others, or (both
+        ``None``) at the request's design: S kW and its gradient, m_t kg and its gradient,
+        S/m_t kW/kg and its gradient, each over ``vars``, and the seconds of the work."""
 
-def polish(field: Field, argv: List[str]) -> str:
-    """The exact polish from the ``optimize`` flags' design, as JSON."""
+def optimize(field: Field, request: _Request = None, progress: bool = False) -> Dict[str, Any]:
+    """``octcd optimize``'s report."""
 
-def search(field: Field, argv: List[str], progress: bool) -> str:
-    """``optimize``, ``certify`` or ``sensitivity`` (``argv[0]``), the report as JSON."""
+def certify(field: Field, request: _Request = None, progress: bool = False) -> Dict[str, Any]:
+    """``octcd certify``'s report."""
 
-def mass(argv: List[str]) -> Tuple[str, str]:
-    """``octcd mass``: (design JSON, masses JSON in kg)."""
+def sensitivity(field: Field, request: _Request = None) -> Dict[str, Any]:
+    """``octcd sensitivity``'s report."""
+
+def polish(field: Field, request: _Request = None) -> Dict[str, Any]:
+    """The exact polish from the request's design: best, start, inner_evaluations, wall_s."""
+
+def mass(request: _Request = None) -> Tuple[Dict[str, float], Dict[str, float]]:
+    """``octcd mass``: (the design by field, its masses in kg by part and ``total``)."""
+
+def request_keys(command: str) -> List[str]:
+    """The parameters of the request of ``command``."""
 
 def sweep_site(
     field: Field,
-    argv: List[str],
+    request: _Request,
     at: Tuple[int, int, int],
     degrees: Tuple[float, float],
 ) -> Tuple[str, str, List[float]]:
     """One site of ``octcd sweep`` at (its index, latitude index, longitude index) and
     (latitude, longitude) in degrees: (status, reason, values of ``quantities()``)."""
 
-def sweep_site_check(argv: List[str]) -> None:
-    """Checks the ``sweep`` flags."""
+def sweep_check(request: _Request = None) -> None:
+    """Checks a sweep's request."""
 
 def quantities() -> List[Tuple[str, str, str]]:
     """(name, long_name, units) of a sweep's per-site quantities."""
@@ -105,5 +187,8 @@ def quantities() -> List[Tuple[str, str, str]]:
 def statuses() -> List[Tuple[str, str]]:
     """(word, label) of a site's statuses, in code order."""
 
-def design_vars() -> List[Tuple[str, str, str, float]]:
-    """(name, field, unit, base value) of each design variable, in order."""
+def design_vars() -> List[Tuple[str, str, str, str, str, str, float]]:
+    """(name, field, unit, symbol, label, part, base value) of each design variable."""
+
+def cli_flags() -> List[Tuple[str, List[str]]]:
+    """Each subcommand of the ``octcd`` binary and its long flags."""

@@ -1,9 +1,9 @@
 """The co-design of every water column of a region, from xarray (docs/python.md, "sweep").
 
 Each column goes through the per-site function of ``octcd sweep`` (the Rust
-``sweep::co_design_with``): the column is written as NetCDF in memory with its variables'
-attributes and encodings and read by octcd's reader, then co-designed, verified and, when
-asked, certified. :func:`sweep` maps that function over the latitudes and longitudes with
+``sweep::co_design_with``), from the sweep's typed request made of the keywords: the column is
+read by octcd's reader as :meth:`CurrentField.from_xarray` reads it, then co-designed, verified
+and, when asked, certified. :func:`sweep` maps that function over the latitudes and longitudes with
 ``xarray.apply_ufunc(..., dask="parallelized")``: on a chunked Dataset it runs wherever Dask
 runs it, a ``dask.distributed`` cluster among them (a ``LocalCluster``, or dask-jobqueue's
 ``SLURMCluster`` or ``PBSCluster``).
@@ -11,11 +11,20 @@ runs it, a ``dask.distributed`` cluster among them (a ``LocalCluster``, or dask-
 
 from __future__ import annotations
 
-from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
+import json
+from typing import Any, Dict, Iterable, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import _octcd
+from ._kwargs import request
+from .errors import InputError
+
+
+def _input(param: str, message: str) -> InputError:
+    e = InputError(message)
+    e.param = param
+    return e
 
 
 _LAT_NAMES = ("lat", "latitude", "nav_lat", "y")
@@ -27,7 +36,7 @@ def _axis(ds: Any, kind: str, given: Optional[str]) -> str:
     ``standard_name`` or ``units`` of its coordinate, else by its name."""
     if given is not None:
         if given not in ds.dims:
-            raise ValueError(f"{kind}: `{given}` is not a dimension of the dataset ({', '.join(map(str, ds.dims))})")
+            raise _input(f"{kind[:3]}_dim", f"{kind[:3]}_dim: `{given}` is not a dimension of the dataset ({', '.join(map(str, ds.dims))})")
         return given
     units = {"latitude": ("degrees_north", "degree_north", "degrees_N"),
              "longitude": ("degrees_east", "degree_east", "degrees_E")}[kind]
@@ -40,8 +49,8 @@ def _axis(ds: Any, kind: str, given: Optional[str]) -> str:
     for name in ds.dims:
         if str(name).lower() in names:
             return name
-    raise ValueError(
-        f"the dataset has no {kind} dimension (dimensions {', '.join(map(str, ds.dims))}): a "
+    raise _input(
+        "ds", f"the dataset has no {kind} dimension (dimensions {', '.join(map(str, ds.dims))}): a "
         f"region is a (time, depth, lat, lon) field; name it with {kind[:3]}_dim="
     )
 
@@ -49,14 +58,15 @@ def _axis(ds: Any, kind: str, given: Optional[str]) -> str:
 class _Site:
     """The per-site function: plain data only, so that Dask can send it to its workers."""
 
-    def __init__(self, names, core_dims, coords, attrs, encodings, argv, lons):
+    def __init__(self, names, core_dims, coords, attrs, encodings, read, settings, lons):
         self.names = names
         self.lons = lons
         self.core_dims = core_dims
         self.coords = coords
         self.attrs = attrs
         self.encodings = encodings
-        self.argv = argv
+        self.read = read
+        self.settings = settings
 
     def column(self, arrays: Sequence[np.ndarray]):
         import xarray as xr
@@ -77,60 +87,75 @@ class _Site:
         *arrays, lat, lon, i, j = args
         values = np.full(len(_octcd.quantities()) + 1, np.nan)
         column = self.column(arrays)
-        from . import _netcdf_bytes
+        from ._fields import CurrentField
 
-        data = _netcdf_bytes(column)
         name = f"column {float(lat):g},{float(lon):g}"
-        field = _octcd.Field.from_netcdf_bytes(name, data, self.read_argv())
+        field = CurrentField.from_xarray(column, name=name, **self.read)
         at = (int(i) * self.lons + int(j), int(i), int(j))
-        status, _, quantities = _octcd.sweep_site(field, self.sweep_argv(), at, (float(lat), float(lon)))
+        status, _, quantities = _octcd.sweep_site(field._field, self.settings, at, (float(lat), float(lon)))
         values[0] = [w for w, _ in _octcd.statuses()].index(status)
         values[1:] = quantities
         return values
 
-    def read_argv(self) -> List[str]:
-        return [a for pair in self.argv["read"] for a in pair]
 
-    def sweep_argv(self) -> List[str]:
-        return list(self.argv["sweep"])
+_READING = ("qc", "step_minutes", "max_gap")
+
+
+def _split(settings: Dict[str, Any]) -> Tuple[Dict[str, Any], Dict[str, Any]]:
+    """:func:`sweep`'s keywords as the reading ones (for the column's reader) and the sweep's
+    request (which holds the reading ones too, as the command line's sweep does)."""
+    read = {k: settings[k] for k in _READING if settings.get(k) is not None}
+    return read, request(**settings)
 
 
 def sweep_site(
     column: Any,
     lat: float,
     lon: float,
-    **flags: Any,
+    *,
+    method: str = "lbfgs",
+    vars: Optional[Iterable[str]] = None,
+    certify: bool = False,
+    certify_tolerance: Optional[float] = None,
+    certify_max_boxes: Optional[int] = None,
+    design: Any = None,
+    bounds: Optional[Dict[str, Tuple[float, float]]] = None,
+    planner: Optional[str] = None,
+    horizon: Optional[int] = None,
+    depths: Optional[int] = None,
+    scenario: Any = None,
+    surrogate: Optional[str] = None,
+    seed: Optional[int] = None,
+    population: Optional[int] = None,
+    generations: Optional[int] = None,
+    generator_smoothing_kw: Optional[float] = None,
+    fill_smoothing: Optional[float] = None,
+    weight_penalty_kw: Optional[float] = None,
+    temperature_kw: Optional[float] = None,
+    qc: Optional[str] = None,
+    step_minutes: Optional[float] = None,
+    max_gap: Optional[int] = None,
+    threads: Optional[int] = None,
 ) -> Tuple[str, str, Dict[str, float]]:
     """Co-designs one water column (an xarray Dataset or DataArray over time and depth) as
     ``octcd sweep`` does each of a region's: ``(status, reason, quantities)``, the status one
     of ``computed``, ``land``, ``too_shallow``, ``too_many_gaps``, ``no_net_power``, the
-    quantities by name (NaN where a skipped site has none). ``flags`` are :func:`sweep`'s."""
-    from . import CurrentField
+    quantities by name (NaN where a skipped site has none). The keywords are :func:`sweep`'s;
+    ``threads`` the site's worker threads (default every core)."""
+    from ._fields import CurrentField
 
-    read, sweep_argv = _argv(flags)
+    read, settings = _split(dict(
+        method=method, vars=vars, certify=certify, certify_tolerance=certify_tolerance,
+        certify_max_boxes=certify_max_boxes, design=design, bounds=bounds, planner=planner,
+        horizon=horizon, depths=depths, scenario=scenario, surrogate=surrogate, seed=seed,
+        population=population, generations=generations, generator_smoothing_kw=generator_smoothing_kw,
+        fill_smoothing=fill_smoothing, weight_penalty_kw=weight_penalty_kw, temperature_kw=temperature_kw,
+        qc=qc, step_minutes=step_minutes, max_gap=max_gap, threads=threads))
+    _octcd.sweep_check(settings)
     field = CurrentField.from_xarray(column, name=f"column {lat:g},{lon:g}", **read)
-    status, reason, values = _octcd.sweep_site(field._field, sweep_argv, (0, 0, 0), (float(lat), float(lon)))
+    status, reason, values = _octcd.sweep_site(field._field, settings, (0, 0, 0), (float(lat), float(lon)))
     names = [q[0] for q in _octcd.quantities()]
     return status, reason, dict(zip(names, values))
-
-
-def _argv(flags: Dict[str, Any]) -> Tuple[Dict[str, Any], List[str]]:
-    """Splits :func:`sweep`'s flags into the reading ones and the sweep's."""
-    from . import _flags, _number, _vars, _design
-
-    flags = dict(flags)
-    read = {k: flags.pop(k) for k in ("qc", "step_minutes", "max_gap") if flags.get(k) is not None}
-    for k in ("qc", "step_minutes", "max_gap"):
-        flags.pop(k, None)
-    bounds = flags.pop("bounds", None)
-    if bounds is not None:
-        flags["bounds"] = ",".join(f"{k}={_number(lo)}:{_number(hi)}" for k, (lo, hi) in bounds.items())
-    if flags.get("vars") is not None:
-        flags["vars"] = ",".join(_vars(flags["vars"]))
-    if flags.get("design") is not None:
-        flags["design"] = _design(flags["design"])
-    # The reading flags go to the reader, and to the sweep's settings as the command line's.
-    return read, _flags(**flags, **read)
 
 
 def sweep(
@@ -146,15 +171,21 @@ def sweep(
     planner: Optional[str] = None,
     horizon: Optional[int] = None,
     depths: Optional[int] = None,
-    scenario: Optional[str] = None,
+    scenario: Any = None,
     surrogate: Optional[str] = None,
     seed: Optional[int] = None,
+    population: Optional[int] = None,
+    generations: Optional[int] = None,
+    generator_smoothing_kw: Optional[float] = None,
+    fill_smoothing: Optional[float] = None,
+    weight_penalty_kw: Optional[float] = None,
+    temperature_kw: Optional[float] = None,
     qc: Optional[str] = None,
     step_minutes: Optional[float] = None,
     max_gap: Optional[int] = None,
     lat_dim: Optional[str] = None,
     lon_dim: Optional[str] = None,
-):
+) -> Any:
     """Co-designs every water column of ``ds``, an xarray Dataset of (time, depth, lat, lon)
     (HYCOM, CMEMS, ``octcd synth --region``), as ``octcd sweep`` does: the returned Dataset on
     the (lat, lon) grid holds ``status`` (the codes of :data:`octcd.SWEEP_STATUSES`) and one
@@ -165,48 +196,53 @@ def sweep(
     lat and lon (``ds.chunk({"lat": 4, "lon": 4})``) and the sweep runs on Dask's scheduler,
     a ``dask.distributed`` cluster if a ``Client`` is active (call ``.compute()`` or
     ``.load()`` on the result); unchunked, it runs here, one column after another. The
-    flags are those of ``octcd sweep`` (docs/cli.md); every site uses one thread.
+    keywords are the parameters of ``octcd sweep`` (docs/cli.md), checked before any column
+    is read; every site uses one thread (Dask's workers are the parallelism).
     """
-    import xarray as xr
+    from ._fields import _kept_encoding as kept
+    from ._frames import require
 
-    from . import SWEEP_QUANTITIES, SWEEP_STATUSES, _kept_encoding as kept
+    xr = require("xarray", "sweep")
+    quantities = [tuple(q) for q in _octcd.quantities()]
+    statuses = [tuple(s) for s in _octcd.statuses()]
 
     if isinstance(ds, xr.DataArray):
         ds = ds.to_dataset(name=ds.name if ds.name is not None else "speed")
     if not isinstance(ds, xr.Dataset):
-        raise ValueError(f"sweep: an xarray Dataset, not {type(ds).__name__}")
+        raise _input("ds", f"sweep: an xarray Dataset, not {type(ds).__name__}")
     lat, lon = _axis(ds, "latitude", lat_dim), _axis(ds, "longitude", lon_dim)
     names = [n for n, v in ds.data_vars.items() if lat in v.dims and lon in v.dims and v.ndim == 4]
     if not names:
-        raise ValueError(
-            f"sweep: no variable of the dataset is on (time, depth, {lat}, {lon}): a region is a "
+        raise _input(
+            "ds", f"sweep: no variable of the dataset is on (time, depth, {lat}, {lon}): a region is a "
             "4-D field; a single water column goes to CurrentField.from_xarray"
         )
     core = tuple(d for d in ds[names[0]].dims if d not in (lat, lon))
     if len(core) != 2:
-        raise ValueError(f"sweep: `{names[0]}` has dimensions {ds[names[0]].dims}; expected time, depth, {lat}, {lon}")
+        raise _input("ds", f"sweep: `{names[0]}` has dimensions {ds[names[0]].dims}; expected time, depth, {lat}, {lon}")
     names = [n for n in names if set(ds[n].dims) == set(core) | {lat, lon}]
 
     coords = {d: (ds[d].values, dict(ds[d].attrs), kept(ds[d].encoding)) for d in core}
-    read, sweep_argv = _argv(dict(
+    read, settings = _split(dict(
         method=method, vars=vars, certify=certify, certify_tolerance=certify_tolerance,
         certify_max_boxes=certify_max_boxes, design=design, bounds=bounds, planner=planner,
         horizon=horizon, depths=depths, scenario=scenario, surrogate=surrogate, seed=seed,
+        population=population, generations=generations, generator_smoothing_kw=generator_smoothing_kw,
+        fill_smoothing=fill_smoothing, weight_penalty_kw=weight_penalty_kw, temperature_kw=temperature_kw,
         qc=qc, step_minutes=step_minutes, max_gap=max_gap, threads=1,
     ))
-    from . import _flags
-
+    # A first check of the request, here rather than once per site on the workers.
+    _octcd.sweep_check(settings)
     site = _Site(
         names=names,
         core_dims=core,
         coords=coords,
         attrs={n: dict(ds[n].attrs) for n in names},
         encodings={n: kept(ds[n].encoding) for n in names},
-        argv={"read": [tuple(_flags(**{k: v})) for k, v in read.items()], "sweep": sweep_argv},
+        read=read,
+        settings=settings,
         lons=ds.sizes[lon],
     )
-    # A first check of the flags, here rather than once per site on the workers.
-    _octcd.sweep_site_check(sweep_argv)
     chunked = ds[names[0]].chunks is not None
     out = xr.apply_ufunc(
         site,
@@ -220,17 +256,17 @@ def sweep(
         vectorize=True,
         dask="parallelized" if chunked else "forbidden",
         output_dtypes=[float],
-        dask_gufunc_kwargs={"output_sizes": {"quantity": len(SWEEP_QUANTITIES) + 1}},
+        dask_gufunc_kwargs={"output_sizes": {"quantity": len(quantities) + 1}},
     )
     result = xr.Dataset(coords={lat: ds[lat], lon: ds[lon]})
     codes = out.isel(quantity=0)
     status = codes.fillna(-1).astype("int8") if chunked else codes.astype("int8")
     result["status"] = status.transpose(lat, lon).assign_attrs(
         long_name="what became of the water column",
-        flag_values=np.arange(len(SWEEP_STATUSES), dtype="int8"),
-        flag_meanings=" ".join(w for w, _ in SWEEP_STATUSES),
+        flag_values=np.arange(len(statuses), dtype="int8"),
+        flag_meanings=" ".join(w for w, _ in statuses),
     )
-    for i, (name, long_name, units) in enumerate(SWEEP_QUANTITIES):
+    for i, (name, long_name, units) in enumerate(quantities):
         result[name] = out.isel(quantity=i + 1).transpose(lat, lon).assign_attrs(
             long_name=long_name, units=units
         )
@@ -238,6 +274,6 @@ def sweep(
         "Conventions": "CF-1.8",
         "title": "octcd sweep",
         "octcd_version": _octcd.__version__,
-        "octcd_flags": " ".join(sweep_argv),
+        "octcd_request": json.dumps(settings, sort_keys=True),
     }
     return result.drop_vars("quantity", errors="ignore")

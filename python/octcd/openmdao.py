@@ -13,7 +13,9 @@ from typing import Optional, Tuple
 
 import openmdao.api as om
 
-from . import PAPER_VARS, CurrentField, Design, Planner, _design, _NAMES, _VARS, _vars
+from ._design import NAMES, PAPER_VARS, TABLE, Design, var_names
+from ._fields import CurrentField
+from ._planning import Planner
 
 # OpenMDAO's spelling of the design variables' units.
 _UNITS = {"m": "m", "kW": "kW", "m3": "m**3"}
@@ -54,24 +56,24 @@ class PlannerComp(om.ExplicitComponent):
         self._last: Optional[Tuple[list, tuple]] = None
 
     def setup(self):
-        names = _vars(self.options["vars"])
+        names = var_names(self.options["vars"])
         o = self.options
         field = o["field"]
         if field is not None and not isinstance(field, CurrentField):
-            raise ValueError(f"PlannerComp: field is a CurrentField, not {type(field).__name__}")
+            raise TypeError(f"PlannerComp: field is a CurrentField, not {type(field).__name__}")
         self._names = names
-        self._index = [_NAMES.index(n) for n in names]
+        self._index = [NAMES.index(n) for n in names]
         # One planner for the whole run: the scenario read and the field put on the planning
         # grid once. With power="soft" no exact planner runs, so none is asked for.
-        self._planner = Planner(field, _design(o["design"]), planner=o["planner"] if o["power"] == "exact" else "soft",
+        self._planner = Planner(field, o["design"], planner=o["planner"] if o["power"] == "exact" else "soft",
                                 horizon=o["horizon"], depths=o["depths"], scenario=o["scenario"],
                                 temperature_kw=o["temperature_kw"],
                                 generator_smoothing_kw=o["generator_smoothing_kw"],
                                 fill_smoothing=o["fill_smoothing"])
         values = self._planner.design.to_array(names)
         for name, value in zip(names, values):
-            unit = _UNITS[_VARS[_NAMES.index(name)][2]]
-            self.add_input(name, val=value, units=unit, desc=_VARS[_NAMES.index(name)][1])
+            var = TABLE[NAMES.index(name)]
+            self.add_input(name, val=value, units=_UNITS.get(var.unit, var.unit), desc=var.field)
         self.add_output("P", units="kW", desc="mean net power (soft DP or exact planner)")
         self.add_output("m_t", units="kg", desc="total mass")
         self.add_output("P_per_m_t", units="kW/kg", desc="power-to-weight")

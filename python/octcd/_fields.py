@@ -1,0 +1,288 @@
+"""Current fields: records of profiles v(z, t) from numpy arrays, files and xarray objects
+(docs/python.md, "Current fields")."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from typing import Any, Dict, Optional, Tuple, Union
+
+import numpy as np
+
+from . import _octcd
+from ._frames import require
+from ._kwargs import request
+from .errors import InputError
+
+_EPOCH = np.datetime64("1970-01-01T00:00:00", "ns")
+_HOUR = np.timedelta64(3600 * 10**9, "ns")
+
+
+def _hours(times: Any) -> Tuple[np.ndarray, bool]:
+    """Times as hours, and whether they count from 1970 UTC (numpy datetime64) or from an
+    unstated origin (numbers of hours)."""
+    times = np.asarray(times)
+    if np.issubdtype(times.dtype, np.datetime64):
+        hours = (times.astype("datetime64[ns]") - _EPOCH) / _HOUR
+        return np.ascontiguousarray(hours, dtype=float), True
+    if not np.issubdtype(times.dtype, np.number):
+        raise _input("times", f"times: numpy datetime64 or numbers of hours, not {times.dtype}")
+    return np.ascontiguousarray(times, dtype=float), False
+
+
+class CurrentField:
+    """A record of current profiles v(z, t): speeds at fixed depth bins at increasing times,
+    NaN where missing, as a reader of octcd found them. Each call puts it on the planning step
+    and checks it against its scenario's band, as the command line does with a file.
+
+    Make one from arrays, ``CurrentField(times, depths_m, speed_m_s)`` or
+    ``CurrentField(times, depths_m, u=u, v=v)``, with :meth:`from_xarray`, or with
+    :func:`read_currents`.
+
+    Args:
+        times: numpy ``datetime64`` (UTC) or numbers of hours, shape (times,).
+        depths_m: depth of each bin, m, positive down, strictly increasing, shape (depths,).
+        speed_m_s: current speed, m/s, shape (times, depths); NaN where missing.
+        u, v: eastward and northward velocity, m/s, instead of ``speed_m_s``.
+        name: how messages and reports name the record.
+        step_minutes: the planning step (``--step-minutes``); default the record's median step.
+        max_gap: the longest gap filled, in planning steps (``--max-gap``, default 2).
+    """
+
+    # _planners: what plan() and soft() keep for this field (_planner_for).
+    __slots__ = ("_field", "_planners")
+
+    def __init__(
+        self,
+        times: Any,
+        depths_m: Any,
+        speed_m_s: Any = None,
+        *,
+        u: Any = None,
+        v: Any = None,
+        name: str = "arrays",
+        step_minutes: Optional[float] = None,
+        max_gap: Optional[int] = None,
+    ):
+        if speed_m_s is None:
+            if u is None or v is None:
+                raise _input("speed_m_s", f"{name}: give speed_m_s, or both u and v")
+            speed_m_s = np.hypot(np.asarray(u, dtype=float), np.asarray(v, dtype=float))
+        elif u is not None or v is not None:
+            raise _input("speed_m_s", f"{name}: give speed_m_s or u and v, not both")
+        hours, utc = _hours(times)
+        depths = np.ascontiguousarray(depths_m, dtype=float)
+        speeds = np.asarray(speed_m_s, dtype=float)
+        if speeds.ndim != 2:
+            raise _input("speed_m_s", f"{name}: speeds of {speeds.ndim} dimensions; they must be (times, depths)")
+        if hours.ndim != 1 or depths.ndim != 1:
+            raise _input("times" if hours.ndim != 1 else "depths_m", f"{name}: times and depths must be 1-D")
+        read = request(step_minutes=step_minutes, max_gap=max_gap)
+        self._field = _octcd.Field.from_arrays(name, hours, utc, depths, speeds, read)
+        self._planners: Dict[tuple, Any] = {}
+
+    @classmethod
+    def _wrap(cls, field: "_octcd.Field") -> "CurrentField":
+        self = cls.__new__(cls)
+        self._field = field
+        self._planners = {}
+        return self
+
+    @classmethod
+    def from_xarray(
+        cls,
+        obj: Any,
+        *,
+        site: Optional[Tuple[float, float]] = None,
+        qc: Optional[str] = None,
+        step_minutes: Optional[float] = None,
+        max_gap: Optional[int] = None,
+        name: Optional[str] = None,
+    ) -> "CurrentField":
+        """A field from an xarray ``DataArray`` or ``Dataset`` (HYCOM, CMEMS, a mooring's, an
+        ADCP's from dolfyn or MHKiT), read by the same CF rules as a NetCDF file: the object is
+        written as NetCDF-4 in memory (h5netcdf) and read by octcd's reader, which finds the speed (or the
+        u and v) by standard name, the depth axis by its units and ``positive``, the times by
+        their CF units, the quality flags by their ``flag_values``. ``site=(lat, lon)`` picks a
+        water column of a gridded object, as ``--site``."""
+        data = _netcdf_bytes(obj)
+        label = name or _xarray_name(obj)
+        read = request(site=site, qc=qc, step_minutes=step_minutes, max_gap=max_gap)
+        return cls._wrap(_octcd.Field.from_netcdf_bytes(label, data, read))
+
+    @property
+    def name(self) -> str:
+        """The record's name, as reports and messages give it."""
+        return self._field.name
+
+    @property
+    def provenance(self) -> Dict[str, Any]:
+        """What the reader found: format, variables used, conventions applied, site."""
+        return self._field.provenance()
+
+    def profiles(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The profiles as read: (times as datetime64, or hours; depths, m; speeds, m/s, of
+        shape (times, depths), NaN where missing)."""
+        hours, utc, depths, speeds = self._field.profiles()
+        return _times(hours, utc), depths, speeds
+
+    @property
+    def times(self) -> np.ndarray:
+        """The profiles' times: datetime64 (UTC), or hours when the record had no dates."""
+        return self.profiles()[0]
+
+    @property
+    def depths_m(self) -> np.ndarray:
+        """The bins' depths, m, positive down."""
+        return self.profiles()[1]
+
+    @property
+    def speed_m_s(self) -> np.ndarray:
+        """Speeds, m/s, shape (times, depths), NaN where missing."""
+        return self.profiles()[2]
+
+    def planning(self, *, scenario: Union[str, "os.PathLike[str]", None] = None) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
+        """The field as the planners see it with the band of ``scenario`` (default the
+        paper's): (times, depths in m, speeds in m/s of shape (steps, depths), what the
+        resampling did)."""
+        path = None if scenario is None else os.fspath(scenario)
+        hours, start_h, depths, speeds, resampling = self._field.planning(path)
+        utc = self._field.profiles()[1]
+        return _times(hours + start_h, utc), depths, speeds, resampling
+
+    def to_xarray(self) -> Any:
+        """The profiles as an xarray ``DataArray`` ``speed(time, depth)`` with CF attributes
+        (``ImportError`` without xarray)."""
+        xr = require("xarray", "CurrentField.to_xarray()")
+
+        times, depths, speeds = self.profiles()
+        time_attrs = {} if np.issubdtype(times.dtype, np.datetime64) else {"units": "hours"}
+        return xr.DataArray(
+            speeds,
+            dims=("time", "depth"),
+            coords={
+                "time": ("time", times, time_attrs),
+                "depth": ("depth", depths, {"units": "m", "positive": "down", "standard_name": "depth"}),
+            },
+            name="speed",
+            attrs={"units": "m s-1", "standard_name": "sea_water_speed", "source": self.name},
+        )
+
+    def to_pandas(self) -> Any:
+        """The profiles as a pandas DataFrame: one column of speeds (m/s) per depth (m),
+        indexed by ``time`` (``ImportError`` without pandas)."""
+        pd = require("pandas", "CurrentField.to_pandas()")
+        times, depths, speeds = self.profiles()
+        frame = pd.DataFrame(speeds, index=pd.Index(times, name="time"),
+                             columns=pd.Index(depths, name="depth_m"))
+        frame.attrs["units"] = "m s-1"
+        return frame
+
+    def __repr__(self) -> str:
+        _, depths, speeds = self.profiles()
+        return f"CurrentField({self.name!r}, {speeds.shape[0]} times × {depths.shape[0]} depths)"
+
+
+def _times(hours: np.ndarray, utc: bool) -> np.ndarray:
+    if not utc:
+        return hours
+    ns = np.rint(hours * 3600e9).astype("int64")
+    return _EPOCH + ns.astype("timedelta64[ns]")
+
+
+def _xarray_name(obj: Any) -> str:
+    source = getattr(obj, "encoding", {}).get("source")
+    if source:
+        return str(source)
+    return f"xarray {type(obj).__name__}" + (f" {obj.name}" if getattr(obj, "name", None) else "")
+
+
+def _netcdf_bytes(obj: Any) -> bytes:
+    """An xarray object as the bytes of a NetCDF-4 file, written in memory by h5netcdf.
+
+    (Not NetCDF-3 by scipy's writer: it garbled values of a mooring's file among the tests,
+    and NetCDF-3 has no 64-bit integers for an ADCP's nanosecond times.)"""
+    xr = require("xarray", "from_xarray")
+
+    if isinstance(obj, xr.DataArray):
+        obj = obj.to_dataset(name=obj.name if obj.name is not None else "speed")
+    elif not isinstance(obj, xr.Dataset):
+        raise _input("obj", f"from_xarray: an xarray DataArray or Dataset, not {type(obj).__name__}")
+    # The source file's storage settings (compression, chunks) are dropped; its packing, fill
+    # values and CF time units are kept, so that the reader decodes what it would decode from
+    # the file.
+    obj = obj.copy(deep=False)
+    for variable in obj.variables.values():
+        variable.encoding = _kept_encoding(variable.encoding)
+    # On a dask.distributed worker xarray would take a cluster-wide lock named after the
+    # in-memory target, which the scheduler does not know: the write is local, so dask's
+    # synchronous scheduler is named for it.
+    try:
+        import dask
+
+        local = dask.config.set(scheduler="synchronous")
+    except ImportError:
+        local = contextlib.nullcontext()
+    with local:
+        data = obj.to_netcdf(engine="h5netcdf")
+    return bytes(data)
+
+
+# The encodings an in-memory copy keeps (xarray's names).
+_ENCODING = ("dtype", "scale_factor", "add_offset", "_FillValue", "missing_value", "units", "calendar")
+
+
+def _kept_encoding(encoding: Dict[str, Any]) -> Dict[str, Any]:
+    return {k: v for k, v in encoding.items() if k in _ENCODING}
+
+
+def read_currents(
+    path: Union[str, os.PathLike],
+    site: Optional[Tuple[float, float]] = None,
+    *,
+    qc: Optional[str] = None,
+    columns: Optional[Dict[str, str]] = None,
+    depth_positive: Optional[str] = None,
+    step_minutes: Optional[float] = None,
+    max_gap: Optional[int] = None,
+) -> CurrentField:
+    """Reads a current record as ``octcd currents --currents PATH`` does: NetCDF (CF: HYCOM,
+    CMEMS, moorings, ADCPs) or long CSV, told apart by the first bytes.
+
+    Args:
+        path: the file.
+        site: (lat, lon) in degrees: the water column of a gridded NetCDF file (``--site``).
+        qc: which quality flags keep a value (``--qc``, NetCDF).
+        columns: the CSV's column names, e.g. ``{"time": "t", "depth": "z", "u": "U", "v": "V"}``.
+        depth_positive: ``"down"`` or ``"up"``: how a CSV's depths count.
+        step_minutes, max_gap: as for :class:`CurrentField`.
+    """
+    read = request(currents=os.fspath(path), site=site, qc=qc, columns=columns,
+                   depth_positive=depth_positive, step_minutes=step_minutes, max_gap=max_gap)
+    return CurrentField._wrap(_octcd.Field.read(read))
+
+
+def extension_field(field: Optional[CurrentField]) -> "_octcd.Field":
+    """The extension's record of ``field`` (default the embedded record)."""
+    if field is None:
+        return default_field()._field
+    if not isinstance(field, CurrentField):
+        raise _input("field", f"field: a CurrentField, not {type(field).__name__} (see read_currents, CurrentField.from_xarray)")
+    return field._field
+
+
+_DEFAULT: Optional[CurrentField] = None
+
+
+def default_field() -> CurrentField:
+    """The embedded 30 days of synthetic Florida Current (``octcd`` without ``--currents``)."""
+    global _DEFAULT
+    if _DEFAULT is None:
+        _DEFAULT = CurrentField._wrap(_octcd.Field.default())
+    return _DEFAULT
+
+
+def _input(param: str, message: str) -> InputError:
+    e = InputError(message)
+    e.param = param
+    return e
