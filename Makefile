@@ -6,7 +6,8 @@
 # its build backend) and pytest runs python/tests. For the tests the extension is built in the
 # dev profile in the workspace's target/, where `cargo test --workspace` has just built octcd
 # and every dependency with the same features: PyO3, numpy and the extension's crate are compiled.
-# `pip install ./python` alone builds the release profile. The Python tests compare with target/debug/octcd. Needs Python 3.11 or
+# `pip install ./python` alone builds the release profile. ruff (pyflakes and pycodestyle) and
+# mypy check the package, then the Python tests compare with target/debug/octcd. Needs Python 3.11 or
 # later (tomllib reads the extras) with venv and pip.
 
 PYTHON ?= python3
@@ -39,4 +40,6 @@ python-deps: $(PY)
 test-python: $(PY)
 	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" MATURIN_PEP517_ARGS="--profile dev" \
 		$(PY) -m pip install --quiet --force-reinstall --no-deps --no-build-isolation ./python
+	$(PY) -m ruff check python/octcd
+	$(PY) -m mypy --config-file python/pyproject.toml python/octcd
 	$(PY) -m pytest -q python/tests

@@ -11,9 +11,12 @@ the path's rows; for ``soft``, cells and the soft DP). What is left is the calls
 the Python layer, the arguments, the numpy arrays, the result's objects, and freeing the last
 result. The loops run in blocks of 100 calls that take turns, so that a slow moment of the
 machine falls on all of them, after 200 calls of each as warm-up.
+
+Last, ``Planner.plan(design, report=True)`` (the whole ``plan --json`` as Python objects)
+against a plain ``Planner.plan(design)``: the ratio of their walls, which issue 28 bounds by 2.
 """
 
-import sys
+import argparse
 import time
 
 import octcd
@@ -62,7 +65,13 @@ def main(repeats=3000):
         overhead = wall - work
         print(f"{name:42s} wall {1e6 * wall:7.1f} us, work {1e6 * work:7.1f} us: overhead "
               f"{1e6 * overhead:5.1f} us = {100 * overhead / work:4.1f}% of the work")
+    pair = [(lambda: dp.plan(design), dp), (lambda: dp.plan(design, report=True), dp)]
+    (plain, _), (whole, _) = timed(pair, max(100, repeats // 3))
+    print(f"{'Planner.plan, DP, report=True':42s} wall {1e6 * whole:7.1f} us: "
+          f"{whole / plain:4.2f} x the plain plan's {1e6 * plain:7.1f} us")
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 3000)
+    parser = argparse.ArgumentParser(description="What a call from Python costs beyond its work.")
+    parser.add_argument("calls", nargs="?", type=int, default=3000, help="calls of each (default 3000)")
+    main(parser.parse_args().calls)

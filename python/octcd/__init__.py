@@ -27,9 +27,9 @@ from ._sweep import sweep, sweep_site
 __version__: str = _octcd.__version__
 
 #: A sweep's per-site quantities, as (name, long_name, units), in the order of ``sweep.nc``.
-SWEEP_QUANTITIES: List[Tuple[str, str, str]] = [tuple(q) for q in _octcd.quantities()]
+SWEEP_QUANTITIES: List[Tuple[str, str, str]] = list(_octcd.quantities())
 #: A site's statuses, as (word, label), in the order of the ``status`` codes.
-SWEEP_STATUSES: List[Tuple[str, str]] = [tuple(s) for s in _octcd.statuses()]
+SWEEP_STATUSES: List[Tuple[str, str]] = list(_octcd.statuses())
 
 __all__ = [
     "CurrentField",

@@ -141,7 +141,9 @@ class CurrentField:
         """Speeds, m/s, shape (times, depths), NaN where missing."""
         return self.profiles()[2]
 
-    def planning(self, *, scenario: Union[str, "os.PathLike[str]", None] = None) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
+    def planning(
+        self, *, scenario: Union[str, "os.PathLike[str]", None] = None
+    ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
         """The field as the planners see it with the band of ``scenario`` (default the
         paper's): (times, depths in m, speeds in m/s of shape (steps, depths), what the
         resampling did)."""
@@ -220,7 +222,7 @@ def _netcdf_bytes(obj: Any) -> bytes:
     try:
         import dask
 
-        local = dask.config.set(scheduler="synchronous")
+        local: Any = dask.config.set(scheduler="synchronous")
     except ImportError:
         local = contextlib.nullcontext()
     with local:

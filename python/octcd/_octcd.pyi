@@ -3,7 +3,7 @@ package's functions). Every ``request`` is a dict of a command's parameters by k
 values only (``octcd._kwargs.request``), made into the library's typed request and checked by
 it; a report comes back as Python objects (dicts, lists, numbers)."""
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -144,7 +144,7 @@ class Planner:
     def plan(self, design: Optional[List[float]] = None, report: bool = False) -> PlanResult:
         """``octcd plan`` of ``design`` (every variable; default the request's)."""
     def soft(
-        self, design: Optional[List[float]], x: Optional[Sequence[float]], vars: Sequence[int]
+        self, design: Optional[List[float]], x: Optional[Union[Sequence[float], np.ndarray]], vars: Sequence[int]
     ) -> Tuple[float, _Array, float, _Array, float, _Array, float]:
         """The soft DP at ``design`` (every variable), or with the values ``x`` of the
         variables at the indices ``vars`` and the request's design for the others, or (both
@@ -190,5 +190,5 @@ def statuses() -> List[Tuple[str, str]]:
 def design_vars() -> List[Tuple[str, str, str, str, str, str, float]]:
     """(name, field, unit, symbol, label, part, base value) of each design variable."""
 
-def cli_flags() -> List[Tuple[str, List[str]]]:
+def cli_options() -> List[Tuple[str, List[str]]]:
     """Each subcommand of the ``octcd`` binary and its long flags."""

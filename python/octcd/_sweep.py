@@ -36,7 +36,8 @@ def _axis(ds: Any, kind: str, given: Optional[str]) -> str:
     ``standard_name`` or ``units`` of its coordinate, else by its name."""
     if given is not None:
         if given not in ds.dims:
-            raise _input(f"{kind[:3]}_dim", f"{kind[:3]}_dim: `{given}` is not a dimension of the dataset ({', '.join(map(str, ds.dims))})")
+            dims = ", ".join(map(str, ds.dims))
+            raise _input(f"{kind[:3]}_dim", f"{kind[:3]}_dim: `{given}` is not a dimension of the dataset ({dims})")
         return given
     units = {"latitude": ("degrees_north", "degree_north", "degrees_N"),
              "longitude": ("degrees_east", "degree_east", "degrees_E")}[kind]

@@ -49,7 +49,7 @@ fn design_vars() -> Vec<(
 /// without `--help` and `--version`: the test that every flag has a Python keyword walks
 /// these (docs/python.md, "Tests"). Nothing is parsed.
 #[pyfunction]
-fn cli_flags() -> Vec<(String, Vec<String>)> {
+fn cli_options() -> Vec<(String, Vec<String>)> {
     fn walk(prefix: &str, command: &clap::Command, out: &mut Vec<(String, Vec<String>)>) {
         for sub in command.get_subcommands() {
             let name = match prefix {
@@ -88,7 +88,7 @@ fn _octcd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::quantities, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::statuses, m)?)?;
     m.add_function(wrap_pyfunction!(design_vars, m)?)?;
-    m.add_function(wrap_pyfunction!(cli_flags, m)?)?;
+    m.add_function(wrap_pyfunction!(cli_options, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

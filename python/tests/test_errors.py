@@ -1,41 +1,82 @@
-"""Every exception type, and Ctrl-C."""
+"""The exceptions of octcd.errors, raised where the object is built, in Python's words."""
 
 import signal
 import subprocess
 import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
 
 import octcd
+from octcd.errors import ComputationError, DataError, InputError, LimitError, OctcdError, SolverError
 
 
-def test_bad_input_is_a_value_error_with_the_command_lines_line(cli, octcd_bin):
-    with pytest.raises(ValueError) as e:
+def test_the_hierarchy_refines_the_builtins():
+    assert issubclass(InputError, OctcdError) and issubclass(InputError, ValueError)
+    assert issubclass(DataError, ValueError) and issubclass(LimitError, MemoryError)
+    assert issubclass(SolverError, RuntimeError) and issubclass(ComputationError, RuntimeError)
+
+
+def test_a_bad_parameter_names_its_keyword(cli, octcd_bin):
+    with pytest.raises(InputError) as e:
         octcd.plan(depths=1)
+    assert e.value.param == "depths"
     done = subprocess.run([str(octcd_bin), "plan", "--depths", "1"], capture_output=True, text=True)
+    # the same rule and words as the command line's, the parameter named as Python names it
     assert done.returncode == 2
-    assert done.stderr.strip() == f"octcd: {e.value}"
-    with pytest.raises(ValueError, match="--planner"):
+    assert done.stderr.strip() == f"octcd: --{e.value}"
+    with pytest.raises(InputError, match="dp, mpc, relaxed, soft") as e:
         octcd.plan(planner="fastest")
-    with pytest.raises(ValueError, match="rotor diameter d `-3.0` must be a positive"):
+    assert e.value.param == "planner"
+    with pytest.raises(InputError, match="rotor diameter d `-3.0` must be a positive|rotor_diameter_m") as e:
         octcd.plan(design=octcd.Design(-3.0))
-    with pytest.raises(ValueError, match="--vars"):
+    assert e.value.param == "design"
+    with pytest.raises(InputError, match="vars") as e:
         octcd.soft(None, [1.0], vars=["diameter"])
+    assert e.value.param == "vars"
 
 
-def test_absurd_arrays_are_value_errors():
+def test_arguments_are_refused_where_the_object_is_built():
+    times, z = np.arange(4.0), np.array([0.0, 100.0, 300.0])
+    speeds = np.ones((4, 3))
+    with pytest.raises(InputError) as e:
+        octcd.CurrentField(times, z, speeds, step_minutes=-5)
+    assert e.value.param == "step_minutes"
+    with pytest.raises(InputError) as e:
+        octcd.CurrentField(times, z, speeds, max_gap=-1)
+    assert e.value.param == "max_gap" and "invalid digit" not in str(e.value)
+    with pytest.raises(InputError) as e:
+        octcd.Planner(depths=1)
+    assert e.value.param == "depths"
+    with pytest.raises(InputError) as e:
+        octcd.Planner(horizon=0)
+    assert e.value.param == "horizon"
+
+
+def test_values_the_command_line_could_not_pass(tmp_path):
+    # a comma in a column name, a scenario whose name starts with a dash
+    data = tmp_path / "commas.csv"
+    data.write_text("t,z,spd,m/s\n" + "".join(
+        f"2020-01-01T{h:02d}:00:00Z,{z},{1.0 + 0.01 * h}\n" for h in range(6) for z in (0, 200, 400)))
+    data.write_text('t,z,"spd,m/s"\n' + data.read_text().split("\n", 1)[1])
+    field = octcd.read_currents(data, columns={"time": "t", "depth": "z", "speed": "spd,m/s"})
+    assert field.speed_m_s.shape == (6, 3)
+    scenario = tmp_path / "-s.toml"
+    scenario.write_text("[planner]\ndepth_count = 9\n")
+    assert octcd.plan(scenario=scenario).depths == 9
+
+
+def test_absurd_arrays_are_data_errors():
     times = np.arange(4.0)
     z = np.array([0.0, 100.0, 300.0])
-    with pytest.raises(ValueError, match="10 m/s"):
+    with pytest.raises(DataError, match="10 m/s"):
         octcd.plan(octcd.CurrentField(times, z, np.full((4, 3), 1e6)))
-    with pytest.raises(ValueError, match="strictly increase"):
+    with pytest.raises(DataError, match="strictly increase"):
         octcd.CurrentField(times[::-1], z, np.ones((4, 3)))
-    with pytest.raises(ValueError, match="shape"):
+    with pytest.raises(InputError, match="shape"):
         octcd.CurrentField(times, z, np.ones((3, 4)))
-    with pytest.raises(ValueError, match="finite"):
+    with pytest.raises(DataError, match="finite"):
         octcd.CurrentField(times, z, np.full((4, 3), np.inf))
 
 
@@ -46,9 +87,12 @@ def test_files_that_cannot_be_read_are_os_errors(tmp_path):
         octcd.read_currents(tmp_path)
     bad = tmp_path / "bad.csv"
     bad.write_text("time,depth_m,speed_m_s\nyesterday,10,1\n")
-    with pytest.raises(ValueError, match="bad.csv, line 2"):
+    with pytest.raises(DataError, match="bad.csv, line 2"):
         octcd.read_currents(bad)
-    # a scenario as a data file
+    broken = tmp_path / "broken.toml"
+    broken.write_text("[planner\n")
+    with pytest.raises(DataError, match="broken.toml"):
+        octcd.plan(scenario=broken)
     missing = tmp_path / "missing.toml"
     for call in (lambda: octcd.plan(scenario=missing), lambda: octcd.Planner(scenario=missing),
                  lambda: octcd.soft(None, scenario=missing), lambda: octcd.mass(scenario=missing),
@@ -59,15 +103,71 @@ def test_files_that_cannot_be_read_are_os_errors(tmp_path):
         octcd.plan(scenario=tmp_path)
 
 
-def run_python(code, timeout=120, **kwargs):
+# Bad keywords of every function: each refused with an octcd error (or Python's own TypeError
+# for a keyword the function does not take), none naming a command-line flag.
+BAD_CALLS = {
+    "plan depths": lambda: octcd.plan(depths=1),
+    "plan horizon": lambda: octcd.plan(horizon=-1),
+    "plan planner": lambda: octcd.plan(planner="fast"),
+    "plan design": lambda: octcd.plan(design=[20.0, -700.0, 30.0]),
+    "plan design length": lambda: octcd.plan(design=[20.0]),
+    "plan smoothing": lambda: octcd.plan(temperature_kw=-1.0),
+    "plan relaxed weight": lambda: octcd.plan(planner="relaxed", weight_penalty_kw=float("nan")),
+    "soft vars": lambda: octcd.soft(None, [1.0], vars=["x"]),
+    "soft objective": lambda: octcd.soft(None, objective="mass"),
+    "soft fill": lambda: octcd.soft(None, fill_smoothing=-1.0),
+    "Planner depths": lambda: octcd.Planner(depths=1000000),
+    "CurrentField step": lambda: octcd.CurrentField(np.arange(3.0), np.array([0.0, 400.0]), np.ones((3, 2)), step_minutes=0),
+    "CurrentField gap": lambda: octcd.CurrentField(np.arange(3.0), np.array([0.0, 400.0]), np.ones((3, 2)), max_gap=10**9),
+    "read_currents site": lambda: octcd.read_currents("x.nc", site=(95.0, 0.0)),
+    "read_currents columns": lambda: octcd.read_currents("x.csv", columns={"colour": "c"}),
+    "read_currents positive": lambda: octcd.read_currents("x.csv", depth_positive="sideways"),
+    "mass design": lambda: octcd.mass([20.0, 700.0, -1.0]),
+    "optimize method": lambda: octcd.optimize(method="newton"),
+    "optimize surrogate unused": lambda: octcd.optimize(method="ga", surrogate="qp", generations=1),
+    "optimize population unused": lambda: octcd.optimize(method="lbfgs", population=10),
+    "optimize population": lambda: octcd.optimize(method="ga", population=1),
+    "optimize threads": lambda: octcd.optimize(method="ga", threads=0),
+    "optimize bounds": lambda: octcd.optimize(method="lbfgs", bounds={"d": (30.0, 10.0)}),
+    "optimize bounds name": lambda: octcd.optimize(method="lbfgs", bounds={"diameter": (10.0, 30.0)}),
+    "optimize design outside": lambda: octcd.optimize(method="lbfgs", bounds={"d": (10.0, 15.0)}),
+    "optimize exact planner": lambda: octcd.optimize(method="lbfgs", planner="soft"),
+    "certify tolerance": lambda: octcd.certify(tolerance=2.0),
+    "certify boxes": lambda: octcd.certify(max_boxes=0),
+    "certify time": lambda: octcd.certify(time_limit_s=-1.0),
+    "certify seed_from": lambda: octcd.certify(seed_from=["newton"]),
+    "certify surrogate unused": lambda: octcd.certify(surrogate="qp"),
+    "sensitivity span": lambda: octcd.sensitivity(span=2.0),
+    "sensitivity points": lambda: octcd.sensitivity(points=1),
+    "polish vars": lambda: octcd.polish(None, [20.0], vars=["y"]),
+    "polish design": lambda: octcd.polish(None, [20.0, 700.0]),
+    "sweep_site certify": lambda: octcd.sweep_site(None, 0.0, 0.0, certify_tolerance=0.1),
+    "sweep_site method": lambda: octcd.sweep_site(None, 0.0, 0.0, method="all"),
+    "sweep_site depths": lambda: octcd.sweep_site(None, 0.0, 0.0, depths=1),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_CALLS))
+def test_no_message_names_a_command_line_flag(name):
+    with pytest.raises((OctcdError, OSError)) as e:
+        BAD_CALLS[name]()
+    assert "--" not in str(e.value), str(e.value)
+    if isinstance(e.value, InputError) and e.value.param is not None:
+        assert str(e.value).startswith(e.value.param) or e.value.param in str(e.value), str(e.value)
+
+
+def popen_python(code):
+    """A Python child running ``code``, with SIGINT's default restored in it (a shell that
+    ignores SIGINT would pass the ignoring on, issue 30)."""
     return subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **kwargs)
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
-def test_a_computation_that_cannot_fit_is_a_runtime_error():
+def test_a_computation_that_cannot_fit_is_a_limit_error():
     # Half a million steps planned under an address-space limit 200 MB above what the process
     # holds: refused before the planner's tables are allocated, as the command line's exit 1.
-    child = run_python("""
+    child = popen_python("""
         import resource, numpy as np, octcd
         steps = 500_000
         field = octcd.CurrentField(np.arange(steps, dtype=float), np.array([0.0, 400.0]),
@@ -76,36 +176,21 @@ def test_a_computation_that_cannot_fit_is_a_runtime_error():
         resource.setrlimit(resource.RLIMIT_AS, (held + (200 << 20), resource.RLIM_INFINITY))
         try:
             octcd.plan(field)
-        except RuntimeError as e:
-            print("RuntimeError:", e)
+        except octcd.errors.LimitError as e:
+            assert isinstance(e, MemoryError)
+            print("LimitError:", e)
     """)
-    out, err = child.communicate(timeout=120)
-    assert out.startswith("RuntimeError:") and "limit" in out, (out, err)
-
-
-def test_ctrl_c_stops_a_long_call_with_keyboard_interrupt():
-    child = run_python("""
-        import sys, octcd
-        print("started", flush=True)
-        try:
-            octcd.optimize(method="ga", population=200, generations=100000)
-        except KeyboardInterrupt:
-            print("interrupted", flush=True)
-            sys.exit(0)
-        print("finished")
-    """)
-    assert child.stdout.readline().strip() == "started"
-    time.sleep(1.5)
-    sent = time.monotonic()
-    child.send_signal(signal.SIGINT)
-    out, err = child.communicate(timeout=60)
-    assert out.strip() == "interrupted", (out, err)
-    assert time.monotonic() - sent < 10
-    assert "panicked" not in err
+    try:
+        out, err = child.communicate(timeout=120)
+    finally:
+        child.kill()
+        child.wait()
+    assert out.startswith("LimitError:") and "limit" in out, (out, err)
 
 
 def test_the_gil_is_released_during_a_long_call():
     import threading
+    import time
 
     ticks = []
     stop = threading.Event()

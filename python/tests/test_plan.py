@@ -75,7 +75,7 @@ def test_a_planner_refuses_a_bad_design_naming_it():
         held.plan(octcd.Design(-3.0))
     with pytest.raises(ValueError, match=r"^design: tank_volume_m3"):
         held.soft([20.0, 700.0, float("nan")])
-    with pytest.raises(ValueError, match=r"^2 values for the 3 variables d,pg,nu$"):
+    with pytest.raises(ValueError, match=r"^design: 2 values for the 3 variables d,pg,nu$"):
         held.soft([20.0, 700.0])
     with pytest.raises(ValueError, match=r"^objective: `power` or `power_to_weight`, not `mass`$"):
         held.soft(objective="mass")
@@ -104,12 +104,39 @@ def test_plan_keeps_its_planner_and_reads_a_changed_scenario_again(data, tmp_pat
 
 def test_plan_to_xarray_and_pandas():
     result = octcd.plan()
+    assert result.time.dtype == np.dtype("datetime64[ns]")
+    assert result.time[0] == np.datetime64("2017-09-01T00:00", "ns")
+    np.testing.assert_array_equal((result.time - result.time[0]) / np.timedelta64(1, "h"), result.time_h)
     ds = result.to_xarray()
-    assert ds["p_net_kw"].attrs["units"] == "kW"
-    assert ds.sizes["time_h"] == result.steps
+    assert ds["p_net_kw"].attrs["units"] == "kW" and ds["depth_m"].attrs["units"] == "m"
+    assert ds.sizes["time"] == result.steps and ds["time"].dtype == np.dtype("datetime64[ns]")
+    assert ds.attrs["mean_net_power_kw"] == result.mean_net_power_kw
     frame = result.to_pandas()
-    assert list(frame.columns)[:2] == ["time_h", "depth_m"] and len(frame) == result.steps
+    assert frame.index.name == "time" and list(frame.columns)[:2] == ["time_h", "depth_m"]
+    assert len(frame) == result.steps and frame.attrs["units"]["p_net_kw"] == "kW"
     assert result.design == octcd.Design.base()
+
+
+def test_a_record_without_a_clock_keeps_hours():
+    hours = np.arange(48.0)
+    z = np.array([0.0, 100.0, 200.0, 300.0])
+    field = octcd.CurrentField(hours, z, np.full((48, 4), 1.4))
+    result = octcd.plan(field, depths=5)
+    assert result.time.dtype == np.float64
+    np.testing.assert_array_equal(result.time, result.time_h)
+    assert result.to_xarray()["time"].attrs["units"] == "hours since the start"
+
+
+def test_results_are_typed_objects_with_real_attributes():
+    result = octcd.plan(planner="soft", depths=9)
+    for name in ("mean_net_power_kw", "power_to_weight_kw_per_kg", "time", "p_net_kw", "soft_kw", "gradient",
+                 "design", "mass", "to_xarray", "to_pandas", "work_s"):
+        assert name in dir(result), name
+    assert isinstance(result.mean_net_power_kw, float) and isinstance(result.steps, int)
+    assert result.soft_kw is not None and result.bound_kw is None
+    assert set(result.gradient) == {f"{v.name}_kw_per_{v.unit.lower()}" for v in octcd._design.TABLE}
+    assert result.summary["soft_kw"] == result.soft_kw and result.report is None
+    assert type(result) is octcd.PlanResult
 
 
 def test_mass_equals_the_command_line(cli):
@@ -125,7 +152,7 @@ def test_optimize_equals_the_command_line(data, cli):
     result = octcd.optimize(field, "lbfgs", depths=9)
     expected = json.loads(cli("optimize", "--currents", data["csv"], "--method", "lbfgs", "--depths", "9", "--json"))
     run, want = result.runs[0], expected["runs"][0]
-    assert run.best.design == octcd.Design._from_json(want["best"]["design"])
+    assert run.best.design == octcd.Design.from_dict(want["best"]["design"])
     assert run.best.power_to_weight_kw_per_kg == want["best"]["power_to_weight_kw_per_kg"]
     assert run.inner_evaluations == want["inner_evaluations"]
     assert set(run.history) == {"evaluations", "wall_s", "best_power_to_weight_kw_per_kg"}

@@ -65,5 +65,6 @@ def test_one_site_and_bad_regions(region):
     assert set(values) == {q[0] for q in octcd.SWEEP_QUANTITIES}
     with pytest.raises(ValueError, match="no latitude dimension"):
         octcd.sweep(column)
-    with pytest.raises(ValueError, match="--depths"):
+    with pytest.raises(octcd.errors.InputError, match="^depths: ") as e:
         octcd.sweep(region, depths=1)
+    assert e.value.param == "depths"

@@ -102,7 +102,15 @@ impl ReadRequest {
         if let Some(site) = self.site {
             serde_as::check_site(site).map_err(|m| Error::input(Param::Site, m))?;
         }
-        self.resample().check_step().map_err(Error::usage)?;
+        // The step's error names its flag in its text; Python needs the parameter itself.
+        self.resample().check_step().map_err(|e| match e {
+            crate::currents::profiles::RecordError::Step(m) => Error::value(
+                Param::StepMinutes,
+                crate::input::number(m),
+                "the planning step must be at least 1 s and at most 1 day",
+            ),
+            other => Error::usage(other),
+        })?;
         Ok(())
     }
 
