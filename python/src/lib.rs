@@ -27,20 +27,21 @@ use octcd::model::DesignVar;
 /// symbol, label, part of the mass model, base value of the default scenario).
 #[pyfunction]
 #[allow(clippy::type_complexity)]
-fn design_vars() -> Vec<(
-    &'static str,
-    &'static str,
-    &'static str,
-    &'static str,
-    &'static str,
-    &'static str,
-    f64,
-)> {
+fn design_vars()
+-> Vec<(&'static str, &'static str, &'static str, &'static str, &'static str, &'static str, f64)> {
     let constants = octcd::model::Constants::default();
     DesignVar::ALL
         .iter()
         .map(|v| {
-            (v.name(), v.field(), v.unit_ascii(), v.symbol(), v.label(), v.part(), v.base(&constants))
+            (
+                v.name(),
+                v.field(),
+                v.unit_ascii(),
+                v.symbol(),
+                v.label(),
+                v.part(),
+                v.base(&constants),
+            )
         })
         .collect()
 }

@@ -86,7 +86,11 @@ impl Planner {
     /// settings, `design` for the default design) and puts `field` on their planning grid.
     #[new]
     #[pyo3(signature = (field, request=None))]
-    fn new(py: Python<'_>, field: &Field, request: Option<&Bound<'_, PyDict>>) -> PyResult<Planner> {
+    fn new(
+        py: Python<'_>,
+        field: &Field,
+        request: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Planner> {
         let request: PlanRequest = crate::request::request(request)?;
         request.validate().map_err(py_err)?;
         scenario_readable(&request.model.scenario)?;
@@ -206,7 +210,9 @@ impl Planner {
             let soft_error = |e| Error::usage(format_args!("the soft DP: {e}"));
             let dp = match kept.as_deref_mut() {
                 Ok(dp) => dp,
-                Err(_) => own.insert(SoftDp::new(session.scenario().soft.clone()).map_err(soft_error)?),
+                Err(_) => {
+                    own.insert(SoftDp::new(session.scenario().soft.clone()).map_err(soft_error)?)
+                }
             };
             let solution = dp.solve(&cells, constants).map_err(soft_error)?;
             let mass_kg = constants.mass(&design).total_kg;

@@ -268,7 +268,8 @@ impl PlanResult {
     #[getter]
     fn gradient<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
         let s = &self.summary;
-        let gradient = s.relaxed.as_ref().map(|r| r.gradient).or(s.soft.as_ref().map(|r| r.gradient));
+        let gradient =
+            s.relaxed.as_ref().map(|r| r.gradient).or(s.soft.as_ref().map(|r| r.gradient));
         PlanResult::value(py, &gradient)
     }
 
@@ -320,10 +321,8 @@ impl PlanResult {
         let hours = self.column(py, 0)?;
         let Some(start_h) = self.utc_start_h else { return Ok(hours) };
         let hours: Vec<f64> = hours.extract()?;
-        let stamps: Vec<Datetime<Nanoseconds>> = hours
-            .iter()
-            .map(|h| Datetime::from(((start_h + h) * 3.6e12).round() as i64))
-            .collect();
+        let stamps: Vec<Datetime<Nanoseconds>> =
+            hours.iter().map(|h| Datetime::from(((start_h + h) * 3.6e12).round() as i64)).collect();
         Ok(PyArray1::from_vec(py, stamps).into_any())
     }
 

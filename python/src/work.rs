@@ -47,10 +47,7 @@ pub fn quick<T: Send>(
 /// Runs long `work` with the GIL released on a thread of its own, while this thread checks for
 /// signals every [`SIGNAL_CHECK`]: on Ctrl-C (or any signal whose handler raises) the work is
 /// interrupted, and once it has stopped the handler's exception is raised.
-pub fn run<T: Send>(
-    py: Python<'_>,
-    work: impl FnOnce() -> Result<T, Error> + Send,
-) -> PyResult<T> {
+pub fn run<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, Error> + Send) -> PyResult<T> {
     let (result, signal) = py.detach(|| {
         std::thread::scope(|scope| {
             let (sender, receiver) = mpsc::channel();
