@@ -10,14 +10,17 @@ use nalgebra::DVector;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde::Serialize;
+use serde::de::DeserializeOwned;
 
 use octcd::codesign::{ExactObjective, ExactPoint, methods};
 use octcd::commands;
 use octcd::error::Error;
 use octcd::model::Design;
 use octcd::plan::Deadline;
-use octcd::progress::Reporter;
-use octcd::request::{CertifyRequest, MassRequest, OptimizeRequest, SensitivityRequest};
+use octcd::progress::{Progress, Reporter};
+use octcd::request::{
+    CertifyRequest, MassRequest, ModelRequest, OptimizeRequest, SensitivityRequest,
+};
 use octcd::session::Session;
 
 use crate::errors::{internal, py_err};
@@ -30,6 +33,51 @@ fn python<'py, T: Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, 
     pythonize::pythonize(py, value).map_err(internal)
 }
 
+/// A request's parts a command needs before its work: its rules and its model.
+trait Command: DeserializeOwned + Serialize + Default + Sync {
+    /// The request's `validate`.
+    fn check(&self) -> Result<(), Error>;
+    /// The scenario and its overrides.
+    fn model(&self) -> &ModelRequest;
+}
+
+macro_rules! commands {
+    ($($request:ty),*) => {$(
+        impl Command for $request {
+            fn check(&self) -> Result<(), Error> {
+                self.validate()
+            }
+
+            fn model(&self) -> &ModelRequest {
+                &self.model
+            }
+        }
+    )*};
+}
+
+commands!(OptimizeRequest, CertifyRequest, SensitivityRequest);
+
+/// The command `work` on `field` with the request of `kwargs`, checked first, run on a session
+/// (`progress`: the command line's progress lines on stderr): its report as Python objects.
+fn command<'py, R: Command, Report: Serialize + Send>(
+    py: Python<'py>,
+    field: &Field,
+    kwargs: Option<&Bound<'py, PyDict>>,
+    progress: bool,
+    work: impl FnOnce(&Session, &R, &mut (dyn FnMut(Progress<'_>) + Send)) -> Result<Report, Error>
+    + Send,
+) -> PyResult<Bound<'py, PyAny>> {
+    let request: R = crate::request::request(kwargs)?;
+    request.check().map_err(py_err)?;
+    scenario_readable(&request.model().scenario)?;
+    let mut reporter = Reporter::new(!progress);
+    let report = run(py, || {
+        let session = Session::open_with(request.model(), field.loader())?;
+        work(&session, &request, &mut |p| reporter.report(p))
+    })?;
+    python(py, &report)
+}
+
 /// `octcd optimize` with the parameters `request` on `field` (`progress`: the command line's
 /// progress lines on stderr): its report.
 #[pyfunction]
@@ -40,15 +88,7 @@ pub fn optimize<'py>(
     request: Option<&Bound<'py, PyDict>>,
     progress: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let request: OptimizeRequest = crate::request::request(request)?;
-    request.validate().map_err(py_err)?;
-    scenario_readable(&request.model.scenario)?;
-    let mut reporter = Reporter::new(!progress);
-    let report = run(py, || {
-        let session = Session::open_with(&request.model, field.loader())?;
-        commands::optimize::run(&session, &request, &mut |p| reporter.report(p))
-    })?;
-    python(py, &report)
+    command(py, field, request, progress, commands::optimize::run)
 }
 
 /// `octcd certify` with the parameters `request` on `field`: its report.
@@ -60,15 +100,7 @@ pub fn certify<'py>(
     request: Option<&Bound<'py, PyDict>>,
     progress: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let request: CertifyRequest = crate::request::request(request)?;
-    request.validate().map_err(py_err)?;
-    scenario_readable(&request.model.scenario)?;
-    let mut reporter = Reporter::new(!progress);
-    let report = run(py, || {
-        let session = Session::open_with(&request.model, field.loader())?;
-        commands::certify::run(&session, &request, &mut |p| reporter.report(p))
-    })?;
-    python(py, &report)
+    command(py, field, request, progress, commands::certify::run)
 }
 
 /// `octcd sensitivity` with the parameters `request` on `field`: its report.
@@ -79,14 +111,9 @@ pub fn sensitivity<'py>(
     field: &Field,
     request: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let request: SensitivityRequest = crate::request::request(request)?;
-    request.validate().map_err(py_err)?;
-    scenario_readable(&request.model.scenario)?;
-    let report = run(py, || {
-        let session = Session::open_with(&request.model, field.loader())?;
-        commands::sensitivity::run(&session, &request)
-    })?;
-    python(py, &report)
+    command(py, field, request, false, |session, request: &SensitivityRequest, _| {
+        commands::sensitivity::run(session, request)
+    })
 }
 
 /// What [`polish`] reached.
