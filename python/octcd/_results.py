@@ -71,7 +71,7 @@ class MethodRun:
         before = d.get("before_polish")
         surrogate = d.get("surrogate")
         return cls(
-            label=d["method"] if surrogate is None else f"{d['method']} ({surrogate})",
+            label=d.get("label", d["method"]),
             method=d["method"],
             vars=d["vars"],
             objective=str(d["objective"]),

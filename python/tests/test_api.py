@@ -84,19 +84,32 @@ def test_every_keyword_is_a_parameter_of_its_request():
 def test_the_design_table_drives_every_variable():
     fields = [v.field for v in TABLE]
     design = octcd.Design(*[v.base for v in TABLE])
-    assert octcd.Design.vars == tuple(v.name for v in TABLE)
-    for i, v in enumerate(TABLE):
+    assert octcd.Design.vars == tuple(v.name for v in TABLE) and list(design) == list(octcd.Design.vars)
+    quantities = [q[0] for q in octcd.SWEEP_QUANTITIES]
+    masses = octcd.mass()
+    for v in TABLE:
         assert getattr(design, v.field) == getattr(design, v.name) == design[v.name] == v.base
-        assert v.name in repr(design) and v.unit in repr(design)
-        assert f"{v.part}_kg" in octcd.MASS_FIELDS and hasattr(octcd.mass(), f"{v.part}_kg")
-        assert any(v.field in q[0] or v.name in q[0].split("_") for q, *_ in [(q,) for q in octcd.SWEEP_QUANTITIES]), v
+        assert f"{v.name}={v.base:g} {v.unit}" in repr(design)
+        assert f"{v.part}_kg" in octcd.MASS_FIELDS and getattr(masses, f"{v.part}_kg") > 0
+        assert v.field in quantities, v
     np.testing.assert_array_equal(octcd.Design.from_array(design.to_array(), design.vars).to_array(), design.to_array())
     assert octcd.Design(cable=700.0) == octcd.Design(cable_length_m=700.0) == octcd.Design.base().replace(cable=700.0)
     # every result's design holds every variable
-    result = octcd.plan(depths=5)
-    assert list(result.design.to_dict()) == fields
-    assert list(result.summary["design"]) == fields
-    assert list(octcd.sensitivity(span=0.05, points=2, depths=5).centre.to_dict()) == fields
+    field = octcd.CurrentField(np.arange(48.0), np.array([0.0, 100.0, 200.0, 300.0, 400.0]),
+                               np.full((48, 5), 1.6))
+    small = dict(depths=5)
+    opt = octcd.optimize(field, "nelder-mead", **small)
+    cert = octcd.certify(field, vars=["d"], tolerance=0.05, **small)
+    designs = [
+        octcd.plan(field, **small).design,
+        opt.runs[0].best.design,
+        cert.best.design,
+        octcd.polish(field, octcd.Design.base(), **small).start,
+        octcd.sensitivity(field, span=0.05, points=2, **small).centre,
+    ]
+    for d in designs:
+        assert list(d.to_dict()) == fields
+    assert set(fields) <= set(opt.to_pandas().columns)
 
 
 def stub_names(path, cls):
