@@ -72,8 +72,10 @@ def test_plan():
     assert octcd.plan(depths=9).steps == 720
 
 
-@pytest.mark.xfail(reason="waits for SoftDp::solve taking a deadline (issue 28, item 8: another "
-                          "branch); until then the soft DP finishes its solve first", strict=False)
+# Until SoftDp::solve reads a deadline (issue 28, item 8, on another branch) the soft DP
+# finishes its solve (about 2 s here) before the signal is seen: strict, so that the change's
+# arrival fails this mark and it is removed.
+@pytest.mark.xfail(reason="waits for SoftDp::solve taking a deadline", strict=True)
 def test_soft():
     planner = octcd.Planner(long_field(99_000), planner="soft", depths=41)
     assert interrupted(planner.soft) < BOUND_S

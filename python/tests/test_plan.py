@@ -117,6 +117,19 @@ def test_plan_to_xarray_and_pandas():
     assert result.design == octcd.Design.base()
 
 
+def test_a_missing_package_is_an_import_error_naming_it(monkeypatch):
+    import sys
+
+    result = octcd.plan(depths=5)
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    monkeypatch.setitem(sys.modules, "xarray", None)
+    with pytest.raises(ImportError, match="needs pandas"):
+        result.to_pandas()
+    with pytest.raises(ImportError, match="needs xarray"):
+        result.to_xarray()
+    assert type(octcd.plan(depths=5)) is type(result)
+
+
 def test_a_record_without_a_clock_keeps_hours():
     hours = np.arange(48.0)
     z = np.array([0.0, 100.0, 200.0, 300.0])
