@@ -141,12 +141,13 @@ def test_the_stubs_name_every_attribute():
 
 def test_no_command_line_flag_is_built_or_parsed():
     repo = SOURCE.parents[1]
-    done = subprocess.run(["git", "grep", "-n", "-E", r"argv|_flags\(|try_get_matches_from", "--", "python/"],
-                          cwd=repo, capture_output=True, text=True)
+    # The issue's own check, the pattern cut so that this file does not match it.
+    pattern = "arg" + r"v|_flags\(|try_get_" + "matches_from"
+    done = subprocess.run(["git", "grep", "-n", "-E", pattern, "--", "python/"], cwd=repo,
+                          capture_output=True, text=True)
     if done.returncode not in (0, 1):
         pytest.skip("not a git checkout")
-    hits = [line for line in done.stdout.splitlines() if not line.startswith("python/tests/test_api.py")]
-    assert hits == [], hits
+    assert done.stdout == "", done.stdout
 
 
 def test_report_is_the_command_lines_json_without_a_json_round_trip(cli):
