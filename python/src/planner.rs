@@ -21,7 +21,7 @@ use octcd::soft::SoftDp;
 use crate::errors::{internal, py_err};
 use crate::field::Field;
 use crate::request::scenario_readable;
-use crate::result::{Columns, PATH_COLUMNS, PlanResult};
+use crate::result::{Columns, PATH_COLUMNS, PlanResult, report_object};
 use crate::work::{quick, run_if, timed};
 
 /// Plans of more transitions than this (about 20 ms) run on their own thread, so that Ctrl-C
@@ -142,7 +142,7 @@ impl Planner {
         let window = (planner.kind == PlannerName::Mpc).then_some(planner.horizon_steps);
         let (plan, work_s) = run_if(py, self.long(window), || timed(work))?;
         let whole = match report {
-            true => Some(pythonize::pythonize(py, &plan).map_err(internal)?.unbind()),
+            true => Some(report_object(py, &plan)?.unbind()),
             false => None,
         };
         Ok(PlanResult::new(plan.summary, array.unbind(), whole, work_s, session))

@@ -8,10 +8,10 @@ use numpy::datetime::{Datetime, units::Nanoseconds};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use octcd::currents::profiles::Clock;
-use octcd::report::{PathRows, PlanSummary};
+use octcd::report::{PathRows, PlanReport, PlanSummary};
 use octcd::session::Session;
 
 use crate::errors::internal;
@@ -78,6 +78,48 @@ impl Columns {
         }
     }
 }
+
+/// `plan --json` whole as Python objects: the summary by serde ([`pythonize`]), the path's
+/// points as dicts built here with their keys made once, where pythonize made each point's ten
+/// keys anew (the path is most of the report: 720 points of ten values for the embedded
+/// record).
+pub fn report_object<'py>(py: Python<'py>, plan: &PlanReport<'_>) -> PyResult<Bound<'py, PyAny>> {
+    let whole = pythonize::pythonize(py, &plan.summary).map_err(internal)?;
+    let [time_h, time, depth_m, speed_m_s, fill_fraction, in_envelope, p_oct, p_hd, p_cd, p_net] =
+        POINT_KEYS.map(|k| PyString::intern(py, k));
+    let mut points = Vec::with_capacity(plan.path.len());
+    for p in plan.path.points() {
+        let point = PyDict::new(py);
+        point.set_item(&time_h, p.time_h)?;
+        point.set_item(&time, p.time)?;
+        point.set_item(&depth_m, p.depth_m)?;
+        point.set_item(&speed_m_s, p.speed_m_s)?;
+        point.set_item(&fill_fraction, p.fill_fraction)?;
+        point.set_item(&in_envelope, p.in_envelope)?;
+        point.set_item(&p_oct, p.p_oct_kw)?;
+        point.set_item(&p_hd, p.p_hd_kw)?;
+        point.set_item(&p_cd, p.p_cd_kw)?;
+        point.set_item(&p_net, p.p_net_kw)?;
+        points.push(point);
+    }
+    whole.set_item("path", PyList::new(py, points)?)?;
+    Ok(whole)
+}
+
+/// The keys of a point of the path in `plan --json` ([`octcd::report::PathPoint`]'s fields, in
+/// its order; `python/tests/test_plan.py` holds the report to the command line's).
+const POINT_KEYS: [&str; 10] = [
+    "time_h",
+    "time",
+    "depth_m",
+    "speed_m_s",
+    "fill_fraction",
+    "in_envelope",
+    "p_oct_kw",
+    "p_hd_kw",
+    "p_cd_kw",
+    "p_net_kw",
+];
 
 /// The Python classes a result's design and masses are made of (`octcd._design`).
 struct Classes {
