@@ -4,11 +4,27 @@ and data it writes."""
 import os
 import pathlib
 import shutil
+import signal
 import subprocess
 
 import pytest
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
+
+
+def default_sigint():
+    """Restores SIGINT's default in a child before it runs: a shell that ignores SIGINT (a job
+    in the background) passes the ignoring on, and the child would outlive a Ctrl-C (issue 30).
+    Every process a test starts is started with it, and through subprocess.run or a
+    communicate() whose failure kills it, so that none is left behind."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def run(args, **kwargs):
+    """subprocess.run of ``args`` with SIGINT's default in the child and a time limit (run
+    kills the child when the limit passes or the test is interrupted)."""
+    kwargs.setdefault("timeout", 600)
+    return subprocess.run(args, preexec_fn=default_sigint, **kwargs)
 
 
 def _binary() -> pathlib.Path:
@@ -23,7 +39,7 @@ def _binary() -> pathlib.Path:
     cargo = shutil.which("cargo")
     if cargo is None:
         pytest.skip("no octcd binary and no cargo to build one")
-    subprocess.run([cargo, "build", "--quiet"], cwd=REPO, check=True)
+    run([cargo, "build", "--quiet"], cwd=REPO, check=True)
     return REPO / "target" / "debug" / "octcd"
 
 
@@ -36,12 +52,12 @@ def octcd_bin() -> pathlib.Path:
 def cli(octcd_bin):
     """Runs the command line; returns its stdout (it must succeed)."""
 
-    def run(*args: str) -> str:
-        done = subprocess.run([str(octcd_bin), *map(str, args)], capture_output=True, text=True)
+    def octcd(*args: str) -> str:
+        done = run([str(octcd_bin), *map(str, args)], capture_output=True, text=True)
         assert done.returncode == 0, f"octcd {' '.join(map(str, args))}: {done.stderr}"
         return done.stdout
 
-    return run
+    return octcd
 
 
 @pytest.fixture(scope="session")

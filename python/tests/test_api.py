@@ -4,10 +4,11 @@ design table drives every per-variable name, the stubs name every public attribu
 import ast
 import inspect
 import pathlib
-import subprocess
 
 import numpy as np
 import pytest
+
+from conftest import run
 
 import octcd
 from octcd import _octcd
@@ -143,8 +144,7 @@ def test_no_command_line_flag_is_built_or_parsed():
     repo = SOURCE.parents[1]
     # The issue's own check, the pattern cut so that this file does not match it.
     pattern = "arg" + r"v|_flags\(|try_get_" + "matches_from"
-    done = subprocess.run(["git", "grep", "-n", "-E", pattern, "--", "python/"], cwd=repo,
-                          capture_output=True, text=True)
+    done = run(["git", "grep", "-n", "-E", pattern, "--", "python/"], cwd=repo, capture_output=True, text=True)
     if done.returncode not in (0, 1):
         pytest.skip("not a git checkout")
     assert done.stdout == "", done.stdout

@@ -1,12 +1,13 @@
 """The exceptions of octcd.errors, raised where the object is built, in Python's words."""
 
-import signal
 import subprocess
 import sys
 import textwrap
 
 import numpy as np
 import pytest
+
+from conftest import default_sigint, run
 
 import octcd
 from octcd.errors import ComputationError, DataError, InputError, LimitError, OctcdError, SolverError
@@ -22,7 +23,7 @@ def test_a_bad_parameter_names_its_keyword(cli, octcd_bin):
     with pytest.raises(InputError) as e:
         octcd.plan(depths=1)
     assert e.value.param == "depths"
-    done = subprocess.run([str(octcd_bin), "plan", "--depths", "1"], capture_output=True, text=True)
+    done = run([str(octcd_bin), "plan", "--depths", "1"], capture_output=True, text=True)
     # the same rule and words as the command line's, the parameter named as Python names it
     assert done.returncode == 2
     assert done.stderr.strip() == f"octcd: --{e.value}"
@@ -161,7 +162,7 @@ def popen_python(code):
     ignores SIGINT would pass the ignoring on, issue 30)."""
     return subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                            preexec_fn=default_sigint)
 
 
 def test_a_computation_that_cannot_fit_is_a_limit_error():

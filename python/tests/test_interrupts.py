@@ -86,14 +86,15 @@ def test_optimize():
 
 
 def test_certify():
-    call = lambda: octcd.certify(tolerance=1e-9, max_boxes=5_000_000, time_limit_s=3600.0,
-                                 vars=["d", "pg", "nu", "cable"])
+    def call():
+        octcd.certify(tolerance=1e-9, max_boxes=5_000_000, time_limit_s=3600.0, vars=["d", "pg", "nu", "cable"])
+
     assert interrupted(call) < BOUND_S
 
 
 def test_sensitivity():
-    call = lambda: octcd.sensitivity(long_field(3000), points=10_001, planner="dp", depths=41)
-    assert interrupted(call) < BOUND_S
+    field = long_field(3000)
+    assert interrupted(lambda: octcd.sensitivity(field, points=10_001, planner="dp", depths=41)) < BOUND_S
 
 
 def column(steps=720):
@@ -107,8 +108,9 @@ def column(steps=720):
 
 
 def test_sweep_site():
-    call = lambda: octcd.sweep_site(column(), 26.0, -79.8, method="ga", population=200, generations=100_000)
-    assert interrupted(call) < BOUND_S
+    one = column()
+    assert interrupted(lambda: octcd.sweep_site(one, 26.0, -79.8, method="ga", population=200,
+                                                generations=100_000)) < BOUND_S
 
 
 def test_sweep():
@@ -118,5 +120,4 @@ def test_sweep():
     region = region.assign_coords(lat=("lat", [26.0, 26.1], {"units": "degrees_north"}),
                                   lon=("lon", [-79.9, -79.8], {"units": "degrees_east"}))
     region = region.transpose("time", "depth", "lat", "lon")
-    call = lambda: octcd.sweep(region, method="ga", population=200, generations=100_000)
-    assert interrupted(call) < BOUND_S
+    assert interrupted(lambda: octcd.sweep(region, method="ga", population=200, generations=100_000)) < BOUND_S
