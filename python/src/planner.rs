@@ -142,7 +142,10 @@ impl Planner {
         let window = (planner.kind == PlannerName::Mpc).then_some(planner.horizon_steps);
         let (plan, work_s) = run_if(py, self.long(window), || timed(work))?;
         let whole = match report {
-            true => Some(report_object(py, &plan)?.unbind()),
+            true => {
+                let labels = &session.field.time_labels;
+                Some(report_object(py, &plan.summary, &array, labels)?.unbind())
+            }
             false => None,
         };
         Ok(PlanResult::new(plan.summary, array.unbind(), whole, work_s, session))

@@ -8,10 +8,10 @@ use numpy::datetime::{Datetime, units::Nanoseconds};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyList, PyString, PyTuple};
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use octcd::currents::profiles::Clock;
-use octcd::report::{PathRows, PlanReport, PlanSummary};
+use octcd::report::{PathRows, PlanSummary};
 use octcd::session::Session;
 
 use crate::errors::internal;
@@ -79,47 +79,34 @@ impl Columns {
     }
 }
 
-/// `plan --json` whole as Python objects: the summary by serde ([`pythonize`]), the path's
-/// points as dicts built here with their keys made once, where pythonize made each point's ten
-/// keys anew (the path is most of the report: 720 points of ten values for the embedded
-/// record).
-pub fn report_object<'py>(py: Python<'py>, plan: &PlanReport<'_>) -> PyResult<Bound<'py, PyAny>> {
-    let whole = pythonize::pythonize(py, &plan.summary).map_err(internal)?;
-    let [time_h, time, depth_m, speed_m_s, fill_fraction, in_envelope, p_oct, p_hd, p_cd, p_net] =
-        POINT_KEYS.map(|k| PyString::intern(py, k));
-    let mut points = Vec::with_capacity(plan.path.len());
-    for p in plan.path.points() {
-        let point = PyDict::new(py);
-        point.set_item(&time_h, p.time_h)?;
-        point.set_item(&time, p.time)?;
-        point.set_item(&depth_m, p.depth_m)?;
-        point.set_item(&speed_m_s, p.speed_m_s)?;
-        point.set_item(&fill_fraction, p.fill_fraction)?;
-        point.set_item(&in_envelope, p.in_envelope)?;
-        point.set_item(&p_oct, p.p_oct_kw)?;
-        point.set_item(&p_hd, p.p_hd_kw)?;
-        point.set_item(&p_cd, p.p_cd_kw)?;
-        point.set_item(&p_net, p.p_net_kw)?;
-        points.push(point);
+/// `plan --json` whole as Python objects, its path as columns: the summary by serde
+/// ([`pythonize`]), and `path` a dict of one numpy array per key of a path point (the rows of
+/// `columns`, `in_envelope` as bool) and its `time` labels as a list of text. A list of 720
+/// dicts of ten values (the JSON's rows) took 2.3-2.7 times a plain plan to make; the columns
+/// take a few microseconds.
+pub fn report_object<'py>(
+    py: Python<'py>,
+    summary: &PlanSummary,
+    columns: &Bound<'py, PyArray2<f64>>,
+    labels: &[String],
+) -> PyResult<Bound<'py, PyAny>> {
+    let whole = pythonize::pythonize(py, summary).map_err(internal)?;
+    let path = PyDict::new(py);
+    let rows = columns.as_any();
+    for (i, name) in PATH_NAMES.iter().enumerate() {
+        let row = rows.get_item(i)?;
+        if i == 0 {
+            path.set_item(name, &row)?;
+            path.set_item("time", PyList::new(py, labels)?)?;
+        } else if *name == "in_envelope" {
+            path.set_item(name, row.call_method1("astype", ("bool",))?)?;
+        } else {
+            path.set_item(name, row)?;
+        }
     }
-    whole.set_item("path", PyList::new(py, points)?)?;
+    whole.set_item("path", path)?;
     Ok(whole)
 }
-
-/// The keys of a point of the path in `plan --json` ([`octcd::report::PathPoint`]'s fields, in
-/// its order; `python/tests/test_plan.py` holds the report to the command line's).
-const POINT_KEYS: [&str; 10] = [
-    "time_h",
-    "time",
-    "depth_m",
-    "speed_m_s",
-    "fill_fraction",
-    "in_envelope",
-    "p_oct_kw",
-    "p_hd_kw",
-    "p_cd_kw",
-    "p_net_kw",
-];
 
 /// The Python classes a result's design and masses are made of (`octcd._design`).
 struct Classes {
@@ -349,8 +336,8 @@ impl PlanResult {
         pythonize::pythonize(py, &self.summary).map_err(internal)
     }
 
-    /// `plan --json` whole (with the path as a list of points), when asked for with
-    /// `report=True`; else `None`.
+    /// `plan --json` whole, its path as columns (a dict of numpy arrays by the keys of a point,
+    /// `time` the labels), when asked for with `report=True`; else `None`.
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyAny>> {
         self.whole.as_ref().map(|r| r.bind(py).clone())

@@ -150,7 +150,7 @@ def test_no_command_line_flag_is_built_or_parsed():
     assert done.stdout == "", done.stdout
 
 
-def test_report_is_the_command_lines_json_without_a_json_round_trip(cli):
+def test_report_is_the_command_lines_json_its_path_as_columns(cli):
     import json
 
     result = octcd.plan(depths=9, report=True)
@@ -158,4 +158,7 @@ def test_report_is_the_command_lines_json_without_a_json_round_trip(cli):
     got = result.report
     for r in (got, want):
         r.pop("timing_s")
+    path = got.pop("path")
+    rows = want.pop("path")
     assert got == want
+    assert [dict(zip(path, values)) for values in zip(*path.values())] == rows

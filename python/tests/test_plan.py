@@ -38,12 +38,16 @@ def test_plan_equals_the_command_line(data, cli, planner):
             report.get("solver", {}).pop(key, None)
             for part in ("bound", "smoothed"):
                 report.get("solver", {}).get(part, {}).pop(key, None)
+    got_path, path = result.report.pop("path"), expected.pop("path")
     close(result.report, expected)
-    # the arrays are the report's path
-    path = expected["path"]
+    # the report's path is the command line's as columns, and the arrays are those columns
+    assert set(got_path) == set(path[0])
+    for name, column in got_path.items():
+        assert list(column) == [p[name] for p in path], name
     for name in ("time_h", "depth_m", "speed_m_s", "fill_fraction", "p_oct_kw", "p_hd_kw", "p_cd_kw", "p_net_kw"):
         np.testing.assert_array_equal(getattr(result, name), [p[name] for p in path])
     np.testing.assert_array_equal(result.in_envelope, [p["in_envelope"] for p in path])
+    assert got_path["in_envelope"].dtype == bool
     assert result.mean_net_power_kw == pytest.approx(expected["mean_net_power_kw"], rel=1e-12)
     assert np.mean(result.p_net_kw) == pytest.approx(result.mean_net_power_kw, rel=1e-9)
 
@@ -59,8 +63,12 @@ def test_a_planner_plans_each_design_as_plan_does(data, planner):
         want = octcd.plan(field, design, planner=planner, depths=13, report=True)
         for report in (got.report, want.report):
             report.pop("timing_s")
+        got_path, want_path = got.report.pop("path"), want.report.pop("path")
         assert got.report == want.report
-        assert got.summary == {k: v for k, v in got.report.items() if k != "path"} | {"timing_s": got.summary["timing_s"]}
+        assert got_path.keys() == want_path.keys()
+        for name in got_path:
+            np.testing.assert_array_equal(got_path[name], want_path[name])
+        assert got.summary == got.report | {"timing_s": got.summary["timing_s"]}
         np.testing.assert_array_equal(got.p_net_kw, want.p_net_kw)
         assert got.design == design
     # the values of d, pg, nu, the cable the planner's
