@@ -20,16 +20,15 @@ def _history(points: List[Dict[str, Any]]) -> Dict[str, np.ndarray]:
 @dataclasses.dataclass(frozen=True)
 class ExactPoint:
     """A design evaluated by the exact planner: its mean net power P (kW), total mass m_t
-    (kg), P/m_t (kW/kg and W/kg), annual energy (MWh) and capacity factor (``None`` where the
-    report gives none)."""
+    (kg), P/m_t (kW/kg and W/kg), annual energy (MWh) and capacity factor."""
 
     design: Design
     power_kw: float
     total_mass_kg: float
     power_to_weight_kw_per_kg: float
-    power_to_weight_w_per_kg: Optional[float] = None
-    annual_energy_mwh: Optional[float] = None
-    capacity_factor: Optional[float] = None
+    power_to_weight_w_per_kg: float
+    annual_energy_mwh: float
+    capacity_factor: float
 
     @classmethod
     def from_report(cls, d: Dict[str, Any]) -> "ExactPoint":
@@ -39,9 +38,9 @@ class ExactPoint:
             power_kw=d["power_kw"],
             total_mass_kg=d["total_mass_kg"],
             power_to_weight_kw_per_kg=d["power_to_weight_kw_per_kg"],
-            power_to_weight_w_per_kg=d.get("power_to_weight_w_per_kg"),
-            annual_energy_mwh=d.get("annual_energy_mwh"),
-            capacity_factor=d.get("capacity_factor"),
+            power_to_weight_w_per_kg=d["power_to_weight_w_per_kg"],
+            annual_energy_mwh=d["annual_energy_mwh"],
+            capacity_factor=d["capacity_factor"],
         )
 
 
