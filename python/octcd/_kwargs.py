@@ -33,6 +33,14 @@ def plain(value: Any) -> Any:
     return value
 
 
+def parameters(namespace: Dict[str, Any], *own: str) -> Dict[str, Any]:
+    """The request's parameters among a function's arguments (``locals()`` at its start): each
+    keyword but the function's ``own``, which are not the request's. A function's keywords are
+    thus written once, in its signature (``python/tests/test_api.py`` holds each to a parameter
+    of its request)."""
+    return {k: v for k, v in namespace.items() if k not in own}
+
+
 def request(**kwargs: Any) -> Dict[str, Any]:
     """The request of ``kwargs``: each given value plain, the ``None`` ones left out."""
     return {k: plain(v) for k, v in kwargs.items() if v is not None}

@@ -13,7 +13,7 @@ import numpy as np
 from . import _octcd
 from ._design import NAMES, PAPER_VARS, Design, design_values, var_names
 from ._fields import CurrentField, default_field, extension_field
-from ._kwargs import request
+from ._kwargs import parameters, request
 from .errors import InputError
 
 PlanResult = _octcd.PlanResult
@@ -84,9 +84,7 @@ class Planner:
         weight_penalty_kw: Optional[float] = None,
         temperature_kw: Optional[float] = None,
     ):
-        asked = request(design=design, planner=planner, horizon=horizon, depths=depths, scenario=scenario,
-                        generator_smoothing_kw=generator_smoothing_kw, fill_smoothing=fill_smoothing,
-                        weight_penalty_kw=weight_penalty_kw, temperature_kw=temperature_kw)
+        asked = request(**parameters(locals(), "self", "field"))
         self._planner = _octcd.Planner(extension_field(field), asked)
         self._base: Tuple[float, ...] = tuple(self._planner.default_design)
         self.design = Design(*self._base)
@@ -227,10 +225,7 @@ def plan(
     The scenario read and the field on the planning grid are kept for the next call with the
     same field and settings (:class:`Planner`).
     """
-    held = _planner_for(field, dict(
-        planner=planner, horizon=horizon, depths=depths, scenario=scenario,
-        generator_smoothing_kw=generator_smoothing_kw, fill_smoothing=fill_smoothing,
-        weight_penalty_kw=weight_penalty_kw, temperature_kw=temperature_kw))
+    held = _planner_for(field, parameters(locals(), "field", "design", "report"))
     return held.plan(design, report=report)
 
 
@@ -258,11 +253,9 @@ def soft(
 
     As with :func:`plan`, what the settings read is kept for the next call.
     """
+    settings = dict(planner="soft", **parameters(locals(), "field", "design", "vars", "objective"))
     _index(vars)  # a bad variable is refused before anything is read
-    held = _planner_for(field, dict(
-        planner="soft", depths=depths, scenario=scenario, generator_smoothing_kw=generator_smoothing_kw,
-        fill_smoothing=fill_smoothing, temperature_kw=temperature_kw))
-    return held.soft(design, vars=vars, objective=objective)
+    return _planner_for(field, settings).soft(design, vars=vars, objective=objective)
 
 
 __all__ = ["Planner", "PlanResult", "plan", "soft", "design_values"]

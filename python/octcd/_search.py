@@ -9,7 +9,7 @@ from typing import Dict, Iterable, Optional, Sequence, Tuple, Union
 from . import _octcd
 from ._design import Design, MassBreakdown, design_values, var_names
 from ._fields import CurrentField, extension_field
-from ._kwargs import request
+from ._kwargs import parameters, request
 from ._planning import DesignLike, PathLike
 from ._results import Certificate, OptimizeResult, PolishResult, SensitivityResult
 
@@ -61,11 +61,7 @@ def optimize(
             surrogates' smoothing.
         progress: print the command line's progress lines on stderr.
     """
-    asked = request(method=method, vars=vars, design=design, bounds=bounds, planner=planner,
-                    horizon=horizon, depths=depths, scenario=scenario, surrogate=surrogate, seed=seed,
-                    threads=threads, population=population, generations=generations,
-                    generator_smoothing_kw=generator_smoothing_kw, fill_smoothing=fill_smoothing,
-                    weight_penalty_kw=weight_penalty_kw, temperature_kw=temperature_kw)
+    asked = request(**parameters(locals(), "field", "progress"))
     return OptimizeResult.from_report(_octcd.optimize(extension_field(field), asked, progress))
 
 
@@ -119,12 +115,7 @@ def certify(
     the global optimum of P/m_t and the best design found, within ``tolerance`` of it unless a
     limit stopped the search first. ``seed_from`` names methods whose best designs seed it
     (with ``surrogate``, ``seed``, ``population`` and ``generations`` their settings)."""
-    asked = request(vars=vars, tolerance=tolerance, max_boxes=max_boxes, time_limit_s=time_limit_s,
-                    seed_from=seed_from, design=design, bounds=bounds, planner=planner, horizon=horizon,
-                    depths=depths, scenario=scenario, surrogate=surrogate, seed=seed, threads=threads,
-                    population=population, generations=generations,
-                    generator_smoothing_kw=generator_smoothing_kw, fill_smoothing=fill_smoothing,
-                    weight_penalty_kw=weight_penalty_kw, temperature_kw=temperature_kw)
+    asked = request(**parameters(locals(), "field", "progress"))
     return Certificate.from_report(_octcd.certify(extension_field(field), asked, progress))
 
 
@@ -146,10 +137,7 @@ def sensitivity(
     """P/m_t as each design variable moves over ±``span`` (a fraction) of ``design`` in
     ``points`` steps, by the exact planner, as ``octcd sensitivity`` (the smoothing keywords
     are the scenario's overrides, checked as the command line checks them)."""
-    asked = request(design=design, span=span, points=points, planner=planner, horizon=horizon,
-                    depths=depths, scenario=scenario, generator_smoothing_kw=generator_smoothing_kw,
-                    fill_smoothing=fill_smoothing, weight_penalty_kw=weight_penalty_kw,
-                    temperature_kw=temperature_kw)
+    asked = request(**parameters(locals(), "field"))
     return SensitivityResult.from_report(_octcd.sensitivity(extension_field(field), asked))
 
 

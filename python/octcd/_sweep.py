@@ -17,7 +17,7 @@ from typing import Any, Dict, Iterable, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _octcd
-from ._kwargs import request
+from ._kwargs import parameters, request
 from .errors import InputError
 
 
@@ -143,15 +143,9 @@ def sweep_site(
     of ``computed``, ``land``, ``too_shallow``, ``too_many_gaps``, ``no_net_power``, the
     quantities by name (NaN where a skipped site has none). The keywords are :func:`sweep`'s;
     ``threads`` the site's worker threads (default every core)."""
+    read, settings = _split(parameters(locals(), "column", "lat", "lon"))
     from ._fields import CurrentField
 
-    read, settings = _split(dict(
-        method=method, vars=vars, certify=certify, certify_tolerance=certify_tolerance,
-        certify_max_boxes=certify_max_boxes, design=design, bounds=bounds, planner=planner,
-        horizon=horizon, depths=depths, scenario=scenario, surrogate=surrogate, seed=seed,
-        population=population, generations=generations, generator_smoothing_kw=generator_smoothing_kw,
-        fill_smoothing=fill_smoothing, weight_penalty_kw=weight_penalty_kw, temperature_kw=temperature_kw,
-        qc=qc, step_minutes=step_minutes, max_gap=max_gap, threads=threads))
     _octcd.sweep_check(settings)
     field = CurrentField.from_xarray(column, name=f"column {lat:g},{lon:g}", **read)
     status, reason, values = _octcd.sweep_site(field._field, settings, (0, 0, 0), (float(lat), float(lon)))
@@ -200,6 +194,8 @@ def sweep(
     keywords are the parameters of ``octcd sweep`` (docs/cli.md), checked before any column
     is read; every site uses one thread (Dask's workers are the parallelism).
     """
+    # Every site uses one thread: Dask's workers are the parallelism.
+    given = dict(parameters(locals(), "ds", "lat_dim", "lon_dim"), threads=1)
     from ._fields import _kept_encoding as kept
     from ._frames import require
 
@@ -224,14 +220,7 @@ def sweep(
     names = [n for n in names if set(ds[n].dims) == set(core) | {lat, lon}]
 
     coords = {d: (ds[d].values, dict(ds[d].attrs), kept(ds[d].encoding)) for d in core}
-    read, settings = _split(dict(
-        method=method, vars=vars, certify=certify, certify_tolerance=certify_tolerance,
-        certify_max_boxes=certify_max_boxes, design=design, bounds=bounds, planner=planner,
-        horizon=horizon, depths=depths, scenario=scenario, surrogate=surrogate, seed=seed,
-        population=population, generations=generations, generator_smoothing_kw=generator_smoothing_kw,
-        fill_smoothing=fill_smoothing, weight_penalty_kw=weight_penalty_kw, temperature_kw=temperature_kw,
-        qc=qc, step_minutes=step_minutes, max_gap=max_gap, threads=1,
-    ))
+    read, settings = _split(given)
     # A first check of the request, here rather than once per site on the workers.
     _octcd.sweep_check(settings)
     site = _Site(
