@@ -53,7 +53,34 @@ def _index(key: str) -> int:
     raise KeyError(key)
 
 
-class Design:
+class _Values:
+    """An immutable tuple of named numbers, equal and hashed by value and type, each number an
+    attribute made from the design table (:func:`_attribute`)."""
+
+    __slots__ = ("_values",)
+    _values: Tuple[float, ...]
+
+    def __init__(self, values: Iterable[float]):
+        object.__setattr__(self, "_values", tuple(float(v) for v in values))
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"a {type(self).__name__} is immutable")
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and other._values == self._values
+
+    def __hash__(self) -> int:
+        return hash(self._values)
+
+    def __reduce__(self) -> Tuple[Any, ...]:
+        return (type(self), self._values)
+
+
+def _attribute(i: int, doc: str) -> property:
+    return property(lambda self: self._values[i], doc=doc)
+
+
+class Design(_Values):
     """A turbine design (docs/model.md §2): one value per variable of the design table, each
     defaulting to the paper's baseline.
 
@@ -64,7 +91,7 @@ class Design:
     (``design["d"]``): a design is a read-only mapping of the variables' values in their units.
     """
 
-    __slots__ = ("_values",)
+    __slots__ = ()
 
     #: The variables' short names, in order.
     vars: Tuple[str, ...] = NAMES
@@ -88,10 +115,7 @@ class Design:
                 raise TypeError(f"Design got {TABLE[i].field} twice")
             out[i] = float(value)
             given.add(i)
-        object.__setattr__(self, "_values", tuple(out))
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        raise AttributeError("a Design is immutable; Design.replace(...) makes another")
+        super().__init__(out)
 
     @classmethod
     def base(cls) -> "Design":
@@ -165,47 +189,31 @@ class Design:
         """(short name, value) pairs, in order."""
         return list(zip(NAMES, self._values))
 
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, Design) and other._values == self._values
-
-    def __hash__(self) -> int:
-        return hash(self._values)
-
-    def __reduce__(self) -> Tuple[Any, ...]:
-        return (type(self), self._values)
-
     def __repr__(self) -> str:
         parts = ", ".join(f"{v.name}={value:g} {v.unit}" for v, value in zip(TABLE, self._values))
         return f"Design({parts})"
 
 
-def _design_property(i: int, v: Var) -> property:
-    return property(lambda self: self._values[i], doc=f"{v.label[0].upper()}{v.label[1:]}, {v.unit}.")
-
-
 for _i, _v in enumerate(TABLE):
-    setattr(Design, _v.field, _design_property(_i, _v))
-    setattr(Design, _v.name, _design_property(_i, _v))
+    for _name in (_v.field, _v.name):
+        setattr(Design, _name, _attribute(_i, f"{_v.label[0].upper()}{_v.label[1:]}, {_v.unit}."))
 
 
 #: The attributes of a mass breakdown, one per variable's part (``rotor_kg``, ...) and the total.
 MASS_FIELDS: Tuple[str, ...] = tuple(f"{v.part}_kg" for v in TABLE) + ("total_kg",)
 
 
-class MassBreakdown:
+class MassBreakdown(_Values):
     """A design's masses, kg (docs/model.md §3): one part per design variable
     (``rotor_kg``, ...: :data:`MASS_FIELDS`) and ``total_kg``, which also holds the rest of the
     structure."""
 
-    __slots__ = ("_values",)
+    __slots__ = ()
 
     def __init__(self, *values: float):
         if len(values) != len(MASS_FIELDS):
             raise TypeError(f"MassBreakdown takes {len(MASS_FIELDS)} values ({', '.join(MASS_FIELDS)})")
-        object.__setattr__(self, "_values", tuple(float(v) for v in values))
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        raise AttributeError("a MassBreakdown is immutable")
+        super().__init__(values)
 
     @classmethod
     def from_dict(cls, masses: Dict[str, float]) -> "MassBreakdown":
@@ -221,26 +229,13 @@ class MassBreakdown:
         """The rest of the structure: the total less the parts, kg."""
         return self._values[-1] - sum(self._values[:-1])
 
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, MassBreakdown) and other._values == self._values
-
-    def __hash__(self) -> int:
-        return hash(self._values)
-
-    def __reduce__(self) -> Tuple[Any, ...]:
-        return (type(self), self._values)
-
     def __repr__(self) -> str:
         parts = ", ".join(f"{f}={value:.0f}" for f, value in zip(MASS_FIELDS, self._values))
         return f"MassBreakdown({parts})"
 
 
-def _mass_property(i: int, name: str) -> property:
-    return property(lambda self: self._values[i], doc=f"{name}, kg.")
-
-
 for _i, _f in enumerate(MASS_FIELDS):
-    setattr(MassBreakdown, _f, _mass_property(_i, _f))
+    setattr(MassBreakdown, _f, _attribute(_i, f"{_f}, kg."))
 
 
 def design_values(design: Any, vars: Optional[Iterable[str]] = None,
