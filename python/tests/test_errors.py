@@ -145,7 +145,26 @@ BAD_CALLS = {
     "sweep_site certify": lambda: octcd.sweep_site(None, 0.0, 0.0, certify_tolerance=0.1),
     "sweep_site method": lambda: octcd.sweep_site(None, 0.0, 0.0, method="all"),
     "sweep_site depths": lambda: octcd.sweep_site(None, 0.0, 0.0, depths=1),
+    "sweep bounds": lambda: octcd.sweep(_region(), bounds={"d": (1.0, float("inf"))}),
+    "sweep shard-like threads": lambda: octcd.sweep_site(None, 0.0, 0.0, threads=-1),
+    "from_xarray site": lambda: octcd.CurrentField.from_xarray(_region(), site=(95.0, 0.0)),
+    "Planner.plan design": lambda: octcd.Planner().plan([20.0, 700.0, -1.0]),
+    "Planner.soft vars": lambda: octcd.Planner().soft([20.0], vars=["cable", "x"]),
+    "Design.from_array vars": lambda: octcd.Design.from_array([1.0], vars=["q"]),
 }
+
+
+def _region():
+    """A 2 x 2 region of 4 hourly profiles (xarray)."""
+    xr = pytest.importorskip("xarray")
+    speed = np.full((4, 3, 2, 2), 1.2)
+    times = np.datetime64("2020-01-01T00:00", "ns") + np.arange(4) * np.timedelta64(3600, "s")
+    return xr.Dataset(
+        {"speed": (("time", "depth", "lat", "lon"), speed, {"units": "m s-1", "standard_name": "sea_water_speed"})},
+        coords={"time": times, "depth": ("depth", [0.0, 200.0, 400.0], {"units": "m", "positive": "down"}),
+                "lat": ("lat", [26.0, 26.1], {"units": "degrees_north"}),
+                "lon": ("lon", [-79.9, -79.8], {"units": "degrees_east"})},
+    )
 
 
 @pytest.mark.parametrize("name", sorted(BAD_CALLS))
