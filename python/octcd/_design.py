@@ -22,14 +22,16 @@ class Var(NamedTuple):
     label: str
     part: str
     base: float
+    #: Whether a design may leave it out (the variables after the paper's).
+    optional: bool
 
 
 #: The design variables, in the order of every design vector.
 TABLE: Tuple[Var, ...] = tuple(Var(*v) for v in _octcd.design_vars())
 NAMES: Tuple[str, ...] = tuple(v.name for v in TABLE)
 FIELDS: Tuple[str, ...] = tuple(v.field for v in TABLE)
-#: The paper's three free variables (the default of every ``vars``).
-PAPER_VARS: Tuple[str, ...] = NAMES[:3]
+#: The paper's free variables, those a design may not leave out (the default of every ``vars``).
+PAPER_VARS: Tuple[str, ...] = tuple(v.name for v in TABLE if not v.optional)
 
 
 def var_names(vars: Optional[Iterable[str]]) -> Tuple[str, ...]:

@@ -14,6 +14,7 @@ class Var(NamedTuple):
     label: str
     part: str
     base: float
+    optional: bool
 
 TABLE: Tuple[Var, ...]
 NAMES: Tuple[str, ...]

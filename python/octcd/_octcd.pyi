@@ -187,8 +187,8 @@ def quantities() -> List[Tuple[str, str, str]]:
 def statuses() -> List[Tuple[str, str]]:
     """(word, label) of a site's statuses, in code order."""
 
-def design_vars() -> List[Tuple[str, str, str, str, str, str, float]]:
-    """(name, field, unit, symbol, label, part, base value) of each design variable."""
+def design_vars() -> List[Tuple[str, str, str, str, str, str, float, bool]]:
+    """(name, field, unit, symbol, label, part, base value, optional) of each design variable."""
 
 def cli_options() -> List[Tuple[str, List[str]]]:
     """Each subcommand of the ``octcd`` binary and its long flags."""

@@ -23,16 +23,20 @@ use pyo3::prelude::*;
 
 use octcd::model::DesignVar;
 
-/// The design variables, in the order of every design vector: (name, field, unit in ASCII,
-/// symbol, label, part of the mass model, base value of the default scenario).
+/// One row of the design table as Python takes it: (name, field, unit in ASCII, symbol,
+/// label, part of the mass model, base value of the default scenario, whether a design may
+/// leave it out: the variables after the paper's).
+type VarRow =
+    (&'static str, &'static str, &'static str, &'static str, &'static str, &'static str, f64, bool);
+
+/// The design variables, in the order of every design vector ([`VarRow`]).
 #[pyfunction]
-#[allow(clippy::type_complexity)]
-fn design_vars()
--> Vec<(&'static str, &'static str, &'static str, &'static str, &'static str, &'static str, f64)> {
+fn design_vars() -> Vec<VarRow> {
     let constants = octcd::model::Constants::default();
     DesignVar::ALL
         .iter()
         .map(|v| {
+            let base = v.base(&constants);
             (
                 v.name(),
                 v.field(),
@@ -40,7 +44,8 @@ fn design_vars()
                 v.symbol(),
                 v.label(),
                 v.part(),
-                v.base(&constants),
+                base,
+                v.optional(),
             )
         })
         .collect()
