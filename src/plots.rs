@@ -159,7 +159,7 @@ pub(crate) fn convergence_runs<'r>(
         .collect()
 }
 
-/// The certificate figure's input: the history, the leaves (d, Pg and nu bounds), the best
+/// The certificate figure's input: the variables searched, the history, the leaves, the best
 /// design and the tolerance.
 pub(crate) fn certify_search(c: &Certificate) -> CertifySearch {
     let history = c
@@ -175,20 +175,17 @@ pub(crate) fn certify_search(c: &Certificate) -> CertifySearch {
         .leaves
         .iter()
         .map(|l| LeafRect {
-            rotor_diameter_m: (l.lower.rotor_diameter_m(), l.upper.rotor_diameter_m()),
-            generator_rating_kw: (l.lower.generator_rating_kw(), l.upper.generator_rating_kw()),
-            tank_volume_m3: (l.lower.tank_volume_m3(), l.upper.tank_volume_m3()),
+            lower: l.lower,
+            upper: l.upper,
+            upper_bound_kw_per_kg: l.upper_bound_kw_per_kg,
             open: l.open,
         })
         .collect();
-    let d = &c.best.design;
     let best = Some(CertifyBest {
-        rotor_diameter_m: d.rotor_diameter_m(),
-        generator_rating_kw: d.generator_rating_kw(),
-        tank_volume_m3: d.tank_volume_m3(),
+        design: c.best.design,
         power_to_weight_kw_per_kg: c.best.power_to_weight_kw_per_kg,
     });
-    CertifySearch { history, leaves, best, tolerance: c.tolerance }
+    CertifySearch { vars: c.vars.vars().to_vec(), history, leaves, best, tolerance: c.tolerance }
 }
 
 /// The exact path of one design, step by step, for the figures.

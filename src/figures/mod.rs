@@ -73,7 +73,7 @@ mod sensitivity;
 mod style;
 
 pub use breakdown::{PowerTrace, power_breakdown};
-pub use certify::{BoundStep, CertifyBest, CertifySearch, LeafRect, certify};
+pub use certify::{BoundStep, CertifyBest, CertifySearch, LeafRect, certify, certify_as};
 pub use convergence::{ConvergenceRun, GAP_FLOOR_PERCENT, convergence};
 pub use depth_path::depth_path;
 pub use hourly::{HourlyCase, power_to_weight_hourly};

@@ -54,6 +54,17 @@ fn io_error(path: &Path) -> impl Fn(std::io::Error) -> FigureError + '_ {
 /// Draws `figure` and writes `<stem>.svg` and `<stem>.png` in `dir` (created if missing), both
 /// only after both are complete.
 pub(super) fn render<F: Figure>(dir: &Path, figure: &F) -> Result<(), FigureError> {
+    render_as(dir, F::STEM, figure)
+}
+
+/// [`render`] into the files `<file_stem>.svg` and `<file_stem>.png`: a figure drawn more than
+/// once into one folder (one certificate figure per certified case). Errors still name the
+/// figure by its own stem.
+pub(super) fn render_as<F: Figure>(
+    dir: &Path,
+    file_stem: &str,
+    figure: &F,
+) -> Result<(), FigureError> {
     let stem = F::STEM;
     ensure_plotters_font()?;
     let size = figure.size();
@@ -66,7 +77,7 @@ pub(super) fn render<F: Figure>(dir: &Path, figure: &F) -> Result<(), FigureErro
         rasters
     };
     let svg = embed_rasters(stem, &svg, &rasters)?;
-    write_pair(dir, stem, stem, &svg, size)
+    write_pair(dir, stem, file_stem, &svg, size)
 }
 
 /// Rasterises the finished `svg` of `figure` (`size` pixels) and writes `<stem>.png` and

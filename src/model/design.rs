@@ -212,6 +212,12 @@ impl DesignVar {
         self.info().unit
     }
 
+    /// The label with its unit, for axis titles, colour bars and table rows, e.g.
+    /// `rotor diameter d (m)`.
+    pub fn label_with_unit(self) -> String {
+        format!("{} ({})", self.label(), self.unit())
+    }
+
     /// Symbol for table headers and formulas: `d`, `Pg`, `nu`, ...
     pub fn symbol(self) -> &'static str {
         self.info().symbol

@@ -1,5 +1,5 @@
 //! The figures' data: the sweep per variable, each case's hourly P/m_t and depth path, the
-//! methods' convergence, the last case's power breakdown, the resource and the certificate's
+//! methods' convergence, the last case's power breakdown, the resource and each certificate's
 //! search. The conversions from results to figure inputs are [`crate::plots`]'s, which the
 //! single commands' `--figures` share.
 
@@ -68,9 +68,15 @@ pub(super) fn write_figures(
             },
         )?;
     }
-    // The search of the first certificate (Case III, the paper's three variables).
-    if let Some(c) = results.certificates.first() {
-        figures::certify(dir, &certify_search(c))?;
+    // Each certificate's search: the first (Case III, the paper's three variables) as
+    // `certify`, the others (Case IV, the cable free) after their case, `certify_case_iv`.
+    let certified = CASES.iter().filter(|c| c.certificate.is_some());
+    for (k, (spec, c)) in certified.zip(&results.certificates).enumerate() {
+        let stem = match k {
+            0 => "certify".to_string(),
+            _ => format!("certify_{}", spec.name.to_lowercase().replace(' ', "_")),
+        };
+        figures::certify_as(dir, &stem, &certify_search(c))?;
     }
     Ok(())
 }

@@ -10,6 +10,7 @@ use octcd::figures::{
     self, BoundStep, CertifyBest, CertifySearch, ConvergenceRun, FigureError, GAP_FLOOR_PERCENT,
     HourlyCase, LeafRect, PowerTrace, Series,
 };
+use octcd::model::{Constants, Design, DesignVar};
 use resvg::tiny_skia::Pixmap;
 
 const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
@@ -446,8 +447,20 @@ fn certify_history() -> Vec<BoundStep> {
     ]
 }
 
+/// A leaf over (d, nu) with Pg over its whole box and the cable at base.
 fn leaf(d: (f64, f64), nu: (f64, f64), open: bool) -> LeafRect {
-    LeafRect { rotor_diameter_m: d, generator_rating_kw: (70.0, 770.0), tank_volume_m3: nu, open }
+    let base = Constants::default().base_design();
+    let corner = |d: f64, pg: f64, nu: f64| {
+        base.with(DesignVar::RotorDiameter, d)
+            .with(DesignVar::GeneratorRating, pg)
+            .with(DesignVar::TankVolume, nu)
+    };
+    LeafRect {
+        lower: corner(d.0, 70.0, nu.0),
+        upper: corner(d.1, 770.0, nu.1),
+        upper_bound_kw_per_kg: 5.2e-4,
+        open,
+    }
 }
 
 fn certify_leaves() -> Vec<LeafRect> {
@@ -461,16 +474,29 @@ fn certify_leaves() -> Vec<LeafRect> {
 }
 
 fn best_design() -> CertifyBest {
+    let base = Constants::default().base_design();
     CertifyBest {
-        rotor_diameter_m: 22.0,
-        generator_rating_kw: 495.3,
-        tank_volume_m3: 18.2,
+        design: base
+            .with(DesignVar::RotorDiameter, 22.0)
+            .with(DesignVar::GeneratorRating, 495.3)
+            .with(DesignVar::TankVolume, 18.2),
         power_to_weight_kw_per_kg: 5.145e-4,
     }
 }
 
+/// The paper's three variables, free.
+fn paper_vars() -> Vec<DesignVar> {
+    DesignVar::ALL.into_iter().filter(|v| !v.optional()).collect()
+}
+
 fn search(history: Vec<BoundStep>, leaves: Vec<LeafRect>) -> CertifySearch {
-    CertifySearch { history, leaves, best: Some(best_design()), tolerance: 1e-3 }
+    CertifySearch {
+        vars: paper_vars(),
+        history,
+        leaves,
+        best: Some(best_design()),
+        tolerance: 1e-3,
+    }
 }
 
 #[test]
@@ -490,21 +516,103 @@ fn certify_draws_the_gap_to_the_tolerance_and_the_leaves_with_zooms() {
             "gap",
             "final gap 0.0972%",
             "leaf boxes",
+            "all, projected on (d, nu)",
             "boxes bounded (log scale)",
             "(bound − incumbent) / incumbent (%, log scale)",
             "rotor diameter d (m)",
             "tank volume nu (m³)",
             "generator rating Pg (kW)",
-            "near the best design, on (d, nu)",
             "near the best design, on (d, Pg)",
+            "near the best design, on (d, nu)",
+            "near the best design, on (Pg, nu)",
             "After 2000 boxes: no design beats 5.1500×10⁻⁴ kW/kg; the best found is \
              5.1450×10⁻⁴ kW/kg.",
             "Best design: d = 22.000 m, Pg = 495.3 kW, nu = 18.200 m³ (P/m_t = 5.1450×10⁻⁴ \
              kW/kg).",
         ],
     );
-    // Two zoom panels.
-    assert_eq!(svg.matches(">\nzoom\n</text>").count(), 2);
+    // One zoom per pair of the three variables; the cable, held, is drawn nowhere.
+    assert_eq!(svg.matches(">\nzoom\n</text>").count(), 3);
+    assert!(!svg.contains("cable length"), "a held variable has no axis");
+}
+
+/// Bug: the certificate figure drew d, Pg and nu whatever the search left free, and so
+/// silently dropped the cable (issue 28). Every free variable of the table has its axes, each
+/// pair of them its zoom, and the best design's note names them all.
+#[test]
+fn certify_draws_every_free_variable_of_the_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let all = DesignVar::ALL.to_vec();
+    let base = Constants::default().base_design();
+    // Boxes that halve every variable's box once (two along each), the best at the base.
+    let leaves: Vec<LeafRect> = (0..2usize.pow(DesignVar::COUNT as u32))
+        .map(|corner| {
+            let half = |var: DesignVar, hi: bool| {
+                let (lo, up) = (0.1 * base[var], 1.1 * base[var]);
+                let mid = 0.5 * (lo + up);
+                if hi { (mid, up) } else { (lo, mid) }
+            };
+            let bit = |var: DesignVar| corner >> var.index() & 1 == 1;
+            LeafRect {
+                lower: Design::from_fn(|v| half(v, bit(v)).0),
+                upper: Design::from_fn(|v| half(v, bit(v)).1),
+                upper_bound_kw_per_kg: 5.0e-4 + 1e-6 * corner as f64,
+                open: corner == 0,
+            }
+        })
+        .collect();
+    let best = CertifyBest { design: base, power_to_weight_kw_per_kg: 4.9e-4 };
+    let whole = CertifySearch {
+        vars: all.clone(),
+        leaves,
+        best: Some(best),
+        ..search(certify_history(), vec![])
+    };
+    figures::certify(dir.path(), &whole).unwrap();
+    let titles: Vec<String> = all.iter().map(|v| v.label_with_unit()).collect();
+    let titles: Vec<&str> = titles.iter().map(String::as_str).collect();
+    let svg = assert_figure(dir.path(), "certify", &titles);
+    let pairs = DesignVar::COUNT * (DesignVar::COUNT - 1) / 2;
+    assert_eq!(svg.matches(">\nzoom\n</text>").count(), pairs);
+    for (i, x) in all.iter().enumerate() {
+        for y in &all[i + 1..] {
+            let detail = format!("near the best design, on ({}, {})", x.symbol(), y.symbol());
+            assert!(has_text(&svg, &detail), "no zoom on {detail}");
+        }
+        let value = format!("{} = {} {}", x.symbol(), x.format(base[*x]), x.unit());
+        assert!(svg.contains(&value), "the best design's note lacks {value}");
+    }
+    let first_last =
+        format!("all, projected on ({}, {})", all[0].symbol(), all[all.len() - 1].symbol());
+    assert!(has_text(&svg, &first_last), "{first_last}");
+
+    // One free variable: the boxes at their bounds, against the variable.
+    let nu = DesignVar::TankVolume;
+    let alone = CertifySearch { vars: vec![nu], ..whole.clone() };
+    figures::certify(dir.path(), &alone).unwrap();
+    let svg = assert_figure(
+        dir.path(),
+        "certify",
+        &[
+            "tank volume nu (m³)",
+            "bound on P/m_t (10⁻⁴ kW/kg)",
+            "all, on nu at their bound",
+            "near the best design, on nu",
+        ],
+    );
+    assert_eq!(svg.matches(">\nzoom\n</text>").count(), 1);
+    assert!(!svg.contains("rotor diameter d (m)"));
+    // Two: one plane.
+    let two = CertifySearch { vars: vec![nu, DesignVar::CableLength], ..whole.clone() };
+    figures::certify(dir.path(), &two).unwrap();
+    let svg = assert_figure(dir.path(), "certify", &["near the best design, on (nu, L)"]);
+    assert_eq!(svg.matches(">\nzoom\n</text>").count(), 1);
+    // Drawn under another name, for a second certificate in the same folder.
+    figures::certify_as(dir.path(), "certify_case_iv", &whole).unwrap();
+    assert_figure(dir.path(), "certify_case_iv", &titles);
+    // No free variable is not a certificate.
+    let none = CertifySearch { vars: vec![], ..whole };
+    assert!(matches!(figures::certify(dir.path(), &none), Err(FigureError::Invalid { .. })));
 }
 
 #[test]
