@@ -9,9 +9,11 @@
 //! | `summary.md` | the best sites, and how much the optimal design varies |
 //! | `sweep.json` | [`SweepInfo`]: the identity, the grid, the counts |
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::io;
 use std::path::Path;
+use std::sync::LazyLock;
 
 use serde::{Deserialize, Serialize};
 
@@ -58,16 +60,54 @@ pub const SITES: &str = "sites.csv";
 /// One per-site quantity of the NetCDF file and the maps.
 struct Quantity {
     name: &'static str,
-    long_name: &'static str,
+    long_name: Cow<'static, str>,
     units: &'static str,
-    value: fn(&SiteRecord) -> Option<f64>,
+    value: Value,
     /// The map's colour-bar label, when the quantity is mapped.
-    map: Option<&'static str>,
+    map: Option<Cow<'static, str>>,
     diverging: bool,
 }
 
-/// Every numeric column of [`SiteRecord`] in the NetCDF file; those with a `map` drawn.
-const QUANTITIES: [Quantity; 22] = [
+/// Where a quantity's value comes from.
+#[derive(Clone, Copy)]
+enum Value {
+    /// A column of the record.
+    Of(fn(&SiteRecord) -> Option<f64>),
+    /// The optimal design's value of a variable.
+    Design(DesignVar),
+}
+
+impl Quantity {
+    fn of(&self, record: &SiteRecord) -> Option<f64> {
+        match self.value {
+            Value::Of(value) => value(record),
+            Value::Design(var) => record.design_value(var),
+        }
+    }
+
+    /// The optimal design's `var`, mapped, as the design table names it.
+    fn design(var: DesignVar) -> Quantity {
+        Quantity {
+            name: var.field(),
+            long_name: format!("{} of the optimal design", var.label()).into(),
+            units: var.unit_ascii(),
+            value: Value::Design(var),
+            map: Some(var.label_with_unit().into()),
+            diverging: false,
+        }
+    }
+}
+
+/// A row of [`ROWS`]: one quantity, or the design's variables.
+enum Row {
+    One(Quantity),
+    /// One quantity per variable of the design table ([`Quantity::design`]), in its order.
+    Design,
+}
+
+/// Every numeric column of [`SiteRecord`] in the NetCDF file, in its order; those with a
+/// `map` drawn (a design variable only where free).
+const ROWS: [Row; 19] = [
     q(
         "power_to_weight_w_per_kg",
         "P/m_t of the optimal design",
@@ -100,38 +140,7 @@ const QUANTITIES: [Quantity; 22] = [
         Some("mean speed at z_min (m/s)"),
         false,
     ),
-    q(
-        "rotor_diameter_m",
-        "rotor diameter d of the optimal design",
-        "m",
-        |r| r.rotor_diameter_m,
-        Some("rotor diameter d (m)"),
-        false,
-    ),
-    q(
-        "generator_rating_kw",
-        "generator rating Pg of the optimal design",
-        "kW",
-        |r| r.generator_rating_kw,
-        Some("generator rating Pg (kW)"),
-        false,
-    ),
-    q(
-        "tank_volume_m3",
-        "tank volume nu of the optimal design",
-        "m3",
-        |r| r.tank_volume_m3,
-        Some("tank volume nu (m³)"),
-        false,
-    ),
-    q(
-        "cable_length_m",
-        "cable length L of the optimal design",
-        "m",
-        |r| r.cable_length_m,
-        Some("cable length L (m)"),
-        false,
-    ),
+    Row::Design,
     q(
         "power_kw",
         "mean net power P of the optimal design (exact planner)",
@@ -239,18 +248,30 @@ const QUANTITIES: [Quantity; 22] = [
     ),
 ];
 
+/// [`ROWS`] with the design's row spread over the design table.
+static QUANTITIES: LazyLock<Vec<Quantity>> = LazyLock::new(|| {
+    let mut quantities = Vec::new();
+    for row in ROWS {
+        match row {
+            Row::One(q) => quantities.push(q),
+            Row::Design => quantities.extend(DesignVar::ALL.map(Quantity::design)),
+        }
+    }
+    quantities
+});
+
 /// The per-site quantities of `sweep.nc`, in its order, as (name, long_name, units): for the
 /// other writers of the same grid (the Python package's `sweep`).
 pub fn quantity_table() -> Vec<(&'static str, &'static str, &'static str)> {
-    QUANTITIES.iter().map(|q| (q.name, q.long_name, q.units)).collect()
+    QUANTITIES.iter().map(|q| (q.name, &*q.long_name, q.units)).collect()
 }
 
 /// `record`'s value of each quantity of [`quantity_table`], NaN where it has none.
 pub fn quantity_values(record: &SiteRecord) -> Vec<f64> {
-    QUANTITIES.iter().map(|q| (q.value)(record).unwrap_or(f64::NAN)).collect()
+    QUANTITIES.iter().map(|q| q.of(record).unwrap_or(f64::NAN)).collect()
 }
 
-/// A [`Quantity`] (a function, so that the table stays one line per quantity).
+/// A row of one [`Quantity`] (a function, so that the table stays one line per quantity).
 const fn q(
     name: &'static str,
     long_name: &'static str,
@@ -258,13 +279,13 @@ const fn q(
     value: fn(&SiteRecord) -> Option<f64>,
     map: Option<&'static str>,
     diverging: bool,
-) -> Quantity {
-    Quantity { name, long_name, units, value, map, diverging }
-}
-
-/// The design variable a quantity is, if it is one.
-fn design_var(name: &str) -> Option<DesignVar> {
-    DesignVar::ALL.into_iter().find(|v| v.field() == name)
+) -> Row {
+    let map = match map {
+        Some(label) => Some(Cow::Borrowed(label)),
+        None => None,
+    };
+    let long_name = Cow::Borrowed(long_name);
+    Row::One(Quantity { name, long_name, units, value: Value::Of(value), map, diverging })
 }
 
 /// The status legend of the maps: each skip reason, then the sites of other shards.
@@ -291,10 +312,10 @@ pub fn write_set(set: &OutputSet, info: &SweepInfo, records: &[SiteRecord]) -> R
             *cell = Some(r);
         }
     }
-    let column = |value: fn(&SiteRecord) -> Option<f64>| -> Vec<f64> {
-        by_cell.iter().map(|r| r.and_then(value).unwrap_or(f64::NAN)).collect()
+    let column = |q: &Quantity| -> Vec<f64> {
+        by_cell.iter().map(|r| r.and_then(|r| q.of(r)).unwrap_or(f64::NAN)).collect()
     };
-    let values: Vec<Vec<f64>> = QUANTITIES.iter().map(|q| column(q.value)).collect();
+    let values: Vec<Vec<f64>> = QUANTITIES.iter().map(column).collect();
     let not_run = SiteStatus::ALL.len() as u8;
     let status: Vec<u8> = by_cell.iter().map(|r| r.map_or(not_run, |r| r.status.code())).collect();
     let meanings: Vec<&str> = SiteStatus::ALL.iter().map(|s| s.word()).chain(["not_run"]).collect();
@@ -303,7 +324,7 @@ pub fn write_set(set: &OutputSet, info: &SweepInfo, records: &[SiteRecord]) -> R
         .zip(&values)
         .map(|(q, v)| GridVariable {
             name: q.name,
-            long_name: q.long_name,
+            long_name: &q.long_name,
             units: q.units,
             values: v,
         })
@@ -354,15 +375,17 @@ fn draw_maps(
     let best = super::summary::best_sites(records, 5);
     let marked: Vec<(usize, usize)> = best.iter().map(|r| (r.lat_index, r.lon_index)).collect();
     for (q, v) in QUANTITIES.iter().zip(values) {
-        let Some(quantity) = q.map else { continue };
-        if design_var(q.name).is_some_and(|var| !free.vars().contains(&var)) {
+        let Some(quantity) = &q.map else { continue };
+        if let Value::Design(var) = q.value
+            && !free.vars().contains(&var)
+        {
             continue;
         }
         if q.name.starts_with("certified") && v.iter().all(|x| x.is_nan()) {
             continue;
         }
         let stem = format!("map_{}", q.name);
-        let title = format!("{} at each site", capitalized(q.long_name));
+        let title = format!("{} at each site", capitalized(&q.long_name));
         let layer = MapLayer {
             stem: &stem,
             title: &title,

@@ -6,10 +6,6 @@ use std::fmt::Write;
 use super::record::{SiteRecord, SiteStatus};
 use super::set::SweepInfo;
 use crate::codesign::VarSet;
-use crate::model::DesignVar;
-
-/// A numeric column of [`SiteRecord`].
-type Column = fn(&SiteRecord) -> Option<f64>;
 
 /// The `n` co-designed sites of net power with the highest P/m_t, best first (ties in site
 /// order).
@@ -140,27 +136,22 @@ pub fn markdown(info: &SweepInfo, records: &[SiteRecord]) -> String {
         s,
         "| quantity | min | 5% | median | 95% | max | spread (95% − 5%) / median |\n|---|---:|---:|---:|---:|---:|---:|"
     );
-    let mut rows: Vec<(String, Column)> = vec![
-        ("P/m_t (W/kg)".into(), |r| r.power_to_weight_w_per_kg),
-        ("baseline P/m_t (W/kg)".into(), |r| r.base_power_to_weight_w_per_kg),
-        ("gain over baseline (%)".into(), |r| r.gain_over_base_percent),
-        ("planning gain (%)".into(), |r| r.planning_gain_percent),
+    let column = |value: &dyn Fn(&SiteRecord) -> Option<f64>| -> Vec<f64> {
+        computed.iter().filter_map(|r| value(r)).filter(|x| x.is_finite()).collect()
+    };
+    let mut rows: Vec<(String, Vec<f64>)> = vec![
+        ("P/m_t (W/kg)".into(), column(&|r| r.power_to_weight_w_per_kg)),
+        ("baseline P/m_t (W/kg)".into(), column(&|r| r.base_power_to_weight_w_per_kg)),
+        ("gain over baseline (%)".into(), column(&|r| r.gain_over_base_percent)),
+        ("planning gain (%)".into(), column(&|r| r.planning_gain_percent)),
     ];
     for &var in free.vars() {
-        let value: Column = match var {
-            DesignVar::RotorDiameter => |r| r.rotor_diameter_m,
-            DesignVar::GeneratorRating => |r| r.generator_rating_kw,
-            DesignVar::TankVolume => |r| r.tank_volume_m3,
-            DesignVar::CableLength => |r| r.cable_length_m,
-        };
-        rows.push((format!("{} ({})", var.label(), var.unit()), value));
+        rows.push((var.label_with_unit(), column(&|r| r.design_value(var))));
     }
     if computed.iter().any(|r| r.certified_gap_percent.is_some()) {
-        rows.push(("certified gap (%)".into(), |r| r.certified_gap_percent));
+        rows.push(("certified gap (%)".into(), column(&|r| r.certified_gap_percent)));
     }
-    for (label, value) in rows {
-        let mut v: Vec<f64> =
-            computed.iter().filter_map(|r| value(r)).filter(|x| x.is_finite()).collect();
+    for (label, mut v) in rows {
         if v.is_empty() {
             continue;
         }
@@ -209,7 +200,8 @@ mod tests {
             let mut r = SiteRecord::at(k, 0, k, 26.0, -79.9 + 0.04 * k as f64);
             r.status = status;
             r.power_to_weight_w_per_kg = Some(w_per_kg);
-            r.generator_rating_kw = Some(500.0 + k as f64);
+            let base = crate::model::Constants::default().base_design();
+            r.design = Some(base.with(crate::model::DesignVar::GeneratorRating, 500.0 + k as f64));
             r
         };
         let records = [

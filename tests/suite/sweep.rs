@@ -82,7 +82,7 @@ fn every_column_is_co_designed_or_skipped_with_its_reason() {
         assert_eq!((r.site, r.lat_index, r.lon_index), (r.lon_index, 0, r.site));
         let computed = r.status == Computed;
         assert_eq!(r.power_to_weight_w_per_kg.is_some(), computed);
-        assert_eq!(r.design().is_some(), computed);
+        assert_eq!(r.design.is_some(), computed);
         assert!(r.certified_gap_percent.is_none());
         if computed {
             let (best, base) =
