@@ -1,11 +1,12 @@
 //! The turbine model: constants (docs/model.md §1), the design vector and its box (§2), and the mass
 //! model (§3).
 //!
-//! The constants and the physics formulas are here; the ranges [`Constants::validate`] checks
-//! are in `validate.rs`, the design vector in `design.rs`.
+//! The constants and the physics formulas are here; the rules [`Constants::validate`] walks
+//! are a table in `rules.rs`, the checks in `validate.rs`, the design vector in `design.rs`.
 
 mod design;
 mod metrics;
+mod rules;
 mod validate;
 
 use serde::{Deserialize, Serialize};
@@ -14,13 +15,14 @@ pub use design::{
     BoundsInput, DESIGN_DIM, Design, DesignBox, DesignInput, DesignVar, DesignVector, MassBreakdown,
 };
 pub use metrics::{HOURS_PER_YEAR, Metrics};
-pub use validate::{
-    BETZ_LIMIT, DESIGN_FACTOR_RANGE, InvalidSetting, MASS_LAW_BASE_FACTOR,
-    MAX_BASE_GENERATOR_RATING_KW, MAX_BASE_ROTOR_DIAMETER_M, MAX_BASE_TANK_VOLUME_M3,
-    MAX_CABLE_LENGTH_M, MAX_CABLE_MASS_PER_LENGTH_KG_M, MAX_CURRENT_SPEED_M_S,
-    MAX_FILL_PER_DEPTH_PER_M, MAX_FILL_PER_SPEED_S_PER_M, MAX_MASS_EXPONENT, MAX_OCEAN_DEPTH_M,
-    MAX_TOTAL_MASS_KG, WATER_DENSITY_RANGE_KG_M3,
+pub use rules::{
+    BETZ_LIMIT, DESIGN_FACTOR_RANGE, MASS_LAW_BASE_FACTOR, MAX_BASE_GENERATOR_RATING_KW,
+    MAX_BASE_ROTOR_DIAMETER_M, MAX_BASE_TANK_VOLUME_M3, MAX_CABLE_LENGTH_M,
+    MAX_CABLE_MASS_PER_LENGTH_KG_M, MAX_CURRENT_SPEED_M_S, MAX_FILL_PER_DEPTH_PER_M,
+    MAX_FILL_PER_SPEED_S_PER_M, MAX_MASS_EXPONENT, MAX_OCEAN_DEPTH_M, MAX_TOTAL_MASS_KG,
+    WATER_DENSITY_RANGE_KG_M3,
 };
+pub use validate::InvalidSetting;
 
 /// Every physical constant of the model, with the paper's values as defaults.
 ///

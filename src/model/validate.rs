@@ -1,62 +1,8 @@
-//! Validation of the model's settings: the ranges of the constants and of one design, and the
-//! error every settings struct reports.
+//! Validation of the model's settings: the constants (the rules of `rules.rs`, walked in
+//! order), a design box and one design, and the error every settings struct reports.
 
+use super::rules::{Check, DESIGN_FACTOR_RANGE, Lowest, RULES, Rule};
 use super::{Constants, Design, DesignBox, DesignVar};
-
-/// The Betz limit 16/27: no turbine in an open flow extracts more of the kinetic energy flux
-/// (Betz 1920), so it bounds the power coefficient cp.
-pub const BETZ_LIMIT: f64 = 16.0 / 27.0;
-
-/// Deepest water there is, m: the Challenger Deep is about 10 935 m. Bounds every depth (depth
-/// bins of current data, z_min, z_max, z_eq).
-pub const MAX_OCEAN_DEPTH_M: f64 = 11_000.0;
-
-/// Fastest plausible current speed, m/s: five times the Florida Current's core speed
-/// (docs/model.md §10); a speed above it is a unit or parsing error, not an ocean current. Bounds current data
-/// and v_eq.
-pub const MAX_CURRENT_SPEED_M_S: f64 = 10.0;
-
-/// Water densities accepted, kg/m³: fresh water is 1000, the open ocean 1020–1030, the Dead
-/// Sea about 1240; a value outside is a unit error (g/cm³ for instance).
-pub const WATER_DENSITY_RANGE_KG_M3: (f64, f64) = (950.0, 1300.0);
-
-/// Largest base rotor diameter, m: twice the largest wind rotors (about 250 m).
-pub const MAX_BASE_ROTOR_DIAMETER_M: f64 = 500.0;
-
-/// Largest base generator rating, kW: 1 GW, a power station.
-pub const MAX_BASE_GENERATOR_RATING_KW: f64 = 1e6;
-
-/// Largest base tank volume, m³: a cube 46 m on a side.
-pub const MAX_BASE_TANK_VOLUME_M3: f64 = 1e5;
-
-/// Largest base total mass, kg: above the displacement of the largest ship ever built (about
-/// 6.6e8 kg).
-pub const MAX_TOTAL_MASS_KG: f64 = 1e9;
-
-/// Largest exponent of the rotor and generator mass laws: masses of scaled designs grow like
-/// size to a power between 1 and 3 (Table I: 2.9158 and 0.9223).
-pub const MAX_MASS_EXPONENT: f64 = 5.0;
-
-/// Longest base mooring cable, m: twice the deepest ocean.
-pub const MAX_CABLE_LENGTH_M: f64 = 20_000.0;
-
-/// Heaviest cable per length, kg/m: 1 t/m, a chain of about 200 mm.
-pub const MAX_CABLE_MASS_PER_LENGTH_KG_M: f64 = 1000.0;
-
-/// How far the rotor and generator mass laws may put the base design's part masses from the
-/// base part masses m_r_b, m_g_b, as a factor either way.
-pub const MASS_LAW_BASE_FACTOR: f64 = 10.0;
-
-/// Largest fill fraction per speed change |kappa1|, s/m: a whole tank per 1 cm/s of current.
-pub const MAX_FILL_PER_SPEED_S_PER_M: f64 = 100.0;
-
-/// Largest fill fraction per depth change |kappa2|, 1/m: a whole tank per metre of depth.
-pub const MAX_FILL_PER_DEPTH_PER_M: f64 = 1.0;
-
-/// Designs one evaluation accepts, as factors of the base design per component. The
-/// optimization box is 0.1–1.1 (docs/model.md §2); `plan` may look outside it, but a rotor of 1e-300 m
-/// or 1e300 m is nonsense, not a design.
-pub const DESIGN_FACTOR_RANGE: (f64, f64) = (0.01, 10.0);
 
 /// A setting that failed validation: the scenario table and field it is written under, its value
 /// and why. One type for every settings struct (constants, relaxation, soft DP), so the scenario
@@ -74,315 +20,43 @@ pub struct InvalidSetting {
     pub reason: &'static str,
 }
 
+impl Rule {
+    /// The error for `constants` if they break this rule.
+    fn check(&self, constants: &Constants) -> Result<(), InvalidSetting> {
+        let value = (self.value)(constants);
+        let bad =
+            |reason| Err(InvalidSetting { table: "constants", field: self.field, value, reason });
+        match self.check {
+            Check::Range { lowest, highest } => {
+                if !value.is_finite() {
+                    return bad("must be a finite number");
+                }
+                let above_lowest = match lowest {
+                    Lowest::Above(lowest) => value > lowest,
+                    Lowest::AtLeast(lowest) => value >= lowest,
+                };
+                if !above_lowest || value > highest {
+                    return bad(self.reason);
+                }
+            }
+            Check::Holds(holds) => {
+                if !holds(constants) {
+                    return bad(self.reason);
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Constants {
     /// Checks that every constant is finite and in its physical range (each field's doc says
     /// which), and the rules that tie constants together: z_min < z_max, B_min < B_max, a base
     /// total mass that holds its parts, a tank mass positive over the whole design box of
     /// docs/model.md §2, and mass laws that give the base design its base part masses within
-    /// [`MASS_LAW_BASE_FACTOR`]. The error names the first bad field.
+    /// [`super::MASS_LAW_BASE_FACTOR`]. The error names the first bad field.
     pub fn validate(&self) -> Result<(), InvalidSetting> {
-        let bad =
-            |field, value, reason| Err(InvalidSetting { table: "constants", field, value, reason });
-        // (field, value, lowest, lowest allowed?, highest, what the range is)
-        let ranges: [(&'static str, f64, f64, bool, f64, &'static str); 28] = [
-            (
-                "base_rotor_diameter_m",
-                self.base_rotor_diameter_m,
-                0.0,
-                false,
-                MAX_BASE_ROTOR_DIAMETER_M,
-                "must be in (0, 500] m",
-            ),
-            (
-                "base_generator_rating_kw",
-                self.base_generator_rating_kw,
-                0.0,
-                false,
-                MAX_BASE_GENERATOR_RATING_KW,
-                "must be in (0, 1e6] kW",
-            ),
-            (
-                "base_tank_volume_m3",
-                self.base_tank_volume_m3,
-                0.0,
-                false,
-                MAX_BASE_TANK_VOLUME_M3,
-                "must be in (0, 1e5] m³",
-            ),
-            (
-                "min_depth_m",
-                self.min_depth_m,
-                0.0,
-                true,
-                MAX_OCEAN_DEPTH_M,
-                "must be in [0, 11000] m (depth is positive down)",
-            ),
-            (
-                "max_depth_m",
-                self.max_depth_m,
-                0.0,
-                true,
-                MAX_OCEAN_DEPTH_M,
-                "must be in [0, 11000] m (depth is positive down; the deepest ocean is 11000 m)",
-            ),
-            (
-                "min_fill_fraction",
-                self.min_fill_fraction,
-                0.0,
-                true,
-                1.0,
-                "must be in [0, 1] (a fraction of the tank)",
-            ),
-            (
-                "max_fill_fraction",
-                self.max_fill_fraction,
-                0.0,
-                true,
-                1.0,
-                "must be in [0, 1] (a fraction of the tank)",
-            ),
-            (
-                "max_fill_rate_per_s",
-                self.max_fill_rate_per_s,
-                0.0,
-                false,
-                f64::MAX,
-                "must be a positive finite rate",
-            ),
-            (
-                "base_total_mass_kg",
-                self.base_total_mass_kg,
-                0.0,
-                false,
-                MAX_TOTAL_MASS_KG,
-                "must be in (0, 1e9] kg",
-            ),
-            (
-                "base_rotor_mass_kg",
-                self.base_rotor_mass_kg,
-                0.0,
-                false,
-                f64::MAX,
-                "must be a positive finite mass",
-            ),
-            (
-                "base_generator_mass_kg",
-                self.base_generator_mass_kg,
-                0.0,
-                false,
-                f64::MAX,
-                "must be a positive finite mass",
-            ),
-            (
-                "base_tank_mass_kg",
-                self.base_tank_mass_kg,
-                0.0,
-                false,
-                f64::MAX,
-                "must be a positive finite mass",
-            ),
-            (
-                "pump_energy_full_change_kwh",
-                self.pump_energy_full_change_kwh,
-                0.0,
-                false,
-                f64::MAX,
-                "must be a positive finite energy (pumping costs energy)",
-            ),
-            (
-                "fill_per_speed_s_per_m",
-                self.fill_per_speed_s_per_m,
-                0.0,
-                true,
-                MAX_FILL_PER_SPEED_S_PER_M,
-                "must be in [0, 100] s/m (>= 0 keeps the pumping power P_HD >= 0)",
-            ),
-            (
-                "fill_per_depth_per_m",
-                self.fill_per_depth_per_m,
-                -MAX_FILL_PER_DEPTH_PER_M,
-                true,
-                0.0,
-                "must be in [-1, 0] 1/m (<= 0 keeps the pumping power P_CD >= 0)",
-            ),
-            (
-                "rotor_mass_coeff",
-                self.rotor_mass_coeff,
-                0.0,
-                false,
-                f64::MAX,
-                "must be a positive finite number",
-            ),
-            (
-                "rotor_mass_exponent",
-                self.rotor_mass_exponent,
-                0.0,
-                false,
-                MAX_MASS_EXPONENT,
-                "must be in (0, 5] (mass grows with size)",
-            ),
-            (
-                "generator_mass_coeff",
-                self.generator_mass_coeff,
-                0.0,
-                false,
-                f64::MAX,
-                "must be a positive finite number",
-            ),
-            (
-                "generator_mass_exponent",
-                self.generator_mass_exponent,
-                0.0,
-                false,
-                MAX_MASS_EXPONENT,
-                "must be in (0, 5] (mass grows with size)",
-            ),
-            (
-                "tank_mass_per_volume_kg_m3",
-                self.tank_mass_per_volume_kg_m3,
-                0.0,
-                false,
-                f64::MAX,
-                "must be a positive finite number (a larger tank weighs more)",
-            ),
-            (
-                "water_density_kg_m3",
-                self.water_density_kg_m3,
-                WATER_DENSITY_RANGE_KG_M3.0,
-                true,
-                WATER_DENSITY_RANGE_KG_M3.1,
-                "must be in [950, 1300] kg/m³ (fresh water 1000, sea water about 1025)",
-            ),
-            (
-                "power_coefficient",
-                self.power_coefficient,
-                0.0,
-                false,
-                BETZ_LIMIT,
-                "must be in (0, 16/27]: no turbine beats the Betz limit 16/27 = 0.593",
-            ),
-            (
-                "nominal_fill_fraction",
-                self.nominal_fill_fraction,
-                0.0,
-                true,
-                1.0,
-                "must be in [0, 1] (a fraction of the tank)",
-            ),
-            (
-                "nominal_speed_m_s",
-                self.nominal_speed_m_s,
-                0.0,
-                true,
-                MAX_CURRENT_SPEED_M_S,
-                "must be in [0, 10] m/s",
-            ),
-            (
-                "nominal_depth_m",
-                self.nominal_depth_m,
-                0.0,
-                true,
-                MAX_OCEAN_DEPTH_M,
-                "must be in [0, 11000] m (depth is positive down)",
-            ),
-            (
-                "base_cable_length_m",
-                self.base_cable_length_m,
-                0.0,
-                false,
-                MAX_CABLE_LENGTH_M,
-                "must be in (0, 20000] m",
-            ),
-            (
-                "cable_mass_per_length_kg_m",
-                self.cable_mass_per_length_kg_m,
-                0.0,
-                true,
-                MAX_CABLE_MASS_PER_LENGTH_KG_M,
-                "must be in [0, 1000] kg/m (a longer cable weighs no less)",
-            ),
-            (
-                "seabed_depth_m",
-                self.seabed_depth_m,
-                0.0,
-                true,
-                MAX_OCEAN_DEPTH_M,
-                "must be in [0, 11000] m (depth is positive down)",
-            ),
-        ];
-        for (field, value, lowest, lowest_allowed, highest, reason) in ranges {
-            if !value.is_finite() {
-                return bad(field, value, "must be a finite number");
-            }
-            let above_lowest = if lowest_allowed { value >= lowest } else { value > lowest };
-            if !above_lowest || value > highest {
-                return bad(field, value, reason);
-            }
-        }
-        if self.max_depth_m <= self.min_depth_m {
-            return bad("max_depth_m", self.max_depth_m, "must exceed min_depth_m");
-        }
-        if self.seabed_depth_m < self.max_depth_m {
-            return bad(
-                "seabed_depth_m",
-                self.seabed_depth_m,
-                "must be at least max_depth_m: the operating band lies above the seabed",
-            );
-        }
-        if self.max_fill_fraction <= self.min_fill_fraction {
-            return bad(
-                "max_fill_fraction",
-                self.max_fill_fraction,
-                "must exceed min_fill_fraction",
-            );
-        }
-        let parts_kg =
-            self.base_rotor_mass_kg + self.base_generator_mass_kg + self.base_tank_mass_kg;
-        if self.base_total_mass_kg < parts_kg {
-            return bad(
-                "base_total_mass_kg",
-                self.base_total_mass_kg,
-                "must be at least base_rotor_mass_kg + base_generator_mass_kg + \
-                 base_tank_mass_kg (the total holds its parts), or some designs weigh nothing",
-            );
-        }
-        // The tank mass falls with the volume: positive at the smallest tank of the box, it is
-        // positive over the box, and so is every total (the rest of the base total plus
-        // positive parts).
-        let lower = self.design_box().lower;
-        if self.tank_mass_kg(lower.tank_volume_m3()) <= 0.0 {
-            return bad(
-                "base_tank_mass_kg",
-                self.base_tank_mass_kg,
-                "must exceed tank_mass_per_volume_kg_m3 * 0.9 * base_tank_volume_m3, or the \
-                 smallest tank of the design box (0.1 nu_b) weighs nothing or less",
-            );
-        }
-        // The mass laws scale from the base parts (docs/model.md §3), so they must describe them: at
-        // the paper's values 61191 against 61573 kg and 2247 against 2246.9 kg.
-        let base = self.mass(&self.base_design());
-        let (low, high) = (1.0 / MASS_LAW_BASE_FACTOR, MASS_LAW_BASE_FACTOR);
-        if !(low..=high)
-            .contains(&(base.part_kg(DesignVar::RotorDiameter) / self.base_rotor_mass_kg))
-        {
-            return bad(
-                "rotor_mass_coeff",
-                self.rotor_mass_coeff,
-                "with rotor_mass_exponent gives the base rotor a mass alpha1 (d_b/2)^alpha2 more \
-                 than 10 times off base_rotor_mass_kg",
-            );
-        }
-        if !(low..=high)
-            .contains(&(base.part_kg(DesignVar::GeneratorRating) / self.base_generator_mass_kg))
-        {
-            return bad(
-                "generator_mass_coeff",
-                self.generator_mass_coeff,
-                "with generator_mass_exponent gives the base generator a mass beta1 Pg_b^beta2 \
-                 more than 10 times off base_generator_mass_kg",
-            );
-        }
-        Ok(())
+        RULES.iter().try_for_each(|rule| rule.check(self))
     }
 
     /// Checks a design box (`--bounds`, the scenario's `[bounds]`) under constants that
@@ -462,6 +136,30 @@ impl Constants {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::{
+        BETZ_LIMIT, MAX_BASE_ROTOR_DIAMETER_M, MAX_CABLE_LENGTH_M, MAX_CURRENT_SPEED_M_S,
+        MAX_FILL_PER_DEPTH_PER_M, MAX_MASS_EXPONENT, MAX_OCEAN_DEPTH_M, WATER_DENSITY_RANGE_KG_M3,
+    };
+
+    /// The table's rows name the constant they read: each rule's `value` is its `field`'s, and
+    /// every constant has its range (set every field to a distinct value and read it back).
+    #[test]
+    fn every_rule_reads_the_constant_it_names_and_every_constant_has_a_range() {
+        let mut json = serde_json::to_value(Constants::default()).unwrap();
+        let fields: Vec<String> = json.as_object().unwrap().keys().cloned().collect();
+        for (k, field) in fields.iter().enumerate() {
+            json[field] = serde_json::json!(1000.0 + k as f64);
+        }
+        let distinct: Constants = serde_json::from_value(json.clone()).unwrap();
+        for rule in &RULES {
+            assert_eq!(json[rule.field].as_f64(), Some((rule.value)(&distinct)), "{}", rule.field);
+        }
+        for field in &fields {
+            let ranged =
+                RULES.iter().any(|r| r.field == field && matches!(r.check, Check::Range { .. }));
+            assert!(ranged, "{field} has no range");
+        }
+    }
 
     #[test]
     fn validation_names_the_field() {
