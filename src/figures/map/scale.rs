@@ -1,0 +1,187 @@
+//! The map's colours: the scale of the values (viridis, or RdBu about 0), the skip reasons'
+//! colours and the "no value" hatch.
+
+use std::ops::Range;
+
+use plotters::style::RGBColor;
+
+use super::FIG;
+use crate::figures::FigureError;
+use crate::figures::data::{Extent, check_range};
+use crate::figures::heatmap::viridis;
+use crate::figures::style::Decade;
+
+/// The skip reasons' colours, by reason index (cycled): a land brown first, then greys and a
+/// darker brown, all apart from viridis and RdBu and from the light "no value" hatch.
+const SKIP_COLOURS: [RGBColor; 6] = [
+    RGBColor(186, 160, 112),
+    RGBColor(128, 128, 128),
+    RGBColor(92, 74, 56),
+    RGBColor(176, 176, 176),
+    RGBColor(64, 64, 64),
+    RGBColor(150, 130, 110),
+];
+/// The "no value" hatch: grey lines on white.
+pub(super) const NO_VALUE_FILL: RGBColor = RGBColor(255, 255, 255);
+pub(super) const NO_VALUE_HATCH: RGBColor = RGBColor(150, 150, 150);
+
+/// ColorBrewer's RdBu, 11 classes, from blue (most negative) to red (Brewer, colorbrewer2.org).
+const RDBU: [(u8, u8, u8); 11] = [
+    (0x05, 0x30, 0x61),
+    (0x21, 0x66, 0xac),
+    (0x43, 0x93, 0xc3),
+    (0x92, 0xc5, 0xde),
+    (0xd1, 0xe5, 0xf0),
+    (0xf7, 0xf7, 0xf7),
+    (0xfd, 0xdb, 0xc7),
+    (0xf4, 0xa5, 0x82),
+    (0xd6, 0x60, 0x4d),
+    (0xb2, 0x18, 0x2b),
+    (0x67, 0x00, 0x1f),
+];
+
+/// The table's colour at `t` in [0, 1] (clamped), linear between samples.
+fn sample(table: &[(u8, u8, u8); 11], t: f64) -> RGBColor {
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.5 };
+    let s = t * (table.len() - 1) as f64;
+    let i = (s.floor() as usize).min(table.len() - 2);
+    let f = s - i as f64;
+    let (a, b) = (table[i], table[i + 1]);
+    let mix = |p: u8, q: u8| (f64::from(p) + (f64::from(q) - f64::from(p)) * f).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+pub(super) fn skip_colour(reason: usize) -> RGBColor {
+    SKIP_COLOURS[reason % SKIP_COLOURS.len()]
+}
+
+/// How one cell is filled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Fill {
+    Colour(RGBColor),
+    /// Computed, but without a finite value: hatched.
+    NoValue,
+}
+
+/// The colour scale of the finite values.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Scale {
+    /// The values at the bar's two ends, in the layer's unit.
+    pub range: Range<f64>,
+    diverging: bool,
+    /// The power of ten the bar's ticks are in.
+    pub decade: Decade,
+    /// Values beyond the range, drawn in its end colours ([`Scale::of`]'s outliers).
+    pub clipped: usize,
+}
+
+/// The scale spans the values' 2nd to 98th percentiles when their full extent is more than
+/// this many times wider: a few outliers (a gain over a near-zero power, say) would otherwise
+/// wash every other cell into one colour.
+const OUTLIER_SPAN: f64 = 4.0;
+/// The percentiles of that clipped scale.
+const CLIP_PERCENTILES: (f64, f64) = (0.02, 0.98);
+
+impl Scale {
+    /// The scale of `values` (finite ones; `None` without any): their extent, or their 2nd to
+    /// 98th percentiles when outliers make the extent [`OUTLIER_SPAN`] times wider.
+    pub(super) fn of(
+        values: impl Iterator<Item = f64>,
+        diverging: bool,
+    ) -> Result<Option<Scale>, FigureError> {
+        let mut sorted: Vec<f64> = values.filter(|v| v.is_finite()).collect();
+        sorted.sort_by(f64::total_cmp);
+        let quantile = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
+        let (mut extent, mut clipped) = (Extent::of(sorted.iter().copied()), 0);
+        if sorted.len() >= 2 {
+            let (lo, hi) = (quantile(CLIP_PERCENTILES.0), quantile(CLIP_PERCENTILES.1));
+            let (first, last) = (sorted[0], sorted[sorted.len() - 1]);
+            if hi > lo && last - first > OUTLIER_SPAN * (hi - lo) {
+                extent = Extent::of([lo, hi]);
+                clipped = sorted.iter().filter(|&&v| v < lo || v > hi).count();
+            }
+        }
+        let Some(magnitude) = extent.magnitude() else { return Ok(None) };
+        let range = if diverging {
+            let m = if magnitude > 0.0 { magnitude } else { 1.0 };
+            -m..m
+        } else {
+            extent.padded(0.0).ok_or(FigureError::Empty { figure: FIG })?
+        };
+        check_range(FIG, "value", &range)?;
+        let top = range.start.abs().max(range.end.abs());
+        let decade =
+            if (1e-2..1e4).contains(&top) { Decade { exponent: 0 } } else { Decade::of(Some(top)) };
+        Ok(Some(Scale { range, diverging, decade, clipped }))
+    }
+
+    pub(super) fn colour(&self, v: f64) -> RGBColor {
+        let t = (v - self.range.start) / (self.range.end - self.range.start);
+        if self.diverging { sample(&RDBU, t) } else { viridis(t) }
+    }
+
+    /// The bar's range in its tick unit (the mantissas of the decade).
+    pub(super) fn ticks_range(&self) -> Range<f64> {
+        let f = self.decade.factor();
+        self.range.start * f..self.range.end * f
+    }
+
+    /// The colour bar's title: `quantity` with the decade put in its unit's parentheses.
+    pub(super) fn title(&self, quantity: &str) -> String {
+        if self.decade.exponent == 0 {
+            return quantity.to_string();
+        }
+        match (quantity.strip_suffix(')'), quantity.rfind('(')) {
+            (Some(head), Some(open)) if open < head.len() => {
+                format!("{}({})", &head[..open], self.decade.unit(&head[open + 1..]))
+            }
+            _ => format!("{quantity} (×{})", self.decade.unit("").trim_end()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_few_outliers_do_not_wash_out_the_scale() {
+        let mut values: Vec<f64> = (0..100).map(f64::from).collect();
+        let plain = Scale::of(values.iter().copied(), false).unwrap().unwrap();
+        assert_eq!((plain.range.clone(), plain.clipped), (0.0..99.0, 0));
+        values.push(5000.0);
+        let clipped = Scale::of(values.iter().copied(), false).unwrap().unwrap();
+        assert_eq!((clipped.range.clone(), clipped.clipped), (2.0..98.0, 4));
+        let diverging = Scale::of(values.iter().copied(), true).unwrap().unwrap();
+        assert_eq!(diverging.range, -98.0..98.0);
+        // Three values: no percentile to clip at.
+        let few = Scale::of([0.0, 1.0, 1000.0].into_iter(), false).unwrap().unwrap();
+        assert_eq!((few.range.clone(), few.clipped), (0.0..1000.0, 0));
+    }
+
+    #[test]
+    fn the_scale_puts_small_and_large_decades_in_the_unit() {
+        let small = Scale::of([4e-4, 5.5e-4].into_iter(), false).unwrap().unwrap();
+        assert_eq!(small.decade.exponent, -4);
+        assert_eq!(small.title("P/m_t (kW/kg)"), "P/m_t (10⁻⁴ kW/kg)");
+        assert_eq!(small.title("gain"), "gain (×10⁻⁴)");
+        let large = Scale::of([1.5e5, 2e5].into_iter(), false).unwrap().unwrap();
+        assert_eq!(large.title("AEP (kWh)"), "AEP (10⁵ kWh)");
+        let plain = Scale::of([0.3, 0.6, f64::NAN].into_iter(), false).unwrap().unwrap();
+        assert_eq!(
+            (plain.range.clone(), plain.title("P/m_t (W/kg)").as_str()),
+            (0.3..0.6, "P/m_t (W/kg)")
+        );
+        let diverging = Scale::of([-0.2, 0.5].into_iter(), true).unwrap().unwrap();
+        assert_eq!(diverging.range, -0.5..0.5);
+        assert_eq!(diverging.colour(0.0), RGBColor(0xf7, 0xf7, 0xf7));
+        assert_eq!(diverging.colour(-0.5), RGBColor(0x05, 0x30, 0x61));
+        let constant = Scale::of([2.0, 2.0].into_iter(), false).unwrap().unwrap();
+        assert!(constant.range.start < 2.0 && constant.range.end > 2.0);
+        assert_eq!(Scale::of([f64::NAN].into_iter(), true), Ok(None));
+        assert!(matches!(
+            Scale::of([-1e308, 1e308].into_iter(), false),
+            Err(FigureError::Range { .. })
+        ));
+    }
+}
