@@ -52,8 +52,8 @@ pub struct Constants {
     pub max_fill_fraction: f64,
     /// Maximum fill-fraction slew rate Bdot_max, 1/s (Table I). Valid: positive, finite.
     pub max_fill_rate_per_s: f64,
-    /// Base total mass m_t_b, kg (Table I). Valid: at least m_r_b + m_g_b + m_B_b (the total
-    /// holds its parts) and at most [`MAX_TOTAL_MASS_KG`].
+    /// Base total mass m_t_b, kg (Table I). Valid: at least m_r_b + m_g_b + m_B_b + mu_c L_b
+    /// (the total holds its parts) and at most [`MAX_TOTAL_MASS_KG`].
     pub base_total_mass_kg: f64,
     /// Base rotor mass m_r_b, kg (Table I). Valid: positive, finite.
     pub base_rotor_mass_kg: f64,

@@ -4,6 +4,7 @@
 //! the error, so the order of the rows is the order of the checks: every constant's range, then
 //! the rules that tie constants together (which may then rely on every value being in range).
 
+use super::design::base_part_mass_kg;
 use super::{Constants, DesignVar};
 
 /// The Betz limit 16/27: no turbine in an open flow extracts more of the kinetic energy flux
@@ -339,15 +340,18 @@ pub(super) const RULES: [Rule; 35] = [
         |c| c.max_fill_fraction > c.min_fill_fraction,
         "must exceed min_fill_fraction",
     ),
+    // Every part of the design table (the cable's mu_c L_b too): the total is the rest of the
+    // base total plus the parts, which are positive over the box (next rules).
     holds(
         "base_total_mass_kg",
         |c| c.base_total_mass_kg,
         |c| {
-            c.base_total_mass_kg
-                >= c.base_rotor_mass_kg + c.base_generator_mass_kg + c.base_tank_mass_kg
+            let parts_kg: f64 = DesignVar::ALL.map(|var| base_part_mass_kg(c, var)).iter().sum();
+            c.base_total_mass_kg >= parts_kg
         },
-        "must be at least base_rotor_mass_kg + base_generator_mass_kg + base_tank_mass_kg (the \
-         total holds its parts), or some designs weigh nothing",
+        "must be at least the base parts' masses, base_rotor_mass_kg + base_generator_mass_kg + \
+         base_tank_mass_kg + cable_mass_per_length_kg_m * base_cable_length_m (the total holds \
+         its parts), or some designs weigh nothing",
     ),
     // The tank mass falls with the volume: positive at the smallest tank of the box, it is
     // positive over the box, and so is every total (the rest of the base total plus positive

@@ -61,9 +61,9 @@ impl Constants {
 
     /// Checks a design box (`--bounds`, the scenario's `[bounds]`) under constants that
     /// [`Constants::validate`] accepted: for every component, finite bounds with lower < upper,
-    /// both within [`DESIGN_FACTOR_RANGE`] of its base value, and a positive part mass at the
-    /// lower bound (every part's mass grows with its component, so it is positive over the
-    /// box). The error's table is `bounds`, its field the component's, its value the bound at
+    /// both within [`DESIGN_FACTOR_RANGE`] of its base value, and a part mass of zero or more at
+    /// the lower bound (no part's mass falls as its component grows, so it is not negative
+    /// over the box). The error's table is `bounds`, its field the component's, its value the bound at
     /// fault.
     pub fn validate_box(&self, bounds: &DesignBox) -> Result<(), InvalidSetting> {
         let bad =
@@ -86,11 +86,12 @@ impl Constants {
             if lo >= hi {
                 return bad(var.field(), lo, "the lower bound must be below the upper");
             }
-            if var.part_mass(self, lo).0 <= 0.0 {
+            // A part may weigh nothing (a massless cable, mu_c = 0), never less.
+            if var.part_mass(self, lo).0 < 0.0 {
                 return bad(
                     var.field(),
                     lo,
-                    "is so small a lower bound that the part's mass is not positive there",
+                    "is so small a lower bound that the part's mass is negative there",
                 );
             }
         }
@@ -290,10 +291,41 @@ mod tests {
     fn the_total_mass_must_hold_its_parts() {
         let c = Constants { base_total_mass_kg: 1.0, ..Constants::default() };
         assert_eq!(rejected(c), Some("base_total_mass_kg"));
-        let parts = 61_573.0 + 2_246.9 + 20_427.0;
+        // The rotor, the generator, the tanks and the cable's 20 kg/m x 607 m.
+        let parts = 61_573.0 + 2_246.9 + 20_427.0 + 12_140.0;
         assert_eq!(rejected(Constants { base_total_mass_kg: parts, ..Constants::default() }), None);
         let c = Constants { base_total_mass_kg: parts - 1.0, ..Constants::default() };
         assert_eq!(rejected(c), Some("base_total_mass_kg"));
+    }
+
+    /// Bug: a base total that held the rotor, the generator and the tanks but not the cable
+    /// passed, and a heavy cable (1 t/m, 20 km at base) then gave a design of 2 km a total of
+    /// -1.8e7 kg.
+    #[test]
+    fn a_heavy_cable_cannot_make_the_total_negative() {
+        let heavy = Constants {
+            base_total_mass_kg: 90_000.0,
+            cable_mass_per_length_kg_m: 1000.0,
+            base_cable_length_m: 20_000.0,
+            seabed_depth_m: 11_000.0,
+            ..Constants::default()
+        };
+        assert_eq!(rejected(heavy.clone()), Some("base_total_mass_kg"));
+        let holds = Constants { base_total_mass_kg: 2.1e7, ..heavy };
+        assert_eq!(rejected(holds.clone()), None);
+        let lower = holds.design_box().lower;
+        assert!(holds.mass(&lower).total_kg > 0.0);
+    }
+
+    /// Bug: a massless cable (mu_c = 0, in its valid range) weighs nothing at every length, and
+    /// `validate_box` took that for a lower bound too small, refusing every box.
+    #[test]
+    fn a_massless_cable_is_in_every_box() {
+        let c = Constants { cable_mass_per_length_kg_m: 0.0, ..Constants::default() };
+        assert_eq!(rejected(c.clone()), None);
+        assert_eq!(c.validate_box(&c.design_box()), Ok(()));
+        let lower = c.design_box().lower;
+        assert!(c.mass(&lower).total_kg > 0.0);
     }
 
     #[test]
