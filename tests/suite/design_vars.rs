@@ -135,27 +135,49 @@ fn the_design_space_and_the_sweep_cover_each_component_alone() {
     }
 }
 
-/// The consumers outside the library's types: the binary's JSON, CSV tables, human tables and
-/// help all carry every variable of the table, with no code written per variable. A part that
-/// spelled the variables out by hand would leave a new one out and fail here.
+/// Runs the binary, which must succeed; returns its stdout.
+fn stdout(args: &[&str]) -> String {
+    let out = common::binary::octcd(args);
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    serde_json::from_str(&stdout(args)).unwrap()
+}
+
+/// The header of a CSV table the project wrote.
+fn header(path: &std::path::Path) -> Vec<String> {
+    let mut reader = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+    reader.headers().unwrap().iter().map(str::to_string).collect()
+}
+
+/// The rows of a CSV table, each field by its header's name.
+fn rows(path: &std::path::Path) -> Vec<std::collections::BTreeMap<String, String>> {
+    csv::Reader::from_path(path).unwrap().deserialize().map(Result::unwrap).collect()
+}
+
+/// Every variable's command-line names, joined: `--vars` of all of them.
+fn all_names() -> String {
+    DesignVar::names(",")
+}
+
+/// The consumers outside the library's types: the binary's JSON reports (plan, mass, optimize,
+/// certify, sensitivity), its human tables and help all carry every variable of the table, with
+/// no code written per variable. A part that spelled the variables out by hand would leave a
+/// new one out and fail here.
 #[test]
-fn every_output_carries_every_variable() {
-    use common::binary::{good_csv, octcd, write};
+fn every_report_carries_every_variable() {
+    use common::binary::{good_csv, write};
     let dir = tempfile::tempdir().unwrap();
     let data = write(dir.path(), "d.csv", good_csv(12).as_bytes());
     let data = data.to_str().unwrap();
-    let stdout = |args: &[&str]| {
-        let out = octcd(args);
-        assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-        String::from_utf8(out.stdout).unwrap()
-    };
-    let json = |args: &[&str]| serde_json::from_str::<serde_json::Value>(&stdout(args)).unwrap();
+    let all = all_names();
 
     let plan = json(&["plan", "--currents", data, "--planner", "soft", "--json"]);
     let mass = json(&["mass", "--json"]);
     let plan_human = stdout(&["plan", "--currents", data]);
     let mass_human = stdout(&["mass"]);
-    let runs = dir.path().join("runs");
     let ga = [
         "optimize",
         "--currents",
@@ -167,37 +189,37 @@ fn every_output_carries_every_variable() {
         "--generations",
         "1",
     ];
-    let (names, runs_dir) = (DesignVar::names(","), runs.to_str().unwrap());
-    let optimize = json(&[&ga[..], &["--vars", &names, "--json", "--out", runs_dir]].concat());
+    let optimize = json(&[&ga[..], &["--vars", &all, "--json"]].concat());
     let optimize_human = stdout(&ga);
-    let runs_csv = std::fs::read_to_string(runs.join("runs.csv")).unwrap();
-    let mut runs_csv = csv::Reader::from_reader(runs_csv.as_bytes());
-    let header = runs_csv.headers().unwrap().clone();
-    let row = runs_csv.records().next().unwrap().unwrap();
     let help = stdout(&["optimize", "--help"]);
-    let certify_human =
-        stdout(&["certify", "--currents", data, "--vars", "d", "--tolerance", "0.5", "--quiet"]);
+    let certify_args = ["certify", "--currents", data, "--tolerance", "0.5", "--max-boxes", "31"];
+    let certify_human = stdout(&[&certify_args[..], &["--vars", "d", "--quiet"]].concat());
+    let certify = json(&[&certify_args[..], &["--vars", &all, "--quiet", "--json"]].concat());
+    let sensitivity = json(&["sensitivity", "--currents", data, "--points", "3", "--json"]);
+    assert_eq!(certify["vars"].as_str(), Some(all.as_str()));
     for var in DesignVar::ALL {
-        assert!(plan["design"][var.field()].is_f64(), "plan --json design.{}", var.field());
+        let field = var.field();
+        assert!(plan["design"][field].is_f64(), "plan --json design.{field}");
         assert!(plan["gradient"][var.gradient_key()].is_f64(), "gradient {}", var.gradient_key());
         assert!(mass[var.part()].is_f64(), "mass --json {}", var.part());
         assert!(plan["mass_kg"][var.part()].is_f64(), "plan --json mass_kg.{}", var.part());
-        assert!(
-            optimize["runs"][0]["best"]["design"][var.field()].is_f64(),
-            "optimize --json best.design.{}",
-            var.field()
-        );
-        let column = header
-            .iter()
-            .position(|h| h == var.field())
-            .unwrap_or_else(|| panic!("runs.csv lacks {}", var.field()));
-        assert!(row[column].parse::<f64>().is_ok(), "runs.csv {}", var.field());
+        let best = &optimize["runs"][0]["best"];
+        assert!(best["design"][field].is_f64(), "optimize --json best.design.{field}");
+        assert!(certify["best"]["design"][field].is_f64(), "certify --json best.design.{field}");
+        for corner in ["lower", "upper"] {
+            assert!(certify["bounds"][corner][field].is_f64(), "certify --json bounds.{corner}");
+        }
+        let points = sensitivity["points"].as_array().unwrap();
+        let moved: Vec<_> = points.iter().filter(|p| p["var"] == var.name()).collect();
+        assert_eq!(moved.len(), 3, "sensitivity --json moves {}", var.name());
+        assert!(moved.iter().all(|p| p["design"][field].is_f64()), "sensitivity design.{field}");
+        assert!(sensitivity["centre"][field].is_f64(), "sensitivity --json centre.{field}");
         let symbol = format!("{} ", var.symbol());
         assert!(plan_human.contains(&symbol), "plan's design line names {}", var.symbol());
         assert!(plan_human.contains(var.part()), "plan's mass line names {}", var.part());
         assert!(mass_human.contains(var.part()), "mass names {}", var.part());
-        let header = format!("{} {}", var.symbol(), var.unit_ascii());
-        assert!(optimize_human.contains(&header), "optimize's table has `{header}`");
+        let column = format!("{} {}", var.symbol(), var.unit_ascii());
+        assert!(optimize_human.contains(&column), "optimize's table has `{column}`");
         assert!(help.contains(var.name()), "--vars and --design help name {}", var.name());
         assert!(certify_human.contains(&symbol), "certify's best design names {}", var.symbol());
     }
@@ -205,6 +227,127 @@ fn every_output_carries_every_variable() {
     assert_eq!(plan["gradient"].as_object().unwrap().len(), DesignVar::COUNT);
     assert_eq!(mass.as_object().unwrap().len(), DesignVar::COUNT + 1, "the parts and the total");
     assert!(help.contains(DesignVar::value_name()));
+}
+
+/// Every CSV table the project writes with a design in it has a column per variable (its
+/// field), and the tables of free variables name each one: `optimize --out` (runs.csv,
+/// history.csv), `sensitivity --out` (sensitivity.csv) and `reproduce` (cases.csv with the
+/// part masses, runs.csv, history.csv, sensitivity.csv). path.csv has no design.
+#[test]
+fn every_table_carries_every_variable() {
+    use common::binary::{good_csv, write};
+    let dir = tempfile::tempdir().unwrap();
+    let data = write(dir.path(), "d.csv", good_csv(12).as_bytes());
+    let data = data.to_str().unwrap();
+    let all = all_names();
+    let (runs, sweep) = (dir.path().join("runs"), dir.path().join("sensitivity"));
+    let ga = ["--method", "ga", "--population", "4", "--generations", "1", "--vars", &all];
+    stdout(
+        &[&["optimize", "--currents", data][..], &ga, &["--out", runs.to_str().unwrap()]].concat(),
+    );
+    let out = ["--points", "3", "--out", sweep.to_str().unwrap()];
+    stdout(&[&["sensitivity", "--currents", data][..], &out].concat());
+    let study = dir.path().join("study");
+    let days = dir.path().join("day.csv");
+    stdout(&["synth", "--days", "1", "--seed", "5", "--out", days.to_str().unwrap()]);
+    let (days, study_out) = (days.to_str().unwrap(), study.to_str().unwrap());
+    stdout(&["reproduce", "--currents", days, "--skip", "qp,certificate", "--out", study_out]);
+
+    let designs = [
+        runs.join("runs.csv"),
+        sweep.join("sensitivity.csv"),
+        study.join("cases.csv"),
+        study.join("runs.csv"),
+        study.join("sensitivity.csv"),
+    ];
+    for table in &designs {
+        let (header, rows) = (header(table), rows(table));
+        for var in DesignVar::ALL {
+            assert!(header.iter().any(|h| h == var.field()), "{table:?} lacks {}", var.field());
+            assert!(rows.iter().all(|r| r[var.field()].parse::<f64>().is_ok()), "{table:?}");
+        }
+    }
+    let cases = header(&study.join("cases.csv"));
+    for var in DesignVar::ALL {
+        let part = var.part_mass_column();
+        assert!(cases.iter().any(|h| h == part), "cases.csv lacks {part}");
+        // Each variable is moved by the sensitivity sweeps and is the variable of a
+        // single-variable co-design of the study.
+        for table in [sweep.join("sensitivity.csv"), study.join("sensitivity.csv")] {
+            assert!(rows(&table).iter().any(|r| r["var"] == var.name()), "{table:?}");
+        }
+        let runs = rows(&study.join("runs.csv"));
+        assert!(runs.iter().any(|r| r["vars"] == var.name()), "no single co-design of it");
+    }
+    // history.csv has no design, but its runs name their free variables.
+    for history in [runs.join("history.csv"), study.join("history.csv")] {
+        let rows = rows(&history);
+        assert!(rows.iter().any(|r| r["vars"] == all), "{history:?} has no run of {all}");
+    }
+}
+
+/// The sweep: `sites.csv` has a column per variable, `sweep.nc` a variable per variable (with
+/// its units and name), every free variable its map (with its label on the colour bar) and its
+/// row in `summary.md`'s spread table.
+#[test]
+fn the_sweep_carries_every_variable() {
+    let dir = tempfile::tempdir().unwrap();
+    let region = dir.path().join("r.nc");
+    let (region, out) = (region.to_str().unwrap(), dir.path().join("s"));
+    stdout(&["synth", "--region", "--grid", "1x3", "--days", "2", "--out", region]);
+    let all = all_names();
+    stdout(&[
+        "--quiet",
+        "sweep",
+        "--currents",
+        region,
+        "--vars",
+        &all,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let sites = rows(&out.join("sites.csv"));
+    let file = netcdf_reader::NcFile::open(out.join("sweep.nc")).unwrap();
+    let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    for var in DesignVar::ALL {
+        let field = var.field();
+        assert!(sites.iter().all(|r| r[field].parse::<f64>().is_ok()), "sites.csv {field}");
+        let variable = file.variable(field).unwrap_or_else(|e| panic!("sweep.nc {field}: {e}"));
+        let text = |name: &str| variable.attribute(name).and_then(|a| a.value.as_string());
+        assert_eq!(text("units").as_deref(), Some(var.unit_ascii()), "{field}");
+        assert!(text("long_name").unwrap().contains(var.label()), "{field}");
+        let values = file.read_variable_unpacked_masked(field).unwrap();
+        let column: Vec<f64> = sites.iter().map(|r| r[field].parse().unwrap()).collect();
+        assert_eq!(values.iter().copied().collect::<Vec<f64>>(), column, "sweep.nc {field}");
+        let map = std::fs::read_to_string(out.join(format!("map_{field}.svg"))).unwrap();
+        assert!(map.contains(&var.label_with_unit()), "map_{field} names {}", var.label());
+        assert!(out.join(format!("map_{field}.png")).is_file());
+        let row = format!("| {} |", var.label_with_unit());
+        assert!(summary.contains(&row), "summary.md has no row `{row}`: {summary}");
+    }
+}
+
+/// The certificate's figure with every variable free: an axis title per variable (the cable
+/// too, which it once dropped) and a zoom per pair, as `certify --figures` writes it.
+#[test]
+fn the_certify_figure_draws_every_free_variable() {
+    use common::binary::{good_csv, write};
+    let dir = tempfile::tempdir().unwrap();
+    let data = write(dir.path(), "d.csv", good_csv(12).as_bytes());
+    let figures = dir.path().join("figures");
+    let all = all_names();
+    let args = ["certify", "--currents", data.to_str().unwrap(), "--tolerance", "0.5"];
+    let more = ["--max-boxes", "31", "--vars", &all, "--quiet", "--figures"];
+    stdout(&[&args[..], &more, &[figures.to_str().unwrap()]].concat());
+    let svg = std::fs::read_to_string(figures.join("certify.svg")).unwrap();
+    let text = |t: &str| svg.contains(&format!(">\n{t}\n</text>"));
+    for (i, x) in DesignVar::ALL.iter().enumerate() {
+        assert!(text(&x.label_with_unit()), "no axis titled {}", x.label_with_unit());
+        for y in &DesignVar::ALL[i + 1..] {
+            let zoom = format!("near the best design, on ({}, {})", x.symbol(), y.symbol());
+            assert!(text(&zoom), "no zoom {zoom}");
+        }
+    }
 }
 
 /// `--design` takes one number per variable, `--bounds` and the scenario's `[bounds]` set each
