@@ -25,11 +25,18 @@ const VIRIDIS: [(u8, u8, u8); 11] = [
 
 /// Viridis at `t` in [0, 1] (clamped), linear between the table's samples.
 pub(super) fn viridis(t: f64) -> RGBColor {
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
-    let s = t * (VIRIDIS.len() - 1) as f64;
-    let i = (s.floor() as usize).min(VIRIDIS.len() - 2);
+    sample(&VIRIDIS, t, 0.0)
+}
+
+/// The colour scale `table` (two samples or more) at `t` in [0, 1] (clamped; a `t` that is not
+/// finite is `nan_at`), linear between its samples.
+pub(super) fn sample<const N: usize>(table: &[(u8, u8, u8); N], t: f64, nan_at: f64) -> RGBColor {
+    const { assert!(N >= 2, "a colour scale has two samples or more") };
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { nan_at };
+    let s = t * (N - 1) as f64;
+    let i = (s.floor() as usize).min(N - 2);
     let f = s - i as f64;
-    let (a, b) = (VIRIDIS[i], VIRIDIS[i + 1]);
+    let (a, b) = (table[i], table[i + 1]);
     let mix = |p: u8, q: u8| (f64::from(p) + (f64::from(q) - f64::from(p)) * f).round() as u8;
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }

@@ -157,6 +157,15 @@ fn rows(path: &std::path::Path) -> Vec<std::collections::BTreeMap<String, String
     csv::Reader::from_path(path).unwrap().deserialize().map(Result::unwrap).collect()
 }
 
+/// A temp folder with 12 hourly steps of current data, and the data's path.
+fn small_data() -> (tempfile::TempDir, String) {
+    use common::binary::{good_csv, write};
+    let dir = tempfile::tempdir().unwrap();
+    let data = write(dir.path(), "d.csv", good_csv(12).as_bytes());
+    let data = data.to_str().unwrap().to_string();
+    (dir, data)
+}
+
 /// Every variable's command-line names, joined: `--vars` of all of them.
 fn all_names() -> String {
     DesignVar::names(",")
@@ -168,10 +177,8 @@ fn all_names() -> String {
 /// new one out and fail here.
 #[test]
 fn every_report_carries_every_variable() {
-    use common::binary::{good_csv, write};
-    let dir = tempfile::tempdir().unwrap();
-    let data = write(dir.path(), "d.csv", good_csv(12).as_bytes());
-    let data = data.to_str().unwrap();
+    let (_dir, data) = small_data();
+    let data = data.as_str();
     let all = all_names();
 
     let plan = json(&["plan", "--currents", data, "--planner", "soft", "--json"]);
@@ -235,10 +242,8 @@ fn every_report_carries_every_variable() {
 /// part masses, runs.csv, history.csv, sensitivity.csv). path.csv has no design.
 #[test]
 fn every_table_carries_every_variable() {
-    use common::binary::{good_csv, write};
-    let dir = tempfile::tempdir().unwrap();
-    let data = write(dir.path(), "d.csv", good_csv(12).as_bytes());
-    let data = data.to_str().unwrap();
+    let (dir, data) = small_data();
+    let data = data.as_str();
     let all = all_names();
     let (runs, sweep) = (dir.path().join("runs"), dir.path().join("sensitivity"));
     let ga = ["--method", "ga", "--population", "4", "--generations", "1", "--vars", &all];
@@ -331,12 +336,10 @@ fn the_sweep_carries_every_variable() {
 /// too, which it once dropped) and a zoom per pair, as `certify --figures` writes it.
 #[test]
 fn the_certify_figure_draws_every_free_variable() {
-    use common::binary::{good_csv, write};
-    let dir = tempfile::tempdir().unwrap();
-    let data = write(dir.path(), "d.csv", good_csv(12).as_bytes());
+    let (dir, data) = small_data();
     let figures = dir.path().join("figures");
     let all = all_names();
-    let args = ["certify", "--currents", data.to_str().unwrap(), "--tolerance", "0.5"];
+    let args = ["certify", "--currents", &data, "--tolerance", "0.5"];
     let more = ["--max-boxes", "31", "--vars", &all, "--quiet", "--figures"];
     stdout(&[&args[..], &more, &[figures.to_str().unwrap()]].concat());
     let svg = std::fs::read_to_string(figures.join("certify.svg")).unwrap();

@@ -162,14 +162,8 @@ impl Certify {
             None => "no finite history".to_string(),
         };
         let area = panel_label(area, Y_AREA_PX as i32 + 10, "gap", &detail)?;
-        let mut chart = ChartBuilder::on(&area)
-            .margin_left(10)
-            .margin_right(24)
-            .margin_bottom(10)
-            .margin_top(4)
-            .x_label_area_size(64)
-            .y_label_area_size(Y_AREA_PX)
-            .build_cartesian_2d(log_axis(&self.x_boxes), log_axis(&self.y_gap))?;
+        let mut chart =
+            panel(&area).build_cartesian_2d(log_axis(&self.x_boxes), log_axis(&self.y_gap))?;
         let mut mesh = chart.configure_mesh();
         house_mesh(&mut mesh);
         mesh.x_desc("boxes bounded (log scale)")
@@ -227,14 +221,7 @@ impl Certify {
                 format!("bound on P/m_t ({unit})")
             }
         };
-        let mut chart = ChartBuilder::on(&area)
-            .margin_left(10)
-            .margin_right(24)
-            .margin_bottom(10)
-            .margin_top(4)
-            .x_label_area_size(64)
-            .y_label_area_size(Y_AREA_PX)
-            .build_cartesian_2d(xr.clone(), yr.clone())?;
+        let mut chart = panel(&area).build_cartesian_2d(xr.clone(), yr.clone())?;
         // About one x label per 110 px, so that the narrow zooms' labels do not run together.
         let x_labels = (area.dim_in_pixel().0 as usize / 110).clamp(3, 5);
         let (fx, fy) = (tick_formatter(&xr, x_labels), tick_formatter(&yr, Y_LABELS));
@@ -299,4 +286,17 @@ impl Certify {
         }
         Ok(())
     }
+}
+
+/// A panel's chart builder: its margins and label areas, the same for every panel.
+fn panel<'a, 'b>(area: &'a Area<'b>) -> ChartBuilder<'a, 'b, SVGBackend<'b>> {
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin_left(10)
+        .margin_right(24)
+        .margin_bottom(10)
+        .margin_top(4)
+        .x_label_area_size(64)
+        .y_label_area_size(Y_AREA_PX);
+    builder
 }

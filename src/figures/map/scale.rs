@@ -8,7 +8,7 @@ use plotters::style::RGBColor;
 use super::FIG;
 use crate::figures::FigureError;
 use crate::figures::data::{Extent, check_range};
-use crate::figures::heatmap::viridis;
+use crate::figures::heatmap::{sample, viridis};
 use crate::figures::style::Decade;
 
 /// The skip reasons' colours, by reason index (cycled): a land brown first, then greys and a
@@ -39,17 +39,6 @@ const RDBU: [(u8, u8, u8); 11] = [
     (0xb2, 0x18, 0x2b),
     (0x67, 0x00, 0x1f),
 ];
-
-/// The table's colour at `t` in [0, 1] (clamped), linear between samples.
-fn sample(table: &[(u8, u8, u8); 11], t: f64) -> RGBColor {
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.5 };
-    let s = t * (table.len() - 1) as f64;
-    let i = (s.floor() as usize).min(table.len() - 2);
-    let f = s - i as f64;
-    let (a, b) = (table[i], table[i + 1]);
-    let mix = |p: u8, q: u8| (f64::from(p) + (f64::from(q) - f64::from(p)) * f).round() as u8;
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
-}
 
 pub(super) fn skip_colour(reason: usize) -> RGBColor {
     SKIP_COLOURS[reason % SKIP_COLOURS.len()]
@@ -117,7 +106,7 @@ impl Scale {
 
     pub(super) fn colour(&self, v: f64) -> RGBColor {
         let t = (v - self.range.start) / (self.range.end - self.range.start);
-        if self.diverging { sample(&RDBU, t) } else { viridis(t) }
+        if self.diverging { sample(&RDBU, t, 0.5) } else { viridis(t) }
     }
 
     /// The bar's range in its tick unit (the mantissas of the decade).
