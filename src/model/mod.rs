@@ -276,7 +276,11 @@ mod tests {
             ((22.0, 700.0, 31.215), (80795.0, 2247.0, 20427.0, 517021.0)),
             ((22.0, 495.0, 18.824), (80795.0, 1633.0, 12372.0, 508353.0)),
         ];
-        let paper = |d, pg, nu| Design::from_array([d, pg, nu, c.base_cable_length_m]);
+        // The paper's three variables; the others (the cable) at base.
+        let paper = |d, pg, nu| {
+            use DesignVar::{GeneratorRating, RotorDiameter, TankVolume};
+            c.base_design().with(RotorDiameter, d).with(GeneratorRating, pg).with(TankVolume, nu)
+        };
         for ((d, pg, nu), (mr, mg, mb, mt)) in cases {
             let m = c.mass(&paper(d, pg, nu));
             assert_eq!(m.part_kg(DesignVar::RotorDiameter).round(), mr, "rotor mass at d = {d}");
@@ -305,7 +309,8 @@ mod tests {
     #[test]
     fn mass_gradient_matches_the_mass_model() {
         let c = Constants::default();
-        let design = Design::from_array([22.0, 495.0, 18.824, 500.0]);
+        // Every component off its base, so that each term of the gradient is exercised.
+        let design = Design::from_fn(|var| (0.8 + 0.05 * var.index() as f64) * var.base(&c));
         let grad = c.mass_gradient(&design);
         for (i, &g) in grad.iter().enumerate() {
             let h = 1e-4 * design.to_array()[i];

@@ -349,9 +349,9 @@ pub(super) const RULES: [Rule; 35] = [
             let parts_kg: f64 = DesignVar::ALL.map(|var| base_part_mass_kg(c, var)).iter().sum();
             c.base_total_mass_kg >= parts_kg
         },
-        "must be at least the base parts' masses, base_rotor_mass_kg + base_generator_mass_kg + \
-         base_tank_mass_kg + cable_mass_per_length_kg_m * base_cable_length_m (the total holds \
-         its parts), or some designs weigh nothing",
+        "must be at least the sum of the base masses of the design's parts (base_rotor_mass_kg, \
+         base_generator_mass_kg, base_tank_mass_kg and every other part's mass at its base, \
+         docs/model.md §3: the total holds its parts), or some designs weigh nothing",
     ),
     // The tank mass falls with the volume: positive at the smallest tank of the box, it is
     // positive over the box, and so is every total (the rest of the base total plus positive

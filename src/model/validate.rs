@@ -137,9 +137,11 @@ impl Constants {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::design::base_part_mass_kg;
     use crate::model::{
         BETZ_LIMIT, MAX_BASE_ROTOR_DIAMETER_M, MAX_CABLE_LENGTH_M, MAX_CURRENT_SPEED_M_S,
-        MAX_FILL_PER_DEPTH_PER_M, MAX_MASS_EXPONENT, MAX_OCEAN_DEPTH_M, WATER_DENSITY_RANGE_KG_M3,
+        MAX_FILL_PER_DEPTH_PER_M, MAX_MASS_EXPONENT, MAX_OCEAN_DEPTH_M, MAX_TOTAL_MASS_KG,
+        WATER_DENSITY_RANGE_KG_M3,
     };
 
     /// The table's rows name the constant they read: each rule's `value` is its `field`'s, and
@@ -217,7 +219,12 @@ mod tests {
                 "cable_mass_per_length_kg_m",
             ),
             (
-                Constants { base_cable_length_m: MAX_CABLE_LENGTH_M, ..d() },
+                // The base total holds the longest cable's 400 t.
+                Constants {
+                    base_cable_length_m: MAX_CABLE_LENGTH_M,
+                    base_total_mass_kg: MAX_TOTAL_MASS_KG,
+                    ..d()
+                },
                 Constants { base_cable_length_m: 0.0, ..d() },
                 "base_cable_length_m",
             ),
@@ -291,8 +298,11 @@ mod tests {
     fn the_total_mass_must_hold_its_parts() {
         let c = Constants { base_total_mass_kg: 1.0, ..Constants::default() };
         assert_eq!(rejected(c), Some("base_total_mass_kg"));
-        // The rotor, the generator, the tanks and the cable's 20 kg/m x 607 m.
-        let parts = 61_573.0 + 2_246.9 + 20_427.0 + 12_140.0;
+        // Every part of the design table at its base: at the paper's values the rotor, the
+        // generator and the tanks of Table I and the cable's 20 kg/m x 607 m.
+        let d = Constants::default();
+        let parts: f64 = DesignVar::ALL.map(|var| base_part_mass_kg(&d, var)).iter().sum();
+        assert!(parts >= 61_573.0 + 2_246.9 + 20_427.0 + 12_140.0);
         assert_eq!(rejected(Constants { base_total_mass_kg: parts, ..Constants::default() }), None);
         let c = Constants { base_total_mass_kg: parts - 1.0, ..Constants::default() };
         assert_eq!(rejected(c), Some("base_total_mass_kg"));

@@ -118,9 +118,10 @@ fn the_design_space_and_the_sweep_cover_each_component_alone() {
         let top = space.design(&[1.0]);
         for other in DesignVar::ALL {
             let expected = if other == var { space.upper[var] } else { base[other] };
-            assert_eq!(top[other], expected);
+            // lo + 1 (hi - lo) may round off hi by an ulp (1.1 x 12 m is 13.200000000000001).
+            assert!((top[other] - expected).abs() <= 1e-15 * expected, "{}", other.name());
         }
-        assert_eq!(space.coords(&top), vec![1.0]);
+        assert!((space.coords(&top)[0] - 1.0).abs() <= 1e-12);
     }
     let space = DesignSpace::new(&c, VarSet::all());
     let objective = ExactObjective::new(&grid, &c, &space, PlannerKind::Dp);

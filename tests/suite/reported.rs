@@ -91,7 +91,8 @@ fn mass_lists_the_rest_of_the_structure() {
         let line = human.lines().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("{human}"));
         line.split_whitespace().nth(1).unwrap().parse().unwrap()
     };
-    let parts: f64 = ["rotor", "generator", "tanks", "cable", "rest"].iter().map(|p| kg(p)).sum();
+    let names = octcd::model::DesignVar::ALL.map(|var| var.part());
+    let parts: f64 = names.iter().chain(&["rest"]).map(|p| kg(p)).sum();
     assert!((parts - kg("total")).abs() <= 3.0, "rounded parts {parts} vs total: {human}");
     assert!(kg("rest") > 1e5, "{human}");
 }

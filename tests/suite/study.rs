@@ -95,7 +95,8 @@ fn reproduce_writes_every_table_and_figure() {
     let runs = csv::Reader::from_path(results.join("runs.csv")).unwrap().into_records();
     let vars: Vec<String> = runs.map(|r| r.unwrap()[0].to_string()).collect();
     assert_eq!(vars.iter().filter(|v| *v == "d,pg,nu").count(), 5, "{vars:?}");
-    assert_eq!(vars.iter().filter(|v| *v == "d,pg,nu,cable").count(), 5, "{vars:?}");
+    let all = octcd::codesign::VarSet::all().to_string();
+    assert_eq!(vars.iter().filter(|v| **v == all).count(), 5, "Case IV frees all: {vars:?}");
     for needle in [
         "## The cases",
         "Design found by",
