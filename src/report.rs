@@ -241,8 +241,7 @@ impl Serialize for GradientReport {
 
 impl GradientReport {
     /// The summary line of the gradient of `value`, e.g.
-    /// `gradient   d soft/d(d, Pg, nu, L) = 12.34560 kW/m, 0.00012 kW/kW, 0.12340 kW/m3,
-    /// 0.00100 kW/m`: one term per variable of the design table.
+    /// `gradient   d soft/d(d, Pg, nu, L) = 12.34560 kW/m, ...`: a term per design variable.
     pub fn human(&self, value: &str) -> String {
         let symbols = DesignVar::ALL.map(DesignVar::symbol).join(", ");
         let parts = DesignVar::ALL
