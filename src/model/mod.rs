@@ -1,11 +1,12 @@
 //! The turbine model: constants (docs/model.md §1), the design vector and its box (§2), and the mass
 //! model (§3).
 //!
-//! The constants and the physics formulas are here; the ranges [`Constants::validate`] checks
-//! are in `validate.rs`, the design vector in `design.rs`.
+//! The constants and the physics formulas are here; the rules [`Constants::validate`] walks
+//! are a table in `rules.rs`, the checks in `validate.rs`, the design vector in `design.rs`.
 
 mod design;
 mod metrics;
+mod rules;
 mod text;
 mod validate;
 
@@ -16,13 +17,14 @@ pub use design::{
 };
 pub use metrics::{HOURS_PER_YEAR, Metrics};
 pub use text::{design_human, design_numbers};
-pub use validate::{
-    BETZ_LIMIT, DESIGN_FACTOR_RANGE, InvalidSetting, MASS_LAW_BASE_FACTOR,
-    MAX_BASE_GENERATOR_RATING_KW, MAX_BASE_ROTOR_DIAMETER_M, MAX_BASE_TANK_VOLUME_M3,
-    MAX_CABLE_LENGTH_M, MAX_CABLE_MASS_PER_LENGTH_KG_M, MAX_CURRENT_SPEED_M_S,
-    MAX_FILL_PER_DEPTH_PER_M, MAX_FILL_PER_SPEED_S_PER_M, MAX_MASS_EXPONENT, MAX_OCEAN_DEPTH_M,
-    MAX_TOTAL_MASS_KG, WATER_DENSITY_RANGE_KG_M3,
+pub use rules::{
+    BETZ_LIMIT, DESIGN_FACTOR_RANGE, MASS_LAW_BASE_FACTOR, MAX_BASE_GENERATOR_RATING_KW,
+    MAX_BASE_ROTOR_DIAMETER_M, MAX_BASE_TANK_VOLUME_M3, MAX_CABLE_LENGTH_M,
+    MAX_CABLE_MASS_PER_LENGTH_KG_M, MAX_CURRENT_SPEED_M_S, MAX_FILL_PER_DEPTH_PER_M,
+    MAX_FILL_PER_SPEED_S_PER_M, MAX_MASS_EXPONENT, MAX_OCEAN_DEPTH_M, MAX_TOTAL_MASS_KG,
+    WATER_DENSITY_RANGE_KG_M3,
 };
+pub use validate::InvalidSetting;
 
 /// Every physical constant of the model, with the paper's values as defaults.
 ///
@@ -52,8 +54,8 @@ pub struct Constants {
     pub max_fill_fraction: f64,
     /// Maximum fill-fraction slew rate Bdot_max, 1/s (Table I). Valid: positive, finite.
     pub max_fill_rate_per_s: f64,
-    /// Base total mass m_t_b, kg (Table I). Valid: at least m_r_b + m_g_b + m_B_b (the total
-    /// holds its parts) and at most [`MAX_TOTAL_MASS_KG`].
+    /// Base total mass m_t_b, kg (Table I). Valid: at least m_r_b + m_g_b + m_B_b + mu_c L_b
+    /// (the total holds its parts) and at most [`MAX_TOTAL_MASS_KG`].
     pub base_total_mass_kg: f64,
     /// Base rotor mass m_r_b, kg (Table I). Valid: positive, finite.
     pub base_rotor_mass_kg: f64,
@@ -276,7 +278,11 @@ mod tests {
             ((22.0, 700.0, 31.215), (80795.0, 2247.0, 20427.0, 517021.0)),
             ((22.0, 495.0, 18.824), (80795.0, 1633.0, 12372.0, 508353.0)),
         ];
-        let paper = |d, pg, nu| Design::from_array([d, pg, nu, c.base_cable_length_m]);
+        // The paper's three variables; the others (the cable) at base.
+        let paper = |d, pg, nu| {
+            use DesignVar::{GeneratorRating, RotorDiameter, TankVolume};
+            c.base_design().with(RotorDiameter, d).with(GeneratorRating, pg).with(TankVolume, nu)
+        };
         for ((d, pg, nu), (mr, mg, mb, mt)) in cases {
             let m = c.mass(&paper(d, pg, nu));
             assert_eq!(m.part_kg(DesignVar::RotorDiameter).round(), mr, "rotor mass at d = {d}");
@@ -305,7 +311,8 @@ mod tests {
     #[test]
     fn mass_gradient_matches_the_mass_model() {
         let c = Constants::default();
-        let design = Design::from_array([22.0, 495.0, 18.824, 500.0]);
+        // Every component off its base, so that each term of the gradient is exercised.
+        let design = Design::from_fn(|var| (0.8 + 0.05 * var.index() as f64) * var.base(&c));
         let grad = c.mass_gradient(&design);
         for (i, &g) in grad.iter().enumerate() {
             let h = 1e-4 * design.to_array()[i];
