@@ -1,6 +1,6 @@
 //! The one error type of the requests, the sessions and the commands, with its causes kept to
 //! the top, and the exit status each maps to (docs/cli.md, "Exit status"): 2 for a bad
-//! parameter or bad data, 1 for everything else. A closed output pipe is not reported at all
+//! parameter or bad data, 3 when no design makes net power, 1 for everything else. A closed output pipe is not reported at all
 //! (as ripgrep does). Each surface says an error in its own words ([`Error::render`]): the
 //! command line names `--max-gap`, the Python package `max_gap` (docs/python.md, "Errors",
 //! maps each variant to its exception).
@@ -46,6 +46,11 @@ pub enum Error {
         /// What stopped, in words.
         message: String,
     },
+    /// No design of the box makes net power on the data: the water is too slow (or the band
+    /// too shallow) to pay for the pumping, and a search's "best" would be the box's heaviest
+    /// corner. The message says so, with the best net power found. Exit 3.
+    #[error("{0}")]
+    NoNetPower(String),
     /// Any other computation that stopped without an answer (an optimizer's error, a figure
     /// that cannot be drawn). Exit 1.
     #[error("{0}")]
@@ -131,10 +136,12 @@ impl Error {
         }
     }
 
-    /// The exit status: 2 for a bad parameter or bad data, 1 for everything else.
+    /// The exit status: 2 for a bad parameter or bad data, 3 when no design makes net power,
+    /// 1 for everything else.
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Input(_) | Error::Data(_) => 2,
+            Error::NoNetPower(_) => 3,
             Error::Io { .. }
             | Error::Limit(_)
             | Error::Interrupted(_)
@@ -171,6 +178,7 @@ impl Error {
             Error::Input(e) => Error::usage(format_args!("{context}: {e}")),
             Error::Data(m) => Error::Data(format!("{context}: {m}")),
             Error::Limit(m) => Error::Limit(format!("{context}: {m}")),
+            Error::NoNetPower(m) => Error::NoNetPower(format!("{context}: {m}")),
             Error::Failed(m) => Error::Failed(format!("{context}: {m}")),
             Error::Solver { status, message } => {
                 Error::Solver { status, message: format!("{context}: {message}") }

@@ -158,6 +158,12 @@ pub fn rounded(x: f64) -> String {
     number(format!("{x:.11e}").parse().unwrap_or(x))
 }
 
+/// `x` for people: six significant digits at most, as [`number`] writes the result
+/// (`-0.00659876`, `261.451`, `1e-320`), for values a message reports rather than echoes.
+pub fn approx(x: f64) -> String {
+    number(format!("{x:.5e}").parse().unwrap_or(x))
+}
+
 /// Why bytes could not be read.
 #[derive(Debug)]
 pub enum ReadError {
@@ -224,6 +230,15 @@ pub fn read_at_most(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn approximate_numbers_keep_six_significant_digits() {
+        assert_eq!(approx(-0.006598761583607907), "-0.00659876");
+        assert_eq!(approx(261.45123), "261.451");
+        assert_eq!(approx(1e-320), "1e-320");
+        assert_eq!(approx(0.0), "0");
+        assert_eq!(approx(-1.0000000474974513), "-1");
+    }
 
     #[test]
     fn short_clean_text_is_echoed_as_is() {

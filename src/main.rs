@@ -81,7 +81,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 &request.model,
             )?;
             let session = open(&request.read, &request.model, quiet)?;
-            let report = commands::plan::run(&session, &request)?;
+            let report = enveloped(&session, quiet, commands::plan::run(&session, &request))?;
             targets.show(&report, a.setup.json, |dir| plots::plan(dir, &session, &report))
         }
         Command::Optimize(a) => {
@@ -95,7 +95,8 @@ fn run(cli: Cli) -> Result<(), Error> {
                 &request.model,
             )?;
             let session = open(&request.read, &request.model, quiet)?;
-            let report = with_progress(quiet, |p| commands::optimize::run(&session, &request, p))?;
+            let report = with_progress(quiet, |p| commands::optimize::run(&session, &request, p));
+            let report = enveloped(&session, quiet, report)?;
             let planner = session.exact_planner()?;
             let json = a.search.setup.json;
             targets.show(&report, json, |dir| plots::optimize(dir, &session, planner, &report))
@@ -111,7 +112,8 @@ fn run(cli: Cli) -> Result<(), Error> {
                 &request.model,
             )?;
             let session = open(&request.read, &request.model, quiet)?;
-            let report = commands::sensitivity::run(&session, &request)?;
+            let report =
+                enveloped(&session, quiet, commands::sensitivity::run(&session, &request))?;
             targets.show(&report, a.setup.json, |dir| plots::sensitivity(dir, &report))
         }
         Command::Certify(a) => {
@@ -125,7 +127,8 @@ fn run(cli: Cli) -> Result<(), Error> {
                 &request.model,
             )?;
             let session = open(&request.read, &request.model, quiet)?;
-            let report = with_progress(quiet, |p| commands::certify::run(&session, &request, p))?;
+            let report = with_progress(quiet, |p| commands::certify::run(&session, &request, p));
+            let report = enveloped(&session, quiet, report)?;
             let json = a.search.setup.json;
             targets.show(&report, json, |dir| plots::certify(dir, &report.certificate))
         }
@@ -237,6 +240,19 @@ fn open(read: &ReadRequest, model: &ModelRequest, quiet: bool) -> Result<Session
         diag!("octcd: {note}");
     }
     Ok(session)
+}
+
+/// `result` of a command run on `session`, after saying on stderr (unless `quiet`) when most
+/// steps are out of the envelope: with an answer, or with "no net power", which the envelope
+/// may explain; not before a refusal, which is one line.
+fn enveloped<T>(session: &Session, quiet: bool, result: Result<T, Error>) -> Result<T, Error> {
+    if !quiet
+        && matches!(result, Ok(_) | Err(Error::NoNetPower(_)))
+        && let Some(note) = session.envelope_note()
+    {
+        diag!("octcd: {note}");
+    }
+    result
 }
 
 /// The files a request reads, which no output set may hold.

@@ -78,6 +78,10 @@ params! {
     WeightPenaltyKw => "weight_penalty_kw",
     /// `--temperature-kw`.
     TemperatureKw => "temperature_kw",
+    /// `--band MIN:MAX`: the operating depth band, m.
+    Band => "band",
+    /// `--seabed M`: the seabed's depth at the anchor, m.
+    Seabed => "seabed",
     /// `--vars`: the free design variables.
     Vars => "vars",
     /// `--method`.

@@ -10,6 +10,10 @@
 //! [bounds]               # the optimization box of any component, [lower, upper] in its unit;
 //! rotor_diameter_m = [18.0, 26.0]   # the rest keep 0.1-1.1 x base
 //!
+//! [site]                 # the site's band and seabed (the same as --band and --seabed)
+//! band = [50.0, 150.0]   # z_min, z_max in m (else [constants] min_depth_m, max_depth_m)
+//! seabed = 325.0         # H in m (else [constants] seabed_depth_m)
+//!
 //! [planner]
 //! kind = "dp"            # "dp", "mpc", "relaxed" or "soft" (default "mpc")
 //! horizon_steps = 4      # MPC window T >= 1 (default 2)
@@ -92,11 +96,22 @@ impl BoundsOverrides {
 #[serde(default, deny_unknown_fields)]
 struct ScenarioFile {
     constants: Constants,
+    site: SiteTable,
     design: BTreeMap<Spanned<String>, f64>,
     bounds: BTreeMap<Spanned<String>, [f64; 2]>,
     planner: PlannerSettings,
     relaxation: RelaxSettings,
     soft: SoftSettings,
+}
+
+/// The scenario's `[site]`: the band and the seabed by the names of `--band` and `--seabed`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct SiteTable {
+    /// `band = [z_min, z_max]`, m.
+    band: Option<[f64; 2]>,
+    /// `seabed = H`, m.
+    seabed: Option<f64>,
 }
 
 /// A key of `[design]` or `[bounds]` that names no design component: its span in the file and
@@ -109,7 +124,13 @@ struct UnknownComponent {
 impl ScenarioFile {
     /// The scenario, each `[design]` and `[bounds]` key resolved to its design component.
     fn into_scenario(self) -> Result<Scenario, UnknownComponent> {
-        let ScenarioFile { constants, design, bounds, planner, relaxation, soft } = self;
+        let ScenarioFile { mut constants, site, design, bounds, planner, relaxation, soft } = self;
+        if let Some([top, bottom]) = site.band {
+            (constants.min_depth_m, constants.max_depth_m) = (top, bottom);
+        }
+        if let Some(h) = site.seabed {
+            constants.seabed_depth_m = h;
+        }
         Ok(Scenario {
             constants,
             design: DesignOverrides(components(design)?),
@@ -370,12 +391,34 @@ impl Scenario {
             // The parser quotes keys and values as written: cut and escaped like any echo.
             error(position, input::clean_message(&e.message().trim().replace('\n', " ")))
         })?;
+        // A value set twice, in `[site]` and in `[constants]`, is refused: which one holds
+        // would be a guess.
+        let site = [
+            (file.site.band.is_some(), "band", ["min_depth_m", "max_depth_m"].as_slice()),
+            (file.site.seabed.is_some(), "seabed", ["seabed_depth_m"].as_slice()),
+        ];
+        for (given, key, fields) in site {
+            if let (true, Some(field)) =
+                (given, fields.iter().find(|f| find_key(text, "constants", f).is_some()))
+            {
+                return Err(error(
+                    find_key(text, "site", key),
+                    format!("site.{key} and constants.{field} both set it; keep one"),
+                ));
+            }
+        }
         let scenario = file.into_scenario().map_err(|e| {
             error(Some(line_column(text, e.span.start)), input::clean_message(&e.message))
         })?;
         if let Err(bad) = scenario.validate() {
             let (table, key) = bad.key();
-            return Err(error(find_key(text, table, key), bad.message()));
+            // A value `[site]` set is named where it was written.
+            let place = site
+                .iter()
+                .find(|(given, _, fields)| *given && table == "constants" && fields.contains(&key))
+                .and_then(|(_, site_key, _)| find_key(text, "site", site_key))
+                .or_else(|| find_key(text, table, key));
+            return Err(error(place, bad.message()));
         }
         Ok(scenario)
     }

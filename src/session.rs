@@ -123,6 +123,43 @@ fn located(text: &Option<(String, String)>, table: &str, key: &str) -> String {
     }
 }
 
+/// The clearance a rotor of diameter `d` m keeps from the surface and from the seabed, m
+/// (docs/model.md §12): max(1 m, 0.1 d).
+pub fn rotor_clearance_m(d: f64) -> f64 {
+    (0.1 * d).max(1.0)
+}
+
+/// The depths at which a rotor of diameter `d` m can fly under the constants' seabed, m
+/// (docs/model.md §12): from d/2 + c below the surface to d/2 + c above the seabed.
+pub fn rotor_fit_m(constants: &Constants, d: f64) -> (f64, f64) {
+    let reach = d / 2.0 + rotor_clearance_m(d);
+    (reach, constants.seabed_depth_m - reach)
+}
+
+/// `Ok` if a rotor of diameter `d` m (from `source`) fits the band of `constants` with its
+/// clearance, the surface above it and the seabed below (docs/model.md §12); else the
+/// numbers that refuse it.
+fn check_fit(constants: &Constants, d: f64, source: &Source) -> Result<(), Error> {
+    let (top, bottom) = rotor_fit_m(constants, d);
+    let (z_min, z_max) = (constants.min_depth_m, constants.max_depth_m);
+    if z_min >= top && z_max <= bottom {
+        return Ok(());
+    }
+    use crate::input::rounded;
+    Err(source.error(format_args!(
+        "a {} m rotor does not fit the band {}–{} m over a seabed at {} m: with its clearance of \
+         {} m it flies only from {} to {} m; give a smaller rotor, another --band or --seabed, or \
+         size the turbine to the data with octcd site",
+        rounded(d),
+        rounded(z_min),
+        rounded(z_max),
+        rounded(constants.seabed_depth_m),
+        rounded(rotor_clearance_m(d)),
+        rounded(top),
+        rounded(bottom)
+    )))
+}
+
 /// `design` checked against the physical ranges of `constants`, an error from `source`.
 fn check_design(constants: &Constants, design: &Design, source: &Source) -> Result<(), Error> {
     constants
@@ -283,6 +320,8 @@ impl Session {
             }
         })?;
         request.apply_smoothing(&mut scenario.relaxation, &mut scenario.soft)?;
+        request.apply_site(&mut scenario.constants)?;
+        check_fit(&scenario.constants, design.rotor_diameter_m(), &design_source)?;
         let model =
             Model { scenario, design, bounds, design_source, bounds_source, planner_source };
         Ok((model, text))
@@ -323,6 +362,33 @@ impl Session {
             r.resampled_cells,
             r.filled_cells,
             r.filled_gaps
+        ))
+    }
+
+    /// When more than [`ENVELOPE_WARNING_SHARE`] of the steps are out of the envelope for the
+    /// session's design (docs/model.md §5), a line naming the share and the constants that
+    /// decide the envelope: they describe the seed turbine's buoyancy design in the Florida
+    /// Current, and on other water most steps can fall outside it, where the turbine makes
+    /// nothing. The planning commands print it on stderr.
+    pub fn envelope_note(&self) -> Option<String> {
+        let cells = crate::cells::Cells::new(&self.grid, self.constants(), &self.design());
+        let (out, steps) = (cells.out_of_envelope_steps(), cells.steps);
+        if steps == 0 || (out as f64) <= ENVELOPE_WARNING_SHARE * steps as f64 {
+            return None;
+        }
+        let c = self.constants();
+        use crate::input::approx;
+        Some(format!(
+            "{}: {out} of {steps} steps ({:.0}%) are out of the envelope for this design, where it \
+             makes nothing: the envelope is set by nominal_speed_m_s {}, nominal_depth_m {}, \
+             fill_per_speed_s_per_m {} and fill_per_depth_per_m {} (the seed turbine's buoyancy \
+             design in the Florida Current); octcd site sizes them to these data",
+            self.named,
+            100.0 * out as f64 / steps as f64,
+            approx(c.nominal_speed_m_s),
+            approx(c.nominal_depth_m),
+            approx(c.fill_per_speed_s_per_m),
+            approx(c.fill_per_depth_per_m),
         ))
     }
 
@@ -370,6 +436,12 @@ impl Session {
     /// "Validation rules").
     pub fn search_space(&self, vars: &VarSet) -> Result<DesignSpace, Error> {
         let space = self.space(vars.clone());
+        // Every rotor of the box fits the band: the largest is the one to check.
+        check_fit(
+            self.constants(),
+            space.upper[crate::model::DesignVar::RotorDiameter],
+            &self.model.bounds_source,
+        )?;
         for &var in vars.vars() {
             let (x, lo, hi) = (self.model.design[var], space.lower[var], space.upper[var]);
             if !(lo..=hi).contains(&x) {
@@ -401,16 +473,14 @@ impl Session {
         if point.power_to_weight_kw_per_kg > 0.0 {
             return Ok(point);
         }
-        Err(Error::data(
-            &self.named,
-            format_args!(
-                "{} ({}) generates {} kW on this data, so a sweep's change in percent has no \
-                 base",
-                source,
-                crate::model::design_numbers(design),
-                crate::input::number(point.power_kw)
-            ),
-        ))
+        Err(Error::NoNetPower(format!(
+            "{}: no net power: {} ({}) makes {} kW on this data, so a sweep's change in percent \
+             has no base; check the band, or size the turbine to the data with octcd site",
+            self.named,
+            source,
+            crate::model::design_numbers(design),
+            crate::input::approx(point.power_kw)
+        )))
     }
 
     /// The surrogate of `kind` on this session's grid.
@@ -434,6 +504,10 @@ impl Session {
         Ok(Mutex::new(boxed))
     }
 }
+
+/// The share of out-of-envelope steps above which the planning commands warn
+/// ([`Session::envelope_note`]).
+pub const ENVELOPE_WARNING_SHARE: f64 = 0.2;
 
 /// The surrogate's memory per cell, bytes ([`limits`]).
 pub fn surrogate_bytes_per_cell(kind: SurrogateKind) -> u64 {

@@ -59,6 +59,8 @@ class Planner:
         scenario: a TOML scenario file, read here: a later change to it is not seen.
         generator_smoothing_kw, fill_smoothing, weight_penalty_kw, temperature_kw: the
             smoothing of the relaxation and the soft DP.
+        band, seabed: the operating depth band (z_min, z_max) and the seabed's depth at
+            the anchor, m (default the scenario's, else 50 to 150 m and 325 m).
 
     Attributes:
         design: the default design.
@@ -83,6 +85,8 @@ class Planner:
         fill_smoothing: Optional[float] = None,
         weight_penalty_kw: Optional[float] = None,
         temperature_kw: Optional[float] = None,
+        band: Optional[Tuple[float, float]] = None,
+        seabed: Optional[float] = None,
     ):
         asked = request(**parameters(locals(), "self", "field"))
         self._planner = _octcd.Planner(extension_field(field), asked)
@@ -209,6 +213,8 @@ def plan(
     fill_smoothing: Optional[float] = None,
     weight_penalty_kw: Optional[float] = None,
     temperature_kw: Optional[float] = None,
+    band: Optional[Tuple[float, float]] = None,
+    seabed: Optional[float] = None,
     report: bool = False,
 ) -> PlanResult:
     """Plans ``design`` on ``field`` (default the embedded record) as ``octcd plan``.
@@ -220,6 +226,8 @@ def plan(
         scenario: a TOML scenario file.
         generator_smoothing_kw, fill_smoothing, weight_penalty_kw, temperature_kw: the
             smoothing of the relaxation and the soft DP.
+        band, seabed: the operating depth band (z_min, z_max) and the seabed's depth at
+            the anchor, m (default the scenario's, else 50 to 150 m and 325 m).
         report: also keep ``plan --json`` whole, as ``result.report``.
 
     The scenario read and the field on the planning grid are kept for the next call with the
@@ -240,6 +248,8 @@ def soft(
     generator_smoothing_kw: Optional[float] = None,
     fill_smoothing: Optional[float] = None,
     temperature_kw: Optional[float] = None,
+    band: Optional[Tuple[float, float]] = None,
+    seabed: Optional[float] = None,
 ) -> Tuple[float, np.ndarray]:
     """The soft DP (docs/model.md §7.2): the smooth value of the inner loop at ``design`` and
     its exact gradient with respect to the design, from one solve: ``(value, gradient)``.

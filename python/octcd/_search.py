@@ -43,6 +43,8 @@ def optimize(
     fill_smoothing: Optional[float] = None,
     weight_penalty_kw: Optional[float] = None,
     temperature_kw: Optional[float] = None,
+    band: Optional[Tuple[float, float]] = None,
+    seabed: Optional[float] = None,
     progress: bool = False,
 ) -> OptimizeResult:
     """Searches the design box for the best P/m_t, as ``octcd optimize``.
@@ -109,6 +111,8 @@ def certify(
     fill_smoothing: Optional[float] = None,
     weight_penalty_kw: Optional[float] = None,
     temperature_kw: Optional[float] = None,
+    band: Optional[Tuple[float, float]] = None,
+    seabed: Optional[float] = None,
     progress: bool = False,
 ) -> Certificate:
     """Branch and bound over the box (docs/model.md §8.1), as ``octcd certify``: a bound on
@@ -133,6 +137,8 @@ def sensitivity(
     fill_smoothing: Optional[float] = None,
     weight_penalty_kw: Optional[float] = None,
     temperature_kw: Optional[float] = None,
+    band: Optional[Tuple[float, float]] = None,
+    seabed: Optional[float] = None,
 ) -> SensitivityResult:
     """P/m_t as each design variable moves over ±``span`` (a fraction) of ``design`` in
     ``points`` steps, by the exact planner, as ``octcd sensitivity`` (the smoothing keywords

@@ -13,7 +13,15 @@ from __future__ import annotations
 
 from typing import Optional
 
-__all__ = ["OctcdError", "InputError", "DataError", "LimitError", "SolverError", "ComputationError"]
+__all__ = [
+    "OctcdError",
+    "InputError",
+    "DataError",
+    "LimitError",
+    "SolverError",
+    "ComputationError",
+    "NoNetPowerError",
+]
 
 
 class OctcdError(Exception):
@@ -46,3 +54,9 @@ class SolverError(OctcdError, RuntimeError):
 
 class ComputationError(OctcdError, RuntimeError):
     """A computation stopped without an answer (an optimizer's failure)."""
+
+
+class NoNetPowerError(ComputationError):
+    """No design of the box makes net power on the record: the water is too slow, or the band
+    too shallow, to pay for the pumping (the command line's exit status 3). The message gives
+    the best net power found; a search never answers with the box's heaviest corner."""

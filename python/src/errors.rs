@@ -24,6 +24,7 @@ struct Classes {
     limit: Py<PyType>,
     solver: Py<PyType>,
     computation: Py<PyType>,
+    no_net_power: Py<PyType>,
 }
 
 static CLASSES: PyOnceLock<Classes> = PyOnceLock::new();
@@ -40,6 +41,7 @@ fn classes(py: Python<'_>) -> PyResult<&Classes> {
             limit: class("LimitError")?,
             solver: class("SolverError")?,
             computation: class("ComputationError")?,
+            no_net_power: class("NoNetPowerError")?,
         })
     })
 }
@@ -85,6 +87,7 @@ pub fn py_err(e: Error) -> PyErr {
                 raise(py, &classes.solver, message, &[("status", status)])
             }
             Error::Failed(_) => raise(py, &classes.computation, message, &[]),
+            Error::NoNetPower(_) => raise(py, &classes.no_net_power, message, &[]),
         }
     })
 }

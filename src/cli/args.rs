@@ -12,7 +12,9 @@ use crate::codesign::smoothed::SurrogateKind;
 use crate::currents::profiles::DEFAULT_MAX_GAP_STEPS;
 use crate::currents::{Columns, DepthPositive, Site};
 use crate::model::{BoundsInput, DesignInput, DesignVar};
-use crate::request::{ModelRequest, ReadRequest, SearchRequest, parse_columns, parse_site};
+use crate::request::{
+    ModelRequest, ReadRequest, SearchRequest, parse_band, parse_columns, parse_site,
+};
 use crate::scenario::PlannerName;
 
 /// The current data and how they are read: the water column, the planning step, gaps, flags
@@ -87,6 +89,12 @@ pub struct SetupArgs {
     /// Temperature gamma of the soft DP, kW, 1e-3 to 1e3 [default: 10]
     #[arg(long, value_name = "KW", allow_hyphen_values = true)]
     pub temperature_kw: Option<f64>,
+    /// Operating depth band z_min:z_max, m, e.g. 5:20 [default: the scenario's, else 50:150]
+    #[arg(long, value_name = "MIN:MAX", value_parser = parse_band, allow_hyphen_values = true)]
+    pub band: Option<(f64, f64)>,
+    /// Seabed depth at the anchor, m [default: the scenario's, else 325]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub seabed: Option<f64>,
     /// Print one JSON object instead of the human summary
     #[arg(long)]
     pub json: bool,
@@ -112,6 +120,8 @@ impl SetupArgs {
             fill_smoothing: self.fill_smoothing,
             weight_penalty_kw: self.weight_penalty_kw,
             temperature_kw: self.temperature_kw,
+            band: self.band,
+            seabed: self.seabed,
         }
     }
 }

@@ -50,6 +50,9 @@ pub fn run(
                 .search(&[], &verified, &settings, &mut |p| progress(Progress::Certify(p)))
         })
         .map_err(certify_error)?;
+    if certificate.best.power_kw <= 0.0 {
+        return Err(super::optimize::no_net_power(session, &certificate.best));
+    }
     Ok(CertifyReport {
         currents: session.source.clone(),
         certificate,

@@ -27,7 +27,29 @@ pub fn run(
         settings: request.search.settings(),
         threads: request.search.threads,
     };
-    run_until(session, &search, Deadline::INTERRUPTIBLE, progress)
+    let report = run_until(session, &search, Deadline::INTERRUPTIBLE, progress)?;
+    let best = report
+        .runs
+        .iter()
+        .map(|r| &r.best)
+        .max_by(|a, b| a.power_to_weight_kw_per_kg.total_cmp(&b.power_to_weight_kw_per_kg));
+    match best {
+        Some(best) if best.power_kw <= 0.0 => Err(no_net_power(session, best)),
+        _ => Ok(report),
+    }
+}
+
+/// The answer of a search whose best design, `best`, makes no net power on the session's data
+/// (docs/cli.md, "Exit status"): said with the best net power found, never as an optimum.
+pub(crate) fn no_net_power(session: &Session, best: &crate::codesign::ExactPoint) -> Error {
+    Error::NoNetPower(format!(
+        "{}: no net power: no design of the box makes net power on this record; the best found, \
+         {}, makes {} kW (the pumping costs at least what the current gives); check the band, or \
+         size the turbine to the data with octcd site",
+        session.named,
+        crate::model::design_human(&best.design),
+        crate::input::approx(best.power_kw)
+    ))
 }
 
 /// What [`run_until`] runs: `optimize`'s methods, or `certify`'s seeding methods.

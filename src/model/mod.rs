@@ -16,7 +16,6 @@ pub use design::{
     BoundsInput, DESIGN_DIM, Design, DesignBox, DesignInput, DesignVar, DesignVector, MassBreakdown,
 };
 pub use metrics::{HOURS_PER_YEAR, Metrics};
-pub use text::{design_human, design_numbers};
 pub use rules::{
     BETZ_LIMIT, DESIGN_FACTOR_RANGE, MASS_LAW_BASE_FACTOR, MAX_BASE_GENERATOR_RATING_KW,
     MAX_BASE_ROTOR_DIAMETER_M, MAX_BASE_TANK_VOLUME_M3, MAX_CABLE_LENGTH_M,
@@ -24,6 +23,7 @@ pub use rules::{
     MAX_FILL_PER_SPEED_S_PER_M, MAX_MASS_EXPONENT, MAX_OCEAN_DEPTH_M, MAX_TOTAL_MASS_KG,
     WATER_DENSITY_RANGE_KG_M3,
 };
+pub use text::{design_human, design_numbers};
 pub use validate::InvalidSetting;
 
 /// Every physical constant of the model, with the paper's values as defaults.

@@ -357,12 +357,22 @@ impl PlanSummary {
             "P/m_t      {:.4e} kW/kg ({:.4} W/kg)",
             self.power_to_weight_kw_per_kg, self.metrics.power_to_weight_w_per_kg
         );
-        let _ = writeln!(
-            s,
-            "energy     {} ({})",
-            self.metrics.human(),
-            energy_basis(self.steps as f64 * self.dt_h)
-        );
+        match self.mean_net_power_kw > 0.0 {
+            true => writeln!(
+                s,
+                "energy     {} ({})",
+                self.metrics.human(),
+                energy_basis(self.steps as f64 * self.dt_h)
+            ),
+            // An AEP and a capacity factor of no (or negative) power say nothing true.
+            false => writeln!(
+                s,
+                "energy     no net power (mean net power {} kW): the pumping costs at least what \
+                 the current gives",
+                crate::input::approx(self.mean_net_power_kw)
+            ),
+        }
+        .ok();
         if let Some(r) = &self.relaxed {
             let gap = 100.0 * (r.bound_kw - r.exact_dp_kw) / r.exact_dp_kw.abs().max(1e-12);
             let _ = writeln!(

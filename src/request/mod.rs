@@ -28,7 +28,7 @@ pub use currents::{CurrentsRequest, MassRequest};
 pub use optimize::{OptimizeRequest, SensitivityRequest};
 pub use plan::PlanRequest;
 pub use reproduce::{REPRODUCE_CERTIFY_TOLERANCE, ReproduceRequest, StudyPart};
-pub use serde_as::{from_value, keys, parse_columns, parse_site};
+pub use serde_as::{from_value, keys, parse_band, parse_columns, parse_site};
 pub use sweep::{
     MAX_SHARDS, SWEEP_CERTIFY_MAX_BOXES, SWEEP_CERTIFY_TOLERANCE, Shard, SweepRequest,
 };
@@ -159,6 +159,13 @@ pub struct ModelRequest {
     pub weight_penalty_kw: Option<f64>,
     /// `--temperature-kw`: gamma of the soft DP.
     pub temperature_kw: Option<f64>,
+    /// `--band MIN:MAX`: the operating depth band z_min to z_max, m (the scenario's `[site]
+    /// band`, else its constants').
+    #[serde(with = "serde_as::band")]
+    pub band: Option<(f64, f64)>,
+    /// `--seabed M`: the seabed's depth H at the anchor, m (the scenario's `[site] seabed`,
+    /// else its constants').
+    pub seabed: Option<f64>,
 }
 
 /// One smoothing parameter of [`ModelRequest`]: its [`Param`] and the settings it sets.
@@ -236,7 +243,58 @@ impl ModelRequest {
         })?;
         let mut relax = crate::relax::RelaxSettings::default();
         let mut soft = crate::soft::SoftSettings::default();
-        self.apply_smoothing(&mut relax, &mut soft)
+        self.apply_smoothing(&mut relax, &mut soft)?;
+        if let Some((top, bottom)) = self.band
+            && !(top.is_finite() && bottom.is_finite() && top >= 0.0 && top < bottom)
+        {
+            return Err(Error::input(
+                Param::Band,
+                format_args!(
+                    "{}:{} must be MIN:MAX depths in m with 0 <= MIN < MAX",
+                    crate::input::number(top),
+                    crate::input::number(bottom)
+                ),
+            ));
+        }
+        if let Some(h) = self.seabed
+            && !(h.is_finite() && h > 0.0 && h <= crate::model::MAX_OCEAN_DEPTH_M)
+        {
+            return Err(Error::input(
+                Param::Seabed,
+                format_args!(
+                    "{} m must be a depth in (0, {}] m",
+                    crate::input::number(h),
+                    crate::input::number(crate::model::MAX_OCEAN_DEPTH_M)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Sets `constants`' band and seabed from `--band` and `--seabed`, then checks the
+    /// constants as the scenario's are checked; an error names the parameter that broke them.
+    pub(crate) fn apply_site(&self, constants: &mut crate::model::Constants) -> Result<(), Error> {
+        if let Some((top, bottom)) = self.band {
+            (constants.min_depth_m, constants.max_depth_m) = (top, bottom);
+        }
+        if let Some(h) = self.seabed {
+            constants.seabed_depth_m = h;
+        }
+        if self.band.is_none() && self.seabed.is_none() {
+            return Ok(());
+        }
+        constants.validate().map_err(|e| {
+            let param = match (e.field, self.band.is_some()) {
+                ("min_depth_m" | "max_depth_m", true) => Param::Band,
+                ("seabed_depth_m", _) if self.seabed.is_some() => Param::Seabed,
+                (_, true) => Param::Band,
+                _ => Param::Seabed,
+            };
+            Error::input(
+                param,
+                format_args!("{} {} {}", e.field, crate::input::number(e.value), e.reason),
+            )
+        })
     }
 
     /// Sets `relax` and `soft` from the smoothing parameters, one at a time, each checked once

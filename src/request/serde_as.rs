@@ -200,6 +200,36 @@ pub(super) mod columns {
     }
 }
 
+/// An `Option<(f64, f64)>` band as `[min, max]`, m.
+pub(super) mod band {
+    use super::*;
+
+    pub fn serialize<S: Serializer>(band: &Option<(f64, f64)>, s: S) -> Result<S::Ok, S::Error> {
+        band.map(|(a, b)| [a, b]).serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<(f64, f64)>, D::Error> {
+        Ok(Option::<[f64; 2]>::deserialize(d)?.map(|[a, b]| (a, b)))
+    }
+}
+
+/// `--band MIN:MAX`: two depths, m (checked by the request).
+pub fn parse_band(text: &str) -> Result<(f64, f64), String> {
+    let (top, bottom) = text.split_once(':').ok_or_else(|| {
+        format!("`{}` is not MIN:MAX (depths in m, e.g. 5:20)", crate::input::echo(text))
+    })?;
+    let number = |part: &str| {
+        part.trim().parse::<f64>().map_err(|_| {
+            format!(
+                "`{}` of `{}` is not a number",
+                crate::input::echo(part),
+                crate::input::echo(text)
+            )
+        })
+    };
+    Ok((number(top)?, number(bottom)?))
+}
+
 /// An `Option<DesignInput>` as its numbers, in the design table's order.
 pub(super) mod design {
     use super::*;

@@ -255,6 +255,8 @@ mod tests {
             ("fill_smoothing", json!(0.04)),
             ("weight_penalty_kw", json!(0.4)),
             ("temperature_kw", json!(9.0)),
+            ("band", json!([40.0, 160.0])),
+            ("seabed", json!(300.0)),
             ("vars", json!("d,pg")),
             ("surrogate", json!("qp")),
             ("seed", json!(7)),

@@ -24,6 +24,7 @@ mod planners;
 mod relax;
 mod reliability;
 mod reported;
+mod site;
 mod soft;
 mod study;
 mod sweep;

@@ -192,7 +192,8 @@ fn all_zero_speeds_are_refused_before_any_work() {
 }
 
 /// Bug: on data where the base design generates nothing, a sweep's percent changes were 0/0:
-/// sensitivity.csv got NaN and reproduce failed late, at the figure.
+/// sensitivity.csv got NaN and reproduce failed late, at the figure. Since issue 30 it is the
+/// documented "no net power" answer, exit status 3.
 #[test]
 fn a_sweep_against_a_base_without_power_is_refused_not_written_as_nan() {
     // Slow everywhere: every step is out of the envelope, so the base design generates 0 kW.
@@ -202,13 +203,48 @@ fn a_sweep_against_a_base_without_power_is_refused_not_written_as_nan() {
     assert!(plan.status.success(), "a plan of no power is a fine answer");
     let out = dir.path().join("s");
     for command in ["sensitivity", "reproduce"] {
-        let line = refused(&octcd(&[command, "--currents", arg(&data), "--out", arg(&out)]));
+        let run = octcd(&[command, "--currents", arg(&data), "--out", arg(&out)]);
+        assert_eq!(run.status.code(), Some(3), "{command}");
+        assert!(run.stdout.is_empty(), "{command}");
+        let line = String::from_utf8_lossy(&run.stderr).trim_end().to_string();
         assert!(
-            line.contains("slow.csv: the base design (d 20 m, Pg 700 kW, nu 31.215 m3")
-                && line.contains(") generates 0 kW"),
+            line.contains(
+                "slow.csv: no net power: the base design (d 20 m, Pg 700 kW, nu 31.215 m3"
+            ) && line.contains(") makes 0 kW"),
             "{line}"
         );
         assert!(!out.exists(), "{command} wrote its output");
+    }
+}
+
+/// Issue 30: on a record where no design of the box makes net power, `optimize` and `certify`
+/// answer "no net power" with exit status 3 and the best net power found, never the box's
+/// corner as an optimum; `plan` still reports, saying "no net power" instead of a negative
+/// AEP and capacity factor.
+#[test]
+fn no_net_power_is_said_not_answered_with_the_box_corner() {
+    let dir = tempfile::tempdir().unwrap();
+    // 0.3 m/s everywhere: the turbine holds its depth but the pumping outweighs what it makes.
+    let data = write(dir.path(), "slow.csv", uniform_csv(48, 0.3).as_bytes());
+    let plan = octcd(&["plan", "--currents", arg(&data)]);
+    let text = String::from_utf8_lossy(&plan.stdout);
+    assert!(plan.status.success());
+    assert!(text.contains("energy     no net power (mean net power 0 kW)"), "{text}");
+    assert!(!text.contains("AEP"), "{text}");
+    for command in [
+        vec!["optimize", "--method", "lbfgs"],
+        vec!["certify", "--tolerance", "0.01", "--max-boxes", "50"],
+    ] {
+        let mut args = command.clone();
+        args.extend(["--currents", arg(&data), "--out"]);
+        let out = dir.path().join(command[0]);
+        args.push(arg(&out));
+        let run = octcd(&args);
+        let line = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(3), "{command:?}: {line}");
+        assert!(line.contains("slow.csv: no net power: no design of the box"), "{line}");
+        assert!(line.contains("makes 0 kW"), "{line}");
+        assert!(run.stdout.is_empty() && !out.exists(), "{command:?}");
     }
 }
 
