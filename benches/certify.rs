@@ -8,7 +8,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use octcd::cells::SpeedGrid;
 use octcd::codesign::certify::{CertifySettings, certify};
 use octcd::codesign::{DesignSpace, VarSet};
-use octcd::currents::CurrentField;
+use octcd::field::CurrentField;
 use octcd::model::Constants;
 use octcd::plan::PlannerKind;
 use octcd::synth::{SynthSettings, generate};

@@ -3,7 +3,8 @@
 //! without a zone) and with its rows by depth, then time (the reader sorts them).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use octcd::currents::{CurrentField, EMBEDDED_DEFAULT_CSV};
+use octcd::currents::EMBEDDED_DEFAULT_CSV;
+use octcd::field::CurrentField;
 use octcd::synth::{SynthSettings, generate};
 use std::hint::black_box;
 

@@ -14,7 +14,7 @@ use octcd::cells::SpeedGrid;
 use octcd::codesign::methods::{Method, OptimizeSettings, run_ga, run_smoothed};
 use octcd::codesign::smoothed::{SoftSurrogate, Surrogate};
 use octcd::codesign::{DesignSpace, ExactObjective, VarSet};
-use octcd::currents::CurrentField;
+use octcd::field::CurrentField;
 use octcd::model::Constants;
 use octcd::plan::PlannerKind;
 use octcd::soft::SoftSettings;

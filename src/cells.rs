@@ -4,7 +4,7 @@
 //! [`Cells`] adds what does (power, fill fraction, the envelope rule) and the move costs, all as
 //! flat per-step arrays so the planners' recursions touch nothing else.
 
-use crate::currents::CurrentField;
+use crate::field::CurrentField;
 use crate::model::{Constants, Design, DesignVector};
 
 /// Current speeds interpolated to the planning depth grid (docs/model.md §4).

@@ -19,13 +19,13 @@ use crate::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
 use crate::codesign::{
     Counter, DesignSpace, ExactObjective, ExactPoint, VarSet, sensitivity, sensitivity_designs,
 };
-use crate::currents::profiles::{Band, MAX_GAP_STEPS_LIMIT, Resample, Resampling};
 use crate::currents::summary::CurrentsSummary;
 use crate::currents::{
-    self, CurrentField, EMBEDDED_DEFAULT_NAME, Loaded, NetcdfAbout, Provenance, RawRecord,
-    ReadOptions,
+    self, EMBEDDED_DEFAULT_NAME, Loaded, NetcdfAbout, Provenance, RawRecord, ReadOptions,
 };
 use crate::error::Error;
+use crate::field::CurrentField;
+use crate::field::{Band, MAX_GAP_STEPS_LIMIT, Resample, Resampling};
 use crate::limits;
 use crate::model::{BoundsInput, Constants, Design, DesignBox, DesignInput, MassBreakdown};
 use crate::output::{OutputFile, OutputSet};

@@ -9,10 +9,13 @@
 //!
 //! The data flow, one module per stage, dependencies pointing towards the model:
 //!
-//! 1. [`currents`]: a current field v(z, t) from a NetCDF file (CF conventions, one water
-//!    column) or a long CSV (or the embedded synthetic Florida Current, made by [`synth`]):
-//!    each reader's profiles are resampled onto the planning step and validated by one
-//!    constructor; [`input`] bounds the reads and the echoes of input in errors.
+//! 1. [`field`]: the validated current field v(z, t) ([`field::CurrentField`], one constructor
+//!    that checks it whatever its source) and the profiles every reader hands over, resampled
+//!    onto the planning step ([`field::regularize`]). [`currents`] is the I/O layer above it:
+//!    the readers of a NetCDF file (CF conventions, one water column, also from the arrays a
+//!    host hands over) or a long CSV (or the embedded synthetic Florida Current, made by
+//!    [`synth`]) and the writers of fields and grids; [`input`] bounds the reads and the echoes
+//!    of input in errors.
 //! 2. [`cells`]: the field on the planning depth grid ([`cells::SpeedGrid`]), then, for one
 //!    design, what each depth-time cell generates and whether the turbine can hold it
 //!    ([`cells::Cells`]).
@@ -35,7 +38,7 @@
 //! [`model`] (constants, the design vector and the mass model) is used by all of them.
 //!
 //! ```
-//! use octcd::{cells::{Cells, SpeedGrid}, currents::CurrentField, model::Constants, plan};
+//! use octcd::{cells::{Cells, SpeedGrid}, field::CurrentField, model::Constants, plan};
 //!
 //! let constants = Constants::default();
 //! let field = CurrentField::embedded_default();
@@ -56,6 +59,7 @@ pub mod commands;
 pub mod currents;
 pub mod diag;
 pub mod error;
+pub mod field;
 pub mod figures;
 pub mod input;
 pub mod limits;

@@ -13,7 +13,7 @@ use crate::cells::Cells;
 use crate::codesign::methods::{Method, MethodRun};
 use crate::codesign::smoothed::SurrogateKind;
 use crate::codesign::{DesignVar, VarSet};
-use crate::currents::CurrentField;
+use crate::field::CurrentField;
 use crate::model::{Design, DesignVector, MassBreakdown, Metrics};
 use crate::plan::{PathSummary, step_powers};
 use crate::scenario::PlannerName;

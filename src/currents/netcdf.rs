@@ -7,7 +7,7 @@
 //! [`MAX_AXIS_LENGTH`], and only the column's hyperslab is read. The packing is undone and
 //! `_FillValue`/`missing_value`/`valid_*` are masked on the raw values by the crate; units, QC
 //! flags, the depth's direction and the time's epoch and calendar are applied here. The result
-//! is [`Profiles`] (NaN where a value is missing), which [`super::profiles::regularize`] puts
+//! is [`Profiles`] (NaN where a value is missing), which [`crate::field::regularize`] puts
 //! on the planning step.
 
 use std::path::Path;
@@ -15,8 +15,8 @@ use std::path::Path;
 use netcdf_reader::{NcFile, NcFormat, NcOpenOptions, NcSliceInfo, NcSliceInfoElem, NcVariable};
 
 use super::cf::{self, Positive};
-use super::profiles::{Clock, Profiles};
-use super::{CurrentsError, MAX_CELLS, Provenance, ReadOptions, Site, SitePick, UsedVariable};
+use super::{CurrentsError, Provenance, ReadOptions, Site, SitePick, UsedVariable};
+use crate::field::{Clock, MAX_CELLS, Profiles, time_label};
 use crate::input::{echo, number};
 
 /// Longest 1-D coordinate axis read (time, depth, latitude or longitude), values: ten years
@@ -1129,7 +1129,7 @@ fn order_times(
                 "times {} and {} are equal ({})",
                 w[0],
                 w[1],
-                super::profiles::time_label(Clock::Utc, times_h[w[0]])
+                time_label(Clock::Utc, times_h[w[0]])
             ),
         ));
     }

@@ -1,14 +1,15 @@
 //! One path from a file to the planning field, whatever its format (docs/cli.md "Current
 //! data"): [`load`] tells NetCDF from CSV by the file's first bytes, reads [`Profiles`] with the
 //! reader of that format, and puts them on the planning step with [`regularize`]. Every command,
-//! `octcd currents` among them, reads its data through it.
+//! `octcd currents` among them, reads its data through it; the reading options, the
+//! [`Provenance`] of a read and the [`RawRecord`] before the resampling are here too.
 
 use std::path::Path;
 
 use serde::Serialize;
 
-use super::profiles::{Profiles, Resample, Resampling, regularize};
-use super::{CurrentField, CurrentsError, Location, MAX_INPUT_BYTES, read_error};
+use super::{CurrentsError, Location, MAX_INPUT_BYTES, netcdf, read_error};
+use crate::field::{CurrentField, Profiles, Resample, Resampling, regularize};
 use crate::input;
 
 /// A water column of a gridded file, `--site LAT,LON`.
@@ -177,7 +178,7 @@ impl RawRecord {
         };
         let (profiles, provenance) = if netcdf {
             refuse_csv_flags(options)?;
-            super::netcdf::read(path, &name, options)?
+            netcdf::read(path, &name, options)?
         } else {
             let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
             if matches!(extension.as_deref(), Some("nc" | "nc4" | "cdf" | "netcdf")) {
@@ -207,14 +208,14 @@ impl RawRecord {
         Ok(RawRecord { name: name.to_string(), profiles, provenance })
     }
 
-    /// Reads NetCDF `bytes` named `name` (an in-memory file: xarray's `to_netcdf()`, a test's).
+    /// Reads NetCDF `bytes` named `name` (an in-memory file: a test's, a fuzzer's).
     pub fn from_netcdf_bytes(
         name: &str,
         bytes: &[u8],
         options: &ReadOptions,
     ) -> Result<RawRecord, CurrentsError> {
         refuse_csv_flags(options)?;
-        let (profiles, provenance) = super::netcdf::read_bytes(bytes, name, options)?;
+        let (profiles, provenance) = netcdf::read_bytes(bytes, name, options)?;
         Ok(RawRecord { name: name.to_string(), profiles, provenance })
     }
 

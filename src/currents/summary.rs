@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use super::profiles::{Band, Resampling};
 use super::{Loaded, Provenance};
+use crate::field::{Band, Resampling};
 use crate::input::number;
 
 /// Whether the planning band is covered by the field's bins.

@@ -20,7 +20,7 @@ use super::style::{
     notes, panel_label, pixel_columns, text_style, tick_formatter, tick_label, titled,
 };
 use super::{FigureError, STACKED_FIGURE_WIDTH_PX, Series};
-use crate::currents::CurrentField;
+use crate::field::CurrentField;
 
 /// Depth shown above and below the operating band, as a fraction of its width.
 const BAND_MARGIN: f64 = 0.1;

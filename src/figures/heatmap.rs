@@ -6,7 +6,7 @@ use plotters::style::RGBColor;
 
 use super::FigureError;
 use super::data::Extent;
-use crate::currents::CurrentField;
+use crate::field::CurrentField;
 
 /// The 11 samples of matplotlib's viridis at 0, 0.1, ..., 1 (van der Walt and Smith, 2015).
 const VIRIDIS: [(u8, u8, u8); 11] = [

@@ -56,7 +56,7 @@
 use std::path::PathBuf;
 
 #[cfg(doc)]
-use crate::currents::CurrentField;
+use crate::field::CurrentField;
 
 mod breakdown;
 mod certify;

@@ -14,7 +14,7 @@ use super::style::{
     tick_formatter, tick_label, titled,
 };
 use super::{FigureError, RESOURCE_SIZE_PX};
-use crate::currents::CurrentField;
+use crate::field::CurrentField;
 
 /// The percentiles drawn per depth: the outer band, the inner band, the median.
 pub const RESOURCE_PERCENTILES: [f64; 5] = [5.0, 25.0, 50.0, 75.0, 95.0];

@@ -16,7 +16,7 @@ use crate::plan::{DpPlanner, PlanError, Planner, evaluate};
 /// programs, the exact DP value and the two solves, in one call.
 ///
 /// ```
-/// use octcd::{cells::{Cells, SpeedGrid}, currents::CurrentField, model::Constants};
+/// use octcd::{cells::{Cells, SpeedGrid}, field::CurrentField, model::Constants};
 /// use octcd::relax::{RelaxMode, RelaxSettings, RelaxStatus, RelaxedPlanner};
 ///
 /// let constants = Constants::default();
@@ -227,7 +227,7 @@ impl Planner for RelaxedPlanner {
 mod tests {
     use super::*;
     use crate::cells::SpeedGrid;
-    use crate::currents::CurrentField;
+    use crate::field::CurrentField;
 
     /// The summary's other solve gives its solver back before the mode's is built, so that a
     /// relaxed plan peaks at one solver's memory (docs/relaxation.md, Size limit); the mode's

@@ -14,7 +14,7 @@ use crate::model::{Constants, Design, DesignVector};
 /// The relaxation of one speed grid: sparsity structure built once, solved per design.
 ///
 /// ```
-/// use octcd::{cells::{Cells, SpeedGrid}, currents::CurrentField, plan};
+/// use octcd::{cells::{Cells, SpeedGrid}, field::CurrentField, plan};
 /// use octcd::model::{Constants, DesignVar};
 /// use octcd::plan::Planner;
 /// use octcd::relax::{RelaxSettings, Relaxation};

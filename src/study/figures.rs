@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use crate::cells::SpeedGrid;
-use crate::currents::CurrentField;
+use crate::field::CurrentField;
 use crate::figures::{self, HourlyCase, Series};
 use crate::model::Constants;
 use crate::plan::PlannerKind;

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use crate::cells::SpeedGrid;
-use crate::currents::CurrentField;
+use crate::field::CurrentField;
 use crate::model::Constants;
 use crate::output::write_atomically;
 use crate::plan::PlannerKind;

@@ -13,10 +13,10 @@ use crate::codesign::methods;
 use crate::codesign::smoothed::Surrogate;
 use crate::codesign::{ExactObjective, ExactPoint};
 use crate::commands::{self, Inputs};
-use crate::currents::profiles::RecordError;
 use crate::currents::region::Region;
 use crate::currents::{CurrentsError, Loaded, ReadOptions};
 use crate::error::Error;
+use crate::field::RecordError;
 
 /// Why a column is skipped, when its reading error is one a region's column may have: land,
 /// a seabed above the band's bottom, gaps. `None` for errors that are the file's or the

@@ -77,7 +77,7 @@
 mod region;
 mod site;
 
-use crate::currents::CurrentField;
+use crate::field::CurrentField;
 use chrono::{DateTime, SecondsFormat};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -185,7 +185,7 @@ pub enum SynthError {
     /// The generated field breaks a rule of docs/model.md §4 (a site whose cap exceeds the plausible
     /// current speed, for instance).
     #[error("the synthetic field is invalid: {0}")]
-    Field(#[from] crate::currents::FieldError),
+    Field(#[from] crate::field::FieldError),
     /// A region's grid with a side of no node or more than the limit.
     #[error("--grid {grid}: rows and columns must each be 1 to {max}")]
     GridSide {

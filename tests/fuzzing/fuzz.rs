@@ -9,7 +9,7 @@
 
 use std::time::{Duration, Instant};
 
-use octcd::currents::CurrentField;
+use octcd::field::CurrentField;
 use octcd::input::{ECHO_MAX_CHARS, MESSAGE_MAX_CHARS};
 use octcd::scenario::{MAX_DEPTH_COUNT, Scenario};
 use proptest::prelude::*;

@@ -1,9 +1,8 @@
 //! Current data as pandas and spreadsheets write it (docs/cli.md "Current data"): read through
 //! the public loader into the planning field, with what was done to it.
 
-use octcd::currents::{
-    Columns, CurrentField, CurrentsError, DepthPositive, Loaded, ReadOptions, load_csv_bytes,
-};
+use octcd::currents::{Columns, CurrentsError, DepthPositive, Loaded, ReadOptions, load_csv_bytes};
+use octcd::field::CurrentField;
 
 fn load(csv: &str, options: &ReadOptions) -> Result<Loaded, CurrentsError> {
     load_csv_bytes("in.csv", csv.as_bytes(), options)

@@ -1,7 +1,8 @@
 //! The embedded default dataset is what `octcd synth` makes with its defaults, byte for byte.
 
 use octcd::cells::{Cells, SpeedGrid};
-use octcd::currents::{CurrentField, EMBEDDED_DEFAULT_CSV};
+use octcd::currents::EMBEDDED_DEFAULT_CSV;
+use octcd::field::CurrentField;
 use octcd::model::Constants;
 use std::process::Command;
 

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use octcd::currents::CurrentField;
+use octcd::field::CurrentField;
 use octcd::figures::{
     self, BoundStep, CertifyBest, CertifySearch, ConvergenceRun, FigureError, GAP_FLOOR_PERCENT,
     HourlyCase, LeafRect, PowerTrace, Series,

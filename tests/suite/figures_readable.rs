@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use octcd::currents::CurrentField;
+use octcd::field::CurrentField;
 use octcd::figures::{self, FigureError, HourlyCase, PowerTrace, Series};
 
 fn read_svg(dir: &Path, stem: &str) -> String {

@@ -2,10 +2,8 @@
 //! 9): each goes through the library readers, and the ones that matter on a terminal through
 //! the binary too (exit status 2, one short stderr line).
 
-use octcd::currents::{
-    CurrentField, CurrentsError, FieldError, MAX_INPUT_BYTES, ReadOptions,
-    TIME_STEP_RELATIVE_TOLERANCE, load_csv_bytes,
-};
+use octcd::currents::{CurrentsError, MAX_INPUT_BYTES, ReadOptions, load_csv_bytes};
+use octcd::field::{CurrentField, FieldError, TIME_STEP_RELATIVE_TOLERANCE};
 use octcd::input::ECHO_MAX_CHARS;
 use octcd::scenario::{MAX_SCENARIO_BYTES, Scenario};
 use std::path::Path;

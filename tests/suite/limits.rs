@@ -6,7 +6,7 @@ use std::process::Output;
 use std::time::Instant;
 
 use octcd::cells::{Cells, SpeedGrid};
-use octcd::currents::CurrentField;
+use octcd::field::CurrentField;
 use octcd::model::Constants;
 use octcd::plan::{Deadline, DpPlanner, MpcPlanner, Planner, PlannerKind};
 

@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use octcd::currents::profiles::{Band, RecordError, Resample};
-use octcd::currents::{CurrentField, CurrentsError, Loaded, ReadOptions, Site, load};
+use octcd::currents::{CurrentsError, Loaded, ReadOptions, Site, load};
+use octcd::field::{Band, CurrentField, RecordError, Resample};
 use serde_json::Value;
 
 fn fixture(name: &str) -> PathBuf {

@@ -3,7 +3,7 @@
 //! differences.
 
 use octcd::cells::{Cells, SpeedGrid};
-use octcd::currents::CurrentField;
+use octcd::field::CurrentField;
 use octcd::model::{Constants, Design, DesignVar, DesignVector};
 use octcd::plan::{Planner, evaluate};
 use octcd::relax::{

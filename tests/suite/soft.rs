@@ -7,7 +7,7 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 use octcd::cells::{Cells, SpeedGrid};
-use octcd::currents::CurrentField;
+use octcd::field::CurrentField;
 use octcd::model::{Constants, Design, DesignVar};
 use octcd::plan::Planner;
 use octcd::smoothing::{fill_ramp, smooth_min};

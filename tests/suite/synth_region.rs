@@ -8,8 +8,9 @@ use std::sync::OnceLock;
 use crate::common;
 use common::binary::octcd;
 use netcdf_reader::{NcAttrValue, NcDimension, NcFile};
-use octcd::currents::profiles::{Band, RecordError, Resample};
-use octcd::currents::{CurrentField, CurrentsError, ReadOptions, SPEED_FILL, Site, load};
+use octcd::currents::{CurrentsError, ReadOptions, SPEED_FILL, Site, load};
+use octcd::field::CurrentField;
+use octcd::field::{Band, RecordError, Resample};
 
 /// The default region (30 hourly days, 11 × 11) and the default record as exact NetCDF, made
 /// once by the binary for every test of this file.

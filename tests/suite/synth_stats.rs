@@ -6,7 +6,7 @@ use chrono::DateTime;
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::codesign::methods::{OptimizeSettings, run_ga};
 use octcd::codesign::{DesignSpace, ExactObjective, ExactPoint, VarSet};
-use octcd::currents::CurrentField;
+use octcd::field::CurrentField;
 use octcd::model::{Constants, Design, DesignVar};
 use octcd::plan::{PlannerKind, evaluate};
 use octcd::synth::{

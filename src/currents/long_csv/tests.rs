@@ -643,7 +643,7 @@ fn too_many_rows_are_refused_before_they_are_held() {
         other => panic!("{other:?}"),
     }
     // A record at the limit holds 320 MB of rows, no more.
-    assert_eq!(std::mem::size_of::<Row>(), 32);
+    assert_eq!(std::mem::size_of::<group::Row>(), 32);
 }
 
 #[test]

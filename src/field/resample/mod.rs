@@ -20,11 +20,16 @@
 //! A record that is already uniform and complete, on its own step, is taken as it is: its time
 //! stamps as written, its values unchanged.
 
+mod bins;
+
 use std::fmt;
 
-use super::{CurrentField, FieldError, MAX_CELLS, MIN_TIME_STEP_H, TIME_STEP_RELATIVE_TOLERANCE};
+use super::{
+    Clock, CurrentField, FieldError, MAX_CELLS, MIN_TIME_STEP_H, Profiles,
+    TIME_STEP_RELATIVE_TOLERANCE, time_label,
+};
 use crate::input::number;
-use crate::model::MAX_OCEAN_DEPTH_M;
+use bins::{Grid, Unusable, bin_stats, check_bin, median_step_h, nice_step_h, resample_bin};
 
 /// Most missing values a bin may have and still be used, as a fraction of the record's
 /// profiles: a fifth. Past it the bin's values are more interpolation than measurement.
@@ -41,87 +46,6 @@ pub const MAX_GAP_STEPS_LIMIT: usize = 168;
 
 /// Two times closer than this fraction of the planning step are the same time.
 const SAME_TIME_FRACTION: f64 = 1e-6;
-
-/// What the profile times count.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Clock {
-    /// Hours since 1970-01-01T00:00:00Z.
-    Utc,
-    /// Plain hours from an unstated origin (a CSV of numbers of hours).
-    Hours,
-}
-
-/// Speeds at fixed depth bins at increasing times, as a reader found them.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Profiles {
-    /// What the times count.
-    pub clock: Clock,
-    /// The time of each profile, h, strictly increasing.
-    pub times_h: Vec<f64>,
-    /// The time stamps as written, one per profile, if the source has them (a CSV's): a record
-    /// taken as it is keeps them.
-    pub labels: Option<Vec<String>>,
-    /// Depth of each bin, m, positive down, strictly increasing.
-    pub bin_depths_m: Vec<f64>,
-    /// Speed, m/s, row-major `[profile * bins + bin]`; NaN where missing.
-    pub speed_m_s: Vec<f64>,
-}
-
-impl Profiles {
-    /// Profiles from arrays held elsewhere (the Python package's `CurrentField`), checked as a
-    /// reader checks its axes: one speed per (time, bin), at least 2 of each, times finite and
-    /// strictly increasing, bins finite in [0, [`MAX_OCEAN_DEPTH_M`]] and strictly increasing,
-    /// each speed NaN (missing) or finite. The speeds' range is checked on the planning field,
-    /// as for every reader ([`CurrentField::new`]).
-    pub fn new(
-        clock: Clock,
-        times_h: Vec<f64>,
-        bin_depths_m: Vec<f64>,
-        speed_m_s: Vec<f64>,
-    ) -> Result<Profiles, FieldError> {
-        let (steps, bins) = (times_h.len(), bin_depths_m.len());
-        if steps.checked_mul(bins) != Some(speed_m_s.len()) {
-            let speeds = speed_m_s.len();
-            return Err(FieldError::Shape { labels: steps, times: steps, bins, speeds });
-        }
-        if steps < 2 {
-            return Err(FieldError::TooFewSteps(steps));
-        }
-        if bins < 2 {
-            return Err(FieldError::TooFewBins(bins));
-        }
-        for (bin, &depth_m) in bin_depths_m.iter().enumerate() {
-            let problem = if !depth_m.is_finite() {
-                "is not a finite number"
-            } else if depth_m < 0.0 {
-                "is negative (depth is positive down)"
-            } else if depth_m > MAX_OCEAN_DEPTH_M {
-                "is deeper than any ocean (11000 m)"
-            } else if bin > 0 && depth_m <= bin_depths_m[bin - 1] {
-                "is not deeper than the bin before: bins must strictly increase"
-            } else {
-                continue;
-            };
-            return Err(FieldError::BinDepth { bin, depth_m, problem });
-        }
-        for (step, &time_h) in times_h.iter().enumerate() {
-            if !time_h.is_finite() {
-                return Err(FieldError::Time { step, time_h });
-            }
-            if step > 0 && time_h <= times_h[step - 1] {
-                let before = times_h[step - 1];
-                let time = time_label(clock, before);
-                return Err(FieldError::NonPositiveStep { step, time, got_h: time_h - before });
-            }
-        }
-        if let Some(i) = speed_m_s.iter().position(|v| v.is_infinite()) {
-            let (step, bin, speed_m_s) = (i / bins, i % bins, speed_m_s[i]);
-            let problem = "is not a finite number (NaN marks a missing value)";
-            return Err(FieldError::Speed { step, bin, speed_m_s, problem });
-        }
-        Ok(Profiles { clock, times_h, labels: None, bin_depths_m, speed_m_s })
-    }
-}
 
 /// The operating depth band the planners need covered, [z_min, z_max] in m (docs/model.md §1).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -324,187 +248,6 @@ impl Resampling {
     pub fn labels(&self, field: &CurrentField) -> Vec<String> {
         field.times_h.iter().map(|&t| time_label(self.clock, self.start_h + t)).collect()
     }
-}
-
-/// The time `t_h` as a label on `clock`: RFC 3339 UTC, or a number of hours.
-pub fn time_label(clock: Clock, t_h: f64) -> String {
-    match clock {
-        Clock::Hours => number(t_h),
-        Clock::Utc => {
-            // To the microsecond: hours since 1970 in f64 carry about 0.1 µs of rounding.
-            let us = (t_h * 3.6e9).round();
-            let secs = (us / 1e6).floor();
-            let nanos = ((us - secs * 1e6) * 1e3).clamp(0.0, 999_999_999.0) as u32;
-            match chrono::DateTime::from_timestamp(secs as i64, nanos) {
-                Some(t) => t.to_rfc3339_opts(chrono::SecondsFormat::AutoSi, true),
-                None => format!("{} h since 1970", number(t_h)),
-            }
-        }
-    }
-}
-
-/// Statistics of one bin's values.
-fn bin_stats(depth_m: f64, values: impl Iterator<Item = f64>, total: usize) -> BinStats {
-    let mut valid: Vec<f64> = values.filter(|v| !v.is_nan()).collect();
-    let n = valid.len();
-    let (mean_m_s, p95_m_s, max_m_s) = match n {
-        0 => (f64::NAN, f64::NAN, f64::NAN),
-        _ => {
-            let mean = valid.iter().sum::<f64>() / n as f64;
-            let max = valid.iter().copied().fold(f64::MIN, f64::max);
-            // The nearest rank, found by selection rather than a sort.
-            let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n);
-            let (_, p95, _) = valid.select_nth_unstable_by(rank - 1, f64::total_cmp);
-            (mean, *p95, max)
-        }
-    };
-    let valid_fraction = if total == 0 { 0.0 } else { n as f64 / total as f64 };
-    BinStats { depth_m, valid_fraction, mean_m_s, p95_m_s, max_m_s, kept: false }
-}
-
-/// The median of the positive differences of `times_h`, h.
-fn median_step_h(times_h: &[f64]) -> f64 {
-    let mut steps: Vec<f64> = times_h.windows(2).map(|w| w[1] - w[0]).collect();
-    if steps.is_empty() {
-        return f64::NAN;
-    }
-    let mid = steps.len() / 2;
-    let (_, m, _) = steps.select_nth_unstable_by(mid, f64::total_cmp);
-    *m
-}
-
-/// A median step of jittered records as the step they were meant to have: rounded to the
-/// whole minute when within 1 % of one, else to the whole second when within 1 % of one.
-fn nice_step_h(step_h: f64) -> f64 {
-    for unit_h in [1.0 / 60.0, 1.0 / 3600.0] {
-        let whole = (step_h / unit_h).round() * unit_h;
-        if whole > 0.0 && (step_h - whole).abs() <= 0.01 * whole {
-            return whole;
-        }
-    }
-    step_h
-}
-
-/// One bin resampled: its values on the steps, and what it took.
-struct Resampled {
-    values: Vec<f64>,
-    resampled: usize,
-    filled: usize,
-    gaps: usize,
-}
-
-/// Why a bin cannot be used.
-enum Unusable {
-    Sparse(f64),
-    Gap { from_h: f64, to_h: f64, missing_steps: usize },
-    Empty,
-}
-
-/// The planning steps: t_0 + k dt for k < steps.
-#[derive(Debug, Clone, Copy)]
-struct Grid {
-    t0_h: f64,
-    step_h: f64,
-    steps: usize,
-}
-
-impl Grid {
-    /// The time of step `k`, h.
-    fn time_h(&self, k: usize) -> f64 {
-        self.t0_h + k as f64 * self.step_h
-    }
-}
-
-/// Whether one bin's valid `(time, value)` samples can be put on `grid`: not empty, no gap
-/// longer than `max_gap` steps (the ends of the record included), at most
-/// [`MAX_MISSING_FRACTION`] of the `profiles` missing. Nothing of the grid's size is held.
-fn check_bin(
-    valid: &[(f64, f64)],
-    profiles: usize,
-    grid: Grid,
-    native_h: f64,
-    max_gap: usize,
-) -> Result<(), Unusable> {
-    let (Some(&first), Some(&last)) = (valid.first(), valid.last()) else {
-        return Err(Unusable::Empty);
-    };
-    let step_h = grid.step_h;
-    let same = SAME_TIME_FRACTION * step_h;
-    // A span between two values is a gap when it misses at least one native record.
-    let is_gap = |span_h: f64| span_h > 1.5 * native_h;
-    let missing_steps = |span_h: f64| ((span_h / step_h) - 1.0).round().max(1.0) as usize;
-    let gap_ok = |span_h: f64| span_h <= (max_gap as f64 + 1.0) * step_h + 0.1 * native_h;
-    for pair in valid.windows(2) {
-        let span = pair[1].0 - pair[0].0;
-        if is_gap(span) && !gap_ok(span) {
-            let missing_steps = missing_steps(span);
-            return Err(Unusable::Gap { from_h: pair[0].0, to_h: pair[1].0, missing_steps });
-        }
-    }
-    let missing = 1.0 - valid.len() as f64 / profiles as f64;
-    if missing > MAX_MISSING_FRACTION {
-        return Err(Unusable::Sparse(missing));
-    }
-    let (t0, t_end) = (grid.t0_h, grid.time_h(grid.steps - 1));
-    for (edge, span) in [(first.0, first.0 - t0), (last.0, t_end - last.0)] {
-        if span > same && span > max_gap as f64 * step_h + 0.1 * native_h {
-            let (from_h, to_h) = if edge == first.0 { (t0, edge) } else { (edge, t_end) };
-            return Err(Unusable::Gap {
-                from_h,
-                to_h,
-                missing_steps: (span / step_h).round() as usize,
-            });
-        }
-    }
-    Ok(())
-}
-
-/// Resamples one usable bin's valid `(time, value)` samples onto `grid` ([`check_bin`] passed).
-fn resample_bin(valid: &[(f64, f64)], grid: Grid, native_h: f64) -> Resampled {
-    let step_h = grid.step_h;
-    let same = SAME_TIME_FRACTION * step_h;
-    let is_gap = |span_h: f64| span_h > 1.5 * native_h;
-    let mut out =
-        Resampled { values: Vec::with_capacity(grid.steps), resampled: 0, filled: 0, gaps: 0 };
-    let mut gap_seen: Option<usize> = None;
-    let mut i = 0;
-    for t in (0..grid.steps).map(|k| grid.time_h(k)) {
-        while i + 1 < valid.len() && valid[i + 1].0 <= t + same {
-            i += 1;
-        }
-        let (ta, va) = valid[i];
-        if (t - ta).abs() <= same {
-            out.values.push(va);
-            continue;
-        }
-        if t < ta || i + 1 == valid.len() {
-            // Before the first value or after the last: the nearest one.
-            out.values.push(va);
-            if (t - ta).abs() > 0.5 * native_h {
-                out.filled += 1;
-                if gap_seen != Some(usize::MAX - i) {
-                    out.gaps += 1;
-                    gap_seen = Some(usize::MAX - i);
-                }
-            } else {
-                out.resampled += 1;
-            }
-            continue;
-        }
-        let (tb, vb) = valid[i + 1];
-        let w = (t - ta) / (tb - ta);
-        out.values.push(va + w * (vb - va));
-        if is_gap(tb - ta) {
-            out.filled += 1;
-            if gap_seen != Some(i) {
-                out.gaps += 1;
-                gap_seen = Some(i);
-            }
-        } else {
-            out.resampled += 1;
-        }
-    }
-    out
 }
 
 /// Puts `profiles` on the planning step (the rules of the module's documentation) and builds
