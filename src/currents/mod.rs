@@ -1,8 +1,10 @@
 //! Current data in and out (docs/model.md §4, docs/cli.md "Current data"): the I/O layer above
 //! the validated field of [`crate::field`]. The readers: NetCDF with the CF conventions
-//! (`netcdf.rs`, its conventions in [`cf`]) and long CSV (`long_csv/`), both reached through
+//! ([`netcdf`], its conventions in [`cf`]) and long CSV (`long_csv/`), both reached through
 //! [`load`], each handing its [`Profiles`](crate::field::Profiles) to
-//! [`regularize`](crate::field::regularize). The writers: long CSV
+//! [`regularize`](crate::field::regularize); the NetCDF reader runs on any [`netcdf::Source`]
+//! of variables, a file or the arrays a host hands over (the Python package's xarray
+//! objects). The writers: long CSV
 //! ([`CurrentField::write_csv`]), CF-1.8 NetCDF ([`CurrentField::write_netcdf`] and
 //! [`PackedSpeedGrid`], in `netcdf_out/`) and a sweep's grid ([`grid_out`]). Also what they
 //! share: the reading options, the [`Provenance`] of a read, the [`RawRecord`] before the
@@ -18,7 +20,7 @@ pub mod cf;
 mod error;
 pub mod grid_out;
 mod long_csv;
-mod netcdf;
+pub mod netcdf;
 mod netcdf_out;
 pub mod region;
 mod source;

@@ -7,8 +7,7 @@
 
 use std::path::Path;
 
-use netcdf_reader::NcFile;
-
+use super::netcdf::NetcdfFile;
 use super::source::{finish, in_file, refuse_csv_flags};
 use super::{CurrentsError, Loaded, ReadOptions, Site, is_netcdf_magic};
 use crate::input;
@@ -16,7 +15,7 @@ use crate::input;
 /// A gridded field, open, with its horizontal grid.
 pub struct Region {
     /// The open file.
-    file: NcFile,
+    file: NetcdfFile,
     /// The file as messages name it (escaped).
     name: String,
     /// The velocity variable the columns are read from (echoed).
@@ -90,7 +89,7 @@ impl Region {
         })?;
         refuse_csv_flags(options)?;
         let options = ReadOptions { site: Some(site), ..options.clone() };
-        let (profiles, provenance) = super::netcdf::read_from(&self.file, &self.name, &options)?;
+        let (profiles, provenance) = super::netcdf::read_source(&self.file, &self.name, &options)?;
         finish(&self.name, profiles, provenance, &options.resample)
     }
 }

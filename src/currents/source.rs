@@ -219,6 +219,19 @@ impl RawRecord {
         Ok(RawRecord { name: name.to_string(), profiles, provenance })
     }
 
+    /// Reads the water column `options` names from a [`netcdf::Source`] named `name` by the
+    /// NetCDF reader's rules, as from a file: the arrays a host hands over (the Python
+    /// package's xarray objects, encoded as on disk) read as the file they came from.
+    pub fn from_source(
+        name: &str,
+        source: &dyn netcdf::Source,
+        options: &ReadOptions,
+    ) -> Result<RawRecord, CurrentsError> {
+        refuse_csv_flags(options)?;
+        let (profiles, provenance) = netcdf::read_source(source, name, options)?;
+        Ok(RawRecord { name: name.to_string(), profiles, provenance })
+    }
+
     /// The record on the planning step `how` asks for, the band's bins required.
     pub fn regularize(&self, how: &Resample) -> Result<Loaded, CurrentsError> {
         self.clone().into_loaded(how)

@@ -5,7 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use octcd::currents::{CurrentsError, Loaded, ReadOptions, Site, load};
+use octcd::currents::netcdf::{Attribute, NetcdfFile, Select, Source, Variable};
+use octcd::currents::{CurrentsError, Loaded, RawRecord, ReadOptions, Site, load};
 use octcd::field::{Band, CurrentField, RecordError, Resample};
 use serde_json::Value;
 
@@ -343,4 +344,107 @@ fn the_reading_flags_are_checked_and_applied() {
     let summary: Value = serde_json::from_str(&out).unwrap();
     let conventions = summary["conventions"].to_string();
     assert!(conventions.contains("kept flags good, probably_good, suspect"), "{conventions}");
+}
+
+/// A file's every variable copied into memory, raw: a [`Source`] as a host hands one over.
+struct Copied {
+    format: String,
+    variables: Vec<Variable>,
+    globals: Vec<Attribute>,
+    /// Each variable's raw values whole, in C order (empty when they cannot be read).
+    raw: Vec<Vec<f64>>,
+    strings: Vec<Option<Vec<String>>>,
+}
+
+impl Copied {
+    fn of(path: &Path) -> Copied {
+        let file = NetcdfFile::open(path).unwrap();
+        let variables = file.variables().unwrap().to_vec();
+        let whole = |v: &Variable| -> Vec<Select> {
+            v.dimensions.iter().map(|d| Select::Range(0..d.size)).collect()
+        };
+        let raw =
+            variables.iter().map(|v| file.read_raw(v, &whole(v)).unwrap_or_default()).collect();
+        let strings = variables.iter().map(|v| file.read_strings(v).ok()).collect();
+        let globals = file.global_attributes().to_vec();
+        Copied { format: file.format(), variables, globals, raw, strings }
+    }
+}
+
+impl Source for Copied {
+    fn format(&self) -> String {
+        self.format.clone()
+    }
+
+    fn variables(&self) -> Result<&[Variable], String> {
+        Ok(&self.variables)
+    }
+
+    fn global_attributes(&self) -> &[Attribute] {
+        &self.globals
+    }
+
+    fn read_raw(&self, variable: &Variable, selection: &[Select]) -> Result<Vec<f64>, String> {
+        let k = self.variables.iter().position(|v| v.name == variable.name).unwrap();
+        let sizes: Vec<u64> = variable.dimensions.iter().map(|d| d.size).collect();
+        // Every index the selection takes, in C order, as offsets into the whole array.
+        let mut offsets = vec![0u64];
+        for (select, size) in selection.iter().zip(&sizes) {
+            let indices: Vec<u64> = match select {
+                Select::Index(i) => vec![*i],
+                Select::Range(r) => r.clone().collect(),
+            };
+            offsets =
+                offsets.iter().flat_map(|o| indices.iter().map(move |i| o * size + i)).collect();
+        }
+        Ok(offsets.iter().map(|&o| self.raw[k][o as usize]).collect())
+    }
+
+    fn read_strings(&self, variable: &Variable) -> Result<Vec<String>, String> {
+        let k = self.variables.iter().position(|v| v.name == variable.name).unwrap();
+        self.strings[k].clone().ok_or_else(|| "not text".to_string())
+    }
+}
+
+/// The reader runs on any source of variables: a file's variables copied into memory read as
+/// the file itself, bit for bit, the site picked and the column sliced from the copy, and a
+/// file the reader refuses is refused the same way.
+#[test]
+fn a_source_in_memory_reads_as_the_file_it_holds() {
+    let cases = [
+        ("hycom_glby.nc", Some(FLORIDA)),
+        ("cmems.nc", Some(FLORIDA)),
+        ("mooring_cf.nc", None),
+        ("mooring_up.nc", None),
+        ("mooring_postive.nc", None),
+        ("cdf5.nc", None),
+        ("adcp_down.nc", None),
+        ("adcp.ENU.b1.20200815.nc", None),
+        ("adcp_nodepth.nc", None),
+        ("adcp_allnan.nc", None),
+        ("bad_units.nc", None),
+        ("bad_calendar.nc", None),
+        ("two_eastward.nc", None),
+        ("wrong_dims.nc", None),
+        ("no_velocity.nc", None),
+    ];
+    for (name, site) in cases {
+        let options = ReadOptions { site, ..ReadOptions::default() };
+        let path = fixture(name);
+        let by_file = RawRecord::read(&path, &options);
+        let label = octcd::input::escape(&path.display().to_string());
+        let by_copy = RawRecord::from_source(&label, &Copied::of(&path), &options);
+        match (by_file, by_copy) {
+            (Ok(file), Ok(copy)) => {
+                let (a, b) = (&file.profiles, &copy.profiles);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&a.times_h), bits(&b.times_h), "{name}");
+                assert_eq!(bits(&a.bin_depths_m), bits(&b.bin_depths_m), "{name}");
+                assert_eq!(bits(&a.speed_m_s), bits(&b.speed_m_s), "{name}");
+                assert_eq!(file.provenance, copy.provenance, "{name}");
+            }
+            (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "{name}"),
+            (a, b) => panic!("{name}: the file gave {:?}, the copy {:?}", a.err(), b.err()),
+        }
+    }
 }

@@ -1,0 +1,172 @@
+//! dolfyn's and MHKiT's ADCP layout (docs/model.md §4, "dolfyn/MHKiT ADCP files"): bins at
+//! `depth(t) ± range` by the instrument's orientation (`up`, `down`, or AHRS with `orientmat`),
+//! each profile interpolated onto fixed bins at the median depth.
+
+use super::column::read_axis;
+use super::source::{Select, Source, Variable};
+use super::{Problem, at_var, global_text, reported_attrs};
+use crate::currents::{Provenance, UsedVariable};
+use crate::input::{echo, number};
+
+/// Which way an instrument with an AHRS looks, from dolfyn's `orientmat(earth, inst, time)`:
+/// the median over time of its (up, z) element, the cosine between the instrument's z axis
+/// (along its beams) and the vertical. Returns +1 looking down, −1 looking up, and the cosine;
+/// an instrument tilted more than 60° is refused.
+fn ahrs_looks(source: &dyn Source, vars: &[Variable], steps: usize) -> Result<(f64, f64), Problem> {
+    let Some(m) = vars.iter().find(|v| v.name == "orientmat") else {
+        return Err(at_var("vel", "orientation = AHRS and no `orientmat`"));
+    };
+    let shape: Vec<u64> = m.dimensions.iter().map(|d| d.size).collect();
+    if shape.len() != 3 || shape[0] != 3 || shape[1] != 3 || shape[2] != steps as u64 {
+        return Err(at_var("orientmat", format!("shape {shape:?}, expected (3, 3, {steps})")));
+    }
+    let select = [Select::Index(2), Select::Index(2), Select::Range(0..shape[2])];
+    let data = source.read_raw(m, &select).map_err(|e| at_var("orientmat", e))?;
+    let mut cos: Vec<f64> = data.iter().copied().filter(|x| x.is_finite()).collect();
+    if cos.is_empty() {
+        return Err(at_var("orientmat", "every value is missing"));
+    }
+    cos.sort_unstable_by(f64::total_cmp);
+    let median = cos[cos.len() / 2];
+    if median.abs() < 0.5 {
+        return Err(at_var(
+            "orientmat",
+            format!(
+                "the instrument's z axis is {}° from the vertical: neither up nor down",
+                number(median.clamp(-1.0, 1.0).acos().to_degrees().round())
+            ),
+        ));
+    }
+    Ok((if median > 0.0 { -1.0 } else { 1.0 }, median))
+}
+
+/// dolfyn's bin depths: `depth(t) + range` looking down, `depth(t) − range` looking up from
+/// the bed (`depth` is then the water depth); each profile is interpolated onto fixed bins at
+/// the median `depth`, and bins above the surface are left out.
+pub(super) fn dolfyn_depths(
+    source: &dyn Source,
+    vars: &[Variable],
+    range_m: &[f64],
+    times_h: &[f64],
+    speeds: Vec<f64>,
+    provenance: &mut Provenance,
+) -> Result<(Vec<f64>, Vec<f64>), Problem> {
+    let orientation_as_written = global_text(source, "orientation").unwrap_or_default();
+    let orientation = orientation_as_written.to_ascii_lowercase();
+    let Some(depth_var) = vars.iter().find(|v| v.name == "depth") else {
+        let pressure = if vars.iter().any(|v| v.name == "pressure") {
+            " (a `pressure` variable is present, but octcd does not turn pressure into depth: \
+             that needs the water's density and the atmospheric pressure)"
+        } else {
+            ""
+        };
+        return Err(at_var(
+            "vel",
+            format!(
+                "orientation = {} and no `depth` variable: the depth of each bin below the \
+                 surface is unknown{pressure}; add `depth(time)` in m (the instrument's depth \
+                 when it looks down, the water depth when it sits on the bed looking up) and set \
+                 the global attribute orientation to up or down",
+                if orientation.is_empty() {
+                    "missing".to_string()
+                } else {
+                    echo(&orientation_as_written)
+                }
+            ),
+        ));
+    };
+    let mut orientation_note = String::new();
+    let sign = match orientation.as_str() {
+        "down" => 1.0,
+        "up" => -1.0,
+        "ahrs" if vars.iter().any(|v| v.name == "orientmat") => {
+            let (sign, cos) = ahrs_looks(source, vars, times_h.len())?;
+            orientation_note = format!(
+                " (orientmat: the instrument's z axis is {} from the vertical, so it looks {})",
+                format_args!("{}°", number(cos.clamp(-1.0, 1.0).acos().to_degrees().round())),
+                if sign > 0.0 { "down" } else { "up" }
+            );
+            sign
+        }
+        other => {
+            return Err(at_var(
+                "vel",
+                format!(
+                    "orientation = {}: octcd places bins for up (on the bed looking up, depth − \
+                     range), down (looking down, depth + range) or AHRS with orientmat only",
+                    if other.is_empty() {
+                        "missing".to_string()
+                    } else {
+                        echo(&orientation_as_written)
+                    }
+                ),
+            ));
+        }
+    };
+    let depth_t = read_axis(source, depth_var)?;
+    if depth_t.len() != times_h.len() {
+        return Err(at_var(
+            "depth",
+            format!("{} values for {} times", depth_t.len(), times_h.len()),
+        ));
+    }
+    let mut finite: Vec<f64> = depth_t.iter().copied().filter(|d| d.is_finite()).collect();
+    if finite.is_empty() {
+        return Err(at_var("depth", "every value is missing"));
+    }
+    finite.sort_unstable_by(f64::total_cmp);
+    // To the millimetre: the bins' depths are shown and written.
+    let median = (finite[finite.len() / 2] * 1000.0).round() / 1000.0;
+    let nr = range_m.len();
+    // Fixed bins at the median depth, in increasing depth.
+    let mut fixed: Vec<(usize, f64)> = range_m
+        .iter()
+        .enumerate()
+        .map(|(r, &range)| (r, ((median + sign * range) * 1e6).round() / 1e6))
+        .collect();
+    fixed.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let above = fixed.iter().filter(|(_, z)| *z < 0.0).count();
+    fixed.retain(|(_, z)| *z >= 0.0);
+    let bins: Vec<f64> = fixed.iter().map(|(_, z)| *z).collect();
+    let mut out = Vec::with_capacity(times_h.len() * bins.len());
+    for (k, &d) in depth_t.iter().enumerate() {
+        let row = &speeds[k * nr..(k + 1) * nr];
+        // This profile's bins, (depth, speed) in increasing depth.
+        let mut here: Vec<(f64, f64)> = range_m
+            .iter()
+            .zip(row)
+            .map(|(&r, &v)| (d + sign * r, if d + sign * r < 0.0 { f64::NAN } else { v }))
+            .collect();
+        here.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for &z in &bins {
+            let value = if !d.is_finite() {
+                f64::NAN
+            } else {
+                let i = here.partition_point(|p| p.0 < z);
+                match (i.checked_sub(1).and_then(|j| here.get(j)), here.get(i)) {
+                    (_, Some(b)) if (b.0 - z).abs() < 1e-9 => b.1,
+                    (Some(a), Some(b)) => a.1 + (z - a.0) / (b.0 - a.0) * (b.1 - a.1),
+                    _ => f64::NAN,
+                }
+            };
+            out.push(value);
+        }
+    }
+    let rule = if sign > 0.0 {
+        "depth(t) + range (looking down)"
+    } else {
+        "depth(t) − range (on the bed looking up)"
+    };
+    provenance.conventions.push(format!(
+        "dolfyn ADCP, coord_sys = earth, orientation = {}{orientation_note}: a bin lies at {rule}; \
+         profiles interpolated onto bins at the median depth {} m; {above} bins above the surface left out",
+        echo(&orientation_as_written),
+        number(median)
+    ));
+    provenance.variables.push(UsedVariable {
+        role: "depth".into(),
+        name: "depth, range".into(),
+        attributes: reported_attrs(depth_var, &["units", "long_name"]),
+    });
+    Ok((bins, out))
+}
