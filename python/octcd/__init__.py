@@ -13,7 +13,6 @@ that cannot be read :class:`OSError`, a computation that stopped without an answ
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import os
@@ -22,7 +21,7 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _octcd
+from . import _octcd, _xarray
 
 __version__ = _octcd.__version__
 
@@ -337,15 +336,17 @@ class CurrentField:
         name: Optional[str] = None,
     ) -> "CurrentField":
         """A field from an xarray ``DataArray`` or ``Dataset`` (HYCOM, CMEMS, a mooring's, an
-        ADCP's from dolfyn or MHKiT), read by the same CF rules as a NetCDF file: the object is
-        written as NetCDF-4 in memory (h5netcdf) and read by octcd's reader, which finds the speed (or the
-        u and v) by standard name, the depth axis by its units and ``positive``, the times by
-        their CF units, the quality flags by their ``flag_values``. ``site=(lat, lon)`` picks a
+        ADCP's from dolfyn or MHKiT), read by octcd's NetCDF reader from the arrays themselves,
+        without a file: each variable is handed over encoded as it would be on disk (packing,
+        fill values, time units, the on-disk type), so that the field is the one the file
+        gives, bit for bit. The reader finds the speed (or the u and v) by standard name, the
+        depth axis by its units and ``positive``, the times by their CF units, the quality flags
+        by their ``flag_values``, and reads only the water column it needs: of a lazy,
+        dask-backed Dataset only that column's chunks are computed. ``site=(lat, lon)`` picks a
         water column of a gridded object, as ``--site``."""
-        data = _netcdf_bytes(obj)
-        label = name or _xarray_name(obj)
+        label = name or _xarray.name_of(obj)
         argv = _flags(site=site, qc=qc, step_minutes=step_minutes, max_gap=max_gap)
-        return cls._wrap(_octcd.Field.from_netcdf_bytes(label, data, argv))
+        return cls._wrap(_xarray.field(obj, label, argv))
 
     @property
     def name(self) -> str:
@@ -413,52 +414,6 @@ def _times(hours: np.ndarray, utc: bool) -> np.ndarray:
         return hours
     ns = np.rint(hours * 3600e9).astype("int64")
     return _EPOCH + ns.astype("timedelta64[ns]")
-
-
-def _xarray_name(obj: Any) -> str:
-    source = getattr(obj, "encoding", {}).get("source")
-    if source:
-        return str(source)
-    return f"xarray {type(obj).__name__}" + (f" {obj.name}" if getattr(obj, "name", None) else "")
-
-
-def _netcdf_bytes(obj: Any) -> bytes:
-    """An xarray object as the bytes of a NetCDF-4 file, written in memory by h5netcdf.
-
-    (Not NetCDF-3 by scipy's writer: it garbled values of a mooring's file among the tests,
-    and NetCDF-3 has no 64-bit integers for an ADCP's nanosecond times.)"""
-    import xarray as xr
-
-    if isinstance(obj, xr.DataArray):
-        obj = obj.to_dataset(name=obj.name if obj.name is not None else "speed")
-    elif not isinstance(obj, xr.Dataset):
-        raise ValueError(f"from_xarray: an xarray DataArray or Dataset, not {type(obj).__name__}")
-    # The source file's storage settings (compression, chunks) are dropped; its packing, fill
-    # values and CF time units are kept, so that the reader decodes what it would decode from
-    # the file.
-    obj = obj.copy(deep=False)
-    for variable in obj.variables.values():
-        variable.encoding = _kept_encoding(variable.encoding)
-    # On a dask.distributed worker xarray would take a cluster-wide lock named after the
-    # in-memory target, which the scheduler does not know: the write is local, so dask's
-    # synchronous scheduler is named for it.
-    try:
-        import dask
-
-        local = dask.config.set(scheduler="synchronous")
-    except ImportError:
-        local = contextlib.nullcontext()
-    with local:
-        data = obj.to_netcdf(engine="h5netcdf")
-    return bytes(data)
-
-
-# The encodings an in-memory copy keeps (xarray's names).
-_ENCODING = ("dtype", "scale_factor", "add_offset", "_FillValue", "missing_value", "units", "calendar")
-
-
-def _kept_encoding(encoding: Dict[str, Any]) -> Dict[str, Any]:
-    return {k: v for k, v in encoding.items() if k in _ENCODING}
 
 
 def read_currents(

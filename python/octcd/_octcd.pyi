@@ -2,7 +2,7 @@
 package's functions, which build these calls' flags). Every ``argv`` holds the command line's
 flags for the command named, as docs/cli.md documents them."""
 
-from typing import List, Optional, Sequence, Tuple
+from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 import numpy.typing as npt
@@ -26,9 +26,6 @@ class Field:
     @staticmethod
     def read(path: str, argv: List[str]) -> "Field":
         """A file, as ``octcd currents --currents PATH`` with the reading flags ``argv``."""
-    @staticmethod
-    def from_netcdf_bytes(name: str, data: bytes, argv: List[str]) -> "Field":
-        """A NetCDF file held in memory."""
     @staticmethod
     def default() -> "Field":
         """The embedded 30 days of synthetic Florida Current."""
@@ -107,3 +104,8 @@ def statuses() -> List[Tuple[str, str]]:
 
 def design_vars() -> List[Tuple[str, str, str, float]]:
     """(name, field, unit, base value) of each design variable, in order."""
+
+def field_from_xarray(name: str, source: Any, argv: List[str]) -> Field:
+    """The record of an xarray object read by the NetCDF reader: ``source`` is an
+    ``octcd._xarray._Source`` (its variables encoded as on disk, read a hyperslab at a time);
+    ``argv``: ``--site``, ``--qc``, ``--step-minutes``, ``--max-gap``."""

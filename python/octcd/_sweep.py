@@ -1,9 +1,9 @@
 """The co-design of every water column of a region, from xarray (docs/python.md, "sweep").
 
 Each column goes through the per-site function of ``octcd sweep`` (the Rust
-``sweep::co_design_with``): the column is written as NetCDF in memory with its variables'
-attributes and encodings and read by octcd's reader, then co-designed, verified and, when
-asked, certified. :func:`sweep` maps that function over the latitudes and longitudes with
+``sweep::co_design_with``): the column, with its variables' attributes and encodings, is read
+by octcd's NetCDF reader as ``CurrentField.from_xarray`` reads it, then co-designed, verified
+and, when asked, certified. :func:`sweep` maps that function over the latitudes and longitudes with
 ``xarray.apply_ufunc(..., dask="parallelized")``: on a chunked Dataset it runs wherever Dask
 runs it, a ``dask.distributed`` cluster among them (a ``LocalCluster``, or dask-jobqueue's
 ``SLURMCluster`` or ``PBSCluster``).
@@ -77,11 +77,10 @@ class _Site:
         *arrays, lat, lon, i, j = args
         values = np.full(len(_octcd.quantities()) + 1, np.nan)
         column = self.column(arrays)
-        from . import _netcdf_bytes
+        from ._xarray import field as read_column
 
-        data = _netcdf_bytes(column)
         name = f"column {float(lat):g},{float(lon):g}"
-        field = _octcd.Field.from_netcdf_bytes(name, data, self.read_argv())
+        field = read_column(column, name, self.read_argv())
         at = (int(i) * self.lons + int(j), int(i), int(j))
         status, _, quantities = _octcd.sweep_site(field, self.sweep_argv(), at, (float(lat), float(lon)))
         values[0] = [w for w, _ in _octcd.statuses()].index(status)
@@ -169,7 +168,8 @@ def sweep(
     """
     import xarray as xr
 
-    from . import SWEEP_QUANTITIES, SWEEP_STATUSES, _kept_encoding as kept
+    from . import SWEEP_QUANTITIES, SWEEP_STATUSES
+    from ._xarray import kept_encoding as kept
 
     if isinstance(ds, xr.DataArray):
         ds = ds.to_dataset(name=ds.name if ds.name is not None else "speed")

@@ -41,6 +41,8 @@ use octcd::scenario::PlannerName;
 use octcd::soft::SoftDp;
 use octcd::sweep::{SiteRecord, SiteStatus};
 
+mod xarray;
+
 /// How often a long call's waiting thread checks for signals (Ctrl-C).
 const SIGNAL_CHECK: Duration = Duration::from_millis(50);
 
@@ -288,21 +290,6 @@ impl Field {
     fn default(py: Python<'_>) -> PyResult<Field> {
         let setup = Setup::default();
         let raw = quick(py, || setup.read_raw())?;
-        Ok(Field::new(raw, setup.read.resample))
-    }
-
-    /// Reads a NetCDF file held in memory (xarray's `to_netcdf()`) named `name`, with the
-    /// reading flags `argv` (`--site`, `--qc`, `--step-minutes`, `--max-gap`).
-    #[staticmethod]
-    fn from_netcdf_bytes(
-        py: Python<'_>,
-        name: String,
-        data: &[u8],
-        argv: Vec<String>,
-    ) -> PyResult<Field> {
-        let setup = Field::reading(argv)?;
-        let name = octcd::input::escape(&name);
-        let raw = quick(py, || Ok(RawRecord::from_netcdf_bytes(&name, data, &setup.read)?))?;
         Ok(Field::new(raw, setup.read.resample))
     }
 
@@ -819,6 +806,7 @@ fn _octcd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Field>()?;
     m.add_class::<Planner>()?;
     m.add_class::<PlanNumbers>()?;
+    m.add_function(wrap_pyfunction!(xarray::field_from_xarray, m)?)?;
     m.add_function(wrap_pyfunction!(polish, m)?)?;
     m.add_function(wrap_pyfunction!(search, m)?)?;
     m.add_function(wrap_pyfunction!(mass, m)?)?;
