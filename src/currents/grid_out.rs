@@ -1,5 +1,5 @@
 //! A sweep's results on its (lat, lon) grid as CF-1.8 NetCDF: classic format, written in pure
-//! Rust by `netcdf-writer` as `netcdf_out.rs` writes a current field, so that xarray,
+//! Rust by `netcdf-writer` as `netcdf_out/` writes a current field, so that xarray,
 //! netCDF4-python and `ncdump` open it.
 //!
 //! The file holds dimensions `lat` and `lon`; the coordinate variables `lat(lat)` in
@@ -20,7 +20,7 @@
 //! a byte list, the variable's type, as CF requires.
 //!
 //! **Format.** CDF-1 when the file fits in 2^31 - 1 bytes (a 1000 × 1000 grid of ten
-//! quantities is 81 MB), else CDF-2, else CDF-5: the rule of `netcdf_out.rs`, whose encoder
+//! quantities is 81 MB), else CDF-2, else CDF-5: the rule of `netcdf_out/`, whose encoder
 //! this module shares. Everything is checked, then encoded in memory, before the first byte
 //! reaches the sink.
 

@@ -5,8 +5,10 @@ use std::io;
 
 use netcdf_writer::{NcAttrValue, NcFileBuilder};
 
-use super::layout::{classic_format, encode, encoding, header, lat_lon_axes, text_attributes};
-use super::layout::{text_bytes, time_and_depth_dimensions, time_and_depth_variables};
+use super::layout::{
+    SPEED_ATTRIBUTES, classic_format, encode, encoding, header, lat_lon_axes, text_attributes,
+    text_bytes, time_and_depth_dimensions, time_and_depth_variables,
+};
 use super::time::time_axis;
 use super::{HEADER_BYTES_BOUND, NetcdfAbout, NetcdfError};
 
@@ -120,15 +122,7 @@ impl PackedSpeedGrid {
         // Last, so that CDF-2 may hold it past 4 GiB (classic_format).
         let dims = [time_dim, depth_dim, lat_dim, lon_dim];
         let var = b.add_variable::<i16>("speed", &dims).map_err(encoding)?;
-        text_attributes(
-            &mut b,
-            var,
-            &[
-                ("standard_name", "sea_water_speed"),
-                ("long_name", "current speed"),
-                ("units", "m s-1"),
-            ],
-        )?;
+        text_attributes(&mut b, var, &SPEED_ATTRIBUTES)?;
         for (name, value) in [("scale_factor", SPEED_SCALE_M_S), ("add_offset", 0.0)] {
             b.add_variable_attribute(var, name, NcAttrValue::Doubles(vec![value]))
                 .map_err(encoding)?;

@@ -65,6 +65,10 @@ pub(in crate::currents) fn lat_lon_axes(
     Ok((lat_dim, lon_dim))
 }
 
+/// The text attributes of a `speed` variable, a column's or a grid's.
+pub(super) const SPEED_ATTRIBUTES: [(&str, &str); 3] =
+    [("standard_name", "sea_water_speed"), ("long_name", "current speed"), ("units", "m s-1")];
+
 /// Text attributes `list` of variable `var`.
 pub(in crate::currents) fn text_attributes(
     b: &mut NcFileBuilder,

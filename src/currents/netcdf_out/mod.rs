@@ -38,7 +38,9 @@ use netcdf_writer::{NcFileBuilder, NcFormat};
 
 use crate::field::{CurrentField, FieldError};
 use crate::input::number;
-use layout::{header, text_bytes, time_and_depth_dimensions, time_and_depth_variables};
+use layout::{
+    SPEED_ATTRIBUTES, header, text_bytes, time_and_depth_dimensions, time_and_depth_variables,
+};
 use time::time_axis;
 
 /// What a NetCDF file says about its field besides the data: its origin and, if known, its
@@ -198,15 +200,7 @@ impl CurrentField {
 
         // Last, so that CDF-2 may hold it past 4 GiB (classic_format).
         let var = b.add_variable::<f64>("speed", &[time_dim, depth_dim]).map_err(encoding)?;
-        text_attributes(
-            &mut b,
-            var,
-            &[
-                ("standard_name", "sea_water_speed"),
-                ("long_name", "current speed"),
-                ("units", "m s-1"),
-            ],
-        )?;
+        text_attributes(&mut b, var, &SPEED_ATTRIBUTES)?;
         if about.site.is_some() {
             text_attributes(&mut b, var, &[("coordinates", "lat lon")])?;
         }
