@@ -51,7 +51,7 @@ impl Region {
                     .into(),
             });
         }
-        let file = super::netcdf::open(path, &name)?;
+        let file = NetcdfFile::open(path)?;
         let axes = super::netcdf::grid_axes(&file, &name)?;
         Ok(Region {
             file,

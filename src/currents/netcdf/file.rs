@@ -10,7 +10,8 @@ use netcdf_reader::{
 };
 
 use super::source::{AttrValue, Attribute, Dimension, Select, Source, StoredType, Variable};
-use crate::input::{clean_message, echo};
+use crate::currents::CurrentsError;
+use crate::input::{self, clean_message, echo};
 
 /// Chunk cache of NetCDF-4 files, bytes: a column is read once, so the cache only has to hold
 /// the chunk being decoded; the crate's 64 MiB default would be most of the memory used.
@@ -25,16 +26,17 @@ pub struct NetcdfFile {
 }
 
 impl NetcdfFile {
-    /// Opens the file at `path`; the error in words (a damaged or truncated file).
-    pub fn open(path: &Path) -> Result<NetcdfFile, String> {
-        NcFile::open_with_options(path, open_options()).map(NetcdfFile::new).map_err(unopened)
+    /// Opens the NetCDF file at `path`; a damaged or truncated file is refused naming it.
+    pub fn open(path: &Path) -> Result<NetcdfFile, CurrentsError> {
+        let name = input::escape(&path.display().to_string());
+        let opened = NcFile::open_with_options(path, open_options());
+        opened.map(NetcdfFile::new).map_err(|e| unopened(&name, e))
     }
 
-    /// Opens a NetCDF file held in memory (a test's, a fuzzer's).
-    pub fn from_bytes(bytes: &[u8]) -> Result<NetcdfFile, String> {
-        NcFile::from_bytes_with_options(bytes, open_options())
-            .map(NetcdfFile::new)
-            .map_err(unopened)
+    /// Opens a NetCDF file held in memory (a test's, a fuzzer's) named `name` in messages.
+    pub fn from_bytes(name: &str, bytes: &[u8]) -> Result<NetcdfFile, CurrentsError> {
+        let opened = NcFile::from_bytes_with_options(bytes, open_options());
+        opened.map(NetcdfFile::new).map_err(|e| unopened(name, e))
     }
 
     fn new(file: NcFile) -> NetcdfFile {
@@ -47,9 +49,13 @@ impl NetcdfFile {
     }
 }
 
-/// Why a file does not open, in words.
-pub(super) fn unopened(e: netcdf_reader::Error) -> String {
-    unreadable(&crate_error(&e))
+/// The error of a file named `name` that does not open.
+fn unopened(name: &str, e: netcdf_reader::Error) -> CurrentsError {
+    CurrentsError::Netcdf {
+        file: name.to_string(),
+        variable: None,
+        reason: unreadable(&crate_error(&e)),
+    }
 }
 
 /// The reason of a file that cannot be read as NetCDF, from the reader's error.

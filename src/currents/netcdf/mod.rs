@@ -126,8 +126,7 @@ pub(super) fn read(
     name: &str,
     options: &ReadOptions,
 ) -> Result<(Profiles, Provenance), CurrentsError> {
-    let file = open(path, name)?;
-    read_source(&file, name, options)
+    read_source(&NetcdfFile::open(path)?, name, options)
 }
 
 /// Reads the water column `options` names from NetCDF `bytes` (a test's or a fuzzer's file);
@@ -137,14 +136,7 @@ pub(super) fn read_bytes(
     name: &str,
     options: &ReadOptions,
 ) -> Result<(Profiles, Provenance), CurrentsError> {
-    let file = NetcdfFile::from_bytes(bytes).map_err(|reason| located(name, at_file(reason)))?;
-    read_source(&file, name, options)
-}
-
-/// Opens the NetCDF file at `path` (`name` as messages show it), for a
-/// [`super::region::Region`] to read its columns from on every thread.
-pub(super) fn open(path: &Path, name: &str) -> Result<NetcdfFile, CurrentsError> {
-    NetcdfFile::open(path).map_err(|reason| located(name, at_file(reason)))
+    read_source(&NetcdfFile::from_bytes(name, bytes)?, name, options)
 }
 
 /// Reads the water column `options` names from `source` (`name` as messages show it): the
