@@ -5,12 +5,12 @@
 use super::column::{BLOCK_CELLS, Component, Pick, read_axis};
 use super::dolfyn::dolfyn_depths;
 use super::file::unreadable;
-use super::layout::{Axis, layout};
+use super::layout::{Axis, Layout, layout};
 use super::order::{order_bins, order_times, positive_of};
 use super::qc::find_flags;
 use super::site::pick_site;
 use super::source::{Source, Variable};
-use super::velocity::{BEAM_REASON, find_velocity};
+use super::velocity::{BEAM_REASON, Velocity, find_velocity};
 use super::{
     MAX_AXIS_LENGTH, Problem, ProblemKind, at_file, at_var, global_text, reported_attrs, text_attr,
 };
@@ -20,8 +20,8 @@ use crate::field::{Clock, MAX_CELLS, Profiles};
 use crate::input::{echo, number};
 
 /// The whole read of one water column of `source`, problems unlocated.
-pub(super) fn read_column<'f>(
-    source: &'f dyn Source,
+pub(super) fn read_column(
+    source: &dyn Source,
     options: &ReadOptions,
 ) -> Result<(Profiles, Provenance), Problem> {
     let vars = match source.variables() {
@@ -82,7 +82,42 @@ pub(super) fn read_column<'f>(
     let (lat_i, lon_i, site) = pick_site(source, &layout, options.site)?;
     let mut provenance = Provenance { format: source.format(), site, ..Provenance::default() };
 
-    // Time.
+    let times_h = read_times(source, &layout, nt, &mut provenance)?;
+    let speeds =
+        read_speeds(source, vars, &velocity, &layout, options, (lat_i, lon_i), &mut provenance)?;
+    let axis_values = read_depths(source, &layout, nz, &mut provenance)?;
+    let (bin_depths_m, speeds) = if velocity.dir.is_some() {
+        dolfyn_depths(source, vars, &axis_values, &times_h, speeds, &mut provenance)?
+    } else {
+        let (positive, note) = positive_of(source, layout.depth)?;
+        provenance.conventions.push(note);
+        let depths: Vec<f64> = match positive {
+            Positive::Down => axis_values,
+            Positive::Up => axis_values.iter().map(|z| -z).collect(),
+        };
+        provenance.variables.push(UsedVariable {
+            role: "depth".into(),
+            name: layout.depth.name.clone(),
+            attributes: reported_attrs(
+                layout.depth,
+                &["units", "positive", "postive", "standard_name"],
+            ),
+        });
+        order_bins(&layout.depth.name, depths, speeds, nt as usize, &mut provenance)?
+    };
+
+    let (times_h, speed_m_s) = order_times(&layout.time.name, times_h, speeds, bin_depths_m.len())?;
+    Ok((Profiles { clock: Clock::Utc, times_h, labels: None, bin_depths_m, speed_m_s }, provenance))
+}
+
+/// The time axis in hours since 1970 (CF `units` and `calendar`, every value a date), noted in
+/// `provenance`.
+fn read_times(
+    source: &dyn Source,
+    layout: &Layout<'_>,
+    nt: u64,
+    provenance: &mut Provenance,
+) -> Result<Vec<f64>, Problem> {
     let units = text_attr(layout.time, "units")
         .ok_or_else(|| at_var(&layout.time.name, "has no units (`<unit> since <epoch>`)"))?;
     let calendar = text_attr(layout.time, "calendar");
@@ -125,8 +160,23 @@ pub(super) fn read_column<'f>(
         calendar.as_deref().map_or(String::new(), |c| format!(", calendar {}", echo(c)))
     ));
 
-    // The velocity's column, read in blocks of times; the speed is made as they come.
+    Ok(times_h)
+}
+
+/// The velocity's column at the grid point, read in blocks of times, in m/s, flags applied: the
+/// speed, made as the blocks come, `[time][depth]`; noted in `provenance`.
+fn read_speeds<'f>(
+    source: &dyn Source,
+    vars: &'f [Variable],
+    velocity: &Velocity<'f>,
+    layout: &Layout<'_>,
+    options: &ReadOptions,
+    grid_point: (Option<u64>, Option<u64>),
+    provenance: &mut Provenance,
+) -> Result<Vec<f64>, Problem> {
+    let (nt, nz) = (layout.size(Axis::Time) as u64, layout.size(Axis::Depth) as u64);
     let dolfyn = velocity.dir.is_some();
+    let (lat_i, lon_i) = grid_point;
     let choice = match &options.qc {
         Some(spec) => cf::parse_qc(spec).map_err(|e| at_file(format!("--qc: {e}")))?,
         None => cf::QcChoice::Default,
@@ -146,7 +196,7 @@ pub(super) fn read_column<'f>(
             if let Some(note) = note {
                 provenance.conventions.push(format!("{}: {note}", var.name));
             }
-            let flags = find_flags(vars, var, &choice, &mut provenance)?;
+            let flags = find_flags(vars, var, &choice, provenance)?;
             if !dolfyn || role == "u (E)" {
                 provenance.variables.push(UsedVariable {
                     role: role.into(),
@@ -181,10 +231,10 @@ pub(super) fn read_column<'f>(
     let mut start = 0;
     while start < nt {
         let times = start..(start + block).min(nt);
-        let a = first.read(source, &layout, times.clone())?;
+        let a = first.read(source, layout, times.clone())?;
         match &mut second {
             Some(c) => {
-                let b = c.read(source, &layout, times.clone())?;
+                let b = c.read(source, layout, times.clone())?;
                 speeds.extend(a.iter().zip(&b).map(|(x, y)| x.hypot(*y)));
             }
             None => speeds.extend(a),
@@ -217,7 +267,17 @@ pub(super) fn read_column<'f>(
         });
     }
 
-    // Depth.
+    Ok(speeds)
+}
+
+/// The depth axis in m (its `units` converted), as stored: positive down or up, increasing or
+/// not; noted in `provenance`.
+fn read_depths(
+    source: &dyn Source,
+    layout: &Layout<'_>,
+    nz: u64,
+    provenance: &mut Provenance,
+) -> Result<Vec<f64>, Problem> {
     let (depth_factor, depth_note) = cf::depth_factor(text_attr(layout.depth, "units").as_deref())
         .map_err(|e| at_var(&layout.depth.name, e.to_string()))?;
     let axis_values: Vec<f64> =
@@ -231,26 +291,5 @@ pub(super) fn read_column<'f>(
     if let Some(note) = depth_note {
         provenance.conventions.push(format!("{}: {note}", layout.depth.name));
     }
-    let (bin_depths_m, speeds) = if dolfyn {
-        dolfyn_depths(source, vars, &axis_values, &times_h, speeds, &mut provenance)?
-    } else {
-        let (positive, note) = positive_of(source, layout.depth)?;
-        provenance.conventions.push(note);
-        let depths: Vec<f64> = match positive {
-            Positive::Down => axis_values.clone(),
-            Positive::Up => axis_values.iter().map(|z| -z).collect(),
-        };
-        provenance.variables.push(UsedVariable {
-            role: "depth".into(),
-            name: layout.depth.name.clone(),
-            attributes: reported_attrs(
-                layout.depth,
-                &["units", "positive", "postive", "standard_name"],
-            ),
-        });
-        order_bins(&layout.depth.name, depths, speeds, nt as usize, &mut provenance)?
-    };
-
-    let (times_h, speed_m_s) = order_times(&layout.time.name, times_h, speeds, bin_depths_m.len())?;
-    Ok((Profiles { clock: Clock::Utc, times_h, labels: None, bin_depths_m, speed_m_s }, provenance))
+    Ok(axis_values)
 }
