@@ -9,7 +9,7 @@ it as it decodes the file: ``xarray.conventions.encode_cf_variable`` with the va
 time ``units`` and ``calendar`` and the on-disk dtype (float32 coordinates stay float32).
 
 The reader reads in two phases. First it gets every variable's name, dimensions, on-disk type
-and attributes (:meth:`_Source.variables`); from them and the small coordinate axes it picks
+and attributes (``_Source.variables``); from them and the small coordinate axes it picks
 the velocity, its layout and the site. Then it asks for one hyperslab of each variable it needs
 (:meth:`_Source.read`): the variable is indexed first (``Variable[...]``, lazy on a
 dask-backed or lazily loaded Dataset) and only that slice is encoded and computed, so that a
