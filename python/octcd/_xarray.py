@@ -44,10 +44,11 @@ _TYPES = {
 _SOURCE_TIMES: Dict[Tuple[str, float, str], Optional[Tuple[np.ndarray, Dict[str, Any], np.ndarray]]] = {}
 
 
-def field(obj: Any, name: str, argv: Sequence[str]) -> "_octcd.Field":
+def field(obj: Any, name: str, read: Any) -> "_octcd.Field":
     """The record of ``obj`` (a ``Dataset`` or ``DataArray``) as octcd's NetCDF reader reads it,
-    with the reading flags ``argv``; ``name`` names it in messages."""
-    return _octcd.field_from_xarray(name, _Source(_dataset(obj)), list(argv))
+    with the reading parameters ``read`` (site, qc, step, gap) as the extension takes them;
+    ``name`` names it in messages."""
+    return _octcd.field_from_xarray(name, _Source(_dataset(obj)), read)
 
 
 def name_of(obj: Any) -> str:
