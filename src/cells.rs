@@ -4,7 +4,7 @@
 //! [`Cells`] adds what does (power, fill fraction, the envelope rule) and the move costs, all as
 //! flat per-step arrays so the planners' recursions touch nothing else.
 
-use crate::currents::CurrentField;
+use crate::field::CurrentField;
 use crate::model::{Constants, Design, DesignVector};
 
 /// Current speeds interpolated to the planning depth grid (docs/model.md §4).
@@ -133,7 +133,52 @@ pub struct Cells<'g> {
     pub change_pump_kw: Vec<f64>,
 }
 
+/// The envelope rule of one design (docs/model.md §5, §11): a cell is allowed when its fill
+/// fraction is within the tanks' bounds and its depth below the cable's reach.
+struct Envelope<'c> {
+    constants: &'c Constants,
+    fill_per_speed_s_per_m: f64,
+    reach_top_m: f64,
+    fill_bounds: (f64, f64),
+}
+
+impl<'c> Envelope<'c> {
+    fn new(constants: &'c Constants, design: &Design) -> Envelope<'c> {
+        Envelope {
+            constants,
+            fill_per_speed_s_per_m: constants.fill_per_speed(design).0,
+            reach_top_m: constants.reach_top_depth_m(design),
+            fill_bounds: constants.fill_bounds(design.tank_volume_m3()),
+        }
+    }
+
+    /// The fill fraction of the cell at speed `v` (m/s) and depth `z` (m), and whether the
+    /// rule allows it.
+    fn cell(&self, v: f64, z: f64) -> (f64, bool) {
+        let b = self.constants.fill_fraction_with(self.fill_per_speed_s_per_m, v, z);
+        let (lo, hi) = self.fill_bounds;
+        (b, lo <= b && b <= hi && z >= self.reach_top_m)
+    }
+}
+
 impl<'g> Cells<'g> {
+    /// The number of steps of `grid` out of the envelope for `design` (no cell is allowed),
+    /// decided as [`Cells::new`] decides it, without building the cells.
+    pub fn count_out_of_envelope(
+        grid: &SpeedGrid,
+        constants: &Constants,
+        design: &Design,
+    ) -> usize {
+        let envelope = Envelope::new(constants, design);
+        let n = grid.depth_count();
+        (0..grid.steps())
+            .filter(|&k| {
+                let row = &grid.speed_m_s[k * n..(k + 1) * n];
+                !row.iter().zip(&grid.depths_m).any(|(&v, &z)| envelope.cell(v, z).1)
+            })
+            .count()
+    }
+
     /// Builds the cells of `design` on `grid`.
     pub fn new(grid: &'g SpeedGrid, constants: &Constants, design: &Design) -> Cells<'g> {
         let n = grid.depth_count();
@@ -141,8 +186,7 @@ impl<'g> Cells<'g> {
         let c = constants;
         let power_kw_per_v3 = c.rotor_power_per_speed_cubed_kw(design.rotor_diameter_m());
         let (kappa1, dkappa1) = c.fill_per_speed(design);
-        let reach_top_m = c.reach_top_depth_m(design);
-        let (fill_lo, fill_hi) = c.fill_bounds(design.tank_volume_m3());
+        let envelope = Envelope::new(c, design);
 
         let mut p_oct_kw = Vec::with_capacity(steps * n);
         let mut fill_fraction = Vec::with_capacity(steps * n);
@@ -152,9 +196,9 @@ impl<'g> Cells<'g> {
             let v_row = &grid.speed_m_s[k * n..(k + 1) * n];
             let first = fill_fraction.len();
             for (&v, &z) in v_row.iter().zip(&grid.depths_m) {
-                let b = c.fill_fraction_with(kappa1, v, z);
+                let (b, allows) = envelope.cell(v, z);
                 fill_fraction.push(b);
-                allowed.push(fill_lo <= b && b <= fill_hi && z >= reach_top_m);
+                allowed.push(allows);
                 p_oct_kw.push((power_kw_per_v3 * v * v * v).min(design.generator_rating_kw()));
             }
             let inside = allowed[first..].iter().any(|&a| a);

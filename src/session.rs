@@ -19,11 +19,10 @@ use std::time::Instant;
 use crate::cells::SpeedGrid;
 use crate::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
 use crate::codesign::{DesignSpace, ExactObjective, ExactPoint, VarSet};
-use crate::currents::profiles::{Band, Resampling};
-use crate::currents::{
-    self, CurrentField, EMBEDDED_DEFAULT_NAME, Loaded, Provenance, RawRecord, ReadOptions,
-};
+use crate::currents::{self, EMBEDDED_DEFAULT_NAME, Loaded, Provenance, RawRecord, ReadOptions};
 use crate::error::Error;
+use crate::field::CurrentField;
+use crate::field::{Band, Resampling};
 use crate::limits;
 use crate::model::{Constants, Design, DesignBox};
 use crate::param::Param;
@@ -371,8 +370,12 @@ impl Session {
     /// Current, and on other water most steps can fall outside it, where the turbine makes
     /// nothing. The planning commands print it on stderr.
     pub fn envelope_note(&self) -> Option<String> {
-        let cells = crate::cells::Cells::new(&self.grid, self.constants(), &self.design());
-        let (out, steps) = (cells.out_of_envelope_steps(), cells.steps);
+        let out = crate::cells::Cells::count_out_of_envelope(
+            &self.grid,
+            self.constants(),
+            &self.design(),
+        );
+        let steps = self.grid.steps();
         if steps == 0 || (out as f64) <= ENVELOPE_WARNING_SHARE * steps as f64 {
             return None;
         }
@@ -531,7 +534,7 @@ pub fn pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize), Error>
 /// (docs/model.md §4); returns them with their name as reports show it.
 pub fn read_currents(read: &ReadRequest, band: Option<Band>) -> Result<(Loaded, String), Error> {
     let raw = read_raw(read)?;
-    let how = crate::currents::profiles::Resample { band, ..read.resample() };
+    let how = crate::field::Resample { band, ..read.resample() };
     let loaded = raw.regularize(&how)?;
     Ok((loaded, raw.name))
 }

@@ -33,9 +33,6 @@ class Field:
     def read(read: Dict[str, Any]) -> "Field":
         """The file ``read["currents"]``, as ``octcd currents`` reads it."""
     @staticmethod
-    def from_netcdf_bytes(name: str, data: bytes, read: _Request = None) -> "Field":
-        """A NetCDF file held in memory."""
-    @staticmethod
     def default() -> "Field":
         """The embedded 30 days of synthetic Florida Current."""
     @property
@@ -192,3 +189,8 @@ def design_vars() -> List[Tuple[str, str, str, str, str, str, float, bool]]:
 
 def cli_options() -> List[Tuple[str, List[str]]]:
     """Each subcommand of the ``octcd`` binary and its long flags."""
+
+def field_from_xarray(name: str, source: Any, read: _Request = None) -> Field:
+    """The record of an xarray object read by the NetCDF reader: ``source`` is an
+    ``octcd._xarray._Source`` (its variables encoded as on disk, read a hyperslab at a time);
+    ``read``: ``site``, ``qc``, ``step_minutes``, ``max_gap``."""

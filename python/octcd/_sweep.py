@@ -200,7 +200,7 @@ def sweep(
     """
     # Every site uses one thread: Dask's workers are the parallelism.
     given = dict(parameters(locals(), "ds", "lat_dim", "lon_dim"), threads=1)
-    from ._fields import _kept_encoding as kept
+    from ._xarray import kept_encoding as kept
     from ._frames import require
 
     xr = require("xarray", "sweep")

@@ -12,9 +12,9 @@ use numpy::{
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use octcd::currents::profiles::{Band, Clock, Profiles, Resample};
 use octcd::currents::{CurrentsError, Loaded, Provenance, RawRecord};
 use octcd::error::Error;
+use octcd::field::{Band, Clock, Profiles, Resample};
 use octcd::param::Param;
 use octcd::request::CurrentsRequest;
 use octcd::session::Session;
@@ -35,7 +35,7 @@ pub struct Field {
 }
 
 impl Field {
-    fn new(raw: RawRecord, resample: Resample) -> Field {
+    pub(crate) fn new(raw: RawRecord, resample: Resample) -> Field {
         Field { raw, resample: Resample { band: None, ..resample }, last: Mutex::new(None) }
     }
 
@@ -59,7 +59,7 @@ impl Field {
     }
 
     /// The reading parameters `read` gives, checked.
-    fn reading(read: Option<&Bound<'_, PyDict>>) -> PyResult<CurrentsRequest> {
+    pub(crate) fn reading(read: Option<&Bound<'_, PyDict>>) -> PyResult<CurrentsRequest> {
         let request: CurrentsRequest = request(read)?;
         request.validate().map_err(py_err)?;
         Ok(request)
@@ -140,23 +140,6 @@ impl Field {
     fn default(py: Python<'_>) -> PyResult<Field> {
         let request = CurrentsRequest::default();
         let raw = quick(py, || octcd::session::read_raw(&request.read))?;
-        Ok(Field::new(raw, request.read.resample()))
-    }
-
-    /// Reads a NetCDF file held in memory named `name`, with the reading parameters `read`
-    /// (`site`, `qc`, `step_minutes`, `max_gap`).
-    #[staticmethod]
-    #[pyo3(signature = (name, data, read=None))]
-    fn from_netcdf_bytes(
-        py: Python<'_>,
-        name: String,
-        data: &[u8],
-        read: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<Field> {
-        let request = Field::reading(read)?;
-        let name = octcd::input::escape(&name);
-        let options = request.read.options();
-        let raw = quick(py, || Ok(RawRecord::from_netcdf_bytes(&name, data, &options)?))?;
         Ok(Field::new(raw, request.read.resample()))
     }
 

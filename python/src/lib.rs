@@ -17,6 +17,7 @@ mod result;
 mod search;
 mod sweep;
 mod work;
+mod xarray;
 
 use clap::CommandFactory;
 use pyo3::prelude::*;
@@ -93,6 +94,7 @@ fn _octcd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep_check, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::quantities, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::statuses, m)?)?;
+    m.add_function(wrap_pyfunction!(xarray::field_from_xarray, m)?)?;
     m.add_function(wrap_pyfunction!(design_vars, m)?)?;
     m.add_function(wrap_pyfunction!(cli_options, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use octcd::currents::profiles::Clock;
+use octcd::field::Clock;
 use octcd::report::{PathRows, PlanSummary};
 use octcd::session::Session;
 

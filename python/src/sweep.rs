@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use octcd::currents::profiles::Resample;
+use octcd::field::Resample;
 use octcd::request::SweepRequest;
 use octcd::session::Session;
 use octcd::sweep::{SiteRecord, SiteStatus};

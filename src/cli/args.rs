@@ -9,8 +9,8 @@ use super::{design_help, exact_planner, vars_help};
 use crate::codesign::VarSet;
 use crate::codesign::methods::OptimizeSettings;
 use crate::codesign::smoothed::SurrogateKind;
-use crate::currents::profiles::DEFAULT_MAX_GAP_STEPS;
 use crate::currents::{Columns, DepthPositive, Site};
+use crate::field::DEFAULT_MAX_GAP_STEPS;
 use crate::model::{BoundsInput, DesignInput, DesignVar};
 use crate::request::{
     ModelRequest, ReadRequest, SearchRequest, parse_band, parse_columns, parse_site,

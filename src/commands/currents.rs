@@ -1,10 +1,10 @@
 //! `octcd currents`: the data read as every command reads them, and what was read (docs/cli.md
 //! "currents").
 
-use crate::currents::CurrentField;
-use crate::currents::profiles::Band;
 use crate::currents::summary::CurrentsSummary;
 use crate::error::Error;
+use crate::field::Band;
+use crate::field::CurrentField;
 use crate::request::CurrentsRequest;
 use crate::scenario::Scenario;
 use crate::session;

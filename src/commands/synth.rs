@@ -3,8 +3,9 @@
 
 use std::path::Path;
 
-use crate::currents::{CurrentField, NetcdfAbout};
+use crate::currents::NetcdfAbout;
 use crate::error::Error;
+use crate::field::CurrentField;
 use crate::output::OutputFile;
 use crate::param::Param;
 use crate::request::SynthRequest;

@@ -13,7 +13,7 @@ use serde::ser::SerializeSeq;
 use super::{Report, Writes, design_human, energy_basis};
 use crate::cells::Cells;
 use crate::codesign::DesignVar;
-use crate::currents::CurrentField;
+use crate::field::CurrentField;
 use crate::model::{Design, DesignVector, MassBreakdown, Metrics};
 use crate::plan::{PathSummary, step_powers};
 use crate::scenario::PlannerName;

@@ -41,9 +41,9 @@ use serde::{Deserialize, Serialize};
 use crate::codesign::VarSet;
 use crate::codesign::methods::{Method, OptimizeSettings};
 use crate::codesign::smoothed::SurrogateKind;
-use crate::currents::profiles::{DEFAULT_MAX_GAP_STEPS, MAX_GAP_STEPS_LIMIT, Resample};
 use crate::currents::{Columns, DepthPositive, ReadOptions, Site};
 use crate::error::Error;
+use crate::field::{DEFAULT_MAX_GAP_STEPS, MAX_GAP_STEPS_LIMIT, Resample};
 use crate::limits;
 use crate::model::{BoundsInput, DesignInput};
 use crate::param::Param;
@@ -104,7 +104,7 @@ impl ReadRequest {
         }
         // The step's error names its flag in its text; Python needs the parameter itself.
         self.resample().check_step().map_err(|e| match e {
-            crate::currents::profiles::RecordError::Step(m) => Error::value(
+            crate::field::RecordError::Step(m) => Error::value(
                 Param::StepMinutes,
                 crate::input::number(m),
                 "the planning step must be at least 1 s and at most 1 day",

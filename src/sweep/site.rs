@@ -11,10 +11,10 @@ use crate::codesign::certify::{CertifyError, CertifyProblem};
 use crate::codesign::methods;
 use crate::codesign::smoothed::Surrogate;
 use crate::codesign::{ExactObjective, ExactPoint};
-use crate::currents::profiles::RecordError;
 use crate::currents::region::Region;
 use crate::currents::{CurrentsError, Loaded, ReadOptions};
 use crate::error::Error;
+use crate::field::RecordError;
 use crate::request::SweepRequest;
 use crate::session::Session;
 

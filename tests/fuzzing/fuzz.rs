@@ -9,7 +9,7 @@
 
 use std::time::{Duration, Instant};
 
-use octcd::currents::CurrentField;
+use octcd::field::CurrentField;
 use octcd::input::{ECHO_MAX_CHARS, MESSAGE_MAX_CHARS};
 use octcd::limits::MAX_DEPTH_COUNT;
 use octcd::scenario::Scenario;
