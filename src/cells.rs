@@ -131,88 +131,129 @@ pub struct Cells<'g> {
     pub hold_pump_gradient: DesignVector,
     /// P_CD of each move, kW, indexed `[to * depths + from]`: zeta kappa2 dz / dt when rising.
     pub change_pump_kw: Vec<f64>,
+    /// The constants `fill_fraction` was computed with (kappa1, B_eq, v_eq, kappa2, z_eq, as
+    /// bits), so that [`Cells::rebuild`] computes it again only when one of them changes.
+    fill_key: [u64; 5],
 }
 
 impl<'g> Cells<'g> {
     /// Builds the cells of `design` on `grid`.
     pub fn new(grid: &'g SpeedGrid, constants: &Constants, design: &Design) -> Cells<'g> {
-        let n = grid.depth_count();
-        let steps = grid.steps();
+        let mut cells = Cells {
+            grid,
+            design: *design,
+            steps: grid.steps(),
+            p_oct_kw: Vec::new(),
+            fill_fraction: Vec::new(),
+            allowed: Vec::new(),
+            in_envelope: Vec::new(),
+            fill_slew_limit: 0.0,
+            slew_may_bind: Vec::new(),
+            hold_pump_kw_per_m_s: 0.0,
+            fill_per_speed_s_per_m: f64::NAN,
+            fill_per_speed_gradient: DesignVector::zeros(),
+            hold_pump_gradient: DesignVector::zeros(),
+            change_pump_kw: Vec::new(),
+            fill_key: [0; 5],
+        };
+        cells.rebuild(constants, design);
+        cells
+    }
+
+    /// Makes these cells those of `design` on the same grid, in place: the arrays are reused
+    /// (a year of cells is 2.5 MB, which a fresh allocation touches page by page), and the
+    /// fill fractions, which depend on the design only through kappa1, are kept when kappa1 is
+    /// the same. The result equals [`Cells::new`]'s.
+    pub fn rebuild(&mut self, constants: &Constants, design: &Design) {
+        let grid = self.grid;
+        let (n, steps) = (grid.depth_count(), grid.steps());
         let c = constants;
         let power_kw_per_v3 = c.rotor_power_per_speed_cubed_kw(design.rotor_diameter_m());
+        let rating_kw = design.generator_rating_kw();
         let (kappa1, dkappa1) = c.fill_per_speed(design);
         let reach_top_m = c.reach_top_depth_m(design);
         let (fill_lo, fill_hi) = c.fill_bounds(design.tank_volume_m3());
-
-        let mut p_oct_kw = Vec::with_capacity(steps * n);
-        let mut fill_fraction = Vec::with_capacity(steps * n);
-        let mut allowed = Vec::with_capacity(steps * n);
-        let mut in_envelope = Vec::with_capacity(steps);
-        for k in 0..steps {
-            let v_row = &grid.speed_m_s[k * n..(k + 1) * n];
-            let first = fill_fraction.len();
-            for (&v, &z) in v_row.iter().zip(&grid.depths_m) {
-                let b = c.fill_fraction_with(kappa1, v, z);
-                fill_fraction.push(b);
-                allowed.push(fill_lo <= b && b <= fill_hi && z >= reach_top_m);
-                p_oct_kw.push((power_kw_per_v3 * v * v * v).min(design.generator_rating_kw()));
+        let cells = steps * n;
+        self.design = *design;
+        self.steps = steps;
+        self.p_oct_kw.resize(cells, 0.0);
+        self.allowed.resize(cells, false);
+        self.in_envelope.resize(steps, false);
+        self.slew_may_bind.resize(steps, false);
+        let fill_key = [
+            kappa1,
+            c.nominal_fill_fraction,
+            c.nominal_speed_m_s,
+            c.fill_per_depth_per_m,
+            c.nominal_depth_m,
+        ]
+        .map(f64::to_bits);
+        if self.fill_fraction.len() != cells || self.fill_key != fill_key {
+            self.fill_key = fill_key;
+            self.fill_fraction.resize(cells, 0.0);
+            for (row, v_row) in
+                self.fill_fraction.chunks_exact_mut(n).zip(grid.speed_m_s.chunks_exact(n))
+            {
+                for ((b, &v), &z) in row.iter_mut().zip(v_row).zip(&grid.depths_m) {
+                    *b = c.fill_fraction_with(kappa1, v, z);
+                }
             }
-            let inside = allowed[first..].iter().any(|&a| a);
-            in_envelope.push(inside);
-            if !inside {
-                allowed[first..].fill(true);
-                p_oct_kw[first..].fill(0.0);
+        }
+        let rows = self
+            .p_oct_kw
+            .chunks_exact_mut(n)
+            .zip(self.allowed.chunks_exact_mut(n))
+            .zip(self.fill_fraction.chunks_exact(n))
+            .zip(grid.speed_m_s.chunks_exact(n));
+        for ((((p_row, a_row), b_row), v_row), inside) in rows.zip(self.in_envelope.iter_mut()) {
+            let mut any = false;
+            for ((((p, a), &b), &v), &z) in
+                p_row.iter_mut().zip(a_row.iter_mut()).zip(b_row).zip(v_row).zip(&grid.depths_m)
+            {
+                let feasible = fill_lo <= b && b <= fill_hi && z >= reach_top_m;
+                *a = feasible;
+                any |= feasible;
+                *p = (power_kw_per_v3 * v * v * v).min(rating_kw);
+            }
+            *inside = any;
+            if !any {
+                a_row.fill(true);
+                p_row.fill(0.0);
             }
         }
 
         let fill_slew_limit = c.fill_slew_limit(grid.dt_h);
-        let fill_range = |k: usize| {
-            let row = (k * n)..((k + 1) * n);
-            fill_fraction[row.clone()]
+        // The range of the occupiable cells' fill fractions of each step: the slew limit can
+        // bind into step k only if two of them, one at k-1 and one at k, are farther apart.
+        let mut previous = (f64::INFINITY, f64::NEG_INFINITY);
+        let rows = self.fill_fraction.chunks_exact(n).zip(self.allowed.chunks_exact(n));
+        for (k, (b_row, a_row)) in rows.enumerate() {
+            let range = b_row
                 .iter()
-                .zip(&allowed[row])
+                .zip(a_row)
                 .filter(|&(_, &a)| a)
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (&b, _)| {
                     (lo.min(b), hi.max(b))
-                })
-        };
-        let ranges: Vec<(f64, f64)> = (0..steps).map(fill_range).collect();
-        let slew_may_bind = (0..steps)
-            .map(|k| {
-                k > 0 && {
-                    let ((lo0, hi0), (lo1, hi1)) = (ranges[k - 1], ranges[k]);
-                    (hi1 - lo0).max(hi0 - lo1) > fill_slew_limit
-                }
-            })
-            .collect();
+                });
+            let ((lo0, hi0), (lo1, hi1)) = (previous, range);
+            self.slew_may_bind[k] = k > 0 && (hi1 - lo0).max(hi0 - lo1) > fill_slew_limit;
+            previous = range;
+        }
 
         let zeta = c.pump_energy_full_change_kwh;
-        let mut change_pump_kw = vec![0.0; n * n];
+        self.change_pump_kw.resize(n * n, 0.0);
         for (to, &z_to) in grid.depths_m.iter().enumerate() {
             for (from, &z_from) in grid.depths_m.iter().enumerate() {
                 let dz = z_to - z_from;
-                if dz < 0.0 {
-                    change_pump_kw[to * n + from] = zeta * c.fill_per_depth_per_m * dz / grid.dt_h;
-                }
+                self.change_pump_kw[to * n + from] =
+                    if dz < 0.0 { zeta * c.fill_per_depth_per_m * dz / grid.dt_h } else { 0.0 };
             }
         }
-
-        Cells {
-            grid,
-            design: *design,
-            steps,
-            p_oct_kw,
-            fill_fraction,
-            allowed,
-            in_envelope,
-            fill_slew_limit,
-            slew_may_bind,
-            hold_pump_kw_per_m_s: zeta * kappa1 / grid.dt_h,
-            fill_per_speed_s_per_m: kappa1,
-            fill_per_speed_gradient: dkappa1,
-            hold_pump_gradient: dkappa1 * (zeta / grid.dt_h),
-            change_pump_kw,
-        }
+        self.fill_slew_limit = fill_slew_limit;
+        self.hold_pump_kw_per_m_s = zeta * kappa1 / grid.dt_h;
+        self.fill_per_speed_s_per_m = kappa1;
+        self.fill_per_speed_gradient = dkappa1;
+        self.hold_pump_gradient = dkappa1 * (zeta / grid.dt_h);
     }
 
     /// Number of planning depths n_z.

@@ -189,21 +189,21 @@ impl Deadline {
 
 /// Counts steps of a recursion down to the next reading of a [`Deadline`]: one reading per
 /// about [`CHECK_TRANSITIONS`] transitions, a step making `transitions_per_step`.
-struct DeadlineTicker {
+pub(crate) struct DeadlineTicker {
     deadline: Deadline,
     every: usize,
     left: usize,
 }
 
 impl DeadlineTicker {
-    fn new(deadline: Deadline, transitions_per_step: usize) -> DeadlineTicker {
+    pub(crate) fn new(deadline: Deadline, transitions_per_step: usize) -> DeadlineTicker {
         let every = (CHECK_TRANSITIONS / transitions_per_step.max(1)).max(1);
         DeadlineTicker { deadline, every, left: 0 }
     }
 
     /// Called once per step: reads the deadline on the first call and every `every` steps.
     #[inline]
-    fn step(&mut self) -> Result<(), DeadlinePassed> {
+    pub(crate) fn step(&mut self) -> Result<(), DeadlinePassed> {
         if self.left == 0 {
             self.left = self.every;
             self.deadline.check()?;
@@ -230,6 +230,7 @@ impl Planner for MpcPlanner {
 pub struct DpPlanner {
     back: Vec<u32>,
     values: Vec<f64>,
+    scratch: StepScratch,
     deadline: Deadline,
 }
 
@@ -259,11 +260,13 @@ impl DpPlanner {
         }
         self.back.resize(steps * n, 0);
         self.values.resize(2 * n, 0.0);
+        self.scratch.prepare(cells);
         let (mut prev, mut cur) = self.values.split_at_mut(n);
         start_free(cells, prev);
         for k in 1..steps {
             ticker.step()?;
-            advance(cells, k, prev, cur, &mut self.back[k * n..(k + 1) * n]);
+            let back = &mut self.back[k * n..(k + 1) * n];
+            advance(cells, k, prev, cur, back, &mut self.scratch);
             std::mem::swap(&mut prev, &mut cur);
         }
         let mut path = vec![0; steps];
@@ -288,6 +291,7 @@ pub struct MpcPlanner {
     horizon_steps: usize,
     back: Vec<u32>,
     values: Vec<f64>,
+    scratch: StepScratch,
     deadline: Deadline,
 }
 
@@ -298,6 +302,7 @@ impl MpcPlanner {
             horizon_steps: horizon_steps.max(1),
             back: Vec::new(),
             values: Vec::new(),
+            scratch: StepScratch::default(),
             deadline: Deadline::NONE,
         }
     }
@@ -327,6 +332,7 @@ impl MpcPlanner {
         let mut ticker = DeadlineTicker::new(deadline, window * n * n);
         self.back.resize(window * n, 0);
         self.values.resize(2 * n, 0.0);
+        self.scratch.prepare(cells);
         let mut path = Vec::with_capacity(steps);
         for k in 0..steps {
             ticker.step()?;
@@ -338,7 +344,7 @@ impl MpcPlanner {
             }
             for m in k + 1..=last {
                 let row = (m - k) * n;
-                advance(cells, m, prev, cur, &mut self.back[row..row + n]);
+                advance(cells, m, prev, cur, &mut self.back[row..row + n], &mut self.scratch);
                 std::mem::swap(&mut prev, &mut cur);
             }
             let mut depth = shallowest_best(prev);
@@ -382,19 +388,56 @@ fn advance_from(cells: &Cells<'_>, k: usize, from: usize, values: &mut [f64]) {
     }
 }
 
+/// The step kernel's scratch, reused between steps and solves: the move costs P_CD transposed
+/// to `[from * n + to]`, so that the kernel runs along the destination depths (the direction
+/// the compiler vectorizes), and the best candidate and its predecessor for each destination.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct StepScratch {
+    change_from_kw: Vec<f64>,
+    best: Vec<f64>,
+    arg: Vec<u64>,
+}
+
+impl StepScratch {
+    /// Sizes the scratch for `cells` and transposes their P_CD.
+    pub(crate) fn prepare(&mut self, cells: &Cells<'_>) {
+        let n = cells.depth_count();
+        self.change_from_kw.resize(n * n, 0.0);
+        for to in 0..n {
+            for from in 0..n {
+                self.change_from_kw[from * n + to] = cells.change_pump_kw[to * n + from];
+            }
+        }
+        self.best.resize(n, f64::NEG_INFINITY);
+        self.arg.resize(n, 0);
+    }
+}
+
 /// One step of the forward recursion into step k: `cur[j]` is the best value of a permitted move
 /// from a reached cell of step k-1 into cell (k, j), plus g_kj; `back[j]` is the shallowest
 /// predecessor achieving it. Applies the slew rule, including its override.
-fn advance(cells: &Cells<'_>, k: usize, prev: &[f64], cur: &mut [f64], back: &mut [u32]) {
+fn advance(
+    cells: &Cells<'_>,
+    k: usize,
+    prev: &[f64],
+    cur: &mut [f64],
+    back: &mut [u32],
+    scratch: &mut StepScratch,
+) {
     // Where no permitted move enters step k at all, the slew limit is ignored (docs/model.md §6).
-    if cells.slew_may_bind[k] && advance_pass::<true>(cells, k, prev, cur, back) {
+    if cells.slew_may_bind[k] && advance_pass::<true>(cells, k, prev, cur, back, scratch) {
         return;
     }
-    advance_pass::<false>(cells, k, prev, cur, back);
+    advance_pass::<false>(cells, k, prev, cur, back, scratch);
 }
 
 /// The recursion for one step, with or without the slew check; returns whether any cell of
 /// step k was reached.
+///
+/// The loop runs over predecessors i outside and destinations j inside, so that the inner loop
+/// is a straight run of selects the compiler vectorizes; each candidate is the same expression
+/// as a scalar recursion's, and a strictly greater candidate replaces the best, so scanning i
+/// upwards keeps the shallowest of equal predecessors (the tie rule of docs/model.md §7).
 #[inline]
 fn advance_pass<const CHECK_SLEW: bool>(
     cells: &Cells<'_>,
@@ -402,41 +445,52 @@ fn advance_pass<const CHECK_SLEW: bool>(
     prev: &[f64],
     cur: &mut [f64],
     back: &mut [u32],
+    scratch: &mut StepScratch,
 ) -> bool {
     let n = cells.depth_count();
     let (row_prev, row) = ((k - 1) * n, k * n);
     let speed = &cells.grid.speed_m_s;
-    let v_prev = &speed[row_prev..row_prev + n];
-    let b_prev = &cells.fill_fraction[row_prev..row_prev + n];
+    let (v, v_prev) = (&speed[row..row + n], &speed[row_prev..row_prev + n]);
+    let fill = &cells.fill_fraction;
+    let (b, b_prev) = (&fill[row..row + n], &fill[row_prev..row_prev + n]);
     let hd = cells.hold_pump_kw_per_m_s;
     let limit = cells.fill_slew_limit;
-    let prev = &prev[..n];
+    let StepScratch { change_from_kw, best, arg } = scratch;
+    let (best, arg) = (&mut best[..n], &mut arg[..n]);
+    best.fill(f64::NEG_INFINITY);
+    arg.fill(0);
+    for (i, ((&p, (&v_i, &b_i)), cd)) in
+        prev[..n].iter().zip(v_prev.iter().zip(b_prev)).zip(change_from_kw.chunks_exact(n)).enumerate()
+    {
+        if p == f64::NEG_INFINITY {
+            continue; // not reached: no candidate from here
+        }
+        let from = i as u64;
+        for ((((best_j, arg_j), &v_j), &b_j), &cd_j) in
+            best.iter_mut().zip(arg.iter_mut()).zip(v).zip(b).zip(cd)
+        {
+            let rise = v_j - v_i;
+            let mut candidate = p - hd * if rise > 0.0 { rise } else { 0.0 } - cd_j;
+            if CHECK_SLEW && (b_j - b_i).abs() > limit {
+                candidate = f64::NEG_INFINITY;
+            }
+            // Strictly greater: the first (shallowest) of equal predecessors wins.
+            let better = candidate > *best_j;
+            *best_j = if better { candidate } else { *best_j };
+            *arg_j = if better { from } else { *arg_j };
+        }
+    }
     let mut reached = false;
+    let (allowed, p_oct) = (&cells.allowed[row..row + n], &cells.p_oct_kw[row..row + n]);
     for j in 0..n {
-        if !cells.allowed[row + j] {
+        if allowed[j] {
+            reached |= best[j] > f64::NEG_INFINITY;
+            cur[j] = best[j] + p_oct[j];
+            back[j] = arg[j] as u32;
+        } else {
             cur[j] = f64::NEG_INFINITY;
             back[j] = 0;
-            continue;
         }
-        let v = speed[row + j];
-        let b = cells.fill_fraction[row + j];
-        let cd = &cells.change_pump_kw[j * n..(j + 1) * n];
-        let mut best = f64::NEG_INFINITY;
-        let mut arg = 0u32;
-        for i in 0..n {
-            if CHECK_SLEW && (b - b_prev[i]).abs() > limit {
-                continue;
-            }
-            let candidate = prev[i] - hd * (v - v_prev[i]).max(0.0) - cd[i];
-            // Strictly greater: the first (shallowest) of equal predecessors wins.
-            if candidate > best {
-                best = candidate;
-                arg = i as u32;
-            }
-        }
-        reached |= best > f64::NEG_INFINITY;
-        cur[j] = best + cells.p_oct_kw[row + j];
-        back[j] = arg;
     }
     reached
 }
