@@ -5,7 +5,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::model::Constants;
-use octcd::plan::DpPlanner;
+use octcd::plan::{Deadline, DpPlanner};
 use octcd::soft::{SoftDp, SoftSettings};
 use octcd::synth::{SynthSettings, generate};
 use std::hint::black_box;
@@ -26,12 +26,12 @@ fn soft(c: &mut Criterion) {
         });
         let mut soft = SoftDp::new(SoftSettings::default()).unwrap();
         c.bench_function(&format!("soft/{name}"), |b| {
-            b.iter(|| black_box(soft.solve(black_box(&cells), &constants).unwrap()))
+            b.iter(|| black_box(soft.solve(black_box(&cells), &constants, Deadline::NONE).unwrap()))
         });
         c.bench_function(&format!("cells+soft/{name}"), |b| {
             b.iter(|| {
                 let cells = Cells::new(&g, &constants, &design);
-                black_box(soft.solve(&cells, &constants).unwrap())
+                black_box(soft.solve(&cells, &constants, Deadline::NONE).unwrap())
             })
         });
     }

@@ -634,7 +634,7 @@ impl Planner {
                 ),
             };
             let solution =
-                dp.solve(&cells, constants).map_err(|e| Error::input("the soft DP", e))?;
+                dp.solve(&cells, constants, Deadline::INTERRUPTIBLE).map_err(|e| Error::input("the soft DP", e))?;
             let mass_kg = constants.mass(&design).total_kg;
             let ptw = solution.value_kw / mass_kg;
             let ptw_gradient = solution.power_to_weight_gradient(constants, &design);

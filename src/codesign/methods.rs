@@ -469,6 +469,7 @@ pub fn run_smoothed(
             exact.counter.clone(),
             solves.clone(),
         )
+        .with_deadline(exact.deadline)
     };
     let clock = (&exact.counter, started, exact.deadline);
     let (map, snapshots) = match method {

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use super::{Counter, DesignSpace, cost_of};
 use crate::cells::{Cells, SpeedGrid};
 use crate::model::{Constants, Design, DesignVector};
+use crate::plan::Deadline;
 use crate::relax::Relaxation;
 use crate::soft::{SoftDp, SoftSettings};
 
@@ -50,8 +51,9 @@ pub trait Surrogate: Send {
     /// Which surrogate this is.
     fn kind(&self) -> SurrogateKind;
 
-    /// The smoothed value and its gradient at `design`.
-    fn evaluate(&mut self, design: &Design) -> Result<SmoothedValue, Error>;
+    /// The smoothed value and its gradient at `design`; a surrogate that can stop early gives
+    /// up once `deadline` passes (the soft DP does, between its steps).
+    fn evaluate(&mut self, design: &Design, deadline: Deadline) -> Result<SmoothedValue, Error>;
 }
 
 impl<S: Surrogate + ?Sized> Surrogate for Box<S> {
@@ -59,8 +61,8 @@ impl<S: Surrogate + ?Sized> Surrogate for Box<S> {
         (**self).kind()
     }
 
-    fn evaluate(&mut self, design: &Design) -> Result<SmoothedValue, Error> {
-        (**self).evaluate(design)
+    fn evaluate(&mut self, design: &Design, deadline: Deadline) -> Result<SmoothedValue, Error> {
+        (**self).evaluate(design, deadline)
     }
 }
 
@@ -69,7 +71,9 @@ impl Surrogate for Relaxation {
         SurrogateKind::Qp
     }
 
-    fn evaluate(&mut self, design: &Design) -> Result<SmoothedValue, Error> {
+    /// Clarabel's solve runs to its own iteration limit: `deadline` is read before it.
+    fn evaluate(&mut self, design: &Design, deadline: Deadline) -> Result<SmoothedValue, Error> {
+        deadline.check()?;
         let solution = self.smoothed(design)?;
         let gradient_kw = solution
             .gradient_kw
@@ -78,12 +82,14 @@ impl Surrogate for Relaxation {
     }
 }
 
-/// The soft DP on one grid as a surrogate.
+/// The soft DP on one grid as a surrogate, with the cells of its last design, rebuilt in place
+/// for the next (the soft DP keeps its own arrays too).
 #[derive(Debug, Clone)]
 pub struct SoftSurrogate<'g> {
     grid: &'g SpeedGrid,
     constants: Constants,
     soft: SoftDp,
+    cells: Option<Cells<'g>>,
 }
 
 impl<'g> SoftSurrogate<'g> {
@@ -93,7 +99,8 @@ impl<'g> SoftSurrogate<'g> {
         constants: &Constants,
         settings: SoftSettings,
     ) -> Result<SoftSurrogate<'g>, crate::soft::SoftError> {
-        Ok(SoftSurrogate { grid, constants: constants.clone(), soft: SoftDp::new(settings)? })
+        let soft = SoftDp::new(settings)?;
+        Ok(SoftSurrogate { grid, constants: constants.clone(), soft, cells: None })
     }
 }
 
@@ -102,9 +109,15 @@ impl Surrogate for SoftSurrogate<'_> {
         SurrogateKind::Soft
     }
 
-    fn evaluate(&mut self, design: &Design) -> Result<SmoothedValue, Error> {
-        let cells = Cells::new(self.grid, &self.constants, design);
-        let solution = self.soft.solve(&cells, &self.constants)?;
+    fn evaluate(&mut self, design: &Design, deadline: Deadline) -> Result<SmoothedValue, Error> {
+        let cells = match &mut self.cells {
+            Some(cells) => {
+                cells.rebuild(&self.constants, design);
+                cells
+            }
+            empty => empty.insert(Cells::new(self.grid, &self.constants, design)),
+        };
+        let solution = self.soft.solve(cells, &self.constants, deadline)?;
         Ok(SmoothedValue { power_kw: solution.value_kw, gradient_kw: solution.gradient_kw })
     }
 }
@@ -161,6 +174,7 @@ pub struct SmoothedObjective<'a> {
     map: BoxMap,
     counter: Counter,
     surrogate_solves: Counter,
+    deadline: Deadline,
     last: Mutex<Option<Solved>>,
 }
 
@@ -182,8 +196,15 @@ impl<'a> SmoothedObjective<'a> {
             map,
             counter,
             surrogate_solves,
+            deadline: Deadline::INTERRUPTIBLE,
             last: Mutex::new(None),
         }
+    }
+
+    /// This objective with surrogate solves that give up once `deadline` passes (default
+    /// [`Deadline::INTERRUPTIBLE`]).
+    pub fn with_deadline(self, deadline: Deadline) -> Self {
+        SmoothedObjective { deadline, ..self }
     }
 
     fn solve(&self, params: &DVector<f64>) -> Result<Solved, Error> {
@@ -199,7 +220,7 @@ impl<'a> SmoothedObjective<'a> {
                 self.surrogate.lock().map_err(|_| Error::msg("surrogate lock poisoned"))?;
             self.counter.tick();
             self.surrogate_solves.tick();
-            surrogate.evaluate(&design)?
+            surrogate.evaluate(&design, self.deadline)?
         };
         let mass_kg = self.constants.mass(&design).total_kg;
         let design_gradient =

@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cells::Cells;
 use crate::model::{Constants, DesignVector, InvalidSetting};
-use crate::plan::{DpPlanner, PlanError, Planner};
+use crate::plan::{Deadline, DeadlinePassed, DeadlineTicker, DpPlanner, PlanError, Planner};
 use cell_model::CellModel;
 use passes::{FactorCache, Pass, Workspace, log_sum_exp, max, structure};
 
@@ -126,6 +126,9 @@ pub enum SoftError {
     /// The value or gradient came out non-finite (data beyond the model's range).
     #[error("the soft DP value is not finite ({0}): check the data and settings")]
     NotFinite(f64),
+    /// The solve's [`Deadline`] passed (or the work was interrupted) before it finished.
+    #[error(transparent)]
+    DeadlinePassed(#[from] DeadlinePassed),
 }
 
 /// The soft DP with its workspace: allocates on the first solve of a grid size and reuses it.
@@ -148,16 +151,24 @@ impl SoftDp {
         &self.settings
     }
 
-    /// The soft value and its design gradient for the design `cells` were built from.
+    /// The soft value and its design gradient for the design `cells` were built from, or
+    /// [`SoftError::DeadlinePassed`] once `deadline` passes: it is read between steps, about
+    /// every [`crate::plan::CHECK_TRANSITIONS`] transitions as the exact planners read theirs,
+    /// in each of the solve's passes over the steps (so within about a millisecond of
+    /// [`crate::plan::interrupt`] on an interruptible deadline).
     pub fn solve(
         &mut self,
         cells: &Cells<'_>,
         constants: &Constants,
+        deadline: Deadline,
     ) -> Result<SoftSolution, SoftError> {
         let (steps, n) = (cells.steps, cells.depth_count());
         if steps == 0 {
             return Err(SoftError::NoSteps);
         }
+        // The per-cell terms cost an exponential and a logarithm or two a cell: about as much
+        // as a dozen transitions.
+        let mut ticker = DeadlineTicker::new(deadline, 12 * n);
         let gamma = self.settings.temperature_kw;
         if !self.cache.as_ref().is_some_and(|c| c.matches(cells, gamma)) {
             self.cache = Some(FactorCache::new(cells, gamma));
@@ -166,6 +177,7 @@ impl SoftDp {
         w.resize(steps, n);
         let model = CellModel::new(cells, constants, &self.settings);
         for k in 0..steps {
+            ticker.step()?;
             let row = k * n..(k + 1) * n;
             let inside = cells.in_envelope[k];
             for (cell, lw) in row.clone().zip(&mut w.weight[row.clone()]) {
@@ -187,13 +199,14 @@ impl SoftDp {
             weight_shift: &w.weight_shift,
             transitions: &w.transitions,
             cache,
+            deadline,
         };
         let [scratch_f, scratch_b] = &mut w.scratch;
         let (forward, backward) = (&mut w.forward, &mut w.backward);
         // The two passes are independent, but run one after the other: on two threads they were
         // slower here (docs/model.md §7.2, "Numerics").
-        pass.backward(backward, scratch_b);
-        let log_shift = pass.forward(forward, scratch_f);
+        pass.backward(backward, scratch_b)?;
+        let log_shift = pass.forward(forward, scratch_f)?;
 
         // The value: the forward shifts plus the log of what the last step holds.
         let last = (steps - 1) * n..steps * n;
@@ -212,7 +225,9 @@ impl SoftDp {
         // Marginals, step by step, and the envelope-theorem gradient.
         let mut gradient_kw = DesignVector::zeros();
         let p = &mut w.scratch[0][..n];
+        let mut ticker = DeadlineTicker::new(deadline, 12 * n);
         for k in 0..steps {
+            ticker.step()?;
             if !cells.in_envelope[k] {
                 continue; // g = 0 and u = 1 there: nothing moves with the design
             }
@@ -248,7 +263,7 @@ impl SoftDp {
         // when a component moves kappa1 (docs/model.md §5): their term is
         // -(d coefficient/d design) E[sum of speed rises].
         if cells.hold_pump_gradient != DesignVector::zeros() {
-            let rise = pass.expected_rise(&w.forward, &w.backward, &mut w.scratch[0]);
+            let rise = pass.expected_rise(&w.forward, &w.backward, &mut w.scratch[0])?;
             gradient_kw -= cells.hold_pump_gradient * rise;
         }
         let gradient_kw = gradient_kw / steps as f64;
@@ -270,6 +285,7 @@ pub struct SoftPlanner {
     soft: SoftDp,
     dp: DpPlanner,
     last: Option<SoftSolution>,
+    deadline: Deadline,
 }
 
 impl SoftPlanner {
@@ -280,7 +296,14 @@ impl SoftPlanner {
             soft: SoftDp::new(settings)?,
             dp: DpPlanner::default(),
             last: None,
+            deadline: Deadline::INTERRUPTIBLE,
         })
+    }
+
+    /// This planner, giving up in [`Planner::plan`] once `deadline` passes (default
+    /// [`Deadline::INTERRUPTIBLE`]: no time limit, but [`crate::plan::interrupt`] stops it).
+    pub fn with_deadline(self, deadline: Deadline) -> SoftPlanner {
+        SoftPlanner { deadline, dp: self.dp.with_deadline(deadline), ..self }
     }
 
     /// The soft solution of the last plan.
@@ -297,10 +320,12 @@ impl SoftPlanner {
 impl Planner for SoftPlanner {
     fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
         self.last = None;
-        let solution =
-            self.soft.solve(cells, &self.constants).map_err(|e| PlanError(Box::new(e)))?;
+        let solution = self.soft.solve(cells, &self.constants, self.deadline).map_err(|e| match e {
+            SoftError::DeadlinePassed(passed) => PlanError::from(passed),
+            other => PlanError(Box::new(other)),
+        })?;
         self.last = Some(solution);
-        Ok(self.dp.solve(cells))
+        self.dp.plan(cells)
     }
 }
 

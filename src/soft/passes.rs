@@ -4,6 +4,7 @@
 
 use super::FACTORED_RANGE;
 use crate::cells::Cells;
+use crate::plan::{Deadline, DeadlinePassed, DeadlineTicker};
 
 /// Per-step structure of one design: which kernel computes the transition into step k, and
 /// whether the slew limit masks its moves.
@@ -188,6 +189,8 @@ pub(super) struct Pass<'p, 'g> {
     pub(super) weight_shift: &'p [f64],
     pub(super) transitions: &'p [Transition],
     pub(super) cache: &'p FactorCache,
+    /// Read between steps of each pass.
+    pub(super) deadline: Deadline,
 }
 
 impl Pass<'_, '_> {
@@ -248,13 +251,20 @@ impl Pass<'_, '_> {
         }
     }
 
-    /// Fills `forward` step by step; returns the sum of the per-step log shifts.
-    pub(super) fn forward(&self, forward: &mut [f64], scratch: &mut [f64]) -> f64 {
+    /// Fills `forward` step by step; returns the sum of the per-step log shifts, or `Err` once
+    /// the deadline passes.
+    pub(super) fn forward(
+        &self,
+        forward: &mut [f64],
+        scratch: &mut [f64],
+    ) -> Result<f64, DeadlinePassed> {
         let n = self.cells.depth_count();
         forward[..n].fill(1.0);
         let mut shift = Compensated::default();
         let (x, a) = scratch.split_at_mut(n);
+        let mut ticker = DeadlineTicker::new(self.deadline, n * n);
         for k in 1..self.cells.steps {
+            ticker.step()?;
             let (done, rest) = forward.split_at_mut(k * n);
             let previous = &done[(k - 1) * n..];
             let out = &mut rest[..n];
@@ -296,16 +306,22 @@ impl Pass<'_, '_> {
                 shift.add(normalize(out));
             }
         }
-        shift.sum()
+        Ok(shift.sum())
     }
 
-    /// Fills `backward` from the last step down.
-    pub(super) fn backward(&self, backward: &mut [f64], scratch: &mut [f64]) {
+    /// Fills `backward` from the last step down, or `Err` once the deadline passes.
+    pub(super) fn backward(
+        &self,
+        backward: &mut [f64],
+        scratch: &mut [f64],
+    ) -> Result<(), DeadlinePassed> {
         let n = self.cells.depth_count();
         let steps = self.cells.steps;
         backward[(steps - 1) * n..].fill(1.0);
         let (x, b) = scratch.split_at_mut(n);
+        let mut ticker = DeadlineTicker::new(self.deadline, n * n);
         for k in (1..steps).rev() {
+            ticker.step()?;
             let (head, done) = backward.split_at_mut(k * n);
             let later = &done[..n];
             let out = &mut head[(k - 1) * n..];
@@ -346,6 +362,7 @@ impl Pass<'_, '_> {
                 normalize(out);
             }
         }
+        Ok(())
     }
 }
 
@@ -359,14 +376,16 @@ impl Pass<'_, '_> {
         forward: &[f64],
         backward: &[f64],
         scratch: &mut [f64],
-    ) -> f64 {
+    ) -> Result<f64, DeadlinePassed> {
         let cells = self.cells;
         let n = cells.depth_count();
         let speed = &cells.grid.speed_m_s;
         let (from, into) = scratch.split_at_mut(n);
         let log = |x: f64, scaled: bool| if scaled { x.ln() } else { x };
         let mut total = 0.0;
+        let mut ticker = DeadlineTicker::new(self.deadline, n * n);
         for k in 1..cells.steps {
+            ticker.step()?;
             let (fs, bs) = (self.forward_scaled(k - 1), self.backward_scaled(k));
             if self.transitions[k].factored && fs && bs {
                 // Scaled values and the factored move weight D_ji min(1, E_kj F_ki): no
@@ -427,7 +446,7 @@ impl Pass<'_, '_> {
             }
             total += rise / mass;
         }
-        total
+        Ok(total)
     }
 }
 

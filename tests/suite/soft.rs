@@ -9,7 +9,7 @@ use clarabel::solver::{
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::currents::CurrentField;
 use octcd::model::{Constants, Design, DesignVar};
-use octcd::plan::Planner;
+use octcd::plan::{Deadline, Planner};
 use octcd::smoothing::{fill_ramp, smooth_min};
 use octcd::soft::{SoftDp, SoftPlanner, SoftSettings, SoftSolution};
 use proptest::prelude::*;
@@ -231,7 +231,7 @@ impl SoftModel {
 }
 
 fn soft(cells: &Cells<'_>, c: &Constants, settings: &SoftSettings) -> SoftSolution {
-    SoftDp::new(settings.clone()).unwrap().solve(cells, c).unwrap()
+    SoftDp::new(settings.clone()).unwrap().solve(cells, c, Deadline::NONE).unwrap()
 }
 
 fn settings(gamma: f64, mu: f64, tau: f64) -> SoftSettings {
