@@ -11,7 +11,7 @@ use serde::Serialize;
 use super::DesignSpace;
 use crate::cells::{Cells, SpeedGrid};
 use crate::model::{Constants, Design, Metrics};
-use crate::plan::{Deadline, DeadlinePassed, PlanError, PlannerKind, evaluate};
+use crate::plan::{Deadline, DeadlinePassed, PlanError, Planner, PlannerKind, evaluate};
 
 /// A design evaluated exactly: the numbers the tables compare (docs/model.md §8). Its JSON
 /// also carries the [`Metrics`] of its power (§8.2).
@@ -97,6 +97,19 @@ pub struct ExactObjective<'a> {
     /// The best point evaluated so far, shared by the clones: what a search cut short by the
     /// deadline still has, each value exact.
     best: Arc<Mutex<Option<ExactPoint>>>,
+    /// Cells and planners of finished evaluations, shared by the clones: each evaluation takes
+    /// one (or makes one) and puts it back, so that the arrays of a year of cells are reused
+    /// instead of allocated and touched again at every design.
+    spare: Arc<Mutex<Vec<Workspace<'a>>>>,
+}
+
+/// What one exact evaluation works in: the cells of its design, rebuilt in place, and the
+/// planner with its tables, made for `deadline`.
+struct Workspace<'a> {
+    cells: Cells<'a>,
+    planner: Box<dyn Planner + Send>,
+    kind: PlannerKind,
+    deadline: Deadline,
 }
 
 impl<'a> ExactObjective<'a> {
@@ -115,6 +128,7 @@ impl<'a> ExactObjective<'a> {
             counter: Counter::default(),
             deadline: Deadline::NONE,
             best: Arc::default(),
+            spare: Arc::default(),
         }
     }
 
@@ -133,9 +147,29 @@ impl<'a> ExactObjective<'a> {
     pub fn point(&self, design: &Design) -> Result<ExactPoint, PlanError> {
         self.deadline.check().map_err(|e: DeadlinePassed| PlanError::from(e))?;
         self.counter.tick();
-        let cells = Cells::new(self.grid, self.constants, design);
-        let path = self.planner.planner_until(self.deadline).plan(&cells)?;
-        let summary = evaluate(&cells, &path);
+        let spare = self.spare.lock().ok().and_then(|mut s| s.pop());
+        let mut work = match spare {
+            Some(mut w) => {
+                w.cells.rebuild(self.constants, design);
+                if (w.kind, w.deadline) != (self.planner, self.deadline) {
+                    w.planner = self.planner.planner_until(self.deadline);
+                    (w.kind, w.deadline) = (self.planner, self.deadline);
+                }
+                w
+            }
+            None => Workspace {
+                cells: Cells::new(self.grid, self.constants, design),
+                planner: self.planner.planner_until(self.deadline),
+                kind: self.planner,
+                deadline: self.deadline,
+            },
+        };
+        let planned = work.planner.plan(&work.cells);
+        let summary = planned.map(|path| evaluate(&work.cells, &path));
+        if let Ok(mut s) = self.spare.lock() {
+            s.push(work);
+        }
+        let summary = summary?;
         let power_kw = summary.mean_net_power_kw;
         let total_mass_kg = self.constants.mass(design).total_kg;
         let point = ExactPoint {
