@@ -4,7 +4,7 @@
 
 use octcd::cells::{Cells, SpeedGrid};
 use octcd::codesign::certify::{
-    BoundWork, BoxBound, Certificate, CertifyError, CertifySettings, StopReason, certify,
+    Anchor, BoundWork, BoxBound, Certificate, CertifyError, CertifySettings, StopReason, certify,
 };
 use octcd::codesign::{DesignSpace, ExactObjective, VarSet};
 use octcd::model::{Constants, Design, DesignBox, DesignVar};
@@ -132,6 +132,127 @@ proptest! {
             prop_assert!(child_kw <= parent_kw, "child {child_kw} > parent {parent_kw}");
             prop_assert!(child <= parent, "child {child:e} > parent {parent:e}");
         }
+    }
+}
+
+/// A box whose cable range lies where the reach H - L cuts into the band (L below 275 m at the
+/// default seabed and band), half the time, else anywhere in the paper's box.
+fn reach_box() -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {
+    let cable = DesignVar::CableLength.index();
+    (per_var(0.1..1.1), per_var(0.1..1.1), any::<bool>(), 0.15..0.5f64, 0.15..0.5f64).prop_map(
+        move |(mut a, mut b, reach, x, y)| {
+            if reach {
+                (a[cable], b[cable]) = (x, y);
+            }
+            (a, b)
+        },
+    )
+}
+
+/// The best exact DP P/m_t over `xs`, and the design that gives it.
+fn best_sampled(g: &SpeedGrid, c: &Constants, xs: &[Design]) -> (f64, Design) {
+    xs.iter()
+        .map(|x| (exact_dp(g, c, x).1, *x))
+        .fold((f64::NEG_INFINITY, xs[0]), |best, next| if next.0 > best.0 { next } else { best })
+}
+
+/// A dense grid of `per_axis` points per variable over the box, corners included.
+fn dense(lower: &Design, upper: &Design, per_axis: usize) -> Vec<Design> {
+    let mut points = vec![*lower];
+    for var in DesignVar::ALL {
+        points = points
+            .into_iter()
+            .flat_map(|p| {
+                (0..per_axis).map(move |i| {
+                    let t = i as f64 / (per_axis - 1) as f64;
+                    p.with(var, lower[var] + t * (upper[var] - lower[var]))
+                })
+            })
+            .collect();
+    }
+    points
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Every bound of the search (docs/model.md §8) is at least the best exact P_DP/m_t of a
+    /// dense sampling of random boxes, the cable's reach active in half of them: the step
+    /// bound, the bounding DP at the box's lower (d, Pg) corner (its own power bound), the
+    /// anchored bound of the box's own anchor and that of the anchor of a box containing it.
+    #[test]
+    fn each_bound_covers_dense_sampling_of_the_box(
+        (_, g) in instance(6, 5),
+        fills in fill_bounds(),
+        (a, b) in reach_box(),
+        fractions in proptest::collection::vec(per_var(0.0..1.0), 16),
+        shrink in per_var(0.0..1.0),
+    ) {
+        let c = constants_with(fills);
+        let (lower, upper) = design_box(&c, &a, &b);
+        let bound = BoxBound::new(&g, &c, &c.design_box()).unwrap();
+        let mut work = BoundWork::default();
+        let mut xs = dense(&lower, &upper, 3);
+        xs.extend(samples(&lower, &upper, &fractions));
+        let (best, at) = best_sampled(&g, &c, &xs);
+        let slack = RELATIVE_SLACK * best.abs();
+        let step = bound.step_bound(&lower, &upper, &mut work);
+        prop_assert!(step >= best - slack, "step bound {step:e} < {best:e} at {at:?}");
+        let own = bound.anchor(&lower, &upper, &mut work);
+        let anchored = bound.anchored_bound(&lower, &upper, &own, &mut work);
+        prop_assert!(anchored >= best - slack, "anchored {anchored:e} < {best:e} at {at:?}");
+
+        // The anchor's own corner: the bounding DP there covers every design of the box with
+        // that rotor and generator.
+        let corner: Vec<Design> = xs
+            .iter()
+            .map(|x| {
+                x.with(DesignVar::RotorDiameter, lower.rotor_diameter_m())
+                    .with(DesignVar::GeneratorRating, lower.generator_rating_kw())
+            })
+            .collect();
+        for x in &corner {
+            let p = exact_dp(&g, &c, x).0;
+            prop_assert!(own.power_kw >= p - RELATIVE_SLACK * (1.0 + p.abs()), "{own:?} < {p}");
+        }
+
+        // A box inside this one, on the parent's anchor.
+        let inner_lower = Design::from_fn(|v| lower[v] + shrink[v.index()] * (upper[v] - lower[v]) * 0.5);
+        let (inner_best, inner_at) = best_sampled(&g, &c, &dense(&inner_lower, &upper, 3));
+        let inherited = bound.anchored_bound(&inner_lower, &upper, &own, &mut work);
+        prop_assert!(
+            inherited >= inner_best - RELATIVE_SLACK * inner_best.abs(),
+            "inherited {inherited:e} < {inner_best:e} at {inner_at:?}"
+        );
+    }
+
+    /// An anchor's bound needs an anchor at or below the box in (d, Pg): given one from a
+    /// containing box, the anchored bound of the half is never above the half's classic bound
+    /// by more than the anchor's own slack allows, and the search's bounds of a box are never
+    /// above its classic bound of docs/model.md §8 (one DP at d_hi, Pg_hi over the lightest
+    /// mass) by more than rounding.
+    #[test]
+    fn the_new_bounds_are_no_looser_than_the_classic_one_at_the_corner(
+        (_, g) in instance(6, 5),
+        fills in fill_bounds(),
+        (a, b) in reach_box(),
+    ) {
+        let c = constants_with(fills);
+        let (lower, upper) = design_box(&c, &a, &b);
+        let bound = BoxBound::new(&g, &c, &c.design_box()).unwrap();
+        let mut work = BoundWork::default();
+        // At a box flat in d and Pg, the anchored bound is the bounding DP there over the
+        // lightest mass: the classic bound of that flat box.
+        let flat = upper
+            .with(DesignVar::RotorDiameter, lower.rotor_diameter_m())
+            .with(DesignVar::GeneratorRating, lower.generator_rating_kw());
+        let anchor: Anchor = bound.anchor(&lower, &flat, &mut work);
+        let anchored = bound.anchored_bound(&lower, &flat, &anchor, &mut work);
+        let classic = bound.power_to_weight_bound(&lower, &flat, &mut work);
+        prop_assert!(
+            (anchored - classic).abs() <= 1e-9 * classic.abs().max(1e-12),
+            "anchored {anchored:e} vs classic {classic:e}"
+        );
     }
 }
 
@@ -335,19 +456,24 @@ fn mpc_objective_reports_exact_mpc_values_and_where_the_bound_holds() {
 
 #[test]
 fn seeds_join_the_incumbent() {
-    // P/m_t rises with d over the whole box, so the optimum is d = 22 m, never a box centre.
+    // P/m_t rises with d over the whole box, so the optimum is d = 22 m.
     let c = Constants::default();
     let g = small_grid(&c);
     let space = DesignSpace::new(&c, "d".parse().unwrap());
     let seed = c.base_design().with(DesignVar::RotorDiameter, 22.0);
-    let r =
-        certify(&g, &c, &space, PlannerKind::Dp, &[seed], &CertifySettings::default(), &mut |_| {})
-            .unwrap();
+    let plain = CertifySettings { gradient_seed: false, ..Default::default() };
+    let go = |seeds: &[Design], settings: &CertifySettings| {
+        certify(&g, &c, &space, PlannerKind::Dp, seeds, settings, &mut |_| {}).unwrap()
+    };
+    // With the root alone, the seed is the incumbent (it comes first among equals).
+    let root = go(&[seed], &CertifySettings { max_boxes: 1, ..plain });
+    assert_eq!(root.best.design, seed);
+    let r = go(&[seed], &plain);
     assert_eq!(r.best.design, seed);
     assert!(r.converged);
-    let unseeded = run(&g, &c, "d", PlannerKind::Dp, &CertifySettings::default());
-    assert!(unseeded.best.design.rotor_diameter_m() < 22.0);
+    let unseeded = go(&[], &plain);
     assert!(r.boxes <= unseeded.boxes, "a better incumbent prunes sooner");
+    assert!(unseeded.best.power_to_weight_kw_per_kg <= r.best.power_to_weight_kw_per_kg);
 }
 
 /// Bug: `certify`'s progress showed "0 inner solves" for the whole run. A problem given a

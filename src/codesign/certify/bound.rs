@@ -1,9 +1,13 @@
-//! The box bound of the module documentation ("The box bound"): the bounding DP over a box of
-//! designs, its precomputed per-grid data and its scratch space.
+//! The bounding DP of docs/model.md §8 (module documentation, "The bounds"): the relaxation of
+//! a box of designs (which cells some design of the box may occupy, what they may earn, what
+//! moves cost), the per-step maxima of what its cells can earn, the bounding DP over it at one
+//! corner of (d, Pg), its per-grid precomputation and its scratch space.
 
 use super::CertifyError;
+use super::ratio::{Anchor, RatioSearch, StepTable};
 use crate::cells::{Cells, SpeedGrid};
 use crate::model::{Constants, Design, DesignBox, InvalidSetting};
+use crate::plan::{Deadline, DeadlinePassed, DeadlineTicker};
 
 /// How much each cell's interval of tank ratios is shrunk (relative) before the coverage test,
 /// so that rounding cannot hide a step that some nu leaves out of the envelope.
@@ -13,36 +17,60 @@ const INTERVAL_SHRINK: f64 = 1e-12;
 /// rounding of kappa1 (L / L_b) cannot put an interior cable's fill fraction outside it.
 const FILL_WIDEN: f64 = 1e-12;
 
-/// Reusable scratch space of the bounding DP: three rows of n_z values, and a row of tank-ratio
-/// intervals for the envelope test of boxes over the cable.
+/// Reusable scratch space of the bounds: rows of n_z values for the bounding DP, a row of
+/// tank-ratio intervals for the envelope test of boxes over the cable, and the per-step maxima
+/// with their table.
 #[derive(Debug, Clone, Default)]
 pub struct BoundWork {
     earn: Vec<f64>,
     prev: Vec<f64>,
     cur: Vec<f64>,
+    best: Vec<f64>,
+    possible: Vec<bool>,
     /// The step's cells' fill ranges over a box of cables.
     fills: Vec<(f64, f64)>,
     intervals: Vec<(f64, f64)>,
+    /// A_k: per step, the largest power per d² of a cell some design of the box may occupy.
+    pub(super) maxima: Vec<f64>,
+    /// The table of sums of the maxima ([`StepTable`]).
+    pub(super) table: StepTable,
 }
 
-/// The box bound of docs/model.md §8 on one speed grid, with everything that does not depend on the box
-/// precomputed: per-cell power per d², fill fractions, and per step the union of the cells'
-/// intervals of feasible tank ratio nu/nu_b.
+/// The box bound of docs/model.md §8 on one speed grid, with everything that does not depend
+/// on the box precomputed: per-cell power per d², fill fractions, and per step the union of the
+/// cells' intervals of feasible tank ratio nu/nu_b.
 #[derive(Debug, Clone)]
 pub struct BoxBound<'g> {
     grid: &'g SpeedGrid,
     pub(super) steps: usize,
-    constants: Constants,
+    pub(super) constants: Constants,
     /// ½ rho pi cp v³ / 4000 per cell: P_rotor = this x d², kW/m².
     power_kw_per_m2: Vec<f64>,
     fill_fraction: Vec<f64>,
     hold_pump_kw_per_m_s: f64,
-    change_pump_kw: Vec<f64>,
+    /// P_CD of each move, kW, `[from * n + to]` (the transpose of [`Cells::change_pump_kw`]),
+    /// so that the recursion runs along the destination depths.
+    change_from_kw: Vec<f64>,
     /// Per step k, `cover[cover_start[k]..cover_start[k + 1]]`: disjoint closed intervals of
     /// tank ratio, sorted, whose union is where step k has a feasible cell.
     cover_start: Vec<usize>,
     cover: Vec<(f64, f64)>,
     slew_limit_may_bind: bool,
+}
+
+/// What the relaxation of one box needs, derived once from its corners.
+#[derive(Debug, Clone, Copy)]
+struct Relaxation {
+    ratio_lo: f64,
+    ratio_hi: f64,
+    fill_lo: f64,
+    fill_hi: f64,
+    cable: CableBox,
+    /// The cable is the base one all over the box and reaches above the band: the fill
+    /// fractions are the precomputed ones and every depth is reached.
+    at_base: bool,
+    /// P_HD per unit speed rise, kW/(m/s): at the shortest cable of the box.
+    hold_pump_kw_per_m_s: f64,
 }
 
 impl<'g> BoxBound<'g> {
@@ -84,6 +112,12 @@ impl<'g> BoxBound<'g> {
         let per_v3 =
             0.5 * c.water_density_kg_m3 * std::f64::consts::PI * c.power_coefficient / 4000.0;
         let power_kw_per_m2 = grid.speed_m_s.iter().map(|&v| per_v3 * v * v * v).collect();
+        let mut change_from_kw = vec![0.0; n * n];
+        for to in 0..n {
+            for from in 0..n {
+                change_from_kw[from * n + to] = change_pump_kw[to * n + from];
+            }
+        }
 
         let (b_min, b_max) = (c.min_fill_fraction, c.max_fill_fraction);
         let mut cover_start = Vec::with_capacity(steps + 1);
@@ -125,7 +159,7 @@ impl<'g> BoxBound<'g> {
             power_kw_per_m2,
             fill_fraction,
             hold_pump_kw_per_m_s,
-            change_pump_kw,
+            change_from_kw,
             cover_start,
             cover,
             slew_limit_may_bind,
@@ -136,6 +170,42 @@ impl<'g> BoxBound<'g> {
     /// design of the search box. When not, no path ever uses a slew override and the bound covers MPC everywhere.
     pub fn slew_limit_may_bind(&self) -> bool {
         self.slew_limit_may_bind
+    }
+
+    /// The relaxation of the box [`lower`, `upper`].
+    fn relaxation(&self, lower: &Design, upper: &Design) -> Relaxation {
+        let c = &self.constants;
+        // The ratios as `Cells` computes them: each fill bound is monotone in nu even after
+        // rounding, so the box's extremes are exactly these.
+        let ratio_lo = lower.tank_volume_m3() / c.base_tank_volume_m3;
+        let ratio_hi = upper.tank_volume_m3() / c.base_tank_volume_m3;
+        // The cable (docs/model.md §11): kappa1 grows with L, so over [L_lo, L_hi] each cell's
+        // fill fraction lies between its values at the two ends; the hold pump is cheapest at
+        // L_lo; the reach is widest at L_hi and narrowest at L_lo.
+        let (kappa_lo, _) = c.fill_per_speed(lower);
+        let (kappa_hi, _) = c.fill_per_speed(upper);
+        let cable = CableBox {
+            kappa_lo,
+            kappa_hi,
+            reach_any_m: c.reach_top_depth_m(upper),
+            reach_all_m: c.reach_top_depth_m(lower),
+        };
+        let at_base = kappa_lo == c.fill_per_speed_s_per_m
+            && kappa_hi == c.fill_per_speed_s_per_m
+            && cable.reach_all_m < self.grid.depths_m[0];
+        Relaxation {
+            ratio_lo,
+            ratio_hi,
+            fill_lo: c.min_fill_fraction * ratio_lo,
+            fill_hi: c.max_fill_fraction * ratio_hi,
+            cable,
+            at_base,
+            hold_pump_kw_per_m_s: if at_base {
+                self.hold_pump_kw_per_m_s
+            } else {
+                c.pump_energy_full_change_kwh * kappa_lo / self.grid.dt_h
+            },
+        }
     }
 
     /// Whether some tank ratio in [r_lo, r_hi] leaves step k with no feasible cell.
@@ -185,71 +255,68 @@ impl<'g> BoxBound<'g> {
         !intervals.iter().any(|&(lo, hi)| lo <= ratio_lo && ratio_hi <= hi)
     }
 
-    /// U_P(X): the optimal mean P_net of the bounding DP over the box [`lower`, `upper`]
-    /// (componentwise lower <= upper), kW. At least P_DP(x) for every design x in the box.
-    pub fn power_bound_kw(&self, lower: &Design, upper: &Design, work: &mut BoundWork) -> f64 {
+    /// Which cells of step k some design of the box may occupy and earn at (`possible`), and
+    /// whether some design leaves the step out of the envelope (the return value: then every
+    /// other cell may be occupied too, earning nothing).
+    #[inline]
+    fn step_cells(
+        &self,
+        k: usize,
+        r: &Relaxation,
+        possible: &mut [bool],
+        fills: &mut [(f64, f64)],
+        intervals: &mut Vec<(f64, f64)>,
+    ) -> bool {
         let n = self.grid.depth_count();
-        let c = &self.constants;
-        let d2 = upper.rotor_diameter_m() * upper.rotor_diameter_m();
-        let cap_kw = upper.generator_rating_kw();
-        // The ratios as `Cells` computes them: each fill bound is monotone in nu even after
-        // rounding, so the box's extremes are exactly these.
-        let ratio_lo = lower.tank_volume_m3() / c.base_tank_volume_m3;
-        let ratio_hi = upper.tank_volume_m3() / c.base_tank_volume_m3;
-        let (fill_lo, fill_hi) = (c.min_fill_fraction * ratio_lo, c.max_fill_fraction * ratio_hi);
-        // The cable (docs/model.md §11): kappa1 grows with L, so over [L_lo, L_hi] each cell's
-        // fill fraction lies between its values at the two ends; the hold pump is cheapest at
-        // L_lo; the reach is widest at L_hi and narrowest at L_lo.
-        let (kappa_lo, _) = c.fill_per_speed(lower);
-        let (kappa_hi, _) = c.fill_per_speed(upper);
-        let (reach_any_m, reach_all_m) = (c.reach_top_depth_m(upper), c.reach_top_depth_m(lower));
-        let at_base = kappa_lo == c.fill_per_speed_s_per_m
-            && kappa_hi == c.fill_per_speed_s_per_m
-            && reach_all_m < self.grid.depths_m[0];
-        let hd = if at_base {
-            self.hold_pump_kw_per_m_s
-        } else {
-            c.pump_energy_full_change_kwh * kappa_lo / self.grid.dt_h
-        };
-        work.earn.resize(n, 0.0);
-        work.prev.resize(n, 0.0);
-        work.cur.resize(n, 0.0);
+        if r.at_base {
+            let row = &self.fill_fraction[k * n..(k + 1) * n];
+            for (p, &b) in possible.iter_mut().zip(row) {
+                *p = r.fill_lo <= b && b <= r.fill_hi;
+            }
+            return self.possibly_out(k, r.ratio_lo, r.ratio_hi);
+        }
+        for (j, f) in fills.iter_mut().enumerate() {
+            *f = self.fill_range(k, j, &r.cable);
+        }
+        for ((p, &(b_lo, b_hi)), &z) in possible.iter_mut().zip(fills.iter()).zip(&self.grid.depths_m)
+        {
+            *p = z >= r.cable.reach_any_m && r.fill_lo <= b_hi && b_lo <= r.fill_hi;
+        }
+        self.possibly_out_over_cable(fills, &r.cable, (r.ratio_lo, r.ratio_hi), intervals)
+    }
+
+    /// Sizes the scratch rows for this grid.
+    fn prepare(&self, work: &mut BoundWork) {
+        let n = self.grid.depth_count();
+        for row in [&mut work.earn, &mut work.prev, &mut work.cur, &mut work.best] {
+            row.resize(n, 0.0);
+        }
+        work.possible.resize(n, false);
         work.fills.resize(n, (0.0, 0.0));
-        let BoundWork { earn, prev, cur, fills, intervals } = work;
+    }
+
+    /// The bounding DP over the relaxation `r` with cells earning min(`d2` x power per d², `cap_kw`)
+    /// (d2 = d², m²): its optimal mean P_net, kW, or `Err` once `deadline` passes (read every
+    /// [`crate::plan::CHECK_TRANSITIONS`] transitions or so).
+    fn relaxed_dp(
+        &self,
+        r: &Relaxation,
+        (d2, cap_kw): (f64, f64),
+        deadline: Deadline,
+        work: &mut BoundWork,
+    ) -> Result<f64, DeadlinePassed> {
+        let n = self.grid.depth_count();
+        let mut ticker = DeadlineTicker::new(deadline, n * n);
+        self.prepare(work);
+        let hd = r.hold_pump_kw_per_m_s;
+        let BoundWork { earn, prev, cur, best, possible, fills, intervals, .. } = work;
         for k in 0..self.steps {
+            ticker.step()?;
             let row = k * n..(k + 1) * n;
-            if at_base {
-                let out = self.possibly_out(k, ratio_lo, ratio_hi);
-                for ((e, &b), &p) in earn
-                    .iter_mut()
-                    .zip(&self.fill_fraction[row.clone()])
-                    .zip(&self.power_kw_per_m2[row.clone()])
-                {
-                    *e = if fill_lo <= b && b <= fill_hi {
-                        (p * d2).min(cap_kw)
-                    } else if out {
-                        0.0
-                    } else {
-                        f64::NEG_INFINITY
-                    };
-                }
-            } else {
-                let cable = CableBox { kappa_lo, kappa_hi, reach_any_m, reach_all_m };
-                for (j, f) in fills.iter_mut().enumerate() {
-                    *f = self.fill_range(k, j, &cable);
-                }
-                let out =
-                    self.possibly_out_over_cable(fills, &cable, (ratio_lo, ratio_hi), intervals);
-                for (j, (e, &(b_lo, b_hi))) in earn.iter_mut().zip(fills.iter()).enumerate() {
-                    let reached = self.grid.depths_m[j] >= cable.reach_any_m;
-                    *e = if reached && fill_lo <= b_hi && b_lo <= fill_hi {
-                        (self.power_kw_per_m2[k * n + j] * d2).min(cap_kw)
-                    } else if out {
-                        0.0
-                    } else {
-                        f64::NEG_INFINITY
-                    };
-                }
+            let out = self.step_cells(k, r, possible, fills, intervals);
+            let idle = if out { 0.0 } else { f64::NEG_INFINITY };
+            for ((e, &p), &a) in earn.iter_mut().zip(possible.iter()).zip(&self.power_kw_per_m2[row.clone()]) {
+                *e = if p { (a * d2).min(cap_kw) } else { idle };
             }
             if k == 0 {
                 prev.copy_from_slice(earn);
@@ -257,23 +324,76 @@ impl<'g> BoxBound<'g> {
             }
             let v = &self.grid.speed_m_s[row];
             let v_prev = &self.grid.speed_m_s[(k - 1) * n..k * n];
-            for j in 0..n {
-                if earn[j] == f64::NEG_INFINITY {
-                    cur[j] = f64::NEG_INFINITY;
+            best.fill(f64::NEG_INFINITY);
+            // Predecessors outside, destinations inside: the inner loop is a run of maxima the
+            // compiler vectorizes, each candidate the scalar recursion's expression.
+            for ((&p, &v_i), cd) in prev.iter().zip(v_prev).zip(self.change_from_kw.chunks_exact(n)) {
+                if p == f64::NEG_INFINITY {
                     continue;
                 }
-                let cd = &self.change_pump_kw[j * n..(j + 1) * n];
-                let v_j = v[j];
-                let mut best = f64::NEG_INFINITY;
-                for ((&p, &v_i), &c_ij) in prev.iter().zip(v_prev).zip(cd) {
-                    best = best.max(p - hd * (v_j - v_i).max(0.0) - c_ij);
+                for ((b, &v_j), &c_ij) in best.iter_mut().zip(v).zip(cd) {
+                    let rise = v_j - v_i;
+                    let candidate = p - hd * if rise > 0.0 { rise } else { 0.0 } - c_ij;
+                    *b = if candidate > *b { candidate } else { *b };
                 }
-                cur[j] = earn[j] + best;
+            }
+            for ((c, &e), &b) in cur.iter_mut().zip(earn.iter()).zip(best.iter()) {
+                *c = if e == f64::NEG_INFINITY { f64::NEG_INFINITY } else { e + b };
             }
             std::mem::swap(prev, cur);
         }
         let total = prev.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
-        if self.steps == 0 { 0.0 } else { total / self.steps as f64 }
+        Ok(if self.steps == 0 { 0.0 } else { total / self.steps as f64 })
+    }
+
+    /// Fills `work.maxima` with A_k, the largest power per d² over the cells of step k that some
+    /// design of the box may occupy and earn at (0 if none), and builds their table.
+    pub(super) fn step_maxima(&self, lower: &Design, upper: &Design, work: &mut BoundWork) {
+        let n = self.grid.depth_count();
+        let r = self.relaxation(lower, upper);
+        self.prepare(work);
+        work.maxima.resize(self.steps, 0.0);
+        let BoundWork { possible, fills, intervals, maxima, table, .. } = work;
+        for (k, m) in maxima.iter_mut().enumerate() {
+            self.step_cells(k, &r, possible, fills, intervals);
+            let row = &self.power_kw_per_m2[k * n..(k + 1) * n];
+            *m = possible
+                .iter()
+                .zip(row)
+                .fold(0.0, |top, (&p, &a)| if p && a > top { a } else { top });
+        }
+        table.build(maxima);
+    }
+
+    /// U_P(X): the optimal mean P_net of the bounding DP over the box [`lower`, `upper`]
+    /// (componentwise lower <= upper) with every cell earning at d_hi and Pg_hi, kW. At least
+    /// P_DP(x) for every design x in the box.
+    pub fn power_bound_kw(&self, lower: &Design, upper: &Design, work: &mut BoundWork) -> f64 {
+        let r = self.relaxation(lower, upper);
+        let corner = (upper.rotor_diameter_m().powi(2), upper.generator_rating_kw());
+        self.relaxed_dp(&r, corner, Deadline::NONE, work)
+            .unwrap_or_else(|DeadlinePassed| unreachable!("Deadline::NONE never passes"))
+    }
+
+    /// The bounding DP over the box's relaxation with every cell earning at its lower corner in
+    /// (d, Pg): the anchor of [`BoxBound::anchored_bound`], or `Err` once `deadline` passes.
+    pub fn anchor_until(
+        &self,
+        lower: &Design,
+        upper: &Design,
+        deadline: Deadline,
+        work: &mut BoundWork,
+    ) -> Result<Anchor, DeadlinePassed> {
+        let r = self.relaxation(lower, upper);
+        let (d, pg) = (lower.rotor_diameter_m(), lower.generator_rating_kw());
+        let power_kw = self.relaxed_dp(&r, (d * d, pg), deadline, work)?;
+        Ok(Anchor { rotor_diameter_m: d, generator_rating_kw: pg, power_kw })
+    }
+
+    /// [`BoxBound::anchor_until`] with no deadline.
+    pub fn anchor(&self, lower: &Design, upper: &Design, work: &mut BoundWork) -> Anchor {
+        self.anchor_until(lower, upper, Deadline::NONE, work)
+            .unwrap_or_else(|DeadlinePassed| unreachable!("Deadline::NONE never passes"))
     }
 
     /// The smallest and largest total mass over the box, kg: at its 2ⁿ corners, m_t being a sum
@@ -286,7 +406,7 @@ impl<'g> BoxBound<'g> {
     }
 
     /// U(X): an upper bound on P_DP/m_t over the box, kW/kg (infinite if the mass is not
-    /// positive over the whole box).
+    /// positive over the whole box): U_P(X) over the lightest mass of the box.
     pub fn power_to_weight_bound(
         &self,
         lower: &Design,
@@ -299,6 +419,29 @@ impl<'g> BoxBound<'g> {
         }
         let power_kw = self.power_bound_kw(lower, upper, work);
         power_kw / if power_kw >= 0.0 { light_kg } else { heavy_kg }
+    }
+
+    /// The step bound (docs/model.md §8, "The step bound"): an upper bound on P_DP/m_t over the
+    /// box from the per-step maxima alone, maximized jointly with the mass over (d, Pg), kW/kg.
+    pub fn step_bound(&self, lower: &Design, upper: &Design, work: &mut BoundWork) -> f64 {
+        self.step_maxima(lower, upper, work);
+        RatioSearch::exhaustive().bound(self, lower, upper, None, &work.maxima, &work.table).bound
+    }
+
+    /// The anchored bound (docs/model.md §8, "The anchored bound"): an upper bound on P_DP/m_t
+    /// over the box from `anchor`, a bounding DP at a corner (d_a, Pg_a) <= the box's lower
+    /// one over a relaxation that contains the box's (the box's own [`BoxBound::anchor`], or
+    /// one of a box that contains it), plus what the design can add on top of it, kW/kg.
+    pub fn anchored_bound(
+        &self,
+        lower: &Design,
+        upper: &Design,
+        anchor: &Anchor,
+        work: &mut BoundWork,
+    ) -> f64 {
+        self.step_maxima(lower, upper, work);
+        let search = RatioSearch { step: false, ..RatioSearch::exhaustive() };
+        search.bound(self, lower, upper, Some(anchor), &work.maxima, &work.table).bound
     }
 }
 
@@ -335,6 +478,7 @@ fn merge_intervals(intervals: &mut Vec<(f64, f64)>) {
 /// The cable's part of a box: kappa1 at its shortest and longest cable, and the reach H - L of
 /// its longest (any cell below it is reachable by some cable of the box) and shortest (every
 /// cable of the box reaches below it).
+#[derive(Debug, Clone, Copy)]
 struct CableBox {
     kappa_lo: f64,
     kappa_hi: f64,

@@ -1,52 +1,64 @@
-//! A certified global optimum of the co-design problem by branch and bound (docs/model.md §8, "Certified
-//! global optimum"): the best design found, and an upper bound that no design of the box beats.
+//! A certified global optimum of the co-design problem by branch and bound (docs/model.md §8,
+//! "Certified global optimum"): the best design found, and an upper bound that no design of the
+//! box beats.
 //!
-//! # The box bound
+//! # The bounds
 //!
-//! For a box X = [lo, hi] of designs (held variables at base, lo = hi there), the *bounding DP*
-//! runs over the same cells and moves as the exact DP with three relaxations:
+//! For a box X = [lo, hi] of designs (held variables at base, lo = hi there), the *relaxation*
+//! of X lets a cell be occupied where some design of X may occupy it and earn what the rotor
+//! and generator of a design may earn there (docs/model.md §8 has each rule and its proof):
 //!
-//! - a cell is *possibly feasible* in X when some nu in [nu_lo, nu_hi] makes it feasible
-//!   (docs/model.md §5: B_min nu/nu_b <= B_kj <= B_max nu/nu_b). With B_min >= 0 the cell's feasible
-//!   ratios r = nu/nu_b form the interval [B_kj/B_max, B_kj/B_min] (unbounded above when
-//!   B_min = 0, empty when B_kj < 0), and it meets the box exactly when
-//!   B_min r_lo <= B_kj <= B_max r_hi: the lower bound is widest at nu_lo, the upper at nu_hi;
-//! - a step is *possibly out of envelope* when some nu in the box leaves it with no feasible
-//!   cell: when the union of its cells' intervals does not cover [r_lo, r_hi]. The union is
-//!   merged once per grid, so the test is exact (each interval is shrunk by a relative 1e-12
-//!   so that rounding can only make a step look out of envelope, never hide it);
-//! - at step k every cell may be occupied if the step is possibly out of envelope, else only
-//!   the possibly feasible cells; a cell earns min(P_rotor(d_hi, v_kj), Pg_hi) if possibly
-//!   feasible, else 0; every move is allowed (no slew limit) and costs P_HD + P_CD (docs/model.md §6).
+//! - a cell is *possibly feasible* when some (nu, L) of the box makes it feasible: with
+//!   B_min >= 0 the cell's feasible ratios r = nu/nu_b form an interval, and it meets the box
+//!   exactly when B_min r_lo <= B_kj <= B_max r_hi; over a box of cables, each cell's fill
+//!   fraction lies between its values at the two ends and the reach is that of L_hi;
+//! - a step is *possibly out of envelope* when some design leaves it with no feasible cell (the
+//!   union of the cells' intervals, merged once per grid, does not cover [r_lo, r_hi]; over a
+//!   box of cables, conservatively): then every cell may be occupied there, earning nothing;
+//! - every move is allowed (no slew limit) and costs P_HD (at the shortest cable's kappa1) +
+//!   P_CD.
 //!
-//! Its optimal mean P_net, U_P(X), is at least P_DP(x) for every x in X: a path the exact DP
-//! may take at x is allowed in the bounding DP (a cell feasible at x is possibly feasible; a
-//! step out of envelope at x is possibly out of envelope, where every cell is open; the slew
-//! rule only removes moves) and earns at least as much there (P_rotor grows with d and the cap
-//! with Pg; out of envelope the exact DP earns 0; move costs do not depend on the design). Then
-//! U(X) = U_P(X) / min_X m_t bounds P_DP/m_t over X (divided by max_X m_t when U_P < 0). The
-//! mass is separable and monotone in each variable, so its extremes sit at corners of X (m_t
-//! grows in every variable, so they are m_t(lo) and m_t(hi) for the paper's constants).
+//! On it, three upper bounds on P_DP/m_t over X, each valid on its own:
 //!
-//! Shrinking X shrinks every set above and every earning, so a child's bound never exceeds its
-//! parent's. For the MPC objective the same U bounds P_MPC/m_t wherever the MPC path used no
-//! slew override (then DP >= MPC, docs/model.md §7); [`Certificate::best_slew_overrides`] and
+//! - the *step bound*: what the best possibly feasible cell of each step earns, with no move
+//!   costs, A_k the largest power per d² of step k: P_DP(x) <= (1/K) sum_k min(A_k d², Pg);
+//! - the *bounding DP* at a corner (d_a, Pg_a) of rotor and generator (an [`Anchor`]): its
+//!   optimum bounds P_DP of every design of X with d = d_a and Pg = Pg_a;
+//! - the *anchored bound*: an anchor plus what a larger rotor and generator can add over it,
+//!   step by step at most the increase of the step's best cell:
+//!   P_DP(x) <= U_a + (1/K) sum_k [(1 - d_a²/d²) min(A_k d², Pg) + min(A_k d_a², Pg) -
+//!   min(A_k d_a², Pg_a)] for d >= d_a, Pg >= Pg_a.
+//!
+//! Each numerator grows with d and Pg and the mass grows with every variable, so a bound on the
+//! ratio over a rectangle of (d, Pg) is the numerator at its upper corner over the lightest mass
+//! of the rectangle (with nu and L at the box's lower corner): a small branch and bound over
+//! (d, Pg) maximizes it jointly, far tighter than the largest power over the smallest mass. The
+//! sums over steps are bounded in O(1) by a table of binned sums (ratio.rs). [`BoxBound`] also
+//! keeps the classic bound of one bounding DP at (d_hi, Pg_hi) over the lightest mass
+//! ([`BoxBound::power_to_weight_bound`]), which the tests compare with.
+//!
+//! For the MPC objective the same bounds cover P_MPC/m_t wherever the MPC path used no slew
+//! override (then DP >= MPC, docs/model.md §7); [`Certificate::best_slew_overrides`] and
 //! [`Certificate::slew_limit_may_bind`] say where that holds.
 //!
 //! # The search
 //!
-//! Best first, in batches: the incumbent is the best exact P/m_t seen (box centres, by the
-//! configured exact planner, and any seed designs); the open box of largest bound is split in
-//! two along its widest side in normalized coordinates (u = (x - lower) / (upper - lower) of the
-//! [`DesignSpace`]); a box with U(X) <= incumbent (1 + eps) is dropped. The search stops when
-//! every open box is at or below that threshold, or at a limit on boxes or wall time. Each batch
-//! pops up to [`CertifySettings::batch_boxes`] boxes, bounds their children and evaluates
-//! their centres in parallel (rayon), then merges in a fixed order: the result does not depend
-//! on the number of threads. The reported upper bound is the largest U over all leaves (pruned
-//! or open) and at least the incumbent, so a search stopped by a limit still reports a valid
-//! bound and the gap it reached.
+//! Best first, in batches. The incumbent is the best exact P/m_t seen: the seeds, the L-BFGS +
+//! polish design on the soft DP when no seed is given ([`CertifySettings::gradient_seed`]), the
+//! root's most promising design, and in each batch the most promising designs of the first
+//! [`CertifySettings::evaluations_per_batch`] boxes split. A batch pops up to
+//! [`CertifySettings::batch_boxes`] open boxes above the threshold incumbent (1 + eps) and
+//! splits each at the midpoint of the side where its bound has most slack; each child is bounded
+//! first by the step bound and the parent's anchored bound, which cost no DP, and only if those
+//! leave it above the threshold by a bounding DP of its own at its lower corner (then the
+//! anchored bound of that anchor). The children's bounds and the exact evaluations run in
+//! parallel (rayon); the merge is in a fixed order, so the result does not depend on the number
+//! of threads. A child's bound is never above its parent's. The search stops when every open box
+//! is at or below the threshold, or at a limit on boxes or wall time; the reported upper bound is
+//! the largest bound over all leaves (dropped or open) and at least the incumbent, so a search
+//! stopped by a limit still reports a valid bound and the gap it reached.
 //!
-//! The bound holds up to the rounding of the sums over K steps (relative 1e-13 or so), far
+//! The bounds hold up to the rounding of the sums over K steps (relative 1e-13 or so), far
 //! below any tolerance the search accepts.
 //!
 //! ```
@@ -69,21 +81,25 @@
 //! ```
 
 mod bound;
+mod ratio;
+mod search;
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-use std::collections::binary_heap::PeekMut;
+use std::sync::Mutex;
 use std::time::Instant;
 
-use rayon::prelude::*;
 use serde::Serialize;
 
 pub use bound::{BoundWork, BoxBound};
+pub use ratio::Anchor;
 
+use super::methods::{Method, OptimizeSettings, run_smoothed};
+use super::smoothed::{SoftSurrogate, Surrogate};
 use super::{Counter, DesignSpace, ExactObjective, ExactPoint, VarSet};
 use crate::cells::SpeedGrid;
-use crate::model::{Constants, Design, DesignBox, DesignVar, InvalidSetting};
+use crate::model::{Constants, Design, DesignBox, InvalidSetting};
 use crate::plan::{Deadline, PlanError, PlannerKind};
+use crate::soft::SoftSettings;
+use search::Search;
 
 /// Settings of the branch and bound: a plain struct, validated once by [`certify`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,6 +126,17 @@ pub struct CertifySettings {
     /// Open boxes split per batch (default 8); their 2 x 8 children are bounded in parallel.
     /// The result depends on this, not on the number of threads.
     pub batch_boxes: usize,
+    /// Of the boxes a batch splits, how many (the first, of the largest bounds) have their most
+    /// promising design evaluated exactly, in parallel with the batch's bounding DPs (default
+    /// 2): with a good incumbent most evaluations could not improve it, and the box of the
+    /// largest bound is always among them, so the incumbent still reaches the optimum.
+    pub evaluations_per_batch: usize,
+    /// When no seed is given, start from the design of L-BFGS + polish on the soft DP (default
+    /// smoothing and budgets, docs/model.md §8), evaluated by the exact planner as every other
+    /// candidate: a good incumbent from the start, so that pruning starts at once (default
+    /// true). Its exact evaluations count in `inner_evaluations`; if it fails, the search
+    /// starts without it.
+    pub gradient_seed: bool,
 }
 
 impl Default for CertifySettings {
@@ -120,6 +147,8 @@ impl Default for CertifySettings {
             time_limit_s: 600.0,
             started: None,
             batch_boxes: 8,
+            evaluations_per_batch: 2,
+            gradient_seed: true,
         }
     }
 }
@@ -140,6 +169,9 @@ impl CertifySettings {
         }
         if self.batch_boxes == 0 {
             return bad("batch_boxes", 0.0, "must be at least 1");
+        }
+        if self.evaluations_per_batch == 0 {
+            return bad("evaluations_per_batch", 0.0, "must be at least 1");
         }
         Ok(())
     }
@@ -260,6 +292,20 @@ pub struct LeafBox {
     pub open: bool,
 }
 
+/// How many boxes each bound dropped (docs/model.md §8): every dropped leaf is counted once, by
+/// the bound that put it at or below the threshold.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct PrunedBy {
+    /// The step bound, from the per-step maxima: no DP.
+    pub step_bound: usize,
+    /// An ancestor's anchor with the increments of the anchored bound: no DP of its own.
+    pub anchored_bound: usize,
+    /// Its own bounding DP (and the anchored bound on it).
+    pub bounding_dp: usize,
+    /// Open when bounded, dropped later because the incumbent rose.
+    pub incumbent: usize,
+}
+
 /// Why the search stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -315,6 +361,10 @@ pub struct Certificate {
     pub boxes: usize,
     /// The box limit it ran with ([`CertifySettings::max_boxes`]).
     pub max_boxes: usize,
+    /// Which bound dropped how many boxes.
+    pub pruned_by: PrunedBy,
+    /// Bounding DPs run (year-long passes over the grid, as many transitions as an exact DP).
+    pub bounding_dps: usize,
     /// Exact planner runs of the search: box centres and the seed designs it was given to
     /// evaluate, those cut short by the time limit included (points already evaluated, such as
     /// `octcd certify`'s seeding results, are not run again).
@@ -328,31 +378,6 @@ pub struct Certificate {
     /// first). Not in the JSON (thousands of boxes): `reproduce` draws them.
     #[serde(skip_serializing)]
     pub leaves: Vec<LeafBox>,
-}
-
-/// An open box in the best-first queue: ordered by bound, then oldest first.
-struct OpenBox {
-    lower: Design,
-    upper: Design,
-    bound: f64,
-    id: usize,
-}
-
-impl PartialEq for OpenBox {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-impl Eq for OpenBox {}
-impl PartialOrd for OpenBox {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for OpenBox {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.bound.total_cmp(&other.bound).then_with(|| other.id.cmp(&self.id))
-    }
 }
 
 /// Checks the free variables' bounds and the held values.
@@ -488,7 +513,11 @@ impl<'a> CertifyProblem<'a> {
             .with_deadline(deadline)
             .with_counter(self.counter.clone());
         let counted_before = self.counter.get();
-        let mut search = Search::start(self, &objective, settings, started, (seeds, verified))?;
+        if settings.gradient_seed && seeds.is_empty() && verified.is_empty() {
+            self.gradient_seed(&objective);
+        }
+        let clock = (started, deadline);
+        let mut search = Search::start(self, &objective, settings, clock, (seeds, verified))?;
         search.report(progress);
         let stopped_by = loop {
             let cut = search.threshold();
@@ -506,6 +535,20 @@ impl<'a> CertifyProblem<'a> {
             search.report(progress);
         };
         Ok(search.finish(stopped_by, counted_before))
+    }
+
+    /// L-BFGS + polish on the soft DP over the box ([`CertifySettings::gradient_seed`]): its
+    /// exact evaluations go through `objective`, which keeps the best of them for the search's
+    /// incumbent. A failure (a soft DP beyond its range, the deadline) only leaves the search
+    /// without this seed.
+    fn gradient_seed(&self, objective: &ExactObjective<'_>) {
+        let Ok(soft) = SoftSurrogate::new(self.grid, self.constants, SoftSettings::default())
+        else {
+            return;
+        };
+        let soft = Mutex::new(soft);
+        let surrogate: &Mutex<dyn Surrogate + '_> = &soft;
+        let _ = run_smoothed(Method::Lbfgs, objective, surrogate, &OptimizeSettings::default());
     }
 
     /// Checks that every design of `designs` lies in the box (held variables at base).
@@ -529,257 +572,5 @@ impl<'a> CertifyProblem<'a> {
             }
         }
         Ok(())
-    }
-
-    /// The free variable along which `(lower, upper)` is widest in normalized coordinates (the
-    /// first of equals).
-    fn widest_axis(&self, lower: &Design, upper: &Design) -> DesignVar {
-        let free = self.space.vars.vars();
-        let widths = self.space.upper.0 - self.space.lower.0;
-        free.iter()
-            .copied()
-            .fold((free[0], f64::NEG_INFINITY), |(arg, w), var| {
-                let wi = (upper[var] - lower[var]) / widths[var.index()];
-                if wi > w { (var, wi) } else { (arg, w) }
-            })
-            .0
-    }
-}
-
-/// The centre of the box `(lower, upper)`.
-fn centre(lower: &Design, upper: &Design) -> Design {
-    Design((lower.0 + upper.0) * 0.5)
-}
-
-/// The state of one branch and bound: the incumbent, the open boxes, the leaves and the
-/// history.
-struct Search<'p, 'o> {
-    problem: &'p CertifyProblem<'p>,
-    objective: &'o ExactObjective<'p>,
-    eps: f64,
-    max_boxes: usize,
-    started: Instant,
-    /// The best exact point so far.
-    best: ExactPoint,
-    /// Whether an exact evaluation was cut short by the deadline (no failure: the search
-    /// stops after its batch).
-    timed_out: bool,
-    boxes: usize,
-    next_id: usize,
-    open: BinaryHeap<OpenBox>,
-    leaves: Vec<LeafBox>,
-    /// The largest bound of a dropped box.
-    pruned_bound: f64,
-    history: Vec<CertifyHistoryPoint>,
-}
-
-impl<'p, 'o> Search<'p, 'o> {
-    /// The search at its root: the root box's bound, and the incumbent from its centre and the
-    /// seeds (evaluated in parallel, in this order for ties), then the points already
-    /// evaluated. No incumbent at all is [`CertifyError::TimeLimit`].
-    fn start(
-        problem: &'p CertifyProblem<'p>,
-        objective: &'o ExactObjective<'p>,
-        settings: &CertifySettings,
-        started: Instant,
-        (seeds, verified): (&[Design], &[ExactPoint]),
-    ) -> Result<Search<'p, 'o>, CertifyError> {
-        let (lower, upper) = problem.full;
-        let root_bound =
-            problem.bounder.power_to_weight_bound(&lower, &upper, &mut BoundWork::default());
-        let mut candidates = vec![centre(&lower, &upper)];
-        candidates.extend_from_slice(seeds);
-        let evaluated: Vec<Result<ExactPoint, PlanError>> =
-            candidates.par_iter().map(|x| objective.point(x)).collect();
-        let mut timed_out = false;
-        let mut best: Option<ExactPoint> = None;
-        for result in evaluated {
-            if let Some(point) = unless_timed_out(result, &mut timed_out)? {
-                best = Some(better(best, point));
-            }
-        }
-        for &point in verified {
-            best = Some(better(best, point));
-        }
-        let best = best.ok_or(CertifyError::TimeLimit { limit_s: settings.time_limit_s })?;
-        let mut open = BinaryHeap::new();
-        open.push(OpenBox { lower, upper, bound: root_bound, id: 0 });
-        Ok(Search {
-            problem,
-            objective,
-            eps: settings.tolerance,
-            max_boxes: settings.max_boxes,
-            started,
-            best,
-            timed_out,
-            boxes: 1,
-            next_id: 1,
-            open,
-            leaves: Vec::new(),
-            pruned_bound: f64::NEG_INFINITY,
-            history: Vec::new(),
-        })
-    }
-
-    /// A box is dropped when its bound is at most this: incumbent (1 + eps).
-    fn threshold(&self) -> f64 {
-        let p = self.best.power_to_weight_kw_per_kg;
-        p + self.eps * p.abs()
-    }
-
-    /// The certified bound so far: the largest bound of any leaf, open or dropped, and at least
-    /// the incumbent.
-    fn upper_bound(&self) -> f64 {
-        let top = self.open.peek().map_or(f64::NEG_INFINITY, |b| b.bound);
-        top.max(self.pruned_bound).max(self.best.power_to_weight_kw_per_kg)
-    }
-
-    /// One batch: splits up to `parents` open boxes above the threshold, bounds the children and
-    /// evaluates their centres in parallel, then merges in a fixed order.
-    fn batch(&mut self, parents: usize) -> Result<(), CertifyError> {
-        let children = self.split(parents);
-        // Each child's bound always completes; a centre cut short by the deadline only
-        // leaves the incumbent as it was, and ends the search after this batch.
-        let (bounder, objective) = (&self.problem.bounder, self.objective);
-        let results: Vec<(f64, Result<ExactPoint, PlanError>)> = children
-            .par_iter()
-            .map_init(BoundWork::default, |work, (lower, upper)| {
-                let bound = bounder.power_to_weight_bound(lower, upper, work);
-                (bound, objective.point(&centre(lower, upper)))
-            })
-            .collect();
-        self.boxes += children.len();
-        let mut bounds = Vec::with_capacity(results.len());
-        for (bound, result) in results {
-            if let Some(point) = unless_timed_out(result, &mut self.timed_out)? {
-                self.best = better(Some(self.best), point);
-            }
-            bounds.push(bound);
-        }
-        let cut = self.threshold();
-        for ((lower, upper), bound) in children.into_iter().zip(bounds) {
-            if bound <= cut {
-                self.pruned_bound = self.pruned_bound.max(bound);
-                self.leaves.push(LeafBox {
-                    lower,
-                    upper,
-                    upper_bound_kw_per_kg: bound,
-                    open: false,
-                });
-            } else {
-                self.open.push(OpenBox { lower, upper, bound, id: self.next_id });
-            }
-            self.next_id += 1;
-        }
-        Ok(())
-    }
-
-    /// Pops up to `parents` open boxes above the threshold and splits each in two at the
-    /// midpoint of its widest side.
-    fn split(&mut self, parents: usize) -> Vec<(Design, Design)> {
-        let cut = self.threshold();
-        let mut children = Vec::with_capacity(2 * parents);
-        while children.len() < 2 * parents {
-            let parent = match self.open.peek_mut() {
-                Some(top) if top.bound > cut => PeekMut::pop(top),
-                _ => break,
-            };
-            let axis = self.problem.widest_axis(&parent.lower, &parent.upper);
-            let mid = 0.5 * (parent.lower[axis] + parent.upper[axis]);
-            let (mut left_upper, mut right_lower) = (parent.upper, parent.lower);
-            left_upper[axis] = mid;
-            right_lower[axis] = mid;
-            children.push((parent.lower, left_upper));
-            children.push((right_lower, parent.upper));
-        }
-        children
-    }
-
-    /// Records the bound and the incumbent in the history and tells `progress`.
-    fn report(&mut self, progress: &mut dyn FnMut(&Progress)) {
-        let point = CertifyHistoryPoint {
-            boxes: self.boxes,
-            upper_bound_kw_per_kg: self.upper_bound(),
-            best_power_to_weight_kw_per_kg: self.best.power_to_weight_kw_per_kg,
-        };
-        self.history.push(point);
-        progress(&Progress {
-            boxes: self.boxes,
-            open_boxes: self.open.len(),
-            best_power_to_weight_kw_per_kg: point.best_power_to_weight_kw_per_kg,
-            upper_bound_kw_per_kg: point.upper_bound_kw_per_kg,
-            wall_s: self.started.elapsed().as_secs_f64(),
-        });
-    }
-
-    /// The certificate of a search stopped by `stopped_by`, whose counter stood at
-    /// `counted_before` when it started: the open boxes join the leaves, best first.
-    fn finish(self, stopped_by: StopReason, counted_before: usize) -> Certificate {
-        let upper_bound_kw_per_kg = self.upper_bound();
-        let cut = self.threshold();
-        let Search {
-            problem,
-            objective,
-            eps,
-            max_boxes,
-            started,
-            best,
-            boxes,
-            open,
-            mut leaves,
-            history,
-            ..
-        } = self;
-        leaves.extend(open.into_sorted_vec().into_iter().rev().map(|b| LeafBox {
-            lower: b.lower,
-            upper: b.upper,
-            upper_bound_kw_per_kg: b.bound,
-            open: b.bound > cut,
-        }));
-        let p = best.power_to_weight_kw_per_kg;
-        let excess = upper_bound_kw_per_kg - p;
-        let gap = if excess == 0.0 { 0.0 } else { excess / p.abs() };
-        Certificate {
-            objective: problem.planner,
-            horizon: problem.planner.horizon(problem.bounder.steps),
-            vars: problem.space.vars.clone(),
-            tolerance: eps,
-            converged: stopped_by == StopReason::Converged,
-            stopped_by,
-            upper_bound_kw_per_kg,
-            best,
-            best_slew_overrides: best.slew_overrides,
-            slew_limit_may_bind: problem.bounder.slew_limit_may_bind(),
-            gap,
-            boxes,
-            max_boxes,
-            inner_evaluations: objective.counter.get() - counted_before,
-            wall_s: started.elapsed().as_secs_f64(),
-            history,
-            leaves,
-        }
-    }
-}
-
-/// The better of the incumbent and `point` by P/m_t (the incumbent on a tie).
-fn better(incumbent: Option<ExactPoint>, point: ExactPoint) -> ExactPoint {
-    match incumbent {
-        Some(best) if best.power_to_weight_kw_per_kg >= point.power_to_weight_kw_per_kg => best,
-        _ => point,
-    }
-}
-
-/// The point of an exact evaluation; `None`, and `timed_out` set, if the deadline cut it short.
-fn unless_timed_out(
-    result: Result<ExactPoint, PlanError>,
-    timed_out: &mut bool,
-) -> Result<Option<ExactPoint>, PlanError> {
-    match result {
-        Ok(point) => Ok(Some(point)),
-        Err(e) if e.is_deadline_passed() => {
-            *timed_out = true;
-            Ok(None)
-        }
-        Err(e) => Err(e),
     }
 }
