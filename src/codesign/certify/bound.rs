@@ -7,7 +7,7 @@ use super::CertifyError;
 use super::ratio::{Anchor, RatioSearch, StepTable};
 use crate::cells::{Cells, SpeedGrid};
 use crate::model::{Constants, Design, DesignBox, InvalidSetting};
-use crate::plan::{Deadline, DeadlinePassed, DeadlineTicker};
+use crate::plan::{Deadline, DeadlinePassed, DeadlineTicker, StepKernel};
 
 /// How much each cell's interval of tank ratios is shrunk (relative) before the coverage test,
 /// so that rounding cannot hide a step that some nu leaves out of the envelope.
@@ -25,7 +25,7 @@ pub struct BoundWork {
     earn: Vec<f64>,
     prev: Vec<f64>,
     cur: Vec<f64>,
-    best: Vec<f64>,
+    kernel: StepKernel,
     possible: Vec<bool>,
     /// The step's cells' fill ranges over a box of cables.
     fills: Vec<(f64, f64)>,
@@ -48,9 +48,8 @@ pub struct BoxBound<'g> {
     power_kw_per_m2: Vec<f64>,
     fill_fraction: Vec<f64>,
     hold_pump_kw_per_m_s: f64,
-    /// P_CD of each move, kW, `[from * n + to]` (the transpose of [`Cells::change_pump_kw`]),
-    /// so that the recursion runs along the destination depths.
-    change_from_kw: Vec<f64>,
+    /// P_CD of each move, kW, `[to * n + from]` as [`Cells::change_pump_kw`].
+    change_pump_kw: Vec<f64>,
     /// Per step k, `cover[cover_start[k]..cover_start[k + 1]]`: disjoint closed intervals of
     /// tank ratio, sorted, whose union is where step k has a feasible cell.
     cover_start: Vec<usize>,
@@ -112,12 +111,6 @@ impl<'g> BoxBound<'g> {
         let per_v3 =
             0.5 * c.water_density_kg_m3 * std::f64::consts::PI * c.power_coefficient / 4000.0;
         let power_kw_per_m2 = grid.speed_m_s.iter().map(|&v| per_v3 * v * v * v).collect();
-        let mut change_from_kw = vec![0.0; n * n];
-        for to in 0..n {
-            for from in 0..n {
-                change_from_kw[from * n + to] = change_pump_kw[to * n + from];
-            }
-        }
 
         let (b_min, b_max) = (c.min_fill_fraction, c.max_fill_fraction);
         let mut cover_start = Vec::with_capacity(steps + 1);
@@ -159,7 +152,7 @@ impl<'g> BoxBound<'g> {
             power_kw_per_m2,
             fill_fraction,
             hold_pump_kw_per_m_s,
-            change_from_kw,
+            change_pump_kw,
             cover_start,
             cover,
             slew_limit_may_bind,
@@ -288,7 +281,7 @@ impl<'g> BoxBound<'g> {
     /// Sizes the scratch rows for this grid.
     fn prepare(&self, work: &mut BoundWork) {
         let n = self.grid.depth_count();
-        for row in [&mut work.earn, &mut work.prev, &mut work.cur, &mut work.best] {
+        for row in [&mut work.earn, &mut work.prev, &mut work.cur] {
             row.resize(n, 0.0);
         }
         work.possible.resize(n, false);
@@ -308,8 +301,9 @@ impl<'g> BoxBound<'g> {
         let n = self.grid.depth_count();
         let mut ticker = DeadlineTicker::new(deadline, n * n);
         self.prepare(work);
+        work.kernel.prepare(n, &self.change_pump_kw);
         let hd = r.hold_pump_kw_per_m_s;
-        let BoundWork { earn, prev, cur, best, possible, fills, intervals, .. } = work;
+        let BoundWork { earn, prev, cur, kernel, possible, fills, intervals, .. } = work;
         for k in 0..self.steps {
             ticker.step()?;
             let row = k * n..(k + 1) * n;
@@ -322,22 +316,16 @@ impl<'g> BoxBound<'g> {
                 prev.copy_from_slice(earn);
                 continue;
             }
-            let v = &self.grid.speed_m_s[row];
-            let v_prev = &self.grid.speed_m_s[(k - 1) * n..k * n];
-            best.fill(f64::NEG_INFINITY);
-            // Predecessors outside, destinations inside: the inner loop is a run of maxima the
-            // compiler vectorizes, each candidate the scalar recursion's expression.
-            for ((&p, &v_i), cd) in prev.iter().zip(v_prev).zip(self.change_from_kw.chunks_exact(n)) {
-                if p == f64::NEG_INFINITY {
-                    continue;
-                }
-                for ((b, &v_j), &c_ij) in best.iter_mut().zip(v).zip(cd) {
-                    let rise = v_j - v_i;
-                    let candidate = p - hd * if rise > 0.0 { rise } else { 0.0 } - c_ij;
-                    *b = if candidate > *b { candidate } else { *b };
-                }
-            }
-            for ((c, &e), &b) in cur.iter_mut().zip(earn.iter()).zip(best.iter()) {
+            let speed = &self.grid.speed_m_s;
+            let no_fill: (&[f64], &[f64]) = (&[], &[]);
+            kernel.step::<false, false>(
+                prev,
+                (&speed[(k - 1) * n..k * n], no_fill.0),
+                (&speed[row], no_fill.1),
+                hd,
+                0.0,
+            );
+            for ((c, &e), &b) in cur.iter_mut().zip(earn.iter()).zip(&kernel.best) {
                 *c = if e == f64::NEG_INFINITY { f64::NEG_INFINITY } else { e + b };
             }
             std::mem::swap(prev, cur);

@@ -20,6 +20,10 @@ use std::time::{Duration, Instant};
 
 use crate::cells::Cells;
 
+mod kernel;
+
+pub(crate) use kernel::StepKernel;
+
 /// Which exact planner to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PlannerKind {
@@ -230,7 +234,7 @@ impl Planner for MpcPlanner {
 pub struct DpPlanner {
     back: Vec<u32>,
     values: Vec<f64>,
-    scratch: StepScratch,
+    kernel: StepKernel,
     deadline: Deadline,
 }
 
@@ -260,13 +264,13 @@ impl DpPlanner {
         }
         self.back.resize(steps * n, 0);
         self.values.resize(2 * n, 0.0);
-        self.scratch.prepare(cells);
+        self.kernel.prepare(n, &cells.change_pump_kw);
         let (mut prev, mut cur) = self.values.split_at_mut(n);
         start_free(cells, prev);
         for k in 1..steps {
             ticker.step()?;
             let back = &mut self.back[k * n..(k + 1) * n];
-            advance(cells, k, prev, cur, back, &mut self.scratch);
+            advance(cells, k, prev, cur, back, &mut self.kernel);
             std::mem::swap(&mut prev, &mut cur);
         }
         let mut path = vec![0; steps];
@@ -291,7 +295,7 @@ pub struct MpcPlanner {
     horizon_steps: usize,
     back: Vec<u32>,
     values: Vec<f64>,
-    scratch: StepScratch,
+    kernel: StepKernel,
     deadline: Deadline,
 }
 
@@ -302,7 +306,7 @@ impl MpcPlanner {
             horizon_steps: horizon_steps.max(1),
             back: Vec::new(),
             values: Vec::new(),
-            scratch: StepScratch::default(),
+            kernel: StepKernel::default(),
             deadline: Deadline::NONE,
         }
     }
@@ -332,7 +336,7 @@ impl MpcPlanner {
         let mut ticker = DeadlineTicker::new(deadline, window * n * n);
         self.back.resize(window * n, 0);
         self.values.resize(2 * n, 0.0);
-        self.scratch.prepare(cells);
+        self.kernel.prepare(n, &cells.change_pump_kw);
         let mut path = Vec::with_capacity(steps);
         for k in 0..steps {
             ticker.step()?;
@@ -344,7 +348,7 @@ impl MpcPlanner {
             }
             for m in k + 1..=last {
                 let row = (m - k) * n;
-                advance(cells, m, prev, cur, &mut self.back[row..row + n], &mut self.scratch);
+                advance(cells, m, prev, cur, &mut self.back[row..row + n], &mut self.kernel);
                 std::mem::swap(&mut prev, &mut cur);
             }
             let mut depth = shallowest_best(prev);
@@ -388,31 +392,6 @@ fn advance_from(cells: &Cells<'_>, k: usize, from: usize, values: &mut [f64]) {
     }
 }
 
-/// The step kernel's scratch, reused between steps and solves: the move costs P_CD transposed
-/// to `[from * n + to]`, so that the kernel runs along the destination depths (the direction
-/// the compiler vectorizes), and the best candidate and its predecessor for each destination.
-#[derive(Debug, Clone, Default)]
-pub(crate) struct StepScratch {
-    change_from_kw: Vec<f64>,
-    best: Vec<f64>,
-    arg: Vec<u64>,
-}
-
-impl StepScratch {
-    /// Sizes the scratch for `cells` and transposes their P_CD.
-    pub(crate) fn prepare(&mut self, cells: &Cells<'_>) {
-        let n = cells.depth_count();
-        self.change_from_kw.resize(n * n, 0.0);
-        for to in 0..n {
-            for from in 0..n {
-                self.change_from_kw[from * n + to] = cells.change_pump_kw[to * n + from];
-            }
-        }
-        self.best.resize(n, f64::NEG_INFINITY);
-        self.arg.resize(n, 0);
-    }
-}
-
 /// One step of the forward recursion into step k: `cur[j]` is the best value of a permitted move
 /// from a reached cell of step k-1 into cell (k, j), plus g_kj; `back[j]` is the shallowest
 /// predecessor achieving it. Applies the slew rule, including its override.
@@ -422,22 +401,17 @@ fn advance(
     prev: &[f64],
     cur: &mut [f64],
     back: &mut [u32],
-    scratch: &mut StepScratch,
+    kernel: &mut StepKernel,
 ) {
     // Where no permitted move enters step k at all, the slew limit is ignored (docs/model.md §6).
-    if cells.slew_may_bind[k] && advance_pass::<true>(cells, k, prev, cur, back, scratch) {
+    if cells.slew_may_bind[k] && advance_pass::<true>(cells, k, prev, cur, back, kernel) {
         return;
     }
-    advance_pass::<false>(cells, k, prev, cur, back, scratch);
+    advance_pass::<false>(cells, k, prev, cur, back, kernel);
 }
 
-/// The recursion for one step, with or without the slew check; returns whether any cell of
-/// step k was reached.
-///
-/// The loop runs over predecessors i outside and destinations j inside, so that the inner loop
-/// is a straight run of selects the compiler vectorizes; each candidate is the same expression
-/// as a scalar recursion's, and a strictly greater candidate replaces the best, so scanning i
-/// upwards keeps the shallowest of equal predecessors (the tie rule of docs/model.md §7).
+/// The recursion for one step, with or without the slew check ([`kernel`]); returns whether
+/// any cell of step k was reached.
 #[inline]
 fn advance_pass<const CHECK_SLEW: bool>(
     cells: &Cells<'_>,
@@ -445,48 +419,26 @@ fn advance_pass<const CHECK_SLEW: bool>(
     prev: &[f64],
     cur: &mut [f64],
     back: &mut [u32],
-    scratch: &mut StepScratch,
+    kernel: &mut StepKernel,
 ) -> bool {
     let n = cells.depth_count();
     let (row_prev, row) = ((k - 1) * n, k * n);
     let speed = &cells.grid.speed_m_s;
-    let (v, v_prev) = (&speed[row..row + n], &speed[row_prev..row_prev + n]);
     let fill = &cells.fill_fraction;
-    let (b, b_prev) = (&fill[row..row + n], &fill[row_prev..row_prev + n]);
-    let hd = cells.hold_pump_kw_per_m_s;
-    let limit = cells.fill_slew_limit;
-    let StepScratch { change_from_kw, best, arg } = scratch;
-    let (best, arg) = (&mut best[..n], &mut arg[..n]);
-    best.fill(f64::NEG_INFINITY);
-    arg.fill(0);
-    for (i, ((&p, (&v_i, &b_i)), cd)) in
-        prev[..n].iter().zip(v_prev.iter().zip(b_prev)).zip(change_from_kw.chunks_exact(n)).enumerate()
-    {
-        if p == f64::NEG_INFINITY {
-            continue; // not reached: no candidate from here
-        }
-        let from = i as u64;
-        for ((((best_j, arg_j), &v_j), &b_j), &cd_j) in
-            best.iter_mut().zip(arg.iter_mut()).zip(v).zip(b).zip(cd)
-        {
-            let rise = v_j - v_i;
-            let mut candidate = p - hd * if rise > 0.0 { rise } else { 0.0 } - cd_j;
-            if CHECK_SLEW && (b_j - b_i).abs() > limit {
-                candidate = f64::NEG_INFINITY;
-            }
-            // Strictly greater: the first (shallowest) of equal predecessors wins.
-            let better = candidate > *best_j;
-            *best_j = if better { candidate } else { *best_j };
-            *arg_j = if better { from } else { *arg_j };
-        }
-    }
+    kernel.step::<CHECK_SLEW, true>(
+        prev,
+        (&speed[row_prev..row], &fill[row_prev..row]),
+        (&speed[row..row + n], &fill[row..row + n]),
+        cells.hold_pump_kw_per_m_s,
+        cells.fill_slew_limit,
+    );
     let mut reached = false;
     let (allowed, p_oct) = (&cells.allowed[row..row + n], &cells.p_oct_kw[row..row + n]);
     for j in 0..n {
         if allowed[j] {
-            reached |= best[j] > f64::NEG_INFINITY;
-            cur[j] = best[j] + p_oct[j];
-            back[j] = arg[j] as u32;
+            reached |= kernel.best[j] > f64::NEG_INFINITY;
+            cur[j] = kernel.best[j] + p_oct[j];
+            back[j] = kernel.from[j] as u32;
         } else {
             cur[j] = f64::NEG_INFINITY;
             back[j] = 0;
