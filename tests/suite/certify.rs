@@ -410,18 +410,39 @@ fn a_tiny_box_limit_stops_early_with_a_valid_bound() {
 fn same_result_on_one_and_two_threads() {
     let c = Constants::default();
     let g = small_grid(&c);
-    for settings in [
-        CertifySettings::default(),
-        CertifySettings { max_boxes: 101, batch_boxes: 3, ..Default::default() },
+    for (vars, settings) in [
+        ("d,pg,nu", CertifySettings::default()),
+        ("d,pg,nu", CertifySettings { max_boxes: 101, batch_boxes: 3, ..Default::default() }),
+        ("d,pg,nu,cable", CertifySettings { tolerance: 1e-4, ..Default::default() }),
+        ("d,pg,nu,cable", CertifySettings { gradient_seed: false, ..Default::default() }),
     ] {
         let on = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            let mut r = pool.install(|| run(&g, &c, "d,pg,nu", PlannerKind::Dp, &settings));
+            let mut r = pool.install(|| run(&g, &c, vars, PlannerKind::Dp, &settings));
             r.wall_s = 0.0;
             r
         };
-        assert_eq!(on(1), on(2));
+        let one = on(1);
+        assert!(one.boxes > 1, "{vars}: the search split boxes");
+        assert_eq!(one, on(2), "{vars}");
     }
+}
+
+/// `certify --threads 1` and `--threads 2` report the same certificate: the same boxes, bounds,
+/// counts and best design (wall times aside).
+#[test]
+fn the_command_gives_the_same_certificate_on_one_and_two_threads() {
+    let on = |threads: &str| {
+        let args = ["certify", "--vars", "d,pg,nu,cable", "--depths", "9", "--json", "--threads"];
+        let out = common::binary::octcd(&[&args[..], &[threads]].concat());
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let mut r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        r["wall_s"] = 0.into();
+        r
+    };
+    let one = on("1");
+    assert!(one["boxes"].as_u64().unwrap() > 1 && one["converged"] == true, "{one}");
+    assert_eq!(one, on("2"));
 }
 
 #[test]

@@ -66,10 +66,12 @@ fn the_optimize_table_lines_up_under_its_header() {
 }
 
 /// Bug: `certify --max-boxes 100` reported 99 boxes with no word why. The root is one box and
-/// every split bounds two, so an even limit stops one below: the output says so.
+/// every split bounds two, so an even limit stops one below: the output says so. (At the default
+/// 0.1% the search closes in fewer boxes: a 1e-6 gap needs more than 100.)
 #[test]
 fn an_even_box_limit_says_why_it_stops_one_below() {
-    let args = ["certify", "--depths", "5", "--max-boxes", "100", "--quiet"];
+    let args =
+        ["certify", "--depths", "5", "--max-boxes", "100", "--tolerance", "1e-6", "--quiet"];
     let human = stdout(&octcd(&args));
     assert!(
         human.contains("99 boxes (the limit 100 allows 99: the root, then two per split)"),

@@ -502,3 +502,55 @@ fn the_hold_pump_term_equals_central_differences() {
         assert!((term - fd).abs() <= 1e-6 + 1e-4 * fd.abs(), "dt {dt}: term {term} vs fd {fd}");
     }
 }
+
+/// The soft DP reads its deadline between steps, as the exact planners do: `interrupt` stops a
+/// long solve on an interruptible deadline, and a time limit stops one on any deadline. The
+/// interrupt is process-wide, so that half runs in a process of its own (this test binary again,
+/// on this test alone).
+#[test]
+fn an_interrupt_or_a_time_limit_stops_a_long_soft_dp() {
+    use octcd::plan::{Deadline, interrupt};
+    use octcd::soft::SoftError;
+    use std::time::Instant;
+    const CHILD: &str = "OCTCD_SOFT_INTERRUPT_CHILD";
+    // Two years of hourly steps on 100 depths: seconds of work in this profile.
+    let c = Constants::default();
+    let field = octcd::synth::generate(&octcd::synth::SynthSettings {
+        days: 2.0 * 365.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let g = SpeedGrid::new(&field, &c, 100).unwrap();
+    let cells = Cells::new(&g, &c, &c.base_design());
+    let mut soft = SoftDp::new(SoftSettings::default()).unwrap();
+    if std::env::var_os(CHILD).is_some() {
+        let interrupter = std::thread::spawn(|| {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+            interrupt(true);
+        });
+        let outcome = soft.solve(&cells, &c, Deadline::INTERRUPTIBLE);
+        interrupter.join().unwrap();
+        assert!(matches!(outcome, Err(SoftError::DeadlinePassed(_))), "{outcome:?}");
+        // An uninterruptible solve is not stopped by it (checked on a short record).
+        let short = SpeedGrid::new(&CurrentField::embedded_default(), &c, 5).unwrap();
+        let cells = Cells::new(&short, &c, &c.base_design());
+        assert!(soft.solve(&cells, &c, Deadline::NONE).is_ok());
+        interrupt(false);
+        return;
+    }
+    let limit = Deadline::after(Instant::now(), 0.05);
+    let outcome = soft.solve(&cells, &c, limit);
+    assert!(matches!(outcome, Err(SoftError::DeadlinePassed(_))), "{outcome:?}");
+    let child = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", "soft::an_interrupt_or_a_time_limit_stops_a_long_soft_dp", "--test-threads", "1"])
+        .env(CHILD, "1")
+        .output()
+        .unwrap();
+    assert!(
+        child.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&child.stdout),
+        String::from_utf8_lossy(&child.stderr)
+    );
+    assert!(String::from_utf8_lossy(&child.stdout).contains("1 passed"), "the child ran the test");
+}
