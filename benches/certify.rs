@@ -5,10 +5,11 @@
 //! `--vars d,pg,nu,cable` on the default data and on the year. Prints each case's boxes, bounding
 //! DPs, exact evaluations, gap and time once before timing.
 //!
-//! With `OCTCD_BASE_BIN` set to another build of `octcd` (today's `main`, say), each of the
-//! issue's cases also runs once through that binary's command line and this one's, in this run,
-//! on the same data files, and both times are printed side by side (one run each: the old
-//! searches take minutes, too long for criterion's samples).
+//! With `OCTCD_BASE_BIN` set to another build of `octcd` (today's `main`, say), the issue's
+//! cases also run once through that binary's command line and this one's, in this run, on the
+//! same data files, and both times are printed side by side (one run each: the old searches take
+//! minutes, too long for criterion's samples); the year with the cable free only with
+//! `OCTCD_BASE_YEAR_CABLE` set too (most of an hour on today's main).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -99,7 +100,11 @@ fn branch_and_bound(c: &mut Criterion) {
 
     against_base("year, d,pg,nu", &["--currents", year_path]);
     against_base("default, d,pg,nu,cable", &["--vars", "d,pg,nu,cable"]);
-    against_base("year, d,pg,nu,cable", &["--currents", year_path, "--vars", "d,pg,nu,cable"]);
+    // Today's main on the year with the cable free would take most of an hour (issue 29): run
+    // it only when asked.
+    if std::env::var_os("OCTCD_BASE_YEAR_CABLE").is_some() {
+        against_base("year, d,pg,nu,cable", &["--currents", year_path, "--vars", "d,pg,nu,cable"]);
+    }
 
     for (group, vars, cases) in [
         (
