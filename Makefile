@@ -7,7 +7,8 @@
 # dev profile in the workspace's target/, where `cargo test --workspace` has just built octcd
 # and every dependency with the same features: PyO3, numpy and the extension's crate are compiled.
 # `pip install ./python` alone builds the release profile. ruff (pyflakes and pycodestyle) and
-# mypy check the package, then the Python tests compare with target/debug/octcd. Needs Python 3.11 or
+# mypy check the package, then the Python tests compare with target/debug/octcd (OCTCD_BIN: never
+# a stale release build). Needs Python 3.11 or
 # later (tomllib reads the extras) with venv and pip.
 
 PYTHON ?= python3
@@ -42,4 +43,4 @@ test-python: $(PY)
 		$(PY) -m pip install --quiet --force-reinstall --no-deps --no-build-isolation ./python
 	$(PY) -m ruff check python/octcd
 	$(PY) -m mypy --config-file python/pyproject.toml python/octcd
-	$(PY) -m pytest -q python/tests
+	OCTCD_BIN="$(CURDIR)/target/debug/octcd" $(PY) -m pytest -q python/tests

@@ -13,10 +13,11 @@ use octcd::cells::Cells;
 use octcd::error::Error;
 use octcd::model::{DESIGN_DIM, Design, DesignVar};
 use octcd::param::Param;
+use octcd::plan::Deadline;
 use octcd::request::PlanRequest;
 use octcd::scenario::PlannerName;
 use octcd::session::Session;
-use octcd::soft::SoftDp;
+use octcd::soft::{SoftDp, SoftError};
 
 use crate::errors::{internal, py_err};
 use crate::field::Field;
@@ -210,14 +211,18 @@ impl Planner {
             // The kept workspace, or a new one while another thread has it.
             let mut own = None;
             let mut kept = self.soft.try_lock();
-            let soft_error = |e| Error::usage(format_args!("the soft DP: {e}"));
+            let soft_error = |e: SoftError| match e {
+                SoftError::DeadlinePassed(_) => Error::Interrupted(format!("the soft DP: {e}")),
+                e => Error::usage(format_args!("the soft DP: {e}")),
+            };
             let dp = match kept.as_deref_mut() {
                 Ok(dp) => dp,
                 Err(_) => {
                     own.insert(SoftDp::new(session.scenario().soft.clone()).map_err(soft_error)?)
                 }
             };
-            let solution = dp.solve(&cells, constants).map_err(soft_error)?;
+            let solution =
+                dp.solve(&cells, constants, Deadline::INTERRUPTIBLE).map_err(soft_error)?;
             let mass_kg = constants.mass(&design).total_kg;
             let ptw = solution.value_kw / mass_kg;
             let ptw_gradient = solution.power_to_weight_gradient(constants, &design);
