@@ -171,9 +171,13 @@ impl CertifyArgs {
     }
 }
 
-/// `octcd sweep`.
+/// `octcd sweep`. The reading flags that name one column or one CSV's layout (`--site`,
+/// `--columns`, `--depth-positive`) are refused by the request (a sweep reads every column of
+/// a gridded NetCDF file), and left out of its `--help`.
 #[derive(Args)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+#[command(mut_arg("site", |a| a.hide(true)), mut_arg("columns", |a| a.hide(true)))]
+#[command(mut_arg("depth_positive", |a| a.hide(true)))]
 pub struct SweepArgs {
     /// `octcd sweep merge`.
     #[command(subcommand)]

@@ -60,9 +60,20 @@ pub fn usage_line(e: clap::Error) -> String {
     crate::input::clean_message(&format!("{} (see octcd --help)", quoted.join("'")))
 }
 
+/// Where `octcd --help` sends a newcomer: a first command, the user's own data, the docs.
+const START_HERE: &str = "\
+Start here:
+  octcd plan                              the seed turbine on the embedded Florida Current
+  octcd optimize --method lbfgs           co-design the rotor, generator and tanks
+  octcd currents --currents FILE.nc       how your own data are read (then --currents on any command)
+  octcd reproduce                         the whole study: tables and figures in results/
+
+Every command, flag, JSON field and exit status: docs/cli.md; the model: docs/model.md.";
+
 /// The whole command line.
 #[derive(Parser)]
 #[command(name = "octcd", version, about = "Control co-design of ocean current turbines")]
+#[command(after_help = START_HERE)]
 pub struct Cli {
     /// No progress on stderr (only errors)
     #[arg(long, global = true)]

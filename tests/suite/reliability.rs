@@ -174,6 +174,36 @@ fn the_exact_commands_offer_only_exact_planners() {
     }
 }
 
+/// Bug (issue 30): `sweep --help` listed `--site`, `--columns` and `--depth-positive`, which
+/// the sweep then refused; they stay refused, with the reason.
+#[test]
+fn sweep_help_lists_no_flag_the_sweep_refuses() {
+    let help = String::from_utf8(octcd(&["sweep", "--help"]).stdout).unwrap();
+    for flag in ["--site", "--columns", "--depth-positive"] {
+        assert!(!help.contains(flag), "{flag} in sweep --help");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let region = dir.path().join("r.nc");
+    let region = region.to_str().unwrap();
+    let made = octcd(&["synth", "--region", "--grid", "2x2", "--days", "1", "--out", region]);
+    assert!(made.status.success());
+    let out = dir.path().join("sweep");
+    let refused =
+        octcd(&["sweep", "--currents", region, "--site", "26,-80", "--out", out.to_str().unwrap()]);
+    one_line(&refused, 2, &["--site"]);
+    assert!(!out.exists());
+}
+
+/// Bug (issue 30): the top-level help had no first command, no example and no pointer to the
+/// docs.
+#[test]
+fn top_level_help_says_where_to_start() {
+    let help = String::from_utf8(octcd(&["--help"]).stdout).unwrap();
+    assert!(help.contains("Start here:") && help.contains("octcd plan"), "{help}");
+    assert!(help.contains("docs/cli.md") && help.contains("docs/model.md"), "{help}");
+    assert!(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/cli.md").exists());
+}
+
 /// Bug: `--out` was written to a temporary beside it and renamed over it, so a symbolic link was
 /// replaced by a plain file (its target untouched) and `--out /dev/null` meant a rename over the
 /// device.
