@@ -62,7 +62,7 @@ pub const CASES: [CaseSpec; 4] = [
     },
     CaseSpec {
         name: "Case II",
-        description: "co-design of the rotor diameter, Pg and nu at base",
+        description: "co-design of the rotor diameter alone, Pg and nu held at base",
         design: CaseDesign::BestSingle(DesignVar::RotorDiameter),
         certificate: None,
     },

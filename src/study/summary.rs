@@ -186,8 +186,12 @@ impl StudyResults {
                  gave the paper's outcomes: the planning gain over holding 50 m, Case I's power, \
                  Case II's gain over Case I, and Case III's generator rating and tank volume. \
                  Those rows match the paper by construction: they check the calibration, not the \
-                 method. Nothing else was tuned: the certificates, the methods' comparison, Case \
-                 IV, the sensitivity to Pg, nu and L, and the energy metrics are outcomes."
+                 method. The soft DP's smoothing (gamma, mu, tau) was chosen by running L-BFGS + \
+                 polish on Case III over this record and six other seeds of the site \
+                 (docs/model.md §7.2): the methods' comparison below is on a record it was chosen \
+                 on (the README repeats it on a generated year). Nothing else was tuned: the \
+                 certificates, Case IV, the sensitivity to Pg, nu and L, and the energy metrics \
+                 are outcomes."
             );
         } else {
             let _ = writeln!(
