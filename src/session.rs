@@ -145,17 +145,23 @@ fn check_fit(constants: &Constants, d: f64, source: &Source) -> Result<(), Error
         return Ok(());
     }
     use crate::input::rounded;
+    let clearance = rotor_clearance_m(d);
+    let reach = match top <= bottom {
+        true => format!("it flies only from {} to {} m", rounded(top), rounded(bottom)),
+        false => format!(
+            "it needs {} m of water, more than the seabed's depth",
+            rounded(d + 2.0 * clearance)
+        ),
+    };
     Err(source.error(format_args!(
         "a {} m rotor does not fit the band {}–{} m over a seabed at {} m: with its clearance of \
-         {} m it flies only from {} to {} m; give a smaller rotor, another --band or --seabed, or \
-         size the turbine to the data with octcd site",
+         {} m {reach}; give a smaller rotor, another --band or --seabed, or size the turbine to \
+         the data with octcd site",
         rounded(d),
         rounded(z_min),
         rounded(z_max),
         rounded(constants.seabed_depth_m),
-        rounded(rotor_clearance_m(d)),
-        rounded(top),
-        rounded(bottom)
+        rounded(clearance),
     )))
 }
 

@@ -33,6 +33,9 @@ fn a_rotor_that_does_not_fit_the_band_is_refused_with_its_numbers() {
     );
     assert!(line.contains("clearance of 2 m it flies only from 12 to 28 m"), "{line}");
     assert!(line.contains("octcd site"), "{line}");
+    // Water shallower than the rotor and its two clearances: said so, not as a reversed range.
+    let line = refused(&["plan", "--band", "5:20", "--seabed", "26", "--design", "22,700,31.215"]);
+    assert!(line.contains("clearance of 2.2 m it needs 26.4 m of water"), "{line}");
     let line =
         refused(&["optimize", "--band", "10:30", "--seabed", "40", "--design", "4,700,31.215"]);
     assert!(line.contains("the default box: a 22 m rotor does not fit"), "{line}");
