@@ -28,7 +28,9 @@ fn main() -> ExitCode {
     // Without the handler a signal still ends the run; only its temporaries stay, for the next
     // run to remove (docs/cli.md, "Output files").
     let _ = octcd::output::install_signal_cleanup();
-    let matches = match Cli::command().try_get_matches() {
+    // Unstyled: clap styles the tips inside its errors when it makes them, and a one-line
+    // message must not carry their escapes (docs/cli.md, "Exit status and errors").
+    let matches = match Cli::command().styles(clap::builder::Styles::plain()).try_get_matches() {
         Ok(matches) => matches,
         Err(e) => return usage(e),
     };
@@ -50,8 +52,15 @@ fn main() -> ExitCode {
 /// as ripgrep does; any other usage error is one line on stderr naming the flag (exit 2).
 fn usage(e: clap::Error) -> ExitCode {
     if !e.use_stderr() {
-        let _ = e.print();
-        return ExitCode::SUCCESS;
+        // Help or version on stdout: a closed pipe (`--help | head`) is a success, a stdout
+        // that cannot be written (`>/dev/full`) a failure.
+        return match e.print() {
+            Err(write) if write.kind() != std::io::ErrorKind::BrokenPipe => {
+                diag!("octcd: writing to stdout: {write}");
+                ExitCode::from(1)
+            }
+            _ => ExitCode::SUCCESS,
+        };
     }
     if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
         let commands: Vec<String> =

@@ -135,11 +135,16 @@ pub(crate) fn remove_registered() {
     }
 }
 
-/// Starts the thread that, on SIGINT or SIGTERM, removes the run's temporaries and exits with
-/// 128 + the signal's number (130, 143), as a shell reports a process the signal ended.
+/// Starts the thread that, on SIGINT, SIGTERM or SIGHUP (a closed terminal), removes the run's
+/// temporaries and exits with 128 + the signal's number (130, 143, 129), as a shell reports a
+/// process the signal ended. A SIGHUP the process was started ignoring (`nohup`) stays ignored.
 pub fn install_signal_cleanup() -> io::Result<()> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
-    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let mut handled = vec![SIGINT, SIGTERM];
+    if !ignored(SIGHUP) {
+        handled.push(SIGHUP);
+    }
+    let mut signals = signal_hook::iterator::Signals::new(handled)?;
     std::thread::Builder::new().name("octcd-signals".into()).spawn(move || {
         if let Some(signal) = signals.forever().next() {
             remove_registered();
@@ -147,6 +152,17 @@ pub fn install_signal_cleanup() -> io::Result<()> {
         }
     })?;
     Ok(())
+}
+
+/// Whether `signal`'s disposition is to be ignored (as `nohup` leaves SIGHUP).
+fn ignored(signal: i32) -> bool {
+    // SAFETY: sigaction with a null new action only reads the current one into `old`, a
+    // zeroed plain-data struct it fills.
+    unsafe {
+        let mut old: libc::sigaction = std::mem::zeroed();
+        libc::sigaction(signal, std::ptr::null(), &mut old) == 0
+            && old.sa_sigaction == libc::SIG_IGN
+    }
 }
 
 /// A step of building or swapping an output that a test can make fail

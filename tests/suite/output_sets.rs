@@ -183,19 +183,28 @@ fn optimize_runs_at_once_on_one_folder_leave_one_runs_files() {
     }
 }
 
-/// An interrupted `synth` of a long record left a temporary of hundreds of MB: SIGINT and
-/// SIGTERM now remove it and exit 130 and 143; after a SIGKILL the next run removes it.
+/// An interrupted `synth` of a long record left a temporary of hundreds of MB: SIGINT,
+/// SIGTERM and SIGHUP (issue 31: it left `.DIR.octcd-PID-N` behind) now remove it and exit
+/// 130, 143 and 129; after a SIGKILL the next run removes it.
 #[test]
 fn an_interrupted_synth_leaves_no_temporary() {
+    use std::os::unix::process::CommandExt;
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("rec.csv");
     fs::write(&rec, "the old record").unwrap();
-    for (signal, status) in [("INT", Some(130)), ("TERM", Some(143)), ("KILL", None)] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_octcd"))
-            .args(["synth", "--days", "4000", "--out", rec.to_str().unwrap()])
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
+    let signals = [("INT", Some(130)), ("TERM", Some(143)), ("HUP", Some(129)), ("KILL", None)];
+    for (signal, status) in signals {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_octcd"));
+        command.args(["synth", "--days", "4000", "--out", rec.to_str().unwrap()]);
+        // SAFETY: signal() is async-signal-safe. A test run under nohup passes SIGHUP on
+        // ignored, which octcd keeps (as it should): the child here starts with the default.
+        unsafe {
+            command.pre_exec(|| {
+                libc::signal(libc::SIGHUP, libc::SIG_DFL);
+                Ok(())
+            });
+        }
+        let mut child = command.stderr(Stdio::null()).spawn().unwrap();
         // The temporary is made before the record is generated.
         let started = std::time::Instant::now();
         while names(dir.path()).len() < 2 && started.elapsed() < Duration::from_secs(60) {

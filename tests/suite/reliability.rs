@@ -194,6 +194,46 @@ fn sweep_help_lists_no_flag_the_sweep_refuses() {
     assert!(!out.exists());
 }
 
+/// Bug (issue 31): `sweep merge sh1 sh2 --out m --threads 2` printed clap's tip with raw
+/// escapes (`\u{1b}[33m--threads\u{1b}[0m`): every subcommand's usage errors are unstyled.
+#[test]
+fn every_subcommands_usage_error_is_one_unstyled_line() {
+    use clap::CommandFactory;
+    let cli = octcd::cli::Cli::command();
+    let mut paths: Vec<Vec<String>> = Vec::new();
+    for command in cli.get_subcommands().filter(|c| c.get_name() != "help") {
+        paths.push(vec![command.get_name().to_string()]);
+        for inner in command.get_subcommands().filter(|c| c.get_name() != "help") {
+            paths.push(vec![command.get_name().to_string(), inner.get_name().to_string()]);
+        }
+    }
+    assert!(paths.len() >= 10, "{paths:?}");
+    for path in paths {
+        // An unknown flag after a positional-looking word: clap adds its `--` tip.
+        let mut args: Vec<&str> = path.iter().map(String::as_str).collect();
+        args.extend(["--no-such-flag", "2"]);
+        let out = octcd(&args);
+        let line = one_line(&out, 2, &["--no-such-flag"]);
+        assert!(!line.contains('\u{1b}') && !line.contains("\\u{1b}"), "{args:?}: {line}");
+    }
+    // The case reported, whose tip clap styles.
+    let out = octcd(&["sweep", "merge", "sh1", "sh2", "--out", "m", "--threads", "2"]);
+    let line = one_line(&out, 2, &["'--threads'", "'-- --threads'"]);
+    assert!(!line.contains("\\u{1b}"), "{line}");
+}
+
+/// Bug (issue 31): `--help >/dev/full` exited 0, the help lost.
+#[cfg(target_os = "linux")]
+#[test]
+fn help_to_a_full_stdout_fails() {
+    let full = std::fs::File::create("/dev/full").unwrap();
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_octcd")).arg("--help").stdout(full).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.starts_with("octcd: writing to stdout:"), "{stderr}");
+}
+
 /// Bug (issue 30): the top-level help had no first command, no example and no pointer to the
 /// docs.
 #[test]
