@@ -296,15 +296,18 @@ impl Targets {
         read: &ReadRequest,
         model: &ModelRequest,
     ) -> Result<Targets, Error> {
-        let set = |dir: &Path| {
+        let set = |flag: &str, dir: &Path| {
             let request =
                 SetRequest { force, command: command_line(), inputs: inputs(read, model) };
-            OutputSet::prepare(dir, request)
+            OutputSet::prepare_for(flag, dir, request)
         };
-        let out_set = out.as_deref().map(set).transpose()?;
+        if let (Some(f), Some(o)) = (figures, out) {
+            refuse_nested(f, o)?;
+        }
+        let out_set = out.as_deref().map(|o| set("--out", o)).transpose()?;
         let figures = match (figures, out) {
             (Some(f), Some(o)) if same_folder(f, o) => Figures::InOut,
-            (Some(f), _) => Figures::Own(set(f)?),
+            (Some(f), _) => Figures::Own(set("--figures", f)?),
             (None, _) => Figures::None,
         };
         Ok(Targets { out: out_set, figures })
@@ -364,6 +367,47 @@ fn same_folder(a: &Path, b: &Path) -> bool {
         _ => {}
     }
     matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
+}
+
+/// Refuses `--figures` inside `--out` or `--out` inside `--figures`, before any work: the
+/// inner folder would be a stranger in the outer set, refused when it is swapped in (and by
+/// every rerun). The same folder is fine (the figures join the set).
+fn refuse_nested(figures: &Path, out: &Path) -> Result<(), Error> {
+    let (f, o) = (resolved(figures), resolved(out));
+    let shown = |p: &Path| octcd::input::path(&p.display().to_string());
+    let message = match (f.starts_with(&o) && f != o, o.starts_with(&f) && f != o) {
+        (true, _) => format!(
+            "is inside --out {}: give --figures the --out folder itself (the figures join the \
+             set) or a folder outside it",
+            shown(out)
+        ),
+        (_, true) => format!(
+            "holds --out {}: give --figures the --out folder itself or a folder beside it",
+            shown(out)
+        ),
+        _ => return Ok(()),
+    };
+    Err(Error::value(Param::Figures, shown(figures), message))
+}
+
+/// `path` made absolute, its longest existing part with the links resolved (what does not
+/// exist yet is appended as given).
+fn resolved(path: &Path) -> PathBuf {
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut rest = Vec::new();
+    let mut head = absolute.as_path();
+    loop {
+        if let Ok(real) = std::fs::canonicalize(head) {
+            return rest.iter().rev().fold(real, |p, part| p.join(part));
+        }
+        match (head.parent(), head.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name.to_os_string());
+                head = parent;
+            }
+            _ => return absolute,
+        }
+    }
 }
 
 /// Refuses an `--out` that is the `--currents` file itself: the data would be replaced by

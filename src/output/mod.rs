@@ -27,8 +27,8 @@ pub use temp::install_signal_cleanup;
 use crate::error::Error;
 
 /// `--out PATH` as messages show it.
-fn shown(path: &Path) -> String {
-    format!("--out {}", crate::input::path(&path.display().to_string()))
+fn shown(flag: &str, path: &Path) -> String {
+    format!("{flag} {}", crate::input::path(&path.display().to_string()))
 }
 
 /// A single output file being written (see the module docs). Dropped without
@@ -56,7 +56,7 @@ impl OutputFile {
     /// Checks `target` before any work (not a folder; its folder writable, shown by creating
     /// the temporary), and removes what dead runs left beside it.
     pub fn prepare(target: &Path) -> Result<OutputFile, Error> {
-        let flag = shown(target);
+        let flag = shown("--out", target);
         let io = |e: io::Error| Error::io(&flag, e);
         if target.as_os_str().is_empty() {
             return Err(Error::at(&flag, "is empty; name a file"));

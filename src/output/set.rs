@@ -66,7 +66,13 @@ impl OutputSet {
     /// left beside it, and makes the locked temporary folder the set is built in (which checks
     /// that the folder is writable).
     pub fn prepare(target: &Path, request: SetRequest) -> Result<OutputSet, Error> {
-        let flag = shown(target);
+        OutputSet::prepare_for("--out", target, request)
+    }
+
+    /// [`OutputSet::prepare`] of the folder a flag other than `--out` names (`--figures`),
+    /// which every message names.
+    pub fn prepare_for(flag: &str, target: &Path, request: SetRequest) -> Result<OutputSet, Error> {
+        let flag = shown(flag, target);
         let io = |e: io::Error| Error::io(&flag, e);
         let resolved = resolve_links(target).map_err(io)?;
         check_place(&resolved, &flag, &request)?;

@@ -260,3 +260,36 @@ fn what_killed_reproduce_runs_left_is_removed_by_the_next_run() {
     assert_eq!(names(dir.path()), ["kl"], "the next run removed them");
     assert_eq!(names(&kl), [".octcd-manifest.json", "path.csv", "plan.json"]);
 }
+
+/// Bug (issue 31): `plan --out res --figures res/figs` wrote res/figs, then refused res ("holds
+/// figs and no .octcd-manifest.json"), and so did every rerun. Nested targets are refused
+/// before any work, naming --figures; the same folder stays one set.
+#[test]
+fn figures_inside_out_are_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let (res, figs) = (dir.path().join("res"), dir.path().join("res").join("figs"));
+    let (res_s, figs_s) = (res.to_str().unwrap(), figs.to_str().unwrap());
+    for args in [["--out", res_s, "--figures", figs_s], ["--out", figs_s, "--figures", res_s]] {
+        let out = octcd(&[&["plan"][..], &args].concat());
+        assert_eq!(out.status.code(), Some(2));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.starts_with("octcd: --figures ") && stderr.contains("--out"), "{stderr}");
+        assert!(names(dir.path()).is_empty(), "nothing written: {:?}", names(dir.path()));
+    }
+    let out = octcd(&["plan", "--out", res_s, "--figures", res_s]);
+    assert!(out.status.success());
+    assert!(res.join("depth_path.png").exists() && res.join("plan.json").exists());
+}
+
+/// Bug (issue 31): a `--figures` folder that could not be made was reported as `--out`.
+#[test]
+fn a_figures_folder_that_cannot_be_made_is_named_as_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("afile");
+    fs::write(&file, "mine").unwrap();
+    let out = octcd(&["plan", "--figures", file.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.starts_with("octcd: --figures ") && stderr.contains("not a folder"), "{stderr}");
+    assert_eq!(fs::read_to_string(&file).unwrap(), "mine");
+}
