@@ -30,7 +30,8 @@
 //! 5. [`study`] runs the paper's study, [`sweep`] the co-design of every water column of a
 //!    region (one site at a time, in parallel, resumable and in shards); [`figures`] draws
 //!    figures from plain data, [`plots`] the single commands' ([`output`] writes each `--out`
-//!    and `--figures` as one whole set, checked before any work).
+//!    and `--figures` as one whole set, checked before any work). [`sizing`] sizes the turbine
+//!    and the scenario to the water a field describes (`octcd site`, docs/model.md §12).
 //! 6. The surfaces' one core: every surface (the binary's flags in [`cli`], the Python
 //!    package's keywords) builds the same typed request ([`request`], validated once, each
 //!    parameter a [`param::Param`]), opens a [`session`] (the scenario with the request's
@@ -80,6 +81,7 @@ pub mod report;
 pub mod request;
 pub mod scenario;
 pub mod session;
+pub mod sizing;
 pub mod smoothing;
 pub mod soft;
 pub mod study;

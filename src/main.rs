@@ -222,6 +222,22 @@ fn run(cli: Cli) -> Result<(), Error> {
                 false => print_stdout(&summary.human()),
             }
         }
+        Command::Site(a) => {
+            let request = a.request();
+            request.validate()?;
+            if a.out.as_os_str() == "-" {
+                return Err(Error::value(Param::Out, "-", "name a file: stdout has the report"));
+            }
+            refuse_overwriting_input(&a.out, request.read.currents.as_deref())?;
+            let mut out = OutputFile::prepare(&a.out)?;
+            let report = commands::site::run(&request)?;
+            out.write_with(|w| w.write_all(report.scenario_toml.as_bytes()))?;
+            out.commit()?;
+            match a.json {
+                true => print_stdout(&json(&report)?),
+                false => print_stdout(&report.human()),
+            }
+        }
         Command::Synth(a) => {
             let request = a.request();
             // Refused before the output is prepared, as every flag that cannot be used.

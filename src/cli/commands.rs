@@ -13,8 +13,8 @@ use crate::codesign::certify::CertifySettings;
 use crate::codesign::methods::Method;
 use crate::request::{
     CertifyRequest, CurrentsRequest, DEFAULT_CERTIFY_TOLERANCE, MassRequest, OptimizeRequest,
-    PlanRequest, ReproduceRequest, SensitivityRequest, Shard, StudyPart, SweepRequest,
-    SynthRequest,
+    PlanRequest, ReproduceRequest, SensitivityRequest, Shard, SiteRequest, StudyPart, SweepRequest,
+    SynthRequest, parse_band,
 };
 use crate::scenario::PlannerName;
 use crate::synth::{GridSize, SiteProfile, SynthSettings};
@@ -355,6 +355,39 @@ impl CurrentsArgs {
     /// The request these flags make.
     pub fn request(&self) -> CurrentsRequest {
         CurrentsRequest { read: self.data.request(), scenario: self.scenario.clone() }
+    }
+}
+
+/// `octcd site`.
+#[derive(Args)]
+pub struct SiteArgs {
+    /// The current data and how they are read.
+    #[command(flatten)]
+    pub data: DataArgs,
+    /// Operating depth band z_min:z_max, m, instead of the data's valid levels within the
+    /// rotor's fit [default: sized to the data]
+    #[arg(long, value_name = "MIN:MAX", value_parser = parse_band, allow_hyphen_values = true)]
+    pub band: Option<(f64, f64)>,
+    /// Seabed depth at the anchor, m [default: the data's deepest valid level]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub seabed: Option<f64>,
+    /// The scenario file to write (TOML), replaced whole or left as it was
+    #[arg(long, value_name = "SCENARIO.toml")]
+    pub out: PathBuf,
+    /// Print one JSON object instead of the human summary
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl SiteArgs {
+    /// The request these flags make.
+    pub fn request(&self) -> SiteRequest {
+        SiteRequest {
+            read: self.data.request(),
+            band: self.band,
+            seabed: self.seabed,
+            out: Some(self.out.clone()),
+        }
     }
 }
 

@@ -15,7 +15,7 @@ pub use args::{
 };
 pub use commands::{
     CertifyArgs, CurrentsArgs, MassArgs, MergeArgs, OptimizeArgs, PlanArgs, ReproduceArgs,
-    SensitivityArgs, SweepArgs, SweepCommand, SynthArgs,
+    SensitivityArgs, SiteArgs, SweepArgs, SweepCommand, SynthArgs,
 };
 
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
@@ -92,6 +92,8 @@ pub enum Command {
     Synth(SynthArgs),
     /// Read current data (NetCDF or CSV) as every command reads it, and report what was read.
     Currents(CurrentsArgs),
+    /// Write a scenario with the turbine sized to the data (docs/model.md §12).
+    Site(SiteArgs),
     /// Co-design every water column of a gridded NetCDF region (`sweep merge` joins shards).
     Sweep(SweepArgs),
 }

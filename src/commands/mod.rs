@@ -20,5 +20,6 @@ pub mod optimize;
 pub mod plan;
 pub mod reproduce;
 pub mod sensitivity;
+pub mod site;
 pub mod sweep;
 pub mod synth;

@@ -10,6 +10,7 @@ mod certify;
 mod optimize;
 mod plan;
 mod sensitivity;
+mod site;
 mod sweep;
 
 pub use certify::CertifyReport;
@@ -19,6 +20,7 @@ pub use plan::{
     SmoothingReport, SoftReport, SolverReport, Timing,
 };
 pub use sensitivity::SensitivityReport;
+pub use site::SiteReport;
 pub use sweep::SweepReport;
 
 use std::fmt::Write as _;

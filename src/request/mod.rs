@@ -20,6 +20,7 @@ mod optimize;
 mod plan;
 mod reproduce;
 mod serde_as;
+mod site;
 mod sweep;
 mod synth;
 
@@ -29,6 +30,7 @@ pub use optimize::{OptimizeRequest, SensitivityRequest};
 pub use plan::PlanRequest;
 pub use reproduce::{REPRODUCE_CERTIFY_TOLERANCE, ReproduceRequest, StudyPart};
 pub use serde_as::{from_value, keys, parse_band, parse_columns, parse_site};
+pub use site::SiteRequest;
 pub use sweep::{
     MAX_SHARDS, SWEEP_CERTIFY_MAX_BOXES, SWEEP_CERTIFY_TOLERANCE, Shard, SweepRequest,
 };

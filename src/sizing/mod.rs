@@ -1,0 +1,668 @@
+//! Sizing the turbine to another site (docs/model.md §12, this project's rules): from a
+//! regularized current field (its valid depth levels and its speeds), the seabed and where it
+//! came from, every value a scenario needs to describe a turbine made for that water, each with
+//! the rule that gave it and the numbers it used. Pure: nothing here reads or writes a file;
+//! `octcd site` ([`crate::commands::site`]) reads the data and writes the scenario
+//! ([`scenario_toml`]).
+//!
+//! The seed turbine's values (the 20 m rotor, 700 kW, 31.215 m³, kappa1 0.65 s/m, v_eq 1.6
+//! m/s, the 607 m cable) are read from [`Constants::default`], never written here again.
+
+mod scenario;
+
+pub use scenario::scenario_toml;
+
+use serde::Serialize;
+
+use crate::cells::SpeedGrid;
+use crate::field::CurrentField;
+use crate::input::approx;
+use crate::model::{Constants, Design, DesignVar};
+use crate::session::{rotor_clearance_m, rotor_fit_m};
+
+/// Smallest rotor diameter sized, m: a rotor under a metre is an instrument, not a turbine,
+/// and water that leaves room for none is refused (this project's choice).
+pub const MIN_ROTOR_DIAMETER_M: f64 = 1.0;
+
+/// Slowest median speed at the nominal depth sized to, m/s: below 5 cm/s a rotor makes under
+/// a ten-thousandth of its power at the seed's 1.6 m/s, and the tank (∝ v_eq²) vanishes (this
+/// project's choice).
+pub const MIN_NOMINAL_SPEED_M_S: f64 = 0.05;
+
+/// The percentile of the speed at the nominal depth that sets the generator's rating, v_r
+/// (docs/model.md §12).
+pub const RATED_SPEED_PERCENTILE: f64 = 0.95;
+
+/// Where the seabed depth H came from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SeabedSource {
+    /// `--seabed M`.
+    Flag,
+    /// A variable of the file (bathymetry, `sea_floor_depth_below_sea_surface`, an ADCP's
+    /// water depth), by its name: the reader fills it where the file has one.
+    File(String),
+    /// The deepest valid level of the data.
+    DeepestLevel,
+}
+
+impl SeabedSource {
+    /// Where it came from, in words, for the rule of H.
+    fn words(&self) -> String {
+        match self {
+            SeabedSource::Flag => "given by --seabed".to_string(),
+            SeabedSource::File(name) => format!("the file's variable {name}"),
+            SeabedSource::DeepestLevel => {
+                "the deepest valid level of the data (no --seabed, no bathymetry in the file)"
+                    .to_string()
+            }
+        }
+    }
+}
+
+/// What the sizing starts from.
+#[derive(Debug, Clone)]
+pub struct SiteData<'a> {
+    /// The regularized field: its bins are the data's valid depth levels.
+    pub field: &'a CurrentField,
+    /// The seabed depth H, m, and where it came from; `None`: the deepest valid level.
+    pub seabed: Option<(f64, SeabedSource)>,
+    /// `--band MIN:MAX`, m: the band, instead of the one the data and the fit give.
+    pub band: Option<(f64, f64)>,
+    /// v_r,FL: the 95th percentile speed of the seed's default record at its nominal depth,
+    /// m/s ([`rated_speed_m_s`] of the embedded record).
+    pub reference_rated_speed_m_s: f64,
+}
+
+/// One derived value: its name (the scenario's key where it is written there), its value and
+/// unit, and the rule that gave it with the numbers used.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SizedValue {
+    /// The value's name: the scenario's key (`constants.nominal_speed_m_s`, `site.band[0]`,
+    /// `bounds.rotor_diameter_m[1]`) where the scenario holds it, else a name of its own.
+    pub name: String,
+    /// Whether the scenario holds it (else it is a step of a rule, shown for the numbers).
+    pub in_scenario: bool,
+    /// The value, in its unit.
+    pub value: f64,
+    /// The unit (`m`, `m/s`, `kW`, `m³`, `kg`, `s/m`).
+    pub unit: &'static str,
+    /// The rule, one sentence with its numbers.
+    pub rule: String,
+}
+
+/// What the sizing derived: the constants and the design box of a scenario sized to the data,
+/// and every value with its rule.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sizing {
+    /// Where the seabed came from.
+    pub seabed_source: SeabedSource,
+    /// The seed's constants with every derived value.
+    #[serde(skip)]
+    pub constants: Constants,
+    /// The rotor diameter's box, m.
+    pub rotor_bounds_m: (f64, f64),
+    /// The cable length's box, m.
+    pub cable_bounds_m: (f64, f64),
+    /// Every derived value with its rule, in the order derived.
+    pub values: Vec<SizedValue>,
+}
+
+/// Why the data cannot be sized to.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SizingError {
+    /// A seabed above some of the data's levels.
+    #[error(
+        "{} m is above the deepest valid level of the data at {} m: the seabed lies below the \
+         water measured",
+        approx(*.seabed_m),
+        approx(*.deepest_m)
+    )]
+    SeabedAboveData {
+        /// H, m.
+        seabed_m: f64,
+        /// The deepest valid level, m.
+        deepest_m: f64,
+    },
+    /// A given band outside the data's valid levels, or holding fewer than two of them.
+    #[error(
+        "{}:{} m holds {levels} of the data's valid levels ({}–{} m); the band must lie within \
+         them and hold at least 2 (docs/model.md §12)",
+        approx(.band.0),
+        approx(.band.1),
+        approx(*.shallowest_m),
+        approx(*.deepest_m)
+    )]
+    BandOutsideData {
+        /// The band, m.
+        band: (f64, f64),
+        /// Levels inside it.
+        levels: usize,
+        /// The shallowest valid level, m.
+        shallowest_m: f64,
+        /// The deepest valid level, m.
+        deepest_m: f64,
+    },
+    /// No rotor of [`MIN_ROTOR_DIAMETER_M`] or more fits the water with its clearance.
+    #[error(
+        "no rotor of at least {} m fits these data: a rotor of diameter d needs d/2 + max(1 m, \
+         0.1 d) of water above and below it and 2 valid levels between, and the data's levels \
+         {}–{} m over a seabed at {} m leave room for {} ({}); give a deeper --seabed or other \
+         data",
+        approx(MIN_ROTOR_DIAMETER_M),
+        approx(*.shallowest_m),
+        approx(*.deepest_m),
+        approx(*.seabed_m),
+        if *.bound_m > 0.0 { format!("a {} m rotor at most", approx(*.bound_m)) } else { "none".to_string() },
+        .why
+    )]
+    NoRotorFits {
+        /// The shallowest valid level, m.
+        shallowest_m: f64,
+        /// The deepest valid level, m.
+        deepest_m: f64,
+        /// H, m.
+        seabed_m: f64,
+        /// The largest rotor that would fit, m (0 or less: none).
+        bound_m: f64,
+        /// What limits it, in words.
+        why: String,
+    },
+    /// Water too slow at the nominal depth.
+    #[error(
+        "the median speed at the band's middle, {} m, is {} m/s over the record, under the {} \
+         m/s a turbine can be sized to (docs/model.md §12)",
+        approx(*.depth_m),
+        approx(*.speed_m_s),
+        approx(MIN_NOMINAL_SPEED_M_S)
+    )]
+    TooSlow {
+        /// z_eq, m.
+        depth_m: f64,
+        /// v_eq, m/s.
+        speed_m_s: f64,
+    },
+    /// The derived constants break a rule of the model (docs/cli.md "Model constants").
+    #[error("the sized constants break a rule: {0}")]
+    Constants(String),
+}
+
+/// The speeds at depth `depth_m` over the record, interpolated between the neighbouring levels
+/// as the planners do (docs/model.md §4), with `constants`' band replaced by the three planning
+/// depths whose middle is `depth_m`'s band middle: `band` must lie within the field's levels.
+fn speeds_at_middle(
+    field: &CurrentField,
+    constants: &Constants,
+    band: (f64, f64),
+) -> Result<(f64, Vec<f64>), SizingError> {
+    let mut c = constants.clone();
+    (c.min_depth_m, c.max_depth_m) = band;
+    // Three planning depths over the band: the middle one is the band's middle, interpolated
+    // by the planners' own grid.
+    let grid = SpeedGrid::new(field, &c, 3).map_err(|e| SizingError::Constants(e.to_string()))?;
+    let z = grid.depths_m.get(1).copied().unwrap_or(f64::NAN);
+    let speeds = grid.speed_m_s.chunks(3).filter_map(|row| row.get(1).copied()).collect();
+    Ok((z, speeds))
+}
+
+/// The value of the ascending order statistic at fraction `p` of `values` by nearest rank (as
+/// `octcd currents`' p95): the ⌈p n⌉-th smallest. NaN for no value.
+fn nearest_rank(values: &[f64], p: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut sorted = values.to_vec();
+    let rank = ((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    let (_, value, _) = sorted.select_nth_unstable_by(rank - 1, f64::total_cmp);
+    *value
+}
+
+/// v_r: the [`RATED_SPEED_PERCENTILE`] speed (nearest rank) at `depth_m` over the record of
+/// `field`, m/s, interpolated between levels as the planners do; `None` when the field's
+/// levels do not reach `depth_m`. For the default record at its nominal depth (50 m) it is
+/// v_r,FL of docs/model.md §12.
+pub fn rated_speed_m_s(field: &CurrentField, depth_m: f64) -> Option<f64> {
+    let bins = &field.bin_depths_m;
+    let (first, last) = (*bins.first()?, *bins.last()?);
+    if !(first..=last).contains(&depth_m) {
+        return None;
+    }
+    let mut c = Constants::default();
+    // A band from depth_m down (or up, at the deepest level): its first (last) planning depth
+    // is depth_m itself.
+    let (band, index) = if depth_m < last { ((depth_m, last), 0) } else { ((first, depth_m), 1) };
+    (c.min_depth_m, c.max_depth_m) = band;
+    let grid = SpeedGrid::new(field, &c, 2).ok()?;
+    let speeds: Vec<f64> =
+        grid.speed_m_s.chunks(2).filter_map(|row| row.get(index).copied()).collect();
+    Some(nearest_rank(&speeds, RATED_SPEED_PERCENTILE))
+}
+
+/// The number of `levels` within [lo, hi].
+fn levels_within(levels: &[f64], (lo, hi): (f64, f64)) -> usize {
+    levels.iter().filter(|&&z| z >= lo && z <= hi).count()
+}
+
+/// The band a rotor of diameter `d_m` flies in: the fit under the seabed of `c` (the session's
+/// own rule, [`rotor_fit_m`]) within the data's levels `[shallowest, deepest]`.
+fn band_of(c: &Constants, d_m: f64, shallowest: f64, deepest: f64) -> (f64, f64) {
+    let (top, bottom) = rotor_fit_m(c, d_m);
+    (top.max(shallowest), bottom.min(deepest))
+}
+
+/// The rotor diameter with reach `reach_m` (d/2 + max(1 m, 0.1 d)), m: the inverse of the fit's
+/// reach, 2 (r − 1) up to d = 10 m, r / 0.6 above.
+fn diameter_of_reach(reach_m: f64) -> f64 {
+    let at_ten = 10.0 / 2.0 + rotor_clearance_m(10.0);
+    if reach_m <= at_ten { 2.0 * (reach_m - 1.0) } else { reach_m / 0.6 }
+}
+
+/// The largest rotor, to the centimetre below, for which `fits` holds, starting from the
+/// analytic `estimate_m` and stepping down a centimetre while floating point says otherwise;
+/// 0 when none of at least [`MIN_ROTOR_DIAMETER_M`] does.
+fn largest_rotor_m(estimate_m: f64, fits: impl Fn(f64) -> bool) -> f64 {
+    if !estimate_m.is_finite() {
+        return 0.0;
+    }
+    let mut cm = (estimate_m * 100.0 + 1e-6).floor();
+    let lowest = (MIN_ROTOR_DIAMETER_M * 100.0).round();
+    // The estimate is exact up to rounding: a few steps at most.
+    for _ in 0..100 {
+        if cm < lowest {
+            return 0.0;
+        }
+        if fits(cm / 100.0) {
+            return cm / 100.0;
+        }
+        cm -= 1.0;
+    }
+    0.0
+}
+
+/// The name of bound `end` (0 lower, 1 upper) of `var` in the scenario: `bounds.FIELD[end]`.
+fn bound_name(var: DesignVar, end: usize) -> String {
+    format!("bounds.{}[{end}]", var.field())
+}
+
+/// A [`SizedValue`] written into the scenario.
+fn kept(name: &str, value: f64, unit: &'static str, rule: String) -> SizedValue {
+    SizedValue { name: name.to_string(), in_scenario: true, value, unit, rule }
+}
+
+/// A [`SizedValue`] that is a step of a rule.
+fn step(name: &str, value: f64, unit: &'static str, rule: String) -> SizedValue {
+    SizedValue { name: name.to_string(), in_scenario: false, value, unit, rule }
+}
+
+/// Sizes the turbine to `data` by the rules of docs/model.md §12, from the seed's `seed`
+/// constants (the scenario's others stay theirs).
+pub fn size(data: &SiteData<'_>, seed: &Constants) -> Result<Sizing, SizingError> {
+    let field = data.field;
+    let levels = &field.bin_depths_m;
+    let (shallowest, deepest) = match (levels.first(), levels.last()) {
+        (Some(&a), Some(&b)) => (a, b),
+        _ => return Err(SizingError::Constants("the field has no depth level".into())),
+    };
+    let mut values = Vec::new();
+
+    // Seabed H.
+    let (seabed_m, seabed_source) = match &data.seabed {
+        Some((h, source)) => (*h, source.clone()),
+        None => (deepest, SeabedSource::DeepestLevel),
+    };
+    if seabed_m < deepest {
+        return Err(SizingError::SeabedAboveData { seabed_m, deepest_m: deepest });
+    }
+    values.push(kept("site.seabed", seabed_m, "m", format!("H: {}", seabed_source.words())));
+    let mut c = seed.clone();
+    c.seabed_depth_m = seabed_m;
+
+    // The rotor bound and the band.
+    let (bound_m, bound_rule) = match data.band {
+        Some((lo, hi)) => {
+            let n = levels_within(levels, (lo, hi));
+            if lo < shallowest || hi > deepest || n < 2 {
+                return Err(SizingError::BandOutsideData {
+                    band: (lo, hi),
+                    levels: n,
+                    shallowest_m: shallowest,
+                    deepest_m: deepest,
+                });
+            }
+            let reach = lo.min(seabed_m - hi);
+            let fits = |d: f64| {
+                let (top, bottom) = rotor_fit_m(&c, d);
+                top <= lo && bottom >= hi
+            };
+            let bound = largest_rotor_m(diameter_of_reach(reach), fits);
+            let rule = format!(
+                "the largest rotor (to the cm) whose fit, d/2 + c below the surface to d/2 + c \
+                 above the seabed, holds the band {}–{} m given by --band",
+                approx(lo),
+                approx(hi)
+            );
+            (bound, rule)
+        }
+        None => {
+            // The best pair of neighbouring levels: the largest reach r for which both lie
+            // within [r, H − r].
+            let (reach, pair_m) = levels
+                .windows(2)
+                .map(|w| (w[0].min(seabed_m - w[1]), (w[0], w[1])))
+                .fold((f64::NEG_INFINITY, (f64::NAN, f64::NAN)), |best, x| {
+                    if x.0 > best.0 { x } else { best }
+                });
+            let fits = |d: f64| levels_within(levels, band_of(&c, d, shallowest, deepest)) >= 2;
+            let bound = largest_rotor_m(diameter_of_reach(reach), fits);
+            let rule = format!(
+                "the largest rotor (to the cm) whose fit, d/2 + c below the surface to d/2 + c \
+                 above the seabed with c = max(1 m, 0.1 d), holds 2 valid levels of the data \
+                 ({} and {} m)",
+                approx(pair_m.0),
+                approx(pair_m.1)
+            );
+            (bound, rule)
+        }
+    };
+    if bound_m < MIN_ROTOR_DIAMETER_M {
+        let reach =
+            levels.windows(2).map(|w| w[0].min(seabed_m - w[1])).fold(f64::NEG_INFINITY, f64::max);
+        let why = match data.band {
+            Some((lo, hi)) => format!(
+                "the band {}–{} m given by --band leaves {} m above and {} m below it",
+                approx(lo),
+                approx(hi),
+                approx(lo),
+                approx(seabed_m - hi)
+            ),
+            None => format!(
+                "the best two neighbouring levels leave {} m of water above or below them",
+                approx(reach.max(0.0))
+            ),
+        };
+        return Err(SizingError::NoRotorFits {
+            shallowest_m: shallowest,
+            deepest_m: deepest,
+            seabed_m,
+            bound_m: diameter_of_reach(reach).max(0.0),
+            why,
+        });
+    }
+    values.push(step("rotor_bound_m", bound_m, "m", bound_rule));
+    let seed_d = seed.base_rotor_diameter_m;
+    let d_b = seed_d.min(bound_m);
+    values.push(kept(
+        "constants.base_rotor_diameter_m",
+        d_b,
+        "m",
+        format!("d_b = min({} m, the rotor bound {} m)", approx(seed_d), approx(bound_m)),
+    ));
+    let (d_lo, d_hi) = {
+        let seed_box = seed.design_box();
+        let (lo_f, hi_f) = (
+            seed_box.lower[DesignVar::RotorDiameter] / seed_d,
+            seed_box.upper[DesignVar::RotorDiameter] / seed_d,
+        );
+        (lo_f * d_b, (hi_f * d_b).min(bound_m))
+    };
+    values.push(kept(
+        &bound_name(DesignVar::RotorDiameter, 0),
+        d_lo,
+        "m",
+        format!("the seed box's factor {} of d_b", approx(d_lo / d_b)),
+    ));
+    values.push(kept(
+        &bound_name(DesignVar::RotorDiameter, 1),
+        d_hi,
+        "m",
+        format!(
+            "min(the seed box's factor {} of d_b, the rotor bound {} m): every rotor of the box \
+             fits the band",
+            approx(seed.design_box().upper[DesignVar::RotorDiameter] / seed_d),
+            approx(bound_m)
+        ),
+    ));
+    let clearance = rotor_clearance_m(d_hi);
+    values.push(step(
+        "clearance_m",
+        clearance,
+        "m",
+        format!("c = max(1 m, 0.1 d) for the box's largest rotor, {} m", approx(d_hi)),
+    ));
+    let (z_lo, z_hi) = match data.band {
+        Some(band) => band,
+        None => band_of(&c, d_hi, shallowest, deepest),
+    };
+    let band_rule = match data.band {
+        Some(_) => "given by --band".to_string(),
+        None => {
+            let (top, bottom) = rotor_fit_m(&c, d_hi);
+            format!(
+                "the data's valid levels {}–{} m within the fit of the box's largest rotor, {}–{} \
+                 m (d/2 + c from the surface and from the seabed)",
+                approx(shallowest),
+                approx(deepest),
+                approx(top),
+                approx(bottom)
+            )
+        }
+    };
+    values.push(kept("site.band[0]", z_lo, "m", format!("z_min: {band_rule}")));
+    values.push(kept("site.band[1]", z_hi, "m", format!("z_max: {band_rule}")));
+    (c.min_depth_m, c.max_depth_m) = (z_lo, z_hi);
+
+    // The nominal point.
+    let (z_eq, speeds) = speeds_at_middle(field, &c, (z_lo, z_hi))?;
+    let steps = speeds.len();
+    values.push(kept(
+        "constants.nominal_depth_m",
+        z_eq,
+        "m",
+        format!("z_eq: the band's middle, ({} + {}) / 2", approx(z_lo), approx(z_hi)),
+    ));
+    let v_eq = nearest_rank(&speeds, 0.5);
+    if !(v_eq >= MIN_NOMINAL_SPEED_M_S) {
+        return Err(SizingError::TooSlow { depth_m: z_eq, speed_m_s: v_eq });
+    }
+    values.push(kept(
+        "constants.nominal_speed_m_s",
+        v_eq,
+        "m/s",
+        format!(
+            "v_eq: the median speed (nearest rank) at z_eq over the record's {steps} steps, \
+             interpolated between levels"
+        ),
+    ));
+    let v_r = nearest_rank(&speeds, RATED_SPEED_PERCENTILE);
+    values.push(step(
+        "rated_speed_m_s",
+        v_r,
+        "m/s",
+        format!("v_r: the 95th percentile speed (nearest rank) at z_eq over {steps} steps"),
+    ));
+    let v_r_fl = data.reference_rated_speed_m_s;
+    values.push(step(
+        "reference_rated_speed_m_s",
+        v_r_fl,
+        "m/s",
+        format!(
+            "v_r,FL: the same statistic of the embedded default record at its z_eq, {} m",
+            approx(seed.nominal_depth_m)
+        ),
+    ));
+
+    // The cable.
+    let l_b = seabed_m - z_lo;
+    values.push(kept(
+        "constants.base_cable_length_m",
+        l_b,
+        "m",
+        format!(
+            "L_b = H − z_min = {} − {}: the base cable just reaches the band's top",
+            approx(seabed_m),
+            approx(z_lo)
+        ),
+    ));
+    let seed_box = seed.design_box();
+    let seed_l = seed.base_cable_length_m;
+    let cable_factor = |bound: f64| bound / seed_l;
+    let (l_lo_f, l_hi_f) = (
+        cable_factor(seed_box.lower[DesignVar::CableLength]),
+        cable_factor(seed_box.upper[DesignVar::CableLength]),
+    );
+    let l_lo = (l_lo_f * l_b).max(seabed_m - z_eq);
+    let l_hi = l_hi_f * l_b;
+    values.push(kept(
+        &bound_name(DesignVar::CableLength, 0),
+        l_lo,
+        "m",
+        format!(
+            "max(the seed box's factor {} of L_b, H − z_eq = {} m): the shortest cable of the \
+             box still reaches the band's middle",
+            approx(l_lo_f),
+            approx(seabed_m - z_eq)
+        ),
+    ));
+    values.push(kept(
+        &bound_name(DesignVar::CableLength, 1),
+        l_hi,
+        "m",
+        format!("the seed box's factor {} of L_b", approx(l_hi_f)),
+    ));
+
+    // The buoyancy and the bases, scaled from the seed.
+    let area = (d_b / seed_d).powi(2);
+    let kappa1 =
+        seed.fill_per_speed_s_per_m * (l_b / seed_l) * area * (v_eq / seed.nominal_speed_m_s);
+    values.push(kept(
+        "constants.fill_per_speed_s_per_m",
+        kappa1,
+        "s/m",
+        format!(
+            "kappa1 = {} s/m × L_b/{} × (d_b/{})² × (v_eq/{}) = {} × {} × {} × {}",
+            approx(seed.fill_per_speed_s_per_m),
+            approx(seed_l),
+            approx(seed_d),
+            approx(seed.nominal_speed_m_s),
+            approx(seed.fill_per_speed_s_per_m),
+            approx(l_b / seed_l),
+            approx(area),
+            approx(v_eq / seed.nominal_speed_m_s)
+        ),
+    ));
+    let pg_b = seed.base_generator_rating_kw * area * (v_r / v_r_fl).powi(3);
+    values.push(kept(
+        "constants.base_generator_rating_kw",
+        pg_b,
+        "kW",
+        format!(
+            "Pg_b = {} kW × (d_b/{})² × (v_r/v_r,FL)³ = {} × {} × ({} / {})³",
+            approx(seed.base_generator_rating_kw),
+            approx(seed_d),
+            approx(seed.base_generator_rating_kw),
+            approx(area),
+            approx(v_r),
+            approx(v_r_fl)
+        ),
+    ));
+    let nu_b = seed.base_tank_volume_m3 * area * (v_eq / seed.nominal_speed_m_s).powi(2);
+    values.push(kept(
+        "constants.base_tank_volume_m3",
+        nu_b,
+        "m³",
+        format!(
+            "nu_b = {} m³ × (d_b/{})² × (v_eq/{})² = {} × {} × {}²",
+            approx(seed.base_tank_volume_m3),
+            approx(seed_d),
+            approx(seed.nominal_speed_m_s),
+            approx(seed.base_tank_volume_m3),
+            approx(area),
+            approx(v_eq / seed.nominal_speed_m_s)
+        ),
+    ));
+
+    // The masses: the seed's mass model (docs/model.md §3) at the sized base design, so that
+    // every design weighs what it weighed before.
+    let base = Design::from_fn(|var| match var {
+        DesignVar::RotorDiameter => d_b,
+        DesignVar::GeneratorRating => pg_b,
+        DesignVar::TankVolume => nu_b,
+        DesignVar::CableLength => l_b,
+    });
+    let mass = seed.mass(&base);
+    let m_r = mass.part_kg(DesignVar::RotorDiameter);
+    let m_g = mass.part_kg(DesignVar::GeneratorRating);
+    let m_tank = mass.part_kg(DesignVar::TankVolume);
+    values.push(kept(
+        "constants.base_rotor_mass_kg",
+        m_r,
+        "kg",
+        format!(
+            "m_r(d_b) = {} (d_b/2)^{} (docs/model.md §3)",
+            approx(seed.rotor_mass_coeff),
+            approx(seed.rotor_mass_exponent)
+        ),
+    ));
+    values.push(kept(
+        "constants.base_generator_mass_kg",
+        m_g,
+        "kg",
+        format!(
+            "m_g(Pg_b) = {} Pg_b^{} (docs/model.md §3)",
+            approx(seed.generator_mass_coeff),
+            approx(seed.generator_mass_exponent)
+        ),
+    ));
+    values.push(kept(
+        "constants.base_tank_mass_kg",
+        m_tank,
+        "kg",
+        format!(
+            "m_B(nu_b) = {} + {} (nu_b − {}) (docs/model.md §3)",
+            approx(seed.base_tank_mass_kg),
+            approx(seed.tank_mass_per_volume_kg_m3),
+            approx(seed.base_tank_volume_m3)
+        ),
+    ));
+    values.push(kept(
+        "constants.base_total_mass_kg",
+        mass.total_kg,
+        "kg",
+        format!(
+            "m_t of docs/model.md §3 at the sized base design: {} kg with the parts' differences \
+             and the cable's {} kg/m; the hull's share is the seed's",
+            approx(seed.base_total_mass_kg),
+            approx(seed.cable_mass_per_length_kg_m)
+        ),
+    ));
+
+    c.nominal_depth_m = z_eq;
+    c.nominal_speed_m_s = v_eq;
+    c.base_cable_length_m = l_b;
+    c.fill_per_speed_s_per_m = kappa1;
+    c.base_rotor_diameter_m = d_b;
+    c.base_generator_rating_kw = pg_b;
+    c.base_tank_volume_m3 = nu_b;
+    c.base_rotor_mass_kg = m_r;
+    c.base_generator_mass_kg = m_g;
+    c.base_tank_mass_kg = m_tank;
+    c.base_total_mass_kg = mass.total_kg;
+    c.validate().map_err(|e| {
+        SizingError::Constants(format!(
+            "constants.{} {} {}",
+            e.field,
+            crate::input::number(e.value),
+            e.reason
+        ))
+    })?;
+    Ok(Sizing {
+        seabed_source,
+        constants: c,
+        rotor_bounds_m: (d_lo, d_hi),
+        cable_bounds_m: (l_lo, l_hi),
+        values,
+    })
+}
+
+#[cfg(test)]
+mod tests;
