@@ -8,17 +8,19 @@
 //! The seed turbine's values (the 20 m rotor, 700 kW, 31.215 m³, kappa1 0.65 s/m, v_eq 1.6
 //! m/s, the 607 m cable) are read from [`Constants::default`], never written here again.
 
+mod fit;
 mod scenario;
+mod stats;
 
 pub use scenario::scenario_toml;
+pub use stats::rated_speed_m_s;
 
 use serde::Serialize;
 
-use crate::cells::SpeedGrid;
 use crate::field::CurrentField;
 use crate::input::approx;
 use crate::model::{Constants, Design, DesignVar};
-use crate::session::{rotor_clearance_m, rotor_fit_m};
+use stats::{nearest_rank, speeds_at_middle};
 
 /// Smallest rotor diameter sized, m: a rotor under a metre is an instrument, not a turbine,
 /// and water that leaves room for none is refused (this project's choice).
@@ -182,101 +184,12 @@ pub enum SizingError {
         /// v_eq, m/s.
         speed_m_s: f64,
     },
+    /// The field's levels cannot be interpolated at the band (a field built by hand).
+    #[error("the field's depth levels: {0}")]
+    Levels(String),
     /// The derived constants break a rule of the model (docs/cli.md "Model constants").
     #[error("the sized constants break a rule: {0}")]
     Constants(String),
-}
-
-/// The speeds at depth `depth_m` over the record, interpolated between the neighbouring levels
-/// as the planners do (docs/model.md §4), with `constants`' band replaced by the three planning
-/// depths whose middle is `depth_m`'s band middle: `band` must lie within the field's levels.
-fn speeds_at_middle(
-    field: &CurrentField,
-    constants: &Constants,
-    band: (f64, f64),
-) -> Result<(f64, Vec<f64>), SizingError> {
-    let mut c = constants.clone();
-    (c.min_depth_m, c.max_depth_m) = band;
-    // Three planning depths over the band: the middle one is the band's middle, interpolated
-    // by the planners' own grid.
-    let grid = SpeedGrid::new(field, &c, 3).map_err(|e| SizingError::Constants(e.to_string()))?;
-    let z = grid.depths_m.get(1).copied().unwrap_or(f64::NAN);
-    let speeds = grid.speed_m_s.chunks(3).filter_map(|row| row.get(1).copied()).collect();
-    Ok((z, speeds))
-}
-
-/// The value of the ascending order statistic at fraction `p` of `values` by nearest rank (as
-/// `octcd currents`' p95): the ⌈p n⌉-th smallest. NaN for no value.
-fn nearest_rank(values: &[f64], p: f64) -> f64 {
-    if values.is_empty() {
-        return f64::NAN;
-    }
-    let mut sorted = values.to_vec();
-    let rank = ((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
-    let (_, value, _) = sorted.select_nth_unstable_by(rank - 1, f64::total_cmp);
-    *value
-}
-
-/// v_r: the [`RATED_SPEED_PERCENTILE`] speed (nearest rank) at `depth_m` over the record of
-/// `field`, m/s, interpolated between levels as the planners do; `None` when the field's
-/// levels do not reach `depth_m`. For the default record at its nominal depth (50 m) it is
-/// v_r,FL of docs/model.md §12.
-pub fn rated_speed_m_s(field: &CurrentField, depth_m: f64) -> Option<f64> {
-    let bins = &field.bin_depths_m;
-    let (first, last) = (*bins.first()?, *bins.last()?);
-    if !(first..=last).contains(&depth_m) {
-        return None;
-    }
-    let mut c = Constants::default();
-    // A band from depth_m down (or up, at the deepest level): its first (last) planning depth
-    // is depth_m itself.
-    let (band, index) = if depth_m < last { ((depth_m, last), 0) } else { ((first, depth_m), 1) };
-    (c.min_depth_m, c.max_depth_m) = band;
-    let grid = SpeedGrid::new(field, &c, 2).ok()?;
-    let speeds: Vec<f64> =
-        grid.speed_m_s.chunks(2).filter_map(|row| row.get(index).copied()).collect();
-    Some(nearest_rank(&speeds, RATED_SPEED_PERCENTILE))
-}
-
-/// The number of `levels` within [lo, hi].
-fn levels_within(levels: &[f64], (lo, hi): (f64, f64)) -> usize {
-    levels.iter().filter(|&&z| z >= lo && z <= hi).count()
-}
-
-/// The band a rotor of diameter `d_m` flies in: the fit under the seabed of `c` (the session's
-/// own rule, [`rotor_fit_m`]) within the data's levels `[shallowest, deepest]`.
-fn band_of(c: &Constants, d_m: f64, shallowest: f64, deepest: f64) -> (f64, f64) {
-    let (top, bottom) = rotor_fit_m(c, d_m);
-    (top.max(shallowest), bottom.min(deepest))
-}
-
-/// The rotor diameter with reach `reach_m` (d/2 + max(1 m, 0.1 d)), m: the inverse of the fit's
-/// reach, 2 (r − 1) up to d = 10 m, r / 0.6 above.
-fn diameter_of_reach(reach_m: f64) -> f64 {
-    let at_ten = 10.0 / 2.0 + rotor_clearance_m(10.0);
-    if reach_m <= at_ten { 2.0 * (reach_m - 1.0) } else { reach_m / 0.6 }
-}
-
-/// The largest rotor, to the centimetre below, for which `fits` holds, starting from the
-/// analytic `estimate_m` and stepping down a centimetre while floating point says otherwise;
-/// 0 when none of at least [`MIN_ROTOR_DIAMETER_M`] does.
-fn largest_rotor_m(estimate_m: f64, fits: impl Fn(f64) -> bool) -> f64 {
-    if !estimate_m.is_finite() {
-        return 0.0;
-    }
-    let mut cm = (estimate_m * 100.0 + 1e-6).floor();
-    let lowest = (MIN_ROTOR_DIAMETER_M * 100.0).round();
-    // The estimate is exact up to rounding: a few steps at most.
-    for _ in 0..100 {
-        if cm < lowest {
-            return 0.0;
-        }
-        if fits(cm / 100.0) {
-            return cm / 100.0;
-        }
-        cm -= 1.0;
-    }
-    0.0
 }
 
 /// The name of bound `end` (0 lower, 1 upper) of `var` in the scenario: `bounds.FIELD[end]`.
@@ -297,159 +210,13 @@ fn step(name: &str, value: f64, unit: &'static str, rule: String) -> SizedValue 
 /// Sizes the turbine to `data` by the rules of docs/model.md §12, from the seed's `seed`
 /// constants (the scenario's others stay theirs).
 pub fn size(data: &SiteData<'_>, seed: &Constants) -> Result<Sizing, SizingError> {
-    let field = data.field;
-    let levels = &field.bin_depths_m;
-    let (shallowest, deepest) = match (levels.first(), levels.last()) {
-        (Some(&a), Some(&b)) => (a, b),
-        _ => return Err(SizingError::Constants("the field has no depth level".into())),
-    };
     let mut values = Vec::new();
-
-    // Seabed H.
-    let (seabed_m, seabed_source) = match &data.seabed {
-        Some((h, source)) => (*h, source.clone()),
-        None => (deepest, SeabedSource::DeepestLevel),
-    };
-    if seabed_m < deepest {
-        return Err(SizingError::SeabedAboveData { seabed_m, deepest_m: deepest });
-    }
-    values.push(kept("site.seabed", seabed_m, "m", format!("H: {}", seabed_source.words())));
-    let mut c = seed.clone();
-    c.seabed_depth_m = seabed_m;
-
-    // The rotor bound and the band.
-    let (bound_m, bound_rule) = match data.band {
-        Some((lo, hi)) => {
-            let n = levels_within(levels, (lo, hi));
-            if lo < shallowest || hi > deepest || n < 2 {
-                return Err(SizingError::BandOutsideData {
-                    band: (lo, hi),
-                    levels: n,
-                    shallowest_m: shallowest,
-                    deepest_m: deepest,
-                });
-            }
-            let reach = lo.min(seabed_m - hi);
-            let fits = |d: f64| {
-                let (top, bottom) = rotor_fit_m(&c, d);
-                top <= lo && bottom >= hi
-            };
-            let bound = largest_rotor_m(diameter_of_reach(reach), fits);
-            let rule = format!(
-                "the largest rotor (to the cm) whose fit, d/2 + c below the surface to d/2 + c \
-                 above the seabed, holds the band {}–{} m given by --band",
-                approx(lo),
-                approx(hi)
-            );
-            (bound, rule)
-        }
-        None => {
-            // The best pair of neighbouring levels: the largest reach r for which both lie
-            // within [r, H − r].
-            let (reach, pair_m) = levels
-                .windows(2)
-                .map(|w| (w[0].min(seabed_m - w[1]), (w[0], w[1])))
-                .fold((f64::NEG_INFINITY, (f64::NAN, f64::NAN)), |best, x| {
-                    if x.0 > best.0 { x } else { best }
-                });
-            let fits = |d: f64| levels_within(levels, band_of(&c, d, shallowest, deepest)) >= 2;
-            let bound = largest_rotor_m(diameter_of_reach(reach), fits);
-            let rule = format!(
-                "the largest rotor (to the cm) whose fit, d/2 + c below the surface to d/2 + c \
-                 above the seabed with c = max(1 m, 0.1 d), holds 2 valid levels of the data \
-                 ({} and {} m)",
-                approx(pair_m.0),
-                approx(pair_m.1)
-            );
-            (bound, rule)
-        }
-    };
-    if bound_m < MIN_ROTOR_DIAMETER_M {
-        let reach =
-            levels.windows(2).map(|w| w[0].min(seabed_m - w[1])).fold(f64::NEG_INFINITY, f64::max);
-        let why = match data.band {
-            Some((lo, hi)) => format!(
-                "the band {}–{} m given by --band leaves {} m above and {} m below it",
-                approx(lo),
-                approx(hi),
-                approx(lo),
-                approx(seabed_m - hi)
-            ),
-            None => format!(
-                "the best two neighbouring levels leave {} m of water above or below them",
-                approx(reach.max(0.0))
-            ),
-        };
-        return Err(SizingError::NoRotorFits {
-            shallowest_m: shallowest,
-            deepest_m: deepest,
-            seabed_m,
-            bound_m: diameter_of_reach(reach).max(0.0),
-            why,
-        });
-    }
-    values.push(step("rotor_bound_m", bound_m, "m", bound_rule));
+    let fit::Fit { constants: mut c, seabed_source, rotor_box_m: (d_lo, d_hi) } =
+        fit::fit(data, seed, &mut values)?;
+    let field = data.field;
+    let (z_lo, z_hi) = (c.min_depth_m, c.max_depth_m);
+    let (seabed_m, d_b) = (c.seabed_depth_m, c.base_rotor_diameter_m);
     let seed_d = seed.base_rotor_diameter_m;
-    let d_b = seed_d.min(bound_m);
-    values.push(kept(
-        "constants.base_rotor_diameter_m",
-        d_b,
-        "m",
-        format!("d_b = min({} m, the rotor bound {} m)", approx(seed_d), approx(bound_m)),
-    ));
-    let (d_lo, d_hi) = {
-        let seed_box = seed.design_box();
-        let (lo_f, hi_f) = (
-            seed_box.lower[DesignVar::RotorDiameter] / seed_d,
-            seed_box.upper[DesignVar::RotorDiameter] / seed_d,
-        );
-        (lo_f * d_b, (hi_f * d_b).min(bound_m))
-    };
-    values.push(kept(
-        &bound_name(DesignVar::RotorDiameter, 0),
-        d_lo,
-        "m",
-        format!("the seed box's factor {} of d_b", approx(d_lo / d_b)),
-    ));
-    values.push(kept(
-        &bound_name(DesignVar::RotorDiameter, 1),
-        d_hi,
-        "m",
-        format!(
-            "min(the seed box's factor {} of d_b, the rotor bound {} m): every rotor of the box \
-             fits the band",
-            approx(seed.design_box().upper[DesignVar::RotorDiameter] / seed_d),
-            approx(bound_m)
-        ),
-    ));
-    let clearance = rotor_clearance_m(d_hi);
-    values.push(step(
-        "clearance_m",
-        clearance,
-        "m",
-        format!("c = max(1 m, 0.1 d) for the box's largest rotor, {} m", approx(d_hi)),
-    ));
-    let (z_lo, z_hi) = match data.band {
-        Some(band) => band,
-        None => band_of(&c, d_hi, shallowest, deepest),
-    };
-    let band_rule = match data.band {
-        Some(_) => "given by --band".to_string(),
-        None => {
-            let (top, bottom) = rotor_fit_m(&c, d_hi);
-            format!(
-                "the data's valid levels {}–{} m within the fit of the box's largest rotor, {}–{} \
-                 m (d/2 + c from the surface and from the seabed)",
-                approx(shallowest),
-                approx(deepest),
-                approx(top),
-                approx(bottom)
-            )
-        }
-    };
-    values.push(kept("site.band[0]", z_lo, "m", format!("z_min: {band_rule}")));
-    values.push(kept("site.band[1]", z_hi, "m", format!("z_max: {band_rule}")));
-    (c.min_depth_m, c.max_depth_m) = (z_lo, z_hi);
 
     // The nominal point.
     let (z_eq, speeds) = speeds_at_middle(field, &c, (z_lo, z_hi))?;
@@ -461,7 +228,7 @@ pub fn size(data: &SiteData<'_>, seed: &Constants) -> Result<Sizing, SizingError
         format!("z_eq: the band's middle, ({} + {}) / 2", approx(z_lo), approx(z_hi)),
     ));
     let v_eq = nearest_rank(&speeds, 0.5);
-    if !(v_eq >= MIN_NOMINAL_SPEED_M_S) {
+    if v_eq.is_nan() || v_eq < MIN_NOMINAL_SPEED_M_S {
         return Err(SizingError::TooSlow { depth_m: z_eq, speed_m_s: v_eq });
     }
     values.push(kept(

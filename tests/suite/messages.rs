@@ -119,10 +119,10 @@ fn clap_errors_name_the_flag_for_negative_numbers() {
     let dir = tempfile::tempdir().unwrap();
     for (command, flag) in &flags {
         for value in ["-1", "-x", "-inf"] {
-            // synth needs --out, and reproduce writes one: both into the temporary folder.
+            // synth and site need --out, and reproduce writes one: into the temporary folder.
             let out = dir.path().join(format!("{command}.out"));
             let mut args = vec![command.as_str(), flag.as_str(), value];
-            if command == "synth" || command == "reproduce" {
+            if ["synth", "reproduce", "site"].contains(&command.as_str()) {
                 args.extend(["--out", arg(&out)]);
             }
             let line = refused(&octcd(&args));

@@ -266,8 +266,11 @@ fn site_sizes_a_shallow_mooring_that_plan_and_optimize_then_use() {
     // The human report: one line a value, each with its rule.
     let human = octcd(&["site", "--currents", s(&data), "--out", s(&scenario)]);
     let text = String::from_utf8_lossy(&human.stdout);
-    let count = report["values"].as_array().unwrap().len();
-    assert!(text.lines().count() >= count + 1, "{text}");
+    for v in report["values"].as_array().unwrap() {
+        let (name, rule) = (v["name"].as_str().unwrap(), v["rule"].as_str().unwrap());
+        let line = text.lines().find(|l| l.starts_with(&format!("{name} "))).unwrap_or_default();
+        assert!(line.ends_with(rule), "{name}: {text}");
+    }
     assert!(text.contains("Pg_b = 700 kW × (d_b/20)² × (v_r/v_r,FL)³"), "{text}");
 }
 
