@@ -31,6 +31,7 @@ FUNCTIONS = {
 COMMAND_LINE_ONLY = {
     "reproduce": "writes the study's output set of tables and figures",
     "synth": "writes a synthetic record or region to a file (read it back with read_currents)",
+    "site": "writes a scenario file sized to the data (every function takes it as scenario=)",
     "sweep merge": "joins output sets of the command line's sharded sweeps",
 }
 # Flags that are the command line's only, each with its reason.
