@@ -345,23 +345,8 @@ impl Session {
     /// was (a record taken as read has nothing to say): the planning commands print it on
     /// stderr, so that filled gaps are never silent.
     pub fn data_note(&self) -> Option<String> {
-        let r = &self.resampling;
-        if r.as_read && r.trimmed_profiles == 0 {
-            return None;
-        }
-        let dropped = match r.dropped_bins.len() {
-            0 => String::new(),
-            n => format!(", {n} bins dropped"),
-        };
-        Some(format!(
-            "{}: resampled onto {}-minute steps: {} cells interpolated, {} filled in {} gaps{dropped} \
-             (octcd currents shows each bin)",
-            self.named,
-            crate::input::number(r.planning_step_minutes),
-            r.resampled_cells,
-            r.filled_cells,
-            r.filled_gaps
-        ))
+        let note = self.resampling.note()?;
+        Some(format!("{}: {note} (octcd currents shows each bin)", self.named))
     }
 
     /// When more than [`ENVELOPE_WARNING_SHARE`] of the steps are out of the envelope for the

@@ -110,11 +110,8 @@ impl CurrentsSummary {
         if r.as_read {
             let _ = writeln!(s, "resampling   none: uniform and complete, taken as read");
         } else {
-            let _ = writeln!(
-                s,
-                "resampling   {} cells interpolated in time, {} cells filled in {} gaps (counted per bin)",
-                r.resampled_cells, r.filled_cells, r.filled_gaps
-            );
+            let done = r.note().unwrap_or_else(|| "none: on the record's own step".into());
+            let _ = writeln!(s, "resampling   {done} (cells counted per bin)");
         }
         for d in &r.dropped_bins {
             let _ = writeln!(s, "dropped      bin {} m: {}", number(d.depth_m), d.reason);

@@ -13,7 +13,7 @@
 mod profiles;
 mod resample;
 
-pub use profiles::{Clock, Profiles, time_label};
+pub use profiles::{Clock, Profiles, step_words, time_label};
 pub use resample::{
     Band, BinStats, DEFAULT_MAX_GAP_STEPS, DroppedBin, MAX_GAP_STEPS_LIMIT, MAX_MISSING_FRACTION,
     RecordError, Resample, Resampling, regularize,

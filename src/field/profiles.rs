@@ -77,15 +77,28 @@ impl Profiles {
     }
 }
 
+/// A time step for people: `5 min` below an hour, else `3 h`, to six significant digits, so
+/// that the rounding of hours since 1970 (a 5-minute step read as 0.08333333331393078 h)
+/// does not show.
+pub fn step_words(dt_h: f64) -> String {
+    match dt_h < 1.0 {
+        true => format!("{} min", crate::input::approx(dt_h * 60.0)),
+        false => format!("{} h", crate::input::approx(dt_h)),
+    }
+}
+
 /// The time `t_h` as a label on `clock`: RFC 3339 UTC, or a number of hours.
 pub fn time_label(clock: Clock, t_h: f64) -> String {
     match clock {
         Clock::Hours => number(t_h),
         Clock::Utc => {
-            // To the microsecond: hours since 1970 in f64 carry about 0.1 µs of rounding.
-            let us = (t_h * 3.6e9).round();
-            let secs = (us / 1e6).floor();
-            let nanos = ((us - secs * 1e6) * 1e3).clamp(0.0, 999_999_999.0) as u32;
+            // To the millisecond: hours since 1970 in f64 carry about 0.1 µs of rounding, and
+            // a planning step's multiple of them a few times more, which printed .72 s as
+            // 17:52:30.720001Z; no current record is sampled finer than a second
+            // (`MIN_TIME_STEP_H`).
+            let ms = (t_h * 3.6e6).round();
+            let secs = (ms / 1e3).floor();
+            let nanos = ((ms - secs * 1e3) * 1e6).clamp(0.0, 999_999_999.0) as u32;
             match chrono::DateTime::from_timestamp(secs as i64, nanos) {
                 Some(t) => t.to_rfc3339_opts(chrono::SecondsFormat::AutoSi, true),
                 None => format!("{} h since 1970", number(t_h)),

@@ -337,8 +337,8 @@ impl PlanSummary {
         };
         let (d, m) = (&self.design, &self.mass_kg);
         let mut s = String::new();
-        let _ =
-            writeln!(s, "currents   {} ({} steps of {} h)", self.currents, self.steps, self.dt_h);
+        let step = crate::field::step_words(self.dt_h);
+        let _ = writeln!(s, "currents   {} ({} steps of {step})", self.currents, self.steps);
         let _ = writeln!(s, "planner    {planner}, {} depths", self.depths);
         let _ = writeln!(s, "design     {}", design_human(d));
         let parts =

@@ -243,6 +243,35 @@ impl fmt::Display for Band {
 }
 
 impl Resampling {
+    /// What was done to the record to put it on the planning step, in one line naming only
+    /// what was done (trimmed profiles, a step other than the record's, cells interpolated or
+    /// filled, bins dropped); `None` when nothing was, so that a record subsampled onto a
+    /// longer step does not read "0 cells interpolated, 0 filled".
+    pub fn note(&self) -> Option<String> {
+        let mut done = Vec::new();
+        if self.trimmed_profiles > 0 {
+            done.push(format!("{} empty profiles trimmed", self.trimmed_profiles));
+        }
+        let (planning, native) = (self.planning_step_minutes, self.native_step_minutes);
+        if (planning - native).abs() > TIME_STEP_RELATIVE_TOLERANCE * native {
+            done.push(format!(
+                "planned on {}-minute steps from a record of {}-minute steps",
+                crate::input::approx(planning),
+                crate::input::approx(native)
+            ));
+        }
+        if self.resampled_cells > 0 {
+            done.push(format!("{} cells interpolated in time", self.resampled_cells));
+        }
+        if self.filled_cells > 0 {
+            done.push(format!("{} filled in {} gaps", self.filled_cells, self.filled_gaps));
+        }
+        if !self.dropped_bins.is_empty() {
+            done.push(format!("{} bins dropped", self.dropped_bins.len()));
+        }
+        (!done.is_empty()).then(|| done.join(", "))
+    }
+
     /// The field's step times as labels on its clock: RFC 3339 UTC (or numbers of hours), the
     /// form `octcd currents --out` writes whatever the source wrote.
     pub fn labels(&self, field: &CurrentField) -> Vec<String> {
@@ -457,8 +486,10 @@ pub fn regularize(
             speeds[k * kept + j] = *v;
         }
     }
-    let grid_h: Vec<f64> = (0..steps).map(|k| grid.time_h(k)).collect();
-    let labels = grid_h.iter().map(|&t| label(t)).collect();
+    // The steps counted from the first, k dt exactly: from hours since 1970 the step would
+    // carry their rounding (a 5-minute step as 0.08333333331393078 h).
+    let labels = (0..steps).map(|k| label(grid.time_h(k))).collect();
+    let grid_h: Vec<f64> = (0..steps).map(|k| k as f64 * step_h).collect();
     let field = CurrentField::new(labels, grid_h, kept_depths, speeds)?;
     let report = Resampling {
         clock,
