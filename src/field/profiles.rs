@@ -92,13 +92,18 @@ pub fn time_label(clock: Clock, t_h: f64) -> String {
     match clock {
         Clock::Hours => number(t_h),
         Clock::Utc => {
-            // To the millisecond: hours since 1970 in f64 carry about 0.1 µs of rounding, and
-            // a planning step's multiple of them a few times more, which printed .72 s as
-            // 17:52:30.720001Z; no current record is sampled finer than a second
-            // (`MIN_TIME_STEP_H`).
-            let ms = (t_h * 3.6e6).round();
-            let secs = (ms / 1e3).floor();
-            let nanos = ((ms - secs * 1e3) * 1e6).clamp(0.0, 999_999_999.0) as u32;
+            // To the microsecond, as an instrument's clock may stamp (00:22:30.001030); but
+            // hours since 1970 in f64 carry about 0.2 µs of rounding, and a planning step's
+            // multiple of them a few times more, which printed .72 s as 17:52:30.720001Z: a
+            // time within 2 µs of a whole millisecond is that millisecond.
+            let exact_us = t_h * 3.6e9;
+            let ms_us = (t_h * 3.6e6).round() * 1e3;
+            let us = match (exact_us - ms_us).abs() <= 2.0 {
+                true => ms_us,
+                false => exact_us.round(),
+            };
+            let secs = (us / 1e6).floor();
+            let nanos = ((us - secs * 1e6) * 1e3).clamp(0.0, 999_999_999.0) as u32;
             match chrono::DateTime::from_timestamp(secs as i64, nanos) {
                 Some(t) => t.to_rfc3339_opts(chrono::SecondsFormat::AutoSi, true),
                 None => format!("{} h since 1970", number(t_h)),
