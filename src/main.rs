@@ -203,7 +203,20 @@ fn run(cli: Cli) -> Result<(), Error> {
                 None => None,
             };
             let (summary, field) = commands::currents::run(&request)?;
+            for note in &summary.provenance.notes {
+                diag!("octcd: {}: {note}", octcd::input::path(&summary.currents));
+            }
             if let (Some(mut file), Some(path)) = (out, &a.out) {
+                let Some(field) = field else {
+                    return Err(Error::input(
+                        octcd::param::Param::Out,
+                        format_args!(
+                            "{}: the record makes no planning field to write ({})",
+                            octcd::input::path(&summary.currents),
+                            summary.no_field.as_deref().unwrap_or("no usable bin")
+                        ),
+                    ));
+                };
                 let netcdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("nc"));
                 if netcdf {
                     let about = octcd::currents::NetcdfAbout {
@@ -236,6 +249,12 @@ fn run(cli: Cli) -> Result<(), Error> {
 /// resampling did to the data.
 fn open(read: &ReadRequest, model: &ModelRequest, quiet: bool) -> Result<Session, Error> {
     let session = Session::open(read, model)?;
+    if !quiet {
+        // What the reader assumed on a flag's word (--calendar, --allow-moving, ...).
+        for note in &session.provenance.notes {
+            diag!("octcd: {}: {note}", session.named);
+        }
+    }
     if let (Some(note), false) = (session.data_note(), quiet) {
         diag!("octcd: {note}");
     }

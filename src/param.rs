@@ -58,6 +58,15 @@ params! {
     Columns => "columns",
     /// `--depth-positive down|up`: a CSV's depth direction.
     DepthPositive => "depth_positive",
+    /// `--calendar standard|proleptic_gregorian`: a NetCDF time axis's missing or `none`
+    /// calendar.
+    Calendar => "calendar",
+    /// `--allow-moving`: a moving platform read at its mean position.
+    AllowMoving => "allow_moving",
+    /// `--depth-from-pressure`: a dolfyn file's depth from its pressure.
+    DepthFromPressure => "depth_from_pressure",
+    /// `--water-density KG_M3`: the density `--depth-from-pressure` uses.
+    WaterDensity => "water_density",
     /// `--scenario FILE.toml`.
     Scenario => "scenario",
     /// `--design D,PG,NU[,CABLE]`.

@@ -104,6 +104,9 @@ pub struct Session {
     pub named: String,
     /// The field on the planning depths.
     pub grid: SpeedGrid,
+    /// Where the seabed came from, in words: `--seabed`, the scenario, the file (when neither
+    /// sets one, docs/cli.md "The seabed from the file"), or the defaults.
+    pub seabed_source: String,
     /// Seconds spent reading and validating.
     pub load_s: f64,
     /// When the session was opened: the start of the command, from which `certify
@@ -159,6 +162,51 @@ fn check_fit(constants: &Constants, d: f64, source: &Source) -> Result<(), Error
     )))
 }
 
+/// Where the seabed comes from: `--seabed`, the scenario, else the seabed the file gives
+/// (`provenance.seabed`, applied to `model`'s constants and checked with the design's fit), else
+/// the defaults; in words, for the reports.
+fn seabed_of_file(
+    model: &mut Model,
+    request: &ModelRequest,
+    text: &Option<(String, String)>,
+    provenance: &Provenance,
+    data: &str,
+) -> Result<String, Error> {
+    let in_scenario = text.as_ref().and_then(|(file, text)| {
+        let place = crate::scenario::find_key(text, "site", "seabed")
+            .or_else(|| crate::scenario::find_key(text, "constants", "seabed_depth_m"))?;
+        Some(format!("{file}, line {}", place.0))
+    });
+    let constants = &mut model.scenario.constants;
+    let depth = crate::input::rounded(constants.seabed_depth_m);
+    if request.seabed.is_some() {
+        return Ok(format!("--seabed {depth}"));
+    }
+    if let Some(place) = in_scenario {
+        return Ok(format!("the scenario ({place})"));
+    }
+    let Some(seabed) = &provenance.seabed else {
+        return Ok("the defaults (docs/model.md §1)".into());
+    };
+    let named = crate::input::path(data);
+    let source = format!("{named}: {}", seabed.source);
+    constants.seabed_depth_m = seabed.depth_m;
+    constants.validate().map_err(|e| {
+        Error::data(
+            format_args!("{source}"),
+            format_args!(
+                "the seabed at {} m from the file: {} {} {}; give --band, or --seabed",
+                crate::input::rounded(seabed.depth_m),
+                e.field,
+                crate::input::number(e.value),
+                e.reason
+            ),
+        )
+    })?;
+    check_fit(constants, model.design.rotor_diameter_m(), &model.design_source)?;
+    Ok(source)
+}
+
 /// `design` checked against the physical ranges of `constants`, an error from `source`.
 fn check_design(constants: &Constants, design: &Design, source: &Source) -> Result<(), Error> {
     constants
@@ -188,6 +236,9 @@ impl Session {
         let band = Band { min_depth_m: constants.min_depth_m, max_depth_m: constants.max_depth_m };
         let (loaded, source) = read(band)?;
         let Loaded { field, provenance, resampling } = loaded;
+        let mut prepared = prepared;
+        let seabed_source = seabed_of_file(&mut prepared, model, &text, &provenance, &source)?;
+        let constants = &prepared.scenario.constants;
         let settings = &prepared.scenario.planner;
         let depths = settings.depth_count;
         let cells = field.steps().saturating_mul(depths);
@@ -237,6 +288,7 @@ impl Session {
             resampling,
             named,
             grid,
+            seabed_source,
             load_s: loading.elapsed().as_secs_f64(),
             started,
         })

@@ -96,6 +96,10 @@ class CurrentField:
         qc: Optional[str] = None,
         step_minutes: Optional[float] = None,
         max_gap: Optional[int] = None,
+        calendar: Optional[str] = None,
+        allow_moving: Optional[bool] = None,
+        depth_from_pressure: Optional[bool] = None,
+        water_density: Optional[float] = None,
         name: Optional[str] = None,
     ) -> "CurrentField":
         """A field from an xarray ``DataArray`` or ``Dataset`` (HYCOM, CMEMS, a mooring's, an
@@ -106,11 +110,14 @@ class CurrentField:
         depth axis by its units and ``positive``, the times by their CF units, the quality flags
         by their ``flag_values``, and reads only the water column it needs: of a lazy,
         dask-backed Dataset only that column's chunks are computed. ``site=(lat, lon)`` picks a
-        water column of a gridded object, as ``--site``."""
+        water column of a gridded object, as ``--site``. ``calendar``, ``allow_moving``,
+        ``depth_from_pressure`` and ``water_density`` are :func:`read_currents`'s."""
         from . import _xarray
 
         label = name or _xarray.name_of(obj)
-        read = request(site=site, qc=qc, step_minutes=step_minutes, max_gap=max_gap)
+        read = request(site=site, qc=qc, step_minutes=step_minutes, max_gap=max_gap,
+                       calendar=calendar, allow_moving=allow_moving,
+                       depth_from_pressure=depth_from_pressure, water_density=water_density)
         return cls._wrap(_xarray.field(obj, label, read))
 
     @property
@@ -204,6 +211,10 @@ def read_currents(
     depth_positive: Optional[str] = None,
     step_minutes: Optional[float] = None,
     max_gap: Optional[int] = None,
+    calendar: Optional[str] = None,
+    allow_moving: Optional[bool] = None,
+    depth_from_pressure: Optional[bool] = None,
+    water_density: Optional[float] = None,
 ) -> CurrentField:
     """Reads a current record as ``octcd currents --currents PATH`` does: NetCDF (CF: HYCOM,
     CMEMS, moorings, ADCPs) or long CSV, told apart by the first bytes.
@@ -215,9 +226,21 @@ def read_currents(
         columns: the CSV's column names, e.g. ``{"time": "t", "depth": "z", "u": "U", "v": "V"}``.
         depth_positive: ``"down"`` or ``"up"``: how a CSV's depths count.
         step_minutes, max_gap: as for :class:`CurrentField`.
+        calendar: ``"standard"`` or ``"proleptic_gregorian"``: the calendar of a NetCDF time
+            axis whose own is missing or ``"none"`` (``--calendar``; GOCD current meters).
+        allow_moving: read a moving platform's record (a CF trajectory, a ship's transit) at
+            its mean position instead of refusing it (``--allow-moving``).
+        depth_from_pressure: a dolfyn ADCP file's depth from its ``pressure``, p / (rho g)
+            (``--depth-from-pressure``).
+        water_density: rho for ``depth_from_pressure``, kg/m³ (default 1025).
+
+    What the reader assumed on such a keyword is in ``provenance["notes"]``; the seabed the
+    file gives, if any, in ``provenance["seabed"]``.
     """
     read = request(currents=os.fspath(path), site=site, qc=qc, columns=columns,
-                   depth_positive=depth_positive, step_minutes=step_minutes, max_gap=max_gap)
+                   depth_positive=depth_positive, step_minutes=step_minutes, max_gap=max_gap,
+                   calendar=calendar, allow_moving=allow_moving,
+                   depth_from_pressure=depth_from_pressure, water_density=water_density)
     return CurrentField._wrap(_octcd.Field.read(read))
 
 

@@ -99,7 +99,7 @@ class _Site:
         return values
 
 
-_READING = ("qc", "step_minutes", "max_gap")
+_READING = ("qc", "step_minutes", "max_gap", "calendar", "allow_moving", "depth_from_pressure", "water_density")
 
 
 def _split(settings: Dict[str, Any]) -> Tuple[Dict[str, Any], Dict[str, Any]]:
@@ -138,6 +138,10 @@ def sweep_site(
     qc: Optional[str] = None,
     step_minutes: Optional[float] = None,
     max_gap: Optional[int] = None,
+    calendar: Optional[str] = None,
+    allow_moving: Optional[bool] = None,
+    depth_from_pressure: Optional[bool] = None,
+    water_density: Optional[float] = None,
     threads: Optional[int] = None,
 ) -> Tuple[str, str, Dict[str, float]]:
     """Co-designs one water column (an xarray Dataset or DataArray over time and depth) as
@@ -182,6 +186,10 @@ def sweep(
     qc: Optional[str] = None,
     step_minutes: Optional[float] = None,
     max_gap: Optional[int] = None,
+    calendar: Optional[str] = None,
+    allow_moving: Optional[bool] = None,
+    depth_from_pressure: Optional[bool] = None,
+    water_density: Optional[float] = None,
     lat_dim: Optional[str] = None,
     lon_dim: Optional[str] = None,
 ) -> Any:

@@ -9,7 +9,7 @@ use super::{design_help, exact_planner, vars_help};
 use crate::codesign::VarSet;
 use crate::codesign::methods::OptimizeSettings;
 use crate::codesign::smoothed::SurrogateKind;
-use crate::currents::{Columns, DepthPositive, Site};
+use crate::currents::{Calendar, Columns, DepthPositive, Site};
 use crate::field::DEFAULT_MAX_GAP_STEPS;
 use crate::model::{BoundsInput, DesignInput, DesignVar};
 use crate::request::{
@@ -45,6 +45,20 @@ pub struct DataArgs {
     /// Direction of a CSV's depths: down (below the surface) or up (heights, negative below)
     #[arg(long, value_enum, default_value = "down")]
     pub depth_positive: DepthPositive,
+    /// Calendar of a NetCDF time axis whose own is missing or `none` (GOCD current meters)
+    #[arg(long, value_enum)]
+    pub calendar: Option<Calendar>,
+    /// Read a moving platform's record (a CF trajectory, a ship's transit) at its mean position
+    /// instead of refusing it
+    #[arg(long)]
+    pub allow_moving: bool,
+    /// Depth of a dolfyn ADCP file without `depth` from its `pressure`: p / (rho g), as dolfyn
+    /// does
+    #[arg(long)]
+    pub depth_from_pressure: bool,
+    /// Water density for --depth-from-pressure, kg/m³, 950 to 1250 [default: 1025]
+    #[arg(long, value_name = "KG_M3", allow_hyphen_values = true)]
+    pub water_density: Option<f64>,
 }
 
 impl DataArgs {
@@ -58,6 +72,10 @@ impl DataArgs {
             qc: self.qc.clone(),
             columns: self.columns.clone(),
             depth_positive: self.depth_positive,
+            calendar: self.calendar,
+            allow_moving: self.allow_moving,
+            depth_from_pressure: self.depth_from_pressure,
+            water_density: self.water_density,
         }
     }
 }

@@ -23,7 +23,7 @@ use clap::{Parser, Subcommand};
 
 use crate::codesign::methods::Method;
 use crate::codesign::smoothed::SurrogateKind;
-use crate::currents::DepthPositive;
+use crate::currents::{Calendar, DepthPositive};
 use crate::names::Named;
 use crate::request::StudyPart;
 use crate::scenario::PlannerName;
@@ -111,7 +111,7 @@ macro_rules! value_enums {
     )*};
 }
 
-value_enums!(PlannerName, Method, SurrogateKind, DepthPositive, SiteProfile, StudyPart);
+value_enums!(PlannerName, Method, SurrogateKind, DepthPositive, Calendar, SiteProfile, StudyPart);
 
 /// The words of `values`, with their help, for a parser of some of an enum's values.
 fn possible<T: Named>(values: &[T]) -> Vec<PossibleValue> {

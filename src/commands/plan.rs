@@ -94,6 +94,7 @@ pub fn plan_design(session: &Session, design: Design) -> Result<PlanReport<'_>, 
         planner: settings.kind,
         horizon,
         timing: Timing { load: session.load_s, plan: started.elapsed().as_secs_f64() },
+        seabed: (constants.seabed_depth_m, &session.seabed_source),
     };
     let mut report = PlanReport::new(context, cells, path, &summary);
     report.summary.relaxed = relaxed;

@@ -29,8 +29,9 @@ pub mod summary;
 pub use error::{CurrentsError, Location};
 pub use netcdf_out::{NetcdfAbout, NetcdfError, PackedSpeedGrid, SPEED_FILL, SPEED_SCALE_M_S};
 pub use source::{
-    Columns, DepthPositive, Loaded, Provenance, RawRecord, ReadOptions, Site, SitePick,
-    UsedVariable, is_netcdf_magic, load, load_csv_bytes, load_netcdf_bytes,
+    Calendar, Columns, DEFAULT_WATER_DENSITY_KG_M3, DepthPositive, Loaded, Provenance, RawRecord,
+    ReadOptions, Seabed, Site, SitePick, UsedVariable, WATER_DENSITY_RANGE_KG_M3, is_netcdf_magic,
+    load, load_csv_bytes, load_netcdf_bytes,
 };
 
 use std::io::Read;

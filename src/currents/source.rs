@@ -9,7 +9,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::{CurrentsError, Location, MAX_INPUT_BYTES, netcdf, read_error};
-use crate::field::{CurrentField, Profiles, Resample, Resampling, regularize};
+use crate::field::{CurrentField, Profiles, Resample, Resampling, Survey, regularize, survey};
 use crate::input;
 
 /// A water column of a gridded file, `--site LAT,LON`.
@@ -67,6 +67,46 @@ impl crate::names::Named for DepthPositive {
 
 crate::named_words!(DepthPositive);
 
+/// The calendar `--calendar` gives a NetCDF time axis whose own calendar is missing or
+/// `none` (GOCD's current meters): the one enum of it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Calendar {
+    /// CF's standard (mixed Julian/Gregorian) calendar: Gregorian dates from 1582-10-15.
+    Standard,
+    /// The Gregorian calendar extended before 1582-10-15.
+    ProlepticGregorian,
+}
+
+impl crate::names::Named for Calendar {
+    const WHAT: &'static str = "calendars";
+    const ALL: &'static [Calendar] = &[Calendar::Standard, Calendar::ProlepticGregorian];
+
+    fn name(self) -> &'static str {
+        match self {
+            Calendar::Standard => "standard",
+            Calendar::ProlepticGregorian => "proleptic_gregorian",
+        }
+    }
+
+    fn help(self) -> &'static str {
+        match self {
+            Calendar::Standard => "CF's standard calendar (Gregorian from 1582-10-15)",
+            Calendar::ProlepticGregorian => "The Gregorian calendar, also before 1582-10-15",
+        }
+    }
+}
+
+crate::named_words!(Calendar);
+
+/// The water density `--water-density` defaults to, kg/m³: the usual round value for sea water
+/// near the surface (dolfyn's `find_surface_from_P` computes one from temperature and salinity,
+/// 1027 at 10 °C and 35 psu; octcd takes one density, given; docs/cli.md "Current data").
+pub const DEFAULT_WATER_DENSITY_KG_M3: f64 = 1025.0;
+
+/// The water densities `--water-density` accepts, kg/m³: from fresh water's (998 at 20 °C,
+/// less in warm lakes) to the densest brines met at sea.
+pub const WATER_DENSITY_RANGE_KG_M3: std::ops::RangeInclusive<f64> = 950.0..=1250.0;
+
 /// The reading flags: which column, which site, which step.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ReadOptions {
@@ -80,6 +120,16 @@ pub struct ReadOptions {
     pub depth_positive: DepthPositive,
     /// `--step-minutes`, `--max-gap` and the band.
     pub resample: Resample,
+    /// `--calendar`: the calendar of a NetCDF time axis whose own is missing or `none`.
+    pub calendar: Option<Calendar>,
+    /// `--allow-moving`: a moving platform's record (a ship's transit) is read at its mean
+    /// position instead of refused.
+    pub allow_moving: bool,
+    /// `--depth-from-pressure`: a dolfyn ADCP file's depth from its `pressure`.
+    pub depth_from_pressure: bool,
+    /// `--water-density`, kg/m³, for `--depth-from-pressure`
+    /// ([`DEFAULT_WATER_DENSITY_KG_M3`] if `None`).
+    pub water_density_kg_m3: Option<f64>,
 }
 
 /// A variable (or column) a reader used, and for what.
@@ -114,8 +164,24 @@ pub struct Provenance {
     pub variables: Vec<UsedVariable>,
     /// The conventions applied, one sentence each.
     pub conventions: Vec<String>,
-    /// The grid point, for a gridded file.
+    /// The grid point, for a gridded file; the mean position of a moving platform read with
+    /// `--allow-moving`.
     pub site: Option<SitePick>,
+    /// What the reader assumed on a flag's word (a calendar, the mean position of a moving
+    /// platform, depths from pressure), one line each: the commands print them on stderr.
+    pub notes: Vec<String>,
+    /// The seabed the file gives, if any (docs/cli.md, "The seabed from the file").
+    pub seabed: Option<Seabed>,
+}
+
+/// The seabed's depth a file gives: a `depth`, `bathymetry` or
+/// `sea_floor_depth_below_sea_surface` variable, or an ADCP's water depth.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Seabed {
+    /// Depth of the seabed below the surface, m.
+    pub depth_m: f64,
+    /// Where it came from, in words (`variable sea_floor_depth_below_sea_surface`).
+    pub source: String,
 }
 
 /// A field read through [`load`], with what was done to it.
@@ -258,6 +324,14 @@ impl RawRecord {
         self.clone().into_loaded(how)
     }
 
+    /// The record on the planning step `how` asks for, as far as it goes: for a report
+    /// (`octcd currents`), which shows a record whose bins are all unusable, or that keeps a
+    /// single bin, rather than refuse it ([`crate::field::survey`]).
+    pub fn survey(&self, how: &Resample) -> Result<Survey, CurrentsError> {
+        survey(self.profiles.clone(), how)
+            .map_err(|e| CurrentsError::Record(in_file(&self.name), Box::new(e)))
+    }
+
     /// [`RawRecord::regularize`], consuming the record.
     fn into_loaded(self, how: &Resample) -> Result<Loaded, CurrentsError> {
         finish(&self.name, self.profiles, self.provenance, how)
@@ -297,6 +371,12 @@ fn refuse_netcdf_flags(options: &ReadOptions, name: &str) -> Result<(), Currents
         "--site"
     } else if options.qc.is_some() {
         "--qc"
+    } else if options.calendar.is_some() {
+        "--calendar"
+    } else if options.allow_moving {
+        "--allow-moving"
+    } else if options.depth_from_pressure {
+        "--depth-from-pressure"
     } else {
         return Ok(());
     };

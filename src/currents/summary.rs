@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use super::{Loaded, Provenance};
-use crate::field::{Band, Resampling};
+use super::Provenance;
+use crate::field::{Band, Resampling, Survey, time_label};
 use crate::input::number;
 
 /// Whether the planning band is covered by the field's bins.
@@ -35,27 +35,42 @@ pub struct CurrentsSummary {
     /// What resampling did, with the bins as read.
     #[serde(flatten)]
     pub resampling: Resampling,
-    /// The depths of the field's bins, m.
+    /// The depths of the field's bins, m (none when the record makes no field).
     pub field_bins_m: Vec<f64>,
+    /// Why the record makes no planning field even without a band (every bin unusable, a
+    /// single bin), if it makes none.
+    pub no_field: Option<String>,
+    /// Why the planning commands refuse the data with the scenario's band, if they do.
+    pub planners_refuse: Option<String>,
     /// The scenario's band and whether the field covers it.
     pub band: BandCover,
 }
 
 impl CurrentsSummary {
-    /// The summary of `loaded`, read from `currents`, against `band`.
-    pub fn new(currents: String, loaded: Loaded, band: Band) -> CurrentsSummary {
-        let Loaded { field, provenance, resampling } = loaded;
-        let labels = resampling.labels(&field);
-        let bins = &field.bin_depths_m;
+    /// The summary of `survey`, read from `currents` with `provenance`, against `band`; with
+    /// `planners`, why the planning commands refuse the record with that band, if they do.
+    pub fn new(
+        currents: String,
+        survey: Survey,
+        provenance: Provenance,
+        band: Band,
+        planners: Option<String>,
+    ) -> CurrentsSummary {
+        let Survey { field, resampling, refusal } = survey;
+        let bins = field.as_ref().map_or_else(Vec::new, |f| f.bin_depths_m.clone());
         let covered = bins.first().is_some_and(|&z| z <= band.min_depth_m)
             && bins.last().is_some_and(|&z| z >= band.max_depth_m);
+        let step_h = resampling.planning_step_minutes / 60.0;
+        let at = |k: usize| time_label(resampling.clock, resampling.start_h + k as f64 * step_h);
         CurrentsSummary {
             currents,
             provenance,
-            start: labels.first().cloned().unwrap_or_default(),
-            end: labels.last().cloned().unwrap_or_default(),
+            start: at(0),
+            end: at(resampling.steps.saturating_sub(1)),
             resampling,
-            field_bins_m: field.bin_depths_m,
+            field_bins_m: bins,
+            no_field: refusal.map(|e| e.to_string()),
+            planners_refuse: planners,
             band: BandCover {
                 min_depth_m: band.min_depth_m,
                 max_depth_m: band.max_depth_m,
@@ -81,6 +96,12 @@ impl CurrentsSummary {
         }
         for c in &p.conventions {
             let _ = writeln!(s, "convention   {c}");
+        }
+        for n in &p.notes {
+            let _ = writeln!(s, "note         {n}");
+        }
+        if let Some(seabed) = &p.seabed {
+            let _ = writeln!(s, "seabed       {} m ({})", number(seabed.depth_m), seabed.source);
         }
         if let Some(site) = &p.site {
             let _ = writeln!(
@@ -122,8 +143,19 @@ impl CurrentsSummary {
             "band         {}–{} m (the scenario's z_min to z_max): {}",
             number(band.min_depth_m),
             number(band.max_depth_m),
-            if band.covered { "covered" } else { "NOT covered: the planners refuse these data" }
+            if band.covered { "covered" } else { "NOT covered" }
         );
+        if let Some(why) = &self.no_field {
+            let _ = writeln!(s, "field        none: {why}");
+        }
+        match &self.planners_refuse {
+            Some(why) => {
+                let _ = writeln!(s, "planners     refuse these data: {why}");
+            }
+            None => {
+                let _ = writeln!(s, "planners     take these data");
+            }
+        }
         let _ = writeln!(s, "\n   depth_m  valid_%   mean_m_s   p95_m_s   max_m_s  kept");
         for b in &r.bins {
             let f = |x: f64| if x.is_nan() { "-".to_string() } else { format!("{x:.3}") };

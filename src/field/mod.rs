@@ -15,8 +15,8 @@ mod resample;
 
 pub use profiles::{Clock, Profiles, step_words, time_label};
 pub use resample::{
-    Band, BinStats, DEFAULT_MAX_GAP_STEPS, DroppedBin, MAX_GAP_STEPS_LIMIT, MAX_MISSING_FRACTION,
-    RecordError, Resample, Resampling, regularize,
+    Band, BinStats, DEFAULT_MAX_GAP_STEPS, DroppedBin, LISTED_BINS, MAX_GAP_STEPS_LIMIT,
+    MAX_MISSING_FRACTION, RecordError, Resample, Resampling, Survey, regularize, survey,
 };
 
 use crate::input::{echo, number};
@@ -80,7 +80,11 @@ pub enum FieldError {
     #[error("needs at least 2 time steps, found {0}")]
     TooFewSteps(usize),
     /// Fewer than two depth bins.
-    #[error("needs at least 2 depth bins to interpolate, found {0}")]
+    #[error(
+        "needs at least 2 depth bins to interpolate, found {0}: the planners move the turbine \
+         across a band of depths, which a single-depth record (a current meter) does not \
+         describe; octcd currents shows the record"
+    )]
     TooFewBins(usize),
     /// A bin depth that is not finite, negative, too deep or not above the previous one.
     #[error("depth bin {bin} at {} m {problem}", number(*.depth_m))]

@@ -100,6 +100,10 @@ pub struct PlanSummary {
     pub out_of_envelope_steps: usize,
     /// Moves beyond the slew limit, made where no move within it was possible (docs/model.md §6).
     pub slew_overrides: usize,
+    /// The seabed's depth H the plan used, m.
+    pub seabed_depth_m: f64,
+    /// Where it came from: `--seabed`, the scenario, the data file, or the defaults.
+    pub seabed_source: String,
     /// Seconds.
     pub timing_s: Timing,
     /// With `--planner relaxed`: the relaxation's values (docs/cli.md fields at the top level).
@@ -290,6 +294,8 @@ pub struct PlanContext<'a> {
     pub horizon: usize,
     /// Timings.
     pub timing: Timing,
+    /// The seabed's depth, m, and where it came from ([`crate::session::Session::seabed_source`]).
+    pub seabed: (f64, &'a str),
 }
 
 impl<'a> PlanReport<'a> {
@@ -318,6 +324,8 @@ impl<'a> PlanReport<'a> {
             metrics: Metrics::of(&context.design, summary.mean_net_power_kw, context.mass.total_kg),
             out_of_envelope_steps: cells.out_of_envelope_steps(),
             slew_overrides: summary.slew_overrides,
+            seabed_depth_m: context.seabed.0,
+            seabed_source: context.seabed.1.to_string(),
             timing_s: context.timing,
             relaxed: None,
             soft: None,
@@ -339,6 +347,12 @@ impl PlanSummary {
         let mut s = String::new();
         let step = crate::field::step_words(self.dt_h);
         let _ = writeln!(s, "currents   {} ({} steps of {step})", self.currents, self.steps);
+        let _ = writeln!(
+            s,
+            "seabed     {} m, from {}",
+            crate::input::rounded(self.seabed_depth_m),
+            self.seabed_source
+        );
         let _ = writeln!(s, "planner    {planner}, {} depths", self.depths);
         let _ = writeln!(s, "design     {}", design_human(d));
         let parts =

@@ -41,7 +41,9 @@ use serde::{Deserialize, Serialize};
 use crate::codesign::VarSet;
 use crate::codesign::methods::{Method, OptimizeSettings};
 use crate::codesign::smoothed::SurrogateKind;
-use crate::currents::{Columns, DepthPositive, ReadOptions, Site};
+use crate::currents::{
+    Calendar, Columns, DepthPositive, ReadOptions, Site, WATER_DENSITY_RANGE_KG_M3,
+};
 use crate::error::Error;
 use crate::field::{DEFAULT_MAX_GAP_STEPS, MAX_GAP_STEPS_LIMIT, Resample};
 use crate::limits;
@@ -70,6 +72,14 @@ pub struct ReadRequest {
     pub columns: Option<Columns>,
     /// `--depth-positive`: the direction of a CSV's depths.
     pub depth_positive: DepthPositive,
+    /// `--calendar`: the calendar of a NetCDF time axis whose own is missing or `none`.
+    pub calendar: Option<Calendar>,
+    /// `--allow-moving`: a moving platform's record read at its mean position.
+    pub allow_moving: bool,
+    /// `--depth-from-pressure`: a dolfyn file's depth from its `pressure`.
+    pub depth_from_pressure: bool,
+    /// `--water-density KG_M3`: for `--depth-from-pressure` (default 1025).
+    pub water_density: Option<f64>,
 }
 
 impl Default for ReadRequest {
@@ -82,6 +92,10 @@ impl Default for ReadRequest {
             qc: None,
             columns: None,
             depth_positive: DepthPositive::Down,
+            calendar: None,
+            allow_moving: false,
+            depth_from_pressure: false,
+            water_density: None,
         }
     }
 }
@@ -101,6 +115,26 @@ impl ReadRequest {
         }
         if let Some(site) = self.site {
             serde_as::check_site(site).map_err(|m| Error::input(Param::Site, m))?;
+        }
+        if let Some(rho) = self.water_density {
+            if !self.depth_from_pressure {
+                return Err(Error::input(
+                    Param::WaterDensity,
+                    "applies only with --depth-from-pressure, which turns pressure into depth",
+                ));
+            }
+            if !WATER_DENSITY_RANGE_KG_M3.contains(&rho) {
+                return Err(Error::value(
+                    Param::WaterDensity,
+                    crate::input::number(rho),
+                    format_args!(
+                        "kg/m³ is not the density of water: give one from {} (fresh) to {} \
+                         (brine); sea water is about 1025",
+                        crate::input::number(*WATER_DENSITY_RANGE_KG_M3.start()),
+                        crate::input::number(*WATER_DENSITY_RANGE_KG_M3.end())
+                    ),
+                ));
+            }
         }
         // The step's error names its flag in its text; Python needs the parameter itself.
         self.resample().check_step().map_err(|e| match e {
@@ -123,6 +157,10 @@ impl ReadRequest {
             columns: self.columns.clone(),
             depth_positive: self.depth_positive,
             resample: self.resample(),
+            calendar: self.calendar,
+            allow_moving: self.allow_moving,
+            depth_from_pressure: self.depth_from_pressure,
+            water_density_kg_m3: self.water_density,
         }
     }
 

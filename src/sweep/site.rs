@@ -27,9 +27,10 @@ pub fn skip_reason(e: &CurrentsError) -> Option<SiteStatus> {
         CurrentsError::Record(_, record) => match record.as_ref() {
             RecordError::NoData => Some(SiteStatus::Land),
             RecordError::BandNotCovered { .. } => Some(SiteStatus::TooShallow),
-            RecordError::Gap { .. } | RecordError::Sparse { .. } | RecordError::NoUsableBin(_) => {
-                Some(SiteStatus::TooManyGaps)
-            }
+            RecordError::Gap { .. }
+            | RecordError::Sparse { .. }
+            | RecordError::Unusable { .. }
+            | RecordError::NoUsableBin(_) => Some(SiteStatus::TooManyGaps),
             _ => None,
         },
         _ => None,

@@ -8,6 +8,7 @@ mod common;
 mod certify;
 mod cli;
 mod codesign;
+mod conventions;
 mod csv_input;
 mod default_data;
 mod design_vars;

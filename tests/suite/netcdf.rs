@@ -328,11 +328,13 @@ fn the_reading_flags_are_checked_and_applied() {
     }
     // --step-minutes 30 doubles the steps; the missing hour is then 3 steps, filled with
     // --max-gap 3. --qc keeps the suspect values it names.
-    let (code, _, err) = run(&["--step-minutes", "30"]);
-    assert_eq!(code, Some(2));
+    // Every bin then has a gap longer than --max-gap 2: `currents` shows the file, each bin
+    // with its reason (issue 30), and says it makes no field.
+    let (code, out, err) = run(&["--step-minutes", "30"]);
+    assert_eq!(code, Some(0), "{err}");
     assert!(
-        err.contains("no bin is usable (depth 20 m: no data from 2019-03-02T05:59:15"),
-        "{err}"
+        out.contains("field        none: no bin is usable: 20 m (no data from 2019-03-02T05:59:15"),
+        "{out}"
     );
     let (code, out, _) = run(&["--step-minutes", "30", "--max-gap", "3", "--json"]);
     assert_eq!(code, Some(0));

@@ -153,7 +153,7 @@ fn provenance(
              depth of the file)"
         ));
     }
-    Provenance { format: "long CSV".into(), variables, conventions, site: None }
+    Provenance { format: "long CSV".into(), variables, conventions, ..Provenance::default() }
 }
 
 /// A location with no column.

@@ -3,9 +3,10 @@
 //! each profile interpolated onto fixed bins at the median depth.
 
 use super::column::read_axis;
+use super::pressure::depth_from_pressure;
 use super::source::{Select, Source, Variable};
 use super::{Problem, at_var, global_text, reported_attrs};
-use crate::currents::{Provenance, UsedVariable};
+use crate::currents::{Provenance, ReadOptions, Seabed, UsedVariable};
 use crate::input::{echo, number};
 
 /// Which way an instrument with an AHRS looks, from dolfyn's `orientmat(earth, inst, time)`:
@@ -14,7 +15,11 @@ use crate::input::{echo, number};
 /// an instrument tilted more than 60° is refused.
 fn ahrs_looks(source: &dyn Source, vars: &[Variable], steps: usize) -> Result<(f64, f64), Problem> {
     let Some(m) = vars.iter().find(|v| v.name == "orientmat") else {
-        return Err(at_var("vel", "orientation = AHRS and no `orientmat`"));
+        return Err(at_var(
+            "vel",
+            "orientation = AHRS and no `orientmat(earth, inst, time)`: which way the instrument \
+             looks is unknown; keep dolfyn's `orientmat` in the file",
+        ));
     };
     let shape: Vec<u64> = m.dimensions.iter().map(|d| d.size).collect();
     if shape.len() != 3 || shape[0] != 3 || shape[1] != 3 || shape[2] != steps as u64 {
@@ -49,37 +54,16 @@ pub(super) fn dolfyn_depths(
     range_m: &[f64],
     times_h: &[f64],
     speeds: Vec<f64>,
+    options: &ReadOptions,
     provenance: &mut Provenance,
 ) -> Result<(Vec<f64>, Vec<f64>), Problem> {
     let orientation_as_written = global_text(source, "orientation").unwrap_or_default();
     let orientation = orientation_as_written.to_ascii_lowercase();
-    let Some(depth_var) = vars.iter().find(|v| v.name == "depth") else {
-        let pressure = if vars.iter().any(|v| v.name == "pressure") {
-            " (a `pressure` variable is present, but octcd does not turn pressure into depth: \
-             that needs the water's density and the atmospheric pressure)"
-        } else {
-            ""
-        };
-        return Err(at_var(
-            "vel",
-            format!(
-                "orientation = {} and no `depth` variable: the depth of each bin below the \
-                 surface is unknown{pressure}; add `depth(time)` in m (the instrument's depth \
-                 when it looks down, the water depth when it sits on the bed looking up) and set \
-                 the global attribute orientation to up or down",
-                if orientation.is_empty() {
-                    "missing".to_string()
-                } else {
-                    echo(&orientation_as_written)
-                }
-            ),
-        ));
-    };
     let mut orientation_note = String::new();
     let sign = match orientation.as_str() {
         "down" => 1.0,
         "up" => -1.0,
-        "ahrs" if vars.iter().any(|v| v.name == "orientmat") => {
+        "ahrs" => {
             let (sign, cos) = ahrs_looks(source, vars, times_h.len())?;
             orientation_note = format!(
                 " (orientmat: the instrument's z axis is {} from the vertical, so it looks {})",
@@ -93,7 +77,8 @@ pub(super) fn dolfyn_depths(
                 "vel",
                 format!(
                     "orientation = {}: octcd places bins for up (on the bed looking up, depth − \
-                     range), down (looking down, depth + range) or AHRS with orientmat only",
+                     range), down (looking down, depth + range) or AHRS (which way it looks \
+                     read from `orientmat`); set the global attribute orientation to one of them",
                     if other.is_empty() {
                         "missing".to_string()
                     } else {
@@ -103,7 +88,51 @@ pub(super) fn dolfyn_depths(
             ));
         }
     };
-    let depth_t = read_axis(source, depth_var)?;
+    // The orientation first: a missing `depth` is then refused for that alone, and its message
+    // need not ask for an orientation the file already has (AHRS among them).
+    let depth_var = vars.iter().find(|v| v.name == "depth");
+    let pressure = vars.iter().find(|v| v.name == "pressure");
+    let (depth_t, depth_attrs) = match (depth_var, pressure, options.depth_from_pressure) {
+        (Some(_), _, true) => {
+            return Err(at_var(
+                "depth",
+                "--depth-from-pressure: the file has its own `depth`, which is read; leave the \
+                 flag out",
+            ));
+        }
+        (Some(v), _, false) => (read_axis(source, v)?, reported_attrs(v, &["units", "long_name"])),
+        (None, Some(p), true) => {
+            let (depth, note) = depth_from_pressure(source, p, sign < 0.0, options)?;
+            provenance.notes.push(note.clone());
+            provenance.conventions.push(note);
+            (depth, reported_attrs(p, &["units", "long_name"]))
+        }
+        (None, None, true) => {
+            return Err(at_var(
+                "vel",
+                "--depth-from-pressure: the file has no `pressure` variable to compute the depth \
+                 from",
+            ));
+        }
+        (None, pressure, false) => {
+            let pressure = match pressure {
+                Some(_) => {
+                    "; or give --depth-from-pressure to compute it from the file's `pressure` as \
+                     p / (rho g) (with --water-density, default 1025 kg/m³)"
+                }
+                None => "",
+            };
+            return Err(at_var(
+                "vel",
+                format!(
+                    "orientation = {} and no `depth` variable: the depth of each bin below the \
+                     surface is unknown; add `depth(time)` in m (the instrument's depth when it \
+                     looks down, the water depth when it sits on the bed looking up){pressure}",
+                    echo(&orientation_as_written)
+                ),
+            ));
+        }
+    };
     if depth_t.len() != times_h.len() {
         return Err(at_var(
             "depth",
@@ -152,6 +181,16 @@ pub(super) fn dolfyn_depths(
             out.push(value);
         }
     }
+    if sign < 0.0 {
+        // On the bed looking up, the depth is the water's: the seabed, as a report gives it.
+        provenance.seabed = Some(Seabed {
+            depth_m: median,
+            source: format!(
+                "the median water depth over the ADCP on the bed ({})",
+                if depth_var.is_some() { "dolfyn `depth`" } else { "from `pressure`" }
+            ),
+        });
+    }
     let rule = if sign > 0.0 {
         "depth(t) + range (looking down)"
     } else {
@@ -165,8 +204,11 @@ pub(super) fn dolfyn_depths(
     ));
     provenance.variables.push(UsedVariable {
         role: "depth".into(),
-        name: "depth, range".into(),
-        attributes: reported_attrs(depth_var, &["units", "long_name"]),
+        name: match depth_var {
+            Some(_) => "depth, range".into(),
+            None => "pressure, range".into(),
+        },
+        attributes: depth_attrs,
     });
     Ok((bins, out))
 }

@@ -6,8 +6,10 @@ use super::column::{BLOCK_CELLS, Component, Pick, read_axis};
 use super::dolfyn::dolfyn_depths;
 use super::file::unreadable;
 use super::layout::{Axis, Layout, layout};
+use super::moving::check_moving;
 use super::order::{order_bins, order_times, positive_of};
 use super::qc::find_flags;
+use super::seabed::find_seabed;
 use super::site::pick_site;
 use super::source::{Source, Variable};
 use super::velocity::{BEAM_REASON, Velocity, find_velocity};
@@ -81,14 +83,23 @@ pub(super) fn read_column(
     )?;
     let (lat_i, lon_i, site) = pick_site(source, &layout, options.site)?;
     let mut provenance = Provenance { format: source.format(), site, ..Provenance::default() };
+    if layout.lat.is_none() && layout.lon.is_none() {
+        check_moving(source, vars, &layout, options, &mut provenance)?;
+    }
 
-    let times_h = read_times(source, &layout, nt, &mut provenance)?;
+    let times_h = read_times(source, &layout, nt, options, &mut provenance)?;
     let speeds =
         read_speeds(source, vars, &velocity, &layout, options, (lat_i, lon_i), &mut provenance)?;
     let axis_values = read_depths(source, &layout, nz, &mut provenance)?;
     let (bin_depths_m, speeds) = if velocity.dir.is_some() {
-        dolfyn_depths(source, vars, &axis_values, &times_h, speeds, &mut provenance)?
+        dolfyn_depths(source, vars, &axis_values, &times_h, speeds, options, &mut provenance)?
     } else {
+        if options.depth_from_pressure {
+            return Err(at_file(
+                "--depth-from-pressure: applies to dolfyn ADCP files (`vel(dir, range, time)`) \
+                 only; this file has its own depth axis",
+            ));
+        }
         let (positive, note) = positive_of(source, layout.depth)?;
         provenance.conventions.push(note);
         let depths: Vec<f64> = match positive {
@@ -106,6 +117,9 @@ pub(super) fn read_column(
         order_bins(&layout.depth.name, depths, speeds, nt as usize, &mut provenance)?
     };
 
+    if provenance.seabed.is_none() {
+        provenance.seabed = find_seabed(source, vars, velocity.u, &layout, (lat_i, lon_i));
+    }
     let (times_h, speed_m_s) = order_times(&layout.time.name, times_h, speeds, bin_depths_m.len())?;
     Ok((Profiles { clock: Clock::Utc, times_h, labels: None, bin_depths_m, speed_m_s }, provenance))
 }
@@ -116,11 +130,12 @@ fn read_times(
     source: &dyn Source,
     layout: &Layout<'_>,
     nt: u64,
+    options: &ReadOptions,
     provenance: &mut Provenance,
 ) -> Result<Vec<f64>, Problem> {
     let units = text_attr(layout.time, "units")
         .ok_or_else(|| at_var(&layout.time.name, "has no units (`<unit> since <epoch>`)"))?;
-    let calendar = text_attr(layout.time, "calendar");
+    let calendar = read_calendar(layout.time, options, provenance)?;
     let time_units = cf::parse_time_units(&units, calendar.as_deref())
         .map_err(|e| at_var(&layout.time.name, e.to_string()))?;
     let raw_times = read_axis(source, layout.time)?;
@@ -161,6 +176,53 @@ fn read_times(
     ));
 
     Ok(times_h)
+}
+
+/// The calendar the time axis `time` is read in: its own, or `--calendar`'s where its own is
+/// missing or `none` (GOCD's current meters), said in a note. A `none` calendar without
+/// `--calendar` is refused naming the flag; `--calendar` never overrides a calendar the file
+/// names.
+fn read_calendar(
+    time: &Variable,
+    options: &ReadOptions,
+    provenance: &mut Provenance,
+) -> Result<Option<String>, Problem> {
+    let own = text_attr(time, "calendar");
+    let is_none = own.as_deref().is_some_and(|c| c.eq_ignore_ascii_case("none"));
+    match (own, options.calendar) {
+        (None, Some(chosen)) => {
+            provenance.notes.push(format!(
+                "{}: no calendar attribute; its times read in the {chosen} calendar (--calendar)",
+                echo(&time.name)
+            ));
+            Ok(Some(chosen.to_string()))
+        }
+        (Some(_), Some(chosen)) if is_none => {
+            provenance.notes.push(format!(
+                "{}: calendar = none; its times read as dates of the {chosen} calendar \
+                 (--calendar)",
+                echo(&time.name)
+            ));
+            Ok(Some(chosen.to_string()))
+        }
+        (Some(own), Some(chosen)) => Err(at_var(
+            &time.name,
+            format!(
+                "--calendar {chosen}: the time axis names its calendar, `{}`, which --calendar \
+                 does not override (only a missing or `none` one)",
+                echo(&own)
+            ),
+        )),
+        (Some(own), None) if is_none => Err(at_var(
+            &time.name,
+            format!(
+                "calendar = {}: the times are not dates of a calendar; if they are dates of the \
+                 standard calendar (as in GOCD current meter files), give --calendar standard",
+                echo(&own)
+            ),
+        )),
+        (own, None) => Ok(own),
+    }
 }
 
 /// The velocity's column at the grid point, read in blocks of times, in m/s, flags applied: the

@@ -14,7 +14,9 @@
 //!    [`MAX_MISSING_FRACTION`] of its values missing, makes the bin unusable.
 //! 4. An unusable bin outside the band is dropped; one the band needs (inside [z_min, z_max],
 //!    or the nearest above z_min or below z_max) is refused, naming the gap's time span or its
-//!    missing fraction. Valid data that end above z_max (or start below z_min) are refused,
+//!    missing fraction, and every other bin the band needs that is unusable too (the first
+//!    [`LISTED_BINS`], then a count). [`survey`], for a report, refuses nothing of the bins:
+//!    a record without a usable bin, or with one, is a survey without a field. Valid data that end above z_max (or start below z_min) are refused,
 //!    naming the depth where they end.
 //!
 //! A record that is already uniform and complete, on its own step, is taken as it is: its time
@@ -208,10 +210,18 @@ pub enum RecordError {
         /// The band.
         band: Band,
     },
+    /// Several bins the band needs unusable: the first one's error, and the others.
+    #[error("{first}; {} more bins the band needs are unusable: {}", .others.len(), listed(.others))]
+    Unusable {
+        /// The first unusable bin's error ([`RecordError::Gap`] or [`RecordError::Sparse`]).
+        first: Box<RecordError>,
+        /// The others, with their reasons.
+        others: Vec<DroppedBin>,
+    },
     /// No value at all.
     #[error("every value is missing")]
     NoData,
-    /// Every bin unusable; the first one's reason.
+    /// Every bin unusable; the reason of each (the first few, and a count).
     #[error("no bin is usable{0}")]
     NoUsableBin(String),
     /// A planning step out of range.
@@ -234,6 +244,36 @@ pub enum RecordError {
         /// Bins.
         bins: usize,
     },
+}
+
+/// Bins listed by a message: the first [`LISTED_BINS`] as `depth m (reason)`, then how many
+/// more.
+fn listed(bins: &[DroppedBin]) -> String {
+    let mut text: Vec<String> = bins
+        .iter()
+        .take(LISTED_BINS)
+        .map(|d| format!("{} m ({})", number(d.depth_m), d.reason))
+        .collect();
+    if bins.len() > LISTED_BINS {
+        text.push(format!("and {} more (octcd currents lists each)", bins.len() - LISTED_BINS));
+    }
+    text.join("; ")
+}
+
+/// Unusable bins a refusal names one by one; past them it counts.
+pub const LISTED_BINS: usize = 4;
+
+/// A record put on the planning step as far as it goes, for a report ([`survey`]): the field
+/// if the record makes one, what the resampling did (every bin with its reason), and why it
+/// makes none.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Survey {
+    /// The field, if the record makes one.
+    pub field: Option<CurrentField>,
+    /// What the resampling did, every unusable bin with its reason.
+    pub resampling: Resampling,
+    /// Why the record makes no field, if it makes none.
+    pub refusal: Option<RecordError>,
 }
 
 impl fmt::Display for Band {
@@ -285,6 +325,24 @@ pub fn regularize(
     profiles: Profiles,
     how: &Resample,
 ) -> Result<(CurrentField, Resampling), RecordError> {
+    let survey = resample(profiles, how, false)?;
+    match (survey.field, survey.refusal) {
+        (Some(field), None) => Ok((field, survey.resampling)),
+        (_, Some(e)) => Err(e),
+        (None, None) => Err(RecordError::NoData),
+    }
+}
+
+/// [`regularize`] for a report (`octcd currents`): a record whose bins are all unusable, or
+/// that keeps a single bin, is no error but a [`Survey`] without a field, every bin with its
+/// reason, so that any record the reader can parse can be looked at. Errors are those of the
+/// times (no data, too few or unordered steps, a step or a grid out of range).
+pub fn survey(profiles: Profiles, how: &Resample) -> Result<Survey, RecordError> {
+    resample(profiles, how, true)
+}
+
+/// [`regularize`] and [`survey`]: `for_report` keeps a record that makes no field as a survey.
+fn resample(profiles: Profiles, how: &Resample, for_report: bool) -> Result<Survey, RecordError> {
     let Profiles { clock, times_h, labels, bin_depths_m, speed_m_s } = profiles;
     let bins = bin_depths_m.len();
     let total = times_h.len();
@@ -296,6 +354,11 @@ pub fn regularize(
             speeds: speed_m_s.len(),
         }
         .into());
+    }
+    // A single-depth record is refused for that before its band or its gaps: it is what a
+    // user needs to know of it.
+    if bins < 2 && !for_report {
+        return Err(FieldError::TooFewBins(bins).into());
     }
     let column = |b: usize| speed_m_s.iter().skip(b).step_by(bins).copied();
     let mut stats: Vec<BinStats> =
@@ -357,7 +420,7 @@ pub fn regularize(
     });
     let complete = speed_m_s[first * bins..(last + 1) * bins].iter().all(|v| !v.is_nan());
     let same_step = (step_h - native_h).abs() <= TIME_STEP_RELATIVE_TOLERANCE * native_h;
-    if uniform && complete && same_step {
+    if uniform && complete && same_step && (bins >= 2 || !for_report) {
         for s in &mut stats {
             s.kept = true;
         }
@@ -390,7 +453,7 @@ pub fn regularize(
             dropped_bins: vec![],
             bins: stats,
         };
-        return Ok((field, report));
+        return Ok(Survey { field: Some(field), resampling: report, refusal: None });
     }
 
     // 3. Check each bin, then resample the usable ones: nothing of the grid's size is made
@@ -412,6 +475,9 @@ pub fn regularize(
     }
     let mut usable: Vec<usize> = Vec::new();
     let mut dropped = Vec::new();
+    // The band's bins that are unusable: each refuses the record, and the refusal names them
+    // all, not only the first.
+    let mut refused: Vec<RecordError> = Vec::new();
     let label = |t: f64| time_label(clock, t);
     let valid_of = |b: usize| -> Vec<(f64, f64)> {
         let values = column(b).skip(first).take(kept_times.len());
@@ -423,45 +489,97 @@ pub fn regularize(
             Err(why) => {
                 // The band, if it needs this bin.
                 let band = how.band.filter(|_| needed.contains(&b));
-                let reason = match (why, band) {
-                    (Unusable::Empty, _) => "no data".to_string(),
-                    (Unusable::Sparse(missing_fraction), Some(band)) => {
-                        return Err(RecordError::Sparse { depth_m, missing_fraction, band });
+                let reason = match why {
+                    Unusable::Empty => "no data".to_string(),
+                    Unusable::Sparse(missing_fraction) => {
+                        if let Some(band) = band {
+                            refused.push(RecordError::Sparse { depth_m, missing_fraction, band });
+                        }
+                        format!(
+                            "misses {}% of its values (more than {}%)",
+                            number((1000.0 * missing_fraction).round() / 10.0),
+                            number(100.0 * MAX_MISSING_FRACTION)
+                        )
                     }
-                    (Unusable::Sparse(missing), None) => format!(
-                        "misses {}% of its values (more than {}%)",
-                        number((1000.0 * missing).round() / 10.0),
-                        number(100.0 * MAX_MISSING_FRACTION)
-                    ),
-                    (Unusable::Gap { from_h, to_h, missing_steps }, Some(_)) => {
-                        return Err(RecordError::Gap {
-                            depth_m,
-                            from: label(from_h),
-                            to: label(to_h),
-                            missing_steps,
-                            step_minutes: step_h * 60.0,
-                            max_gap: how.max_gap_steps,
-                        });
+                    Unusable::Gap { from_h, to_h, missing_steps } => {
+                        if band.is_some() {
+                            refused.push(RecordError::Gap {
+                                depth_m,
+                                from: label(from_h),
+                                to: label(to_h),
+                                missing_steps,
+                                step_minutes: step_h * 60.0,
+                                max_gap: how.max_gap_steps,
+                            });
+                        }
+                        format!(
+                            "no data from {} to {} ({missing_steps} steps), longer than --max-gap {}",
+                            label(from_h),
+                            label(to_h),
+                            how.max_gap_steps
+                        )
                     }
-                    (Unusable::Gap { from_h, to_h, missing_steps }, None) => format!(
-                        "no data from {} to {} ({missing_steps} steps), longer than --max-gap {}",
-                        label(from_h),
-                        label(to_h),
-                        how.max_gap_steps
-                    ),
                 };
                 dropped.push(DroppedBin { depth_m, reason });
             }
         }
     }
+    if !refused.is_empty() {
+        let mut refused = refused.into_iter();
+        let first = refused.next().map(Box::new).unwrap_or_else(|| Box::new(RecordError::NoData));
+        let depth = |e: &RecordError| match e {
+            RecordError::Gap { depth_m, .. } | RecordError::Sparse { depth_m, .. } => *depth_m,
+            _ => f64::NAN,
+        };
+        let others: Vec<DroppedBin> = refused
+            .filter_map(|e| dropped.iter().find(|d| d.depth_m == depth(&e)).cloned())
+            .collect();
+        return Err(match others.is_empty() {
+            true => *first,
+            false => RecordError::Unusable { first, others },
+        });
+    }
     // 4. The band must be covered by the bins kept.
     let kept_depths: Vec<f64> = usable.iter().map(|&b| bin_depths_m[b]).collect();
+    let summary = |dropped: Vec<DroppedBin>, stats: Vec<BinStats>| Resampling {
+        clock,
+        start_h: t0,
+        profiles: total,
+        trimmed_profiles,
+        native_step_minutes: native_h * 60.0,
+        planning_step_minutes: step_h * 60.0,
+        steps,
+        resampled_cells: 0,
+        filled_cells: 0,
+        filled_gaps: 0,
+        as_read: false,
+        dropped_bins: dropped,
+        bins: stats,
+    };
     match (kept_depths.first(), kept_depths.last(), how.band) {
         (None, _, _) | (_, None, _) => {
-            let first = dropped.first().map_or(String::new(), |d: &DroppedBin| {
-                format!(" (depth {} m: {})", number(d.depth_m), d.reason)
+            let why = match dropped.as_slice() {
+                [] => String::new(),
+                [one] => format!(" (depth {} m: {})", number(one.depth_m), one.reason),
+                all => format!(": {}", listed(all)),
+            };
+            let refusal = RecordError::NoUsableBin(why);
+            if for_report {
+                return Ok(Survey {
+                    field: None,
+                    resampling: summary(dropped, stats),
+                    refusal: Some(refusal),
+                });
+            }
+            return Err(refusal);
+        }
+        (Some(_), Some(_), _) if kept_depths.len() < 2 && for_report => {
+            let refusal = RecordError::Field(FieldError::TooFewBins(kept_depths.len()));
+            return Ok(Survey {
+                field: None,
+                resampling: summary(dropped, stats),
+                refusal: Some(refusal),
             });
-            return Err(RecordError::NoUsableBin(first));
         }
         (_, _, None) => {}
         (Some(&top), Some(&bottom), Some(band)) => {
@@ -506,7 +624,7 @@ pub fn regularize(
         dropped_bins: dropped,
         bins: stats,
     };
-    Ok((field, report))
+    Ok(Survey { field: Some(field), resampling: report, refusal: None })
 }
 
 /// The bins the band needs: those inside it and the nearest outside each end.
