@@ -5,6 +5,7 @@
 
 use super::column::read_axis;
 use super::layout::Layout;
+use super::site::lon_diff;
 use super::source::{Source, Variable};
 use super::{Problem, at_file, global_text, standard_name};
 use crate::currents::{Provenance, ReadOptions, Site, SitePick};
@@ -37,11 +38,6 @@ fn over_time<'f>(
             && (standard_name(v).as_deref() == Some(axis)
                 || names.contains(&v.name.to_ascii_lowercase().as_str()))
     })
-}
-
-/// Longitude difference folded into [−180, 180).
-fn lon_diff(a: f64, b: f64) -> f64 {
-    (a - b + 540.0).rem_euclid(360.0) - 180.0
 }
 
 /// The extent of `values` as `lo to hi`, and its width (longitudes folded about the first).

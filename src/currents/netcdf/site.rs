@@ -22,7 +22,7 @@ fn haversine_km(a: Site, b: Site) -> f64 {
 }
 
 /// Longitude difference folded into [−180, 180).
-fn lon_diff(a: f64, b: f64) -> f64 {
+pub(super) fn lon_diff(a: f64, b: f64) -> f64 {
     (a - b + 540.0).rem_euclid(360.0) - 180.0
 }
 

@@ -609,21 +609,8 @@ fn resample(profiles: Profiles, how: &Resample, for_report: bool) -> Result<Surv
     let labels = (0..steps).map(|k| label(grid.time_h(k))).collect();
     let grid_h: Vec<f64> = (0..steps).map(|k| k as f64 * step_h).collect();
     let field = CurrentField::new(labels, grid_h, kept_depths, speeds)?;
-    let report = Resampling {
-        clock,
-        start_h: t0,
-        profiles: total,
-        trimmed_profiles,
-        native_step_minutes: native_h * 60.0,
-        planning_step_minutes: step_h * 60.0,
-        steps,
-        resampled_cells,
-        filled_cells,
-        filled_gaps,
-        as_read: false,
-        dropped_bins: dropped,
-        bins: stats,
-    };
+    let report =
+        Resampling { resampled_cells, filled_cells, filled_gaps, ..summary(dropped, stats) };
     Ok(Survey { field: Some(field), resampling: report, refusal: None })
 }
 
