@@ -23,7 +23,7 @@ use clap::{Parser, Subcommand};
 
 use crate::codesign::methods::Method;
 use crate::codesign::smoothed::SurrogateKind;
-use crate::currents::DepthPositive;
+use crate::currents::{Calendar, DepthPositive};
 use crate::names::Named;
 use crate::request::StudyPart;
 use crate::scenario::PlannerName;
@@ -66,6 +66,7 @@ Start here:
   octcd plan                              the seed turbine on the embedded Florida Current
   octcd optimize --method lbfgs           co-design the rotor, generator and tanks
   octcd currents --currents FILE.nc       how your own data are read (then --currents on any command)
+  octcd site --currents FILE.nc --out site.toml   a turbine sized to them (then --scenario site.toml)
   octcd reproduce                         the whole study: tables and figures in results/
 
 Every command, flag, JSON field and exit status: docs/cli.md; the model: docs/model.md.";
@@ -124,7 +125,7 @@ macro_rules! value_enums {
     )*};
 }
 
-value_enums!(PlannerName, Method, SurrogateKind, DepthPositive, SiteProfile, StudyPart);
+value_enums!(PlannerName, Method, SurrogateKind, DepthPositive, Calendar, SiteProfile, StudyPart);
 
 /// The words of `values`, with their help, for a parser of some of an enum's values.
 fn possible<T: Named>(values: &[T]) -> Vec<PossibleValue> {

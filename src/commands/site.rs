@@ -26,7 +26,10 @@ pub fn run(request: &SiteRequest) -> Result<SiteReport, Error> {
             })?;
     let data = SiteData {
         field: &loaded.field,
-        seabed: request.seabed.map(|h| (h, SeabedSource::Flag)),
+        seabed: request.seabed.map(|h| (h, SeabedSource::Flag)).or_else(|| {
+            let file = loaded.provenance.seabed.as_ref()?;
+            Some((file.depth_m, SeabedSource::File(file.source.clone())))
+        }),
         band: request.band,
         reference_rated_speed_m_s: reference,
     };

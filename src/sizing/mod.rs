@@ -41,8 +41,8 @@ pub const RATED_SPEED_PERCENTILE: f64 = 0.95;
 pub enum SeabedSource {
     /// `--seabed M`.
     Flag,
-    /// A variable of the file (bathymetry, `sea_floor_depth_below_sea_surface`, an ADCP's
-    /// water depth), by its name: the reader fills it where the file has one.
+    /// The file (a bathymetry or `sea_floor_depth_below_sea_surface` variable, a water-depth
+    /// attribute, an ADCP's water depth), in the reader's words (``variable `deptho` ``).
     File(String),
     /// The deepest valid level of the data.
     DeepestLevel,
@@ -53,7 +53,7 @@ impl SeabedSource {
     fn words(&self) -> String {
         match self {
             SeabedSource::Flag => "given by --seabed".to_string(),
-            SeabedSource::File(name) => format!("the file's variable {name}"),
+            SeabedSource::File(what) => format!("from the file, its {what}"),
             SeabedSource::DeepestLevel => {
                 "the deepest valid level of the data (no --seabed, no bathymetry in the file)"
                     .to_string()

@@ -348,19 +348,21 @@ fn site_sizes_a_hycom_like_column_to_its_levels_and_seabed() {
 fn site_sizes_the_sequim_bay_adcp_file() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = dir.path().join("sequim.toml");
+    // The seabed is the file's: the median water depth over the ADCP on the bed, 9.075 m.
     let report = sized(&["--currents", SEQUIM], &scenario);
-    // Valid levels 1.875–6.375 m: levels 2.875 and 3.375 m hold a 3.75 m rotor with 1 m of
-    // clearance, 2.875 m from the surface and from the deepest level.
-    assert_eq!(value(&report, "site.seabed"), 6.375);
-    assert_eq!(value(&report, "constants.base_rotor_diameter_m"), 3.75);
-    assert_eq!((value(&report, "site.band[0]"), value(&report, "site.band[1]")), (2.875, 3.5));
+    assert_eq!(value(&report, "site.seabed"), 9.075);
+    assert!(report["seabed_source"]["file"].as_str().unwrap().contains("water depth"), "{report}");
+    let d = value(&report, "constants.base_rotor_diameter_m");
+    assert!((6.3..=6.4).contains(&d), "{d}");
     assert_fits(&report);
     let power = plan_and_optimize(&["--currents", SEQUIM], &scenario);
     assert!(power.is_some());
-    // The instrument's depth (9.075 m) as the seabed leaves room for a larger rotor.
-    let report = sized(&["--currents", SEQUIM, "--seabed", "9.075"], &scenario);
-    let d = value(&report, "constants.base_rotor_diameter_m");
-    assert!((6.3..=6.4).contains(&d), "{d}");
+    // The deepest valid level (6.375 m) as the seabed: levels 2.875 and 3.375 m hold a 3.75 m
+    // rotor with 1 m of clearance, 2.875 m from the surface and from that seabed.
+    let report = sized(&["--currents", SEQUIM, "--seabed", "6.375"], &scenario);
+    assert_eq!(report["seabed_source"], "flag");
+    assert_eq!(value(&report, "constants.base_rotor_diameter_m"), 3.75);
+    assert_eq!((value(&report, "site.band[0]"), value(&report, "site.band[1]")), (2.875, 3.5));
     assert_fits(&report);
 }
 
