@@ -207,9 +207,9 @@ impl From<crate::scenario::ScenarioError> for Error {
 
 impl From<crate::plan::PlanError> for Error {
     fn from(e: crate::plan::PlanError) -> Self {
-        match e.is_deadline_passed() {
-            true => Error::Interrupted(e.to_string()),
-            false => Error::Failed(e.to_string()),
+        match e {
+            crate::plan::PlanError::DeadlinePassed(_) => Error::Interrupted(e.to_string()),
+            _ => Error::Failed(e.to_string()),
         }
     }
 }

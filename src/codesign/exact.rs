@@ -11,7 +11,7 @@ use serde::Serialize;
 use super::DesignSpace;
 use crate::cells::{Cells, SpeedGrid};
 use crate::model::{Constants, Design, Metrics};
-use crate::plan::{Deadline, DeadlinePassed, PlanError, Planner, PlannerKind, evaluate};
+use crate::plan::{Deadline, PlanError, Planner, PlannerKind, evaluate};
 
 /// A design evaluated exactly: the numbers the tables compare (docs/model.md §8). Its JSON
 /// also carries the [`Metrics`] of its power (§8.2).
@@ -92,7 +92,7 @@ pub struct ExactObjective<'a> {
     /// Inner solves so far.
     pub counter: Counter,
     /// When evaluations give up ([`Deadline`]): one that starts or runs past it returns a
-    /// [`PlanError`] for which [`PlanError::is_deadline_passed`] holds.
+    /// [`PlanError::DeadlinePassed`].
     pub deadline: Deadline,
     /// The best point evaluated so far, shared by the clones: what a search cut short by the
     /// deadline still has, each value exact.
@@ -145,7 +145,7 @@ impl<'a> ExactObjective<'a> {
     /// Plans `design` exactly and evaluates its path (one inner solve; none once the deadline
     /// has passed).
     pub fn point(&self, design: &Design) -> Result<ExactPoint, PlanError> {
-        self.deadline.check().map_err(|e: DeadlinePassed| PlanError::from(e))?;
+        self.deadline.check().map_err(PlanError::DeadlinePassed)?;
         self.counter.tick();
         let spare = self.spare.lock().ok().and_then(|mut s| s.pop());
         let mut work = match spare {

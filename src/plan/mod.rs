@@ -96,29 +96,45 @@ impl std::fmt::Display for PlannerKind {
 ///
 /// Cancellation is one mechanism for every planner: a planner is built with a [`Deadline`]
 /// (`with_deadline`, [`PlannerKind::planner_until`]), checks it between steps of its
-/// recursion, and once it has passed returns a [`PlanError`] for which
-/// [`PlanError::is_deadline_passed`] holds; the searches treat that as their time limit.
+/// recursion, and once it has passed returns [`PlanError::DeadlinePassed`]; the searches treat
+/// that as their time limit.
 pub trait Planner {
     /// Chooses one depth index for each of the `cells.steps` steps.
     fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError>;
 }
 
-/// Why a planner gave no path.
-#[derive(Debug, thiserror::Error)]
-#[error(transparent)]
-pub struct PlanError(pub Box<dyn std::error::Error + Send + Sync>);
+/// Why a planner gave no path: one case per planner that can fail, and the deadline that
+/// stops any of them.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// The planner's [`Deadline`] passed, or the work was interrupted: not a failure of the
+    /// planner but the caller's time limit.
+    #[error(transparent)]
+    DeadlinePassed(#[from] DeadlinePassed),
+    /// The soft DP gave no value ([`crate::soft::SoftPlanner`]); never its deadline, which is
+    /// [`PlanError::DeadlinePassed`].
+    #[error(transparent)]
+    Soft(crate::soft::SoftError),
+    /// The relaxation gave no answer ([`crate::relax::RelaxedPlanner`]).
+    #[error(transparent)]
+    Relax(#[from] crate::relax::RelaxError),
+}
 
 impl PlanError {
     /// Whether the planner stopped because its [`Deadline`] passed (not a failure of the
     /// planner: the caller's time limit).
     pub fn is_deadline_passed(&self) -> bool {
-        self.0.downcast_ref::<DeadlinePassed>().is_some()
+        matches!(self, PlanError::DeadlinePassed(_))
     }
 }
 
-impl From<DeadlinePassed> for PlanError {
-    fn from(e: DeadlinePassed) -> Self {
-        PlanError(Box::new(e))
+impl From<crate::soft::SoftError> for PlanError {
+    /// The soft DP's error, its deadline as every planner's.
+    fn from(e: crate::soft::SoftError) -> Self {
+        match e {
+            crate::soft::SoftError::DeadlinePassed(passed) => PlanError::DeadlinePassed(passed),
+            other => PlanError::Soft(other),
+        }
     }
 }
 

@@ -214,10 +214,8 @@ impl SolveSummary {
 impl Planner for RelaxedPlanner {
     fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
         let outcome = self.try_plan(cells);
-        let path = outcome
-            .as_ref()
-            .map(|(path, _)| path.clone())
-            .map_err(|e| PlanError(Box::new(e.clone())));
+        let path =
+            outcome.as_ref().map(|(path, _)| path.clone()).map_err(|e| PlanError::Relax(e.clone()));
         self.last = Some(outcome.map(|(_, solution)| solution));
         path
     }

@@ -320,11 +320,7 @@ impl SoftPlanner {
 impl Planner for SoftPlanner {
     fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
         self.last = None;
-        let solution =
-            self.soft.solve(cells, &self.constants, self.deadline).map_err(|e| match e {
-                SoftError::DeadlinePassed(passed) => PlanError::from(passed),
-                other => PlanError(Box::new(other)),
-            })?;
+        let solution = self.soft.solve(cells, &self.constants, self.deadline)?;
         self.last = Some(solution);
         self.dp.plan(cells)
     }

@@ -559,3 +559,24 @@ fn an_interrupt_or_a_time_limit_stops_a_long_soft_dp() {
     );
     assert!(String::from_utf8_lossy(&child.stdout).contains("1 passed"), "the child ran the test");
 }
+
+/// Issue 28 item 5: a planner past its deadline says so by the variant every planner shares,
+/// [`PlanError::DeadlinePassed`], the soft DP's as the exact DP's (not the soft DP's own error
+/// boxed, which callers had to downcast).
+#[test]
+fn a_soft_planner_past_its_deadline_gives_the_planners_deadline_variant() {
+    use octcd::plan::{DpPlanner, PlanError};
+    let c = Constants::default();
+    let g = SpeedGrid::new(&CurrentField::embedded_default(), &c, 17).unwrap();
+    let cells = Cells::new(&g, &c, &c.base_design());
+    let passed = Deadline::after(std::time::Instant::now(), 0.0);
+    let mut soft =
+        SoftPlanner::new(c.clone(), SoftSettings::default()).unwrap().with_deadline(passed);
+    let outcome = soft.plan(&cells);
+    assert!(matches!(outcome, Err(PlanError::DeadlinePassed(_))), "{outcome:?}");
+    let outcome = DpPlanner::default().with_deadline(passed).plan(&cells);
+    assert!(matches!(outcome, Err(PlanError::DeadlinePassed(_))), "{outcome:?}");
+    // Without a deadline the same planner plans.
+    let mut soft = soft.with_deadline(Deadline::NONE);
+    assert_eq!(soft.plan(&cells).map(|path| path.len()), Ok(cells.steps));
+}

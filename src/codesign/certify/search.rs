@@ -590,7 +590,7 @@ pub(super) fn unless_timed_out(
 ) -> Result<Option<ExactPoint>, PlanError> {
     match result {
         Ok(point) => Ok(Some(point)),
-        Err(e) if e.is_deadline_passed() => {
+        Err(PlanError::DeadlinePassed(_)) => {
             *timed_out = true;
             Ok(None)
         }
