@@ -288,8 +288,8 @@ pub struct ReproduceArgs {
     /// 1e-3 for Case IV]
     #[arg(long, value_name = "F", allow_hyphen_values = true)]
     pub certify_tolerance: Option<f64>,
-    /// Wall-time limit of each certificate, s, at most a day [default: 600 for Case III, 60
-    /// for Case IV]
+    /// Wall-time limit of each certificate, s, at most a day [default: none: each ends on its
+    /// tolerance or its box budget, so that the results do not depend on the machine]
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub certify_time_limit_s: Option<f64>,
     /// `--force`.

@@ -1,7 +1,6 @@
 //! `octcd reproduce`: the paper's whole study on the session's data, into one output set
 //! (docs/cli.md "reproduce").
 
-use crate::codesign::certify::CertifySettings;
 use crate::codesign::methods::OptimizeSettings;
 use crate::codesign::smoothed::SurrogateKind;
 use crate::codesign::{DesignSpace, ExactObjective, VarSet};
@@ -58,14 +57,13 @@ pub fn run(
                 !(request.skips(StudyPart::Qp) && surrogate == SurrogateKind::Qp)
             })
             .collect(),
-        // A 0.01% certificate, ten times finer than `certify`'s default: seeded with the
-        // methods' designs it stays cheap (summary.md reports its boxes and time).
-        certify: (!request.skips(StudyPart::Certificate)).then(|| CertifySettings {
-            tolerance: REPRODUCE_CERTIFY_TOLERANCE,
-            ..CertifySettings::default()
-        }),
+        // A 0.01% certificate, ten times finer than `certify`'s default, ended by a box
+        // budget, never by time (summary.md reports its boxes and time).
+        certify: (!request.skips(StudyPart::Certificate))
+            .then(|| study::certify_settings(REPRODUCE_CERTIFY_TOLERANCE)),
         certify_override: study::CaseCertificate {
             tolerance: request.certify_tolerance,
+            max_boxes: None,
             time_limit_s: request.certify_time_limit_s,
         },
     };

@@ -34,23 +34,28 @@ pub struct CaseSpec {
     pub certificate: Option<CaseCertificate>,
 }
 
-/// How a case's certificate is run: the study's settings (`reproduce`'s flags), except where
-/// the case sets its own.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// How a case's certificate is run: the study's settings ([`super::certify_settings`]),
+/// except where the case sets its own, and the user's over both (`reproduce`'s flags).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CaseCertificate {
     /// Relative tolerance, instead of the study's.
     pub tolerance: Option<f64>,
-    /// Time limit, s, instead of the study's.
+    /// Box budget, instead of the study's.
+    pub max_boxes: Option<usize>,
+    /// Time limit, s: only the user's (`reproduce --certify-time-limit-s`). No case sets one,
+    /// so that the committed results do not depend on the machine's speed: a case's
+    /// certificate ends on its tolerance or its box budget.
     pub time_limit_s: Option<f64>,
 }
 
 /// The study's own settings.
-const STUDY_SETTINGS: CaseCertificate = CaseCertificate { tolerance: None, time_limit_s: None };
+const STUDY_SETTINGS: CaseCertificate =
+    CaseCertificate { tolerance: None, max_boxes: None, time_limit_s: None };
 
-/// Case IV's certificate: 0.1%, at most 60 s. A fourth dimension multiplies the boxes: at the
-/// study's 0.01% the search would not end in minutes (README, Speed).
+/// Case IV's certificate: 0.1%. A fourth dimension multiplies the boxes: at the study's 0.01%
+/// the search takes many more (README, Speed); the study's box budget bounds it either way.
 pub const CASE_IV_CERTIFICATE: CaseCertificate =
-    CaseCertificate { tolerance: Some(1e-3), time_limit_s: Some(60.0) };
+    CaseCertificate { tolerance: Some(1e-3), max_boxes: None, time_limit_s: None };
 
 /// The cases, in the order of the tables; the first is the baseline the gains are against.
 pub const CASES: [CaseSpec; 4] = [
@@ -164,6 +169,40 @@ mod tests {
         for case in CASES.iter().filter(|c| c.certificate.is_some()) {
             assert!(case.compared_vars().is_some(), "{} is certified without runs", case.name);
         }
+    }
+
+    /// Issue 30: a certificate stopped by a time limit depends on the machine's speed and
+    /// load, so no case of the study may end on one unless the user asks for it.
+    #[test]
+    fn the_study_certificates_end_on_boxes_or_tolerance_never_on_time() {
+        use crate::codesign::methods::OptimizeSettings;
+        use crate::plan::PlannerKind;
+        use crate::relax::RelaxSettings;
+        use crate::soft::SoftSettings;
+        use crate::study::{COMPARED, STUDY_CERTIFY_MAX_BOXES, StudyConfig, certify_settings};
+        let mut config = StudyConfig {
+            planner: PlannerKind::Mpc { horizon_steps: 2 },
+            relaxation: RelaxSettings::default(),
+            soft: SoftSettings::default(),
+            optimize: OptimizeSettings::default(),
+            sensitivity_span: 0.1,
+            sensitivity_points: 21,
+            compared: COMPARED.to_vec(),
+            certify: Some(certify_settings(crate::request::REPRODUCE_CERTIFY_TOLERANCE)),
+            certify_override: CaseCertificate::default(),
+        };
+        let certified: Vec<CaseCertificate> = CASES.iter().filter_map(|c| c.certificate).collect();
+        assert_eq!(certified.len(), 2, "Case III and Case IV");
+        for own in &certified {
+            assert_eq!(own.time_limit_s, None);
+            let settings = config.certificate_settings(*own).unwrap();
+            assert_eq!(settings.time_limit_s, f64::INFINITY);
+            assert_eq!(settings.max_boxes, STUDY_CERTIFY_MAX_BOXES);
+            settings.validate().unwrap();
+        }
+        // The user's own limit still applies when given.
+        config.certify_override.time_limit_s = Some(30.0);
+        assert_eq!(config.certificate_settings(certified[1]).unwrap().time_limit_s, 30.0);
     }
 
     #[test]

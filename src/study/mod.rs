@@ -60,6 +60,24 @@ pub struct StudyConfig {
     pub certify_override: CaseCertificate,
 }
 
+/// The box budget of each of the study's certificates: far above what they need (Case III at
+/// 0.01% and Case IV at 0.1% close in a few hundred boxes, README "Speed"), and what ends one
+/// asked for a finer tolerance.
+pub const STUDY_CERTIFY_MAX_BOXES: usize = 100_000;
+
+/// The study's certificate settings at `tolerance`: ended by the tolerance or by
+/// [`STUDY_CERTIFY_MAX_BOXES`], never by a time limit, so that the same input gives the same
+/// certificate (boxes, bound, evaluations) on any machine, however loaded; only the wall
+/// times reported vary.
+pub fn certify_settings(tolerance: f64) -> CertifySettings {
+    CertifySettings {
+        tolerance,
+        max_boxes: STUDY_CERTIFY_MAX_BOXES,
+        time_limit_s: f64::INFINITY,
+        ..CertifySettings::default()
+    }
+}
+
 impl StudyConfig {
     /// The certificate settings of a case that sets `own`: the user's value where given, else
     /// the case's, else the study's.
@@ -68,6 +86,7 @@ impl StudyConfig {
         let user = self.certify_override;
         Some(CertifySettings {
             tolerance: user.tolerance.or(own.tolerance).unwrap_or(study.tolerance),
+            max_boxes: user.max_boxes.or(own.max_boxes).unwrap_or(study.max_boxes),
             time_limit_s: user.time_limit_s.or(own.time_limit_s).unwrap_or(study.time_limit_s),
             started: None,
             ..study
