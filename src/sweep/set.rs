@@ -260,8 +260,9 @@ const fn q(
     Row::One(Quantity { name, long_name, units, value: Value::Of(value), map, diverging })
 }
 
-/// The status legend of the maps: each skip reason, then the sites of other shards.
-const NOT_RUN: &str = "not in this set (another shard)";
+/// The maps' legend for the sites another shard computes (after each skip reason): not
+/// skipped, and counted apart from the skipped ones.
+const NOT_RUN: &str = "not in this shard";
 
 /// Writes the set's files into `set` (not committing it): `records` in site order, the sites
 /// of `info`'s shards.
@@ -367,6 +368,7 @@ fn draw_maps(
             values: v,
             skipped: &skipped,
             skip_labels: &labels,
+            other_shards: Some(labels.len() - 1),
             marked: if q.name == "power_to_weight_w_per_kg" { &marked[..] } else { &[] },
             diverging: q.diverging,
         };

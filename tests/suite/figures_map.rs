@@ -1,7 +1,8 @@
 //! The sweep's map figure: both files written and whole (the SVG parses, the PNG decodes at the
 //! SVG's size), its text inside the canvas and apart, the legend's counts, north up and true to
-//! the ground's aspect, a diverging scale centred on 0, and every bad input an error, while a
-//! map of all land or of one row still draws.
+//! the ground's aspect, a diverging scale centred on 0, the other shards' sites counted apart
+//! from the skipped, and every bad input an error, while a map of
+//! all land or of one row still draws.
 //!
 //! `cargo test --test figures_map -- --ignored` writes the maps of the review cases (an 11 × 11
 //! jet with shore and land, its diverging gain, a 50 × 50 grid) to `<temp dir>/octcd-map` to be
@@ -36,6 +37,7 @@ impl Grid {
             values: &self.values,
             skipped: &self.skipped,
             skip_labels: &SKIP_LABELS,
+            other_shards: None,
             marked: &self.marked,
             diverging,
         }
@@ -299,6 +301,36 @@ fn a_diverging_gain_is_centred_on_zero() {
         assert!(has_text(&svg, tick), "the bar has the tick {tick}: symmetric about 0");
     }
     assert!(has_text(&svg, "gain of P/m_t (W/kg)"));
+}
+
+/// Issue 30: a shard's map counted the other shards' sites as "skipped".
+#[test]
+fn a_shards_map_counts_the_other_shards_sites_apart_from_the_skipped() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut grid = review_case();
+    // The eastern three columns are another shard's: "not run" (reason 3) stands for them.
+    for (i, (skip, v)) in grid.skipped.iter_mut().zip(&mut grid.values).enumerate() {
+        if i % 11 >= 8 {
+            (*skip, *v) = (Some(3), f64::NAN);
+        }
+    }
+    grid.marked.retain(|&(_, c)| c < 8);
+    let layer = MapLayer { other_shards: Some(3), ..grid.layer("shard", "P/m_t (W/kg)", false) };
+    figures::map(dir.path(), &layer).unwrap();
+    let svg = assert_readable_map(dir.path(), "shard");
+    let notes = "11 × 11 cells (latitude × longitude) of 0.04° × 0.04°: 55 with a value, 0 \
+                 without, 33 skipped, 33 not in this shard.";
+    assert!(has_text(&svg, notes), "the notes say {notes:?}");
+    // Each still in the legend with its own count and colour.
+    assert!(has_text(&svg, "land (22)") && has_text(&svg, "too shallow for the band (11)"));
+    assert!(has_text(&svg, "not run (33)"));
+    // Without other shards the notes have no such count.
+    figures::map(dir.path(), &grid.layer("whole", "P/m_t (W/kg)", false)).unwrap();
+    let svg = read_svg(dir.path(), "whole");
+    assert!(svg.contains("66 skipped.") && !svg.contains("not in this shard"));
+    // A reason for the other shards past the labels is bad input.
+    let past = MapLayer { other_shards: Some(4), ..grid.layer("past", "P/m_t (W/kg)", false) };
+    assert!(matches!(figures::map(dir.path(), &past), Err(FigureError::Invalid { .. })));
 }
 
 #[test]

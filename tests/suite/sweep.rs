@@ -194,6 +194,20 @@ fn shards_merge_into_the_whole_sweep_and_nothing_else() {
     assert!(!dir.path().join("m1").exists() && !dir.path().join("m4").exists());
 }
 
+/// Issue 30: a shard's map subtitle counted the other shards' sites as "skipped".
+#[test]
+fn a_shards_maps_count_the_other_shards_sites_apart_from_the_skipped() {
+    let (dir, region, _) = fixture();
+    let out = dir.path().join("map-shard");
+    ok(&["--quiet", "sweep", "--currents", s(region), "--shard", "1/2", "--out", s(&out)]);
+    // Sites 0 (land), 2 (too shallow), 4, 6, 8, 10 (computed); the other five are 2/2's.
+    let svg = std::fs::read_to_string(out.join("map_power_to_weight_w_per_kg.svg")).unwrap();
+    let notes = ": 4 with a value, 0 without, 2 skipped, 5 not in this shard.\n</text>";
+    assert!(svg.contains(notes), "the map's notes lack {notes:?}");
+    assert!(svg.contains(">\nnot in this shard (5)\n</text>"), "the legend counts them");
+    assert!(!svg.contains("7 skipped"), "the other shards' sites are not skipped");
+}
+
 #[test]
 fn a_sweep_resumes_from_its_journal() {
     let (dir, region, whole) = fixture();

@@ -47,6 +47,11 @@ pub struct MapLayer<'a> {
     pub skipped: &'a [Option<usize>],
     /// The skip reasons' legend labels, e.g. `["land", "too shallow for the band", "too many gaps", "not run"]`.
     pub skip_labels: &'a [&'a str],
+    /// The reason (an index of `skip_labels`), if any, of the cells another shard of the sweep
+    /// computes: they are drawn in their colour and listed in the legend like the skipped
+    /// ones, but the notes count them apart ("…, 3 skipped, 8 not in this shard"), since
+    /// nothing skipped them.
+    pub other_shards: Option<usize>,
     /// Cells to mark (e.g. the five best sites), as (lat index, lon index), drawn as numbered
     /// markers 1, 2, ... in that order.
     pub marked: &'a [(usize, usize)],
@@ -73,20 +78,22 @@ const MAP_MAX_CELLS: usize = 250_000;
 /// Colours: a computed cell (`skipped[i] == None`) with a finite value is coloured on the
 /// scale (viridis over the computed cells' finite values, padded when they are all equal; or,
 /// with `diverging`, ColorBrewer's RdBu from blue for the most negative through white at 0 to
-/// red, symmetric about 0); one with a non-finite value is hatched grey on white ("no value",
-/// in the legend with its count when there is any). A skipped cell takes its reason's colour,
-/// whatever its value: the first reason a land brown (put land first), the others greys and a
-/// darker brown, each in the legend with its count ("land (412)"; reasons no cell has are
-/// left out). The colour bar names `quantity`; for values below 0.01 or from 10⁴ in magnitude
-/// its ticks are mantissas and the power of ten is put in the unit (`P/m_t (10⁻⁴ kW/kg)`, as
-/// the other figures). With no finite value to colour there is no bar, and the map still
-/// draws. The `marked` cells are white numbered circles; the legend lists the first ten with
-/// their position and value.
+/// red, symmetric about 0); one with a non-finite value is hatched grey on
+/// white ("no value", in the legend with its count when there is any). A skipped cell takes
+/// its reason's colour, whatever its value: the first reason a land brown (put land first),
+/// the others greys and a darker brown, each in the legend with its count ("land (412)";
+/// reasons no cell has are left out). The colour bar names `quantity`; for values below 0.01
+/// or from 10⁴ in magnitude its ticks are mantissas and the power of ten is put in the unit
+/// (`P/m_t (10⁻⁴ kW/kg)`, as the other figures). With no finite value to colour there is no
+/// bar, and the map still draws. The notes count the cells with a value, without one and
+/// skipped, and the `other_shards` cells apart from the skipped ("8 not in this shard"). The
+/// `marked` cells are white numbered circles; the legend lists the first ten with their
+/// position and value.
 ///
 /// Errors: no cell ([`FigureError::Empty`]); `values` or `skipped` not `lats × lons` long
 /// ([`FigureError::LengthMismatch`]); a stem that is not a plain file name, centres that are
-/// not finite and strictly ascending or descending, a latitude beyond ±90°, a skip reason
-/// past `skip_labels`, a mark outside the grid, more than 250 000 cells
+/// not finite and strictly ascending or descending, a latitude beyond ±90°, a skip reason or
+/// `other_shards` past `skip_labels`, a mark outside the grid, more than 250 000 cells
 /// ([`FigureError::Invalid`]); values whose span is not finite ([`FigureError::Range`]).
 pub fn map(dir: &Path, layer: &MapLayer<'_>) -> Result<(), FigureError> {
     let map = Map::new(layer)?;
@@ -130,7 +137,7 @@ struct Map<'a> {
     /// Ground width over height of the map (before clamping to [`MAX_ASPECT`]).
     ground_aspect: f64,
     scale: Option<Scale>,
-    /// Cells per skip reason.
+    /// Cells per skip reason (the other shards' included).
     skip_counts: Vec<usize>,
     /// Computed cells without a finite value.
     no_value: usize,
@@ -167,6 +174,15 @@ impl<'a> Map<'a> {
         let stem = layer.stem;
         check_len(FIG, || format!("the values of `{stem}`"), cells, layer.values.len())?;
         check_len(FIG, || format!("the skip reasons of `{stem}`"), cells, layer.skipped.len())?;
+        if let Some(k) = layer.other_shards.filter(|&k| k >= layer.skip_labels.len()) {
+            return Err(FigureError::Invalid {
+                figure: FIG,
+                message: format!(
+                    "the other shards' reason is {k}, but there are {} skip labels",
+                    layer.skip_labels.len()
+                ),
+            });
+        }
         let mut skip_counts = vec![0; layer.skip_labels.len()];
         let (mut no_value, mut valued) = (0, 0);
         for (i, (skip, v)) in layer.skipped.iter().zip(layer.values).enumerate() {
@@ -266,7 +282,9 @@ impl<'a> Map<'a> {
 
     fn notes(&self) -> Vec<String> {
         let (rows, cols) = (self.rows(), self.cols());
-        let skipped: usize = self.skip_counts.iter().sum();
+        // The other shards' cells were not skipped: another run computes them.
+        let elsewhere = self.layer.other_shards.map_or(0, |k| self.skip_counts[k]);
+        let skipped = self.skip_counts.iter().sum::<usize>() - elsewhere;
         // A lone row or column is as wide as the other axis' spacing (see `single_width`).
         let step = |own: &[f64], other: &[f64]| match own.len() {
             1 if other.len() > 1 => Some(single_width(other)),
@@ -280,9 +298,13 @@ impl<'a> Map<'a> {
             _ if rows * cols == 1 => String::new(),
             _ => ", unevenly spaced".to_string(),
         };
+        let elsewhere = match elsewhere {
+            0 => String::new(),
+            n => format!(", {n} not in this shard"),
+        };
         let mut lines = vec![format!(
             "{rows} × {cols} cells (latitude × longitude){spacing}: {} with a value, {} without, \
-             {skipped} skipped.",
+             {skipped} skipped{elsewhere}.",
             self.valued, self.no_value
         )];
         if let Some(scale) = self.scale.as_ref().filter(|s| s.clipped > 0) {
