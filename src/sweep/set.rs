@@ -37,7 +37,8 @@ struct Quantity {
     value: Value,
     /// The map's colour-bar label, when the quantity is mapped.
     map: Option<Cow<'static, str>>,
-    diverging: bool,
+    /// Whether the map's colours follow the values' sign (a gain: [`MapLayer::signed`]).
+    signed: bool,
 }
 
 /// Where a quantity's value comes from.
@@ -65,7 +66,7 @@ impl Quantity {
             units: var.unit_ascii(),
             value: Value::Design(var),
             map: Some(var.label_with_unit().into()),
-            diverging: false,
+            signed: false,
         }
     }
 }
@@ -250,14 +251,14 @@ const fn q(
     units: &'static str,
     value: fn(&SiteRecord) -> Option<f64>,
     map: Option<&'static str>,
-    diverging: bool,
+    signed: bool,
 ) -> Row {
     let map = match map {
         Some(label) => Some(Cow::Borrowed(label)),
         None => None,
     };
     let long_name = Cow::Borrowed(long_name);
-    Row::One(Quantity { name, long_name, units, value: Value::Of(value), map, diverging })
+    Row::One(Quantity { name, long_name, units, value: Value::Of(value), map, signed })
 }
 
 /// The maps' legend for the sites another shard computes (after each skip reason): not
@@ -370,7 +371,7 @@ fn draw_maps(
             skip_labels: &labels,
             other_shards: Some(labels.len() - 1),
             marked: if q.name == "power_to_weight_w_per_kg" { &marked[..] } else { &[] },
-            diverging: q.diverging,
+            signed: q.signed,
         };
         map(dir, &layer)?;
     }

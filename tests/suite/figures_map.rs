@@ -1,7 +1,7 @@
 //! The sweep's map figure: both files written and whole (the SVG parses, the PNG decodes at the
 //! SVG's size), its text inside the canvas and apart, the legend's counts, north up and true to
-//! the ground's aspect, a diverging scale centred on 0, the other shards' sites counted apart
-//! from the skipped, and every bad input an error, while a map of
+//! the ground's aspect, a diverging scale centred on 0 only for values of both signs, the other
+//! shards' sites counted apart from the skipped, and every bad input an error, while a map of
 //! all land or of one row still draws.
 //!
 //! `cargo test --test figures_map -- --ignored` writes the maps of the review cases (an 11 × 11
@@ -27,7 +27,7 @@ struct Grid {
 }
 
 impl Grid {
-    fn layer<'a>(&'a self, stem: &'a str, quantity: &'a str, diverging: bool) -> MapLayer<'a> {
+    fn layer<'a>(&'a self, stem: &'a str, quantity: &'a str, signed: bool) -> MapLayer<'a> {
         MapLayer {
             stem,
             title: "P/m_t of each site's optimal design",
@@ -39,7 +39,7 @@ impl Grid {
             skip_labels: &SKIP_LABELS,
             other_shards: None,
             marked: &self.marked,
-            diverging,
+            signed,
         }
     }
 
@@ -301,6 +301,26 @@ fn a_diverging_gain_is_centred_on_zero() {
         assert!(has_text(&svg, tick), "the bar has the tick {tick}: symmetric about 0");
     }
     assert!(has_text(&svg, "gain of P/m_t (W/kg)"));
+}
+
+/// Issue 30: the planning-gain map, every value ≥ 0, was drawn on a −100..100 diverging scale.
+#[test]
+fn a_signed_map_whose_values_are_all_at_least_zero_is_sequential_from_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut gain = review_case();
+    for v in &mut gain.values {
+        *v = 100.0 * (*v - 0.3);
+    }
+    let least = gain.values.iter().copied().filter(|v| v.is_finite()).fold(f64::INFINITY, f64::min);
+    assert!(least >= 0.0, "every gain is at least 0, the least {least}");
+    figures::map(dir.path(), &gain.layer("map_planning_gain", "planning gain (%)", true)).unwrap();
+    let svg = assert_readable_map(dir.path(), "map_planning_gain");
+    assert!(has_text(&svg, "0"), "the bar starts at 0");
+    assert!(!svg.contains(">\n-"), "no negative tick on a scale of gains ≥ 0");
+    // None of RdBu's colours: the scale is viridis, not a diverging one.
+    for rdbu in ["#F7F7F7", "#053061", "#67001F", "#D1E5F0", "#FDDBC7"] {
+        assert!(rects(&svg, rdbu).is_empty(), "a cell or the bar is {rdbu}");
+    }
 }
 
 /// Issue 30: a shard's map counted the other shards' sites as "skipped".

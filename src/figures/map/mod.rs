@@ -55,9 +55,11 @@ pub struct MapLayer<'a> {
     /// Cells to mark (e.g. the five best sites), as (lat index, lon index), drawn as numbered
     /// markers 1, 2, ... in that order.
     pub marked: &'a [(usize, usize)],
-    /// Colour scale: `false` viridis over the finite values' extent; `true` a diverging scale
-    /// centred on 0 (for a gain that can be negative), symmetric about 0.
-    pub diverging: bool,
+    /// Colour scale: `false` viridis over the finite values' extent; `true` for a quantity
+    /// whose sign is its meaning (a gain), whose scale follows the values' sign: diverging,
+    /// centred on and symmetric about 0, only when both signs occur; viridis from 0 otherwise
+    /// (up from 0 when no value is negative, down to 0 when none is positive).
+    pub signed: bool,
 }
 
 /// The most cells a map draws: each is an SVG rectangle (runs of equal colour along a row are
@@ -77,8 +79,9 @@ const MAP_MAX_CELLS: usize = 250_000;
 ///
 /// Colours: a computed cell (`skipped[i] == None`) with a finite value is coloured on the
 /// scale (viridis over the computed cells' finite values, padded when they are all equal; or,
-/// with `diverging`, ColorBrewer's RdBu from blue for the most negative through white at 0 to
-/// red, symmetric about 0); one with a non-finite value is hatched grey on
+/// `signed`, as their sign says: with values of both signs ColorBrewer's RdBu from blue for
+/// the most negative through white at 0 to red, symmetric about 0, and with values of one
+/// sign viridis from 0 to the farthest value); one with a non-finite value is hatched grey on
 /// white ("no value", in the legend with its count when there is any). A skipped cell takes
 /// its reason's colour, whatever its value: the first reason a land brown (put land first),
 /// the others greys and a darker brown, each in the legend with its count ("land (412)";
@@ -213,7 +216,7 @@ impl<'a> Map<'a> {
             });
         }
         let computed = layer.skipped.iter().zip(layer.values).filter(|(s, _)| s.is_none());
-        let scale = Scale::of(computed.map(|(_, v)| *v), layer.diverging)?;
+        let scale = Scale::of(computed.map(|(_, v)| *v), layer.signed)?;
 
         let mut lat_edges = edges(layer.lats_deg, single_width(layer.lons_deg));
         for e in &mut lat_edges {

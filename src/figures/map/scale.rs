@@ -1,5 +1,5 @@
-//! The map's colours: the scale of the values (viridis, or RdBu about 0), the skip reasons'
-//! colours and the "no value" hatch.
+//! The map's colours: the scale of the values (viridis, or RdBu about 0 for a signed quantity
+//! with values of both signs), the skip reasons' colours and the "no value" hatch.
 
 use std::ops::Range;
 
@@ -73,10 +73,13 @@ const CLIP_PERCENTILES: (f64, f64) = (0.02, 0.98);
 
 impl Scale {
     /// The scale of `values` (finite ones; `None` without any): their extent, or their 2nd to
-    /// 98th percentiles when outliers make the extent [`OUTLIER_SPAN`] times wider.
+    /// 98th percentiles when outliers make the extent [`OUTLIER_SPAN`] times wider. `signed`:
+    /// the scale follows the values' sign, diverging and symmetric about 0 only when both
+    /// signs occur, else sequential from 0 to the farthest value (a gain of every site ≥ 0
+    /// runs from 0 up, not from −100).
     pub(super) fn of(
         values: impl Iterator<Item = f64>,
-        diverging: bool,
+        signed: bool,
     ) -> Result<Option<Scale>, FigureError> {
         let mut sorted: Vec<f64> = values.filter(|v| v.is_finite()).collect();
         sorted.sort_by(f64::total_cmp);
@@ -90,10 +93,21 @@ impl Scale {
                 clipped = sorted.iter().filter(|&&v| v < lo || v > hi).count();
             }
         }
-        let Some(magnitude) = extent.magnitude() else { return Ok(None) };
+        let (Some(lo), Some(hi), Some(magnitude)) = (extent.lo, extent.hi, extent.magnitude())
+        else {
+            return Ok(None);
+        };
+        // The sign of every value, the clipped ones too: one negative outlier still makes
+        // the map's zero a middle.
+        let both_signs = sorted.first().is_some_and(|&v| v < 0.0)
+            && sorted.last().is_some_and(|&v| v > 0.0);
+        let diverging = signed && both_signs;
         let range = if diverging {
-            let m = if magnitude > 0.0 { magnitude } else { 1.0 };
-            -m..m
+            -magnitude..magnitude
+        } else if signed && hi <= 0.0 && lo < 0.0 {
+            lo..0.0
+        } else if signed {
+            0.0..if hi > 0.0 { hi } else { 1.0 }
         } else {
             extent.padded(0.0).ok_or(FigureError::Empty { figure: FIG })?
         };
@@ -141,11 +155,33 @@ mod tests {
         values.push(5000.0);
         let clipped = Scale::of(values.iter().copied(), false).unwrap().unwrap();
         assert_eq!((clipped.range.clone(), clipped.clipped), (2.0..98.0, 4));
+        let signed = Scale::of(values.iter().copied(), true).unwrap().unwrap();
+        assert_eq!((signed.range.clone(), signed.diverging), (0.0..98.0, false));
+        values.push(-1.0);
         let diverging = Scale::of(values.iter().copied(), true).unwrap().unwrap();
-        assert_eq!(diverging.range, -98.0..98.0);
+        assert_eq!((diverging.range.clone(), diverging.diverging), (-98.0..98.0, true));
         // Three values: no percentile to clip at.
         let few = Scale::of([0.0, 1.0, 1000.0].into_iter(), false).unwrap().unwrap();
         assert_eq!((few.range.clone(), few.clipped), (0.0..1000.0, 0));
+    }
+
+    /// Issue 30: the planning-gain map (every value ≥ 0) had a −100..100 diverging scale.
+    #[test]
+    fn a_signed_scale_of_values_of_one_sign_is_sequential_from_zero() {
+        let gains = [3.0, 17.1, 19.9, 100.0, 42.0];
+        let up = Scale::of(gains.into_iter(), true).unwrap().unwrap();
+        assert_eq!((up.range.clone(), up.diverging), (0.0..100.0, false));
+        assert_eq!(up.colour(0.0), viridis(0.0));
+        assert_eq!(up.colour(100.0), viridis(1.0));
+        let down = Scale::of(gains.into_iter().map(|g| -g), true).unwrap().unwrap();
+        assert_eq!((down.range.clone(), down.diverging), (-100.0..0.0, false));
+        let zeros = Scale::of([0.0, 0.0, 4.0].into_iter(), true).unwrap().unwrap();
+        assert_eq!(zeros.range, 0.0..4.0);
+        let nothing = Scale::of([0.0, 0.0].into_iter(), true).unwrap().unwrap();
+        assert_eq!((nothing.range.clone(), nothing.diverging), (0.0..1.0, false));
+        let both = Scale::of([-3.0, 100.0].into_iter(), true).unwrap().unwrap();
+        assert_eq!((both.range.clone(), both.diverging), (-100.0..100.0, true));
+        assert_eq!(both.colour(0.0), RGBColor(0xf7, 0xf7, 0xf7));
     }
 
     #[test]
