@@ -198,7 +198,9 @@ pub struct SweepArgs {
     /// results do not depend on the machine's speed) [default: 20000]
     #[arg(long, allow_hyphen_values = true)]
     pub certify_max_boxes: Option<usize>,
-    /// This run's share of the sites, I of N (a Slurm array's task), e.g. 3/8
+    /// This run's share of the sites, I of N, I counting from 1 (a Slurm array's
+    /// --array=1-N task): shard I takes the sites whose index (the `site` column of
+    /// sites.csv, counting from 0) is I - 1 modulo N, e.g. 1/2 takes sites 0, 2, 4, ...
     #[arg(long, value_name = "I/N", default_value = "1/1", value_parser = Shard::parse)]
     pub shard: Shard,
     /// The output folder; DIR.sweep-journal.jsonl beside it keeps the finished sites until

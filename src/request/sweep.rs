@@ -106,8 +106,10 @@ impl SweepRequest {
 /// Most shards a sweep is split into.
 pub const MAX_SHARDS: usize = 1_000_000;
 
-/// `--shard I/N`: the share `index` (1-based) of `count`: the sites whose index is
-/// `index − 1` modulo `count`, so that land and sea fall evenly on every shard.
+/// `--shard I/N`: the share `index` of `count`. `index` counts from 1, as a scheduler's array
+/// does (`--array=1-N`); a site's index counts from 0, as the grid's (`site` of sites.csv,
+/// beside `lat_index` and `lon_index`). Shard I takes the sites whose index is I − 1 modulo N
+/// (1/N takes site 0), so that land and sea fall evenly on every shard.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
     /// I, 1 to N.
@@ -146,7 +148,7 @@ impl Shard {
         Ok(Shard { index, count })
     }
 
-    /// Whether site `site` is this shard's.
+    /// Whether site `site` (counting from 0) is this shard's.
     pub fn holds(self, site: usize) -> bool {
         site % self.count == self.index - 1
     }

@@ -208,6 +208,28 @@ fn a_shards_maps_count_the_other_shards_sites_apart_from_the_skipped() {
     assert!(!svg.contains("7 skipped"), "the other shards' sites are not skipped");
 }
 
+/// Issue 30: `--shard` counts from 1 and `site` from 0; shard I of N takes the sites whose
+/// index is I − 1 modulo N, and `--help` says so.
+#[test]
+fn the_shard_counts_from_1_and_takes_the_sites_whose_index_from_0_is_i_minus_1_modulo_n() {
+    let (dir, region, whole) = fixture();
+    let out = dir.path().join("shard2of3");
+    ok(&["--quiet", "sweep", "--currents", s(region), "--shard", "2/3", "--out", s(&out)]);
+    let records = sites(&out);
+    assert_eq!(records.iter().map(|r| r.site).collect::<Vec<_>>(), [1, 4, 7, 10]);
+    let all = sites(whole);
+    for r in &records {
+        let same = &all[r.site];
+        assert_eq!((r.site, r.lat_index, r.lon_index), (same.site, same.lat_index, same.lon_index));
+    }
+    assert_eq!(all[0].site, 0, "the first site is 0");
+    let help = ok(&["sweep", "--help"]);
+    let flat = help.split_whitespace().collect::<Vec<_>>().join(" ");
+    for said in ["I counting from 1", "counting from 0", "is I - 1 modulo N"] {
+        assert!(flat.contains(said), "sweep --help lacks {said:?}: {help}");
+    }
+}
+
 #[test]
 fn a_sweep_resumes_from_its_journal() {
     let (dir, region, whole) = fixture();
