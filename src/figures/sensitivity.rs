@@ -180,23 +180,7 @@ impl Figure for Sensitivity {
             root,
             &format!("Sensitivity of the power-to-weight ratio around {}", self.centre_label),
         )?;
-        let ends = match (self.same_ends, self.rows.first()) {
-            (true, Some(r)) if !r.single() => {
-                (signed_percent_short(r.low.0), signed_percent_short(r.high.0))
-            }
-            _ => ("its lowest change".to_string(), "its highest change".to_string()),
-        };
-        let grey = RGBColor(120, 120, 120);
-        let entries = vec![
-            LegendEntry {
-                label: format!("variable at {} (upper bar)", ends.0),
-                swatch: Swatch::Fill { fill: low_shade(grey), edge: grey },
-            },
-            LegendEntry {
-                label: format!("variable at {} (lower bar)", ends.1),
-                swatch: Swatch::Fill { fill: grey, edge: grey },
-            },
-        ];
+        let entries = self.legend_entries();
         let body = legend_strip(&body, &entries)?;
         let body = notes(
             &body,
@@ -213,6 +197,29 @@ impl Figure for Sensitivity {
 }
 
 impl Sensitivity {
+    /// The two ends' entries, each swatch striped with the bars' own colours, top row first
+    /// (the light shade of each variable for its lowest change, the full colour for its
+    /// highest), so that the legend shows the bars it explains.
+    fn legend_entries(&self) -> Vec<LegendEntry> {
+        let ends = match (self.same_ends, self.rows.first()) {
+            (true, Some(r)) if !r.single() => {
+                (signed_percent_short(r.low.0), signed_percent_short(r.high.0))
+            }
+            _ => ("its lowest change".to_string(), "its highest change".to_string()),
+        };
+        let stripes = |shade: fn(RGBColor) -> RGBColor| {
+            let top_first = self.rows.iter().rev();
+            Swatch::Stripes(top_first.map(|r| (shade(colour(r.index)), colour(r.index))).collect())
+        };
+        vec![
+            LegendEntry {
+                label: format!("variable at {} (upper bar)", ends.0),
+                swatch: stripes(low_shade),
+            },
+            LegendEntry { label: format!("variable at {} (lower bar)", ends.1), swatch: stripes(|c| c) },
+        ]
+    }
+
     fn draw_tornado(&self, area: &Area<'_>) -> DrawResult<()> {
         let n = self.rows.len();
         let titles: Vec<String> = self.rows.iter().map(Row::title).collect();
@@ -300,6 +307,29 @@ mod tests {
 
     fn line(label: &str, x: &[f64], y: &[f64]) -> Line {
         Line { label: label.into(), segments: finite_segments(x, y, 1.0) }
+    }
+
+    /// Issue 30: the legend's swatches were grey while the bars are coloured by variable.
+    #[test]
+    fn the_legend_swatches_take_each_bars_colour_not_grey() {
+        let rows = vec![
+            Row::of(2, &line("nu", &[-10.0, 10.0], &[0.4, -0.4])).unwrap(),
+            Row::of(0, &line("d", &[-10.0, 10.0], &[-16.3, 16.4])).unwrap(),
+        ];
+        let figure =
+            Sensitivity { centre_label: "c".into(), centre: 1.0, rows, x: -20.0..20.0, same_ends: true };
+        let entries = figure.legend_entries();
+        let swatches: Vec<&Swatch> = entries.iter().map(|e| &e.swatch).collect();
+        let (d, nu) = (colour(0), colour(2));
+        assert_eq!(
+            swatches,
+            [
+                &Swatch::Stripes(vec![(low_shade(d), d), (low_shade(nu), nu)]),
+                &Swatch::Stripes(vec![(d, d), (nu, nu)]),
+            ]
+        );
+        assert_eq!(entries[0].label, "variable at -10% (upper bar)");
+        assert_eq!(entries[1].label, "variable at +10% (lower bar)");
     }
 
     #[test]

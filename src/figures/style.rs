@@ -200,7 +200,7 @@ macro_rules! hollow_marker_element {
 pub(super) use hollow_marker_element;
 
 /// How a legend entry's sample is drawn.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, PartialEq)]
 pub(super) enum Swatch {
     /// A line, optionally dashed, optionally with a marker in the middle.
     Line { colour: RGBColor, width: u32, dashed: bool, marker: Option<Marker> },
@@ -210,6 +210,9 @@ pub(super) enum Swatch {
     DashedHalo,
     /// A filled box with an outline (areas, rectangles).
     Fill { fill: RGBColor, edge: RGBColor },
+    /// A box of side-by-side stripes, each a (fill, outline) as [`Swatch::Fill`]'s, left to
+    /// right: one entry for bars that each have their own colour.
+    Stripes(Vec<(RGBColor, RGBColor)>),
     /// A marker alone, filled or hollow.
     Marker { colour: RGBColor, marker: Marker, hollow: bool },
 }
@@ -282,16 +285,16 @@ pub(super) fn legend_strip<'a>(area: &Area<'a>, entries: &[LegendEntry]) -> Draw
         for &(i, dx) in &row.entries {
             let entry = &entries[i];
             let x = x0 + dx;
-            draw_swatch(&strip, entry.swatch, (x, y))?;
+            draw_swatch(&strip, &entry.swatch, (x, y))?;
             strip.draw(&Text::new(entry.label.clone(), (x + SWATCH_W + 8, y), font.clone()))?;
         }
     }
     Ok(rest)
 }
 
-fn draw_swatch(area: &Area<'_>, swatch: Swatch, (x, y): (i32, i32)) -> DrawResult<()> {
+fn draw_swatch(area: &Area<'_>, swatch: &Swatch, (x, y): (i32, i32)) -> DrawResult<()> {
     let line = vec![(x, y), (x + SWATCH_W, y)];
-    match swatch {
+    match *swatch {
         Swatch::Line { colour, width, dashed, marker } => {
             let style = colour.stroke_width(width);
             if dashed {
@@ -315,6 +318,16 @@ fn draw_swatch(area: &Area<'_>, swatch: Swatch, (x, y): (i32, i32)) -> DrawResul
             let corners = [(x + 4, y - 9), (x + SWATCH_W - 4, y + 9)];
             area.draw(&Rectangle::new(corners, fill.filled()))?;
             area.draw(&Rectangle::new(corners, edge.stroke_width(2)))?;
+        }
+        Swatch::Stripes(ref stripes) => {
+            let n = stripes.len().max(1) as i32;
+            let width = SWATCH_W - 8;
+            for (i, &(fill, edge)) in (0..).zip(stripes) {
+                let (x0, x1) = (x + 4 + width * i / n, x + 4 + width * (i + 1) / n);
+                let corners = [(x0, y - 9), (x1, y + 9)];
+                area.draw(&Rectangle::new(corners, fill.filled()))?;
+                area.draw(&Rectangle::new(corners, edge.stroke_width(1)))?;
+            }
         }
         Swatch::Marker { colour, marker, hollow } => {
             let at = (x + SWATCH_W / 2, y);
