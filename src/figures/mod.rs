@@ -38,6 +38,7 @@
 //! | [`depth_path`] | `depth_path` | where does each case fly, in which water, and in which steps do the cases part? |
 //! | [`convergence`] | `convergence` | how fast, in solves and in seconds, does each optimizer get close to the best? |
 //! | [`power_breakdown`] | `power_breakdown` | what does pumping cost against generation, and how often is the generator at its rating? |
+//! | [`power_breakdown_cases`] | `power_breakdown` | the same for every case of a study, side by side: each case's mean generation against its mean pumping, and its share of steps at the rating |
 //! | [`map`] | the layer's stem, e.g. `map_power_to_weight` | across a region, where is the quantity (a site's best P/m_t, a gain) high, which water columns were skipped and why, and where are the best sites? |
 //! | [`certify`] | `certify` | how did branch and bound close the gap to its tolerance, and how did it cut the box around the best design? |
 //!
@@ -59,6 +60,7 @@ use std::path::PathBuf;
 use crate::field::CurrentField;
 
 mod breakdown;
+mod case_breakdown;
 mod certify;
 mod convergence;
 mod data;
@@ -73,6 +75,7 @@ mod sensitivity;
 mod style;
 
 pub use breakdown::{PowerTrace, power_breakdown};
+pub use case_breakdown::{MAX_CASES, power_breakdown_cases};
 pub use certify::{BoundStep, CertifyBest, CertifySearch, LeafRect, certify, certify_as};
 pub use convergence::{ConvergenceRun, GAP_FLOOR_PERCENT, convergence};
 pub use depth_path::depth_path;

@@ -1,5 +1,5 @@
 //! The figures' data: the sweep per variable, each case's hourly P/m_t and depth path, the
-//! methods' convergence, the last case's power breakdown, the resource and each certificate's
+//! methods' convergence, every case's power breakdown, the resource and each certificate's
 //! search. The conversions from results to figure inputs are [`crate::plots`]'s, which the
 //! single commands' `--figures` share.
 
@@ -31,7 +31,7 @@ pub(super) fn write_figures(
 
     let mut hourly = Vec::new();
     let mut depths = Vec::new();
-    let mut breakdown = None;
+    let mut traces = Vec::new();
     for case in &results.cases {
         let trace = DesignTrace::new(grid, constants, planner, &case.point.design)?;
         hourly.push(HourlyCase {
@@ -44,7 +44,7 @@ pub(super) fn write_figures(
             speed_m_s: trace.speed_m_s.clone(),
         });
         depths.push(Series::new(case.name, field.times_h.clone(), trace.depth_m.clone()));
-        breakdown = Some((case, trace));
+        traces.push((case, trace));
     }
     let band_m = (constants.min_depth_m, constants.max_depth_m);
     figures::resource(dir, field, band_m)?;
@@ -54,20 +54,19 @@ pub(super) fn write_figures(
     let first = CASES.iter().find_map(|c| c.compared_vars());
     let compared = results.all_variables.iter().filter(|r| first.as_ref() == Some(&r.vars));
     figures::convergence(dir, &convergence_runs(compared))?;
-    // The last case: the study's fullest co-design.
-    if let Some((case, t)) = breakdown {
-        figures::power_breakdown(
-            dir,
-            &figures::PowerTrace {
-                label: case.name,
-                generator_rating_kw: case.point.design.generator_rating_kw(),
-                time_h: &field.times_h,
-                generated_kw: &t.generated_kw,
-                hold_pump_kw: &t.hold_pump_kw,
-                change_pump_kw: &t.change_pump_kw,
-            },
-        )?;
-    }
+    // Every case's breakdown, side by side.
+    let breakdowns: Vec<figures::PowerTrace<'_>> = traces
+        .iter()
+        .map(|(case, t)| figures::PowerTrace {
+            label: case.name,
+            generator_rating_kw: case.point.design.generator_rating_kw(),
+            time_h: &field.times_h,
+            generated_kw: &t.generated_kw,
+            hold_pump_kw: &t.hold_pump_kw,
+            change_pump_kw: &t.change_pump_kw,
+        })
+        .collect();
+    figures::power_breakdown_cases(dir, &breakdowns)?;
     // Each certificate's search: the first (Case III, the paper's three variables) as
     // `certify`, the others (Case IV, the cable free) after their case, `certify_case_iv`.
     let certified = CASES.iter().filter(|c| c.certificate.is_some());

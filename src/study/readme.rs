@@ -22,7 +22,7 @@ the annual energy is scaled from the record's mean (docs/model.md §8.2).
 | `power_to_weight_hourly.png`, `.svg` | P/m_t per step of Case I, its speed, and what each later case changes |
 | `depth_path.png`, `.svg` | the cases' depth paths over the current speed, identical ones in one panel |
 | `convergence.png`, `.svg` | each method's gap to the best exact P/m_t against inner solves and wall time |
-| `power_breakdown.png`, `.svg` | generated power against Pg and pumping, step by step, for the last case |
+| `power_breakdown.png`, `.svg` | every case's mean generated power against its Pg and its two mean pumping terms, as bars, and the share of steps at Pg |
 | `certify.png`, `.svg` | Case III's branch and bound: the gap against boxes (log) to its tolerance, the leaf boxes in (d, nu), and a zoom around the best design on each pair of its variables |
 | `certify_case_iv.png`, `.svg` | the same for Case IV, the cable free: six pairs |
 ";

@@ -432,6 +432,69 @@ fn power_breakdown_writes_three_panels() {
     );
 }
 
+/// Issue 30: the study's power breakdown showed Case IV only; every case gets its bars.
+#[test]
+fn the_power_breakdown_of_a_study_shows_every_case_not_only_the_last() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = hours(72);
+    let names = ["Case I", "Case II", "Case III", "Case IV"];
+    let generated: Vec<Vec<f64>> =
+        (0..4).map(|k| wavy(72, 200.0 + 20.0 * k as f64, 80.0, 6.0)).collect();
+    let hold: Vec<Vec<f64>> = (0..4).map(|k| vec![0.05 * (k + 1) as f64; 72]).collect();
+    let change: Vec<f64> = (0..72).map(|k| if k % 9 == 0 { 0.4 } else { 0.0 }).collect();
+    let traces: Vec<PowerTrace<'_>> = (0..4)
+        .map(|k| PowerTrace {
+            label: names[k],
+            generator_rating_kw: 700.0 - 50.0 * k as f64,
+            time_h: &t,
+            generated_kw: &generated[k],
+            hold_pump_kw: &hold[k],
+            change_pump_kw: &change,
+        })
+        .collect();
+    figures::power_breakdown_cases(dir.path(), &traces).unwrap();
+    let svg = assert_figure(
+        dir.path(),
+        "power_breakdown",
+        &[
+            "Mean generated power and pumping power of each case",
+            "generated (kW)",
+            "hold pumping (kW)",
+            "change pumping (kW)",
+            "Case I",
+            "Case II",
+            "Case III",
+            "Case IV",
+            "0.0500 kW",
+            "0.200 kW",
+            "0.0444 kW",
+            "Pg 700.0 kW (0% of steps)",
+            "Pg 550.0 kW (0% of steps)",
+        ],
+    );
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    for g in &generated {
+        let label = format!("{} kW", three_digits(mean(g)));
+        assert!(has_text(&svg, &label), "a bar of {label:?} for each case");
+    }
+    // Every case's pumping share is in the note.
+    for name in names {
+        assert!(svg.contains(&format!("{name} 0.")), "the note lacks {name}'s share");
+    }
+    let too_many = vec![traces[0]; figures::MAX_CASES + 1];
+    let r = figures::power_breakdown_cases(dir.path(), &too_many);
+    assert!(matches!(r, Err(FigureError::Invalid { .. })), "{r:?}");
+    assert!(matches!(
+        figures::power_breakdown_cases(dir.path(), &[]),
+        Err(FigureError::Empty { .. })
+    ));
+}
+
+/// Three significant digits, as the figures write a mean of a few hundred kW.
+fn three_digits(v: f64) -> String {
+    format!("{:.0}", v)
+}
+
 fn certify_history() -> Vec<BoundStep> {
     let step = |boxes, upper, best| BoundStep {
         boxes,
