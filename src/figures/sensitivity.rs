@@ -216,7 +216,10 @@ impl Sensitivity {
                 label: format!("variable at {} (upper bar)", ends.0),
                 swatch: stripes(low_shade),
             },
-            LegendEntry { label: format!("variable at {} (lower bar)", ends.1), swatch: stripes(|c| c) },
+            LegendEntry {
+                label: format!("variable at {} (lower bar)", ends.1),
+                swatch: stripes(|c| c),
+            },
         ]
     }
 
@@ -316,8 +319,13 @@ mod tests {
             Row::of(2, &line("nu", &[-10.0, 10.0], &[0.4, -0.4])).unwrap(),
             Row::of(0, &line("d", &[-10.0, 10.0], &[-16.3, 16.4])).unwrap(),
         ];
-        let figure =
-            Sensitivity { centre_label: "c".into(), centre: 1.0, rows, x: -20.0..20.0, same_ends: true };
+        let figure = Sensitivity {
+            centre_label: "c".into(),
+            centre: 1.0,
+            rows,
+            x: -20.0..20.0,
+            same_ends: true,
+        };
         let entries = figure.legend_entries();
         let swatches: Vec<&Swatch> = entries.iter().map(|e| &e.swatch).collect();
         let (d, nu) = (colour(0), colour(2));

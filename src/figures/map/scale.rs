@@ -99,8 +99,8 @@ impl Scale {
         };
         // The sign of every value, the clipped ones too: one negative outlier still makes
         // the map's zero a middle.
-        let both_signs = sorted.first().is_some_and(|&v| v < 0.0)
-            && sorted.last().is_some_and(|&v| v > 0.0);
+        let both_signs =
+            sorted.first().is_some_and(|&v| v < 0.0) && sorted.last().is_some_and(|&v| v > 0.0);
         let diverging = signed && both_signs;
         let range = if diverging {
             -magnitude..magnitude
