@@ -70,6 +70,14 @@ pub fn power_breakdown(dir: &Path, trace: &PowerTrace<'_>) -> Result<(), FigureE
     render(dir, &Breakdown { label: trace.label.to_string(), rated_kw, panels, x, ys })
 }
 
+/// The three terms, as the panels and the legend name them: (the legend's name, the axis
+/// title). [`super::case_breakdown`] draws the same panels, a bar per case.
+pub(super) const TERMS: [(&str, &str); 3] = [
+    ("generated P_OCT", "generated (kW)"),
+    ("pumping to hold depth P_HD", "hold pumping (kW)"),
+    ("pumping to change depth P_CD", "change pumping (kW)"),
+];
+
 struct Breakdown {
     label: String,
     /// The rated power Pg, kW, when it can be drawn.
@@ -94,15 +102,10 @@ impl Figure for Breakdown {
             format!("{}: generated power and pumping power over time", self.label)
         };
         let body = titled(root, &title)?;
-        let names = [
-            ("generated P_OCT", "generated (kW)"),
-            ("pumping to hold depth P_HD", "hold pumping (kW)"),
-            ("pumping to change depth P_CD", "change pumping (kW)"),
-        ];
         let entries: Vec<LegendEntry> = self
             .panels
             .iter()
-            .zip(names)
+            .zip(TERMS)
             .enumerate()
             .map(|(i, (p, (name, _)))| {
                 let label = match p.mean_y() {
@@ -136,7 +139,7 @@ impl Figure for Breakdown {
             let mut mesh = chart.configure_mesh();
             house_mesh(&mut mesh);
             mesh.y_labels(n_labels)
-                .y_desc(names[i].1)
+                .y_desc(TERMS[i].1)
                 .x_label_formatter(&fx)
                 .y_label_formatter(&fy);
             if last {

@@ -8,7 +8,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::breakdown::PowerTrace;
+use super::breakdown::{PowerTrace, TERMS};
 use super::data::{Extent, check_len, check_range};
 use super::render::{Area, DrawResult, Figure, Raster, render};
 use super::style::{
@@ -61,13 +61,6 @@ pub fn power_breakdown_cases(dir: &Path, cases: &[PowerTrace<'_>]) -> Result<(),
 pub const MAX_CASES: usize = 8;
 
 const FIG: &str = "power_breakdown";
-
-/// Each panel's term: (the legend's name, the axis title).
-const TERMS: [(&str, &str); 3] = [
-    ("generated P_OCT", "generated (kW)"),
-    ("pumping to hold depth P_HD", "hold pumping (kW)"),
-    ("pumping to change depth P_CD", "change pumping (kW)"),
-];
 
 /// One case's bars.
 #[derive(Debug, Clone, PartialEq)]
