@@ -194,6 +194,42 @@ fn shards_merge_into_the_whole_sweep_and_nothing_else() {
     assert!(!dir.path().join("m1").exists() && !dir.path().join("m4").exists());
 }
 
+/// Issue 30: a shard's map subtitle counted the other shards' sites as "skipped".
+#[test]
+fn a_shards_maps_count_the_other_shards_sites_apart_from_the_skipped() {
+    let (dir, region, _) = fixture();
+    let out = dir.path().join("map-shard");
+    ok(&["--quiet", "sweep", "--currents", s(region), "--shard", "1/2", "--out", s(&out)]);
+    // Sites 0 (land), 2 (too shallow), 4, 6, 8, 10 (computed); the other five are 2/2's.
+    let svg = std::fs::read_to_string(out.join("map_power_to_weight_w_per_kg.svg")).unwrap();
+    let notes = ": 4 with a value, 0 without, 2 skipped, 5 not in this shard.\n</text>";
+    assert!(svg.contains(notes), "the map's notes lack {notes:?}");
+    assert!(svg.contains(">\nnot in this shard (5)\n</text>"), "the legend counts them");
+    assert!(!svg.contains("7 skipped"), "the other shards' sites are not skipped");
+}
+
+/// Issue 30: `--shard` counts from 1 and `site` from 0; shard I of N takes the sites whose
+/// index is I − 1 modulo N, and `--help` says so.
+#[test]
+fn the_shard_counts_from_1_and_takes_the_sites_whose_index_from_0_is_i_minus_1_modulo_n() {
+    let (dir, region, whole) = fixture();
+    let out = dir.path().join("shard2of3");
+    ok(&["--quiet", "sweep", "--currents", s(region), "--shard", "2/3", "--out", s(&out)]);
+    let records = sites(&out);
+    assert_eq!(records.iter().map(|r| r.site).collect::<Vec<_>>(), [1, 4, 7, 10]);
+    let all = sites(whole);
+    for r in &records {
+        let same = &all[r.site];
+        assert_eq!((r.site, r.lat_index, r.lon_index), (same.site, same.lat_index, same.lon_index));
+    }
+    assert_eq!(all[0].site, 0, "the first site is 0");
+    let help = ok(&["sweep", "--help"]);
+    let flat = help.split_whitespace().collect::<Vec<_>>().join(" ");
+    for said in ["I counting from 1", "counting from 0", "is I - 1 modulo N"] {
+        assert!(flat.contains(said), "sweep --help lacks {said:?}: {help}");
+    }
+}
+
 #[test]
 fn a_sweep_resumes_from_its_journal() {
     let (dir, region, whole) = fixture();
