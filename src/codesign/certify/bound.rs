@@ -416,7 +416,9 @@ impl<'g> BoxBound<'g> {
     /// box from the per-step maxima alone, maximized jointly with the mass over (d, Pg), kW/kg.
     pub fn step_bound(&self, lower: &Design, upper: &Design, work: &mut BoundWork) -> f64 {
         self.step_maxima(lower, upper, work);
-        RatioSearch::exhaustive().bound(self, lower, upper, None, &work.maxima, &work.table).bound
+        RatioSearch::exhaustive()
+            .bound(&self.constants, lower, upper, None, &work.maxima, &work.table)
+            .bound
     }
 
     /// The anchored bound (docs/model.md §8, "The anchored bound"): an upper bound on P_DP/m_t
@@ -432,7 +434,7 @@ impl<'g> BoxBound<'g> {
     ) -> f64 {
         self.step_maxima(lower, upper, work);
         let search = RatioSearch { step: false, ..RatioSearch::exhaustive() };
-        search.bound(self, lower, upper, Some(anchor), &work.maxima, &work.table).bound
+        search.bound(&self.constants, lower, upper, Some(anchor), &work.maxima, &work.table).bound
     }
 }
 

@@ -14,11 +14,10 @@ use std::collections::BinaryHeap;
 
 use serde::Serialize;
 
-use super::bound::BoxBound;
-use crate::model::{Design, DesignVar};
+use crate::model::{Constants, Design, DesignVar};
 
 /// A bounding DP's optimum at one corner (d_a, Pg_a) of rotor diameter and generator rating,
-/// over the relaxation of a box ([`BoxBound::anchor`]). It bounds, with the increments of the
+/// over the relaxation of a box (`BoxBound::anchor` in bound.rs). It bounds, with the increments of the
 /// anchored bound, every design of every box inside that box whose d and Pg are at least the
 /// anchor's.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -185,7 +184,7 @@ impl RatioSearch {
     /// step numerator (if `self.step`), the anchored one (if `anchor`), or the smaller of both.
     pub(super) fn bound(
         &self,
-        bound: &BoxBound<'_>,
+        constants: &Constants,
         lower: &Design,
         upper: &Design,
         anchor: Option<&Anchor>,
@@ -202,7 +201,7 @@ impl RatioSearch {
                 (*a, d2_a, sum_min(maxima, a.generator_rating_kw / d2_a))
             }),
         };
-        let c = &bound.constants;
+        let c = constants;
         let light =
             |d: f64, pg: f64| c.mass(&lower.with(RotorDiameter, d).with(GeneratorRating, pg));
         let heavy =

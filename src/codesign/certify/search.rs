@@ -137,7 +137,8 @@ impl<'p, 'o> Search<'p, 'o> {
             budget: RATIO_BUDGET,
             step: true,
         };
-        let step = search.bound(bounder, &lower, &upper, None, &work.maxima, &work.table);
+        let step =
+            search.bound(&bounder.constants, &lower, &upper, None, &work.maxima, &work.table);
         let mut root = OpenBox {
             lower,
             upper,
@@ -150,8 +151,14 @@ impl<'p, 'o> Search<'p, 'o> {
         let mut bounding_dps = 0;
         if let Ok(anchor) = bounder.anchor_until(&lower, &upper, deadline, &mut work) {
             bounding_dps += 1;
-            let anchored =
-                search.bound(bounder, &lower, &upper, Some(&anchor), &work.maxima, &work.table);
+            let anchored = search.bound(
+                &bounder.constants,
+                &lower,
+                &upper,
+                Some(&anchor),
+                &work.maxima,
+                &work.table,
+            );
             if anchored.bound < root.bound {
                 (root.bound, root.promising) = (anchored.bound, anchored.best);
             }
@@ -300,7 +307,7 @@ impl<'p, 'o> Search<'p, 'o> {
                         |anchor| {
                             bounder.step_maxima(&c.lower, &c.upper, work);
                             let bound = search.bound(
-                                bounder,
+                                &bounder.constants,
                                 &c.lower,
                                 &c.upper,
                                 Some(&anchor),
@@ -401,15 +408,22 @@ impl<'p, 'o> Search<'p, 'o> {
                 own_anchor: parent.own_anchor && keeps_relaxation && lower == parent.lower,
                 promising: parent.promising,
             };
-            let step = search.bound(bounder, &lower, &upper, None, &work.maxima, &work.table);
+            let step =
+                search.bound(&bounder.constants, &lower, &upper, None, &work.maxima, &work.table);
             if step.bound < child.bound {
                 (child.bound, child.promising) = (step.bound, step.best);
             }
             if child.bound > cut
                 && let Some(anchor) = &parent.anchor
             {
-                let anchored =
-                    search.bound(bounder, &lower, &upper, Some(anchor), &work.maxima, &work.table);
+                let anchored = search.bound(
+                    &bounder.constants,
+                    &lower,
+                    &upper,
+                    Some(anchor),
+                    &work.maxima,
+                    &work.table,
+                );
                 if anchored.bound < child.bound {
                     (child.bound, child.promising, child.stage) =
                         (anchored.bound, anchored.best, Stage::Anchored);
