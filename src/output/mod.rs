@@ -77,7 +77,7 @@ impl OutputFile {
             }
             _ => {}
         }
-        let resolved = resolve_links(target).map_err(io)?;
+        let resolved = resolve_links(target, &flag)?;
         let _folder = temp::lock_folder(temp::parent_of(&resolved)).map_err(io)?;
         temp::remove_stale(&resolved).map_err(io)?;
         let temp = temp::temp_path(&resolved);
@@ -151,13 +151,14 @@ pub fn write_atomically(path: &Path, contents: &[u8]) -> io::Result<()> {
     result
 }
 
-/// The file a chain of symbolic links at `path` ends at (which need not exist yet), or `path`.
-fn resolve_links(path: &Path) -> io::Result<PathBuf> {
+/// The file a chain of symbolic links at `path` (named `flag` in messages) ends at (which need
+/// not exist yet), or `path`. A loop of links is bad input (exit 2), not a failure.
+fn resolve_links(path: &Path, flag: &str) -> Result<PathBuf, Error> {
     let mut current = path.to_path_buf();
     for _ in 0..40 {
         match fs::symlink_metadata(&current) {
             Ok(meta) if meta.file_type().is_symlink() => {
-                let target = fs::read_link(&current)?;
+                let target = fs::read_link(&current).map_err(|e| Error::io(flag, e))?;
                 current = match current.parent() {
                     Some(parent) if target.is_relative() => parent.join(target),
                     _ => target,
@@ -166,7 +167,11 @@ fn resolve_links(path: &Path) -> io::Result<PathBuf> {
             _ => return Ok(current),
         }
     }
-    Err(io::Error::other("too many levels of symbolic links"))
+    Err(Error::at(
+        flag,
+        "is a loop of symbolic links (or a chain of more than 40): name a file or a folder, or a \
+         link that ends at one",
+    ))
 }
 
 #[cfg(test)]

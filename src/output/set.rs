@@ -74,7 +74,7 @@ impl OutputSet {
     pub fn prepare_for(flag: &str, target: &Path, request: SetRequest) -> Result<OutputSet, Error> {
         let flag = shown(flag, target);
         let io = |e: io::Error| Error::io(&flag, e);
-        let resolved = resolve_links(target).map_err(io)?;
+        let resolved = resolve_links(target, &flag)?;
         check_place(&resolved, &flag, &request)?;
         if let found @ Found::Foreign { .. } = inspect(&resolved).map_err(io)?
             && !request.force

@@ -293,3 +293,20 @@ fn a_figures_folder_that_cannot_be_made_is_named_as_figures() {
     assert!(stderr.starts_with("octcd: --figures ") && stderr.contains("not a folder"), "{stderr}");
     assert_eq!(fs::read_to_string(&file).unwrap(), "mine");
 }
+
+/// Bug (issue 31): an `--out` that is a loop of symbolic links exited 1 (a failure), not 2 (bad
+/// input), for a set and for a single file alike.
+#[test]
+fn an_out_that_is_a_loop_of_links_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    std::os::unix::fs::symlink(&b, &a).unwrap();
+    std::os::unix::fs::symlink(&a, &b).unwrap();
+    for args in [["plan", "--out"], ["synth", "--out"]] {
+        let out = octcd(&[&args[..], &[a.to_str().unwrap()]].concat());
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("loop of symbolic links"), "{stderr}");
+    }
+    assert_eq!(names(dir.path()), ["a", "b"]);
+}
