@@ -105,22 +105,32 @@ fn read(path: &Path, shown: &str) -> Result<(Option<SweepIdentity>, Finished, u6
     let io = |e: io::Error| Error::io(shown, e);
     let file = File::open(path).map_err(io)?;
     let mut lines = BufReader::new(file);
-    let mut line = String::new();
+    let mut bytes = Vec::new();
     let mut number = 0usize;
     let mut identity = None;
     let mut sites = Finished::new();
     let mut whole = 0u64;
     loop {
-        line.clear();
-        let n = lines.read_line(&mut line).map_err(io)?;
+        bytes.clear();
+        let n = lines.read_until(b'\n', &mut bytes).map_err(io)?;
         if n == 0 {
             break;
         }
         number += 1;
-        let complete = line.ends_with('\n');
+        // A line without its newline was cut short by a kill, whole or not (even inside a
+        // character): it ends the journal.
+        if bytes.last() != Some(&b'\n') {
+            break;
+        }
+        let line = std::str::from_utf8(&bytes).map_err(|_| {
+            Error::Data(format!(
+                "{shown}, line {number}: not a sweep's journal (not UTF-8 text); remove the file \
+                 to start the sweep afresh"
+            ))
+        })?;
         let text = line.trim_end();
         if text.is_empty() {
-            whole += if complete { n as u64 } else { 0 };
+            whole += n as u64;
             continue;
         }
         let bad = |e: serde_json::Error| {
@@ -132,8 +142,6 @@ fn read(path: &Path, shown: &str) -> Result<(Option<SweepIdentity>, Finished, u6
             ))
         };
         match &identity {
-            // A line without its newline was cut short by a kill, whole or not.
-            _ if !complete => break,
             None => identity = Some(serde_json::from_str::<SweepIdentity>(text).map_err(bad)?),
             Some(_) => {
                 let site = serde_json::from_str::<SiteRecord>(text).map_err(bad)?;

@@ -408,6 +408,12 @@ pub fn read_set(dir: &Path, shown: &str) -> Result<(SweepInfo, Vec<SiteRecord>),
     })?;
     let sites_named = format!("{shown}/{SITES}");
     let mut reader = csv::Reader::from_path(dir.join(SITES)).map_err(|e| match e.into_kind() {
+        // A set without its table is not a whole sweep set: bad input, as a set without its
+        // sweep.json is.
+        csv::ErrorKind::Io(e) if e.kind() == io::ErrorKind::NotFound => Error::Data(format!(
+            "{sites_named}: missing: {shown} is not a whole sweep output set (its table of sites \
+             is gone); run that shard again"
+        )),
         csv::ErrorKind::Io(e) => Error::io(&sites_named, e),
         other => Error::Data(format!("{sites_named}: {other:?}")),
     })?;

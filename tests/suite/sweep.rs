@@ -409,3 +409,30 @@ fn a_region_with_no_usable_column_is_refused() {
     assert!(!out.exists());
     assert!(!dir.path().join("land-sweep.sweep-journal.jsonl").exists());
 }
+
+/// Bug (issue 31): a merge folder without its sites.csv ("No such file or directory") and a
+/// binary sweep journal ("stream did not contain valid UTF-8", no line) exited 1; both are bad
+/// input, named (exit 2).
+#[test]
+fn a_set_without_its_table_and_a_binary_journal_are_bad_input() {
+    let (dir, region, whole) = fixture();
+    let hollow = dir.path().join("hollow");
+    std::fs::create_dir(&hollow).unwrap();
+    for entry in std::fs::read_dir(whole).unwrap() {
+        let entry = entry.unwrap();
+        if entry.file_name() != "sites.csv" {
+            std::fs::copy(entry.path(), hollow.join(entry.file_name())).unwrap();
+        }
+    }
+    let merged = dir.path().join("merged_hollow");
+    let line = refused(&["sweep", "merge", s(&hollow), s(whole), "--out", s(&merged)]);
+    assert!(line.contains("sites.csv") && line.contains("not a whole sweep output set"), "{line}");
+    assert!(!merged.exists());
+
+    let out = dir.path().join("binary");
+    let journal = dir.path().join("binary.sweep-journal.jsonl");
+    std::fs::write(&journal, b"\xff\xfe\x00binary\n").unwrap();
+    let line = refused(&["--quiet", "sweep", "--currents", s(region), "--out", s(&out)]);
+    assert!(line.contains("line 1") && line.contains("not UTF-8"), "{line}");
+    assert_eq!(std::fs::read(&journal).unwrap(), b"\xff\xfe\x00binary\n", "the journal kept");
+}
