@@ -12,6 +12,13 @@
 //! Every candidate is the expression of a plain scalar recursion, and a strictly greater one
 //! replaces the best while i rises, so the values and the tie rule (the shallowest of equal
 //! predecessors, docs/model.md §7) are exactly the scalar loop's.
+//!
+//! Most predecessors cannot give any destination its best, and are left out before their
+//! candidates are formed (docs/model.md §7): a move never gains (its costs are at least 0),
+//! so no candidate exceeds its predecessor's value, while every destination's best is at least
+//! its candidate from the best predecessor. A group of destinations first forms those
+//! candidates; their smallest is the group's threshold, and a predecessor of a lower value
+//! is skipped: it could neither win nor tie, so the values and predecessors are unchanged.
 
 /// Destinations taken together.
 const LANES: usize = 4;
@@ -27,7 +34,15 @@ pub(crate) struct StepKernel {
     change_from_kw: Vec<f64>,
     /// The result: per destination, the best candidate (-inf if none) and its predecessor.
     pub(crate) best: Vec<f64>,
-    pub(crate) from: Vec<u64>,
+    pub(crate) from: Vec<u32>,
+    /// Per destination lane, -inf for a depth and +inf in the padding: what a group's threshold
+    /// is taken over.
+    ceiling: Vec<f64>,
+    /// Scratch: the predecessors a group of destinations does not skip.
+    survivors: Vec<u32>,
+    /// Whether every P_CD is at least 0, which the skipping of predecessors needs (with P_HD
+    /// per speed rise at least 0, checked per step).
+    change_nonnegative: bool,
     /// Whether this processor runs the AVX2 build.
     wide: bool,
 }
@@ -50,6 +65,14 @@ impl StepKernel {
         self.best.resize(padded, 0.0);
         self.from.clear();
         self.from.resize(padded, 0);
+        self.ceiling.clear();
+        self.ceiling.extend((0..padded).map(|j| match j < depths {
+            true => f64::NEG_INFINITY,
+            false => f64::INFINITY,
+        }));
+        self.survivors.clear();
+        self.survivors.resize(depths, 0);
+        self.change_nonnegative = change_pump_kw.iter().all(|&cd| cd >= 0.0);
         self.wide = wide_available();
     }
 
@@ -85,14 +108,18 @@ impl StepKernel {
             padded: self.padded,
             hold_kw_per_m_s,
             slew_limit,
+            skips: self.change_nonnegative && hold_kw_per_m_s >= 0.0,
+            ceiling: &self.ceiling,
         };
+        let out =
+            Out { best: &mut self.best, from: &mut self.from, survivors: &mut self.survivors };
         #[cfg(target_arch = "x86_64")]
         if self.wide {
             // SAFETY: `wide` is set only where the processor reports AVX2 (`wide_available`).
-            unsafe { step_avx2::<SLEW, TRACK>(&rows, &mut self.best, &mut self.from) };
+            unsafe { step_avx2::<SLEW, TRACK>(&rows, out) };
             return;
         }
-        step_lanes::<SLEW, TRACK>(&rows, &mut self.best, &mut self.from);
+        step_lanes::<SLEW, TRACK>(&rows, out);
     }
 }
 
@@ -125,6 +152,30 @@ struct Rows<'a> {
     padded: usize,
     hold_kw_per_m_s: f64,
     slew_limit: f64,
+    /// Whether predecessors may be skipped: no move gains (every P_CD and the P_HD per speed
+    /// rise at least 0).
+    skips: bool,
+    /// [`StepKernel::ceiling`].
+    ceiling: &'a [f64],
+}
+
+/// What one step writes: [`StepKernel::best`], [`StepKernel::from`] and the scratch.
+struct Out<'a> {
+    best: &'a mut [f64],
+    from: &'a mut [u32],
+    survivors: &'a mut [u32],
+}
+
+/// Index of the first (shallowest) maximum of `values`.
+#[inline]
+pub(crate) fn shallowest_best(values: &[f64]) -> usize {
+    let mut arg = 0;
+    for (j, &v) in values.iter().enumerate() {
+        if v > values[arg] {
+            arg = j;
+        }
+    }
+    arg
 }
 
 /// Whether the AVX2 build of the kernel can run here.
@@ -146,24 +197,58 @@ fn wide_available() -> bool {
 /// blend overlap instead of waiting on each other.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn step_avx2<const SLEW: bool, const TRACK: bool>(
-    rows: &Rows<'_>,
-    best: &mut [f64],
-    from: &mut [u64],
-) {
+fn step_avx2<const SLEW: bool, const TRACK: bool>(rows: &Rows<'_>, out: Out<'_>) {
     let groups = rows.padded / LANES;
+    let leader = if rows.skips { avx2_shallowest_best(rows.prev) } else { None };
     let mut first = 0;
     while first < groups {
         let at = first * LANES;
-        let (best, from) = (&mut best[at..], &mut from[at..]);
+        let (best, from) = (&mut out.best[at..], &mut out.from[at..]);
+        let (rows, survivors) = ((rows, leader), &mut *out.survivors);
         first += match groups - first {
-            1 => avx2_block::<SLEW, TRACK, 1>(rows, at, best, from),
-            2 => avx2_block::<SLEW, TRACK, 2>(rows, at, best, from),
-            3 => avx2_block::<SLEW, TRACK, 3>(rows, at, best, from),
-            4 => avx2_block::<SLEW, TRACK, 4>(rows, at, best, from),
-            _ => avx2_block::<SLEW, TRACK, BLOCK>(rows, at, best, from),
+            1 => avx2_block::<SLEW, TRACK, 1>(rows, at, best, from, survivors),
+            2 => avx2_block::<SLEW, TRACK, 2>(rows, at, best, from, survivors),
+            3 => avx2_block::<SLEW, TRACK, 3>(rows, at, best, from, survivors),
+            4 => avx2_block::<SLEW, TRACK, 4>(rows, at, best, from, survivors),
+            _ => avx2_block::<SLEW, TRACK, BLOCK>(rows, at, best, from, survivors),
         };
     }
+}
+
+/// [`shallowest_best`] of `values` in AVX2 vectors (their largest, then the first lane that
+/// holds it), or `None` when every value is -inf (no cell reached). No value is NaN.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn avx2_shallowest_best(values: &[f64]) -> Option<usize> {
+    use std::arch::x86_64::{
+        _CMP_EQ_OQ, _mm_max_pd, _mm_max_sd, _mm_unpackhi_pd, _mm256_castpd256_pd128, _mm256_cmp_pd,
+        _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_max_pd, _mm256_movemask_pd, _mm256_set1_pd,
+    };
+    let groups = values.chunks_exact(LANES);
+    let tail = groups.remainder();
+    // SAFETY (the loads): each reads the LANES = 4 f64 of a chunk.
+    let load = |lanes: &[f64]| unsafe { _mm256_loadu_pd(lanes.as_ptr()) };
+    let mut top = _mm256_set1_pd(f64::NEG_INFINITY);
+    for lanes in groups.clone() {
+        top = _mm256_max_pd(top, load(lanes));
+    }
+    let half = _mm_max_pd(_mm256_castpd256_pd128(top), _mm256_extractf128_pd::<1>(top));
+    let top = tail.iter().fold(
+        std::arch::x86_64::_mm_cvtsd_f64(_mm_max_sd(half, _mm_unpackhi_pd(half, half))),
+        |a, &b| if b > a { b } else { a },
+    );
+    if top == f64::NEG_INFINITY {
+        return None;
+    }
+    let wanted = _mm256_set1_pd(top);
+    for (g, lanes) in groups.enumerate() {
+        let mask = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_EQ_OQ>(load(lanes), wanted));
+        if mask != 0 {
+            return Some(g * LANES + mask.trailing_zeros() as usize);
+        }
+    }
+    let full = values.len() - tail.len();
+    tail.iter().position(|&v| v == top).map(|l| full + l)
 }
 
 /// Groups of four destinations that [`step_avx2`] runs side by side: five cover the paper's
@@ -177,18 +262,20 @@ const BLOCK: usize = 5;
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn avx2_block<const SLEW: bool, const TRACK: bool, const G: usize>(
-    rows: &Rows<'_>,
+    (rows, leader): (&Rows<'_>, Option<usize>),
     at: usize,
     best: &mut [f64],
-    from: &mut [u64],
+    from: &mut [u32],
+    survivors: &mut [u32],
 ) -> usize {
     use std::arch::x86_64::{
-        __m256d, _CMP_GT_OQ, _mm256_andnot_pd, _mm256_blendv_pd, _mm256_cmp_pd, _mm256_loadu_pd,
-        _mm256_max_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd, _mm256_storeu_pd,
-        _mm256_sub_pd,
+        __m256d, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_NEQ_OQ, _mm_min_pd, _mm_min_sd, _mm_storeu_si128,
+        _mm_unpackhi_pd, _mm256_and_pd, _mm256_andnot_pd, _mm256_blendv_pd, _mm256_castpd256_pd128,
+        _mm256_cmp_pd, _mm256_cvttpd_epi32, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_max_pd,
+        _mm256_min_pd, _mm256_movemask_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
+        _mm256_storeu_pd, _mm256_sub_pd,
     };
     const _: () = assert!(LANES == 4, "one AVX2 vector of f64 per group");
-    let width = G * LANES;
     // SAFETY (every load and store below): each reads or writes exactly LANES = 4 f64 through
     // the pointer of a slice that holds them.
     let load = |lanes: &[f64]| unsafe { _mm256_loadu_pd(lanes[..LANES].as_ptr()) };
@@ -202,25 +289,63 @@ fn avx2_block<const SLEW: bool, const TRACK: bool, const G: usize>(
     let mut top = [nothing; G];
     let mut arg = [zero; G];
     let fill_prev = if SLEW { rows.fill_prev } else { rows.speed_prev };
-    let predecessors = rows.prev.iter().zip(rows.speed_prev).zip(fill_prev);
-    for (i, (((&p, &v_i), &b_i), cd_row)) in
-        predecessors.zip(rows.change_from_kw.chunks_exact(rows.padded)).enumerate()
-    {
-        if p == f64::NEG_INFINITY {
-            continue; // not reached: no candidate from here
+    // The candidates of group g from predecessor i of value p.
+    let candidates = |g: usize, i: usize, p: __m256d| {
+        let (v_i, b_i) = (_mm256_set1_pd(rows.speed_prev[i]), _mm256_set1_pd(fill_prev[i]));
+        let cd = load(&rows.change_from_kw[i * rows.padded + at + g * LANES..]);
+        let rise = _mm256_max_pd(_mm256_sub_pd(v[g], v_i), zero);
+        let candidate = _mm256_sub_pd(_mm256_sub_pd(p, _mm256_mul_pd(hd, rise)), cd);
+        if SLEW {
+            let change = _mm256_andnot_pd(sign, _mm256_sub_pd(b[g], b_i));
+            let beyond = _mm256_cmp_pd::<_CMP_GT_OQ>(change, limit);
+            _mm256_blendv_pd(candidate, nothing, beyond)
+        } else {
+            candidate
         }
-        let cd_row = &cd_row[at..at + width];
-        let (p, v_i, b_i, index) =
-            (_mm256_set1_pd(p), _mm256_set1_pd(v_i), _mm256_set1_pd(b_i), _mm256_set1_pd(i as f64));
-        for g in 0..G {
-            let cd = load(&cd_row[g * LANES..]);
-            let rise = _mm256_max_pd(_mm256_sub_pd(v[g], v_i), zero);
-            let mut candidate = _mm256_sub_pd(_mm256_sub_pd(p, _mm256_mul_pd(hd, rise)), cd);
-            if SLEW {
-                let change = _mm256_andnot_pd(sign, _mm256_sub_pd(b[g], b_i));
-                let beyond = _mm256_cmp_pd::<_CMP_GT_OQ>(change, limit);
-                candidate = _mm256_blendv_pd(candidate, nothing, beyond);
+    };
+    // The group's threshold: the smallest candidate of the best predecessor into its
+    // destinations (the padding lanes lifted to +inf by the ceiling).
+    let threshold = match leader {
+        Some(i) => {
+            let p = _mm256_set1_pd(rows.prev[i]);
+            let mut low = _mm256_set1_pd(f64::INFINITY);
+            for g in 0..G {
+                let ceiling = load(&rows.ceiling[at + g * LANES..]);
+                low = _mm256_min_pd(low, _mm256_max_pd(candidates(g, i, p), ceiling));
             }
+            let half = _mm_min_pd(_mm256_castpd256_pd128(low), _mm256_extractf128_pd::<1>(low));
+            std::arch::x86_64::_mm_cvtsd_f64(_mm_min_sd(half, _mm_unpackhi_pd(half, half)))
+        }
+        None => f64::NEG_INFINITY,
+    };
+    // The predecessors left, gathered four at a time by a vector compare.
+    let (low, unreached) = (_mm256_set1_pd(threshold), nothing);
+    let mut count = 0;
+    let groups = rows.prev.chunks_exact(LANES);
+    let tail = groups.remainder();
+    for (first, lanes) in groups.enumerate() {
+        let p = load(lanes);
+        let kept = _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_GE_OQ>(p, low),
+            _mm256_cmp_pd::<_CMP_NEQ_OQ>(p, unreached),
+        );
+        let mut mask = _mm256_movemask_pd(kept) as u32;
+        while mask != 0 {
+            survivors[count] = (first * LANES) as u32 + mask.trailing_zeros();
+            count += 1;
+            mask &= mask - 1;
+        }
+    }
+    let full = rows.prev.len() - tail.len();
+    for (l, &p) in tail.iter().enumerate() {
+        survivors[count] = (full + l) as u32;
+        count += usize::from(p != f64::NEG_INFINITY && p >= threshold);
+    }
+    for &i in &survivors[..count] {
+        let i = i as usize;
+        let (p, index) = (_mm256_set1_pd(rows.prev[i]), _mm256_set1_pd(i as f64));
+        for g in 0..G {
+            let candidate = candidates(g, i, p);
             let better = _mm256_cmp_pd::<_CMP_GT_OQ>(candidate, top[g]);
             top[g] = _mm256_blendv_pd(top[g], candidate, better);
             if TRACK {
@@ -233,12 +358,11 @@ fn avx2_block<const SLEW: bool, const TRACK: bool, const G: usize>(
         // SAFETY: see above; the range holds LANES entries of `best`.
         unsafe { _mm256_storeu_pd(best[lanes.clone()].as_mut_ptr(), top[g]) };
         if TRACK {
-            let mut index = [0.0; LANES];
-            // SAFETY: see above; `index` has LANES entries.
-            unsafe { _mm256_storeu_pd(index.as_mut_ptr(), arg[g]) };
-            for (f, &a) in from[lanes].iter_mut().zip(&index) {
-                *f = a as u64;
-            }
+            // SAFETY: see above; the range holds LANES entries of `from`, which the four
+            // 32-bit integers fill. The indices are exact in f64 and below 2^31 (a depth).
+            unsafe {
+                _mm_storeu_si128(from[lanes].as_mut_ptr().cast(), _mm256_cvttpd_epi32(arg[g]))
+            };
         }
     }
     G
@@ -248,36 +372,44 @@ fn avx2_block<const SLEW: bool, const TRACK: bool, const G: usize>(
 /// predecessors. The predecessor is carried as an f64 (exact for any depth index), so that it
 /// is selected with the same mask as the value.
 #[inline(always)]
-fn step_lanes<const SLEW: bool, const TRACK: bool>(
-    rows: &Rows<'_>,
-    best: &mut [f64],
-    from: &mut [u64],
-) {
+fn step_lanes<const SLEW: bool, const TRACK: bool>(rows: &Rows<'_>, out: Out<'_>) {
+    let leader = if rows.skips { Some(shallowest_best(rows.prev)) } else { None };
+    let leader = leader.filter(|&i| rows.prev[i] > f64::NEG_INFINITY);
     let hd = rows.hold_kw_per_m_s;
     // Without the slew check the fill fractions are not read: any row of the right length
     // stands in for them.
     let fill_prev = if SLEW { rows.fill_prev } else { rows.speed_prev };
-    let groups = best.chunks_exact_mut(LANES).zip(from.chunks_exact_mut(LANES));
+    let groups = out.best.chunks_exact_mut(LANES).zip(out.from.chunks_exact_mut(LANES));
     for (g, (best_g, from_g)) in groups.enumerate() {
         let at = g * LANES;
         let (v, b) = (rows.speed.at(at), rows.fill.at(at));
         let mut top = [f64::NEG_INFINITY; LANES];
         let mut arg = [0.0; LANES];
-        let predecessors = rows.prev.iter().zip(rows.speed_prev).zip(fill_prev);
-        for (i, (((&p, &v_i), &b_i), cd_row)) in
-            predecessors.zip(rows.change_from_kw.chunks_exact(rows.padded)).enumerate()
-        {
-            if p == f64::NEG_INFINITY {
-                continue; // not reached: no candidate from here
+        // The candidate into lane l from predecessor i of value p, its P_CD row `cd`.
+        let candidate = |l: usize, i: usize, p: f64, cd: &[f64]| {
+            let rise = v[l] - rows.speed_prev[i];
+            let candidate = p - hd * if rise > 0.0 { rise } else { 0.0 } - cd[l];
+            match SLEW && (b[l] - fill_prev[i]).abs() > rows.slew_limit {
+                true => f64::NEG_INFINITY,
+                false => candidate,
             }
-            let cd = &cd_row[at..at + LANES];
-            let index = i as f64;
+        };
+        let cd_of = |i: usize| &rows.change_from_kw[i * rows.padded + at..][..LANES];
+        // The group's threshold (see `step_avx2`).
+        let real = LANES.min(rows.prev.len() - at);
+        let threshold = match leader {
+            Some(i) => (0..real)
+                .map(|l| candidate(l, i, rows.prev[i], cd_of(i)))
+                .fold(f64::INFINITY, f64::min),
+            _ => f64::NEG_INFINITY,
+        };
+        for (i, &p) in rows.prev.iter().enumerate() {
+            if p == f64::NEG_INFINITY || p < threshold {
+                continue; // not reached, or below every best of the group: no best from here
+            }
+            let (cd, index) = (cd_of(i), i as f64);
             for l in 0..LANES {
-                let rise = v[l] - v_i;
-                let mut candidate = p - hd * if rise > 0.0 { rise } else { 0.0 } - cd[l];
-                if SLEW && (b[l] - b_i).abs() > rows.slew_limit {
-                    candidate = f64::NEG_INFINITY;
-                }
+                let candidate = candidate(l, i, p, cd);
                 let better = candidate > top[l];
                 top[l] = if better { candidate } else { top[l] };
                 if TRACK {
@@ -288,7 +420,111 @@ fn step_lanes<const SLEW: bool, const TRACK: bool>(
         best_g.copy_from_slice(&top);
         if TRACK {
             for (f, &a) in from_g.iter_mut().zip(&arg) {
-                *f = a as u64;
+                *f = a as u32;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The plain recursion every kernel must equal bit for bit: all predecessors, none
+    /// skipped, a strictly greater candidate replacing the best while i rises.
+    fn plain(
+        prev: &[f64],
+        (speed_prev, fill_prev): (&[f64], &[f64]),
+        (speed, fill): (&[f64], &[f64]),
+        change_pump_kw: &[f64],
+        (hd, slew): (f64, Option<f64>),
+    ) -> (Vec<f64>, Vec<u32>) {
+        let n = prev.len();
+        let mut best = vec![f64::NEG_INFINITY; n];
+        let mut from = vec![0; n];
+        for j in 0..n {
+            for i in 0..n {
+                if prev[i] == f64::NEG_INFINITY {
+                    continue;
+                }
+                let rise = speed[j] - speed_prev[i];
+                let mut c =
+                    prev[i] - hd * if rise > 0.0 { rise } else { 0.0 } - change_pump_kw[j * n + i];
+                if slew.is_some_and(|limit| (fill[j] - fill_prev[i]).abs() > limit) {
+                    c = f64::NEG_INFINITY;
+                }
+                if c > best[j] {
+                    best[j] = c;
+                    from[j] = i as u32;
+                }
+            }
+        }
+        (best, from)
+    }
+
+    /// A step's inputs: values (some unreached, some tied), speeds, fills, P_CD (sometimes all
+    /// 0: every move free, ties everywhere), P_HD per rise (sometimes 0, sometimes a gain) and
+    /// a slew limit, on 1 to 45 depths (several blocks of groups, every tail length).
+    fn step_inputs() -> impl Strategy<Value = (Vec<[f64; 5]>, Vec<f64>, f64, f64)> {
+        (1usize..46).prop_flat_map(|n| {
+            (
+                prop::collection::vec(
+                    (
+                        prop_oneof![
+                            3 => -50.0..50.0f64,
+                            1 => Just(f64::NEG_INFINITY),
+                            1 => Just(10.0),
+                        ],
+                        0.0..2.5f64,
+                        0.0..1.0f64,
+                        0.0..2.5f64,
+                        0.0..1.0f64,
+                    )
+                        .prop_map(|(p, a, b, c, d)| [p, a, b, c, d]),
+                    n,
+                ),
+                prop_oneof![
+                    3 => prop::collection::vec(prop_oneof![1 => Just(0.0), 3 => 0.0..20.0f64], n * n),
+                    1 => Just(vec![0.0; n * n]),
+                ],
+                prop_oneof![2 => 0.0..40.0f64, 1 => Just(0.0), 1 => -5.0..0.0f64],
+                0.05..1.0f64,
+            )
+        })
+    }
+
+    proptest! {
+        /// The kernels that skip predecessors below a group's threshold, with AVX2 and
+        /// without, give the plain recursion's values and predecessors exactly, with the slew
+        /// check and without, where moves may gain (nothing skipped) and where they cannot.
+        #[test]
+        fn skipping_kernels_equal_the_plain_recursion((rows, cd, hd, limit) in step_inputs()) {
+            let column = |c: usize| rows.iter().map(|r| r[c]).collect::<Vec<f64>>();
+            let (prev, speed_prev, fill_prev, speed, fill) =
+                (column(0), column(1), column(2), column(3), column(4));
+            let n = prev.len();
+            for wide in [false, wide_available()] {
+                let mut kernel = StepKernel::default();
+                kernel.prepare(n, &cd);
+                kernel.wide = wide;
+                for slew in [None, Some(limit)] {
+                    let want = plain(
+                        &prev, (&speed_prev, &fill_prev), (&speed, &fill), &cd, (hd, slew),
+                    );
+                    let (before, now) = ((&speed_prev[..], &fill_prev[..]), (&speed[..], &fill[..]));
+                    match slew {
+                        None => kernel.step::<false, true>(&prev, before, now, hd, limit),
+                        Some(_) => kernel.step::<true, true>(&prev, before, now, hd, limit),
+                    }
+                    let best: Vec<u64> = kernel.best[..n].iter().map(|b| b.to_bits()).collect();
+                    prop_assert_eq!(best, want.0.iter().map(|b| b.to_bits()).collect::<Vec<_>>());
+                    for j in 0..n {
+                        if want.0[j] > f64::NEG_INFINITY {
+                            prop_assert_eq!(kernel.from[j], want.1[j], "destination {}", j);
+                        }
+                    }
+                }
             }
         }
     }

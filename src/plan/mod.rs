@@ -23,6 +23,7 @@ use crate::cells::Cells;
 mod kernel;
 
 pub(crate) use kernel::StepKernel;
+use kernel::shallowest_best;
 
 /// Which exact planner to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -450,28 +451,16 @@ fn advance_pass<const CHECK_SLEW: bool>(
     );
     let mut reached = false;
     let (allowed, p_oct) = (&cells.allowed[row..row + n], &cells.p_oct_kw[row..row + n]);
-    for j in 0..n {
-        if allowed[j] {
-            reached |= kernel.best[j] > f64::NEG_INFINITY;
-            cur[j] = kernel.best[j] + p_oct[j];
-            back[j] = kernel.from[j] as u32;
-        } else {
-            cur[j] = f64::NEG_INFINITY;
-            back[j] = 0;
-        }
+    let found = kernel.best.iter().zip(&kernel.from);
+    // Without branches, so that the compiler makes vector selects of it.
+    for ((((c, b), &a), &g), (&best, &from)) in
+        cur[..n].iter_mut().zip(&mut back[..n]).zip(allowed).zip(p_oct).zip(found)
+    {
+        reached |= a & (best > f64::NEG_INFINITY);
+        *c = if a { best + g } else { f64::NEG_INFINITY };
+        *b = if a { from } else { 0 };
     }
     reached
-}
-
-/// Index of the first (shallowest) maximum.
-fn shallowest_best(values: &[f64]) -> usize {
-    let mut arg = 0;
-    for (j, &v) in values.iter().enumerate() {
-        if v > values[arg] {
-            arg = j;
-        }
-    }
-    arg
 }
 
 /// What one step of a path does, in kW (docs/model.md §6).
