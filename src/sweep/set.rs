@@ -447,6 +447,25 @@ pub fn read_set(dir: &Path, shown: &str) -> Result<(SweepInfo, Vec<SiteRecord>),
         }
         records.push(r);
     }
+    // Each shard holds every site of its residue class (`Shard::holds`): a site of the set's
+    // shards that has no row is a row the table lost.
+    let lost = (0..cells).find(|&site| !seen[site] && info.shards.iter().any(|s| s.holds(site)));
+    if let Some(site) = lost {
+        let shard = info.shards.iter().find(|s| s.holds(site)).copied().unwrap_or(Shard::WHOLE);
+        let missing = seen
+            .iter()
+            .enumerate()
+            .filter(|&(k, &held)| !held && info.shards.iter().any(|s| s.holds(k)));
+        return Err(Error::Data(format!(
+            "{sites_named}: site {site} (latitude index {}, longitude index {}) of shard {shard} \
+             is missing ({} of the set's {} sites have no row): the table lost rows; run that \
+             shard again",
+            site / nlon,
+            site % nlon,
+            missing.count(),
+            info.sites
+        )));
+    }
     records.sort_by_key(|r| r.site);
     Ok((info, records))
 }
