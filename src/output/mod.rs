@@ -23,6 +23,7 @@ use std::path::{Path, PathBuf};
 pub use manifest::{MANIFEST, Manifest};
 pub use set::{OutputSet, SetRequest};
 pub use temp::install_signal_cleanup;
+pub(crate) use temp::lock_naming_holder;
 
 use crate::error::Error;
 

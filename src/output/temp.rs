@@ -86,6 +86,34 @@ pub(crate) fn try_lock(path: &Path) -> io::Result<Option<File>> {
     }
 }
 
+/// Takes a write lock on the whole of `file` without waiting (a POSIX record lock, which the
+/// kernel releases when the process dies, however it dies, and which, unlike `flock`, tells who
+/// holds it). `Ok(Err(pid))` when another process holds it (`None` if it let go meanwhile).
+/// The lock lasts while the process keeps `file` and every other handle on the same file open:
+/// closing any of them releases it.
+pub(crate) fn lock_naming_holder(file: &File) -> io::Result<Result<(), Option<i32>>> {
+    use std::os::fd::AsRawFd;
+    // SAFETY: `flock` is a plain-data struct, valid zeroed; fcntl reads it (F_SETLK) or fills
+    // it (F_GETLK) through the pointer, which outlives the call, on a descriptor `file` owns.
+    unsafe {
+        let mut lock: libc::flock = std::mem::zeroed();
+        lock.l_type = libc::F_WRLCK as _;
+        lock.l_whence = libc::SEEK_SET as _;
+        if libc::fcntl(file.as_raw_fd(), libc::F_SETLK, &lock) == 0 {
+            return Ok(Ok(()));
+        }
+        let e = io::Error::last_os_error();
+        if !matches!(e.raw_os_error(), Some(libc::EACCES | libc::EAGAIN)) {
+            return Err(e);
+        }
+        if libc::fcntl(file.as_raw_fd(), libc::F_GETLK, &mut lock) != 0 {
+            return Err(io::Error::last_os_error());
+        }
+        let held = i32::from(lock.l_type) != libc::F_UNLCK;
+        Ok(Err(held.then_some(lock.l_pid)))
+    }
+}
+
 /// Removes the temporaries of `target` left by dead runs (their lock is free). The caller holds
 /// the folder's lock ([`lock_folder`]), so no live run is between creating a temporary and
 /// locking it. Returns the temporaries kept because they hold files octcd did not write.

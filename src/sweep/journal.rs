@@ -6,7 +6,7 @@
 
 use std::collections::BTreeMap;
 use std::fs::{self, File, OpenOptions};
-use std::io::{self, BufRead, BufReader, Write};
+use std::io::{self, BufRead, BufReader, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -36,19 +36,21 @@ pub struct Journal {
 pub type Finished = BTreeMap<usize, SiteRecord>;
 
 impl Journal {
-    /// Opens the journal at `path` for `identity`: a new one is written with its identity; an
-    /// existing one is read back, refused when it is another sweep's (naming what differs),
-    /// and its sites returned. A last line cut short by a kill is dropped, from the file too.
+    /// Opens the journal at `path` for `identity` and locks it for this run: a journal another
+    /// live sweep holds is refused at once, naming its PID. A new one is written with its
+    /// identity; an existing one is read back, refused when it is another sweep's (naming what
+    /// differs) or when two of its lines give one site different values (naming the line), and
+    /// its sites returned. A last line cut short by a kill is dropped, from the file too.
     pub fn open(path: &Path, identity: &SweepIdentity) -> Result<(Journal, Finished), Error> {
         let shown = crate::input::path(&path.display().to_string());
         let io = |e: io::Error| Error::io(&shown, e);
-        let mut finished = Finished::new();
-        let mut whole_lines = 0;
+        // One handle, for the lock, the reading and the appending: closing another handle on
+        // the file would release the lock (`lock_naming_holder`).
+        let mut file = lock(path, &shown)?;
         // A journal without a whole first line is one whose run was killed before it wrote it.
-        let mut exists = false;
-        if path.try_exists().map_err(io)?
-            && let (Some(theirs), sites, len) = read(path, &shown)?
-        {
+        let (theirs, finished, whole_lines) = read(&file, &shown)?;
+        let exists = theirs.is_some();
+        if let Some(theirs) = theirs {
             let differences = identity.differences(&theirs, true);
             if !differences.is_empty() {
                 return Err(Error::Data(format!(
@@ -56,9 +58,7 @@ impl Journal {
                     differences.join("; ")
                 )));
             }
-            (exists, whole_lines, finished) = (true, len, sites);
         }
-        let mut file = OpenOptions::new().create(true).append(true).open(path).map_err(io)?;
         if !exists {
             file.set_len(0).map_err(io)?;
             let line = serde_json::to_string(identity).map_err(|e| Error::Failed(e.to_string()))?;
@@ -86,10 +86,12 @@ impl Journal {
         Ok(())
     }
 
-    /// Removes the journal once the sweep's set is in place.
+    /// Removes the journal once the sweep's set is in place, still locked, so that no other
+    /// sweep takes the lock of a journal about to go.
     pub fn remove(self) -> Result<(), Error> {
+        let removed = fs::remove_file(&self.path).map_err(|e| Error::io(&self.shown, e));
         drop(self.file);
-        fs::remove_file(&self.path).map_err(|e| Error::io(&self.shown, e))
+        removed
     }
 
     /// The journal as messages name it.
@@ -98,13 +100,37 @@ impl Journal {
     }
 }
 
-/// Reads a journal: its identity (`None` when a kill cut its first line short), its sites and
-/// the length of its whole lines, bytes. A line that is not a site is bad input (naming the
-/// line), except an unterminated last one, which a kill cut short.
-fn read(path: &Path, shown: &str) -> Result<(Option<SweepIdentity>, Finished, u64), Error> {
+/// Opens (or creates) the journal at `path` and locks it, refusing one another live sweep
+/// holds, naming its PID. The lock is of the file at `path` now: one a finishing sweep
+/// removed between the opening and the locking is opened afresh.
+fn lock(path: &Path, shown: &str) -> Result<File, Error> {
+    use std::os::unix::fs::MetadataExt;
     let io = |e: io::Error| Error::io(shown, e);
-    let file = File::open(path).map_err(io)?;
+    loop {
+        let file =
+            OpenOptions::new().create(true).read(true).append(true).open(path).map_err(io)?;
+        if let Err(pid) = crate::output::lock_naming_holder(&file).map_err(io)? {
+            let who = pid.map_or_else(|| "another sweep".to_string(), |p| format!("PID {p}"));
+            return Err(Error::Data(format!(
+                "{shown}: another sweep ({who}) is running on this --out; wait for it to end, or \
+                 choose another --out"
+            )));
+        }
+        let (ours, now) = (file.metadata().map_err(io)?, fs::metadata(path));
+        if now.is_ok_and(|now| (now.dev(), now.ino()) == (ours.dev(), ours.ino())) {
+            return Ok(file);
+        }
+    }
+}
+
+/// Reads a journal from the start of `file`: its identity (`None` when a kill cut its first
+/// line short), its sites and the length of its whole lines, bytes. A line that is not a site
+/// is bad input (naming the line), except an unterminated last one, which a kill cut short; so
+/// is a line that gives a site other values than an earlier line did (the wall time aside).
+fn read(file: &File, shown: &str) -> Result<(Option<SweepIdentity>, Finished, u64), Error> {
+    let io = |e: io::Error| Error::io(shown, e);
     let mut lines = BufReader::new(file);
+    lines.seek(io::SeekFrom::Start(0)).map_err(io)?;
     let mut bytes = Vec::new();
     let mut number = 0usize;
     let mut identity = None;
@@ -145,7 +171,17 @@ fn read(path: &Path, shown: &str) -> Result<(Option<SweepIdentity>, Finished, u6
             None => identity = Some(serde_json::from_str::<SweepIdentity>(text).map_err(bad)?),
             Some(_) => {
                 let site = serde_json::from_str::<SiteRecord>(text).map_err(bad)?;
-                sites.insert(site.site, site);
+                if let Some(earlier) = sites.get(&site.site)
+                    && (SiteRecord { wall_s: earlier.wall_s, ..site.clone() }) != *earlier
+                {
+                    return Err(Error::Data(format!(
+                        "{shown}, line {number}: site {} again, with other values than an \
+                         earlier line (two sweeps wrote this journal?); remove the file to start \
+                         the sweep afresh",
+                        site.site
+                    )));
+                }
+                sites.entry(site.site).or_insert(site);
             }
         }
         whole += n as u64;
@@ -211,6 +247,21 @@ mod tests {
         std::fs::write(&path, format!("{first}\n")).unwrap();
         let Err(Error::Data(m)) = Journal::open(&path, &other) else { panic!() };
         assert!(m.contains("the journal of another sweep (data"), "{m}");
+        // Issue 31, item 8: a line giving a site other values than an earlier one is refused,
+        // naming it; the same values again (but the wall time) are the same site.
+        let site = SiteRecord::at(1, 0, 1, 26.0, -79.86);
+        let mut again = site.clone();
+        again.wall_s += 1.0;
+        let mut other = site.clone();
+        other.power_kw = Some(999.5);
+        let line = |r: &SiteRecord| serde_json::to_string(r).unwrap() + "\n";
+        std::fs::write(&path, format!("{first}\n{}{}", line(&site), line(&again))).unwrap();
+        let (_, done) = Journal::open(&path, &identity()).unwrap();
+        assert_eq!(done.values().cloned().collect::<Vec<_>>(), [site.clone()]);
+        std::fs::write(&path, format!("{first}\n{}{}{}", line(&site), line(&again), line(&other)))
+            .unwrap();
+        let Err(Error::Data(m)) = Journal::open(&path, &identity()) else { panic!() };
+        assert!(m.contains("line 4: site 1 again, with other values"), "{m}");
         // A run killed before its first line was whole: a journal afresh.
         for cut in ["", &first[..30]] {
             std::fs::write(&path, cut).unwrap();

@@ -436,3 +436,73 @@ fn a_set_without_its_table_and_a_binary_journal_are_bad_input() {
     assert!(line.contains("line 1") && line.contains("not UTF-8"), "{line}");
     assert_eq!(std::fs::read(&journal).unwrap(), b"\xff\xfe\x00binary\n", "the journal kept");
 }
+
+/// Bug (issue 31, item 7): a shard whose sites.csv lost a row merged with exit 0, and sweep.json
+/// then recorded the shards as complete. The set knows its shards, so it knows its sites: a
+/// missing one is refused, naming the shard and the site.
+#[test]
+fn a_shard_whose_table_lost_a_row_is_refused_at_merge() {
+    let (dir, region, _) = fixture();
+    let mut shards = Vec::new();
+    for i in ["1/2", "2/2"] {
+        let out = dir.path().join(format!("lost{}", i.replace('/', "of")));
+        ok(&["--quiet", "sweep", "--currents", s(region), "--shard", i, "--out", s(&out)]);
+        shards.push(out);
+    }
+    // Shard 2/2 holds sites 1, 3, 5, 7, 9: the row of site 5 is cut out.
+    let table = std::fs::read_to_string(shards[1].join("sites.csv")).unwrap();
+    let kept: Vec<&str> = table.lines().filter(|l| !l.starts_with("5,")).collect();
+    assert_eq!(kept.len(), table.lines().count() - 1, "one row cut");
+    std::fs::write(shards[1].join("sites.csv"), kept.join("\n") + "\n").unwrap();
+    let merged = dir.path().join("merged_lost");
+    let line = refused(&["sweep", "merge", s(&shards[0]), s(&shards[1]), "--out", s(&merged)]);
+    assert!(line.contains("lost2of2/sites.csv: site 5"), "{line}");
+    assert!(line.contains("of shard 2/2 is missing"), "{line}");
+    assert!(!merged.exists());
+}
+
+/// Kills its child when dropped, so that a failing test leaves no process behind.
+struct Reaped(std::process::Child);
+
+impl Drop for Reaped {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Bug (issue 31, item 8): the journal had no lock, so two sweeps on one --out both computed
+/// every site and the second to end exited 1. The second is now refused at once, naming the
+/// first's PID, and the first is left to finish.
+#[test]
+fn a_second_sweep_on_one_out_is_refused_naming_the_first() {
+    let (dir, _, _) = fixture();
+    let region = dir.path().join("busy.nc");
+    ok(&["synth", "--region", "--grid", "15x15", "--days", "2", "--out", s(&region)]);
+    let out = dir.path().join("busy");
+    let journal = dir.path().join("busy.sweep-journal.jsonl");
+    let first = std::process::Command::new(env!("CARGO_BIN_EXE_octcd"))
+        .args(["--quiet", "sweep", "--currents", s(&region), "--threads", "1", "--out", s(&out)])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut first = Reaped(first);
+    let pid = first.0.id();
+    // The journal holds a batch: the first sweep is running and holds its lock.
+    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) < 2 {
+        if first.0.try_wait().unwrap().is_some() {
+            panic!("the first sweep ended before the second could start");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let line = refused(&["--quiet", "sweep", "--currents", s(&region), "--out", s(&out)]);
+    assert!(
+        line.contains(&format!("another sweep (PID {pid}) is running on this --out")),
+        "{line}"
+    );
+    assert!(line.contains("busy.sweep-journal.jsonl"), "{line}");
+    let status = first.0.wait().unwrap();
+    assert!(status.success(), "the first sweep finished undisturbed");
+    assert_eq!(sites(&out).len(), 225);
+    assert!(!journal.exists());
+}
