@@ -506,3 +506,58 @@ fn a_second_sweep_on_one_out_is_refused_naming_the_first() {
     assert_eq!(sites(&out).len(), 225);
     assert!(!journal.exists());
 }
+
+/// The region of the fixture with its longitude axis's values replaced by `lons` (the file's
+/// doubles patched in place: the same data on another axis).
+fn with_longitudes(dir: &Path, name: &str, lons: &[f64]) -> PathBuf {
+    let (_, region, whole) = fixture();
+    let bytes = std::fs::read(region).unwrap();
+    let axis: Vec<u8> = info(whole).lons_deg.iter().flat_map(|x| x.to_be_bytes()).collect();
+    let at = bytes.windows(axis.len()).position(|w| w == axis).expect("the axis's doubles");
+    let mut patched = bytes.clone();
+    let new: Vec<u8> = lons.iter().flat_map(|x| x.to_be_bytes()).collect();
+    patched[at..at + new.len()].copy_from_slice(&new);
+    common::binary::write(dir, name, &patched)
+}
+
+/// Bug (issue 31, item 5): a region across the antimeridian computed every site, then failed
+/// writing sweep.nc ("the axis is not strictly monotonic", exit 1), and so did every rerun.
+/// Its longitudes are now written unwrapped (179.8 ... 180.2), and the sites are those of the
+/// same data on the original axis; an axis that repeats a value is refused before any site.
+#[test]
+fn a_region_across_the_antimeridian_is_swept_and_an_unordered_one_refused_at_once() {
+    let (dir, _, whole) = fixture();
+    let wrapped: Vec<f64> = (0..11)
+        .map(|k| {
+            let lon = 179.8 + 0.04 * k as f64;
+            if lon > 180.0 + 1e-9 { lon - 360.0 } else { lon }
+        })
+        .collect();
+    let region = with_longitudes(dir.path(), "across.nc", &wrapped);
+    let out = dir.path().join("across");
+    ok(&["--quiet", "sweep", "--currents", s(&region), "--out", s(&out)]);
+    let records = sites(&out);
+    for (k, r) in records.iter().enumerate() {
+        assert!((r.lon_deg - (179.8 + 0.04 * k as f64)).abs() < 1e-9, "site {k}: {}", r.lon_deg);
+    }
+    let file = netcdf_reader::NcFile::open(out.join("sweep.nc")).unwrap();
+    let lons: Vec<f64> =
+        file.read_variable_unpacked_masked("lon").unwrap().iter().copied().collect();
+    assert_eq!(lons, records.iter().map(|r| r.lon_deg).collect::<Vec<_>>());
+    let same_data = |mut r: SiteRecord| {
+        (r.lon_deg, r.wall_s, r.reason) = (0.0, 0.0, String::new());
+        r
+    };
+    let ours: Vec<SiteRecord> = records.into_iter().map(same_data).collect();
+    let theirs: Vec<SiteRecord> = sites(whole).into_iter().map(same_data).collect();
+    assert_eq!(ours, theirs, "the same columns, on another axis");
+
+    let mut repeated = info(whole).lons_deg;
+    repeated[4] = repeated[3];
+    let region = with_longitudes(dir.path(), "repeated.nc", &repeated);
+    let out = dir.path().join("repeated");
+    let line = refused(&["--quiet", "sweep", "--currents", s(&region), "--out", s(&out)]);
+    assert!(line.contains("repeated.nc") && line.contains("the longitude axis: value 4"), "{line}");
+    assert!(line.contains("a repeated value"), "{line}");
+    assert!(!out.exists() && !dir.path().join("repeated.sweep-journal.jsonl").exists());
+}

@@ -47,6 +47,21 @@ fn nearest(values: &[f64], want: f64, lon: bool) -> Option<(usize, bool)> {
     Some((i, d <= 0.5 * spacing + 1e-9))
 }
 
+/// The extent of a longitude axis that crosses the antimeridian (ordered only modulo 360), from
+/// its western end to its eastern end ("170 to -170"); `None` for an axis ordered as written,
+/// whose extent is its least to its greatest value.
+fn lon_extent(lons: &[f64]) -> Option<String> {
+    let (&first, &last) = (lons.first()?, lons.last()?);
+    let ascending = lons.len() < 2 || lons[0] < lons[1];
+    let ordered = lons.windows(2).all(|w| if ascending { w[0] < w[1] } else { w[0] > w[1] });
+    if ordered || !first.is_finite() || !last.is_finite() {
+        return None;
+    }
+    let eastward = lon_diff(lons[1], lons[0]) > 0.0;
+    let (west, east) = if eastward { (first, last) } else { (last, first) };
+    Some(format!("{} to {} across the antimeridian", number(west), number(east)))
+}
+
 /// The latitude and longitude indices of the column read (if the velocity has those
 /// dimensions), and the grid point picked for a site.
 pub(super) type GridPoint = (Option<u64>, Option<u64>, Option<SitePick>);
@@ -110,9 +125,24 @@ pub(super) fn pick_site(
             number(site.lat_deg),
             number(site.lon_deg),
             extent(&lats),
-            extent(&lons)
+            lon_extent(&lons).unwrap_or_else(|| extent(&lons))
         )));
     }
     let pick = SitePick { requested: site, grid, distance_km: haversine_km(site, grid) };
     Ok((lat_var.map(|_| i as u64), lon_var.map(|_| j as u64), Some(pick)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::lon_extent;
+
+    /// Bug (issue 31, item 11): a grid 170 ... -170 was said to span "-175 to 180".
+    #[test]
+    fn a_grid_across_the_antimeridian_spans_170_to_minus_170() {
+        let east = lon_extent(&[170.0, 175.0, 180.0, -175.0, -170.0]);
+        assert_eq!(east.as_deref(), Some("170 to -170 across the antimeridian"));
+        let west = lon_extent(&[-170.0, -175.0, 180.0, 175.0, 170.0]);
+        assert_eq!(west.as_deref(), Some("170 to -170 across the antimeridian"));
+        assert_eq!(lon_extent(&[-80.0, -79.96]), None, "an ordered axis: least to greatest");
+    }
 }
