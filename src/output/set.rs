@@ -36,7 +36,18 @@ enum Found {
     /// An empty folder, or a set whose manifest lists all it holds.
     Replaceable,
     /// A folder holding `entry`, which no manifest lists; `manifest` tells whether it has one.
-    Foreign { entry: String, manifest: bool },
+    Foreign { entry: String, manifest: Listing },
+}
+
+/// The manifest a folder has, for [`Found::Foreign`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Listing {
+    /// A readable manifest.
+    Read,
+    /// None.
+    Absent,
+    /// A file of the manifest's name that is not one (empty, cut short, not JSON).
+    Damaged,
 }
 
 /// An output folder being built (see the module docs). Dropped without [`OutputSet::commit`], it
@@ -250,12 +261,17 @@ fn check_place(target: &Path, flag: &str, request: &SetRequest) -> Result<(), Er
 /// The error for a folder octcd did not write (`found` is [`Found::Foreign`]).
 fn foreign(flag: &str, found: &Found) -> Error {
     let what = match found {
-        Found::Foreign { entry, manifest: true } => {
+        Found::Foreign { entry, manifest: Listing::Read } => {
             format!("holds {}, which its manifest does not list", crate::input::echo(entry))
         }
-        Found::Foreign { entry, manifest: false } => format!(
+        Found::Foreign { entry, manifest: Listing::Absent } => format!(
             "holds {} and no {MANIFEST}: octcd did not write it (or wrote it before sets carried a manifest)",
             crate::input::echo(entry)
+        ),
+        Found::Foreign { manifest: Listing::Damaged, .. } => format!(
+            "has a damaged manifest ({MANIFEST} is empty or not a manifest), so octcd cannot \
+             tell which of its files it wrote; if they are all octcd's outputs, remove the folder \
+             and run again"
         ),
         _ => "cannot be replaced".to_string(),
     };
@@ -275,11 +291,16 @@ fn inspect(target: &Path) -> io::Result<Found> {
         Err(e) => return Err(e),
     };
     let manifest = read_manifest(target);
+    let listing = match &manifest {
+        Some(_) => Listing::Read,
+        None if fs::symlink_metadata(target.join(MANIFEST)).is_ok() => Listing::Damaged,
+        None => Listing::Absent,
+    };
     for entry in entries {
         let name = entry?.file_name().to_string_lossy().into_owned();
         let listed = manifest.as_ref().is_some_and(|m| name == MANIFEST || m.files.contains(&name));
         if !listed {
-            return Ok(Found::Foreign { entry: name, manifest: manifest.is_some() });
+            return Ok(Found::Foreign { entry: name, manifest: listing });
         }
     }
     Ok(Found::Replaceable)

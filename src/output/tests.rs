@@ -164,6 +164,31 @@ fn a_folder_octcd_did_not_write_is_refused_and_kept() {
     assert_eq!(fs::read_to_string(results.join("notes.txt")).unwrap(), "mine");
 }
 
+/// Bug (issue 31, item 11): a set whose manifest was emptied read "holds plan.json and no
+/// .octcd-manifest.json", and once "holds .octcd-manifest.json and no .octcd-manifest.json".
+/// The message says the manifest is damaged, and how to recover; nothing is removed.
+#[test]
+fn a_damaged_manifest_is_named_as_damaged_with_the_way_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path().join("results");
+    write_set(&results, &[("plan.json", "{}")]).unwrap();
+    for damage in ["", "{\"octcd_version\": \"0.1"] {
+        fs::write(results.join(MANIFEST), damage).unwrap();
+        let e = write_set(&results, &[("plan.json", "new")]).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        let message = e.to_string();
+        assert!(
+            message.contains(
+                "has a damaged manifest (.octcd-manifest.json is empty or not a manifest)"
+            ),
+            "{message}"
+        );
+        assert!(message.contains("remove the folder") && message.contains("--force"), "{message}");
+        assert!(!message.contains("no .octcd-manifest.json"), "{message}");
+        assert_eq!(fs::read_to_string(results.join("plan.json")).unwrap(), "{}", "kept");
+    }
+}
+
 #[test]
 fn force_moves_a_foreign_folder_aside_whole() {
     let dir = tempfile::tempdir().unwrap();
