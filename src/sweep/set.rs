@@ -261,9 +261,9 @@ const fn q(
     Row::One(Quantity { name, long_name, units, value: Value::Of(value), map, signed })
 }
 
-/// The maps' legend for the sites another shard computes (after each skip reason): not
-/// skipped, and counted apart from the skipped ones.
-const NOT_RUN: &str = "not in this shard";
+/// The maps' legend and the summary's row for the sites another shard computes (after each
+/// skip reason): not skipped, and counted apart from the skipped ones.
+pub(super) const NOT_RUN: &str = "not in this shard";
 
 /// Writes the set's files into `set` (not committing it): `records` in site order, the sites
 /// of `info`'s shards.

@@ -69,13 +69,16 @@ pub fn markdown(info: &SweepInfo, records: &[SiteRecord]) -> String {
     let _ = writeln!(s, "- octcd {}", id.octcd_version);
     let solves: usize = records.iter().filter_map(|r| r.inner_solves).sum();
     let site_s: f64 = records.iter().map(|r| r.wall_s).sum();
+    // A merge ran no site: its wall time is the shards' sum, on their own threads.
+    let run = match info.threads {
+        0 => format!("the shards' wall times sum to {:.1} s (a merge of their sets)", info.wall_s),
+        threads => format!("this run's wall time {:.1} s on {threads} threads", info.wall_s),
+    };
     let _ = writeln!(
         s,
-        "- {} sites, {solves} inner solves, {:.1} s of site time; this run's wall time {:.1} s on {} threads{}\n",
+        "- {} sites, {solves} inner solves, {:.1} s of site time; {run}{}\n",
         records.len(),
         site_s,
-        info.wall_s,
-        info.threads,
         match info.resumed_sites {
             0 => String::new(),
             n => format!(" ({n} sites read back from the journal)"),
@@ -89,7 +92,7 @@ pub fn markdown(info: &SweepInfo, records: &[SiteRecord]) -> String {
     }
     let cells = info.lats_deg.len() * info.lons_deg.len();
     if records.len() < cells {
-        let _ = writeln!(s, "| not in this set (other shards) | {} |", cells - records.len());
+        let _ = writeln!(s, "| {} | {} |", super::set::NOT_RUN, cells - records.len());
     }
     let _ = writeln!(s);
 
@@ -238,6 +241,18 @@ mod tests {
         assert!(text.contains("| P/m_t (W/kg) | 0.4000 |"), "{text}");
         assert!(!text.contains("-0.001"), "{text}");
         assert_eq!(best_sites(&records, 5).len(), 2);
+        assert!(text.contains("this run's wall time 1.0 s on 2 threads"), "{text}");
+
+        // Issue 31, item 11: a merged summary said "on 0 threads"; issue 30: it called the
+        // other shards' sites "not in this set (other shards)" while the maps say "not in this
+        // shard".
+        let merged = SweepInfo { threads: 0, ..info.clone() };
+        let text = markdown(&merged, &records);
+        assert!(text.contains("the shards' wall times sum to 1.0 s (a merge"), "{text}");
+        assert!(!text.contains("0 threads"), "{text}");
+        let shard = SweepInfo { lons_deg: vec![-79.9, -79.86, -79.82, -79.78], ..info };
+        let text = markdown(&shard, &records);
+        assert!(text.contains("| not in this shard | 1 |"), "{text}");
     }
 
     #[test]
