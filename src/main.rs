@@ -279,6 +279,11 @@ fn open(read: &ReadRequest, model: &ModelRequest, quiet: bool) -> Result<Session
         for note in &session.provenance.notes {
             diag!("octcd: {}: {note}", session.named);
         }
+        // The grid point a --site was read at, and how far it is (docs/cli.md, "The site's
+        // grid point").
+        if let (Some(pick), Some(_)) = (&session.provenance.site, read.site) {
+            diag!("octcd: {}: {}", session.named, pick.line());
+        }
     }
     if let (Some(note), false) = (session.data_note(), quiet) {
         diag!("octcd: {note}");

@@ -65,6 +65,8 @@ params! {
     AllowMoving => "allow_moving",
     /// `--depth-from-pressure`: a dolfyn file's depth from its pressure.
     DepthFromPressure => "depth_from_pressure",
+    /// `--max-site-distance-km KM`: the farthest a `--site`'s grid point may be.
+    MaxSiteDistance => "max_site_distance_km",
     /// `--water-density KG_M3`: the density `--depth-from-pressure` uses.
     WaterDensity => "water_density",
     /// `--scenario FILE.toml`.

@@ -93,6 +93,7 @@ class CurrentField:
         obj: Any,
         *,
         site: Optional[Tuple[float, float]] = None,
+        max_site_distance_km: Optional[float] = None,
         qc: Optional[str] = None,
         step_minutes: Optional[float] = None,
         max_gap: Optional[int] = None,
@@ -110,12 +111,13 @@ class CurrentField:
         depth axis by its units and ``positive``, the times by their CF units, the quality flags
         by their ``flag_values``, and reads only the water column it needs: of a lazy,
         dask-backed Dataset only that column's chunks are computed. ``site=(lat, lon)`` picks a
-        water column of a gridded object, as ``--site``. ``calendar``, ``allow_moving``,
+        water column of a gridded object, as ``--site``, within ``max_site_distance_km`` (as
+        :func:`read_currents`). ``calendar``, ``allow_moving``,
         ``depth_from_pressure`` and ``water_density`` are :func:`read_currents`'s."""
         from . import _xarray
 
         label = name or _xarray.name_of(obj)
-        read = request(site=site, qc=qc, step_minutes=step_minutes, max_gap=max_gap,
+        read = request(site=site, max_site_distance_km=max_site_distance_km, qc=qc, step_minutes=step_minutes, max_gap=max_gap,
                        calendar=calendar, allow_moving=allow_moving,
                        depth_from_pressure=depth_from_pressure, water_density=water_density)
         return cls._wrap(_xarray.field(obj, label, read))
@@ -206,6 +208,7 @@ def read_currents(
     path: Union[str, os.PathLike],
     site: Optional[Tuple[float, float]] = None,
     *,
+    max_site_distance_km: Optional[float] = None,
     qc: Optional[str] = None,
     columns: Optional[Dict[str, str]] = None,
     depth_positive: Optional[str] = None,
@@ -222,6 +225,9 @@ def read_currents(
     Args:
         path: the file.
         site: (lat, lon) in degrees: the water column of a gridded NetCDF file (``--site``).
+        max_site_distance_km: the farthest the grid point may be from ``site``, km
+            (``--max-site-distance-km``; by default 3 grid spacings, at least 10 km, and a site
+            outside the grid refused).
         qc: which quality flags keep a value (``--qc``, NetCDF).
         columns: the CSV's column names, e.g. ``{"time": "t", "depth": "z", "u": "U", "v": "V"}``.
         depth_positive: ``"down"`` or ``"up"``: how a CSV's depths count.
@@ -237,7 +243,8 @@ def read_currents(
     What the reader assumed on such a keyword is in ``provenance["notes"]``; the seabed the
     file gives, if any, in ``provenance["seabed"]``.
     """
-    read = request(currents=os.fspath(path), site=site, qc=qc, columns=columns,
+    read = request(currents=os.fspath(path), site=site,
+                   max_site_distance_km=max_site_distance_km, qc=qc, columns=columns,
                    depth_positive=depth_positive, step_minutes=step_minutes, max_gap=max_gap,
                    calendar=calendar, allow_moving=allow_moving,
                    depth_from_pressure=depth_from_pressure, water_density=water_density)

@@ -29,6 +29,10 @@ pub struct DataArgs {
     /// north and east; longitudes -180 to 360)
     #[arg(long, value_name = "LAT,LON", value_parser = parse_site, allow_hyphen_values = true)]
     pub site: Option<Site>,
+    /// Farthest the grid point may be from --site, km [default: 3 grid spacings at the point,
+    /// at least 10 km; a site outside the grid is refused]; given, it alone decides
+    #[arg(long, value_name = "KM", allow_hyphen_values = true)]
+    pub max_site_distance_km: Option<f64>,
     /// Planning step, minutes, 1/60 to 1440 [default: the data's median step]
     #[arg(long, value_name = "M", allow_hyphen_values = true)]
     pub step_minutes: Option<f64>,
@@ -67,6 +71,7 @@ impl DataArgs {
         ReadRequest {
             currents: self.currents.clone(),
             site: self.site,
+            max_site_distance_km: self.max_site_distance_km,
             step_minutes: self.step_minutes,
             max_gap: self.max_gap,
             qc: self.qc.clone(),

@@ -112,6 +112,9 @@ pub const WATER_DENSITY_RANGE_KG_M3: std::ops::RangeInclusive<f64> = 950.0..=125
 pub struct ReadOptions {
     /// `--site`: the water column of a gridded NetCDF file.
     pub site: Option<Site>,
+    /// `--max-site-distance-km`: the farthest the grid point may be from `site`, km; the
+    /// default rule of docs/cli.md ("The site's grid point") if `None`.
+    pub max_site_distance_km: Option<f64>,
     /// `--qc`: which quality flags keep a value (NetCDF), `None` for the default.
     pub qc: Option<String>,
     /// `--columns` (CSV).
@@ -152,6 +155,21 @@ pub struct SitePick {
     pub grid: Site,
     /// Great-circle distance between them, km.
     pub distance_km: f64,
+}
+
+impl SitePick {
+    /// "--site 26,-79.8: grid point 26.01, -79.8, 1.11 km away", as the planning commands say it.
+    pub fn line(&self) -> String {
+        use crate::input::number;
+        format!(
+            "--site {},{}: grid point {}, {}, {} km away",
+            number(self.requested.lat_deg),
+            number(self.requested.lon_deg),
+            number(self.grid.lat_deg),
+            number(self.grid.lon_deg),
+            number((self.distance_km * 100.0).round() / 100.0)
+        )
+    }
 }
 
 /// What a reader found besides the values: the format, what it used and the conventions it

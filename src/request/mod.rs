@@ -63,6 +63,9 @@ pub struct ReadRequest {
     /// `--site LAT,LON`: the water column of a gridded NetCDF file, degrees.
     #[serde(with = "serde_as::site")]
     pub site: Option<Site>,
+    /// `--max-site-distance-km`: the farthest a `--site`'s grid point may be, km (docs/cli.md,
+    /// "The site's grid point"); the default rule if `None`.
+    pub max_site_distance_km: Option<f64>,
     /// `--step-minutes`: the planning step, minutes; the record's median step if `None`.
     pub step_minutes: Option<f64>,
     /// `--max-gap`: the longest gap filled by interpolation, planning steps.
@@ -89,6 +92,7 @@ impl Default for ReadRequest {
         ReadRequest {
             currents: None,
             site: None,
+            max_site_distance_km: None,
             step_minutes: None,
             max_gap: DEFAULT_MAX_GAP_STEPS,
             qc: None,
@@ -117,6 +121,25 @@ impl ReadRequest {
         }
         if let Some(site) = self.site {
             serde_as::check_site(site).map_err(|m| Error::input(Param::Site, m))?;
+        }
+        if let Some(km) = self.max_site_distance_km {
+            if self.site.is_none() {
+                return Err(Error::input(
+                    Param::MaxSiteDistance,
+                    "applies only with --site, whose grid point it bounds",
+                ));
+            }
+            if !(km > 0.0 && km <= MAX_SITE_DISTANCE_LIMIT_KM) {
+                return Err(Error::value(
+                    Param::MaxSiteDistance,
+                    crate::input::number(km),
+                    format_args!(
+                        "must be above 0 km and at most {} km (half the Earth's \
+                         circumference, which allows any grid point)",
+                        crate::input::number(MAX_SITE_DISTANCE_LIMIT_KM)
+                    ),
+                ));
+            }
         }
         if let Some(rho) = self.water_density {
             if !self.depth_from_pressure {
@@ -155,6 +178,7 @@ impl ReadRequest {
     pub fn options(&self) -> ReadOptions {
         ReadOptions {
             site: self.site,
+            max_site_distance_km: self.max_site_distance_km,
             qc: self.qc.clone(),
             columns: self.columns.clone(),
             depth_positive: self.depth_positive,
@@ -477,3 +501,7 @@ pub(crate) fn check_time_limit(param: Param, seconds: f64) -> Result<(), Error> 
         )),
     }
 }
+
+/// The largest `--max-site-distance-km`, km: half the Earth's circumference (20 015 km), past
+/// which no two points on the globe are.
+pub const MAX_SITE_DISTANCE_LIMIT_KM: f64 = 20_016.0;

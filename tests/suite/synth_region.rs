@@ -194,3 +194,75 @@ fn bad_region_requests_are_refused_naming_the_flag() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("720 steps × 79 bins × 201 rows × 201 columns"), "{stderr}");
 }
+
+/// Runs the binary; returns its exit status and stderr.
+fn run(args: &[&str]) -> (Option<i32>, String) {
+    let out = octcd(args);
+    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+/// Bug (issue 31, item 3): `plan --site -45,100` on a small grid planned the grid point
+/// 17 912 km away, with exit 0 and no word of it. A grid point farther than 3 grid spacings (at
+/// least 10 km) is refused, naming the distance and the flag that widens it; every planning
+/// command says which point it read and how far it is, unless --quiet.
+#[test]
+fn a_site_far_from_the_grid_is_refused_and_the_point_read_is_said() {
+    let dir = tempfile::tempdir().unwrap();
+    let one = dir.path().join("one.nc");
+    let args =
+        ["synth", "--region", "--grid", "1x1", "--days", "2", "--out", one.to_str().unwrap()];
+    assert_eq!(run(&args).0, Some(0));
+    let one = one.to_str().unwrap();
+    let (code, line) = run(&["plan", "--currents", one, "--site", "-45,100"]);
+    assert_eq!(code, Some(2), "{line}");
+    assert_eq!(line.lines().count(), 1, "{line}");
+    assert!(
+        line.contains("--site -45,100: the nearest grid point, 26.09, -79.8, is 17912"),
+        "{line}"
+    );
+    assert!(
+        line.contains("farther than 10 km") && line.contains("--max-site-distance-km"),
+        "{line}"
+    );
+    // 12.2 km from the single point: past the floor, within a widened limit.
+    let (code, line) = run(&["plan", "--currents", one, "--site", "26.2,-79.8"]);
+    assert_eq!(code, Some(2), "{line}");
+    assert!(line.contains("is 12.2 km away, farther than 10 km"), "{line}");
+    for command in ["plan", "optimize", "certify", "sensitivity"] {
+        let mut args = vec![command, "--currents", one, "--site", "26.2,-79.8"];
+        args.extend(["--max-site-distance-km", "15", "--depths", "3"]);
+        args.extend(match command {
+            "optimize" => &["--method", "lbfgs"][..],
+            "certify" => &["--max-boxes", "2"][..],
+            "sensitivity" => &["--points", "2"][..],
+            _ => &[][..],
+        });
+        let (code, stderr) = run(&args);
+        assert!(matches!(code, Some(0) | Some(3)), "{command}: {stderr}");
+        let said = "one.nc: --site 26.2,-79.8: grid point 26.09, -79.8, 12.23 km away";
+        assert!(stderr.contains(said), "{command}: {stderr}");
+        let (_, quiet) = run(&[&["--quiet"], &args[..]].concat());
+        assert!(!quiet.contains("km away"), "{command} --quiet: {quiet}");
+    }
+    // On the 11 × 11 grid (0.04°, 4.0 to 4.4 km) a site past its edge is outside the grid,
+    // unless the limit is given, which then alone decides.
+    let region = region().to_str().unwrap();
+    let (code, line) = run(&["plan", "--currents", region, "--site", "26.09,-79.5"]);
+    assert_eq!(code, Some(2), "{line}");
+    assert!(line.contains("outside the grid"), "{line}");
+    let args = ["plan", "--currents", region, "--site", "26.09,-79.5", "--max-site-distance-km"];
+    let (code, stderr) = run(&[&args[..], &["12"]].concat());
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stderr.contains("grid point 26.09, -79.6, 9.99 km away"), "{stderr}");
+    let (code, line) = run(&[&args[..], &["5"]].concat());
+    assert_eq!(code, Some(2), "{line}");
+    assert!(line.contains("is 10 km away, farther than 5 km (--max-site-distance-km)"), "{line}");
+    for (bad, said) in [("0", "must be above 0 km"), ("nan", "must be above 0 km")] {
+        let (code, line) = run(&[&args[..], &[bad]].concat());
+        assert_eq!(code, Some(2), "{line}");
+        assert!(line.contains(said), "{bad}: {line}");
+    }
+    let (code, line) = run(&["plan", "--currents", region, "--max-site-distance-km", "5"]);
+    assert_eq!(code, Some(2), "{line}");
+    assert!(line.contains("applies only with --site"), "{line}");
+}

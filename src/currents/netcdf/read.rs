@@ -81,7 +81,8 @@ pub(super) fn read_column(
             ..at_var(&velocity.u.name, format!("reading {nt} times × {nz} depths {m}"))
         },
     )?;
-    let (lat_i, lon_i, site) = pick_site(source, &layout, options.site)?;
+    let (lat_i, lon_i, site) =
+        pick_site(source, &layout, options.site, options.max_site_distance_km)?;
     let mut provenance = Provenance { format: source.format(), site, ..Provenance::default() };
     if layout.lat.is_none() && layout.lon.is_none() {
         check_moving(source, vars, &layout, options, &mut provenance)?;

@@ -66,11 +66,42 @@ fn lon_extent(lons: &[f64]) -> Option<String> {
 /// dimensions), and the grid point picked for a site.
 pub(super) type GridPoint = (Option<u64>, Option<u64>, Option<SitePick>);
 
-/// Picks the grid point of `site` on the latitude and longitude axes.
+/// The farthest a site's grid point may be by default, km, however fine the grid: the floor of
+/// [`default_limit_km`].
+pub const SITE_DISTANCE_FLOOR_KM: f64 = 10.0;
+
+/// Grid spacings at the point that the default limit allows ([`default_limit_km`]).
+pub const SITE_DISTANCE_SPACINGS: f64 = 3.0;
+
+/// The spacing of the grid at point (`i`, `j`), km: the largest great-circle distance from it to
+/// a neighbouring point along either axis (0 for a single point).
+fn local_spacing_km(lats: &[f64], lons: &[f64], (i, j): (usize, usize)) -> f64 {
+    let at = Site { lat_deg: lats[i], lon_deg: lons[j] };
+    let neighbours = |k: usize, n: usize| [k.checked_sub(1), (k + 1 < n).then_some(k + 1)];
+    let along_lat =
+        neighbours(i, lats.len()).into_iter().flatten().map(|a| Site { lat_deg: lats[a], ..at });
+    let along_lon =
+        neighbours(j, lons.len()).into_iter().flatten().map(|o| Site { lon_deg: lons[o], ..at });
+    along_lat
+        .chain(along_lon)
+        .map(|n| haversine_km(at, n))
+        .filter(|d| d.is_finite())
+        .fold(0.0, f64::max)
+}
+
+/// The default `--max-site-distance-km` at a point of local spacing `spacing_km`: three
+/// spacings, and at least [`SITE_DISTANCE_FLOOR_KM`] (docs/cli.md, "The site's grid point").
+fn default_limit_km(spacing_km: f64) -> f64 {
+    (SITE_DISTANCE_SPACINGS * spacing_km).max(SITE_DISTANCE_FLOOR_KM)
+}
+
+/// Picks the grid point of `site` on the latitude and longitude axes: refused outside the grid
+/// (unless `max_distance_km` is given) or farther than the limit from the site.
 pub(super) fn pick_site(
     source: &dyn Source,
     layout: &Layout<'_>,
     site: Option<Site>,
+    max_distance_km: Option<f64>,
 ) -> Result<GridPoint, Problem> {
     let size = |axis: Axis| layout.size(axis) as u64;
     let columns = size(Axis::Lat).saturating_mul(size(Axis::Lon));
@@ -112,7 +143,7 @@ pub(super) fn pick_site(
     };
     let grid = Site { lat_deg: lats[i], lon_deg: lons[j] };
     let gridded = lats.len() > 1 || lons.len() > 1;
-    if gridded && !(lat_inside && lon_inside) {
+    if gridded && !(lat_inside && lon_inside) && max_distance_km.is_none() {
         let extent = |v: &[f64]| {
             let (lo, hi) = v
                 .iter()
@@ -128,7 +159,30 @@ pub(super) fn pick_site(
             lon_extent(&lons).unwrap_or_else(|| extent(&lons))
         )));
     }
-    let pick = SitePick { requested: site, grid, distance_km: haversine_km(site, grid) };
+    let distance_km = haversine_km(site, grid);
+    let limit_km =
+        max_distance_km.unwrap_or_else(|| default_limit_km(local_spacing_km(&lats, &lons, (i, j))));
+    if distance_km > limit_km {
+        let rule = match max_distance_km {
+            Some(_) => "--max-site-distance-km".to_string(),
+            None => format!(
+                "the default limit, {} grid spacings and at least {} km",
+                number(SITE_DISTANCE_SPACINGS),
+                number(SITE_DISTANCE_FLOOR_KM)
+            ),
+        };
+        return Err(at_file(format!(
+            "--site {},{}: the nearest grid point, {}, {}, is {} km away, farther than {} km \
+             ({rule}); check the site, or widen the limit with --max-site-distance-km",
+            number(site.lat_deg),
+            number(site.lon_deg),
+            number(grid.lat_deg),
+            number(grid.lon_deg),
+            number((distance_km * 10.0).round() / 10.0),
+            number((limit_km * 10.0).round() / 10.0),
+        )));
+    }
+    let pick = SitePick { requested: site, grid, distance_km };
     Ok((lat_var.map(|_| i as u64), lon_var.map(|_| j as u64), Some(pick)))
 }
 
