@@ -240,6 +240,7 @@ mod tests {
         std::fs::write(scenario.path(), "[planner]\ndepth_count = 9\n").unwrap();
         let other = [
             ("site", json!([26.0, -79.0])),
+            ("max_site_distance_km", json!(5.0)),
             ("step_minutes", json!(30.0)),
             ("max_gap", json!(5)),
             ("qc", json!("all")),
