@@ -257,7 +257,7 @@ mod tests {
         let line = |r: &SiteRecord| serde_json::to_string(r).unwrap() + "\n";
         std::fs::write(&path, format!("{first}\n{}{}", line(&site), line(&again))).unwrap();
         let (_, done) = Journal::open(&path, &identity()).unwrap();
-        assert_eq!(done.values().cloned().collect::<Vec<_>>(), [site.clone()]);
+        assert_eq!(done.values().cloned().collect::<Vec<_>>(), std::slice::from_ref(&site));
         std::fs::write(&path, format!("{first}\n{}{}{}", line(&site), line(&again), line(&other)))
             .unwrap();
         let Err(Error::Data(m)) = Journal::open(&path, &identity()) else { panic!() };
