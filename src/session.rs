@@ -221,6 +221,19 @@ fn check_design(constants: &Constants, design: &Design, source: &Source) -> Resu
 }
 
 impl Session {
+    /// Checks the seabed `provenance` gives, for data named `data`, as [`Session::open_with`]
+    /// does (only when neither `--seabed` nor the scenario sets one): the inner `Err` is its
+    /// refusal (a seabed above the band, or a rotor that does not fit over it), the outer one
+    /// a bad scenario. A sweep skips such a column instead of stopping (docs/cli.md "sweep").
+    pub fn check_file_seabed(
+        model: &ModelRequest,
+        provenance: &Provenance,
+        data: &str,
+    ) -> Result<Result<(), Error>, Error> {
+        let (mut prepared, text) = Session::prepare_with_text(model)?;
+        Ok(seabed_of_file(&mut prepared, model, &text, provenance, data).map(|_| ()))
+    }
+
     /// Reads the scenario (or the paper's defaults), applies and checks the request's
     /// overrides, reads the data and puts them on the planning grid.
     pub fn open(read: &ReadRequest, model: &ModelRequest) -> Result<Session, Error> {

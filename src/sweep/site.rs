@@ -1,6 +1,6 @@
 //! One site of a sweep: its column read, then the co-design (docs/cli.md "sweep"). A column
-//! the band cannot use is skipped with its reason; any other failure stops the sweep, naming
-//! the site.
+//! the band cannot use (its data, or the seabed its file gives, above the band) is skipped with
+//! its reason; any other failure stops the sweep, naming the site.
 
 use std::sync::Mutex;
 use std::time::Instant;
@@ -74,6 +74,16 @@ pub fn co_design_with(
         let mut options = request.read.options();
         options.resample.band = Some(band);
         match read(&options) {
+            // A column whose seabed, from the file, leaves the band no room is skipped.
+            Ok(loaded) if loaded.provenance.seabed.is_some() => {
+                if let Err(e) =
+                    Session::check_file_seabed(&request.model, &loaded.provenance, &source)?
+                {
+                    skipped = Some((SiteStatus::TooShallow, e.to_string()));
+                    return Err(e);
+                }
+                Ok((loaded, source))
+            }
             Ok(loaded) => Ok((loaded, source)),
             Err(e) => {
                 skipped = skip_reason(&e).map(|status| (status, reason(&e)));
@@ -183,4 +193,34 @@ fn fill(record: &mut SiteRecord, session: &Session, best: &ExactPoint, base: &Ex
     let steps = grid.steps();
     let sum: f64 = (0..steps).map(|k| grid.speed_m_s[k * depths]).sum();
     record.mean_speed_z_min_m_s = Some(sum / steps as f64);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::currents::Seabed;
+
+    /// Bug (issue 31, item 11): a column whose file gives a seabed above the band stopped the
+    /// sweep (the session refused it); it is skipped as `too_shallow`, with the seabed's words,
+    /// and a column with a seabed below the band is co-designed.
+    #[test]
+    fn a_column_whose_file_seabed_is_above_the_band_is_skipped_not_fatal() {
+        let request = SweepRequest::default();
+        let column = |seabed_m: f64| {
+            let record = SiteRecord::at(0, 0, 0, 26.09, -79.8);
+            co_design_with(&request, record, |_| {
+                let (mut loaded, _) = crate::session::read_currents(&request.read, None).unwrap();
+                loaded.provenance.seabed =
+                    Some(Seabed { depth_m: seabed_m, source: "variable `sea_floor`".into() });
+                Ok(loaded)
+            })
+        };
+        let shelf = column(120.0).unwrap();
+        assert_eq!(shelf.status, SiteStatus::TooShallow, "{}", shelf.reason);
+        assert!(shelf.reason.contains("variable `sea_floor`"), "{}", shelf.reason);
+        assert!(shelf.reason.contains("120 m"), "{}", shelf.reason);
+        assert!(shelf.power_kw.is_none());
+        let deep = column(325.0).unwrap();
+        assert_eq!(deep.status, SiteStatus::Computed, "{}", deep.reason);
+    }
 }
