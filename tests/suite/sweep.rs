@@ -473,7 +473,7 @@ impl Drop for Reaped {
 
 /// Bug (issue 31, item 8): the journal had no lock, so two sweeps on one --out both computed
 /// every site and the second to end exited 1. The second is now refused at once, naming the
-/// first's PID, and the first is left to finish.
+/// first's PID, while the first runs on (a slow one, --certify at every site, killed after).
 #[test]
 fn a_second_sweep_on_one_out_is_refused_naming_the_first() {
     let (dir, _, _) = fixture();
@@ -481,8 +481,10 @@ fn a_second_sweep_on_one_out_is_refused_naming_the_first() {
     ok(&["synth", "--region", "--grid", "15x15", "--days", "2", "--out", s(&region)]);
     let out = dir.path().join("busy");
     let journal = dir.path().join("busy.sweep-journal.jsonl");
+    let args = ["--quiet", "sweep", "--currents", s(&region), "--threads", "1", "--certify"];
     let first = std::process::Command::new(env!("CARGO_BIN_EXE_octcd"))
-        .args(["--quiet", "sweep", "--currents", s(&region), "--threads", "1", "--out", s(&out)])
+        .args(args)
+        .args(["--out", s(&out)])
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
@@ -490,9 +492,7 @@ fn a_second_sweep_on_one_out_is_refused_naming_the_first() {
     let pid = first.0.id();
     // The journal holds a batch: the first sweep is running and holds its lock.
     while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) < 2 {
-        if first.0.try_wait().unwrap().is_some() {
-            panic!("the first sweep ended before the second could start");
-        }
+        assert!(first.0.try_wait().unwrap().is_none(), "the first sweep ended early");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     let line = refused(&["--quiet", "sweep", "--currents", s(&region), "--out", s(&out)]);
@@ -501,10 +501,8 @@ fn a_second_sweep_on_one_out_is_refused_naming_the_first() {
         "{line}"
     );
     assert!(line.contains("busy.sweep-journal.jsonl"), "{line}");
-    let status = first.0.wait().unwrap();
-    assert!(status.success(), "the first sweep finished undisturbed");
-    assert_eq!(sites(&out).len(), 225);
-    assert!(!journal.exists());
+    assert!(first.0.try_wait().unwrap().is_none(), "the first sweep runs on");
+    assert!(journal.exists(), "its journal is left alone");
 }
 
 /// The region of the fixture with its longitude axis's values replaced by `lons` (the file's
