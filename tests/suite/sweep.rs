@@ -436,3 +436,126 @@ fn a_set_without_its_table_and_a_binary_journal_are_bad_input() {
     assert!(line.contains("line 1") && line.contains("not UTF-8"), "{line}");
     assert_eq!(std::fs::read(&journal).unwrap(), b"\xff\xfe\x00binary\n", "the journal kept");
 }
+
+/// Bug (issue 31, item 7): a shard whose sites.csv lost a row merged with exit 0, and sweep.json
+/// then recorded the shards as complete. The set knows its shards, so it knows its sites: a
+/// missing one is refused, naming the shard and the site.
+#[test]
+fn a_shard_whose_table_lost_a_row_is_refused_at_merge() {
+    let (dir, region, _) = fixture();
+    let mut shards = Vec::new();
+    for i in ["1/2", "2/2"] {
+        let out = dir.path().join(format!("lost{}", i.replace('/', "of")));
+        ok(&["--quiet", "sweep", "--currents", s(region), "--shard", i, "--out", s(&out)]);
+        shards.push(out);
+    }
+    // Shard 2/2 holds sites 1, 3, 5, 7, 9: the row of site 5 is cut out.
+    let table = std::fs::read_to_string(shards[1].join("sites.csv")).unwrap();
+    let kept: Vec<&str> = table.lines().filter(|l| !l.starts_with("5,")).collect();
+    assert_eq!(kept.len(), table.lines().count() - 1, "one row cut");
+    std::fs::write(shards[1].join("sites.csv"), kept.join("\n") + "\n").unwrap();
+    let merged = dir.path().join("merged_lost");
+    let line = refused(&["sweep", "merge", s(&shards[0]), s(&shards[1]), "--out", s(&merged)]);
+    assert!(line.contains("lost2of2/sites.csv: site 5"), "{line}");
+    assert!(line.contains("of shard 2/2 is missing"), "{line}");
+    assert!(!merged.exists());
+}
+
+/// Kills its child when dropped, so that a failing test leaves no process behind.
+struct Reaped(std::process::Child);
+
+impl Drop for Reaped {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Bug (issue 31, item 8): the journal had no lock, so two sweeps on one --out both computed
+/// every site and the second to end exited 1. The second is now refused at once, naming the
+/// first's PID, while the first runs on (a slow one, --certify at every site, killed after).
+#[test]
+fn a_second_sweep_on_one_out_is_refused_naming_the_first() {
+    let (dir, _, _) = fixture();
+    let region = dir.path().join("busy.nc");
+    ok(&["synth", "--region", "--grid", "15x15", "--days", "2", "--out", s(&region)]);
+    let out = dir.path().join("busy");
+    let journal = dir.path().join("busy.sweep-journal.jsonl");
+    let args = ["--quiet", "sweep", "--currents", s(&region), "--threads", "1", "--certify"];
+    let first = std::process::Command::new(env!("CARGO_BIN_EXE_octcd"))
+        .args(args)
+        .args(["--out", s(&out)])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut first = Reaped(first);
+    let pid = first.0.id();
+    // The journal holds a batch: the first sweep is running and holds its lock.
+    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) < 2 {
+        assert!(first.0.try_wait().unwrap().is_none(), "the first sweep ended early");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let line = refused(&["--quiet", "sweep", "--currents", s(&region), "--out", s(&out)]);
+    assert!(
+        line.contains(&format!("another sweep (PID {pid}) is running on this --out")),
+        "{line}"
+    );
+    assert!(line.contains("busy.sweep-journal.jsonl"), "{line}");
+    assert!(first.0.try_wait().unwrap().is_none(), "the first sweep runs on");
+    assert!(journal.exists(), "its journal is left alone");
+}
+
+/// The region of the fixture with its longitude axis's values replaced by `lons` (the file's
+/// doubles patched in place: the same data on another axis).
+fn with_longitudes(dir: &Path, name: &str, lons: &[f64]) -> PathBuf {
+    let (_, region, whole) = fixture();
+    let bytes = std::fs::read(region).unwrap();
+    let axis: Vec<u8> = info(whole).lons_deg.iter().flat_map(|x| x.to_be_bytes()).collect();
+    let at = bytes.windows(axis.len()).position(|w| w == axis).expect("the axis's doubles");
+    let mut patched = bytes.clone();
+    let new: Vec<u8> = lons.iter().flat_map(|x| x.to_be_bytes()).collect();
+    patched[at..at + new.len()].copy_from_slice(&new);
+    common::binary::write(dir, name, &patched)
+}
+
+/// Bug (issue 31, item 5): a region across the antimeridian computed every site, then failed
+/// writing sweep.nc ("the axis is not strictly monotonic", exit 1), and so did every rerun.
+/// Its longitudes are now written unwrapped (179.8 ... 180.2), and the sites are those of the
+/// same data on the original axis; an axis that repeats a value is refused before any site.
+#[test]
+fn a_region_across_the_antimeridian_is_swept_and_an_unordered_one_refused_at_once() {
+    let (dir, _, whole) = fixture();
+    let wrapped: Vec<f64> = (0..11)
+        .map(|k| {
+            let lon = 179.8 + 0.04 * k as f64;
+            if lon > 180.0 + 1e-9 { lon - 360.0 } else { lon }
+        })
+        .collect();
+    let region = with_longitudes(dir.path(), "across.nc", &wrapped);
+    let out = dir.path().join("across");
+    ok(&["--quiet", "sweep", "--currents", s(&region), "--out", s(&out)]);
+    let records = sites(&out);
+    for (k, r) in records.iter().enumerate() {
+        assert!((r.lon_deg - (179.8 + 0.04 * k as f64)).abs() < 1e-9, "site {k}: {}", r.lon_deg);
+    }
+    let file = netcdf_reader::NcFile::open(out.join("sweep.nc")).unwrap();
+    let lons: Vec<f64> =
+        file.read_variable_unpacked_masked("lon").unwrap().iter().copied().collect();
+    assert_eq!(lons, records.iter().map(|r| r.lon_deg).collect::<Vec<_>>());
+    let same_data = |mut r: SiteRecord| {
+        (r.lon_deg, r.wall_s, r.reason) = (0.0, 0.0, String::new());
+        r
+    };
+    let ours: Vec<SiteRecord> = records.into_iter().map(same_data).collect();
+    let theirs: Vec<SiteRecord> = sites(whole).into_iter().map(same_data).collect();
+    assert_eq!(ours, theirs, "the same columns, on another axis");
+
+    let mut repeated = info(whole).lons_deg;
+    repeated[4] = repeated[3];
+    let region = with_longitudes(dir.path(), "repeated.nc", &repeated);
+    let out = dir.path().join("repeated");
+    let line = refused(&["--quiet", "sweep", "--currents", s(&region), "--out", s(&out)]);
+    assert!(line.contains("repeated.nc") && line.contains("the longitude axis: value 4"), "{line}");
+    assert!(line.contains("a repeated value"), "{line}");
+    assert!(!out.exists() && !dir.path().join("repeated.sweep-journal.jsonl").exists());
+}

@@ -47,15 +47,61 @@ fn nearest(values: &[f64], want: f64, lon: bool) -> Option<(usize, bool)> {
     Some((i, d <= 0.5 * spacing + 1e-9))
 }
 
+/// The extent of a longitude axis that crosses the antimeridian (ordered only modulo 360), from
+/// its western end to its eastern end ("170 to -170"); `None` for an axis ordered as written,
+/// whose extent is its least to its greatest value.
+fn lon_extent(lons: &[f64]) -> Option<String> {
+    let (&first, &last) = (lons.first()?, lons.last()?);
+    let ascending = lons.len() < 2 || lons[0] < lons[1];
+    let ordered = lons.windows(2).all(|w| if ascending { w[0] < w[1] } else { w[0] > w[1] });
+    if ordered || !first.is_finite() || !last.is_finite() {
+        return None;
+    }
+    let eastward = lon_diff(lons[1], lons[0]) > 0.0;
+    let (west, east) = if eastward { (first, last) } else { (last, first) };
+    Some(format!("{} to {} across the antimeridian", number(west), number(east)))
+}
+
 /// The latitude and longitude indices of the column read (if the velocity has those
 /// dimensions), and the grid point picked for a site.
 pub(super) type GridPoint = (Option<u64>, Option<u64>, Option<SitePick>);
 
-/// Picks the grid point of `site` on the latitude and longitude axes.
+/// The farthest a site's grid point may be by default, km, however fine the grid: the floor of
+/// [`default_limit_km`].
+pub const SITE_DISTANCE_FLOOR_KM: f64 = 10.0;
+
+/// Grid spacings at the point that the default limit allows ([`default_limit_km`]).
+pub const SITE_DISTANCE_SPACINGS: f64 = 3.0;
+
+/// The spacing of the grid at point (`i`, `j`), km: the largest great-circle distance from it to
+/// a neighbouring point along either axis (0 for a single point).
+fn local_spacing_km(lats: &[f64], lons: &[f64], (i, j): (usize, usize)) -> f64 {
+    let at = Site { lat_deg: lats[i], lon_deg: lons[j] };
+    let neighbours = |k: usize, n: usize| [k.checked_sub(1), (k + 1 < n).then_some(k + 1)];
+    let along_lat =
+        neighbours(i, lats.len()).into_iter().flatten().map(|a| Site { lat_deg: lats[a], ..at });
+    let along_lon =
+        neighbours(j, lons.len()).into_iter().flatten().map(|o| Site { lon_deg: lons[o], ..at });
+    along_lat
+        .chain(along_lon)
+        .map(|n| haversine_km(at, n))
+        .filter(|d| d.is_finite())
+        .fold(0.0, f64::max)
+}
+
+/// The default `--max-site-distance-km` at a point of local spacing `spacing_km`: three
+/// spacings, and at least [`SITE_DISTANCE_FLOOR_KM`] (docs/cli.md, "The site's grid point").
+fn default_limit_km(spacing_km: f64) -> f64 {
+    (SITE_DISTANCE_SPACINGS * spacing_km).max(SITE_DISTANCE_FLOOR_KM)
+}
+
+/// Picks the grid point of `site` on the latitude and longitude axes: refused outside the grid
+/// (unless `max_distance_km` is given) or farther than the limit from the site.
 pub(super) fn pick_site(
     source: &dyn Source,
     layout: &Layout<'_>,
     site: Option<Site>,
+    max_distance_km: Option<f64>,
 ) -> Result<GridPoint, Problem> {
     let size = |axis: Axis| layout.size(axis) as u64;
     let columns = size(Axis::Lat).saturating_mul(size(Axis::Lon));
@@ -97,7 +143,7 @@ pub(super) fn pick_site(
     };
     let grid = Site { lat_deg: lats[i], lon_deg: lons[j] };
     let gridded = lats.len() > 1 || lons.len() > 1;
-    if gridded && !(lat_inside && lon_inside) {
+    if gridded && !(lat_inside && lon_inside) && max_distance_km.is_none() {
         let extent = |v: &[f64]| {
             let (lo, hi) = v
                 .iter()
@@ -110,9 +156,47 @@ pub(super) fn pick_site(
             number(site.lat_deg),
             number(site.lon_deg),
             extent(&lats),
-            extent(&lons)
+            lon_extent(&lons).unwrap_or_else(|| extent(&lons))
         )));
     }
-    let pick = SitePick { requested: site, grid, distance_km: haversine_km(site, grid) };
+    let distance_km = haversine_km(site, grid);
+    let limit_km =
+        max_distance_km.unwrap_or_else(|| default_limit_km(local_spacing_km(&lats, &lons, (i, j))));
+    if distance_km > limit_km {
+        let rule = match max_distance_km {
+            Some(_) => "--max-site-distance-km".to_string(),
+            None => format!(
+                "the default limit, {} grid spacings and at least {} km",
+                number(SITE_DISTANCE_SPACINGS),
+                number(SITE_DISTANCE_FLOOR_KM)
+            ),
+        };
+        return Err(at_file(format!(
+            "--site {},{}: the nearest grid point, {}, {}, is {} km away, farther than {} km \
+             ({rule}); check the site, or widen the limit with --max-site-distance-km",
+            number(site.lat_deg),
+            number(site.lon_deg),
+            number(grid.lat_deg),
+            number(grid.lon_deg),
+            number((distance_km * 10.0).round() / 10.0),
+            number((limit_km * 10.0).round() / 10.0),
+        )));
+    }
+    let pick = SitePick { requested: site, grid, distance_km };
     Ok((lat_var.map(|_| i as u64), lon_var.map(|_| j as u64), Some(pick)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::lon_extent;
+
+    /// Bug (issue 31, item 11): a grid 170 ... -170 was said to span "-175 to 180".
+    #[test]
+    fn a_grid_across_the_antimeridian_spans_170_to_minus_170() {
+        let east = lon_extent(&[170.0, 175.0, 180.0, -175.0, -170.0]);
+        assert_eq!(east.as_deref(), Some("170 to -170 across the antimeridian"));
+        let west = lon_extent(&[-170.0, -175.0, 180.0, 175.0, 170.0]);
+        assert_eq!(west.as_deref(), Some("170 to -170 across the antimeridian"));
+        assert_eq!(lon_extent(&[-80.0, -79.96]), None, "an ordered axis: least to greatest");
+    }
 }
