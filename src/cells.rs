@@ -24,6 +24,34 @@ pub enum GridError {
     /// Fewer than two planning depths.
     #[error("the depth grid needs at least 2 depths, got {0}")]
     TooFewDepths(usize),
+    /// A single-depth field, which has no band to plan in.
+    #[error(
+        "a single-depth record (at {} m) has no band of depths to plan in; octcd plan \
+         --planner hold evaluates it at its depth (docs/model.md §7)",
+        crate::input::approx(*.0)
+    )]
+    SingleDepth(f64),
+    /// A depth to hold outside the bins.
+    #[error(
+        "the depth {} m to hold is outside the data, {}",
+        crate::input::approx(*held_m),
+        match shallowest_m == deepest_m {
+            true => format!("a single-depth record at {} m", crate::input::approx(*shallowest_m)),
+            false => format!(
+                "whose bins span {}–{} m",
+                crate::input::approx(*shallowest_m),
+                crate::input::approx(*deepest_m)
+            ),
+        }
+    )]
+    HeldOutside {
+        /// The depth held, m.
+        held_m: f64,
+        /// Shallowest bin, m.
+        shallowest_m: f64,
+        /// Deepest bin, m.
+        deepest_m: f64,
+    },
     /// The bins do not reach the operating band.
     #[error(
         "the depth bins span {shallowest_m}–{deepest_m} m and do not cover the operating band \
@@ -54,6 +82,9 @@ impl SpeedGrid {
         }
         let (z_min, z_max) = (constants.min_depth_m, constants.max_depth_m);
         let bins = &field.bin_depths_m;
+        if let [only] = bins.as_slice() {
+            return Err(GridError::SingleDepth(*only));
+        }
         let (shallowest_m, deepest_m) = (bins[0], bins[bins.len() - 1]);
         if shallowest_m > z_min || deepest_m < z_max {
             return Err(GridError::BandNotCovered {
@@ -66,6 +97,31 @@ impl SpeedGrid {
         let depths_m: Vec<f64> = (0..depth_count)
             .map(|j| z_min + (z_max - z_min) * j as f64 / (depth_count - 1) as f64)
             .collect();
+        Ok(SpeedGrid::interpolated(field, depths_m))
+    }
+
+    /// The grid of one depth, `held_m`, of `--planner hold` (docs/model.md §7, "The
+    /// fixed-depth evaluation"): a single-depth field's own speeds at its depth, else the
+    /// field interpolated linearly between the two bins around `held_m`, which must lie
+    /// within the bins. Only the fixed-depth evaluation plans on it: the other planners need
+    /// at least 2 depths ([`SpeedGrid::new`]).
+    pub fn held(field: &CurrentField, held_m: f64) -> Result<SpeedGrid, GridError> {
+        let bins = &field.bin_depths_m;
+        let (shallowest_m, deepest_m) = (bins[0], bins[bins.len() - 1]);
+        if !(shallowest_m <= held_m && held_m <= deepest_m) {
+            return Err(GridError::HeldOutside { held_m, shallowest_m, deepest_m });
+        }
+        if bins.len() == 1 {
+            let speed_m_s = field.speed_m_s.clone();
+            return Ok(SpeedGrid { depths_m: vec![held_m], dt_h: field.dt_h, speed_m_s });
+        }
+        Ok(SpeedGrid::interpolated(field, vec![held_m]))
+    }
+
+    /// `field` (of at least 2 bins) interpolated linearly between neighbouring bins at
+    /// `depths_m`, each within the bins.
+    fn interpolated(field: &CurrentField, depths_m: Vec<f64>) -> SpeedGrid {
+        let bins = &field.bin_depths_m;
         // For each planning depth: the bin below which it lies and the weight of that bin.
         let stencil: Vec<(usize, f64)> = depths_m
             .iter()
@@ -76,12 +132,12 @@ impl SpeedGrid {
                 (lower, w)
             })
             .collect();
-        let mut speed_m_s = Vec::with_capacity(field.steps() * depth_count);
+        let mut speed_m_s = Vec::with_capacity(field.steps() * depths_m.len());
         for k in 0..field.steps() {
             let v = field.speeds_at(k);
             speed_m_s.extend(stencil.iter().map(|&(i, w)| w * v[i] + (1.0 - w) * v[i + 1]));
         }
-        Ok(SpeedGrid { depths_m, dt_h: field.dt_h, speed_m_s })
+        SpeedGrid { depths_m, dt_h: field.dt_h, speed_m_s }
     }
 
     /// Number of time steps K.

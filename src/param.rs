@@ -79,6 +79,8 @@ params! {
     Horizon => "horizon",
     /// `--depths N`.
     Depths => "depths",
+    /// `--hold-depth M`: the depth `--planner hold` holds, m.
+    HoldDepth => "hold_depth",
     /// `--generator-smoothing-kw`.
     GeneratorSmoothingKw => "generator_smoothing_kw",
     /// `--fill-smoothing`.

@@ -27,7 +27,11 @@ use crate::session::Session;
 /// resource.
 pub fn plan(dir: &Path, session: &Session, report: &PlanReport<'_>) -> Result<(), Error> {
     let constants = session.constants();
-    let band = (constants.min_depth_m, constants.max_depth_m);
+    // Under --planner hold there is no band: the figures show the data's depths.
+    let band = match report.summary.hold_depth_m {
+        Some(_) => (f64::NAN, f64::NAN),
+        None => (constants.min_depth_m, constants.max_depth_m),
+    };
     // The path's rows, made once (each is evaluated as it is made).
     let points: Vec<_> = report.path.points().collect();
     let column = |value: fn(&PathPoint<'_>) -> f64| points.iter().map(value).collect::<Vec<f64>>();

@@ -15,9 +15,10 @@
 //! seabed = 325.0         # H in m (else [constants] seabed_depth_m)
 //!
 //! [planner]
-//! kind = "dp"            # "dp", "mpc", "relaxed" or "soft" (default "mpc")
+//! kind = "dp"            # "dp", "mpc", "relaxed", "soft" or "hold" (default "mpc")
 //! horizon_steps = 4      # MPC window T >= 1 (default 2)
 //! depth_count = 17       # planning depths n_z >= 2 (default 17)
+//! hold_depth_m = 35.0    # the depth "hold" holds, m (default a single-depth record's depth)
 //!
 //! [relaxation]           # any field of `relax::RelaxSettings`
 //! generator_smoothing_kw = 5.0
@@ -179,11 +180,19 @@ pub struct PlannerSettings {
     pub horizon_steps: usize,
     /// Number of planning depths n_z (paper: 17), 2 to [`MAX_DEPTH_COUNT`].
     pub depth_count: usize,
+    /// The depth `hold` holds, m, 0 to [`crate::model::MAX_OCEAN_DEPTH_M`]; `None`: the
+    /// record's one depth (docs/model.md §7, "The fixed-depth evaluation").
+    pub hold_depth_m: Option<f64>,
 }
 
 impl Default for PlannerSettings {
     fn default() -> Self {
-        PlannerSettings { kind: PlannerName::Mpc, horizon_steps: 2, depth_count: 17 }
+        PlannerSettings {
+            kind: PlannerName::Mpc,
+            horizon_steps: 2,
+            depth_count: 17,
+            hold_depth_m: None,
+        }
     }
 }
 
@@ -199,6 +208,18 @@ impl PlannerSettings {
         within(self.horizon_steps, 1, MAX_HORIZON_STEPS)
             .map_err(bad(PlannerField::HorizonSteps))?;
         within(self.depth_count, 2, MAX_DEPTH_COUNT).map_err(bad(PlannerField::DepthCount))?;
+        if let Some(z) = self.hold_depth_m
+            && !(z.is_finite() && (0.0..=crate::model::MAX_OCEAN_DEPTH_M).contains(&z))
+        {
+            return Err(InvalidPlannerSetting {
+                field: PlannerField::HoldDepth,
+                message: format!(
+                    "{} is not a depth in m from 0 to {}",
+                    input::number(z),
+                    input::number(crate::model::MAX_OCEAN_DEPTH_M)
+                ),
+            });
+        }
         Ok(())
     }
 
@@ -208,7 +229,7 @@ impl PlannerSettings {
         match self.kind {
             PlannerName::Dp => Some(PlannerKind::Dp),
             PlannerName::Mpc => Some(PlannerKind::Mpc { horizon_steps: self.horizon_steps }),
-            PlannerName::Relaxed | PlannerName::Soft => None,
+            PlannerName::Relaxed | PlannerName::Soft | PlannerName::Hold => None,
         }
     }
 }
@@ -220,6 +241,8 @@ pub enum PlannerField {
     HorizonSteps,
     /// `depth_count`, the planning depths.
     DepthCount,
+    /// `hold_depth_m`, the depth `hold` holds.
+    HoldDepth,
 }
 
 impl PlannerField {
@@ -228,6 +251,7 @@ impl PlannerField {
         match self {
             PlannerField::HorizonSteps => "horizon_steps",
             PlannerField::DepthCount => "depth_count",
+            PlannerField::HoldDepth => "hold_depth_m",
         }
     }
 }
@@ -284,12 +308,20 @@ pub enum PlannerName {
     Relaxed,
     /// The soft DP: the exact DP's path with the soft value and its gradient; `plan` only.
     Soft,
+    /// The fixed-depth evaluation: the turbine held at one depth, without depth control
+    /// (docs/model.md §7); `plan` only, and the one planner of a single-depth record.
+    Hold,
 }
 
 impl Named for PlannerName {
     const WHAT: &'static str = "planners";
-    const ALL: &'static [PlannerName] =
-        &[PlannerName::Dp, PlannerName::Mpc, PlannerName::Relaxed, PlannerName::Soft];
+    const ALL: &'static [PlannerName] = &[
+        PlannerName::Dp,
+        PlannerName::Mpc,
+        PlannerName::Relaxed,
+        PlannerName::Soft,
+        PlannerName::Hold,
+    ];
 
     fn name(self) -> &'static str {
         match self {
@@ -297,6 +329,7 @@ impl Named for PlannerName {
             PlannerName::Mpc => "mpc",
             PlannerName::Relaxed => "relaxed",
             PlannerName::Soft => "soft",
+            PlannerName::Hold => "hold",
         }
     }
 
@@ -309,6 +342,9 @@ impl Named for PlannerName {
             }
             PlannerName::Soft => {
                 "The soft DP: the exact DP's path with the soft value and its gradient; `plan` only"
+            }
+            PlannerName::Hold => {
+                "The turbine held at one depth (--hold-depth, or a single-depth record's); `plan` only"
             }
         }
     }
@@ -329,7 +365,7 @@ impl PlannerName {
     pub fn bytes_per_cell(self) -> u64 {
         use crate::limits::{PLAN_BYTES_PER_CELL, RELAXED_BYTES_PER_CELL, SOFT_BYTES_PER_CELL};
         match self {
-            PlannerName::Dp | PlannerName::Mpc => PLAN_BYTES_PER_CELL,
+            PlannerName::Dp | PlannerName::Mpc | PlannerName::Hold => PLAN_BYTES_PER_CELL,
             PlannerName::Soft => SOFT_BYTES_PER_CELL,
             PlannerName::Relaxed => RELAXED_BYTES_PER_CELL,
         }

@@ -140,10 +140,16 @@ pub fn rotor_fit_m(constants: &Constants, d: f64) -> (f64, f64) {
 
 /// `Ok` if a rotor of diameter `d` m (from `source`) fits the band of `constants` with its
 /// clearance, the surface above it and the seabed below (docs/model.md §12); else the
-/// numbers that refuse it.
-fn check_fit(constants: &Constants, d: f64, source: &Source) -> Result<(), Error> {
+/// numbers that refuse it. Under `--planner hold` (`hold` the depth held, m) the band is that
+/// one depth (docs/model.md §7, "The fixed-depth evaluation").
+fn check_fit(
+    constants: &Constants,
+    d: f64,
+    source: &Source,
+    hold: Option<f64>,
+) -> Result<(), Error> {
     let (top, bottom) = rotor_fit_m(constants, d);
-    let (z_min, z_max) = (constants.min_depth_m, constants.max_depth_m);
+    let (z_min, z_max) = hold.map_or((constants.min_depth_m, constants.max_depth_m), |z| (z, z));
     if z_min >= top && z_max <= bottom {
         return Ok(());
     }
@@ -156,13 +162,15 @@ fn check_fit(constants: &Constants, d: f64, source: &Source) -> Result<(), Error
             rounded(d + 2.0 * clearance)
         ),
     };
+    let (band, other) = match hold {
+        Some(z) => (format!("the depth {} m it holds", rounded(z)), "--hold-depth"),
+        None => (format!("the band {}–{} m", rounded(z_min), rounded(z_max)), "--band"),
+    };
     Err(source.error(format_args!(
-        "a {} m rotor does not fit the band {}–{} m over a seabed at {} m: with its clearance of \
-         {} m {reach}; give a smaller rotor, another --band or --seabed, or size the turbine to \
+        "a {} m rotor does not fit {band} over a seabed at {} m: with its clearance of \
+         {} m {reach}; give a smaller rotor, another {other} or --seabed, or size the turbine to \
          the data with octcd site",
         rounded(d),
-        rounded(z_min),
-        rounded(z_max),
         rounded(constants.seabed_depth_m),
         rounded(clearance),
     )))
@@ -209,8 +217,60 @@ fn seabed_of_file(
             ),
         )
     })?;
-    check_fit(constants, model.design.rotor_diameter_m(), &model.design_source)?;
+    if model.scenario.planner.kind != PlannerName::Hold {
+        let d = model.design.rotor_diameter_m();
+        check_fit(&model.scenario.constants, d, &model.design_source, None)?;
+    }
     Ok(source)
+}
+
+/// Refuses what `--planner hold` does not use, and `--hold-depth` without it: a value that
+/// would be taken silently (docs/cli.md, `--hold-depth`).
+fn check_hold(scenario: &Scenario, request: &ModelRequest, planner: &Source) -> Result<(), Error> {
+    let hold = scenario.planner.kind == PlannerName::Hold;
+    if !hold && request.hold_depth.is_some() {
+        return Err(Error::input(
+            Param::HoldDepth,
+            format_args!(
+                "only --planner hold holds a depth, and the planner is {} ({planner})",
+                scenario.planner.kind
+            ),
+        ));
+    }
+    if hold && request.band.is_some() {
+        return Err(Error::input(
+            Param::Band,
+            "is the band the planners move the turbine in, and --planner hold holds one \
+             depth: give it with --hold-depth",
+        ));
+    }
+    Ok(())
+}
+
+/// The depth `--planner hold` holds on `field` (from `named`): `--hold-depth` (or the
+/// scenario's `planner.hold_depth_m`), which the reader required the bins to cover, else the
+/// record's one depth; a record of several depths without one is refused (docs/model.md §7,
+/// "The fixed-depth evaluation").
+fn held_depth(
+    model: &Model,
+    field: &CurrentField,
+    resampling: &Resampling,
+    named: &str,
+) -> Result<f64, Error> {
+    // Every bin of the record, the unusable ones too: a record of many bins of which one is
+    // usable is not a single-depth record.
+    let bins: Vec<f64> = resampling.bins.iter().map(|b| b.depth_m).collect();
+    match (model.scenario.planner.hold_depth_m, field.bin_depths_m.as_slice(), bins.as_slice()) {
+        (Some(z), _, _) => Ok(z),
+        (None, [z], [_]) => Ok(*z),
+        (None, _, _) => Err(model.planner_source.error(format_args!(
+            "{named} has {} depth bins, from {} to {} m: give the depth to hold with \
+             --hold-depth M",
+            bins.len(),
+            crate::input::approx(bins.first().copied().unwrap_or(f64::NAN)),
+            crate::input::approx(bins.last().copied().unwrap_or(f64::NAN)),
+        ))),
+    }
 }
 
 /// `design` checked against the physical ranges of `constants`, an error from `source`.
@@ -224,29 +284,45 @@ impl Session {
     /// Reads the scenario (or the paper's defaults), applies and checks the request's
     /// overrides, reads the data and puts them on the planning grid.
     pub fn open(read: &ReadRequest, model: &ModelRequest) -> Result<Session, Error> {
-        Session::open_with(model, |band| read_currents(read, Some(band)))
+        Session::open_with(model, |band| read_currents(read, band))
     }
 
-    /// [`Session::open`] with the data read by `read`, which is given the scenario's band:
+    /// [`Session::open`] with the data read by `read`, which is given the band the bins must
+    /// cover (the scenario's; under `--planner hold` the depth held, or none without one):
     /// the columns of `octcd sweep`, each read from the region by its grid point, and the
     /// records the Python package holds.
     pub fn open_with(
         model: &ModelRequest,
-        read: impl FnOnce(Band) -> Result<(Loaded, String), Error>,
+        read: impl FnOnce(Option<Band>) -> Result<(Loaded, String), Error>,
     ) -> Result<Session, Error> {
         let started = Instant::now();
         let (prepared, text) = Session::prepare_with_text(model)?;
         let located = |table: &str, key: &str| located(&text, table, key);
         let loading = Instant::now();
         let constants = &prepared.scenario.constants;
-        let band = Band { min_depth_m: constants.min_depth_m, max_depth_m: constants.max_depth_m };
+        // Under hold the bins must cover the one depth held, else any record is read (a
+        // single-depth one is held at its depth: docs/model.md §7).
+        let hold = prepared.scenario.planner.kind == PlannerName::Hold;
+        let band = match hold {
+            true => prepared.scenario.planner.hold_depth_m.map(Band::at),
+            false => Some(Band {
+                min_depth_m: constants.min_depth_m,
+                max_depth_m: constants.max_depth_m,
+            }),
+        };
         let (loaded, source) = read(band)?;
         let Loaded { field, provenance, resampling } = loaded;
         let mut prepared = prepared;
         let seabed_source = seabed_of_file(&mut prepared, model, &text, &provenance, &source)?;
         let constants = &prepared.scenario.constants;
         let settings = &prepared.scenario.planner;
-        let depths = settings.depth_count;
+        // `source` is already escaped; messages cut it in the middle as well.
+        let named = crate::input::path(&source);
+        let held_m = match hold {
+            true => Some(held_depth(&prepared, &field, &resampling, &named)?),
+            false => None,
+        };
+        let depths = if hold { 1 } else { settings.depth_count };
         let cells = field.steps().saturating_mul(depths);
         if cells > limits::MAX_GRID_CELLS {
             return Err(Error::input(
@@ -258,8 +334,6 @@ impl Session {
                 ),
             ));
         }
-        // `source` is already escaped; messages cut it in the middle as well.
-        let named = crate::input::path(&source);
         let window = (settings.kind == PlannerName::Mpc).then_some(settings.horizon_steps);
         let transitions = limits::planner_transitions(field.steps(), depths, window);
         if transitions > limits::MAX_PLANNER_TRANSITIONS {
@@ -284,8 +358,15 @@ impl Session {
             )));
         }
         fits_memory(&field, depths, settings.kind)?;
-        let grid = SpeedGrid::new(&field, constants, depths)
-            .map_err(|e| Error::data(format_args!("{named}, column depth_m"), e))?;
+        let grid = match held_m {
+            Some(z) => {
+                let d = prepared.design.rotor_diameter_m();
+                check_fit(constants, d, &prepared.design_source, Some(z))?;
+                SpeedGrid::held(&field, z)
+            }
+            None => SpeedGrid::new(&field, constants, depths),
+        }
+        .map_err(|e| Error::data(format_args!("{named}, column depth_m"), e))?;
         Ok(Session {
             model: prepared,
             field,
@@ -366,10 +447,12 @@ impl Session {
         let settings = &mut scenario.planner;
         settings.horizon_steps = request.horizon.unwrap_or(settings.horizon_steps);
         settings.depth_count = request.depths.unwrap_or(settings.depth_count);
+        settings.hold_depth_m = request.hold_depth.or(settings.hold_depth_m);
         settings.validate().map_err(|e| {
             let param = match e.field {
                 PlannerField::HorizonSteps => request.horizon.map(|_| Param::Horizon),
                 PlannerField::DepthCount => request.depths.map(|_| Param::Depths),
+                PlannerField::HoldDepth => request.hold_depth.map(|_| Param::HoldDepth),
             };
             match param {
                 Some(param) => Error::input(param, e.message),
@@ -378,7 +461,11 @@ impl Session {
         })?;
         request.apply_smoothing(&mut scenario.relaxation, &mut scenario.soft)?;
         request.apply_site(&mut scenario.constants)?;
-        check_fit(&scenario.constants, design.rotor_diameter_m(), &design_source)?;
+        check_hold(&scenario, request, &planner_source)?;
+        // Under hold the rotor must fit the depth held, known once the data are read.
+        if scenario.planner.kind != PlannerName::Hold {
+            check_fit(&scenario.constants, design.rotor_diameter_m(), &design_source, None)?;
+        }
         let model =
             Model { scenario, design, bounds, design_source, bounds_source, planner_source };
         Ok((model, text))
@@ -487,6 +574,7 @@ impl Session {
             self.constants(),
             space.upper[crate::model::DesignVar::RotorDiameter],
             &self.model.bounds_source,
+            None,
         )?;
         for &var in vars.vars() {
             let (x, lo, hi) = (self.model.design[var], space.lower[var], space.upper[var]);

@@ -52,8 +52,11 @@ class Planner:
         design: the default design, and the base of partial designs (a :class:`Design`, or the
             values of d, pg, nu with the cable the scenario's; default the scenario's, or the
             baseline).
-        planner: ``"dp"``, ``"mpc"`` (the default), ``"relaxed"`` or ``"soft"``: what
-            :meth:`plan` runs (:meth:`soft` always runs the soft DP).
+        planner: ``"dp"``, ``"mpc"`` (the default), ``"relaxed"``, ``"soft"`` or ``"hold"``:
+            what :meth:`plan` runs (:meth:`soft` always runs the soft DP, and refuses
+            ``"hold"``).
+        hold_depth: the depth ``planner="hold"`` holds, m (default a single-depth record's
+            one depth; docs/model.md §7).
         horizon: the MPC window, steps (default 2).
         depths: planning depths from z_min to z_max (default 17).
         scenario: a TOML scenario file, read here: a later change to it is not seen.
@@ -78,6 +81,7 @@ class Planner:
         design: Optional[DesignLike] = None,
         *,
         planner: Optional[str] = None,
+        hold_depth: Optional[float] = None,
         horizon: Optional[int] = None,
         depths: Optional[int] = None,
         scenario: Optional[PathLike] = None,
@@ -206,6 +210,7 @@ def plan(
     design: Optional[DesignLike] = None,
     *,
     planner: Optional[str] = None,
+    hold_depth: Optional[float] = None,
     horizon: Optional[int] = None,
     depths: Optional[int] = None,
     scenario: Optional[PathLike] = None,
@@ -220,7 +225,10 @@ def plan(
     """Plans ``design`` on ``field`` (default the embedded record) as ``octcd plan``.
 
     Args:
-        planner: ``"dp"``, ``"mpc"`` (the default), ``"relaxed"`` or ``"soft"``.
+        planner: ``"dp"``, ``"mpc"`` (the default), ``"relaxed"``, ``"soft"`` or ``"hold"``
+            (the turbine held at one depth: the planner of a single-depth record).
+        hold_depth: the depth ``planner="hold"`` holds, m (default a single-depth record's
+            one depth).
         horizon: the MPC window, steps (default 2).
         depths: planning depths from z_min to z_max (default 17).
         scenario: a TOML scenario file.

@@ -54,8 +54,8 @@ impl Field {
     }
 
     /// What [`Session::open_with`] reads the data with: this record with the session's band.
-    pub fn loader(&self) -> impl FnOnce(Band) -> Result<(Loaded, String), Error> + '_ {
-        move |band| Ok((self.loaded(Some(band))?, self.raw.name.clone()))
+    pub fn loader(&self) -> impl FnOnce(Option<Band>) -> Result<(Loaded, String), Error> + '_ {
+        move |band| Ok((self.loaded(band)?, self.raw.name.clone()))
     }
 
     /// The reading parameters `read` gives, checked.

@@ -194,6 +194,13 @@ impl Planner {
         };
         let design = self.design(design)?;
         let session = &self.session;
+        if session.scenario().planner.kind == PlannerName::Hold {
+            return Err(py_err(Error::input(
+                Param::Planner,
+                "hold evaluates one depth; the soft DP plans a band of depths: make the planner \
+                 with another planner",
+            )));
+        }
         if session.scenario().planner.kind != PlannerName::Soft {
             session.fits_memory(PlannerName::Soft).map_err(py_err)?;
         }

@@ -134,6 +134,7 @@ impl SetupArgs {
             planner,
             horizon: self.horizon,
             depths: self.depths,
+            hold_depth: None,
             generator_smoothing_kw: self.generator_smoothing_kw,
             fill_smoothing: self.fill_smoothing,
             weight_penalty_kw: self.weight_penalty_kw,

@@ -12,9 +12,9 @@ use super::{MethodChoice, method_choice};
 use crate::codesign::certify::CertifySettings;
 use crate::codesign::methods::Method;
 use crate::request::{
-    CertifyRequest, CurrentsRequest, DEFAULT_CERTIFY_TOLERANCE, MassRequest, OptimizeRequest,
-    PlanRequest, ReproduceRequest, SensitivityRequest, Shard, SiteRequest, StudyPart, SweepRequest,
-    SynthRequest, parse_band,
+    CertifyRequest, CurrentsRequest, DEFAULT_CERTIFY_TOLERANCE, MassRequest, ModelRequest,
+    OptimizeRequest, PlanRequest, ReproduceRequest, SensitivityRequest, Shard, SiteRequest,
+    StudyPart, SweepRequest, SynthRequest, parse_band,
 };
 use crate::scenario::PlannerName;
 use crate::synth::{GridSize, SiteProfile, SynthSettings};
@@ -28,10 +28,14 @@ pub struct PlanArgs {
     /// `--design`.
     #[command(flatten)]
     pub design: DesignArg,
-    /// Planner: exact DP, MPC, the convex relaxation, or the soft DP [default: the scenario's,
-    /// else mpc]
+    /// Planner: exact DP, MPC, the convex relaxation, the soft DP, or the turbine held at one
+    /// depth [default: the scenario's, else mpc]
     #[arg(long, value_enum)]
     pub planner: Option<PlannerName>,
+    /// The depth --planner hold holds, m [default: the scenario's, else a single-depth
+    /// record's one depth]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub hold_depth: Option<f64>,
     /// Also write the path (path.csv) and the JSON report (plan.json) into this folder
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -48,7 +52,10 @@ impl PlanArgs {
     pub fn request(&self) -> PlanRequest {
         PlanRequest {
             read: self.setup.data.request(),
-            model: self.setup.model(self.design.design, None, self.planner),
+            model: ModelRequest {
+                hold_depth: self.hold_depth,
+                ..self.setup.model(self.design.design, None, self.planner)
+            },
         }
     }
 }

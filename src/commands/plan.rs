@@ -34,6 +34,7 @@ pub fn plan_design(session: &Session, design: Design) -> Result<PlanReport<'_>, 
             let path = kind.planner_until(Deadline::INTERRUPTIBLE).plan(&cells)?;
             (path, kind.horizon(steps), None, None)
         }
+        (PlannerName::Hold, None) => (plan::HoldPlanner.plan(&cells)?, steps, None, None),
         (PlannerName::Soft, None) => {
             let mut planner = SoftPlanner::new(constants.clone(), scenario.soft.clone())
                 .map_err(|e| Error::usage(e.to_string()))?;

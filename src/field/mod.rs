@@ -1,7 +1,7 @@
 //! The validated current field (docs/model.md §4), the bottom of the data flow beside
 //! [`crate::model`]: [`CurrentField`], v(z, t) on depth bins at uniformly spaced times, built
 //! only through [`CurrentField::new`], which checks what docs/model.md §4 rejects whatever the
-//! source (shape, at least 2 steps and 2 bins, strictly increasing bins and uniform times,
+//! source (shape, at least 2 steps and 1 bin, strictly increasing bins and uniform times,
 //! finite and plausible speeds); and the [`Profiles`] every reader hands over, put on the
 //! planning step by [`regularize`] (docs/model.md §4, "Irregular and gappy data").
 //!
@@ -79,11 +79,12 @@ pub enum FieldError {
     /// Fewer than two time stamps.
     #[error("needs at least 2 time steps, found {0}")]
     TooFewSteps(usize),
-    /// Fewer than two depth bins.
+    /// Fewer than two depth bins where a band of depths is needed.
     #[error(
         "needs at least 2 depth bins to interpolate, found {0}: the planners move the turbine \
          across a band of depths, which a single-depth record (a current meter) does not \
-         describe; octcd currents shows the record"
+         describe; octcd plan --planner hold evaluates it at its depth (docs/model.md §7), and \
+         octcd currents shows the record"
     )]
     TooFewBins(usize),
     /// A bin depth that is not finite, negative, too deep or not above the previous one.
@@ -195,7 +196,8 @@ impl CurrentField {
     /// `times_h` may start anywhere (hours since 1970 for instance); the field stores them from
     /// the first, and its step `dt_h` is the first difference. Checked, in this order: the
     /// lengths fit (`speed_m_s` has `times_h.len() * bin_depths_m.len()` values, one label per
-    /// time), at least 2 steps and 2 bins, bins finite in [0, [`MAX_OCEAN_DEPTH_M`]] and
+    /// time), at least 2 steps and 1 bin (a single-depth record, which only `--planner hold`
+    /// plans: docs/model.md §7), bins finite in [0, [`MAX_OCEAN_DEPTH_M`]] and
     /// strictly increasing, times finite and strictly increasing, the first step at least
     /// [`MIN_TIME_STEP_H`], every step within [`TIME_STEP_RELATIVE_TOLERANCE`] of the first,
     /// speeds finite in [0, [`MAX_CURRENT_SPEED_M_S`]] and not all 0.
@@ -247,7 +249,7 @@ impl CurrentField {
         if steps < 2 {
             return Err(FieldError::TooFewSteps(steps));
         }
-        if bins < 2 {
+        if bins < 1 {
             return Err(FieldError::TooFewBins(bins));
         }
         check_bins(&self.bin_depths_m)?;
@@ -353,10 +355,12 @@ mod tests {
             CurrentField::new(l1, t1, bins.clone(), vec![1.0; 3]),
             Err(FieldError::TooFewSteps(1))
         );
-        assert_eq!(
-            CurrentField::new(labels, times, vec![40.0], vec![1.0; 3]),
-            Err(FieldError::TooFewBins(1))
-        );
+        // A single-depth record is a field (of `--planner hold`); no bin is none.
+        assert!(CurrentField::new(labels.clone(), times.clone(), vec![40.0], vec![1.0; 3]).is_ok());
+        assert!(matches!(
+            CurrentField::new(labels, times, vec![], vec![]),
+            Err(FieldError::Shape { .. } | FieldError::TooFewBins(0))
+        ));
     }
 
     #[test]

@@ -553,6 +553,20 @@ pub fn evaluate(cells: &Cells<'_>, path: &[usize]) -> PathSummary {
     }
 }
 
+/// The fixed-depth evaluation of `--planner hold` (docs/model.md §7, "The fixed-depth
+/// evaluation"): on a grid of one depth ([`crate::cells::SpeedGrid::held`]) the path that
+/// stays there. Every cell of such a grid may be occupied (a step whose one cell is not
+/// feasible is out of the envelope, where it generates nothing), so [`evaluate`] of the path
+/// is [`hold_depth`]'s value.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct HoldPlanner;
+
+impl Planner for HoldPlanner {
+    fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
+        Ok(vec![0; cells.steps])
+    }
+}
+
 /// The turbine without depth control: it holds depth `depth` (an index into the grid's depths;
 /// 0 is z_min, the paper's 50 m) all along (choice: the project's docs, model "Holding a depth").
 ///

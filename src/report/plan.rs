@@ -73,8 +73,11 @@ pub struct PlanSummary {
     pub design: Design,
     /// Its masses, kg.
     pub mass_kg: MassBreakdown,
-    /// `dp`, `mpc`, `relaxed` or `soft`.
+    /// `dp`, `mpc`, `relaxed`, `soft` or `hold`.
     pub planner: PlannerName,
+    /// With `--planner hold`: the depth held, m (docs/model.md §7).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hold_depth_m: Option<f64>,
     /// MPC window in steps; for the DP (and the relaxed and soft planners), the whole horizon K.
     pub horizon: usize,
     /// Number of planning depths.
@@ -312,6 +315,10 @@ impl<'a> PlanReport<'a> {
             design: context.design,
             mass_kg: context.mass,
             planner: context.planner,
+            hold_depth_m: match context.planner {
+                PlannerName::Hold => cells.grid.depths_m.first().copied(),
+                _ => None,
+            },
             horizon: context.horizon,
             depths: cells.depth_count(),
             steps: cells.steps,
@@ -342,6 +349,10 @@ impl PlanSummary {
             PlannerName::Relaxed => "convex relaxation (Clarabel), rounded to the grid".to_string(),
             PlannerName::Soft => "soft DP (its value and gradient), exact DP path".to_string(),
             PlannerName::Mpc => format!("MPC, horizon {} steps", self.horizon),
+            PlannerName::Hold => format!(
+                "held at {} m, without depth control",
+                crate::input::approx(self.hold_depth_m.unwrap_or(f64::NAN))
+            ),
         };
         let (d, m) = (&self.design, &self.mass_kg);
         let mut s = String::new();
@@ -353,7 +364,11 @@ impl PlanSummary {
             crate::input::rounded(self.seabed_depth_m),
             self.seabed_source
         );
-        let _ = writeln!(s, "planner    {planner}, {} depths", self.depths);
+        match self.planner {
+            PlannerName::Hold => writeln!(s, "planner    {planner}"),
+            _ => writeln!(s, "planner    {planner}, {} depths", self.depths),
+        }
+        .ok();
         let _ = writeln!(s, "design     {}", design_human(d));
         let parts =
             DesignVar::ALL.map(|var| format!("{} {:.0} kg", var.part(), m.part_kg(var))).join(", ");

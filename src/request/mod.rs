@@ -191,6 +191,8 @@ pub struct ModelRequest {
     pub horizon: Option<usize>,
     /// `--depths`: the planning depths.
     pub depths: Option<usize>,
+    /// `--hold-depth`: the depth `--planner hold` holds, m (`plan` only).
+    pub hold_depth: Option<f64>,
     /// `--generator-smoothing-kw`: mu of the relaxation and the soft DP.
     pub generator_smoothing_kw: Option<f64>,
     /// `--fill-smoothing`: tau of the relaxation and the soft DP.
@@ -272,12 +274,14 @@ impl ModelRequest {
         let planner = PlannerSettings {
             horizon_steps: self.horizon.unwrap_or(PlannerSettings::default().horizon_steps),
             depth_count: self.depths.unwrap_or(PlannerSettings::default().depth_count),
+            hold_depth_m: self.hold_depth,
             ..PlannerSettings::default()
         };
         planner.validate().map_err(|e| {
             let param = match e.field {
                 crate::scenario::PlannerField::HorizonSteps => Param::Horizon,
                 crate::scenario::PlannerField::DepthCount => Param::Depths,
+                crate::scenario::PlannerField::HoldDepth => Param::HoldDepth,
             };
             Error::input(param, e.message)
         })?;

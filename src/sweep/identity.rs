@@ -255,6 +255,7 @@ mod tests {
             ("planner", json!("dp")),
             ("horizon", json!(3)),
             ("depths", json!(9)),
+            ("hold_depth", json!(80.0)),
             ("generator_smoothing_kw", json!(4.0)),
             ("fill_smoothing", json!(0.04)),
             ("weight_penalty_kw", json!(0.4)),

@@ -72,7 +72,7 @@ pub fn co_design_with(
     let source = source_of(request);
     let loaded = Session::open_with(&request.model, |band| {
         let mut options = request.read.options();
-        options.resample.band = Some(band);
+        options.resample.band = band;
         match read(&options) {
             Ok(loaded) => Ok((loaded, source)),
             Err(e) => {

@@ -511,7 +511,8 @@ fn the_seabed_of_a_gridded_column_comes_from_the_file_and_the_report_says_so() {
 }
 
 /// A single-depth current meter ("needs at least 2 depth bins") could not even be looked at:
-/// `currents` now shows it, and the planners refuse it with the reason and where to look.
+/// `currents` now shows it, the planners refuse it with the reason and where to look, and
+/// `plan --planner hold` evaluates it at its depth.
 #[test]
 fn a_single_depth_current_meter_is_shown_and_the_planners_refuse_it_with_a_hint() {
     let dir = tempfile::tempdir().unwrap();
@@ -525,4 +526,27 @@ fn a_single_depth_current_meter_is_shown_and_the_planners_refuse_it_with_a_hint(
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("current_meter.nc") && err.contains("single-depth record"), "{err}");
     assert!(err.contains("octcd currents shows the record"), "{err}");
+    assert!(err.contains("octcd plan --planner hold evaluates it at its depth"), "{err}");
+    // A GOCD current meter (`calendar = "none"`, one depth) is planned by the fixed-depth
+    // evaluation, at its depth (tests/suite/planners.rs checks the value).
+    let gocd = Mooring {
+        depths_m: vec![35.0],
+        time_attrs: vec![
+            ("units", text("hours since 2020-01-01 00:00:00")),
+            ("calendar", text("none")),
+        ],
+        ..Mooring::default()
+    }
+    .write(dir.path(), "gocd_cm.nc");
+    let gocd = path_str(&gocd);
+    let (code, out, err) =
+        run(&["plan", "--currents", gocd, "--calendar", "standard", "--planner", "hold", "--json"]);
+    assert_eq!(code, Some(0), "{err}");
+    let report: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        (report["planner"].as_str(), report["hold_depth_m"].as_f64()),
+        (Some("hold"), Some(35.0))
+    );
+    assert_eq!(report["steps"], 48);
+    assert!(report["mean_net_power_kw"].as_f64().unwrap().is_finite());
 }

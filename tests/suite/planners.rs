@@ -184,3 +184,163 @@ fn the_common_trait_gives_the_exact_planners_paths() {
         assert_eq!(planner.plan(&cells).unwrap(), path, "{}", kind.name());
     }
 }
+
+/// `octcd ARGS`: the exit code, stdout and stderr.
+fn run(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = common::binary::octcd(args);
+    let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
+    (out.status.code(), text(&out.stdout), text(&out.stderr))
+}
+
+/// A current meter's record: one depth, 35 m, hourly; 2.5 m/s needs a fill fraction above 1,
+/// so that step is out of the envelope.
+const METER_DEPTH_M: f64 = 35.0;
+const METER_SPEEDS_M_S: [f64; 5] = [1.5, 1.7, 2.5, 1.6, 1.9];
+
+fn meter_csv(dir: &std::path::Path) -> std::path::PathBuf {
+    let mut s = String::from("time,depth_m,speed_m_s\n");
+    for (k, v) in METER_SPEEDS_M_S.iter().enumerate() {
+        s += &format!("{k},{METER_DEPTH_M},{v}\n");
+    }
+    common::binary::write(dir, "meter.csv", s.as_bytes())
+}
+
+/// A single-depth record ("needs at least 2 depth bins") could not be planned at all: `plan
+/// --planner hold` evaluates it at its depth, by the model's formulas written out here
+/// (docs/model.md §5–§7, "The fixed-depth evaluation").
+#[test]
+fn a_single_depth_record_is_planned_at_its_depth_by_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let meter = meter_csv(dir.path());
+    let (code, out, err) =
+        run(&["plan", "--currents", meter.to_str().unwrap(), "--planner", "hold", "--json"]);
+    assert_eq!(code, Some(0), "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let c = Constants::default();
+    let (d, pg) = (c.base_rotor_diameter_m, c.base_generator_rating_kw);
+    let z = METER_DEPTH_M;
+    let mut total_kw = 0.0;
+    let mut out_of_envelope = 0;
+    for (k, &v) in METER_SPEEDS_M_S.iter().enumerate() {
+        let fill = c.nominal_fill_fraction
+            + c.fill_per_speed_s_per_m * (v - c.nominal_speed_m_s)
+            + c.fill_per_depth_per_m * (z - c.nominal_depth_m);
+        let reach_top_m = c.seabed_depth_m - c.base_cable_length_m;
+        let inside =
+            (c.min_fill_fraction..=c.max_fill_fraction).contains(&fill) && z >= reach_top_m;
+        let rotor_kw = 0.5
+            * c.water_density_kg_m3
+            * std::f64::consts::PI
+            * (d / 2.0).powi(2)
+            * c.power_coefficient
+            * v.powi(3)
+            / 1000.0;
+        match inside {
+            true => total_kw += rotor_kw.min(pg),
+            false => out_of_envelope += 1,
+        }
+        if k > 0 {
+            let rise = (v - METER_SPEEDS_M_S[k - 1]).max(0.0);
+            total_kw -= c.pump_energy_full_change_kwh * c.fill_per_speed_s_per_m * rise / 1.0;
+        }
+    }
+    let expected_kw = total_kw / METER_SPEEDS_M_S.len() as f64;
+    assert_eq!(out_of_envelope, 1, "the fixture has one step out of the envelope");
+    let got_kw = report["mean_net_power_kw"].as_f64().unwrap();
+    assert!((got_kw - expected_kw).abs() <= 1e-9 * expected_kw, "{got_kw} vs {expected_kw}");
+    assert_eq!(report["planner"], "hold");
+    assert_eq!(report["hold_depth_m"], z);
+    assert_eq!(report["depths"], 1);
+    assert_eq!(report["out_of_envelope_steps"], out_of_envelope);
+    assert_eq!(report["mean_change_pump_kw"], 0.0);
+    let path = report["path"].as_array().unwrap();
+    assert_eq!(path.len(), METER_SPEEDS_M_S.len());
+    assert!(path.iter().all(|p| p["depth_m"] == z), "{path:?}");
+    assert!(report["annual_energy_mwh"].as_f64().unwrap() > 0.0);
+    // The human summary names the depth held.
+    let (code, out, err) =
+        run(&["plan", "--currents", meter.to_str().unwrap(), "--planner", "hold"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(out.contains("planner    held at 35 m, without depth control"), "{out}");
+}
+
+/// Every other planner, and the outer-loop commands, refuse a single-depth record with the hint
+/// that `plan --planner hold` evaluates it; none of them sees a one-depth grid.
+#[test]
+fn the_other_planners_refuse_a_single_depth_record_naming_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let meter = meter_csv(dir.path());
+    let meter = meter.to_str().unwrap();
+    let runs: [&[&str]; 7] = [
+        &["plan", "--currents", meter, "--planner", "dp"],
+        &["plan", "--currents", meter, "--planner", "mpc"],
+        &["plan", "--currents", meter, "--planner", "relaxed"],
+        &["plan", "--currents", meter, "--planner", "soft"],
+        &["optimize", "--currents", meter, "--method", "ga", "--generations", "1"],
+        &["certify", "--currents", meter, "--max-boxes", "2"],
+        &["sensitivity", "--currents", meter, "--points", "3"],
+    ];
+    for args in runs {
+        let (code, _, err) = run(args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("meter.csv") && err.contains("single-depth record"),
+            "{args:?}: {err}"
+        );
+        assert!(err.contains("octcd plan --planner hold evaluates it at its depth"), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+    // A scenario naming hold is refused by the commands that need an exact planner.
+    let scenario = common::binary::write(
+        dir.path(),
+        "hold.toml",
+        b"[planner]\nkind = \"hold\"\nhold_depth_m = 80.0\n",
+    );
+    let (code, _, err) = run(&["sensitivity", "--scenario", scenario.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("planner.kind = hold: not an exact planner"), "{err}");
+}
+
+/// On a record of many depths `hold` needs the depth: without `--hold-depth` it is refused
+/// naming the bins; with it the value is `plan::hold_depth` on the field at that depth. The
+/// flag with another planner, `--band` with hold, and a depth outside the data are refused.
+#[test]
+fn hold_on_a_multi_depth_record_needs_hold_depth_and_takes_only_its_flags() {
+    let (code, _, err) = run(&["plan", "--planner", "hold"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("has 79 depth bins, from 10 to 400 m") && err.contains("--hold-depth"),
+        "{err}"
+    );
+    let (code, out, err) = run(&["plan", "--planner", "hold", "--hold-depth", "80", "--json"]);
+    assert_eq!(code, Some(0), "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let c = Constants::default();
+    let field = octcd::field::CurrentField::embedded_default();
+    let held = SpeedGrid::held(&field, 80.0).unwrap();
+    let cells = Cells::new(&held, &c, &c.base_design());
+    let expected = octcd::plan::hold_depth(&cells, 0).mean_net_power_kw;
+    assert_eq!(report["mean_net_power_kw"].as_f64().unwrap(), expected);
+    // The grid's depth 80 m lies between two bins: its speeds are interpolated between them.
+    let below = field.bin_depths_m.iter().position(|&b| b > 80.0).unwrap();
+    let (z0, z1) = (field.bin_depths_m[below - 1], field.bin_depths_m[below]);
+    let w = (z1 - 80.0) / (z1 - z0);
+    let v = field.speeds_at(0);
+    assert!((held.speed_m_s[0] - (w * v[below - 1] + (1.0 - w) * v[below])).abs() < 1e-12);
+    for (args, needle) in [
+        (&["plan", "--hold-depth", "80"][..], "--hold-depth: only --planner hold holds a depth"),
+        (&["plan", "--planner", "hold", "--band", "50:150"][..], "--band: is the band"),
+        (
+            &["plan", "--planner", "hold", "--hold-depth", "-3"][..],
+            "--hold-depth: -3 is not a depth",
+        ),
+        (
+            &["plan", "--planner", "hold", "--seabed", "1000", "--hold-depth", "500"][..],
+            "the depth 500 m to hold is outside the data, whose bins span 10–400 m",
+        ),
+    ] {
+        let (code, _, err) = run(args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

@@ -58,6 +58,14 @@ pub struct Band {
     pub max_depth_m: f64,
 }
 
+impl Band {
+    /// The band of one depth `depth_m`, m: what `--planner hold` needs covered
+    /// (docs/model.md §7, "The fixed-depth evaluation").
+    pub fn at(depth_m: f64) -> Band {
+        Band { min_depth_m: depth_m, max_depth_m: depth_m }
+    }
+}
+
 /// How to put profiles on the planning step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Resample {
@@ -355,9 +363,10 @@ fn resample(profiles: Profiles, how: &Resample, for_report: bool) -> Result<Surv
         }
         .into());
     }
-    // A single-depth record is refused for that before its band or its gaps: it is what a
-    // user needs to know of it.
-    if bins < 2 && !for_report {
+    // A single-depth record is refused for that before its band or its gaps, where a band is
+    // needed: it is what a user needs to know of it. Without one (`--planner hold`) it is a
+    // field of one bin.
+    if bins < 2 && !for_report && how.band.is_some_and(|b| b.min_depth_m < b.max_depth_m) {
         return Err(FieldError::TooFewBins(bins).into());
     }
     let column = |b: usize| speed_m_s.iter().skip(b).step_by(bins).copied();
