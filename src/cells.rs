@@ -54,8 +54,11 @@ pub enum GridError {
     },
     /// The bins do not reach the operating band.
     #[error(
-        "the depth bins span {shallowest_m}–{deepest_m} m and do not cover the operating band \
-         {min_depth_m}–{max_depth_m} m"
+        "the depth bins span {}–{} m and do not cover the operating band {}–{} m",
+        crate::input::approx(*shallowest_m),
+        crate::input::approx(*deepest_m),
+        crate::input::number(*min_depth_m),
+        crate::input::number(*max_depth_m)
     )]
     BandNotCovered {
         /// Shallowest bin, m.

@@ -19,7 +19,7 @@ pub use resample::{
     MAX_MISSING_FRACTION, RecordError, Resample, Resampling, Survey, regularize, survey,
 };
 
-use crate::input::{echo, number};
+use crate::input::{approx, echo, number};
 use crate::model::{MAX_CURRENT_SPEED_M_S, MAX_OCEAN_DEPTH_M};
 
 /// A current field v(z, t) on depth bins z_1 < ... < z_n at uniformly spaced times.
@@ -163,7 +163,7 @@ pub enum FieldError {
         dt_h: f64,
     },
     /// A speed that is not finite, negative or implausibly fast.
-    #[error("speed {} m/s at step {step}, bin {bin} {problem}", number(*.speed_m_s))]
+    #[error("speed {} m/s at step {step}, bin {bin} {problem}", approx(*.speed_m_s))]
     Speed {
         /// The step.
         step: usize,

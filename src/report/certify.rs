@@ -63,7 +63,7 @@ impl CertifyReport {
             } else {
                 format!("stopped by {}", c.stopped_by)
             },
-            100.0 * c.tolerance
+            crate::input::approx(100.0 * c.tolerance)
         );
         if c.objective != PlannerKind::Dp && c.slew_limit_may_bind {
             s += &format!(

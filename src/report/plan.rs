@@ -425,9 +425,9 @@ impl PlanSummary {
                 "soft       soft DP {:.3} kW, exact DP {:.3} kW (gamma {} kW, mu {} kW, tau {})",
                 r.soft_kw,
                 r.exact_dp_kw,
-                m.temperature_kw,
-                m.generator_smoothing_kw,
-                m.fill_smoothing
+                crate::input::number(m.temperature_kw),
+                crate::input::number(m.generator_smoothing_kw),
+                crate::input::number(m.fill_smoothing)
             );
             let _ = writeln!(s, "{}", r.gradient.human("soft"));
         }

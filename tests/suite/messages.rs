@@ -300,3 +300,50 @@ fn a_surrogate_no_method_uses_is_refused_not_ignored() {
     let line = refused(&octcd(&["certify", "--seed-from", "pso", "--generations", "8"]));
     assert!(line.contains("--generations: --seed-from pso runs no method"), "{line}");
 }
+
+/// Issue 31, item 13: `certify --time-limit-s 1e-320` printed a 445-character message of
+/// zeros; a value given is now printed in its shortest form.
+#[test]
+fn a_tiny_time_limit_is_printed_short() {
+    let out = octcd(&["certify", "--time-limit-s", "1e-320", "--max-boxes", "2"]);
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    let line =
+        stderr.lines().find(|l| l.contains("time limit of")).unwrap_or_else(|| panic!("{stderr}"));
+    assert!(line.contains("the time limit of 1e-320 s passed"), "{line}");
+    assert!(line.len() < 200, "{} characters: {line}", line.len());
+}
+
+/// Issue 31, item 13: `--generator-smoothing-kw 1e-320` printed about 300 digits in the soft
+/// DP's line of `plan`; every line is short now.
+#[test]
+fn a_tiny_smoothing_width_is_printed_short() {
+    let out = octcd(&["plan", "--planner", "soft", "--generator-smoothing-kw", "1e-320"]);
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("mu 1e-320 kW"), "{stdout}");
+    assert!(stdout.lines().all(|l| l.len() < 200), "{stdout}");
+    let line = refused(&octcd(&["plan", "--generator-smoothing-kw", "-1e-320"]));
+    assert!(line.contains("--generator-smoothing-kw: -1e-320 must be"), "{line}");
+    assert!(line.len() < 200, "{line}");
+}
+
+/// Issue 31, item 13: a speed read from data (a short times a single-precision scale factor
+/// 1e-4) was printed "speed -1.0000000474974513 m/s"; values read from data are printed to
+/// six significant digits.
+#[test]
+fn a_speed_from_data_is_printed_with_a_few_digits() {
+    let e = octcd::field::CurrentField::new(
+        vec!["0".into(), "1".into()],
+        vec![0.0, 1.0],
+        vec![40.0, 160.0],
+        vec![1.0, 1.0, -10000.0 * f64::from(1e-4f32), 1.0],
+    )
+    .unwrap_err();
+    assert_eq!(e.to_string(), "speed -1 m/s at step 1, bin 0 is negative");
+    let e = octcd::codesign::certify::CertifyError::GridSpeed {
+        step: 3,
+        depth: 1,
+        speed_m_s: -0.006598761583607907,
+    };
+    assert!(e.to_string().starts_with("speed -0.00659876 m/s at step 3"), "{e}");
+}

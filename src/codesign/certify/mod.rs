@@ -183,8 +183,9 @@ pub enum CertifyError {
     /// The time limit passed before any design was evaluated exactly: no incumbent, so no
     /// certificate.
     #[error(
-        "the time limit of {limit_s} s passed before any design was evaluated exactly: no \
-         certificate (a longer time limit gives one)"
+        "the time limit of {} s passed before any design was evaluated exactly: no \
+         certificate (a longer time limit gives one)",
+        crate::input::number(*.limit_s)
     )]
     TimeLimit {
         /// The limit, s.
@@ -208,7 +209,10 @@ pub enum CertifyError {
         speeds: usize,
     },
     /// A speed of the grid is negative or not finite (the bound needs P_rotor to grow with d).
-    #[error("speed {speed_m_s} m/s at step {step}, depth index {depth}: must be finite and >= 0")]
+    #[error(
+        "speed {} m/s at step {step}, depth index {depth}: must be finite and >= 0",
+        crate::input::approx(*.speed_m_s)
+    )]
     GridSpeed {
         /// Step k.
         step: usize,
@@ -218,7 +222,12 @@ pub enum CertifyError {
         speed_m_s: f64,
     },
     /// A bound of the design space is not a positive finite number, or lower >= upper.
-    #[error("design variable {var}: lower {lower}, upper {upper}, base {base}: {reason}")]
+    #[error(
+        "design variable {var}: lower {}, upper {}, base {}: {reason}",
+        crate::input::approx(*.lower),
+        crate::input::approx(*.upper),
+        crate::input::approx(*.base)
+    )]
     Space {
         /// The variable: `d`, `pg` or `nu`.
         var: &'static str,
@@ -232,13 +241,21 @@ pub enum CertifyError {
         reason: &'static str,
     },
     /// The total mass is not positive somewhere in the box, so P/m_t has no bound.
-    #[error("the total mass reaches {mass_kg} kg in the design box: it must stay positive")]
+    #[error(
+        "the total mass reaches {} kg in the design box: it must stay positive",
+        crate::input::approx(*.mass_kg)
+    )]
     Mass {
         /// The smallest total mass over the box, kg.
         mass_kg: f64,
     },
     /// A seed design lies outside the box (held variables must equal their base).
-    #[error("seed {index}: {var} = {value} lies outside the box [{lower}, {upper}]")]
+    #[error(
+        "seed {index}: {var} = {} lies outside the box [{}, {}]",
+        crate::input::approx(*.value),
+        crate::input::approx(*.lower),
+        crate::input::approx(*.upper)
+    )]
     SeedOutsideBox {
         /// Position of the seed in the list given.
         index: usize,
