@@ -347,3 +347,24 @@ fn a_speed_from_data_is_printed_with_a_few_digits() {
     };
     assert!(e.to_string().starts_with("speed -0.00659876 m/s at step 3"), "{e}");
 }
+
+/// Issue 31, item 11: `cable_mass_per_length_kg_m = 0` (a massless line, in its range) made
+/// every search refuse `bounds.cable_length_m: 60.7`, a bound the user never wrote. The
+/// scenario is taken, and no message blames the box.
+#[test]
+fn a_massless_cable_is_searched_and_never_blames_a_bound_not_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario =
+        write(dir.path(), "massless.toml", b"[constants]\ncable_mass_per_length_kg_m = 0\n");
+    for args in [
+        &["optimize", "--method", "ga", "--generations", "1", "--vars", "d,pg,nu,cable"][..],
+        &["certify", "--max-boxes", "2"][..],
+    ] {
+        let mut args = args.to_vec();
+        args.extend(["--scenario", arg(&scenario)]);
+        let out = octcd(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
+        assert!(!stderr.contains("bounds.cable_length_m"), "{stderr}");
+    }
+}
