@@ -19,7 +19,14 @@ use crate::sweep::{self, DataIdentity, Journal, Shard, SweepIdentity};
 /// overrides (as each site would see them), then the region's file.
 pub fn check(request: &SweepRequest) -> Result<(), Error> {
     request.validate()?;
-    Session::prepare(&request.model)?;
+    let model = Session::prepare(&request.model)?;
+    // Every site is verified by an exact planner: a scenario naming another is refused before
+    // the first site, not at each.
+    if model.scenario.planner.exact_kind().is_none() {
+        return Err(model
+            .planner_source
+            .error("not an exact planner; this command takes dp or mpc"));
+    }
     if request.read.currents.is_none() {
         return Err(Error::input(
             Param::Currents,

@@ -344,3 +344,30 @@ fn hold_on_a_multi_depth_record_needs_hold_depth_and_takes_only_its_flags() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// A sweep given a scenario naming `hold` (or any planner but dp and mpc) started its journal
+/// and refused it at every site: it is refused before the region is opened.
+#[test]
+fn a_sweep_refuses_a_scenario_planner_that_is_not_exact_before_any_site() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = common::binary::write(
+        dir.path(),
+        "hold.toml",
+        b"[planner]\nkind = \"hold\"\nhold_depth_m = 80.0\n",
+    );
+    let out = dir.path().join("swept");
+    let (code, stdout, err) = run(&[
+        "sweep",
+        "--currents",
+        "no-such-region.nc",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("planner.kind = hold: not an exact planner"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(stdout.is_empty() && !out.exists(), "{stdout}");
+    assert!(std::fs::read_dir(dir.path()).unwrap().count() == 1, "nothing written beside");
+}
