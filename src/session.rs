@@ -205,6 +205,10 @@ fn seabed_of_file(
     let named = crate::input::path(data);
     let source = format!("{named}: {}", seabed.source);
     constants.seabed_depth_m = seabed.depth_m;
+    if model.scenario.planner.kind == PlannerName::Hold {
+        // The band of hold is the water column (Session::prepare).
+        constants.max_depth_m = seabed.depth_m;
+    }
     constants.validate().map_err(|e| {
         Error::data(
             format_args!("{source}"),
@@ -460,8 +464,15 @@ impl Session {
             }
         })?;
         request.apply_smoothing(&mut scenario.relaxation, &mut scenario.soft)?;
-        request.apply_site(&mut scenario.constants)?;
         check_hold(&scenario, request, &planner_source)?;
+        if scenario.planner.kind == PlannerName::Hold {
+            // Hold uses no band: it is the whole water column, so that `--seabed` alone sets
+            // the site (docs/model.md §7, "The fixed-depth evaluation").
+            let c = &mut scenario.constants;
+            let seabed_m = request.seabed.unwrap_or(c.seabed_depth_m);
+            (c.min_depth_m, c.max_depth_m) = (0.0, seabed_m);
+        }
+        request.apply_site(&mut scenario.constants)?;
         // Under hold the rotor must fit the depth held, known once the data are read.
         if scenario.planner.kind != PlannerName::Hold {
             check_fit(&scenario.constants, design.rotor_diameter_m(), &design_source, None)?;

@@ -371,3 +371,45 @@ fn a_sweep_refuses_a_scenario_planner_that_is_not_exact_before_any_site() {
     assert!(stdout.is_empty() && !out.exists(), "{stdout}");
     assert!(std::fs::read_dir(dir.path()).unwrap().count() == 1, "nothing written beside");
 }
+
+/// A current meter at 10 m in 26 m of water could not be held at all: `--seabed 26` broke the
+/// default band 50–150 m, which hold does not use, and `--band` is refused with hold. Under
+/// hold the band is the water column, so `--seabed` alone sets the site; `octcd site` refuses
+/// a single-depth record as the planners do, never with NaN levels.
+#[test]
+fn a_shallow_current_meter_is_held_with_only_its_seabed_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = b"time,depth_m,speed_m_s\n0,10,1.5\n1,10,1.7\n2,10,1.6\n";
+    let meter = common::binary::write(dir.path(), "shallow.csv", csv);
+    let meter = meter.to_str().unwrap();
+    let (code, out, err) = run(&[
+        "plan",
+        "--currents",
+        meter,
+        "--planner",
+        "hold",
+        "--seabed",
+        "26",
+        "--design",
+        "5,100,5",
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        (report["hold_depth_m"].as_f64(), report["seabed_depth_m"].as_f64()),
+        (Some(10.0), Some(26.0))
+    );
+    // The base rotor (20 m) does not fit 10 m in 26 m of water: refused with the numbers.
+    let (code, _, err) = run(&["plan", "--currents", meter, "--planner", "hold", "--seabed", "26"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("a 20 m rotor does not fit the depth 10 m it holds over a seabed at 26 m"),
+        "{err}"
+    );
+    let out = dir.path().join("s.toml");
+    let (code, _, err) = run(&["site", "--currents", meter, "--out", out.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("single-depth record") && !err.contains("NaN"), "{err}");
+    assert!(!out.exists());
+}
