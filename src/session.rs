@@ -589,7 +589,9 @@ pub fn read_raw(read: &ReadRequest) -> Result<RawRecord, Error> {
     match &read.currents {
         Some(path) => {
             let name = crate::input::escape(&path.display().to_string());
-            if limits::address_space_limit().is_some() && !is_netcdf_path(path) {
+            // Only a regular file is sniffed here: a pipe's bytes would be lost to its reader.
+            let regular = std::fs::metadata(path).is_ok_and(|m| m.is_file());
+            if limits::address_space_limit().is_some() && regular && !is_netcdf_path(path) {
                 read_fits(path, &crate::input::path(&name))?;
             }
             Ok(RawRecord::read(path, &options)?)

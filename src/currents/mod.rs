@@ -30,8 +30,8 @@ pub use error::{CurrentsError, Location};
 pub use netcdf_out::{NetcdfAbout, NetcdfError, PackedSpeedGrid, SPEED_FILL, SPEED_SCALE_M_S};
 pub use source::{
     Calendar, Columns, DEFAULT_WATER_DENSITY_KG_M3, DepthPositive, Loaded, Provenance, RawRecord,
-    ReadOptions, Seabed, Site, SitePick, UsedVariable, WATER_DENSITY_RANGE_KG_M3, is_netcdf_magic,
-    load, load_csv_bytes, load_netcdf_bytes,
+    ReadOptions, STDIN_PATH, Seabed, Site, SitePick, UsedVariable, WATER_DENSITY_RANGE_KG_M3,
+    is_netcdf_magic, load, load_csv_bytes, load_netcdf_bytes,
 };
 
 use std::io::Read;
@@ -114,6 +114,12 @@ impl CurrentField {
 fn read_error(name: &str, e: ReadError) -> CurrentsError {
     let at = Location { file: name.to_string(), line: None, column: None };
     match e {
+        // The machine's memory, not the file (exit 1).
+        ReadError::Io(e) if e.kind() == std::io::ErrorKind::OutOfMemory => {
+            CurrentsError::Memory(format!(
+                "{at}: holding the input failed: {e}; is the address-space limit (ulimit -v) too low?"
+            ))
+        }
         ReadError::Io(e) => CurrentsError::Unreadable(at, e.to_string()),
         ReadError::TooLarge { limit_bytes } => CurrentsError::TooLarge(at, limit_bytes),
     }

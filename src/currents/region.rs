@@ -5,17 +5,36 @@
 //! `plan --site` plans. One column is read at a time, never the whole 4-D field; the threads of
 //! a sweep share the one open file (and so one mapping of it).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
 
 use super::netcdf::NetcdfFile;
-use super::source::{finish, in_file, refuse_csv_flags};
+use super::source::{Opened, finish, open_once, refuse_csv_flags, shown_name};
 use super::{CurrentsError, Loaded, ReadOptions, Site, is_netcdf_magic};
-use crate::input;
+
+/// A file's size and modification time.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Stamp {
+    bytes: u64,
+    modified: Option<SystemTime>,
+}
+
+impl Stamp {
+    /// The file's at `path`, `None` if it cannot be read.
+    fn of(path: &Path) -> Option<Stamp> {
+        let meta = std::fs::metadata(path).ok()?;
+        Some(Stamp { bytes: meta.len(), modified: meta.modified().ok() })
+    }
+}
 
 /// A gridded field, open, with its horizontal grid.
 pub struct Region {
     /// The open file.
     file: NetcdfFile,
+    /// Its path, and its size and modification time when opened: a file changed during the
+    /// sweep is refused as such ([`Region::unchanged`]).
+    path: PathBuf,
+    stamp: Option<Stamp>,
     /// The file as messages name it (escaped).
     name: String,
     /// The velocity variable the columns are read from (echoed).
@@ -32,17 +51,21 @@ pub struct Region {
 
 impl Region {
     /// Opens the NetCDF file at `path` as a region: its velocity must have latitude and
-    /// longitude dimensions (a CSV or a single column is refused, naming the file).
+    /// longitude dimensions (a CSV or a single column is refused, naming the file). It must be
+    /// a regular file: a sweep reads it again for its fingerprint and on a rerun, which a pipe
+    /// cannot give.
     pub fn open(path: &Path) -> Result<Region, CurrentsError> {
-        let name = input::escape(&path.display().to_string());
-        let mut head = [0u8; 8];
-        let n = {
-            use std::io::Read;
-            std::fs::File::open(path)
-                .and_then(|mut f| f.read(&mut head))
-                .map_err(|e| CurrentsError::Unreadable(in_file(&name), e.to_string()))?
+        let name = shown_name(path);
+        let Opened::File { head, .. } = open_once(path, &name)? else {
+            return Err(CurrentsError::Netcdf {
+                file: name,
+                variable: None,
+                reason: "is not a regular file (a pipe, a FIFO, stdin): a sweep reads its \
+                         region again, for its fingerprint and on a rerun; copy it to a file"
+                    .into(),
+            });
         };
-        if !is_netcdf_magic(&head[..n]) {
+        if !is_netcdf_magic(&head) {
             return Err(CurrentsError::Netcdf {
                 file: name,
                 variable: None,
@@ -51,16 +74,41 @@ impl Region {
                     .into(),
             });
         }
+        let stamp = Stamp::of(path);
         let file = NetcdfFile::open(path)?;
         let axes = super::netcdf::grid_axes(&file, &name)?;
         Ok(Region {
             file,
+            path: path.to_path_buf(),
+            stamp,
             name,
             velocity: axes.velocity,
             lats_deg: axes.lats_deg,
             lons_deg: axes.lons_deg,
             times: axes.times,
             depths: axes.depths,
+        })
+    }
+
+    /// `Ok` if the file is as it was opened (same size and modification time), else the error
+    /// saying it was truncated or rewritten while the sweep read it.
+    fn unchanged(&self) -> Result<(), CurrentsError> {
+        let now = Stamp::of(&self.path);
+        if now == self.stamp {
+            return Ok(());
+        }
+        let size =
+            |s: &Option<Stamp>| s.as_ref().map_or("gone".into(), |s| format!("{} bytes", s.bytes));
+        Err(CurrentsError::Netcdf {
+            file: self.name.clone(),
+            variable: None,
+            reason: format!(
+                "the file changed while the sweep read it ({} when opened, {} now): it was \
+                 truncated or rewritten; rerun the sweep once the file is whole (the journal \
+                 keeps the sites done)",
+                size(&self.stamp),
+                size(&now)
+            ),
         })
     }
 
@@ -88,8 +136,14 @@ impl Region {
             reason: format!("no grid point ({lat}, {lon})"),
         })?;
         refuse_csv_flags(options)?;
+        self.unchanged()?;
         let options = ReadOptions { site: Some(site), ..options.clone() };
-        let (profiles, provenance) = super::netcdf::read_source(&self.file, &self.name, &options)?;
+        let read = super::netcdf::read_source(&self.file, &self.name, &options);
+        // A read that fails on a file changed meanwhile is said as such.
+        let (profiles, provenance) = read.or_else(|e| {
+            self.unchanged()?;
+            Err(e)
+        })?;
         finish(&self.name, profiles, provenance, &options.resample)
     }
 }

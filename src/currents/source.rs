@@ -208,6 +208,109 @@ pub(super) fn in_file(name: &str) -> Location {
     Location { file: name.to_string(), line: None, column: None }
 }
 
+/// The path `--currents` names for stdin.
+pub const STDIN_PATH: &str = "-";
+
+/// The current data at a path as opened once (docs/cli.md, "Pipes, FIFOs and stdin").
+pub(super) enum Opened {
+    /// A regular file and its first 8 bytes (fewer if it is shorter): its reader reads or maps
+    /// it by its path.
+    File {
+        /// The file, open.
+        file: std::fs::File,
+        /// Its first bytes.
+        head: Vec<u8>,
+    },
+    /// A pipe, a FIFO, stdin or a device, read once to its end, at most [`MAX_INPUT_BYTES`].
+    Bytes(Vec<u8>),
+}
+
+/// The path as messages name it: `stdin` for [`STDIN_PATH`], else escaped.
+pub(super) fn shown_name(path: &Path) -> String {
+    match path.as_os_str() == STDIN_PATH {
+        true => "stdin".to_string(),
+        false => input::escape(&path.display().to_string()),
+    }
+}
+
+/// Opens `path` (named `name`) once: a regular file with its first bytes read, anything else
+/// read to its end within [`MAX_INPUT_BYTES`]; [`STDIN_PATH`] reads stdin. A directory and an
+/// empty input are refused as such.
+pub(super) fn open_once(path: &Path, name: &str) -> Result<Opened, CurrentsError> {
+    use std::io::Read;
+    let unreadable = |e: std::io::Error| CurrentsError::Unreadable(in_file(name), e.to_string());
+    let bytes = if path.as_os_str() == STDIN_PATH {
+        input::read_at_most(std::io::stdin().lock(), MAX_INPUT_BYTES, 0)
+            .map_err(|e| read_error(name, e))?
+    } else {
+        // A FIFO's open waits for its writer, as `cat` does.
+        let mut file = std::fs::File::open(path).map_err(unreadable)?;
+        let meta = file.metadata().map_err(unreadable)?;
+        if meta.is_dir() {
+            return Err(CurrentsError::Unreadable(
+                in_file(name),
+                "it is a directory, not a file of current data".into(),
+            ));
+        }
+        if meta.is_file() {
+            if meta.len() == 0 {
+                return Err(CurrentsError::Empty(in_file(name)));
+            }
+            let mut head = Vec::with_capacity(8);
+            (&mut file).take(8).read_to_end(&mut head).map_err(unreadable)?;
+            return Ok(Opened::File { file, head });
+        }
+        input::read_at_most(file, MAX_INPUT_BYTES, 0).map_err(|e| read_error(name, e))?
+    };
+    if bytes.is_empty() {
+        return Err(CurrentsError::Empty(in_file(name)));
+    }
+    Ok(Opened::Bytes(bytes))
+}
+
+/// A regular file whose first bytes were read, read whole from its start (at most
+/// [`MAX_INPUT_BYTES`], refused by its size first).
+fn read_regular(file: &mut std::fs::File, name: &str) -> Result<Vec<u8>, CurrentsError> {
+    use std::io::{Seek, SeekFrom};
+    let unreadable = |e: std::io::Error| CurrentsError::Unreadable(in_file(name), e.to_string());
+    let size = file.metadata().map_err(unreadable)?.len();
+    if size > MAX_INPUT_BYTES {
+        return Err(CurrentsError::TooLarge(in_file(name), MAX_INPUT_BYTES));
+    }
+    file.seek(SeekFrom::Start(0)).map_err(unreadable)?;
+    input::read_at_most(file, MAX_INPUT_BYTES, size).map_err(|e| read_error(name, e))
+}
+
+/// A CSV text held in memory (read from a pipe) whose parse would not fit the process's
+/// address-space limit: refused before parsing, as a regular file is ([`crate::limits`]).
+fn fits_memory(name: &str, bytes: &[u8]) -> Result<(), CurrentsError> {
+    let lines = memchr::memchr_iter(b'\n', bytes).count() as u64;
+    crate::limits::fits_address_space(crate::limits::read_memory_bytes(
+        bytes.len() as u64,
+        lines + 1,
+    ))
+    .map_err(|m| {
+        CurrentsError::Memory(format!(
+            "{}: parsing its {} bytes of {lines} lines {m}",
+            input::path(name),
+            bytes.len()
+        ))
+    })
+}
+
+/// Input that is not NetCDF under a NetCDF file's name (`.nc`, `.nc4`, `.cdf`, `.netcdf`).
+fn refuse_not_netcdf(path: &Path, name: &str) -> Result<(), CurrentsError> {
+    let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    if matches!(extension.as_deref(), Some("nc" | "nc4" | "cdf" | "netcdf")) {
+        return Err(CurrentsError::Netcdf {
+            file: name.to_string(),
+            variable: None,
+            reason: "is not NetCDF: it starts with neither `CDF` nor the HDF5 signature".into(),
+        });
+    }
+    Ok(())
+}
+
 /// Reads the current data at `path` (NetCDF or CSV, by its first bytes) into the planning
 /// field.
 pub fn load(path: &Path, options: &ReadOptions) -> Result<Loaded, CurrentsError> {
@@ -249,37 +352,34 @@ pub struct RawRecord {
 
 impl RawRecord {
     /// Reads the file at `path`, NetCDF or CSV by its first bytes (the reading half of
-    /// [`load`]).
+    /// [`load`]); `-` is stdin. The path is opened once ([`open_once`]): a regular file is
+    /// read (or, NetCDF, mapped) by its reader, anything else (a pipe, a FIFO, stdin) is read
+    /// to its end into memory first, so that no byte of it is lost to the sniffing.
     pub fn read(path: &Path, options: &ReadOptions) -> Result<RawRecord, CurrentsError> {
-        let name = input::escape(&path.display().to_string());
-        let mut head = [0u8; 8];
-        let netcdf = {
-            use std::io::Read;
-            match std::fs::File::open(path) {
-                Ok(mut f) => {
-                    let n = f.read(&mut head).unwrap_or(0);
-                    is_netcdf_magic(&head[..n])
+        let name = shown_name(path);
+        let (profiles, provenance) = match open_once(path, &name)? {
+            Opened::File { mut file, head } => {
+                if is_netcdf_magic(&head) {
+                    refuse_csv_flags(options)?;
+                    netcdf::read(path, &name, options)?
+                } else {
+                    refuse_not_netcdf(path, &name)?;
+                    refuse_netcdf_flags(options, &name)?;
+                    let bytes = read_regular(&mut file, &name)?;
+                    super::long_csv::read_profiles(&name, &bytes, options)?
                 }
-                Err(e) => return Err(CurrentsError::Unreadable(in_file(&name), e.to_string())),
             }
-        };
-        let (profiles, provenance) = if netcdf {
-            refuse_csv_flags(options)?;
-            netcdf::read(path, &name, options)?
-        } else {
-            let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
-            if matches!(extension.as_deref(), Some("nc" | "nc4" | "cdf" | "netcdf")) {
-                return Err(CurrentsError::Netcdf {
-                    file: name,
-                    variable: None,
-                    reason: "is not NetCDF: it starts with neither `CDF` nor the HDF5 signature"
-                        .into(),
-                });
+            Opened::Bytes(bytes) => {
+                if is_netcdf_magic(&bytes) {
+                    refuse_csv_flags(options)?;
+                    netcdf::read_vec(bytes, &name, options)?
+                } else {
+                    refuse_not_netcdf(path, &name)?;
+                    refuse_netcdf_flags(options, &name)?;
+                    fits_memory(&name, &bytes)?;
+                    super::long_csv::read_profiles(&name, &bytes, options)?
+                }
             }
-            refuse_netcdf_flags(options, &name)?;
-            let bytes = input::read_file_at_most(path, MAX_INPUT_BYTES)
-                .map_err(|e| read_error(&name, e))?;
-            super::long_csv::read_profiles(&name, &bytes, options)?
         };
         Ok(RawRecord { name, profiles, provenance })
     }

@@ -309,3 +309,229 @@ fn optimize_tables_parse_with_the_variable_set_quoted() {
         }
     }
 }
+
+// ---- Issue 31 (items 1, 9 and 11): pipes, FIFOs, stdin, memory, H1's block. ----
+
+mod issue31_inputs {
+    use std::io::Write;
+    use std::os::unix::ffi::OsStrExt;
+    use std::os::unix::fs::OpenOptionsExt;
+    use std::os::unix::process::CommandExt;
+    use std::path::{Path, PathBuf};
+    use std::process::{Child, Command, Output, Stdio};
+    use std::time::{Duration, Instant};
+
+    use super::one_line;
+    use crate::common::binary::{good_csv, octcd};
+
+    fn mooring() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/netcdf/mooring_cf.nc")
+    }
+
+    /// Makes a FIFO at `dir/name`.
+    fn fifo(dir: &Path, name: &str) -> PathBuf {
+        let path = dir.join(name);
+        let c = std::ffi::CString::new(path.as_os_str().as_bytes()).unwrap();
+        // SAFETY: a valid NUL-terminated path.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0, "mkfifo {path:?}");
+        path
+    }
+
+    fn spawn(args: &[&str], stdin: Stdio) -> Child {
+        Command::new(env!("CARGO_BIN_EXE_octcd"))
+            .args(args)
+            .stdin(stdin)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    }
+
+    /// The child's output; a child still running after a minute (the FIFO bug hung for ever)
+    /// is killed and the test fails, so that no process is left behind.
+    fn finish(mut child: Child) -> Output {
+        let start = Instant::now();
+        while child.try_wait().unwrap().is_none() {
+            if start.elapsed() > Duration::from_secs(60) {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!("octcd hangs on its input");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        child.wait_with_output().unwrap()
+    }
+
+    /// Writes `bytes` to `out` in two pieces, the first 3 bytes (`CDF`), then the rest after a
+    /// pause: a writer still writing when the reader starts.
+    fn write_slowly(mut out: impl Write, bytes: &[u8]) {
+        let (a, b) = bytes.split_at(bytes.len().min(3));
+        let _ = out.write_all(a).and_then(|_| out.flush());
+        std::thread::sleep(Duration::from_millis(100));
+        let _ = out.write_all(b);
+    }
+
+    /// Runs the binary with `args` while a thread writes `bytes` into the FIFO at `path`.
+    fn run_feeding_fifo(path: &Path, bytes: Vec<u8>, args: &[&str]) -> Output {
+        let writer = {
+            let path = path.to_path_buf();
+            std::thread::spawn(move || {
+                if let Ok(f) = std::fs::OpenOptions::new().write(true).open(&path) {
+                    write_slowly(f, &bytes);
+                }
+            })
+        };
+        let out = finish(spawn(args, Stdio::null()));
+        // A run that never opened the FIFO leaves the writer waiting for a reader: release it.
+        let _ = std::fs::OpenOptions::new().read(true).custom_flags(libc::O_NONBLOCK).open(path);
+        writer.join().unwrap();
+        out
+    }
+
+    /// Runs the binary with `args`, `bytes` piped to its stdin by a thread.
+    fn run_with_stdin(bytes: Vec<u8>, args: &[&str]) -> Output {
+        let mut child = spawn(args, Stdio::piped());
+        let stdin = child.stdin.take().unwrap();
+        let writer = std::thread::spawn(move || write_slowly(stdin, &bytes));
+        let out = finish(child);
+        writer.join().unwrap();
+        out
+    }
+
+    #[track_caller]
+    fn read_as(out: &Output, format: &str) {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "stderr: {stderr}");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(stdout.contains(&format!("format       {format}")), "{stdout}");
+    }
+
+    /// Bug: a `.nc` FIFO was opened, sniffed for 8 bytes, closed and opened again, so octcd
+    /// hung; one whose writer was still writing was refused as "starts with neither CDF nor
+    /// HDF5"; a CSV FIFO lost its first bytes ("the header is `ed_m_s`").
+    #[test]
+    fn a_fifo_of_netcdf_or_csv_is_read_once_without_hanging_or_losing_bytes() {
+        let dir = tempfile::tempdir().unwrap();
+        let nc = fifo(dir.path(), "f.nc");
+        let out = run_feeding_fifo(
+            &nc,
+            std::fs::read(mooring()).unwrap(),
+            &["currents", "--currents", nc.to_str().unwrap()],
+        );
+        read_as(&out, "NetCDF-3 classic (CDF-1)");
+        let csv = fifo(dir.path(), "f.csv");
+        let out = run_feeding_fifo(
+            &csv,
+            good_csv(24).into_bytes(),
+            &["plan", "--depths", "5", "--currents", csv.to_str().unwrap()],
+        );
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+
+    /// Bug: `cat base.csv | octcd currents --currents /dev/stdin` lost the first bytes of the
+    /// data; `--currents -` (stdin) reads it, CSV and NetCDF-3 alike.
+    #[test]
+    fn stdin_as_dash_or_dev_stdin_reads_csv_and_netcdf_3() {
+        let nc = std::fs::read(mooring()).unwrap();
+        for path in ["-", "/dev/stdin"] {
+            let out = run_with_stdin(nc.clone(), &["currents", "--currents", path]);
+            read_as(&out, "NetCDF-3 classic (CDF-1)");
+            let out = run_with_stdin(good_csv(24).into_bytes(), &["currents", "--currents", path]);
+            read_as(&out, "long CSV");
+        }
+        let out = run_with_stdin(Vec::new(), &["currents", "--currents", "-"]);
+        one_line(&out, 2, &["stdin: the file is empty"]);
+    }
+
+    /// The scenario file read from a FIFO (its reader reads once too).
+    #[test]
+    fn a_scenario_fifo_is_read_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let toml = fifo(dir.path(), "s.toml");
+        let out = run_feeding_fifo(
+            &toml,
+            b"[planner]\ndepth_count = 5\n".to_vec(),
+            &["plan", "--scenario", toml.to_str().unwrap()],
+        );
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+
+    /// A sweep reads its region again (its fingerprint, a rerun): a FIFO is refused at once,
+    /// not read twice (which hung).
+    #[test]
+    fn a_sweep_refuses_a_fifo_region_at_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let nc = fifo(dir.path(), "r.nc");
+        let bytes = std::fs::read(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/netcdf/hycom_glby.nc"),
+        )
+        .unwrap();
+        let out_dir = dir.path().join("out");
+        let out = run_feeding_fifo(
+            &nc,
+            bytes,
+            &["sweep", "--currents", nc.to_str().unwrap(), "--out", out_dir.to_str().unwrap()],
+        );
+        one_line(&out, 2, &["r.nc", "not a regular file"]);
+    }
+
+    /// Bug: a directory, or an empty file, named x.nc was refused as "starts with neither CDF
+    /// nor the HDF5 signature".
+    #[test]
+    fn a_directory_or_an_empty_file_named_x_nc_says_so() {
+        let dir = tempfile::tempdir().unwrap();
+        let folder = dir.path().join("x.nc");
+        std::fs::create_dir(&folder).unwrap();
+        let line = one_line(
+            &octcd(&["currents", "--currents", folder.to_str().unwrap()]),
+            2,
+            &["x.nc", "is a directory"],
+        );
+        assert!(!line.contains("starts with neither"), "{line}");
+        let empty = dir.path().join("e.nc");
+        std::fs::write(&empty, b"").unwrap();
+        let line = one_line(
+            &octcd(&["plan", "--currents", empty.to_str().unwrap()]),
+            2,
+            &["e.nc: the file is empty"],
+        );
+        assert!(!line.contains("starts with neither"), "{line}");
+    }
+
+    /// Bug: under `ulimit -v` a NetCDF file that could not be mapped was "cannot be read as
+    /// NetCDF (a truncated or damaged file?): I/O error: Cannot allocate memory", exit 2: the
+    /// machine's limit, not the file. The file: a NetCDF-3 fixture made 1 GB long by a sparse
+    /// tail (nothing written), read whole without the limit.
+    #[test]
+    fn a_mapping_that_fails_under_ulimit_v_is_a_memory_failure() {
+        let dir = tempfile::tempdir().unwrap();
+        let big = dir.path().join("big.nc");
+        std::fs::copy(mooring(), &big).unwrap();
+        std::fs::OpenOptions::new().write(true).open(&big).unwrap().set_len(1 << 30).unwrap();
+        let path = big.to_str().unwrap();
+        let run = |args: &[&str], limit: Option<u64>| {
+            let mut command = Command::new(env!("CARGO_BIN_EXE_octcd"));
+            command.args(args);
+            if let Some(bytes) = limit {
+                // SAFETY: setrlimit is async-signal-safe; nothing else runs in the child.
+                unsafe {
+                    command.pre_exec(move || {
+                        let limit = libc::rlimit { rlim_cur: bytes, rlim_max: bytes };
+                        match libc::setrlimit(libc::RLIMIT_AS, &limit) {
+                            0 => Ok(()),
+                            _ => Err(std::io::Error::last_os_error()),
+                        }
+                    });
+                }
+            }
+            command.output().unwrap()
+        };
+        let out = run(&["currents", "--currents", path], None);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        for command in ["currents", "plan"] {
+            let out = run(&[command, "--currents", path], Some(300_000_000));
+            let line = one_line(&out, 1, &["big.nc: mapping its 1074 MB", "ulimit -v"]);
+            assert!(!line.contains("cannot be read as NetCDF"), "{line}");
+        }
+    }
+}

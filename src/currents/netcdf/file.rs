@@ -26,17 +26,31 @@ pub struct NetcdfFile {
 }
 
 impl NetcdfFile {
-    /// Opens the NetCDF file at `path`; a damaged or truncated file is refused naming it.
+    /// Opens the NetCDF file at `path`; a damaged or truncated file is refused naming it, a
+    /// mapping that fails for want of memory is the machine's failure ([`out_of_memory`]).
     pub fn open(path: &Path) -> Result<NetcdfFile, CurrentsError> {
         let name = input::escape(&path.display().to_string());
         let opened = NcFile::open_with_options(path, open_options());
-        opened.map(NetcdfFile::new).map_err(|e| unopened(&name, e))
+        opened.map(NetcdfFile::new).map_err(|e| {
+            let bytes = std::fs::metadata(path).map_or(0, |m| m.len());
+            out_of_memory(&name, &e, bytes).unwrap_or_else(|| unopened(&name, e))
+        })
     }
 
     /// Opens a NetCDF file held in memory (a test's, a fuzzer's) named `name` in messages.
     pub fn from_bytes(name: &str, bytes: &[u8]) -> Result<NetcdfFile, CurrentsError> {
         let opened = NcFile::from_bytes_with_options(bytes, open_options());
         opened.map(NetcdfFile::new).map_err(|e| unopened(name, e))
+    }
+
+    /// Opens a NetCDF file read into memory (from a pipe, a FIFO, stdin) named `name` in
+    /// messages, without copying it.
+    pub fn from_vec(name: &str, bytes: Vec<u8>) -> Result<NetcdfFile, CurrentsError> {
+        let len = bytes.len() as u64;
+        let opened = NcFile::from_owner(bytes, open_options());
+        opened
+            .map(NetcdfFile::new)
+            .map_err(|e| out_of_memory(name, &e, len).unwrap_or_else(|| unopened(name, e)))
     }
 
     fn new(file: NcFile) -> NetcdfFile {
@@ -56,6 +70,29 @@ fn unopened(name: &str, e: netcdf_reader::Error) -> CurrentsError {
         variable: None,
         reason: unreadable(&crate_error(&e)),
     }
+}
+
+/// The machine's failure (exit 1) of a file named `name` of `bytes` bytes that could not be
+/// mapped or held for want of memory (`ulimit -v`), in the words of the other memory limits
+/// ([`crate::limits::fits_address_space`]); `None` if `e` is another error.
+fn out_of_memory(name: &str, e: &netcdf_reader::Error, bytes: u64) -> Option<CurrentsError> {
+    let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(e);
+    while let Some(c) = cause {
+        if let Some(io) = c.downcast_ref::<std::io::Error>()
+            && io.kind() == std::io::ErrorKind::OutOfMemory
+        {
+            let why = crate::limits::fits_address_space(bytes).err().unwrap_or_else(|| {
+                "failed: the machine is out of memory (or address space)".to_string()
+            });
+            return Some(CurrentsError::Memory(format!(
+                "{}: mapping its {} MB {why}",
+                input::path(name),
+                bytes.div_ceil(1_000_000)
+            )));
+        }
+        cause = c.source();
+    }
+    None
 }
 
 /// The reason of a file that cannot be read as NetCDF, from the reader's error.

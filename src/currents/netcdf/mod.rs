@@ -142,6 +142,16 @@ pub(super) fn read_bytes(
     read_source(&NetcdfFile::from_bytes(name, bytes)?, name, options)
 }
 
+/// Reads the water column `options` names from NetCDF `bytes` read into memory (a pipe's, a
+/// FIFO's, stdin's), without copying them; `name` is the input as messages show it.
+pub(super) fn read_vec(
+    bytes: Vec<u8>,
+    name: &str,
+    options: &ReadOptions,
+) -> Result<(Profiles, Provenance), CurrentsError> {
+    read_source(&NetcdfFile::from_vec(name, bytes)?, name, options)
+}
+
 /// Reads the water column `options` names from `source` (`name` as messages show it): the
 /// path of a file, and of the arrays a host hands over.
 pub(super) fn read_source(
