@@ -450,3 +450,150 @@ fn a_source_in_memory_reads_as_the_file_it_holds() {
         }
     }
 }
+
+// ---- Issue 31 (items 4 and 11): reader ambiguities and messages, H1's block. ----
+
+mod issue31_reader {
+    use netcdf_writer::{NcAttrValue, NcFileBuilder, NcWriteFormat, NcWriteOptions};
+    use octcd::currents::region::Region;
+    use octcd::currents::{ReadOptions, load_netcdf_bytes};
+
+    use super::fixture;
+
+    /// A variable over (time, depth) to write: its name and attributes.
+    struct Var {
+        name: &'static str,
+        attrs: Vec<(&'static str, NcAttrValue)>,
+    }
+
+    fn text(s: &str) -> NcAttrValue {
+        NcAttrValue::Chars(s.into())
+    }
+
+    fn var(name: &'static str) -> Var {
+        Var { name, attrs: vec![] }
+    }
+
+    /// `time(time)` in hours, `depth(depth)` positive down and `vars` over (time, depth), each
+    /// variable's values a smooth current; `times` may be 0 (an unlimited time with no
+    /// record). Dimensions and variables may be group paths (`obs/time`) in NetCDF-4.
+    fn file(times: usize, prefix: &str, vars: Vec<Var>, format: NcWriteFormat) -> Vec<u8> {
+        let depths = [20.0, 60.0, 100.0, 140.0];
+        let mut b = NcFileBuilder::new();
+        let path = |n: &str| format!("{prefix}{n}");
+        let time = match times {
+            0 => b.add_unlimited_dimension_path(path("time")).unwrap(),
+            n => b.add_dimension_path(path("time"), n as u64).unwrap(),
+        };
+        let depth = b.add_dimension_path(path("depth"), depths.len() as u64).unwrap();
+        let t = b.add_variable_path::<f64>(path("time"), &[time]).unwrap();
+        b.add_variable_attribute(t, "units", text("hours since 2020-01-01 00:00:00")).unwrap();
+        b.write_variable(t, &(0..times).map(|k| k as f64).collect::<Vec<_>>()).unwrap();
+        let z = b.add_variable_path::<f64>(path("depth"), &[depth]).unwrap();
+        b.add_variable_attribute(z, "units", text("m")).unwrap();
+        b.add_variable_attribute(z, "positive", text("down")).unwrap();
+        b.write_variable(z, &depths).unwrap();
+        for v in vars {
+            let id = b.add_variable_path::<f64>(path(v.name), &[time, depth]).unwrap();
+            b.add_variable_attribute(id, "units", text("m/s")).unwrap();
+            for (k, a) in v.attrs {
+                b.add_variable_attribute(id, k, a).unwrap();
+            }
+            let values: Vec<f64> =
+                (0..times * depths.len()).map(|i| 1.0 + 0.01 * (i % 7) as f64).collect();
+            b.write_variable(id, &values).unwrap();
+        }
+        b.to_vec(NcWriteOptions { format }).unwrap().1
+    }
+
+    fn refusal(bytes: &[u8]) -> String {
+        load_netcdf_bytes("x.nc", bytes, &ReadOptions::default()).unwrap_err().to_string()
+    }
+
+    /// Bug: a vector `scale_factor` (`0.001 0.002`) was read as its first value.
+    #[test]
+    fn a_vector_scale_factor_is_refused_naming_variable_and_attribute() {
+        let packed = |attr: &'static str| Var {
+            attrs: vec![(attr, NcAttrValue::Floats(vec![0.001, 0.002]))],
+            ..var("water_u")
+        };
+        for attr in ["scale_factor", "add_offset"] {
+            let bytes = file(24, "", vec![packed(attr), var("water_v")], NcWriteFormat::Classic);
+            let e = refusal(&bytes);
+            assert!(e.starts_with("x.nc, variable `water_u`:"), "{e}");
+            assert!(e.contains(&format!("{attr} has 2 values (0.001 0.002)")), "{e}");
+        }
+    }
+
+    /// Bug: `water_u/water_v` beside an eastward/northward pair with standard names took the
+    /// standard names silently, though two candidates are documented as refused.
+    #[test]
+    fn water_u_v_beside_a_standard_name_pair_is_two_candidates() {
+        let named =
+            |name, standard| Var { attrs: vec![("standard_name", text(standard))], ..var(name) };
+        let vars = vec![
+            var("water_u"),
+            var("water_v"),
+            named("east", "eastward_sea_water_velocity"),
+            named("north", "northward_sea_water_velocity"),
+        ];
+        let e = refusal(&file(24, "", vars, NcWriteFormat::Classic));
+        for needle in ["two velocity candidates", "`east`/`north`", "`water_u`/`water_v`"] {
+            assert!(e.contains(needle), "`{needle}` missing: {e}");
+        }
+        // The standard names on the named pair itself are one candidate.
+        let vars = vec![
+            named("water_u", "eastward_sea_water_velocity"),
+            named("water_v", "northward_sea_water_velocity"),
+        ];
+        let bytes = file(24, "", vars, NcWriteFormat::Classic);
+        load_netcdf_bytes("x.nc", &bytes, &ReadOptions::default()).unwrap();
+    }
+
+    /// Bug: a NetCDF-4 file with its data in a group said "the variables are: " and an empty
+    /// list.
+    #[test]
+    fn netcdf4_with_the_data_in_a_group_names_the_group() {
+        let vars = vec![var("u"), var("v")];
+        let bytes = file(24, "obs/", vars, NcWriteFormat::Nc4);
+        let e = refusal(&bytes);
+        assert!(!e.contains("the variables are: ;") && !e.ends_with("the variables are: "), "{e}");
+        assert!(e.contains("no variables at its root") && e.contains("`obs` (4 variables)"), "{e}");
+        assert!(e.contains("group=NAME"), "{e}");
+    }
+
+    /// Bug: a time dimension of 0 records (a file whose writer stopped before its first record)
+    /// was refused as "every value is missing".
+    #[test]
+    fn a_time_dimension_of_0_records_says_so() {
+        let vars = vec![var("u"), var("v")];
+        let e = refusal(&file(0, "", vars, NcWriteFormat::Classic));
+        assert!(e.contains("the time dimension `time` has 0 records"), "{e}");
+        assert!(!e.contains("every value is missing"), "{e}");
+    }
+
+    /// Bug: a region file truncated during a sweep made each later column "outside the grid
+    /// (latitude 0 to 0 ...)".
+    #[test]
+    fn a_region_file_truncated_while_it_is_read_is_said_to_have_changed() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("r.nc");
+        let bytes = std::fs::read(fixture("hycom_glby.nc")).unwrap();
+        std::fs::write(&path, &bytes).unwrap();
+        let region = Region::open(&path).unwrap();
+        let options = ReadOptions::default();
+        region.column(0, 0, &options).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+        let e = region.column(1, 1, &options).unwrap_err().to_string();
+        assert!(e.contains("r.nc") && e.contains("changed while the sweep read it"), "{e}");
+        assert!(
+            e.contains(&format!(
+                "{} bytes when opened, {} bytes now",
+                bytes.len(),
+                bytes.len() / 2
+            )),
+            "{e}"
+        );
+        assert!(!e.contains("outside the grid"), "{e}");
+    }
+}

@@ -25,7 +25,7 @@ pub(super) fn read_axis(source: &dyn Source, var: &Variable) -> Result<Vec<f64>,
         ));
     }
     let mut values = source.read_raw(var, &whole(var)).map_err(|e| at_var(&var.name, e))?;
-    Decoding::of(var).apply(&mut values);
+    Decoding::of(var)?.apply(&mut values);
     as_written(var, &mut values);
     Ok(values)
 }
@@ -77,7 +77,7 @@ fn read_column_values(
         .collect();
     let mut flat = source.read_raw(var, &selection).map_err(|e| at_var(&var.name, e))?;
     if !raw {
-        Decoding::of(var).apply(&mut flat);
+        Decoding::of(var)?.apply(&mut flat);
     }
     let (nz, nt) = (nz as usize, (times.end - times.start) as usize);
     if Some(flat.len()) != nz.checked_mul(nt) {

@@ -6,6 +6,8 @@
 //! read, so that flags can be compared as stored; the coders make decoded copies.
 
 use super::source::{StoredType, Variable};
+use super::{Problem, at_var};
+use crate::input::{approx, echo};
 
 /// The signedness `_Unsigned` declares, when it differs from the stored type's: integers stored
 /// in the type of the opposite signedness (the classic formats have no unsigned types).
@@ -100,15 +102,36 @@ struct Unpack {
 }
 
 impl Unpack {
-    fn of(var: &Variable) -> Option<Unpack> {
-        let number = |name: &str| var.attribute(name).and_then(|a| a.first_number());
-        let (scale, offset) = (number("scale_factor"), number("add_offset"));
+    /// The packing of `var`; a `scale_factor` or `add_offset` of more than one value is
+    /// refused, naming both (CF packs with one of each; which value applies would be a guess).
+    fn of(var: &Variable) -> Result<Option<Unpack>, Problem> {
+        let single = |name: &str| -> Result<Option<f64>, Problem> {
+            let Some(values) = var.attribute(name).and_then(|a| a.numbers()) else {
+                return Ok(None);
+            };
+            match values.as_slice() {
+                [] => Ok(None),
+                [x] => Ok(Some(*x)),
+                several => {
+                    let shown: Vec<String> = several.iter().map(|&x| approx(x)).collect();
+                    Err(at_var(
+                        &var.name,
+                        format!(
+                            "attribute {name} has {} values ({}); CF packing takes one",
+                            several.len(),
+                            echo(&shown.join(" "))
+                        ),
+                    ))
+                }
+            }
+        };
+        let (scale, offset) = (single("scale_factor")?, single("add_offset")?);
         if scale.is_none() && offset.is_none() {
-            return None;
+            return Ok(None);
         }
         let (scale, offset) = (scale.unwrap_or(1.0), offset.unwrap_or(0.0));
         // An identity leaves the values as they are (a -0 stays -0).
-        (scale != 1.0 || offset != 0.0).then_some(Unpack { scale, offset })
+        Ok((scale != 1.0 || offset != 0.0).then_some(Unpack { scale, offset }))
     }
 }
 
@@ -121,15 +144,15 @@ pub(super) struct Decoding {
 }
 
 impl Decoding {
-    /// Every coder: signedness, mask, packing.
-    pub(super) fn of(var: &Variable) -> Decoding {
+    /// Every coder: signedness, mask, packing; a packing of several values is refused.
+    pub(super) fn of(var: &Variable) -> Result<Decoding, Problem> {
         let sign = Sign::of(var);
-        Decoding { sign, mask: Mask::of(var, sign), unpack: Unpack::of(var) }
+        Ok(Decoding { sign, mask: Mask::of(var, sign), unpack: Unpack::of(var)? })
     }
 
     /// Signedness and packing, without the mask (a site's scalar latitude and longitude).
-    pub(super) fn unpacking(var: &Variable) -> Decoding {
-        Decoding { sign: Sign::of(var), mask: None, unpack: Unpack::of(var) }
+    pub(super) fn unpacking(var: &Variable) -> Result<Decoding, Problem> {
+        Ok(Decoding { sign: Sign::of(var), mask: None, unpack: Unpack::of(var)? })
     }
 
     /// Decodes `values` in place: missing ones become NaN.
@@ -175,7 +198,7 @@ mod tests {
 
     fn decoded(v: &Variable, raw: &[f64]) -> Vec<f64> {
         let mut values = raw.to_vec();
-        Decoding::of(v).apply(&mut values);
+        Decoding::of(v).unwrap().apply(&mut values);
         values
     }
 
@@ -246,7 +269,7 @@ mod tests {
         );
         assert!(decoded(&v, &[-0.0])[0].is_sign_negative());
         let mut values = vec![7.0];
-        Decoding::unpacking(&v).apply(&mut values);
+        Decoding::unpacking(&v).unwrap().apply(&mut values);
         assert_eq!(values, [7.0]);
     }
 
@@ -259,5 +282,22 @@ mod tests {
         let mut values = vec![f64::from(0.494025f32)];
         as_written(&packed, &mut values);
         assert_eq!(values, [f64::from(0.494025f32)]);
+    }
+
+    /// Bug (issue 31, item 4): a `scale_factor` of `0.001 0.002` was taken as its first value.
+    #[test]
+    fn a_vector_scale_factor_or_add_offset_is_refused_naming_both() {
+        for (attr, values) in
+            [("scale_factor", vec![0.001f32, 0.002]), ("add_offset", vec![1.0, 2.0])]
+        {
+            let v = var(StoredType::Short, &[(attr, AttrValue::Floats(values))]);
+            let Err(problem) = Decoding::of(&v) else { panic!("{attr}: a vector was taken") };
+            assert_eq!(problem.variable.as_deref(), Some("x"));
+            assert!(
+                problem.reason.contains(attr) && problem.reason.contains("2 values"),
+                "{}",
+                problem.reason
+            );
+        }
     }
 }

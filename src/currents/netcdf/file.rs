@@ -180,6 +180,15 @@ impl Source for NetcdfFile {
         self.file.format() == NcFormat::Nc4 && self.file.dimensions().is_ok_and(|d| d.is_empty())
     }
 
+    fn groups(&self) -> Vec<String> {
+        let Ok(root) = self.file.root_group() else { return Vec::new() };
+        let described = |g: &netcdf_reader::NcGroup| {
+            let n = g.variables.len();
+            format!("`{}` ({n} variable{})", echo(&g.name), if n == 1 { "" } else { "s" })
+        };
+        root.groups.iter().map(described).collect()
+    }
+
     fn buffer_bytes(&self) -> u64 {
         CHUNK_CACHE_BYTES as u64
     }

@@ -44,6 +44,7 @@ use layout::Axis;
 pub const MAX_AXIS_LENGTH: u64 = 6_000_000;
 
 /// A reading problem: the variable concerned, the reason and its kind.
+#[derive(Debug)]
 struct Problem {
     variable: Option<String>,
     reason: String,

@@ -63,6 +63,19 @@ pub(super) fn read_column(
             ));
         }
     }
+    for (axis, n, what) in [(layout.time, nt, "time"), (layout.depth, nz, "depth")] {
+        if n == 0 {
+            let dim = axis.dimensions.first().map_or(axis.name.as_str(), |d| d.name.as_str());
+            return Err(at_var(
+                &velocity.u.name,
+                format!(
+                    "the {what} dimension `{}` has 0 records: the file holds no data (a file \
+                     whose writer stopped before its first record?)",
+                    echo(dim)
+                ),
+            ));
+        }
+    }
     if nt.saturating_mul(nz) > MAX_CELLS as u64 {
         return Err(at_var(
             &velocity.u.name,

@@ -60,8 +60,11 @@ pub(super) fn find_seabed(
             .iter()
             .map(|d| Select::Index(horizontal.iter().find(|h| h.0 == d.name).map_or(0, |h| h.1)))
             .collect();
-        let Ok(mut values) = source.read_raw(var, &selection) else { continue };
-        Decoding::of(var).apply(&mut values);
+        let (Ok(mut values), Ok(decoding)) = (source.read_raw(var, &selection), Decoding::of(var))
+        else {
+            continue;
+        };
+        decoding.apply(&mut values);
         let Some(&value) = values.first() else { continue };
         let Ok((factor, _)) = cf::depth_factor(text_attr(var, "units").as_deref()) else {
             continue;

@@ -75,7 +75,7 @@ pub(super) fn pick_site(
         let v =
             vars.iter().find(|v| v.dimensions.len() <= 1 && names.contains(&v.name.as_str()))?;
         let mut values = source.read_raw(v, &whole(v)).ok()?;
-        Decoding::unpacking(v).apply(&mut values);
+        Decoding::unpacking(v).ok()?.apply(&mut values);
         values.first().copied()
     };
     let (lats, lons) = match (lat_var, lon_var) {

@@ -169,6 +169,12 @@ pub trait Source {
         false
     }
 
+    /// The groups below the root (NetCDF-4), each as `name (N variables)`: the reader reads
+    /// the root's variables only, and a file without a velocity there names them.
+    fn groups(&self) -> Vec<String> {
+        Vec::new()
+    }
+
     /// Bytes the source holds while it reads, besides the values it returns (a chunk cache).
     fn buffer_bytes(&self) -> u64 {
         0

@@ -58,8 +58,29 @@ pub(super) fn find_velocity<'f>(
         }
     };
     let (east, north) = (one(EASTWARD)?, one(NORTHWARD)?);
+    let find = |n: &str| vars.iter().find(|v| v.name == n);
     match (east, north) {
-        (Some(u), Some(v)) => return Ok(Velocity { u, v: Some(v), dir: None }),
+        (Some(u), Some(v)) => {
+            // A pair by name that is not the standard names' pair is a second candidate.
+            let other = KNOWN_COMPONENTS.iter().find_map(|&(un, vn)| match (find(un), find(vn)) {
+                (Some(a), Some(b)) if (a.name.as_str(), b.name.as_str()) != (&u.name, &v.name) => {
+                    Some((a, b))
+                }
+                _ => None,
+            });
+            if let Some((a, b)) = other {
+                return Err(at_file(format!(
+                    "two velocity candidates: `{}`/`{}` by standard_name ({EASTWARD}, \
+                     {NORTHWARD}) and `{}`/`{}` by name; no flag picks one: keep one pair in \
+                     the file (or rename the other)",
+                    echo(&u.name),
+                    echo(&v.name),
+                    echo(&a.name),
+                    echo(&b.name)
+                )));
+            }
+            return Ok(Velocity { u, v: Some(v), dir: None });
+        }
         (Some(u), None) | (None, Some(u)) => {
             let missing = if east.is_some() { NORTHWARD } else { EASTWARD };
             return Err(at_var(
@@ -69,7 +90,6 @@ pub(super) fn find_velocity<'f>(
         }
         (None, None) => {}
     }
-    let find = |n: &str| vars.iter().find(|v| v.name == n);
     for (un, vn) in KNOWN_COMPONENTS {
         match (find(un), find(vn)) {
             (Some(u), Some(v)) => return Ok(Velocity { u, v: Some(v), dir: None }),
@@ -88,10 +108,27 @@ pub(super) fn find_velocity<'f>(
     }
     Err(at_file(format!(
         "no velocity variable: none has standard_name {EASTWARD}, {NORTHWARD} or {SPEED}, nor \
-         a known name (water_u/water_v, uo/vo, u/v, vel); the variables are: {}{}",
-        listed(vars),
+         a known name (water_u/water_v, uo/vo, u/v, vel); {}{}{}",
+        match vars.is_empty() {
+            true => "the file has no variables at its root".to_string(),
+            false => format!("the variables are: {}", listed(vars)),
+        },
+        groups_hint(source),
         phony_hint(source, vars)
     )))
+}
+
+/// For NetCDF-4 whose data are in groups: the reader reads the root's variables only.
+fn groups_hint(source: &dyn Source) -> String {
+    let groups = source.groups();
+    if groups.is_empty() {
+        return String::new();
+    }
+    format!(
+        "; its data are in groups, which octcd does not read: {} (write the group's variables \
+         at the root, e.g. xarray's open_dataset(FILE, group=NAME).to_netcdf(NEW))",
+        echo(&groups.join(", "))
+    )
 }
 
 /// For HDF5 that was not written as NetCDF-4 (h5py's plain datasets): no dimension is
