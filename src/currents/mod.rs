@@ -116,8 +116,11 @@ fn read_error(name: &str, e: ReadError) -> CurrentsError {
     match e {
         // The machine's memory, not the file (exit 1).
         ReadError::Io(e) if e.kind() == std::io::ErrorKind::OutOfMemory => {
+            let limit = crate::limits::address_space_limit()
+                .map_or(String::new(), |bytes| format!(" of {} MB", bytes / 1_000_000));
             CurrentsError::Memory(format!(
-                "{at}: holding the input failed: {e}; is the address-space limit (ulimit -v) too low?"
+                "{at}: holding the input in memory needs more than this process's address-space \
+                 limit{limit} (ulimit -v); raise it or read a shorter record"
             ))
         }
         ReadError::Io(e) => CurrentsError::Unreadable(at, e.to_string()),

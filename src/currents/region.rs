@@ -10,7 +10,7 @@ use std::time::SystemTime;
 
 use super::netcdf::NetcdfFile;
 use super::source::{Opened, finish, open_once, refuse_csv_flags, shown_name};
-use super::{CurrentsError, Loaded, ReadOptions, Site, is_netcdf_magic};
+use super::{CurrentsError, Loaded, ReadOptions, STDIN_PATH, Site, is_netcdf_magic};
 
 /// A file's size and modification time.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -56,14 +56,21 @@ impl Region {
     /// cannot give.
     pub fn open(path: &Path) -> Result<Region, CurrentsError> {
         let name = shown_name(path);
+        let not_regular = || CurrentsError::Netcdf {
+            file: name.clone(),
+            variable: None,
+            reason: "is not a regular file (a pipe, a FIFO, stdin): a sweep reads its region \
+                     again, for its fingerprint and on a rerun; copy it to a file"
+                .into(),
+        };
+        // Told by its metadata, before a FIFO's open waits for a writer or stdin is read.
+        let special = std::fs::metadata(path)
+            .map_or(path.as_os_str() == STDIN_PATH, |m| !m.is_file() && !m.is_dir());
+        if special {
+            return Err(not_regular());
+        }
         let Opened::File { head, .. } = open_once(path, &name)? else {
-            return Err(CurrentsError::Netcdf {
-                file: name,
-                variable: None,
-                reason: "is not a regular file (a pipe, a FIFO, stdin): a sweep reads its \
-                         region again, for its fingerprint and on a rerun; copy it to a file"
-                    .into(),
-            });
+            return Err(not_regular());
         };
         if !is_netcdf_magic(&head) {
             return Err(CurrentsError::Netcdf {

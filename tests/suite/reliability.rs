@@ -498,6 +498,45 @@ mod issue31_inputs {
         assert!(!line.contains("starts with neither"), "{line}");
     }
 
+    /// Runs `command` under an address-space limit of `bytes` (`ulimit -v`).
+    fn limit_address_space(command: &mut Command, bytes: u64) {
+        // SAFETY: setrlimit is async-signal-safe; nothing else runs in the child.
+        unsafe {
+            command.pre_exec(move || {
+                let limit = libc::rlimit { rlim_cur: bytes, rlim_max: bytes };
+                match libc::setrlimit(libc::RLIMIT_AS, &limit) {
+                    0 => Ok(()),
+                    _ => Err(std::io::Error::last_os_error()),
+                }
+            });
+        }
+    }
+
+    /// A pipe too long to hold under `ulimit -v` is the machine's failure (exit 1) in the
+    /// memory limits' words, not an unreadable file (the read grows its buffer with
+    /// `try_reserve`, never aborting).
+    #[test]
+    fn a_pipe_that_cannot_be_held_under_ulimit_v_is_a_memory_failure() {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_octcd"));
+        command.args(["currents", "--currents", "-"]);
+        command.stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped());
+        limit_address_space(&mut command, 200_000_000);
+        let mut child = command.spawn().unwrap();
+        let mut stdin = child.stdin.take().unwrap();
+        // 160 MB of text, written until octcd stops reading (then the write fails).
+        let writer = std::thread::spawn(move || {
+            let block = vec![b'1'; 1 << 20];
+            for _ in 0..160 {
+                if stdin.write_all(&block).is_err() {
+                    break;
+                }
+            }
+        });
+        let out = finish(child);
+        writer.join().unwrap();
+        one_line(&out, 1, &["stdin: holding the input in memory", "ulimit -v"]);
+    }
+
     /// Bug: under `ulimit -v` a NetCDF file that could not be mapped was "cannot be read as
     /// NetCDF (a truncated or damaged file?): I/O error: Cannot allocate memory", exit 2: the
     /// machine's limit, not the file. The file: a NetCDF-3 fixture made 1 GB long by a sparse
@@ -513,16 +552,7 @@ mod issue31_inputs {
             let mut command = Command::new(env!("CARGO_BIN_EXE_octcd"));
             command.args(args);
             if let Some(bytes) = limit {
-                // SAFETY: setrlimit is async-signal-safe; nothing else runs in the child.
-                unsafe {
-                    command.pre_exec(move || {
-                        let limit = libc::rlimit { rlim_cur: bytes, rlim_max: bytes };
-                        match libc::setrlimit(libc::RLIMIT_AS, &limit) {
-                            0 => Ok(()),
-                            _ => Err(std::io::Error::last_os_error()),
-                        }
-                    });
-                }
+                limit_address_space(&mut command, bytes);
             }
             command.output().unwrap()
         };
