@@ -537,6 +537,26 @@ mod issue31_inputs {
         one_line(&out, 1, &["stdin: holding the input in memory", "ulimit -v"]);
     }
 
+    /// A CSV read from a pipe is checked against `ulimit -v` before it is parsed, as a regular
+    /// file is: 1.2 million rows need about 272 MB, refused under 250 MB (exit 1).
+    #[test]
+    fn a_csv_pipe_whose_parse_would_not_fit_ulimit_v_is_refused_before_parsing() {
+        let mut text = String::from("time,depth_m,speed_m_s\n");
+        for k in 0..400_000 {
+            text += &format!("{k},40,1.0\n{k},100,1.1\n{k},160,0.9\n");
+        }
+        let mut command = Command::new(env!("CARGO_BIN_EXE_octcd"));
+        command.args(["currents", "--currents", "-"]);
+        command.stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped());
+        limit_address_space(&mut command, 250_000_000);
+        let mut child = command.spawn().unwrap();
+        let stdin = child.stdin.take().unwrap();
+        let writer = std::thread::spawn(move || write_slowly(stdin, text.as_bytes()));
+        let out = finish(child);
+        writer.join().unwrap();
+        one_line(&out, 1, &["stdin: parsing its", "1200001 lines", "ulimit -v"]);
+    }
+
     /// Bug: under `ulimit -v` a NetCDF file that could not be mapped was "cannot be read as
     /// NetCDF (a truncated or damaged file?): I/O error: Cannot allocate memory", exit 2: the
     /// machine's limit, not the file. The file: a NetCDF-3 fixture made 1 GB long by a sparse
