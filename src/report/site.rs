@@ -78,11 +78,13 @@ impl Report for SiteReport {
             let _ = writeln!(s, "{:<width$}  {value:>14}  {}", v.name, v.rule);
         }
         if let Some(out) = &self.out {
-            let _ = writeln!(
-                s,
-                "wrote {out}; plan on it with --currents {} --scenario {out}",
-                self.currents
-            );
+            // Data read from stdin are given again the same way (docs/cli.md, "Pipes").
+            let currents = match self.currents.as_str() {
+                "stdin" => "- (the same data on stdin)",
+                name => name,
+            };
+            let _ =
+                writeln!(s, "wrote {out}; plan on it with --currents {currents} --scenario {out}");
         }
         s
     }

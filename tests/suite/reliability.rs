@@ -441,6 +441,18 @@ mod issue31_inputs {
         }
         let out = run_with_stdin(Vec::new(), &["currents", "--currents", "-"]);
         one_line(&out, 2, &["stdin: the file is empty"]);
+        // `site` says how to plan on what it wrote: the data again on stdin, not a file `stdin`.
+        let dir = tempfile::tempdir().unwrap();
+        let toml = dir.path().join("site.toml");
+        let args = ["site", "--currents", "-", "--out", toml.to_str().unwrap()];
+        let out = run_with_stdin(good_csv(24).into_bytes(), &args);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let said = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(said.contains("--currents - (the same data on stdin) --scenario"), "{said}");
     }
 
     /// The scenario file read from a FIFO (its reader reads once too).
