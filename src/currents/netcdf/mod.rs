@@ -44,6 +44,7 @@ use layout::Axis;
 pub const MAX_AXIS_LENGTH: u64 = 6_000_000;
 
 /// A reading problem: the variable concerned, the reason and its kind.
+#[derive(Debug)]
 struct Problem {
     variable: Option<String>,
     reason: String,
@@ -140,6 +141,16 @@ pub(super) fn read_bytes(
     options: &ReadOptions,
 ) -> Result<(Profiles, Provenance), CurrentsError> {
     read_source(&NetcdfFile::from_bytes(name, bytes)?, name, options)
+}
+
+/// Reads the water column `options` names from NetCDF `bytes` read into memory (a pipe's, a
+/// FIFO's, stdin's), without copying them; `name` is the input as messages show it.
+pub(super) fn read_vec(
+    bytes: Vec<u8>,
+    name: &str,
+    options: &ReadOptions,
+) -> Result<(Profiles, Provenance), CurrentsError> {
+    read_source(&NetcdfFile::from_vec(name, bytes)?, name, options)
 }
 
 /// Reads the water column `options` names from `source` (`name` as messages show it): the
