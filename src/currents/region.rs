@@ -11,6 +11,7 @@ use std::time::SystemTime;
 use super::netcdf::NetcdfFile;
 use super::source::{Opened, finish, open_once, refuse_csv_flags, shown_name};
 use super::{CurrentsError, Loaded, ReadOptions, STDIN_PATH, Site, is_netcdf_magic};
+use crate::input;
 
 /// A file's size and modification time.
 #[derive(Debug, Clone, PartialEq, Eq)]
