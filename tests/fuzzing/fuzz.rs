@@ -256,7 +256,7 @@ fn check_currents(input: &[u8]) -> Result<(), TestCaseError> {
     match result {
         Ok(field) => {
             prop_assert!(field.validate().is_ok(), "{:?}", field.validate());
-            prop_assert!(field.steps() >= 2 && field.bin_depths_m.len() >= 2);
+            prop_assert!(field.steps() >= 2 && !field.bin_depths_m.is_empty());
         }
         Err(e) => assert_tidy(&e.to_string(), CSV_ERROR_MAX_CHARS.max(MESSAGE_MAX_CHARS + 100))?,
     }

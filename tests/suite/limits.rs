@@ -100,8 +100,10 @@ fn certify_time_limit_covers_seeding() {
 /// with `--planner mpc --horizon 3000` on a year took 13 s.
 #[test]
 fn certify_time_limit_interrupts_a_long_evaluation() {
-    // One MPC evaluation of 720 steps x 720 x 100² = 5.2e9 transitions: seconds in release,
-    // minutes in the test profile. None finishes within the limit, so there is no certificate.
+    // One MPC evaluation of 720 steps x 720 x 370² = 7.1e10 transitions (under the limit of
+    // 1e11): a 100-depth one (5.2e9) now finishes within the second, since the step skips the
+    // predecessors that cannot win (docs/model.md §7). None finishes within the limit, so there
+    // is no certificate.
     let args = [
         "certify",
         "--time-limit-s",
@@ -111,7 +113,7 @@ fn certify_time_limit_interrupts_a_long_evaluation() {
         "--horizon",
         "720",
         "--depths",
-        "100",
+        "370",
         "--json",
     ];
     let (out, elapsed_s) = timed(&args);
