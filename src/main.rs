@@ -226,6 +226,11 @@ fn run(cli: Cli) -> Result<(), Error> {
                         ),
                     ));
                 };
+                // Bad data, not a failed write: refused before the first byte.
+                field.check_writable_times().map_err(|e| {
+                    let name = octcd::input::path(&summary.currents);
+                    Error::input(octcd::param::Param::Out, format_args!("{name}: {e}"))
+                })?;
                 let netcdf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("nc"));
                 if netcdf {
                     let about = octcd::currents::NetcdfAbout {

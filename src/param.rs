@@ -58,6 +58,8 @@ params! {
     Columns => "columns",
     /// `--depth-positive down|up`: a CSV's depth direction.
     DepthPositive => "depth_positive",
+    /// `--time-units UNITS`: what a CSV's numeric times count.
+    TimeUnits => "time_units",
     /// `--calendar standard|proleptic_gregorian`: a NetCDF time axis's missing or `none`
     /// calendar.
     Calendar => "calendar",

@@ -209,6 +209,7 @@ def read_currents(
     qc: Optional[str] = None,
     columns: Optional[Dict[str, str]] = None,
     depth_positive: Optional[str] = None,
+    time_units: Optional[str] = None,
     step_minutes: Optional[float] = None,
     max_gap: Optional[int] = None,
     calendar: Optional[str] = None,
@@ -225,6 +226,8 @@ def read_currents(
         qc: which quality flags keep a value (``--qc``, NetCDF).
         columns: the CSV's column names, e.g. ``{"time": "t", "depth": "z", "u": "U", "v": "V"}``.
         depth_positive: ``"down"`` or ``"up"``: how a CSV's depths count.
+        time_units: what a CSV's numeric times count, in CF's words, e.g.
+            ``"seconds since 1970-01-01"`` (``--time-units``); plain numbers are hours without it.
         step_minutes, max_gap: as for :class:`CurrentField`.
         calendar: ``"standard"`` or ``"proleptic_gregorian"``: the calendar of a NetCDF time
             axis whose own is missing or ``"none"`` (``--calendar``; GOCD current meters).
@@ -238,7 +241,8 @@ def read_currents(
     file gives, if any, in ``provenance["seabed"]``.
     """
     read = request(currents=os.fspath(path), site=site, qc=qc, columns=columns,
-                   depth_positive=depth_positive, step_minutes=step_minutes, max_gap=max_gap,
+                   depth_positive=depth_positive, time_units=time_units,
+                   step_minutes=step_minutes, max_gap=max_gap,
                    calendar=calendar, allow_moving=allow_moving,
                    depth_from_pressure=depth_from_pressure, water_density=water_density)
     return CurrentField._wrap(_octcd.Field.read(read))

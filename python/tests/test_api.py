@@ -45,7 +45,7 @@ FLAG_EXCEPTIONS = {
     "--shard": "a sweep's share of the sites; Dask's chunks are the Python sweep's",
 }
 # The reading flags of the planning commands are keywords of the field's constructors.
-READING = {"--site", "--step-minutes", "--max-gap", "--qc", "--columns", "--depth-positive",
+READING = {"--site", "--step-minutes", "--max-gap", "--qc", "--columns", "--depth-positive", "--time-units",
            "--calendar", "--allow-moving", "--depth-from-pressure", "--water-density"}
 
 

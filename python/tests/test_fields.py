@@ -137,3 +137,18 @@ def test_real_layouts_through_xarray_read_as_the_file(name, site):
     assert np.max(np.abs(t1 - t2)) < np.timedelta64(1, "us")
     np.testing.assert_array_equal(z1, z2)
     np.testing.assert_array_equal(v1, v2)
+
+
+def test_time_units_reads_epoch_seconds_as_the_command_line_does(tmp_path):
+    # Issue 31, item 2: Unix seconds read as hours are refused, naming the keyword; given
+    # time_units they are dates.
+    rows = ["time,depth_m,speed_m_s"]
+    for k in range(4):
+        rows += [f"{1504224000 + 900 * k},{z},1.{k}" for z in (40, 100, 160)]
+    path = tmp_path / "epoch.csv"
+    path.write_text("\n".join(rows) + "\n")
+    with pytest.raises(ValueError, match="time_units"):
+        octcd.read_currents(path)
+    field = octcd.read_currents(path, time_units="seconds since 1970-01-01")
+    assert field.times()[0] == np.datetime64("2017-09-01T00:00:00")
+    assert field.times()[3] == np.datetime64("2017-09-01T00:45:00")

@@ -9,6 +9,7 @@ use super::{design_help, exact_planner, vars_help};
 use crate::codesign::VarSet;
 use crate::codesign::methods::OptimizeSettings;
 use crate::codesign::smoothed::SurrogateKind;
+use crate::currents::cf::NumericTimeUnits;
 use crate::currents::{Calendar, Columns, DepthPositive, Site};
 use crate::field::DEFAULT_MAX_GAP_STEPS;
 use crate::model::{BoundsInput, DesignInput, DesignVar};
@@ -45,6 +46,10 @@ pub struct DataArgs {
     /// Direction of a CSV's depths: down (below the surface) or up (heights, negative below)
     #[arg(long, value_enum, default_value = "down")]
     pub depth_positive: DepthPositive,
+    /// What a CSV's numeric times count, in CF's words, e.g. "seconds since 1970-01-01"
+    /// (nanoseconds to days) [default: plain numbers are hours]
+    #[arg(long, value_name = "UNITS")]
+    pub time_units: Option<NumericTimeUnits>,
     /// Calendar of a NetCDF time axis whose own is missing or `none` (GOCD current meters)
     #[arg(long, value_enum)]
     pub calendar: Option<Calendar>,
@@ -72,6 +77,7 @@ impl DataArgs {
             qc: self.qc.clone(),
             columns: self.columns.clone(),
             depth_positive: self.depth_positive,
+            time_units: self.time_units.clone(),
             calendar: self.calendar,
             allow_moving: self.allow_moving,
             depth_from_pressure: self.depth_from_pressure,

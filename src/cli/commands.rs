@@ -177,7 +177,7 @@ impl CertifyArgs {
 #[derive(Args)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 #[command(mut_arg("site", |a| a.hide(true)), mut_arg("columns", |a| a.hide(true)))]
-#[command(mut_arg("depth_positive", |a| a.hide(true)))]
+#[command(mut_arg("depth_positive", |a| a.hide(true)), mut_arg("time_units", |a| a.hide(true)))]
 pub struct SweepArgs {
     /// `octcd sweep merge`.
     #[command(subcommand)]

@@ -14,7 +14,7 @@ use crate::synth::{self, SynthSettings};
 /// How `octcd synth` writes its record, chosen by the name of `--out`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SynthFormat {
-    /// Long CSV, speeds to 0.1 mm/s, streamed ([`CurrentField::write_csv`]).
+    /// Long CSV, speeds to 0.1 mm/s, streamed ([`CurrentField::write_synthetic_csv`]).
     Csv,
     /// CF-1.8 NetCDF, speeds exact, encoded whole first ([`CurrentField::write_netcdf`]).
     Netcdf,
@@ -114,7 +114,7 @@ pub fn record(
 ) -> Result<CurrentField, Error> {
     let field = synth::generate(settings).map_err(|e| Error::usage(e.to_string()))?;
     match format {
-        SynthFormat::Csv => out.write_with(|mut w| field.write_csv(&mut w))?,
+        SynthFormat::Csv => out.write_with(|mut w| field.write_synthetic_csv(&mut w))?,
         SynthFormat::Netcdf => {
             let about = NetcdfAbout {
                 source: source(settings, ""),

@@ -97,6 +97,12 @@ pub enum CurrentsError {
          nor a number of hours"
     )]
     BadTime(Location, String),
+    /// A date where `--time-units` says the times are numbers.
+    #[error(
+        "{0}: `{1}` is a date, but --time-units says the times are numbers of its units; give \
+         --time-units only for numeric times"
+    )]
+    DateWithTimeUnits(Location, String),
     /// Some rows give times as dates and others as hours.
     #[error("{0}: time stamps mix dates and plain hours; use one format")]
     MixedTimeFormats(Location),

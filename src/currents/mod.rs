@@ -98,12 +98,34 @@ impl CurrentField {
         Ok(load_csv_bytes(name, bytes, &ReadOptions::default())?.field)
     }
 
-    /// Writes the field as long CSV (`time,depth_m,speed_m_s`), speeds to 0.1 mm/s.
+    /// Writes the field as long CSV (`time,depth_m,speed_m_s`), each depth and speed in the
+    /// shortest decimal that reads back to the same double (Rust's `Display` of `f64`), so
+    /// that the file reads back as this field, bit for bit. A time no file holds is refused
+    /// first ([`CurrentField::check_writable_times`]), with nothing written.
     pub fn write_csv(&self, out: &mut impl std::io::Write) -> std::io::Result<()> {
+        self.write_csv_with(out, |out, v| write!(out, "{v}"))
+    }
+
+    /// [`CurrentField::write_csv`] with speeds to 0.1 mm/s (`1.5500`): the form of `octcd
+    /// synth`'s CSV, whose defaults make the embedded record byte for byte (docs/cli.md
+    /// `synth`); it reads back to the speeds rounded, not to the generator's.
+    pub fn write_synthetic_csv(&self, out: &mut impl std::io::Write) -> std::io::Result<()> {
+        self.write_csv_with(out, |out, v| write!(out, "{v:.4}"))
+    }
+
+    /// The rows of the CSV writers, each speed written by `speed`.
+    fn write_csv_with<W: std::io::Write>(
+        &self,
+        out: &mut W,
+        speed: impl Fn(&mut W, f64) -> std::io::Result<()>,
+    ) -> std::io::Result<()> {
+        self.check_writable_times()?;
         writeln!(out, "time,depth_m,speed_m_s")?;
         for (k, label) in self.time_labels.iter().enumerate() {
-            for (z, v) in self.bin_depths_m.iter().zip(self.speeds_at(k)) {
-                writeln!(out, "{label},{z},{v:.4}")?;
+            for (z, &v) in self.bin_depths_m.iter().zip(self.speeds_at(k)) {
+                write!(out, "{label},{z},")?;
+                speed(out, v)?;
+                writeln!(out)?;
             }
         }
         Ok(())

@@ -118,6 +118,8 @@ pub struct ReadOptions {
     pub columns: Option<Columns>,
     /// `--depth-positive` (CSV).
     pub depth_positive: DepthPositive,
+    /// `--time-units` (CSV): what numeric times count; plain hours if `None`.
+    pub time_units: Option<super::cf::NumericTimeUnits>,
     /// `--step-minutes`, `--max-gap` and the band.
     pub resample: Resample,
     /// `--calendar`: the calendar of a NetCDF time axis whose own is missing or `none`.
@@ -356,12 +358,14 @@ pub(super) fn refuse_csv_flags(options: &ReadOptions) -> Result<(), CurrentsErro
         "--columns"
     } else if options.depth_positive != DepthPositive::Down {
         "--depth-positive"
+    } else if options.time_units.is_some() {
+        "--time-units"
     } else {
         return Ok(());
     };
     Err(CurrentsError::Flag(format!(
-        "{flag}: applies to CSV data only; a NetCDF file names its variables and the direction \
-         of its depth axis itself"
+        "{flag}: applies to CSV data only; a NetCDF file names its variables, the direction \
+         of its depth axis and its time units itself"
     )))
 }
 

@@ -43,6 +43,7 @@ use serde::{Deserialize, Serialize};
 use crate::codesign::VarSet;
 use crate::codesign::methods::{Method, OptimizeSettings};
 use crate::codesign::smoothed::SurrogateKind;
+use crate::currents::cf::NumericTimeUnits;
 use crate::currents::{
     Calendar, Columns, DepthPositive, ReadOptions, Site, WATER_DENSITY_RANGE_KG_M3,
 };
@@ -74,6 +75,10 @@ pub struct ReadRequest {
     pub columns: Option<Columns>,
     /// `--depth-positive`: the direction of a CSV's depths.
     pub depth_positive: DepthPositive,
+    /// `--time-units`: what a CSV's numeric times count (CF `UNIT since EPOCH`); hours if
+    /// `None`. Left out of the serialized request when `None`, as older sweeps' identities.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_units: Option<NumericTimeUnits>,
     /// `--calendar`: the calendar of a NetCDF time axis whose own is missing or `none`.
     pub calendar: Option<Calendar>,
     /// `--allow-moving`: a moving platform's record read at its mean position.
@@ -94,6 +99,7 @@ impl Default for ReadRequest {
             qc: None,
             columns: None,
             depth_positive: DepthPositive::Down,
+            time_units: None,
             calendar: None,
             allow_moving: false,
             depth_from_pressure: false,
@@ -158,6 +164,7 @@ impl ReadRequest {
             qc: self.qc.clone(),
             columns: self.columns.clone(),
             depth_positive: self.depth_positive,
+            time_units: self.time_units.clone(),
             resample: self.resample(),
             calendar: self.calendar,
             allow_moving: self.allow_moving,

@@ -526,3 +526,67 @@ fn a_single_depth_current_meter_is_shown_and_the_planners_refuse_it_with_a_hint(
     assert!(err.contains("current_meter.nc") && err.contains("single-depth record"), "{err}");
     assert!(err.contains("octcd currents shows the record"), "{err}");
 }
+
+/// Issue 31, item 2: `currents --out x.nc` wrote a file octcd then could not read
+/// ("+10000-01-02T22:00:00Z"). A record past the year 9999 (here read from NetCDF, whose reader
+/// takes ten thousand years either side of 1970) is refused by `--out` before a byte is written,
+/// as CSV and as NetCDF, with exit 2; and numeric CSV times read with --time-units go through
+/// `.nc` and `.csv` and back to the same stamps.
+#[test]
+fn currents_out_never_writes_a_time_it_cannot_read_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let far = Mooring {
+        times: 6,
+        time_attrs: vec![("units", text("hours since 9999-12-31 22:00:00"))],
+        ..Mooring::default()
+    }
+    .write(dir.path(), "far.nc");
+    let (code, out, err) = run(&["currents", "--currents", path_str(&far)]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(out.contains("+10000-01-01T03:00:00Z"), "{out}");
+    for name in ["far_out.nc", "far_out.csv"] {
+        let target = dir.path().join(name);
+        let (code, _, err) =
+            run(&["currents", "--currents", path_str(&far), "--out", path_str(&target)]);
+        assert_eq!(code, Some(2), "{name}: {err}");
+        assert!(
+            err.contains(
+                "time `+10000-01-01T00:00:00Z` of step 2 is not a date of the years 0 to 9999"
+            ),
+            "{err}"
+        );
+        assert!(err.contains("would not read the file back"), "{err}");
+        assert!(!target.exists(), "{name} written");
+    }
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "only far.nc");
+
+    let mut csv = String::from("time,depth_m,speed_m_s\n");
+    for k in 0..6u64 {
+        for z in [40, 100, 160] {
+            csv += &format!("{},{z},{}\n", 1_504_224_000 + 600 * k, 1.0 + 0.01 * k as f64);
+        }
+    }
+    let source = dir.path().join("epoch.csv");
+    std::fs::write(&source, csv).unwrap();
+    let units = "seconds since 1970-01-01";
+    let (code, _, err) = run(&["currents", "--currents", path_str(&source)]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("--time-units \"seconds since 1970-01-01\""), "{err}");
+    let stamps = |path: &Path, extra: &[&str]| {
+        let (code, out, err) =
+            run(&[&["currents", "--json", "--currents", path_str(path)], extra].concat());
+        assert_eq!(code, Some(0), "{err}");
+        let v: Value = serde_json::from_str(&out).unwrap();
+        (v["start"].clone(), v["end"].clone(), v["planning_step_minutes"].clone())
+    };
+    let read = stamps(&source, &["--time-units", units]);
+    assert_eq!(read.0, "2017-09-01T00:00:00Z");
+    assert_eq!(read.1, "2017-09-01T00:50:00Z");
+    for name in ["epoch.nc", "epoch_out.csv"] {
+        let target = dir.path().join(name);
+        let args = ["currents", "--currents", path_str(&source), "--time-units", units];
+        let (code, _, err) = run(&[&args[..], &["--out", path_str(&target)]].concat());
+        assert_eq!(code, Some(0), "{name}: {err}");
+        assert_eq!(stamps(&target, &[]), read, "{name}");
+    }
+}

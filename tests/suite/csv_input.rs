@@ -266,3 +266,147 @@ fn the_old_reader_s_files_read_as_before() {
     assert!(loaded.resampling.as_read);
     assert_eq!(loaded.field, field);
 }
+
+/// The reading request of `path` (a fixture of tests/data/netcdf) with `site` and
+/// `--depth-from-pressure`.
+fn fixture_request(
+    name: &str,
+    site: Option<(f64, f64)>,
+    depth_from_pressure: bool,
+) -> octcd::request::CurrentsRequest {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/netcdf").join(name);
+    let mut request = octcd::request::CurrentsRequest::default();
+    request.read.currents = Some(path);
+    request.read.site = site.map(|(lat_deg, lon_deg)| octcd::currents::Site { lat_deg, lon_deg });
+    request.read.depth_from_pressure = depth_from_pressure;
+    request
+}
+
+/// Issue 31, item 15: `currents --out f.csv` rounded speeds to 0.1 mm/s, so a converted file
+/// planned unlike its source (175.95268 vs 175.95234 kW). Every fixture that makes a field,
+/// and the embedded record, is written as CSV and read back: the same field, bit for bit.
+#[test]
+fn currents_out_csv_rounded_speeds_so_every_fixture_now_reads_back_bit_for_bit() {
+    let site = Some((26.09, -79.8));
+    let fixtures = [
+        ("adcp.ENU.b1.20200815.nc", None, false),
+        ("adcp_down.nc", None, false),
+        ("adcp_nodepth.nc", None, true),
+        ("cdf5.nc", None, false),
+        ("cmems.nc", site, false),
+        ("hycom_glby.nc", site, false),
+        ("mooring_cf.nc", None, false),
+        ("mooring_postive.nc", None, false),
+        ("mooring_up.nc", None, false),
+    ];
+    let mut fields: Vec<(String, CurrentField)> = fixtures
+        .iter()
+        .map(|&(name, site, pressure)| {
+            let request = fixture_request(name, site, pressure);
+            let (_, field) = octcd::commands::currents::run(&request).unwrap();
+            (name.to_string(), field.unwrap_or_else(|| panic!("{name} makes a field")))
+        })
+        .collect();
+    fields.push(("embedded".into(), CurrentField::embedded_default()));
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+    for (name, field) in fields {
+        let mut csv = Vec::new();
+        field.write_csv(&mut csv).unwrap();
+        let back = load_csv_bytes("back.csv", &csv, &ReadOptions::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"))
+            .field;
+        assert_eq!(bits(&back.speed_m_s), bits(&field.speed_m_s), "{name}: speeds");
+        assert_eq!(bits(&back.bin_depths_m), bits(&field.bin_depths_m), "{name}: depths");
+        assert_eq!(back.time_labels, field.time_labels, "{name}: labels");
+        assert_eq!(back.dt_h.to_bits(), field.dt_h.to_bits(), "{name}: step");
+        // Times from the stamps, to the rounding of hours since 1970.
+        for (a, b) in back.times_h.iter().zip(&field.times_h) {
+            assert!((a - b).abs() <= 1e-9 * field.dt_h.max(1.0), "{name}: {a} vs {b}");
+        }
+    }
+}
+
+/// Issue 31, item 15, as the issue measured it: `plan` of the converted CSV is `plan` of the
+/// NetCDF file it came from.
+#[test]
+fn a_converted_csv_plans_exactly_like_its_netcdf_source() {
+    use crate::common::binary::octcd;
+    let dir = tempfile::tempdir().unwrap();
+    let source = fixture_request("hycom_glby.nc", None, false).read.currents.unwrap();
+    let source = source.to_str().unwrap();
+    let csv = dir.path().join("hycom.csv");
+    let csv = csv.to_str().unwrap();
+    let out = octcd(&["currents", "--currents", source, "--site", "26.09,-79.8", "--out", csv]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let plan = |args: &[&str]| {
+        let out = octcd(&[&["plan", "--json", "--quiet"], args].concat());
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (v["mean_net_power_kw"].clone(), v["steps"].clone(), v["dt_h"].clone())
+    };
+    let from_nc = plan(&["--currents", source, "--site", "26.09,-79.8"]);
+    assert!(from_nc.0.as_f64().is_some(), "{from_nc:?}");
+    assert_eq!(plan(&["--currents", csv]), from_nc);
+}
+
+/// A long CSV whose times are `times` (text), bins 40, 100 and 160 m.
+fn csv_with_times(times: &[String]) -> String {
+    let mut s = String::from("time,depth_m,speed_m_s\n");
+    for (k, t) in times.iter().enumerate() {
+        for z in [40, 100, 160] {
+            s += &format!("{t},{z},{}\n", 1.0 + 0.1 * (k % 3) as f64);
+        }
+    }
+    s
+}
+
+/// Issue 31, item 2: Unix epoch seconds read as hours planned "6 steps of 3600 h" with exit
+/// 0. Now times far from any date are refused, and so is a record whose own step is past the
+/// 1-day limit of a planning step, each naming --time-units; given it, they are read.
+#[test]
+fn epoch_seconds_read_as_hours_are_refused_and_read_with_time_units() {
+    let epoch: Vec<String> = (0..7).map(|k| (1_504_224_000 + 900 * k).to_string()).collect();
+    let e = load_default(&csv_with_times(&epoch)).unwrap_err().to_string();
+    assert!(e.starts_with("in.csv, line 2, column 1 (time): time of 1504224000 h"), "{e}");
+    assert!(e.contains("give their units, e.g. --time-units \"seconds since 1970-01-01\""), "{e}");
+    // Seconds from a recent epoch are dates as hours, but their step is 900 h.
+    let relative: Vec<String> = (0..7).map(|k| (900 * k).to_string()).collect();
+    let e = load_default(&csv_with_times(&relative)).unwrap_err().to_string();
+    assert!(e.contains("the record's median step is 54000 min (900 h), longer than"), "{e}");
+    assert!(e.contains("--time-units"), "{e}");
+    // Days on a daily record are fine as they are: 1440 minutes is the limit, not past it.
+    let hours: Vec<String> = (0..7).map(|k| (24 * k).to_string()).collect();
+    assert_eq!(load_default(&csv_with_times(&hours)).unwrap().field.dt_h, 24.0);
+    let days: Vec<String> = (0..7).map(|k| (48 * k).to_string()).collect();
+    let e = load_default(&csv_with_times(&days)).unwrap_err().to_string();
+    assert!(e.contains("median step is 2880 min (48 h)"), "{e}");
+
+    let with = |units: &str| ReadOptions {
+        time_units: Some(units.parse().unwrap()),
+        ..ReadOptions::default()
+    };
+    let loaded = load(&csv_with_times(&epoch), &with("seconds since 1970-01-01")).unwrap();
+    assert_eq!(loaded.field.dt_h, 0.25);
+    assert_eq!(loaded.field.time_labels[0], "2017-09-01T00:00:00Z");
+    assert_eq!(loaded.field.time_labels[6], "2017-09-01T01:30:00Z");
+    assert!(loaded.provenance.conventions.iter().any(|c| c.contains("--time-units")));
+    let millis: Vec<String> =
+        (0..7).map(|k| (1_504_224_000_000u64 + 900_000 * k).to_string()).collect();
+    let from_ms = load(&csv_with_times(&millis), &with("ms since 1970-01-01 00:00:00Z")).unwrap();
+    assert_eq!(from_ms.field, loaded.field);
+    let from_relative =
+        load(&csv_with_times(&relative), &with("seconds since 2017-09-01")).unwrap().field;
+    assert_eq!(from_relative, loaded.field);
+    // A date under --time-units is refused, naming the cell.
+    let dated = csv_with_times(&["2017-09-01T00:00:00Z".into(), "2017-09-01T01:00:00Z".into()]);
+    let e = load(&dated, &with("seconds since 1970-01-01")).unwrap_err().to_string();
+    assert!(
+        e.starts_with("in.csv, line 2, column 1 (time): `2017-09-01T00:00:00Z` is a date"),
+        "{e}"
+    );
+    // Numbers that count to past year 9999 are refused as no file octcd writes holds them.
+    let far: Vec<String> = (0..3).map(|k| (500_000 + k).to_string()).collect();
+    let e = load(&csv_with_times(&far), &with("days since 9000-01-01")).unwrap_err().to_string();
+    assert!(e.contains("is not a date of the years 0 to 9999"), "{e}");
+}

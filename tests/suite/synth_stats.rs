@@ -258,7 +258,7 @@ fn the_surface_jet_profile_leaves_depth_planning_little_to_gain() {
 fn the_surface_jet_profile_regenerates_the_former_default_record() {
     let settings = SynthSettings { profile: SiteProfile::SurfaceJet, ..Default::default() };
     let mut csv = Vec::new();
-    generate(&settings).unwrap().write_csv(&mut csv).unwrap();
+    generate(&settings).unwrap().write_synthetic_csv(&mut csv).unwrap();
     let csv = String::from_utf8(csv).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 56_881);

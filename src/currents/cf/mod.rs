@@ -13,7 +13,9 @@ mod time;
 mod units;
 
 pub use qc::{GOOD_MEANINGS, QcChoice, good_flag_values, parse_qc};
-pub use time::{TimeUnits, parse_time_units};
+pub use time::{
+    NumericTimeUnits, TimeUnits, WRITABLE_TIMES_H, WRITABLE_TIMES_RULE, parse_time_units,
+};
 pub use units::{Positive, depth_factor, positive, velocity_factor};
 
 #[cfg(doc)]

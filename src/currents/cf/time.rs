@@ -36,6 +36,52 @@ impl TimeUnits {
     }
 }
 
+/// The times a file octcd writes can hold, in hours since 1970-01-01T00:00:00Z: the dates of
+/// years 0 to 9999, from 0000-01-01T00:00:00Z up to 10000-01-01T00:00:00Z (excluded), the years
+/// an RFC 3339 stamp and a CF epoch have four digits for. Every time the long CSV reader takes
+/// is in it, plain hours counted from 1970 as `currents --out` writes them (docs/cli.md
+/// "Current data"), so that what octcd reads it can write, and read back.
+pub const WRITABLE_TIMES_H: std::ops::Range<f64> = -17_268_672.0..70_389_528.0;
+
+/// The rule of [`WRITABLE_TIMES_H`], in words.
+pub const WRITABLE_TIMES_RULE: &str = "is not a date of the years 0 to 9999 (plain hours count \
+     from 1970-01-01), the times a file octcd writes holds (RFC 3339 stamps, CF epochs)";
+
+/// `--time-units`: what a long CSV's numeric times count, in CF's spelling (`seconds since
+/// 1970-01-01`), read by [`parse_time_units`] under the proleptic Gregorian calendar, the one
+/// the CSV's dates are read in. Kept with its text, which the request serializes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub struct NumericTimeUnits {
+    /// The units as given.
+    pub text: String,
+    /// What they read as.
+    pub units: TimeUnits,
+}
+
+impl std::str::FromStr for NumericTimeUnits {
+    type Err = CfError;
+
+    fn from_str(text: &str) -> Result<Self, CfError> {
+        let units = parse_time_units(text, Some("proleptic_gregorian"))?;
+        Ok(NumericTimeUnits { text: text.trim().to_string(), units })
+    }
+}
+
+impl TryFrom<String> for NumericTimeUnits {
+    type Error = CfError;
+
+    fn try_from(text: String) -> Result<Self, CfError> {
+        text.parse()
+    }
+}
+
+impl From<NumericTimeUnits> for String {
+    fn from(units: NumericTimeUnits) -> String {
+        units.text
+    }
+}
+
 /// The first day of the Gregorian calendar: the standard (mixed Julian/Gregorian) calendar
 /// counts the days before it as Julian dates.
 const GREGORIAN_START: (i32, u32, u32) = (1582, 10, 15);
@@ -468,5 +514,30 @@ mod tests {
         assert_eq!(t.map(|t| t.epoch_unix_s), Ok(-30_610_224_000));
         let t = parse_time_units("days since 0000-01-01", Some("proleptic_gregorian"));
         assert!(t.is_ok());
+    }
+
+    #[test]
+    fn writable_times_are_the_years_0_to_9999() {
+        let proleptic = |text: &str| {
+            parse_time_units(text, Some("proleptic_gregorian")).unwrap().epoch_unix_h()
+        };
+        let start = proleptic("hours since 0000-01-01T00:00:00Z");
+        let end = proleptic("hours since 9999-12-31T23:00:00Z") + 1.0;
+        assert_eq!(WRITABLE_TIMES_H, start..end);
+    }
+
+    #[test]
+    fn numeric_time_units_keep_their_text_and_read_proleptic() {
+        let t: NumericTimeUnits = " seconds since 1970-01-01 ".parse().unwrap();
+        assert_eq!(t.text, "seconds since 1970-01-01");
+        assert_eq!(t.units.seconds_per_unit, 1.0);
+        assert_eq!(t.units.unix_hours(1_504_224_000.0), 417_840.0);
+        let t: NumericTimeUnits = "days since 1000-01-01".parse().unwrap();
+        assert_eq!(t.units.epoch_unix_s, -30_610_224_000);
+        let e = "fortnights since 1970-01-01".parse::<NumericTimeUnits>().unwrap_err();
+        assert!(e.to_string().contains("`fortnights` is not a time unit"), "{e}");
+        let json = serde_json::to_string(&t).unwrap();
+        assert_eq!(json, "\"days since 1000-01-01\"");
+        assert_eq!(serde_json::from_str::<NumericTimeUnits>(&json).unwrap(), t);
     }
 }

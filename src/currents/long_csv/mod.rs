@@ -77,13 +77,15 @@ fn read_with_limits<'a>(
         tally: Tally::default(),
     };
     let mut rows = reader(records);
-    let mut times = Times::default();
+    let mut times =
+        Times { units: options.time_units.as_ref().map(|t| t.units), ..Times::default() };
     let (grouped, tally, times) = match read_in_order(&mut rows, &mut times, text.len())? {
         Some(grouped) => (grouped, rows.tally, times),
         None => {
             // Out of order: read again from the first row, and sort.
             let mut rows = reader(rows.records.starting_at(body));
-            let mut times = Times::default();
+            let mut times =
+                Times { units: options.time_units.as_ref().map(|t| t.units), ..Times::default() };
             let grouped = read_any_order(&mut rows, &mut times, text.len())?;
             (grouped, rows.tally, times)
         }
@@ -99,7 +101,8 @@ fn read_with_limits<'a>(
     let profiles = Profiles {
         clock: if format.is_date() { Clock::Utc } else { Clock::Hours },
         times_h: grouped.times_h,
-        labels: Some(grouped.labels),
+        // Numbers of --time-units are labelled as dates, as the clock counts them.
+        labels: (format != TimeFormat::Counted).then_some(grouped.labels),
         bin_depths_m: grouped.bins_m,
         speed_m_s: grouped.speed_m_s,
     };
@@ -133,6 +136,10 @@ fn provenance(
         }
         TimeFormat::Zoned { .. } => {}
         TimeFormat::Zoneless => conventions.push("times without a zone read as UTC".into()),
+        TimeFormat::Counted => conventions.push(format!(
+            "times are numbers of `{}` (--time-units), read as UTC",
+            options.time_units.as_ref().map_or("", |t| t.text.as_str())
+        )),
     }
     if let SpeedColumns::Components(..) = header.speed {
         conventions.push("speed = hypot(u, v)".into());

@@ -6,6 +6,7 @@ use super::at;
 use super::header::{Header, SpeedColumns};
 use super::records::{Record, Records, Role};
 use super::values::{TimeFormat, finite_number, is_missing, parse_time};
+use crate::currents::cf::{TimeUnits, WRITABLE_TIMES_H, WRITABLE_TIMES_RULE};
 use crate::currents::{CurrentsError, DepthPositive};
 use crate::field::{DEPTH_LIMIT_RULE, SPEED_LIMIT_RULE};
 #[cfg(doc)]
@@ -274,14 +275,12 @@ impl Records<'_> {
     }
 }
 
-/// Largest time as a number of hours, either way (about a million years): past it an `f64`
-/// keeps hours to less than a few milliseconds, and a record's steps of one second
-/// ([`super::MIN_TIME_STEP_H`]) no longer count. Dates are within it (chrono's ±262 143 years).
-pub(super) const MAX_TIME_HOURS: f64 = 1e10;
-
-/// What a time past [`MAX_TIME_HOURS`] breaks, in words.
-pub(super) const TIME_LIMIT_RULE: &str = "is beyond ±1e10 h (about a million years), where a time in hours \
-     no longer keeps its seconds";
+/// The rule of [`WRITABLE_TIMES_H`] for plain numbers, which are most often seconds or
+/// milliseconds read as hours.
+const PLAIN_HOURS_RANGE_RULE: &str = "is not a date of the years 0 to 9999, the times a file \
+     octcd writes holds: plain numbers are read as hours, so times in seconds or milliseconds \
+     since an epoch read as millions of hours; give their units, e.g. --time-units \"seconds \
+     since 1970-01-01\"";
 
 /// The time stamps read so far: their format, one per file.
 #[derive(Debug, Default)]
@@ -289,6 +288,8 @@ pub(super) struct Times {
     pub(super) format: Option<TimeFormat>,
     /// Whether a stamp had an offset other than 0.
     pub(super) offset: bool,
+    /// `--time-units`: what numeric times count (else they are hours).
+    pub(super) units: Option<TimeUnits>,
 }
 
 impl Times {
@@ -305,13 +306,23 @@ impl Times {
         let here = || header.locate(name, line, header.time);
         let (t, format) =
             parse_time(text).ok_or_else(|| CurrentsError::BadTime(here(), echo(text)))?;
-        if t.abs() > MAX_TIME_HOURS {
+        let (t, format) = match (self.units, format) {
+            (None, _) => (t, format),
+            (Some(units), TimeFormat::Hours) => (units.unix_hours(t), TimeFormat::Counted),
+            (Some(_), _) => return Err(CurrentsError::DateWithTimeUnits(here(), echo(text))),
+        };
+        // Only times a file octcd writes can hold: what it reads, `currents --out` writes,
+        // and reads back.
+        if !WRITABLE_TIMES_H.contains(&t) {
             return Err(CurrentsError::Implausible {
                 at: here(),
                 quantity: "time".into(),
                 value: t,
-                unit: "h",
-                rule: TIME_LIMIT_RULE,
+                unit: "h since 1970",
+                rule: match format {
+                    TimeFormat::Hours => PLAIN_HOURS_RANGE_RULE,
+                    _ => WRITABLE_TIMES_RULE,
+                },
             });
         }
         let known = *self.format.get_or_insert(format);

@@ -102,6 +102,8 @@ pub(super) enum TimeFormat {
     },
     /// A date and time without a zone, read as UTC.
     Zoneless,
+    /// A number of the units `--time-units` names, since its epoch.
+    Counted,
 }
 
 impl TimeFormat {
@@ -116,7 +118,8 @@ fn hours_since_1970(t: &DateTime<FixedOffset>) -> f64 {
     t.timestamp() as f64 / 3600.0 + f64::from(t.timestamp_subsec_nanos()) / 3.6e12
 }
 
-/// A time stamp in hours: a plain number of hours; an RFC 3339 date and time with a zone (`T`
+/// A time stamp in hours: a plain number of hours (of another unit, for the caller to convert,
+/// with `--time-units`); an RFC 3339 date and time with a zone (`T`
 /// or a space between them) as hours since 1970 UTC; or a date and time without a zone,
 /// `YYYY-MM-DD HH:MM[:SS[.f]]` (`T` or a space), or a date alone, `YYYY-MM-DD`, read as UTC.
 pub(super) fn parse_time(text: &str) -> Option<(f64, TimeFormat)> {

@@ -37,7 +37,7 @@ use std::io;
 use netcdf_writer::{NcFileBuilder, NcFormat};
 
 use crate::field::{CurrentField, FieldError};
-use crate::input::number;
+use crate::input::{echo, number};
 use layout::{
     SPEED_ATTRIBUTES, header, text_bytes, time_and_depth_dimensions, time_and_depth_variables,
 };
@@ -91,6 +91,18 @@ pub enum NetcdfError {
         label_h: f64,
         /// `times_h[step]`.
         times_h: f64,
+    },
+    /// A time a file octcd writes cannot hold ([`crate::currents::cf::WRITABLE_TIMES_H`]),
+    /// refused before anything is written: octcd would not read it back.
+    #[error(
+        "time `{label}` of step {step} {}, so octcd would not read the file back",
+        crate::currents::cf::WRITABLE_TIMES_RULE
+    )]
+    TimeRange {
+        /// The step, 0-based.
+        step: usize,
+        /// The label (echoed).
+        label: String,
     },
     /// A site that is not on the globe.
     #[error(
@@ -164,6 +176,16 @@ impl CurrentField {
         encode(&builder, format, out)
     }
 
+    /// Checks that every time of the field is one a file octcd writes holds, and reads back
+    /// ([`crate::currents::cf::WRITABLE_TIMES_H`]): both writers refuse the field otherwise,
+    /// before the first byte.
+    pub fn check_writable_times(&self) -> Result<(), NetcdfError> {
+        match time::unwritable_label(&self.time_labels) {
+            Some((step, label)) => Err(NetcdfError::TimeRange { step, label: echo(label) }),
+            None => Ok(()),
+        }
+    }
+
     /// The file's definition and data, ready to encode.
     fn netcdf_builder(&self, about: &NetcdfAbout) -> Result<NcFileBuilder, NetcdfError> {
         self.validate()?;
@@ -173,6 +195,7 @@ impl CurrentField {
             return Err(NetcdfError::Site { lat_deg, lon_deg });
         }
         let time = time_axis(&self.time_labels, &self.times_h, self.dt_h)?;
+        self.check_writable_times()?;
         let feature_type = about.site.map(|_| "timeSeriesProfile");
         let mut b = header(about, "Ocean current speed profiles", feature_type)?;
         let (time_dim, depth_dim) = time_and_depth_dimensions(&mut b, &time, &self.bin_depths_m)?;

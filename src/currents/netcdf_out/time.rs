@@ -4,6 +4,7 @@
 use chrono::{DateTime, Utc};
 
 use super::NetcdfError;
+use crate::currents::cf::WRITABLE_TIMES_H;
 use crate::input::echo;
 
 /// The time units, from the coarsest: name and length in nanoseconds.
@@ -29,6 +30,20 @@ pub(super) struct TimeAxis {
     pub(super) units: String,
     pub(super) values: Vec<f64>,
     pub(super) comment: Option<&'static str>,
+}
+
+/// The first of `labels` a file cannot hold ([`WRITABLE_TIMES_H`]: a stamp or plain hours
+/// outside the years 0 to 9999), and its step: what octcd would write and not read back.
+pub(super) fn unwritable_label(labels: &[String]) -> Option<(usize, &str)> {
+    let writable = |label: &str| match label.parse::<f64>() {
+        Ok(hours) => WRITABLE_TIMES_H.contains(&hours),
+        // An RFC 3339 stamp has a four-digit year; its offset may still move it past 9999 UTC.
+        Err(_) => DateTime::parse_from_rfc3339(label).is_ok_and(|t| {
+            let hours = t.timestamp() as f64 / 3600.0;
+            WRITABLE_TIMES_H.contains(&hours)
+        }),
+    };
+    labels.iter().position(|label| !writable(label)).map(|k| (k, labels[k].as_str()))
 }
 
 /// The time coordinate of a field's `labels` (module documentation): from RFC 3339 labels if

@@ -30,7 +30,7 @@ use super::{
     Clock, CurrentField, FieldError, MAX_CELLS, MIN_TIME_STEP_H, Profiles,
     TIME_STEP_RELATIVE_TOLERANCE, time_label,
 };
-use crate::input::number;
+use crate::input::{approx, number};
 use bins::{Grid, Unusable, bin_stats, check_bin, median_step_h, nice_step_h, resample_bin};
 
 /// Most missing values a bin may have and still be used, as a fraction of the record's
@@ -76,11 +76,17 @@ impl Default for Resample {
     }
 }
 
+/// Longest planning step, minutes: a day. `--step-minutes` is at most this, and a record whose
+/// own (median) step is longer is refused: no planning step resamples it.
+pub const MAX_STEP_MINUTES: f64 = 1440.0;
+
 impl Resample {
     /// Checks `--step-minutes`: at least 1 s and at most 1 day.
     pub fn check_step(&self) -> Result<(), RecordError> {
         match self.step_minutes {
-            Some(m) if !(m.is_finite() && (MIN_TIME_STEP_H * 60.0..=1440.0).contains(&m)) => {
+            Some(m)
+                if !(m.is_finite() && (MIN_TIME_STEP_H * 60.0..=MAX_STEP_MINUTES).contains(&m)) =>
+            {
                 Err(RecordError::Step(m))
             }
             _ => Ok(()),
@@ -230,6 +236,28 @@ pub enum RecordError {
         number(*.0)
     )]
     Step(f64),
+    /// A record whose median step is longer than [`MAX_STEP_MINUTES`]; `plain_hours` if its
+    /// times are plain numbers (of hours, unless they are seconds or milliseconds).
+    #[error(
+        "the record's median step is {} min ({} h), longer than the planning step's limit of \
+         {} min (1 day){}",
+        approx(*.native_minutes),
+        approx(*.native_minutes / 60.0),
+        number(MAX_STEP_MINUTES),
+        if *.plain_hours {
+            ": plain numbers are read as hours, so times in seconds or milliseconds read as \
+             thousands of hours; give their units, e.g. --time-units \"seconds since \
+             1970-01-01\""
+        } else {
+            ""
+        }
+    )]
+    NativeStep {
+        /// The record's median step, minutes.
+        native_minutes: f64,
+        /// Whether its times are plain numbers.
+        plain_hours: bool,
+    },
     /// Too many cells on the planning step.
     #[error(
         "{steps} steps of {} min × {bins} bins = more than the limit of {MAX_CELLS} cells; use a \
@@ -398,6 +426,10 @@ fn resample(profiles: Profiles, how: &Resample, for_report: bool) -> Result<Surv
     if let Some(step) = kept_times.iter().position(|t| !t.is_finite()) {
         return Err(FieldError::Time { step, time_h: kept_times[step] }.into());
     }
+    if native_h * 60.0 > MAX_STEP_MINUTES {
+        let plain_hours = clock == Clock::Hours;
+        return Err(RecordError::NativeStep { native_minutes: native_h * 60.0, plain_hours });
+    }
     let (t0, t_last) = (kept_times[0], kept_times[kept_times.len() - 1]);
     let span_steps = ((t_last - t0) / step_h + SAME_TIME_FRACTION).floor();
     if !span_steps.is_finite() {
@@ -437,7 +469,19 @@ fn resample(profiles: Profiles, how: &Resample, for_report: bool) -> Result<Surv
             true => speed_m_s,
             false => speed_m_s[first * bins..(last + 1) * bins].to_vec(),
         };
-        let field = CurrentField::new(labels, kept_times.to_vec(), bin_depths_m, speeds)?;
+        // The steps counted from the first, k dt exactly, as on a resampled record, when the
+        // record keeps to its step to its end: differences of hours since 1970 carry their
+        // rounding (a 5-minute step as 0.08333333331393078 h), which would differ between a
+        // file and its copy with stamps to the microsecond (`currents --out`).
+        let n = kept_times.len();
+        let drift_h = (t_last - t0) - (n - 1) as f64 * native_h;
+        let on_step = drift_h.abs()
+            <= TIME_STEP_RELATIVE_TOLERANCE * native_h + 8.0 * f64::EPSILON * t_last.abs();
+        let times_h = match on_step {
+            true => (0..n).map(|k| k as f64 * native_h).collect(),
+            false => kept_times.to_vec(),
+        };
+        let field = CurrentField::new(labels, times_h, bin_depths_m, speeds)?;
         let report = Resampling {
             clock,
             start_h: kept_times[0],

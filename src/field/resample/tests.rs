@@ -164,8 +164,8 @@ fn a_record_without_values_and_too_many_cells_are_refused() {
     let mut p = hourly(3);
     p.speed_m_s.fill(f64::NAN);
     assert_eq!(regularize(p, &how()).unwrap_err(), RecordError::NoData);
-    let mut p = hourly(3);
-    p.times_h[2] = p.times_h[0] + 24.0 * 365.0 * 20.0;
+    let mut p = hourly(5);
+    p.times_h[4] = p.times_h[0] + 24.0 * 365.0 * 20.0;
     let e = regularize(p, &Resample { step_minutes: Some(0.02), ..how() }).unwrap_err();
     assert!(matches!(e, RecordError::TooManyCells { .. }), "{e:?}");
 }
@@ -192,4 +192,50 @@ fn times_at_the_edge_of_f64_and_records_shorter_than_a_step_are_refused() {
     assert!(matches!(regularize(p, &how()), Err(RecordError::Field(_))));
     let e = regularize(hourly(2), &Resample { step_minutes: Some(120.0), ..how() });
     assert_eq!(e.unwrap_err(), RecordError::Field(FieldError::TooFewSteps(1)));
+}
+
+/// Issue 31, item 2: a record whose own step is past the 1-day limit of a planning step
+/// (Unix seconds read as hours) was planned on its 3600-hour steps. It is refused, naming the
+/// step, and for plain numbers the likely cause and --time-units; a daily record is not.
+#[test]
+fn a_native_step_past_a_day_is_refused_naming_the_step() {
+    let mut p = hourly(4);
+    p.clock = Clock::Hours;
+    for (k, t) in p.times_h.iter_mut().enumerate() {
+        *t = 900.0 * k as f64;
+    }
+    let e = regularize(p.clone(), &how()).unwrap_err();
+    assert_eq!(e, RecordError::NativeStep { native_minutes: 54_000.0, plain_hours: true });
+    let text = e.to_string();
+    assert!(text.starts_with("the record's median step is 54000 min (900 h)"), "{text}");
+    assert!(text.contains("--time-units \"seconds since 1970-01-01\""), "{text}");
+    // Whatever the planning step asked for.
+    let e = regularize(p.clone(), &Resample { step_minutes: Some(60.0), ..how() }).unwrap_err();
+    assert!(matches!(e, RecordError::NativeStep { .. }), "{e:?}");
+    // Dates: the step is named, without the hint for plain numbers.
+    p.clock = Clock::Utc;
+    let text = regularize(p, &how()).unwrap_err().to_string();
+    assert!(text.ends_with("limit of 1440 min (1 day)"), "{text}");
+    let mut p = hourly(4);
+    for (k, t) in p.times_h.iter_mut().enumerate() {
+        *t = 24.0 * k as f64;
+    }
+    assert_eq!(regularize(p, &how()).unwrap().0.dt_h, 24.0);
+}
+
+/// Issue 30: a 5-minute record read as it is had the step of its hours since 1970,
+/// 0.08333333331393078 h. A record that keeps to its step is taken on k dt exactly, as a
+/// resampled one, so that a copy with stamps to the microsecond plans alike.
+#[test]
+fn a_record_taken_as_read_has_its_step_without_the_rounding_of_hours_since_1970() {
+    let mut p = hourly(6);
+    let t0 = 443_750.0;
+    for (k, t) in p.times_h.iter_mut().enumerate() {
+        *t = t0 + k as f64 * (5.0 / 60.0);
+    }
+    assert_ne!(p.times_h[1] - p.times_h[0], 5.0 / 60.0, "the case needs rounding");
+    let (field, report) = regularize(p, &how()).unwrap();
+    assert!(report.as_read);
+    assert_eq!(field.dt_h, 5.0 / 60.0);
+    assert_eq!(field.times_h[5], 5.0 * (5.0 / 60.0));
 }
