@@ -47,6 +47,19 @@ pub enum CurrentsError {
     /// A row (or header) longer than [`MAX_RECORD_BYTES`], refused while it is read.
     #[error("{0}: a row longer than {1} bytes; a row of a long CSV is tens of bytes")]
     LongRow(Location, usize),
+    /// A quoted field that no quote closes: it would take the rest of the text (or a row past
+    /// the limit), whose rows then go missing. The line of the quote and its column, 1-based.
+    #[error(
+        "{at}, column {column}: a quote opens a field that no quote closes, so the rest of the \
+         file would be read as that field; close the quote (a quote inside a quoted field is \
+         written twice, `\"\"`) or remove it"
+    )]
+    UnterminatedQuote {
+        /// The file and the line of the quote.
+        at: Location,
+        /// The field it opens, 1-based.
+        column: usize,
+    },
     /// A header or row with more fields than [`MAX_COLUMNS`].
     #[error("{0}: more than {1} fields; a long CSV needs 3 or 4")]
     TooManyColumns(Location, usize),
@@ -56,9 +69,21 @@ pub enum CurrentsError {
     /// The file holds no data at all.
     #[error("{0}: the file is empty")]
     Empty(Location),
-    /// The file is not text (NUL bytes or invalid UTF-8).
-    #[error("{0}: this is a binary file, not CSV text")]
+    /// The file is not text (a NUL byte, not in UTF-16 text).
+    #[error("{0}: this is a binary file (a NUL byte), not CSV text")]
     Binary(Location),
+    /// UTF-16 text, told by its byte order mark: `LE` or `BE`.
+    #[error(
+        "{0}: the text is UTF-16 ({1}, by its byte order mark), and a CSV must be UTF-8: convert \
+         it, e.g. `iconv -f UTF-16 -t UTF-8 FILE > FILE_utf8.csv`"
+    )]
+    Utf16(Location, &'static str),
+    /// A byte that is not UTF-8 (Latin-1 or Windows-1252 text, most often): the byte.
+    #[error(
+        "{0}: byte 0x{1:02X} is not UTF-8, and a CSV must be UTF-8 (a Latin-1 or Windows-1252 \
+         file?): convert it, e.g. `iconv -f LATIN1 -t UTF-8 FILE > FILE_utf8.csv`"
+    )]
+    NotUtf8(Location, u8),
     /// A required column is not in the header: its name and the header's columns (both
     /// echoed).
     #[error(
@@ -150,6 +175,23 @@ pub enum CurrentsError {
         depth_m: f64,
         /// Line of the first row with this time and depth.
         first_line: u64,
+    },
+    /// Two stamps that read as one time: closer than a double of hours since 1970 tells apart.
+    #[error(
+        "{at}: time stamps `{}` and `{}` read as one time (octcd counts time in hours \
+         since 1970 in a double, which tells apart instants {} µs apart there), so this row \
+         repeats a (time, depth) of another; give times at least that far apart",
+        .stamps[0],
+        .stamps[1],
+        number(*.resolution_us)
+    )]
+    SameTime {
+        /// Where the second row is.
+        at: Location,
+        /// The two stamps, as written (echoed), in byte order.
+        stamps: Box<[String; 2]>,
+        /// The resolution of times there, µs.
+        resolution_us: f64,
     },
     /// The distinct times and depths make more cells than [`MAX_CELLS`].
     #[error(

@@ -590,3 +590,21 @@ fn currents_out_never_writes_a_time_it_cannot_read_back() {
         assert_eq!(stamps(&target, &[]), read, "{name}");
     }
 }
+
+/// Issue 31, item 11: times 1 ns apart read "times 0 and 1 are equal". They are one time as
+/// octcd counts time, a double of hours since 1970: the message says so, and its resolution.
+#[test]
+fn nanosecond_times_are_said_to_be_below_the_resolution_not_equal() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = Mooring {
+        times: 3,
+        time_attrs: vec![("units", text("nanoseconds since 2020-08-15 00:00:00"))],
+        ..Mooring::default()
+    }
+    .write(dir.path(), "ns.nc");
+    let (code, _, err) = run(&["currents", "--currents", path_str(&path)]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("times 0 and 1 are one time, 2020-08-15T00:00:00Z"), "{err}");
+    assert!(err.contains("which tells apart instants 0.21 µs apart there"), "{err}");
+    assert!(err.contains("nanoseconds apart"), "{err}");
+}

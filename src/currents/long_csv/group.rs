@@ -207,7 +207,6 @@ pub(super) fn read_any_order(
         let line = u32::try_from(line).unwrap_or(u32::MAX);
         push_bounded(&mut all, Row { time_h, depth_m, speed_m_s, line, label }, max_rows);
     }
-    drop(time_of_text);
     drop(label_of_time);
     if all.is_empty() {
         return Err(CurrentsError::Empty(at(name, None)));
@@ -220,6 +219,23 @@ pub(super) fn read_any_order(
     });
     for pair in all.windows(2) {
         if pair[0].time_h == pair[1].time_h && pair[0].depth_m == pair[1].depth_m {
+            // Two stamps that read as one time (nanoseconds apart): named, not a duplicate.
+            let mut texts: Vec<&[u8]> = time_of_text
+                .iter()
+                .filter(|(_, (t, _))| *t == pair[1].time_h)
+                .map(|(text, _)| &**text)
+                .collect();
+            texts.sort_unstable();
+            if let [a, b, ..] = texts[..] {
+                let t = pair[1].time_h;
+                let resolution_us = (f64::from_bits(t.abs().to_bits() + 1) - t.abs()) * 3.6e9;
+                let text = |s: &[u8]| echo(std::str::from_utf8(s).unwrap_or(""));
+                return Err(CurrentsError::SameTime {
+                    at: at(name, Some(u64::from(pair[1].line))),
+                    stamps: Box::new([text(a), text(b)]),
+                    resolution_us: format!("{resolution_us:.1e}").parse().unwrap_or(resolution_us),
+                });
+            }
             return Err(CurrentsError::Duplicate {
                 at: at(name, Some(u64::from(pair[1].line))),
                 time: echo(&labels[pair[1].label as usize]),
@@ -228,6 +244,7 @@ pub(super) fn read_any_order(
             });
         }
     }
+    drop(time_of_text);
     let mut starts = Vec::new();
     let mut times_h = Vec::new();
     let mut group_labels = Vec::new();

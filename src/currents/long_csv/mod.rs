@@ -173,7 +173,8 @@ fn line_of(bytes: &[u8], offset: usize) -> u64 {
     1 + memchr::memchr_iter(b'\n', &bytes[..offset]).count() as u64
 }
 
-/// The input as CSV text: at most [`MAX_INPUT_BYTES`], not blank, no NUL bytes, valid UTF-8;
+/// The input as CSV text: at most [`MAX_INPUT_BYTES`], not blank, not UTF-16 (by its byte
+/// order mark), no NUL bytes, valid UTF-8;
 /// returns it without its UTF-8 byte order mark.
 fn check_text<'a>(name: &str, bytes: &'a [u8]) -> Result<&'a [u8], CurrentsError> {
     if bytes.len() as u64 > MAX_INPUT_BYTES {
@@ -187,11 +188,19 @@ fn check_text<'a>(name: &str, bytes: &'a [u8]) -> Result<&'a [u8], CurrentsError
     let plain =
         bytes.chunks(64 * 1024).all(|piece| piece.is_ascii() && memchr::memchr(0, piece).is_none());
     if !plain {
+        // UTF-16, as Windows tools write "Unicode" text: its byte order mark tells it, before
+        // the NUL bytes of its ASCII characters would call it binary.
+        for (mark, order) in [(b"\xFF\xFE", "little-endian"), (b"\xFE\xFF", "big-endian")] {
+            if bytes.starts_with(mark) {
+                return Err(CurrentsError::Utf16(at(name, Some(1)), order));
+            }
+        }
         if let Some(pos) = memchr::memchr(0, bytes) {
             return Err(CurrentsError::Binary(at(name, Some(line_of(bytes, pos)))));
         }
         if let Err(e) = std::str::from_utf8(bytes) {
-            return Err(CurrentsError::Binary(at(name, Some(line_of(bytes, e.valid_up_to())))));
+            let pos = e.valid_up_to();
+            return Err(CurrentsError::NotUtf8(at(name, Some(line_of(bytes, pos))), bytes[pos]));
         }
     }
     Ok(bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes))

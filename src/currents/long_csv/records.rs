@@ -270,6 +270,49 @@ impl<'a> Records<'a> {
         CurrentsError::LongRow(at, self.limit)
     }
 
+    /// The error of a quote that `record` (the text of a record of file `name` from its start
+    /// at `line`) leaves open, if it does: read as `csv-core` reads quotes (one opens a field only as its
+    /// first byte; `""` inside is a quote).
+    #[cold]
+    #[inline(never)]
+    fn open_quote(name: &str, record: &[u8], line: u64) -> Option<CurrentsError> {
+        #[derive(Clone, Copy)]
+        enum State {
+            FieldStart,
+            InField,
+            /// In a quoted field that opened at this byte, in this field (0-based).
+            Quoted(usize, usize),
+            /// A quote inside it: the field's end, or the first of `""`.
+            QuoteInQuoted(usize, usize),
+        }
+        let mut field = 0;
+        let mut state = State::FieldStart;
+        for (i, &b) in record.iter().enumerate() {
+            state = match (state, b) {
+                (State::FieldStart, b'"') => State::Quoted(i, field),
+                (State::Quoted(at, k), b'"') => State::QuoteInQuoted(at, k),
+                (State::Quoted(at, k), _) | (State::QuoteInQuoted(at, k), b'"') => {
+                    State::Quoted(at, k)
+                }
+                (_, b',') => {
+                    field += 1;
+                    State::FieldStart
+                }
+                (_, b'\n' | b'\r') => {
+                    field = 0;
+                    State::FieldStart
+                }
+                _ => State::InField,
+            };
+        }
+        let State::Quoted(at, k) = state else {
+            return None;
+        };
+        let line = line + memchr::memchr_iter(b'\n', &record[..at]).count() as u64;
+        let at = Location { file: name.to_string(), line: Some(line), column: None };
+        Some(CurrentsError::UnterminatedQuote { at, column: k + 1 })
+    }
+
     /// The error of a record of more than [`MAX_COLUMNS`] fields, at `line`.
     #[cold]
     #[inline(never)]
@@ -405,9 +448,13 @@ impl<'a> Records<'a> {
                 csv_core::ReadRecordResult::Record | csv_core::ReadRecordResult::End => break,
                 csv_core::ReadRecordResult::InputEmpty => {
                     // The window holds one byte past the limit; the record has no end within it
-                    // (or is that long when the text ends).
+                    // (or is that long when the text ends); a quote open in it that no quote
+                    // after it closes is the quote's error.
                     if window_end - start > self.limit {
-                        return Err(self.long_row(line));
+                        let closes = memchr::memchr(b'"', &self.text[window_end..]).is_some();
+                        let window = &self.text[start..window_end];
+                        let open = (!closes).then(|| Self::open_quote(self.name, window, line));
+                        return Err(open.flatten().unwrap_or_else(|| self.long_row(line)));
                     }
                     if at_end {
                         break;
@@ -432,6 +479,10 @@ impl<'a> Records<'a> {
         }
         let consumed = (window_end - start) - input.len();
         let piece = &self.text[start..start + consumed];
+        // Ended by the end of the text: inside a quote, if one was left open.
+        if at_end && let Some(e) = Self::open_quote(self.name, piece, line) {
+            return Err(e);
+        }
         self.line += memchr::memchr_iter(b'\n', piece).count() as u64;
         self.pos = start + consumed;
         if too_wide || nends > MAX_COLUMNS {

@@ -81,13 +81,22 @@ pub(super) fn order_times(
     let mut order: Vec<usize> = (0..times_h.len()).collect();
     order.sort_by(|&a, &b| times_h[a].total_cmp(&times_h[b]));
     if let Some(w) = order.windows(2).find(|w| times_h[w[0]] == times_h[w[1]]) {
+        // Equal as octcd counts time: the values may be, or closer than a double of hours
+        // since 1970 tells apart (nanoseconds apart).
+        let t = times_h[w[0]];
+        let resolution_us = (f64::from_bits(t.abs().to_bits() + 1) - t.abs()) * 3.6e9;
         return Err(at_var(
             name,
             format!(
-                "times {} and {} are equal ({})",
-                w[0],
-                w[1],
-                time_label(Clock::Utc, times_h[w[0]])
+                "times {} and {} are one time, {}, as octcd counts time (hours since 1970 in a \
+                 double, which tells apart instants {} µs apart there): their values are equal, \
+                 or closer than that (nanoseconds apart)",
+                w[0].min(w[1]),
+                w[0].max(w[1]),
+                time_label(Clock::Utc, t),
+                crate::input::number(
+                    format!("{resolution_us:.1e}").parse().unwrap_or(resolution_us)
+                )
             ),
         ));
     }

@@ -159,12 +159,13 @@ pub enum RecordError {
     /// A rule of docs/model.md §4 on the resampled field.
     #[error(transparent)]
     Field(#[from] FieldError),
-    /// A gap longer than the limit in a bin the band needs.
+    /// A gap longer than the limit in a bin the band needs; `from` and `to` are times
+    /// ([`time_words`]).
     #[error(
-        "depth {} m: no data from {from} to {to} ({} steps of {} min missing), longer than \
+        "depth {} m: no data from {from} to {to} ({} of {} min missing), longer than \
          --max-gap {max_gap} steps",
         number(*.depth_m),
-        .missing_steps,
+        counted(*.missing_steps, "step"),
         number(*.step_minutes)
     )]
     Gap {
@@ -217,7 +218,13 @@ pub enum RecordError {
         band: Band,
     },
     /// Several bins the band needs unusable: the first one's error, and the others.
-    #[error("{first}; {} more bins the band needs are unusable: {}", .others.len(), listed(.others))]
+    #[error(
+        "{first}; {} more {} the band needs {} unusable: {}",
+        .others.len(),
+        if .others.len() == 1 { "bin" } else { "bins" },
+        if .others.len() == 1 { "is" } else { "are" },
+        listed(.others)
+    )]
     Unusable {
         /// The first unusable bin's error ([`RecordError::Gap`] or [`RecordError::Sparse`]).
         first: Box<RecordError>,
@@ -286,6 +293,23 @@ fn listed(bins: &[DroppedBin]) -> String {
         text.push(format!("and {} more (octcd currents lists each)", bins.len() - LISTED_BINS));
     }
     text.join("; ")
+}
+
+/// `n` and `noun`, plural unless `n` is 1: `1 step`, `2 steps`.
+fn counted(n: usize, noun: &str) -> String {
+    match n {
+        1 => format!("1 {noun}"),
+        _ => format!("{n} {noun}s"),
+    }
+}
+
+/// A time as messages name it: a date (RFC 3339 UTC), or a plain number of hours with its unit
+/// (`3 h`), never a bare number that reads as a step's index.
+fn time_words(clock: Clock, t_h: f64) -> String {
+    match clock {
+        Clock::Hours => format!("{} h", time_label(clock, t_h)),
+        Clock::Utc => time_label(clock, t_h),
+    }
 }
 
 /// Unusable bins a refusal names one by one; past them it counts.
@@ -523,6 +547,7 @@ fn resample(profiles: Profiles, how: &Resample, for_report: bool) -> Result<Surv
     // all, not only the first.
     let mut refused: Vec<RecordError> = Vec::new();
     let label = |t: f64| time_label(clock, t);
+    let words = |t: f64| time_words(clock, t);
     let valid_of = |b: usize| -> Vec<(f64, f64)> {
         let values = column(b).skip(first).take(kept_times.len());
         kept_times.iter().zip(values).filter(|(_, v)| !v.is_nan()).map(|(&t, v)| (t, v)).collect()
@@ -549,17 +574,18 @@ fn resample(profiles: Profiles, how: &Resample, for_report: bool) -> Result<Surv
                         if band.is_some() {
                             refused.push(RecordError::Gap {
                                 depth_m,
-                                from: label(from_h),
-                                to: label(to_h),
+                                from: words(from_h),
+                                to: words(to_h),
                                 missing_steps,
                                 step_minutes: step_h * 60.0,
                                 max_gap: how.max_gap_steps,
                             });
                         }
                         format!(
-                            "no data from {} to {} ({missing_steps} steps), longer than --max-gap {}",
-                            label(from_h),
-                            label(to_h),
+                            "no data from {} to {} ({} missing), longer than --max-gap {}",
+                            words(from_h),
+                            words(to_h),
+                            counted(missing_steps, "step"),
                             how.max_gap_steps
                         )
                     }

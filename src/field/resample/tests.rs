@@ -239,3 +239,30 @@ fn a_record_taken_as_read_has_its_step_without_the_rounding_of_hours_since_1970(
     assert_eq!(field.dt_h, 5.0 / 60.0);
     assert_eq!(field.times_h[5], 5.0 * (5.0 / 60.0));
 }
+
+/// Issue 31, item 11: a gap of a plain-hours record read "no data from 0 to 2 (1 steps of 60
+/// min missing)", times that read as step indices and a plural for one. Times now carry their
+/// unit, and one step, one bin are singular.
+#[test]
+fn gaps_are_named_by_times_with_their_unit_and_counted_in_the_singular() {
+    let mut p = hourly(8);
+    p.clock = Clock::Hours;
+    for (k, t) in p.times_h.iter_mut().enumerate() {
+        *t = k as f64;
+    }
+    // Hour 1 missing at 100 and 160 m: a gap of one step in two bins the band needs.
+    p.speed_m_s[4] = f64::NAN;
+    p.speed_m_s[5] = f64::NAN;
+    let how = Resample { max_gap_steps: 0, ..how() };
+    let text = regularize(p.clone(), &how).unwrap_err().to_string();
+    assert_eq!(
+        text,
+        "depth 100 m: no data from 0 h to 2 h (1 step of 60 min missing), longer than --max-gap \
+         0 steps; 1 more bin the band needs is unusable: 160 m (no data from 0 h to 2 h (1 step \
+         missing), longer than --max-gap 0)"
+    );
+    p.speed_m_s[7] = f64::NAN;
+    p.speed_m_s[8] = f64::NAN;
+    let text = regularize(p, &how).unwrap_err().to_string();
+    assert!(text.contains("no data from 0 h to 3 h (2 steps of 60 min missing)"), "{text}");
+}

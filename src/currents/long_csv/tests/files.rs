@@ -211,3 +211,23 @@ proptest::proptest! {
         }
     }
 }
+
+/// Issue 31, item 11: stamps 1 ns apart read as one time, and the message blamed a duplicate
+/// row of the first stamp, on the line of the second. Both stamps are named, and why.
+#[test]
+fn stamps_nanoseconds_apart_are_named_as_one_time() {
+    let text = "time,depth_m,speed_m_s\n\
+        2020-08-15T00:00:00.000000001Z,40,1\n2020-08-15T00:00:00.000000001Z,160,1\n\
+        2020-08-15T00:00:00.000000002Z,40,1\n2020-08-15T00:00:00.000000002Z,160,1\n";
+    let e = read(text).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "r.csv, line 4: time stamps `2020-08-15T00:00:00.000000001Z` and \
+         `2020-08-15T00:00:00.000000002Z` read as one time (octcd counts time in hours since \
+         1970 in a double, which tells apart instants 0.21 µs apart there), so this row repeats \
+         a (time, depth) of another; give times at least that far apart"
+    );
+    // A repeated stamp is a duplicate, as before.
+    let e = read("time,depth_m,speed_m_s\n0,40,1\n0,160,1\n0,40,2\n").unwrap_err();
+    assert!(matches!(e, CurrentsError::Duplicate { .. }), "{e:?}");
+}

@@ -67,7 +67,7 @@ fn text_checks_catch_empty_binary_and_bad_utf8_with_the_line() {
         other => panic!("{other:?}"),
     }
     match check_text("t", b"time\n\xff") {
-        Err(CurrentsError::Binary(l)) => assert_eq!(l.line, Some(2)),
+        Err(CurrentsError::NotUtf8(l, 0xFF)) => assert_eq!(l.line, Some(2)),
         other => panic!("{other:?}"),
     }
     assert_eq!(check_text("t", b"\xEF\xBB\xBFtime").unwrap(), b"time");
@@ -151,3 +151,55 @@ fn headers_and_rows_of_too_many_fields_are_refused() {
 mod files;
 mod header;
 mod rows;
+
+/// Issue 31, item 11: a Latin-1 or a UTF-16 CSV read "this is a binary file". The encoding is
+/// named, with the line of the first bad byte and the iconv that converts it.
+#[test]
+fn latin1_and_utf16_text_are_named_with_a_way_to_convert_them() {
+    let latin1 = b"time,depth_m,speed_m_s,note\n0,40,1,ok\n0,160,1,caf\xe9\n";
+    let e = check_text("l.csv", latin1).unwrap_err();
+    assert!(matches!(e, CurrentsError::NotUtf8(ref l, 0xE9) if l.line == Some(3)), "{e:?}");
+    let text = e.to_string();
+    assert!(text.starts_with("l.csv, line 3: byte 0xE9 is not UTF-8"), "{text}");
+    assert!(text.contains("Latin-1") && text.contains("iconv -f LATIN1 -t UTF-8"), "{text}");
+    let utf16: Vec<u8> = [0xFF, 0xFE]
+        .into_iter()
+        .chain("time,depth_m,speed_m_s\n".encode_utf16().flat_map(u16::to_le_bytes))
+        .collect();
+    let text = check_text("u.csv", &utf16).unwrap_err().to_string();
+    assert!(text.starts_with("u.csv, line 1: the text is UTF-16 (little-endian"), "{text}");
+    assert!(text.contains("iconv -f UTF-16 -t UTF-8"), "{text}");
+    let utf16be: Vec<u8> = [0xFE, 0xFF]
+        .into_iter()
+        .chain("time\n".encode_utf16().flat_map(u16::to_be_bytes))
+        .collect();
+    assert!(matches!(check_text("u.csv", &utf16be), Err(CurrentsError::Utf16(_, "big-endian"))));
+    // A NUL byte without a byte order mark is binary still.
+    assert!(check_text("b.csv", b"time\n\0").unwrap_err().to_string().contains("binary"));
+}
+
+/// Issue 31, item 11: an unterminated quote read the rest of the file into one field, and the
+/// message was "needs at least 2 time steps". The quote is named, by line and column; a quote
+/// closed, doubled inside, or in the middle of a field (a literal one) is no error.
+#[test]
+fn an_unterminated_quote_is_named_by_its_line_and_column() {
+    let text =
+        "time,depth_m,speed_m_s,note\n0,40,1,x\n0,160,1,x\n1,40,1,\"open\n1,160,1,x\n2,40,1,x\n";
+    let e = read(text).unwrap_err();
+    assert!(matches!(e, CurrentsError::UnterminatedQuote { column: 4, .. }), "{e:?}");
+    let message = e.to_string();
+    assert!(message.starts_with("r.csv, line 4, column 4: a quote opens a field"), "{message}");
+    // The same where the record passes the row limit first.
+    let e = records_of("a,b\n1,\"x\nyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyyy\n", 16).unwrap_err();
+    assert!(matches!(e, CurrentsError::UnterminatedQuote { column: 2, .. }), "{e:?}");
+    // A quote that opens on a line after the record's first.
+    let e = records_of("a,b\n\"x\ny\",\"z\nw\n", 1000).unwrap_err();
+    match e {
+        CurrentsError::UnterminatedQuote { at, column: 2 } => assert_eq!(at.line, Some(3)),
+        other => panic!("{other:?}"),
+    }
+    // Closed quotes, doubled quotes and literal quotes read as before.
+    for fine in ["a,b\n\"x\"\"y\",2\n", "a,b\n1,\"x\ny\"\n", "a,b\n1,5\"\n", "a,b\n 1,x\"y\n"] {
+        assert!(records_of(fine, 1000).is_ok(), "{fine:?}");
+    }
+}
