@@ -608,3 +608,82 @@ fn nanosecond_times_are_said_to_be_below_the_resolution_not_equal() {
     assert!(err.contains("which tells apart instants 0.21 µs apart there"), "{err}");
     assert!(err.contains("nanoseconds apart"), "{err}");
 }
+
+/// A dolfyn ADCP file on the bed looking up, 4 profiles of 6 cells of 0.5 m (ranges 1–3.5 m),
+/// earth coordinates, speed 1 + 0.1 r + 0.01 k east at range index r and step k, the water
+/// depth `depth_m` per step, and the cells `masked` (step, range index) NaN.
+fn dolfyn_up(dir: &Path, depth_m: [f64; 4], masked: &[(usize, usize)]) -> PathBuf {
+    let ranges = [1.0, 1.5, 2.0, 2.5, 3.0, 3.5];
+    let (nt, nr) = (depth_m.len(), ranges.len());
+    let mut b = NcFileBuilder::new();
+    for (k, v) in [("coord_sys", "earth"), ("orientation", "up")] {
+        b.add_attribute(k, text(v)).unwrap();
+    }
+    b.add_attribute("cell_size", NcAttrValue::Doubles(vec![0.5])).unwrap();
+    let dim =
+        |b: &mut NcFileBuilder, n: &str, size: usize| b.add_dimension(n, size as u64).unwrap();
+    let (d_dir, d_range, d_time, d_len) = (
+        dim(&mut b, "dir", 4),
+        dim(&mut b, "range", nr),
+        dim(&mut b, "time", nt),
+        dim(&mut b, "strlen", 2),
+    );
+    let dirs = b.add_char_variable("dir", &[d_dir, d_len]).unwrap();
+    b.write_char_variable_strings(dirs, &["E", "N", "U1", "U2"]).unwrap();
+    let var = |b: &mut NcFileBuilder, name: &str, dims: &[_], units: &str, values: &[f64]| {
+        let id = b.add_variable::<f64>(name, dims).unwrap();
+        b.add_variable_attribute(id, "units", text(units)).unwrap();
+        b.write_variable(id, values).unwrap();
+    };
+    var(&mut b, "time", &[d_time], "hours since 2020-08-15 00:00:00", &[0.0, 1.0, 2.0, 3.0]);
+    var(&mut b, "range", &[d_range], "m", &ranges);
+    var(&mut b, "depth", &[d_time], "m", &depth_m);
+    let mut vel = vec![0.0; 4 * nr * nt];
+    for r in 0..nr {
+        for k in 0..nt {
+            let east = if masked.contains(&(k, r)) {
+                f64::NAN
+            } else {
+                1.0 + 0.1 * r as f64 + 0.01 * k as f64
+            };
+            vel[r * nt + k] = east; // dir 0 (E); N, U1, U2 stay 0
+        }
+    }
+    var(&mut b, "vel", &[d_dir, d_range, d_time], "m/s", &vel);
+    let path = dir.join("dolfyn_up.nc");
+    b.write(
+        std::io::BufWriter::new(std::fs::File::create(&path).unwrap()),
+        NcWriteOptions::classic(),
+    )
+    .unwrap();
+    path
+}
+
+/// Issue 31, item 16: in the Sequim Bay file one cell of the bin nearest the surface (1.875 m
+/// at 14:42:30) was missing, and filled in time (0.4251 m/s), where xarray reads the bin
+/// measured 0.3 mm below it (0.4181). The rule of docs/model.md §4: a fixed bin past the last
+/// bin with a value, toward the surface or a masked bin, takes that bin's value when it lies
+/// within half a cell of its centre (inside its cell), and is missing beyond.
+#[test]
+fn a_fixed_bin_within_half_a_cell_of_the_last_measured_bin_takes_its_value() {
+    let dir = tempfile::tempdir().unwrap();
+    // The median water depth is 4.1 m: fixed bins at 0.6–3.1 m. At step 1 the water is
+    // 0.3 mm deeper (the shallowest cell's centre 0.3 mm below the 0.6 m bin); at step 2 it is
+    // 4.2 m with the shallowest cell masked (1.1 m lies 0.1 m above the next cell); at step
+    // 3, 4 m with it masked (0.6 m lies 0.4 m, past half a cell, above the next).
+    let path = dolfyn_up(dir.path(), [4.1, 4.1003, 4.2, 4.0], &[(2, 5), (3, 5)]);
+    let raw = octcd::currents::RawRecord::read(&path, &ReadOptions::default()).unwrap();
+    let p = &raw.profiles;
+    assert_eq!(p.bin_depths_m, [0.6, 1.1, 1.6, 2.1, 2.6, 3.1]);
+    let at = |k: usize, bin: usize| p.speed_m_s[k * 6 + bin];
+    let speed = |k: usize, r: usize| 1.0 + 0.1 * r as f64 + 0.01 * k as f64;
+    assert_eq!(at(0, 0), speed(0, 5));
+    assert_eq!(at(1, 0), speed(1, 5), "0.3 mm from a measured cell");
+    assert_eq!(at(2, 1), speed(2, 4), "0.1 m from a measured cell, its neighbour masked");
+    assert!(at(2, 0).is_nan(), "the masked cell itself");
+    assert!(at(3, 0).is_nan(), "0.4 m from the nearest measured cell");
+    // Between two measured cells, linear as before: 1.1 m at step 3 lies 0.1 m below the
+    // cell of range 3 (at 1 m) and 0.4 m above that of range 2.5.
+    let expected = speed(3, 4) + (1.1 - 1.0) / 0.5 * (speed(3, 3) - speed(3, 4));
+    assert!((at(3, 1) - expected).abs() < 1e-12, "{} vs {expected}", at(3, 1));
+}

@@ -357,12 +357,13 @@ fn site_sizes_the_sequim_bay_adcp_file() {
     assert_fits(&report);
     let power = plan_and_optimize(&["--currents", SEQUIM], &scenario);
     assert!(power.is_some());
-    // The deepest valid level (6.375 m) as the seabed: levels 2.875 and 3.375 m hold a 3.75 m
-    // rotor with 1 m of clearance, 2.875 m from the surface and from that seabed.
-    let report = sized(&["--currents", SEQUIM, "--seabed", "6.375"], &scenario);
+    // The deepest valid level (6.875 m: the bin nearest the bed keeps the values within half
+    // a cell of a measured bin, docs/model.md §4) as the seabed: levels 3.375 and 3.875 m hold
+    // a 4 m rotor with 1 m of clearance, 3 m from the surface and from that seabed.
+    let report = sized(&["--currents", SEQUIM, "--seabed", "6.875"], &scenario);
     assert_eq!(report["seabed_source"], "flag");
-    assert_eq!(value(&report, "constants.base_rotor_diameter_m"), 3.75);
-    assert_eq!((value(&report, "site.band[0]"), value(&report, "site.band[1]")), (2.875, 3.5));
+    assert_eq!(value(&report, "constants.base_rotor_diameter_m"), 4.0);
+    assert_eq!((value(&report, "site.band[0]"), value(&report, "site.band[1]")), (3.0, 3.875));
     assert_fits(&report);
 }
 

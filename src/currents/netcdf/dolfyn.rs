@@ -157,6 +157,9 @@ pub(super) fn dolfyn_depths(
     let above = fixed.iter().filter(|(_, z)| *z < 0.0).count();
     fixed.retain(|(_, z)| *z >= 0.0);
     let bins: Vec<f64> = fixed.iter().map(|(_, z)| *z).collect();
+    // Half a cell: how far from a bin's centre its measurement reaches (dolfyn's `cell_size`,
+    // else the spacing of the ranges).
+    let half_cell_m = 0.5 * cell_size_m(source, range_m);
     let mut out = Vec::with_capacity(times_h.len() * bins.len());
     for (k, &d) in depth_t.iter().enumerate() {
         let row = &speeds[k * nr..(k + 1) * nr];
@@ -172,9 +175,16 @@ pub(super) fn dolfyn_depths(
                 f64::NAN
             } else {
                 let i = here.partition_point(|p| p.0 < z);
+                let near = |p: &(f64, f64)| !p.1.is_nan() && (p.0 - z).abs() <= half_cell_m;
                 match (i.checked_sub(1).and_then(|j| here.get(j)), here.get(i)) {
                     (_, Some(b)) if (b.0 - z).abs() < 1e-9 => b.1,
-                    (Some(a), Some(b)) => a.1 + (z - a.0) / (b.0 - a.0) * (b.1 - a.1),
+                    (Some(a), Some(b)) if !a.1.is_nan() && !b.1.is_nan() => {
+                        a.1 + (z - a.0) / (b.0 - a.0) * (b.1 - a.1)
+                    }
+                    // Past the last bin with a value (the moving surface, a masked bin), but
+                    // inside its cell: the value it measured there.
+                    (Some(a), _) if near(a) => a.1,
+                    (_, Some(b)) if near(b) => b.1,
                     _ => f64::NAN,
                 }
             };
@@ -211,4 +221,22 @@ pub(super) fn dolfyn_depths(
         attributes: depth_attrs,
     });
     Ok((bins, out))
+}
+
+/// The length of an ADCP's cells along its beam, m: the global attribute `cell_size` (dolfyn
+/// writes it), else the median spacing of `range_m` (each bin is a cell of that length around
+/// its centre); 0 when neither is known.
+fn cell_size_m(source: &dyn Source, range_m: &[f64]) -> f64 {
+    let written = source
+        .global_attributes()
+        .iter()
+        .find(|a| a.name == "cell_size")
+        .and_then(|a| a.value.first_number())
+        .filter(|c| c.is_finite() && *c > 0.0);
+    written.unwrap_or_else(|| {
+        let mut steps: Vec<f64> =
+            range_m.windows(2).map(|w| (w[1] - w[0]).abs()).filter(|s| s.is_finite()).collect();
+        steps.sort_unstable_by(f64::total_cmp);
+        steps.get(steps.len() / 2).copied().unwrap_or(0.0)
+    })
 }
