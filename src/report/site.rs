@@ -64,13 +64,13 @@ impl Report for SiteReport {
         );
         let _ = writeln!(
             s,
-            "sized to {}: {} valid levels {}–{} m, {} steps of {} h (docs/model.md §12)",
+            "sized to {}: {} valid levels {}–{} m, {} steps of {} (docs/model.md §12)",
             self.currents,
             self.levels_m.len(),
             approx(first),
             approx(last),
             self.steps,
-            approx(self.dt_h)
+            crate::field::step_words(self.dt_h)
         );
         let width = self.sizing.values.iter().map(|v| v.name.chars().count()).max().unwrap_or(0);
         for v in &self.sizing.values {

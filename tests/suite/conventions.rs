@@ -687,3 +687,16 @@ fn a_fixed_bin_within_half_a_cell_of_the_last_measured_bin_takes_its_value() {
     let expected = speed(3, 4) + (1.1 - 1.0) / 0.5 * (speed(3, 3) - speed(3, 4));
     assert!((at(3, 1) - expected).abs() < 1e-12, "{} vs {expected}", at(3, 1));
 }
+
+/// Issue 30: `site` printed the Sequim Bay record as "183 steps of 0.0833333 h"; it says
+/// "183 steps of 5 min", as `plan` does.
+#[test]
+fn site_names_a_five_minute_step_in_minutes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.toml");
+    let sequim = real_fixture("adcp.ENU.b1.20200815.nc");
+    let (code, stdout, err) =
+        run(&["site", "--currents", path_str(&sequim), "--out", path_str(&out)]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(stdout.contains("183 steps of 5 min (docs/model.md §12)"), "{stdout}");
+}

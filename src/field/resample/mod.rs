@@ -342,7 +342,7 @@ impl Resampling {
     pub fn note(&self) -> Option<String> {
         let mut done = Vec::new();
         if self.trimmed_profiles > 0 {
-            done.push(format!("{} empty profiles trimmed", self.trimmed_profiles));
+            done.push(format!("{} trimmed", counted(self.trimmed_profiles, "empty profile")));
         }
         let (planning, native) = (self.planning_step_minutes, self.native_step_minutes);
         if (planning - native).abs() > TIME_STEP_RELATIVE_TOLERANCE * native {
@@ -353,13 +353,17 @@ impl Resampling {
             ));
         }
         if self.resampled_cells > 0 {
-            done.push(format!("{} cells interpolated in time", self.resampled_cells));
+            done.push(format!("{} interpolated in time", counted(self.resampled_cells, "cell")));
         }
         if self.filled_cells > 0 {
-            done.push(format!("{} filled in {} gaps", self.filled_cells, self.filled_gaps));
+            done.push(format!(
+                "{} filled in {}",
+                counted(self.filled_cells, "cell"),
+                counted(self.filled_gaps, "gap")
+            ));
         }
         if !self.dropped_bins.is_empty() {
-            done.push(format!("{} bins dropped", self.dropped_bins.len()));
+            done.push(format!("{} dropped", counted(self.dropped_bins.len(), "bin")));
         }
         (!done.is_empty()).then(|| done.join(", "))
     }

@@ -266,3 +266,12 @@ fn gaps_are_named_by_times_with_their_unit_and_counted_in_the_singular() {
     let text = regularize(p, &how).unwrap_err().to_string();
     assert!(text.contains("no data from 0 h to 3 h (2 steps of 60 min missing)"), "{text}");
 }
+
+/// Issue 31, item 11: "1 filled in 1 gaps": what resampling did counts one in the singular.
+#[test]
+fn the_resampling_note_counts_one_in_the_singular() {
+    let mut p = hourly(6);
+    p.speed_m_s[7] = f64::NAN;
+    let (_, report) = regularize(p, &how()).unwrap();
+    assert_eq!(report.note().as_deref(), Some("1 cell filled in 1 gap"));
+}
