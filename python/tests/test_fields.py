@@ -150,5 +150,5 @@ def test_time_units_reads_epoch_seconds_as_the_command_line_does(tmp_path):
     with pytest.raises(ValueError, match="time_units"):
         octcd.read_currents(path)
     field = octcd.read_currents(path, time_units="seconds since 1970-01-01")
-    assert field.times()[0] == np.datetime64("2017-09-01T00:00:00")
-    assert field.times()[3] == np.datetime64("2017-09-01T00:45:00")
+    assert field.times[0] == np.datetime64("2017-09-01T00:00:00")
+    assert field.times[3] == np.datetime64("2017-09-01T00:45:00")

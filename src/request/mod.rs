@@ -76,8 +76,7 @@ pub struct ReadRequest {
     /// `--depth-positive`: the direction of a CSV's depths.
     pub depth_positive: DepthPositive,
     /// `--time-units`: what a CSV's numeric times count (CF `UNIT since EPOCH`); hours if
-    /// `None`. Left out of the serialized request when `None`, as older sweeps' identities.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// `None`.
     pub time_units: Option<NumericTimeUnits>,
     /// `--calendar`: the calendar of a NetCDF time axis whose own is missing or `none`.
     pub calendar: Option<Calendar>,

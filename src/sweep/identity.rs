@@ -245,6 +245,7 @@ mod tests {
             ("qc", json!("all")),
             ("columns", json!({"speed": "spd"})),
             ("depth_positive", json!("up")),
+            ("time_units", json!("seconds since 1970-01-01")),
             ("calendar", json!("standard")),
             ("allow_moving", json!(true)),
             ("depth_from_pressure", json!(true)),

@@ -77,15 +77,15 @@ fn read_with_limits<'a>(
         tally: Tally::default(),
     };
     let mut rows = reader(records);
-    let mut times =
-        Times { units: options.time_units.as_ref().map(|t| t.units), ..Times::default() };
+    let new_times =
+        || Times { units: options.time_units.as_ref().map(|t| t.units), ..Times::default() };
+    let mut times = new_times();
     let (grouped, tally, times) = match read_in_order(&mut rows, &mut times, text.len())? {
         Some(grouped) => (grouped, rows.tally, times),
         None => {
             // Out of order: read again from the first row, and sort.
             let mut rows = reader(rows.records.starting_at(body));
-            let mut times =
-                Times { units: options.time_units.as_ref().map(|t| t.units), ..Times::default() };
+            let mut times = new_times();
             let grouped = read_any_order(&mut rows, &mut times, text.len())?;
             (grouped, rows.tally, times)
         }
