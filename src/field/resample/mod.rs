@@ -30,7 +30,7 @@ use super::{
     Clock, CurrentField, FieldError, MAX_CELLS, MIN_TIME_STEP_H, Profiles,
     TIME_STEP_RELATIVE_TOLERANCE, time_label,
 };
-use crate::input::number;
+use crate::input::{approx, number};
 use bins::{Grid, Unusable, bin_stats, check_bin, median_step_h, nice_step_h, resample_bin};
 
 /// Most missing values a bin may have and still be used, as a fraction of the record's
@@ -84,11 +84,17 @@ impl Default for Resample {
     }
 }
 
+/// Longest planning step, minutes: a day. `--step-minutes` is at most this, and a record whose
+/// own (median) step is longer is refused: no planning step resamples it.
+pub const MAX_STEP_MINUTES: f64 = 1440.0;
+
 impl Resample {
     /// Checks `--step-minutes`: at least 1 s and at most 1 day.
     pub fn check_step(&self) -> Result<(), RecordError> {
         match self.step_minutes {
-            Some(m) if !(m.is_finite() && (MIN_TIME_STEP_H * 60.0..=1440.0).contains(&m)) => {
+            Some(m)
+                if !(m.is_finite() && (MIN_TIME_STEP_H * 60.0..=MAX_STEP_MINUTES).contains(&m)) =>
+            {
                 Err(RecordError::Step(m))
             }
             _ => Ok(()),
@@ -161,12 +167,13 @@ pub enum RecordError {
     /// A rule of docs/model.md §4 on the resampled field.
     #[error(transparent)]
     Field(#[from] FieldError),
-    /// A gap longer than the limit in a bin the band needs.
+    /// A gap longer than the limit in a bin the band needs; `from` and `to` are times
+    /// ([`time_words`]).
     #[error(
-        "depth {} m: no data from {from} to {to} ({} steps of {} min missing), longer than \
+        "depth {} m: no data from {from} to {to} ({} of {} min missing), longer than \
          --max-gap {max_gap} steps",
         number(*.depth_m),
-        .missing_steps,
+        counted(*.missing_steps, "step"),
         number(*.step_minutes)
     )]
     Gap {
@@ -219,7 +226,13 @@ pub enum RecordError {
         band: Band,
     },
     /// Several bins the band needs unusable: the first one's error, and the others.
-    #[error("{first}; {} more bins the band needs are unusable: {}", .others.len(), listed(.others))]
+    #[error(
+        "{first}; {} more {} the band needs {} unusable: {}",
+        .others.len(),
+        if .others.len() == 1 { "bin" } else { "bins" },
+        if .others.len() == 1 { "is" } else { "are" },
+        listed(.others)
+    )]
     Unusable {
         /// The first unusable bin's error ([`RecordError::Gap`] or [`RecordError::Sparse`]).
         first: Box<RecordError>,
@@ -238,6 +251,28 @@ pub enum RecordError {
         number(*.0)
     )]
     Step(f64),
+    /// A record whose median step is longer than [`MAX_STEP_MINUTES`]; `plain_hours` if its
+    /// times are plain numbers (of hours, unless they are seconds or milliseconds).
+    #[error(
+        "the record's median step is {} min ({} h), longer than the planning step's limit of \
+         {} min (1 day){}",
+        approx(*.native_minutes),
+        approx(*.native_minutes / 60.0),
+        number(MAX_STEP_MINUTES),
+        if *.plain_hours {
+            ": plain numbers are read as hours, so times in seconds or milliseconds read as \
+             thousands of hours; give their units, e.g. --time-units \"seconds since \
+             1970-01-01\""
+        } else {
+            ""
+        }
+    )]
+    NativeStep {
+        /// The record's median step, minutes.
+        native_minutes: f64,
+        /// Whether its times are plain numbers.
+        plain_hours: bool,
+    },
     /// Too many cells on the planning step.
     #[error(
         "{steps} steps of {} min × {bins} bins = more than the limit of {MAX_CELLS} cells; use a \
@@ -266,6 +301,23 @@ fn listed(bins: &[DroppedBin]) -> String {
         text.push(format!("and {} more (octcd currents lists each)", bins.len() - LISTED_BINS));
     }
     text.join("; ")
+}
+
+/// `n` and `noun`, plural unless `n` is 1: `1 step`, `2 steps`.
+fn counted(n: usize, noun: &str) -> String {
+    match n {
+        1 => format!("1 {noun}"),
+        _ => format!("{n} {noun}s"),
+    }
+}
+
+/// A time as messages name it: a date (RFC 3339 UTC), or a plain number of hours with its unit
+/// (`3 h`), never a bare number that reads as a step's index.
+fn time_words(clock: Clock, t_h: f64) -> String {
+    match clock {
+        Clock::Hours => format!("{} h", time_label(clock, t_h)),
+        Clock::Utc => time_label(clock, t_h),
+    }
 }
 
 /// Unusable bins a refusal names one by one; past them it counts.
@@ -298,7 +350,7 @@ impl Resampling {
     pub fn note(&self) -> Option<String> {
         let mut done = Vec::new();
         if self.trimmed_profiles > 0 {
-            done.push(format!("{} empty profiles trimmed", self.trimmed_profiles));
+            done.push(format!("{} trimmed", counted(self.trimmed_profiles, "empty profile")));
         }
         let (planning, native) = (self.planning_step_minutes, self.native_step_minutes);
         if (planning - native).abs() > TIME_STEP_RELATIVE_TOLERANCE * native {
@@ -309,13 +361,17 @@ impl Resampling {
             ));
         }
         if self.resampled_cells > 0 {
-            done.push(format!("{} cells interpolated in time", self.resampled_cells));
+            done.push(format!("{} interpolated in time", counted(self.resampled_cells, "cell")));
         }
         if self.filled_cells > 0 {
-            done.push(format!("{} filled in {} gaps", self.filled_cells, self.filled_gaps));
+            done.push(format!(
+                "{} filled in {}",
+                counted(self.filled_cells, "cell"),
+                counted(self.filled_gaps, "gap")
+            ));
         }
         if !self.dropped_bins.is_empty() {
-            done.push(format!("{} bins dropped", self.dropped_bins.len()));
+            done.push(format!("{} dropped", counted(self.dropped_bins.len(), "bin")));
         }
         (!done.is_empty()).then(|| done.join(", "))
     }
@@ -407,6 +463,10 @@ fn resample(profiles: Profiles, how: &Resample, for_report: bool) -> Result<Surv
     if let Some(step) = kept_times.iter().position(|t| !t.is_finite()) {
         return Err(FieldError::Time { step, time_h: kept_times[step] }.into());
     }
+    if native_h * 60.0 > MAX_STEP_MINUTES {
+        let plain_hours = clock == Clock::Hours;
+        return Err(RecordError::NativeStep { native_minutes: native_h * 60.0, plain_hours });
+    }
     let (t0, t_last) = (kept_times[0], kept_times[kept_times.len() - 1]);
     let span_steps = ((t_last - t0) / step_h + SAME_TIME_FRACTION).floor();
     if !span_steps.is_finite() {
@@ -446,7 +506,19 @@ fn resample(profiles: Profiles, how: &Resample, for_report: bool) -> Result<Surv
             true => speed_m_s,
             false => speed_m_s[first * bins..(last + 1) * bins].to_vec(),
         };
-        let field = CurrentField::new(labels, kept_times.to_vec(), bin_depths_m, speeds)?;
+        // The steps counted from the first, k dt exactly, as on a resampled record, when the
+        // record keeps to its step to its end: differences of hours since 1970 carry their
+        // rounding (a 5-minute step as 0.08333333331393078 h), which would differ between a
+        // file and its copy with stamps to the microsecond (`currents --out`).
+        let n = kept_times.len();
+        let drift_h = (t_last - t0) - (n - 1) as f64 * native_h;
+        let on_step = drift_h.abs()
+            <= TIME_STEP_RELATIVE_TOLERANCE * native_h + 8.0 * f64::EPSILON * t_last.abs();
+        let times_h = match on_step {
+            true => (0..n).map(|k| k as f64 * native_h).collect(),
+            false => kept_times.to_vec(),
+        };
+        let field = CurrentField::new(labels, times_h, bin_depths_m, speeds)?;
         let report = Resampling {
             clock,
             start_h: kept_times[0],
@@ -488,6 +560,7 @@ fn resample(profiles: Profiles, how: &Resample, for_report: bool) -> Result<Surv
     // all, not only the first.
     let mut refused: Vec<RecordError> = Vec::new();
     let label = |t: f64| time_label(clock, t);
+    let words = |t: f64| time_words(clock, t);
     let valid_of = |b: usize| -> Vec<(f64, f64)> {
         let values = column(b).skip(first).take(kept_times.len());
         kept_times.iter().zip(values).filter(|(_, v)| !v.is_nan()).map(|(&t, v)| (t, v)).collect()
@@ -514,17 +587,18 @@ fn resample(profiles: Profiles, how: &Resample, for_report: bool) -> Result<Surv
                         if band.is_some() {
                             refused.push(RecordError::Gap {
                                 depth_m,
-                                from: label(from_h),
-                                to: label(to_h),
+                                from: words(from_h),
+                                to: words(to_h),
                                 missing_steps,
                                 step_minutes: step_h * 60.0,
                                 max_gap: how.max_gap_steps,
                             });
                         }
                         format!(
-                            "no data from {} to {} ({missing_steps} steps), longer than --max-gap {}",
-                            label(from_h),
-                            label(to_h),
+                            "no data from {} to {} ({} missing), longer than --max-gap {}",
+                            words(from_h),
+                            words(to_h),
+                            counted(missing_steps, "step"),
                             how.max_gap_steps
                         )
                     }

@@ -164,8 +164,8 @@ fn a_record_without_values_and_too_many_cells_are_refused() {
     let mut p = hourly(3);
     p.speed_m_s.fill(f64::NAN);
     assert_eq!(regularize(p, &how()).unwrap_err(), RecordError::NoData);
-    let mut p = hourly(3);
-    p.times_h[2] = p.times_h[0] + 24.0 * 365.0 * 20.0;
+    let mut p = hourly(5);
+    p.times_h[4] = p.times_h[0] + 24.0 * 365.0 * 20.0;
     let e = regularize(p, &Resample { step_minutes: Some(0.02), ..how() }).unwrap_err();
     assert!(matches!(e, RecordError::TooManyCells { .. }), "{e:?}");
 }
@@ -192,4 +192,86 @@ fn times_at_the_edge_of_f64_and_records_shorter_than_a_step_are_refused() {
     assert!(matches!(regularize(p, &how()), Err(RecordError::Field(_))));
     let e = regularize(hourly(2), &Resample { step_minutes: Some(120.0), ..how() });
     assert_eq!(e.unwrap_err(), RecordError::Field(FieldError::TooFewSteps(1)));
+}
+
+/// Issue 31, item 2: a record whose own step is past the 1-day limit of a planning step
+/// (Unix seconds read as hours) was planned on its 3600-hour steps. It is refused, naming the
+/// step, and for plain numbers the likely cause and --time-units; a daily record is not.
+#[test]
+fn a_native_step_past_a_day_is_refused_naming_the_step() {
+    let mut p = hourly(4);
+    p.clock = Clock::Hours;
+    for (k, t) in p.times_h.iter_mut().enumerate() {
+        *t = 900.0 * k as f64;
+    }
+    let e = regularize(p.clone(), &how()).unwrap_err();
+    assert_eq!(e, RecordError::NativeStep { native_minutes: 54_000.0, plain_hours: true });
+    let text = e.to_string();
+    assert!(text.starts_with("the record's median step is 54000 min (900 h)"), "{text}");
+    assert!(text.contains("--time-units \"seconds since 1970-01-01\""), "{text}");
+    // Whatever the planning step asked for.
+    let e = regularize(p.clone(), &Resample { step_minutes: Some(60.0), ..how() }).unwrap_err();
+    assert!(matches!(e, RecordError::NativeStep { .. }), "{e:?}");
+    // Dates: the step is named, without the hint for plain numbers.
+    p.clock = Clock::Utc;
+    let text = regularize(p, &how()).unwrap_err().to_string();
+    assert!(text.ends_with("limit of 1440 min (1 day)"), "{text}");
+    let mut p = hourly(4);
+    for (k, t) in p.times_h.iter_mut().enumerate() {
+        *t = 24.0 * k as f64;
+    }
+    assert_eq!(regularize(p, &how()).unwrap().0.dt_h, 24.0);
+}
+
+/// Issue 30: a 5-minute record read as it is had the step of its hours since 1970,
+/// 0.08333333331393078 h. A record that keeps to its step is taken on k dt exactly, as a
+/// resampled one, so that a copy with stamps to the microsecond plans alike.
+#[test]
+fn a_record_taken_as_read_has_its_step_without_the_rounding_of_hours_since_1970() {
+    let mut p = hourly(6);
+    let t0 = 443_750.0;
+    for (k, t) in p.times_h.iter_mut().enumerate() {
+        *t = t0 + k as f64 * (5.0 / 60.0);
+    }
+    assert_ne!(p.times_h[1] - p.times_h[0], 5.0 / 60.0, "the case needs rounding");
+    let (field, report) = regularize(p, &how()).unwrap();
+    assert!(report.as_read);
+    assert_eq!(field.dt_h, 5.0 / 60.0);
+    assert_eq!(field.times_h[5], 5.0 * (5.0 / 60.0));
+}
+
+/// Issue 31, item 11: a gap of a plain-hours record read "no data from 0 to 2 (1 steps of 60
+/// min missing)", times that read as step indices and a plural for one. Times now carry their
+/// unit, and one step, one bin are singular.
+#[test]
+fn gaps_are_named_by_times_with_their_unit_and_counted_in_the_singular() {
+    let mut p = hourly(8);
+    p.clock = Clock::Hours;
+    for (k, t) in p.times_h.iter_mut().enumerate() {
+        *t = k as f64;
+    }
+    // Hour 1 missing at 100 and 160 m: a gap of one step in two bins the band needs.
+    p.speed_m_s[4] = f64::NAN;
+    p.speed_m_s[5] = f64::NAN;
+    let how = Resample { max_gap_steps: 0, ..how() };
+    let text = regularize(p.clone(), &how).unwrap_err().to_string();
+    assert_eq!(
+        text,
+        "depth 100 m: no data from 0 h to 2 h (1 step of 60 min missing), longer than --max-gap \
+         0 steps; 1 more bin the band needs is unusable: 160 m (no data from 0 h to 2 h (1 step \
+         missing), longer than --max-gap 0)"
+    );
+    p.speed_m_s[7] = f64::NAN;
+    p.speed_m_s[8] = f64::NAN;
+    let text = regularize(p, &how).unwrap_err().to_string();
+    assert!(text.contains("no data from 0 h to 3 h (2 steps of 60 min missing)"), "{text}");
+}
+
+/// Issue 31, item 11: "1 filled in 1 gaps": what resampling did counts one in the singular.
+#[test]
+fn the_resampling_note_counts_one_in_the_singular() {
+    let mut p = hourly(6);
+    p.speed_m_s[7] = f64::NAN;
+    let (_, report) = regularize(p, &how()).unwrap();
+    assert_eq!(report.note().as_deref(), Some("1 cell filled in 1 gap"));
 }
