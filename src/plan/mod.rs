@@ -449,18 +449,16 @@ fn advance_pass<const CHECK_SLEW: bool>(
         cells.hold_pump_kw_per_m_s,
         cells.fill_slew_limit,
     );
-    let mut reached = false;
     let (allowed, p_oct) = (&cells.allowed[row..row + n], &cells.p_oct_kw[row..row + n]);
-    let found = kernel.best.iter().zip(&kernel.from);
-    // Without branches, so that the compiler makes vector selects of it.
-    for ((((c, b), &a), &g), (&best, &from)) in
-        cur[..n].iter_mut().zip(&mut back[..n]).zip(allowed).zip(p_oct).zip(found)
-    {
-        reached |= a & (best > f64::NEG_INFINITY);
+    let (best, from) = (&kernel.best[..n], &kernel.from[..n]);
+    // Three plain loops without branches, which the compiler makes vector selects of.
+    for (((c, &a), &g), &best) in cur[..n].iter_mut().zip(allowed).zip(p_oct).zip(best) {
         *c = if a { best + g } else { f64::NEG_INFINITY };
-        *b = if a { from } else { 0 };
     }
-    reached
+    for ((b, &a), &from) in back[..n].iter_mut().zip(allowed).zip(from) {
+        *b = from & u32::from(a).wrapping_neg();
+    }
+    allowed.iter().zip(best).any(|(&a, &best)| a && best > f64::NEG_INFINITY)
 }
 
 /// What one step of a path does, in kW (docs/model.md §6).
