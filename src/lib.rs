@@ -19,11 +19,14 @@
 //! 2. [`cells`]: the field on the planning depth grid ([`cells::SpeedGrid`]), then, for one
 //!    design, what each depth-time cell generates and whether the turbine can hold it
 //!    ([`cells::Cells`]).
-//! 3. The inner loop, every planner behind [`plan::Planner`]: the exact ones in [`plan`]
-//!    (full-horizon DP, receding-horizon MPC; [`plan::evaluate`] gives a path's exact value
-//!    P(upsilon)), the convex relaxation in [`relax`] (Clarabel: an LP bound and a smoothed QP
-//!    with its design gradient) and the soft DP in [`soft`] (a log-sum-exp over paths with its
-//!    gradient at the cost of a few DPs), smoothed by the kernels of [`smoothing`].
+//! 3. The inner loop, every planner behind [`plan::Planner`]: the exact ones
+//!    ([`plan::DpPlanner`], full-horizon DP; [`plan::MpcPlanner`], receding-horizon MPC;
+//!    [`plan::evaluate`] gives a path's exact value P(upsilon)), the convex relaxation in
+//!    [`relax`] (Clarabel: an LP bound and a smoothed QP with its design gradient) and the soft
+//!    DP in [`soft`] (a log-sum-exp over paths with its gradient at the cost of a few DPs),
+//!    smoothed by the kernels of [`smoothing`]. The exact planners (module `dp`) and the
+//!    [`plan::Deadline`] that stops any planner (module `deadline`) sit below the relaxation
+//!    and the soft DP, which use them; [`plan`] sits above all of them and names them.
 //! 4. The outer loop in [`codesign`]: P(upsilon)/m_t(upsilon) as an argmin problem over the
 //!    design box, the GA, PSO, Nelder-Mead, L-BFGS and BFGS on exact or smoothed objectives, and
 //!    the branch-and-bound certificate ([`codesign::certify`]).
@@ -63,7 +66,9 @@ pub mod cli;
 pub mod codesign;
 pub mod commands;
 pub mod currents;
+mod deadline;
 pub mod diag;
+mod dp;
 pub mod error;
 pub mod field;
 pub mod figures;

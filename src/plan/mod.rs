@@ -1,29 +1,20 @@
-//! The exact inner-loop planners of docs/model.md §7: full-horizon dynamic programming and
-//! receding-horizon MPC, and the exact evaluation of any depth path.
+//! The inner loop's one interface (docs/model.md §7): the [`Planner`] trait that every planner
+//! answers through, with its error and the choice of exact planner ([`PlannerKind`]).
 //!
-//! Both planners run the same forward recursion over the depth-time grid. A cell's value is the
-//! best sum of P_net over the steps so far among the paths that end in it; unreachable and
-//! forbidden cells hold `-inf`, so the recursion needs no other bookkeeping.
-//!
-//! Rules that the paper left open and docs/model.md fixes, implemented here:
-//! - **Envelope rule** (§5): built into [`Cells`] (`allowed`, and `p_oct_kw` = 0 out of it).
-//! - **Slew rule** (§6): a move whose fill-fraction change exceeds Bdot_max dt is forbidden,
-//!   unless no permitted move enters step k at all from the cells the recursion has reached;
-//!   then the limit is ignored for that step. Under MPC "reached" means reached from the
-//!   committed depth, so an MPC path can, in rare 15-minute cases, use an override that the
-//!   full-horizon DP did not need; [`PathSummary::slew_overrides`] counts them.
-//! - **Ties** (§7): the shallowest of the best final depths, and tracing back the shallowest of
-//!   the best predecessors (depth index 0 is the shallowest).
-
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+//! The planners themselves live below it: the exact DP and MPC with the exact evaluation of a
+//! path (module `dp`, named here), the soft DP in [`crate::soft`] and the relaxation in
+//! [`crate::relax`], which use the exact DP; the [`Deadline`] that stops any of them comes from
+//! below all of them. This module implements the trait for each, so that none of them needs
+//! this module and the error can name theirs.
 
 use crate::cells::Cells;
+use crate::relax::{RelaxError, RelaxedPlanner};
+use crate::soft::{SoftError, SoftPlanner};
 
-mod kernel;
-
-pub(crate) use kernel::StepKernel;
-use kernel::shallowest_best;
+pub use crate::deadline::{CHECK_TRANSITIONS, Deadline, DeadlinePassed, interrupt, interrupted};
+pub use crate::dp::{
+    DpPlanner, MpcPlanner, PathSummary, StepPower, evaluate, hold_depth, step_powers,
+};
 
 /// Which exact planner to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -112,13 +103,13 @@ pub enum PlanError {
     /// planner but the caller's time limit.
     #[error(transparent)]
     DeadlinePassed(#[from] DeadlinePassed),
-    /// The soft DP gave no value ([`crate::soft::SoftPlanner`]); never its deadline, which is
+    /// The soft DP gave no value ([`SoftPlanner`]); never its deadline, which is
     /// [`PlanError::DeadlinePassed`].
     #[error(transparent)]
-    Soft(crate::soft::SoftError),
-    /// The relaxation gave no answer ([`crate::relax::RelaxedPlanner`]).
+    Soft(SoftError),
+    /// The relaxation gave no answer ([`RelaxedPlanner`]).
     #[error(transparent)]
-    Relax(#[from] crate::relax::RelaxError),
+    Relax(#[from] RelaxError),
 }
 
 impl PlanError {
@@ -129,108 +120,13 @@ impl PlanError {
     }
 }
 
-impl From<crate::soft::SoftError> for PlanError {
+impl From<SoftError> for PlanError {
     /// The soft DP's error, its deadline as every planner's.
-    fn from(e: crate::soft::SoftError) -> Self {
+    fn from(e: SoftError) -> Self {
         match e {
-            crate::soft::SoftError::DeadlinePassed(passed) => PlanError::DeadlinePassed(passed),
+            SoftError::DeadlinePassed(passed) => PlanError::DeadlinePassed(passed),
             other => PlanError::Soft(other),
         }
-    }
-}
-
-/// A planner (or a search) stopped because its [`Deadline`] passed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-#[error("the time limit passed before the work was done")]
-pub struct DeadlinePassed;
-
-/// A wall-clock instant after which long work gives up, or none: the one cancellation token of
-/// the planners and of the searches over them ([`Planner`]). Copy it freely; reading it costs
-/// one clock read, so the recursions read it every [`CHECK_TRANSITIONS`] transitions or so,
-/// never in their inner loops.
-///
-/// Every deadline but [`Deadline::NONE`] also passes once [`interrupt`] is called: the host of
-/// the library (the Python package, on Ctrl-C) stops the work in progress with it.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Deadline {
-    at: Option<Instant>,
-    interruptible: bool,
-}
-
-/// Set by [`interrupt`], read by every interruptible [`Deadline`].
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// Stops the interruptible work of this process (`true`) at its next reading of its deadline,
-/// as if its time limit had passed; `false` lets new work run again. The Python package calls
-/// it when Ctrl-C arrives during a long call, and again once the call has returned.
-pub fn interrupt(on: bool) {
-    INTERRUPTED.store(on, Ordering::Relaxed);
-}
-
-/// Whether [`interrupt`] is on.
-pub fn interrupted() -> bool {
-    INTERRUPTED.load(Ordering::Relaxed)
-}
-
-/// About how many transitions (about 1 ns each, docs/cli.md "Limits") a recursion makes between
-/// two readings of its [`Deadline`]: a reading costs about 25 ns, so under 0.1 % of the work,
-/// and a passed deadline is seen within about 0.1 ms.
-pub const CHECK_TRANSITIONS: usize = 1 << 17;
-
-impl Deadline {
-    /// No deadline, and no [`interrupt`] either: the work always finishes.
-    pub const NONE: Deadline = Deadline { at: None, interruptible: false };
-
-    /// No time limit, but the work stops on [`interrupt`]: the commands' long work.
-    pub const INTERRUPTIBLE: Deadline = Deadline { at: None, interruptible: true };
-
-    /// `seconds` after `start` (none if that is not a representable instant: an infinite
-    /// limit), and on [`interrupt`].
-    pub fn after(start: Instant, seconds: f64) -> Deadline {
-        let instant = Duration::try_from_secs_f64(seconds).ok().and_then(|d| start.checked_add(d));
-        Deadline { at: instant, interruptible: true }
-    }
-
-    /// Whether there is a deadline and it has passed, or the work was interrupted.
-    #[inline]
-    pub fn passed(self) -> bool {
-        (self.interruptible && interrupted()) || self.at.is_some_and(|at| Instant::now() >= at)
-    }
-
-    /// The time left (zero once passed); `None` without a deadline.
-    pub fn remaining(self) -> Option<Duration> {
-        self.at.map(|at| at.saturating_duration_since(Instant::now()))
-    }
-
-    /// `Err(DeadlinePassed)` once the deadline has passed.
-    pub fn check(self) -> Result<(), DeadlinePassed> {
-        if self.passed() { Err(DeadlinePassed) } else { Ok(()) }
-    }
-}
-
-/// Counts steps of a recursion down to the next reading of a [`Deadline`]: one reading per
-/// about [`CHECK_TRANSITIONS`] transitions, a step making `transitions_per_step`.
-pub(crate) struct DeadlineTicker {
-    deadline: Deadline,
-    every: usize,
-    left: usize,
-}
-
-impl DeadlineTicker {
-    pub(crate) fn new(deadline: Deadline, transitions_per_step: usize) -> DeadlineTicker {
-        let every = (CHECK_TRANSITIONS / transitions_per_step.max(1)).max(1);
-        DeadlineTicker { deadline, every, left: 0 }
-    }
-
-    /// Called once per step: reads the deadline on the first call and every `every` steps.
-    #[inline]
-    pub(crate) fn step(&mut self) -> Result<(), DeadlinePassed> {
-        if self.left == 0 {
-            self.left = self.every;
-            self.deadline.check()?;
-        }
-        self.left -= 1;
-        Ok(())
     }
 }
 
@@ -243,302 +139,6 @@ impl Planner for DpPlanner {
 impl Planner for MpcPlanner {
     fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
         Ok(self.solve_until(cells, self.deadline)?)
-    }
-}
-
-/// Exact full-horizon DP, O(K n_z²). Keeps its back-pointer table between calls.
-#[derive(Debug, Default, Clone)]
-pub struct DpPlanner {
-    back: Vec<u32>,
-    values: Vec<f64>,
-    kernel: StepKernel,
-    deadline: Deadline,
-}
-
-impl DpPlanner {
-    /// This planner, giving up in [`Planner::plan`] once `deadline` passes.
-    pub fn with_deadline(self, deadline: Deadline) -> DpPlanner {
-        DpPlanner { deadline, ..self }
-    }
-
-    /// The optimal path on the grid (ties to the shallower depth), with no deadline.
-    pub fn solve(&mut self, cells: &Cells<'_>) -> Vec<usize> {
-        unbounded(self.solve_until(cells, Deadline::NONE))
-    }
-
-    /// [`DpPlanner::solve`], or `Err` once `deadline` passes (read every
-    /// [`CHECK_TRANSITIONS`] transitions or so).
-    pub fn solve_until(
-        &mut self,
-        cells: &Cells<'_>,
-        deadline: Deadline,
-    ) -> Result<Vec<usize>, DeadlinePassed> {
-        let (steps, n) = (cells.steps, cells.depth_count());
-        let mut ticker = DeadlineTicker::new(deadline, n * n);
-        ticker.step()?;
-        if steps == 0 {
-            return Ok(Vec::new());
-        }
-        self.back.resize(steps * n, 0);
-        self.values.resize(2 * n, 0.0);
-        self.kernel.prepare(n, &cells.change_pump_kw);
-        let (mut prev, mut cur) = self.values.split_at_mut(n);
-        start_free(cells, prev);
-        for k in 1..steps {
-            ticker.step()?;
-            let back = &mut self.back[k * n..(k + 1) * n];
-            advance(cells, k, prev, cur, back, &mut self.kernel);
-            std::mem::swap(&mut prev, &mut cur);
-        }
-        let mut path = vec![0; steps];
-        path[steps - 1] = shallowest_best(prev);
-        for k in (1..steps).rev() {
-            path[k - 1] = self.back[k * n + path[k]] as usize;
-        }
-        Ok(path)
-    }
-}
-
-/// The path of a plan made under [`Deadline::NONE`], which never passes.
-fn unbounded(plan: Result<Vec<usize>, DeadlinePassed>) -> Vec<usize> {
-    plan.unwrap_or_else(|DeadlinePassed| unreachable!("Deadline::NONE never passes"))
-}
-
-/// Receding-horizon MPC (docs/model.md §7): at each step, the exact DP over the next `horizon_steps`
-/// steps from the committed depth, with the measured speeds as the forecast; only the first
-/// depth is committed. A horizon of K or more steps gives the full-horizon DP's value.
-#[derive(Debug, Clone)]
-pub struct MpcPlanner {
-    horizon_steps: usize,
-    back: Vec<u32>,
-    values: Vec<f64>,
-    kernel: StepKernel,
-    deadline: Deadline,
-}
-
-impl MpcPlanner {
-    /// An MPC planner with window length `horizon_steps` (clamped to at least 1).
-    pub fn new(horizon_steps: usize) -> MpcPlanner {
-        MpcPlanner {
-            horizon_steps: horizon_steps.max(1),
-            back: Vec::new(),
-            values: Vec::new(),
-            kernel: StepKernel::default(),
-            deadline: Deadline::NONE,
-        }
-    }
-
-    /// This planner, giving up in [`Planner::plan`] once `deadline` passes.
-    pub fn with_deadline(self, deadline: Deadline) -> MpcPlanner {
-        MpcPlanner { deadline, ..self }
-    }
-}
-
-impl MpcPlanner {
-    /// The path the receding horizon commits to, step by step, with no deadline.
-    pub fn solve(&mut self, cells: &Cells<'_>) -> Vec<usize> {
-        unbounded(self.solve_until(cells, Deadline::NONE))
-    }
-
-    /// [`MpcPlanner::solve`], or `Err` once `deadline` passes: read before the first window
-    /// and then every [`CHECK_TRANSITIONS`] transitions or so (every window when a window is
-    /// longer).
-    pub fn solve_until(
-        &mut self,
-        cells: &Cells<'_>,
-        deadline: Deadline,
-    ) -> Result<Vec<usize>, DeadlinePassed> {
-        let (steps, n) = (cells.steps, cells.depth_count());
-        let window = self.horizon_steps.min(steps);
-        let mut ticker = DeadlineTicker::new(deadline, window * n * n);
-        self.back.resize(window * n, 0);
-        self.values.resize(2 * n, 0.0);
-        self.kernel.prepare(n, &cells.change_pump_kw);
-        let mut path = Vec::with_capacity(steps);
-        for k in 0..steps {
-            ticker.step()?;
-            let last = (k + window - 1).min(steps - 1);
-            let (mut prev, mut cur) = self.values.split_at_mut(n);
-            match path.last() {
-                None => start_free(cells, prev),
-                Some(&from) => advance_from(cells, k, from, prev),
-            }
-            for m in k + 1..=last {
-                let row = (m - k) * n;
-                advance(cells, m, prev, cur, &mut self.back[row..row + n], &mut self.kernel);
-                std::mem::swap(&mut prev, &mut cur);
-            }
-            let mut depth = shallowest_best(prev);
-            for m in (k + 1..=last).rev() {
-                depth = self.back[(m - k) * n + depth] as usize;
-            }
-            path.push(depth);
-        }
-        Ok(path)
-    }
-}
-
-/// Values at step 0 with a free choice of depth: g_0j where allowed.
-fn start_free(cells: &Cells<'_>, values: &mut [f64]) {
-    for (j, value) in values.iter_mut().enumerate() {
-        let cell = cells.at(0, j);
-        *value = if cells.allowed[cell] { cells.p_oct_kw[cell] } else { f64::NEG_INFINITY };
-    }
-}
-
-/// Values at step k of the paths that start from depth `from` at step k-1 (value 0 there).
-fn advance_from(cells: &Cells<'_>, k: usize, from: usize, values: &mut [f64]) {
-    let enforce = cells.slew_may_bind[k];
-    let mut reached = false;
-    for pass_enforces in [enforce, false] {
-        for (to, value) in values.iter_mut().enumerate() {
-            let cell = cells.at(k, to);
-            let permitted =
-                cells.allowed[cell] && (!pass_enforces || cells.within_slew(k, from, to));
-            *value = if permitted {
-                reached = true;
-                (0.0 - cells.hold_pump_kw(k, from, to) - cells.change_pump_kw(from, to))
-                    + cells.p_oct_kw[cell]
-            } else {
-                f64::NEG_INFINITY
-            };
-        }
-        if reached || !enforce {
-            return;
-        }
-    }
-}
-
-/// One step of the forward recursion into step k: `cur[j]` is the best value of a permitted move
-/// from a reached cell of step k-1 into cell (k, j), plus g_kj; `back[j]` is the shallowest
-/// predecessor achieving it. Applies the slew rule, including its override.
-fn advance(
-    cells: &Cells<'_>,
-    k: usize,
-    prev: &[f64],
-    cur: &mut [f64],
-    back: &mut [u32],
-    kernel: &mut StepKernel,
-) {
-    // Where no permitted move enters step k at all, the slew limit is ignored (docs/model.md §6).
-    if cells.slew_may_bind[k] && advance_pass::<true>(cells, k, prev, cur, back, kernel) {
-        return;
-    }
-    advance_pass::<false>(cells, k, prev, cur, back, kernel);
-}
-
-/// The recursion for one step, with or without the slew check ([`kernel`]); returns whether
-/// any cell of step k was reached.
-#[inline]
-fn advance_pass<const CHECK_SLEW: bool>(
-    cells: &Cells<'_>,
-    k: usize,
-    prev: &[f64],
-    cur: &mut [f64],
-    back: &mut [u32],
-    kernel: &mut StepKernel,
-) -> bool {
-    let n = cells.depth_count();
-    let (row_prev, row) = ((k - 1) * n, k * n);
-    let speed = &cells.grid.speed_m_s;
-    let fill = &cells.fill_fraction;
-    kernel.step::<CHECK_SLEW, true>(
-        prev,
-        (&speed[row_prev..row], &fill[row_prev..row]),
-        (&speed[row..row + n], &fill[row..row + n]),
-        cells.hold_pump_kw_per_m_s,
-        cells.fill_slew_limit,
-    );
-    let mut reached = false;
-    let (allowed, p_oct) = (&cells.allowed[row..row + n], &cells.p_oct_kw[row..row + n]);
-    let found = kernel.best.iter().zip(&kernel.from);
-    // Without branches, so that the compiler makes vector selects of it.
-    for ((((c, b), &a), &g), (&best, &from)) in
-        cur[..n].iter_mut().zip(&mut back[..n]).zip(allowed).zip(p_oct).zip(found)
-    {
-        reached |= a & (best > f64::NEG_INFINITY);
-        *c = if a { best + g } else { f64::NEG_INFINITY };
-        *b = if a { from } else { 0 };
-    }
-    reached
-}
-
-/// What one step of a path does, in kW (docs/model.md §6).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepPower {
-    /// Generated power P_OCT, kW.
-    pub p_oct_kw: f64,
-    /// Pumping to hold depth as the speed rises, P_HD, kW.
-    pub p_hd_kw: f64,
-    /// Pumping to rise, P_CD, kW.
-    pub p_cd_kw: f64,
-}
-
-impl StepPower {
-    /// P_net = P_OCT - P_HD - P_CD, kW.
-    pub fn net_kw(&self) -> f64 {
-        self.p_oct_kw - self.p_hd_kw - self.p_cd_kw
-    }
-}
-
-/// Power of each step of `path` (P_HD(0) = P_CD(0) = 0).
-pub fn step_powers<'a>(
-    cells: &'a Cells<'_>,
-    path: &'a [usize],
-) -> impl Iterator<Item = StepPower> + 'a {
-    path.iter().enumerate().map(move |(k, &j)| {
-        let p_oct_kw = cells.p_oct_kw[cells.at(k, j)];
-        if k == 0 {
-            return StepPower { p_oct_kw, p_hd_kw: 0.0, p_cd_kw: 0.0 };
-        }
-        let from = path[k - 1];
-        StepPower {
-            p_oct_kw,
-            p_hd_kw: cells.hold_pump_kw(k, from, j),
-            p_cd_kw: cells.change_pump_kw(from, j),
-        }
-    })
-}
-
-/// Means over the K steps of what a path harvests and spends (docs/model.md §7, P(upsilon)).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PathSummary {
-    /// P(upsilon): mean P_net, kW.
-    pub mean_net_power_kw: f64,
-    /// Mean P_OCT, kW.
-    pub mean_generated_kw: f64,
-    /// Mean P_HD, kW.
-    pub mean_hold_pump_kw: f64,
-    /// Mean P_CD, kW.
-    pub mean_change_pump_kw: f64,
-    /// Moves that exceed the slew limit (possible only where no move within it was).
-    pub slew_overrides: usize,
-}
-
-/// The exact value of `path` on `cells`.
-///
-/// # Panics
-/// If `path` has the wrong length or names a depth the envelope rule forbids: planners never
-/// produce such paths.
-pub fn evaluate(cells: &Cells<'_>, path: &[usize]) -> PathSummary {
-    assert_eq!(path.len(), cells.steps, "a path has one depth per step");
-    let mut sums = [0.0; 3];
-    for (k, p) in step_powers(cells, path).enumerate() {
-        assert!(cells.allowed[cells.at(k, path[k])], "path leaves the envelope at step {k}");
-        sums[0] += p.p_oct_kw;
-        sums[1] += p.p_hd_kw;
-        sums[2] += p.p_cd_kw;
-    }
-    let slew_overrides =
-        (1..path.len()).filter(|&k| !cells.within_slew(k, path[k - 1], path[k])).count();
-    let steps = cells.steps.max(1) as f64;
-    let [generated, hold, change] = sums.map(|s| s / steps);
-    PathSummary {
-        mean_net_power_kw: generated - hold - change,
-        mean_generated_kw: generated,
-        mean_hold_pump_kw: hold,
-        mean_change_pump_kw: change,
-        slew_overrides,
     }
 }
 
@@ -556,31 +156,14 @@ impl Planner for HoldPlanner {
     }
 }
 
-/// The turbine without depth control: it holds depth `depth` (an index into the grid's depths;
-/// 0 is z_min, the paper's 50 m) all along (choice: the project's docs, model "Holding a depth").
-///
-/// Where the envelope rule forbids that cell (docs/model.md §5: in an envelope step only feasible cells
-/// may be occupied) the turbine cannot hold the depth and generates nothing there, while its
-/// pumping P_HD still follows the speed changes at that depth; P_CD is 0 (it never rises). This
-/// is the baseline of the planning gain, (P_planned - P_hold) / P_hold (TCST paper: +17%).
-pub fn hold_depth(cells: &Cells<'_>, depth: usize) -> PathSummary {
-    let mut sums = [0.0; 2];
-    for k in 0..cells.steps {
-        let cell = cells.at(k, depth);
-        if cells.allowed[cell] {
-            sums[0] += cells.p_oct_kw[cell];
-        }
-        if k > 0 {
-            sums[1] += cells.hold_pump_kw(k, depth, depth);
-        }
+impl Planner for SoftPlanner {
+    fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
+        Ok(self.plan_keeping_last(cells)?)
     }
-    let steps = cells.steps.max(1) as f64;
-    let [generated, hold] = sums.map(|s| s / steps);
-    PathSummary {
-        mean_net_power_kw: generated - hold,
-        mean_generated_kw: generated,
-        mean_hold_pump_kw: hold,
-        mean_change_pump_kw: 0.0,
-        slew_overrides: 0,
+}
+
+impl Planner for RelaxedPlanner {
+    fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
+        Ok(self.plan_keeping_last(cells)?)
     }
 }

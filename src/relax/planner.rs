@@ -1,13 +1,13 @@
 //! [`RelaxedPlanner`]: the relaxation behind the crate's one inner-loop interface
-//! ([`Planner`]), rounded to the grid.
+//! ([`Planner`](crate::plan::Planner)), rounded to the grid.
 
 use super::{RelaxError, RelaxMode, RelaxSettings, RelaxSolution, RelaxStatus, Relaxation};
 use crate::cells::Cells;
+use crate::dp::{DpPlanner, evaluate};
 use crate::model::{Constants, Design, DesignVector};
-use crate::plan::{DpPlanner, PlanError, Planner, evaluate};
 
-/// The relaxation as a [`Planner`]: solves the LP or the smoothed program at its design and
-/// returns the rounded path ([`RelaxSolution::rounded_path`]).
+/// The relaxation as a [`Planner`](crate::plan::Planner): solves the LP or the smoothed program
+/// at its design and returns the rounded path ([`RelaxSolution::rounded_path`]).
 ///
 /// When the solver stops without a solution (or the cells were not built from this planner's
 /// design) `plan` returns the error; [`RelaxedPlanner::last`] keeps the last outcome and
@@ -76,6 +76,18 @@ impl RelaxedPlanner {
         Ok((solution.rounded_path(cells), solution))
     }
 
+    /// What [`Planner::plan`](crate::plan::Planner::plan) does: [`RelaxedPlanner::try_plan`],
+    /// its outcome kept for [`RelaxedPlanner::last`].
+    pub(crate) fn plan_keeping_last(
+        &mut self,
+        cells: &Cells<'_>,
+    ) -> Result<Vec<usize>, RelaxError> {
+        let outcome = self.try_plan(cells);
+        let path = outcome.as_ref().map(|(path, _)| path.clone()).map_err(Clone::clone);
+        self.last = Some(outcome.map(|(_, solution)| solution));
+        path
+    }
+
     /// The relaxation of `cells`' grid (built on a new grid), once `cells` is checked to be of
     /// this planner's design and within [`MAX_CELLS`](super::MAX_CELLS).
     fn relaxation_for(&mut self, cells: &Cells<'_>) -> Result<&mut Relaxation, RelaxError> {
@@ -96,7 +108,8 @@ impl RelaxedPlanner {
     /// relaxation at this planner's design (both solved on the same structure), the smoothed
     /// value's gradient, the exact DP value on `cells`, and both solves' status, iterations and
     /// times. The path is the planner's mode rounded to the grid, the same path
-    /// [`Planner::plan`] gives (`RelaxMode::Smoothed` for the CLI's relaxed planner).
+    /// [`Planner::plan`](crate::plan::Planner::plan) gives (`RelaxMode::Smoothed` for the CLI's
+    /// relaxed planner).
     ///
     /// `cells` must be built from this planner's design ([`RelaxError::CellsMismatch`]
     /// otherwise); a solve that stops without an answer is [`RelaxError::NotSolved`]. The
@@ -208,16 +221,6 @@ impl SolveSummary {
             solve_s: solution.solve_s,
             wall_s: solution.wall_s,
         }
-    }
-}
-
-impl Planner for RelaxedPlanner {
-    fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
-        let outcome = self.try_plan(cells);
-        let path =
-            outcome.as_ref().map(|(path, _)| path.clone()).map_err(|e| PlanError::Relax(e.clone()));
-        self.last = Some(outcome.map(|(_, solution)| solution));
-        path
     }
 }
 

@@ -26,8 +26,9 @@ mod passes;
 use serde::{Deserialize, Serialize};
 
 use crate::cells::Cells;
+use crate::deadline::{Deadline, DeadlinePassed, DeadlineTicker};
+use crate::dp::DpPlanner;
 use crate::model::{Constants, DesignVector, InvalidSetting};
-use crate::plan::{Deadline, DeadlinePassed, DeadlineTicker, DpPlanner, PlanError, Planner};
 use cell_model::CellModel;
 use passes::{FactorCache, Pass, Workspace, log_sum_exp, max, structure};
 
@@ -277,8 +278,9 @@ impl SoftDp {
     }
 }
 
-/// The soft DP as a [`Planner`]: returns the exact DP's path (ties to the shallower depth) and
-/// keeps the soft value and gradient at the same design in [`SoftPlanner::last`].
+/// The soft DP as a [`Planner`](crate::plan::Planner): returns the exact DP's path (ties to the
+/// shallower depth) and keeps the soft value and gradient at the same design in
+/// [`SoftPlanner::last`].
 #[derive(Debug, Clone)]
 pub struct SoftPlanner {
     constants: Constants,
@@ -300,8 +302,9 @@ impl SoftPlanner {
         })
     }
 
-    /// This planner, giving up in [`Planner::plan`] once `deadline` passes (default
-    /// [`Deadline::INTERRUPTIBLE`]: no time limit, but [`crate::plan::interrupt`] stops it).
+    /// This planner, giving up in [`Planner::plan`](crate::plan::Planner::plan) once `deadline`
+    /// passes (default [`Deadline::INTERRUPTIBLE`]: no time limit, but
+    /// [`crate::plan::interrupt`] stops it).
     pub fn with_deadline(self, deadline: Deadline) -> SoftPlanner {
         SoftPlanner { deadline, dp: self.dp.with_deadline(deadline), ..self }
     }
@@ -315,14 +318,14 @@ impl SoftPlanner {
     pub fn settings(&self) -> &SoftSettings {
         self.soft.settings()
     }
-}
 
-impl Planner for SoftPlanner {
-    fn plan(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, PlanError> {
+    /// What [`Planner::plan`](crate::plan::Planner::plan) does: the soft solve, kept for
+    /// [`SoftPlanner::last`], then the exact DP's path.
+    pub(crate) fn plan_keeping_last(&mut self, cells: &Cells<'_>) -> Result<Vec<usize>, SoftError> {
         self.last = None;
         let solution = self.soft.solve(cells, &self.constants, self.deadline)?;
         self.last = Some(solution);
-        self.dp.plan(cells)
+        Ok(self.dp.solve_until(cells, self.deadline)?)
     }
 }
 

@@ -4,7 +4,7 @@
 
 use super::FACTORED_RANGE;
 use crate::cells::Cells;
-use crate::plan::{Deadline, DeadlinePassed, DeadlineTicker};
+use crate::deadline::{Deadline, DeadlinePassed, DeadlineTicker};
 
 /// Per-step structure of one design: which kernel computes the transition into step k, and
 /// whether the slew limit masks its moves.

@@ -6,8 +6,9 @@
 use super::CertifyError;
 use super::ratio::{Anchor, RatioSearch, StepTable};
 use crate::cells::{Cells, SpeedGrid};
+use crate::deadline::{Deadline, DeadlinePassed, DeadlineTicker};
+use crate::dp::StepKernel;
 use crate::model::{Constants, Design, DesignBox, InvalidSetting};
-use crate::plan::{Deadline, DeadlinePassed, DeadlineTicker, StepKernel};
 
 /// How much each cell's interval of tank ratios is shrunk (relative) before the coverage test,
 /// so that rounding cannot hide a step that some nu leaves out of the envelope.
