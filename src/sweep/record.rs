@@ -76,6 +76,10 @@ impl SiteStatus {
     }
 }
 
+/// The maps' legend and the summary's row for the sites another shard computes (after each
+/// skip reason): not skipped, and counted apart from the skipped ones.
+pub(super) const NOT_RUN: &str = "not in this shard";
+
 /// One site's row of `sites.csv`: where it is, what became of it, and for a co-designed site
 /// the optimal and the baseline design's exact values (docs/cli.md "sweep" lists the columns).
 /// Skipped sites leave every quantity empty; a site of no net power keeps them.

@@ -16,7 +16,7 @@ use std::sync::LazyLock;
 
 use super::identity::Shard;
 pub use super::info::SweepInfo;
-use super::record::{SiteRecord, SiteStatus};
+use super::record::{NOT_RUN, SiteRecord, SiteStatus};
 use crate::codesign::VarSet;
 use crate::currents::grid_out::{GridVariable, SiteGrid};
 use crate::error::Error;
@@ -260,10 +260,6 @@ const fn q(
     let long_name = Cow::Borrowed(long_name);
     Row::One(Quantity { name, long_name, units, value: Value::Of(value), map, signed })
 }
-
-/// The maps' legend and the summary's row for the sites another shard computes (after each
-/// skip reason): not skipped, and counted apart from the skipped ones.
-pub(super) const NOT_RUN: &str = "not in this shard";
 
 /// Writes the set's files into `set` (not committing it): `records` in site order, the sites
 /// of `info`'s shards.

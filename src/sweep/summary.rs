@@ -4,7 +4,7 @@
 use std::fmt::Write;
 
 use super::info::SweepInfo;
-use super::record::{SiteRecord, SiteStatus};
+use super::record::{NOT_RUN, SiteRecord, SiteStatus};
 use crate::codesign::VarSet;
 
 /// The `n` co-designed sites of net power with the highest P/m_t, best first (ties in site
@@ -92,7 +92,7 @@ pub fn markdown(info: &SweepInfo, records: &[SiteRecord]) -> String {
     }
     let cells = info.lats_deg.len() * info.lons_deg.len();
     if records.len() < cells {
-        let _ = writeln!(s, "| {} | {} |", super::set::NOT_RUN, cells - records.len());
+        let _ = writeln!(s, "| {} | {} |", NOT_RUN, cells - records.len());
     }
     let _ = writeln!(s);
 
