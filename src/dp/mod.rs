@@ -59,9 +59,7 @@ impl DpPlanner {
         if steps == 0 {
             return Ok(Vec::new());
         }
-        self.back.resize(steps * n, 0);
-        self.values.resize(2 * n, 0.0);
-        self.kernel.prepare(n, &cells.change_pump_kw);
+        prepare(cells, steps, &mut self.back, &mut self.values, &mut self.kernel);
         let (mut prev, mut cur) = self.values.split_at_mut(n);
         start_free(cells, prev);
         for k in 1..steps {
@@ -70,11 +68,9 @@ impl DpPlanner {
             advance(cells, k, prev, cur, back, &mut self.kernel);
             std::mem::swap(&mut prev, &mut cur);
         }
-        let mut path = vec![0; steps];
-        path[steps - 1] = shallowest_best(prev);
-        for k in (1..steps).rev() {
-            path[k - 1] = self.back[k * n + path[k]] as usize;
-        }
+        let mut path: Vec<usize> =
+            back_track(&self.back, n, steps, shallowest_best(prev)).collect();
+        path.reverse();
         Ok(path)
     }
 }
@@ -132,9 +128,7 @@ impl MpcPlanner {
         let (steps, n) = (cells.steps, cells.depth_count());
         let window = self.horizon_steps.min(steps);
         let mut ticker = DeadlineTicker::new(deadline, window * n * n);
-        self.back.resize(window * n, 0);
-        self.values.resize(2 * n, 0.0);
-        self.kernel.prepare(n, &cells.change_pump_kw);
+        prepare(cells, window, &mut self.back, &mut self.values, &mut self.kernel);
         let mut path = Vec::with_capacity(steps);
         for k in 0..steps {
             ticker.step()?;
@@ -149,14 +143,37 @@ impl MpcPlanner {
                 advance(cells, m, prev, cur, &mut self.back[row..row + n], &mut self.kernel);
                 std::mem::swap(&mut prev, &mut cur);
             }
-            let mut depth = shallowest_best(prev);
-            for m in (k + 1..=last).rev() {
-                depth = self.back[(m - k) * n + depth] as usize;
-            }
-            path.push(depth);
+            let rows = last - k + 1;
+            let first = back_track(&self.back, n, rows, shallowest_best(prev)).last();
+            path.push(first.expect("a window has at least one row"));
         }
         Ok(path)
     }
+}
+
+/// Sizes the recursion's tables for `rows` steps of `cells`' depths (back-pointers for each
+/// row, values for two; kept between calls) and prepares the step kernel for those depths.
+fn prepare(
+    cells: &Cells<'_>,
+    rows: usize,
+    back: &mut Vec<u32>,
+    values: &mut Vec<f64>,
+    kernel: &mut StepKernel,
+) {
+    let n = cells.depth_count();
+    back.resize(rows * n, 0);
+    values.resize(2 * n, 0.0);
+    kernel.prepare(n, &cells.change_pump_kw);
+}
+
+/// The depths of the path that ends at depth `end` of row `rows - 1` of `back` (`n` depths a
+/// row), from that row back to row 0: a row's back-pointer names the depth of the row before.
+fn back_track(back: &[u32], n: usize, rows: usize, end: usize) -> impl Iterator<Item = usize> {
+    let earlier = (1..rows).rev().scan(end, move |depth, row| {
+        *depth = back[row * n + *depth] as usize;
+        Some(*depth)
+    });
+    std::iter::once(end).chain(earlier)
 }
 
 /// Values at step 0 with a free choice of depth: g_0j where allowed.
