@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{CommandFactory, FromArgMatches};
-use octcd::cli::{Cli, Command, SweepCommand};
+use octcd::cli::{Cli, Command, FiguresArg, ForceArg, SweepCommand};
 use octcd::commands;
 use octcd::diag;
 use octcd::error::Error;
@@ -82,28 +82,16 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Plan(a) => {
             let request = a.request();
             request.validate()?;
-            let targets = Targets::prepare(
-                &a.out,
-                &a.figures.figures,
-                a.force.force,
-                &request.read,
-                &request.model,
-            )?;
-            let session = open(&request.read, &request.model, quiet)?;
+            let to = Destinations { out: &a.out, figures: &a.figures, force: &a.force };
+            let (targets, session) = to.prepare_then_open(&request.read, &request.model, quiet)?;
             let report = enveloped(&session, quiet, commands::plan::run(&session, &request))?;
             targets.show(&report, a.setup.json, |dir| plots::plan(dir, &session, &report))
         }
         Command::Optimize(a) => {
             let request = a.request();
             request.validate()?;
-            let targets = Targets::prepare(
-                &a.out,
-                &a.figures.figures,
-                a.force.force,
-                &request.read,
-                &request.model,
-            )?;
-            let session = open(&request.read, &request.model, quiet)?;
+            let to = Destinations { out: &a.out, figures: &a.figures, force: &a.force };
+            let (targets, session) = to.prepare_then_open(&request.read, &request.model, quiet)?;
             let report = with_progress(quiet, |p| commands::optimize::run(&session, &request, p));
             let report = enveloped(&session, quiet, report)?;
             let planner = session.exact_planner()?;
@@ -113,14 +101,8 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Sensitivity(a) => {
             let request = a.request();
             request.validate()?;
-            let targets = Targets::prepare(
-                &a.out,
-                &a.figures.figures,
-                a.force.force,
-                &request.read,
-                &request.model,
-            )?;
-            let session = open(&request.read, &request.model, quiet)?;
+            let to = Destinations { out: &a.out, figures: &a.figures, force: &a.force };
+            let (targets, session) = to.prepare_then_open(&request.read, &request.model, quiet)?;
             let report =
                 enveloped(&session, quiet, commands::sensitivity::run(&session, &request))?;
             targets.show(&report, a.setup.json, |dir| plots::sensitivity(dir, &report))
@@ -128,14 +110,8 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Certify(a) => {
             let request = a.request();
             request.validate()?;
-            let targets = Targets::prepare(
-                &a.out,
-                &a.figures.figures,
-                a.force.force,
-                &request.read,
-                &request.model,
-            )?;
-            let session = open(&request.read, &request.model, quiet)?;
+            let to = Destinations { out: &a.out, figures: &a.figures, force: &a.force };
+            let (targets, session) = to.prepare_then_open(&request.read, &request.model, quiet)?;
             let report = with_progress(quiet, |p| commands::certify::run(&session, &request, p));
             let report = enveloped(&session, quiet, report)?;
             let json = a.search.setup.json;
@@ -307,6 +283,30 @@ fn enveloped<T>(session: &Session, quiet: bool, result: Result<T, Error>) -> Res
 /// The files a request reads, which no output set may hold.
 fn inputs(read: &ReadRequest, model: &ModelRequest) -> Vec<PathBuf> {
     read.currents.iter().chain(&model.scenario).cloned().collect()
+}
+
+/// The flags that say where a command's report goes besides stdout: `--out`, `--figures` and
+/// `--force`.
+struct Destinations<'a> {
+    out: &'a Option<PathBuf>,
+    figures: &'a FiguresArg,
+    force: &'a ForceArg,
+}
+
+impl Destinations<'_> {
+    /// The start of every command that shows a report (plan, optimize, sensitivity, certify):
+    /// its [`Targets`] prepared before any work, then the session that reads `read` and
+    /// `model`'s files opened ([`open`]).
+    fn prepare_then_open(
+        &self,
+        read: &ReadRequest,
+        model: &ModelRequest,
+        quiet: bool,
+    ) -> Result<(Targets, Session), Error> {
+        let targets =
+            Targets::prepare(self.out, &self.figures.figures, self.force.force, read, model)?;
+        Ok((targets, open(read, model, quiet)?))
+    }
 }
 
 /// Where a command's report goes besides stdout: its `--out` set and its `--figures`,
