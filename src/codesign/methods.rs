@@ -236,6 +236,24 @@ where
     S: Solver<O, I>,
     I: State<Float = f64> + 'static,
 {
+    let (result, snapshots) =
+        recorded_run(problem, solver, (counter, started, deadline), configure, best_of);
+    Ok((result?, snapshots))
+}
+
+/// [`recorded`], with the snapshots kept when the run fails: what the run reached before its
+/// error.
+fn recorded_run<O, S, I>(
+    problem: O,
+    solver: S,
+    (counter, started, deadline): (&Counter, Instant, Deadline),
+    configure: impl FnOnce(I) -> I,
+    best_of: fn(&I) -> Option<DVector<f64>>,
+) -> (Result<I, Error>, Vec<Snapshot>)
+where
+    S: Solver<O, I>,
+    I: State<Float = f64> + 'static,
+{
     let (recorder, snapshots) = Recorder::new(counter.clone(), started, best_of);
     let mut executor = Executor::new(problem, solver)
         .configure(configure)
@@ -243,9 +261,34 @@ where
     if let Some(left) = deadline.remaining() {
         executor = executor.timeout(left);
     }
-    let result = executor.run()?;
+    let result = executor.run().map(|r| r.state);
     let snapshots = snapshots.lock().map(|mut s| std::mem::take(&mut *s)).unwrap_or_default();
-    Ok((result.state, snapshots))
+    (result, snapshots)
+}
+
+/// Whether `error` is the More-Thuente line search refusing a direction that is not a descent
+/// direction. Neither of argmin's quasi-Newton methods guards its update against a curvature
+/// y·s <= 0 (a line search ended by its width tolerance on the smoothed objective's kinks and
+/// noise), after which the inverse Hessian is indefinite and the next direction may climb: the
+/// run has then converged as far as it can, and its best iterate is the result
+/// (docs/model.md §8, "Gradient methods").
+fn is_non_descent(error: &Error) -> bool {
+    matches!(
+        error.downcast_ref::<argmin::core::ArgminError>(),
+        Some(argmin::core::ArgminError::ConditionViolated { text })
+            if text.contains("descent direction")
+    )
+}
+
+/// The snapshots of a quasi-Newton run: its error, but for a non-descent direction, where the
+/// run stops at the iterate it reached ([`is_non_descent`]).
+fn until_non_descent<I>(
+    (result, snapshots): (Result<I, Error>, Vec<Snapshot>),
+) -> Result<Vec<Snapshot>, Error> {
+    match result {
+        Err(e) if !is_non_descent(&e) => Err(e),
+        _ => Ok(snapshots),
+    }
 }
 
 /// The paper's GA on the exact objective.
@@ -599,7 +642,7 @@ fn quasi_newton(
         let solver = BFGS::new(linesearch)
             .with_tolerance_grad(gradient_tolerance)?
             .with_tolerance_cost(cost_tolerance)?;
-        let (_, snapshots) = recorded(
+        until_non_descent(recorded_run(
             VecParams(objective),
             solver,
             clock,
@@ -609,22 +652,20 @@ fn quasi_newton(
                     .max_iters(settings.bfgs_iterations)
             },
             |s| s.get_best_param().map(|p| DVector::from_column_slice(p)),
-        )?;
-        Ok(snapshots)
+        ))
     } else {
         type Iter = IterState<DVector<f64>, DVector<f64>, (), (), (), f64>;
         let linesearch = MoreThuenteLineSearch::new().with_width_tolerance(1e-2)?;
         let solver = LBFGS::new(linesearch, 7)
             .with_tolerance_grad(gradient_tolerance)?
             .with_tolerance_cost(cost_tolerance)?;
-        let (_, snapshots) = recorded(
+        until_non_descent(recorded_run(
             objective,
             solver,
             clock,
             |s: Iter| s.param(start).max_iters(settings.lbfgs_iterations),
             |s| s.get_best_param().cloned(),
-        )?;
-        Ok(snapshots)
+        ))
     }
 }
 
