@@ -19,6 +19,18 @@ use crate::sweep::{self, DataIdentity, Journal, Shard, SweepIdentity};
 /// overrides (as each site would see them), then the region's file.
 pub fn check(request: &SweepRequest) -> Result<(), Error> {
     request.validate()?;
+    // The scenario is read more than once (here, for the identity, for the maps' band): a
+    // FIFO's second open would wait for a writer for ever. Told by its metadata, before any
+    // open (docs/cli.md, "Pipes, FIFOs and stdin").
+    let special = |path: &Path| std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir());
+    if let Some(path) = request.model.scenario.as_deref().filter(|p| special(p)) {
+        return Err(Error::value(
+            Param::Scenario,
+            crate::input::path(&path.display().to_string()),
+            "is not a regular file (a pipe, a FIFO): a sweep reads its scenario again, for its \
+             identity and on a rerun; copy it to a file",
+        ));
+    }
     let model = Session::prepare(&request.model)?;
     // Every site is verified by an exact planner: a scenario naming another is refused before
     // the first site, not at each.
@@ -88,6 +100,17 @@ pub fn run(
         }
         finished.extend(records.into_iter().map(|r| (r.site, r)));
     }
+    // The machine's limit is checked before the journal is made: a sweep that cannot read
+    // its first column leaves nothing behind (each site checks its read again).
+    let column_bytes = (region.times as u64).saturating_mul(region.depths as u64) * 16;
+    crate::limits::fits_address_space(column_bytes).map_err(|m| {
+        Error::Limit(format!(
+            "{}: a sweep reading columns of {} times × {} depths {m}",
+            crate::input::path(&source),
+            region.times,
+            region.depths
+        ))
+    })?;
     let set = OutputSet::prepare(out, set_request)?;
     let (mut journal, journaled) = Journal::open(&sweep::journal_path(out), &identity)?;
     finished.extend(journaled);
@@ -218,6 +241,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path, set_request: SetRequest) -> Result<Sw
             if missing.len() > 8 { ", ..." } else { "" }
         )));
     }
+    // The merged set's tables and maps need the address space every command needs: refused
+    // before the set is begun, not an allocation's abort while its maps are drawn.
+    crate::limits::fits_address_space(0)
+        .map_err(|m| Error::Limit(format!("sweep merge: writing the merged set {m}")))?;
     let set = OutputSet::prepare(out, set_request)?;
     let mut records: Vec<sweep::SiteRecord> =
         sets.iter().flat_map(|(_, _, r)| r.iter().cloned()).collect();
