@@ -158,15 +158,16 @@ pub struct SitePick {
 }
 
 impl SitePick {
-    /// "--site 26,-79.8: grid point 26.01, -79.8, 1.11 km away", as the planning commands say it.
+    /// "--site 26,-79.8: grid point 26.01, -79.8, 1.11 km away", as the planning commands say it
+    /// (the site as written, the grid point's file values to 12 significant digits).
     pub fn line(&self) -> String {
-        use crate::input::number;
+        use crate::input::{number, rounded};
         format!(
             "--site {},{}: grid point {}, {}, {} km away",
             number(self.requested.lat_deg),
             number(self.requested.lon_deg),
-            number(self.grid.lat_deg),
-            number(self.grid.lon_deg),
+            rounded(self.grid.lat_deg),
+            rounded(self.grid.lon_deg),
             number((self.distance_km * 100.0).round() / 100.0)
         )
     }

@@ -109,8 +109,8 @@ impl CurrentsSummary {
                 "site         {}, {} -> grid point {}, {} ({} km away)",
                 number(site.requested.lat_deg),
                 number(site.requested.lon_deg),
-                number(site.grid.lat_deg),
-                number(site.grid.lon_deg),
+                crate::input::rounded(site.grid.lat_deg),
+                crate::input::rounded(site.grid.lon_deg),
                 number((site.distance_km * 100.0).round() / 100.0)
             );
         }

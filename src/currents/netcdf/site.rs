@@ -7,7 +7,7 @@ use super::layout::{Axis, Layout};
 use super::source::Source;
 use super::{Problem, at_file};
 use crate::currents::{Site, SitePick};
-use crate::input::number;
+use crate::input::{number, rounded};
 
 /// Mean radius of the Earth, km (IUGG), for the distance to the grid point.
 const EARTH_RADIUS_KM: f64 = 6371.0088;
@@ -47,19 +47,34 @@ fn nearest(values: &[f64], want: f64, lon: bool) -> Option<(usize, bool)> {
     Some((i, d <= 0.5 * spacing + 1e-9))
 }
 
-/// The extent of a longitude axis that crosses the antimeridian (ordered only modulo 360), from
-/// its western end to its eastern end ("170 to -170"); `None` for an axis ordered as written,
-/// whose extent is its least to its greatest value.
+/// The extent of a longitude axis ordered only modulo 360 (every step the same way round, one
+/// wrap), from its western end to its eastern end: "170 to -170 across the antimeridian", or
+/// "359.9 to 0.1 across the prime meridian" on a 0-360 axis. `None` for an axis ordered as
+/// written, or one not ordered even modulo 360 (a repeated or missing value), whose extent is
+/// its least to its greatest value.
 fn lon_extent(lons: &[f64]) -> Option<String> {
     let (&first, &last) = (lons.first()?, lons.last()?);
     let ascending = lons.len() < 2 || lons[0] < lons[1];
     let ordered = lons.windows(2).all(|w| if ascending { w[0] < w[1] } else { w[0] > w[1] });
-    if ordered || !first.is_finite() || !last.is_finite() {
+    if ordered || lons.iter().any(|x| !x.is_finite()) {
         return None;
     }
     let eastward = lon_diff(lons[1], lons[0]) > 0.0;
+    let round = lons
+        .windows(2)
+        .all(|w| if eastward { lon_diff(w[1], w[0]) > 0.0 } else { lon_diff(w[1], w[0]) < 0.0 });
+    // The wrap: the one step whose raw difference goes the other way round.
+    let wrap = lons.windows(2).filter(|w| (w[1] > w[0]) != eastward).collect::<Vec<_>>();
+    let [w] = wrap.as_slice() else { return None };
+    if !round {
+        return None;
+    }
+    let meridian = match w[0].max(w[1]) > 180.0 {
+        true => "the prime meridian",
+        false => "the antimeridian",
+    };
     let (west, east) = if eastward { (first, last) } else { (last, first) };
-    Some(format!("{} to {} across the antimeridian", number(west), number(east)))
+    Some(format!("{} to {} across {meridian}", rounded(west), rounded(east)))
 }
 
 /// The latitude and longitude indices of the column read (if the velocity has those
@@ -149,7 +164,7 @@ pub(super) fn pick_site(
                 .iter()
                 .filter(|x| x.is_finite())
                 .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
-            format!("{} to {}", number(lo), number(hi))
+            format!("{} to {}", rounded(lo), rounded(hi))
         };
         return Err(at_file(format!(
             "--site {},{} is outside the grid (latitude {}, longitude {})",
@@ -176,8 +191,8 @@ pub(super) fn pick_site(
              ({rule}); check the site, or widen the limit with --max-site-distance-km",
             number(site.lat_deg),
             number(site.lon_deg),
-            number(grid.lat_deg),
-            number(grid.lon_deg),
+            rounded(grid.lat_deg),
+            rounded(grid.lon_deg),
             number((distance_km * 10.0).round() / 10.0),
             number((limit_km * 10.0).round() / 10.0),
         )));
@@ -198,5 +213,19 @@ mod tests {
         let west = lon_extent(&[-170.0, -175.0, 180.0, 175.0, 170.0]);
         assert_eq!(west.as_deref(), Some("170 to -170 across the antimeridian"));
         assert_eq!(lon_extent(&[-80.0, -79.96]), None, "an ordered axis: least to greatest");
+    }
+
+    /// Bug (issue 31, last pass): a 0-360 axis across 0 was said to cross the antimeridian, in
+    /// float noise ("359.9 to 0.0999999999999659"), and so was an axis with a repeated value
+    /// that crosses nothing ("-79.92 to -79.72 across the antimeridian").
+    #[test]
+    fn only_an_axis_ordered_modulo_360_crosses_and_it_names_its_meridian() {
+        let prime = lon_extent(&[359.9, 359.94, 359.98, 0.02, 0.06, 0.0999999999999659]);
+        assert_eq!(prime.as_deref(), Some("359.9 to 0.1 across the prime meridian"));
+        let west = lon_extent(&[-179.9, -179.94, -179.98000000000002, 179.98, 179.94]);
+        assert_eq!(west.as_deref(), Some("179.94 to -179.9 across the antimeridian"));
+        assert_eq!(lon_extent(&[-79.92, -79.88, -79.88, -79.8]), None, "a repeated value");
+        assert_eq!(lon_extent(&[-79.92, f64::NAN, -79.8]), None, "a missing value");
+        assert_eq!(lon_extent(&[179.9, -179.98, 179.95]), None, "an axis that turns back");
     }
 }
