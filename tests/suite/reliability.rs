@@ -597,3 +597,162 @@ mod issue31_inputs {
         }
     }
 }
+
+/// The last fresh pass of issue 31 (pipes, FIFOs, antimeridian regions, concurrent sweeps,
+/// `ulimit -v`): one test per failure it found.
+mod issue31_pass {
+    use std::os::unix::ffi::OsStrExt;
+    use std::os::unix::process::CommandExt;
+    use std::path::{Path, PathBuf};
+    use std::process::{Child, Command, Output, Stdio};
+    use std::time::{Duration, Instant};
+
+    use super::one_line;
+    use crate::common::binary::octcd;
+
+    fn s(path: &Path) -> &str {
+        path.to_str().unwrap()
+    }
+
+    /// The child's output; one still running after a minute is killed and the test fails.
+    fn finish(mut child: Child) -> Output {
+        let start = Instant::now();
+        while child.try_wait().unwrap().is_none() {
+            if start.elapsed() > Duration::from_secs(60) {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!("octcd hangs");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        child.wait_with_output().unwrap()
+    }
+
+    /// `octcd args` under an address-space limit of `bytes` (`ulimit -v`).
+    fn limited(args: &[&str], bytes: u64) -> Output {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_octcd"));
+        command.args(args).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
+        // SAFETY: setrlimit is async-signal-safe; nothing else runs in the child.
+        unsafe {
+            command.pre_exec(move || {
+                let limit = libc::rlimit { rlim_cur: bytes, rlim_max: bytes };
+                match libc::setrlimit(libc::RLIMIT_AS, &limit) {
+                    0 => Ok(()),
+                    _ => Err(std::io::Error::last_os_error()),
+                }
+            });
+        }
+        finish(command.spawn().unwrap())
+    }
+
+    /// A 3 × 3 region of two days at `dir/r.nc`.
+    fn region(dir: &Path) -> PathBuf {
+        let path = dir.join("r.nc");
+        let out = octcd(&[
+            "--quiet",
+            "synth",
+            "--region",
+            "--grid",
+            "3x3",
+            "--days",
+            "2",
+            "--out",
+            s(&path),
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        path
+    }
+
+    /// What `dir` holds besides `keep`, by name.
+    fn others(dir: &Path, keep: &[&str]) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| !keep.contains(&n.as_str()))
+            .collect();
+        names.sort();
+        names
+    }
+
+    /// Bug: `sweep --scenario FIFO` hung for ever: the sweep reads its scenario more than once,
+    /// and the second open of the FIFO waited for a writer. Refused at once (status 2, naming
+    /// `--scenario`), before the FIFO is opened; nothing is written.
+    #[test]
+    fn a_sweep_with_a_fifo_as_scenario_is_refused_at_once_instead_of_hanging() {
+        let dir = tempfile::tempdir().unwrap();
+        let region = region(dir.path());
+        let fifo = dir.path().join("s.toml");
+        let c = std::ffi::CString::new(fifo.as_os_str().as_bytes()).unwrap();
+        // SAFETY: a valid NUL-terminated path.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        let out_dir = dir.path().join("sw");
+        let child = Command::new(env!("CARGO_BIN_EXE_octcd"))
+            .args(["sweep", "--currents", s(&region), "--scenario", s(&fifo)])
+            .args(["--out", s(&out_dir)])
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let line = one_line(&finish(child), 2, &["--scenario", "s.toml", "not a regular file"]);
+        assert!(line.contains("copy it to a file"), "{line}");
+        assert_eq!(others(dir.path(), &["r.nc", "s.toml"]), Vec::<String>::new());
+    }
+
+    /// Bug: `sweep merge` checked no memory: under `ulimit -v` 20 MB it aborted drawing its
+    /// maps ("memory allocation of 4449296 bytes failed", status 134) and left its temporary
+    /// set behind, and which limit it survived was luck. It is refused before the set is begun
+    /// below what every command needs (128 MiB), in the memory limits' words (status 1); the
+    /// test runs under 60 MB, where the debug binary still starts.
+    #[test]
+    fn sweep_merge_under_a_small_ulimit_v_is_a_memory_failure_not_an_abort() {
+        let dir = tempfile::tempdir().unwrap();
+        let region = region(dir.path());
+        for k in 1..=2 {
+            let shard = format!("{k}/2");
+            let out = dir.path().join(format!("sh{k}"));
+            let args = ["--quiet", "sweep", "--currents", s(&region), "--shard", &shard];
+            let done = octcd(&[&args[..], &["--out", s(&out)]].concat());
+            assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+        }
+        let (sh1, sh2) = (dir.path().join("sh1"), dir.path().join("sh2"));
+        let merged = dir.path().join("m");
+        let args = ["--quiet", "sweep", "merge", s(&sh1), s(&sh2), "--out", s(&merged)];
+        let out = limited(&args, 60_000_000);
+        one_line(&out, 1, &["sweep merge: writing the merged set needs about", "ulimit -v"]);
+        assert_eq!(others(dir.path(), &["r.nc", "sh1", "sh2"]), Vec::<String>::new());
+    }
+
+    /// Bug: a sweep under a `ulimit -v` too small for its first column made its journal, then
+    /// failed at the first site, leaving the empty journal behind. The limit is checked before
+    /// the journal is begun (status 1): nothing is left.
+    #[test]
+    fn a_sweep_under_too_small_a_ulimit_v_leaves_no_journal() {
+        let dir = tempfile::tempdir().unwrap();
+        let region = region(dir.path());
+        let out_dir = dir.path().join("sw");
+        let args = ["--quiet", "sweep", "--currents", s(&region), "--out", s(&out_dir)];
+        let out = limited(&args, 100_000_000);
+        one_line(&out, 1, &["r.nc: a sweep reading columns of 48 times", "ulimit -v"]);
+        assert_eq!(others(dir.path(), &["r.nc"]), Vec::<String>::new());
+    }
+
+    /// Bug: `optimize --vars cable --method bfgs` on the default data ended with exit 1 and
+    /// argmin's "Search direction must be a descent direction": BFGS's update met a curvature
+    /// y·s <= 0 and its next direction climbed. The run now stops at the iterate it reached and
+    /// goes on to the polish, as a converged run does.
+    #[test]
+    fn bfgs_meeting_a_non_descent_direction_ends_at_its_best_iterate() {
+        let out = octcd(&["--quiet", "optimize", "--vars", "cable", "--method", "bfgs", "--json"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{stderr}");
+        assert!(!stderr.contains("descent direction"), "{stderr}");
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let run = &report["runs"][0];
+        assert_eq!(run["method"], "bfgs", "{run}");
+        let best = run["best"]["power_to_weight_kw_per_kg"].as_f64();
+        let before = run["before_polish"]["power_to_weight_kw_per_kg"].as_f64();
+        assert!(best.is_some_and(|p| p > 0.0) && before.is_some(), "{run}");
+        assert!(best >= before, "the polish keeps the better point: {run}");
+    }
+}
