@@ -223,7 +223,7 @@ def read_currents(
     CMEMS, moorings, ADCPs) or long CSV, told apart by the first bytes.
 
     Args:
-        path: the file.
+        path: the file (a FIFO works; ``"-"``, the command line's stdin, is refused).
         site: (lat, lon) in degrees: the water column of a gridded NetCDF file (``--site``).
         max_site_distance_km: the farthest the grid point may be from ``site``, km
             (``--max-site-distance-km``; by default 3 grid spacings, at least 10 km, and a site
@@ -243,6 +243,11 @@ def read_currents(
     What the reader assumed on such a keyword is in ``provenance["notes"]``; the seabed the
     file gives, if any, in ``provenance["seabed"]``.
     """
+    if os.fspath(path) == "-":
+        # The command line's `--currents -` is its stdin; here it would be the Python
+        # process's, read by the library behind the interpreter's back.
+        raise _input("path", "path: `-` is the command line's stdin, not a file; read the data "
+                     "into arrays and use CurrentField, or name a file (a FIFO works)")
     read = request(currents=os.fspath(path), site=site,
                    max_site_distance_km=max_site_distance_km, qc=qc, columns=columns,
                    depth_positive=depth_positive, step_minutes=step_minutes, max_gap=max_gap,

@@ -177,7 +177,7 @@ impl PlanResult {
         &self.summary.currents
     }
 
-    /// The planner: `dp`, `mpc`, `relaxed` or `soft`.
+    /// The planner: `dp`, `mpc`, `relaxed`, `soft` or `hold`.
     #[getter]
     fn planner(&self) -> String {
         self.summary.planner.to_string()
@@ -265,6 +265,12 @@ impl PlanResult {
     #[getter]
     fn slew_overrides(&self) -> usize {
         self.summary.slew_overrides
+    }
+
+    /// With `planner="hold"`: the depth held, m.
+    #[getter]
+    fn hold_depth_m(&self) -> Option<f64> {
+        self.summary.hold_depth_m
     }
 
     /// With `planner="soft"`: the soft DP's value S, kW.

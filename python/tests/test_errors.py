@@ -81,6 +81,14 @@ def test_absurd_arrays_are_data_errors():
         octcd.CurrentField(times, z, np.full((4, 3), np.inf))
 
 
+def test_read_currents_of_dash_is_refused_instead_of_reading_pythons_stdin():
+    # Bug (issue 31, last pass): "-" went to the Rust reader as the command line's stdin and
+    # read the Python process's stdin (here empty: "stdin: the file is empty").
+    with pytest.raises(ValueError, match="stdin") as raised:
+        octcd.read_currents("-")
+    assert isinstance(raised.value, InputError) and raised.value.param == "path"
+
+
 def test_files_that_cannot_be_read_are_os_errors(tmp_path):
     with pytest.raises(FileNotFoundError):
         octcd.read_currents(tmp_path / "missing.nc")

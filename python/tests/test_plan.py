@@ -193,3 +193,12 @@ def test_certify_and_sensitivity_equal_the_command_line(data, cli):
     expected = json.loads(cli("sensitivity", "--currents", data["csv"], "--span", "0.1", "--points", "3", "--depths", "9", "--json"))
     close([p for p in sens.report["points"]], expected["points"])
     assert len(sens.to_pandas()) == len(expected["points"])
+
+
+def test_plan_result_has_the_held_depth_as_an_attribute():
+    # Bug (issue 31, last pass): `report["hold_depth_m"]` existed, the attribute did not,
+    # although every other number of `plan --json` is one.
+    held = octcd.plan(planner="hold", hold_depth=60.0, report=True)
+    assert held.hold_depth_m == held.report["hold_depth_m"] == 60.0
+    assert "hold_depth_m" in dir(held)
+    assert octcd.plan().hold_depth_m is None
