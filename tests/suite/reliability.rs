@@ -312,6 +312,21 @@ fn optimize_tables_parse_with_the_variable_set_quoted() {
 
 // ---- Issue 31 (items 1, 9 and 11): pipes, FIFOs, stdin, memory, H1's block. ----
 
+/// A child's output; a child still running after a minute (the FIFO bug hung for ever) is
+/// killed and the test fails, so that no process is left behind.
+fn finish(mut child: std::process::Child) -> Output {
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > std::time::Duration::from_secs(60) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("octcd hangs");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
 mod issue31_inputs {
     use std::io::Write;
     use std::os::unix::ffi::OsStrExt;
@@ -319,9 +334,9 @@ mod issue31_inputs {
     use std::os::unix::process::CommandExt;
     use std::path::{Path, PathBuf};
     use std::process::{Child, Command, Output, Stdio};
-    use std::time::{Duration, Instant};
+    use std::time::Duration;
 
-    use super::one_line;
+    use super::{finish, one_line};
     use crate::common::binary::{good_csv, octcd};
 
     fn mooring() -> PathBuf {
@@ -345,21 +360,6 @@ mod issue31_inputs {
             .stderr(Stdio::piped())
             .spawn()
             .unwrap()
-    }
-
-    /// The child's output; a child still running after a minute (the FIFO bug hung for ever)
-    /// is killed and the test fails, so that no process is left behind.
-    fn finish(mut child: Child) -> Output {
-        let start = Instant::now();
-        while child.try_wait().unwrap().is_none() {
-            if start.elapsed() > Duration::from_secs(60) {
-                let _ = child.kill();
-                let _ = child.wait();
-                panic!("octcd hangs on its input");
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        child.wait_with_output().unwrap()
     }
 
     /// Writes `bytes` to `out` in two pieces, the first 3 bytes (`CDF`), then the rest after a
@@ -604,28 +604,13 @@ mod issue31_pass {
     use std::os::unix::ffi::OsStrExt;
     use std::os::unix::process::CommandExt;
     use std::path::{Path, PathBuf};
-    use std::process::{Child, Command, Output, Stdio};
-    use std::time::{Duration, Instant};
+    use std::process::{Command, Output, Stdio};
 
-    use super::one_line;
+    use super::{finish, one_line};
     use crate::common::binary::octcd;
 
     fn s(path: &Path) -> &str {
         path.to_str().unwrap()
-    }
-
-    /// The child's output; one still running after a minute is killed and the test fails.
-    fn finish(mut child: Child) -> Output {
-        let start = Instant::now();
-        while child.try_wait().unwrap().is_none() {
-            if start.elapsed() > Duration::from_secs(60) {
-                let _ = child.kill();
-                let _ = child.wait();
-                panic!("octcd hangs");
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        child.wait_with_output().unwrap()
     }
 
     /// `octcd args` under an address-space limit of `bytes` (`ulimit -v`).
