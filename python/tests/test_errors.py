@@ -230,9 +230,15 @@ def test_the_gil_is_released_during_a_long_call():
 
     thread = threading.Thread(target=tick)
     thread.start()
+    started = time.monotonic()
     try:
-        octcd.optimize(method="lbfgs")
+        # The GA, about 300 generations: a call of some tenths of a second on any machine
+        # (L-BFGS on the embedded record became too short to tell).
+        octcd.optimize(method="ga", generations=300)
     finally:
+        took_s = time.monotonic() - started
         stop.set()
         thread.join()
-    assert len(ticks) > 5
+    # A thread running beside the whole call ticks about took_s / 0.01 times; one waiting for
+    # the GIL, once or twice.
+    assert len(ticks) > max(5, 0.25 * took_s / 0.01), (len(ticks), took_s)

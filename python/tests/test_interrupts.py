@@ -73,7 +73,9 @@ def test_plan():
 
 
 def test_soft():
-    planner = octcd.Planner(long_field(99_000), planner="soft", depths=41)
+    # 99 000 steps x 100^2 = 1e9 transitions (9.9 M cells, under the 10 M limit): seconds; at
+    # 41 depths a fast machine ended the call before the signal.
+    planner = octcd.Planner(long_field(99_000), planner="soft", depths=100)
     assert interrupted(planner.soft) < BOUND_S
 
 

@@ -104,7 +104,7 @@ pub enum CurrentsError {
         second: usize,
     },
     /// A row has fewer fields than the header.
-    #[error("{at}: short row: {got} fields, the header has {expected}")]
+    #[error("{at}: short row: {got} field{}, the header has {expected}", if *got == 1 { "" } else { "s" })]
     ShortRow {
         /// Where.
         at: Location,
