@@ -199,6 +199,16 @@ fn unwrapped_longitudes(lons_deg: &[f64]) -> Result<Vec<f64>, String> {
         ));
     }
     if first_unordered(lons_deg).is_none() {
+        // Ordered, but once round the globe or more (0, 72, ..., 360): a meridian twice.
+        let first = lons_deg.first().copied().unwrap_or(0.0);
+        if let Some(k) = lons_deg.iter().position(|&x| (x - first).abs() >= 360.0) {
+            return Err(format!(
+                "the longitude axis: value {k} is {}, the meridian of value 0 ({}) again: a \
+                 region's longitudes must span less than 360 degrees, each meridian once",
+                input::number(lons_deg[k]),
+                input::number(first)
+            ));
+        }
         return Ok(lons_deg.to_vec());
     }
     // Each step folded into [-180, 180): the axis as it runs on the globe.
@@ -287,5 +297,15 @@ mod tests {
         assert!(lat.contains("the latitude axis: value 2 is 25.04 after 25.04"), "{lat}");
         assert!(check_latitudes(&[26.0, 25.0]).is_ok());
         assert!(check_latitudes(&[95.0]).unwrap_err().contains("off the globe"));
+    }
+
+    /// Bug (issue 31, the last pass): a longitude axis 0, 72, ..., 360 was taken, its meridians
+    /// 0 and 360 the same column twice. An ordered axis must span less than 360 degrees.
+    #[test]
+    fn an_axis_round_the_whole_globe_is_refused_as_a_meridian_twice() {
+        let twice = unwrapped_longitudes(&[0.0, 72.0, 144.0, 216.0, 288.0, 360.0]).unwrap_err();
+        assert!(twice.contains("value 5 is 360, the meridian of value 0 (0) again"), "{twice}");
+        let almost = [0.0, 72.0, 144.0, 216.0, 288.0, 359.0];
+        assert_eq!(unwrapped_longitudes(&almost).unwrap(), almost);
     }
 }
