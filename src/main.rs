@@ -370,10 +370,10 @@ impl Targets {
         match (self.figures, &self.out) {
             (Figures::None, _) => {}
             (Figures::Own(set), _) => {
-                draw(set.dir())?;
+                set.in_dir(draw)?;
                 note(set.commit()?)?;
             }
-            (Figures::InOut, Some(out)) => draw(out.dir())?,
+            (Figures::InOut, Some(out)) => out.in_dir(draw)?,
             (Figures::InOut, None) => {
                 return Err(Error::Failed("--figures names --out, which is not given".into()));
             }

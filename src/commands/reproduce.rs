@@ -74,13 +74,15 @@ pub fn run(
             })
         })
         .map_err(|e| Error::Failed(e.to_string()))?;
-    study::write_outputs(out.dir(), &session.field, &session.grid, constants, planner, &results)
-        .map_err(|e| match e {
-            study::StudyError::Io { path, message } => {
-                Error::Io { what: path, source: std::io::Error::other(message) }
-            }
-            other => Error::Failed(other.to_string()),
-        })?;
+    out.in_dir(|dir| {
+        study::write_outputs(dir, &session.field, &session.grid, constants, planner, &results)
+            .map_err(|e| match e {
+                study::StudyError::Io { path, message } => {
+                    Error::Io { what: path, source: std::io::Error::other(message) }
+                }
+                other => Error::Failed(other.to_string()),
+            })
+    })?;
     let note = out.commit()?;
     Ok((results, note))
 }

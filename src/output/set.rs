@@ -115,6 +115,22 @@ impl OutputSet {
         &self.fresh
     }
 
+    /// Runs `work` on [`OutputSet::dir`], a failed write of a file in it named as the user's
+    /// flag names it (`--figures f/resource.png`, not the temporary `.f.octcd-PID-1/...`).
+    pub fn in_dir<T>(&self, work: impl FnOnce(&Path) -> Result<T, Error>) -> Result<T, Error> {
+        work(&self.fresh).map_err(|e| match e {
+            Error::Io { what, source } => {
+                let fresh = self.fresh.display().to_string();
+                let what = match what.strip_prefix(&fresh) {
+                    Some(rest) => format!("{}{rest}", self.flag),
+                    None => what,
+                };
+                Error::Io { what, source }
+            }
+            other => other,
+        })
+    }
+
     /// Writes the file `name` of the set through `write`, buffered, flushed and synced.
     pub fn write_with(
         &self,

@@ -303,3 +303,23 @@ fn a_manifest_naming_paths_outside_its_folder_removes_nothing_there() {
     assert_eq!(fs::read_to_string(&precious).unwrap(), "keep");
     assert_eq!(fs::read_to_string(stale.join("sub/inside.txt")).unwrap(), "keep too");
 }
+
+/// Bug (issue 31, the last pass): on a full disk a figure's failed write named the temporary
+/// folder (`small/.f.octcd-PID-1/resource.png`), not `--figures small/f`. A failed write inside
+/// the set is named by the flag and the file.
+#[test]
+fn a_failed_write_in_a_set_names_the_flag_not_the_temporary_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("f");
+    let set = OutputSet::prepare_for("--figures", &target, SetRequest::default()).unwrap();
+    let full = || std::io::Error::from_raw_os_error(28);
+    let err = set
+        .in_dir(|d| Err::<(), _>(Error::io(d.join("resource.png").display(), full())))
+        .unwrap_err()
+        .to_string();
+    assert!(err.starts_with("--figures ") && err.contains("/f/resource.png: "), "{err}");
+    assert!(!err.contains(".octcd-"), "{err}");
+    // What is not a write inside the set is left as it was.
+    let other = set.in_dir(|_| Err::<(), _>(Error::Failed("drawing".into()))).unwrap_err();
+    assert_eq!(other.to_string(), "drawing");
+}

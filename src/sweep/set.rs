@@ -315,7 +315,7 @@ pub fn write_set(set: &OutputSet, info: &SweepInfo, records: &[SiteRecord]) -> R
         global: &global,
     };
     set.write_with("sweep.nc", |out| grid.write_netcdf(out))?;
-    draw_maps(set.dir(), info, records, &by_cell, &values)?;
+    set.in_dir(|dir| draw_maps(dir, info, records, &by_cell, &values))?;
     let summary = super::summary::markdown(info, records);
     set.write_with("summary.md", |out| out.write_all(summary.as_bytes()))?;
     let json = serde_json::to_string_pretty(info).map_err(|e| Error::Failed(e.to_string()))?;
