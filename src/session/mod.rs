@@ -12,14 +12,13 @@
 //! println!("{}", report.human());
 //! ```
 
-use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
 
 use crate::cells::SpeedGrid;
 use crate::codesign::smoothed::{SoftSurrogate, Surrogate, SurrogateKind};
 use crate::codesign::{DesignSpace, ExactObjective, ExactPoint, VarSet};
-use crate::currents::{self, EMBEDDED_DEFAULT_NAME, Loaded, Provenance, RawRecord, ReadOptions};
+use crate::currents::{Loaded, Provenance};
 use crate::error::Error;
 use crate::field::CurrentField;
 use crate::field::{Band, Resampling};
@@ -30,6 +29,13 @@ use crate::plan::PlannerKind;
 use crate::relax::Relaxation;
 use crate::request::{ModelRequest, ReadRequest};
 use crate::scenario::{PlannerField, PlannerName, Scenario};
+
+mod read;
+mod site;
+
+pub use read::{read_currents, read_raw};
+use site::{check_design, check_fit, check_hold, held_depth, seabed_of_file};
+pub use site::{rotor_clearance_m, rotor_fit_m};
 
 /// Where a setting came from, as messages name it: a parameter (`--design`), a place in the
 /// scenario file (`s.toml: [design]`), or the defaults (`the base design`).
@@ -123,165 +129,6 @@ fn located(text: &Option<(String, String)>, table: &str, key: &str) -> String {
         },
         None => "the defaults".to_string(),
     }
-}
-
-/// The clearance a rotor of diameter `d` m keeps from the surface and from the seabed, m
-/// (docs/model.md §12): max(1 m, 0.1 d).
-pub fn rotor_clearance_m(d: f64) -> f64 {
-    (0.1 * d).max(1.0)
-}
-
-/// The depths at which a rotor of diameter `d` m can fly under the constants' seabed, m
-/// (docs/model.md §12): from d/2 + c below the surface to d/2 + c above the seabed.
-pub fn rotor_fit_m(constants: &Constants, d: f64) -> (f64, f64) {
-    let reach = d / 2.0 + rotor_clearance_m(d);
-    (reach, constants.seabed_depth_m - reach)
-}
-
-/// `Ok` if a rotor of diameter `d` m (from `source`) fits the band of `constants` with its
-/// clearance, the surface above it and the seabed below (docs/model.md §12); else the
-/// numbers that refuse it. Under `--planner hold` (`hold` the depth held, m) the band is that
-/// one depth (docs/model.md §7, "The fixed-depth evaluation").
-fn check_fit(
-    constants: &Constants,
-    d: f64,
-    source: &Source,
-    hold: Option<f64>,
-) -> Result<(), Error> {
-    let (top, bottom) = rotor_fit_m(constants, d);
-    let (z_min, z_max) = hold.map_or((constants.min_depth_m, constants.max_depth_m), |z| (z, z));
-    if z_min >= top && z_max <= bottom {
-        return Ok(());
-    }
-    use crate::input::rounded;
-    let clearance = rotor_clearance_m(d);
-    let reach = match top <= bottom {
-        true => format!("it flies only from {} to {} m", rounded(top), rounded(bottom)),
-        false => format!(
-            "it needs {} m of water, more than the seabed's depth",
-            rounded(d + 2.0 * clearance)
-        ),
-    };
-    let (band, other) = match hold {
-        Some(z) => (format!("the depth {} m it holds", rounded(z)), "--hold-depth"),
-        None => (format!("the band {}–{} m", rounded(z_min), rounded(z_max)), "--band"),
-    };
-    Err(source.error(format_args!(
-        "a {} m rotor does not fit {band} over a seabed at {} m: with its clearance of \
-         {} m {reach}; give a smaller rotor, another {other} or --seabed, or size the turbine to \
-         the data with octcd site",
-        rounded(d),
-        rounded(constants.seabed_depth_m),
-        rounded(clearance),
-    )))
-}
-
-/// Where the seabed comes from: `--seabed`, the scenario, else the seabed the file gives
-/// (`provenance.seabed`, applied to `model`'s constants and checked with the design's fit), else
-/// the defaults; in words, for the reports.
-fn seabed_of_file(
-    model: &mut Model,
-    request: &ModelRequest,
-    text: &Option<(String, String)>,
-    provenance: &Provenance,
-    data: &str,
-) -> Result<String, Error> {
-    let in_scenario = text.as_ref().and_then(|(file, text)| {
-        let place = crate::scenario::find_key(text, "site", "seabed")
-            .or_else(|| crate::scenario::find_key(text, "constants", "seabed_depth_m"))?;
-        Some(format!("{file}, line {}", place.0))
-    });
-    let constants = &mut model.scenario.constants;
-    let depth = crate::input::rounded(constants.seabed_depth_m);
-    if request.seabed.is_some() {
-        return Ok(format!("--seabed {depth}"));
-    }
-    if let Some(place) = in_scenario {
-        return Ok(format!("the scenario ({place})"));
-    }
-    let Some(seabed) = &provenance.seabed else {
-        return Ok("the defaults (docs/model.md §1)".into());
-    };
-    let named = crate::input::path(data);
-    let source = format!("{named}: {}", seabed.source);
-    constants.seabed_depth_m = seabed.depth_m;
-    if model.scenario.planner.kind == PlannerName::Hold {
-        // The band of hold is the water column (Session::prepare).
-        constants.max_depth_m = seabed.depth_m;
-    }
-    constants.validate().map_err(|e| {
-        Error::data(
-            format_args!("{source}"),
-            format_args!(
-                "the seabed at {} m from the file: {} {} {}; give --band, or --seabed",
-                crate::input::rounded(seabed.depth_m),
-                e.field,
-                crate::input::number(e.value),
-                e.reason
-            ),
-        )
-    })?;
-    if model.scenario.planner.kind != PlannerName::Hold {
-        let d = model.design.rotor_diameter_m();
-        check_fit(&model.scenario.constants, d, &model.design_source, None)?;
-    }
-    Ok(source)
-}
-
-/// Refuses what `--planner hold` does not use, and `--hold-depth` without it: a value that
-/// would be taken silently (docs/cli.md, `--hold-depth`).
-fn check_hold(scenario: &Scenario, request: &ModelRequest, planner: &Source) -> Result<(), Error> {
-    let hold = scenario.planner.kind == PlannerName::Hold;
-    if !hold && request.hold_depth.is_some() {
-        return Err(Error::input(
-            Param::HoldDepth,
-            format_args!(
-                "only --planner hold holds a depth, and the planner is {} ({planner})",
-                scenario.planner.kind
-            ),
-        ));
-    }
-    if hold && request.band.is_some() {
-        return Err(Error::input(
-            Param::Band,
-            "is the band the planners move the turbine in, and --planner hold holds one \
-             depth: give it with --hold-depth",
-        ));
-    }
-    Ok(())
-}
-
-/// The depth `--planner hold` holds on `field` (from `named`): `--hold-depth` (or the
-/// scenario's `planner.hold_depth_m`), which the reader required the bins to cover, else the
-/// record's one depth; a record of several depths without one is refused (docs/model.md §7,
-/// "The fixed-depth evaluation").
-fn held_depth(
-    model: &Model,
-    field: &CurrentField,
-    resampling: &Resampling,
-    named: &str,
-) -> Result<f64, Error> {
-    // Every bin of the record, the unusable ones too: a record of many bins of which one is
-    // usable is not a single-depth record.
-    let bins: Vec<f64> = resampling.bins.iter().map(|b| b.depth_m).collect();
-    match (model.scenario.planner.hold_depth_m, field.bin_depths_m.as_slice(), bins.as_slice()) {
-        (Some(z), _, _) => Ok(z),
-        (None, [z], [_]) => Ok(*z),
-        (None, _, _) => Err(model.planner_source.error(format_args!(
-            "{named} has {} depth bins, from {} to {} m: give the depth to hold with \
-             --hold-depth M",
-            bins.len(),
-            crate::input::approx(bins.first().copied().unwrap_or(f64::NAN)),
-            crate::input::approx(bins.last().copied().unwrap_or(f64::NAN)),
-        ))),
-    }
-}
-
-/// `design` checked against the physical ranges of `constants`, an error from `source`.
-fn check_design(constants: &Constants, design: &Design, source: &Source) -> Result<(), Error> {
-    constants
-        .validate_design(design)
-        .map_err(|e| source.error(format_args!("{} {}", e.field, e.reason)))
 }
 
 impl Session {
@@ -683,75 +530,6 @@ pub fn pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize), Error>
         .build()
         .map_err(|e| Error::Limit(format!("cannot start {threads} threads: {e}")))?;
     Ok((pool, threads))
-}
-
-/// Reads the current data as every command does, the band (if any) required of the bins
-/// (docs/model.md §4); returns them with their name as reports show it.
-pub fn read_currents(read: &ReadRequest, band: Option<Band>) -> Result<(Loaded, String), Error> {
-    let raw = read_raw(read)?;
-    let how = crate::field::Resample { band, ..read.resample() };
-    let loaded = raw.regularize(&how)?;
-    Ok((loaded, raw.name))
-}
-
-/// Reads the current data's profiles as found, not yet on the planning step
-/// ([`read_currents`] puts them there): the file bounded by the process's memory.
-pub fn read_raw(read: &ReadRequest) -> Result<RawRecord, Error> {
-    let options: ReadOptions = read.options();
-    match &read.currents {
-        Some(path) => {
-            let name = crate::input::escape(&path.display().to_string());
-            // Only a regular file is sniffed here: a pipe's bytes would be lost to its reader.
-            let regular = std::fs::metadata(path).is_ok_and(|m| m.is_file());
-            if limits::address_space_limit().is_some() && regular && !is_netcdf_path(path) {
-                read_fits(path, &crate::input::path(&name))?;
-            }
-            Ok(RawRecord::read(path, &options)?)
-        }
-        None => {
-            let bytes = currents::EMBEDDED_DEFAULT_CSV.as_bytes();
-            Ok(RawRecord::from_csv_bytes(EMBEDDED_DEFAULT_NAME, bytes, &options)?)
-        }
-    }
-}
-
-fn is_netcdf_path(path: &Path) -> bool {
-    use std::io::Read;
-    let mut head = [0u8; 8];
-    let n = std::fs::File::open(path).and_then(|mut f| f.read(&mut head)).unwrap_or(0);
-    currents::is_netcdf_magic(&head[..n])
-}
-
-/// Checks that reading the current file at `path` fits the process's address-space limit:
-/// its size and its lines, counted through a small buffer, give the estimate
-/// ([`limits::read_memory_bytes`]). A file that cannot be read is left to the reader to report.
-fn read_fits(path: &Path, name: &str) -> Result<(), Error> {
-    use std::io::Read;
-    // Only a regular file: a pipe's data would be consumed, a device has no end.
-    match std::fs::metadata(path) {
-        Ok(meta) if meta.is_file() => {}
-        _ => return Ok(()),
-    }
-    let Ok(mut file) = std::fs::File::open(path) else { return Ok(()) };
-    let (mut bytes, mut lines) = (0u64, 0u64);
-    let mut buffer = vec![0u8; 1 << 16];
-    loop {
-        match file.read(&mut buffer) {
-            Ok(0) => break,
-            Ok(n) => {
-                bytes += n as u64;
-                lines += buffer[..n].iter().filter(|&&b| b == b'\n').count() as u64;
-                // Past the reader's own limit it refuses the file by itself.
-                if bytes > crate::currents::MAX_INPUT_BYTES {
-                    return Ok(());
-                }
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(_) => return Ok(()),
-        }
-    }
-    limits::fits_address_space(limits::read_memory_bytes(bytes, lines + 1))
-        .map_err(|m| Error::Limit(format!("{name}: reading {bytes} bytes of {lines} lines {m}")))
 }
 
 /// `Ok` if planning `field` on `depths` depths with `planner` fits the process's address-space
