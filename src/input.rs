@@ -9,6 +9,13 @@
 use std::io::Read;
 use std::path::Path;
 
+/// Whether `path` names a stream, neither a regular file nor a folder (a pipe, a FIFO, a
+/// device), told by its metadata before any open (a FIFO's open waits for a writer); `None`
+/// when nothing is there. A sweep refuses streams: it reads its inputs again.
+pub fn is_stream(path: &Path) -> Option<bool> {
+    std::fs::metadata(path).ok().map(|m| !m.is_file() && !m.is_dir())
+}
+
 /// Longest echo of input in an error message, in characters, the cut marker included.
 pub const ECHO_MAX_CHARS: usize = 80;
 

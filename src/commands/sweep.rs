@@ -22,7 +22,7 @@ pub fn check(request: &SweepRequest) -> Result<(), Error> {
     // The scenario is read more than once (here, for the identity, for the maps' band): a
     // FIFO's second open would wait for a writer for ever. Told by its metadata, before any
     // open (docs/cli.md, "Pipes, FIFOs and stdin").
-    let special = |path: &Path| std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir());
+    let special = |path: &Path| crate::input::is_stream(path) == Some(true);
     if let Some(path) = request.model.scenario.as_deref().filter(|p| special(p)) {
         return Err(Error::value(
             Param::Scenario,

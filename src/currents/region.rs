@@ -66,8 +66,7 @@ impl Region {
                 .into(),
         };
         // Told by its metadata, before a FIFO's open waits for a writer or stdin is read.
-        let special = std::fs::metadata(path)
-            .map_or(path.as_os_str() == STDIN_PATH, |m| !m.is_file() && !m.is_dir());
+        let special = input::is_stream(path).unwrap_or(path.as_os_str() == STDIN_PATH);
         if special {
             return Err(not_regular());
         }
