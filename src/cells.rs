@@ -26,9 +26,9 @@ pub enum GridError {
     TooFewDepths(usize),
     /// A single-depth field, which has no band to plan in.
     #[error(
-        "a single-depth record (at {} m) has no band of depths to plan in; octcd plan \
-         --planner hold evaluates it at its depth (docs/model.md §7)",
-        crate::input::approx(*.0)
+        "a single-depth record (at {} m) has no band of depths to plan in; {}",
+        crate::input::approx(*.0),
+        crate::field::HOLD_HINT
     )]
     SingleDepth(f64),
     /// A depth to hold outside the bins.

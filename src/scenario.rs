@@ -132,6 +132,11 @@ impl ScenarioFile {
         if let Some(h) = site.seabed {
             constants.seabed_depth_m = h;
         }
+        if planner.kind == PlannerName::Hold {
+            // Hold uses no band: it is the water column, as under --planner hold
+            // (docs/model.md §7, "The fixed-depth evaluation").
+            (constants.min_depth_m, constants.max_depth_m) = (0.0, constants.seabed_depth_m);
+        }
         Ok(Scenario {
             constants,
             design: DesignOverrides(components(design)?),
@@ -224,12 +229,14 @@ impl PlannerSettings {
     }
 
     /// The exact planner these settings name; `None` for the relaxation and the soft DP,
-    /// which are not exact planners.
+    /// which are not exact planners. Hold is exact on the one depth it holds (its grid,
+    /// [`crate::cells::SpeedGrid::held`], has no other path).
     pub fn exact_kind(&self) -> Option<PlannerKind> {
         match self.kind {
             PlannerName::Dp => Some(PlannerKind::Dp),
             PlannerName::Mpc => Some(PlannerKind::Mpc { horizon_steps: self.horizon_steps }),
-            PlannerName::Relaxed | PlannerName::Soft | PlannerName::Hold => None,
+            PlannerName::Hold => Some(PlannerKind::Hold),
+            PlannerName::Relaxed | PlannerName::Soft => None,
         }
     }
 }
@@ -309,7 +316,8 @@ pub enum PlannerName {
     /// The soft DP: the exact DP's path with the soft value and its gradient; `plan` only.
     Soft,
     /// The fixed-depth evaluation: the turbine held at one depth, without depth control
-    /// (docs/model.md §7); `plan` only, and the one planner of a single-depth record.
+    /// (docs/model.md §7): the one planner of a single-depth record, which the searches
+    /// co-design with.
     Hold,
 }
 
@@ -344,7 +352,7 @@ impl Named for PlannerName {
                 "The soft DP: the exact DP's path with the soft value and its gradient; `plan` only"
             }
             PlannerName::Hold => {
-                "The turbine held at one depth (--hold-depth, or a single-depth record's); `plan` only"
+                "The turbine held at one depth (--hold-depth, or a single-depth record's)"
             }
         }
     }
@@ -353,8 +361,14 @@ impl Named for PlannerName {
 crate::named_words!(PlannerName);
 
 impl PlannerName {
-    /// The exact planners (dp, mpc), which verify every design of the searches.
-    pub const EXACT: &'static [PlannerName] = &[PlannerName::Dp, PlannerName::Mpc];
+    /// The exact planners (dp, mpc, and hold on the one depth it holds), which verify every
+    /// design of the searches.
+    pub const EXACT: &'static [PlannerName] =
+        &[PlannerName::Dp, PlannerName::Mpc, PlannerName::Hold];
+
+    /// The exact planners that move the turbine in a band (dp, mpc): those of `sweep` and
+    /// `reproduce`.
+    pub const BAND: &'static [PlannerName] = &[PlannerName::Dp, PlannerName::Mpc];
 
     /// Whether this is an exact planner.
     pub fn is_exact(self) -> bool {
@@ -440,6 +454,22 @@ impl Scenario {
                 return Err(error(
                     find_key(text, "site", key),
                     format!("site.{key} and constants.{field} both set it; keep one"),
+                ));
+            }
+        }
+        // Hold holds one depth: a band given beside it would be taken silently.
+        if file.planner.kind == PlannerName::Hold {
+            let band =
+                [("site", "band"), ("constants", "min_depth_m"), ("constants", "max_depth_m")]
+                    .into_iter()
+                    .find_map(|(table, key)| Some((find_key(text, table, key)?, table, key)));
+            if let Some((place, table, key)) = band {
+                return Err(error(
+                    Some(place),
+                    format!(
+                        "{table}.{key} sets the band the planners move in, and planner.kind = \
+                         hold holds one depth: give it with planner.hold_depth_m"
+                    ),
                 ));
             }
         }

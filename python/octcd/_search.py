@@ -31,6 +31,7 @@ def optimize(
     design: Optional[DesignLike] = None,
     bounds: Optional[Bounds] = None,
     planner: Optional[str] = None,
+    hold_depth: Optional[float] = None,
     horizon: Optional[int] = None,
     depths: Optional[int] = None,
     scenario: Optional[PathLike] = None,
@@ -56,7 +57,10 @@ def optimize(
         design: the start, and the values of the variables held (default the baseline).
         bounds: the box per variable, e.g. ``{"d": (18, 26)}``, in their units (default
             0.1-1.1 × base).
-        planner: the exact planner that verifies every design, ``"mpc"`` or ``"dp"``.
+        planner: the exact planner that verifies every design, ``"mpc"``, ``"dp"`` or
+            ``"hold"`` (the turbine held at one depth, docs/model.md §7).
+        hold_depth: the depth ``planner="hold"`` holds, m (default a single-depth record's
+            one depth).
         surrogate: ``"soft"`` (default) or ``"qp"``: the gradient methods' smooth objective.
         seed, threads, population, generations: the methods' settings (docs/cli.md).
         generator_smoothing_kw, fill_smoothing, weight_penalty_kw, temperature_kw: the
@@ -74,6 +78,7 @@ def polish(
     vars: Optional[Iterable[str]] = None,
     bounds: Optional[Bounds] = None,
     planner: Optional[str] = None,
+    hold_depth: Optional[float] = None,
     horizon: Optional[int] = None,
     depths: Optional[int] = None,
     scenario: Optional[PathLike] = None,
@@ -84,7 +89,8 @@ def polish(
     as octcd's own L-BFGS does."""
     names = var_names(vars)
     asked = request(design=design_values(design, names), vars=list(names), bounds=bounds,
-                    planner=planner, horizon=horizon, depths=depths, scenario=scenario)
+                    planner=planner, hold_depth=hold_depth, horizon=horizon, depths=depths,
+                    scenario=scenario)
     return PolishResult.from_report(_octcd.polish(extension_field(field), asked))
 
 
@@ -99,6 +105,7 @@ def certify(
     design: Optional[DesignLike] = None,
     bounds: Optional[Bounds] = None,
     planner: Optional[str] = None,
+    hold_depth: Optional[float] = None,
     horizon: Optional[int] = None,
     depths: Optional[int] = None,
     scenario: Optional[PathLike] = None,
@@ -130,6 +137,7 @@ def sensitivity(
     span: Optional[float] = None,
     points: Optional[int] = None,
     planner: Optional[str] = None,
+    hold_depth: Optional[float] = None,
     horizon: Optional[int] = None,
     depths: Optional[int] = None,
     scenario: Optional[PathLike] = None,

@@ -194,13 +194,8 @@ impl Planner {
         };
         let design = self.design(design)?;
         let session = &self.session;
-        if session.scenario().planner.kind == PlannerName::Hold {
-            return Err(py_err(Error::input(
-                Param::Planner,
-                "hold evaluates one depth; the soft DP plans a band of depths: make the planner \
-                 with another planner",
-            )));
-        }
+        // Under hold the grid is the one depth held: the soft DP's value there is the held
+        // path's, smoothed, as the gradient methods of optimize use it.
         if session.scenario().planner.kind != PlannerName::Soft {
             session.fits_memory(PlannerName::Soft).map_err(py_err)?;
         }

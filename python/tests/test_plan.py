@@ -202,3 +202,19 @@ def test_plan_result_has_the_held_depth_as_an_attribute():
     assert held.hold_depth_m == held.report["hold_depth_m"] == 60.0
     assert "hold_depth_m" in dir(held)
     assert octcd.plan().hold_depth_m is None
+
+
+def test_a_turbine_held_at_one_depth_is_co_designed_as_the_command_line(cli):
+    # Issue 30: optimize, certify and sensitivity took no hold_depth and refused hold; the
+    # fixed-depth co-design is the command line's, value for value, and the soft DP (the
+    # gradient methods' surrogate) plans the one depth held.
+    run = octcd.optimize(method="lbfgs", planner="hold", hold_depth=80.0)
+    expected = json.loads(cli("optimize", "--method", "lbfgs", "--planner", "hold", "--hold-depth", "80", "--json"))
+    assert run.report["hold_depth_m"] == expected["hold_depth_m"] == 80.0
+    assert run.runs[0].best.power_to_weight_kw_per_kg == expected["runs"][0]["best"]["power_to_weight_kw_per_kg"]
+    cert = octcd.certify(vars=["nu"], tolerance=0.01, planner="hold", hold_depth=80.0)
+    assert cert.converged and cert.best.power_to_weight_kw_per_kg <= cert.upper_bound_kw_per_kg
+    sens = octcd.sensitivity(points=3, planner="hold", hold_depth=80.0)
+    assert sens.report["hold_depth_m"] == 80.0
+    value_kw, gradient = octcd.Planner(planner="hold", hold_depth=80.0).soft()
+    assert value_kw > 0.0 and len(gradient) == 3

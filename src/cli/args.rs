@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::{design_help, exact_planner, vars_help};
+use super::{band_planner, design_help, exact_planner, vars_help};
 use crate::codesign::VarSet;
 use crate::codesign::methods::OptimizeSettings;
 use crate::codesign::smoothed::SurrogateKind;
@@ -187,11 +187,30 @@ pub struct FiguresArg {
     pub figures: Option<PathBuf>,
 }
 
-/// `--planner` of the commands that verify with an exact planner.
+/// `--planner` of the commands that verify with an exact planner, and `--hold-depth`.
 #[derive(Args)]
 pub struct ExactPlannerArg {
     /// Exact planner that evaluates every design [default: the scenario's, else mpc]
     #[arg(long, value_parser = exact_planner())]
+    pub planner: Option<PlannerName>,
+    /// The depth --planner hold holds, m [default: the scenario's, else a single-depth
+    /// record's one depth]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub hold_depth: Option<f64>,
+}
+
+impl ExactPlannerArg {
+    /// `model` with these flags' planner and depth held.
+    pub fn apply(&self, model: ModelRequest) -> ModelRequest {
+        ModelRequest { planner: self.planner, hold_depth: self.hold_depth, ..model }
+    }
+}
+
+/// `--planner` of the commands that move the turbine in a band (sweep, reproduce).
+#[derive(Args)]
+pub struct BandPlannerArg {
+    /// Exact planner that evaluates every design [default: the scenario's, else mpc]
+    #[arg(long, value_parser = band_planner())]
     pub planner: Option<PlannerName>,
 }
 
@@ -262,9 +281,6 @@ pub struct SearchArgs {
     /// `--design`.
     #[command(flatten)]
     pub design: DesignArg,
-    /// `--planner`, an exact one.
-    #[command(flatten)]
-    pub planner: ExactPlannerArg,
     /// The optimizers' flags.
     #[command(flatten)]
     pub methods: MethodArgs,
@@ -275,8 +291,8 @@ pub struct SearchArgs {
 }
 
 impl SearchArgs {
-    /// The model part of the request.
-    pub fn model(&self) -> ModelRequest {
-        self.setup.model(self.design.design, self.bounds.clone(), self.planner.planner)
+    /// The model part of the request, with the command's `planner`.
+    pub fn model(&self, planner: Option<PlannerName>) -> ModelRequest {
+        self.setup.model(self.design.design, self.bounds.clone(), planner)
     }
 }

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use clap::{Args, Subcommand};
 
 use super::args::{
-    DataArgs, DesignArg, ExactPlannerArg, FiguresArg, ForceArg, SearchArgs, SetupArgs,
+    BandPlannerArg, DataArgs, DesignArg, ExactPlannerArg, FiguresArg, ForceArg, SearchArgs,
+    SetupArgs,
 };
 use super::{MethodChoice, method_choice};
 use crate::codesign::certify::CertifySettings;
@@ -66,6 +67,9 @@ pub struct OptimizeArgs {
     /// The flags of a search of the box.
     #[command(flatten)]
     pub search: SearchArgs,
+    /// `--planner`, an exact one, and `--hold-depth`.
+    #[command(flatten)]
+    pub planner: ExactPlannerArg,
     /// Outer optimizer, or all of them
     #[arg(long, value_parser = method_choice(), default_value = "all")]
     pub method: MethodChoice,
@@ -85,7 +89,7 @@ impl OptimizeArgs {
     pub fn request(&self) -> OptimizeRequest {
         OptimizeRequest {
             read: self.search.setup.data.request(),
-            model: self.search.model(),
+            model: self.planner.apply(self.search.model(None)),
             search: self.search.methods.request(),
             method: self.method.0.clone(),
         }
@@ -126,7 +130,7 @@ impl SensitivityArgs {
     pub fn request(&self) -> SensitivityRequest {
         SensitivityRequest {
             read: self.setup.data.request(),
-            model: self.setup.model(self.design.design, None, self.planner.planner),
+            model: self.planner.apply(self.setup.model(self.design.design, None, None)),
             span: self.span,
             points: self.points,
         }
@@ -139,6 +143,9 @@ pub struct CertifyArgs {
     /// The flags of a search of the box.
     #[command(flatten)]
     pub search: SearchArgs,
+    /// `--planner`, an exact one, and `--hold-depth`.
+    #[command(flatten)]
+    pub planner: ExactPlannerArg,
     /// Relative tolerance of the certified gap, between 0 and 1
     #[arg(long, default_value_t = DEFAULT_CERTIFY_TOLERANCE, allow_hyphen_values = true)]
     pub tolerance: f64,
@@ -168,7 +175,7 @@ impl CertifyArgs {
     pub fn request(&self) -> CertifyRequest {
         CertifyRequest {
             read: self.search.setup.data.request(),
-            model: self.search.model(),
+            model: self.planner.apply(self.search.model(None)),
             search: self.search.methods.request(),
             tolerance: self.tolerance,
             max_boxes: self.max_boxes,
@@ -193,6 +200,9 @@ pub struct SweepArgs {
     /// The flags of a search of the box, at every site.
     #[command(flatten)]
     pub search: SearchArgs,
+    /// `--planner`, one that moves in the band.
+    #[command(flatten)]
+    pub planner: BandPlannerArg,
     /// Outer optimizer at every site
     #[arg(long, value_enum, default_value = "lbfgs")]
     pub method: Method,
@@ -225,7 +235,7 @@ impl SweepArgs {
     pub fn request(&self) -> SweepRequest {
         SweepRequest {
             read: self.search.setup.data.request(),
-            model: self.search.model(),
+            model: self.search.model(self.planner.planner),
             search: self.search.methods.request(),
             method: self.method,
             certify: self.certify,
@@ -282,9 +292,9 @@ pub struct ReproduceArgs {
     /// The data, scenario and smoothing flags.
     #[command(flatten)]
     pub setup: SetupArgs,
-    /// `--planner`, an exact one.
+    /// `--planner`, one that moves in the band.
     #[command(flatten)]
-    pub planner: ExactPlannerArg,
+    pub planner: BandPlannerArg,
     /// Folder for the tables and figures (replaced whole when the study succeeds)
     #[arg(long, value_name = "DIR", default_value = "results")]
     pub out: PathBuf,

@@ -132,9 +132,14 @@ fn possible<T: Named>(values: &[T]) -> Vec<PossibleValue> {
     values.iter().map(|&v| PossibleValue::new(v.name()).help(v.help())).collect()
 }
 
-/// `--planner` of the commands that verify with an exact planner: dp or mpc.
+/// `--planner` of the commands that verify with an exact planner: dp, mpc or hold.
 pub fn exact_planner() -> impl TypedValueParser<Value = PlannerName> {
     PossibleValuesParser::new(possible(PlannerName::EXACT)).try_map(|word| word.parse())
+}
+
+/// `--planner` of the commands that move the turbine in a band: dp or mpc.
+pub fn band_planner() -> impl TypedValueParser<Value = PlannerName> {
+    PossibleValuesParser::new(possible(PlannerName::BAND)).try_map(|word| word.parse())
 }
 
 /// `optimize --method`: one method, or `all` of them in order.

@@ -58,6 +58,7 @@ pub fn run(
         certificate,
         seeds,
         bounds: space.bounds(),
+        hold_depth_m: session.held_depth_m(),
     })
 }
 

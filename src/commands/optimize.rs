@@ -117,6 +117,7 @@ pub(crate) fn run_until(
     Ok(OptimizeReport {
         currents: session.source.clone(),
         planner: planner.name(),
+        hold_depth_m: session.held_depth_m(),
         horizon: planner.horizon(session.grid.steps()),
         depths: session.grid.depth_count(),
         record_h: session.grid.steps() as f64 * session.grid.dt_h,

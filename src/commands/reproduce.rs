@@ -21,6 +21,12 @@ pub fn run(
     progress: &mut (dyn FnMut(Progress<'_>) + Send),
 ) -> Result<(StudyResults, Option<String>), Error> {
     let planner = session.exact_planner()?;
+    if planner == crate::plan::PlannerKind::Hold {
+        return Err(session.model.planner_source.error(
+            "reproduce runs the paper's cases, which move the turbine in its band with dp or mpc \
+             (hold is for one record: plan, optimize, certify, sensitivity)",
+        ));
+    }
     let constants = session.constants();
     // The study is the paper's, on the paper's box: a box of the scenario's would be ignored.
     if session.model.bounds != constants.design_box() {

@@ -41,6 +41,7 @@ pub fn run(session: &Session, request: &SensitivityRequest) -> Result<Sensitivit
     Ok(SensitivityReport {
         currents: session.source.clone(),
         planner: planner.name(),
+        hold_depth_m: session.held_depth_m(),
         horizon: planner.horizon(session.grid.steps()),
         depths: session.grid.depth_count(),
         span,

@@ -17,10 +17,6 @@ use crate::sizing::{self, SeabedSource, SiteData, SizingError};
 pub fn run(request: &SiteRequest) -> Result<SiteReport, Error> {
     let (loaded, source) = session::read_currents(&request.read, None)?;
     let named = crate::input::path(&source);
-    // A single-depth record is a field only for `plan --planner hold`: sizing needs levels.
-    if let [_] = loaded.field.bin_depths_m.as_slice() {
-        return Err(Error::data(&named, crate::field::FieldError::TooFewBins(1)));
-    }
     let seed = Constants::default();
     // v_r,FL: the statistic of the seed's own record (docs/model.md §12), computed, not copied.
     let reference =
@@ -39,7 +35,9 @@ pub fn run(request: &SiteRequest) -> Result<SiteReport, Error> {
     };
     let sizing = sizing::size(&data, &seed).map_err(|e| match e {
         SizingError::SeabedAboveData { .. } => Error::input(Param::Seabed, e),
-        SizingError::BandOutsideData { .. } => Error::input(Param::Band, e),
+        SizingError::BandOutsideData { .. } | SizingError::BandOnOneLevel { .. } => {
+            Error::input(Param::Band, e)
+        }
         other => Error::data(&named, other),
     })?;
     let text = sizing::scenario_toml(&sizing, &source)

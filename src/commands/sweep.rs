@@ -8,6 +8,7 @@ use std::time::Instant;
 use crate::error::Error;
 use crate::output::{OutputSet, SetRequest};
 use crate::param::Param;
+use crate::plan::PlannerKind;
 use crate::progress::Progress;
 use crate::report::SweepReport;
 use crate::request::SweepRequest;
@@ -32,12 +33,17 @@ pub fn check(request: &SweepRequest) -> Result<(), Error> {
         ));
     }
     let model = Session::prepare(&request.model)?;
-    // Every site is verified by an exact planner: a scenario naming another is refused before
-    // the first site, not at each.
-    if model.scenario.planner.exact_kind().is_none() {
-        return Err(model
-            .planner_source
-            .error("not an exact planner; this command takes dp or mpc"));
+    // Every site is verified by an exact planner that moves in the column's band (its gain is
+    // against holding a depth): a scenario naming another is refused before the first site,
+    // not at each.
+    if !matches!(
+        model.scenario.planner.exact_kind(),
+        Some(PlannerKind::Dp | PlannerKind::Mpc { .. })
+    ) {
+        return Err(model.planner_source.error(
+            "not a planner of a band; a sweep co-designs each column over its band, with dp or \
+             mpc (hold is for one record: plan, optimize, certify, sensitivity)",
+        ));
     }
     if request.read.currents.is_none() {
         return Err(Error::input(

@@ -57,6 +57,11 @@ pub const MIN_TIME_STEP_H: f64 = 1.0 / 3600.0;
 /// the relative tolerance.
 const TIME_ROUNDING_ULPS: f64 = 8.0;
 
+/// What a single-depth record can be planned with, as the refusals of the planners that move
+/// say it (docs/model.md §7, "The fixed-depth evaluation").
+pub const HOLD_HINT: &str = "--planner hold holds the turbine at its depth, in plan, optimize, \
+     certify and sensitivity (docs/model.md §7)";
+
 /// A current field that breaks a rule of docs/model.md §4, whatever its source. Steps and bins are
 /// 0-based indices; a reader turns them into its own locations.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -83,8 +88,7 @@ pub enum FieldError {
     #[error(
         "needs at least 2 depth bins to interpolate, found {0}: the planners move the turbine \
          across a band of depths, which a single-depth record (a current meter) does not \
-         describe; octcd plan --planner hold evaluates it at its depth (docs/model.md §7), and \
-         octcd currents shows the record"
+         describe; {HOLD_HINT}, and octcd currents shows the record"
     )]
     TooFewBins(usize),
     /// A bin depth that is not finite, negative, too deep or not above the previous one.

@@ -26,6 +26,11 @@ pub enum PlannerKind {
         /// Window length T >= 1, in steps.
         horizon_steps: usize,
     },
+    /// The fixed-depth evaluation ([`HoldPlanner`]) on a grid of one depth
+    /// ([`crate::cells::SpeedGrid::held`]): the only path there is, so on that grid it is as
+    /// exact as the DP, and the searches co-design a turbine held at one depth with it
+    /// (docs/model.md §7, "The fixed-depth evaluation").
+    Hold,
 }
 
 impl PlannerKind {
@@ -42,39 +47,45 @@ impl PlannerKind {
             PlannerKind::Mpc { horizon_steps } => {
                 Box::new(MpcPlanner::new(horizon_steps).with_deadline(deadline))
             }
+            // One pass over the steps, no recursion to stop: the deadline is checked between
+            // evaluations, as every planner's is.
+            PlannerKind::Hold => Box::new(HoldPlanner),
         }
     }
 
-    /// The window in steps on a record of `steps` steps: the whole record for the DP.
+    /// The window in steps on a record of `steps` steps: the whole record for the DP (and for
+    /// hold, whose one path is the record's).
     pub fn horizon(self, steps: usize) -> usize {
         match self {
-            PlannerKind::Dp => steps,
+            PlannerKind::Dp | PlannerKind::Hold => steps,
             PlannerKind::Mpc { horizon_steps } => horizon_steps,
         }
     }
 
-    /// Short name: `dp` or `mpc`.
+    /// Short name: `dp`, `mpc` or `hold`.
     pub fn name(self) -> &'static str {
         match self {
             PlannerKind::Dp => "dp",
             PlannerKind::Mpc { .. } => "mpc",
+            PlannerKind::Hold => "hold",
         }
     }
 }
 
 impl serde::Serialize for PlannerKind {
-    /// As its short name, `dp` or `mpc`.
+    /// As its short name, `dp`, `mpc` or `hold`.
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         serializer.serialize_str(self.name())
     }
 }
 
 impl std::fmt::Display for PlannerKind {
-    /// `dp (full horizon)` or `mpc (T = 2)`.
+    /// `dp (full horizon)`, `mpc (T = 2)` or `hold (fixed depth)`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             PlannerKind::Dp => f.write_str("dp (full horizon)"),
             PlannerKind::Mpc { horizon_steps } => write!(f, "mpc (T = {horizon_steps})"),
+            PlannerKind::Hold => f.write_str("hold (fixed depth)"),
         }
     }
 }

@@ -20,6 +20,9 @@ pub struct CertifyReport {
     /// The box searched (`--bounds`, the scenario's `[bounds]`, else 0.1-1.1 x base); the
     /// held variables sit at the design's values.
     pub bounds: DesignBox,
+    /// With `--planner hold`: the depth held, m (docs/model.md §7).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hold_depth_m: Option<f64>,
 }
 
 impl CertifyReport {
@@ -32,7 +35,10 @@ impl CertifyReport {
             c.vars,
             box_human(&self.bounds, &c.vars),
             self.currents,
-            c.objective
+            match self.hold_depth_m {
+                Some(z) => format!("held at {} m, without depth control", crate::input::approx(z)),
+                None => c.objective.to_string(),
+            }
         );
         for r in &self.seeds {
             s += &format!(
@@ -65,7 +71,7 @@ impl CertifyReport {
             },
             crate::input::approx(100.0 * c.tolerance)
         );
-        if c.objective != PlannerKind::Dp && c.slew_limit_may_bind {
+        if matches!(c.objective, PlannerKind::Mpc { .. }) && c.slew_limit_may_bind {
             s += &format!(
                 "holds      for the MPC objective wherever its path uses no slew override; the best design's path uses {}\n",
                 c.best_slew_overrides

@@ -15,8 +15,11 @@ use crate::codesign::{DesignVar, VarSet};
 pub struct OptimizeReport {
     /// Where the current data came from.
     pub currents: String,
-    /// The exact planner that verified every design (`dp` or `mpc`).
+    /// The exact planner that verified every design (`dp`, `mpc` or `hold`).
     pub planner: &'static str,
+    /// With `--planner hold`: the depth held, m (docs/model.md §7).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hold_depth_m: Option<f64>,
     /// Its horizon in steps (for the DP, K).
     pub horizon: usize,
     /// Planning depths.
@@ -40,10 +43,19 @@ impl OptimizeReport {
             .map(|r| r.best.power_to_weight_kw_per_kg)
             .fold(f64::NEG_INFINITY, f64::max);
         let mut s = String::new();
+        let planner = match self.hold_depth_m {
+            Some(z) => format!("held at {} m, without depth control", crate::input::approx(z)),
+            None => {
+                format!(
+                    "{} planner, horizon {}, {} depths",
+                    self.planner, self.horizon, self.depths
+                )
+            }
+        };
         let _ = writeln!(
             s,
-            "co-design of P/m_t on {} ({} planner, horizon {}, {} depths; seed {}, {} threads)",
-            self.currents, self.planner, self.horizon, self.depths, self.seed, self.threads
+            "co-design of P/m_t on {} ({planner}; seed {}, {} threads)",
+            self.currents, self.seed, self.threads
         );
         let vars_width = self.runs.iter().map(|r| r.vars.label().len()).fold(4, usize::max);
         let mut header = format!(

@@ -15,6 +15,9 @@ pub struct SensitivityReport {
     pub currents: String,
     /// The exact planner.
     pub planner: &'static str,
+    /// With `--planner hold`: the depth held, m (docs/model.md §7).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hold_depth_m: Option<f64>,
     /// Its horizon in steps.
     pub horizon: usize,
     /// Planning depths.
@@ -39,8 +42,12 @@ impl SensitivityReport {
         };
         let _ = writeln!(
             s,
-            "sensitivity of P/m_t (kW/kg) to each design variable, {others} ({} planner, {})",
-            self.planner, self.currents
+            "sensitivity of P/m_t (kW/kg) to each design variable, {others} ({}, {})",
+            match self.hold_depth_m {
+                Some(z) => format!("held at {} m", crate::input::approx(z)),
+                None => format!("{} planner", self.planner),
+            },
+            self.currents
         );
         let mut header = format!("{:>10}", "change %");
         for var in DesignVar::ALL {

@@ -62,13 +62,14 @@ impl Report for SiteReport {
             self.levels_m.first().copied().unwrap_or(f64::NAN),
             self.levels_m.last().copied().unwrap_or(f64::NAN),
         );
+        let levels = match self.levels_m.len() {
+            1 => format!("1 valid level, {} m", approx(first)),
+            n => format!("{n} valid levels {}–{} m", approx(first), approx(last)),
+        };
         let _ = writeln!(
             s,
-            "sized to {}: {} valid levels {}–{} m, {} steps of {} (docs/model.md §12)",
+            "sized to {}: {levels}, {} steps of {} (docs/model.md §12)",
             self.currents,
-            self.levels_m.len(),
-            approx(first),
-            approx(last),
             self.steps,
             crate::field::step_words(self.dt_h)
         );

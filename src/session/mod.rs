@@ -347,6 +347,15 @@ impl Session {
         &self.model.scenario
     }
 
+    /// The depth held under `--planner hold` (the grid's one depth), m; `None` for the
+    /// planners that move.
+    pub fn held_depth_m(&self) -> Option<f64> {
+        match self.model.scenario.planner.kind {
+            PlannerName::Hold => self.grid.depths_m.first().copied(),
+            _ => None,
+        }
+    }
+
     /// The model constants.
     pub fn constants(&self) -> &Constants {
         &self.model.scenario.constants
@@ -400,7 +409,9 @@ impl Session {
     /// from, for the commands that need an exact one.
     pub fn exact_planner(&self) -> Result<PlannerKind, Error> {
         self.model.scenario.planner.exact_kind().ok_or_else(|| {
-            self.model.planner_source.error("not an exact planner; this command takes dp or mpc")
+            self.model
+                .planner_source
+                .error("not an exact planner; this command takes dp, mpc or hold")
         })
     }
 
@@ -440,12 +451,13 @@ impl Session {
     /// "Validation rules").
     pub fn search_space(&self, vars: &VarSet) -> Result<DesignSpace, Error> {
         let space = self.space(vars.clone());
-        // Every rotor of the box fits the band: the largest is the one to check.
+        // Every rotor of the box fits the band (under hold, the depth held): the largest is
+        // the one to check.
         check_fit(
             self.constants(),
             space.upper[crate::model::DesignVar::RotorDiameter],
             &self.model.bounds_source,
-            None,
+            self.held_depth_m(),
         )?;
         for &var in vars.vars() {
             let (x, lo, hi) = (self.model.design[var], space.lower[var], space.upper[var]);
@@ -497,6 +509,15 @@ impl Session {
                 SoftSurrogate::new(grid, constants, scenario.soft.clone())
                     .map_err(|e| Error::usage(e.to_string()))?,
             ),
+            // The relaxation's program is a band of depths; held at one there is no path to
+            // relax, and the soft DP's value is the held one, smoothed.
+            SurrogateKind::Qp if self.held_depth_m().is_some() => {
+                return Err(Error::input(
+                    Param::Surrogate,
+                    "qp relaxes the choice of depth, and --planner hold holds one: use \
+                     --surrogate soft (the default)",
+                ));
+            }
             SurrogateKind::Qp => {
                 Box::new(Relaxation::new(grid, constants, &scenario.relaxation).map_err(|e| {
                     match Error::from(e) {

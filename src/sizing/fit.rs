@@ -17,6 +17,9 @@ pub(super) struct Fit {
     pub(super) seabed_source: SeabedSource,
     /// The rotor diameter's box, m.
     pub(super) rotor_box_m: (f64, f64),
+    /// A single-depth record's one level, m, at which the turbine is held (docs/model.md §12,
+    /// "A single-depth record"); `None` for a band.
+    pub(super) held_m: Option<f64>,
 }
 
 /// The number of `levels` within [lo, hi].
@@ -83,6 +86,9 @@ pub(super) fn fit(
     values.push(kept("site.seabed", seabed_m, "m", format!("H: {}", seabed_source.words())));
     let mut c = seed.clone();
     c.seabed_depth_m = seabed_m;
+    if let [z] = levels.as_slice() {
+        return fit_held(data, seed, c, seabed_source, *z, values);
+    }
 
     // The rotor bound and the band.
     let (bound_m, reach, bound_rule, why) = match data.band {
@@ -156,39 +162,7 @@ pub(super) fn fit(
         });
     }
     values.push(step("rotor_bound_m", bound_m, "m", bound_rule));
-    let seed_d = seed.base_rotor_diameter_m;
-    let d_b = seed_d.min(bound_m);
-    values.push(kept(
-        "constants.base_rotor_diameter_m",
-        d_b,
-        "m",
-        format!("d_b = min({} m, the rotor bound {} m)", approx(seed_d), approx(bound_m)),
-    ));
-    let (d_lo, d_hi) = {
-        let seed_box = seed.design_box();
-        let (lo_f, hi_f) = (
-            seed_box.lower[DesignVar::RotorDiameter] / seed_d,
-            seed_box.upper[DesignVar::RotorDiameter] / seed_d,
-        );
-        (lo_f * d_b, (hi_f * d_b).min(bound_m))
-    };
-    values.push(kept(
-        &bound_name(DesignVar::RotorDiameter, 0),
-        d_lo,
-        "m",
-        format!("the seed box's factor {} of d_b", approx(d_lo / d_b)),
-    ));
-    values.push(kept(
-        &bound_name(DesignVar::RotorDiameter, 1),
-        d_hi,
-        "m",
-        format!(
-            "min(the seed box's factor {} of d_b, the rotor bound {} m): every rotor of the box \
-             fits the band",
-            approx(seed.design_box().upper[DesignVar::RotorDiameter] / seed_d),
-            approx(bound_m)
-        ),
-    ));
+    let (d_b, d_lo, d_hi) = rotor_box(seed, bound_m, "the band", values);
     let clearance = rotor_clearance_m(d_hi);
     values.push(step(
         "clearance_m",
@@ -218,5 +192,108 @@ pub(super) fn fit(
     values.push(kept("site.band[1]", z_hi, "m", format!("z_max: {band_rule}")));
     (c.min_depth_m, c.max_depth_m) = (z_lo, z_hi);
     c.base_rotor_diameter_m = d_b;
-    Ok(Fit { constants: c, seabed_source, rotor_box_m: (d_lo, d_hi) })
+    Ok(Fit { constants: c, seabed_source, rotor_box_m: (d_lo, d_hi), held_m: None })
+}
+
+/// The rotor's base and box scaled from the seed's to the rotor bound `bound_m`, each pushed
+/// onto `values` with its rule.
+/// `flies_in` names where the turbine flies, for the rule of the box's top (`the band`).
+fn rotor_box(
+    seed: &Constants,
+    bound_m: f64,
+    flies_in: &str,
+    values: &mut Vec<SizedValue>,
+) -> (f64, f64, f64) {
+    let seed_d = seed.base_rotor_diameter_m;
+    let d_b = seed_d.min(bound_m);
+    values.push(kept(
+        "constants.base_rotor_diameter_m",
+        d_b,
+        "m",
+        format!("d_b = min({} m, the rotor bound {} m)", approx(seed_d), approx(bound_m)),
+    ));
+    let seed_box = seed.design_box();
+    let (lo_f, hi_f) = (
+        seed_box.lower[DesignVar::RotorDiameter] / seed_d,
+        seed_box.upper[DesignVar::RotorDiameter] / seed_d,
+    );
+    let (d_lo, d_hi) = (lo_f * d_b, (hi_f * d_b).min(bound_m));
+    values.push(kept(
+        &bound_name(DesignVar::RotorDiameter, 0),
+        d_lo,
+        "m",
+        format!("the seed box's factor {} of d_b", approx(lo_f)),
+    ));
+    values.push(kept(
+        &bound_name(DesignVar::RotorDiameter, 1),
+        d_hi,
+        "m",
+        format!(
+            "min(the seed box's factor {} of d_b, the rotor bound {} m): every rotor of the box \
+             fits {flies_in}",
+            approx(hi_f),
+            approx(bound_m)
+        ),
+    ));
+    (d_b, d_lo, d_hi)
+}
+
+/// [`fit`] of a single-depth record, its one level at `z_m` (docs/model.md §12, "A
+/// single-depth record"): the turbine is held there, so the rotor bound is the largest rotor
+/// whose fit holds that depth, and the scenario's band is the water column that hold uses.
+fn fit_held(
+    data: &SiteData<'_>,
+    seed: &Constants,
+    mut c: Constants,
+    seabed_source: SeabedSource,
+    z_m: f64,
+    values: &mut Vec<SizedValue>,
+) -> Result<Fit, SizingError> {
+    let seabed_m = c.seabed_depth_m;
+    if data.band.is_some() {
+        return Err(SizingError::BandOnOneLevel { level_m: z_m });
+    }
+    let reach = z_m.min(seabed_m - z_m);
+    let fits = |d: f64| {
+        let (top, bottom) = rotor_fit_m(&c, d);
+        top <= z_m && z_m <= bottom
+    };
+    let bound_m = largest_rotor_m(diameter_of_reach(reach), fits);
+    if bound_m < MIN_ROTOR_DIAMETER_M {
+        return Err(SizingError::NoRotorFits {
+            shallowest_m: z_m,
+            deepest_m: z_m,
+            seabed_m,
+            bound_m: diameter_of_reach(reach).max(0.0),
+            why: format!(
+                "the record's one level, {} m, has {} m of water above it and {} m below it",
+                approx(z_m),
+                approx(z_m),
+                approx(seabed_m - z_m)
+            ),
+        });
+    }
+    values.push(step(
+        "rotor_bound_m",
+        bound_m,
+        "m",
+        format!(
+            "the largest rotor (to the cm) whose fit, d/2 + c below the surface to d/2 + c above \
+             the seabed with c = max(1 m, 0.1 d), holds the record's one level, {} m",
+            approx(z_m)
+        ),
+    ));
+    let (d_b, d_lo, d_hi) = rotor_box(seed, bound_m, "the depth held", values);
+    values.push(kept(
+        "planner.hold_depth_m",
+        z_m,
+        "m",
+        "the record's one level: a single-depth record is planned and co-designed held there \
+         (planner.kind = hold, docs/model.md §7)"
+            .to_string(),
+    ));
+    // Hold's band is the water column (docs/model.md §7), as the scenario reads it back.
+    (c.min_depth_m, c.max_depth_m) = (0.0, seabed_m);
+    c.base_rotor_diameter_m = d_b;
+    Ok(Fit { constants: c, seabed_source, rotor_box_m: (d_lo, d_hi), held_m: Some(z_m) })
 }

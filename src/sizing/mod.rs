@@ -99,6 +99,10 @@ pub struct SizedValue {
 pub struct Sizing {
     /// Where the seabed came from.
     pub seabed_source: SeabedSource,
+    /// A single-depth record's one level, m: the scenario holds the turbine there
+    /// (`planner.kind = "hold"`, docs/model.md §12 "A single-depth record"); absent for a band.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hold_depth_m: Option<f64>,
     /// The seed's constants with every derived value.
     #[serde(skip)]
     pub constants: Constants,
@@ -145,16 +149,30 @@ pub enum SizingError {
         /// The deepest valid level, m.
         deepest_m: f64,
     },
+    /// A band given for a single-depth record, which is held at its one level.
+    #[error(
+        "sets a band of depths, and the record has one level, at {} m, at which the scenario \
+         holds the turbine (docs/model.md §12); leave it out",
+        approx(*.level_m)
+    )]
+    BandOnOneLevel {
+        /// The record's one level, m.
+        level_m: f64,
+    },
     /// No rotor of [`MIN_ROTOR_DIAMETER_M`] or more fits the water with its clearance.
     #[error(
         "no rotor of at least {} m fits these data: a rotor of diameter d needs d/2 + max(1 m, \
-         0.1 d) of water above and below it and 2 valid levels between, and the data's levels \
-         {}–{} m over a seabed at {} m leave room for {} ({}); give a deeper --seabed or other \
-         data",
+         0.1 d) of water above and below it{}, and the data's {} over a seabed at {} m {} \
+         room for {} ({}); give a deeper --seabed or other data",
         approx(MIN_ROTOR_DIAMETER_M),
-        approx(*.shallowest_m),
-        approx(*.deepest_m),
+        if .shallowest_m == .deepest_m { "" } else { " and 2 valid levels between" },
+        if .shallowest_m == .deepest_m {
+            format!("one level, at {} m,", approx(*.shallowest_m))
+        } else {
+            format!("levels {}–{} m", approx(*.shallowest_m), approx(*.deepest_m))
+        },
         approx(*.seabed_m),
+        if .shallowest_m == .deepest_m { "leaves" } else { "leave" },
         if *.bound_m > 0.0 { format!("a {} m rotor at most", approx(*.bound_m)) } else { "none".to_string() },
         .why
     )]
@@ -211,21 +229,28 @@ fn step(name: &str, value: f64, unit: &'static str, rule: String) -> SizedValue 
 /// constants (the scenario's others stay theirs).
 pub fn size(data: &SiteData<'_>, seed: &Constants) -> Result<Sizing, SizingError> {
     let mut values = Vec::new();
-    let fit::Fit { constants: mut c, seabed_source, rotor_box_m: (d_lo, d_hi) } =
+    let fit::Fit { constants: mut c, seabed_source, rotor_box_m: (d_lo, d_hi), held_m } =
         fit::fit(data, seed, &mut values)?;
     let field = data.field;
-    let (z_lo, z_hi) = (c.min_depth_m, c.max_depth_m);
+    // The band the turbine flies in: a single-depth record's one level (held there).
+    let (z_lo, z_hi) = held_m.map_or((c.min_depth_m, c.max_depth_m), |z| (z, z));
     let (seabed_m, d_b) = (c.seabed_depth_m, c.base_rotor_diameter_m);
     let seed_d = seed.base_rotor_diameter_m;
 
     // The nominal point.
-    let (z_eq, speeds) = speeds_at_middle(field, &c, (z_lo, z_hi))?;
+    let (z_eq, speeds) = match held_m {
+        Some(z) => (z, field.speed_m_s.clone()),
+        None => speeds_at_middle(field, &c, (z_lo, z_hi))?,
+    };
     let steps = speeds.len();
     values.push(kept(
         "constants.nominal_depth_m",
         z_eq,
         "m",
-        format!("z_eq: the band's middle, ({} + {}) / 2", approx(z_lo), approx(z_hi)),
+        match held_m {
+            Some(_) => "z_eq: the depth held".to_string(),
+            None => format!("z_eq: the band's middle, ({} + {}) / 2", approx(z_lo), approx(z_hi)),
+        },
     ));
     let v_eq = nearest_rank(&speeds, 0.5);
     if v_eq.is_nan() || v_eq < MIN_NOMINAL_SPEED_M_S {
@@ -235,10 +260,15 @@ pub fn size(data: &SiteData<'_>, seed: &Constants) -> Result<Sizing, SizingError
         "constants.nominal_speed_m_s",
         v_eq,
         "m/s",
-        format!(
-            "v_eq: the median speed (nearest rank) at z_eq over the record's {steps} steps, \
-             interpolated between levels"
-        ),
+        match held_m {
+            Some(_) => {
+                format!("v_eq: the median speed (nearest rank) over the record's {steps} steps")
+            }
+            None => format!(
+                "v_eq: the median speed (nearest rank) at z_eq over the record's {steps} steps, \
+                 interpolated between levels"
+            ),
+        },
     ));
     let v_r = nearest_rank(&speeds, RATED_SPEED_PERCENTILE);
     values.push(step(
@@ -265,9 +295,10 @@ pub fn size(data: &SiteData<'_>, seed: &Constants) -> Result<Sizing, SizingError
         l_b,
         "m",
         format!(
-            "L_b = H − z_min = {} − {}: the base cable just reaches the band's top",
+            "L_b = H − z_min = {} − {}: the base cable just reaches the {}",
             approx(seabed_m),
-            approx(z_lo)
+            approx(z_lo),
+            if held_m.is_some() { "depth held" } else { "band's top" }
         ),
     ));
     let seed_box = seed.design_box();
@@ -285,9 +316,10 @@ pub fn size(data: &SiteData<'_>, seed: &Constants) -> Result<Sizing, SizingError
         "m",
         format!(
             "max(the seed box's factor {} of L_b, H − z_eq = {} m): the shortest cable of the \
-             box still reaches the band's middle",
+             box still reaches the {}",
             approx(l_lo_f),
-            approx(seabed_m - z_eq)
+            approx(seabed_m - z_eq),
+            if held_m.is_some() { "depth held" } else { "band's middle" }
         ),
     ));
     values.push(kept(
@@ -424,6 +456,7 @@ pub fn size(data: &SiteData<'_>, seed: &Constants) -> Result<Sizing, SizingError
     })?;
     Ok(Sizing {
         seabed_source,
+        hold_depth_m: held_m,
         constants: c,
         rotor_bounds_m: (d_lo, d_hi),
         cable_bounds_m: (l_lo, l_hi),

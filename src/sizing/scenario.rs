@@ -8,25 +8,38 @@ use serde::Serialize;
 
 use super::Sizing;
 use crate::model::DesignVar;
+use crate::names::Named;
+use crate::scenario::PlannerName;
 
 /// The file as TOML lays it out.
 #[derive(Serialize)]
 struct ScenarioFile {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    planner: Option<PlannerTable>,
     site: SiteTable,
     constants: toml::Table,
     bounds: BTreeMap<&'static str, [f64; 2]>,
 }
 
-/// `[site]`.
+/// `[site]`: no band for a turbine held at one depth.
 #[derive(Serialize)]
 struct SiteTable {
-    band: [f64; 2],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    band: Option<[f64; 2]>,
     seabed: f64,
+}
+
+/// `[planner]` of a single-depth record: held at its one level.
+#[derive(Serialize)]
+struct PlannerTable {
+    kind: &'static str,
+    hold_depth_m: f64,
 }
 
 /// The scenario of `sizing` as TOML text, after a comment naming `sized_to` (the data, as
 /// reports name them): the constants the sizing derived (every `constants.` value of its
-/// list), the band and the seabed under `[site]`, the rotor's and the cable's box.
+/// list), the band and the seabed under `[site]` (for a single-depth record, the seabed, and
+/// `[planner]` holding the turbine at its level), the rotor's and the cable's box.
 pub fn scenario_toml(sizing: &Sizing, sized_to: &str) -> Result<String, toml::ser::Error> {
     let all = toml::Table::try_from(&sizing.constants)?;
     let derived: Vec<&str> =
@@ -34,7 +47,13 @@ pub fn scenario_toml(sizing: &Sizing, sized_to: &str) -> Result<String, toml::se
     let constants = all.into_iter().filter(|(key, _)| derived.contains(&key.as_str())).collect();
     let c = &sizing.constants;
     let file = ScenarioFile {
-        site: SiteTable { band: [c.min_depth_m, c.max_depth_m], seabed: c.seabed_depth_m },
+        planner: sizing
+            .hold_depth_m
+            .map(|hold_depth_m| PlannerTable { kind: PlannerName::Hold.name(), hold_depth_m }),
+        site: SiteTable {
+            band: sizing.hold_depth_m.is_none().then_some([c.min_depth_m, c.max_depth_m]),
+            seabed: c.seabed_depth_m,
+        },
         constants,
         bounds: BTreeMap::from([
             (DesignVar::RotorDiameter.field(), [sizing.rotor_bounds_m.0, sizing.rotor_bounds_m.1]),

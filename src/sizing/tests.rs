@@ -108,3 +108,35 @@ fn the_rated_speed_is_the_nearest_rank_p95_at_a_depth() {
     assert_eq!(rated_speed_m_s(&f, 10.0), Some(0.0));
     assert_eq!(rated_speed_m_s(&f, 11.0), None);
 }
+
+/// A single-depth record (a current meter at 12 m in 40 m of water) was refused: it is sized
+/// held at its level, the rotor bound the largest rotor whose fit holds that depth, the cable
+/// reaching it, and the scenario holds the turbine there with the seabed and no band.
+#[test]
+fn a_single_depth_record_is_sized_held_at_its_level() {
+    let meter = field(&[12.0], 240, |k, _| 1.2 + 0.3 * (k as f64 / 6.0).sin());
+    let s = sized(&meter, Some(40.0), None).unwrap();
+    let c = &s.constants;
+    assert_eq!(s.hold_depth_m, Some(12.0));
+    // d/2 + max(1 m, 0.1 d) <= 12 m above it (28 m below): d = 12 / 0.6 = 20 m.
+    assert_eq!(value(&s, "rotor_bound_m"), 20.0);
+    assert_eq!(s.rotor_bounds_m, (2.0, 20.0));
+    assert_eq!((c.min_depth_m, c.max_depth_m, c.seabed_depth_m), (0.0, 40.0, 40.0));
+    assert_eq!((c.nominal_depth_m, c.base_cable_length_m), (12.0, 28.0));
+    assert_eq!(s.cable_bounds_m.0, 28.0);
+    let mut speeds = meter.speed_m_s.clone();
+    speeds.sort_by(f64::total_cmp);
+    assert_eq!(c.nominal_speed_m_s, speeds[119], "the median by nearest rank");
+    let text = scenario_toml(&s, "meter.csv").unwrap();
+    let read = Scenario::from_toml("meter.toml", &text).unwrap();
+    assert_eq!(read.constants, *c);
+    assert_eq!(read.planner.kind, crate::scenario::PlannerName::Hold);
+    assert_eq!(read.planner.hold_depth_m, Some(12.0));
+    assert!(!text.contains("band"), "{text}");
+    // No water below the level (the seabed at it), or a band given: refused.
+    assert!(matches!(sized(&meter, None, None), Err(SizingError::NoRotorFits { .. })));
+    assert!(matches!(
+        sized(&meter, Some(40.0), Some((5.0, 20.0))),
+        Err(SizingError::BandOnOneLevel { level_m: 12.0 })
+    ));
+}

@@ -52,6 +52,7 @@ impl StudyResults {
         SensitivityReport {
             currents: self.currents.clone(),
             planner: planner.name(),
+            hold_depth_m: None,
             horizon: planner.horizon(grid.steps()),
             depths: grid.depth_count(),
             span: self.sensitivity.first().map_or(0.0, |p| p.change_percent.abs() / 100.0),

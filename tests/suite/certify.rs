@@ -618,3 +618,78 @@ fn bad_settings_and_inputs_are_errors_naming_them() {
     let e = certify(&ragged, &c, &space, dp, &[], &d, &mut |_| {}).unwrap_err();
     assert!(matches!(e, CertifyError::GridShape { .. }), "{e}");
 }
+
+/// A grid of one depth `depth_m` (as `--planner hold` plans on, [`SpeedGrid::held`]) with the
+/// `speeds` of its steps.
+fn held_grid(depth_m: f64, speeds: Vec<f64>, dt_h: f64) -> SpeedGrid {
+    SpeedGrid { depths_m: vec![depth_m], dt_h, speed_m_s: speeds }
+}
+
+/// The fixed-depth value of `x` (kW, kW/kg): the one path of a held grid, evaluated exactly.
+fn held_value(g: &SpeedGrid, c: &Constants, x: &Design) -> (f64, f64) {
+    let cells = Cells::new(g, c, x);
+    let p = evaluate(&cells, &vec![0; cells.steps]).mean_net_power_kw;
+    (p, p / c.mass(x).total_kg)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Issue 30: a turbine held at one depth is co-designed and certified on its grid of one
+    /// depth. There the DP's path is the held one, and every bound of the search covers the
+    /// best fixed-depth P/m_t of a dense sampling of random boxes, the cable's reach (above or
+    /// below the depth held) active in half of them, on hourly and 15-minute steps.
+    #[test]
+    fn on_one_held_depth_each_bound_covers_dense_sampling_of_the_box(
+        speeds in proptest::collection::vec(0.2..2.4f64, 1..=6),
+        dt_h in prop_oneof![Just(1.0), Just(0.25)],
+        depth_m in 50.0..150.0f64,
+        fills in fill_bounds(),
+        (a, b) in reach_box(),
+        fractions in proptest::collection::vec(per_var(0.0..1.0), 16),
+    ) {
+        let c = constants_with(fills);
+        let g = held_grid(depth_m, speeds, dt_h);
+        let (lower, upper) = design_box(&c, &a, &b);
+        let mut xs = dense(&lower, &upper, 3);
+        xs.extend(samples(&lower, &upper, &fractions));
+        for x in &xs {
+            let (held, dp) = (held_value(&g, &c, x).0, dp_value(&Cells::new(&g, &c, x)));
+            prop_assert!((held - dp).abs() <= RELATIVE_SLACK * (1.0 + dp.abs()), "{held} vs DP {dp}");
+        }
+        let (best, at) = xs
+            .iter()
+            .map(|x| (held_value(&g, &c, x).1, *x))
+            .fold((f64::NEG_INFINITY, xs[0]), |m, n| if n.0 > m.0 { n } else { m });
+        let slack = RELATIVE_SLACK * best.abs();
+        let bound = BoxBound::new(&g, &c, &c.design_box()).unwrap();
+        let mut work = BoundWork::default();
+        let step = bound.step_bound(&lower, &upper, &mut work);
+        prop_assert!(step >= best - slack, "step bound {step:e} < {best:e} at {at:?}");
+        let whole = bound.power_to_weight_bound(&lower, &upper, &mut work);
+        prop_assert!(whole >= best - slack, "box bound {whole:e} < {best:e} at {at:?}");
+        let own = bound.anchor(&lower, &upper, &mut work);
+        let anchored = bound.anchored_bound(&lower, &upper, &own, &mut work);
+        prop_assert!(anchored >= best - slack, "anchored {anchored:e} < {best:e} at {at:?}");
+    }
+}
+
+/// Issue 30: the certificate of a turbine held at one depth (a single-depth record) converges,
+/// its best is the fixed-depth evaluation's exact value, and a dense grid search of the box by
+/// that evaluation never beats its bound.
+#[test]
+fn the_certificate_at_a_held_depth_is_never_beaten_by_a_grid_search() {
+    let c = Constants::default();
+    let field = generate(&SynthSettings { days: 3.0, ..Default::default() }).unwrap();
+    let g = SpeedGrid::held(&field, 80.0).unwrap();
+    assert_eq!(g.depth_count(), 1);
+    for (vars, per_axis) in [("d,pg,nu", 9), ("d,pg,nu,cable", 5), ("nu", 201)] {
+        let r = run(&g, &c, vars, PlannerKind::Hold, &CertifySettings::default());
+        assert!(r.converged && r.gap <= 1e-3, "{vars}: {r:?}");
+        check_consistent(&c, vars, &r);
+        let fresh = held_value(&g, &c, &r.best.design).1;
+        assert_eq!(r.best.power_to_weight_kw_per_kg, fresh, "{vars}: best is the held value");
+        let searched = grid_search(&g, &c, vars, PlannerKind::Hold, per_axis);
+        assert!(searched <= r.upper_bound_kw_per_kg, "{vars}: grid {searched:e} > bound");
+    }
+}

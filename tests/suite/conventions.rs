@@ -526,7 +526,7 @@ fn a_single_depth_current_meter_is_shown_and_the_planners_refuse_it_with_a_hint(
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("current_meter.nc") && err.contains("single-depth record"), "{err}");
     assert!(err.contains("octcd currents shows the record"), "{err}");
-    assert!(err.contains("octcd plan --planner hold evaluates it at its depth"), "{err}");
+    assert!(err.contains(octcd::field::HOLD_HINT), "{err}");
     // A GOCD current meter (`calendar = "none"`, one depth) is planned by the fixed-depth
     // evaluation, at its depth (tests/suite/planners.rs checks the value).
     let gocd = Mooring {
@@ -549,6 +549,127 @@ fn a_single_depth_current_meter_is_shown_and_the_planners_refuse_it_with_a_hint(
     );
     assert_eq!(report["steps"], 48);
     assert!(report["mean_net_power_kw"].as_f64().unwrap().is_finite());
+}
+
+/// Issue 30, "Done when": on a GOCD current meter (`calendar = "none"`, one depth at 35 m, the
+/// water depth in the file) `octcd site` refused the single-depth record. It now writes a
+/// scenario that holds the turbine at the meter's depth, sized to its speeds and to the 60 m of
+/// water; on it `plan`, `optimize`, `certify` and `sensitivity` give the sized turbine, and
+/// `optimize`'s best is a design with net power that fits the water with its clearance.
+#[test]
+fn site_sizes_a_single_depth_current_meter_that_plan_and_optimize_then_use() {
+    let dir = tempfile::tempdir().unwrap();
+    let sea_floor = Var {
+        name: "sea_floor",
+        dims: vec![],
+        attrs: vec![
+            ("standard_name", text("sea_floor_depth_below_sea_surface")),
+            ("units", text("m")),
+        ],
+        values: vec![60.0],
+    };
+    let meter = Mooring {
+        depths_m: vec![35.0],
+        time_attrs: vec![
+            ("units", text("hours since 2020-01-01 00:00:00")),
+            ("calendar", text("none")),
+        ],
+        extra: vec![sea_floor],
+        ..Mooring::default()
+    }
+    .write(dir.path(), "gocd_cm.nc");
+    let data = ["--currents", path_str(&meter), "--calendar", "standard"];
+    let scenario = dir.path().join("meter.toml");
+    let with = |command: &[&str]| {
+        let mut args = command.to_vec();
+        args.extend(data);
+        args.extend(["--scenario", path_str(&scenario), "--json"]);
+        let (code, out, err) = run(&args);
+        assert_eq!(code, Some(0), "{args:?}: {err}");
+        serde_json::from_str::<Value>(&out).unwrap()
+    };
+    let mut site = vec!["site", "--json", "--out", path_str(&scenario)];
+    site.extend(data);
+    let (code, out, err) = run(&site);
+    assert_eq!(code, Some(0), "{err}");
+    let report: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(report["hold_depth_m"], 35.0, "{report}");
+    let value = |name: &str| {
+        let values = report["values"].as_array().unwrap();
+        values.iter().find(|v| v["name"] == name).and_then(|v| v["value"].as_f64()).unwrap()
+    };
+    assert_eq!((value("site.seabed"), value("planner.hold_depth_m")), (60.0, 35.0));
+    assert_eq!(value("constants.nominal_depth_m"), 35.0);
+    // The cable reaches the meter's depth: L_b = H − z = 25 m, the box's shortest too.
+    assert_eq!(value("constants.base_cable_length_m"), 25.0);
+    assert_eq!(value("bounds.cable_length_m[0]"), 25.0);
+    // The largest rotor whose fit holds 35 m under 60 m of water: d/2 + 0.1 d <= 25 m.
+    assert_eq!(value("rotor_bound_m"), 41.66);
+    let written: toml::Table = std::fs::read_to_string(&scenario).unwrap().parse().unwrap();
+    assert_eq!(written["planner"]["kind"].as_str(), Some("hold"));
+
+    let planned = with(&["plan"]);
+    assert_eq!(
+        (planned["planner"].as_str(), planned["hold_depth_m"].as_f64()),
+        (Some("hold"), Some(35.0))
+    );
+    assert_eq!(planned["seabed_depth_m"], 60.0);
+    assert_eq!(planned["out_of_envelope_steps"], 0, "sized to the meter's speeds");
+    assert!(planned["mean_net_power_kw"].as_f64().unwrap() > 0.0, "{planned}");
+
+    let optimized = with(&["optimize", "--method", "lbfgs"]);
+    assert_eq!(optimized["hold_depth_m"], 35.0);
+    let best = &optimized["runs"][0]["best"];
+    assert!(best["power_kw"].as_f64().unwrap() > 0.0, "{best}");
+    let d = best["design"]["rotor_diameter_m"].as_f64().unwrap();
+    let reach = d / 2.0 + (0.1 * d).max(1.0);
+    assert!(reach <= 35.0 && 35.0 + reach <= 60.0, "a {d} m rotor fits 35 m in 60 m of water");
+    assert!(best["design"]["cable_length_m"].as_f64().unwrap() >= 25.0, "{best}");
+
+    let certified = with(&["certify", "--tolerance", "1e-3"]);
+    assert_eq!(certified["converged"], true, "{certified}");
+    assert!(
+        certified["upper_bound_kw_per_kg"].as_f64().unwrap()
+            >= best["power_to_weight_kw_per_kg"].as_f64().unwrap()
+    );
+    let sensitivity = with(&["sensitivity", "--points", "3"]);
+    assert_eq!(sensitivity["hold_depth_m"], 35.0);
+}
+
+/// Issue 30: the fixed-depth co-design says "no net power" (exit 3) where no design of the box
+/// makes any, as the planners that move do, never presenting the box's corner; and the
+/// relaxation, which relaxes the choice of depth, is refused as the surrogate of hold.
+#[test]
+fn the_fixed_depth_co_design_says_no_net_power_and_refuses_the_qp_surrogate() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut csv = String::from("time,depth_m,speed_m_s\n");
+    for k in 0..48 {
+        csv += &format!("{k},30,{}\n", if k % 2 == 0 { 0.2 } else { 0.45 });
+    }
+    let slow = dir.path().join("slow_meter.csv");
+    std::fs::write(&slow, csv).unwrap();
+    for command in
+        [&["optimize", "--method", "ga", "--generations", "2"][..], &["certify"], &["sensitivity"]]
+    {
+        let mut args = command.to_vec();
+        args.extend(["--currents", path_str(&slow), "--planner", "hold"]);
+        let (code, out, err) = run(&args);
+        assert_eq!(code, Some(3), "{args:?}: {err}");
+        assert!(err.contains("no net power") && out.is_empty(), "{args:?}: {err}");
+    }
+    let (code, _, err) = run(&[
+        "optimize",
+        "--currents",
+        path_str(&slow),
+        "--planner",
+        "hold",
+        "--method",
+        "lbfgs",
+        "--surrogate",
+        "qp",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.starts_with("octcd: --surrogate: qp relaxes the choice of depth"), "{err}");
 }
 
 /// Issue 31, item 2: `currents --out x.nc` wrote a file octcd then could not read

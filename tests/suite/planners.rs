@@ -264,8 +264,9 @@ fn a_single_depth_record_is_planned_at_its_depth_by_hold() {
     assert!(out.contains("planner    held at 35 m, without depth control"), "{out}");
 }
 
-/// Every other planner, and the outer-loop commands, refuse a single-depth record with the hint
-/// that `plan --planner hold` evaluates it; none of them sees a one-depth grid.
+/// Every other planner, and the outer-loop commands without `--planner hold`, refuse a
+/// single-depth record with the hint that `--planner hold` holds it; none of the planners that
+/// move sees a one-depth grid.
 #[test]
 fn the_other_planners_refuse_a_single_depth_record_naming_hold() {
     let dir = tempfile::tempdir().unwrap();
@@ -287,18 +288,25 @@ fn the_other_planners_refuse_a_single_depth_record_naming_hold() {
             err.contains("meter.csv") && err.contains("single-depth record"),
             "{args:?}: {err}"
         );
-        assert!(err.contains("octcd plan --planner hold evaluates it at its depth"), "{err}");
+        assert!(err.contains(octcd::field::HOLD_HINT), "{err}");
         assert_eq!(err.lines().count(), 1, "{err}");
     }
-    // A scenario naming hold is refused by the commands that need an exact planner.
+    // A scenario naming hold is taken by the commands that search (issue 30): sensitivity of
+    // the embedded record held at 80 m.
     let scenario = common::binary::write(
         dir.path(),
         "hold.toml",
         b"[planner]\nkind = \"hold\"\nhold_depth_m = 80.0\n",
     );
-    let (code, _, err) = run(&["sensitivity", "--scenario", scenario.to_str().unwrap()]);
-    assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("planner.kind = hold: not an exact planner"), "{err}");
+    let (code, out, err) =
+        run(&["sensitivity", "--scenario", scenario.to_str().unwrap(), "--points", "3", "--json"]);
+    assert_eq!(code, Some(0), "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        (report["planner"].as_str(), report["hold_depth_m"].as_f64()),
+        (Some("hold"), Some(80.0))
+    );
+    assert_eq!(report["depths"], 1);
 }
 
 /// On a record of many depths `hold` needs the depth: without `--hold-depth` it is refused
@@ -366,7 +374,7 @@ fn a_sweep_refuses_a_scenario_planner_that_is_not_exact_before_any_site() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("planner.kind = hold: not an exact planner"), "{err}");
+    assert!(err.contains("planner.kind = hold: not a planner of a band"), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(stdout.is_empty() && !out.exists(), "{stdout}");
     assert!(std::fs::read_dir(dir.path()).unwrap().count() == 1, "nothing written beside");
@@ -407,9 +415,65 @@ fn a_shallow_current_meter_is_held_with_only_its_seabed_given() {
         err.contains("a 20 m rotor does not fit the depth 10 m it holds over a seabed at 26 m"),
         "{err}"
     );
+    // `octcd site` sizes it (issue 30): at 10 m in 26 m of water the rotor's reach d/2 + 0.1 d
+    // may be 10 m, a rotor of 16.66 m at most (to the cm), the box's largest; without --seabed the
+    // deepest level, 10 m, leaves no water below and is refused, never with NaN levels.
     let out = dir.path().join("s.toml");
     let (code, _, err) = run(&["site", "--currents", meter, "--out", out.to_str().unwrap()]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("single-depth record") && !err.contains("NaN"), "{err}");
-    assert!(!out.exists());
+    assert!(err.contains("the data's one level, at 10 m, over a seabed at 10 m"), "{err}");
+    assert!(!err.contains("NaN") && !out.exists(), "{err}");
+    let (code, _, err) =
+        run(&["site", "--currents", meter, "--seabed", "26", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{err}");
+    let scenario = std::fs::read_to_string(&out).unwrap();
+    let table: toml::Table = scenario.parse().unwrap();
+    assert_eq!(table["planner"]["kind"].as_str(), Some("hold"), "{scenario}");
+    assert_eq!(table["planner"]["hold_depth_m"].as_float(), Some(10.0), "{scenario}");
+    assert_eq!(table["site"]["seabed"].as_float(), Some(26.0), "{scenario}");
+    assert!(table["site"].get("band").is_none(), "hold has no band: {scenario}");
+    assert_eq!(table["bounds"]["rotor_diameter_m"][1].as_float(), Some(16.66), "{scenario}");
+}
+
+/// A scenario naming `hold` over 26 m of water was refused at its own seabed ("must be at least
+/// max_depth_m"), against a band hold does not use, unless it gave a band too: under hold the
+/// band is the water column, and a band written beside hold, which would be ignored, is refused
+/// at its line (issue 30).
+#[test]
+fn a_hold_scenario_takes_its_seabed_alone_and_refuses_a_band() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = b"time,depth_m,speed_m_s\n0,10,1.5\n1,10,1.7\n2,10,1.6\n";
+    let meter = common::binary::write(dir.path(), "shallow.csv", csv);
+    let held = common::binary::write(
+        dir.path(),
+        "held.toml",
+        b"[planner]\nkind = \"hold\"\n\n[site]\nseabed = 26.0\n\n[design]\nrotor_diameter_m = 5.0\n",
+    );
+    let (code, out, err) = run(&[
+        "plan",
+        "--currents",
+        meter.to_str().unwrap(),
+        "--scenario",
+        held.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        (report["hold_depth_m"].as_f64(), report["seabed_depth_m"].as_f64()),
+        (Some(10.0), Some(26.0))
+    );
+    for (text, key) in [
+        ("[planner]\nkind = \"hold\"\n\n[site]\nband = [5.0, 20.0]\n", "site.band"),
+        (
+            "[planner]\nkind = \"hold\"\n\n[constants]\nmax_depth_m = 20.0\n",
+            "constants.max_depth_m",
+        ),
+    ] {
+        let banded = common::binary::write(dir.path(), "banded.toml", text.as_bytes());
+        let (code, _, err) = run(&["plan", "--scenario", banded.to_str().unwrap()]);
+        assert_eq!(code, Some(2), "{err}");
+        assert!(err.contains("banded.toml, line "), "{err}");
+        assert!(err.contains(&format!("{key} sets the band the planners move in")), "{err}");
+    }
 }
