@@ -276,6 +276,37 @@ fn a_ship_transit_is_refused_as_a_moving_platform_unless_allowed() {
     let (code, _, err) = run(&["plan", "--currents", path_str(&ship), "--allow-moving"]);
     assert_eq!(code, Some(0), "{err}");
     assert!(err.contains("mean position"), "{err}");
+    // Issue 30, "Done when": `site` sizes the transit at its mean position (refused without
+    // --allow-moving, as every reader is), and `plan` and `optimize` run on the scenario.
+    let scenario = dir.path().join("ship.toml");
+    let (code, _, err) =
+        run(&["site", "--currents", path_str(&ship), "--out", path_str(&scenario)]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("moving") && !scenario.exists(), "{err}");
+    let data = ["--currents", path_str(&ship), "--allow-moving"];
+    let (code, _, err) = run(&[&["site", "--out", path_str(&scenario)][..], &data].concat());
+    assert_eq!(code, Some(0), "{err}");
+    let (code, out, err) =
+        run(&[&["plan", "--json", "--scenario", path_str(&scenario)][..], &data].concat());
+    assert_eq!(code, Some(0), "{err}");
+    let planned: Value = serde_json::from_str(&out).unwrap();
+    let (code, out, err) = run(&[
+        &["optimize", "--json", "--method", "lbfgs", "--scenario", path_str(&scenario)][..],
+        &data,
+    ]
+    .concat());
+    match code {
+        Some(0) => {
+            let best: Value =
+                serde_json::from_str::<Value>(&out).unwrap()["runs"][0]["best"].clone();
+            assert!(best["power_kw"].as_f64().unwrap() > 0.0, "{best}");
+        }
+        Some(3) => assert!(
+            err.contains("no net power") && planned["mean_net_power_kw"].as_f64().unwrap() <= 0.0,
+            "{err}"
+        ),
+        other => panic!("optimize: {other:?}: {err}"),
+    }
 }
 
 /// A latitude over time that varies is a moving platform without a `featureType`; one that

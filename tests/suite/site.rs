@@ -367,6 +367,20 @@ fn site_sizes_the_sequim_bay_adcp_file() {
     assert_fits(&report);
 }
 
+/// Issue 30, "Done when": a mooring's CF file with QC flags (`u_qc`/`v_qc`, flagged values
+/// masked, gaps filled) is sized as read, and `plan` and `optimize` on the scenario give a design
+/// with net power, or say "no net power".
+#[test]
+fn site_sizes_a_mooring_with_qc_flags_that_plan_and_optimize_then_use() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/netcdf/mooring_cf.nc");
+    let scenario = dir.path().join("mooring_cf.toml");
+    let report = sized(&["--currents", data], &scenario);
+    assert_fits(&report);
+    assert!(report["levels_m"].as_array().unwrap().len() >= 2, "{report}");
+    assert!(plan_and_optimize(&["--currents", data], &scenario).is_some(), "{report}");
+}
+
 /// A record too shallow for any rotor with its clearance: exit 2, one line saying why with
 /// the numbers, and no scenario written.
 #[test]
