@@ -84,7 +84,12 @@ pub fn optimize(
             found.depth_m.clone(),
         ),
     ];
-    figures::depth_path(dir, field, (constants.min_depth_m, constants.max_depth_m), &paths)?;
+    // Held at one depth there is no band (plan's figures under hold).
+    let band = match session.held_depth_m() {
+        Some(_) => (f64::NAN, f64::NAN),
+        None => (constants.min_depth_m, constants.max_depth_m),
+    };
+    figures::depth_path(dir, field, band, &paths)?;
     let name = format!("the best design ({})", best.label());
     let trace = PowerTrace {
         label: &name,

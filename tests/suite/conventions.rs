@@ -665,6 +665,12 @@ fn site_sizes_a_single_depth_current_meter_that_plan_and_optimize_then_use() {
     );
     let sensitivity = with(&["sensitivity", "--points", "3"]);
     assert_eq!(sensitivity["hold_depth_m"], 35.0);
+    // The depth path of optimize's figures drew the band 0–60 m that hold does not use (the
+    // water column): held, it shows the data's depths, as plan's does.
+    let figures = dir.path().join("figures");
+    with(&["optimize", "--method", "lbfgs", "--figures", path_str(&figures)]);
+    let svg = std::fs::read_to_string(figures.join("depth_path.svg")).unwrap();
+    assert!(!svg.contains("operating band") && svg.contains("the whole field"), "{svg:.300}");
 }
 
 /// Issue 30: the fixed-depth co-design says "no net power" (exit 3) where no design of the box
