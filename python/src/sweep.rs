@@ -23,7 +23,7 @@ fn checked(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Sweep
     let request: SweepRequest = crate::request::request(kwargs)?;
     request.validate().map_err(py_err)?;
     scenario_readable(&request.model.scenario)?;
-    quick(py, || Session::prepare(&request.model).map(|_| ()))?;
+    quick(py, || octcd::sweep::band_planner(&Session::prepare(&request.model)?).map(|_| ()))?;
     Ok(request)
 }
 

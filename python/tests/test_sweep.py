@@ -68,3 +68,8 @@ def test_one_site_and_bad_regions(region):
     with pytest.raises(octcd.errors.InputError, match="^depths: ") as e:
         octcd.sweep(region, depths=1)
     assert e.value.param == "depths"
+    # A sweep's results are gains of moving in the band: hold, which the outer loop now takes
+    # for one record (issue 30), is refused for a sweep as by `octcd sweep`.
+    for call in (lambda: octcd.sweep(region, planner="hold"), lambda: octcd.sweep_site(column, lat, lon, planner="hold")):
+        with pytest.raises(octcd.errors.InputError, match="not a planner of a band"):
+            call()

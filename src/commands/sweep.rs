@@ -8,7 +8,6 @@ use std::time::Instant;
 use crate::error::Error;
 use crate::output::{OutputSet, SetRequest};
 use crate::param::Param;
-use crate::plan::PlannerKind;
 use crate::progress::Progress;
 use crate::report::SweepReport;
 use crate::request::SweepRequest;
@@ -33,18 +32,9 @@ pub fn check(request: &SweepRequest) -> Result<(), Error> {
         ));
     }
     let model = Session::prepare(&request.model)?;
-    // Every site is verified by an exact planner that moves in the column's band (its gain is
-    // against holding a depth): a scenario naming another is refused before the first site,
-    // not at each.
-    if !matches!(
-        model.scenario.planner.exact_kind(),
-        Some(PlannerKind::Dp | PlannerKind::Mpc { .. })
-    ) {
-        return Err(model.planner_source.error(
-            "not a planner of a band; a sweep co-designs each column over its band, with dp or \
-             mpc (hold is for one record: plan, optimize, certify, sensitivity)",
-        ));
-    }
+    // A scenario naming a planner that does not move in the band is refused before the first
+    // site, not at each.
+    sweep::band_planner(&model)?;
     if request.read.currents.is_none() {
         return Err(Error::input(
             Param::Currents,

@@ -92,6 +92,21 @@ impl SweepProgress {
     }
 }
 
+/// The exact planner of the sweep `model` names, which must move in the band (dp or mpc): a
+/// sweep's results are the gains of moving in each column's band over holding a depth, so the
+/// relaxation, the soft DP and the fixed-depth evaluation are refused, before the first site
+/// (`octcd sweep`, the Python package's `sweep_check`) and at each (docs/cli.md "sweep").
+pub fn band_planner(model: &crate::session::Model) -> Result<crate::plan::PlannerKind, Error> {
+    use crate::plan::PlannerKind;
+    match model.scenario.planner.exact_kind() {
+        Some(kind @ (PlannerKind::Dp | PlannerKind::Mpc { .. })) => Ok(kind),
+        _ => Err(model.planner_source.error(
+            "not a planner of a band; a sweep co-designs each column over its band, with dp or \
+             mpc (hold is for one record: plan, optimize, certify, sensitivity)",
+        )),
+    }
+}
+
 /// The sites of `region` that `shard` holds, row-major: (site, (lat, lon)).
 pub fn planned_sites(region: &Region, shard: Shard) -> Vec<(usize, (usize, usize))> {
     let lons = region.lons_deg.len();

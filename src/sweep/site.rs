@@ -127,7 +127,7 @@ fn co_design_column(
     request: &SweepRequest,
     record: &mut SiteRecord,
 ) -> Result<(), Error> {
-    let planner = session.exact_planner()?;
+    let planner = super::band_planner(&session.model)?;
     let space = session.search_space(&request.search.vars)?;
     let (grid, constants) = (&session.grid, session.constants());
     let objective = ExactObjective::new(grid, constants, &space, planner)
