@@ -190,8 +190,9 @@ pub enum SizingError {
     },
     /// Water too slow at the nominal depth.
     #[error(
-        "the median speed at the band's middle, {} m, is {} m/s over the record, under the {} \
-         m/s a turbine can be sized to (docs/model.md §12)",
+        "the median speed at the nominal depth, {} m (the band's middle, or a single-depth \
+         record's level), is {} m/s over the record, under the {} m/s a turbine can be sized to \
+         (docs/model.md §12)",
         approx(*.depth_m),
         approx(*.speed_m_s),
         approx(MIN_NOMINAL_SPEED_M_S)

@@ -402,7 +402,7 @@ fn a_record_too_shallow_for_any_rotor_is_refused_with_the_reason() {
     let still = csv.replace(",1.2\n", ",0.01\n");
     let data = write(dir.path(), "still.csv", still.as_bytes());
     let line = refused(&["site", "--currents", s(&data), "--seabed", "30", "--out", s(&out)]);
-    assert!(line.contains("the median speed at the band's middle"), "{line}");
+    assert!(line.contains("the median speed at the nominal depth"), "{line}");
     assert!(line.contains("0.01 m/s"), "{line}");
     assert!(!out.exists());
 }
