@@ -205,8 +205,8 @@ impl PlannerSettings {
     /// Checks the window and the depth count against the documented limits
     /// ([`crate::limits::MAX_HORIZON_STEPS`], [`MAX_DEPTH_COUNT`]); the error names the field.
     /// The one check of these values: the scenario reader calls it on the file's values and
-    /// `Setup::load` ([`crate::commands::Setup`]) again once the `--horizon` and `--depths`
-    /// flags are applied, so a flag and a scenario value obey the same rule.
+    /// [`crate::session::Session::prepare`] again once the `--horizon`, `--depths` and
+    /// `--hold-depth` flags are applied, so a flag and a scenario value obey the same rule.
     pub fn validate(&self) -> Result<(), InvalidPlannerSetting> {
         use crate::limits::{MAX_HORIZON_STEPS, within};
         let bad = |field| move |message| InvalidPlannerSetting { field, message };

@@ -43,7 +43,7 @@ pub struct Region {
     /// Latitudes of the grid, degrees north, in the file's order.
     pub lats_deg: Vec<f64>,
     /// Longitudes of the grid, degrees east, in the file's order; an axis that crosses the
-    /// antimeridian unwrapped to run on past ±180 ([`unwrapped_longitudes`]).
+    /// antimeridian unwrapped to run on past ±180 (`unwrapped_longitudes`).
     pub lons_deg: Vec<f64>,
     /// Times in the file.
     pub times: usize,

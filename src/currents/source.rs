@@ -373,7 +373,7 @@ pub struct RawRecord {
 
 impl RawRecord {
     /// Reads the file at `path`, NetCDF or CSV by its first bytes (the reading half of
-    /// [`load`]); `-` is stdin. The path is opened once ([`open_once`]): a regular file is
+    /// [`load`]); `-` is stdin. The path is opened once (`open_once`): a regular file is
     /// read (or, NetCDF, mapped) by its reader, anything else (a pipe, a FIFO, stdin) is read
     /// to its end into memory first, so that no byte of it is lost to the sniffing.
     pub fn read(path: &Path, options: &ReadOptions) -> Result<RawRecord, CurrentsError> {

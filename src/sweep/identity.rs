@@ -137,7 +137,7 @@ pub const NOT_IDENTITY: [&str; 3] = ["currents", "threads", "shard"];
 
 /// The settings of a sweep's identity: its request serialized, parameter by parameter (a
 /// parameter added to the request is in the identity without a line here), but for
-/// [`NOT_IDENTITY`]; the scenario file by its bytes, not its path; and the optimizers' fixed
+/// `NOT_IDENTITY`; the scenario file by its bytes, not its path; and the optimizers' fixed
 /// budgets, which the request does not set.
 pub fn identity_settings(request: &SweepRequest) -> Result<BTreeMap<String, String>, Error> {
     let value = serde_json::to_value(request)

@@ -27,7 +27,7 @@ pub struct NetcdfFile {
 
 impl NetcdfFile {
     /// Opens the NetCDF file at `path`; a damaged or truncated file is refused naming it, a
-    /// mapping that fails for want of memory is the machine's failure ([`out_of_memory`]).
+    /// mapping that fails for want of memory is the machine's failure (`out_of_memory`).
     pub fn open(path: &Path) -> Result<NetcdfFile, CurrentsError> {
         let name = input::escape(&path.display().to_string());
         let opened = NcFile::open_with_options(path, open_options());

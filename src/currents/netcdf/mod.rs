@@ -1,15 +1,15 @@
 //! The NetCDF reader (docs/model.md §4 "NetCDF and the CF conventions", docs/cli.md "Current
-//! data"): the CF conventions of [`super::cf`] and [`decode`] run on a [`Source`] of variables,
+//! data"): the CF conventions of [`super::cf`] and `decode` run on a [`Source`] of variables,
 //! a NetCDF-3 or NetCDF-4 file ([`NetcdfFile`]) or the arrays a host hands over.
 //!
 //! One water column is read, never the whole source, in two phases: first the variables'
 //! names, dimensions and attributes and the small coordinate axes, from which the velocity
-//! ([`velocity`]), its layout ([`layout`]: time, depth, latitude, longitude, dolfyn's `dir`) and
-//! the site ([`site`]) are found and checked against [`MAX_CELLS`] and [`MAX_AXIS_LENGTH`];
+//! (`velocity`), its layout (`layout`: time, depth, latitude, longitude, dolfyn's `dir`) and
+//! the site (`site`) are found and checked against [`MAX_CELLS`] and [`MAX_AXIS_LENGTH`];
 //! then the column's hyperslab of each variable it needs ([`column`], with the QC flags of
-//! [`qc`]). The raw values are decoded by the coders of [`decode`] (signedness, mask, packing,
-//! in CF's order); units, the depth's direction ([`order`]), dolfyn's bins ([`dolfyn`]) and the
-//! time's epoch and calendar are applied by [`read`]. The result is [`Profiles`] (NaN where a
+//! `qc`). The raw values are decoded by the coders of `decode` (signedness, mask, packing,
+//! in CF's order); units, the depth's direction (`order`), dolfyn's bins (`dolfyn`) and the
+//! time's epoch and calendar are applied by `read`. The result is [`Profiles`] (NaN where a
 //! value is missing), which [`crate::field::regularize`] puts on the planning step.
 
 mod column;

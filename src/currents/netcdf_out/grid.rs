@@ -30,9 +30,9 @@ pub const SPEED_FILL: i16 = -32767;
 /// [`SPEED_SCALE_M_S`], `add_offset` 0 and `_FillValue` [`SPEED_FILL`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct PackedSpeedGrid {
-    /// The steps' labels, as a [`CurrentField`]'s (RFC 3339 or plain hours).
+    /// The steps' labels, as a [`CurrentField`](crate::field::CurrentField)'s (RFC 3339 or plain hours).
     pub time_labels: Vec<String>,
-    /// Hours of each step from the first, as a [`CurrentField`]'s.
+    /// Hours of each step from the first, as a [`CurrentField`](crate::field::CurrentField)'s.
     pub times_h: Vec<f64>,
     /// Depths of the bins (m, positive down), increasing.
     pub bin_depths_m: Vec<f64>,
@@ -60,7 +60,7 @@ impl PackedSpeedGrid {
     /// Writes the grid as CF-1.8 NetCDF (the type's documentation), the time axis as a single
     /// column's file has it (module documentation). The file is encoded in memory first, so
     /// nothing is written when the grid cannot be encoded. Errors as
-    /// [`CurrentField::write_netcdf`]'s: the sink's own, or one carrying a [`NetcdfError`]
+    /// [`CurrentField::write_netcdf`](crate::field::CurrentField::write_netcdf)'s: the sink's own, or one carrying a [`NetcdfError`]
     /// (a grid whose sizes disagree, coordinates off the globe or not increasing, labels that
     /// disagree with `times_h`). `about.site` is not used: a grid has its own coordinates.
     pub fn write_netcdf(&self, out: &mut dyn io::Write, about: &NetcdfAbout) -> io::Result<()> {

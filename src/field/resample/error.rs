@@ -14,7 +14,7 @@ pub enum RecordError {
     #[error(transparent)]
     Field(#[from] FieldError),
     /// A gap longer than the limit in a bin the band needs; `from` and `to` are times
-    /// ([`time_words`]).
+    /// (`time_words`).
     #[error(
         "depth {} m: no data from {from} to {to} ({} of {} min missing), longer than \
          --max-gap {max_gap} steps",
@@ -97,7 +97,7 @@ pub enum RecordError {
         number(*.0)
     )]
     Step(f64),
-    /// A record whose median step is longer than [`MAX_STEP_MINUTES`]; `plain_hours` if its
+    /// A record whose median step is longer than `MAX_STEP_MINUTES`; `plain_hours` if its
     /// times are plain numbers (of hours, unless they are seconds or milliseconds).
     #[error(
         "the record's median step is {} min ({} h), longer than the planning step's limit of \
