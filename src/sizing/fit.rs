@@ -153,13 +153,7 @@ pub(super) fn fit(
         }
     };
     if bound_m < MIN_ROTOR_DIAMETER_M {
-        return Err(SizingError::NoRotorFits {
-            shallowest_m: shallowest,
-            deepest_m: deepest,
-            seabed_m,
-            bound_m: diameter_of_reach(reach).max(0.0),
-            why,
-        });
+        return Err(no_rotor_fits((shallowest, deepest), seabed_m, reach, why));
     }
     values.push(step("rotor_bound_m", bound_m, "m", bound_rule));
     let (d_b, d_lo, d_hi) = rotor_box(seed, bound_m, "the band", values);
@@ -193,6 +187,18 @@ pub(super) fn fit(
     (c.min_depth_m, c.max_depth_m) = (z_lo, z_hi);
     c.base_rotor_diameter_m = d_b;
     Ok(Fit { constants: c, seabed_source, rotor_box_m: (d_lo, d_hi), held_m: None })
+}
+
+/// The refusal of data whose `levels` (shallowest, deepest, m) over `seabed_m` leave a reach
+/// of `reach_m` for a rotor, `why` in words.
+fn no_rotor_fits(levels: (f64, f64), seabed_m: f64, reach_m: f64, why: String) -> SizingError {
+    SizingError::NoRotorFits {
+        shallowest_m: levels.0,
+        deepest_m: levels.1,
+        seabed_m,
+        bound_m: diameter_of_reach(reach_m).max(0.0),
+        why,
+    }
 }
 
 /// The rotor's base and box scaled from the seed's to the rotor bound `bound_m`, each pushed
@@ -260,18 +266,13 @@ fn fit_held(
     };
     let bound_m = largest_rotor_m(diameter_of_reach(reach), fits);
     if bound_m < MIN_ROTOR_DIAMETER_M {
-        return Err(SizingError::NoRotorFits {
-            shallowest_m: z_m,
-            deepest_m: z_m,
-            seabed_m,
-            bound_m: diameter_of_reach(reach).max(0.0),
-            why: format!(
-                "the record's one level, {} m, has {} m of water above it and {} m below it",
-                approx(z_m),
-                approx(z_m),
-                approx(seabed_m - z_m)
-            ),
-        });
+        let why = format!(
+            "the record's one level, {} m, has {} m of water above it and {} m below it",
+            approx(z_m),
+            approx(z_m),
+            approx(seabed_m - z_m)
+        );
+        return Err(no_rotor_fits((z_m, z_m), seabed_m, reach, why));
     }
     values.push(step(
         "rotor_bound_m",
