@@ -44,11 +44,12 @@ pub fn run(
 pub(crate) fn no_net_power(session: &Session, best: &crate::codesign::ExactPoint) -> Error {
     Error::NoNetPower(format!(
         "{}: no net power: no design of the box makes net power on this record; the best found, \
-         {}, makes {} kW (the pumping costs at least what the current gives); check the band, or \
-         size the turbine to the data with octcd site",
+         {}, makes {} kW (the pumping costs at least what the current gives); check {}, or size \
+         the turbine to the data with octcd site",
         session.named,
         crate::model::design_human(&best.design),
-        crate::input::approx(best.power_kw)
+        crate::input::approx(best.power_kw),
+        session.where_it_flies()
     ))
 }
 

@@ -356,6 +356,15 @@ impl Session {
         }
     }
 
+    /// Where the turbine flies, for the hints of messages: `the band`, or under hold `the depth
+    /// held`.
+    pub fn where_it_flies(&self) -> &'static str {
+        match self.held_depth_m() {
+            Some(_) => "the depth held",
+            None => "the band",
+        }
+    }
+
     /// The model constants.
     pub fn constants(&self) -> &Constants {
         &self.model.scenario.constants
@@ -492,11 +501,12 @@ impl Session {
         }
         Err(Error::NoNetPower(format!(
             "{}: no net power: {} ({}) makes {} kW on this data, so a sweep's change in percent \
-             has no base; check the band, or size the turbine to the data with octcd site",
+             has no base; check {}, or size the turbine to the data with octcd site",
             self.named,
             source,
             crate::model::design_numbers(design),
-            crate::input::approx(point.power_kw)
+            crate::input::approx(point.power_kw),
+            self.where_it_flies()
         )))
     }
 

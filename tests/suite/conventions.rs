@@ -693,6 +693,7 @@ fn the_fixed_depth_co_design_says_no_net_power_and_refuses_the_qp_surrogate() {
         let (code, out, err) = run(&args);
         assert_eq!(code, Some(3), "{args:?}: {err}");
         assert!(err.contains("no net power") && out.is_empty(), "{args:?}: {err}");
+        assert!(err.contains("check the depth held") && !err.contains("the band"), "{err}");
     }
     let (code, _, err) = run(&[
         "optimize",
