@@ -545,7 +545,7 @@ pub fn run_smoothed(
         Method::NelderMead => {
             // A simplex of 10% of the box.
             let (_, snapshots) = nelder_mead(
-                objective(BoxMap::Project),
+                objective(BoxMap::Project).value_only(),
                 clock,
                 &start,
                 0.1,

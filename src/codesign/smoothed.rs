@@ -14,6 +14,7 @@ use crate::cells::{Cells, SpeedGrid};
 use crate::model::{Constants, Design, DesignVector};
 use crate::plan::Deadline;
 use crate::relax::Relaxation;
+pub use crate::soft::Wanted;
 use crate::soft::{SoftDp, SoftSettings};
 
 /// Which smoothed inner solve the gradient methods optimize: the one surrogate enum
@@ -63,8 +64,14 @@ pub trait Surrogate: Send {
     fn kind(&self) -> SurrogateKind;
 
     /// The smoothed value and its gradient at `design`; a surrogate that can stop early gives
-    /// up once `deadline` passes (the soft DP does, between its steps).
-    fn evaluate(&mut self, design: &Design, deadline: Deadline) -> Result<SmoothedValue, Error>;
+    /// up once `deadline` passes (the soft DP does, between its steps). A surrogate may leave
+    /// out what `wanted` does not ask for (the soft DP does: NaN there, [`Wanted`]).
+    fn evaluate(
+        &mut self,
+        design: &Design,
+        deadline: Deadline,
+        wanted: Wanted,
+    ) -> Result<SmoothedValue, Error>;
 }
 
 impl<S: Surrogate + ?Sized> Surrogate for Box<S> {
@@ -72,8 +79,13 @@ impl<S: Surrogate + ?Sized> Surrogate for Box<S> {
         (**self).kind()
     }
 
-    fn evaluate(&mut self, design: &Design, deadline: Deadline) -> Result<SmoothedValue, Error> {
-        (**self).evaluate(design, deadline)
+    fn evaluate(
+        &mut self,
+        design: &Design,
+        deadline: Deadline,
+        wanted: Wanted,
+    ) -> Result<SmoothedValue, Error> {
+        (**self).evaluate(design, deadline, wanted)
     }
 }
 
@@ -82,8 +94,14 @@ impl Surrogate for Relaxation {
         SurrogateKind::Qp
     }
 
-    /// Clarabel's solve runs to its own iteration limit: `deadline` is read before it.
-    fn evaluate(&mut self, design: &Design, deadline: Deadline) -> Result<SmoothedValue, Error> {
+    /// Clarabel's solve runs to its own iteration limit: `deadline` is read before it. Its
+    /// gradient comes from the duals at no extra cost: it is always whole.
+    fn evaluate(
+        &mut self,
+        design: &Design,
+        deadline: Deadline,
+        _wanted: Wanted,
+    ) -> Result<SmoothedValue, Error> {
         deadline.check()?;
         let solution = self.smoothed(design)?;
         let gradient_kw = solution
@@ -120,7 +138,12 @@ impl Surrogate for SoftSurrogate<'_> {
         SurrogateKind::Soft
     }
 
-    fn evaluate(&mut self, design: &Design, deadline: Deadline) -> Result<SmoothedValue, Error> {
+    fn evaluate(
+        &mut self,
+        design: &Design,
+        deadline: Deadline,
+        wanted: Wanted,
+    ) -> Result<SmoothedValue, Error> {
         let cells = match &mut self.cells {
             Some(cells) => {
                 cells.rebuild(&self.constants, design);
@@ -128,7 +151,7 @@ impl Surrogate for SoftSurrogate<'_> {
             }
             empty => empty.insert(Cells::new(self.grid, &self.constants, design)),
         };
-        let solution = self.soft.solve(cells, &self.constants, deadline)?;
+        let solution = self.soft.solve_wanting(cells, &self.constants, deadline, wanted)?;
         Ok(SmoothedValue { power_kw: solution.value_kw, gradient_kw: solution.gradient_kw })
     }
 }
@@ -186,6 +209,8 @@ pub struct SmoothedObjective<'a> {
     counter: Counter,
     surrogate_solves: Counter,
     deadline: Deadline,
+    /// Only the value is wanted (a gradient-free method): the surrogate may skip its gradient.
+    value_only: bool,
     last: Mutex<Option<Solved>>,
 }
 
@@ -208,8 +233,16 @@ impl<'a> SmoothedObjective<'a> {
             counter,
             surrogate_solves,
             deadline: Deadline::INTERRUPTIBLE,
+            value_only: false,
             last: Mutex::new(None),
         }
+    }
+
+    /// This objective for a method that asks only for values (Nelder-Mead): its solves skip
+    /// the surrogate's gradient where the surrogate can, and asking it for a gradient is an
+    /// error.
+    pub fn value_only(self) -> Self {
+        SmoothedObjective { value_only: true, ..self }
     }
 
     /// This objective with surrogate solves that give up once `deadline` passes (default
@@ -231,7 +264,12 @@ impl<'a> SmoothedObjective<'a> {
                 self.surrogate.lock().map_err(|_| Error::msg("surrogate lock poisoned"))?;
             self.counter.tick();
             self.surrogate_solves.tick();
-            surrogate.evaluate(&design, self.deadline)?
+            // The gradient's components of the free variables only, or none.
+            let wanted = Wanted {
+                gradient: !self.value_only,
+                cable: self.space.vars.vars().contains(&crate::model::DesignVar::CableLength),
+            };
+            surrogate.evaluate(&design, self.deadline, wanted)?
         };
         let mass_kg = self.constants.mass(&design).total_kg;
         let design_gradient =
@@ -267,6 +305,9 @@ impl Gradient for SmoothedObjective<'_> {
     type Gradient = DVector<f64>;
 
     fn gradient(&self, params: &DVector<f64>) -> Result<DVector<f64>, Error> {
+        if self.value_only {
+            return Err(Error::msg("a value-only smoothed objective has no gradient"));
+        }
         Ok(self.solve(params)?.gradient)
     }
 }

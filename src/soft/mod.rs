@@ -132,6 +132,23 @@ pub enum SoftError {
     DeadlinePassed(#[from] DeadlinePassed),
 }
 
+/// What a soft solve computes beyond its value ([`SoftDp::solve_wanting`]): the gradient's
+/// marginal pass costs about as much as the two passes of the value, and its cable component
+/// a pass over every move of its own (the expected speed rises of the hold pump, whose
+/// coefficient moves with the cable only, docs/model.md §11).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Wanted {
+    /// The gradient (else only the value: a gradient-free method's solve).
+    pub gradient: bool,
+    /// Its cable component (a search that holds the cable does not use it).
+    pub cable: bool,
+}
+
+impl Wanted {
+    /// The value and the whole gradient.
+    pub const ALL: Wanted = Wanted { gradient: true, cable: true };
+}
+
 /// The soft DP with its workspace: allocates on the first solve of a grid size and reuses it.
 #[derive(Debug, Clone)]
 pub struct SoftDp {
@@ -162,6 +179,19 @@ impl SoftDp {
         cells: &Cells<'_>,
         constants: &Constants,
         deadline: Deadline,
+    ) -> Result<SoftSolution, SoftError> {
+        self.solve_wanting(cells, constants, deadline, Wanted::ALL)
+    }
+
+    /// [`SoftDp::solve`] computing only what `wanted` asks beyond the value: a gradient not
+    /// wanted, or its cable component, is NaN. The value, and every component computed, equal
+    /// [`SoftDp::solve`]'s bit for bit.
+    pub fn solve_wanting(
+        &mut self,
+        cells: &Cells<'_>,
+        constants: &Constants,
+        deadline: Deadline,
+        wanted: Wanted,
     ) -> Result<SoftSolution, SoftError> {
         let (steps, n) = (cells.steps, cells.depth_count());
         if steps == 0 {
@@ -222,6 +252,14 @@ impl SoftDp {
             log_sum_exp(last.map(|c| w.forward[c] + w.weight[c]))
         };
         let value_kw = gamma * (log_shift + tail) / steps as f64;
+        let log_kernel_steps = w.transitions[1..].iter().filter(|t| !t.factored).count();
+        if !wanted.gradient {
+            if !value_kw.is_finite() {
+                return Err(SoftError::NotFinite(value_kw));
+            }
+            let gradient_kw = DesignVector::repeat(f64::NAN);
+            return Ok(SoftSolution { value_kw, gradient_kw, log_kernel_steps, slew_overrides });
+        }
 
         // Marginals, step by step, and the envelope-theorem gradient.
         let mut gradient_kw = DesignVector::zeros();
@@ -263,17 +301,24 @@ impl SoftDp {
         // The moves' costs depend on the design through the hold pump coefficient zeta kappa1/dt
         // when a component moves kappa1 (docs/model.md §5): their term is
         // -(d coefficient/d design) E[sum of speed rises].
-        if cells.hold_pump_gradient != DesignVector::zeros() {
+        let cable = crate::model::DesignVar::CableLength.index();
+        // The coefficient moves with the cable only (`Constants::fill_per_speed`): without the
+        // cable's component the rises are not needed.
+        let pump = &cells.hold_pump_gradient;
+        let beyond_cable = (0..pump.len()).any(|i| i != cable && pump[i] != 0.0);
+        if *pump != DesignVector::zeros() && (wanted.cable || beyond_cable) {
             let rise = pass.expected_rise(&w.forward, &w.backward, &mut w.scratch[0])?;
             gradient_kw -= cells.hold_pump_gradient * rise;
         }
-        let gradient_kw = gradient_kw / steps as f64;
+        let mut gradient_kw = gradient_kw / steps as f64;
         for x in gradient_kw.iter().chain([&value_kw]) {
             if !x.is_finite() {
                 return Err(SoftError::NotFinite(*x));
             }
         }
-        let log_kernel_steps = w.transitions[1..].iter().filter(|t| !t.factored).count();
+        if !wanted.cable {
+            gradient_kw[cable] = f64::NAN;
+        }
         Ok(SoftSolution { value_kw, gradient_kw, log_kernel_steps, slew_overrides })
     }
 }

@@ -11,7 +11,7 @@ use octcd::field::CurrentField;
 use octcd::model::{Constants, Design, DesignVar};
 use octcd::plan::{Deadline, Planner};
 use octcd::smoothing::{fill_ramp, smooth_min};
-use octcd::soft::{SoftDp, SoftPlanner, SoftSettings, SoftSolution};
+use octcd::soft::{SoftDp, SoftPlanner, SoftSettings, SoftSolution, Wanted};
 use proptest::prelude::*;
 
 use crate::common;
@@ -284,6 +284,38 @@ proptest! {
         let slack = 1e-9 * dp.abs().max(1.0);
         prop_assert!(s >= dp - slack, "soft {s} below DP {dp}");
         prop_assert!(s <= dp + gamma * n.ln() + slack, "soft {s} above DP {dp} + gamma ln n");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+
+    /// A solve that skips what it is not asked for (the gradient of a value-only method, the
+    /// cable component of a search that holds the cable) gives the same value and the same
+    /// components it computes, bit for bit, and NaN for the rest, not a wrong number.
+    #[test]
+    fn a_solve_wanting_less_computes_the_same_numbers((design, g) in instance(8, 6), s in smoothing()) {
+        let c = Constants::default();
+        let cells = Cells::new(&g, &c, &design);
+        let full = soft(&cells, &c, &s);
+        let mut dp = SoftDp::new(s).unwrap();
+        let cable = DesignVar::CableLength.index();
+        let held = dp
+            .solve_wanting(&cells, &c, Deadline::NONE, Wanted { gradient: true, cable: false })
+            .unwrap();
+        prop_assert_eq!(held.value_kw.to_bits(), full.value_kw.to_bits());
+        for i in 0..DesignVar::COUNT {
+            match i == cable {
+                true => prop_assert!(held.gradient_kw[i].is_nan()),
+                false => prop_assert_eq!(held.gradient_kw[i].to_bits(), full.gradient_kw[i].to_bits()),
+            }
+        }
+        let value = dp
+            .solve_wanting(&cells, &c, Deadline::NONE, Wanted { gradient: false, cable: false })
+            .unwrap();
+        prop_assert_eq!(value.value_kw.to_bits(), full.value_kw.to_bits());
+        prop_assert!(value.gradient_kw.iter().all(|x| x.is_nan()));
+        prop_assert_eq!(value.slew_overrides, full.slew_overrides);
     }
 }
 
