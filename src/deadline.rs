@@ -98,4 +98,17 @@ impl DeadlineTicker {
         self.left -= 1;
         Ok(())
     }
+
+    /// How many more steps can be taken, after the last [`DeadlineTicker::step`], before the
+    /// next reading of the deadline is due.
+    #[inline]
+    pub(crate) fn quiet_steps(&self) -> usize {
+        self.left
+    }
+
+    /// Takes `count` steps (at most [`DeadlineTicker::quiet_steps`]) that read no deadline.
+    #[inline]
+    pub(crate) fn pass(&mut self, count: usize) {
+        self.left -= count;
+    }
 }

@@ -38,8 +38,9 @@ pub(crate) struct StepKernel {
     /// Per destination lane, -inf for a depth and +inf in the padding: what a group's threshold
     /// is taken over.
     ceiling: Vec<f64>,
-    /// Scratch: the predecessors a group of destinations does not skip.
-    survivors: Vec<u32>,
+    /// Scratch: the predecessors other than the leader that a block of destinations does not
+    /// skip, a bit each (bit i % 64 of word i / 64).
+    survivors: Vec<u64>,
     /// Whether every P_CD is at least 0, which the skipping of predecessors needs (with P_HD
     /// per speed rise at least 0, checked per step).
     change_nonnegative: bool,
@@ -71,39 +72,116 @@ impl StepKernel {
             false => f64::INFINITY,
         }));
         self.survivors.clear();
-        self.survivors.resize(depths, 0);
+        self.survivors.resize(depths.div_ceil(64), 0);
         self.change_nonnegative = change_pump_kw.iter().all(|&cd| cd >= 0.0);
         self.wide = wide_available();
     }
 
     /// The step into destinations of speeds `speed` and fill fractions `fill` from
     /// predecessors of values `prev`, speeds `speed_prev` and fill fractions `fill_prev`, with
-    /// P_HD = `hold_kw_per_m_s` x the speed rise: fills `best` and `from` (the first
-    /// `depths` entries). With `SLEW`, moves whose fill changes by more than `slew_limit` are
-    /// left out. `TRACK` keeps the predecessors (the exact planners); without it `from` is
-    /// left as it was.
+    /// P_HD = `hold_kw_per_m_s` x the speed rise: fills `best` (the first `depths` entries; `from`
+    /// is left as it was). With `SLEW`, moves whose fill changes by more than `slew_limit` are
+    /// left out.
     #[inline]
-    pub(crate) fn step<const SLEW: bool, const TRACK: bool>(
+    pub(crate) fn step<const SLEW: bool>(
+        &mut self,
+        prev: &[f64],
+        before: (&[f64], &[f64]),
+        now: (&[f64], &[f64]),
+        hold_kw_per_m_s: f64,
+        slew_limit: f64,
+    ) {
+        self.run::<SLEW, false>(prev, before, now, (hold_kw_per_m_s, slew_limit), None);
+    }
+
+    /// [`StepKernel::step`] for the exact planners, which keep the best predecessors: writes
+    /// the step's values and back-pointers as [`Finish`] describes, and returns whether some
+    /// cell of the step was reached (an allowed cell of value above -inf).
+    #[inline]
+    pub(crate) fn step_into<const SLEW: bool>(
+        &mut self,
+        prev: &[f64],
+        before: (&[f64], &[f64]),
+        now: (&[f64], &[f64]),
+        (hold_kw_per_m_s, slew_limit): (f64, f64),
+        finish: Finish<'_>,
+    ) -> bool {
+        self.run::<SLEW, true>(prev, before, now, (hold_kw_per_m_s, slew_limit), Some(finish))
+    }
+
+    /// [`StepKernel::step_into`] without the slew check, over consecutive steps, in one call
+    /// (the exact DP where the slew limit cannot bind, docs/model.md §7): from the values `prev`
+    /// of the step before the first, for the `back.len() / depths` steps whose P_HD speeds are
+    /// the rows of `speed` after its first (the step before's), `allowed` and `p_oct_kw` their
+    /// rows and `back` their back-pointer rows. The values go to `cur` and `prev` in turn: the
+    /// last step's are in `cur` after an odd count of steps, in `prev` after an even one.
+    pub(crate) fn steps_into(
+        &mut self,
+        (prev, cur): (&mut [f64], &mut [f64]),
+        speed: &[f64],
+        (allowed, p_oct_kw): (&[bool], &[f64]),
+        back: &mut [u32],
+        hold_kw_per_m_s: f64,
+    ) {
+        let rows = (prev, cur, speed, (allowed, p_oct_kw), back, hold_kw_per_m_s);
+        #[cfg(target_arch = "x86_64")]
+        if self.wide {
+            // SAFETY: `wide` is set only where the processor reports AVX2 (`wide_available`).
+            unsafe { self.steps_avx2(rows) };
+            return;
+        }
+        self.steps(rows);
+    }
+
+    /// [`StepKernel::steps_into`] in AVX2, the steps inlined into one loop.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn steps_avx2(&mut self, rows: StepRows<'_>) {
+        self.steps(rows);
+    }
+
+    /// The loop of [`StepKernel::steps_into`].
+    #[inline(always)]
+    fn steps(&mut self, (prev, cur, speed, (allowed, p_oct_kw), back, hd): StepRows<'_>) {
+        let n = self.depths;
+        let (mut prev, mut cur) = (prev, cur);
+        for (s, back) in back.chunks_exact_mut(n).enumerate() {
+            let (before, now) = (s * n..(s + 1) * n, (s + 1) * n..(s + 2) * n);
+            let finish = Finish {
+                allowed: &allowed[before.clone()],
+                p_oct_kw: &p_oct_kw[before.clone()],
+                values: cur,
+                back,
+            };
+            self.run::<false, true>(
+                prev,
+                (&speed[before], &[]),
+                (&speed[now], &[]),
+                (hd, 0.0),
+                Some(finish),
+            );
+            std::mem::swap(&mut prev, &mut cur);
+        }
+    }
+
+    /// The step, with `TRACK` (and `finish`) or without.
+    #[inline]
+    fn run<const SLEW: bool, const TRACK: bool>(
         &mut self,
         prev: &[f64],
         (speed_prev, fill_prev): (&[f64], &[f64]),
         (speed, fill): (&[f64], &[f64]),
-        hold_kw_per_m_s: f64,
-        slew_limit: f64,
-    ) {
+        (hold_kw_per_m_s, slew_limit): (f64, f64),
+        finish: Option<Finish<'_>>,
+    ) -> bool {
         let n = self.depths;
-        // The last group's lanes past the depths, padded (a copy of the whole row cost a call).
-        let full = n / LANES * LANES;
-        let tail = |row: &[f64]| -> [f64; LANES] {
-            std::array::from_fn(|l| if full + l < n { row[full + l] } else { 0.0 })
-        };
         let fill = if SLEW { &fill[..n] } else { &speed[..n] };
         let rows = Rows {
             prev: &prev[..n],
             speed_prev: &speed_prev[..n],
             fill_prev: if SLEW { &fill_prev[..n] } else { &[] },
-            speed: Lanes { row: &speed[..n], tail: tail(speed) },
-            fill: Lanes { row: fill, tail: tail(fill) },
+            speed: Lanes::new(&speed[..n], 0.0),
+            fill: Lanes::new(fill, 0.0),
             change_from_kw: &self.change_from_kw,
             padded: self.padded,
             hold_kw_per_m_s,
@@ -116,24 +194,67 @@ impl StepKernel {
         #[cfg(target_arch = "x86_64")]
         if self.wide {
             // SAFETY: `wide` is set only where the processor reports AVX2 (`wide_available`).
-            unsafe { step_avx2::<SLEW, TRACK>(&rows, out) };
-            return;
+            return unsafe { step_avx2::<SLEW, TRACK>(&rows, out, finish) };
         }
-        step_lanes::<SLEW, TRACK>(&rows, out);
+        step_lanes::<SLEW, TRACK>(&rows, &mut *out.best, &mut *out.from);
+        finish.is_some_and(|finish| finish.scalar(&self.best, &self.from))
+    }
+}
+
+/// The arguments of [`StepKernel::steps_into`].
+type StepRows<'a> =
+    (&'a mut [f64], &'a mut [f64], &'a [f64], (&'a [bool], &'a [f64]), &'a mut [u32], f64);
+
+/// What the exact planners make of a step's bests (docs/model.md §7): the value of cell j,
+/// best_j + g_j where the envelope rule allows the cell and -inf elsewhere, and its
+/// back-pointer, the best predecessor where the cell is reached and 0 elsewhere. Rows of the
+/// step's depths.
+pub(crate) struct Finish<'a> {
+    /// Whether the envelope rule allows each cell.
+    pub(crate) allowed: &'a [bool],
+    /// g_kj, kW.
+    pub(crate) p_oct_kw: &'a [f64],
+    /// The result: the cells' values.
+    pub(crate) values: &'a mut [f64],
+    /// The result: the cells' back-pointers.
+    pub(crate) back: &'a mut [u32],
+}
+
+impl Finish<'_> {
+    /// The values and back-pointers from the bests `best` and their predecessors `from`;
+    /// whether some cell was reached.
+    fn scalar(self, best: &[f64], from: &[u32]) -> bool {
+        let mut reached = false;
+        let cells = self.values.iter_mut().zip(self.back.iter_mut());
+        let given = self.allowed.iter().zip(self.p_oct_kw).zip(best.iter().zip(from));
+        for ((value, back), ((&allowed, &g), (&best, &from))) in cells.zip(given) {
+            *value = if allowed { best + g } else { f64::NEG_INFINITY };
+            let here = *value > f64::NEG_INFINITY;
+            *back = if here { from } else { 0 };
+            reached |= here;
+        }
+        reached
     }
 }
 
 /// A row of the destinations' values, read a group of [`LANES`] at a time: from the row, or
-/// for a last group past its end, from `tail` (padded with 0).
-struct Lanes<'a> {
-    row: &'a [f64],
-    tail: [f64; LANES],
+/// for a last group past its end, from `tail` (padded).
+struct Lanes<'a, T> {
+    row: &'a [T],
+    tail: [T; LANES],
 }
 
-impl Lanes<'_> {
+impl<'a, T: Copy> Lanes<'a, T> {
+    /// The lanes of `row`, its last group padded with `pad`.
+    #[inline(always)]
+    fn new(row: &'a [T], pad: T) -> Lanes<'a, T> {
+        let full = row.len() / LANES * LANES;
+        Lanes { row, tail: std::array::from_fn(|l| row.get(full + l).copied().unwrap_or(pad)) }
+    }
+
     /// The group of lanes from destination `at` (a multiple of [`LANES`]).
     #[inline(always)]
-    fn at(&self, at: usize) -> &[f64] {
+    fn at(&self, at: usize) -> &[T] {
         match self.row.get(at..at + LANES) {
             Some(lanes) => lanes,
             None => &self.tail,
@@ -146,8 +267,8 @@ struct Rows<'a> {
     prev: &'a [f64],
     speed_prev: &'a [f64],
     fill_prev: &'a [f64],
-    speed: Lanes<'a>,
-    fill: Lanes<'a>,
+    speed: Lanes<'a, f64>,
+    fill: Lanes<'a, f64>,
     change_from_kw: &'a [f64],
     padded: usize,
     hold_kw_per_m_s: f64,
@@ -163,7 +284,7 @@ struct Rows<'a> {
 struct Out<'a> {
     best: &'a mut [f64],
     from: &'a mut [u32],
-    survivors: &'a mut [u32],
+    survivors: &'a mut [u64],
 }
 
 /// Index of the first (shallowest) maximum of `values`.
@@ -194,25 +315,45 @@ fn wide_available() -> bool {
 /// operations lane by lane (MAXPD(rise, 0) is `if rise > 0 { rise } else { 0 }`, a blend on a
 /// strictly-greater mask is the scalar select), so the same values and predecessors. Up to
 /// [`BLOCK`] groups run side by side over the predecessors, so that their chains of compare and
-/// blend overlap instead of waiting on each other.
+/// blend overlap instead of waiting on each other. With `finish` (and `TRACK`), the values
+/// and back-pointers are written from the registers; returns whether a cell was reached.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn step_avx2<const SLEW: bool, const TRACK: bool>(rows: &Rows<'_>, out: Out<'_>) {
+#[inline]
+fn step_avx2<const SLEW: bool, const TRACK: bool>(
+    rows: &Rows<'_>,
+    out: Out<'_>,
+    mut finish: Option<Finish<'_>>,
+) -> bool {
     let groups = rows.padded / LANES;
-    let leader = if rows.skips { avx2_shallowest_best(rows.prev) } else { None };
+    let leader = avx2_shallowest_best(rows.prev);
     let mut first = 0;
+    let mut reached = false;
     while first < groups {
         let at = first * LANES;
-        let (best, from) = (&mut out.best[at..], &mut out.from[at..]);
-        let (rows, survivors) = ((rows, leader), &mut *out.survivors);
-        first += match groups - first {
-            1 => avx2_block::<SLEW, TRACK, 1>(rows, at, best, from, survivors),
-            2 => avx2_block::<SLEW, TRACK, 2>(rows, at, best, from, survivors),
-            3 => avx2_block::<SLEW, TRACK, 3>(rows, at, best, from, survivors),
-            4 => avx2_block::<SLEW, TRACK, 4>(rows, at, best, from, survivors),
-            _ => avx2_block::<SLEW, TRACK, BLOCK>(rows, at, best, from, survivors),
+        let block = Block { at, leader, best: &mut out.best[at..], finish: finish.as_mut() };
+        let (done, any) = match groups - first {
+            1 => avx2_block::<SLEW, TRACK, 1>(rows, block, out.survivors),
+            2 => avx2_block::<SLEW, TRACK, 2>(rows, block, out.survivors),
+            3 => avx2_block::<SLEW, TRACK, 3>(rows, block, out.survivors),
+            4 => avx2_block::<SLEW, TRACK, 4>(rows, block, out.survivors),
+            _ => avx2_block::<SLEW, TRACK, BLOCK>(rows, block, out.survivors),
         };
+        first += done;
+        reached |= any;
     }
+    reached
+}
+
+/// One block of [`step_avx2`]: its first destination, the step's leader (the shallowest
+/// best predecessor, `None` when none is reached), and where its result goes: `best` from
+/// destination `at` (without `finish`), or `finish`.
+#[cfg(target_arch = "x86_64")]
+struct Block<'a, 'f> {
+    at: usize,
+    leader: Option<usize>,
+    best: &'a mut [f64],
+    finish: Option<&'a mut Finish<'f>>,
 }
 
 /// [`shallowest_best`] of `values` in AVX2 vectors (their largest, then the first lane that
@@ -257,25 +398,33 @@ fn avx2_shallowest_best(values: &[f64]) -> Option<usize> {
 #[cfg(target_arch = "x86_64")]
 const BLOCK: usize = 5;
 
-/// `G` groups of [`step_avx2`] from destination `at`, results into the first `G * LANES` of
-/// `best` and `from`; returns `G`.
+/// `G` groups of [`step_avx2`] from destination `block.at`; returns `G` and whether a cell
+/// of the block was reached (with `finish`; else false).
+///
+/// Each group's best starts as the leader's candidates (with the leader as predecessor), and
+/// the other predecessors left after the threshold are then compared with it: the deeper ones
+/// in rising order, replacing the best when strictly greater, then the shallower ones in
+/// falling order, replacing it when greater or equal. Each of the three passes leaves the
+/// shallowest of its best predecessors, so the result is the plain recursion's, with the
+/// shallowest of equal predecessors. On the synthetic Florida Current the leader is most
+/// often the only predecessor left, and then the best is its candidates alone.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn avx2_block<const SLEW: bool, const TRACK: bool, const G: usize>(
-    (rows, leader): (&Rows<'_>, Option<usize>),
-    at: usize,
-    best: &mut [f64],
-    from: &mut [u32],
-    survivors: &mut [u32],
-) -> usize {
+    rows: &Rows<'_>,
+    block: Block<'_, '_>,
+    survivors: &mut [u64],
+) -> (usize, bool) {
     use std::arch::x86_64::{
-        __m256d, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_NEQ_OQ, _mm_min_pd, _mm_min_sd, _mm_storeu_si128,
-        _mm_unpackhi_pd, _mm256_and_pd, _mm256_andnot_pd, _mm256_blendv_pd, _mm256_castpd256_pd128,
-        _mm256_cmp_pd, _mm256_cvttpd_epi32, _mm256_extractf128_pd, _mm256_loadu_pd, _mm256_max_pd,
-        _mm256_min_pd, _mm256_movemask_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_setzero_pd,
-        _mm256_storeu_pd, _mm256_sub_pd,
+        __m256d, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_NEQ_OQ, _mm_cvtsi32_si128, _mm_min_pd, _mm_min_sd,
+        _mm_storeu_si128, _mm_unpackhi_pd, _mm256_add_pd, _mm256_and_pd, _mm256_andnot_pd,
+        _mm256_blendv_pd, _mm256_castpd256_pd128, _mm256_castsi256_pd, _mm256_cmp_pd,
+        _mm256_cvtepu8_epi64, _mm256_cvttpd_epi32, _mm256_extractf128_pd, _mm256_loadu_pd,
+        _mm256_max_pd, _mm256_min_pd, _mm256_movemask_pd, _mm256_mul_pd, _mm256_or_pd,
+        _mm256_set1_pd, _mm256_setzero_pd, _mm256_slli_epi64, _mm256_storeu_pd, _mm256_sub_pd,
     };
     const _: () = assert!(LANES == 4, "one AVX2 vector of f64 per group");
+    let Block { at, leader, best, finish } = block;
     // SAFETY (every load and store below): each reads or writes exactly LANES = 4 f64 through
     // the pointer of a slice that holds them.
     let load = |lanes: &[f64]| unsafe { _mm256_loadu_pd(lanes[..LANES].as_ptr()) };
@@ -286,8 +435,6 @@ fn avx2_block<const SLEW: bool, const TRACK: bool, const G: usize>(
     let sign = _mm256_set1_pd(-0.0);
     let v: [__m256d; G] = std::array::from_fn(|g| load(rows.speed.at(at + g * LANES)));
     let b: [__m256d; G] = std::array::from_fn(|g| load(rows.fill.at(at + g * LANES)));
-    let mut top = [nothing; G];
-    let mut arg = [zero; G];
     let fill_prev = if SLEW { rows.fill_prev } else { rows.speed_prev };
     // The candidates of group g from predecessor i of value p.
     let candidates = |g: usize, i: usize, p: __m256d| {
@@ -303,83 +450,145 @@ fn avx2_block<const SLEW: bool, const TRACK: bool, const G: usize>(
             candidate
         }
     };
-    // The group's threshold: the smallest candidate of the best predecessor into its
-    // destinations (the padding lanes lifted to +inf by the ceiling).
-    let threshold = match leader {
+    // The leader's candidates start the bests; where moves never gain, their smallest is the
+    // threshold (the padding lanes lifted to +inf by the ceiling).
+    let (mut top, mut arg, threshold) = match leader {
         Some(i) => {
             let p = _mm256_set1_pd(rows.prev[i]);
+            let top: [__m256d; G] = std::array::from_fn(|g| candidates(g, i, p));
             let mut low = _mm256_set1_pd(f64::INFINITY);
-            for g in 0..G {
+            for (g, &top) in top.iter().enumerate() {
                 let ceiling = load(&rows.ceiling[at + g * LANES..]);
-                low = _mm256_min_pd(low, _mm256_max_pd(candidates(g, i, p), ceiling));
+                low = _mm256_min_pd(low, _mm256_max_pd(top, ceiling));
             }
             let half = _mm_min_pd(_mm256_castpd256_pd128(low), _mm256_extractf128_pd::<1>(low));
-            std::arch::x86_64::_mm_cvtsd_f64(_mm_min_sd(half, _mm_unpackhi_pd(half, half)))
+            let low =
+                std::arch::x86_64::_mm_cvtsd_f64(_mm_min_sd(half, _mm_unpackhi_pd(half, half)));
+            let threshold = if rows.skips { low } else { f64::NEG_INFINITY };
+            (top, [_mm256_set1_pd(i as f64); G], threshold)
         }
-        None => f64::NEG_INFINITY,
+        None => ([nothing; G], [zero; G], f64::NEG_INFINITY),
     };
-    // The predecessors left, gathered four at a time by a vector compare.
-    let (low, unreached) = (_mm256_set1_pd(threshold), nothing);
-    let mut count = 0;
-    let groups = rows.prev.chunks_exact(LANES);
-    let tail = groups.remainder();
-    for (first, lanes) in groups.enumerate() {
-        let p = load(lanes);
-        let kept = _mm256_and_pd(
-            _mm256_cmp_pd::<_CMP_GE_OQ>(p, low),
-            _mm256_cmp_pd::<_CMP_NEQ_OQ>(p, unreached),
-        );
-        let mut mask = _mm256_movemask_pd(kept) as u32;
-        while mask != 0 {
-            survivors[count] = (first * LANES) as u32 + mask.trailing_zeros();
-            count += 1;
-            mask &= mask - 1;
+    // The other predecessors left, gathered four at a time by a vector compare.
+    // The other predecessors left, a bit each, gathered four at a time by a vector compare (the
+    // bound lifted to the lowest finite value drops the unreached).
+    let leader = leader.unwrap_or(0);
+    let low = if threshold > f64::NEG_INFINITY { threshold } else { f64::MIN };
+    let mut left = 0;
+    for (w, (word, values)) in survivors.iter_mut().zip(rows.prev.chunks(64)).enumerate() {
+        let groups = values.chunks_exact(LANES);
+        let full = values.len() - groups.remainder().len();
+        let mut bits = 0u64;
+        for (l, &p) in (full..).zip(groups.remainder()) {
+            bits |= u64::from(p >= low) << l;
         }
+        for (first, lanes) in groups.enumerate() {
+            let kept = _mm256_cmp_pd::<_CMP_GE_OQ>(load(lanes), _mm256_set1_pd(low));
+            bits |= u64::from(_mm256_movemask_pd(kept) as u32) << (first * LANES);
+        }
+        bits &= !(u64::from(w == leader / 64) << (leader % 64));
+        *word = bits;
+        left |= bits;
     }
-    let full = rows.prev.len() - tail.len();
-    for (l, &p) in tail.iter().enumerate() {
-        survivors[count] = (full + l) as u32;
-        count += usize::from(p != f64::NEG_INFINITY && p >= threshold);
+    // Predecessor i against the bests, replacing them where `$better` (a compare) holds: a
+    // macro, so that the compare is a constant and the bests stay in registers.
+    macro_rules! consider {
+        ($i:expr, $better:ident) => {{
+            let i = $i as usize;
+            let (p, index) = (_mm256_set1_pd(rows.prev[i]), _mm256_set1_pd(i as f64));
+            for g in 0..G {
+                let candidate = candidates(g, i, p);
+                let better = _mm256_cmp_pd::<$better>(candidate, top[g]);
+                top[g] = _mm256_blendv_pd(top[g], candidate, better);
+                if TRACK {
+                    arg[g] = _mm256_blendv_pd(arg[g], index, better);
+                }
+            }
+        }};
     }
-    for &i in &survivors[..count] {
-        let i = i as usize;
-        let (p, index) = (_mm256_set1_pd(rows.prev[i]), _mm256_set1_pd(i as f64));
-        for g in 0..G {
-            let candidate = candidates(g, i, p);
-            let better = _mm256_cmp_pd::<_CMP_GT_OQ>(candidate, top[g]);
-            top[g] = _mm256_blendv_pd(top[g], candidate, better);
-            if TRACK {
-                arg[g] = _mm256_blendv_pd(arg[g], index, better);
+    if left != 0 {
+        let (word, shallower) = (leader / 64, (1u64 << (leader % 64)) - 1);
+        for (w, &bits) in survivors.iter().enumerate().skip(word) {
+            let mut bits = if w == word { bits & !shallower } else { bits };
+            while bits != 0 {
+                consider!(w * 64 + bits.trailing_zeros() as usize, _CMP_GT_OQ);
+                bits &= bits - 1;
+            }
+        }
+        for (w, &bits) in survivors[..=word].iter().enumerate().rev() {
+            let mut bits = if w == word { bits & shallower } else { bits };
+            while bits != 0 {
+                let last = 63 - bits.leading_zeros();
+                consider!(w * 64 + last as usize, _CMP_GE_OQ);
+                bits &= !(1u64 << last);
             }
         }
     }
+    let Some(finish) = finish.filter(|_| TRACK) else {
+        for (g, &top) in top.iter().enumerate() {
+            // SAFETY: see above; `best` holds the block's G * LANES entries (it is padded).
+            unsafe { _mm256_storeu_pd(best[g * LANES..(g + 1) * LANES].as_mut_ptr(), top) };
+        }
+        return (G, false);
+    };
+    let n = finish.values.len();
+    let allowed = Lanes::new(finish.allowed, false);
+    let p_oct = Lanes::new(finish.p_oct_kw, 0.0);
+    let mut reached = zero;
     for g in 0..G {
-        let lanes = g * LANES..(g + 1) * LANES;
-        // SAFETY: see above; the range holds LANES entries of `best`.
-        unsafe { _mm256_storeu_pd(best[lanes.clone()].as_mut_ptr(), top[g]) };
-        if TRACK {
-            // SAFETY: see above; the range holds LANES entries of `from`, which the four
-            // 32-bit integers fill. The indices are exact in f64 and below 2^31 (a depth).
+        let j = at + g * LANES;
+        if j >= n {
+            break; // a group of padding only
+        }
+        // The four allowed flags (0 or 1) in the lanes' top bits, the bits a blend reads.
+        let flags = allowed.at(j).iter().rev().fold(0, |bits, &a| bits << 8 | i32::from(a));
+        let allowed = _mm256_castsi256_pd(_mm256_slli_epi64::<63>(_mm256_cvtepu8_epi64(
+            _mm_cvtsi32_si128(flags),
+        )));
+        let value = _mm256_blendv_pd(nothing, _mm256_add_pd(top[g], load(p_oct.at(j))), allowed);
+        let here = _mm256_cmp_pd::<_CMP_NEQ_OQ>(value, nothing);
+        reached = _mm256_or_pd(reached, here);
+        // The indices are exact in f64 and below 2^31 (a depth); 0 where no cell is reached.
+        let back = _mm256_cvttpd_epi32(_mm256_and_pd(arg[g], here));
+        let whole = (finish.values.get_mut(j..j + LANES), finish.back.get_mut(j..j + LANES));
+        // SAFETY: see above; the slices and arrays hold LANES entries, which the four 32-bit
+        // integers fill.
+        if let (Some(values), Some(backs)) = whole {
             unsafe {
-                _mm_storeu_si128(from[lanes].as_mut_ptr().cast(), _mm256_cvttpd_epi32(arg[g]))
-            };
+                _mm256_storeu_pd(values.as_mut_ptr(), value);
+                _mm_storeu_si128(backs.as_mut_ptr().cast(), back);
+            }
+        } else {
+            let (mut values, mut backs) = ([0.0; LANES], [0u32; LANES]);
+            unsafe {
+                _mm256_storeu_pd(values.as_mut_ptr(), value);
+                _mm_storeu_si128(backs.as_mut_ptr().cast(), back);
+            }
+            let cells = finish.values[j..].iter_mut().zip(&mut finish.back[j..]);
+            for ((value, back), (&v, &b)) in cells.zip(values.iter().zip(&backs)) {
+                (*value, *back) = (v, b);
+            }
         }
     }
-    G
+    (G, _mm256_movemask_pd(reached) != 0)
 }
 
 /// The step, four destinations at a time, each group's best in registers over all
 /// predecessors. The predecessor is carried as an f64 (exact for any depth index), so that it
 /// is selected with the same mask as the value.
 #[inline(always)]
-fn step_lanes<const SLEW: bool, const TRACK: bool>(rows: &Rows<'_>, out: Out<'_>) {
+fn step_lanes<const SLEW: bool, const TRACK: bool>(
+    rows: &Rows<'_>,
+    best: &mut [f64],
+    from: &mut [u32],
+) {
     let leader = if rows.skips { Some(shallowest_best(rows.prev)) } else { None };
     let leader = leader.filter(|&i| rows.prev[i] > f64::NEG_INFINITY);
     let hd = rows.hold_kw_per_m_s;
     // Without the slew check the fill fractions are not read: any row of the right length
     // stands in for them.
     let fill_prev = if SLEW { rows.fill_prev } else { rows.speed_prev };
-    let groups = out.best.chunks_exact_mut(LANES).zip(out.from.chunks_exact_mut(LANES));
+    let groups = best.chunks_exact_mut(LANES).zip(from.chunks_exact_mut(LANES));
     for (g, (best_g, from_g)) in groups.enumerate() {
         let at = g * LANES;
         let (v, b) = (rows.speed.at(at), rows.fill.at(at));
@@ -497,13 +706,20 @@ mod tests {
     proptest! {
         /// The kernels that skip predecessors below a group's threshold, with AVX2 and
         /// without, give the plain recursion's values and predecessors exactly, with the slew
-        /// check and without, where moves may gain (nothing skipped) and where they cannot.
+        /// check and without, where moves may gain (nothing skipped) and where they cannot;
+        /// and the exact planners' values and back-pointers are those of the plain bests.
         #[test]
-        fn skipping_kernels_equal_the_plain_recursion((rows, cd, hd, limit) in step_inputs()) {
+        fn skipping_kernels_equal_the_plain_recursion(
+            (rows, cd, hd, limit) in step_inputs(),
+            cells in prop::collection::vec((any::<bool>(), 0.0..30.0f64), 45),
+        ) {
             let column = |c: usize| rows.iter().map(|r| r[c]).collect::<Vec<f64>>();
             let (prev, speed_prev, fill_prev, speed, fill) =
                 (column(0), column(1), column(2), column(3), column(4));
             let n = prev.len();
+            let allowed: Vec<bool> = cells[..n].iter().map(|c| c.0).collect();
+            let p_oct: Vec<f64> = cells[..n].iter().map(|c| c.1).collect();
+            let bits = |x: &[f64]| x.iter().map(|b| b.to_bits()).collect::<Vec<u64>>();
             for wide in [false, wide_available()] {
                 let mut kernel = StepKernel::default();
                 kernel.prepare(n, &cd);
@@ -514,16 +730,29 @@ mod tests {
                     );
                     let (before, now) = ((&speed_prev[..], &fill_prev[..]), (&speed[..], &fill[..]));
                     match slew {
-                        None => kernel.step::<false, true>(&prev, before, now, hd, limit),
-                        Some(_) => kernel.step::<true, true>(&prev, before, now, hd, limit),
+                        None => kernel.step::<false>(&prev, before, now, hd, limit),
+                        Some(_) => kernel.step::<true>(&prev, before, now, hd, limit),
                     }
-                    let best: Vec<u64> = kernel.best[..n].iter().map(|b| b.to_bits()).collect();
-                    prop_assert_eq!(best, want.0.iter().map(|b| b.to_bits()).collect::<Vec<_>>());
-                    for j in 0..n {
-                        if want.0[j] > f64::NEG_INFINITY {
-                            prop_assert_eq!(kernel.from[j], want.1[j], "destination {}", j);
-                        }
+                    prop_assert_eq!(bits(&kernel.best[..n]), bits(&want.0));
+                    let (mut values, mut back) = (vec![0.0; n], vec![7; n]);
+                    let finish = Finish {
+                        allowed: &allowed, p_oct_kw: &p_oct, values: &mut values, back: &mut back,
+                    };
+                    let reached = match slew {
+                        None => kernel.step_into::<false>(&prev, before, now, (hd, limit), finish),
+                        Some(_) => kernel.step_into::<true>(&prev, before, now, (hd, limit), finish),
+                    };
+                    let (mut want_values, mut want_back) = (vec![0.0; n], vec![7; n]);
+                    let want_reached = Finish {
+                        allowed: &allowed,
+                        p_oct_kw: &p_oct,
+                        values: &mut want_values,
+                        back: &mut want_back,
                     }
+                    .scalar(&want.0, &want.1);
+                    prop_assert_eq!(bits(&values), bits(&want_values));
+                    prop_assert_eq!(back, want_back);
+                    prop_assert_eq!(reached, want_reached);
                 }
             }
         }

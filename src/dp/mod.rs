@@ -23,7 +23,7 @@ use crate::deadline::{Deadline, DeadlinePassed, DeadlineTicker};
 mod kernel;
 
 pub(crate) use kernel::StepKernel;
-use kernel::shallowest_best;
+use kernel::{Finish, shallowest_best};
 
 /// Exact full-horizon DP, O(K n_z²). Keeps its back-pointer table between calls.
 #[derive(Debug, Default, Clone)]
@@ -62,11 +62,33 @@ impl DpPlanner {
         prepare(cells, steps, &mut self.back, &mut self.values, &mut self.kernel);
         let (mut prev, mut cur) = self.values.split_at_mut(n);
         start_free(cells, prev);
-        for k in 1..steps {
+        let mut k = 1;
+        while k < steps {
             ticker.step()?;
-            let back = &mut self.back[k * n..(k + 1) * n];
-            advance(cells, k, prev, cur, back, &mut self.kernel);
-            std::mem::swap(&mut prev, &mut cur);
+            // The steps from k where the slew limit cannot bind, up to the next reading of the
+            // deadline, run in one call of the kernel.
+            let quiet = cells.slew_may_bind[k..].iter().take(1 + ticker.quiet_steps());
+            let run = quiet.take_while(|&&may_bind| !may_bind).count();
+            if run == 0 {
+                let back = &mut self.back[k * n..(k + 1) * n];
+                advance(cells, k, prev, cur, back, &mut self.kernel);
+                std::mem::swap(&mut prev, &mut cur);
+                k += 1;
+                continue;
+            }
+            ticker.pass(run - 1);
+            let rows = k * n..(k + run) * n;
+            self.kernel.steps_into(
+                (&mut *prev, &mut *cur),
+                &cells.grid.speed_m_s[(k - 1) * n..(k + run) * n],
+                (&cells.allowed[rows.clone()], &cells.p_oct_kw[rows.clone()]),
+                &mut self.back[rows],
+                cells.hold_pump_kw_per_m_s,
+            );
+            if run % 2 == 1 {
+                std::mem::swap(&mut prev, &mut cur);
+            }
+            k += run;
         }
         let mut path: Vec<usize> =
             back_track(&self.back, n, steps, shallowest_best(prev)).collect();
@@ -240,23 +262,18 @@ fn advance_pass<const CHECK_SLEW: bool>(
     let (row_prev, row) = ((k - 1) * n, k * n);
     let speed = &cells.grid.speed_m_s;
     let fill = &cells.fill_fraction;
-    kernel.step::<CHECK_SLEW, true>(
+    kernel.step_into::<CHECK_SLEW>(
         prev,
         (&speed[row_prev..row], &fill[row_prev..row]),
         (&speed[row..row + n], &fill[row..row + n]),
-        cells.hold_pump_kw_per_m_s,
-        cells.fill_slew_limit,
-    );
-    let (allowed, p_oct) = (&cells.allowed[row..row + n], &cells.p_oct_kw[row..row + n]);
-    let (best, from) = (&kernel.best[..n], &kernel.from[..n]);
-    // Three plain loops without branches, which the compiler makes vector selects of.
-    for (((c, &a), &g), &best) in cur[..n].iter_mut().zip(allowed).zip(p_oct).zip(best) {
-        *c = if a { best + g } else { f64::NEG_INFINITY };
-    }
-    for ((b, &a), &from) in back[..n].iter_mut().zip(allowed).zip(from) {
-        *b = from & u32::from(a).wrapping_neg();
-    }
-    allowed.iter().zip(best).any(|(&a, &best)| a && best > f64::NEG_INFINITY)
+        (cells.hold_pump_kw_per_m_s, cells.fill_slew_limit),
+        Finish {
+            allowed: &cells.allowed[row..row + n],
+            p_oct_kw: &cells.p_oct_kw[row..row + n],
+            values: &mut cur[..n],
+            back: &mut back[..n],
+        },
+    )
 }
 
 /// What one step of a path does, in kW (docs/model.md §6).

@@ -322,7 +322,7 @@ impl<'g> BoxBound<'g> {
             }
             let speed = &self.grid.speed_m_s;
             let no_fill: (&[f64], &[f64]) = (&[], &[]);
-            kernel.step::<false, false>(
+            kernel.step::<false>(
                 prev,
                 (&speed[(k - 1) * n..k * n], no_fill.0),
                 (&speed[row], no_fill.1),
