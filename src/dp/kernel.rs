@@ -416,12 +416,13 @@ fn avx2_block<const SLEW: bool, const TRACK: bool, const G: usize>(
     survivors: &mut [u64],
 ) -> (usize, bool) {
     use std::arch::x86_64::{
-        __m256d, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_NEQ_OQ, _mm_cvtsi32_si128, _mm_min_pd, _mm_min_sd,
-        _mm_storeu_si128, _mm_unpackhi_pd, _mm256_add_pd, _mm256_and_pd, _mm256_andnot_pd,
-        _mm256_blendv_pd, _mm256_castpd256_pd128, _mm256_castsi256_pd, _mm256_cmp_pd,
-        _mm256_cvtepu8_epi64, _mm256_cvttpd_epi32, _mm256_extractf128_pd, _mm256_loadu_pd,
-        _mm256_max_pd, _mm256_min_pd, _mm256_movemask_pd, _mm256_mul_pd, _mm256_or_pd,
-        _mm256_set1_pd, _mm256_setzero_pd, _mm256_slli_epi64, _mm256_storeu_pd, _mm256_sub_pd,
+        __m256d, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_NEQ_OQ, _mm_cvtsi32_si128, _mm_loadu_si32,
+        _mm_min_pd, _mm_min_sd, _mm_storeu_si128, _mm_unpackhi_pd, _mm256_add_pd, _mm256_and_pd,
+        _mm256_andnot_pd, _mm256_blendv_pd, _mm256_castpd256_pd128, _mm256_castsi256_pd,
+        _mm256_cmp_pd, _mm256_cvtepu8_epi64, _mm256_cvttpd_epi32, _mm256_extractf128_pd,
+        _mm256_loadu_pd, _mm256_max_pd, _mm256_min_pd, _mm256_movemask_pd, _mm256_mul_pd,
+        _mm256_or_pd, _mm256_set1_pd, _mm256_setzero_pd, _mm256_slli_epi64, _mm256_storeu_pd,
+        _mm256_sub_pd,
     };
     const _: () = assert!(LANES == 4, "one AVX2 vector of f64 per group");
     let Block { at, leader, best, finish } = block;
@@ -531,42 +532,55 @@ fn avx2_block<const SLEW: bool, const TRACK: bool, const G: usize>(
         }
         return (G, false);
     };
-    let n = finish.values.len();
-    let allowed = Lanes::new(finish.allowed, false);
-    let p_oct = Lanes::new(finish.p_oct_kw, 0.0);
+    // The block's destinations, a whole group of LANES at a time but for the last.
+    let end = finish.values.len().min(at + G * LANES);
+    let (values, back) = (&mut finish.values[at..end], &mut finish.back[at..end]);
+    let (allowed, p_oct) = (&finish.allowed[at..end], &finish.p_oct_kw[at..end]);
     let mut reached = zero;
     for g in 0..G {
-        let j = at + g * LANES;
-        if j >= n {
-            break; // a group of padding only
-        }
-        // The four allowed flags (0 or 1) in the lanes' top bits, the bits a blend reads.
-        let flags = allowed.at(j).iter().rev().fold(0, |bits, &a| bits << 8 | i32::from(a));
-        let allowed = _mm256_castsi256_pd(_mm256_slli_epi64::<63>(_mm256_cvtepu8_epi64(
-            _mm_cvtsi32_si128(flags),
-        )));
-        let value = _mm256_blendv_pd(nothing, _mm256_add_pd(top[g], load(p_oct.at(j))), allowed);
+        let (j, lanes) = (g * LANES, g * LANES..(g + 1) * LANES);
+        // The four allowed flags (bytes 0 or 1) and g_kj, 0 past the last destination.
+        let (flags, g_kj) = match (allowed.get(lanes.clone()), p_oct.get(lanes.clone())) {
+            // SAFETY: the four bytes of the four flags; see above.
+            (Some(four), Some(g_kj)) => {
+                (unsafe { _mm_loadu_si32(four.as_ptr().cast()) }, load(g_kj))
+            }
+            _ => {
+                let (flags, g_kj) =
+                    (allowed.get(j..).unwrap_or(&[]), p_oct.get(j..).unwrap_or(&[]));
+                let flags = flags.iter().rev().fold(0, |bits, &a| bits << 8 | i32::from(a));
+                let g_kj: [f64; LANES] =
+                    std::array::from_fn(|l| g_kj.get(l).copied().unwrap_or(0.0));
+                (_mm_cvtsi32_si128(flags), load(&g_kj))
+            }
+        };
+        // The flags in the lanes' top bits, the bits a blend reads.
+        let allowed = _mm256_castsi256_pd(_mm256_slli_epi64::<63>(_mm256_cvtepu8_epi64(flags)));
+        let value = _mm256_blendv_pd(nothing, _mm256_add_pd(top[g], g_kj), allowed);
         let here = _mm256_cmp_pd::<_CMP_NEQ_OQ>(value, nothing);
         reached = _mm256_or_pd(reached, here);
         // The indices are exact in f64 and below 2^31 (a depth); 0 where no cell is reached.
-        let back = _mm256_cvttpd_epi32(_mm256_and_pd(arg[g], here));
-        let whole = (finish.values.get_mut(j..j + LANES), finish.back.get_mut(j..j + LANES));
+        let from = _mm256_cvttpd_epi32(_mm256_and_pd(arg[g], here));
         // SAFETY: see above; the slices and arrays hold LANES entries, which the four 32-bit
         // integers fill.
-        if let (Some(values), Some(backs)) = whole {
-            unsafe {
+        match (values.get_mut(lanes.clone()), back.get_mut(lanes)) {
+            (Some(values), Some(back)) => unsafe {
                 _mm256_storeu_pd(values.as_mut_ptr(), value);
-                _mm_storeu_si128(backs.as_mut_ptr().cast(), back);
-            }
-        } else {
-            let (mut values, mut backs) = ([0.0; LANES], [0u32; LANES]);
-            unsafe {
-                _mm256_storeu_pd(values.as_mut_ptr(), value);
-                _mm_storeu_si128(backs.as_mut_ptr().cast(), back);
-            }
-            let cells = finish.values[j..].iter_mut().zip(&mut finish.back[j..]);
-            for ((value, back), (&v, &b)) in cells.zip(values.iter().zip(&backs)) {
-                (*value, *back) = (v, b);
+                _mm_storeu_si128(back.as_mut_ptr().cast(), from);
+            },
+            _ => {
+                let (mut four, mut froms) = ([0.0; LANES], [0u32; LANES]);
+                unsafe {
+                    _mm256_storeu_pd(four.as_mut_ptr(), value);
+                    _mm_storeu_si128(froms.as_mut_ptr().cast(), from);
+                }
+                let (values, back) =
+                    (values.get_mut(j..).unwrap_or(&mut []), back.get_mut(j..).unwrap_or(&mut []));
+                for ((value, back), (&v, &b)) in
+                    values.iter_mut().zip(back).zip(four.iter().zip(&froms))
+                {
+                    (*value, *back) = (v, b);
+                }
             }
         }
     }
