@@ -165,7 +165,7 @@ impl StepKernel {
     }
 
     /// The step, with `TRACK` (and `finish`) or without.
-    #[inline]
+    #[inline(always)]
     fn run<const SLEW: bool, const TRACK: bool>(
         &mut self,
         prev: &[f64],
