@@ -532,56 +532,52 @@ fn avx2_block<const SLEW: bool, const TRACK: bool, const G: usize>(
         }
         return (G, false);
     };
-    // The block's destinations, a whole group of LANES at a time but for the last.
+    // The block's destinations: its whole groups of LANES, then the part of one past them.
     let end = finish.values.len().min(at + G * LANES);
     let (values, back) = (&mut finish.values[at..end], &mut finish.back[at..end]);
     let (allowed, p_oct) = (&finish.allowed[at..end], &finish.p_oct_kw[at..end]);
-    let mut reached = zero;
-    for g in 0..G {
-        let (j, lanes) = (g * LANES, g * LANES..(g + 1) * LANES);
-        // The four allowed flags (bytes 0 or 1) and g_kj, 0 past the last destination.
-        let (flags, g_kj) = match (allowed.get(lanes.clone()), p_oct.get(lanes.clone())) {
-            // SAFETY: the four bytes of the four flags; see above.
-            (Some(four), Some(g_kj)) => {
-                (unsafe { _mm_loadu_si32(four.as_ptr().cast()) }, load(g_kj))
-            }
-            _ => {
-                let (flags, g_kj) =
-                    (allowed.get(j..).unwrap_or(&[]), p_oct.get(j..).unwrap_or(&[]));
-                let flags = flags.iter().rev().fold(0, |bits, &a| bits << 8 | i32::from(a));
-                let g_kj: [f64; LANES] =
-                    std::array::from_fn(|l| g_kj.get(l).copied().unwrap_or(0.0));
-                (_mm_cvtsi32_si128(flags), load(&g_kj))
-            }
-        };
+    let whole = values.len() / LANES;
+    // The values and back-pointers of the bests `top` of predecessors `arg` into cells of
+    // allowed flags `flags` (bytes 0 or 1) and g_kj `g_kj`; and whether they are reached.
+    let finished = |top, arg, flags, g_kj| {
         // The flags in the lanes' top bits, the bits a blend reads.
         let allowed = _mm256_castsi256_pd(_mm256_slli_epi64::<63>(_mm256_cvtepu8_epi64(flags)));
-        let value = _mm256_blendv_pd(nothing, _mm256_add_pd(top[g], g_kj), allowed);
+        let value = _mm256_blendv_pd(nothing, _mm256_add_pd(top, g_kj), allowed);
         let here = _mm256_cmp_pd::<_CMP_NEQ_OQ>(value, nothing);
-        reached = _mm256_or_pd(reached, here);
         // The indices are exact in f64 and below 2^31 (a depth); 0 where no cell is reached.
-        let from = _mm256_cvttpd_epi32(_mm256_and_pd(arg[g], here));
-        // SAFETY: see above; the slices and arrays hold LANES entries, which the four 32-bit
-        // integers fill.
-        match (values.get_mut(lanes.clone()), back.get_mut(lanes)) {
-            (Some(values), Some(back)) => unsafe {
-                _mm256_storeu_pd(values.as_mut_ptr(), value);
-                _mm_storeu_si128(back.as_mut_ptr().cast(), from);
-            },
-            _ => {
-                let (mut four, mut froms) = ([0.0; LANES], [0u32; LANES]);
-                unsafe {
-                    _mm256_storeu_pd(four.as_mut_ptr(), value);
-                    _mm_storeu_si128(froms.as_mut_ptr().cast(), from);
-                }
-                let (values, back) =
-                    (values.get_mut(j..).unwrap_or(&mut []), back.get_mut(j..).unwrap_or(&mut []));
-                for ((value, back), (&v, &b)) in
-                    values.iter_mut().zip(back).zip(four.iter().zip(&froms))
-                {
-                    (*value, *back) = (v, b);
-                }
-            }
+        (value, _mm256_cvttpd_epi32(_mm256_and_pd(arg, here)), here)
+    };
+    let mut reached = zero;
+    for g in 0..whole.min(G) {
+        let lanes = g * LANES..(g + 1) * LANES;
+        // SAFETY: the four bytes of the four flags; see above.
+        let flags = unsafe { _mm_loadu_si32(allowed[lanes.clone()].as_ptr().cast()) };
+        let (value, from, here) = finished(top[g], arg[g], flags, load(&p_oct[lanes.clone()]));
+        reached = _mm256_or_pd(reached, here);
+        // SAFETY: see above; the four 32-bit integers fill the LANES entries of `back`.
+        unsafe {
+            _mm256_storeu_pd(values[lanes.clone()].as_mut_ptr(), value);
+            _mm_storeu_si128(back[lanes].as_mut_ptr().cast(), from);
+        }
+    }
+    if whole < G && values.len() > whole * LANES {
+        let j = whole * LANES;
+        let pick =
+            |best: &[__m256d; G]| (0..G).fold(best[0], |v, g| if g == whole { best[g] } else { v });
+        let (top, arg) = (pick(&top), pick(&arg));
+        let flags = allowed[j..].iter().rev().fold(0, |bits, &a| bits << 8 | i32::from(a));
+        let g_kj: [f64; LANES] = std::array::from_fn(|l| p_oct.get(j + l).copied().unwrap_or(0.0));
+        let (value, from, here) = finished(top, arg, _mm_cvtsi32_si128(flags), load(&g_kj));
+        reached = _mm256_or_pd(reached, here);
+        let (mut four, mut froms) = ([0.0; LANES], [0u32; LANES]);
+        // SAFETY: see above; the arrays hold LANES entries, which the four 32-bit integers fill.
+        unsafe {
+            _mm256_storeu_pd(four.as_mut_ptr(), value);
+            _mm_storeu_si128(froms.as_mut_ptr().cast(), from);
+        }
+        let cells = values[j..].iter_mut().zip(&mut back[j..]);
+        for ((value, back), (&v, &b)) in cells.zip(four.iter().zip(&froms)) {
+            (*value, *back) = (v, b);
         }
     }
     (G, _mm256_movemask_pd(reached) != 0)
