@@ -16,9 +16,14 @@
 //! Most predecessors cannot give any destination its best, and are left out before their
 //! candidates are formed (docs/model.md §7): a move never gains (its costs are at least 0),
 //! so no candidate exceeds its predecessor's value, while every destination's best is at least
-//! its candidate from the best predecessor. A group of destinations first forms those
-//! candidates; their smallest is the group's threshold, and a predecessor of a lower value
-//! is skipped: it could neither win nor tie, so the values and predecessors are unchanged.
+//! its candidate from the best predecessor, the leader. A block of destinations first forms
+//! the leader's candidates; their smallest is the block's threshold, and a predecessor of a
+//! lower value is skipped: it could neither win nor tie, so the values and predecessors are
+//! unchanged. In AVX2 the leader's candidates are the bests the others are compared with
+//! (deeper predecessors first, rising, then shallower ones, falling, so that ties still go to
+//! the shallowest, see `avx2_block`), and the exact planners' step values and back-pointers
+//! are written from the registers ([`Finish`]); where the slew limit cannot bind, the exact DP
+//! runs its steps in one call ([`StepKernel::steps_into`]).
 
 /// Destinations taken together.
 const LANES: usize = 4;

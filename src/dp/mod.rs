@@ -383,3 +383,47 @@ pub fn hold_depth(cells: &Cells<'_>, depth: usize) -> PathSummary {
         slew_overrides: 0,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cells::SpeedGrid;
+    use crate::model::Constants;
+    use crate::synth::{SynthSettings, generate};
+
+    /// Bug guard for the runs of steps in one call of the kernel (where the slew limit cannot
+    /// bind, up to each reading of the deadline): the DP's path and back-pointers are those of
+    /// the recursion taken one step at a time, with steps where the slew check runs (and, with
+    /// the limit lowered, binds) between runs of every length, odd and even, over more steps
+    /// than one reading of the deadline covers.
+    #[test]
+    fn the_dp_in_runs_of_steps_equals_the_dp_step_by_step() {
+        let field = generate(&SynthSettings { days: 60.0, ..Default::default() }).unwrap();
+        let constants = Constants::default();
+        let grid = SpeedGrid::new(&field, &constants, 17).unwrap();
+        let mut cells = Cells::new(&grid, &constants, &constants.base_design());
+        cells.fill_slew_limit *= 0.02;
+        for (k, may_bind) in cells.slew_may_bind.iter_mut().enumerate() {
+            *may_bind = k > 0 && (k % 97 == 0 || k % 131 < 3);
+        }
+        let (steps, n) = (cells.steps, cells.depth_count());
+        assert!(steps > 2 * crate::deadline::CHECK_TRANSITIONS / (n * n), "{steps} steps");
+        let mut dp = DpPlanner::default();
+        let path = dp.solve(&cells);
+
+        let (mut back, mut values, mut kernel) = (Vec::new(), Vec::new(), StepKernel::default());
+        prepare(&cells, steps, &mut back, &mut values, &mut kernel);
+        let (mut prev, mut cur) = values.split_at_mut(n);
+        start_free(&cells, prev);
+        for k in 1..steps {
+            advance(&cells, k, prev, cur, &mut back[k * n..(k + 1) * n], &mut kernel);
+            std::mem::swap(&mut prev, &mut cur);
+        }
+        let mut want: Vec<usize> = back_track(&back, n, steps, shallowest_best(prev)).collect();
+        want.reverse();
+        assert_eq!(path, want);
+        assert_eq!(dp.back, back);
+        let binds = |k: usize| (0..n).any(|i| (0..n).any(|j| !cells.within_slew(k, i, j)));
+        assert!((1..steps).any(|k| cells.slew_may_bind[k] && binds(k)), "the limit never binds");
+    }
+}
