@@ -23,7 +23,7 @@ use crate::deadline::{Deadline, DeadlinePassed, DeadlineTicker};
 mod kernel;
 
 pub(crate) use kernel::StepKernel;
-use kernel::shallowest_best;
+use kernel::{Finish, shallowest_best};
 
 /// Exact full-horizon DP, O(K n_z²). Keeps its back-pointer table between calls.
 #[derive(Debug, Default, Clone)]
@@ -62,11 +62,33 @@ impl DpPlanner {
         prepare(cells, steps, &mut self.back, &mut self.values, &mut self.kernel);
         let (mut prev, mut cur) = self.values.split_at_mut(n);
         start_free(cells, prev);
-        for k in 1..steps {
+        let mut k = 1;
+        while k < steps {
             ticker.step()?;
-            let back = &mut self.back[k * n..(k + 1) * n];
-            advance(cells, k, prev, cur, back, &mut self.kernel);
-            std::mem::swap(&mut prev, &mut cur);
+            // The steps from k where the slew limit cannot bind, up to the next reading of the
+            // deadline, run in one call of the kernel.
+            let quiet = cells.slew_may_bind[k..].iter().take(1 + ticker.quiet_steps());
+            let run = quiet.take_while(|&&may_bind| !may_bind).count();
+            if run == 0 {
+                let back = &mut self.back[k * n..(k + 1) * n];
+                advance(cells, k, prev, cur, back, &mut self.kernel);
+                std::mem::swap(&mut prev, &mut cur);
+                k += 1;
+                continue;
+            }
+            ticker.pass(run - 1);
+            let rows = k * n..(k + run) * n;
+            self.kernel.steps_into(
+                (&mut *prev, &mut *cur),
+                &cells.grid.speed_m_s[(k - 1) * n..(k + run) * n],
+                (&cells.allowed[rows.clone()], &cells.p_oct_kw[rows.clone()]),
+                &mut self.back[rows],
+                cells.hold_pump_kw_per_m_s,
+            );
+            if run % 2 == 1 {
+                std::mem::swap(&mut prev, &mut cur);
+            }
+            k += run;
         }
         let mut path: Vec<usize> =
             back_track(&self.back, n, steps, shallowest_best(prev)).collect();
@@ -240,23 +262,18 @@ fn advance_pass<const CHECK_SLEW: bool>(
     let (row_prev, row) = ((k - 1) * n, k * n);
     let speed = &cells.grid.speed_m_s;
     let fill = &cells.fill_fraction;
-    kernel.step::<CHECK_SLEW, true>(
+    kernel.step_into::<CHECK_SLEW>(
         prev,
         (&speed[row_prev..row], &fill[row_prev..row]),
         (&speed[row..row + n], &fill[row..row + n]),
-        cells.hold_pump_kw_per_m_s,
-        cells.fill_slew_limit,
-    );
-    let (allowed, p_oct) = (&cells.allowed[row..row + n], &cells.p_oct_kw[row..row + n]);
-    let (best, from) = (&kernel.best[..n], &kernel.from[..n]);
-    // Three plain loops without branches, which the compiler makes vector selects of.
-    for (((c, &a), &g), &best) in cur[..n].iter_mut().zip(allowed).zip(p_oct).zip(best) {
-        *c = if a { best + g } else { f64::NEG_INFINITY };
-    }
-    for ((b, &a), &from) in back[..n].iter_mut().zip(allowed).zip(from) {
-        *b = from & u32::from(a).wrapping_neg();
-    }
-    allowed.iter().zip(best).any(|(&a, &best)| a && best > f64::NEG_INFINITY)
+        (cells.hold_pump_kw_per_m_s, cells.fill_slew_limit),
+        Finish {
+            allowed: &cells.allowed[row..row + n],
+            p_oct_kw: &cells.p_oct_kw[row..row + n],
+            values: &mut cur[..n],
+            back: &mut back[..n],
+        },
+    )
 }
 
 /// What one step of a path does, in kW (docs/model.md §6).
@@ -364,5 +381,49 @@ pub fn hold_depth(cells: &Cells<'_>, depth: usize) -> PathSummary {
         mean_hold_pump_kw: hold,
         mean_change_pump_kw: 0.0,
         slew_overrides: 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cells::SpeedGrid;
+    use crate::model::Constants;
+    use crate::synth::{SynthSettings, generate};
+
+    /// Bug guard for the runs of steps in one call of the kernel (where the slew limit cannot
+    /// bind, up to each reading of the deadline): the DP's path and back-pointers are those of
+    /// the recursion taken one step at a time, with steps where the slew check runs (and, with
+    /// the limit lowered, binds) between runs of every length, odd and even, over more steps
+    /// than one reading of the deadline covers.
+    #[test]
+    fn the_dp_in_runs_of_steps_equals_the_dp_step_by_step() {
+        let field = generate(&SynthSettings { days: 60.0, ..Default::default() }).unwrap();
+        let constants = Constants::default();
+        let grid = SpeedGrid::new(&field, &constants, 17).unwrap();
+        let mut cells = Cells::new(&grid, &constants, &constants.base_design());
+        cells.fill_slew_limit *= 0.02;
+        for (k, may_bind) in cells.slew_may_bind.iter_mut().enumerate() {
+            *may_bind = k > 0 && (k % 97 == 0 || k % 131 < 3);
+        }
+        let (steps, n) = (cells.steps, cells.depth_count());
+        assert!(steps > 2 * crate::deadline::CHECK_TRANSITIONS / (n * n), "{steps} steps");
+        let mut dp = DpPlanner::default();
+        let path = dp.solve(&cells);
+
+        let (mut back, mut values, mut kernel) = (Vec::new(), Vec::new(), StepKernel::default());
+        prepare(&cells, steps, &mut back, &mut values, &mut kernel);
+        let (mut prev, mut cur) = values.split_at_mut(n);
+        start_free(&cells, prev);
+        for k in 1..steps {
+            advance(&cells, k, prev, cur, &mut back[k * n..(k + 1) * n], &mut kernel);
+            std::mem::swap(&mut prev, &mut cur);
+        }
+        let mut want: Vec<usize> = back_track(&back, n, steps, shallowest_best(prev)).collect();
+        want.reverse();
+        assert_eq!(path, want);
+        assert_eq!(dp.back, back);
+        let binds = |k: usize| (0..n).any(|i| (0..n).any(|j| !cells.within_slew(k, i, j)));
+        assert!((1..steps).any(|k| cells.slew_may_bind[k] && binds(k)), "the limit never binds");
     }
 }
