@@ -23,15 +23,20 @@ use crate::plan::{PlanError, PlannerKind, step_powers};
 use crate::report::{OptimizeReport, PathPoint, PlanReport, SensitivityReport, design_human};
 use crate::session::Session;
 
+/// The band the depth figures draw, m: none (NaN) under `--planner hold`, whose band is the
+/// water column, so that they show the data's depths.
+fn band(session: &Session) -> (f64, f64) {
+    let c = session.constants();
+    match session.held_depth_m() {
+        Some(_) => (f64::NAN, f64::NAN),
+        None => (c.min_depth_m, c.max_depth_m),
+    }
+}
+
 /// `plan --figures`: the design's depth path over the current, its power breakdown and the
 /// resource.
 pub fn plan(dir: &Path, session: &Session, report: &PlanReport<'_>) -> Result<(), Error> {
-    let constants = session.constants();
-    // Under --planner hold there is no band: the figures show the data's depths.
-    let band = match report.summary.hold_depth_m {
-        Some(_) => (f64::NAN, f64::NAN),
-        None => (constants.min_depth_m, constants.max_depth_m),
-    };
+    let band = band(session);
     // The path's rows, made once (each is evaluated as it is made).
     let points: Vec<_> = report.path.points().collect();
     let column = |value: fn(&PathPoint<'_>) -> f64| points.iter().map(value).collect::<Vec<f64>>();
@@ -84,12 +89,7 @@ pub fn optimize(
             found.depth_m.clone(),
         ),
     ];
-    // Held at one depth there is no band (plan's figures under hold).
-    let band = match session.held_depth_m() {
-        Some(_) => (f64::NAN, f64::NAN),
-        None => (constants.min_depth_m, constants.max_depth_m),
-    };
-    figures::depth_path(dir, field, band, &paths)?;
+    figures::depth_path(dir, field, band(session), &paths)?;
     let name = format!("the best design ({})", best.label());
     let trace = PowerTrace {
         label: &name,
