@@ -144,15 +144,21 @@ impl SmoothCellModel {
     /// step in the envelope.
     #[inline]
     pub fn cell(&self, cells: &Cells<'_>, cell: usize) -> SmoothCell {
+        let c = self.coefficients(cells, cell);
+        let (dg_kw, du) = self.gradients(&c.slopes);
+        SmoothCell { g_kw: c.g_kw, dg_kw, u: c.u, du }
+    }
+
+    /// [`SmoothCellModel::cell`] with its gradients as the coefficients of a few directions
+    /// fixed by the design ([`CellSlopes`]): what a caller that sums gradients over many cells
+    /// (the soft DP) weights and adds before it forms vectors, once per design.
+    #[inline]
+    pub fn coefficients(&self, cells: &Cells<'_>, cell: usize) -> CellCoefficients {
         let v = cells.grid.speed_m_s[cell];
         let rotor_kw = self.rotor_kw_per_v3 * v * v * v;
         let (g_kw, dg_dx) =
             smooth_min(rotor_kw, self.generator_rating_kw, self.widths.generator_kw);
-        let mut dg_kw = DesignVector::zeros();
-        dg_kw[DesignVar::RotorDiameter.index()] = dg_dx * rotor_kw * self.two_over_d;
-        dg_kw[DesignVar::GeneratorRating.index()] = 1.0 - dg_dx;
         let b = cells.fill_fraction[cell];
-        let db = self.dkappa1 * (v - self.nominal_speed_m_s);
         let (upper, dupper) = fill_ramp(self.fill_hi - b, self.widths.fill);
         let (lower, dlower) = if self.hard_lower {
             (if b >= self.fill_lo { 1.0 } else { 0.0 }, 0.0)
@@ -163,16 +169,95 @@ impl SmoothCellModel {
         let z = cells.grid.depths_m[cell % cells.depth_count()];
         let (reach, dreach) = fill_ramp(z - self.reach_top_m, self.reach_width_m);
         let u = upper * lower * reach;
-        let du = if u > 0.0 {
-            let mut du = ((self.dfill_hi - db) * (dupper * lower)
-                + (db - self.dfill_lo) * (upper * dlower))
-                * reach;
-            du[DesignVar::CableLength.index()] += upper * lower * dreach;
-            du
+        // u = upper(B_hi - B) lower(B - B_lo) reach, B = B_eq + kappa1 (v - v_eq): d u =
+        // a (d B_hi - d B) + b (d B - d B_lo) + c d L, d B = (v - v_eq) d kappa1.
+        let slopes = if u > 0.0 {
+            let (a, b) = (dupper * lower * reach, upper * dlower * reach);
+            CellSlopes {
+                dg_rotor_kw: dg_dx * rotor_kw,
+                dg_generator: 1.0 - dg_dx,
+                du_fill_hi: a,
+                du_fill_lo: -b,
+                du_kappa1: (b - a) * (v - self.nominal_speed_m_s),
+                du_reach: upper * lower * dreach,
+            }
         } else {
-            DesignVector::zeros()
+            CellSlopes {
+                dg_rotor_kw: dg_dx * rotor_kw,
+                dg_generator: 1.0 - dg_dx,
+                ..CellSlopes::ZERO
+            }
         };
-        SmoothCell { g_kw, dg_kw, u, du }
+        CellCoefficients { g_kw, u, slopes }
+    }
+
+    /// dg/d(design) and du/d(design) of one cell's slopes, or of a weighted sum of cells' slopes
+    /// (the map is linear).
+    #[inline]
+    pub fn gradients(&self, s: &CellSlopes) -> (DesignVector, DesignVector) {
+        let mut dg_kw = DesignVector::zeros();
+        dg_kw[DesignVar::RotorDiameter.index()] = s.dg_rotor_kw * self.two_over_d;
+        dg_kw[DesignVar::GeneratorRating.index()] = s.dg_generator;
+        let mut du = self.dfill_hi * s.du_fill_hi
+            + self.dfill_lo * s.du_fill_lo
+            + self.dkappa1 * s.du_kappa1;
+        du[DesignVar::CableLength.index()] += s.du_reach;
+        (dg_kw, du)
+    }
+}
+
+/// A cell's smoothed g and u with the coefficients of their gradients
+/// ([`SmoothCellModel::coefficients`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellCoefficients {
+    /// Smoothed generated power g, kW.
+    pub g_kw: f64,
+    /// Smoothed feasibility u in [0, 1].
+    pub u: f64,
+    /// The coefficients of dg and du.
+    pub slopes: CellSlopes,
+}
+
+/// The gradients of a cell's g and u as coefficients of the design's fixed directions
+/// ([`SmoothCellModel::gradients`]): dg = dg_rotor_kw (2/d) e_d + dg_generator e_Pg and du =
+/// du_fill_hi dB_hi + du_fill_lo dB_lo + du_kappa1 dkappa1 + du_reach e_L, where dB_hi and
+/// dB_lo are the fill bounds' design gradients and dkappa1 the blow-down's.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CellSlopes {
+    /// (dg/dP_rotor) P_rotor, kW: dg/dd is this times 2/d.
+    pub dg_rotor_kw: f64,
+    /// dg/dPg.
+    pub dg_generator: f64,
+    /// The coefficient of the upper fill bound's gradient dB_hi in du.
+    pub du_fill_hi: f64,
+    /// The coefficient of the lower fill bound's gradient dB_lo in du.
+    pub du_fill_lo: f64,
+    /// The coefficient of dkappa1 in du, s/m times (v - v_eq).
+    pub du_kappa1: f64,
+    /// du/dL, 1/m.
+    pub du_reach: f64,
+}
+
+impl CellSlopes {
+    /// All coefficients 0.
+    pub const ZERO: CellSlopes = CellSlopes {
+        dg_rotor_kw: 0.0,
+        dg_generator: 0.0,
+        du_fill_hi: 0.0,
+        du_fill_lo: 0.0,
+        du_kappa1: 0.0,
+        du_reach: 0.0,
+    };
+
+    /// self + w other, coefficient by coefficient.
+    #[inline]
+    pub fn add_scaled(&mut self, other: &CellSlopes, w: f64) {
+        self.dg_rotor_kw += w * other.dg_rotor_kw;
+        self.dg_generator += w * other.dg_generator;
+        self.du_fill_hi += w * other.du_fill_hi;
+        self.du_fill_lo += w * other.du_fill_lo;
+        self.du_kappa1 += w * other.du_kappa1;
+        self.du_reach += w * other.du_reach;
     }
 }
 

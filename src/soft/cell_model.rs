@@ -4,25 +4,24 @@
 
 use super::SoftSettings;
 use crate::cells::Cells;
-use crate::model::{Constants, DesignVector};
-use crate::smoothing::{SmoothCellModel, Widths};
+use crate::model::Constants;
+use crate::smoothing::{CellSlopes, SmoothCellModel, Widths};
 
-/// One cell's soft data (docs/model.md §7): ln of its weight and the design derivatives.
+/// One cell's soft data (docs/model.md §7): ln of its weight and the coefficients of its design
+/// derivatives dg and d ln u ([`CellSlopes`], the u-terms divided by u).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct CellTerms {
     /// g/gamma + ln u, -inf where the cell may not be occupied.
     pub(super) log_weight: f64,
-    /// dg/d(design), kW per unit of each component.
-    pub(super) dg_kw: DesignVector,
-    /// d ln u / d(design), per unit of each component.
-    pub(super) dlnu: DesignVector,
+    /// dg/d(design) and d ln u/d(design) as coefficients ([`SmoothCellModel::gradients`]).
+    pub(super) slopes: CellSlopes,
 }
 
 /// The per-cell terms of one design.
 pub(super) struct CellModel<'c, 'g> {
     cells: &'c Cells<'g>,
     inverse_gamma: f64,
-    model: SmoothCellModel,
+    pub(super) model: SmoothCellModel,
 }
 
 impl<'c, 'g> CellModel<'c, 'g> {
@@ -43,18 +42,28 @@ impl<'c, 'g> CellModel<'c, 'g> {
     /// The terms of `cell`, in a step that is `in_envelope` or not.
     #[inline]
     pub(super) fn terms(&self, in_envelope: bool, cell: usize) -> CellTerms {
-        let zero = DesignVector::zeros();
         if !in_envelope {
-            return CellTerms { log_weight: 0.0, dg_kw: zero, dlnu: zero };
+            return CellTerms { log_weight: 0.0, slopes: CellSlopes::ZERO };
         }
-        let s = self.model.cell(self.cells, cell);
-        if s.u <= 0.0 {
-            return CellTerms { log_weight: f64::NEG_INFINITY, dg_kw: zero, dlnu: zero };
+        let c = self.model.coefficients(self.cells, cell);
+        if c.u <= 0.0 {
+            return CellTerms { log_weight: f64::NEG_INFINITY, slopes: CellSlopes::ZERO };
         }
+        let s = c.slopes;
+        if c.u >= 1.0 {
+            // u = 1: ln u = 0 and d ln u = du (no division, the same value).
+            return CellTerms { log_weight: c.g_kw * self.inverse_gamma, slopes: s };
+        }
+        let inverse_u = 1.0 / c.u;
         CellTerms {
-            log_weight: s.g_kw * self.inverse_gamma + if s.u < 1.0 { s.u.ln() } else { 0.0 },
-            dg_kw: s.dg_kw,
-            dlnu: s.du / s.u,
+            log_weight: c.g_kw * self.inverse_gamma + c.u.ln(),
+            slopes: CellSlopes {
+                du_fill_hi: s.du_fill_hi * inverse_u,
+                du_fill_lo: s.du_fill_lo * inverse_u,
+                du_kappa1: s.du_kappa1 * inverse_u,
+                du_reach: s.du_reach * inverse_u,
+                ..s
+            },
         }
     }
 }

@@ -29,8 +29,9 @@ use crate::cells::Cells;
 use crate::deadline::{Deadline, DeadlinePassed, DeadlineTicker};
 use crate::dp::DpPlanner;
 use crate::model::{Constants, DesignVector, InvalidSetting};
+use crate::smoothing::CellSlopes;
 use cell_model::CellModel;
-use passes::{FactorCache, Pass, Workspace, log_sum_exp, max, structure};
+use passes::{FactorCache, Pass, Workspace, log_sum_exp, max, structure, wide_available};
 
 /// Smoothing of the soft DP, read from the scenario's `[soft]` table and validated once.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -155,13 +156,15 @@ pub struct SoftDp {
     settings: SoftSettings,
     cache: Option<FactorCache>,
     work: Workspace,
+    /// Run the passes' AVX2 builds: where the processor has AVX2 (the same values, bit for bit).
+    wide: bool,
 }
 
 impl SoftDp {
     /// A soft DP with `settings`, which are validated here.
     pub fn new(settings: SoftSettings) -> Result<SoftDp, SoftError> {
         settings.validate()?;
-        Ok(SoftDp { settings, cache: None, work: Workspace::default() })
+        Ok(SoftDp { settings, cache: None, work: Workspace::default(), wide: wide_available() })
     }
 
     /// The settings.
@@ -231,6 +234,7 @@ impl SoftDp {
             transitions: &w.transitions,
             cache,
             deadline,
+            wide: self.wide,
         };
         let [scratch_f, scratch_b] = &mut w.scratch;
         let (forward, backward) = (&mut w.forward, &mut w.backward);
@@ -261,8 +265,9 @@ impl SoftDp {
             return Ok(SoftSolution { value_kw, gradient_kw, log_kernel_steps, slew_overrides });
         }
 
-        // Marginals, step by step, and the envelope-theorem gradient.
-        let mut gradient_kw = DesignVector::zeros();
+        // Marginals, step by step, and the envelope-theorem gradient, summed as the coefficients
+        // of the design's few fixed directions (`CellSlopes`) and formed into a vector once.
+        let mut total = CellSlopes::ZERO;
         let p = &mut w.scratch[0][..n];
         let mut ticker = DeadlineTicker::new(deadline, 12 * n);
         for k in 0..steps {
@@ -287,17 +292,24 @@ impl SoftDp {
                 p.iter_mut().for_each(|pj| *pj = (*pj - top).exp());
             }
             // The step's marginal mass, and its weighted sums of dg and d ln u.
-            let (mut mass, mut dg, mut dlnu) = (0.0, DesignVector::zeros(), DesignVector::zeros());
+            let (mut mass, mut step) = (0.0, CellSlopes::ZERO);
             for (j, &pj) in p.iter().enumerate() {
                 if pj > 0.0 {
-                    let t = model.terms(true, row + j);
                     mass += pj;
-                    dg += t.dg_kw * pj;
-                    dlnu += t.dlnu * pj;
+                    step.add_scaled(&model.terms(true, row + j).slopes, pj);
                 }
             }
-            gradient_kw += dg / mass + dlnu * gamma / mass;
+            // dg / mass + gamma d ln u / mass.
+            let (dg, dlnu) = (1.0 / mass, gamma / mass);
+            total.dg_rotor_kw += step.dg_rotor_kw * dg;
+            total.dg_generator += step.dg_generator * dg;
+            total.du_fill_hi += step.du_fill_hi * dlnu;
+            total.du_fill_lo += step.du_fill_lo * dlnu;
+            total.du_kappa1 += step.du_kappa1 * dlnu;
+            total.du_reach += step.du_reach * dlnu;
         }
+        let (dg_kw, gamma_dlnu) = model.model.gradients(&total);
+        let mut gradient_kw = dg_kw + gamma_dlnu;
         // The moves' costs depend on the design through the hold pump coefficient zeta kappa1/dt
         // when a component moves kappa1 (docs/model.md §5): their term is
         // -(d coefficient/d design) E[sum of speed rises].
@@ -377,6 +389,38 @@ impl SoftPlanner {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The passes' AVX2 builds give the portable build's value and gradient bit for bit, on
+    /// designs where the fill ramps, the generator cap and the cable's reach all move.
+    #[test]
+    fn wide_passes_equal_the_portable_ones() {
+        use crate::cells::SpeedGrid;
+        use crate::model::Design;
+        use crate::synth::{SynthSettings, generate};
+        if !wide_available() {
+            return; // nothing to compare on this processor
+        }
+        let c = Constants::default();
+        let field = generate(&SynthSettings { days: 20.0, ..Default::default() }).unwrap();
+        for depths in [5, 17] {
+            let grid = SpeedGrid::new(&field, &c, depths).unwrap();
+            for design in [
+                c.base_design(),
+                Design::from_array([22.0, 507.0, 18.0, 607.0]),
+                Design::from_array([18.0, 300.0, 12.0, 275.0]),
+            ] {
+                let cells = Cells::new(&grid, &c, &design);
+                let mut wide = SoftDp::new(SoftSettings::default()).unwrap();
+                let mut narrow = SoftDp { wide: false, ..wide.clone() };
+                let a = wide.solve(&cells, &c, Deadline::NONE).unwrap();
+                let b = narrow.solve(&cells, &c, Deadline::NONE).unwrap();
+                assert_eq!(a.value_kw.to_bits(), b.value_kw.to_bits());
+                for (x, y) in a.gradient_kw.iter().zip(b.gradient_kw.iter()) {
+                    assert_eq!(x.to_bits(), y.to_bits(), "{design:?} on {depths} depths");
+                }
+            }
+        }
+    }
 
     #[test]
     fn settings_validation_names_the_field() {

@@ -191,6 +191,8 @@ pub(super) struct Pass<'p, 'g> {
     pub(super) cache: &'p FactorCache,
     /// Read between steps of each pass.
     pub(super) deadline: Deadline,
+    /// Run the passes' AVX2 builds (set only where [`wide_available`]).
+    pub(super) wide: bool,
 }
 
 impl Pass<'_, '_> {
@@ -224,6 +226,7 @@ impl Pass<'_, '_> {
 
     /// What cells of step `k` hold, own weight included, scaled so the largest is 1: `out`,
     /// and ln of the scale. `values` are the step's forward or backward values.
+    #[inline]
     fn scaled_with_weight(&self, k: usize, values: &[f64], scaled: bool, out: &mut [f64]) -> f64 {
         let n = out.len();
         let (weight, scaled_weight) =
@@ -244,6 +247,7 @@ impl Pass<'_, '_> {
     }
 
     /// ln of what cells of step `k` hold, own weight included (not shifted).
+    #[inline]
     fn log_with_weight(&self, k: usize, values: &[f64], scaled: bool, out: &mut [f64]) {
         let n = out.len();
         for ((o, v), w) in out.iter_mut().zip(values).zip(&self.weight[k * n..(k + 1) * n]) {
@@ -254,6 +258,33 @@ impl Pass<'_, '_> {
     /// Fills `forward` step by step; returns the sum of the per-step log shifts, or `Err` once
     /// the deadline passes.
     pub(super) fn forward(
+        &self,
+        forward: &mut [f64],
+        scratch: &mut [f64],
+    ) -> Result<f64, DeadlinePassed> {
+        #[cfg(target_arch = "x86_64")]
+        if self.wide {
+            // SAFETY: `wide` is set only where the processor reports AVX2.
+            return unsafe { self.forward_avx2(forward, scratch) };
+        }
+        self.forward_steps::<false>(forward, scratch)
+    }
+
+    /// [`Pass::forward`] compiled for AVX2: the same operations in the same order (no FMA), so
+    /// the same values, in vectors twice as wide.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn forward_avx2(
+        &self,
+        forward: &mut [f64],
+        scratch: &mut [f64],
+    ) -> Result<f64, DeadlinePassed> {
+        self.forward_steps::<true>(forward, scratch)
+    }
+
+    /// The loop of [`Pass::forward`]; `WIDE` only in [`Pass::forward_avx2`].
+    #[inline(always)]
+    fn forward_steps<const WIDE: bool>(
         &self,
         forward: &mut [f64],
         scratch: &mut [f64],
@@ -281,7 +312,7 @@ impl Pass<'_, '_> {
                     out[j] = if own[j] == f64::NEG_INFINITY {
                         0.0
                     } else {
-                        dot_min(&self.cache.change[j * n..(j + 1) * n], into[j], x, a)
+                        dot_min_in::<WIDE>(&self.cache.change[j * n..(j + 1) * n], into[j], x, a)
                     };
                 }
                 let top = max(out);
@@ -315,6 +346,32 @@ impl Pass<'_, '_> {
         backward: &mut [f64],
         scratch: &mut [f64],
     ) -> Result<(), DeadlinePassed> {
+        #[cfg(target_arch = "x86_64")]
+        if self.wide {
+            // SAFETY: `wide` is set only where the processor reports AVX2.
+            return unsafe { self.backward_avx2(backward, scratch) };
+        }
+        self.backward_steps::<false>(backward, scratch)
+    }
+
+    /// [`Pass::backward`] compiled for AVX2, as [`Pass::forward_avx2`].
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn backward_avx2(
+        &self,
+        backward: &mut [f64],
+        scratch: &mut [f64],
+    ) -> Result<(), DeadlinePassed> {
+        self.backward_steps::<true>(backward, scratch)
+    }
+
+    /// The loop of [`Pass::backward`]; `WIDE` only in [`Pass::backward_avx2`].
+    #[inline(always)]
+    fn backward_steps<const WIDE: bool>(
+        &self,
+        backward: &mut [f64],
+        scratch: &mut [f64],
+    ) -> Result<(), DeadlinePassed> {
         let n = self.cells.depth_count();
         let steps = self.cells.steps;
         backward[(steps - 1) * n..].fill(1.0);
@@ -338,7 +395,7 @@ impl Pass<'_, '_> {
                     out[i] = if own[i] == f64::NEG_INFINITY {
                         0.0
                     } else {
-                        dot_min(&self.cache.change_t[i * n..(i + 1) * n], from[i], x, b)
+                        dot_min_in::<WIDE>(&self.cache.change_t[i * n..(i + 1) * n], from[i], x, b)
                     };
                 }
                 let top = max(out);
@@ -450,6 +507,52 @@ impl Pass<'_, '_> {
     }
 }
 
+/// [`dot_min`], in AVX2 where `WIDE` (the passes' AVX2 builds).
+#[inline(always)]
+fn dot_min_in<const WIDE: bool>(
+    weights: &[f64],
+    factor: f64,
+    scaled: &[f64],
+    plain: &[f64],
+) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    if WIDE {
+        // SAFETY: `WIDE` is set only by the passes' AVX2 builds, which run only where the
+        // processor reports AVX2.
+        return unsafe { dot_min_avx2(weights, factor, scaled, plain) };
+    }
+    dot_min(weights, factor, scaled, plain)
+}
+
+/// [`dot_min`] with its four partial sums in one AVX2 vector: the same operations in the same
+/// order lane by lane (MINPD(a, b) is `if a < b { a } else { b }`, no FMA), so the same value.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn dot_min_avx2(weights: &[f64], factor: f64, scaled: &[f64], plain: &[f64]) -> f64 {
+    use std::arch::x86_64::*;
+    let f = _mm256_set1_pd(factor);
+    let mut sums = _mm256_setzero_pd();
+    let chunks = weights.chunks_exact(4).zip(scaled.chunks_exact(4)).zip(plain.chunks_exact(4));
+    for ((w, s), p) in chunks {
+        // SAFETY: each chunk holds exactly four f64; unaligned loads.
+        let (w, s, p) = unsafe {
+            (_mm256_loadu_pd(w.as_ptr()), _mm256_loadu_pd(s.as_ptr()), _mm256_loadu_pd(p.as_ptr()))
+        };
+        sums = _mm256_add_pd(sums, _mm256_mul_pd(w, _mm256_min_pd(_mm256_mul_pd(f, s), p)));
+    }
+    let mut lanes = [0.0; 4];
+    // SAFETY: `lanes` holds four f64.
+    unsafe { _mm256_storeu_pd(lanes.as_mut_ptr(), sums) };
+    let tail = weights.len() / 4 * 4;
+    let mut total = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+    for ((&w, &s), &p) in weights[tail..].iter().zip(&scaled[tail..]).zip(&plain[tail..]) {
+        let hd = factor * s;
+        total += w * if hd < p { hd } else { p };
+    }
+    total
+}
+
 /// sum_i weights_i min(factor scaled_i, plain_i): the factored kernel's sum over one cell's
 /// moves (module docs), with scaled_i = plain_i F_i, so min(factor scaled_i, plain_i) =
 /// plain_i min(1, E F_i). Four partial sums, so the loop vectorizes.
@@ -472,6 +575,18 @@ fn dot_min(weights: &[f64], factor: f64, scaled: &[f64], plain: &[f64]) -> f64 {
         total += term(w, s, p);
     }
     total
+}
+
+/// Whether the AVX2 builds of the passes can run here.
+pub(super) fn wide_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 /// The largest finite-or-not value (-inf for an empty or all -inf slice).
