@@ -434,6 +434,34 @@ impl Pass<'_, '_> {
         backward: &[f64],
         scratch: &mut [f64],
     ) -> Result<f64, DeadlinePassed> {
+        #[cfg(target_arch = "x86_64")]
+        if self.wide {
+            // SAFETY: `wide` is set only where the processor reports AVX2.
+            return unsafe { self.expected_rise_avx2(forward, backward, scratch) };
+        }
+        self.expected_rise_steps::<false>(forward, backward, scratch)
+    }
+
+    /// [`Pass::expected_rise`] compiled for AVX2, as [`Pass::forward_avx2`].
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn expected_rise_avx2(
+        &self,
+        forward: &[f64],
+        backward: &[f64],
+        scratch: &mut [f64],
+    ) -> Result<f64, DeadlinePassed> {
+        self.expected_rise_steps::<true>(forward, backward, scratch)
+    }
+
+    /// The loop of [`Pass::expected_rise`]; `WIDE` only in [`Pass::expected_rise_avx2`].
+    #[inline(always)]
+    fn expected_rise_steps<const WIDE: bool>(
+        &self,
+        forward: &[f64],
+        backward: &[f64],
+        scratch: &mut [f64],
+    ) -> Result<f64, DeadlinePassed> {
         let cells = self.cells;
         let n = cells.depth_count();
         let speed = &cells.grid.speed_m_s;
@@ -461,13 +489,17 @@ impl Pass<'_, '_> {
                 let (e, f) =
                     (&self.cache.into[k * n..(k + 1) * n], &self.cache.from[k * n..(k + 1) * n]);
                 let (mut mass, mut rise) = (0.0, 0.0);
+                let previous = &speed[(k - 1) * n..k * n];
                 for (j, &b) in into.iter().enumerate() {
-                    let (d, v_j) = (&self.cache.change[j * n..(j + 1) * n], speed[k * n + j]);
-                    for (i, &a) in from.iter().enumerate() {
-                        let p = a * b * d[i] * (e[j] * f[i]).min(1.0);
-                        mass += p;
-                        rise += p * (v_j - speed[(k - 1) * n + i]).max(0.0);
-                    }
+                    let into_j = RiseInto {
+                        change: &self.cache.change[j * n..(j + 1) * n],
+                        factor: e[j],
+                        weight: b,
+                        speed_m_s: speed[k * n + j],
+                    };
+                    let (m, r) = rise_in::<WIDE>(&into_j, from, f, previous);
+                    mass += m;
+                    rise += r;
                 }
                 if mass > 0.0 {
                     total += rise / mass;
@@ -505,6 +537,128 @@ impl Pass<'_, '_> {
         }
         Ok(total)
     }
+}
+
+/// One destination cell j of a factored transition, for [`rise`]: its row D_j. of the change
+/// factors, E_j, what it holds (backward value times own weight) and its speed.
+struct RiseInto<'r> {
+    change: &'r [f64],
+    factor: f64,
+    weight: f64,
+    speed_m_s: f64,
+}
+
+/// [`rise`], in AVX2 where `WIDE` (the passes' AVX2 builds).
+#[inline(always)]
+fn rise_in<const WIDE: bool>(
+    into: &RiseInto<'_>,
+    from: &[f64],
+    from_factor: &[f64],
+    from_speed_m_s: &[f64],
+) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if WIDE {
+        // SAFETY: `WIDE` is set only by the passes' AVX2 builds, which run only where the
+        // processor reports AVX2.
+        return unsafe { rise_avx2(into, from, from_factor, from_speed_m_s) };
+    }
+    rise(into, from, from_factor, from_speed_m_s)
+}
+
+/// The pair weights p_i = a_i b D_ji min(1, E_j F_i) of the moves into one cell j of a factored
+/// transition, from cells holding a_i with factors F_i and speeds v_i: their sum and the sum of
+/// p_i max(v_j - v_i, 0). Four partial sums of each, so the loop vectorizes.
+#[inline]
+fn rise(
+    into: &RiseInto<'_>,
+    from: &[f64],
+    from_factor: &[f64],
+    from_speed_m_s: &[f64],
+) -> (f64, f64) {
+    let term = |d: f64, a: f64, f: f64, v: f64| {
+        let scale = into.factor * f;
+        let p = a * into.weight * d * if scale < 1.0 { scale } else { 1.0 };
+        let up = into.speed_m_s - v;
+        (p, p * if up > 0.0 { up } else { 0.0 })
+    };
+    let (mut mass, mut rise) = ([0.0; 4], [0.0; 4]);
+    let chunks = into
+        .change
+        .chunks_exact(4)
+        .zip(from.chunks_exact(4))
+        .zip(from_factor.chunks_exact(4).zip(from_speed_m_s.chunks_exact(4)));
+    for ((d, a), (f, v)) in chunks {
+        for l in 0..4 {
+            let (p, r) = term(d[l], a[l], f[l], v[l]);
+            mass[l] += p;
+            rise[l] += r;
+        }
+    }
+    let tail = from.len() / 4 * 4;
+    let mut total =
+        ((mass[0] + mass[1]) + (mass[2] + mass[3]), (rise[0] + rise[1]) + (rise[2] + rise[3]));
+    for i in tail..from.len() {
+        let (p, r) = term(into.change[i], from[i], from_factor[i], from_speed_m_s[i]);
+        total.0 += p;
+        total.1 += r;
+    }
+    total
+}
+
+/// [`rise`] with its partial sums in AVX2 vectors: the same operations in the same order lane by
+/// lane (MINPD(x, 1) is `if x < 1 { x } else { 1 }`, MAXPD(x, 0) `if x > 0 { x } else { 0 }`,
+/// no FMA), so the same sums.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn rise_avx2(
+    into: &RiseInto<'_>,
+    from: &[f64],
+    from_factor: &[f64],
+    from_speed_m_s: &[f64],
+) -> (f64, f64) {
+    use std::arch::x86_64::*;
+    let (e, b, v_j) =
+        (_mm256_set1_pd(into.factor), _mm256_set1_pd(into.weight), _mm256_set1_pd(into.speed_m_s));
+    let (one, zero) = (_mm256_set1_pd(1.0), _mm256_setzero_pd());
+    let (mut mass, mut rise) = (zero, zero);
+    let chunks = into
+        .change
+        .chunks_exact(4)
+        .zip(from.chunks_exact(4))
+        .zip(from_factor.chunks_exact(4).zip(from_speed_m_s.chunks_exact(4)));
+    for ((d, a), (f, v)) in chunks {
+        // SAFETY: each chunk holds exactly four f64; unaligned loads.
+        let (d, a, f, v) = unsafe {
+            (
+                _mm256_loadu_pd(d.as_ptr()),
+                _mm256_loadu_pd(a.as_ptr()),
+                _mm256_loadu_pd(f.as_ptr()),
+                _mm256_loadu_pd(v.as_ptr()),
+            )
+        };
+        let scale = _mm256_min_pd(_mm256_mul_pd(e, f), one);
+        let p = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(a, b), d), scale);
+        let up = _mm256_max_pd(_mm256_sub_pd(v_j, v), zero);
+        mass = _mm256_add_pd(mass, p);
+        rise = _mm256_add_pd(rise, _mm256_mul_pd(p, up));
+    }
+    let (mut m, mut r) = ([0.0; 4], [0.0; 4]);
+    // SAFETY: `m` and `r` hold four f64 each.
+    unsafe {
+        _mm256_storeu_pd(m.as_mut_ptr(), mass);
+        _mm256_storeu_pd(r.as_mut_ptr(), rise);
+    }
+    let tail = from.len() / 4 * 4;
+    let mut total = ((m[0] + m[1]) + (m[2] + m[3]), (r[0] + r[1]) + (r[2] + r[3]));
+    for i in tail..from.len() {
+        let scale = into.factor * from_factor[i];
+        let p = from[i] * into.weight * into.change[i] * if scale < 1.0 { scale } else { 1.0 };
+        let up = into.speed_m_s - from_speed_m_s[i];
+        total.0 += p;
+        total.1 += p * if up > 0.0 { up } else { 0.0 };
+    }
+    total
 }
 
 /// [`dot_min`], in AVX2 where `WIDE` (the passes' AVX2 builds).
