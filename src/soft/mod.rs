@@ -22,6 +22,7 @@
 
 mod cell_model;
 mod passes;
+mod sums;
 
 use serde::{Deserialize, Serialize};
 
@@ -31,7 +32,8 @@ use crate::dp::DpPlanner;
 use crate::model::{Constants, DesignVector, InvalidSetting};
 use crate::smoothing::CellSlopes;
 use cell_model::CellModel;
-use passes::{FactorCache, Pass, Workspace, log_sum_exp, max, structure, wide_available};
+use passes::{FactorCache, Pass, Workspace, log_sum_exp, max, structure};
+use sums::wide_available;
 
 /// Smoothing of the soft DP, read from the scenario's `[soft]` table and validated once.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
