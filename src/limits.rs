@@ -11,7 +11,7 @@
 pub const MAX_DEPTH_COUNT: usize = 1000;
 
 /// Most depth-time cells of a plan, steps × depths: at most [`SOFT_BYTES_PER_CELL`] each, so
-/// 0.85 GB at this limit besides the data ([`plan_memory_bytes`]).
+/// 1.35 GB at this limit besides the data ([`plan_memory_bytes`]).
 pub const MAX_GRID_CELLS: usize = 10_000_000;
 
 /// Peak memory of a DP or MPC plan per cell, bytes: the speeds on the grid (8), the cells'
@@ -20,10 +20,10 @@ pub const MAX_GRID_CELLS: usize = 10_000_000;
 /// 2 bins, 148.8 MB at 500 depths and 295.3 MB at 1000, 29.3 bytes a cell; the MPC 25.
 pub const PLAN_BYTES_PER_CELL: u64 = 30;
 
-/// Peak memory of a soft-DP plan per cell, bytes (its forward, backward and weight tables and
-/// factor cache on top of the DP's): 40 000 steps, 424.0 MB at 125 depths, 840.5 MB at 250,
-/// 83.3 bytes a cell.
-pub const SOFT_BYTES_PER_CELL: u64 = 85;
+/// Peak memory of a soft-DP plan per cell, bytes (its forward, backward and weight tables, each
+/// cell's six gradient coefficients and the factor cache on top of the DP's): 40 008 steps,
+/// 674.6 MB at 120 depths, 1314.6 MB at 240, 133.3 bytes a cell.
+pub const SOFT_BYTES_PER_CELL: u64 = 135;
 
 /// Peak memory of reading long CSV per row, bytes, besides the file's text: the parsed row,
 /// its time stamp's label, the sort of rows out of order, and the field. Measured: 10 M rows

@@ -211,13 +211,28 @@ impl SoftDp {
         }
         let w = &mut self.work;
         w.resize(steps, n);
+        if wanted.gradient {
+            w.slopes.resize(steps * n, CellSlopes::ZERO);
+        }
         let model = CellModel::new(cells, constants, &self.settings);
         for k in 0..steps {
             ticker.step()?;
             let row = k * n..(k + 1) * n;
             let inside = cells.in_envelope[k];
-            for (cell, lw) in row.clone().zip(&mut w.weight[row.clone()]) {
-                *lw = model.terms(inside, cell).log_weight;
+            // The gradient's coefficients are kept for the marginal pass: computing them again
+            // there cost more than storing them.
+            if wanted.gradient {
+                for ((cell, lw), sl) in
+                    row.clone().zip(&mut w.weight[row.clone()]).zip(&mut w.slopes[row.clone()])
+                {
+                    let t = model.terms(inside, cell);
+                    *lw = t.log_weight;
+                    *sl = t.slopes;
+                }
+            } else {
+                for (cell, lw) in row.clone().zip(&mut w.weight[row.clone()]) {
+                    *lw = model.terms(inside, cell).log_weight;
+                }
             }
             let top = max(&w.weight[row.clone()]);
             w.weight_shift[k] = top;
@@ -298,7 +313,7 @@ impl SoftDp {
             for (j, &pj) in p.iter().enumerate() {
                 if pj > 0.0 {
                     mass += pj;
-                    step.add_scaled(&model.terms(true, row + j).slopes, pj);
+                    step.add_scaled(&w.slopes[row + j], pj);
                 }
             }
             // dg / mass + gamma d ln u / mass.

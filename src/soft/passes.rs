@@ -6,6 +6,7 @@ use super::FACTORED_RANGE;
 use super::sums::{RiseInto, dot_min_in, rise_in};
 use crate::cells::Cells;
 use crate::deadline::{Deadline, DeadlinePassed, DeadlineTicker};
+use crate::smoothing::CellSlopes;
 
 /// Per-step structure of one design: which kernel computes the transition into step k, and
 /// whether the slew limit masks its moves.
@@ -112,6 +113,9 @@ pub(super) struct Workspace {
     /// ([`Pass::backward_scaled`]).
     pub(super) backward: Vec<f64>,
     pub(super) transitions: Vec<Transition>,
+    /// Each cell's gradient coefficients, kept from the weights for the marginal pass (sized by
+    /// the first solve that wants the gradient).
+    pub(super) slopes: Vec<CellSlopes>,
     /// Reached cells of two consecutive steps, for the slew override.
     reached: [Vec<bool>; 2],
     pub(super) scratch: [Vec<f64>; 2],
