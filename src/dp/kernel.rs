@@ -6,8 +6,9 @@
 //! (`LANES`), each group's best values and predecessors held in registers while the loop runs
 //! over the predecessors, so that the compiler turns the four candidates into vector
 //! operations with no store in the loop. The move costs are transposed to `[from][to]` and
-//! padded to whole groups once per grid. On x86-64 the same code is also compiled for AVX2 and
-//! chosen at run time when the processor has it (twice the lanes of the baseline's SSE2).
+//! padded to whole groups once per grid. On x86-64 the same method is also written in AVX2
+//! vectors of four destinations and in AVX-512 vectors of eight ([`avx512`]), the widest the
+//! processor has chosen at run time.
 //!
 //! Every candidate is the expression of a plain scalar recursion, and a strictly greater one
 //! replaces the best while i rises, so the values and the tie rule (the shallowest of equal
@@ -19,9 +20,12 @@
 //! its candidate from the best predecessor, the leader. A block of destinations first forms
 //! the leader's candidates; their smallest is the block's threshold, and a predecessor of a
 //! lower value is skipped: it could neither win nor tie, so the values and predecessors are
-//! unchanged. In AVX2 the leader's candidates are the bests the others are compared with
-//! (deeper predecessors first, rising, then shallower ones, falling, so that ties still go to
-//! the shallowest, see `avx2_block`), and the exact planners' step values and back-pointers
+//! unchanged. In AVX2 and AVX-512 the leader's candidates are the bests the others are compared
+//! with (deeper predecessors first, rising, then shallower ones, falling, so that ties still go
+//! to the shallowest, see `avx2_block`), so a deeper predecessor at the threshold is skipped too
+//! (it would have to exceed a best; [`kept_around`]): after steps out of the envelope the
+//! values can all be the same, and then no other predecessor is compared where each of the
+//! leader's candidates is that value. The exact planners' step values and back-pointers
 //! are written from the registers ([`Finish`]); where the slew limit cannot bind, the exact DP
 //! runs its steps in one call ([`StepKernel::steps_into`]).
 
@@ -49,8 +53,18 @@ pub(crate) struct StepKernel {
     /// Whether every P_CD is at least 0, which the skipping of predecessors needs (with P_HD
     /// per speed rise at least 0, checked per step).
     change_nonnegative: bool,
-    /// Whether this processor runs the AVX2 build.
-    wide: bool,
+    /// The build this processor runs.
+    build: Build,
+}
+
+/// The builds of the step: the baseline's, and on x86-64 those for AVX2 and AVX-512.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+enum Build {
+    #[default]
+    Lanes,
+    Avx2,
+    Avx512,
 }
 
 impl StepKernel {
@@ -79,7 +93,7 @@ impl StepKernel {
         self.survivors.clear();
         self.survivors.resize(depths.div_ceil(64), 0);
         self.change_nonnegative = change_pump_kw.iter().all(|&cd| cd >= 0.0);
-        self.wide = wide_available();
+        self.build = *builds().last().expect("the baseline runs everywhere");
     }
 
     /// The step into destinations of speeds `speed` and fill fractions `fill` from
@@ -129,12 +143,20 @@ impl StepKernel {
         hold_kw_per_m_s: f64,
     ) {
         let rows = (prev, cur, speed, (allowed, p_oct_kw), back, hold_kw_per_m_s);
-        #[cfg(target_arch = "x86_64")]
-        if self.wide {
-            // SAFETY: `wide` is set only where the processor reports AVX2 (`wide_available`).
-            unsafe { self.steps_avx2(rows) };
-            return;
+        match self.build {
+            // SAFETY: `build` is one of `builds()`, which the processor runs.
+            #[cfg(target_arch = "x86_64")]
+            Build::Avx512 => unsafe { self.steps_avx512(rows) },
+            #[cfg(target_arch = "x86_64")]
+            Build::Avx2 => unsafe { self.steps_avx2(rows) },
+            _ => self.steps(rows),
         }
+    }
+
+    /// [`StepKernel::steps_into`] in AVX-512.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512vl")]
+    fn steps_avx512(&mut self, rows: StepRows<'_>) {
         self.steps(rows);
     }
 
@@ -196,10 +218,15 @@ impl StepKernel {
         };
         let out =
             Out { best: &mut self.best, from: &mut self.from, survivors: &mut self.survivors };
-        #[cfg(target_arch = "x86_64")]
-        if self.wide {
-            // SAFETY: `wide` is set only where the processor reports AVX2 (`wide_available`).
-            return unsafe { step_avx2::<SLEW, TRACK>(&rows, out, finish) };
+        match self.build {
+            // SAFETY: `build` is one of `builds()`, which the processor runs.
+            #[cfg(target_arch = "x86_64")]
+            Build::Avx512 => {
+                return unsafe { avx512::step_avx512::<SLEW, TRACK>(&rows, out, finish) };
+            }
+            #[cfg(target_arch = "x86_64")]
+            Build::Avx2 => return unsafe { step_avx2::<SLEW, TRACK>(&rows, out, finish) },
+            _ => {}
         }
         step_lanes::<SLEW, TRACK>(&rows, &mut *out.best, &mut *out.from);
         finish.is_some_and(|finish| finish.scalar(&self.best, &self.from))
@@ -304,16 +331,30 @@ pub(crate) fn shallowest_best(values: &[f64]) -> usize {
     arg
 }
 
-/// Whether the AVX2 build of the kernel can run here.
-fn wide_available() -> bool {
+/// The builds of the kernel this processor runs, the fastest last.
+fn builds() -> Vec<Build> {
     #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-    }
+    use std::arch::is_x86_feature_detected as has;
+    #[cfg(target_arch = "x86_64")]
+    let wide = [(has!("avx2"), Build::Avx2), (has!("avx512f") && has!("avx512vl"), Build::Avx512)];
     #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    let wide: [(bool, Build); 0] = [];
+    std::iter::once(Build::Lanes).chain(wide.into_iter().filter(|w| w.0).map(|w| w.1)).collect()
+}
+
+/// The predecessors other than `leader` that a block of destinations compares, in word `w`
+/// of their bits, from those at or above the threshold (`at_least`) and those above it
+/// (`above`): a shallower one may tie a best and win it, a deeper one must exceed it (it is
+/// compared after the leader, replacing only when strictly greater), so at the threshold it
+/// can change nothing.
+#[inline(always)]
+fn kept_around(w: usize, leader: usize, at_least: u64, above: u64) -> u64 {
+    let (word, bit) = (leader / 64, leader % 64);
+    // Shallower: all of a word before the leader's, those below its bit in its word, none after.
+    let shallower =
+        [u64::MAX, (1u64 << bit) - 1, 0][usize::from(w >= word) + usize::from(w > word)];
+    let deeper = !shallower & !(u64::from(w == word) << bit);
+    (at_least & shallower) | (above & deeper)
 }
 
 /// [`step_lanes`] in AVX2 vectors, one group of four destinations per vector: the same
@@ -350,7 +391,7 @@ fn step_avx2<const SLEW: bool, const TRACK: bool>(
     reached
 }
 
-/// One block of [`step_avx2`]: its first destination, the step's leader (the shallowest
+/// One block of [`step_avx2`] (and of [`avx512`]'s step): its first destination, the step's leader (the shallowest
 /// best predecessor, `None` when none is reached), and where its result goes: `best` from
 /// destination `at` (without `finish`), or `finish`.
 #[cfg(target_arch = "x86_64")]
@@ -475,26 +516,28 @@ fn avx2_block<const SLEW: bool, const TRACK: bool, const G: usize>(
         }
         None => ([nothing; G], [zero; G], f64::NEG_INFINITY),
     };
-    // The other predecessors left, gathered four at a time by a vector compare.
-    // The other predecessors left, a bit each, gathered four at a time by a vector compare (the
-    // bound lifted to the lowest finite value drops the unreached).
+    // The other predecessors left, a bit each ([`kept_around`]), gathered four at a time by
+    // vector compares (the bound lifted to the lowest finite value drops the unreached).
     let leader = leader.unwrap_or(0);
-    let low = if threshold > f64::NEG_INFINITY { threshold } else { f64::MIN };
+    let low = threshold.max(f64::MIN);
     let mut left = 0;
     for (w, (word, values)) in survivors.iter_mut().zip(rows.prev.chunks(64)).enumerate() {
         let groups = values.chunks_exact(LANES);
         let full = values.len() - groups.remainder().len();
-        let mut bits = 0u64;
+        let (mut at_least, mut above) = (0u64, 0u64);
         for (l, &p) in (full..).zip(groups.remainder()) {
-            bits |= u64::from(p >= low) << l;
+            at_least |= u64::from(p >= low) << l;
+            above |= u64::from(p > threshold) << l;
         }
         for (first, lanes) in groups.enumerate() {
-            let kept = _mm256_cmp_pd::<_CMP_GE_OQ>(load(lanes), _mm256_set1_pd(low));
-            bits |= u64::from(_mm256_movemask_pd(kept) as u32) << (first * LANES);
+            let (p, shift) = (load(lanes), first * LANES);
+            let kept = _mm256_cmp_pd::<_CMP_GE_OQ>(p, _mm256_set1_pd(low));
+            at_least |= u64::from(_mm256_movemask_pd(kept) as u32) << shift;
+            let kept = _mm256_cmp_pd::<_CMP_GT_OQ>(p, _mm256_set1_pd(threshold));
+            above |= u64::from(_mm256_movemask_pd(kept) as u32) << shift;
         }
-        bits &= !(u64::from(w == leader / 64) << (leader % 64));
-        *word = bits;
-        left |= bits;
+        *word = kept_around(w, leader, at_least, above);
+        left |= *word;
     }
     // Predecessor i against the bests, replacing them where `$better` (a compare) holds: a
     // macro, so that the compare is a constant and the bests stay in registers.
@@ -650,5 +693,7 @@ fn step_lanes<const SLEW: bool, const TRACK: bool>(
     }
 }
 
+#[cfg(target_arch = "x86_64")]
+mod avx512;
 #[cfg(test)]
 mod tests;

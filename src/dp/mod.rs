@@ -60,7 +60,7 @@ impl DpPlanner {
             return Ok(Vec::new());
         }
         prepare(cells, steps, &mut self.back, &mut self.values, &mut self.kernel);
-        let (mut prev, mut cur) = self.values.split_at_mut(n);
+        let (mut prev, mut cur) = value_rows(&mut self.values, n);
         start_free(cells, prev);
         let mut k = 1;
         while k < steps {
@@ -155,7 +155,7 @@ impl MpcPlanner {
         for k in 0..steps {
             ticker.step()?;
             let last = (k + window - 1).min(steps - 1);
-            let (mut prev, mut cur) = self.values.split_at_mut(n);
+            let (mut prev, mut cur) = value_rows(&mut self.values, n);
             match path.last() {
                 None => start_free(cells, prev),
                 Some(&from) => advance_from(cells, k, from, prev),
@@ -174,7 +174,8 @@ impl MpcPlanner {
 }
 
 /// Sizes the recursion's tables for `rows` steps of `cells`' depths (back-pointers for each
-/// row, values for two; kept between calls) and prepares the step kernel for those depths.
+/// row, values for two, [`value_rows`]; kept between calls) and prepares the step kernel for
+/// those depths.
 fn prepare(
     cells: &Cells<'_>,
     rows: usize,
@@ -184,8 +185,21 @@ fn prepare(
 ) {
     let n = cells.depth_count();
     back.resize(rows * n, 0);
-    values.resize(2 * n, 0.0);
+    values.resize(2 * n.div_ceil(ROW_ALIGN) * ROW_ALIGN + ROW_ALIGN - 1, 0.0);
     kernel.prepare(n, &cells.change_pump_kw);
+}
+
+/// The values a row of [`value_rows`] starts at a multiple of: 64 bytes, a cache line.
+const ROW_ALIGN: usize = 8;
+
+/// The two rows of `n` values of `values` (sized by [`prepare`]) that the recursion steps
+/// from and into, each from a cache line's start, so that a whole AVX-512 vector of them is
+/// loaded and stored within one line (a load across two lines is slower, and is not forwarded
+/// from the step before's stores).
+fn value_rows(values: &mut [f64], n: usize) -> (&mut [f64], &mut [f64]) {
+    let skip = values.as_ptr().align_offset(ROW_ALIGN * size_of::<f64>()).min(ROW_ALIGN - 1);
+    let (prev, cur) = values[skip..].split_at_mut(n.div_ceil(ROW_ALIGN) * ROW_ALIGN);
+    (&mut prev[..n], &mut cur[..n])
 }
 
 /// The depths of the path that ends at depth `end` of row `rows - 1` of `back` (`n` depths a

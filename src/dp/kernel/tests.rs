@@ -64,57 +64,93 @@ fn step_inputs() -> impl Strategy<Value = (Vec<[f64; 5]>, Vec<f64>, f64, f64)> {
     })
 }
 
+/// Every build of the kernel on one step's inputs against the plain recursion: the bests, and
+/// the exact planners' values, back-pointers and "reached" flag, with the slew check and
+/// without. `rows` holds per depth the value, speed and fill before, speed and fill now.
+fn builds_equal_the_plain_recursion(
+    rows: &[[f64; 5]],
+    cd: &[f64],
+    (hd, limit): (f64, f64),
+    cells: &[(bool, f64)],
+) -> Result<(), TestCaseError> {
+    let column = |c: usize| rows.iter().map(|r| r[c]).collect::<Vec<f64>>();
+    let (prev, speed_prev, fill_prev, speed, fill) =
+        (column(0), column(1), column(2), column(3), column(4));
+    let n = prev.len();
+    let allowed: Vec<bool> = cells[..n].iter().map(|c| c.0).collect();
+    let p_oct: Vec<f64> = cells[..n].iter().map(|c| c.1).collect();
+    let bits = |x: &[f64]| x.iter().map(|b| b.to_bits()).collect::<Vec<u64>>();
+    for build in builds() {
+        let mut kernel = StepKernel::default();
+        kernel.prepare(n, cd);
+        kernel.build = build;
+        for slew in [None, Some(limit)] {
+            let want = plain(&prev, (&speed_prev, &fill_prev), (&speed, &fill), cd, (hd, slew));
+            let (before, now) = ((&speed_prev[..], &fill_prev[..]), (&speed[..], &fill[..]));
+            match slew {
+                None => kernel.step::<false>(&prev, before, now, hd, limit),
+                Some(_) => kernel.step::<true>(&prev, before, now, hd, limit),
+            }
+            prop_assert_eq!(bits(&kernel.best[..n]), bits(&want.0), "{:?}", build);
+            let (mut values, mut back) = (vec![0.0; n], vec![7; n]);
+            let finish = Finish {
+                allowed: &allowed,
+                p_oct_kw: &p_oct,
+                values: &mut values,
+                back: &mut back,
+            };
+            let reached = match slew {
+                None => kernel.step_into::<false>(&prev, before, now, (hd, limit), finish),
+                Some(_) => kernel.step_into::<true>(&prev, before, now, (hd, limit), finish),
+            };
+            let (mut want_values, mut want_back) = (vec![0.0; n], vec![7; n]);
+            let want_reached = Finish {
+                allowed: &allowed,
+                p_oct_kw: &p_oct,
+                values: &mut want_values,
+                back: &mut want_back,
+            }
+            .scalar(&want.0, &want.1);
+            prop_assert_eq!(bits(&values), bits(&want_values), "{:?}", build);
+            prop_assert_eq!(&back, &want_back, "{:?}", build);
+            prop_assert_eq!(reached, want_reached, "{:?}", build);
+        }
+    }
+    Ok(())
+}
+
 proptest! {
-    /// The kernels that skip predecessors below a group's threshold, with AVX2 and
-    /// without, give the plain recursion's values and predecessors exactly, with the slew
-    /// check and without, where moves may gain (nothing skipped) and where they cannot;
-    /// and the exact planners' values and back-pointers are those of the plain bests.
+    /// The kernels that skip predecessors below a group's threshold, in every build this
+    /// processor runs (the baseline's, AVX2, AVX-512), give the plain recursion's values and
+    /// predecessors exactly, with the slew check and without, where moves may gain (nothing
+    /// skipped) and where they cannot; and the exact planners' values and back-pointers are
+    /// those of the plain bests.
     #[test]
     fn skipping_kernels_equal_the_plain_recursion(
         (rows, cd, hd, limit) in step_inputs(),
         cells in prop::collection::vec((any::<bool>(), 0.0..30.0f64), 45),
     ) {
-        let column = |c: usize| rows.iter().map(|r| r[c]).collect::<Vec<f64>>();
-        let (prev, speed_prev, fill_prev, speed, fill) =
-            (column(0), column(1), column(2), column(3), column(4));
-        let n = prev.len();
-        let allowed: Vec<bool> = cells[..n].iter().map(|c| c.0).collect();
-        let p_oct: Vec<f64> = cells[..n].iter().map(|c| c.1).collect();
-        let bits = |x: &[f64]| x.iter().map(|b| b.to_bits()).collect::<Vec<u64>>();
-        for wide in [false, wide_available()] {
-            let mut kernel = StepKernel::default();
-            kernel.prepare(n, &cd);
-            kernel.wide = wide;
-            for slew in [None, Some(limit)] {
-                let want = plain(
-                    &prev, (&speed_prev, &fill_prev), (&speed, &fill), &cd, (hd, slew),
-                );
-                let (before, now) = ((&speed_prev[..], &fill_prev[..]), (&speed[..], &fill[..]));
-                match slew {
-                    None => kernel.step::<false>(&prev, before, now, hd, limit),
-                    Some(_) => kernel.step::<true>(&prev, before, now, hd, limit),
-                }
-                prop_assert_eq!(bits(&kernel.best[..n]), bits(&want.0));
-                let (mut values, mut back) = (vec![0.0; n], vec![7; n]);
-                let finish = Finish {
-                    allowed: &allowed, p_oct_kw: &p_oct, values: &mut values, back: &mut back,
-                };
-                let reached = match slew {
-                    None => kernel.step_into::<false>(&prev, before, now, (hd, limit), finish),
-                    Some(_) => kernel.step_into::<true>(&prev, before, now, (hd, limit), finish),
-                };
-                let (mut want_values, mut want_back) = (vec![0.0; n], vec![7; n]);
-                let want_reached = Finish {
-                    allowed: &allowed,
-                    p_oct_kw: &p_oct,
-                    values: &mut want_values,
-                    back: &mut want_back,
-                }
-                .scalar(&want.0, &want.1);
-                prop_assert_eq!(bits(&values), bits(&want_values));
-                prop_assert_eq!(back, want_back);
-                prop_assert_eq!(reached, want_reached);
+        builds_equal_the_plain_recursion(&rows, &cd, (hd, limit), &cells)?;
+    }
+
+    /// Bug guard for the deeper predecessors skipped at the threshold (`kept_around`): where
+    /// every predecessor has the same value, as after steps out of the envelope (nothing
+    /// harvested), and sometimes the speeds stay the same (so that holding and going deeper
+    /// cost exactly 0 and the leader's candidates tie the others' everywhere), every build
+    /// still gives the plain recursion's values and predecessors.
+    #[test]
+    fn flat_rows_of_values_give_the_plain_recursion(
+        (mut rows, cd, hd, limit) in step_inputs(),
+        value in prop_oneof![Just(0.0), -50.0..50.0f64, Just(1e6)],
+        still in any::<bool>(),
+        cells in prop::collection::vec((any::<bool>(), 0.0..30.0f64), 45),
+    ) {
+        for row in &mut rows {
+            row[0] = value;
+            if still {
+                (row[3], row[4]) = (row[1], row[2]);
             }
         }
+        builds_equal_the_plain_recursion(&rows, &cd, (hd, limit), &cells)?;
     }
 }
