@@ -52,27 +52,31 @@ fn tail_max(values: &[f64], top: f64) -> f64 {
     values.iter().fold(top, |a, &b| if b > a { b } else { a })
 }
 
-/// [`super::step_avx2`] in AVX-512: the same blocks, of up to [`BLOCK`] vectors.
-#[target_feature(enable = "avx512f,avx512vl")]
-#[inline]
-pub(super) fn step_avx512<const SLEW: bool, const TRACK: bool>(
+/// [`super::step_avx2`] in AVX-512: the same blocks, of up to [`BLOCK`] vectors. Inlined
+/// into its callers, which are built for AVX-512 (the steps in one call, [`super::StepKernel`]).
+///
+/// # Safety
+/// The processor has AVX-512F and AVX-512VL.
+#[inline(always)]
+pub(super) unsafe fn step_avx512<const SLEW: bool, const TRACK: bool>(
     rows: &Rows<'_>,
     out: Out<'_>,
     mut finish: Option<Finish<'_>>,
 ) -> bool {
     let n = rows.prev.len();
     let groups = n.div_ceil(LANES);
-    let leader = shallowest_best(rows.prev);
+    // SAFETY (the calls): the processor has AVX-512F and AVX-512VL (the caller's promise).
+    let leader = unsafe { shallowest_best(rows.prev) };
     let mut first = 0;
     let mut reached = false;
     while first < groups {
         let at = first * LANES;
         let block = Block { at, leader, best: &mut out.best[at..], finish: finish.as_mut() };
         let (done, any) = match groups - first {
-            1 => block_avx512::<SLEW, TRACK, 1>(rows, block, out.survivors),
-            2 => block_avx512::<SLEW, TRACK, 2>(rows, block, out.survivors),
-            3 => block_avx512::<SLEW, TRACK, 3>(rows, block, out.survivors),
-            _ => block_avx512::<SLEW, TRACK, BLOCK>(rows, block, out.survivors),
+            1 => unsafe { block_avx512::<SLEW, TRACK, 1>(rows, block, out.survivors) },
+            2 => unsafe { block_avx512::<SLEW, TRACK, 2>(rows, block, out.survivors) },
+            3 => unsafe { block_avx512::<SLEW, TRACK, 3>(rows, block, out.survivors) },
+            _ => unsafe { block_avx512::<SLEW, TRACK, BLOCK>(rows, block, out.survivors) },
         };
         first += done;
         reached |= any;
