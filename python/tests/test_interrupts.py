@@ -65,8 +65,9 @@ def long_field(steps, bins=41):
 
 
 def test_plan():
-    # MPC with a long window: 5000 steps x 500 x 41^2 = 4e9 transitions, little memory.
-    planner = octcd.Planner(long_field(5000), planner="mpc", horizon=500, depths=41)
+    # MPC with a long window: 40 000 steps x 500 x 41^2 = 3e10 transitions, little memory (5000
+    # steps ended in 0.64 s, before the signal, once the DP's step ran in AVX-512).
+    planner = octcd.Planner(long_field(40_000), planner="mpc", horizon=500, depths=41)
     assert interrupted(planner.plan) < BOUND_S
     # and the next call runs to its end: the interrupt was cleared
     assert octcd.plan(depths=9).steps == 720

@@ -29,6 +29,10 @@
 //! are written from the registers ([`Finish`]); where the slew limit cannot bind, the exact DP
 //! runs its steps in one call ([`StepKernel::steps_into`]).
 
+#[cfg(target_arch = "x86_64")]
+#[macro_use]
+mod survivors;
+
 /// Destinations taken together.
 const LANES: usize = 4;
 
@@ -556,22 +560,7 @@ fn avx2_block<const SLEW: bool, const TRACK: bool, const G: usize>(
         }};
     }
     if left != 0 {
-        let (word, shallower) = (leader / 64, (1u64 << (leader % 64)) - 1);
-        for (w, &bits) in survivors.iter().enumerate().skip(word) {
-            let mut bits = if w == word { bits & !shallower } else { bits };
-            while bits != 0 {
-                consider!(w * 64 + bits.trailing_zeros() as usize, _CMP_GT_OQ);
-                bits &= bits - 1;
-            }
-        }
-        for (w, &bits) in survivors[..=word].iter().enumerate().rev() {
-            let mut bits = if w == word { bits & shallower } else { bits };
-            while bits != 0 {
-                let last = 63 - bits.leading_zeros();
-                consider!(w * 64 + last as usize, _CMP_GE_OQ);
-                bits &= !(1u64 << last);
-            }
-        }
+        visit_survivors!(&survivors[..], leader, consider);
     }
     let Some(finish) = finish.filter(|_| TRACK) else {
         for (g, &top) in top.iter().enumerate() {

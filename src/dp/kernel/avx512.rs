@@ -193,22 +193,7 @@ fn block_avx512<const SLEW: bool, const TRACK: bool, const G: usize>(
         }};
     }
     if left != 0 {
-        let (word, shallower) = (leader / 64, (1u64 << (leader % 64)) - 1);
-        for (w, &bits) in survivors.iter().enumerate().skip(word) {
-            let mut bits = if w == word { bits & !shallower } else { bits };
-            while bits != 0 {
-                consider!(w * 64 + bits.trailing_zeros() as usize, _CMP_GT_OQ);
-                bits &= bits - 1;
-            }
-        }
-        for (w, &bits) in survivors[..=word].iter().enumerate().rev() {
-            let mut bits = if w == word { bits & shallower } else { bits };
-            while bits != 0 {
-                let last = 63 - bits.leading_zeros();
-                consider!(w * 64 + last as usize, _CMP_GE_OQ);
-                bits &= !(1u64 << last);
-            }
-        }
+        visit_survivors!(&survivors[..], leader, consider);
     }
     let Some(finish) = finish.filter(|_| TRACK) else {
         for (g, &top) in top.iter().enumerate() {
