@@ -7,19 +7,20 @@ use crate::cells::Cells;
 use crate::model::Constants;
 use crate::smoothing::{CellSlopes, SmoothCellModel, Widths};
 
-/// One cell's soft data (docs/model.md §7): ln of its weight and the coefficients of its design
-/// derivatives dg and d ln u ([`CellSlopes`], the u-terms divided by u).
+/// One cell's soft data (docs/model.md §7): ln of its weight and the coefficients of the design
+/// gradient of gamma times it, dg + gamma d ln u ([`CellSlopes`], the u-terms times gamma/u).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct CellTerms {
     /// g/gamma + ln u, -inf where the cell may not be occupied.
     pub(super) log_weight: f64,
-    /// dg/d(design) and d ln u/d(design) as coefficients ([`SmoothCellModel::gradients`]).
+    /// dg/d(design) and gamma d ln u/d(design) as coefficients ([`SmoothCellModel::gradients`]).
     pub(super) slopes: CellSlopes,
 }
 
 /// The per-cell terms of one design.
 pub(super) struct CellModel<'c, 'g> {
     cells: &'c Cells<'g>,
+    gamma: f64,
     inverse_gamma: f64,
     pub(super) model: SmoothCellModel,
 }
@@ -34,6 +35,7 @@ impl<'c, 'g> CellModel<'c, 'g> {
             Widths { generator_kw: settings.generator_smoothing_kw, fill: settings.fill_smoothing };
         CellModel {
             cells,
+            gamma: settings.temperature_kw,
             inverse_gamma: 1.0 / settings.temperature_kw,
             model: SmoothCellModel::new(constants, &cells.design, widths),
         }
@@ -50,18 +52,16 @@ impl<'c, 'g> CellModel<'c, 'g> {
             return CellTerms { log_weight: f64::NEG_INFINITY, slopes: CellSlopes::ZERO };
         }
         let s = c.slopes;
-        if c.u >= 1.0 {
-            // u = 1: ln u = 0 and d ln u = du (no division, the same value).
-            return CellTerms { log_weight: c.g_kw * self.inverse_gamma, slopes: s };
-        }
-        let inverse_u = 1.0 / c.u;
+        // gamma d ln u = (gamma/u) du; at u = 1 no division (the same value) and ln u = 0.
+        let (ln_u, u_factor) =
+            if c.u >= 1.0 { (0.0, self.gamma) } else { (c.u.ln(), self.gamma / c.u) };
         CellTerms {
-            log_weight: c.g_kw * self.inverse_gamma + c.u.ln(),
+            log_weight: c.g_kw * self.inverse_gamma + ln_u,
             slopes: CellSlopes {
-                du_fill_hi: s.du_fill_hi * inverse_u,
-                du_fill_lo: s.du_fill_lo * inverse_u,
-                du_kappa1: s.du_kappa1 * inverse_u,
-                du_reach: s.du_reach * inverse_u,
+                du_fill_hi: s.du_fill_hi * u_factor,
+                du_fill_lo: s.du_fill_lo * u_factor,
+                du_kappa1: s.du_kappa1 * u_factor,
+                du_reach: s.du_reach * u_factor,
                 ..s
             },
         }

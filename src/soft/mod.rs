@@ -308,7 +308,7 @@ impl SoftDp {
                 let top = max(p);
                 p.iter_mut().for_each(|pj| *pj = (*pj - top).exp());
             }
-            // The step's marginal mass, and its weighted sums of dg and d ln u.
+            // The step's marginal mass, and its weighted sum of the cells' dg + gamma d ln u.
             let (mut mass, mut step) = (0.0, CellSlopes::ZERO);
             for (j, &pj) in p.iter().enumerate() {
                 if pj > 0.0 {
@@ -316,14 +316,7 @@ impl SoftDp {
                     step.add_scaled(&w.slopes[row + j], pj);
                 }
             }
-            // dg / mass + gamma d ln u / mass.
-            let (dg, dlnu) = (1.0 / mass, gamma / mass);
-            total.dg_rotor_kw += step.dg_rotor_kw * dg;
-            total.dg_generator += step.dg_generator * dg;
-            total.du_fill_hi += step.du_fill_hi * dlnu;
-            total.du_fill_lo += step.du_fill_lo * dlnu;
-            total.du_kappa1 += step.du_kappa1 * dlnu;
-            total.du_reach += step.du_reach * dlnu;
+            total.add_scaled(&step, 1.0 / mass);
         }
         let (dg_kw, gamma_dlnu) = model.model.gradients(&total);
         let mut gradient_kw = dg_kw + gamma_dlnu;
