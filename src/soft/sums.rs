@@ -51,12 +51,6 @@ fn rise(
     from_factor: &[f64],
     from_speed_m_s: &[f64],
 ) -> (f64, f64) {
-    let term = |d: f64, a: f64, f: f64, v: f64| {
-        let scale = into.factor * f;
-        let p = a * into.weight * d * if scale < 1.0 { scale } else { 1.0 };
-        let up = into.speed_m_s - v;
-        (p, p * if up > 0.0 { up } else { 0.0 })
-    };
     let (mut mass, mut rise) = ([0.0; 4], [0.0; 4]);
     let chunks = into
         .change
@@ -65,16 +59,38 @@ fn rise(
         .zip(from_factor.chunks_exact(4).zip(from_speed_m_s.chunks_exact(4)));
     for ((d, a), (f, v)) in chunks {
         for l in 0..4 {
-            let (p, r) = term(d[l], a[l], f[l], v[l]);
+            let (p, r) = rise_term(into, d[l], a[l], f[l], v[l]);
             mass[l] += p;
             rise[l] += r;
         }
     }
+    rise_finish((mass, rise), into, from, from_factor, from_speed_m_s)
+}
+
+/// One move's pair weight in [`rise`], p = a b D min(1, E F), and p max(v_j - v, 0).
+#[inline(always)]
+fn rise_term(into: &RiseInto<'_>, d: f64, a: f64, f: f64, v: f64) -> (f64, f64) {
+    let scale = into.factor * f;
+    let p = a * into.weight * d * if scale < 1.0 { scale } else { 1.0 };
+    let up = into.speed_m_s - v;
+    (p, p * if up > 0.0 { up } else { 0.0 })
+}
+
+/// [`rise`]'s four partial sums of each kind added in their fixed order, then the moves past
+/// the last whole group of four: one ending for the portable and the AVX2 build.
+#[inline(always)]
+fn rise_finish(
+    (mass, rise): ([f64; 4], [f64; 4]),
+    into: &RiseInto<'_>,
+    from: &[f64],
+    from_factor: &[f64],
+    from_speed_m_s: &[f64],
+) -> (f64, f64) {
     let tail = from.len() / 4 * 4;
     let mut total =
         ((mass[0] + mass[1]) + (mass[2] + mass[3]), (rise[0] + rise[1]) + (rise[2] + rise[3]));
     for i in tail..from.len() {
-        let (p, r) = term(into.change[i], from[i], from_factor[i], from_speed_m_s[i]);
+        let (p, r) = rise_term(into, into.change[i], from[i], from_factor[i], from_speed_m_s[i]);
         total.0 += p;
         total.1 += r;
     }
@@ -125,16 +141,7 @@ fn rise_avx2(
         _mm256_storeu_pd(m.as_mut_ptr(), mass);
         _mm256_storeu_pd(r.as_mut_ptr(), rise);
     }
-    let tail = from.len() / 4 * 4;
-    let mut total = ((m[0] + m[1]) + (m[2] + m[3]), (r[0] + r[1]) + (r[2] + r[3]));
-    for i in tail..from.len() {
-        let scale = into.factor * from_factor[i];
-        let p = from[i] * into.weight * into.change[i] * if scale < 1.0 { scale } else { 1.0 };
-        let up = into.speed_m_s - from_speed_m_s[i];
-        total.0 += p;
-        total.1 += p * if up > 0.0 { up } else { 0.0 };
-    }
-    total
+    rise_finish((m, r), into, from, from_factor, from_speed_m_s)
 }
 
 /// [`dot_min`], in AVX2 where `WIDE` (the passes' AVX2 builds).
@@ -174,13 +181,7 @@ fn dot_min_avx2(weights: &[f64], factor: f64, scaled: &[f64], plain: &[f64]) -> 
     let mut lanes = [0.0; 4];
     // SAFETY: `lanes` holds four f64.
     unsafe { _mm256_storeu_pd(lanes.as_mut_ptr(), sums) };
-    let tail = weights.len() / 4 * 4;
-    let mut total = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
-    for ((&w, &s), &p) in weights[tail..].iter().zip(&scaled[tail..]).zip(&plain[tail..]) {
-        let hd = factor * s;
-        total += w * if hd < p { hd } else { p };
-    }
-    total
+    dot_min_finish(lanes, weights, factor, scaled, plain)
 }
 
 /// sum_i weights_i min(factor scaled_i, plain_i): the factored kernel's sum over one cell's
@@ -188,21 +189,37 @@ fn dot_min_avx2(weights: &[f64], factor: f64, scaled: &[f64], plain: &[f64]) -> 
 /// plain_i min(1, E F_i). Four partial sums, so the loop vectorizes.
 #[inline]
 fn dot_min(weights: &[f64], factor: f64, scaled: &[f64], plain: &[f64]) -> f64 {
-    let term = |w: f64, s: f64, p: f64| {
-        let hd = factor * s;
-        w * if hd < p { hd } else { p }
-    };
     let mut sums = [0.0; 4];
     let chunks = weights.chunks_exact(4).zip(scaled.chunks_exact(4)).zip(plain.chunks_exact(4));
     for ((w, s), p) in chunks {
         for l in 0..4 {
-            sums[l] += term(w[l], s[l], p[l]);
+            sums[l] += dot_term(w[l], factor, s[l], p[l]);
         }
     }
+    dot_min_finish(sums, weights, factor, scaled, plain)
+}
+
+/// One move's term in [`dot_min`]: w min(factor s, p).
+#[inline(always)]
+fn dot_term(w: f64, factor: f64, s: f64, p: f64) -> f64 {
+    let hd = factor * s;
+    w * if hd < p { hd } else { p }
+}
+
+/// [`dot_min`]'s four partial sums added in their fixed order, then the moves past the last
+/// whole group of four: one ending for the portable and the AVX2 build.
+#[inline(always)]
+fn dot_min_finish(
+    sums: [f64; 4],
+    weights: &[f64],
+    factor: f64,
+    scaled: &[f64],
+    plain: &[f64],
+) -> f64 {
     let tail = weights.len() / 4 * 4;
     let mut total = (sums[0] + sums[1]) + (sums[2] + sums[3]);
     for ((&w, &s), &p) in weights[tail..].iter().zip(&scaled[tail..]).zip(&plain[tail..]) {
-        total += term(w, s, p);
+        total += dot_term(w, factor, s, p);
     }
     total
 }
